@@ -150,10 +150,13 @@ def as_polygon(value, field: str = "polygon") -> Polygon:
     scale = float(np.max(np.abs(coords))) or 1.0
     x, y = coords[:, 0], coords[:, 1]
     signed_area = 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
-    if abs(signed_area) <= 1e-12 * scale * scale:
-        raise InputError(field, "polygon has zero area")
+    spread = np.linalg.svd(coords - coords.mean(axis=0), compute_uv=False)
+    if abs(signed_area) <= 1e-12 * scale * scale and spread[-1] <= 1e-9 * scale:
+        raise InputError(field, "polygon has zero area (its vertices are collinear)")
     if not poly.is_valid:
         raise InputError(field, f"polygon is not simple ({explain_validity(poly)})")
+    if poly.area <= 1e-12 * scale * scale:
+        raise InputError(field, "polygon has zero area")
     return shapely.orient_polygons(poly) if hasattr(shapely, "orient_polygons") else shapely.geometry.polygon.orient(poly, 1.0)
 
 
