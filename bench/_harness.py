@@ -1,0 +1,33 @@
+"""Tiny benchmark harness: each ``bench/bench_*.py`` exposes ``benchmarks()``.
+
+``benchmarks()`` returns a list of :class:`Benchmark`. ``python -m bench``
+imports every module, times each case (best of ``repeat`` runs after a warm-up
+call) and prints one table with the target beside the measurement.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+
+@dataclass
+class Benchmark:
+    name: str
+    fn: Callable[[], object]
+    target_s: Optional[float] = None  # the target on a 2-core machine, seconds per call
+    repeat: int = 5
+    note: str = ""
+    setup: Optional[Callable[[], object]] = None
+
+
+def measure(b: Benchmark) -> float:
+    if b.setup is not None:
+        b.setup()
+    b.fn()  # warm-up (caches, imports)
+    best = float("inf")
+    for _ in range(b.repeat):
+        t0 = time.perf_counter()
+        b.fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
