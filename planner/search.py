@@ -1,0 +1,674 @@
+"""Best-first (A*) search over beliefs, composing guaranteed primitives.
+
+A node is a :class:`primitives.contract.Belief` (plus, for the ``"travel"``
+objective, the pusher's position); an edge is a primitive instance together
+with its guaranteed :class:`~primitives.contract.Outcome`. Only ``Status.OK``
+outcomes become edges: ``UNBOUNDED`` and ``INFEASIBLE`` outcomes, primitives
+whose pusher or part would leave the workspace or hit an obstacle, and
+primitives the pusher cannot reach by a collision-free transit are discarded
+and counted in :attr:`SearchStats.discarded`.
+
+Objective
+---------
+``"steps"``
+    The number of primitives. The heuristic is ``h = 0`` on goal beliefs and
+    ``h = 1`` elsewhere: at least one more primitive is needed, so it is
+    admissible and consistent, and A* returns a plan with the fewest steps.
+``"travel"``
+    Pusher travel: every primitive's own ``Outcome.cost`` plus the transit
+    from the previous pusher position to the primitive's start. The heuristic
+    is ``h = 0`` (honest: no useful lower bound on the travel of an unknown
+    remaining plan is available from the contract), so A* is uniform-cost
+    search and optimal for the transit lengths the transit planner returns.
+    The first transit, from an unknown pusher start, is free.
+
+Termination and optimality
+--------------------------
+Goals are detected when generated and kept as an *incumbent*; the search
+stops when the smallest ``f = g + h`` on the open list is no smaller than the
+incumbent's cost. With an admissible heuristic every cheaper plan would have a
+node with smaller ``f`` still open, so the incumbent is optimal.
+
+Pruning of dominated beliefs
+----------------------------
+A new belief ``B`` is pruned when it **contains** (``B.covers(A)``, a
+superset of) a belief ``A`` already reached at lower or equal cost (and, for
+``"travel"``, with the same pusher position). Guaranteed primitives are
+monotone — applied to a smaller belief their guaranteed result is no larger —
+so any continuation of ``B`` also works from ``A`` at no greater cost, and
+``B`` can do no better. The converse reading ("prune ``B`` when it is
+contained in an ``A`` already reached") would discard the *better* node and
+is wrong. Equal beliefs are the special case of mutual containment.
+
+Determinism
+-----------
+Candidates are generated in the families' order and each family's own
+(deterministic) order; ties on ``f`` are broken by larger ``g`` and then by
+generation order; transits are planned with a seed derived from the query's
+seed. The same query and seed give the same plan.
+
+References
+----------
+P. E. Hart, N. J. Nilsson, B. Raphael, "A Formal Basis for the Heuristic
+Determination of Minimum Cost Paths", IEEE Trans. SSC 4(2), 1968.
+M. A. Peshkin, A. C. Sanderson, "The Motion of a Pushed, Sliding Object,
+Part 2: Contact Friction", CMU-RI-TR-86-7, 1986.
+K. Y. Goldberg, "Orienting polygonal parts without sensors", Algorithmica 10, 1993.
+"""
+from __future__ import annotations
+
+import heapq
+import math
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
+
+import shapely
+from shapely.geometry import LineString, Point, box
+from shapely.geometry.base import BaseGeometry
+
+from primitives.arcs import ArcSet, TWO_PI
+from primitives.contract import Belief, Outcome, Status
+from primitives.errors import InputError
+
+from .families import needs_transit
+
+__all__ = [
+    "Workspace",
+    "SearchLimits",
+    "ActionFamily",
+    "SearchProblem",
+    "Step",
+    "SearchStats",
+    "SearchResult",
+    "astar_beliefs",
+    "belief_key",
+    "belief_measure",
+]
+
+
+# --------------------------------------------------------------------------- problem
+@dataclass(frozen=True)
+class Workspace:
+    """Where the part and the pusher may be.
+
+    Attributes
+    ----------
+    bounds : (xmin, ymin, xmax, ymax) or None
+        The table (or belt) rectangle; ``None`` means unbounded.
+    obstacles : tuple of Polygon
+        Fixed obstacles the part and the pusher must not touch.
+    belt : Polygon or None
+        The conveyor belt region (drawn; conveyor fences use it).
+    """
+
+    bounds: Optional[Tuple[float, float, float, float]] = None
+    obstacles: Tuple[BaseGeometry, ...] = ()
+    belt: Optional[BaseGeometry] = None
+
+    @property
+    def region(self) -> Optional[BaseGeometry]:
+        return None if self.bounds is None else box(*self.bounds)
+
+    @property
+    def obstacle_union(self) -> Optional[BaseGeometry]:
+        return shapely.union_all(list(self.obstacles)) if self.obstacles else None
+
+    def admits(self, geom: Optional[BaseGeometry], extra: Optional[BaseGeometry] = None) -> Optional[str]:
+        """``None`` if ``geom`` lies in the workspace and misses every obstacle, else the reason."""
+        if geom is None or geom.is_empty:
+            return None
+        reg = self.region
+        if reg is not None and not reg.buffer(1e-9).covers(geom):
+            return "leaves the workspace bounds"
+        obs = self.obstacle_union
+        if obs is not None and _overlaps(geom, obs):
+            return "hits an obstacle"
+        if extra is not None and not extra.is_empty and _overlaps(geom, extra):
+            return "hits another object's region"
+        return None
+
+
+def _overlaps(a: BaseGeometry, b: BaseGeometry, tol: float = 1e-9) -> bool:
+    """True if ``a`` and ``b`` share more than boundary contact."""
+    if not a.intersects(b):
+        return False
+    inter = a.intersection(b)
+    if inter.is_empty:
+        return False
+    if inter.area > tol * max(1.0, a.area, b.area) * 1e-3:
+        return True
+    # lower-dimensional contact: a line/point pusher path crossing a region's interior
+    if a.area == 0.0 or b.area == 0.0:
+        return inter.length > tol or (a.area == 0 and b.area > 0 and b.buffer(-tol).intersects(a))
+    return False
+
+
+@dataclass(frozen=True)
+class SearchLimits:
+    """Node, time and depth limits (``None`` = no limit for time)."""
+
+    max_nodes: int = 20000       # expansions
+    max_time: Optional[float] = 30.0
+    max_depth: int = 12
+
+
+@dataclass(frozen=True)
+class ActionFamily:
+    """A primitive family and the keyword arguments for its ``candidates``."""
+
+    name: str
+    cls: Any
+    params: Tuple[Tuple[str, Any], ...] = ()
+
+    @property
+    def kwargs(self) -> Dict[str, Any]:
+        return dict(self.params)
+
+
+@dataclass(frozen=True)
+class SearchProblem:
+    """Everything the search needs for one object.
+
+    Attributes
+    ----------
+    start : Belief
+    goal_positions : geometry or None
+    goal_orientations : ArcSet or None
+    families : sequence of ActionFamily
+    objective : "steps" or "travel"
+    workspace : Workspace
+    pusher_radius : float
+    pusher_start : (x, y) or None
+    limits : SearchLimits
+    seed : int
+    keep_out : geometry or None
+        Regions of other objects (their occupancies) that neither this part's
+        swept region nor the pusher may enter.
+    transit_time_limit : float
+        Seconds per OMPL transit query, when a straight transit is blocked.
+    """
+
+    start: Belief
+    goal_positions: Optional[BaseGeometry] = None
+    goal_orientations: Optional[ArcSet] = None
+    families: Tuple[ActionFamily, ...] = ()
+    objective: str = "steps"
+    workspace: Workspace = Workspace()
+    pusher_radius: float = 0.0
+    pusher_start: Optional[Tuple[float, float]] = None
+    limits: SearchLimits = SearchLimits()
+    seed: int = 0
+    keep_out: Optional[BaseGeometry] = None
+    transit_time_limit: float = 0.5
+
+    def is_goal(self, b: Belief) -> bool:
+        return b.contained_in(self.goal_positions, self.goal_orientations)
+
+
+# --------------------------------------------------------------------------- results
+@dataclass(frozen=True)
+class Step:
+    """One primitive of a plan with its guaranteed outcome and the transit before it."""
+
+    family: str
+    primitive: Any
+    outcome: Outcome
+    transit: Optional[LineString]
+    transit_length: float
+    cost: float  # edge cost under the query's objective
+
+    @property
+    def params(self) -> dict:
+        return self.primitive.params()
+
+    @property
+    def belief(self) -> Belief:
+        return self.outcome.belief
+
+
+@dataclass
+class SearchStats:
+    """Counters of one search (in the spirit of scipy's ``nit``/``nfev``)."""
+
+    expanded: int = 0
+    generated: int = 0
+    pruned: int = 0
+    duplicates: int = 0
+    applied: int = 0
+    discarded: Counter = field(default_factory=Counter)
+    time: float = 0.0
+    max_depth_reached: int = 0
+
+    def to_dict(self) -> dict:
+        return {
+            "expanded": self.expanded,
+            "generated": self.generated,
+            "pruned": self.pruned,
+            "duplicates": self.duplicates,
+            "applied": self.applied,
+            "discarded": dict(sorted(self.discarded.items())),
+            "time": self.time,
+            "max_depth_reached": self.max_depth_reached,
+        }
+
+
+@dataclass
+class SearchResult:
+    """Result of :func:`astar_beliefs` (scipy-style: value, status, message)."""
+
+    success: bool
+    status: str          # "success" | "no_plan" | "node_limit" | "time_limit" | "depth_limit"
+    message: str
+    steps: List[Step]
+    cost: float
+    best_belief: Belief
+    best_measure: Tuple[float, ...]
+    stats: SearchStats
+    graph: Any           # networkx.DiGraph of the explored beliefs
+    plan_nodes: List[int] = field(default_factory=list)
+
+
+# --------------------------------------------------------------------------- helpers
+def _round(x: float, nd: int = 9) -> float:
+    v = round(float(x), nd)
+    return 0.0 if v == 0 else v
+
+
+def belief_key(b: Belief) -> tuple:
+    """A hashable canonical key: equal keys mean equal beliefs (up to 1e-9 rounding)."""
+    pos = shapely.normalize(shapely.set_precision(b.positions, 1e-9))
+    arcs = () if b.is_disk else tuple((_round(s), _round(m)) for s, m in b.orientations.arcs)
+    return (shapely.to_wkb(pos), arcs, b.mu_c, b.symmetry)
+
+
+def _fold(b: Belief) -> ArcSet:
+    """Orientations folded onto one symmetry period (for measures)."""
+    if b.symmetry > 1:
+        return b.orientations.modulo(TWO_PI / b.symmetry)
+    return b.orientations
+
+
+def belief_measure(b: Belief, goal_positions=None, goal_orientations=None) -> Tuple[float, float, float]:
+    """Remaining uncertainty of a belief, smaller is better (used for the best belief reached).
+
+    The tuple, compared lexicographically, is
+
+    1. the orientation measure (radians, modulo symmetry) outside the goal
+       arcs — or, when the belief's orientations are a finite set of points,
+       the number of them outside the goal, as a small fraction (1e-3 per
+       orientation) so that fewer orientations rank better;
+    2. the area of the position region outside the goal region;
+    3. the largest distance from a vertex of the (densified) position region
+       to the goal region (0 when no position goal is set).
+    """
+    if b.is_disk:
+        om = 0.0
+    else:
+        orient = _fold(b)
+        goal = None
+        if goal_orientations is not None:
+            goal = goal_orientations.modulo(TWO_PI / b.symmetry) if b.symmetry > 1 else goal_orientations
+        om = 0.0
+        for s, m in orient.arcs:
+            sub = ArcSet(((s, m),))
+            if goal is not None and goal.covers(sub):
+                continue
+            om += m if m > 1e-9 else 1e-3
+        if goal is None:
+            om = orient.measure + 1e-3 * len(orient.arcs) if len(orient.arcs) > 1 or orient.measure > 1e-9 else 0.0
+    if goal_positions is None:
+        return (om, 0.0, 0.0)
+    out = b.positions.difference(goal_positions.buffer(1e-9))
+    area = float(out.area)
+    geom = shapely.segmentize(b.positions, max(b.positions.length / 64.0, 1e-6)) if b.positions.length > 0 else b.positions
+    coords = shapely.get_coordinates(geom)
+    dist = float(max(goal_positions.distance(Point(x, y)) for x, y in coords)) if len(coords) else 0.0
+    return (_round(om, 12), _round(area, 12), _round(dist, 12))
+
+
+def _summary(b: Belief) -> dict:
+    return {
+        "positions": b.positions.wkt,
+        "orientations": str(b.orientations.to_list()) if not b.is_disk else "any",
+    }
+
+
+class _Transit:
+    """Collision-free pusher transits between primitives (straight line first, then OMPL)."""
+
+    def __init__(self, problem: SearchProblem, stats: SearchStats):
+        self.problem = problem
+        self.stats = stats
+        self.cache: Dict[tuple, Tuple[Optional[LineString], float, str]] = {}
+        self.calls = 0
+
+    def __call__(self, start, goal, belief: Belief) -> Tuple[Optional[LineString], float, str]:
+        if start is None:
+            return None, 0.0, ""
+        p = (float(start[0]), float(start[1]))
+        q = (float(goal[0]), float(goal[1]))
+        if math.hypot(p[0] - q[0], p[1] - q[1]) <= 1e-12:
+            return LineString([p, q]), 0.0, ""
+        key = (p, q, belief_key(belief))
+        hit = self.cache.get(key)
+        if hit is not None:
+            return hit
+        res = self._plan(p, q, belief)
+        self.cache[key] = res
+        return res
+
+    def _blocked(self, path: LineString, p, belief: Belief) -> Optional[str]:
+        """Why ``path`` is not a safe pusher transit (``None`` if it is).
+
+        The part lies inside ``belief.occupancy()`` and (physically) does not
+        overlap the pusher disk at ``p``, where the previous primitive left
+        it; so the transit is safe when the region swept by the pusher,
+        minus that disk, misses the occupancy, the obstacles and the other
+        objects, and stays inside the bounds.
+        """
+        r = max(self.problem.pusher_radius, 0.0)
+        swept = path.buffer(r) if r > 0 else path
+        ws = self.problem.workspace
+        why = ws.admits(swept, self.problem.keep_out)
+        if why:
+            return why
+        occ = belief.occupancy()
+        rest = swept.difference(Point(p).buffer(r)) if r > 0 else LineString(path.coords)
+        if r > 0:
+            if rest.intersection(occ).area > 1e-9 * max(r * r, 1e-12):
+                return "crosses the part's possible region"
+        else:
+            # a point pusher: the open segment after p must not enter the occupancy's interior
+            tail = shapely.line_interpolate_point(path, 1e-9, normalized=True)
+            seg = LineString([tail] + list(path.coords)[1:]) if path.length > 0 else path
+            if seg.intersects(occ.buffer(-1e-9)):
+                return "crosses the part's possible region"
+        return None
+
+    def _plan(self, p, q, belief: Belief):
+        straight = LineString([p, q])
+        why = self._blocked(straight, p, belief)
+        if why is None:
+            return straight, straight.length, ""
+        try:
+            from . import transit as tr  # OMPL transit planner
+        except ModuleNotFoundError:
+            return None, math.inf, f"straight transit {why}; no transit planner available"
+        ws = self.problem.workspace
+        bounds = ws.bounds
+        if bounds is None:
+            occ = belief.occupancy()
+            env = shapely.union_all([occ, Point(p), Point(q)] + list(ws.obstacles)).envelope
+            bounds = tuple(env.buffer(10 * max(self.problem.pusher_radius, belief.radius, 1.0)).bounds)
+        r = self.problem.pusher_radius
+        keep = belief.occupancy()
+        if r > 0:
+            keep = keep.difference(Point(p).buffer(2 * r))
+        if self.problem.keep_out is not None:
+            keep = keep.union(self.problem.keep_out)
+        self.calls += 1
+        try:
+            prob = tr.TransitProblem(bounds=bounds, obstacles=list(ws.obstacles), keep_out=keep, pusher_radius=r)
+            res = tr.plan_transit(prob, p, q, seed=self.problem.seed + self.calls,
+                                  time_limit=self.problem.transit_time_limit)
+        except InputError as exc:
+            return None, math.inf, f"transit planner rejected the query: {exc}"
+        path = getattr(res, "path", None)
+        ok = str(getattr(res, "status", "")).lower()
+        if path is None or not ("ok" in ok or "success" in ok or "exact" in ok):
+            return None, math.inf, f"no transit found ({getattr(res, 'message', '')})"
+        why2 = self._blocked(path, p, belief)
+        if why2 is not None:
+            return None, math.inf, f"transit path {why2}"
+        return path, float(path.length), ""
+
+
+def _path_endpoints(outcome: Outcome):
+    pp = outcome.pusher_path
+    if pp is None or pp.is_empty:
+        return None, None
+    coords = list(pp.coords)
+    return coords[0][:2], coords[-1][:2]
+
+
+# --------------------------------------------------------------------------- search
+def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], None]] = None) -> SearchResult:
+    """Find a cheapest sequence of primitives taking ``problem.start`` into the goal.
+
+    Parameters
+    ----------
+    problem : SearchProblem
+        Start belief, goal, allowed families, objective, workspace and limits.
+    progress : callable, optional
+        Called with a dict of counters about every 0.5 s of search.
+
+    Returns
+    -------
+    SearchResult
+        ``success`` and the steps of an optimal plan, or ``success=False``
+        with the reason (limit reached, or search space exhausted) and the
+        best belief reached by :func:`belief_measure`.
+
+    Raises
+    ------
+    InputError
+        If a family rejects its parameters, or the objective is unknown.
+
+    Examples
+    --------
+    A toy family that halves the orientation arc it is given:
+
+    >>> import math
+    >>> from dataclasses import dataclass
+    >>> import shapely
+    >>> from primitives import ArcSet, Belief, Outcome, Status
+    >>> @dataclass(frozen=True)
+    ... class Halve:
+    ...     family = "halve"
+    ...     transit = False
+    ...     def apply(self, b):
+    ...         s, m = b.orientations.arcs[0]
+    ...         return Outcome(Status.OK, belief=b.with_(orientations=ArcSet(((s, m / 2),))), cost=1.0)
+    ...     def params(self):
+    ...         return {}
+    ...     @classmethod
+    ...     def candidates(cls, belief):
+    ...         yield cls()
+    >>> sq = shapely.box(-1, -1, 1, 1)
+    >>> b0 = Belief.make(sq, shapely.Point(0, 0), ArcSet(((0.0, 1.0),)))
+    >>> prob = SearchProblem(b0, goal_orientations=ArcSet(((0.0, 0.3),)),
+    ...                      families=(ActionFamily("halve", Halve),))
+    >>> res = astar_beliefs(prob)
+    >>> res.success, len(res.steps)  # 1 -> 0.5 -> 0.25
+    (True, 2)
+    """
+    import networkx as nx
+
+    if problem.objective not in ("steps", "travel"):
+        raise InputError("search.objective", f"must be 'steps' or 'travel', got {problem.objective!r}")
+    limits = problem.limits
+    stats = SearchStats()
+    t0 = time.perf_counter()
+    last_progress = t0
+    transit = _Transit(problem, stats)
+    travel = problem.objective == "travel"
+    goal_pos, goal_or = problem.goal_positions, problem.goal_orientations
+    apply_cache: Dict[tuple, Outcome] = {}
+
+    def h(b: Belief, goal: bool) -> float:
+        if travel or goal:
+            return 0.0
+        return 1.0
+
+    def pkey(pos):
+        if not travel or pos is None:
+            return None
+        return (_round(pos[0], 7), _round(pos[1], 7))
+
+    G = nx.DiGraph()
+    # node records: id -> dict(belief, g, depth, parent, step, pos, key, goal, alive)
+    nodes: List[dict] = []
+    # dominance index: pusher key -> list of node ids reached
+    reached: Dict[Any, List[int]] = {}
+    by_key: Dict[tuple, int] = {}
+
+    def add_node(belief, g, depth, parent, step, pos, goal) -> int:
+        nid = len(nodes)
+        k = (belief_key(belief), pkey(pos))
+        nodes.append(dict(belief=belief, g=g, depth=depth, parent=parent, step=step, pos=pos,
+                          key=k, goal=goal, alive=True, bounds=belief.positions.bounds,
+                          omeasure=0.0 if belief.is_disk else belief.orientations.measure))
+        G.add_node(nid, g=float(g), depth=int(depth), goal=bool(goal), state="open", **_summary(belief))
+        if parent is not None:
+            G.add_edge(parent, nid, family=step.family, params=str(step.params), cost=float(step.cost),
+                       transit_length=float(step.transit_length))
+        reached.setdefault(k[1], []).append(nid)
+        old = by_key.get(k)
+        if old is not None:
+            nodes[old]["alive"] = False  # superseded by a cheaper copy (dominated() let this one through)
+        by_key[k] = nid
+        return nid
+
+    def dominated(belief: Belief, g: float, pos) -> bool:
+        """True if ``belief`` covers a belief already reached at cost <= g (same pusher key)."""
+        k0 = belief_key(belief)
+        pk = pkey(pos)
+        old = by_key.get((k0, pk))
+        if old is not None and nodes[old]["g"] <= g + 1e-12:
+            stats.duplicates += 1
+            return True
+        bx = belief.positions.bounds
+        om = 0.0 if belief.is_disk else belief.orientations.measure
+        for nid in reached.get(pk, ()):
+            rec = nodes[nid]
+            if rec["g"] > g + 1e-12:
+                continue
+            ob = rec["bounds"]
+            if not (bx[0] <= ob[0] + 1e-9 and bx[1] <= ob[1] + 1e-9 and bx[2] >= ob[2] - 1e-9 and bx[3] >= ob[3] - 1e-9):
+                continue
+            if om + 1e-9 < rec["omeasure"]:
+                continue
+            if belief.covers(rec["belief"]):
+                return True
+        return False
+
+    start = problem.start
+    start_goal = problem.is_goal(start)
+    root = add_node(start, 0.0, 0, None, None, problem.pusher_start, start_goal)
+    best_id, best_meas = root, belief_measure(start, goal_pos, goal_or)
+    incumbent: Optional[int] = root if start_goal else None
+    counter = 0
+    open_heap: List[tuple] = [(h(start, start_goal), -0.0, counter, root)]
+    status, message = None, ""
+    depth_cut = False
+
+    while open_heap:
+        f, neg_g, _, nid = heapq.heappop(open_heap)
+        rec = nodes[nid]
+        if incumbent is not None and f >= nodes[incumbent]["g"] - 1e-12:
+            break
+        if not rec["alive"]:
+            continue
+        if rec["goal"]:
+            continue  # goals are never expanded; the incumbent is the cheapest one
+        if rec["depth"] >= limits.max_depth:
+            depth_cut = True
+            continue
+        if stats.expanded >= limits.max_nodes:
+            status, message = "node_limit", f"node limit reached ({limits.max_nodes} expansions)"
+            break
+        now = time.perf_counter()
+        if limits.max_time is not None and now - t0 > limits.max_time:
+            status, message = "time_limit", f"time limit reached ({limits.max_time:g} s)"
+            break
+        if progress is not None and now - last_progress > 0.5:
+            last_progress = now
+            progress(dict(stats.to_dict(), open=len(open_heap), best=best_meas, elapsed=now - t0))
+        stats.expanded += 1
+        G.nodes[nid]["state"] = "expanded"
+        belief = rec["belief"]
+        for fam in problem.families:
+            try:
+                cands = fam.cls.candidates(belief, **fam.kwargs)
+                cands = list(cands)
+            except InputError as exc:
+                if exc.field.startswith("primitives."):
+                    raise
+                raise InputError(f"primitives.{fam.name}.{exc.field}", exc.reason, exc.source) from None
+            except TypeError as exc:
+                raise InputError(f"primitives.{fam.name}", f"bad parameters for this family: {exc}") from None
+            for prim in cands:
+                try:
+                    ck = (prim, rec["key"][0])
+                    hash(ck)
+                except TypeError:
+                    ck = None
+                outcome = apply_cache.get(ck) if ck is not None else None
+                if outcome is None:
+                    stats.applied += 1
+                    outcome = prim.apply(belief)
+                    if ck is not None:
+                        apply_cache[ck] = outcome
+                if outcome.status is not Status.OK or outcome.belief is None:
+                    stats.discarded[getattr(outcome.status, "value", str(outcome.status))] += 1
+                    continue
+                why = problem.workspace.admits(outcome.pusher_swept, problem.keep_out) or \
+                    problem.workspace.admits(outcome.swept_region if outcome.swept_region is not None
+                                             else outcome.belief.occupancy(), problem.keep_out)
+                if why:
+                    stats.discarded["collision"] += 1
+                    continue
+                start_pt, end_pt = _path_endpoints(outcome)
+                path, tlen = None, 0.0
+                pos = rec["pos"]
+                if needs_transit(prim, outcome):
+                    path, tlen, why = transit(rec["pos"], start_pt, belief)
+                    if path is None and rec["pos"] is not None:
+                        stats.discarded["transit"] += 1
+                        continue
+                    pos = end_pt
+                edge = 1.0 if not travel else float(outcome.cost) + tlen
+                g = rec["g"] + edge
+                nb = outcome.belief
+                stats.generated += 1
+                if dominated(nb, g, pos):
+                    stats.pruned += 1
+                    continue
+                goal = problem.is_goal(nb)
+                step = Step(fam.name, prim, outcome, path, tlen, edge)
+                cid = add_node(nb, g, rec["depth"] + 1, nid, step, pos, goal)
+                stats.max_depth_reached = max(stats.max_depth_reached, rec["depth"] + 1)
+                meas = belief_measure(nb, goal_pos, goal_or)
+                if meas < best_meas or (meas == best_meas and g < nodes[best_id]["g"]):
+                    best_id, best_meas = cid, meas
+                if goal:
+                    G.nodes[cid]["state"] = "goal"
+                    if incumbent is None or g < nodes[incumbent]["g"] - 1e-12:
+                        incumbent = cid
+                counter += 1
+                heapq.heappush(open_heap, (g + h(nb, goal), -g, counter, cid))
+
+    stats.time = time.perf_counter() - t0
+    if incumbent is not None:
+        chain = []
+        n = incumbent
+        while n is not None:
+            chain.append(n)
+            n = nodes[n]["parent"]
+        chain.reverse()
+        steps = [nodes[n]["step"] for n in chain[1:]]
+        for n in chain:
+            G.nodes[n]["plan"] = True
+        cost = nodes[incumbent]["g"]
+        what = "steps" if not travel else "travel"
+        return SearchResult(True, "success", f"plan found: {len(steps)} step(s), {what} cost {cost:g}",
+                            steps, cost, nodes[incumbent]["belief"], (0.0, 0.0, 0.0), stats, G, chain)
+    if status is None:
+        if depth_cut:
+            status, message = "depth_limit", f"no plan within the depth limit ({limits.max_depth} steps)"
+        else:
+            status, message = "no_plan", "no plan exists with the allowed primitives (every reachable belief was explored)"
+    return SearchResult(False, status, message, [], math.inf, nodes[best_id]["belief"], best_meas, stats, G,
+                        [])
