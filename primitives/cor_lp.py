@@ -1,0 +1,572 @@
+"""Linear-programming oracle for the frictionless COR locus {COR}_f.
+
+This module decides, for a single centre of rotation ``r``, whether some
+support distribution on the support region ``S`` makes ``r`` the COR of a
+part pushed with a force of direction ``f`` at the contact ``c``. It is the
+independent test oracle for the closed-form disk locus and the engine of the
+polygon-support locus (:mod:`primitives.polygon_locus`).
+
+Exact reduction (see ``cor-locus-notes.md``, "Exact reduction")
+---------------------------------------------------------------
+A rotation about ``r`` with sense ``s`` slides the support point ``w`` along
+``v(w) = s perp(w - r)/|w - r|``; quasi-static balance (Part 2, section 2,
+the frictionless locus used for eq. 1) reads
+
+    (f, c x f) = lam * sum_w p(w) (v(w), w x v(w)),     sum_w p(w) w = 0,
+
+with loads ``p >= 0`` and ``lam > 0``. Taking moments about ``r`` forces
+``s = sign((c - r) x f)``. Along a ray from ``r`` the map
+``w -> (w, v(w), w x v(w))`` is affine in the distance, so the load of any
+point of ``S`` splits exactly onto the two ends of its chord. The ends are
+boundary points of ``S`` or -- when ``r`` lies in ``S`` -- the COR itself,
+where a point mass ``q`` does not move and its static friction ``phi`` may
+point anywhere with ``|phi| <= q``. Membership is therefore the LP
+feasibility problem
+
+    A x = (0, 0, f, c x f),  x >= 0,
+
+whose columns are ``(w_i; v_i; w_i x v_i)`` for boundary samples ``w_i`` and
+``(r; u_k; r x u_k)`` for ``u_k`` on a regular polygon inscribed in the unit
+circle plus ``u = 0`` (``lam`` is absorbed into ``x``).
+
+Error direction
+---------------
+Both discretisations (finitely many boundary samples, an inscribed friction
+polygon) shrink the cone of achievable wrenches, so the LP's feasible set is a
+*subset* of the true one: a feasible LP **proves** membership (the polished
+certificate of :func:`support_for_lp` replays it to 1e-9), an infeasible LP
+only says that ``r`` is outside or within the discretisation error of the
+boundary. The error is ``O(N^-2)`` in the sample spacing; samples are
+concentrated where the columns vary fastest, near the point of ``dS`` closest
+to ``r`` (uniform in the angle seen from ``r``), and a sample never sits
+*at* ``r`` (singular).
+
+References
+----------
+M. A. Peshkin and A. C. Sanderson, "The Motion of a Pushed, Sliding Object,
+Part 2: Contact Friction", CMU-RI-TR-86-7, 1986 (sections 2 and 3).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Optional, Sequence, Tuple
+
+import numpy as np
+from scipy.optimize import linprog, nnls
+
+from .errors import InputError
+from .geometry import Disk, as_support, check_point, circumradius, cross, perp
+
+__all__ = [
+    "LPSettings",
+    "lp_columns",
+    "lp_contains",
+    "lp_contains_many",
+    "support_for_lp",
+    "force_interval_lp",
+    "ForceInterval",
+    "LPCertificate",
+    "support_key",
+]
+
+DEFAULT_N_BOUNDARY = 96
+"""Boundary samples per family (uniform arc length + uniform angle seen from r)."""
+DEFAULT_N_FRICTION = 96
+"""Sides of the polygon inscribed in the unit circle for the COR point mass's friction
+(relative inward error ``1 - cos(pi/96) = 5.4e-4`` on the friction magnitude)."""
+
+
+@dataclass(frozen=True)
+class LPSettings:
+    """Discretisation of the membership LP.
+
+    Attributes
+    ----------
+    n_boundary : int
+        Samples of the support boundary in each of the two families (uniform
+        arc length, and uniform in the angle seen from ``r``).
+    n_friction : int
+        Sides of the inscribed polygon of COR-mass friction directions.
+    """
+
+    n_boundary: int = DEFAULT_N_BOUNDARY
+    n_friction: int = DEFAULT_N_FRICTION
+
+    def doubled(self) -> "LPSettings":
+        return LPSettings(2 * self.n_boundary, 2 * self.n_friction)
+
+
+# ----------------------------------------------------------------- supports
+def support_key(support) -> tuple:
+    """A hashable key for a validated support (used for caching)."""
+    if isinstance(support, Disk):
+        return ("disk", float(support.radius))
+    coords = np.asarray(support.exterior.coords, dtype=float)[:-1]
+    return ("polygon",) + tuple(map(tuple, np.round(coords, 15).tolist()))
+
+
+def _support_from_key(key):
+    if key[0] == "disk":
+        return Disk(key[1])
+    from shapely.geometry import Polygon
+
+    return Polygon(key[1:])
+
+
+def _inside_support(support, r: np.ndarray) -> bool:
+    if isinstance(support, Disk):
+        return float(np.hypot(*r)) <= support.radius
+    import shapely
+
+    return bool(shapely.intersects_xy(support, float(r[0]), float(r[1])))
+
+
+def _disk_samples(a: float, r: np.ndarray, n: int) -> np.ndarray:
+    psi = (np.arange(n) + 0.5) * (2 * math.pi / n)
+    pts = [a * np.column_stack([np.cos(psi), np.sin(psi)])]
+    rho = float(np.hypot(*r))
+    if rho < a:
+        th = np.arange(n) * (2 * math.pi / n) + math.atan2(-r[1], -r[0])
+        u = np.column_stack([np.cos(th), np.sin(th)])
+        ru = u @ r
+        t = -ru + np.sqrt(np.maximum(ru * ru - rho * rho + a * a, 0.0))
+        pts.append(r + t[:, None] * u)
+    elif rho > 0:
+        half = math.asin(min(1.0, a / rho))
+        base = math.atan2(-r[1], -r[0])
+        th = base + half * (np.arange(n) + 0.5 - n / 2) / (n / 2)
+        u = np.column_stack([np.cos(th), np.sin(th)])
+        ru = u @ r
+        disc = np.sqrt(np.maximum(ru * ru - rho * rho + a * a, 0.0))
+        pts.append(r + (-ru - disc)[:, None] * u)
+        pts.append(r + (-ru + disc)[:, None] * u)
+    return np.vstack(pts)
+
+
+def _polygon_samples(coords: np.ndarray, r: np.ndarray, n: int) -> np.ndarray:
+    A = coords
+    B = np.roll(coords, -1, axis=0)
+    E = B - A
+    L = np.hypot(E[:, 0], E[:, 1])
+    per = L.sum()
+    out = [A]
+    # uniform in arc length
+    k = np.maximum(0, np.ceil(n * L / per).astype(int) - 1)
+    for i in np.nonzero(k)[0]:
+        t = np.arange(1, k[i] + 1) / (k[i] + 1)
+        out.append(A[i] + t[:, None] * E[i])
+    # uniform in the angle seen from r
+    da = A - r
+    db = B - r
+    dth = np.arctan2(cross(da, db), np.einsum("ij,ij->i", da, db))
+    th0 = np.arctan2(da[:, 1], da[:, 0])
+    k = np.maximum(0, np.ceil(n * np.abs(dth) / (2 * math.pi)).astype(int) - 1)
+    for i in np.nonzero(k)[0]:
+        th = th0[i] + dth[i] * (np.arange(1, k[i] + 1) / (k[i] + 1))
+        u = np.column_stack([np.cos(th), np.sin(th)])
+        # r + t u = A + s E; crossing with u gives s = ((r - A) x u) / (E x u)
+        den = cross(np.broadcast_to(E[i], u.shape), u)
+        ok = np.abs(den) > 1e-300
+        s = cross(np.broadcast_to(r - A[i], u[ok].shape), u[ok]) / den[ok]
+        s = np.clip(s, 0.0, 1.0)
+        out.append(A[i] + s[:, None] * E[i])
+    return np.vstack(out)
+
+
+def boundary_samples(support, r, n: int) -> np.ndarray:
+    """Sample points of ``dS`` for the LP at COR ``r`` (never within 1e-12 of ``r``)."""
+    r = np.asarray(r, dtype=float)
+    if isinstance(support, Disk):
+        pts = _disk_samples(support.radius, r, n)
+    else:
+        pts = _polygon_samples(np.asarray(support.exterior.coords, dtype=float)[:-1], r, n)
+    scale = circumradius(support)
+    d = np.hypot(pts[:, 0] - r[0], pts[:, 1] - r[1])
+    return pts[d > 1e-12 * scale]
+
+
+def _friction_dirs(k: int) -> np.ndarray:
+    th = np.arange(k) * (2 * math.pi / k)
+    return np.vstack([np.column_stack([np.cos(th), np.sin(th)]), [[0.0, 0.0]]])
+
+
+def lp_columns(support, r, sense: int, settings: LPSettings = LPSettings()):
+    """The LP matrix at COR ``r`` with rotation sense ``sense``.
+
+    Returns
+    -------
+    A : (5, m) ndarray
+        Rows: centroid x, centroid y, force x, force y, moment about the CM.
+    points : (m, 2) ndarray
+        Support point of each column (``r`` for COR-mass columns).
+    fric : (m, 2) ndarray
+        Friction direction ``u_k`` of COR-mass columns, NaN for boundary columns.
+    """
+    r = np.asarray(r, dtype=float)
+    w = boundary_samples(support, r, settings.n_boundary)
+    d = w - r
+    nd = np.hypot(d[:, 0], d[:, 1])
+    v = sense * perp(d) / nd[:, None]
+    mom = cross(w, v)
+    cols = [np.column_stack([w, v, mom])]
+    pts = [w]
+    fric = [np.full_like(w, np.nan)]
+    if _inside_support(support, r):
+        u = _friction_dirs(settings.n_friction)
+        cols.append(np.column_stack([np.tile(r, (len(u), 1)), u, cross(np.tile(r, (len(u), 1)), u)]))
+        pts.append(np.tile(r, (len(u), 1)))
+        fric.append(u)
+    return np.vstack(cols).T, np.vstack(pts), np.vstack(fric)
+
+
+def _validate(contact, force_dir, support):
+    c = check_point(contact, "contact")
+    f = check_point(force_dir, "force_dir")
+    nf = float(np.hypot(*f))
+    if nf == 0.0:
+        raise InputError("force_dir", "must be a non-zero vector")
+    support = as_support(support, "support")
+    scale = circumradius(support)
+    if float(np.hypot(*c)) <= 1e-12 * scale:
+        raise InputError("contact", "the contact point must not be at the centre of mass")
+    return c, f / nf, support
+
+
+def _sense(c, f, r) -> int:
+    m = float(cross(c - r, f))
+    return 0 if m == 0.0 else (1 if m > 0 else -1)
+
+
+def _solve_membership(c, f, support, r, settings):
+    s = _sense(c, f, r)
+    if s == 0:
+        return None, s, None
+    A, pts, fric = lp_columns(support, r, s, settings)
+    b = np.array([0.0, 0.0, f[0], f[1], float(cross(c, f))])
+    res = linprog(np.zeros(A.shape[1]), A_eq=A, b_eq=b, bounds=(0, None), method="highs")
+    if res.status != 0:
+        return None, s, None
+    return res.x, s, (A, b, pts, fric)
+
+
+@lru_cache(maxsize=65536)
+def _contains_cached(c, f, skey, r, settings) -> bool:
+    x, _, _ = _solve_membership(np.array(c), np.array(f), _support_from_key(skey), np.array(r), settings)
+    return x is not None
+
+
+def lp_contains(contact, force_dir, support, r, n_boundary: int = DEFAULT_N_BOUNDARY,
+                n_friction: int = DEFAULT_N_FRICTION) -> bool:
+    """Whether the discretised LP proves ``r`` in {COR}_f.
+
+    Parameters
+    ----------
+    contact : (2,) array_like
+        Contact point ``c`` relative to the CM.
+    force_dir : (2,) array_like
+        Direction of the pushing force (normalised here).
+    support : Disk or polygon
+        Support region containing the CM.
+    r : (2,) array_like
+        Candidate COR.
+    n_boundary, n_friction : int
+        Discretisation (see :class:`LPSettings`).
+
+    Returns
+    -------
+    bool
+        True only if a support distribution was found (exact up to the LP's
+        1e-9 feasibility tolerance, see :func:`support_for_lp`). The error is
+        inward only: False may be returned for points within the
+        discretisation error inside the boundary.
+
+    Raises
+    ------
+    InputError
+        Non-finite input, zero force, contact at the CM, CM outside support.
+
+    Example
+    -------
+    >>> from primitives.geometry import Disk
+    >>> lp_contains((-0.5, -0.5), (0.0, 1.0), Disk(1.0), (0.0, 0.0))
+    True
+    >>> lp_contains((-0.5, -0.5), (0.0, 1.0), Disk(1.0), (5.0, 0.0))
+    False
+    """
+    c, f, support = _validate(contact, force_dir, support)
+    r = check_point(r, "r")
+    return _contains_cached(tuple(c), tuple(f), support_key(support), tuple(r),
+                            LPSettings(int(n_boundary), int(n_friction)))
+
+
+def lp_contains_many(contact, force_dir, support, points, n_boundary: int = DEFAULT_N_BOUNDARY,
+                     n_friction: int = DEFAULT_N_FRICTION) -> np.ndarray:
+    """Vectorised :func:`lp_contains` over an (n, 2) array of CORs (one LP each)."""
+    c, f, support = _validate(contact, force_dir, support)
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    if not np.all(np.isfinite(pts)):
+        raise InputError("points", "must be finite")
+    settings = LPSettings(int(n_boundary), int(n_friction))
+    key = support_key(support)
+    return np.array([_contains_cached(tuple(c), tuple(f), key, tuple(p), settings) for p in pts], dtype=bool)
+
+
+# ------------------------------------------------------------ certificates
+@dataclass(frozen=True)
+class LPCertificate:
+    """A support distribution making ``r`` the COR (same fields as ``cor_locus.SupportCertificate``).
+
+    ``loads`` and ``cor_mass`` sum to 1; the balance is
+    ``(f, c x f) = lam * (sum_i loads_i (v_i, w_i x v_i) + (cor_friction, r x cor_friction))``
+    and ``sum_i loads_i w_i + cor_mass r = 0``; ``residual`` is the largest
+    absolute error of these five equations.
+    """
+
+    points: np.ndarray
+    loads: np.ndarray
+    cor_mass: float
+    cor_friction: np.ndarray
+    sense: int
+    lam: float
+    residual: float
+
+
+def _certificate_class():
+    try:
+        from .cor_locus import SupportCertificate  # the shared type, when available
+        return SupportCertificate
+    except Exception:  # pragma: no cover - cor_locus absent or without the type
+        return LPCertificate
+
+
+def _balance_residual(c, f, r, s, pts, loads, q, phi, lam) -> float:
+    d = pts - r
+    v = s * perp(d) / np.hypot(d[:, 0], d[:, 1])[:, None]
+    force = loads @ v + phi
+    mom = float(loads @ cross(pts, v)) + float(cross(r, phi))
+    cen = loads @ pts + q * r
+    F = np.array([f[0], f[1], float(cross(c, f))])
+    return float(max(np.max(np.abs(cen)), np.max(np.abs(lam * np.append(force, mom) - F))))
+
+
+def _polish(A, b, x):
+    """Re-solve the equalities on the active columns by non-negative least squares."""
+    tol = 1e-10 * max(1.0, float(np.max(x)))
+    act = np.nonzero(x > tol)[0]
+    best = x
+    for thr in (tol, 0.0):
+        act = np.nonzero(x > thr)[0] if thr > 0 else np.argsort(-x)[: max(len(act), 5)]
+        sol, _ = nnls(A[:, act], b, maxiter=50 * len(act) + 50)
+        y = np.zeros_like(x)
+        y[act] = sol
+        if np.max(np.abs(A @ y - b)) <= np.max(np.abs(A @ best - b)):
+            best = y
+        if np.max(np.abs(A @ best - b)) < 1e-13:
+            break
+    return best
+
+
+def support_for_lp(locus_or_params, r, n_boundary: int = DEFAULT_N_BOUNDARY,
+                   n_friction: int = DEFAULT_N_FRICTION):
+    """A polished support distribution making ``r`` the COR of {COR}_f.
+
+    Parameters
+    ----------
+    locus_or_params : CORLocus or tuple
+        A locus (anything with ``contact``, ``force_dir``, ``support``) or a
+        tuple ``(contact, force_dir, support)``.
+    r : (2,) array_like
+        The COR to certify.
+    n_boundary, n_friction : int
+        Initial discretisation; it is refined (x4, twice) before giving up.
+
+    Returns
+    -------
+    SupportCertificate
+        ``points (k, 2)`` on ``dS``, ``loads (k,)``, ``cor_mass``,
+        ``cor_friction (2,)`` (``|cor_friction| <= cor_mass``), ``sense``,
+        ``lam`` and ``residual`` (<= 1e-9 after polishing: the LP solution's
+        active columns are re-solved by non-negative least squares).
+
+    Raises
+    ------
+    InputError
+        If ``r`` is not proven to be in the locus (outside, on the force line,
+        or within the discretisation error of the boundary), or if the
+        balance cannot be polished to 1e-9.
+
+    Example
+    -------
+    >>> from primitives.geometry import Disk
+    >>> cert = support_for_lp(((-0.5, -0.5), (0.0, 1.0), Disk(1.0)), (0.3, -0.2))
+    >>> bool(cert.residual <= 1e-9 and abs(cert.loads.sum() + cert.cor_mass - 1) < 1e-12)
+    True
+    """
+    if isinstance(locus_or_params, tuple):
+        contact, force_dir, support = locus_or_params
+    else:
+        contact, force_dir, support = locus_or_params.contact, locus_or_params.force_dir, locus_or_params.support
+    c, f, support = _validate(contact, force_dir, support)
+    r = check_point(r, "r")
+    settings = LPSettings(int(n_boundary), int(n_friction))
+    for _ in range(3):
+        x, s, data = _solve_membership(c, f, support, r, settings)
+        if x is not None:
+            break
+        settings = LPSettings(4 * settings.n_boundary, 4 * settings.n_friction)
+    if x is None:
+        why = "it lies on the force line" if s == 0 else "no support distribution found"
+        raise InputError("r", f"{r.tolist()} is not in the COR locus ({why})")
+    A, b, pts, fric = data
+    x = _polish(A, b, x)
+    keep = x > 0
+    is_cor = ~np.isnan(fric[:, 0])
+    lam = float(x.sum())
+    xb = x[keep & ~is_cor] / lam
+    q = float(x[keep & is_cor].sum()) / lam
+    phi = (x[keep & is_cor] @ fric[keep & is_cor]) / lam if np.any(keep & is_cor) else np.zeros(2)
+    P = pts[keep & ~is_cor]
+    res = _balance_residual(c, f, r, s, P, xb, q, phi, lam)
+    if not res <= 1e-9:
+        raise InputError("r", f"{r.tolist()}: certificate balances only to {res:.3g} (> 1e-9); "
+                              "the COR is too close to the locus boundary")
+    cls = _certificate_class()
+    return cls(points=P, loads=xb, cor_mass=q, cor_friction=np.asarray(phi, dtype=float), sense=s, lam=lam,
+               residual=res)
+
+
+# --------------------------------------------------------- force interval
+@dataclass(frozen=True)
+class ForceInterval:
+    """Force directions ``f`` (angles, radians) for which ``r`` is in {COR}_f with sense ``sense``.
+
+    The set is the closed angular interval ``[lo, hi]`` (``hi - lo < pi``),
+    contained in the open half-plane ``sense * (c - r) x f > 0``. Endpoints at
+    ``mid -/+ pi/2`` are open (the force line would pass through ``r``). The
+    set for the opposite sense is the antipodal interval ``[lo + pi, hi + pi]``
+    (reversing every load's sliding direction negates every wrench).
+
+    Attributes
+    ----------
+    r : (2,) ndarray
+    sense : int
+    lo, hi : float
+        Interval ends (``hi >= lo``), NaN when empty.
+    feasible : bool
+        False when no force direction makes ``r`` a COR of this sense.
+    mid : float
+        Angle of the reference direction ``sense * perp(c - r)`` (inside the half-plane).
+    message : str
+    """
+
+    r: np.ndarray
+    sense: int
+    lo: float
+    hi: float
+    feasible: bool
+    mid: float
+    message: str = ""
+
+    def margin(self, phi: float) -> float:
+        """Signed angular distance of ``phi`` inside the interval (negative outside)."""
+        if not self.feasible:
+            return -math.pi
+        d = (phi - self.mid + math.pi) % (2 * math.pi) - math.pi
+        return min(d - (self.lo - self.mid), (self.hi - self.mid) - d)
+
+    def contains(self, phi: float, tol: float = 0.0) -> bool:
+        return self.margin(phi) >= -tol
+
+
+def _interval_lp(c, support, r, s, settings, which):
+    """One side of the force interval: min (which=-1) or max (+1) of b with f = e1 + b e2."""
+    d = c - r
+    nd = float(np.hypot(*d))
+    e1 = s * perp(d) / nd
+    e2 = perp(e1)
+    A, pts, fric = lp_columns(support, r, s, settings)
+    col_b = -np.array([0.0, 0.0, e2[0], e2[1], float(cross(c, e2))])
+    Aeq = np.column_stack([A, col_b])
+    beq = np.array([0.0, 0.0, e1[0], e1[1], float(cross(c, e1))])
+    cost = np.zeros(Aeq.shape[1])
+    cost[-1] = -which
+    bounds = [(0, None)] * A.shape[1] + [(None, None)]
+    res = linprog(cost, A_eq=Aeq, b_eq=beq, bounds=bounds, method="highs")
+    mid = math.atan2(e1[1], e1[0])
+    if res.status == 2:
+        return None, mid
+    if res.status == 3:  # unbounded: the interval reaches the force line through r (open end)
+        return which * math.pi / 2, mid
+    if res.status != 0:
+        raise RuntimeError(f"force interval LP failed: {res.message}")
+    return math.atan(res.x[-1]), mid
+
+
+def force_interval_lp(contact, support, r, sense: Optional[int] = None,
+                      n_boundary: int = DEFAULT_N_BOUNDARY, n_friction: int = DEFAULT_N_FRICTION,
+                      sides: Sequence[int] = (-1, 1)) -> ForceInterval:
+    """The interval of force directions for which ``r`` is a COR (two linear-fractional LPs).
+
+    For fixed ``r`` and sense ``s`` the achievable wrenches form a convex cone
+    ``K``; the wrenches of a unit force at ``c`` form the plane
+    ``{(f, c x f)}``, and ``r`` is in {COR}_f iff ``(f, c x f)`` lies in ``K``.
+    Writing ``f = e1 + b e2`` with ``e1 = s perp(c - r)/|c - r|`` and
+    ``e2 = perp(e1)`` (every such ``f`` has ``s (c - r) x f = |c - r| > 0``),
+    the angle ``atan2(e1) + atan(b)`` is a monotone function of ``b``, and the
+    extremes of ``b`` are two LPs (the Charnes-Cooper form of the
+    linear-fractional angle parametrisation).
+
+    Parameters
+    ----------
+    contact : (2,) array_like
+    support : Disk or polygon
+    r : (2,) array_like
+    sense : {+1, -1}, optional
+        Rotation sense; default +1 (counter-clockwise). The interval for the
+        other sense is antipodal.
+    n_boundary, n_friction : int
+        Discretisation; the interval errs inward (it is a subset of the true one).
+    sides : sequence of {-1, +1}
+        Which ends to compute (both by default); an end not computed is reported
+        as the open limit ``mid -/+ pi/2``.
+
+    Returns
+    -------
+    ForceInterval
+
+    Raises
+    ------
+    InputError
+        Bad input, contact at the CM, or ``r`` at the contact.
+
+    Example
+    -------
+    >>> import math
+    >>> from primitives.geometry import Disk
+    >>> fi = force_interval_lp((-0.5, -0.5), Disk(1.0), (0.0, 0.0), sense=-1)
+    >>> fi.contains(math.pi / 2)   # pushing along +y at (-0.5, -0.5) turns the disk clockwise
+    True
+    """
+    c, _, support = _validate(contact, (1.0, 0.0), support)
+    r = check_point(r, "r")
+    s = 1 if sense is None else int(sense)
+    if s not in (1, -1):
+        raise InputError("sense", f"must be +1 or -1, got {sense!r}")
+    if float(np.hypot(*(c - r))) <= 1e-12 * circumradius(support):
+        raise InputError("r", "the COR must not be at the contact point")
+    settings = LPSettings(int(n_boundary), int(n_friction))
+    ends = {}
+    mid = 0.0
+    for which in (-1, 1):
+        if which not in sides:
+            ends[which] = which * math.pi / 2
+            continue
+        val, mid = _interval_lp(c, support, r, s, settings, which)
+        if val is None:
+            return ForceInterval(r, s, math.nan, math.nan, False, mid, "no force direction makes r a COR")
+        ends[which] = val
+    d = c - r
+    mid = math.atan2(*(s * perp(d))[::-1])
+    return ForceInterval(r, s, mid + ends[-1], mid + ends[1], True, mid, "")
