@@ -155,9 +155,9 @@ class FenceGeometry:
     lengths : ndarray (n,)
         Hull edge lengths.
     psi_a, psi_b : ndarray (n,)
-        For hull edge ``j`` lying flush on the fence: the angle from the edge's
-        inward normal ... more precisely ψ of its first vertex (``psi_a``) and
-        of its last vertex (``psi_b``), ``psi_a < psi_b``. The foot of the
+        For hull edge ``j`` lying flush on the fence: ψ (see :func:`psi`) of its
+        first vertex (``psi_a``) and of its last vertex (``psi_b``), i.e. the
+        angle from the edge's outward normal to the vertex; ``psi_a < psi_b``. The foot of the
         perpendicular from the CM lies inside the edge iff ``psi_a ≤ 0 ≤ psi_b``.
     radius : float
         Circumscribed radius about the CM.
@@ -255,7 +255,7 @@ def fence_geometry(part, cm=None) -> FenceGeometry:
     >>> g = fence_geometry([(0, 0), (2, 0), (2, 1), (0, 1)])
     >>> g.n, g.cm
     (4, (1.0, 0.5))
-    >>> g.heights.tolist()
+    >>> g.heights.round(12).tolist()
     [1.0, 0.5, 1.0, 0.5]
     """
     if isinstance(part, FenceGeometry):
@@ -312,9 +312,8 @@ def contact_index(part, theta, alpha, cm=None) -> np.ndarray:
 
     Closed form: the contact is the hull vertex whose normal cone contains the
     direction ``-n̂`` expressed in the part frame, at angle ``α + π/2 - θ``.
-    When an edge is exactly flush (``θ`` on a breakpoint) the edge's first
-    vertex (its clockwise end in the fence frame... i.e. hull vertex ``j`` of
-    edge ``j``) is returned.
+    When hull edge ``j`` is exactly flush (``θ`` on a breakpoint) its first
+    vertex, hull vertex ``j``, is returned.
     """
     g = fence_geometry(part, cm)
     alpha = check_fence_angle(alpha)
