@@ -1,0 +1,562 @@
+"""Instantaneous quasi-static motion of a pushed part, batched over many worlds.
+
+This module is the simulator's mechanics. It is derived here from first
+principles and shares no code with :mod:`primitives` (the bounds it attacks).
+
+Model
+-----
+A rigid part slides on a table. Its weight rests on ``k`` support points
+``w_i`` (part frame, CM at the origin, axes aligned with the world) with loads
+``p_i >= 0``. Coulomb friction with the table opposes the sliding direction at
+every support point: a point moving with velocity ``v_i`` receives the force
+``-mu_s p_i v_i/|v_i|`` (eq. set of Peshkin & Sanderson, section 2). A pusher
+touches the part at the contact point ``c`` with inward normal ``n`` (the
+direction in which the pusher can push) and moves with velocity ``v_p``; the
+contact has Coulomb friction ``mu`` (``nu = atan(mu)``, eq. 3).
+
+Write the twist by the velocity ``v_c`` of the part's material point at ``c``
+and its angular velocity ``omega``: ``v_i = v_c + omega perp(w_i - c)``. The
+table's dissipation ``D(v_c, omega) = sum_i p_i |v_i|`` is convex and positively
+homogeneous, and quasi-static balance with an applied force ``F`` at ``c`` is the
+optimality condition of a dissipation minimum (maximum dissipation):
+
+* the force balance is ``F = mu_s sum_i p_i v_i/|v_i|`` (the gradient of ``D``
+  with respect to ``v_c``), and
+* the moment balance about ``c`` is ``0 = dD/domega = sum_i p_i perp(w_i - c)
+  . v_i/|v_i|``.
+
+Let ``h(v_c) = min_omega D(v_c, omega)``: it is convex (a partial minimum of a
+convex function over an affine fibre) and homogeneous, so it is the support
+function of a symmetric convex set ``K`` of contact forces, and ``F(v_c) =
+grad h`` is the point of ``K`` whose outward normal is ``v_c``. As the
+direction of ``v_c`` turns counter-clockwise the polar angle of ``F(v_c)``
+turns counter-clockwise too (monotone), so the contact mode is unique:
+
+* **stick** (``v_c = v_p``): valid when the angle between ``F(v_p)`` and ``n``
+  lies in ``[-nu, nu]`` (the friction cone of section 3.2);
+* otherwise **slip**: the force lies on the violated edge of the cone, at
+  angle ``+nu`` or ``-nu`` from ``n`` (section 3.4), and the twist is the
+  minimiser of ``D`` subject to ``F . v_c = 1`` rescaled so that the normal
+  velocity of the contact equals the pusher's, ``n . v_c = n . v_p``.
+  Monotonicity makes the contact slip against the friction force.
+
+The stick problem is one-dimensional and convex in ``omega``; it is solved by a
+safeguarded Newton iteration inside a bracket (bisection when Newton leaves
+it), so kinks of ``D`` (the COR at a support point) are handled exactly. The
+slip problem is two-dimensional and convex; it is solved by iteratively
+re-weighted least squares (a majorise-minimise scheme, monotone) polished by
+Newton steps, and the only non-smooth minimisers -- the COR exactly at a
+support point ``w_j``, where static friction at ``w_j`` takes any value of norm
+``<= p_j`` (see ``cor-locus-notes.md``) -- are detected by an exact
+sub-gradient test.
+
+Contact modes follow the paper's sketch frame (pusher moving along +x): the
+part *slips up* when its contact point moves to the left of the pusher's
+motion relative to the pusher (``cross(v_p, v_c - v_p) > 0``), *slips down*
+otherwise.
+"""
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Mode", "Motion", "solve_motion", "cor_of_twist"]
+
+
+class Mode(enum.IntEnum):
+    """Contact mode at the pusher."""
+
+    STICK = 0
+    SLIP_UP = 1
+    SLIP_DOWN = 2
+    SEPARATE = 3
+
+
+@dataclass(frozen=True)
+class Motion:
+    """Result of :func:`solve_motion` (one row per world).
+
+    Attributes
+    ----------
+    twist : (N, 3) ndarray
+        ``(vx, vy, omega)``: velocity of the CM and angular velocity, per unit
+        of pusher speed. Zero rows where the pusher separates.
+    v_contact : (N, 2) ndarray
+        Velocity of the part's material point at the contact.
+    mode : (N,) int ndarray of :class:`Mode`
+    cor : (N, 2) ndarray
+        Centre of rotation relative to the CM (``inf`` for pure translation).
+    force : (N, 2) ndarray
+        Force of the pusher on the part, in units of ``mu_s`` times the weight.
+    converged : (N,) bool ndarray
+        False where the iteration did not reach its tolerance.
+    residual : (N,) ndarray
+        Optimality residual (relative; around 1e-12 when converged).
+    """
+
+    twist: np.ndarray
+    v_contact: np.ndarray
+    mode: np.ndarray
+    cor: np.ndarray
+    force: np.ndarray
+    converged: np.ndarray
+    residual: np.ndarray
+
+
+def _perp(v):
+    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
+
+
+def _cross(a, b):
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def cor_of_twist(twist: np.ndarray) -> np.ndarray:
+    """COR (relative to the CM) of CM twists ``(vx, vy, omega)``; ``inf`` for translations.
+
+    The velocity of the point ``r`` is ``v + omega perp(r)``; it vanishes at
+    ``r = perp(v)/omega``.
+    """
+    twist = np.asarray(twist, dtype=float)
+    v = twist[..., :2]
+    w = twist[..., 2:3]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = _perp(v) / w
+    r = np.where(np.abs(w) > 1e-300, r, np.inf)
+    return r
+
+
+# ---------------------------------------------------------------------------------- stick
+def _stick(W, P, c, vp, tol=1e-13, maxit=200):
+    """Minimise ``sum p_i |vp + omega u_i|`` over omega, ``u_i = perp(w_i - c)``.
+
+    Returns omega, the friction force sum, the moment residual and a kink index
+    (or -1). Bracketed Newton on the monotone derivative.
+    """
+    U = _perp(W - c[:, None, :])                      # (N,k,2)
+    a = np.einsum("nki,nki->nk", U, U)                # |u|^2
+    b = np.einsum("nki,ni->nk", U, vp)                # u.vp
+    vv = np.einsum("ni,ni->n", vp, vp)[:, None]       # |vp|^2
+    q = np.abs(_cross(U, vp[:, None, :]))             # |u x vp|
+    scale = np.sqrt(np.max(a, axis=1))                # largest |w - c|
+    N = len(c)
+
+    def deriv(om):
+        om = om[:, None]
+        s2 = np.maximum(vv + 2 * om * b + om * om * a, 0.0)
+        s = np.sqrt(s2)
+        num = b + om * a
+        with np.errstate(divide="ignore", invalid="ignore"):
+            g = np.where(s > 0, num / s, 0.0)
+            h = np.where(s > 0, q * q / (s * s2), 0.0)
+        return np.sum(P * g, axis=1), np.sum(P * h, axis=1)
+
+    # bracket: D'(omega) -> +/- sum p|u| as omega -> +/- inf
+    speed = np.sqrt(vv[:, 0])
+    lo = -speed / (1e-3 * scale)
+    hi = speed / (1e-3 * scale)
+    for _ in range(40):
+        glo, _ = deriv(lo)
+        ghi, _ = deriv(hi)
+        bad_lo = glo > 0
+        bad_hi = ghi < 0
+        if not (bad_lo.any() or bad_hi.any()):
+            break
+        lo = np.where(bad_lo, lo * 16, lo)
+        hi = np.where(bad_hi, hi * 16, hi)
+    om = np.zeros(N)
+    active = np.ones(N, dtype=bool)
+    dx_old = hi - lo
+    for _ in range(maxit):
+        g, h = deriv(om)
+        lo = np.where(g < 0, om, lo)
+        hi = np.where(g > 0, om, hi)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(h > 0, -g / h, np.nan)
+        new = om + step
+        # rtsafe rule: bisect when Newton leaves the bracket or does not halve the step
+        out = ~np.isfinite(new) | (new <= lo) | (new >= hi) | (np.abs(step) > 0.5 * np.abs(dx_old))
+        new = np.where(out, 0.5 * (lo + hi), new)
+        dx_old = np.where(out, 0.5 * (hi - lo), step)
+        width = hi - lo
+        done = (np.abs(g) <= tol * np.sum(P * np.sqrt(a), axis=1)) | (width <= 4e-16 * (np.abs(om) + speed / scale))
+        active = ~done
+        om = np.where(active, new, om)
+        if not active.any():
+            break
+    # force, with the static friction of a support point the COR sits on (a kink)
+    Vi = vp[:, None, :] + om[:, None, None] * U
+    s = np.linalg.norm(Vi, axis=2)
+    kink_tol = 1e-9 * speed[:, None]
+    at = s <= kink_tol
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vhat = np.where(at[..., None], 0.0, Vi / s[..., None])
+    F = np.einsum("nk,nki->ni", P, vhat)
+    mres = np.einsum("nk,nki,nki->n", P, U, vhat)   # moment residual without the kink point
+    kink = np.where(at.any(axis=1), np.argmax(at, axis=1), -1)
+    return om, F, mres, kink, U, scale, active
+
+
+# ---------------------------------------------------------------------------------- slip
+def _sym2_eig(H):
+    """Eigen-decomposition of symmetric 2x2 matrices (N,2,2) -> (vals (N,2), vecs (N,2,2) columns)."""
+    a, b, d = H[:, 0, 0], H[:, 0, 1], H[:, 1, 1]
+    m = 0.5 * (a + d)
+    r = np.hypot(0.5 * (a - d), b)
+    vals = np.stack([m - r, m + r], axis=1)
+    th = 0.5 * np.arctan2(2 * b, a - d)          # angle of the eigenvector of the larger value
+    c, s = np.cos(th), np.sin(th)
+    vecs = np.empty_like(H)
+    vecs[:, 0, 1], vecs[:, 1, 1] = c, s          # larger
+    vecs[:, 0, 0], vecs[:, 1, 0] = -s, c         # smaller
+    return vals, vecs
+
+
+def _inv2(M):
+    det = M[:, 0, 0] * M[:, 1, 1] - M[:, 0, 1] * M[:, 1, 0]
+    inv = np.empty_like(M)
+    inv[:, 0, 0] = M[:, 1, 1]
+    inv[:, 1, 1] = M[:, 0, 0]
+    inv[:, 0, 1] = -M[:, 0, 1]
+    inv[:, 1, 0] = -M[:, 1, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return inv / det[:, None, None], det
+
+
+def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
+    """Minimise ``D(z) = sum p_i |f + tau g + omega u_i|`` over ``z = (tau, omega)``; ``g = perp(f)``.
+
+    IRLS start, then Newton steps in which the term of the support point nearest
+    to rest (the candidate kink ``j``) is kept exact: with ``y = v_j`` the model
+    ``p_j |y| + b.y + y^T H y / 2`` is minimised exactly (``y = 0`` when
+    ``|b| <= p_j``, else ``y = -(H + lambda I)^-1 b`` with ``lambda |y| = p_j``,
+    a monotone scalar equation), followed by a backtracking line search on the
+    true ``D``. This converges quadratically both to smooth minimisers and to
+    minimisers at (or arbitrarily near) a support point.
+
+    Returns ``v_c = f + tau g``, ``omega``, the friction sum, a convergence flag
+    and the final relative optimality residual.
+    """
+    N, k, _ = W.shape
+    g = _perp(f)
+    U = _perp(W - c[:, None, :])                     # (N,k,2)
+    un = np.linalg.norm(U, axis=2)
+    pscale = np.maximum(np.sum(P * un, axis=1), 1e-300)
+    gu = np.einsum("ni,nki->nk", g, U)               # g.u_i
+    fu = np.einsum("ni,nki->nk", f, U)               # f.u_i
+    uu = un * un
+    idx = np.arange(N)
+
+    def vel(tau, om):
+        return f[:, None, :] + tau[:, None, None] * g[:, None, :] + om[:, None, None] * U
+
+    def dval(tau, om):
+        return np.sum(P * np.linalg.norm(vel(tau, om), axis=2), axis=1)
+
+    tau = np.zeros(N)
+    om = np.zeros(N)
+    for _ in range(iters_irls):
+        s = np.linalg.norm(vel(tau, om), axis=2)
+        wgt = P / np.maximum(s, 1e-9)
+        # normal equations of  sum w |f + tau g + om u|^2 ; g.f = 0, |g| = 1
+        m11 = np.sum(wgt, axis=1)
+        m12 = np.sum(wgt * gu, axis=1)
+        m22 = np.sum(wgt * uu, axis=1)
+        r1 = np.zeros(N)
+        r2 = -np.sum(wgt * fu, axis=1)
+        det = m11 * m22 - m12 * m12
+        det = np.where(np.abs(det) > 1e-300, det, 1e-300)
+        tau = (m22 * r1 - m12 * r2) / det
+        om = (m11 * r2 - m12 * r1) / det
+    D = dval(tau, om)
+    conv = np.zeros(N, dtype=bool)
+    res = np.full(N, np.inf)
+    stuck = np.zeros(N, dtype=bool)
+    jstar = np.zeros(N, dtype=int)
+    phi_j = np.zeros((N, 2))
+    act = np.ones(N, dtype=bool)
+    for _ in range(iters_newton):
+        ia = np.nonzero(act)[0]
+        if ia.size == 0:
+            break
+        Pa, Ua, fa, ga = P[ia], U[ia], f[ia], g[ia]
+        Vi = vel(tau[ia], om[ia])[...] if False else (fa[:, None, :] + tau[ia, None, None] * ga[:, None, :]
+                                                       + om[ia, None, None] * Ua)
+        s = np.linalg.norm(Vi, axis=2)
+        sw = np.where(Pa > 0, s, np.inf)
+        j = np.argmin(sw, axis=1)
+        na = ia.size
+        ra = np.arange(na)
+        mask = np.ones(Pa.shape, dtype=bool)
+        mask[ra, j] = False
+        sm = np.where(mask, np.maximum(s, 1e-300), 1.0)
+        vh = Vi / sm[..., None]
+        eh = _perp(vh)
+        q = np.stack([np.einsum("ni,nki->nk", ga, eh), np.einsum("nki,nki->nk", Ua, eh)], axis=-1)
+        gv = np.stack([np.einsum("ni,nki->nk", ga, vh), np.einsum("nki,nki->nk", Ua, vh)], axis=-1)
+        wm = np.where(mask, Pa / sm, 0.0)
+        gR = np.einsum("nk,nka->na", np.where(mask, Pa, 0.0), gv)
+        HR = np.einsum("nk,nka,nkb->nab", wm, q, q)
+        # kink term in y = v_j = f + B_j z, B_j = [g, u_j]
+        Bj = np.stack([ga, Ua[ra, j]], axis=-1)        # (na,2,2), columns g, u_j
+        Binv, det = _inv2(Bj)
+        okB = np.abs(det) > 1e-10 * un[ia].max(axis=1)
+        Binv = np.where(okB[:, None, None], Binv, 0.0)
+        yk = Vi[ra, j]
+        pj = Pa[ra, j]
+        BiT = np.swapaxes(Binv, 1, 2)
+        gt = np.einsum("nab,nb->na", BiT, gR)
+        Ht = np.einsum("nab,nbc,ncd->nad", BiT, HR, Binv)
+        bb = gt - np.einsum("nab,nb->na", Ht, yk)
+        bn = np.linalg.norm(bb, axis=1)
+        vals, vecs = _sym2_eig(Ht)
+        vals = np.maximum(vals, 0.0)
+        bp = np.einsum("nab,na->nb", vecs, bb)
+        zero = bn <= pj
+        # secular equation lambda |(H+lambda)^-1 b| = p_j
+        lo = np.zeros(na)
+        hi = np.where(bn > pj, pj * (vals[:, 1] + 1e-300) / np.maximum(bn - pj, 1e-300) * 2 + 1e-300, 1.0)
+        for _ in range(80):
+            mid = 0.5 * (lo + hi)
+            val = mid * np.sqrt((bp[:, 0] / (vals[:, 0] + mid)) ** 2 + (bp[:, 1] / (vals[:, 1] + mid)) ** 2)
+            big = val > pj
+            hi = np.where(big, mid, hi)
+            lo = np.where(big, lo, mid)
+        lam = 0.5 * (lo + hi)
+        yp = -bp / (vals + lam[:, None])
+        ynew = np.einsum("nab,nb->na", vecs, yp)
+        ynew = np.where(zero[:, None], 0.0, ynew)
+        dz_k = np.einsum("nab,nb->na", Binv, ynew - yk)
+        # plain Newton where the kink parametrisation is singular (w_j on the force line)
+        sfull = np.maximum(s, 1e-300)
+        vhf = Vi / sfull[..., None]
+        ehf = _perp(vhf)
+        qf = np.stack([np.einsum("ni,nki->nk", ga, ehf), np.einsum("nki,nki->nk", Ua, ehf)], axis=-1)
+        gf = np.einsum("nk,nka->na", Pa, np.stack([np.einsum("ni,nki->nk", ga, vhf),
+                                                   np.einsum("nki,nki->nk", Ua, vhf)], axis=-1))
+        Hf = np.einsum("nk,nka,nkb->nab", Pa / sfull, qf, qf)
+        Hf = Hf + (1e-14 * (Hf[:, 0, 0] + Hf[:, 1, 1]) + 1e-300)[:, None, None] * np.eye(2)
+        Hinv, _ = _inv2(Hf)
+        dz_n = -np.einsum("nab,nb->na", Hinv, gf)
+        dz = np.where(okB[:, None], dz_k, dz_n)
+        # optimality residual at the current point
+        gsub = gR + np.einsum("nba,nb->na", Bj, np.where((np.linalg.norm(yk, axis=1) > 0)[:, None],
+                                                         pj[:, None] * yk / np.maximum(np.linalg.norm(yk, axis=1), 1e-300)[:, None], 0.0))
+        r_smooth = np.linalg.norm(gsub, axis=1) / pscale[ia]
+        is_stuck_now = okB & zero & (np.linalg.norm(yk, axis=1) <= 1e-14)
+        r = np.where(is_stuck_now, 0.0, r_smooth)
+        done = r <= tol
+        # line search on the true dissipation
+        t = np.ones(na)
+        Da = D[ia]
+        for _ in range(40):
+            tn = tau[ia] + t * dz[:, 0]
+            on = om[ia] + t * dz[:, 1]
+            Dn = np.sum(Pa * np.linalg.norm(fa[:, None, :] + tn[:, None, None] * ga[:, None, :]
+                                            + on[:, None, None] * Ua, axis=2), axis=1)
+            worse = (Dn > Da * (1 + 1e-15)) & ~done
+            if not worse.any():
+                break
+            t = np.where(worse, 0.5 * t, t)
+        acc = ~done & (Dn <= Da * (1 + 1e-15))
+        tau[ia] = np.where(acc, tn, tau[ia])
+        om[ia] = np.where(acc, on, om[ia])
+        D[ia] = np.where(acc, Dn, Da)
+        # converged: optimal now, or the step no longer moves anything
+        stall = ~done & ((t < 1e-12) | (np.linalg.norm(t[:, None] * dz, axis=1) <= 1e-16 * (1 + np.abs(om[ia]) * un[ia].max(axis=1) + np.abs(tau[ia]))))
+        res[ia] = r
+        conv[ia] = done
+        # a step that landed exactly on the kink is recognised on the next pass
+        act[ia] = ~(done | stall)
+    # exact sub-gradient test at the nearest support point
+    Vi = vel(tau, om)
+    s = np.linalg.norm(Vi, axis=2)
+    j = np.argmin(np.where(P > 0, s, np.inf), axis=1)
+    Bj = np.stack([g, U[idx, j]], axis=-1)
+    Binv, det = _inv2(Bj)
+    okB = np.abs(det) > 1e-10 * un.max(axis=1)
+    Binv = np.where(okB[:, None, None], Binv, 0.0)
+    zj = -np.einsum("nab,nb->na", Binv, f)
+    Vj = vel(zj[:, 0], zj[:, 1])
+    sj = np.linalg.norm(Vj, axis=2)
+    mask = np.ones((N, k), dtype=bool)
+    mask[idx, j] = False
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vhj = np.where((mask & (sj > 0))[..., None], Vj / sj[..., None], 0.0)
+    gothers = np.stack([np.einsum("nk,nk->n", P, np.einsum("ni,nki->nk", g, vhj)),
+                        np.einsum("nk,nk->n", P, np.einsum("nki,nki->nk", U, vhj))], axis=-1)
+    pj = P[idx, j]
+    # B_j^T phi = -g_others  ->  phi = -B_j^{-T} g_others (the static friction at w_j)
+    phi = -np.einsum("nba,nb->na", Binv, gothers)
+    stuck = okB & (np.linalg.norm(phi, axis=1) <= pj * (1 + 1e-12)) & (pj > 0)
+    tau = np.where(stuck, zj[:, 0], tau)
+    om = np.where(stuck, zj[:, 1], om)
+    conv = conv | stuck
+    res = np.where(stuck, 0.0, res)
+    Vi = vel(tau, om)
+    s = np.linalg.norm(Vi, axis=2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vh = np.where((s > 0)[..., None], Vi / s[..., None], 0.0)
+    vh[idx[stuck], j[stuck]] = phi[stuck] / pj[stuck, None]
+    F = np.einsum("nk,nki->ni", P, vh)
+    v_c = f + tau[:, None] * g
+    return v_c, om, F, conv, res
+
+
+# ---------------------------------------------------------------------------------- driver
+def solve_motion(support_points, loads, contact, normal, pusher_velocity, mu, mu_s=1.0) -> Motion:
+    """Quasi-static instantaneous motion of N pushed parts (vectorised).
+
+    Parameters
+    ----------
+    support_points : (N, k, 2) array_like
+        Support points relative to the CM, world-aligned axes.
+    loads : (N, k) array_like
+        Non-negative loads (normalised here to sum 1 per world).
+    contact : (N, 2) array_like
+        Contact point relative to the CM.
+    normal : (N, 2) array_like
+        Unit inward contact normal (direction the pusher can push).
+    pusher_velocity : (N, 2) array_like
+        Velocity of the pusher's contact point.
+    mu : (N,) array_like or float
+        Pusher-part friction coefficient.
+    mu_s : float or (N,) array_like
+        Table friction; scales the reported force only.
+
+    Returns
+    -------
+    Motion
+
+    Raises
+    ------
+    primitives.errors.InputError
+        On inconsistent shapes, negative loads or friction, or zero total load.
+
+    Examples
+    --------
+    A symmetric two-point support pushed through its CM translates:
+
+    >>> import numpy as np
+    >>> m = solve_motion([[[-1, 0], [1, 0]]], [[0.5, 0.5]], [[0, -1]], [[0, 1]], [[0, 1]], 0.0)
+    >>> np.allclose(m.twist, [[0, 1, 0]])
+    True
+    """
+    from primitives.errors import InputError
+
+    W = np.asarray(support_points, dtype=float)
+    P = np.asarray(loads, dtype=float)
+    if W.ndim == 2:
+        W = W[None]
+    if P.ndim == 1:
+        P = P[None]
+    N, k = P.shape
+    if W.shape != (N, k, 2):
+        raise InputError("support_points", f"must have shape (N, k, 2) matching loads {P.shape}, got {W.shape}")
+    c = np.broadcast_to(np.asarray(contact, dtype=float), (N, 2)).copy()
+    n = np.broadcast_to(np.asarray(normal, dtype=float), (N, 2)).copy()
+    vp = np.broadcast_to(np.asarray(pusher_velocity, dtype=float), (N, 2)).copy()
+    mu = np.broadcast_to(np.asarray(mu, dtype=float), (N,)).copy()
+    mu_s = np.broadcast_to(np.asarray(mu_s, dtype=float), (N,))
+    for name, arr in (("support_points", W), ("loads", P), ("contact", c), ("normal", n),
+                      ("pusher_velocity", vp), ("mu", mu), ("mu_s", mu_s)):
+        if not np.all(np.isfinite(arr)):
+            raise InputError(name, "must be finite")
+    if np.any(P < 0):
+        raise InputError("loads", "must be non-negative")
+    tot = P.sum(axis=1)
+    if np.any(tot <= 0):
+        raise InputError("loads", "total load must be positive")
+    if np.any(mu < 0):
+        raise InputError("mu", "must be non-negative")
+    P = P / tot[:, None]
+    nn = np.linalg.norm(n, axis=1)
+    if np.any(nn <= 0):
+        raise InputError("normal", "must be non-zero")
+    n = n / nn[:, None]
+
+    twist = np.zeros((N, 3))
+    vc_out = np.zeros((N, 2))
+    force = np.zeros((N, 2))
+    mode = np.full(N, int(Mode.SEPARATE))
+    conv = np.ones(N, dtype=bool)
+    res = np.zeros(N)
+
+    vn = np.einsum("ni,ni->n", n, vp)
+    push = vn > 1e-14 * np.linalg.norm(vp, axis=1)
+    if push.any():
+        ii = np.nonzero(push)[0]
+        Wi, Pi, ci, ni, vpi, mui = W[ii], P[ii], c[ii], n[ii], vp[ii], mu[ii]
+        om, F, mres, kink, U, scale, act = _stick(Wi, Pi, ci, vpi)
+        ti = _perp(ni)
+        # static friction at a kink point: the moment fixes its component along u_j; the
+        # component across u_j (along v_p) is free within the disk of radius p_j.
+        has_k = kink >= 0
+        if has_k.any():
+            kk = np.nonzero(has_k)[0]
+            uj = U[kk, kink[kk]]
+            pj = Pi[kk, kink[kk]]
+            uu = np.einsum("ni,ni->n", uj, uj)
+            along = -mres[kk] / uu                       # phi . u_j / |u_j|^2 ... phi = along*u_j + beta*e
+            base = along[:, None] * uj
+            e = _perp(uj) / np.sqrt(uu)[:, None]
+            room2 = pj ** 2 - np.einsum("ni,ni->n", base, base)
+            room = np.sqrt(np.maximum(room2, 0.0))
+            # choose beta in [-room, room] to bring F's angle closest to the normal
+            Fb = F[kk] + base
+            fn = np.einsum("ni,ni->n", Fb, ni[kk])
+            en = np.einsum("ni,ni->n", e, ni[kk])
+            ft = np.einsum("ni,ni->n", Fb, ti[kk])
+            et = np.einsum("ni,ni->n", e, ti[kk])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                beta = np.where(np.abs(et) > 0, -ft / et, 0.0)
+            beta = np.clip(beta, -room, room)
+            F[kk] = Fb + beta[:, None] * e
+            del fn, en
+        # angle of F from n, measured through v_p (no wrap-around: both steps < 90 deg)
+        ang = np.arctan2(_cross(vpi, F), np.einsum("ni,ni->n", vpi, F)) + \
+            np.arctan2(_cross(ni, vpi), np.einsum("ni,ni->n", ni, vpi))
+        nu = np.arctan(mui)
+        stick = np.abs(ang) <= nu * (1 + 1e-12) + 1e-13
+        sv = vpi.copy()
+        som = om.copy()
+        sF = F.copy()
+        smode = np.full(len(ii), int(Mode.STICK))
+        sconv = ~act
+        sres = np.zeros(len(ii))
+        slip = ~stick
+        if slip.any():
+            jj = np.nonzero(slip)[0]
+            sgn = np.sign(ang[jj])
+            phi = sgn * nu[jj]
+            nj, tj = ni[jj], ti[jj]
+            fdir = np.cos(phi)[:, None] * nj + np.sin(phi)[:, None] * tj
+            vcs, oms, Fs, cv, gn = _slip(Wi[jj], Pi[jj], ci[jj], fdir)
+            nvc = np.einsum("ni,ni->n", nj, vcs)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                sc = vn[ii][jj] / nvc
+            okn = nvc > 0
+            sc = np.where(okn, sc, 0.0)
+            sv[jj] = vcs * sc[:, None]
+            som[jj] = oms * sc
+            sF[jj] = Fs
+            rel = _cross(vpi[jj], sv[jj] - vpi[jj])
+            smode[jj] = np.where(rel > 0, int(Mode.SLIP_UP), int(Mode.SLIP_DOWN))
+            # consistency: friction (sign of phi along t) must oppose the relative slip along t
+            relt = np.einsum("ni,ni->n", sv[jj] - vpi[jj], tj)
+            consistent = okn & (relt * sgn <= 1e-9 * np.linalg.norm(vpi[jj], axis=1))
+            sconv[jj] = cv & consistent
+            sres[jj] = gn
+        vc_out[ii] = sv
+        twist[ii, :2] = sv - som[:, None] * _perp(ci)
+        twist[ii, 2] = som
+        # scale force: magnitude mu_s * |sum p vhat|
+        force[ii] = sF * mu_s[ii, None]
+        mode[ii] = smode
+        conv[ii] = sconv
+        res[ii] = sres
+    cor = cor_of_twist(twist)
+    cor[~push] = np.nan
+    return Motion(twist=twist, v_contact=vc_out, mode=mode, cor=cor, force=force, converged=conv, residual=res)
