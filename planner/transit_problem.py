@@ -153,6 +153,18 @@ class TransitProblem:
         object.__setattr__(self, "keep_out", keep_out)
         object.__setattr__(self, "pusher_radius", r)
 
+    # Pickling keeps only the defining fields: the prepared geometries and the
+    # OMPL objects are caches, rebuilt lazily on the other side.
+    _FIELDS = ("bounds", "obstacles", "keep_out", "pusher_radius")
+
+    def __getstate__(self):
+        return {k: self.__dict__[k] for k in self._FIELDS}
+
+    def __setstate__(self, state):
+        for k in self._FIELDS:
+            object.__setattr__(self, k, state[k])
+        object.__setattr__(self, "_cache", {})
+
     # ------------------------------------------------------------------ geometry
     @property
     def free_bounds(self) -> Tuple[float, float, float, float]:

@@ -388,6 +388,20 @@ def test_problem_is_immutable_value_object():
     assert a.free_bounds == (0.1, 0.1, 9.9, 9.9)
 
 
+def test_problem_pickles_without_its_caches():
+    import dataclasses
+    import pickle
+
+    a = TransitProblem(bounds=(0, 0, 10, 10), obstacles=WALL, pusher_radius=0.5)
+    first = plan_transit(a, (1, 1), (9, 1), seed=3)  # fills the caches (prepared geometry, OMPL)
+    b = pickle.loads(pickle.dumps(a))
+    assert b == a
+    again = plan_transit(b, (1, 1), (9, 1), seed=3)
+    np.testing.assert_array_equal(np.asarray(first.path.coords), np.asarray(again.path.coords))
+    c = dataclasses.replace(a, keep_out=Point(2, 5).buffer(1.0))
+    assert c != a and plan_transit(c, (2, 5), (9, 1)).status == "start_invalid"
+
+
 def test_docstring_examples():
     for mod in (transit_mod, problem_mod):
         res = doctest.testmod(mod, optionflags=doctest.ELLIPSIS)
