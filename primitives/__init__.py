@@ -32,8 +32,8 @@ _EXPORTS = {
     "cor_sketch": "cor_sketch",
     "CORSketch": "cor_sketch",
     # fence push (section 4)
-    "fence_alignment": "fence",
-    "AlignmentBound": "fence",
+    "fence_alignment": "fence_alignment",
+    "AlignmentBound": "fence_alignment",
     "fence_push_map": "fence",
     "FencePushMap": "fence",
     "FencePush": "fence",

@@ -1,0 +1,1091 @@
+"""Guaranteed fence-alignment distance for one corner contact (paper section 4).
+
+A straight fence whose front edge makes angle α with its line of motion (+x)
+advances into a polygonal part and touches one of its corners. The part
+turns about the contact until the adjacent (convex-hull) edge on the side of
+rotation lies flush against the fence. :func:`fence_alignment` computes how
+far the fence must advance before alignment is certain, for **every** support
+distribution and **every** pusher-part friction μ in ``[mu_min, mu_max]``.
+
+Frames and the canonical (clockwise) problem
+--------------------------------------------
+The sketch frame is the paper's: the CM is the origin and the fence moves
+along +x. The part's polygon (own frame) is moved so the CM is the origin and
+rotated counter-clockwise by ``orientation``. If the COR sketch at first
+contact says the part turns counter-clockwise, the whole problem is mirrored
+about the x axis (y → −y, α → π − α), which maps it onto the clockwise
+problem without changing any push distance. In the clockwise problem the
+contact is ``c = |c|·(−cos β, sin β)`` (β is the angle between the line of
+motion and the line from the contact to the CM, figure 4-1), a clockwise
+rotation by dθ increases β by exactly dθ, and the part is aligned when the
+edge leaving the contact downwards along the fence, at angle ψ, has turned to
+the fence direction α − π: ``β_final = β_initial + ((ψ − α + π) mod 2π)``.
+
+Kinematics (derivation of the advance rate)
+-------------------------------------------
+A fence constrains only the **normal** velocity of the contact. The fence
+line moving by dx along +x moves by ``dx·sin α`` along its unit normal
+``n = (sin α, −cos α)`` (pointing into the part). A rotation dθ (ccw
+positive) about the COR ``r`` moves the contact by ``dθ·perp(c − r)``, and
+``n·perp(v) = −α̂·v`` with ``α̂ = (cos α, sin α)``. Keeping the corner on the
+fence therefore needs ``dx·sin α = −dθ·α̂·(c − r)``, i.e. ::
+
+    dx = −dθ·((c − r)·α̂)/sin α,      and for dθ = −dβ (clockwise)
+    dx/dβ = ((c − r)·α̂)/sin α.                              (rate)
+
+Sign check: with the COR below the contact (the usual case) and α = 90° the
+rate is ``c_y − r_y > 0``. The paper's eq. 4, ``dx = y dβ`` with ``y`` the
+distance from the line of motion (the horizontal through ``c``) to the COR,
+is the same expression **only** when ``r`` is on the sticking line
+(``r_x = c_x``: then ``(c − r)·α̂ = (c_y − r_y) sin α``) or when α = 90°.
+For slipping CORs on a slanted fence eq. 4 is inexact; the exact bounds below
+use (rate). The rate is linear in ``r``, so its extremes over the COR sketch
+are :meth:`CORSketch.extreme_linear` with ``w = α̂``.
+
+Results
+-------
+See :class:`AlignmentBound`. The guarantee is ``exact_max`` (disk support of
+radius ``a`` = the part's circumradius about the CM), or ``footprint_max``
+(the part's own footprint as support region) when ``support="footprint"``.
+The paper's tip-line approximation (eqs. 5-10) and its corrected bound
+(eqs. 11-15) are reported beside it, with their signed error.
+
+Findings recorded by the tests (``tests/test_fence_alignment.py``)
+------------------------------------------------------------------
+* Eq. 5's inequality is reversed as printed (for β < 90°): the tip of
+  {COR}_{α±ν} lies on the CM side of the sticking line when the left side is
+  **greater** than the right side. Eq. 6's roots are right (they are the
+  roots of eq. 5, ``a²·cos φ + c²·cos β·cos(φ + β) = 0``).
+* Eq. 6 marks where a tip crosses the sticking line, not necessarily where
+  the COR maximising the advance rate changes; the exact bound integrates the
+  pointwise maximum and never uses the regimes.
+* Eqs. 8 + 10 (tip line) are approximations, not bounds; see the tests for
+  the sign pattern measured against ``exact_max``.
+"""
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Mapping, Optional, Tuple
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from .contract import Bound, ErrorDirection, Guarantee
+from .errors import InputError
+from .geometry import Disk, as_polygon, check_finite, check_mu, check_point
+
+__all__ = [
+    "AlignmentBound",
+    "FenceContact",
+    "fence_alignment",
+    "fence_contact",
+    "advance_rate",
+    "advance_rate_eq4",
+    "translation_betas",
+    "eq5_residual",
+    "tip_on_cm_side",
+    "transition_betas",
+    "y_sliplow",
+    "x_sliplow",
+    "y_sticklow",
+    "x_sticklow",
+    "y_bound_slip",
+    "x_adnl",
+    "y_dip",
+    "paper_regime",
+    "paper_rate",
+    "paper_distance",
+    "rate_profile",
+]
+
+_TWO_PI = 2.0 * math.pi
+
+
+# --------------------------------------------------------------------------- kinematics
+def advance_rate(contact, cor, edge_angle):
+    """Fence advance per unit clockwise rotation, dx/dβ, for any COR (vectorised).
+
+    ``dx/dβ = ((c − r)·α̂)/sin α`` with ``α̂ = (cos α, sin α)`` — derived in
+    the module docstring from the fence's normal-velocity constraint. It
+    equals eq. 4 (``dx = y dβ``) only for CORs on the sticking line
+    ``r_x = c_x`` or for α = 90°.
+
+    Parameters
+    ----------
+    contact : (2,) array_like
+        Contact ``c`` relative to the CM (sketch frame).
+    cor : (..., 2) array_like
+        Centre(s) of rotation ``r``.
+    edge_angle : float
+        Fence angle α in (0, π).
+
+    Returns
+    -------
+    ndarray
+        The advance rate, shape ``cor.shape[:-1]``.
+
+    Example
+    -------
+    >>> float(advance_rate((-0.5, 0.5), (-0.5, -2.0), math.pi / 3))  # on the sticking line
+    2.5
+    """
+    c = np.asarray(contact, dtype=float)
+    r = np.asarray(cor, dtype=float)
+    ah = np.array([math.cos(edge_angle), math.sin(edge_angle)])
+    return ((c - r) @ ah) / math.sin(edge_angle)
+
+
+def advance_rate_eq4(contact, cor):
+    """The paper's eq. 4 rate ``dx/dβ = y``: distance from the line of motion to the COR."""
+    c = np.asarray(contact, dtype=float)
+    r = np.asarray(cor, dtype=float)
+    return c[..., 1] - r[..., 1]
+
+
+def translation_betas(edge_angle: float, nu: Tuple[float, float]):
+    """Collision angles β at which a pure translation is a consistent motion (clockwise problem).
+
+    A pure translation needs the pusher force through the CM (the table's
+    friction on a translating part acts through its CM), i.e. along
+    ``−c = |c|(cos β, −sin β)``. Writing that force as
+    ``n cos δ + α̂ sin δ`` gives ``δ = π/2 − α − β``. The fence's normal
+    constraint fixes the translation speed and leaves the tangential relative
+    velocity ``−dx·cos(α + δ)/cos δ = −dx·sin β/cos δ``. Coulomb friction at
+    the contact then allows the translation iff the force is the cone edge
+    opposing that sliding for some ν in the interval (``δ = +ν`` when
+    ``sin β > 0``, ``δ = −ν`` when ``sin β < 0``), or the sliding vanishes
+    (β = 0) with the force inside the widest cone.
+
+    Parameters
+    ----------
+    edge_angle : float
+        α.
+    nu : (float, float)
+        Friction-angle interval (eq. 3).
+
+    Returns
+    -------
+    list of (float, float)
+        Closed β intervals (radians, within (−π, π]); degenerate ones are points.
+    """
+    a = edge_angle
+    lo, hi = nu
+    out = []
+    # sin β > 0: δ = π/2 − α − β ∈ [ν_lo, ν_hi]
+    b0, b1 = math.pi / 2 - a - hi, math.pi / 2 - a - lo
+    b0, b1 = max(b0, 0.0), min(b1, math.pi)
+    if b0 <= b1:
+        out.append((b0, b1))
+    # sin β < 0: δ ∈ [−ν_hi, −ν_lo]
+    b0, b1 = math.pi / 2 - a + lo, math.pi / 2 - a + hi
+    b0, b1 = max(b0, -math.pi), min(b1, 0.0)
+    if b0 <= b1:
+        out.append((b0, b1))
+    if abs(math.pi / 2 - a) <= hi:
+        out.append((0.0, 0.0))
+    return out
+
+
+def _intervals_meet(b_lo: float, b_hi: float, intervals) -> bool:
+    for t0, t1 in intervals:
+        for k in (-1, 0, 1, 2):
+            s0, s1 = t0 + k * _TWO_PI, t1 + k * _TWO_PI
+            if s0 <= b_hi and s1 >= b_lo:
+                return True
+    return False
+
+
+# --------------------------------------------------------------------------- geometry
+@dataclass(frozen=True)
+class FenceContact:
+    """Geometry of the first contact of a fence with a polygon (clockwise problem).
+
+    Attributes
+    ----------
+    vertices : (n, 2) ndarray
+        The ccw polygon in its own frame (the vertex numbering used below).
+    sketch_vertices : (n, 2) ndarray
+        The polygon in the sketch frame (CM at origin, fence along +x), unmirrored.
+    contact_vertex : int
+        Index of the vertex that first meets the advancing fence line.
+    contact : (float, float)
+        ``c`` in the (unmirrored) sketch frame.
+    radius : float
+        Circumradius ``a`` about the CM.
+    already_flush : bool
+        An edge is already flush with the fence at first contact.
+    """
+
+    vertices: np.ndarray
+    sketch_vertices: np.ndarray
+    contact_vertex: int
+    contact: Tuple[float, float]
+    radius: float
+    already_flush: bool
+    flush_vertices: Tuple[int, ...] = ()
+
+    def canonical(self, mirrored: bool):
+        """Canonical clockwise-frame quantities: ``(vertices, contact, fence_angle_fn)``."""
+        v = self.sketch_vertices.copy()
+        if mirrored:
+            v[:, 1] = -v[:, 1]
+        return v
+
+    def rotation_geometry(self, edge_angle: float, mirrored: bool):
+        """β_initial, β_final and the flush vertex pair for the clockwise problem.
+
+        Returns ``(beta_initial, beta_final, (i, j))`` where ``(i, j)`` are the
+        vertex indices of the hull edge that ends flush (``i`` the contact).
+        """
+        v = self.canonical(mirrored)
+        alpha = math.pi - edge_angle if mirrored else edge_angle
+        i = self.contact_vertex
+        c = v[i]
+        beta = math.atan2(c[1], -c[0])
+        hull = _hull_indices(v)
+        if i not in hull:  # numerically on a hull edge: use it anyway
+            hull = sorted(set(hull) | {i}, key=lambda k: math.atan2(v[k, 1], v[k, 0]))
+        # candidate flush partners: every other vertex (the hull neighbour wins)
+        best, best_j = math.inf, -1
+        for j in range(len(v)):
+            if j == i:
+                continue
+            e = v[j] - c
+            if math.hypot(*e) <= 1e-15:
+                continue
+            psi = math.atan2(e[1], e[0])
+            d = (psi - (alpha - math.pi)) % _TWO_PI
+            if d > math.pi + 1e-12:  # would have to turn the wrong way
+                continue
+            # among equal angles (collinear hull vertices) take the farthest
+            key = (round(d, 12), -math.hypot(*e))
+            if best_j < 0 or key < best:
+                best, best_j = key, j
+        dtheta = best[0] if best_j >= 0 else 0.0
+        return beta, beta + dtheta, (i, best_j)
+
+
+def _hull_indices(v: np.ndarray):
+    hull = shapely.MultiPoint([tuple(p) for p in v]).convex_hull
+    coords = np.asarray(hull.exterior.coords)[:-1] if hull.geom_type == "Polygon" else np.zeros((0, 2))
+    idx = []
+    for p in coords:
+        k = int(np.argmin(np.hypot(v[:, 0] - p[0], v[:, 1] - p[1])))
+        idx.append(k)
+    return idx
+
+
+def fence_contact(part, orientation: float, edge_angle: float, cm=None) -> FenceContact:
+    """Validate the part and find the vertex that first meets the advancing fence.
+
+    The fence line (direction α̂) advances along +x; the part lies on the side
+    of its normal ``n = (sin α, −cos α)``. The first vertex met minimises
+    ``n·v``. Ties within ``1e-12`` of the part size mean an edge is already
+    flush.
+
+    Raises
+    ------
+    InputError
+        ``part`` not a simple polygon with positive area; ``cm`` not finite or
+        outside the part; ``orientation`` not finite; ``fence_angle`` outside (0, π).
+    """
+    poly = as_polygon(part, "part")
+    verts = np.asarray(poly.exterior.coords, dtype=float)[:-1]
+    theta = check_finite(orientation, "orientation")
+    alpha = _check_alpha(edge_angle)
+    if cm is None:
+        cmv = np.array(poly.centroid.coords[0])
+    else:
+        cmv = check_point(cm, "cm")
+        if not poly.covers(shapely.Point(*cmv)):
+            raise InputError("cm", f"the centre of mass {cmv.tolist()} lies outside the part")
+    ct, st = math.cos(theta), math.sin(theta)
+    rot = np.array([[ct, -st], [st, ct]])
+    sv = (verts - cmv) @ rot.T
+    n = np.array([math.sin(alpha), -math.cos(alpha)])
+    h = sv @ n
+    scale = float(np.max(np.hypot(sv[:, 0], sv[:, 1])))
+    hmin = float(h.min())
+    ties = tuple(int(k) for k in np.flatnonzero(h <= hmin + 1e-12 * scale))
+    i = int(np.argmin(h))
+    return FenceContact(vertices=verts, sketch_vertices=sv, contact_vertex=i, contact=(float(sv[i, 0]), float(sv[i, 1])),
+                        radius=scale, already_flush=len(ties) > 1, flush_vertices=ties)
+
+
+def _check_alpha(edge_angle) -> float:
+    alpha = check_finite(edge_angle, "fence_angle")
+    if not (0.0 < alpha < math.pi):
+        raise InputError("fence_angle", f"must lie in (0, π) radians, got {alpha}")
+    return alpha
+
+
+# --------------------------------------------------------------------------- the paper's formulas (section 4)
+def eq5_residual(beta, phi, c: float, a: float):
+    """Eq. 5 written as a residual: ``(a² + c²) − (−a² tan β tan(φ + β))``.
+
+    Eq. 5 (``a² + c² = −a² tan β tan(α ± ν + β)``, φ = α ± ν) is the condition
+    for the tip of {COR}_φ to lie on the sticking line. Multiplying by
+    ``cos β cos(φ + β)`` it is ``a² cos φ + c² cos β cos(φ + β) = 0``.
+    The paper says the tip is on the CM side when the residual is negative;
+    :func:`tip_on_cm_side` gives the correct rule (for β < π/2 and a
+    clockwise locus, the CM side goes with a **positive** residual).
+    """
+    beta = np.asarray(beta, dtype=float)
+    return (a * a + c * c) + a * a * np.tan(beta) * np.tan(phi + beta)
+
+
+def tip_on_cm_side(beta, phi, c: float, a: float):
+    """True where the tip of {COR}_φ (eq. 1 on the tip line) lies on the CM side of the sticking line.
+
+    In the clockwise problem the tip is ``−r_tip·φ̂`` with
+    ``r_tip = −a²/(c cos(φ + β))`` (eq. 7) and the sticking line is
+    ``x = −c cos β``. A "wrapped" locus (``cos(φ + β) ≥ 0``) counts as having its
+    tip on the far side from the CM, as in the paper.
+    """
+    beta = np.asarray(beta, dtype=float)
+    cp = np.cos(phi + beta)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rt = -a * a / (c * cp)
+        tip_x = -rt * np.cos(phi)
+    xs = -c * np.cos(beta)
+    same = np.where(xs < 0, tip_x > xs, tip_x < xs)
+    return np.where(cp < 0, same, np.where(xs < 0, False, True))
+
+
+def transition_betas(phi: float, c: float, a: float):
+    """Eq. 6: the collision angles β in (0, π) at which the tip of {COR}_φ crosses the sticking line.
+
+    ``tan β = (c² tan φ ± sqrt(c⁴ tan² φ − 4a²(a² + c²)))/(2a²)`` (roots of eq. 5
+    as a quadratic in tan β). Returns a sorted tuple (empty when complex).
+    """
+    u = math.tan(phi)
+    disc = c ** 4 * u * u - 4 * a * a * (a * a + c * c)
+    if not math.isfinite(u) or disc < 0:
+        return ()
+    root = math.sqrt(disc)
+    out = []
+    for sgn in (1.0, -1.0):
+        t = (c * c * u + sgn * root) / (2 * a * a)
+        out.append(math.atan(t) % math.pi)
+    return tuple(sorted(set(out)))
+
+
+def y_sliplow(beta, phi, c: float, a: float):
+    """Eq. 7: distance from the line of motion to the tip of {COR}_φ (slipping-lowest, tip line).
+
+    ``y = c sin β + r_tip sin φ`` with ``r_tip = −a²/(c cos(φ + β))`` (eq. 1).
+    """
+    beta = np.asarray(beta, dtype=float)
+    return c * np.sin(beta) - a * a * np.sin(phi) / (c * np.cos(phi + beta))
+
+
+def x_sliplow(beta, phi, c: float, a: float):
+    """Eq. 8: indefinite integral of eq. 7 in β (eq. 4, dx = y dβ).
+
+    ``x = −c cos β − (a² sin φ/(2c))·log|(1 + sin(φ + β))/(1 − sin(φ + β))|``.
+    """
+    beta = np.asarray(beta, dtype=float)
+    s = np.sin(phi + beta)
+    with np.errstate(divide="ignore"):
+        return -c * np.cos(beta) - a * a * math.sin(phi) / (2 * c) * np.log(np.abs((1 + s) / (1 - s)))
+
+
+def y_sticklow(beta, c: float, a: float):
+    """Eq. 9: distance from the line of motion to the tip line ∩ sticking line, ``(c² + a²)/(c sin β)``."""
+    beta = np.asarray(beta, dtype=float)
+    return (c * c + a * a) / (c * np.sin(beta))
+
+
+def x_sticklow(beta, c: float, a: float):
+    """Eq. 10: indefinite integral of eq. 9, ``((c² + a²)/(2c))·log|(1 − cos β)/(1 + cos β)|``."""
+    beta = np.asarray(beta, dtype=float)
+    cb = np.cos(beta)
+    with np.errstate(divide="ignore"):
+        return (c * c + a * a) / (2 * c) * np.log(np.abs((1 - cb) / (1 + cb)))
+
+
+def _tip_radius_of_curvature(r, a: float, form: str):
+    """Tip radius of curvature ``s`` of {COR}: eq. 12's ``a⁴/r³`` ("eq12", the largest),
+    eq. 2 as printed ``r/(1/2 + r⁴/a⁴)`` ("eq2"), or the measured ``a⁴/(2r³)`` ("measured")."""
+    r = np.asarray(r, dtype=float)
+    if form == "eq12":
+        return a ** 4 / r ** 3
+    if form == "eq2":
+        return r / (0.5 + r ** 4 / a ** 4)
+    if form == "measured":
+        return a ** 4 / (2 * r ** 3)
+    raise InputError("form", f"unknown curvature form {form!r}")
+
+
+def y_bound_slip(beta, phi, c: float, a: float, form: str = "eq12"):
+    """Eq. 11: ``c sin β + (r_tip − s) sin φ + s`` (lowest point of the osculating tip circle)."""
+    beta = np.asarray(beta, dtype=float)
+    rt = -a * a / (c * np.cos(phi + beta))
+    s = _tip_radius_of_curvature(rt, a, form)
+    return c * np.sin(beta) + (rt - s) * math.sin(phi) + s
+
+
+def x_adnl(beta, phi, c: float, a: float):
+    """Eq. 13: indefinite integral of the eq. 11 correction ``s (1 − sin φ)`` with eq. 12's ``s = a⁴/r_tip³``.
+
+    ``x = −(c³/a²)(1 − sin φ)(sin(φ + β) − sin³(φ + β)/3)``.
+    """
+    u = np.sin(phi + np.asarray(beta, dtype=float))
+    return -(c ** 3) / (a * a) * (1 - math.sin(phi)) * (u - u ** 3 / 3.0)
+
+
+def y_dip(beta, c: float, a: float, form: str = "eq12"):
+    """Eq. 15 (eq. 14 evaluated at the tip line ∩ sticking line), generalised to radius ``a``.
+
+    ``y_dip = s(r_x)(1 + cos(α_x + β))/sin β`` with ``r_x`` the distance from
+    the CM to ``X`` = tip line ∩ sticking line, ``X = −r_x(cos α_x, sin α_x)``,
+    ``tan α_x = (a² + c² cos² β)/(c² sin β cos β)`` (eq. 15 with a = 1:
+    ``(1 + c² + tan² β)/(c² tan β)``) and ``s`` eq. 12's ``a⁴/r_x³`` by default
+    (then ``s = a⁴ cos³ α_x/(c³ cos³ β)``, eq. 15's numerator).
+    """
+    beta = np.asarray(beta, dtype=float)
+    xx = -c * np.cos(beta)
+    xy = -(a * a / c + c * np.cos(beta) ** 2) / np.sin(beta)
+    rx = np.hypot(xx, xy)
+    ax = np.arctan2(-xy, -xx)
+    s = _tip_radius_of_curvature(rx, a, form)
+    return s * (1 + np.cos(ax + beta)) / np.sin(beta)
+
+
+def paper_regime(beta, alpha: float, nu: float, c: float, a: float):
+    """The paper's regime at β: ``"slip+"`` (lowest COR is the tip of {COR}_{α+ν}),
+    ``"slip-"`` (tip of {COR}_{α−ν}) or ``"stick"`` (tip line ∩ sticking line), section 4.
+
+    The α+ν locus contributes in the down-slipping zone (left of the sticking
+    line), the α−ν locus in the up-slipping zone (right). With the tips in
+    their usual order (α+ν right of α−ν), opposite sides mean sticking-lowest.
+    """
+    beta = float(beta)
+    xs = -c * math.cos(beta)
+    cp = math.cos(alpha + nu + beta)
+    if cp < 0:
+        tip_x = a * a / (c * cp) * math.cos(alpha + nu)
+        if tip_x < xs:
+            return "slip+"
+    cm = math.cos(alpha - nu + beta)
+    if cm < 0:
+        tip_x = a * a / (c * cm) * math.cos(alpha - nu)
+        if tip_x > xs:
+            return "slip-"
+    return "stick"
+
+
+def paper_rate(beta, alpha: float, nu: float, c: float, a: float, corrected: bool = False, form: str = "eq12"):
+    """The paper's advance rate dx/dβ = y (eq. 4) at β: eq. 7 or eq. 9 (``corrected``: eq. 11 or eq. 9 + eq. 15)."""
+    out = []
+    for b in np.atleast_1d(np.asarray(beta, dtype=float)):
+        reg = paper_regime(b, alpha, nu, c, a)
+        if reg == "stick":
+            y = float(y_sticklow(b, c, a))
+            if corrected:
+                y += float(y_dip(b, c, a, form))
+        else:
+            phi = alpha + nu if reg == "slip+" else alpha - nu
+            y = float(y_bound_slip(b, phi, c, a, form) if corrected else y_sliplow(b, phi, c, a))
+        out.append(y)
+    return np.asarray(out)
+
+
+def paper_distance(beta0: float, beta1: float, alpha: float, nu: float, c: float, a: float,
+                   corrected: bool = False, form: str = "eq12"):
+    """The paper's push distance from β0 to β1 (section 4).
+
+    Splits [β0, β1] at the eq. 6 transition angles of {COR}_{α±ν} (and at the
+    wrapping angles, where a tip leaves to infinity), decides the regime on
+    each piece from the tip positions, and sums closed forms: eq. 8 for
+    slipping-lowest and eq. 10 for sticking-lowest pieces. With ``corrected``
+    it adds eq. 13 (slipping; exact only with eq. 12's ``s``; other forms
+    are integrated numerically) and the eq. 15 dip integrated numerically
+    (sticking).
+
+    Returns
+    -------
+    (float, list)
+        The distance and the pieces ``(b0, b1, regime)``.
+    """
+    from scipy.integrate import quad
+
+    cuts = {beta0, beta1}
+    for phi in (alpha + nu, alpha - nu):
+        for t in transition_betas(phi, c, a):
+            if beta0 < t < beta1:
+                cuts.add(t)
+        w = (math.pi / 2 - phi) % math.pi  # cos(φ + β) = 0
+        for k in (-1, 0, 1):
+            t = w + k * math.pi
+            if beta0 < t < beta1:
+                cuts.add(t)
+    cuts = sorted(cuts)
+    total, pieces = 0.0, []
+    for b0, b1 in zip(cuts[:-1], cuts[1:]):
+        if b1 <= b0:
+            continue
+        reg = paper_regime(0.5 * (b0 + b1), alpha, nu, c, a)
+        pieces.append((b0, b1, reg))
+        if reg == "stick":
+            d = float(x_sticklow(b1, c, a) - x_sticklow(b0, c, a))
+            if corrected:
+                d += quad(lambda b: float(y_dip(b, c, a, form)), b0, b1, epsabs=1e-13, epsrel=1e-11)[0]
+        else:
+            phi = alpha + nu if reg == "slip+" else alpha - nu
+            if math.cos(phi + b0) >= 0 or math.cos(phi + b1) >= 0:
+                total = math.inf
+                continue
+            d = float(x_sliplow(b1, phi, c, a) - x_sliplow(b0, phi, c, a))
+            if corrected:
+                if form == "eq12":
+                    d += float(x_adnl(b1, phi, c, a) - x_adnl(b0, phi, c, a))
+                else:
+                    d += quad(lambda b: float(y_bound_slip(b, phi, c, a, form) - y_sliplow(b, phi, c, a)),
+                              b0, b1, epsabs=1e-13, epsrel=1e-11)[0]
+        total += d
+    return total, pieces
+
+
+# --------------------------------------------------------------------------- adaptive Gauss-Kronrod
+_XGK = np.array([0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
+                 0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
+                 0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
+                 0.207784955007898467600689403773245, 0.0])
+_WGK = np.array([0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
+                 0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
+                 0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
+                 0.204432940075298892414161999234649, 0.209482141084727828012999174891714])
+_WG = np.array([0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
+                0.381830050505118944950369775488975, 0.417959183673469387755102040816327])
+_X15 = np.concatenate([-_XGK[:-1], _XGK[::-1]])           # 15 nodes, ascending
+_W15 = np.concatenate([_WGK[:-1], _WGK[::-1]])
+_G7_IDX = np.array([1, 3, 5, 7, 9, 11, 13])                 # Gauss nodes inside the Kronrod set
+_W7 = np.concatenate([_WG[:-1], _WG[::-1]])
+
+
+@dataclass(frozen=True)
+class _Quad:
+    values: Tuple[float, ...]     # one integral per integrand component
+    errors: Tuple[float, ...]     # Gauss-Kronrod error estimate |K15 − G7| summed over pieces
+    n_eval: int
+    converged: bool
+    samples: Tuple[Tuple[float, Tuple[float, ...]], ...]   # (β, f(β)) at every node (for plots/tests)
+
+
+def _gk_adaptive(f: Callable[[float], Tuple[float, ...]], breaks, rtol: float, atol: float,
+                 max_eval: int, ncomp: int) -> _Quad:
+    """Adaptive G7-K15 quadrature of a vector integrand (one call per node), with forced break points.
+
+    The piece with the largest error estimate is bisected until every
+    component satisfies ``err ≤ max(rtol·|value|, atol)`` or ``max_eval`` is
+    reached. ``err`` is the sum of |K15 − G7| over the pieces, which for a
+    piecewise-smooth integrand over-estimates the error of K15 (the returned
+    value); bounds are padded by it.
+    """
+    samples = []
+
+    def piece(a, b):
+        xs = 0.5 * (a + b) + 0.5 * (b - a) * _X15
+        fx = np.array([f(float(x)) for x in xs], dtype=float).reshape(15, ncomp)
+        for x, row in zip(xs, fx):
+            samples.append((float(x), tuple(float(v) for v in row)))
+        h = 0.5 * (b - a)
+        k = h * (_W15 @ fx)
+        g = h * (_W7 @ fx[_G7_IDX])
+        with np.errstate(invalid="ignore"):
+            e = np.abs(k - g)
+        if not np.all(np.isfinite(fx)):
+            k = np.where(np.isfinite(k), k, np.inf)
+            e = np.full(ncomp, np.inf)
+        return [a, b, k, e]
+
+    pieces = [piece(a, b) for a, b in zip(breaks[:-1], breaks[1:]) if b > a]
+    n = 15 * len(pieces)
+    while True:
+        tot = np.sum([p[2] for p in pieces], axis=0) if pieces else np.zeros(ncomp)
+        err = np.sum([p[3] for p in pieces], axis=0) if pieces else np.zeros(ncomp)
+        if not np.all(np.isfinite(tot)):
+            return _Quad(tuple(tot), tuple(err), n, False, tuple(samples))
+        tol = np.maximum(rtol * np.abs(tot), atol)
+        if np.all(err <= tol):
+            return _Quad(tuple(tot), tuple(err), n, True, tuple(samples))
+        if n + 30 > max_eval:
+            return _Quad(tuple(tot), tuple(err), n, False, tuple(samples))
+        # bisect the piece with the largest error relative to its component's tolerance
+        j = int(np.argmax([np.max(p[3] / tol) for p in pieces]))
+        a, b = pieces[j][0], pieces[j][1]
+        m = 0.5 * (a + b)
+        if not (a < m < b):
+            return _Quad(tuple(tot), tuple(err), n, False, tuple(samples))
+        pieces[j:j + 1] = [piece(a, m), piece(m, b)]
+        n += 30
+
+
+# --------------------------------------------------------------------------- the sketch-based integrands
+def _sketch(contact, alpha, mu, support):
+    from .cor_sketch import cor_sketch
+
+    return cor_sketch(contact, alpha, mu, support)
+
+
+def _ext_value(ext) -> Tuple[float, float]:
+    v = float(ext.value if hasattr(ext, "value") else ext[0])
+    err = float(getattr(ext, "error", 0.0) or 0.0)
+    return v, err
+
+
+def _rates_from_sketch(sk, c, alpha: float):
+    """(max rate, min rate, extreme error, flag) of dx/dβ over one sketch; flag != "" means unusable."""
+    sense = getattr(sk, "rotation_sense", "cw")
+    if getattr(sk, "translation_possible", False):
+        return math.inf, 0.0, 0.0, "translation"
+    if sense != "cw":
+        return math.inf, 0.0, 0.0, f"sense:{sense}"
+    ah = np.array([math.cos(alpha), math.sin(alpha)])
+    lo, e_lo = _ext_value(sk.extreme_linear(ah, maximize=False))
+    hi, e_hi = _ext_value(sk.extreme_linear(ah, maximize=True))
+    ca = float(np.dot(c, ah))
+    sa = math.sin(alpha)
+    rmax = (ca - lo) / sa
+    rmin = (ca - hi) / sa
+    return rmax, rmin, max(e_lo, e_hi) / sa, ""
+
+
+class _Integrand:
+    """dx/dβ extremes over the COR sketch along the clockwise problem, one sketch per β."""
+
+    def __init__(self, cnorm, beta0, alpha, mu, support_fn):
+        self.cnorm, self.beta0, self.alpha, self.mu = cnorm, beta0, alpha, mu
+        self.support_fn = support_fn
+        self.flags = set()
+        self.ext_err = 0.0
+        self.count = 0
+
+    def contact(self, beta):
+        return np.array([-self.cnorm * math.cos(beta), self.cnorm * math.sin(beta)])
+
+    def __call__(self, beta):
+        c = self.contact(beta)
+        sk = _sketch(c, self.alpha, self.mu, self.support_fn(beta))
+        self.count += 1
+        rmax, rmin, err, flag = _rates_from_sketch(sk, c, self.alpha)
+        if flag:
+            self.flags.add(flag)
+        self.ext_err = max(self.ext_err, err)
+        return (rmax, rmin)
+
+
+def _quad_breaks(beta0, beta1, alpha, nu, cnorm, a, n_min: int = 2):
+    """Break points: eq. 6 transitions for both cone edges at both ends of the ν interval, plus a uniform split."""
+    pts = set(np.linspace(beta0, beta1, n_min + 1).tolist())
+    for v in set(nu):
+        for phi in (alpha + v, alpha - v):
+            for t in transition_betas(phi, cnorm, a):
+                if beta0 + 1e-6 < t < beta1 - 1e-6:
+                    pts.add(t)
+    return sorted(pts)
+
+
+@functools.lru_cache(maxsize=4096)
+def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: Tuple[float, float],
+                a: float, rtol: float):
+    f = _Integrand(cnorm, beta0, alpha, mu, lambda b: Disk(a))
+    nu = (math.atan(mu[0]), math.atan(mu[1]))
+    q = _gk_adaptive(f, _quad_breaks(beta0, beta1, alpha, nu, cnorm, a), rtol, 1e-12 * a, 3000, 2)
+    return q, frozenset(f.flags), f.ext_err, f.count
+
+
+@functools.lru_cache(maxsize=512)
+def _exact_footprint(poly0: Tuple[Tuple[float, float], ...], cnorm: float, beta0: float, beta1: float,
+                     alpha: float, mu: Tuple[float, float], a: float, rtol: float, max_eval: int):
+    p0 = np.array(poly0)
+
+    def support(beta):
+        d = -(beta - beta0)
+        cs, sn = math.cos(d), math.sin(d)
+        return Polygon(p0 @ np.array([[cs, -sn], [sn, cs]]).T)
+
+    f = _Integrand(cnorm, beta0, alpha, mu, support)
+    q = _gk_adaptive(f, [beta0, beta1], rtol, 1e-9 * a, max_eval, 2)
+    return q, frozenset(f.flags), f.ext_err, f.count
+
+
+# --------------------------------------------------------------------------- result
+@dataclass(frozen=True)
+class AlignmentBound:
+    """How far a fence must advance to align a part — exact bounds beside the paper's numbers.
+
+    All distances are fence advance along its line of motion, in the part's
+    length units, from first contact until the aligned edge is flush.
+
+    Attributes
+    ----------
+    exact_max : float
+        (3) Guaranteed maximum for the circumscribed-disk support (radius
+        ``radius``): the integral over β of the maximal advance rate over the
+        exact COR sketch of the whole friction interval, padded upward by the
+        stated numerical error. ``inf`` when a pure translation is possible.
+    exact_min : float
+        (5) Guaranteed minimum (fastest possible alignment), disk support,
+        padded downward.
+    footprint_max, footprint_min : float
+        (4) The same with the part's own footprint as support region
+        (tighter); NaN unless ``support="footprint"``.
+    paper_approx : float
+        (1) Eqs. 5-10 (tip line, eq. 4 kinematics) at μ_c = μ_max, as the paper
+        would compute it with a single known friction. An approximation.
+    paper_bound : float
+        (2) Eqs. 11-13 plus the eq. 15 dip (eq. 12's curvature radius
+        ``a⁴/r³``, the largest of the three forms), at μ_c = μ_max.
+    paper_approx_error, paper_bound_error : float
+        Signed relative errors ``(paper − exact_max)/exact_max``.
+    beta_initial, beta_final : float
+        β at first contact and when aligned (radians; in the mirrored problem
+        when ``mirrored``).
+    beta_transitions : tuple of float
+        Eq. 6 transition angles of {COR}_{α±ν_max} inside the range.
+    contact_vertex : int
+        Hull vertex touching the fence (numbering of
+        :func:`primitives.fence_geometry.fence_geometry`).
+    contact : (float, float)
+        ``c`` (contact − CM) in the sketch frame.
+    aligned_edge : int
+        Hull edge that ends flush (−1 when the rotation sense is not determined).
+    candidate_edges : tuple of int
+        Edges that may end flush (both neighbours when the sense is "either").
+    rotation_sense : str
+        "cw", "ccw" or "either" (from the COR sketch at first contact).
+    mirrored : bool
+        The computation ran on the mirror image (counter-clockwise rotation).
+    guaranteed : bool
+        ``max_push_distance`` is a sound, finite bound on the push distance and
+        ``aligned_edge`` is certain.
+    bounds : mapping of str to Bound
+        Every number with its provenance.
+    """
+
+    exact_max: float
+    exact_min: float
+    footprint_max: float
+    footprint_min: float
+    paper_approx: float
+    paper_bound: float
+    paper_approx_error: float
+    paper_bound_error: float
+    beta_initial: float
+    beta_final: float
+    beta_transitions: Tuple[float, ...]
+    contact_vertex: int
+    contact: Tuple[float, float]
+    aligned_edge: int
+    candidate_edges: Tuple[int, ...]
+    rotation_sense: str
+    mirrored: bool
+    guaranteed: bool
+    support: str
+    mu: Tuple[float, float]
+    fence_angle: float
+    orientation: float
+    radius: float
+    cm: Tuple[float, float]
+    bounds: Mapping[str, Bound] = field(default_factory=dict)
+    message: str = ""
+    n_sketches: int = 0
+
+    @property
+    def max_push_distance(self) -> float:
+        """The guaranteed maximum for the requested support."""
+        return self.footprint_max if self.support == "footprint" else self.exact_max
+
+    @property
+    def min_push_distance(self) -> float:
+        """The guaranteed minimum for the requested support."""
+        return self.footprint_min if self.support == "footprint" else self.exact_min
+
+    @property
+    def alpha_canonical(self) -> float:
+        """The fence angle in the clockwise (possibly mirrored) problem."""
+        return math.pi - self.fence_angle if self.mirrored else self.fence_angle
+
+    @property
+    def contact_norm(self) -> float:
+        return math.hypot(*self.contact)
+
+    def to_dict(self) -> dict:
+        """JSON-serialisable summary."""
+        def num(v):
+            return v if math.isfinite(v) else str(v)
+
+        return {
+            "exact_max": num(self.exact_max), "exact_min": num(self.exact_min),
+            "footprint_max": num(self.footprint_max), "footprint_min": num(self.footprint_min),
+            "paper_approx": num(self.paper_approx), "paper_bound": num(self.paper_bound),
+            "beta_initial": self.beta_initial, "beta_final": self.beta_final,
+            "contact_vertex": self.contact_vertex, "aligned_edge": self.aligned_edge,
+            "candidate_edges": list(self.candidate_edges), "rotation_sense": self.rotation_sense,
+            "guaranteed": self.guaranteed, "support": self.support, "mu": list(self.mu),
+            "bounds": {k: b.to_dict() for k, b in self.bounds.items()}, "message": self.message,
+        }
+
+
+def _rel(x: float, ref: float) -> float:
+    if not (math.isfinite(x) and math.isfinite(ref)) or ref == 0:
+        return math.nan
+    return (x - ref) / ref
+
+
+def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk", mu_min=None, cm=None,
+                    rtol: float = 1e-6) -> AlignmentBound:
+    """Guaranteed fence advance to align a polygonal part pushed at one corner (section 4).
+
+    Parameters
+    ----------
+    part : (n, 2) array_like or shapely Polygon
+        The part in its own frame.
+    orientation : float
+        The part's ccw rotation (radians) in the frame where the fence moves along +x.
+    fence_angle : float
+        α ∈ (0, π): angle of the fence's front edge with its line of motion.
+    mu_c : float or (float, float)
+        Pusher-part friction: a number m means [0, m] (or [mu_min, m]), or an interval.
+    support : {"disk", "footprint"}
+        Support region for the headline bound ``max_push_distance``: the
+        circumscribed disk (the paper's) or the part's own footprint
+        (computed only when requested; its COR loci go through LPs).
+    mu_min : float, optional
+        Lower end of the friction interval when ``mu_c`` is a number.
+    cm : (float, float), optional
+        Centre of mass in the part frame (default: area centroid); must lie in the part.
+    rtol : float
+        Relative tolerance of the quadrature (the footprint bound uses
+        ``max(rtol, 1e-4)``).
+
+    Returns
+    -------
+    AlignmentBound
+
+    Raises
+    ------
+    InputError
+        Bad polygon (``part``), CM outside the part (``cm``), NaN/inf
+        ``orientation``, ``fence_angle`` outside (0, π), negative or reversed
+        friction (``mu_c``/``mu_min``), unknown ``support``, bad ``rtol``.
+
+    Notes
+    -----
+    The exact maximum integrates, over β from first contact to alignment, the
+    advance rate ``((c − r)·α̂)/sin α`` maximised over the exact COR sketch of
+    the whole friction interval (:func:`primitives.cor_sketch.cor_sketch`
+    with the interval), with adaptive Gauss-Kronrod quadrature (G7-K15, break
+    points at the eq. 6 transitions) and padded by the summed |K15 − G7|
+    error estimate plus the sketch's stated extreme error. Motion is not
+    monotone in μ, so nothing is evaluated at μ_max alone.
+
+    Example
+    -------
+    >>> import math
+    >>> r = fence_alignment([(-1, -0.5), (1, -0.5), (1, 0.5), (-1, 0.5)], 0.3, math.pi / 2, 0.2)
+    >>> r.guaranteed, r.exact_min <= r.exact_max
+    (True, True)
+
+    References
+    ----------
+    Peshkin & Sanderson (1986), Part 2, section 4 (eqs. 4-15, figures 4-1 to 4-8).
+    """
+    from .fence_geometry import fence_geometry, flush_edges
+
+    if support not in ("disk", "footprint"):
+        raise InputError("support", f"must be 'disk' or 'footprint', got {support!r}")
+    rtol = check_finite(rtol, "rtol")
+    if not (0 < rtol < 1):
+        raise InputError("rtol", f"must lie in (0, 1), got {rtol}")
+    theta = check_finite(orientation, "orientation")
+    alpha = _check_alpha(fence_angle)
+    if mu_min is not None:
+        if isinstance(mu_c, (tuple, list, np.ndarray)):
+            raise InputError("mu_min", "give either an interval mu_c or a number mu_c with mu_min, not both")
+        lo = check_finite(mu_min, "mu_min")
+        if lo < 0:
+            raise InputError("mu_min", f"friction must be non-negative, got {lo}")
+        hi = check_finite(mu_c, "mu_c")
+        if hi < lo:
+            raise InputError("mu_min", f"mu_min={lo} exceeds mu_c={hi}")
+        mu = (lo, hi)
+    else:
+        mu = check_mu(mu_c)
+    g = fence_geometry(part, cm)
+    a = g.radius
+    fe = flush_edges(g, theta, alpha)
+    k = int(fe.contact)
+    beta0 = float(fe.beta)
+    ct, st = math.cos(theta), math.sin(theta)
+    hv = g.hull[k]
+    c = (float(ct * hv[0] - st * hv[1]), float(st * hv[0] + ct * hv[1]))
+    cnorm = math.hypot(*c)
+    common = dict(contact_vertex=k, contact=c, support=support, mu=mu, fence_angle=alpha, orientation=theta,
+                  radius=a, cm=g.cm)
+
+    # already flush: nothing to do
+    if float(fe.cw_rotation) <= 1e-12 or float(fe.ccw_rotation) <= 1e-12:
+        edge = int(fe.cw_edge) if float(fe.cw_rotation) <= 1e-12 else int(fe.ccw_edge)
+        z = Bound(0.0, Guarantee.EXACT_NUMERIC, True, 0.0, ErrorDirection.EXACT, "an edge is already flush")
+        return AlignmentBound(0.0, 0.0, 0.0 if support == "footprint" else math.nan,
+                              0.0 if support == "footprint" else math.nan, 0.0, 0.0, math.nan, math.nan,
+                              beta0, beta0, (), aligned_edge=edge, candidate_edges=(edge,), rotation_sense="cw",
+                              mirrored=False, guaranteed=True, bounds={"exact_max": z, "exact_min": z,
+                                                                       "max_push_distance": z},
+                              message="already aligned", n_sketches=0, **common)
+
+    sk0 = _sketch(np.array(c), alpha, mu, Disk(a))
+    sense = getattr(sk0, "rotation_sense", "cw")
+    if sense not in ("cw", "ccw"):
+        edges = (int(fe.cw_edge), int(fe.ccw_edge))
+        inf = Bound(math.inf, Guarantee.EXACT_NUMERIC, False, 0.0, ErrorDirection.CONSERVATIVE,
+                    "rotation sense not determined: either hull neighbour may end flush")
+        zero = Bound(0.0, Guarantee.EXACT_NUMERIC, True, 0.0, ErrorDirection.CONSERVATIVE, "trivial lower bound")
+        return AlignmentBound(math.inf, 0.0, math.inf if support == "footprint" else math.nan,
+                              0.0 if support == "footprint" else math.nan, math.nan, math.nan, math.nan, math.nan,
+                              beta0, math.nan, (), aligned_edge=-1, candidate_edges=edges, rotation_sense=sense,
+                              mirrored=False, guaranteed=False,
+                              bounds={"exact_max": inf, "exact_min": zero, "max_push_distance": inf},
+                              message=f"rotation sense is {sense!r}: the aligned edge is not certain", n_sketches=1,
+                              **common)
+
+    mirrored = sense == "ccw"
+    if mirrored:
+        alpha_c = math.pi - alpha
+        b0, b1 = -beta0, -beta0 + float(fe.ccw_rotation)
+        edge = int(fe.ccw_edge)
+    else:
+        alpha_c = alpha
+        b0, b1 = beta0, float(fe.cw_beta_final)
+        edge = int(fe.cw_edge)
+    nu = (math.atan(mu[0]), math.atan(mu[1]))
+    trans = _intervals_meet(b0, b1, translation_betas(alpha_c, nu))
+
+    # (3) and (5): exact, disk support
+    q, flags, ext_err, count = _exact_disk(cnorm, b0, b1, alpha_c, mu, a, float(rtol))
+    n_sk = 1 + count
+    notes = []
+    if trans or flags or not q.converged or not math.isfinite(q.values[0]):
+        exact_max = math.inf
+        err_max = 0.0
+        reason = "pure translation possible" if (trans or "translation" in flags) else \
+            ("rotation sense changes during the push" if any(f.startswith("sense") for f in flags)
+             else "advance-rate integral did not converge (diverges)")
+        notes.append(reason)
+    else:
+        err_max = q.errors[0] + ext_err * (b1 - b0) + 4 * np.finfo(float).eps * abs(q.values[0])
+        exact_max = q.values[0] + err_max
+    err_min = q.errors[1] + ext_err * (b1 - b0) + 4 * np.finfo(float).eps * abs(q.values[1])
+    exact_min = max(0.0, q.values[1] - err_min) if math.isfinite(q.values[1]) else 0.0
+    guaranteed = math.isfinite(exact_max)
+
+    # (4) footprint
+    fp_max = fp_min = math.nan
+    fp_err = (math.nan, math.nan)
+    fp_note = ""
+    if support == "footprint":
+        ct0, st0 = math.cos(theta), math.sin(theta)
+        pv = g.vertices @ np.array([[ct0, -st0], [st0, ct0]]).T
+        if mirrored:
+            pv = pv * np.array([1.0, -1.0])
+        poly0 = tuple((float(x), float(y)) for x, y in pv)
+        if guaranteed:
+            qf, flf, exf, cf = _exact_footprint(poly0, cnorm, b0, b1, alpha_c, mu, a, max(float(rtol), 1e-4), 90)
+            n_sk += cf
+            if flf or not math.isfinite(qf.values[0]):
+                fp_max, fp_min = math.inf, 0.0
+                fp_note = "footprint sketch: " + ", ".join(sorted(flf))
+            else:
+                e1 = qf.errors[0] + exf * (b1 - b0)
+                e2 = qf.errors[1] + exf * (b1 - b0)
+                fp_err = (e1, e2)
+                fp_max = qf.values[0] + e1
+                fp_min = max(0.0, qf.values[1] - e2)
+                if not qf.converged:
+                    fp_note = f"quadrature stopped at {qf.n_eval} sketches (error estimate {e1:.2e} added)"
+                # The footprint lies inside the circumscribed disk, so the disk bounds also hold for it.
+                if fp_max > exact_max:
+                    fp_note += f"; capped by the disk bound (raw {fp_max:.6g})"
+                    fp_max = exact_max
+                fp_min = max(fp_min, exact_min)
+        else:
+            fp_max, fp_min = math.inf, exact_min
+
+    # (1) and (2): the paper's numbers at μ_c = μ_max
+    pa, pieces = paper_distance(b0, b1, alpha_c, nu[1], cnorm, a, corrected=False)
+    pb, _ = paper_distance(b0, b1, alpha_c, nu[1], cnorm, a, corrected=True, form="eq12")
+    pa_lo, _ = paper_distance(b0, b1, alpha_c, nu[0], cnorm, a, corrected=False)
+    trans_b = tuple(sorted(t for v in (nu[1],) for phi in (alpha_c + v, alpha_c - v)
+                           for t in transition_betas(phi, cnorm, a) if b0 < t < b1))
+    e_pa, e_pb = _rel(pa, exact_max), _rel(pb, exact_max)
+
+    regimes = ", ".join(f"{math.degrees(x0):.2f}-{math.degrees(x1):.2f} deg {r}" for x0, x1, r in pieces)
+    bounds = {
+        "exact_max": Bound(exact_max, Guarantee.EXACT_NUMERIC, guaranteed, err_max, ErrorDirection.CONSERVATIVE,
+                           "disk support; max of ((c-r).a)/sin a over the exact COR sketch of the friction "
+                           f"interval, G7-K15 quadrature ({q.n_eval} sketches), padded up"
+                           + (f"; {'; '.join(notes)}" if notes else "")),
+        "exact_min": Bound(exact_min, Guarantee.EXACT_NUMERIC, True, err_min, ErrorDirection.CONSERVATIVE,
+                           "disk support; min advance rate over the sketch, padded down"),
+        "paper_approx": Bound(pa, Guarantee.APPROXIMATION, False, 0.0, ErrorDirection.UNKNOWN,
+                              f"eqs. 5-10 at mu_c={mu[1]:g} (tip line, eq. 4); regimes: {regimes}; "
+                              f"signed error vs exact_max {e_pa:+.4f}; at mu_c={mu[0]:g}: {pa_lo:.6g}"),
+        "paper_bound": Bound(pb, Guarantee.PAPER_BOUND, False, 0.0, ErrorDirection.UNKNOWN,
+                             f"eqs. 8+13 (slipping) and 10 + integral of eq. 15 (sticking), s = a^4/r^3 (eq. 12), "
+                             f"mu_c={mu[1]:g}; signed error vs exact_max {e_pb:+.4f}"),
+    }
+    if support == "footprint":
+        bounds["footprint_max"] = Bound(fp_max, Guarantee.EXACT_NUMERIC, guaranteed and math.isfinite(fp_max),
+                                        fp_err[0], ErrorDirection.CONSERVATIVE,
+                                        "footprint support (LP-based loci); " + fp_note)
+        bounds["footprint_min"] = Bound(fp_min, Guarantee.EXACT_NUMERIC, True, fp_err[1],
+                                        ErrorDirection.CONSERVATIVE, "footprint support, padded down")
+    bounds["max_push_distance"] = bounds["footprint_max" if support == "footprint" else "exact_max"]
+    bounds["min_push_distance"] = bounds["footprint_min" if support == "footprint" else "exact_min"]
+    msg = "; ".join(notes) if notes else "ok"
+    return AlignmentBound(exact_max, exact_min, fp_max, fp_min, pa, pb, e_pa, e_pb, b0, b1, trans_b,
+                          aligned_edge=edge, candidate_edges=(edge,), rotation_sense=sense, mirrored=mirrored,
+                          guaranteed=guaranteed, bounds=bounds, message=msg, n_sketches=n_sk, **common)
+
+
+def rate_profile(result: AlignmentBound, betas=None, n: int = 121):
+    """Advance rates along the push of ``result`` (for plots and tests).
+
+    Returns a dict of arrays over β (clockwise problem): ``beta``, ``max``
+    and ``min`` (exact, disk support, from the sketch), ``paper`` (eqs. 7/9)
+    and ``paper_bound`` (eqs. 11/9+15), all at μ_max for the paper.
+    """
+    b0, b1 = result.beta_initial, result.beta_final
+    if betas is None:
+        betas = np.linspace(b0, b1, n)
+    betas = np.asarray(betas, dtype=float)
+    f = _Integrand(result.contact_norm, b0, result.alpha_canonical, result.mu, lambda b: Disk(result.radius))
+    vals = np.array([f(float(b)) for b in betas])
+    nu = math.atan(result.mu[1])
+    return {
+        "beta": betas, "max": vals[:, 0], "min": vals[:, 1],
+        "paper": paper_rate(betas, result.alpha_canonical, nu, result.contact_norm, result.radius),
+        "paper_bound": paper_rate(betas, result.alpha_canonical, nu, result.contact_norm, result.radius,
+                                  corrected=True),
+    }
+
+
+# The package re-exports the function ``fence_alignment`` under the same name as
+# this module; make the module itself callable so that ``primitives.fence_alignment(...)``
+# works whichever of the two the attribute currently holds.
+import sys as _sys
+import types as _types
+
+
+class _CallableModule(_types.ModuleType):
+    def __call__(self, *args, **kwargs):
+        return fence_alignment(*args, **kwargs)
+
+
+_sys.modules[__name__].__class__ = _CallableModule
