@@ -1,0 +1,571 @@
+"""Guaranteed spiral herding of a disk by a point pusher (paper section 6).
+
+A point pusher circles a goal with a slowly shrinking radius. A disk (radius
+``a``, unknown support distribution, pusher friction in ``[mu_min, mu_max]``)
+somewhere inside the first circle is bumped, again and again, towards the
+centre -- provided the spiral never shrinks too fast.
+
+Critical radius (section 6.3)
+-----------------------------
+At collision parameter ``β`` let the pusher move on a circle of radius ``R``
+about ``PC``, which lies directly below the contact, at distance ``R`` from
+the line of motion. The disk is pushed *into* the circle (``β`` grows) iff
+every possible COR lies left of the critical line through ``PC`` and the CM.
+The line from the CM through a COR ``r`` meets the sticking line
+``x = -a cos β`` at height ``-a cos β · y_r / x_r``, so the condition is
+``R ≥ a sin β + a cos β · y_r / x_r`` -- exactly the advance rate ``dx/dβ`` of
+eq. 19. Hence
+
+    ``r*(β) = max over the COR sketch of dx/dβ``,
+
+which equals the distance from the line of motion to the lower end of the
+sticking locus when (as the paper states, and the tests check) the maximum is
+at that end. This is :func:`critical_radius`. ``β*(r)`` is its inverse and
+``d*(r) = a(1 - sin β*(r))`` (eq. 31). To stay sound even if ``r*`` were not
+monotone, ``β*(r)`` is defined from the non-increasing envelope
+``sup_{β' ≥ β} r*(β')`` (the encounter only ever increases ``β``).
+
+Limiting radius (section 6.4)
+-----------------------------
+``b_∞ = r*(β → π/2)`` (:func:`limiting_radius`), extrapolated linearly from
+``β = π/2 - 1e-7`` (``r* - b_∞`` is linear in ``π/2 - β`` there). Eq. 32 says
+``a(1 + μ)`` for ``μ ≤ 1`` and ``2a`` beyond; the tests compare.
+
+Schedules (section 6.5)
+-----------------------
+``b_n`` is the pusher radius at the start of revolution ``n``; during
+revolution ``n`` the radius decreases (linearly in angle) from ``b_n`` to
+``b_{n+1}``. Write ``g_n = b_{n-1} - b_n`` (the gap: a disk left tangent inside
+revolution ``n-1`` meets the pusher of revolution ``n`` at a distance at most
+``g_n`` from its outer edge; in revolution 1 at most ``b_1 - b_2``).
+
+* ``kind="too_fast"`` (eq. 33): ``g_n = d*(b_n)``, solved as the scalar
+  equation ``g = d*(b_{n-1} - g)``. Not guaranteed (the radius drops below
+  ``b_n`` during the revolution).
+* ``kind="too_slow"`` (eq. 34, sound form): the paper's recursion
+  ``b_n = b_{n-1} - d*(b_{n+1})`` is second order and implicit. We solve,
+  for each ``n``, the first-order implicit equation
+
+      ``g_n = d*(b_{n-1} - (2 + L) g_n)``      (``L = lookahead``, default 0)
+
+  by bisection (``g ↦ g - d*(b_{n-1} - (2+L) g)`` is increasing because ``d*``
+  is non-decreasing in ``r``, so the root is unique).
+
+**Proof that the too-slow schedule guarantees localization** (in the paper's
+model: the pusher is locally on a circle of radius equal to its distance from
+the spiral centre, and the straight-line gap relation eq. 31 is used; on a
+circle ``1 - sin β = (d/a)(R - a + d/2)/R ≤ d/a`` for ``d ≤ 2a``, so eq. 31 is
+conservative):
+
+1. *Steps shrink.* If ``b' < b`` then the root for ``b'`` is not larger than
+   the root for ``b``, because the right-hand side ``d*(b - m g)`` decreases
+   pointwise when ``b`` decreases. So ``g_{n+1} ≤ g_n``.
+2. *Radii during revolution n.* The radius during revolution ``n`` lies in
+   ``[b_{n+1}, b_n]`` and in the next ``L`` revolutions in
+   ``[b_{n+1+L}, b_{n+1}]``. By 1, ``b_{n+1+L} ≥ b_n - (1 + L) g_n =
+   b_{n-1} - (2 + L) g_n``.
+3. *The step never exceeds d\*.* ``d*`` is non-decreasing, so for every radius
+   ``ρ`` the pusher takes during revolution ``n`` (and the ``L`` following
+   ones) ``d*(ρ) ≥ d*(b_{n-1} - (2+L) g_n) = g_n``. The gap at angle fraction
+   ``u`` of revolution ``n`` is ``(1-u) g_n + u g_{n+1} ≤ g_n``.
+4. *No loss.* An encounter starting in revolution ``n`` starts with
+   ``β_0 ≥ β*(ρ)`` for every such ``ρ``, i.e. ``r̄*(β_0) ≤ ρ``. While in
+   contact ``β`` only increases (each instant ``r*(β) ≤ r̄*(β_0) ≤ ρ``), so
+   the disk is pushed in, reaches ``β = π/2`` and is left tangent inside the
+   path; it is never pushed out. With ``L ≥ 1`` this holds even if an
+   encounter lasts up to ``L`` further revolutions (the paper argues less than
+   half a revolution, figure 6-6).
+
+The tests check property 3 numerically on every revolution.
+
+Measured (a = 1, μ_c = 0.25, start 100a; see ``tests/test_herding.py``)
+----------------------------------------------------------------------
+Filled in from the measurement functions :func:`approach_exponent` and
+:func:`spiral_gap`; the numbers are recorded in the test module docstring.
+
+References
+----------
+Peshkin, M. A. and Sanderson, A. C., *The Motion of a Pushed, Sliding Object,
+Part 2: Contact Friction*, 1986, section 6 (eqs. 31-34, figures 6-4 and 6-7).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import ClassVar, Iterable, Optional, Tuple
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString
+
+from .contract import Belief, Bound, ErrorDirection, Guarantee, Outcome, Status
+from .errors import InputError
+from .geometry import check_finite, check_mu, check_point, check_positive
+from .push_aside import _HALF_PI, _U_MIN, BETA_MIN, rate_table, sketch_rates
+
+__all__ = [
+    "critical_radius",
+    "critical_beta",
+    "critical_distance",
+    "limiting_radius",
+    "eq32",
+    "herding_radii",
+    "revolutions_to",
+    "approach_exponent",
+    "spiral_gap",
+    "SpiralHerd",
+]
+
+
+def eq32(mu_c, radius: float = 1.0) -> float:
+    """The paper's limiting radius (eq. 32): ``a(1 + μ_c)`` for ``μ_c ≤ 1``, ``2a`` beyond."""
+    lo, hi = check_mu(mu_c)
+    return radius * (1.0 + min(hi, 1.0))
+
+
+def critical_radius(beta, mu_c, radius):
+    """Critical radius ``r*(β)`` (section 6.3, figure 6-4): vectorised over ``beta``.
+
+    The smallest pusher-circle radius for which, at collision parameter
+    ``β``, every possible COR pushes the disk into the circle: the maximum of
+    ``dx/dβ`` (eq. 19) over the COR sketch -- the distance from the line of
+    motion to the exact lower end of the sticking locus when the maximum lies
+    there (checked in the tests).
+
+    Parameters
+    ----------
+    beta : float or array
+        Collision parameters in ``[BETA_MIN, π/2)``.
+    mu_c : float or (float, float)
+        Pusher-disk friction (a number ``m`` means ``[0, m]``).
+    radius : float
+        Disk radius ``a``.
+
+    Returns
+    -------
+    float or ndarray
+        ``r*`` in length units (exact numeric, sketch tolerance 1e-9·a).
+
+    Raises
+    ------
+    InputError
+        Bad radius or friction, or ``β`` outside ``[BETA_MIN, π/2)``.
+
+    Examples
+    --------
+    >>> r = critical_radius(1.5, 0.25, 1.0)   # doctest: +SKIP
+    """
+    lo, hi = check_mu(mu_c)
+    a = check_positive(radius, "radius")
+    b = np.asarray(beta, dtype=float)
+    if not np.all(np.isfinite(b)):
+        raise InputError("beta", "must be finite")
+    if np.any(b < BETA_MIN) or np.any(b >= _HALF_PI):
+        raise InputError("beta", f"collision parameters must lie in [{BETA_MIN}, pi/2)")
+    out = np.array([sketch_rates(float(x), lo, hi).advance_max for x in b.reshape(-1)]).reshape(b.shape)
+    out = a * out
+    return float(out) if out.ndim == 0 else out
+
+
+@lru_cache(maxsize=64)
+def _limit(lo: float, hi: float) -> float:
+    u1, u2 = _U_MIN, 2 * _U_MIN
+    r1 = sketch_rates(_HALF_PI - u1, lo, hi).advance_max
+    r2 = sketch_rates(_HALF_PI - u2, lo, hi).advance_max
+    return r1 - (r2 - r1) * u1 / (u2 - u1)
+
+
+def limiting_radius(mu_c, radius) -> float:
+    """Limiting radius ``b_∞ = r*(β → π/2)`` (section 6.4), from the COR sketch.
+
+    Compare eq. 32 (:func:`eq32`). Length units.
+
+    Examples
+    --------
+    >>> b = limiting_radius(0.25, 1.0)    # doctest: +SKIP
+    """
+    lo, hi = check_mu(mu_c)
+    a = check_positive(radius, "radius")
+    return a * _limit(lo, hi)
+
+
+# ----------------------------------------------------------------------------- d*(r) tables
+@dataclass(frozen=True, eq=False)
+class _DStar:
+    """Conservative ``d*(r)`` for a unit disk on a dense log-log grid."""
+
+    b_inf: float
+    r_min: float           # smallest tabulated envelope radius (d* = d_min there)
+    r_max: float
+    X: np.ndarray          # log(r - b_inf), increasing
+    Y: np.ndarray          # log(d*) (conservative, i.e. padded down)
+    err: float             # max relative pad used
+
+    def __call__(self, r: float) -> float:
+        if r <= self.r_min:
+            return 0.0
+        if r >= self.r_max:
+            return float(math.exp(self.Y[-1]))
+        return math.exp(float(np.interp(math.log(r - self.b_inf), self.X, self.Y)))
+
+
+@lru_cache(maxsize=64)
+def _dstar(lo: float, hi: float) -> _DStar:
+    from scipy.interpolate import PchipInterpolator
+
+    t = rate_table(lo, hi)
+    b = t.beta
+    r = t.values["advance_max"].copy()
+    # non-increasing envelope from the right: sup over β' >= β
+    env = np.maximum.accumulate(r[::-1])[::-1]
+    binf = _limit(lo, hi)
+    d = 1.0 - np.sin(b)
+    # strictly decreasing envelope: drop nodes on flats, keeping the larger-β end
+    keep = np.ones(len(b), bool)
+    keep[:-1] = env[:-1] > env[1:]
+    b, env, d = b[keep], env[keep], d[keep]
+    X = np.log(np.maximum(env - binf, 1e-300))[::-1]
+    Y = np.log(d)[::-1]
+    full = PchipInterpolator(X, Y)
+    half = PchipInterpolator(X[::2], Y[::2]) if len(X) > 6 else full
+    Xd = np.linspace(X[0], X[-1], 6000)
+    yf, yh = full(Xd), half(Xd)
+    # pad down by the full/half disagreement (an over-estimate of the full-grid
+    # error) and by the error of linear interpolation on the dense grid
+    lin_err = np.zeros_like(Xd)
+    mids = 0.5 * (Xd[1:] + Xd[:-1])
+    lin_err[1:] = np.abs(full(mids) - 0.5 * (yf[1:] + yf[:-1]))
+    lin_err[:-1] = np.maximum(lin_err[:-1], lin_err[1:])
+    Yc = np.minimum(yf, yh) - np.abs(yf - yh) - 2 * lin_err - 1e-9
+    return _DStar(binf, float(env[-1]), float(env[0]), Xd, Yc, float(np.max(np.abs(yf - yh))))
+
+
+def critical_beta(r, mu_c, radius):
+    """``β*(r)``: the smallest collision parameter from which a pusher circle of radius ``r``
+    still guarantees the disk is pushed in (inverse of the envelope of :func:`critical_radius`).
+
+    Vectorised over ``r``; ``π/2`` for ``r ≤ b_∞`` (no collision is safe).
+    Conservative: the returned ``β*`` is never smaller than the exact one (up
+    to the stated interpolation error, padded).
+    """
+    d = critical_distance(r, mu_c, radius)
+    a = check_positive(radius, "radius")
+    return np.arcsin(np.clip(1.0 - np.asarray(d) / a, -1.0, 1.0))
+
+
+def critical_distance(r, mu_c, radius):
+    """``d*(r) = a(1 - sin β*(r))`` (eq. 31): the largest distance of the pusher from the
+    disk's edge for which a circle of radius ``r`` still guarantees localization.
+
+    Vectorised over ``r``; 0 for ``r ≤ b_∞``; padded down (conservative).
+    """
+    lo, hi = check_mu(mu_c)
+    a = check_positive(radius, "radius")
+    ds = _dstar(lo, hi)
+    rr = np.asarray(r, dtype=float) / a
+    out = np.array([ds(float(x)) for x in rr.reshape(-1)]).reshape(rr.shape) * a
+    return float(out) if out.ndim == 0 else out
+
+
+def _solve_step(ds: _DStar, b_prev: float, m: float) -> float:
+    """Root of ``g - d*(b_prev - m g)`` by bisection (increasing in ``g``)."""
+    lo, hi = 0.0, max((b_prev - ds.r_min) / m, 0.0)
+    if hi <= 0.0:
+        return 0.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if mid - ds(b_prev - m * mid) > 0.0:
+            hi = mid
+        else:
+            lo = mid
+        if hi - lo <= 1e-13 * max(1.0, b_prev):
+            break
+    return lo  # lo satisfies g <= d*(b_prev - m g): the sound side
+
+
+def herding_radii(mu_c, radius, start_radius, final_radius, kind: str = "too_slow", lookahead: int = 0,
+                  max_revolutions: int = 1_000_000) -> np.ndarray:
+    """Radius ``b_n`` of each revolution ``n = 1, 2, ...`` of a herding spiral (section 6.5).
+
+    Parameters
+    ----------
+    mu_c : float or (float, float)
+        Pusher-disk friction.
+    radius : float
+        Disk radius ``a``.
+    start_radius : float
+        ``b_1``.
+    final_radius : float
+        Stop at the first ``b_n ≤ final_radius`` (must exceed ``b_∞``).
+    kind : {"too_slow", "too_fast"}
+        ``"too_slow"``: the sound form of eq. 34 (module docstring, with the
+        proof); ``"too_fast"``: eq. 33 (not guaranteed).
+    lookahead : int
+        Extra revolutions an encounter may last (too-slow only); 0 is the paper's
+        setting.
+    max_revolutions : int
+        Safety cap.
+
+    Returns
+    -------
+    ndarray
+        ``[b_1, b_2, ..., b_N]`` with ``b_N ≤ final_radius < b_{N-1}``.
+
+    Raises
+    ------
+    InputError
+        Non-positive radii, ``start_radius ≤ final_radius``, ``final_radius ≤ b_∞``,
+        unknown ``kind``, or more than ``max_revolutions`` revolutions.
+
+    Examples
+    --------
+    >>> b = herding_radii(0.25, 1.0, 100.0, 2.0)    # doctest: +SKIP
+    >>> b[0], b[-1] <= 2.0
+    (100.0, True)
+    """
+    lo, hi = check_mu(mu_c)
+    a = check_positive(radius, "radius")
+    b1 = check_positive(start_radius, "start_radius")
+    bf = check_positive(final_radius, "final_radius")
+    if b1 <= bf:
+        raise InputError("start_radius", f"must be larger than final_radius ({b1} <= {bf})")
+    if kind not in ("too_slow", "too_fast"):
+        raise InputError("kind", f"must be 'too_slow' or 'too_fast', got {kind!r}")
+    lookahead = int(lookahead)
+    if lookahead < 0:
+        raise InputError("lookahead", f"must be >= 0, got {lookahead}")
+    ds = _dstar(lo, hi)
+    binf = ds.b_inf * a
+    if bf <= binf:
+        raise InputError("final_radius", f"must exceed the limiting radius b_inf = {binf:.9g} "
+                         f"for mu_c in [{lo}, {hi}] and disk radius {a} (eq. 32: {eq32((lo, hi), a):.9g})")
+    if bf <= ds.r_min * a:
+        raise InputError("final_radius", f"{bf} is within the untabulated range just above b_inf = {binf:.9g};"
+                         f" use a final radius above {ds.r_min * a:.9g}")
+    m = 1.0 if kind == "too_fast" else 2.0 + lookahead
+    out = [b1 / a]
+    b = b1 / a
+    f = bf / a
+    while b > f:
+        g = _solve_step(ds, b, m)
+        if g <= 0.0:
+            raise InputError("final_radius", "the spiral cannot shrink any further at this radius")
+        b = b - g
+        out.append(b)
+        if len(out) > max_revolutions:
+            raise InputError("final_radius", f"more than {max_revolutions} revolutions are needed")
+    return np.array(out) * a
+
+
+def revolutions_to(b, mu_c, radius, start_radius, kind: str = "too_slow") -> int:
+    """Number of revolutions ``n`` after which the spiral radius ``b_n`` first is ``≤ b``
+    (``b_∞ < b < b_1``); ``b_1`` is revolution 1."""
+    return int(len(herding_radii(mu_c, radius, start_radius, b, kind=kind)))
+
+
+def approach_exponent(radii: np.ndarray, b_inf: float, window: Tuple[int, int]) -> float:
+    """Least-squares slope ``p`` of ``log(b_n - b_∞)`` against ``log n`` over ``n ∈ window``:
+    ``b_n - b_∞ ~ n^p`` (the paper reports ``p ≈ -1.6``)."""
+    n = np.arange(1, len(radii) + 1)
+    sel = (n >= window[0]) & (n <= window[1]) & (radii > b_inf)
+    if sel.sum() < 3:
+        raise InputError("window", f"fewer than 3 revolutions in {window}")
+    return float(np.polyfit(np.log(n[sel]), np.log(radii[sel] - b_inf), 1)[0])
+
+
+def spiral_gap(mu_c, radius, start_radius, final_radius) -> dict:
+    """Revolutions needed by the too-fast and too-slow spirals, and their ratio."""
+    fast = herding_radii(mu_c, radius, start_radius, final_radius, kind="too_fast")
+    slow = herding_radii(mu_c, radius, start_radius, final_radius, kind="too_slow")
+    return {"too_fast": len(fast), "too_slow": len(slow), "ratio": len(slow) / len(fast)}
+
+
+# ----------------------------------------------------------------------------- the primitive
+def _spiral_points(center, radii, final_turn: float, tol: float) -> np.ndarray:
+    """Polyline of the spiral: radius linear in angle from b_n to b_{n+1} in revolution n,
+    then ``final_turn`` radians at the last radius."""
+    pts = []
+    phi0 = 0.0
+    for n in range(len(radii) - 1):
+        R0, R1 = radii[n], radii[n + 1]
+        m = max(16, int(math.ceil(math.pi * math.sqrt(max(R0, 1e-12) / (2 * tol)))))
+        u = np.arange(m) / m
+        R = R0 + (R1 - R0) * u
+        ph = phi0 + 2 * math.pi * u
+        pts.append(np.stack([R * np.cos(ph), R * np.sin(ph)], axis=1))
+    Rf = radii[-1]
+    m = max(16, int(math.ceil(math.pi * math.sqrt(max(Rf, 1e-12) / (2 * tol)) * final_turn / (2 * math.pi))))
+    ph = np.linspace(0.0, final_turn, m + 1)
+    pts.append(np.stack([Rf * np.cos(ph), Rf * np.sin(ph)], axis=1))
+    return np.concatenate(pts) + np.asarray(center)[None, :]
+
+
+@dataclass(frozen=True)
+class SpiralHerd:
+    """Spiral herding of a disk towards ``center`` (section 6), too-slow schedule.
+
+    Parameters
+    ----------
+    center : (float, float)
+        Spiral centre, world frame.
+    start_radius : float
+        Pusher radius of the first revolution (the disk must lie inside it).
+    final_radius : float
+        Pusher radius of the last revolution (> ``b_∞``).
+    mu_c : float or (float, float)
+        Friction interval the schedule is designed for (a number ``m`` means ``[0, m]``).
+
+    Notes
+    -----
+    The pusher path: revolutions ``n = 1 .. N-1`` with radius linear in angle
+    from ``b_n`` to ``b_{n+1}`` (too-slow schedule, ``lookahead=1``, clamped so
+    ``b_N = final_radius``), then one full circle at ``final_radius`` followed by
+    ``final_turn`` more (enough for an encounter started at the very end of the
+    circle to finish: the guaranteed maximum encounter length at ``β*(b_N)``
+    over ``b_N - a``, plus margin). The polyline follows the spiral to
+    ``1e-3 a``.
+
+    **Guaranteed final belief**: the disk's centre lies in the closed disk of
+    radius ``final_radius - a`` about ``center`` (every disk still crossing
+    the final circle is hit during it and left tangent inside it). It holds in
+    the paper's section-6 model (see the module docstring), for every support
+    distribution and every friction in ``mu_c``; ``apply`` refuses a belief
+    whose friction interval is not inside ``mu_c``.
+    """
+
+    center: Tuple[float, float]
+    start_radius: float
+    final_radius: float
+    mu_c: Tuple[float, float]
+    family: ClassVar[str] = "spiral_herd"
+    lookahead: ClassVar[int] = 1
+    path_tol: ClassVar[float] = 1e-3
+
+    def __post_init__(self):
+        c = check_point(self.center, "center")
+        object.__setattr__(self, "center", (float(c[0]), float(c[1])))
+        s = check_positive(self.start_radius, "start_radius")
+        f = check_positive(self.final_radius, "final_radius")
+        if s <= f:
+            raise InputError("start_radius", f"must be larger than final_radius ({s} <= {f})")
+        object.__setattr__(self, "start_radius", s)
+        object.__setattr__(self, "final_radius", f)
+        object.__setattr__(self, "mu_c", check_mu(self.mu_c))
+
+    def params(self) -> dict:
+        return {"center": list(self.center), "start_radius": self.start_radius,
+                "final_radius": self.final_radius, "mu_c": list(self.mu_c)}
+
+    def schedule(self, radius: float) -> np.ndarray:
+        """Revolution radii ``b_1 .. b_N`` for a disk of ``radius`` (``b_N = final_radius``)."""
+        a = check_positive(radius, "radius")
+        binf = limiting_radius(self.mu_c, a)
+        if self.final_radius <= binf:
+            raise InputError("final_radius", f"must exceed the limiting radius b_inf = {binf:.9g} for mu_c in "
+                             f"[{self.mu_c[0]}, {self.mu_c[1]}] and disk radius {a} "
+                             f"(eq. 32: {eq32(self.mu_c, a):.9g})")
+        b = herding_radii(self.mu_c, a, self.start_radius, self.final_radius, kind="too_slow",
+                          lookahead=self.lookahead)
+        b = b.copy()
+        b[-1] = self.final_radius  # clamping the last radius up only shortens the last step
+        return b
+
+    def final_turn(self, radius: float) -> float:
+        """Extra angle after the final full circle (radians)."""
+        from .push_aside import push_aside_bounds
+
+        a = radius
+        d = float(critical_distance(self.final_radius, self.mu_c, a))
+        beta = math.asin(min(max(1.0 - d / a, BETA_MIN), 1.0))
+        if beta >= _HALF_PI - 1e-12:
+            return 2 * math.pi
+        x = push_aside_bounds(beta, self.mu_c, a).encounter_max
+        return min(2 * math.pi, 2.0 * x / max(self.final_radius - a, 1e-9 * a) + 0.1)
+
+    def pusher_path_for(self, radius: float) -> LineString:
+        b = self.schedule(radius)
+        pts = _spiral_points(self.center, b, 2 * math.pi + self.final_turn(radius), self.path_tol * radius)
+        return LineString(pts)
+
+    def apply(self, belief: Belief) -> Outcome:
+        if not belief.is_disk:
+            raise InputError("belief.shape", "spiral herding acts on a disk (section 6); got a polygonal part")
+        a = belief.radius
+        lo, hi = belief.mu_c
+        if lo < self.mu_c[0] - 1e-15 or hi > self.mu_c[1] + 1e-15:
+            return Outcome.fail(Status.INFEASIBLE,
+                                f"the spiral is designed for mu_c in {list(self.mu_c)}, the belief allows {[lo, hi]}",
+                                mu_c=list(self.mu_c))
+        if self.start_radius <= a:
+            return Outcome.fail(Status.INFEASIBLE, f"start_radius {self.start_radius} is not larger than the disk "
+                                f"radius {a}")
+        C = shapely.Point(self.center)
+        inner = self.start_radius - a
+        # farthest belief point from the centre
+        coords = np.asarray(shapely.get_coordinates(belief.positions))
+        far = float(np.max(np.hypot(coords[:, 0] - self.center[0], coords[:, 1] - self.center[1])))
+        if far > inner * (1 + 1e-12):
+            return Outcome.fail(Status.INFEASIBLE,
+                                f"the belief is not inside the start circle: a possible centre lies {far:.6g} from "
+                                f"the spiral centre, more than start_radius - a = {inner:.6g}",
+                                farthest=far, allowed=inner)
+        b = self.schedule(a)
+        path = LineString(_spiral_points(self.center, b, 2 * math.pi + self.final_turn(a), self.path_tol * a))
+        nseg = 256
+        rf = (self.final_radius - a) / math.cos(math.pi / nseg)   # circumscribed polygon: a superset
+        final = C.buffer(rf * (1 + 1e-12), quad_segs=nseg // 4)
+        swept = C.buffer(self.start_radius / math.cos(math.pi / nseg) * (1 + 1e-12), quad_segs=nseg // 4)
+        steps = -np.diff(b)
+        ds = critical_distance(b[1:], self.mu_c, a)
+        bounds = {
+            "final_radius": Bound(self.final_radius - a, Guarantee.EXACT_NUMERIC, True, 0.0,
+                                  ErrorDirection.CONSERVATIVE,
+                                  "disk centre within final_radius - a of the spiral centre (section 6 model)"),
+            "revolutions": Bound(float(len(b)), Guarantee.EXACT_NUMERIC, True, 0.0, ErrorDirection.EXACT,
+                                 "revolutions of the too-slow schedule (eq. 34, sound form, lookahead 1) + final circle"),
+            "limiting_radius": Bound(limiting_radius(self.mu_c, a), Guarantee.EXACT_NUMERIC, True, 1e-9 * a,
+                                     ErrorDirection.UNKNOWN, "b_inf from the sketch at beta -> pi/2 (cf. eq. 32)"),
+            "limiting_radius_eq32": Bound(eq32(self.mu_c, a), Guarantee.PAPER_BOUND, False, 0.0,
+                                          ErrorDirection.EXACT, "eq. 32"),
+        }
+        return Outcome(status=Status.OK, message=f"herded in {len(b)} revolutions", belief=belief.with_(positions=final),
+                       pusher_path=path, cost=float(path.length), bounds=bounds, swept_region=swept,
+                       pusher_swept=path,
+                       detail={"radii_head": [float(x) for x in b[:5]], "revolutions": int(len(b)),
+                               "max_step_over_dstar": float(np.max(steps / np.maximum(ds, 1e-300))) if len(ds) else 0.0})
+
+    @classmethod
+    def candidates(cls, belief: Belief, center=None, centers=None, goal=None, final_radii=None,
+                   final_factors: Iterable[float] = (1.05, 1.25, 1.6), margin: float = 1e-6,
+                   **_ignored) -> Iterable["SpiralHerd"]:
+        """Spirals about the belief's enclosing-circle centre (and ``center``/``centers``/``goal``).
+
+        The start radius is the farthest belief point from the centre plus ``a``
+        (plus ``margin``); final radii are ``final_radii`` or ``final_factors × b_∞``.
+        """
+        if not belief.is_disk:
+            return []
+        a = belief.radius
+        cs = []
+        for c in ([center] if center is not None else []) + list(centers or []) + ([goal] if goal is not None else []):
+            cs.append(tuple(check_point(c, "center")))
+        mbc = shapely.minimum_bounding_circle(belief.positions)
+        cc = mbc.centroid if not mbc.is_empty else belief.positions.centroid
+        cs.append((cc.x, cc.y))
+        binf = limiting_radius(belief.mu_c, a)
+        finals = list(final_radii) if final_radii is not None else [f * binf for f in final_factors]
+        coords = np.asarray(shapely.get_coordinates(belief.positions))
+        out = []
+        seen = set()
+        for c in cs:
+            if c in seen:
+                continue
+            seen.add(c)
+            far = float(np.max(np.hypot(coords[:, 0] - c[0], coords[:, 1] - c[1])))
+            start = far + a + margin * max(1.0, far)
+            for f in finals:
+                if f <= binf or f >= start:
+                    continue
+                out.append(cls(c, start, float(f), belief.mu_c))
+        return out

@@ -1,0 +1,755 @@
+"""Guaranteed push-aside of a disk by a point moving in a straight line (paper section 5).
+
+A point (a robot finger, or the corner of a moving object) moves along a
+straight line and meets a disk of radius ``a`` whose support distribution is
+unknown and whose friction with the pusher is only known to lie in
+``[mu_min, mu_max]``. The disk is pushed aside and left tangent to the path
+(quasi-static motion: it stops when contact is lost).
+
+Sketch frame and the collision parameter
+----------------------------------------
+In the sketch frame the disk's centre of mass (CM) is the origin and the
+pusher moves along **+x** on the line ``y = a sin β`` above it. The contact is
+``c = a(-cos β, sin β)``, the pushed "edge" is the disk's tangent at ``c``
+(angle ``α = π/2 - β`` with the line of motion) and the frictionless force
+points at the CM. ``β`` runs from ``β_initial`` (first contact) to ``π/2``
+(grazing, contact lost). The COR sketch is of kind G, H or I (figure 3-6).
+
+Equations of motion (re-derived)
+--------------------------------
+Let the instantaneous motion be a rotation about a possible COR ``r`` of the
+sketch, and let the pusher advance ``dx``. Keeping the point on the disk and
+writing ``t = (sin β, cos β)`` (the disk's tangent at ``c``):
+
+* advance per collision-parameter change (eq. 19 with ``tan θ = x_r / y_r``,
+  eqs. 16-21)::
+
+      dx/dβ = a (sin β + cos β · y_r / x_r) = a (r · t) / x_r
+
+  On the sticking line (``x_r = -a cos β``) this is ``a sin β - y_r``, the
+  distance from the line of motion to the COR (the analogue of eq. 4). At the
+  tip-line point of eq. 20 it is ``2a / sin β``: **eq. 22 as printed is
+  misprinted** -- it should read ``dx = a dβ (sin β + (1 + cos²β)/sin β)``,
+  whose integral is eq. 23, ``x = a ln((1 - cos β)/(1 + cos β))`` (checked in
+  the tests by integrating the corrected eq. 22 numerically).
+
+* rotation of the disk per collision-parameter change::
+
+      dξ/dβ = a cos β / x_r          (clockwise, |dξ/dβ| = a cos β / |x_r|)
+
+  from ``dβ/dt = ω x_r / (a cos β)`` (the CM moves with ``-ω perp(r)``) and
+  ``dξ/dt = ω``. The rotation rate ``ω`` cancels. On the sticking line the rate
+  is exactly 1 (no slip: eq. 25 is the arc ``a(π/2 - β)`` rolled off, i.e.
+  ``π/2 - β`` radians); down-slipping CORs (``x_r < -a cos β``) turn the disk
+  less. This replaces eqs. 26-29, which assume no slip (eq. 29 also has an
+  unbalanced parenthesis). The minimum rotation rate is therefore attained at
+  the *leftmost* COR of the sketch (``min x_r``), found exactly with
+  ``CORSketch.extreme_linear``; integrating it gives eq. 30.
+
+The maximum and minimum of ``dx/dβ`` are taken over the **whole** sketch with
+``CORSketch.extreme`` (slipping loci included), not only at the sticking-locus
+endpoints; the values at the endpoints are kept beside them so tests can check
+the paper's claim that the extremes of θ occur there.
+
+Friction known as an interval ``[mu_min, mu_max]``: the sketch is built for the
+whole interval (union over μ), so every bound holds for every μ in it. If
+``mu_min = 0`` the frictionless motion (pure translation along the contact
+normal, Mason's result, ``dx/dβ = a / sin β`` and no rotation) is included
+explicitly as well.
+
+Integration and error
+---------------------
+The rates are tabulated on a graded grid of ``β`` (fine near 0 and near
+``π/2``) for a unit disk, once per friction interval (``functools.lru_cache``
+on the exact floats), and integrated exactly as monotone cubic (PCHIP)
+interpolants. The stated error of each integral is the difference between the
+full-grid and the half-grid integrals (an over-estimate of the full-grid
+error) plus the sketch tolerance times the interval length, and every
+guaranteed number is padded by it in the safe direction. Everything scales
+linearly with ``a`` (the sketch is scale-free), rotations do not scale.
+
+Results below ``BETA_MIN`` (an almost head-on collision) are reported as
+unbounded: the encounter length grows without bound as ``β → 0``.
+
+References
+----------
+Peshkin, M. A. and Sanderson, A. C., *The Motion of a Pushed, Sliding Object,
+Part 2: Contact Friction*, 1986, section 5 (eqs. 16-30) and figure 3-6.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import ClassVar, Dict, Iterable, Mapping, Optional, Tuple
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Polygon
+from shapely.geometry.base import BaseGeometry
+
+from .contract import Belief, Bound, ErrorDirection, Guarantee, Outcome, Status
+from .errors import InputError
+from .geometry import Disk, check_finite, check_mu, check_point, check_positive
+
+__all__ = [
+    "BETA_MIN",
+    "RatesAt",
+    "sketch_rates",
+    "rate_table",
+    "RateTable",
+    "PushAsideBound",
+    "push_aside_bounds",
+    "encounter_range",
+    "eq23",
+    "PushAside",
+]
+
+BETA_MIN = 1e-3
+"""Smallest collision parameter (radians) for which bounds are computed."""
+
+_U_MIN = 1e-7          # last tabulated node is π/2 - _U_MIN
+_SKETCH_TOL = 1e-9     # stated accuracy of the sketch extremes (unit disk)
+_HALF_PI = 0.5 * math.pi
+
+
+# ----------------------------------------------------------------------------- closed forms
+def eq23(beta, radius: float = 1.0):
+    """Paper's maximum encounter length (eq. 23), tip-line approximation.
+
+    ``x_encounter = -a ln((1 - cos β)/(1 + cos β)) = 2a ln cot(β/2)``: the
+    integral from ``β`` to ``π/2`` of the corrected eq. 22,
+    ``a (sin β + (1 + cos²β)/sin β) = 2a / sin β``. Not a bound (see
+    :func:`push_aside_bounds` for its signed error against the exact maximum).
+
+    Examples
+    --------
+    >>> round(float(eq23(math.pi / 2)), 12)
+    0.0
+    >>> round(float(eq23(math.pi / 4)), 6)   # 2 ln cot(pi/8) = 2 ln(1 + sqrt 2)
+    1.762747
+    """
+    b = np.asarray(beta, dtype=float)
+    return -radius * np.log((1.0 - np.cos(b)) / (1.0 + np.cos(b)))
+
+
+def _eq22_corrected(beta):
+    """Integrand of eq. 23 (eq. 22 corrected), unit disk: sin β + (1 + cos²β)/sin β."""
+    b = np.asarray(beta, dtype=float)
+    return np.sin(b) + (1.0 + np.cos(b) ** 2) / np.sin(b)
+
+
+def advance_rate(points, beta):
+    """``dx/dβ`` of eq. 19 for CORs ``points`` ((n, 2), unit disk), vectorised.
+
+    ``a (sin β + cos β / tan θ)`` with ``tan θ = x_r / y_r`` (eq. 20), i.e.
+    ``(r · t) / x_r`` with ``t = (sin β, cos β)``.
+    """
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    sb, cb = math.sin(beta), math.cos(beta)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (p[:, 0] * sb + p[:, 1] * cb) / p[:, 0]
+
+
+# ----------------------------------------------------------------------------- rates at one β
+@dataclass(frozen=True)
+class RatesAt:
+    """Extreme rates over the COR sketch at one collision parameter (unit disk).
+
+    Attributes
+    ----------
+    beta : float
+    kind : str
+        Sketch kind (figure 3-6): "G", "H" or "I" for a point pushing a disk.
+    advance_max, advance_min : float
+        Max/min of ``dx/dβ`` (eq. 19) over the whole sketch (exact numeric).
+    advance_stick_low, advance_stick_high : float
+        ``dx/dβ`` at the lower / upper end of the sticking locus
+        (``sin β - y``), for checking the paper's claim about θ extremes.
+    advance_tipline : float
+        ``2 / sin β``: the tip-line value (eqs. 20-22 corrected).
+    spin_max, spin_min : float
+        Max/min of ``|dξ/dβ| = cos β / |x_r|`` over the sketch.
+    stick_low, stick_high : float
+        Exact ends of the sticking locus (y on the sticking line).
+    stick_tipline_low : float
+        The paper's tip-line approximation of ``stick_low`` (eq. 20).
+    """
+
+    beta: float
+    kind: str
+    advance_max: float
+    advance_min: float
+    advance_stick_low: float
+    advance_stick_high: float
+    advance_tipline: float
+    spin_max: float
+    spin_min: float
+    stick_low: float
+    stick_high: float
+    stick_tipline_low: float
+
+
+def _disk_sketch(beta: float, mu_lo: float, mu_hi: float):
+    from .cor_sketch import cor_sketch  # written alongside; imported lazily
+
+    sb, cb = math.sin(beta), math.cos(beta)
+    return cor_sketch((-cb, sb), _HALF_PI - beta, (mu_lo, mu_hi), Disk(1.0))
+
+
+@lru_cache(maxsize=65536)
+def sketch_rates(beta: float, mu_lo: float, mu_hi: float) -> RatesAt:
+    """Extreme rates of eqs. 19 and 29-30 (re-derived) over the COR sketch at ``β`` (unit disk).
+
+    Parameters
+    ----------
+    beta : float
+        Collision parameter in ``(0, π/2)``.
+    mu_lo, mu_hi : float
+        Pusher-disk friction interval.
+
+    Returns
+    -------
+    RatesAt
+
+    Notes
+    -----
+    Uses ``CORSketch.extreme`` for the linear-fractional ``dx/dβ`` and
+    ``CORSketch.extreme_linear`` for ``x_r``. When ``mu_lo == 0`` the
+    frictionless translation (``dx/dβ = 1/sin β``, no rotation) is merged in.
+    """
+    sb, cb = math.sin(beta), math.cos(beta)
+    tip = 2.0 / sb
+    y_tip = -(1.0 + cb * cb) / sb
+    if mu_hi == 0.0:
+        v = 1.0 / sb
+        return RatesAt(beta, "translation", v, v, v, v, tip, 0.0, 0.0, -math.inf, math.inf, y_tip)
+    sk = _disk_sketch(beta, mu_lo, mu_hi)
+
+    def fn(p):
+        return advance_rate(p, beta)
+
+    amax = float(sk.extreme(fn, maximize=True).value)
+    amin = float(sk.extreme(fn, maximize=False).value)
+    st = sk.stick
+    if st is None:
+        ylo, yhi = math.nan, math.nan
+    else:
+        ylo, yhi = float(st[0]), float(st[1])
+    xmin = float(sk.extreme_linear((1.0, 0.0), maximize=False).value)
+    xmax = float(sk.extreme_linear((1.0, 0.0), maximize=True).value)
+    spin_min = cb / -xmin if xmin < 0 else (0.0 if xmin == -math.inf else math.inf)
+    if xmin == -math.inf:
+        spin_min = 0.0
+    spin_max = cb / -xmax if xmax < 0 else math.inf
+    if mu_lo == 0.0:  # the frictionless translation is a possible motion too
+        v = 1.0 / sb
+        amax, amin = max(amax, v), min(amin, v)
+        spin_min = 0.0
+    tl = getattr(sk, "stick_tipline_low", y_tip)
+    try:
+        tl = float(tl)
+    except (TypeError, ValueError):
+        tl = y_tip
+    return RatesAt(beta, str(sk.kind), amax, amin, sb - ylo, sb - yhi, tip, spin_max, spin_min,
+                   ylo, yhi, tl)
+
+
+# ----------------------------------------------------------------------------- tabulation
+def _nodes() -> np.ndarray:
+    lo = np.geomspace(BETA_MIN, 0.12, 36)
+    mid = np.linspace(0.12, _HALF_PI - 0.12, 48)
+    hi = _HALF_PI - np.geomspace(0.12, _U_MIN, 44)
+    b = np.unique(np.concatenate([lo, mid, hi]))
+    # with the appended end point π/2 the count is odd, so the half grid
+    # (every other node) shares both ends with the full grid
+    if len(b) % 2 == 1:
+        b = np.insert(b, 1, 0.5 * (b[0] + b[1]))
+    return b
+
+
+_FIELDS = ("advance_max", "advance_min", "advance_stick_low", "advance_stick_high", "advance_tipline",
+           "spin_max", "spin_min")
+
+
+@dataclass(frozen=True, eq=False)
+class RateTable:
+    """Tabulated rates over ``β`` for one friction interval (unit disk).
+
+    ``integral(name, beta0)`` returns ``(value, error)`` of ``∫_{β0}^{π/2}``
+    of the named rate, vectorised over ``beta0``; see the module docstring for
+    the error statement.
+    """
+
+    mu: Tuple[float, float]
+    beta: np.ndarray
+    values: Mapping[str, np.ndarray]
+    kinds: Tuple[str, ...]
+    source: str
+    _anti: Mapping[str, tuple] = field(repr=False, default_factory=dict)
+
+    def rate(self, name: str, beta):
+        from scipy.interpolate import PchipInterpolator
+
+        return PchipInterpolator(self.beta, self.values[name])(np.asarray(beta, dtype=float))
+
+    def integral(self, name: str, beta0):
+        full, half, top_pad = self._anti[name]
+        b0 = np.asarray(beta0, dtype=float)
+        bc = np.clip(b0, self.beta[0], _HALF_PI)
+        w0 = np.log(np.tan(0.5 * bc))
+        v = full(0.0) - full(w0)
+        vh = half(0.0) - half(w0)
+        err = np.abs(v - vh) + _SKETCH_TOL * (_HALF_PI - bc) + top_pad + 1e-15 * np.abs(v)
+        v = np.where(b0 < self.beta[0], np.inf, v)
+        return v, err
+
+
+def _build(mu_lo: float, mu_hi: float, source: str) -> RateTable:
+    from scipy.interpolate import PchipInterpolator
+
+    b = _nodes()
+    if source == "sketch":
+        rates = [sketch_rates(float(x), mu_lo, mu_hi) for x in b]
+        vals = {f: np.array([getattr(r, f) for r in rates], dtype=float) for f in _FIELDS}
+        kinds = tuple(r.kind for r in rates)
+    elif source == "tipline":  # paper's approximation only, for testing the integration machinery
+        t = _eq22_corrected(b)
+        vals = {f: t.copy() for f in _FIELDS}
+        vals["spin_max"] = np.ones_like(b)
+        vals["spin_min"] = np.ones_like(b)
+        kinds = tuple("tipline" for _ in b)
+    else:
+        raise InputError("source", f"unknown rate source {source!r}")
+    anti = {}
+    # Integrate in w = ln tan(β/2) (dβ = sin β dw): the integrands g = rate · sin β
+    # stay bounded as β → 0 where the rates grow like 1/β. The end point π/2
+    # (w = 0) is appended by linear extrapolation of the last two nodes; the
+    # extrapolated piece has width _U_MIN, its possible error is padded.
+    bb = np.append(b, _HALF_PI)
+    ww = np.log(np.tan(0.5 * bb))
+    ww[-1] = 0.0
+    for f, v in vals.items():
+        vv = np.where(np.isfinite(v), v, 1e300)
+        slope = (vv[-1] - vv[-2]) / (b[-1] - b[-2])
+        vend = vv[-1] + slope * (_HALF_PI - b[-1])
+        ga = np.append(vv, vend) * np.sin(bb)
+        full = PchipInterpolator(ww, ga).antiderivative()
+        half = PchipInterpolator(ww[::2], ga[::2]).antiderivative()
+        top_pad = 2.0 * _U_MIN * (abs(vv[-1]) + abs(slope) * _U_MIN)
+        anti[f] = (full, half, top_pad)
+    return RateTable((mu_lo, mu_hi), b, vals, kinds, source, anti)
+
+
+@lru_cache(maxsize=64)
+def rate_table(mu_lo: float, mu_hi: float, source: str = "sketch") -> RateTable:
+    """The (cached) :class:`RateTable` for the friction interval ``[mu_lo, mu_hi]``."""
+    return _build(float(mu_lo), float(mu_hi), source)
+
+
+# ----------------------------------------------------------------------------- bounds
+@dataclass(frozen=True)
+class PushAsideBound:
+    """Bounds on one push-aside encounter (section 5), for collision parameter ``beta``.
+
+    Attributes
+    ----------
+    beta, mu, radius : float, (float, float), float
+    encounter_max : float
+        Guaranteed maximum pusher advance during contact (exact numeric, padded up).
+    encounter_min : float
+        Guaranteed minimum pusher advance during contact (padded down).
+    eq23 : float
+        The paper's tip-line value (eq. 23), not a bound.
+    eq23_error : float
+        Signed error of eq. 23 against the exact maximum: ``eq23 - exact max``
+        (positive: eq. 23 too high).
+    rotation_max, rotation_min : float
+        Guaranteed max / min rotation of the disk (radians, magnitude).
+    eq25_arc_length : float
+        ``a (π/2 - β)`` (eq. 25, an arc length, not an angle).
+    bounds : dict of str to Bound
+        All of the above with provenance.
+    """
+
+    beta: float
+    mu: Tuple[float, float]
+    radius: float
+    encounter_max: float
+    encounter_min: float
+    eq23: float
+    eq23_error: float
+    rotation_max: float
+    rotation_min: float
+    eq25_arc_length: float
+    bounds: Mapping[str, Bound]
+
+
+def _check_beta(beta, field="beta") -> float:
+    b = check_finite(beta, field)
+    if not (0.0 < b <= _HALF_PI):
+        raise InputError(field, f"collision parameter must lie in (0, pi/2], got {b}")
+    return b
+
+
+def encounter_range(beta0, mu, radius: float = 1.0):
+    """Vectorised guaranteed encounter bounds for collision parameters ``beta0``.
+
+    Returns ``(x_min, x_max, rot_min, rot_max)`` arrays: guaranteed lower/upper
+    bounds on the pusher advance during contact and on the rotation (radians),
+    padded by their stated errors. ``x_max`` is ``inf`` below :data:`BETA_MIN`.
+    """
+    lo, hi = check_mu(mu)
+    a = check_positive(radius, "radius")
+    t = rate_table(lo, hi)
+    b0 = np.asarray(beta0, dtype=float)
+    xM, eM = t.integral("advance_max", b0)
+    xm, em = t.integral("advance_min", b0)
+    rM, erM = t.integral("spin_max", b0)
+    rm, erm = t.integral("spin_min", b0)
+    x_max = a * (xM + eM)
+    x_min = np.maximum(a * (xm - em), 0.0)
+    x_min = np.where(b0 < t.beta[0], 0.0, x_min)
+    rot_max = np.where(b0 < t.beta[0], _HALF_PI - b0, rM + erM)
+    rot_min = np.where(b0 < t.beta[0], 0.0, np.maximum(rm - erm, 0.0))
+    return x_min, x_max, rot_min, rot_max
+
+
+def push_aside_bounds(beta, mu_c, radius) -> PushAsideBound:
+    """Guaranteed bounds on one push-aside encounter of a disk by a point (section 5).
+
+    Parameters
+    ----------
+    beta : float
+        Collision parameter at first contact (figure 5-1), in ``(0, π/2]``.
+    mu_c : float or (float, float)
+        Pusher-disk friction: a number ``m`` means ``[0, m]``.
+    radius : float
+        Disk radius ``a`` (> 0).
+
+    Returns
+    -------
+    PushAsideBound
+        ``encounter_max``/``encounter_min`` (pusher advance while in contact, as
+        β runs from ``beta`` to ``π/2``), ``rotation_max``/``rotation_min``
+        (radians), the paper's eq. 23 and its signed error, eq. 25's arc length.
+
+    Raises
+    ------
+    InputError
+        For ``beta`` outside ``(0, π/2]``, a non-positive radius, negative or
+        non-finite friction.
+
+    Examples
+    --------
+    >>> b = push_aside_bounds(math.pi / 4, 0.25, 1.0)   # doctest: +SKIP
+    >>> b.encounter_min <= b.encounter_max
+    True
+
+    References
+    ----------
+    Peshkin & Sanderson (1986), section 5, eqs. 19-30.
+    """
+    b = _check_beta(beta)
+    mu = check_mu(mu_c)
+    a = check_positive(radius, "radius")
+    if b < BETA_MIN:
+        raise InputError("beta", f"collision parameter {b} is below BETA_MIN={BETA_MIN}: "
+                         "an almost head-on encounter has no finite tabulated bound")
+    return _bounds_cached(b, mu[0], mu[1], a)
+
+
+@lru_cache(maxsize=4096)
+def _bounds_cached(b: float, lo: float, hi: float, a: float) -> PushAsideBound:
+    t = rate_table(lo, hi)
+    xM, eM = (float(v) for v in t.integral("advance_max", b))
+    xm, em = (float(v) for v in t.integral("advance_min", b))
+    rM, erM = (float(v) for v in t.integral("spin_max", b))
+    rm, erm = (float(v) for v in t.integral("spin_min", b))
+    e23 = float(eq23(b, 1.0))
+    enc_max, enc_min = a * (xM + eM), max(a * (xm - em), 0.0)
+    rot_max, rot_min = rM + erM, max(rm - erm, 0.0)
+    arc = a * (_HALF_PI - b)
+    err23 = a * (e23 - xM)
+    mu_txt = f"mu in [{lo}, {hi}]"
+    bounds = {
+        "encounter_max": Bound(enc_max, Guarantee.EXACT_NUMERIC, True, a * eM, ErrorDirection.CONSERVATIVE,
+                               f"eq. 19 integrated at the sketch's max dx/dbeta (whole sketch), {mu_txt}"),
+        "encounter_min": Bound(enc_min, Guarantee.EXACT_NUMERIC, True, a * em, ErrorDirection.CONSERVATIVE,
+                               f"eq. 19 integrated at the sketch's min dx/dbeta (whole sketch), {mu_txt}"),
+        "encounter_eq23": Bound(a * e23, Guarantee.APPROXIMATION, False, 0.0, ErrorDirection.EXACT,
+                                f"eq. 23 (tip line); signed error vs exact max {err23:+.6g}"),
+        "rotation_max": Bound(rot_max, Guarantee.EXACT_NUMERIC, True, erM, ErrorDirection.CONSERVATIVE,
+                              "integral of max |dxi/dbeta| = cos(beta)/|x_r| over the sketch (radians)"),
+        "rotation_min": Bound(rot_min, Guarantee.EXACT_NUMERIC, True, erm, ErrorDirection.CONSERVATIVE,
+                              "eq. 30 with the true rotation rate cos(beta)/|x_r| minimised over the sketch"),
+        "rotation_eq25": Bound(_HALF_PI - b, Guarantee.PAPER_BOUND, bool(rot_max <= _HALF_PI - b + 1e-9),
+                               0.0, ErrorDirection.EXACT,
+                               f"eq. 25 read in radians: pi/2 - beta; eq. 25 itself is the arc {arc:.6g}"),
+    }
+    return PushAsideBound(b, (lo, hi), a, enc_max, enc_min, a * e23, err23, rot_max, rot_min, arc, bounds)
+
+
+def neglected_effects(mu_c) -> Dict[str, float]:
+    """The two effects eq. 23 neglects (section 5.1.2), integrated over ``β`` in ``(BETA_MIN, π/2)``.
+
+    Returns a dict with
+
+    * ``"sketch_I"`` -- ``∫ (tip-line rate - exact stick-low rate)`` over the
+      β where the sketch is of kind I: positive means eq. 23 is too high there;
+    * ``"tip_dip"`` -- ``∫ (exact stick-low rate - tip-line rate)`` over kinds G
+      and H: positive means the curved tip dips below the tip line and eq. 23 is
+      too low there;
+    * ``"beta_I"`` -- the first tabulated β of kind I (compare eq. 24,
+      ``atan(2 μ_c)``).
+
+    Unit disk.
+    """
+    from scipy.interpolate import PchipInterpolator
+
+    lo, hi = check_mu(mu_c)
+    t = rate_table(lo, hi)
+    diff = t.values["advance_stick_low"] - t.values["advance_tipline"]
+    isI = np.array([k == "I" for k in t.kinds])
+    b = t.beta
+    # trapezoid over the tabulated intervals whose both ends share the kind
+    w = np.diff(b)
+    mid = 0.5 * (diff[1:] + diff[:-1])
+    bothI = isI[1:] & isI[:-1]
+    bothGH = (~isI[1:]) & (~isI[:-1])
+    first_I = float(b[np.argmax(isI)]) if isI.any() else math.nan
+    return {"sketch_I": float(-(mid * w)[bothI].sum()), "tip_dip": float((mid * w)[bothGH].sum()),
+            "beta_I": first_I}
+
+
+# ----------------------------------------------------------------------------- the primitive
+def _frame(start, direction):
+    u = np.array([math.cos(direction), math.sin(direction)])
+    n = np.array([-u[1], u[0]])
+    return u, n
+
+
+def _to_world(S, u, n, s, h):
+    s = np.asarray(s, dtype=float)
+    h = np.asarray(h, dtype=float)
+    return S[None, :] + s[..., None] * u[None, :] + h[..., None] * n[None, :]
+
+
+def _box_world(S, u, n, s0, s1, h0, h1) -> Polygon:
+    pts = _to_world(S, u, n, np.array([s0, s1, s1, s0]), np.array([h0, h0, h1, h1]))
+    return Polygon(pts)
+
+
+@dataclass(frozen=True)
+class PushAside:
+    """A point pusher moving along a straight stroke, pushing disks aside (section 5).
+
+    Parameters
+    ----------
+    start : (float, float)
+        Start point of the pusher, world frame.
+    direction : float
+        Direction of motion, radians (counter-clockwise from +x).
+    length : float
+        Stroke length (> 0).
+
+    Notes
+    -----
+    ``apply(belief)`` treats ``belief.positions`` as the possible disk centres.
+    In the stroke frame (``s`` along the stroke from ``start``, ``h`` the
+    signed offset to the left) a centre with ``|h| < a`` is first touched when
+    the pusher is at ``s - sqrt(a² - h²)`` (collision parameter
+    ``sin β = |h|/a``); if that lies in ``[0, length)`` the disk ends tangent
+    to the path on its own side (offset ``±a``) with its centre at
+    ``s_final ∈ [x_touch + x_min(β), x_touch + x_max(β)]``
+    (:func:`encounter_range`). The region is cut into thin strips of ``h``; in
+    each strip the extreme ``s`` of the belief and the monotonicity of
+    ``x_max(β)`` (decreasing in ``|h|``) and ``sqrt(a² - h²)`` give rigorous
+    per-strip bounds, so the final region is a guaranteed superset. Centres the
+    stroke cannot meet stay where they are. The output region is padded by the
+    stated numerical error.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> p = PushAside((0.0, 0.0), 0.0, 10.0)
+    >>> p.params()["length"]
+    10.0
+    """
+
+    start: Tuple[float, float]
+    direction: float
+    length: float
+    family: ClassVar[str] = "push_aside"
+    strips: ClassVar[int] = 96
+
+    def __post_init__(self):
+        S = check_point(self.start, "start")
+        object.__setattr__(self, "start", (float(S[0]), float(S[1])))
+        object.__setattr__(self, "direction", check_finite(self.direction, "direction"))
+        object.__setattr__(self, "length", check_positive(self.length, "length"))
+
+    # ------------------------------------------------------------------ contract
+    def params(self) -> dict:
+        return {"start": list(self.start), "direction": self.direction, "length": self.length}
+
+    @property
+    def pusher_path(self) -> LineString:
+        S = np.array(self.start)
+        u, _ = _frame(S, self.direction)
+        return LineString([S, S + self.length * u])
+
+    def apply(self, belief: Belief) -> Outcome:
+        if not belief.is_disk:
+            raise InputError("belief.shape", "push-aside acts on a disk (section 5); got a polygonal part")
+        a = belief.radius
+        S = np.array(self.start)
+        u, n = _frame(S, self.direction)
+        L = self.length
+        P = belief.positions
+        path = self.pusher_path
+        if P.distance(shapely.Point(S)) < a * (1 - 1e-12):
+            return Outcome.fail(Status.INFEASIBLE, "the stroke starts inside a possible disk position",
+                                start=list(self.start))
+        # stroke-frame coordinates of the belief's bounding box
+        # strips in h over (-a, a)
+        k = self.strips
+        edges = np.linspace(-a, a, 2 * k + 1)
+        strips = [_box_world(S, u, n, -a, L + a, edges[i], edges[i + 1]) for i in range(2 * k)]
+        parts = shapely.intersection(P, np.array(strips, dtype=object))
+        # express each part's extent in s (its bounds in the stroke frame)
+        images_pos, images_neg, swept = [], [], []
+        bad = []
+        mu = belief.mu_c
+        h0s, h1s = edges[:-1], edges[1:]
+        hnear = np.where(h0s >= 0, h0s, -h1s)   # smaller |h| in the strip (>= 0)
+        hfar = np.where(h0s >= 0, h1s, -h0s)    # larger |h| in the strip
+        beta_near = np.arcsin(np.clip(hnear / a, 0.0, 1.0))
+        beta_far = np.arcsin(np.clip(hfar / a, 0.0, 1.0))
+        xmin_far, _, _, _ = encounter_range(np.maximum(beta_far, 1e-300), mu, a)
+        _, xmax_near, _, _ = encounter_range(np.maximum(beta_near, 1e-300), mu, a)
+        xmax_near = np.where(beta_near <= 0.0, np.inf, xmax_near)
+        pad = 1e-9 * a + 1e-12 * (L + a)
+        met_any = False
+        enc_max_used, enc_min_used = 0.0, math.inf
+        for i, g in enumerate(parts):
+            if g.is_empty or g.area <= 0.0 and g.length <= 0.0:
+                continue
+            c = np.asarray(shapely.get_coordinates(g))
+            if len(c) == 0:
+                continue
+            s = (c - S) @ u
+            s_lo, s_hi = float(s.min()), float(s.max())
+            root_near = math.sqrt(max(a * a - hnear[i] ** 2, 0.0))
+            root_far = math.sqrt(max(a * a - hfar[i] ** 2, 0.0))
+            touch_lo, touch_hi = s_lo - root_near, s_hi - root_far
+            if touch_lo >= L:          # nothing in this strip can be reached
+                continue
+            if s_hi + root_near <= 0.0 and touch_hi < 0:  # entirely behind the start
+                continue
+            met_any = True
+            upper = s_hi - root_far + xmax_near[i]
+            lower = max(s_lo - root_near, 0.0) + xmin_far[i]
+            enc_max_used = max(enc_max_used, float(xmax_near[i]))
+            enc_min_used = min(enc_min_used, float(xmin_far[i]))
+            if not math.isfinite(upper) or upper > L:
+                bad.append((float(h0s[i]), float(h1s[i])))
+                continue
+            side = 1.0 if h0s[i] >= 0 else -1.0
+            seg = (lower - pad, upper + pad)
+            (images_pos if side > 0 else images_neg).append(seg)
+            hh = (hnear[i] if side > 0 else -hfar[i], a if side > 0 else -a)
+            swept.append(_box_world(S, u, n, s_lo - pad, upper + pad, min(hh) - pad, max(hh) + pad))
+        if not met_any:
+            return Outcome.fail(Status.INFEASIBLE, "the pusher path does not meet the belief region")
+        if bad:
+            # merge adjacent strips into bands
+            bad.sort()
+            merged = [list(bad[0])]
+            for b0, b1 in bad[1:]:
+                if b0 <= merged[-1][1] + 1e-12 * a:
+                    merged[-1][1] = max(merged[-1][1], b1)
+                else:
+                    merged.append([b0, b1])
+            straddle = any(b0 < 0 < b1 for b0, b1 in merged) or (
+                any(abs(b1) < 1e-12 * a for b0, b1 in merged) and any(abs(b0) < 1e-12 * a for b0, b1 in merged))
+            msg = ("the belief straddles the stroke's centre line: a head-on disk can be carried indefinitely"
+                   if straddle else "an encounter may not finish before the stroke ends")
+            return Outcome(status=Status.UNBOUNDED, message=msg, pusher_path=path, cost=L,
+                           detail={"offending_band": [[float(x), float(y)] for x, y in merged],
+                                   "band_frame": "signed offset h from the stroke line (left positive)"})
+        # unmet centres stay; remove an inner approximation of the met set
+        inner_met = shapely.difference(
+            shapely.union(_box_world(S, u, n, 0.0, L, -a * (1 - 1e-9), a * (1 - 1e-9)),
+                          shapely.Point(S + L * u).buffer(a * (1 - 1e-9), quad_segs=32)),
+            shapely.Point(S).buffer(a / math.cos(math.pi / 128) * (1 + 1e-9), quad_segs=32))
+        stay = shapely.difference(P, inner_met)
+        geoms = [stay] if not stay.is_empty else []
+        for segs, hside in ((images_pos, a), (images_neg, -a)):
+            if segs:
+                lo_s = min(x for x, _ in segs)
+                hi_s = max(y for _, y in segs)
+                line = LineString(_to_world(S, u, n, np.array([lo_s, hi_s]), np.array([hside, hside])))
+                geoms.append(line.buffer(pad, cap_style="square"))
+        region = shapely.union_all(geoms)
+        region = shapely.make_valid(region) if not region.is_valid else region
+        new_belief = belief.with_(positions=region)
+        swept_region = shapely.union_all([P] + swept).buffer(a)
+        bounds = {
+            "encounter_max_used": Bound(float(enc_max_used), Guarantee.EXACT_NUMERIC, True, 0.0,
+                                        ErrorDirection.CONSERVATIVE, "largest per-strip max encounter length"),
+            "encounter_min_used": Bound(float(enc_min_used if math.isfinite(enc_min_used) else 0.0),
+                                        Guarantee.EXACT_NUMERIC, True, 0.0, ErrorDirection.CONSERVATIVE,
+                                        "smallest per-strip min encounter length"),
+        }
+        return Outcome(status=Status.OK, message="pushed aside", belief=new_belief, pusher_path=path,
+                       cost=L, bounds=bounds, swept_region=swept_region, pusher_swept=path,
+                       detail={"strips": 2 * k})
+
+    # ------------------------------------------------------------------ candidates
+    @classmethod
+    def candidates(cls, belief: Belief, corridor: Optional[BaseGeometry] = None, clearance: float = None,
+                   directions: Optional[Iterable[float]] = None, starts=None, direction=None, start=None,
+                   n_directions: int = 8, **_ignored) -> Iterable["PushAside"]:
+        """Strokes whose centre line misses the belief region, tangent to it on one side.
+
+        For each direction (``directions`` in radians, default ``n_directions``
+        evenly spaced), two strokes are proposed: one on each side of the
+        region, at offset ``clearance`` (default ``0.05 a``) outside its
+        extent, so every centre is met on one side and none straddles the
+        line. The stroke starts ``a`` (plus a margin) behind the region and
+        runs on past it by the guaranteed maximum encounter length. With
+        ``corridor`` only strokes whose path lies inside it are kept.
+        """
+        if not belief.is_disk:
+            return []
+        a = belief.radius
+        clearance = 0.05 * a if clearance is None else check_positive(clearance, "clearance")
+        if direction is not None:
+            directions = [direction]
+        if directions is None:
+            directions = [2 * math.pi * i / n_directions for i in range(n_directions)]
+        out = []
+        P = belief.positions
+        c = np.asarray(shapely.get_coordinates(P.convex_hull))
+        for d in directions:
+            d = check_finite(d, "directions")
+            u, n = _frame(None, d)
+            s = c @ u
+            h = c @ n
+            for side in (+1, -1):
+                # stroke line offset (world-frame, along n) so that all centres lie on one side
+                h_line = (h.min() - clearance) if side > 0 else (h.max() + clearance)
+                width = (h.max() - h.min())
+                beta0 = math.asin(min(clearance / a, 1.0))
+                if beta0 < BETA_MIN:
+                    continue
+                xmax = push_aside_bounds(beta0, belief.mu_c, a).encounter_max if width + clearance < a or True else 0
+                s0 = s.min() - a * 1.05 - clearance
+                length = (s.max() - s0) + xmax + 0.05 * a
+                S = s0 * u + h_line * n
+                p = cls((float(S[0]), float(S[1])), float(d), float(length))
+                if corridor is not None and not corridor.buffer(1e-9).covers(p.pusher_path):
+                    continue
+                out.append(p)
+        return out
