@@ -262,12 +262,49 @@ class TransitProblem:
               & np.all(np.isfinite(p), axis=1) & np.all(np.isfinite(q), axis=1))
         if self.blocked is None or not np.any(ok):
             return ok
-        segs = shapely.linestrings(np.stack([p, q], axis=1))
-        return ok & ~shapely.dwithin(self.blocked, segs, self.pusher_radius + self.tolerance)
+        # A zero-length segment is tested as a point: GEOS's prepared dwithin answers
+        # False for a degenerate LineString lying near (not inside) a polygon
+        # (seen with shapely 2.2.0 / GEOS 3.14.1), which would be unsound.
+        degenerate = np.all(p == q, axis=1)
+        geoms = shapely.points(p)
+        moving = ~degenerate
+        if np.any(moving):
+            geoms[moving] = shapely.linestrings(np.stack([p[moving], q[moving]], axis=1))
+        return ok & ~shapely.dwithin(self.blocked, geoms, self.pusher_radius + self.tolerance)
 
     def segment_valid(self, p, q) -> bool:
-        """Exact validity of the single segment ``p -> q``."""
-        return bool(self.segments_valid(np.reshape(p, (1, 2)), np.reshape(q, (1, 2)))[0])
+        """Exact validity of the single segment ``p -> q`` (same test as :meth:`segments_valid`)."""
+        return self._segment_free(float(p[0]), float(p[1]), float(q[0]), float(q[1]))
+
+    # Scalar fast paths for OMPL's callbacks (they hold the GIL: keep them cheap).
+    # They implement exactly the tests of is_valid_xy / segments_valid.
+    @cached_property
+    def _scalar(self):
+        x0, y0, x1, y1 = self.free_bounds
+        inner = self.forbidden_inner
+        if inner is not None and inner.is_empty:
+            inner = None
+        return x0, y0, x1, y1, self.blocked, inner, self.pusher_radius + self.tolerance
+
+    def _state_free(self, x: float, y: float) -> bool:
+        x0, y0, x1, y1, blocked, inner, clear = self._scalar
+        if not (x0 <= x <= x1 and y0 <= y <= y1):  # also False for NaN
+            return False
+        if blocked is None:
+            return True
+        if inner is not None and shapely.contains_xy(inner, x, y):
+            return False
+        return not shapely.dwithin(blocked, shapely.Point(x, y), clear)
+
+    def _segment_free(self, ax: float, ay: float, bx: float, by: float) -> bool:
+        x0, y0, x1, y1, blocked, _, clear = self._scalar
+        if not (x0 <= ax <= x1 and y0 <= ay <= y1 and x0 <= bx <= x1 and y0 <= by <= y1):
+            return False
+        if blocked is None:
+            return True
+        if ax == bx and ay == by:  # degenerate segment: test the point (see segments_valid)
+            return not shapely.dwithin(blocked, shapely.Point(ax, ay), clear)
+        return not shapely.dwithin(blocked, shapely.LineString([(ax, ay), (bx, by)]), clear)
 
     def path_valid(self, path) -> bool:
         """Every segment of ``path`` (LineString or (n, 2) coordinates) is exactly valid."""
@@ -362,7 +399,7 @@ def _build_space_information(problem: TransitProblem):
     def state_valid(state) -> bool:
         prob = ref()
         try:
-            return prob is not None and bool(prob.is_valid_xy(state[0], state[1]))
+            return prob is not None and prob._state_free(state[0], state[1])
         except Exception:  # never let an exception cross into C++
             return False
 
@@ -379,7 +416,7 @@ def _exact_motion_validator(ob, si, ref):
         def checkMotion(self, s1, s2, *last_valid):  # noqa: N802 (OMPL's name)
             prob = ref()
             try:
-                return prob is not None and prob.segment_valid((s1[0], s1[1]), (s2[0], s2[1]))
+                return prob is not None and prob._segment_free(s1[0], s1[1], s2[0], s2[1])
             except Exception:
                 return False
 

@@ -297,6 +297,47 @@ def test_state_validity_matches_independent_distance():
     assert not np.any(valid[(d < 0.7 - 1e-6) | ~inbox])
 
 
+def test_segment_validity_matches_independent_distance():
+    """segments_valid against the numpy exact distance, with long, short and zero-length segments."""
+    rng = np.random.default_rng(11)
+    obs = (box(2, 2, 4, 7), Polygon([(6, 1), (9, 2), (7, 5)]))
+    r = 0.35
+    prob = TransitProblem(bounds=(0, 0, 10, 10), obstacles=obs, pusher_radius=r)
+    a = rng.uniform(r, 10 - r, (1500, 2))
+    step = rng.normal(size=(1500, 2)) * np.repeat([3.0, 0.3, 1e-6, 0.0], 375)[:, None]
+    b = np.clip(a + step, r, 10 - r)
+    valid = prob.segments_valid(a, b)
+    d = np.array([min(seg_polygon_distance(p, q, o) for o in obs) for p, q in zip(a, b)])
+    assert 0 < valid.sum() < len(valid)
+    assert np.all(valid[d > r + 1e-6])
+    assert not np.any(valid[d < r - 1e-6])
+
+
+def test_zero_length_segment_near_obstacle_is_invalid():
+    # Regression: a degenerate LineString 0.13 from a prepared MultiPolygon was reported
+    # free by GEOS's prepared dwithin; the pusher (radius 0.4) would overlap the wall.
+    prob = TransitProblem(bounds=(0, 0, 10, 10), obstacles=WALL, pusher_radius=0.4)
+    p = (6.13462965, 8.05287491)  # 0.1346 right of obstacles[1]
+    assert not prob.segment_valid(p, p)
+    assert not prob.segments_valid([p], [p])[0]
+
+
+def test_scalar_fast_paths_agree_with_vectorised_tests():
+    """The OMPL callbacks use scalar fast paths; they must give the same answers."""
+    rng = np.random.default_rng(9)
+    prob = TransitProblem(bounds=(0, 0, 10, 10), obstacles=WALL + (Polygon([(1, 7), (3, 8), (2, 9.5)]),),
+                          keep_out=Point(8, 8).buffer(1.0), pusher_radius=0.4)
+    a, b = rng.uniform(-0.5, 10.5, (500, 2)), rng.uniform(-0.5, 10.5, (500, 2))
+    b[:50] = a[:50]  # zero-length segments
+    vs = prob.is_valid_xy(a[:, 0], a[:, 1])
+    vm = prob.segments_valid(a, b)
+    assert 0 < vs.sum() < len(vs) and 0 < vm.sum() < len(vm)
+    assert [prob._state_free(x, y) for x, y in a] == vs.tolist()
+    assert [prob.segment_valid(p, q) for p, q in zip(a, b)] == vm.tolist()
+    np.testing.assert_array_equal(vm[:50], vs[:50])
+    assert not prob._state_free(float("nan"), 5.0)
+
+
 def test_forbidden_buffers_bracket_true_region():
     """forbidden_inner ⊆ {d <= r} ⊆ forbidden, checked on random points."""
     rng = np.random.default_rng(5)
