@@ -417,6 +417,16 @@ def test_bad_problem_raises_input_error(kwargs, field):
     assert e.value.field == field
 
 
+def test_start_equal_goal_and_wrong_problem_type():
+    prob = TransitProblem(bounds=(0, 0, 10, 10), obstacles=WALL, pusher_radius=0.5)
+    res = plan_transit(prob, (1, 1), (1, 1))
+    assert res.success and res.length == 0.0 and res.planner == "straight"
+    assert plan_transit(prob, (5, 1), (5, 1)).status == "start_invalid"
+    with pytest.raises(InputError) as e:
+        plan_transit({"bounds": (0, 0, 1, 1)}, (0.5, 0.5), (0.6, 0.6))
+    assert e.value.field == "problem"
+
+
 def test_problem_is_immutable_value_object():
     a = TransitProblem(bounds=(0, 0, 10, 10), obstacles=[[(1, 1), (2, 1), (2, 2)]], pusher_radius=0.1)
     b = TransitProblem(bounds=(0, 0, 10, 10), obstacles=[[(1, 1), (2, 1), (2, 2)]], pusher_radius=0.1)
