@@ -540,6 +540,7 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
             stats.duplicates += 1
             return True
         bx = belief.positions.bounds
+        buffered = None
         om = 0.0 if belief.is_disk else belief.orientations.measure
         for nid in reached.get(pk, ()):
             rec = nodes[nid]
@@ -550,7 +551,16 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
                 continue
             if om + 1e-9 < rec["omeasure"]:
                 continue
-            if belief.covers(rec["belief"]):
+            other = rec["belief"]
+            # Belief.covers(other), with the buffered position region computed once
+            if not (belief.is_disk or belief.orientations.covers(other.orientations)):
+                continue
+            if rec["key"][0][0] == k0[0]:
+                return True
+            if buffered is None:
+                buffered = belief.positions.buffer(1e-9)
+                shapely.prepare(buffered)
+            if buffered.covers(other.positions):
                 return True
         return False
 
