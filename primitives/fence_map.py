@@ -430,10 +430,13 @@ class FencePushMap:
         # the worst start is the covered point farthest from the final edge; keep it 1e-9 inside
         # the piece so that the contact vertex is unambiguous
         b, e = self.breakpoints[i], self.piece_ends[i]
-        if self.piece_cw[i]:
-            total = max(total, self._chain_distance(i, min(hi, e - 1e-9), -1))
-        if self.piece_ccw[i]:
-            total = max(total, self._chain_distance(i, max(lo, b + 1e-9), +1))
+        try:
+            if self.piece_cw[i]:
+                total = max(total, self._chain_distance(i, min(hi, e - 1e-9), -1))
+            if self.piece_ccw[i]:
+                total = max(total, self._chain_distance(i, max(lo, b + 1e-9), +1))
+        except ImportError:  # the COR sketch machinery is not installed
+            return math.nan
         self._cache[key] = total
         return total
 
