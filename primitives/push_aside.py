@@ -412,6 +412,8 @@ def encounter_range(beta0, mu, radius: float = 1.0):
     x_min = np.where(b0 < t.beta[0], 0.0, x_min)
     rot_max = np.where(b0 < t.beta[0], _HALF_PI - b0, rM + erM)
     rot_min = np.where(b0 < t.beta[0], 0.0, np.maximum(rm - erm, 0.0))
+    if hi == 0.0:
+        rot_max = np.zeros_like(rot_max)
     return x_min, x_max, rot_min, rot_max
 
 
@@ -469,6 +471,8 @@ def _bounds_cached(b: float, lo: float, hi: float, a: float) -> PushAsideBound:
     e23 = float(eq23(b, 1.0))
     enc_max, enc_min = a * (xM + eM), max(a * (xm - em), 0.0)
     rot_max, rot_min = rM + erM, max(rm - erm, 0.0)
+    if hi == 0.0:  # frictionless: pure translation, no rotation at all (Mason)
+        rot_max = rot_min = erM = erm = 0.0
     arc = a * (_HALF_PI - b)
     err23 = a * (e23 - xM)
     mu_txt = f"mu in [{lo}, {hi}]"
@@ -626,14 +630,11 @@ class PushAside:
         hfar = np.where(h0s >= 0, h1s, -h0s)    # larger |h| in the strip
         beta_near = np.arcsin(np.clip(hnear / a, 0.0, 1.0))
         beta_far = np.arcsin(np.clip(hfar / a, 0.0, 1.0))
-        xmin_far, _, _, _ = encounter_range(np.maximum(beta_far, 1e-300), mu, a)
-        _, xmax_near, _, _ = encounter_range(np.maximum(beta_near, 1e-300), mu, a)
-        xmax_near = np.where(beta_near <= 0.0, np.inf, xmax_near)
         pad = 1e-9 * a + 1e-12 * (L + a)
-        met_any = False
-        enc_max_used, enc_min_used = 0.0, math.inf
+        # first pass: which strips can be met (no mechanics needed)
+        met = []
         for i, g in enumerate(parts):
-            if g.is_empty or g.area <= 0.0 and g.length <= 0.0:
+            if g.is_empty:
                 continue
             c = np.asarray(shapely.get_coordinates(g))
             if len(c) == 0:
@@ -642,26 +643,32 @@ class PushAside:
             s_lo, s_hi = float(s.min()), float(s.max())
             root_near = math.sqrt(max(a * a - hnear[i] ** 2, 0.0))
             root_far = math.sqrt(max(a * a - hfar[i] ** 2, 0.0))
-            touch_lo, touch_hi = s_lo - root_near, s_hi - root_far
-            if touch_lo >= L:          # nothing in this strip can be reached
+            if s_lo - root_near >= L:          # nothing in this strip can be reached
                 continue
-            if s_hi + root_near <= 0.0 and touch_hi < 0:  # entirely behind the start
+            if s_hi + root_near <= 0.0:        # entirely behind the start
                 continue
-            met_any = True
-            upper = s_hi - root_far + xmax_near[i]
-            lower = max(s_lo - root_near, 0.0) + xmin_far[i]
-            enc_max_used = max(enc_max_used, float(xmax_near[i]))
-            enc_min_used = min(enc_min_used, float(xmin_far[i]))
+            met.append((i, s_lo, s_hi, root_near, root_far))
+        met_any = bool(met)
+        if not met_any:
+            return Outcome.fail(Status.INFEASIBLE, "the pusher path does not meet the belief region")
+        idx = np.array([m[0] for m in met])
+        xmin_far, _, _, _ = encounter_range(np.maximum(beta_far[idx], 1e-300), mu, a)
+        _, xmax_near, _, _ = encounter_range(np.maximum(beta_near[idx], 1e-300), mu, a)
+        xmax_near = np.where(beta_near[idx] <= 0.0, np.inf, xmax_near)
+        enc_max_used, enc_min_used = 0.0, math.inf
+        for j, (i, s_lo, s_hi, root_near, root_far) in enumerate(met):
+            upper = s_hi - root_far + xmax_near[j]
+            lower = max(s_lo - root_near, 0.0) + xmin_far[j]
+            enc_max_used = max(enc_max_used, float(xmax_near[j]))
+            enc_min_used = min(enc_min_used, float(xmin_far[j]))
             if not math.isfinite(upper) or upper > L:
                 bad.append((float(h0s[i]), float(h1s[i])))
                 continue
             side = 1.0 if h0s[i] >= 0 else -1.0
             seg = (lower - pad, upper + pad)
             (images_pos if side > 0 else images_neg).append(seg)
-            hh = (hnear[i] if side > 0 else -hfar[i], a if side > 0 else -a)
+            hh = (hnear[i], a) if side > 0 else (-hnear[i], -a)
             swept.append(_box_world(S, u, n, s_lo - pad, upper + pad, min(hh) - pad, max(hh) + pad))
-        if not met_any:
-            return Outcome.fail(Status.INFEASIBLE, "the pusher path does not meet the belief region")
         if bad:
             # merge adjacent strips into bands
             bad.sort()
