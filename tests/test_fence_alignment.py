@@ -10,11 +10,14 @@ from scipy.integrate import quad
 
 from primitives.errors import InputError
 import importlib
+import importlib.util
 
 fa = importlib.import_module("primitives.fence_alignment")
 
 RECT = [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)]
 DEG = math.pi / 180
+needs_sketch = pytest.mark.skipif(importlib.util.find_spec("primitives.cor_sketch") is None,
+                                  reason="primitives.cor_sketch not available yet")
 
 
 # --------------------------------------------------------------------------- closed forms against quadrature
@@ -207,3 +210,271 @@ def test_bad_input_names_the_argument(kwargs, field):
     with pytest.raises(InputError) as ei:
         fa.fence_alignment(**args)
     assert ei.value.field.split(".")[0].split("[")[0] == field
+
+
+@pytest.mark.parametrize("phi_deg,c,a", [(75, 1.0, 1.0), (80, 0.9, 1.0), (72, 1.118, 1.118), (84, 0.6, 1.0)])
+def test_eq6_against_numerical_tip_crossing(phi_deg, c, a):
+    """Eq. 6 against the β where the tip of the exact {COR}_φ (cor_locus(...).tip) crosses the sticking line."""
+    from scipy.optimize import brentq
+
+    from primitives.cor_locus import cor_locus
+    from primitives.geometry import Disk
+
+    phi = phi_deg * DEG
+    f = np.array([math.sin(phi), -math.cos(phi)])  # the force of {COR}_φ, at angle φ − π/2
+
+    def gap(b):
+        cc = c * np.array([-math.cos(b), math.sin(b)])
+        return float(cor_locus(cc, f, Disk(a)).tip[0] - cc[0])
+
+    grid = np.linspace(max(1e-3, math.pi / 2 - phi + 1e-3), math.pi / 2 - 1e-3, 120)
+    g = np.array([gap(b) for b in grid])
+    found = [brentq(gap, grid[i], grid[i + 1], xtol=1e-13) for i in range(len(grid) - 1) if g[i] * g[i + 1] < 0]
+    expected = [t for t in fa.transition_betas(phi, c, a) if grid[0] < t < grid[-1]]
+    assert len(found) == len(expected) and len(found) > 0
+    for t_num, t_eq6 in zip(sorted(found), sorted(expected)):
+        assert t_num == pytest.approx(t_eq6, abs=1e-8)
+    # and the side rule: between the two roots the exact tip is on the CM side (gap > 0 for β < 90°)
+    if len(found) == 2:
+        assert gap(0.5 * sum(found)) > 0
+
+
+# --------------------------------------------------------------------------- exact bounds (need the COR sketch)
+TRIANGLE = [(0.0, 0.0), (2.0, 0.0), (0.6, 1.3)]
+HEPTAGON = [(math.cos(t) * (1.0 + 0.25 * math.sin(3 * t)), math.sin(t) * (1.0 + 0.25 * math.sin(3 * t)))
+            for t in [2 * math.pi * k / 7 for k in range(7)]]
+SQUARE = [(-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5)]
+THIN = [(-1.5, -0.5), (1.5, -0.5), (1.5, 0.5), (-1.5, 0.5)]
+RECT_THETA = -math.atan(1 / 3)  # the notes' example: β from 45° to 56.6° on a 60° fence
+
+PARTS = {"rect": RECT, "square": SQUARE, "thin": THIN, "triangle": TRIANGLE, "heptagon": HEPTAGON}
+GRID = [(p, th, al, mu) for p, th in [("rect", RECT_THETA), ("rect", 0.9), ("square", 0.3), ("thin", 2.0),
+                                       ("triangle", 0.5), ("triangle", 2.4), ("heptagon", 0.4), ("heptagon", 1.3)]
+        for al in (60, 90, 115) for mu in ((0.0, 0.25), (0.3, 0.3))]
+
+
+def _guaranteed_case(p, th, al, mu, support="disk"):
+    r = fa.fence_alignment(PARTS[p], th, al * DEG, mu, support=support)
+    return r
+
+
+@pytest.fixture(scope="module")
+def grid_results():
+    out = {}
+    for case in GRID:
+        out[case] = _guaranteed_case(*case)
+    return out
+
+
+@needs_sketch
+def test_notes_example_geometry():
+    r = fa.fence_alignment(RECT, RECT_THETA, 60 * DEG, 0.25)
+    assert r.rotation_sense == "cw" and not r.mirrored
+    assert math.degrees(r.beta_initial) == pytest.approx(45.0, abs=1e-9)
+    # The corner (−1, 0.5) lies at 180° − atan(1/2) from the CM; rotated by θ = −atan(1/3) it is at 135°: β = 45°.
+    # Its short edge (direction −90° in the part frame) is then at −90° − 18.43°, and turns flush with the
+    # fence direction α − 180° = −120° after a clockwise turn of 30° − atan(1/3) = 11.57°: β_final = 56.57°.
+    assert math.degrees(r.beta_final) == pytest.approx(45 + 30 - math.degrees(math.atan(1 / 3)), abs=1e-9)
+
+
+@needs_sketch
+def test_non_monotone_in_mu_and_interval_bound_covers_both():
+    """Notes: 2×1 rectangle, 60° fence, β 45°→56.6°: exact max ≈ 0.76·a at μ = 0, ≈ 0.54·a at μ = 0.25."""
+    a = math.hypot(1.0, 0.5)
+    r0 = fa.fence_alignment(RECT, RECT_THETA, 60 * DEG, (0.0, 0.0))
+    r25 = fa.fence_alignment(RECT, RECT_THETA, 60 * DEG, (0.25, 0.25))
+    rint = fa.fence_alignment(RECT, RECT_THETA, 60 * DEG, (0.0, 0.25))
+    assert r0.exact_max / a == pytest.approx(0.76, abs=0.01)
+    assert r25.exact_max / a == pytest.approx(0.54, abs=0.01)
+    assert r0.exact_max > r25.exact_max * 1.3  # not monotone: more friction, shorter push
+    assert rint.exact_max >= max(r0.exact_max, r25.exact_max)
+    assert rint.exact_min <= min(r0.exact_min, r25.exact_min) + 1e-12
+    # a bound evaluated at μ_max alone would be unsound for the interval
+    assert r25.exact_max < rint.exact_max
+
+
+@needs_sketch
+@pytest.mark.parametrize("case", GRID, ids=lambda c: f"{c[0]}-{c[1]:.2f}-{c[2]}-{c[3]}")
+def test_ordering_min_le_max(grid_results, case):
+    r = grid_results[case]
+    assert r.exact_min <= r.exact_max
+    if r.guaranteed:
+        assert math.isfinite(r.exact_max) and r.exact_min > 0
+        assert r.bounds["exact_max"].guarantee.value == "exact-numeric"
+        assert r.bounds["paper_approx"].guaranteed is False
+
+
+@needs_sketch
+def test_ordering_with_footprint():
+    """(5) ≤ (4) ≤ (3): the footprint is inside the circumscribed disk."""
+    for p, th, al, mu in [("rect", RECT_THETA, 60, (0.0, 0.25)), ("triangle", 0.5, 90, (0.0, 0.3))]:
+        r = fa.fence_alignment(PARTS[p], th, al * DEG, mu, support="footprint")
+        assert r.guaranteed
+        assert r.exact_min <= r.footprint_min + 1e-12
+        assert r.footprint_min <= r.footprint_max
+        assert r.footprint_max <= r.exact_max
+        assert "capped" not in r.bounds["footprint_max"].note, r.bounds["footprint_max"].note
+        assert r.max_push_distance == r.footprint_max
+
+
+@needs_sketch
+def test_paper_numbers_against_exact(grid_results):
+    """Signed error of eqs. 8+10 and of eqs. 11-15 against the exact maximum (known μ: μ_min = μ_max)."""
+    rows = []
+    for case, r in grid_results.items():
+        if case[3][0] != case[3][1] or not r.guaranteed:
+            continue
+        rows.append((case, r.paper_approx_error, r.paper_bound_error))
+    assert len(rows) >= 10
+    pa = np.array([e for _, e, _ in rows])
+    pb = np.array([e for _, _, e in rows])
+    assert np.all(np.isfinite(pa)) and np.all(np.isfinite(pb))
+    # recorded pattern (see the module docstring): the tip line under-reports the maximum
+    assert np.all(pa < 0), rows
+    assert np.all(pb >= pa)
+
+
+# --------------------------------------------------------------------------- independent: the quasi-static simulator
+def _random_world(rng, poly_verts, k):
+    """k support points inside the polygon (own frame, CM at origin) with loads whose centroid is the CM."""
+    import shapely
+    from shapely.geometry import Polygon
+
+    poly = Polygon(poly_verts)
+    minx, miny, maxx, maxy = poly.bounds
+    pts = []
+    while len(pts) < k:
+        p = rng.uniform([minx, miny], [maxx, maxy])
+        if poly.contains(shapely.Point(*p)):
+            pts.append(p)
+    pts = np.array(pts)
+    loads = rng.exponential(1.0, k) ** 2  # uneven loads
+    m = loads @ pts
+    if np.hypot(*m) > 1e-12:
+        # add a balancing point on the ray from the CM opposite to the load moment, inside the part
+        d = -m / np.hypot(*m)
+        far = shapely.LineString([(0, 0), tuple(10 * d * max(maxx - minx, maxy - miny))]).intersection(poly.exterior)
+        R = 0.97 * min(np.hypot(*np.asarray(g.coords[0])) for g in getattr(far, "geoms", [far]))
+        pts = np.vstack([pts, R * d])
+        loads = np.append(loads, np.hypot(*m) / R)
+    assert np.allclose(loads @ pts, 0, atol=1e-12)
+    return pts, loads
+
+
+def _simulate_push(W0, P, c0, alpha, mu, rotation, sense, n_panels=8):
+    """Fence advance needed to turn by ``rotation`` (radians, in ``sense``) for N concrete worlds.
+
+    The simulator (maximum dissipation, Coulomb contact; shares no mechanics with primitives) gives the
+    angular velocity ω per unit fence advance; x = ∫ dφ/|ω| over the rotation, composite Gauss-Legendre.
+    """
+    from simulator.quasistatic import Mode, solve_motion
+
+    N = W0.shape[0]
+    xg, wg = np.polynomial.legendre.leggauss(8)
+    edges = np.linspace(0.0, rotation, n_panels + 1)
+    n = np.array([math.sin(alpha), -math.cos(alpha)])
+    s = -1.0 if sense == "cw" else 1.0
+    total = np.zeros(N)
+    for e0, e1 in zip(edges[:-1], edges[1:]):
+        for xi, wi in zip(xg, wg):
+            phi = 0.5 * (e0 + e1) + 0.5 * (e1 - e0) * xi
+            t = s * phi
+            R = np.array([[math.cos(t), -math.sin(t)], [math.sin(t), math.cos(t)]])
+            m = solve_motion(W0 @ R.T, P, np.tile(R @ c0, (N, 1)), np.tile(n, (N, 1)), np.tile([1.0, 0.0], (N, 1)),
+                             mu)
+            assert np.all(m.converged) and not np.any(m.mode == Mode.SEPARATE)
+            om = m.twist[:, 2] * s
+            assert np.all(om > 0), "the simulated part turns the other way"
+            total += 0.5 * (e1 - e0) * wi / om
+    return total
+
+
+@needs_sketch
+@pytest.mark.parametrize("p,th,al,mu", [("rect", RECT_THETA, 60, (0.0, 0.25)), ("triangle", 0.5, 90, (0.0, 0.4)),
+                                        ("heptagon", 0.4, 115, (0.1, 0.3)), ("thin", 2.0, 75, (0.0, 0.5))])
+def test_simulated_pushes_lie_within_the_bounds(p, th, al, mu):
+    from primitives.fence_geometry import fence_geometry
+
+    rng = np.random.default_rng(7)
+    r = fa.fence_alignment(PARTS[p], th, al * DEG, mu)
+    assert r.guaranteed
+    g = fence_geometry(PARTS[p])
+    ct, st_ = math.cos(th), math.sin(th)
+    Rt = np.array([[ct, -st_], [st_, ct]])
+    worlds = [_random_world(rng, g.vertices, int(k)) for k in rng.integers(2, 6, 24)]
+    kmax = max(len(w[1]) for w in worlds)
+    W = np.zeros((len(worlds), kmax, 2))
+    P = np.zeros((len(worlds), kmax))
+    for i, (pts, loads) in enumerate(worlds):
+        W[i, :len(loads)] = pts @ Rt.T
+        P[i, :len(loads)] = loads
+    mus = rng.uniform(mu[0], mu[1], len(worlds))
+    mus[:2] = mu  # the interval's ends
+    c0 = np.array(r.contact)
+    x = _simulate_push(W, P, c0, al * DEG, mus, r.beta_final - r.beta_initial, r.rotation_sense)
+    assert np.all(x <= r.exact_max), (x.max(), r.exact_max)
+    assert np.all(x >= r.exact_min), (x.min(), r.exact_min)
+    # the worlds are not all trivially far from the bound
+    assert x.max() > 0.5 * r.exact_max
+
+
+# --------------------------------------------------------------------------- brute force over sampled sketch CORs
+def _sample_sketch(sk, rng, n=4000):
+    """Possible CORs of a sketch: points on the sticking segment plus random points kept by ``contains``."""
+    pts = []
+    if sk.stick is not None:
+        y0, y1 = sk.stick
+        y0, y1 = max(y0, -50.0), min(y1, 50.0)
+        ys = np.concatenate([[y0, y1], rng.uniform(y0, y1, 50)])
+        pts.append(np.column_stack([np.full(len(ys), sk.sticking_line_x), ys]))
+    for geom in (sk.slip_up, sk.slip_down):
+        if geom is None or geom.is_empty:
+            continue
+        x0, y0, x1, y1 = geom.bounds
+        cand = rng.uniform([x0, y0], [x1, y1], (n, 2))
+        keep = np.asarray(sk.contains(cand), dtype=bool)
+        pts.append(cand[keep])
+        # boundary vertices of the drawn region, pulled slightly inside and re-checked
+        ring = np.vstack([np.asarray(g.exterior.coords) for g in getattr(geom, "geoms", [geom])
+                          if g.geom_type == "Polygon"])
+        cen = np.array(geom.representative_point().coords[0])
+        ring = cen + 0.999 * (ring - cen)
+        pts.append(ring[np.asarray(sk.contains(ring), dtype=bool)])
+    return np.vstack(pts) if pts else np.zeros((0, 2))
+
+
+@needs_sketch
+@pytest.mark.parametrize("p,th,al,mu", [("rect", RECT_THETA, 60, (0.0, 0.25)), ("heptagon", 0.4, 115, (0.1, 0.3)),
+                                        ("triangle", 2.4, 90, (0.0, 0.25))])
+def test_brute_force_sampled_cors_never_beat_exact_max(p, th, al, mu):
+    from primitives.cor_sketch import cor_sketch
+    from primitives.geometry import Disk
+
+    r = fa.fence_alignment(PARTS[p], th, al * DEG, mu)
+    assert r.guaranteed
+    rng = np.random.default_rng(3)
+    betas = np.linspace(r.beta_initial, r.beta_final, 41)
+    alpha = r.alpha_canonical
+    prof = fa.rate_profile(r, betas)
+    slow, rand, fast = [], [], []
+    for b, rmax, rmin in zip(betas, prof["max"], prof["min"]):
+        c = r.contact_norm * np.array([-math.cos(b), math.sin(b)])
+        sk = cor_sketch(c, alpha, r.mu, Disk(r.radius))
+        cors = _sample_sketch(sk, rng)
+        assert len(cors) > 0
+        rates = fa.advance_rate(c, cors, alpha)
+        # pointwise: no sampled COR is slower (larger dx/dβ) than the exact maximum, or faster than the minimum
+        assert rates.max() <= rmax * (1 + 1e-9) + 1e-12
+        assert rates.min() >= rmin * (1 - 1e-9) - 1e-12
+        slow.append(rates.max())
+        fast.append(rates.min())
+        rand.append(rates[rng.integers(len(rates))])
+    trap = lambda y: float(np.sum(0.5 * (np.array(y[1:]) + np.array(y[:-1])) * np.diff(betas)))
+    # the trapezoid rule over-estimates convex integrands; compare the trapezoid of the exact rates too
+    assert trap(slow) <= trap(prof["max"]) * (1 + 1e-9)
+    assert trap(rand) <= trap(prof["max"])
+    assert trap(fast) >= trap(prof["min"]) * (1 - 1e-9)
+    # the slowest sampled rule approaches the exact maximum (sampling only loses a little)
+    assert trap(slow) >= 0.97 * r.exact_max
+    # and the exact integral of the maximal rate agrees with a fine trapezoid of it
+    assert trap(prof["max"]) == pytest.approx(r.exact_max, rel=2e-3)

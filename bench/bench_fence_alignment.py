@@ -1,0 +1,45 @@
+"""Benchmarks for the guaranteed fence-alignment distance (primitives.fence_alignment).
+
+Every call clears this module's result caches first, so the time is that of
+a fresh computation (the COR sketch's own caches, if any, are left alone;
+the β nodes differ between cases so they rarely hit).
+"""
+from __future__ import annotations
+
+import importlib
+import math
+
+from bench._harness import Benchmark
+
+RECT = [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)]
+HEPTAGON = [(math.cos(t) * (1.0 + 0.25 * math.sin(3 * t)), math.sin(t) * (1.0 + 0.25 * math.sin(3 * t)))
+            for t in [2 * math.pi * k / 7 for k in range(7)]]
+
+
+def _fa():
+    return importlib.import_module("primitives.fence_alignment")
+
+
+def _cold(part, orientation, alpha, mu, support="disk"):
+    def run():
+        fa = _fa()
+        fa._exact_disk.cache_clear()
+        fa._exact_footprint.cache_clear()
+        return fa.fence_alignment(part, orientation, alpha, mu, support=support)
+    return run
+
+
+def benchmarks():
+    rect_theta = -math.atan(1 / 3)  # β from 45° to 56.6° on a 60° fence (the notes' example)
+    return [
+        Benchmark("fence_alignment disk exact: 2x1 rectangle, 60 deg fence, mu [0, 0.25]",
+                  _cold(RECT, rect_theta, math.radians(60), 0.25), target_s=0.020,
+                  note="exact max+min over the disk-support sketch, G7-K15, rtol 1e-6"),
+        Benchmark("fence_alignment disk exact: 7-gon, 75 deg fence, mu [0.1, 0.4]",
+                  _cold(HEPTAGON, 0.4, math.radians(75), (0.1, 0.4)), target_s=0.020),
+        Benchmark("fence_alignment disk exact: rectangle, 90 deg fence, mu 0.5",
+                  _cold(RECT, 0.5, math.pi / 2, 0.5), target_s=0.020),
+        Benchmark("fence_alignment footprint: 2x1 rectangle, 60 deg fence, mu [0, 0.25]",
+                  _cold(RECT, rect_theta, math.radians(60), 0.25, "footprint"), target_s=2.0, repeat=1,
+                  note="LP-based polygon-support sketch at each quadrature node"),
+    ]
