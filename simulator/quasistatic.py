@@ -155,37 +155,50 @@ def _stick(W, P, c, vp, tol=1e-13, maxit=200):
 
     # bracket: D'(omega) -> +/- sum p|u| as omega -> +/- inf
     speed = np.sqrt(vv[:, 0])
-    lo = -speed / (1e-3 * scale)
-    hi = speed / (1e-3 * scale)
-    for _ in range(40):
+    lo = -4.0 * speed / scale
+    hi = 4.0 * speed / scale
+    for _ in range(60):
         glo, _ = deriv(lo)
         ghi, _ = deriv(hi)
         bad_lo = glo > 0
         bad_hi = ghi < 0
         if not (bad_lo.any() or bad_hi.any()):
             break
-        lo = np.where(bad_lo, lo * 16, lo)
-        hi = np.where(bad_hi, hi * 16, hi)
+        lo = np.where(bad_lo, lo * 8, lo)
+        hi = np.where(bad_hi, hi * 8, hi)
     om = np.zeros(N)
     active = np.ones(N, dtype=bool)
     dx_old = hi - lo
+    pu = np.sum(P * np.sqrt(a), axis=1)
+    full = (P, a, b, vv, q)
     for _ in range(maxit):
-        g, h = deriv(om)
-        lo = np.where(g < 0, om, lo)
-        hi = np.where(g > 0, om, hi)
+        ia = np.nonzero(active)[0]
+        if ia.size == 0:
+            break
+        # work on the unconverged worlds only
+        Pa, aa, ba, va, qa = (x[ia] for x in full)
+        o = om[ia]
+        s2 = np.maximum(va + 2 * o[:, None] * ba + (o * o)[:, None] * aa, 0.0)
+        sq = np.sqrt(s2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            gg = np.where(sq > 0, (ba + o[:, None] * aa) / sq, 0.0)
+            hh = np.where(sq > 0, qa * qa / (sq * s2), 0.0)
+        g = np.sum(Pa * gg, axis=1)
+        h = np.sum(Pa * hh, axis=1)
+        l, u = lo[ia], hi[ia]
+        l = np.where(g < 0, o, l)
+        u = np.where(g > 0, o, u)
         with np.errstate(divide="ignore", invalid="ignore"):
             step = np.where(h > 0, -g / h, np.nan)
-        new = om + step
+        new = o + step
         # rtsafe rule: bisect when Newton leaves the bracket or does not halve the step
-        out = ~np.isfinite(new) | (new <= lo) | (new >= hi) | (np.abs(step) > 0.5 * np.abs(dx_old))
-        new = np.where(out, 0.5 * (lo + hi), new)
-        dx_old = np.where(out, 0.5 * (hi - lo), step)
-        width = hi - lo
-        done = (np.abs(g) <= tol * np.sum(P * np.sqrt(a), axis=1)) | (width <= 4e-16 * (np.abs(om) + speed / scale))
-        active = ~done
-        om = np.where(active, new, om)
-        if not active.any():
-            break
+        out = ~np.isfinite(new) | (new <= l) | (new >= u) | (np.abs(step) > 0.5 * np.abs(dx_old[ia]))
+        new = np.where(out, 0.5 * (l + u), new)
+        dx_old[ia] = np.where(out, 0.5 * (u - l), step)
+        done = (np.abs(g) <= tol * pu[ia]) | ((u - l) <= 4e-16 * (np.abs(o) + speed[ia] / scale[ia]))
+        lo[ia], hi[ia] = l, u
+        om[ia] = np.where(done, o, new)
+        active[ia] = ~done
     # force, with the static friction of a support point the COR sits on (a kink)
     Vi = vp[:, None, :] + om[:, None, None] * U
     s = np.linalg.norm(Vi, axis=2)
@@ -315,17 +328,23 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
         vals = np.maximum(vals, 0.0)
         bp = np.einsum("nab,na->nb", vecs, bb)
         zero = bn <= pj
-        # secular equation lambda |(H+lambda)^-1 b| = p_j
-        lo = np.zeros(na)
-        hi = np.where(bn > pj, pj * (vals[:, 1] + 1e-300) / np.maximum(bn - pj, 1e-300) * 2 + 1e-300, 1.0)
-        for _ in range(80):
-            mid = 0.5 * (lo + hi)
-            val = mid * np.sqrt((bp[:, 0] / (vals[:, 0] + mid)) ** 2 + (bp[:, 1] / (vals[:, 1] + mid)) ** 2)
-            big = val > pj
-            hi = np.where(big, mid, hi)
-            lo = np.where(big, lo, mid)
-        lam = 0.5 * (lo + hi)
-        yp = -bp / (vals + lam[:, None])
+        # secular equation for rho = |y|: sum_m b_m^2/(h_m rho + p)^2 = 1. The function
+        # psi(rho) = (sum_m b_m^2/(h_m rho + p)^2)^(-1/2) - 1 is increasing and concave (a power
+        # mean of exponent -2 of affine functions), so Newton from rho = 0 converges monotonically.
+        rho = np.zeros(na)
+        pjs = np.maximum(pj, 1e-300)
+        for _ in range(30):
+            den = vals * rho[:, None] + pjs[:, None]
+            S = np.sum(bp * bp / den ** 2, axis=1)
+            dS = -2.0 * np.sum(bp * bp * vals / den ** 3, axis=1)
+            psi = S ** -0.5 - 1.0
+            dpsi = -0.5 * S ** -1.5 * dS
+            with np.errstate(divide="ignore", invalid="ignore"):
+                stp = np.where(dpsi > 0, -psi / dpsi, np.inf)
+            rho = np.where(zero, 0.0, rho + np.minimum(stp, 1e6 * (1.0 + rho)))
+            if np.all(np.abs(stp) <= 1e-15 * (1.0 + rho)) or np.all(zero):
+                break
+        yp = -bp * rho[:, None] / (vals * rho[:, None] + pjs[:, None])
         ynew = np.einsum("nab,nb->na", vecs, yp)
         ynew = np.where(zero[:, None], 0.0, ynew)
         dz_k = np.einsum("nab,nb->na", Binv, ynew - yk)
@@ -393,8 +412,9 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
     stuck = okB & (np.linalg.norm(phi, axis=1) <= pj * (1 + 1e-12)) & (pj > 0)
     tau = np.where(stuck, zj[:, 0], tau)
     om = np.where(stuck, zj[:, 1], om)
-    conv = conv | stuck
     res = np.where(stuck, 0.0, res)
+    # a Newton iteration that stalls at round-off level is converged
+    conv = conv | stuck | (res <= 1e-9)
     Vi = vel(tau, om)
     s = np.linalg.norm(Vi, axis=2)
     with np.errstate(divide="ignore", invalid="ignore"):
