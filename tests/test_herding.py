@@ -1,0 +1,201 @@
+"""Spiral herding of a disk (section 6): critical radius, b_inf, schedules, the primitive, figures."""
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from primitives.contract import Belief, Status
+from primitives.errors import InputError
+from primitives.geometry import Disk
+from primitives.herding import (SpiralHerd, approach_exponent, critical_beta, critical_distance, critical_radius,
+                                eq32, herding_radii, limiting_radius, revolutions_to, spiral_gap)
+from primitives.push_aside import sketch_rates
+
+HALF = math.pi / 2
+
+
+def _have_sketch():
+    try:
+        from primitives.cor_sketch import cor_sketch  # noqa: F401
+    except Exception:
+        return False
+    return True
+
+
+needs_sketch = pytest.mark.skipif(not _have_sketch(), reason="primitives.cor_sketch not available")
+
+
+def test_eq32_closed_form():
+    assert eq32(0.25, 1.0) == 1.25
+    assert eq32(1.0, 2.0) == 4.0
+    assert eq32(3.0, 1.0) == 2.0
+
+
+@pytest.mark.parametrize("bad", [dict(radius=0.0), dict(radius=-1.0), dict(mu_c=-0.5), dict(mu_c=float("nan")),
+                                 dict(start_radius=2.0, final_radius=3.0), dict(start_radius=float("nan")),
+                                 dict(final_radius=0.0), dict(kind="optimal")])
+def test_herding_radii_bad_input(bad):
+    args = dict(mu_c=0.25, radius=1.0, start_radius=20.0, final_radius=3.0, kind="too_slow")
+    args.update(bad)
+    with pytest.raises(InputError):
+        herding_radii(**args)
+
+
+def test_primitive_bad_input():
+    with pytest.raises(InputError):
+        SpiralHerd((0, 0), 2.0, 3.0, 0.25)
+    with pytest.raises(InputError):
+        SpiralHerd((0, 0), -2.0, 1.0, 0.25)
+    with pytest.raises(InputError):
+        SpiralHerd((0, float("nan")), 5.0, 2.0, 0.25)
+    with pytest.raises(InputError):
+        SpiralHerd((0, 0), 5.0, 2.0, -0.25)
+
+
+@needs_sketch
+@pytest.mark.parametrize("mu", [0.1, 0.25, 0.5, 1.0, 2.0])
+def test_limiting_radius_matches_eq32(mu):
+    b = limiting_radius(mu, 1.0)
+    assert abs(b - eq32(mu, 1.0)) < 1e-6, (mu, b)
+    assert abs(limiting_radius(mu, 3.0) - 3 * b) < 1e-9
+
+
+@needs_sketch
+@pytest.mark.parametrize("mu", [0.1, 0.25, 1.0])
+def test_critical_radius_is_distance_to_lower_sticking_end(mu):
+    betas = np.array([0.05, 0.3, 0.8, 1.2, 1.5, HALF - 1e-4])
+    r = critical_radius(betas, mu, 1.0)
+    for b, rv in zip(betas, r):
+        rates = sketch_rates(float(b), 0.0, mu)
+        assert abs(rv - (math.sin(b) - rates.stick_low)) < 1e-6
+        assert rv >= eq32(mu, 1.0) - 1e-9
+
+
+@needs_sketch
+@pytest.mark.parametrize("mu", [0.1, 0.25, 1.0])
+def test_critical_radius_monotone_and_inverse_conservative(mu):
+    betas = np.linspace(0.02, HALF - 1e-3, 120)
+    r = critical_radius(betas, mu, 1.0)
+    assert np.all(np.diff(r) < 0), "r*(beta) should decrease with beta"
+    # the inverse is conservative: r*(beta*(rho)) <= rho, and tight
+    rho = np.array([1.02, 1.2, 1.5, 2.5, 5.0, 20.0, 80.0]) * limiting_radius(mu, 1.0)
+    bs = critical_beta(rho, mu, 1.0)
+    back = critical_radius(np.minimum(bs, HALF - 1e-7), mu, 1.0)
+    assert np.all(back <= rho + 1e-9)
+    assert np.all(back >= rho * (1 - 1e-3))
+    d = critical_distance(rho, mu, 1.0)
+    assert np.all(np.diff(d) > 0) and np.all(d < 1.0)
+
+
+@needs_sketch
+def test_too_slow_step_never_exceeds_dstar_during_revolution():
+    mu = 0.25
+    b = herding_radii(mu, 1.0, 100.0, 1.05 * limiting_radius(mu, 1.0), kind="too_slow")
+    g = -np.diff(b)                  # g[k] = b_k - b_{k+1}: the gap on revolution k+2 (1-based)
+    assert np.all(np.diff(g) <= 1e-15), "steps must shrink"
+    # gap on revolution n is g_n = b_{n-1} - b_n; radii during revolution n are >= b_{n+1}.
+    # Independent check with the sketch itself (no interpolation): r*(beta(g_n)) <= b_{n+1}
+    idx = np.unique(np.r_[np.linspace(0, len(g) - 2, 25).astype(int), len(g) - 2])
+    for k in idx:
+        gn, b_next = g[k], b[k + 2]
+        beta = math.asin(1.0 - gn)
+        assert critical_radius(beta, mu, 1.0) <= b_next + 1e-9, (k, gn, b_next)
+
+
+@needs_sketch
+def test_too_fast_is_not_guaranteed():
+    mu = 0.25
+    b = herding_radii(mu, 1.0, 100.0, 1.05 * limiting_radius(mu, 1.0), kind="too_fast")
+    g = -np.diff(b)
+    viol = 0
+    for k in range(0, len(g) - 1, max(1, len(g) // 30)):
+        beta = math.asin(1.0 - g[k])
+        if critical_radius(beta, mu, 1.0) > b[k + 2] + 1e-9:
+            viol += 1
+    assert viol > 0
+
+
+@needs_sketch
+def test_paper_claims_spiral_performance():
+    mu = 0.25
+    binf = limiting_radius(mu, 1.0)
+    slow = herding_radii(mu, 1.0, 100.0, 1.01 * binf, kind="too_slow")
+    fast = herding_radii(mu, 1.0, 100.0, 1.01 * binf, kind="too_fast")
+    # at large radius the spiral shrinks by almost a per revolution
+    assert 0.97 < slow[0] - slow[1] < 1.0
+    # exponents over stated windows
+    n = len(slow)
+    windows = [(5, 30), (30, 100), (100, n)]
+    exps = {w: approach_exponent(slow, binf, w) for w in windows if w[1] > w[0] + 3}
+    gap = spiral_gap(mu, 1.0, 100.0, 1.01 * binf)
+    print(f"\n revolutions to 1.01 b_inf: too-slow {len(slow)}, too-fast {len(fast)}, ratio {gap['ratio']:.4f}")
+    for w, e in exps.items():
+        print(f" exponent of (b_n - b_inf) over n in {w}: {e:+.3f}")
+    assert len(fast) <= len(slow)
+    assert gap["ratio"] < 1.6
+    # far tail: the decay is close to 1/n (not n^-1.6)
+    assert -1.4 < exps[(100, n)] < -0.8
+    assert revolutions_to(1.01 * binf, mu, 1.0, 100.0) == len(slow)
+
+
+@needs_sketch
+def test_final_radius_at_or_below_binf_is_error():
+    binf = limiting_radius(0.25, 1.0)
+    with pytest.raises(InputError, match="b_inf"):
+        herding_radii(0.25, 1.0, 10.0, binf)
+    h = SpiralHerd((0, 0), 10.0, 0.99 * binf, 0.25)
+    bel = Belief.make(Disk(1.0), shapely.Point(0, 0).buffer(3.0), mu_c=0.25)
+    with pytest.raises(InputError, match="b_inf"):
+        h.apply(bel)
+
+
+@needs_sketch
+def test_spiral_herd_primitive():
+    bel = Belief.make(Disk(1.0), shapely.Point(1.0, 0.5).buffer(4.0), mu_c=0.25)
+    h = SpiralHerd((1.0, 0.5), 5.5, 2.0, 0.25)
+    out = h.apply(bel)
+    assert out.status is Status.OK, out.message
+    fin = out.belief.positions
+    assert fin.covers(shapely.Point(1.0, 0.5).buffer(0.999))
+    assert not fin.covers(shapely.Point(1.0, 0.5).buffer(1.01))
+    assert abs(out.cost - out.pusher_path.length) < 1e-9
+    c = np.asarray(out.pusher_path.coords) - np.array([1.0, 0.5])
+    rad = np.hypot(c[:, 0], c[:, 1])
+    assert rad[0] == pytest.approx(5.5) and rad.min() == pytest.approx(2.0)
+    assert np.all(np.diff(rad) <= 1e-12)
+    assert out.detail["max_step_over_dstar"] <= 1.0
+    # outside the start circle -> infeasible with a reason
+    far = Belief.make(Disk(1.0), shapely.Point(10, 0).buffer(1.0), mu_c=0.25)
+    o2 = h.apply(far)
+    assert o2.status is Status.INFEASIBLE and "start circle" in o2.message
+    # friction beyond the design interval -> infeasible
+    o3 = h.apply(bel.with_(mu_c=(0.0, 0.5)))
+    assert o3.status is Status.INFEASIBLE
+
+
+@needs_sketch
+def test_candidates():
+    bel = Belief.make(Disk(1.0), shapely.box(0, 0, 4, 3), mu_c=0.25)
+    cands = list(SpiralHerd.candidates(bel))
+    assert cands
+    out = cands[0].apply(bel)
+    assert out.status is Status.OK, out.message
+
+
+@needs_sketch
+def test_figures(tmp_path):
+    from planner.plots.herding import plot_critical_radius, plot_push_aside, plot_spiral_path, plot_spiral_performance
+    from primitives.push_aside import PushAside
+
+    p1 = plot_critical_radius(tmp_path / "fig64.png")
+    p2 = plot_spiral_performance(tmp_path / "fig67.png")
+    bel = Belief.make(Disk(1.0), shapely.Point(0, 0).buffer(2.0), mu_c=0.25)
+    p3 = plot_spiral_path(SpiralHerd((0, 0), 3.5, 1.6, 0.25), bel, tmp_path / "spiral.svg")
+    bel2 = Belief.make(Disk(1.0), shapely.box(1, 0.2, 2.5, 1.6), mu_c=0.25)
+    res = PushAside((-2.0, 0.0), 0.0, 30.0).apply(bel2)
+    p4 = plot_push_aside(res, bel2, tmp_path / "aside.png")
+    for p in (p1, p2, p3, p4):
+        assert p.exists() and p.stat().st_size > 1000
+    with pytest.raises(InputError):
+        plot_critical_radius(tmp_path / "x.jpg")
