@@ -136,7 +136,7 @@ def detect_symmetry(poly: Polygon, tol: float = 1e-7) -> int:
 
 def _circle(center, r, outer: bool) -> Polygon:
     """A polygonal circle: circumscribed (``outer``, contains the disk) or inscribed."""
-    rr = r / math.cos(math.pi / _CIRCLE_SEGMENTS) if outer else r
+    rr = r / math.cos(math.pi / _CIRCLE_SEGMENTS) * (1 + 1e-9) if outer else r
     return Point(center).buffer(rr, quad_segs=_CIRCLE_SEGMENTS // 4)
 
 
@@ -174,7 +174,9 @@ def _check_family_params(name: str, kwargs: Dict[str, Any]) -> None:
     except (TypeError, ValueError):
         return
     params = list(sig.parameters.values())
-    if any(p.kind is p.VAR_KEYWORD for p in params):
+    # ``**kwargs`` accepts anything; ``**_ignored`` (leading underscore) silently drops
+    # unknown keys, which in a scenario file would hide a typo: check those too.
+    if any(p.kind is p.VAR_KEYWORD and not p.name.startswith("_") for p in params):
         return
     allowed = {p.name for p in params[1:] if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)}
     for k in kwargs:
