@@ -34,7 +34,9 @@ def main(argv=None) -> int:
     from primitives.errors import InputError
 
     try:
-        app(args=argv, standalone_mode=False)
+        rv = app(args=argv, standalone_mode=False)
+        if isinstance(rv, int) and not isinstance(rv, bool):  # typer.Exit(code) is returned, not raised
+            return rv
     except InputError as exc:
         typer.echo(f"error: {exc}", err=True)
         return 2
@@ -45,10 +47,14 @@ def main(argv=None) -> int:
     except Exception as exc:  # click usage errors and friends
         import click
 
-        if isinstance(exc, click.exceptions.ClickException):
+        try:  # recent typer vendors its own copy of click
+            from typer._click import exceptions as _typer_click_exc
+        except ImportError:  # pragma: no cover
+            _typer_click_exc = click.exceptions
+        if isinstance(exc, (click.exceptions.ClickException, _typer_click_exc.ClickException)):
             exc.show()
             return 2
-        if isinstance(exc, click.exceptions.Abort):
+        if isinstance(exc, (click.exceptions.Abort, _typer_click_exc.Abort)):
             return 1
         raise
     return 0
