@@ -89,13 +89,82 @@ class LPSettings:
         arc length, and uniform in the angle seen from ``r``).
     n_friction : int
         Sides of the inscribed polygon of COR-mass friction directions.
+    n_pool : int
+        Candidates per family for column generation (friction then priced exactly).
     """
 
     n_boundary: int = DEFAULT_N_BOUNDARY
     n_friction: int = DEFAULT_N_FRICTION
+    n_pool: int = 2048
 
     def doubled(self) -> "LPSettings":
-        return LPSettings(2 * self.n_boundary, 2 * self.n_friction)
+        return LPSettings(2 * self.n_boundary, 2 * self.n_friction, 2 * self.n_pool)
+
+
+# -------------------------------------------------------------- LP backend
+try:  # HiGHS through scipy's bundled bindings: about half the overhead of linprog
+    from scipy.optimize._highspy import _core as _hcore
+
+    _HAVE_HIGHS = hasattr(_hcore, "_Highs")
+except Exception:  # pragma: no cover - other scipy builds
+    _HAVE_HIGHS = False
+
+
+@dataclass(frozen=True)
+class _LPResult:
+    status: int  # 0 optimal, 2 infeasible, 3 unbounded, 4 other (as scipy.optimize.linprog)
+    x: Optional[np.ndarray]
+    message: str = ""
+
+
+def _lp(cost, A, b, free_last: bool = False) -> _LPResult:
+    """min cost.x s.t. A x = b, x >= 0 (the last variable free if ``free_last``), by HiGHS."""
+    m, n = A.shape
+    if _HAVE_HIGHS:
+        try:
+            return _lp_highs(cost, A, b, free_last)
+        except Exception:  # pragma: no cover - binding mismatch: use the public API
+            pass
+    bounds = [(0, None)] * (n - 1) + [(None, None) if free_last else (0, None)]
+    res = linprog(cost, A_eq=A, b_eq=b, bounds=bounds, method="highs")
+    return _LPResult(int(res.status) if res.status in (0, 2, 3) else 4, res.x, str(res.message))
+
+
+def _lp_highs(cost, A, b, free_last):
+    m, n = A.shape
+    h = _hcore._Highs()
+    h.setOptionValue("output_flag", False)
+    lp = _hcore.HighsLp()
+    lp.num_col_ = n
+    lp.num_row_ = m
+    inf = _hcore.kHighsInf
+    lp.col_cost_ = np.asarray(cost, dtype=float)
+    lo = np.zeros(n)
+    if free_last:
+        lo[-1] = -inf
+    lp.col_lower_ = lo
+    lp.col_upper_ = np.full(n, inf)
+    lp.row_lower_ = np.asarray(b, dtype=float)
+    lp.row_upper_ = np.asarray(b, dtype=float)
+    lp.a_matrix_.format_ = _hcore.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = np.arange(0, m * n + 1, m, dtype=np.int32)
+    lp.a_matrix_.index_ = np.tile(np.arange(m, dtype=np.int32), n)
+    lp.a_matrix_.value_ = np.ascontiguousarray(A.T).reshape(-1)
+    h.passModel(lp)
+    h.run()
+    st = h.getModelStatus()
+    S = _hcore.HighsModelStatus
+    if st == S.kUnboundedOrInfeasible:
+        h.setOptionValue("presolve", "off")
+        h.run()
+        st = h.getModelStatus()
+    if st == S.kOptimal:
+        return _LPResult(0, np.array(h.getSolution().col_value))
+    if st == S.kInfeasible:
+        return _LPResult(2, None)
+    if st == S.kUnbounded:
+        return _LPResult(3, None)
+    return _LPResult(4, None, h.modelStatusToString(st))
 
 
 # ----------------------------------------------------------------- supports
@@ -245,7 +314,7 @@ def _solve_membership(c, f, support, r, settings):
         return None, s, None
     A, pts, fric = lp_columns(support, r, s, settings)
     b = np.array([0.0, 0.0, f[0], f[1], float(cross(c, f))])
-    res = linprog(np.zeros(A.shape[1]), A_eq=A, b_eq=b, bounds=(0, None), method="highs")
+    res = _lp(np.zeros(A.shape[1]), A, b)
     if res.status != 0:
         return None, s, None
     return res.x, s, (A, b, pts, fric)
@@ -437,6 +506,161 @@ def support_for_lp(locus_or_params, r, n_boundary: int = DEFAULT_N_BOUNDARY,
                residual=res)
 
 
+# ------------------------------------------------- column generation (fast path)
+_N_FRIC_POOL = 4096  # friction directions priced first (inscribed: inward error 3e-7 relative)
+DEFAULT_N_POOL = 2048
+"""Boundary candidates per family for column generation (the LP sees only a few)."""
+
+
+def _col_block(A):
+    m, n = A.shape
+    return (np.arange(0, m * n, m, dtype=np.int32), np.tile(np.arange(m, dtype=np.int32), n),
+            np.ascontiguousarray(A.T).reshape(-1))
+
+
+class _CGFailure(RuntimeError):
+    """The warm-started solver returned a non-definitive status (the caller falls back to the dense LP)."""
+
+
+def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, hint=None, out=None):
+    """One end of the force interval by column generation over a dense candidate pool.
+
+    Boundary columns are priced over ``boundary_samples(support, r, n_pool)``;
+    the COR-mass friction column is priced **exactly** over the unit circle
+    (the reduced cost is linear in ``u``, so the best ``u`` is a normalised
+    vector). Two phases (artificials, then the objective), each re-solved
+    with HiGHS warm starts after adding the improving columns. Returns
+    ``atan(b)`` of the extreme ``b``, ``+-pi/2`` if unbounded, None if infeasible.
+
+    ``hint``: (k, 2) boundary points (e.g. the support of a nearby solution)
+    added to the pool and to the initial working set; if ``out`` is a list, the
+    support points of the solution are appended to it.
+    """
+    inf = _hcore.kHighsInf
+    d = c - r
+    e1 = s * perp(d) / float(np.hypot(*d))
+    e2 = perp(e1)
+    w = boundary_samples(support, r, n_pool)
+    nh = 0
+    if hint is not None and len(hint):
+        hw = np.asarray(hint, dtype=float).reshape(-1, 2)
+        hw = hw[np.hypot(hw[:, 0] - r[0], hw[:, 1] - r[1]) > 1e-9 * circumradius(support)]
+        nh = len(hw)
+        w = np.vstack([hw, w])
+    dw = w - r
+    v = s * perp(dw) / np.hypot(dw[:, 0], dw[:, 1])[:, None]
+    pool = np.column_stack([w, v, cross(w, v)]).T  # (5, M)
+    inside = _inside_support(support, r)
+    beq = np.array([0.0, 0.0, e1[0], e1[1], float(cross(c, e1))])
+    colb = -np.array([0.0, 0.0, e2[0], e2[1], float(cross(c, e2))])
+    pr = perp(r)
+    # initial working set: b, 10 artificials, a coarse subset of the pool, some friction columns
+    step = max(1, pool.shape[1] // (12 if nh else 24))
+    chosen = np.zeros(pool.shape[1], dtype=bool)
+    chosen[nh::step] = True
+    chosen[:nh] = True
+    cols = [colb[:, None], np.hstack([np.eye(5), -np.eye(5)]), pool[:, chosen]]
+    colmap = [-1] * 11 + list(np.nonzero(chosen)[0])
+    if inside:
+        u = _friction_dirs(16)
+        cols.append(np.vstack([np.tile(r[:, None], (1, len(u))), u.T, (u @ pr)[None, :]]))
+        colmap += [-1] * len(u)
+    A0 = np.hstack(cols)
+    n0 = A0.shape[1]
+    h = _hcore._Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("dual_feasibility_tolerance", 1e-9)
+    h.setOptionValue("primal_feasibility_tolerance", 1e-9)
+    lp = _hcore.HighsLp()
+    lp.num_col_ = n0
+    lp.num_row_ = 5
+    cost = np.zeros(n0)
+    cost[1:11] = 1.0
+    lp.col_cost_ = cost
+    lo = np.zeros(n0)
+    lo[0] = -inf
+    lp.col_lower_ = lo
+    lp.col_upper_ = np.full(n0, inf)
+    lp.row_lower_ = beq
+    lp.row_upper_ = beq
+    st, ix, val = _col_block(A0)
+    lp.a_matrix_.format_ = _hcore.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = np.append(st, A0.size).astype(np.int32)
+    lp.a_matrix_.index_ = ix
+    lp.a_matrix_.value_ = val
+    h.passModel(lp)
+    S = _hcore.HighsModelStatus
+    scale = max(1.0, float(np.max(np.abs(pool[:2]))))
+
+    def add(Anew):
+        k = Anew.shape[1]
+        st, ix, val = _col_block(Anew)
+        h.addCols(k, np.zeros(k), np.zeros(k), np.full(k, inf), Anew.size, st, ix, val)
+
+    fric_used = set()
+    for phase in (1, 2):
+        last_obj = None
+        if phase == 2:
+            h.changeColsBounds(10, np.arange(1, 11, dtype=np.int32), np.zeros(10), np.zeros(10))
+            h.changeColsCost(11, np.arange(0, 11, dtype=np.int32), np.append(-float(which), np.zeros(10)))
+        for _ in range(max_rounds):
+            h.run()
+            ms = h.getModelStatus()
+            if ms == S.kUnboundedOrInfeasible:
+                h.setOptionValue("presolve", "off")
+                h.run()
+                ms = h.getModelStatus()
+            if ms == S.kUnbounded:
+                return which * math.pi / 2 if phase == 2 else None
+            if ms == S.kInfeasible:
+                return None
+            if ms != S.kOptimal:
+                raise _CGFailure(h.modelStatusToString(ms))
+            y = np.array(h.getSolution().row_dual)
+            red = -(y @ pool)
+            red[chosen] = 0.0
+            thr = -1e-8 * max(1.0, float(np.max(np.abs(y))))
+            obj = h.getInfo().objective_function_value
+            if last_obj is not None and obj >= last_obj - 1e-13 * max(1.0, abs(obj)) and phase == 2:
+                break  # stalled within the solver's tolerances
+            last_obj = obj
+            new = []
+            bad = np.nonzero(red < thr)[0]
+            if len(bad):
+                k = bad[np.argsort(red[bad])[:8]]
+                chosen[k] = True
+                new.append(pool[:, k])
+                colmap += list(k)
+            if inside:
+                g = y[2:4] + y[4] * pr
+                ng = float(np.hypot(*g))
+                base = -float(y[:2] @ r)
+                if base - ng < thr and ng > 0:
+                    # best direction of a fine friction polygon (finite: no slow cutting-plane tail)
+                    k = round(math.atan2(g[1], g[0]) / (2 * math.pi) * _N_FRIC_POOL)
+                    th = 2 * math.pi * k / _N_FRIC_POOL
+                    uu = np.array([math.cos(th), math.sin(th)])
+                    if k in fric_used:
+                        uu = g / ng
+                    fric_used.add(k)
+                    new.append(np.array([[r[0]], [r[1]], [uu[0]], [uu[1]], [float(uu @ pr)]]))
+                    colmap.append(-1)
+                elif base < thr:
+                    new.append(np.array([[r[0]], [r[1]], [0.0], [0.0], [0.0]]))
+                    colmap.append(-1)
+            if not new:
+                break
+            add(np.hstack(new))
+        if phase == 1 and h.getInfo().objective_function_value > 1e-10 * scale:
+            return None
+    x = np.array(h.getSolution().col_value)
+    if out is not None:
+        cm = np.asarray(colmap)
+        act = (cm >= 0) & (x > 0)
+        out.append(w[cm[act]])
+    return math.atan(x[0])
+
+
 # --------------------------------------------------------- force interval
 @dataclass(frozen=True)
 class ForceInterval:
@@ -492,8 +716,7 @@ def _interval_lp(c, support, r, s, settings, which):
     beq = np.array([0.0, 0.0, e1[0], e1[1], float(cross(c, e1))])
     cost = np.zeros(Aeq.shape[1])
     cost[-1] = -which
-    bounds = [(0, None)] * A.shape[1] + [(None, None)]
-    res = linprog(cost, A_eq=Aeq, b_eq=beq, bounds=bounds, method="highs")
+    res = _lp(cost, Aeq, beq, free_last=True)
     mid = math.atan2(e1[1], e1[0])
     if res.status == 2:
         return None, mid
@@ -506,7 +729,8 @@ def _interval_lp(c, support, r, s, settings, which):
 
 def force_interval_lp(contact, support, r, sense: Optional[int] = None,
                       n_boundary: int = DEFAULT_N_BOUNDARY, n_friction: int = DEFAULT_N_FRICTION,
-                      sides: Sequence[int] = (-1, 1)) -> ForceInterval:
+                      sides: Sequence[int] = (-1, 1), method: str = "auto",
+                      n_pool: int = DEFAULT_N_POOL) -> ForceInterval:
     """The interval of force directions for which ``r`` is a COR (two linear-fractional LPs).
 
     For fixed ``r`` and sense ``s`` the achievable wrenches form a convex cone
@@ -531,6 +755,14 @@ def force_interval_lp(contact, support, r, sense: Optional[int] = None,
     sides : sequence of {-1, +1}
         Which ends to compute (both by default); an end not computed is reported
         as the open limit ``mid -/+ pi/2``.
+    method : {"auto", "cg", "dense"}
+        ``"dense"``: one LP over ``n_boundary`` samples per family and an
+        inscribed ``n_friction``-gon. ``"cg"``: column generation over
+        ``n_pool`` candidates per family with the COR-mass friction priced
+        exactly (much smaller discretisation error; needs scipy's bundled
+        HiGHS bindings). ``"auto"``: ``"cg"`` when available.
+    n_pool : int
+        Candidate pool of the column generation.
 
     Returns
     -------
@@ -557,16 +789,31 @@ def force_interval_lp(contact, support, r, sense: Optional[int] = None,
     if float(np.hypot(*(c - r))) <= 1e-12 * circumradius(support):
         raise InputError("r", "the COR must not be at the contact point")
     settings = LPSettings(int(n_boundary), int(n_friction))
+    if method not in ("auto", "cg", "dense"):
+        raise InputError("method", f"must be 'auto', 'cg' or 'dense', got {method!r}")
+    use_cg = _HAVE_HIGHS and method != "dense"
+    if method == "cg" and not _HAVE_HIGHS:  # pragma: no cover
+        raise InputError("method", "column generation needs scipy's bundled HiGHS bindings")
+    return _force_interval(c, support, r, s, settings, tuple(sides), use_cg, int(n_pool))
+
+
+def _force_interval(c, support, r, s, settings, sides, use_cg, n_pool) -> ForceInterval:
+    """Unvalidated core of :func:`force_interval_lp`."""
+    d = c - r
+    mid = math.atan2(*(s * perp(d))[::-1])
     ends = {}
-    mid = 0.0
     for which in (-1, 1):
         if which not in sides:
             ends[which] = which * math.pi / 2
             continue
-        val, mid = _interval_lp(c, support, r, s, settings, which)
+        if use_cg:
+            try:
+                val = _interval_cg(c, support, r, s, which, n_pool)
+            except _CGFailure:
+                val, _ = _interval_lp(c, support, r, s, settings.doubled().doubled(), which)
+        else:
+            val, _ = _interval_lp(c, support, r, s, settings, which)
         if val is None:
             return ForceInterval(r, s, math.nan, math.nan, False, mid, "no force direction makes r a COR")
         ends[which] = val
-    d = c - r
-    mid = math.atan2(*(s * perp(d))[::-1])
     return ForceInterval(r, s, mid + ends[-1], mid + ends[1], True, mid, "")

@@ -1,0 +1,604 @@
+"""The frictionless COR locus {COR}_f for a polygonal support region.
+
+The support region is the part's own footprint ``S`` (a simple polygon
+containing the CM), which is tighter than the circumscribed disk used by the
+paper (Part 2, section 2): every distribution on ``S`` is a distribution on
+the disk, so {COR}_f(S) is a subset of {COR}_f(disk), whose tip is at
+``a^2/d`` (eq. 1) for ``d <= a`` and at ``a`` beyond (``cor-locus-notes.md``).
+
+Method
+------
+The locus is found by **radial root finding** from the CM, which is an
+interior point of every locus whose support contains the CM in its interior
+(a uniform ring load gives any moment, a COR point mass at the CM any force).
+Along each ray ``r(t) = t u`` the signed angular margin
+
+    h(t) = distance of the force angle inside the interval of force
+           directions for which r(t) is a COR          (cor_lp.force_interval_lp)
+
+is continuous, positive inside and negative outside; an Illinois
+(regula-falsi) iteration brackets its root to ``tol``. The reported vertex is
+the **inner** end of the final bracket, where the LP found a support
+distribution: every raw boundary vertex is a proven COR (error inward only).
+
+Error statement
+---------------
+* Root finding: the true LP boundary lies within ``tol`` outside each vertex.
+* Discretisation: the LP errs inward by ``O(N^-2)``. :attr:`PolygonLocus.error`
+  estimates it by recomputing every 8th ray with twice the samples; with
+  ``delta`` the largest change, the remaining error of the ``N`` solution is
+  ``(4/3) delta`` by Richardson extrapolation. :meth:`PolygonLocus.outer`
+  pads by ``2 * (4/3) delta + tol + chord`` (``chord``: sagitta of the
+  boundary polygon estimated from consecutive vertex triples) -- twice the
+  estimate, which is what makes it conservative; it is an estimate derived
+  from convergence, not a proof.
+* Shape: the locus is assumed **star-shaped about the CM** (true for the disk
+  closed form; checked on the tested polygons by LP membership of inner
+  points). For a locus that is not star-shaped the radial boundary would
+  miss the shadowed parts.
+
+References
+----------
+M. A. Peshkin and A. C. Sanderson, "The Motion of a Pushed, Sliding Object,
+Part 2: Contact Friction", CMU-RI-TR-86-7, 1986 (section 2, eqs. 1-2).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property, lru_cache
+from typing import List, Optional, Tuple
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Polygon
+
+from .cor_lp import (_HAVE_HIGHS, _CGFailure, LPSettings, _interval_cg, _interval_lp, _support_from_key, _validate,
+                     lp_contains_many, support_for_lp, support_key)
+from .errors import InputError
+from .geometry import Disk, check_point, circumradius, cross, perp
+
+try:  # the shared abstract interface (primitives.cor_locus), when present
+    from .cor_locus import CORLocus as _Base
+except ImportError:  # pragma: no cover
+    _Base = object
+
+__all__ = ["PolygonLocus", "LocusBoundary", "LocusExtreme"]
+
+DEFAULT_TOL = 1e-5
+"""Root-finding tolerance, relative to the support's circumradius."""
+
+
+@dataclass(frozen=True)
+class LocusBoundary:
+    """A computed locus boundary.
+
+    Attributes
+    ----------
+    points : (n, 2) ndarray
+        Counter-clockwise ring (not closed); every vertex is a proven COR.
+    radii : (n,) ndarray
+        Distance of each vertex from the CM along its ray.
+    angles : (n,) ndarray
+        Ray angles.
+    clipped : (n,) bool ndarray
+        Rays that reached the search radius without leaving the locus.
+    """
+
+    points: np.ndarray
+    radii: np.ndarray
+    angles: np.ndarray
+    clipped: np.ndarray
+
+
+@dataclass(frozen=True)
+class LocusExtreme:
+    """Result of :meth:`PolygonLocus.maximize`: ``value`` of ``w . r`` at ``point``.
+
+    ``value`` is attained by a proven COR; the true maximum is at most
+    ``value + error * |w|`` (``error`` = :attr:`PolygonLocus.error`).
+    """
+
+    value: float
+    point: np.ndarray
+    error: float
+
+    def __iter__(self):
+        return iter((self.value, self.point))
+
+
+# ------------------------------------------------------------- ray solver
+def _margin(c, f, phi_f, skey, r, settings, side=None, state=None):
+    """Signed angular margin of the force angle inside the force interval at ``r``.
+
+    ``side`` -1/+1 measures against one end only (one LP); None uses both
+    (two LPs) and also returns the binding end. ``state`` (a dict) carries the
+    support points of the last solution of each end, used as column-generation
+    hints for the next, nearby ``r``.
+    """
+    support = _support_from_key(skey)
+    m = float(cross(c - r, f))
+    if m == 0.0:
+        return -math.pi, side or -1
+    sense = 1 if m > 0 else -1
+    sides = (-1, 1) if side is None else (side,)
+    d = c - r
+    mid = math.atan2(*(sense * perp(d))[::-1])
+    ends = {}
+    for which in sides:
+        if _HAVE_HIGHS:
+            out = []
+            hint = None if state is None else state.get((sense, which))
+            try:
+                val = _interval_cg(c, support, r, sense, which, settings.n_pool, hint=hint, out=out)
+            except _CGFailure:
+                val, _ = _interval_lp(c, support, r, sense, settings.doubled().doubled(), which)
+            if state is not None and out:
+                state[(sense, which)] = out[0]
+        else:  # pragma: no cover - dense LP fallback
+            val, _ = _interval_lp(c, support, r, sense, settings, which)
+        if val is None:
+            return -math.pi, side or -1
+        ends[which] = val
+    dphi = (phi_f - mid + math.pi) % (2 * math.pi) - math.pi
+    m_lo = dphi - ends[-1] if -1 in ends else math.inf
+    m_hi = ends[1] - dphi if 1 in ends else math.inf
+    if side == -1:
+        return m_lo, -1
+    if side == 1:
+        return m_hi, 1
+    return (m_lo, -1) if m_lo <= m_hi else (m_hi, 1)
+
+
+def _ray_limit(c, f, u, t_max) -> float:
+    """Distance along the ray ``t u`` to the force line (no COR lies on it), capped by ``t_max``."""
+    n = perp(f)
+    cn = float(c @ n)
+    un = float(u @ n)
+    if un * cn > 0:
+        return min(t_max, cn / un)
+    return t_max
+
+
+def _illinois(fun, t_in, h_in, t_out, h_out, tol):
+    """Shrink a bracket (fun(t_in) >= 0 > fun(t_out)) to width ``tol``; returns (t_in, t_out).
+
+    Illinois variant of regula falsi: when the same end is replaced twice in a
+    row, the stored value of the other end is halved. Where ``fun`` reports
+    -pi (LP infeasible: no signed margin) the step is a bisection.
+    """
+    last = 0
+    for _ in range(100):
+        span = t_out - t_in
+        if abs(span) <= tol:
+            break
+        if h_out > -math.pi and h_in < math.pi and h_in - h_out > 0:
+            t = t_in + span * h_in / (h_in - h_out)
+            g = math.copysign(min(0.45 * tol, 0.5 * abs(span)), span)
+            lo_t, hi_t = sorted((t_in + g, t_out - g))
+            t = min(max(t, lo_t), hi_t)
+        else:
+            t = 0.5 * (t_in + t_out)
+        h = fun(t)
+        if h >= 0:
+            t_in, h_in = t, h
+            if last == 1:
+                h_out *= 0.5
+            last = 1
+        else:
+            t_out = t
+            if h > -math.pi:
+                h_out = h
+                if last == -1:
+                    h_in *= 0.5
+            else:
+                h_out = -math.pi
+            last = -1
+    return t_in, t_out
+
+
+def _solve_ray(c, f, phi_f, skey, u, t_hi, settings, tol, guess=None, h0=None, step=None, state=None,
+               side0=None):
+    """Boundary radius along ``t u`` in ``(0, t_hi]``; returns (t_in, t_out, clipped).
+
+    ``t_in`` is a proven COR (LP feasible) and the LP boundary lies in
+    ``[t_in, t_out]``, ``t_out - t_in <= tol``.
+    """
+    state = {} if state is None else state
+
+    def full(t):
+        return _margin(c, f, phi_f, skey, t * u, settings, None, state)
+
+    if guess is None or not (0 < guess < t_hi):
+        guess = 0.5 * t_hi
+    step = max(step or 0.0, 100 * tol)
+    h, side = full(guess)
+    while h <= -math.pi and guess > 100 * tol:  # infeasible: no binding end known yet
+        t_out_known = guess
+        guess = max(guess - step, 0.5 * guess)
+        step *= 2
+        h, side = full(guess)
+    if h <= -math.pi:
+        h, side = (h0 if h0 is not None else full(0.0)[0]), side
+        guess = 0.0
+    # bracket around the guess, measuring against the binding end only
+    def one(t, sd=side):
+        return _margin(c, f, phi_f, skey, t * u, settings, sd, state)[0]
+
+    if h >= 0:
+        t_in, h_in = guess, h
+        t_out, h_out = None, None
+        t = guess
+        while t_out is None:
+            t = min(t + step, t_hi)
+            hv = one(t)
+            if hv >= 0:
+                t_in, h_in = t, hv
+                if t >= t_hi:
+                    return t_hi, t_hi, True
+                step *= 2
+            else:
+                t_out, h_out = t, hv
+    else:
+        t_out, h_out = guess, h
+        t_in, h_in = None, None
+        t = guess
+        while t_in is None:
+            t = max(t - step, 0.0)
+            hv = one(t) if t > 0 else (h0 if h0 is not None else full(0.0)[0])
+            if hv >= 0:
+                t_in, h_in = t, hv
+            else:
+                t_out, h_out = t, hv
+                step *= 2
+    t_in, t_out = _illinois(one, t_in, h_in, t_out, h_out, tol)
+    # the other end of the force interval must not be violated at the accepted vertex
+    if t_in > 0 and _margin(c, f, phi_f, skey, t_in * u, settings, -side, state)[0] < 0:
+        t_in, t_out = _illinois(lambda t: full(t)[0], 0.0, h0 if h0 is not None else full(0.0)[0],
+                                t_out, full(t_out)[0], tol)
+        side = -side
+    if state is not None:
+        state["side"] = side
+    return t_in, t_out, False
+
+
+def _t_max(c, f, a):
+    d = abs(float(cross(c, f)))  # distance from the CM to the force line
+    return (max(a, a * a / d) * 1.01 + 1e-9 * a) if d > a / 20 else 20.0 * a
+
+
+@lru_cache(maxsize=256)
+def _boundary_cached(c, f, skey, n, settings, tol) -> LocusBoundary:
+    c = np.array(c)
+    f = np.array(f)
+    support = _support_from_key(skey)
+    a = circumradius(support)
+    t_max = _t_max(c, f, a)
+    phi_f = math.atan2(f[1], f[0])
+    h0 = _margin(c, f, phi_f, skey, np.zeros(2), settings)[0]
+    if h0 < 0:
+        raise InputError("polygon", "the centre of mass is not an interior COR of this locus "
+                                    "(is it on the support boundary?)")
+    # start with the ray away from the force line (through the tip region) and sweep ccw
+    nrm = perp(f) * (1 if float(c @ perp(f)) < 0 else -1)
+    theta0 = math.atan2(nrm[1], nrm[0])
+    state = {}
+
+    def sweep(angles):
+        radii = np.empty(len(angles))
+        clipped = np.zeros(len(angles), dtype=bool)
+        prev = []
+        for i, th in enumerate(angles):
+            u = np.array([math.cos(th), math.sin(th)])
+            hi = _ray_limit(c, f, u, t_max)
+            if len(prev) >= 2:
+                guess = 2 * prev[-1] - prev[-2]
+                step = 0.5 * abs(prev[-1] - prev[-2])
+            elif prev:
+                guess, step = prev[-1], 0.05 * a
+            else:
+                guess, step = min(hi, a * a / max(abs(float(cross(c, f))), 1e-9 * a)) * 0.999, 0.05 * a
+            guess = min(max(guess, 1e-3 * a), 0.9999 * hi)
+            t_in, _, cl = _solve_ray(c, f, phi_f, skey, u, hi, settings, tol * a, guess, h0, step, state,
+                                     state.get("side"))
+            radii[i] = t_in
+            clipped[i] = cl
+            prev.append(t_in)
+        return radii, clipped
+
+    # coarse pass at uniform angles, then rays at equal arc length along the coarse ring
+    m = max(16, n // 4)
+    ang_c = theta0 + np.arange(m) * (2 * math.pi / m)
+    rad_c, _ = sweep(ang_c)
+    pc = rad_c[:, None] * np.column_stack([np.cos(ang_c), np.sin(ang_c)])
+    seg = np.hypot(*(np.roll(pc, -1, axis=0) - pc).T)
+    # blend arc length with angle so that no angular gap gets too wide
+    w = 0.5 * seg / seg.sum() + 0.5 / m
+    cum = np.concatenate([[0.0], np.cumsum(w)])
+    ang = np.interp(np.arange(n) / n, cum, np.append(ang_c, ang_c[0] + 2 * math.pi))
+    radii, clipped = sweep(ang)
+    order = np.argsort(np.mod(ang, 2 * math.pi))
+    ang = np.mod(ang, 2 * math.pi)[order]
+    radii = radii[order]
+    clipped = clipped[order]
+    pts = radii[:, None] * np.column_stack([np.cos(ang), np.sin(ang)])
+    return LocusBoundary(pts, radii, ang, clipped)
+
+
+class PolygonLocus(_Base):
+    """{COR}_f for a pusher force along ``force_dir`` at ``contact`` on a polygonal support.
+
+    Implements the :class:`primitives.cor_locus.CORLocus` interface.
+
+    Parameters
+    ----------
+    contact : (2,) array_like
+        Contact point relative to the CM.
+    force_dir : (2,) array_like
+        Direction of the pushing force (normalised).
+    polygon : shapely Polygon or (n, 2) array_like
+        The support region; simple, containing the CM (origin).
+    n_rays : int
+        Boundary vertices computed for :attr:`polygon` and the derived queries.
+    tol : float
+        Radial root-finding tolerance relative to the circumradius.
+    settings : LPSettings, optional
+        LP discretisation (see :mod:`primitives.cor_lp`).
+
+    Raises
+    ------
+    InputError
+        Non-finite or degenerate input, contact at the CM, CM outside the
+        polygon, self-intersecting polygon.
+
+    Example
+    -------
+    >>> loc = PolygonLocus((-0.5, -0.5), (0.0, 1.0), [(-1, -1), (1, -1), (1, 1), (-1, 1)], n_rays=32)
+    >>> loc.sense
+    -1
+    >>> bool(loc.contains((0.5, 0.0)))
+    True
+    """
+
+    def __init__(self, contact, force_dir, polygon, n_rays: int = 128, tol: float = DEFAULT_TOL,
+                 settings: Optional[LPSettings] = None):
+        c, f, support = _validate(contact, force_dir, polygon)
+        if isinstance(support, Disk):
+            raise InputError("polygon", "PolygonLocus needs a polygon; use cor_locus() for a disk")
+        d = object.__setattr__
+        d(self, "contact", c)
+        d(self, "force_dir", f)
+        d(self, "support", support)
+        d(self, "n_rays", int(n_rays))
+        d(self, "tol", float(tol))
+        d(self, "settings", settings or LPSettings())
+        d(self, "_key", (tuple(c), tuple(f), support_key(support)))
+
+    def __setattr__(self, name, value):
+        raise AttributeError("PolygonLocus is immutable")
+
+    def __repr__(self):
+        return (f"PolygonLocus(contact={self.contact.tolist()}, force_dir={self.force_dir.tolist()}, "
+                f"polygon with {len(self.support.exterior.coords) - 1} vertices)")
+
+    # ------------------------------------------------------------ basics
+    @property
+    def scale(self) -> float:
+        """Circumradius of the support about the CM (the part size)."""
+        return circumradius(self.support)
+
+    @property
+    def unbounded(self) -> bool:
+        """True when the force line passes through the CM (pure translation is possible)."""
+        return abs(float(cross(self.contact, self.force_dir))) <= 1e-12 * self.scale
+
+    @property
+    def sense(self) -> int:
+        """Rotation sense of every COR of the locus: ``sign(c x f)`` (moments about the COR)."""
+        m = float(cross(self.contact, self.force_dir))
+        return 0 if m == 0 else (1 if m > 0 else -1)
+
+    def _compute(self, n: int, settings: LPSettings) -> LocusBoundary:
+        c, f, skey = self._key
+        return _boundary_cached(c, f, skey, int(n), settings, self.tol)
+
+    def boundary_data(self, n: Optional[int] = None) -> LocusBoundary:
+        """The raw boundary computation (radii, angles, clip flags)."""
+        return self._compute(n or self.n_rays, self.settings)
+
+    def boundary(self, n: int = 256) -> np.ndarray:
+        """``(n, 2)`` counter-clockwise ring of proven CORs on (within ``tol`` + :attr:`error` of) the boundary.
+
+        ``n`` rays at uniform angles about the CM; ``n`` equal to ``n_rays``
+        reuses the cached computation.
+        """
+        return self._compute(int(n), self.settings).points.copy()
+
+    @cached_property
+    def polygon(self) -> Polygon:
+        """Shapely polygon of the boundary with ``n_rays`` vertices (inner approximation)."""
+        return Polygon(self.boundary(self.n_rays))
+
+    # ------------------------------------------------------------ error
+    @cached_property
+    def error(self) -> float:
+        """Estimated distance by which the raw boundary may lie inside the true locus.
+
+        ``(4/3) max delta + tol + chord``, with ``delta`` the radial change on
+        every 8th ray when the LP samples are doubled (Richardson for an
+        ``O(N^-2)`` error) and ``chord`` the polygon's estimated sagitta.
+        """
+        c, f, skey = self._key
+        b = self.boundary_data()
+        idx = np.arange(0, len(b.angles), 8)
+        phi_f = math.atan2(f[1], f[0])
+        fine = self.settings.doubled()
+        a = self.scale
+        delta = 0.0
+        for i in idx:
+            if b.clipped[i]:
+                continue
+            u = np.array([math.cos(b.angles[i]), math.sin(b.angles[i])])
+            hi = _ray_limit(np.array(c), np.array(f), u, b.radii[i] + 0.1 * a)
+            t_in, _, _ = _solve_ray(np.array(c), np.array(f), phi_f, skey, u, hi, fine, self.tol * a, b.radii[i],
+                                    None, 1e-3 * a)
+            delta = max(delta, t_in - b.radii[i])
+        return (4.0 / 3.0) * max(delta, 0.0) + self.tol * a + self.chord_error
+
+    @cached_property
+    def chord_error(self) -> float:
+        """Estimated sagitta of the boundary polygon (max over vertex triples of a quarter of
+        the middle vertex's distance to its neighbours' chord)."""
+        p = self.boundary_data().points
+        a, b, m = np.roll(p, 1, axis=0), np.roll(p, -1, axis=0), p
+        ch = b - a
+        L = np.hypot(ch[:, 0], ch[:, 1])
+        dist = np.abs(cross(ch, m - a)) / np.where(L > 0, L, 1.0)
+        return float(np.max(dist) / 4.0)
+
+    def outer(self, margin: Optional[float] = None) -> Polygon:
+        """A region containing the locus: the boundary polygon buffered by ``margin``
+        (default ``2 * error``, twice the convergence estimate)."""
+        m = 2.0 * self.error if margin is None else float(margin)
+        return self.polygon.buffer(m, quad_segs=8)
+
+    # ------------------------------------------------------------ queries
+    def contains(self, points):
+        """Membership of points in the boundary polygon (vectorised; a (2,) point gives a bool).
+
+        This is the computed inner approximation: a point within :attr:`error`
+        outside it may still be a COR. Use :meth:`contains_lp` for a proof and
+        :meth:`outer` for a conservative region.
+        """
+        p = np.asarray(points, dtype=float)
+        single = p.ndim == 1
+        p = p.reshape(-1, 2)
+        res = shapely.intersects_xy(self.polygon, p[:, 0], p[:, 1])
+        return bool(res[0]) if single else res
+
+    def contains_lp(self, points):
+        """LP membership (a True is a proof; vectorised, one LP per point)."""
+        p = np.asarray(points, dtype=float)
+        res = lp_contains_many(self.contact, self.force_dir, self.support, p.reshape(-1, 2),
+                               self.settings.n_boundary, self.settings.n_friction)
+        return bool(res[0]) if p.ndim == 1 else res
+
+    def _margin_at(self, r, settings=None) -> float:
+        c, f, skey = self._key
+        return _margin(np.array(c), np.array(f), math.atan2(f[1], f[0]), skey, np.asarray(r, float),
+                       settings or self.settings)[0]
+
+    def _ray_radius(self, theta: float, guess: Optional[float] = None) -> float:
+        c, f, skey = self._key
+        c = np.array(c)
+        f = np.array(f)
+        a = self.scale
+        u = np.array([math.cos(theta), math.sin(theta)])
+        t_in, _, _ = _solve_ray(c, f, math.atan2(f[1], f[0]), skey, u, _ray_limit(c, f, u, _t_max(c, f, a)),
+                                self.settings, self.tol * a, guess, None, 1e-3 * a)
+        return t_in
+
+    def _refine_max(self, score, iters: int = 12) -> Tuple[float, np.ndarray]:
+        """Golden-section refinement over the ray angle of ``score(point)`` around the best vertex."""
+        b = self.boundary_data()
+        vals = score(b.points)
+        k = int(np.argmax(vals))
+        step = 2 * math.pi / len(b.angles)
+        lo, hi = b.angles[k] - step, b.angles[k] + step
+        best_v, best_p = float(vals[k]), b.points[k].copy()
+        g = (math.sqrt(5) - 1) / 2
+        cache = {}
+
+        def ev(th):
+            if th not in cache:
+                rad = self._ray_radius(th, b.radii[k])
+                p = rad * np.array([math.cos(th), math.sin(th)])
+                cache[th] = (float(score(p[None, :])[0]), p)
+            return cache[th]
+
+        x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
+        for _ in range(iters):
+            if ev(x1)[0] >= ev(x2)[0]:
+                hi, x2 = x2, x1
+                x1 = hi - g * (hi - lo)
+            else:
+                lo, x1 = x1, x2
+                x2 = lo + g * (hi - lo)
+        for v, p in cache.values():
+            if v > best_v:
+                best_v, best_p = v, p
+        return best_v, best_p
+
+    @cached_property
+    def tip(self) -> np.ndarray:
+        """The COR farthest from the CM (refined by golden section over the ray angle);
+        inf-valued when :attr:`unbounded`."""
+        if self.unbounded:
+            return np.array([math.inf, math.inf])
+        _, p = self._refine_max(lambda q: np.hypot(q[:, 0], q[:, 1]))
+        return p
+
+    def maximize(self, w) -> LocusExtreme:
+        """Maximum of ``w . r`` over the locus and a (proven) argmax.
+
+        The true maximum exceeds ``value`` by at most ``error * |w|``.
+        """
+        w = check_point(w, "w")
+        if self.unbounded:
+            raise InputError("force_dir", "the locus is unbounded (force line through the CM)")
+        v, p = self._refine_max(lambda q: q @ w)
+        return LocusExtreme(v, p, self.error * float(np.hypot(*w)))
+
+    def line_intervals(self, point, direction) -> List[Tuple[float, float]]:
+        """Parameter intervals ``[t0, t1]`` where ``point + t direction`` is in the locus.
+
+        Found on the boundary polygon, then each end refined by bisection on
+        the LP margin to ``tol``; the returned ends are proven CORs (inward
+        error, at most :attr:`error` plus ``tol``).
+        """
+        p0 = check_point(point, "point")
+        dvec = check_point(direction, "direction")
+        nd = float(np.hypot(*dvec))
+        if nd == 0:
+            raise InputError("direction", "must be non-zero")
+        a = self.scale
+        big = 50.0 * a / nd + float(np.hypot(*p0)) / nd
+        line = LineString([p0 - big * dvec, p0 + big * dvec])
+        inter = self.outer(2.0 * self.error + 2 * self.tol * a).intersection(line)
+        segs = [inter] if inter.geom_type == "LineString" else list(getattr(inter, "geoms", []))
+        out = []
+        for seg in segs:
+            if seg.is_empty or seg.length == 0:
+                continue
+            q = np.asarray(seg.coords)
+            ts = sorted(float((x - p0) @ dvec) / nd ** 2 for x in q[[0, -1]])
+            t0, t1 = self._refine_end(p0, dvec, ts[0], ts[1])
+            if t0 is not None:
+                out.append((t0, t1))
+        return out
+
+    def _refine_end(self, p0, dvec, ta, tb):
+        """Shrink the outer bracket ``[ta, tb]`` to proven-inside ends by bisection."""
+        tol = self.tol * self.scale / float(np.hypot(*dvec))
+        mid = None
+        for t in np.linspace(ta, tb, 9)[1:-1]:
+            if self._margin_at(p0 + t * dvec) >= 0:
+                mid = float(t)
+                break
+        if mid is None:
+            return None, None
+        ends = []
+        for out_t in (ta, tb):
+            lo, hi = mid, out_t
+            while abs(hi - lo) > tol:
+                m = 0.5 * (lo + hi)
+                if self._margin_at(p0 + m * dvec) >= 0:
+                    lo = m
+                else:
+                    hi = m
+            ends.append(lo)
+        return ends[0], ends[1]
+
+    def support_for(self, r):
+        """A support distribution on the polygon making ``r`` the COR (see :func:`cor_lp.support_for_lp`)."""
+        return support_for_lp(self, r, self.settings.n_boundary, self.settings.n_friction)
