@@ -95,7 +95,7 @@ class LPSettings:
 
     n_boundary: int = DEFAULT_N_BOUNDARY
     n_friction: int = DEFAULT_N_FRICTION
-    n_pool: int = 2048
+    n_pool: int = 512
 
     def doubled(self) -> "LPSettings":
         return LPSettings(2 * self.n_boundary, 2 * self.n_friction, 2 * self.n_pool)
@@ -508,7 +508,7 @@ def support_for_lp(locus_or_params, r, n_boundary: int = DEFAULT_N_BOUNDARY,
 
 # ------------------------------------------------- column generation (fast path)
 _N_FRIC_POOL = 4096  # friction directions priced first (inscribed: inward error 3e-7 relative)
-DEFAULT_N_POOL = 2048
+DEFAULT_N_POOL = 512
 """Boundary candidates per family for column generation (the LP sees only a few)."""
 
 

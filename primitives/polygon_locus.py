@@ -58,10 +58,9 @@ from .cor_lp import (_HAVE_HIGHS, _CGFailure, LPSettings, _interval_cg, _interva
 from .errors import InputError
 from .geometry import Disk, check_point, circumradius, cross, perp
 
-try:  # the shared abstract interface (primitives.cor_locus), when present
-    from .cor_locus import CORLocus as _Base
-except ImportError:  # pragma: no cover
-    _Base = object
+from .cor_locus import CORLocus as _Base
+from .cor_locus import LocusExtreme as _LocusExtreme
+from .cor_locus import _apply
 
 __all__ = ["PolygonLocus", "LocusBoundary", "LocusExtreme"]
 
@@ -92,19 +91,15 @@ class LocusBoundary:
 
 
 @dataclass(frozen=True)
-class LocusExtreme:
-    """Result of :meth:`PolygonLocus.maximize`: ``value`` of ``w . r`` at ``point``.
+class LocusExtreme(_LocusExtreme):
+    """Result of :meth:`PolygonLocus.maximize`: ``value`` at the proven COR ``point``.
 
-    ``value`` is attained by a proven COR; the true maximum is at most
-    ``value + error * |w|`` (``error`` = :attr:`PolygonLocus.error`).
+    Unpacks as ``value, point``. ``error`` bounds how far the true locus may
+    extend beyond the computed one (:attr:`PolygonLocus.error`): for
+    ``w . r`` the true maximum is at most ``value + error * |w|``.
     """
 
-    value: float
-    point: np.ndarray
-    error: float
-
-    def __iter__(self):
-        return iter((self.value, self.point))
+    error: float = 0.0
 
 
 # ------------------------------------------------------------- ray solver
@@ -538,16 +533,25 @@ class PolygonLocus(_Base):
         _, p = self._refine_max(lambda q: np.hypot(q[:, 0], q[:, 1]))
         return p
 
-    def maximize(self, w) -> LocusExtreme:
-        """Maximum of ``w . r`` over the locus and a (proven) argmax.
+    def maximize(self, fn_or_weights) -> LocusExtreme:
+        """Maximum of ``w . r`` (or a vectorised ``fn((n, 2)) -> (n,)``) over the locus, with a proven argmax.
 
-        The true maximum exceeds ``value`` by at most ``error * |w|``.
+        Boundary vertices, then golden-section refinement over the ray angle
+        around the best one. For weights ``w`` the true maximum exceeds
+        ``value`` by at most ``error * |w|`` (reported in ``error``); for a
+        function, ``error`` is the distance bound :attr:`error` itself.
         """
-        w = check_point(w, "w")
         if self.unbounded:
             raise InputError("force_dir", "the locus is unbounded (force line through the CM)")
-        v, p = self._refine_max(lambda q: q @ w)
-        return LocusExtreme(v, p, self.error * float(np.hypot(*w)))
+        if callable(fn_or_weights):
+            score = lambda q: _apply(fn_or_weights, q)  # noqa: E731
+            err = self.error
+        else:
+            w = check_point(fn_or_weights, "weights")
+            score = lambda q: q @ w  # noqa: E731
+            err = self.error * float(np.hypot(*w))
+        v, p = self._refine_max(score)
+        return LocusExtreme(v, p, err)
 
     def line_intervals(self, point, direction) -> List[Tuple[float, float]]:
         """Parameter intervals ``[t0, t1]`` where ``point + t direction`` is in the locus.
