@@ -577,15 +577,18 @@ class _Quad:
 
 
 def _gk_adaptive(f: Callable[[float], Tuple[float, ...]], breaks, rtol: float, atol: float,
-                 max_eval: int, ncomp: int) -> _Quad:
+                 max_eval: int, ncomp: int, ncheck: Optional[int] = None) -> _Quad:
     """Adaptive G7-K15 quadrature of a vector integrand (one call per node), with forced break points.
 
     The piece with the largest error estimate is bisected until every
     component satisfies ``err ≤ max(rtol·|value|, atol)`` or ``max_eval`` is
     reached. ``err`` is the sum of |K15 − G7| over the pieces, which for a
     piecewise-smooth integrand over-estimates the error of K15 (the returned
-    value); bounds are padded by it.
+    value); bounds are padded by it. Only the first ``ncheck`` components
+    drive the refinement (the others, e.g. pointwise error estimates, are
+    just integrated along).
     """
+    ncheck = ncomp if ncheck is None else ncheck
     samples = []
 
     def piece(a, b):
@@ -610,13 +613,13 @@ def _gk_adaptive(f: Callable[[float], Tuple[float, ...]], breaks, rtol: float, a
         err = np.sum([p[3] for p in pieces], axis=0) if pieces else np.zeros(ncomp)
         if not np.all(np.isfinite(tot)):
             return _Quad(tuple(tot), tuple(err), n, False, tuple(samples))
-        tol = np.maximum(rtol * np.abs(tot), atol)
-        if np.all(err <= tol):
+        tol = np.maximum(rtol * np.abs(tot), atol)[:ncheck]
+        if np.all(err[:ncheck] <= tol):
             return _Quad(tuple(tot), tuple(err), n, True, tuple(samples))
         if n + 30 > max_eval:
             return _Quad(tuple(tot), tuple(err), n, False, tuple(samples))
         # bisect the piece with the largest error relative to its component's tolerance
-        j = int(np.argmax([np.max(p[3] / tol) for p in pieces]))
+        j = int(np.argmax([np.max(p[3][:ncheck] / tol) for p in pieces]))
         a, b = pieces[j][0], pieces[j][1]
         m = 0.5 * (a + b)
         if not (a < m < b):
@@ -642,9 +645,9 @@ def _rates_from_sketch(sk, c, alpha: float):
     """(max rate, min rate, extreme error, flag) of dx/dβ over one sketch; flag != "" means unusable."""
     sense = getattr(sk, "rotation_sense", "cw")
     if getattr(sk, "translation_possible", False):
-        return math.inf, 0.0, 0.0, "translation"
+        return math.inf, 0.0, (0.0, 0.0), "translation"
     if sense != "cw":
-        return math.inf, 0.0, 0.0, f"sense:{sense}"
+        return math.inf, 0.0, (0.0, 0.0), f"sense:{sense}"
     ah = np.array([math.cos(alpha), math.sin(alpha)])
     lo, e_lo = _ext_value(sk.extreme_linear(ah, maximize=False))
     hi, e_hi = _ext_value(sk.extreme_linear(ah, maximize=True))
@@ -652,7 +655,7 @@ def _rates_from_sketch(sk, c, alpha: float):
     sa = math.sin(alpha)
     rmax = (ca - lo) / sa
     rmin = (ca - hi) / sa
-    return rmax, rmin, max(e_lo, e_hi) / sa, ""
+    return rmax, rmin, (e_lo / sa, e_hi / sa), ""
 
 
 class _Integrand:
@@ -675,11 +678,11 @@ class _Integrand:
         rmax, rmin, err, flag = _rates_from_sketch(sk, c, self.alpha)
         if flag:
             self.flags.add(flag)
-        self.ext_err = max(self.ext_err, err)
-        return (rmax, rmin)
+        self.ext_err = max(self.ext_err, *err)
+        return (rmax, rmin, err[0], err[1])
 
 
-def _quad_breaks(beta0, beta1, alpha, nu, cnorm, a, n_min: int = 2):
+def _quad_breaks(beta0, beta1, alpha, nu, cnorm, a, n_min: int = 1):
     """Break points: eq. 6 transitions for both cone edges at both ends of the ν interval, plus a uniform split."""
     pts = set(np.linspace(beta0, beta1, n_min + 1).tolist())
     for v in set(nu):
@@ -695,7 +698,7 @@ def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: Tupl
                 a: float, rtol: float):
     f = _Integrand(cnorm, beta0, alpha, mu, lambda b: Disk(a))
     nu = (math.atan(mu[0]), math.atan(mu[1]))
-    q = _gk_adaptive(f, _quad_breaks(beta0, beta1, alpha, nu, cnorm, a), rtol, 1e-12 * a, 3000, 2)
+    q = _gk_adaptive(f, _quad_breaks(beta0, beta1, alpha, nu, cnorm, a), rtol, 1e-12 * a, 3000, 4, 2)
     return q, frozenset(f.flags), f.ext_err, f.count
 
 
@@ -710,7 +713,7 @@ def _exact_footprint(poly0: Tuple[Tuple[float, float], ...], cnorm: float, beta0
         return Polygon(p0 @ np.array([[cs, -sn], [sn, cs]]).T)
 
     f = _Integrand(cnorm, beta0, alpha, mu, support)
-    q = _gk_adaptive(f, [beta0, beta1], rtol, 1e-9 * a, max_eval, 2)
+    q = _gk_adaptive(f, [beta0, beta1], rtol, 1e-9 * a, max_eval, 4, 2)
     return q, frozenset(f.flags), f.ext_err, f.count
 
 
@@ -830,6 +833,12 @@ class AlignmentBound:
             "guaranteed": self.guaranteed, "support": self.support, "mu": list(self.mu),
             "bounds": {k: b.to_dict() for k, b in self.bounds.items()}, "message": self.message,
         }
+
+
+def _pad(integral: float, err: float) -> float:
+    """Integrated pointwise extreme error (the sketch's stated error of each extreme, integrated over β)."""
+    v = abs(integral) + err
+    return v if math.isfinite(v) else math.inf
 
 
 def _rel(x: float, ref: float) -> float:
@@ -979,9 +988,9 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
              else "advance-rate integral did not converge (diverges)")
         notes.append(reason)
     else:
-        err_max = q.errors[0] + ext_err * (b1 - b0) + 4 * np.finfo(float).eps * abs(q.values[0])
+        err_max = q.errors[0] + _pad(q.values[2], q.errors[2]) + 4 * np.finfo(float).eps * abs(q.values[0])
         exact_max = q.values[0] + err_max
-    err_min = q.errors[1] + ext_err * (b1 - b0) + 4 * np.finfo(float).eps * abs(q.values[1])
+    err_min = q.errors[1] + _pad(q.values[3], q.errors[3]) + 4 * np.finfo(float).eps * abs(q.values[1])
     exact_min = max(0.0, q.values[1] - err_min) if math.isfinite(q.values[1]) else 0.0
     guaranteed = math.isfinite(exact_max)
 
@@ -1002,8 +1011,8 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
                 fp_max, fp_min = math.inf, 0.0
                 fp_note = "footprint sketch: " + ", ".join(sorted(flf))
             else:
-                e1 = qf.errors[0] + exf * (b1 - b0)
-                e2 = qf.errors[1] + exf * (b1 - b0)
+                e1 = qf.errors[0] + _pad(qf.values[2], qf.errors[2])
+                e2 = qf.errors[1] + _pad(qf.values[3], qf.errors[3])
                 fp_err = (e1, e2)
                 fp_max = qf.values[0] + e1
                 fp_min = max(0.0, qf.values[1] - e2)

@@ -478,3 +478,18 @@ def test_brute_force_sampled_cors_never_beat_exact_max(p, th, al, mu):
     assert trap(slow) >= 0.97 * r.exact_max
     # and the exact integral of the maximal rate agrees with a fine trapezoid of it
     assert trap(prof["max"]) == pytest.approx(r.exact_max, rel=2e-3)
+
+
+@needs_sketch
+@pytest.mark.parametrize("p,th,al,mu", [("rect", RECT_THETA, 60, (0.0, 0.25)), ("triangle", 0.5, 115, (0.1, 0.3))])
+def test_mirror_image_turns_the_other_way_with_the_same_distances(p, th, al, mu):
+    """Reflecting the world in the line of motion (y → −y) maps α → π − α, θ → −θ and cw → ccw."""
+    part = np.array(PARTS[p])
+    r = fa.fence_alignment(part, th, al * DEG, mu)
+    m = fa.fence_alignment(part * [1.0, -1.0], -th, math.pi - al * DEG, mu)
+    assert {r.rotation_sense, m.rotation_sense} == {"cw", "ccw"}
+    assert m.mirrored != r.mirrored
+    assert m.contact == pytest.approx((r.contact[0], -r.contact[1]), abs=1e-12)
+    assert m.beta_final - m.beta_initial == pytest.approx(r.beta_final - r.beta_initial, abs=1e-12)
+    for name in ("exact_max", "exact_min", "paper_approx", "paper_bound"):
+        assert getattr(m, name) == pytest.approx(getattr(r, name), rel=1e-9)
