@@ -34,8 +34,8 @@ _EXPORTS = {
     # fence push (section 4)
     "fence_alignment": "fence_alignment",
     "AlignmentBound": "fence_alignment",
-    "fence_push_map": "fence",
-    "FencePushMap": "fence",
+    "fence_push_map": "fence_map",
+    "FencePushMap": "fence_map",
     "FencePush": "fence",
     # disk primitives (sections 5 and 6)
     "push_aside_bounds": "push_aside",

@@ -1,0 +1,437 @@
+"""The ``FencePush`` primitive: a straight fence sweeps a belief and aligns (or localizes) the part.
+
+Frames
+------
+World frame: the table (or the conveyor belt). The **fence frame** is the
+world rotated by ``-direction``: the fence moves along its +x, its front edge
+makes the angle ``angle`` (α) with that motion, ``n̂ = (sin α, −cos α)`` is
+the front line's normal pointing into the parts and ``α̂ = (cos α, sin α)``
+runs along it (see :mod:`primitives.fence_geometry`). A part's world
+orientation θ_w and its fence-frame orientation differ by ``direction``:
+``θ_fence = θ_w − direction``.
+
+Semantics of :meth:`FencePush.apply`
+------------------------------------
+The fence starts with its front line just behind the belief's occupancy (the
+positions grown by the part's circumradius ``R``) and advances ``travel``
+along ``direction``. Let ``h`` denote the front line's offset ``n̂·p``; it
+grows by ``sin α`` per unit of travel.
+
+* **Orientation.** The belief's orientation arcs go through the fence's
+  orientation map (:func:`primitives.fence_map.fence_push_map`); the result
+  is the finite set of flush orientations that can be reached.
+* **Required travel.** A part with CM offset ``n̂·cm`` and fence offset
+  (radius function) ``r(θ)`` is first touched after
+  ``(n̂·cm − r(θ) − h0)/sin α``; it is aligned at most
+  ``max_push_distance`` later. ``travel=None`` uses the least travel that
+  guarantees both for every state of the belief.
+* **Normal coordinate.** At the end every part lies flush on one of the
+  possible edges ``e`` against the final front line, so
+  ``n̂·cm = h_final + height_e`` exactly: a finite set of lines.
+* **Tangential coordinate** (along α̂). Bounded by three facts, derived here:
+
+  1. *The CM never outruns the fence.* Quasi-static power balance: the
+     table dissipates ``P = μ_s ∫ p |v(w)| ≥ μ_s |∫ p v(w)| = μ_s |v_cm|``
+     (the support's centroid is the CM), and ``P = f·v_c ≤ f·v_fence ≤
+     |f| |v_fence|`` (contact friction opposes the slip, so ``f·(v_c −
+     v_fence) ≤ 0``), with ``|f| ≤ μ_s`` (the table's friction force is at
+     most ``μ_s`` times the weight). Hence ``|v_cm| ≤ |v_fence|`` for every
+     support distribution and every μ: the CM moves at most the fence travel.
+  2. *Flush phase.* An aligned part translates; its velocity is parallel to
+     the contact force, at angle φ* from n̂ (see :mod:`primitives.fence_map`),
+     with normal speed ``sin α`` per unit travel, so it drifts
+     ``sin α·tan φ*`` per unit travel along α̂: between 0 (frictionless
+     sliding) and ``cos α`` (sticking), over φ* ∈ [phi_lo, phi_hi].
+  3. *Rotation phase.* Per unit rotation the CM moves ``−(n̂·r) dθ`` along
+     α̂ (r the COR); this is linear in r (the sketch's ``extreme_linear``
+     with ``w = n̂``). Without integrating sketches we bound it in closed
+     form: for any COR of a force f (unit f̂, at angle |φ| ≤ ν from n̂) and
+     support inside the circumscribed disk, ``r·f̂`` is a positively weighted
+     mean of the support points' ``w·f̂`` (balance of the force component
+     normal to f), so ``|r·f̂| ≤ a``; writing the fence advance rate as
+     ``A = ((c − r)·α̂)/sin α ≥ 0`` gives
+     ``|n̂·r| ≤ a/cos ν + tan ν·(a + A sin α)``. Integrating,
+     ``|Δt_rot| ≤ a(1/cos ν + tan ν)·Δβ + tan ν·sin α·D`` with Δβ the total
+     rotation and D the advance during it, and never more than ``D`` (fact 1).
+
+  At μ = 0 (and for every μ when α = 90°) the flush drift vanishes; at μ = 0
+  the rotation term is ``a·Δβ``.
+* **Disks** (``belief.is_disk``): the contact normal passes through the
+  centre, so ``n̂·v_cm = n̂·v_contact = sin α`` per unit travel; with fact 1,
+  ``|v_t| ≤ sqrt(1 − sin²α) = |cos α|``. For α = 90° the tangential
+  coordinate is therefore **unchanged for every μ** (in agreement with the
+  sketch: the sticking line x = c_x only touches the disk at the contact, so
+  the sticking locus reduces to the translation at infinity); for slanted
+  fences it drifts by at most ``travel·|cos α|`` (and exactly 0 at μ = 0,
+  when the force is along n̂ through the centre and the disk translates
+  along n̂). The normal coordinate ends at ``h_final + a``.
+
+Failures: a belief containing starts from which a pure translation (or
+endless rolling) is possible gives ``Status.UNBOUNDED``; a given ``travel``
+below the guaranteed travel, or a ``fence_length`` too short to keep every
+contact on the fence, gives ``Status.INFEASIBLE``. A push distance that
+cannot be computed (the COR sketch machinery missing) gives ``UNBOUNDED``.
+
+Conveyor convention (:meth:`FencePush.candidates`)
+--------------------------------------------------
+The belt moves along world +x; in the belt's frame a fixed fence moves along
+−x, so ``direction = π``. A fence at angle γ ∈ (0, π/2] to the belt,
+anchored on the **left** side (+y) and slanting downstream towards the
+right, has ``angle = π − γ``; its mirror image anchored on the **right**
+side (−y) has ``angle = γ``. (With ``direction = π`` the fence frame is the
+belt frame turned half a turn; its front normal ``n̂`` is, in the belt
+frame, ``(−sin γ, −cos γ)`` for a left fence and ``(−sin γ, cos γ)`` for a
+right fence: facing upstream and towards the belt's centre line.)
+
+References
+----------
+Peshkin & Sanderson (1986), Part 2, section 4; Goldberg (1993) for the
+conveyor/fence orienting strategies.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import ClassVar, Iterable, List, Optional, Sequence
+
+import numpy as np
+import shapely
+from shapely import affinity
+from shapely.geometry import LineString, MultiLineString, MultiPoint, Point, Polygon
+
+from .arcs import ArcSet, TWO_PI
+from .contract import Belief, Bound, ErrorDirection, Guarantee, Outcome, Status
+from .errors import InputError
+from .fence_geometry import check_fence_angle, fence_geometry, fence_normal, fence_tangent
+from .fence_map import FencePushMap, fence_push_map, SUPPORTS
+from .geometry import check_finite, check_positive
+
+__all__ = ["FencePush", "FencePushMap", "fence_push_map", "conveyor_fence"]
+
+_SIDES = ("left", "right")
+
+
+def conveyor_fence(gamma: float, side: str):
+    """``(direction, angle)`` of a conveyor fence at angle γ to the belt on ``side``.
+
+    Examples
+    --------
+    >>> import math
+    >>> d, a = conveyor_fence(math.radians(30), "right")
+    >>> d == math.pi, round(math.degrees(a), 9)
+    (True, 30.0)
+    >>> round(math.degrees(conveyor_fence(math.radians(30), "left")[1]), 9)
+    150.0
+    """
+    g = check_finite(gamma, "angles")
+    if not (0.0 < g <= math.pi / 2):
+        raise InputError("angles", f"a conveyor fence angle to the belt must lie in (0, π/2], got {g}")
+    if side not in _SIDES:
+        raise InputError("sides", f"must be 'left' or 'right', got {side!r}")
+    return math.pi, (math.pi - g if side == "left" else g)
+
+
+def _to_fence(geom, direction):
+    return affinity.rotate(geom, -direction, origin=(0.0, 0.0), use_radians=True)
+
+
+def _to_world(geom, direction):
+    return affinity.rotate(geom, direction, origin=(0.0, 0.0), use_radians=True)
+
+
+def _proj(coords, u):
+    return coords[:, 0] * u[0] + coords[:, 1] * u[1]
+
+
+def _radius_function_min(fmap: FencePushMap, arcs: ArcSet) -> float:
+    """Least fence offset r(θ) over the arcs. Each piece of r is |v| cos ψ with |ψ| ≤ π/2,
+    concave, so the minimum lies at an arc end or at a flush orientation inside an arc."""
+    g = fmap.geometry
+    n = fence_normal(fmap.fence_angle)
+    cand = []
+    for s, e in arcs.intervals():
+        cand += [s, e]
+    inside = arcs.contains(fmap.edge_orientations, tol=1e-12)
+    cand += list(fmap.edge_orientations[inside])
+    th = np.array(cand, dtype=float)
+    c, si = np.cos(th)[:, None], np.sin(th)[:, None]
+    x = c * g.hull[:, 0] - si * g.hull[:, 1]
+    y = si * g.hull[:, 0] + c * g.hull[:, 1]
+    return float(np.min(np.max(-(x * n[0] + y * n[1]), axis=1)))
+
+
+def _max_rotation(fmap: FencePushMap, arcs: ArcSet) -> float:
+    """Upper bound on the total rotation from a start in ``arcs`` to its final edge."""
+    pm, bm, lo, hi = fmap._overlap(arcs)
+    eo = fmap.edge_orientations
+    best = 0.0
+    for i in np.flatnonzero(pm | bm):
+        fins = set(fmap.piece_finals[i]) | (set(fmap.point_finals[i]) if bm[i] else set())
+        l_, h_ = (lo[i], hi[i]) if pm[i] else (fmap.breakpoints[i], fmap.breakpoints[i])
+        for f in fins:
+            if fmap.piece_cw[i] or bm[i]:
+                best = max(best, float(np.mod(h_ - eo[f] + 1e-12, TWO_PI)))
+            if fmap.piece_ccw[i] or bm[i]:
+                best = max(best, float(np.mod(eo[f] - l_ + 1e-12, TWO_PI)))
+    return best
+
+
+@dataclass(frozen=True)
+class FencePush:
+    """A straight fence pushed through a belief (paper section 4).
+
+    Parameters
+    ----------
+    direction : float
+        World angle (radians) of the fence's motion.
+    angle : float
+        α ∈ (0, π): the fence's front edge relative to its motion (π/2: perpendicular).
+    travel : float, optional
+        Fence advance beyond the first possible contact with the belief's
+        occupancy. None: the least travel that guarantees alignment.
+    support : {"disk", "footprint"}
+        Support region for the push-distance bound (the circumscribed disk, as
+        in the paper, or the part's own footprint: tighter, slower).
+    fence_length : float, optional
+        Length of the fence's front edge. None: long enough to keep every
+        possible contact on the fence throughout (computed per belief).
+    side : {"left", "right"}, optional
+        Conveyor bookkeeping: which side of the belt the fence is on.
+    gamma : float, optional
+        Conveyor bookkeeping: the fence's angle to the belt.
+
+    Examples
+    --------
+    >>> import math, shapely
+    >>> from primitives.contract import Belief
+    >>> from primitives.geometry import Disk
+    >>> b = Belief.make(Disk(1.0), shapely.box(0, 0, 4, 2), mu_c=0.3)
+    >>> out = FencePush(direction=0.0, angle=math.pi / 2).apply(b)
+    >>> out.success, round(out.belief.positions.bounds[0], 9), round(out.belief.positions.bounds[2], 9)
+    (True, 4.0, 4.0)
+    >>> [round(v, 9) + 0.0 for v in out.belief.positions.bounds[1::2]]   # y unchanged for every μ at α = 90°
+    [0.0, 2.0]
+    """
+
+    direction: float
+    angle: float = math.pi / 2
+    travel: Optional[float] = None
+    support: str = "disk"
+    fence_length: Optional[float] = None
+    side: Optional[str] = None
+    gamma: Optional[float] = None
+
+    family: ClassVar[str] = "fence_push"
+
+    def __post_init__(self):
+        check_finite(self.direction, "direction")
+        check_fence_angle(self.angle, "angle")
+        if self.travel is not None:
+            t = check_finite(self.travel, "travel")
+            if t < 0:
+                raise InputError("travel", f"must be non-negative, got {t}")
+        if self.support not in SUPPORTS:
+            raise InputError("support", f"must be one of {SUPPORTS}, got {self.support!r}")
+        if self.fence_length is not None:
+            check_positive(self.fence_length, "fence_length")
+        if self.side is not None and self.side not in _SIDES:
+            raise InputError("side", f"must be 'left', 'right' or None, got {self.side!r}")
+
+    # --------------------------------------------------------------- contract
+    def params(self) -> dict:
+        d = asdict(self)
+        return {k: (float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v) for k, v in d.items()}
+
+    @classmethod
+    def from_params(cls, params: dict) -> "FencePush":
+        return cls(**params)
+
+    @classmethod
+    def candidates(cls, belief: Belief, angles: Optional[Sequence[float]] = None,
+                   sides: Sequence[str] = _SIDES, alternate: bool = False, last_side: Optional[str] = None,
+                   directions: Optional[Sequence[float]] = None, fence_angles: Sequence[float] = (math.pi / 2,),
+                   support: str = "disk", travel: Optional[float] = None, fence_length: Optional[float] = None,
+                   **_ignored) -> Iterable["FencePush"]:
+        """Candidate fence pushes.
+
+        Conveyor mode (default, ``directions`` not given): the belt moves along
+        world +x; for each γ in ``angles`` (radians to the belt, default
+        20°, 30°, ..., 70°) and each side in ``sides`` a fence with
+        ``direction = π`` and ``angle = π − γ`` (left) or ``γ`` (right), see
+        :func:`conveyor_fence`. With ``alternate=True`` only the side opposite
+        ``last_side`` is proposed (both when ``last_side`` is None).
+
+        Table mode (``directions`` given): one fence per world direction and
+        per front angle in ``fence_angles`` (default perpendicular).
+        """
+        out: List[FencePush] = []
+        if directions is not None:
+            for d in directions:
+                for a in fence_angles:
+                    out.append(cls(direction=float(check_finite(d, "directions")), angle=float(a), travel=travel,
+                                   support=support, fence_length=fence_length))
+            return out
+        if angles is None:
+            angles = [math.radians(x) for x in range(20, 71, 10)]
+        sides = tuple(sides)
+        for s in sides:
+            if s not in _SIDES:
+                raise InputError("sides", f"must be 'left' or 'right', got {s!r}")
+        if alternate and last_side is not None:
+            if last_side not in _SIDES:
+                raise InputError("last_side", f"must be 'left' or 'right', got {last_side!r}")
+            sides = tuple(s for s in sides if s != last_side)
+        for g in angles:
+            for s in sides:
+                d, a = conveyor_fence(g, s)
+                out.append(cls(direction=d, angle=a, travel=travel, support=support, fence_length=fence_length,
+                               side=s, gamma=float(g)))
+        return out
+
+    # ------------------------------------------------------------------ apply
+    def fence_map(self, belief: Belief) -> FencePushMap:
+        """The orientation map for this fence and the belief's part and friction."""
+        return fence_push_map(belief.shape, self.angle, belief.mu_c, cm=(0.0, 0.0), support=self.support)
+
+    def apply(self, belief: Belief) -> Outcome:
+        """Guaranteed outcome of the push (see the module docstring)."""
+        if not isinstance(belief, Belief):
+            raise InputError("belief", "must be a Belief")
+        alpha = float(self.angle)
+        sa, ca = math.sin(alpha), math.cos(alpha)
+        n = fence_normal(alpha)
+        t_hat = fence_tangent(alpha)
+        R = belief.radius
+        P_f = _to_fence(belief.positions, self.direction)
+        coords = np.asarray(shapely.get_coordinates(P_f), dtype=float)
+        pn = _proj(coords, n)
+        pt = _proj(coords, t_hat)
+        pn_lo, pn_hi = float(pn.min()), float(pn.max())
+        pt_lo, pt_hi = float(pt.min()), float(pt.max())
+        h0 = pn_lo - R                                  # first possible contact (occupancy's back)
+        lo_mu, hi_mu = belief.mu_c
+        nu_max = math.atan(hi_mu)
+        bounds = {}
+        detail = {"fence_frame": {"normal": n.tolist(), "tangent": t_hat.tolist(), "h0": h0}}
+
+        if belief.is_disk:
+            a = R
+            t_req = (pn_hi - pn_lo) / sa                # every disk touched; no alignment phase
+            T = t_req if self.travel is None else float(self.travel)
+            if T < t_req - 1e-12 * max(1.0, t_req):
+                return Outcome.fail(Status.INFEASIBLE, f"travel {T:.6g} is below the {t_req:.6g} needed to reach "
+                                    "every possible position", required_travel=t_req)
+            drift = 0.0 if hi_mu == 0.0 else abs(ca) * T
+            if abs(ca) < 1e-15:
+                drift = 0.0
+            h_final = h0 + T * sa
+            lines = [(h_final + a, pt_lo - drift, pt_hi + drift)]
+            finals_world = None
+            bounds["max_push_distance"] = Bound(0.0, Guarantee.EXACT_NUMERIC, True, 0.0, ErrorDirection.EXACT,
+                                                "a disk needs no alignment: it rides the fence from first contact")
+            note = ("|v_t| ≤ |cos α| per unit travel (power balance + normal contact velocity)"
+                    if hi_mu > 0 else "μ = 0: the disk translates along n̂, no tangential motion")
+            bounds["tangential_drift"] = Bound(drift, Guarantee.EXACT_NUMERIC, True, 0.0,
+                                               ErrorDirection.CONSERVATIVE, note)
+            rot_note = None
+        else:
+            fmap = self.fence_map(belief)
+            arcs_f = belief.orientations.shift(-self.direction)
+            if not fmap.bounded(arcs_f):
+                bad = fmap.unbounded_set()
+                bad_w = [[s + self.direction, e + self.direction] for s, e in bad.intervals()]
+                return Outcome.fail(Status.UNBOUNDED, "a pure translation (or endless rolling) along the fence is "
+                                    "possible for some start in the belief: alignment is not guaranteed",
+                                    unbounded_orientations=bad_w, phi_range=list(fmap.phi_range))
+            D = fmap.max_push_distance(arcs_f)
+            if math.isnan(D):
+                return Outcome.fail(Status.UNBOUNDED, "the guaranteed push distance is not available "
+                                    "(COR sketch machinery missing)")
+            if not math.isfinite(D):
+                return Outcome.fail(Status.UNBOUNDED, "the guaranteed push distance is infinite for some start")
+            r_min = _radius_function_min(fmap, arcs_f)
+            t_req = (pn_hi - r_min - h0) / sa + D
+            T = t_req if self.travel is None else float(self.travel)
+            if T < t_req - 1e-12 * max(1.0, t_req):
+                return Outcome.fail(Status.INFEASIBLE, f"travel {T:.6g} is below the guaranteed {t_req:.6g}",
+                                    required_travel=t_req, max_push_distance=D)
+            edges = fmap.final_edges(arcs_f)
+            g = fmap.geometry
+            h_final = h0 + T * sa
+            phi_lo, phi_hi = fmap.phi_range
+            dbeta = _max_rotation(fmap, arcs_f)
+            rot = min(D, R * (1.0 / math.cos(nu_max) + math.tan(nu_max)) * dbeta + math.tan(nu_max) * sa * D)
+            d_lo = min(0.0, T * sa * math.tan(phi_lo)) - rot
+            d_hi = max(0.0, T * sa * math.tan(phi_hi)) + rot
+            d_lo, d_hi = max(d_lo, -T), min(d_hi, T)
+            lines = [(h_final + float(g.heights[e]), pt_lo + d_lo, pt_hi + d_hi) for e in edges]
+            finals_world = [float(fmap.edge_orientations[e] + self.direction) for e in edges]
+            guar = Guarantee.EXACT_NUMERIC
+            bounds["max_push_distance"] = Bound(D, guar, True, 0.0, ErrorDirection.CONSERVATIVE,
+                                                f"fence_alignment exact bound ({self.support} support), summed over "
+                                                "the vertex phases of the worst start")
+            bounds["min_push_distance"] = Bound(0.0, guar, True, 0.0, ErrorDirection.CONSERVATIVE,
+                                                "trivial lower bound (a start may already be flush)")
+            bounds["tangential_drift"] = Bound(max(-d_lo, d_hi), guar, True, 0.0, ErrorDirection.CONSERVATIVE,
+                                               "flush phase sin α·tan φ* per unit travel; rotation phase "
+                                               "a(1/cos ν + tan ν)Δβ + tan ν sin α D, capped by |v_cm| ≤ |v_fence|")
+            bounds["max_rotation"] = Bound(dbeta, Guarantee.EXACT_NUMERIC, True, 0.0, ErrorDirection.CONSERVATIVE,
+                                           "largest rotation from a start to its final edge")
+            detail["final_edges"] = list(edges)
+            detail["phi_range"] = [phi_lo, phi_hi]
+            rot_note = dbeta
+        bounds["required_travel"] = Bound(t_req, Guarantee.EXACT_NUMERIC, True, 0.0, ErrorDirection.CONSERVATIVE,
+                                          "advance to reach every possible state plus the alignment distance")
+
+        # ---- fence geometry and the region it must cover
+        t_need_lo = min(l for _, l, _ in lines) - R
+        t_need_hi = max(h for _, _, h in lines) + R
+        t_need_lo = min(t_need_lo, pt_lo - R)
+        t_need_hi = max(t_need_hi, pt_hi + R)
+        sweep = T * ca                                   # tangential motion of the fence itself
+        need_len = (t_need_hi - t_need_lo) + abs(sweep)
+        L = need_len + 0.5 * R if self.fence_length is None else float(self.fence_length)
+        if L < need_len - 1e-9 * max(1.0, need_len):
+            return Outcome.fail(Status.INFEASIBLE, f"fence length {L:.6g} is below the {need_len:.6g} needed to "
+                                "keep every contact on the fence", required_fence_length=need_len)
+        t_ref0 = 0.5 * (t_need_lo + t_need_hi) - 0.5 * sweep
+        ref0 = h0 * n + t_ref0 * t_hat                    # fence frame
+        ref1 = ref0 + np.array([T, 0.0])
+        seg0 = [ref0 - 0.5 * L * t_hat, ref0 + 0.5 * L * t_hat]
+        seg1 = [ref1 - 0.5 * L * t_hat, ref1 + 0.5 * L * t_hat]
+        path_f = LineString([ref0, ref1]) if T > 0 else LineString([ref0, ref0 + 1e-12 * t_hat])
+        pusher_f = Polygon([seg0[0], seg0[1], seg1[1], seg1[0]]) if T > 0 else LineString(seg0)
+
+        # ---- final positions (fence frame), then world
+        geoms = []
+        for h, l, hgh in lines:
+            p0 = h * n + l * t_hat
+            p1 = h * n + hgh * t_hat
+            geoms.append(LineString([p0, p1]) if hgh - l > 1e-12 else Point(p0))
+        if all(isinstance(x, Point) for x in geoms):
+            pos_f = geoms[0] if len(geoms) == 1 else MultiPoint(geoms)
+        elif all(isinstance(x, LineString) for x in geoms):
+            pos_f = geoms[0] if len(geoms) == 1 else MultiLineString(geoms)
+        else:
+            pos_f = shapely.GeometryCollection(geoms)
+        positions = _to_world(pos_f, self.direction)
+        # swept region: the CM moves at most T (|v_cm| ≤ |v_fence|), the part stays ahead of the start line
+        big = 4.0 * (R + T + float(np.max(np.abs(coords))) + 1.0)
+        ahead = Polygon([h0 * n - big * t_hat, h0 * n + big * t_hat, (h0 + big) * n + big * t_hat,
+                         (h0 + big) * n - big * t_hat])
+        swept_f = P_f.buffer(T + R).intersection(ahead)
+        if belief.is_disk:
+            new_orient = belief.orientations
+        else:
+            new_orient = ArcSet.from_arcs([(t, t) for t in finals_world])
+        new_belief = belief.with_(positions=positions, orientations=new_orient)
+        msg = f"fence push: travel {T:.4g}"
+        if finals_world is not None:
+            msg += f", {len(finals_world)} possible final orientation(s)"
+        detail["fence_length"] = L
+        if rot_note is not None:
+            detail["max_rotation"] = rot_note
+        return Outcome(status=Status.OK, message=msg, belief=new_belief,
+                       pusher_path=_to_world(path_f, self.direction), cost=float(T), bounds=bounds,
+                       swept_region=_to_world(swept_f, self.direction),
+                       pusher_swept=_to_world(pusher_f, self.direction), detail=detail)
