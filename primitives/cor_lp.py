@@ -437,6 +437,29 @@ def _polish(A, b, x):
     return best
 
 
+def _membership_cg(c, f, support, r, s, n_pool=None):
+    """Membership by column generation (exactly priced friction); returns (x, (A, b, pts, fric)) or (None, None)."""
+    d = c - r
+    e1 = s * perp(d) / float(np.hypot(*d))
+    e2 = perp(e1)
+    n_pool = 4 * DEFAULT_N_POOL if n_pool is None else n_pool
+    bf = float(f @ e2) / float(f @ e1)  # f is parallel to e1 + bf e2 (f @ e1 > 0 by the sense)
+    sol = {}
+    try:
+        val = _interval_cg(c, support, r, s, 1, n_pool, fix_b=bf, solution=sol)
+    except _CGFailure:
+        return None, None
+    if val is None or not sol:
+        return None, None
+    A = sol["A"][:, 11:]
+    x = sol["x"][11:] / math.hypot(1.0, bf)  # rescale to the unit force f
+    cm = sol["colmap"][11:]
+    pts = np.where((cm >= 0)[:, None], sol["w"][np.maximum(cm, 0)], r[None, :])
+    fric = np.where((cm >= 0)[:, None], np.nan, A[2:4].T)
+    b = np.array([0.0, 0.0, f[0], f[1], float(cross(c, f))])
+    return x, (A, b, pts, fric)
+
+
 def support_for_lp(locus_or_params, r, n_boundary: int = DEFAULT_N_BOUNDARY,
                    n_friction: int = DEFAULT_N_FRICTION):
     """A polished support distribution making ``r`` the COR of {COR}_f.
@@ -485,6 +508,8 @@ def support_for_lp(locus_or_params, r, n_boundary: int = DEFAULT_N_BOUNDARY,
         if x is not None:
             break
         settings = LPSettings(4 * settings.n_boundary, 4 * settings.n_friction)
+    if x is None and s != 0 and _HAVE_HIGHS:
+        x, data = _membership_cg(c, f, support, r, s)
     if x is None:
         why = "it lies on the force line" if s == 0 else "no support distribution found"
         raise InputError("r", f"{r.tolist()} is not in the COR locus ({why})")
@@ -522,7 +547,8 @@ class _CGFailure(RuntimeError):
     """The warm-started solver returned a non-definitive status (the caller falls back to the dense LP)."""
 
 
-def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, hint=None, out=None):
+def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, hint=None, out=None,
+                 fix_b=None, solution=None):
     """One end of the force interval by column generation over a dense candidate pool.
 
     Boundary columns are priced over ``boundary_samples(support, r, n_pool)``;
@@ -534,7 +560,9 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
 
     ``hint``: (k, 2) boundary points (e.g. the support of a nearby solution)
     added to the pool and to the initial working set; if ``out`` is a list, the
-    support points of the solution are appended to it.
+    support points of the solution are appended to it. ``fix_b``: solve the
+    feasibility problem for the single force ``e1 + fix_b e2`` instead (phase 1
+    only); then ``solution`` (a dict) receives the working columns and values.
     """
     inf = _hcore.kHighsInf
     d = c - r
@@ -578,9 +606,11 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
     cost[1:11] = 1.0
     lp.col_cost_ = cost
     lo = np.zeros(n0)
-    lo[0] = -inf
+    up = np.full(n0, inf)
+    lo[0] = -inf if fix_b is None else float(fix_b)
+    up[0] = inf if fix_b is None else float(fix_b)
     lp.col_lower_ = lo
-    lp.col_upper_ = np.full(n0, inf)
+    lp.col_upper_ = up
     lp.row_lower_ = beq
     lp.row_upper_ = beq
     st, ix, val = _col_block(A0)
@@ -592,7 +622,10 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
     S = _hcore.HighsModelStatus
     scale = max(1.0, float(np.max(np.abs(pool[:2]))))
 
+    allcols = [A0]
+
     def add(Anew):
+        allcols.append(Anew)
         k = Anew.shape[1]
         st, ix, val = _col_block(Anew)
         h.addCols(k, np.zeros(k), np.zeros(k), np.full(k, inf), Anew.size, st, ix, val)
@@ -653,6 +686,13 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
             add(np.hstack(new))
         if phase == 1 and h.getInfo().objective_function_value > 1e-10 * scale:
             return None
+        if fix_b is not None:
+            if solution is not None:
+                solution["A"] = np.hstack(allcols)
+                solution["x"] = np.array(h.getSolution().col_value)
+                solution["colmap"] = np.asarray(colmap)
+                solution["w"] = w
+            return math.atan(float(fix_b))
     x = np.array(h.getSolution().col_value)
     if out is not None:
         cm = np.asarray(colmap)

@@ -1,0 +1,136 @@
+"""The polygon-support COR locus (primitives.polygon_locus).
+
+Checks:
+* every distribution on a polygon is one on its circumscribed disk, so the
+  polygon locus lies inside the disk locus (closed form, primitives.cor_locus);
+* a fine regular polygon inscribed in a disk converges to the disk locus;
+* every boundary vertex and every certificate is a genuine COR (independent replay);
+* the outward-padded region contains points an independent, finer dense LP accepts.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import Polygon
+
+from primitives.cor_locus import DiskLocus, cor_locus
+from primitives.cor_lp import lp_contains_many
+from primitives.errors import InputError
+from primitives.geometry import Disk, circumradius
+from primitives.polygon_locus import PolygonLocus
+
+from test_cor_lp import admissible, replay
+
+SQUARE = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+# an L-shaped (non-convex) part, CM at the origin of its frame
+L_SHAPE = np.array([(0, 0), (3, 0), (3, 1.5), (1.5, 1.5), (1.5, 3), (0, 3)], float)
+L_SHAPE = L_SHAPE - Polygon(L_SHAPE).centroid.coords[0]
+
+CASES = [
+    (SQUARE, (-0.5, -0.5), (0.0, 1.0)),
+    (SQUARE, (1.0, 0.3), (-1.0, 0.2)),
+    (L_SHAPE.tolist(), tuple(L_SHAPE[1]), (-0.3, 1.0)),
+]
+
+
+@pytest.fixture(scope="module", params=range(len(CASES)), ids=["square", "square-side", "L-shape"])
+def locus(request):
+    poly, c, f = CASES[request.param]
+    return PolygonLocus(c, f, poly, n_rays=32)
+
+
+def test_dispatch_and_interface():
+    loc = cor_locus((-0.5, -0.5), (0.0, 1.0), SQUARE)
+    assert isinstance(loc, PolygonLocus)
+    assert loc.sense == -1  # c x f = -0.5 < 0: clockwise
+    assert not loc.unbounded
+    b = loc.boundary(32) if loc.n_rays == 32 else None
+    assert b is None or b.shape == (32, 2)
+
+
+def test_inside_circumscribed_disk_locus(locus):
+    a = circumradius(locus.support)
+    disk = DiskLocus(locus.contact, locus.force_dir, Disk(a))
+    b = locus.boundary(32)
+    # boundary vertices are proven CORs of the polygon, hence of the disk (1e-9 slack for rounding)
+    R = disk.radial(b / np.hypot(b[:, 0], b[:, 1])[:, None])
+    assert np.all(np.hypot(b[:, 0], b[:, 1]) <= R * (1 + 1e-9) + 1e-12)
+    assert np.hypot(*locus.tip) <= disk.tip_distance * (1 + 1e-9)
+    # ccw ring
+    x, y = b[:, 0], b[:, 1]
+    assert 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y) > 0
+
+
+def test_vertices_are_certified(locus):
+    poly = locus.support
+    b = locus.boundary(32)
+    for r in b[::4]:
+        cert = locus.support_for(r)
+        admissible(cert, lambda w, tol: poly.exterior.distance(shapely.Point(w)) <= 1e-9
+                   and poly.buffer(1e-9).covers(shapely.Point(w)))
+        assert replay(locus.contact, locus.force_dir, r, cert) <= 1e-9
+
+
+def test_star_shaped_and_outer_region(locus):
+    b = locus.boundary(32)
+    # inner points along the rays are members (the radial method assumes star-shapedness)
+    inner = lp_contains_many(locus.contact, locus.force_dir, locus.support, 0.6 * b[::3])
+    assert inner.all()
+    # just outside each vertex: what a finer, independent dense LP accepts lies in the padded region
+    probe = b * (1 + 2e-3)
+    fine = lp_contains_many(locus.contact, locus.force_dir, locus.support, probe, n_boundary=256, n_friction=256)
+    outer = locus.outer()
+    for p, ok in zip(probe, fine):
+        if ok:
+            assert outer.covers(shapely.Point(p))
+    # well outside: rejected by the LP and outside the padded region
+    far = b * (1 + 0.1) + 0.05 * circumradius(locus.support) * b / np.hypot(b[:, 0], b[:, 1])[:, None]
+    assert not lp_contains_many(locus.contact, locus.force_dir, locus.support, far[::4]).any()
+    assert locus.error >= 0 and math.isfinite(locus.error)
+
+
+def test_maximize_and_line_intervals(locus):
+    b = locus.boundary(32)
+    w = np.array([0.3, -1.0])
+    ext = locus.maximize(w)
+    value, point = ext
+    assert value >= float(np.max(b @ w)) - 1e-12
+    assert math.isclose(value, float(point @ w), rel_tol=1e-12, abs_tol=1e-12)
+    assert lp_contains_many(locus.contact, locus.force_dir, locus.support, point[None, :] * (1 - 1e-3))[0]
+    # a line through the CM: one interval containing 0, ends proven members
+    ivs = locus.line_intervals((0.0, 0.0), (1.0, 0.25))
+    assert len(ivs) >= 1
+    t0, t1 = ivs[0]
+    assert t0 < 0 < t1
+    d = np.array([1.0, 0.25])
+    assert lp_contains_many(locus.contact, locus.force_dir, locus.support, np.array([t0 * d, t1 * d]) * (1 - 1e-3)).all()
+
+
+def test_fine_regular_polygon_converges_to_disk():
+    c, f = (-0.4, -0.6), (0.2, 1.0)
+    disk = DiskLocus(c, f, Disk(1.0))
+    for k, tol in ((16, 6e-2), (64, 6e-3)):
+        ang = 2 * math.pi * np.arange(k) / k
+        poly = np.column_stack([np.cos(ang), np.sin(ang)])
+        loc = PolygonLocus(c, f, poly, n_rays=24)
+        b = loc.boundary(24)
+        u = b / np.hypot(b[:, 0], b[:, 1])[:, None]
+        R = disk.radial(u)
+        rb = np.hypot(b[:, 0], b[:, 1])
+        assert np.all(rb <= R * (1 + 1e-9))  # inscribed polygon: a subset
+        # inscribed k-gon loses at most ~1 - cos(pi/k) of the radius (times the locus' magnification)
+        assert np.max((R - rb) / R) <= tol, (k, np.max((R - rb) / R))
+
+
+def test_bad_polygons():
+    with pytest.raises(InputError, match="not simple"):
+        PolygonLocus((1.0, 0.0), (0.0, 1.0), [(0, 0), (2, 2), (2, 0), (0, 2)])  # bow tie
+    with pytest.raises(InputError, match="outside"):
+        PolygonLocus((1.0, 0.0), (0.0, 1.0), [(1, 1), (2, 1), (2, 2), (1, 2)])
+    with pytest.raises(InputError, match="contact"):
+        PolygonLocus((0.0, 0.0), (0.0, 1.0), SQUARE)
+    with pytest.raises(InputError, match="polygon"):
+        PolygonLocus((1.0, 0.0), (0.0, 1.0), Disk(1.0))
