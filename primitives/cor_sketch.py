@@ -1,0 +1,987 @@
+"""The COR sketch with contact friction: every COR consistent with a push (section 3).
+
+Sketch frame (as in the paper): the CM is the origin and the pusher moves
+along **+x**. The pushed edge makes the angle ``alpha`` (``edge_angle``, in
+``(0, pi)``) with +x; ``alpha_hat = (cos alpha, sin alpha)``; the edge normal
+pointing into the part is ``n_hat = (sin alpha, -cos alpha)`` (angle
+``alpha - pi/2``). Pusher-part friction is ``mu_c`` in ``[mu_min, mu_max]``,
+``nu = atan(mu)`` (eq. 3).
+
+Consistency rule
+----------------
+A COR ``r`` with sense ``s`` is possible iff some admissible force direction
+``f`` at ``c`` has ``r`` in {COR}_f (so ``s = sign((c - r) x f)``) and the motion
+is kinematically consistent with the position-controlled pusher:
+
+* the contact's velocity ``v_c = omega perp(c - r)`` must share the pusher's
+  normal velocity, ``(v_c - x_hat) . n_hat = 0``, which gives
+  ``omega = -sin(alpha) / ((c - r) . alpha_hat)``; its sign must be ``s``;
+* the tangential slip ``u = (v_c - x_hat) . alpha_hat = (r_x - c_x) / ((c - r) . alpha_hat)``
+  decides the mode: ``u = 0`` (``r`` on the sticking line ``x = c_x``) **sticks**, and ``f``
+  may be anywhere in the cone of half-angle ``nu_max``; ``u > 0`` slips **up** (the part moves
+  along ``+alpha_hat`` relative to the pusher) and ``f`` is the cone edge at ``alpha - pi/2 - nu``;
+  ``u < 0`` slips **down** with ``f`` at ``alpha - pi/2 + nu``, for some ``nu`` in ``[nu_min, nu_max]``.
+
+For ``c`` left of the CM and clockwise rotation this is the paper's
+construction (section 3.4: COR right of the sticking line => slip up => force
+at ``alpha - nu - pi/2``); mirrored and counter-clockwise cases follow from the
+same rule, and Mason's voting theorem for the rotation sense falls out of it
+(``rotation_sense``).
+
+Exact membership
+----------------
+For a fixed ``r`` the force lines for which ``r`` is in the disk locus are
+found in closed form: with the normal ``n`` of the force line at angle
+``theta_c + psi`` (``theta_c`` the polar angle of ``c``) and ``T = tan psi``, the
+disk locus conditions of :mod:`primitives.cor_locus` become a **quadratic**
+in ``T`` inside the disk and a **cubic** (plus a linear constraint) outside.
+Whether one admissible ``f`` exists is the minimum of that polynomial over an
+interval of ``T``: closed form, vectorised.
+
+References
+----------
+M. A. Peshkin and A. C. Sanderson, "The Motion of a Pushed, Sliding Object,
+Part 2: Contact Friction", CMU-RI-TR-86-7, 1986, section 3, figures 3-2 to 3-6.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property, lru_cache
+from typing import Callable, Dict, List, Optional, Tuple
+
+import numpy as np
+import shapely
+from scipy.optimize import minimize, minimize_scalar
+from shapely.geometry import Polygon
+from shapely.geometry.base import BaseGeometry
+
+from .contract import ErrorDirection
+from .cor_locus import DiskLocus, radial_distance
+from .errors import InputError
+from .geometry import Disk, check_finite, check_mu, check_point
+
+__all__ = ["cor_sketch", "CORSketch", "SketchExtreme", "arc_feasible", "KIND_MODES"]
+
+_HALF_PI = 0.5 * math.pi
+
+KIND_MODES: Dict[str, Dict[str, str]] = {
+    "A": {"stick": "impossible", "slip_up": "certain", "slip_down": "impossible"},
+    "B": {"stick": "possible", "slip_up": "possible", "slip_down": "impossible"},
+    "C": {"stick": "possible", "slip_up": "possible", "slip_down": "possible"},
+    "D": {"stick": "possible", "slip_up": "possible", "slip_down": "impossible"},
+    "E": {"stick": "possible", "slip_up": "possible", "slip_down": "possible"},
+    "F": {"stick": "possible", "slip_up": "possible", "slip_down": "possible"},
+    "G": {"stick": "certain", "slip_up": "impossible", "slip_down": "impossible"},
+    "H": {"stick": "possible", "slip_up": "impossible", "slip_down": "possible"},
+    "I": {"stick": "possible", "slip_up": "impossible", "slip_down": "possible"},
+}
+"""Modes of the nine distinct sketches of figure 3-6 (section 3.7), canonical frame
+(contact left of the CM, clockwise). In mirrored or counter-clockwise frames the
+roles of up and down are exchanged by the reflections."""
+
+# figure 3-6: (configuration of {COR}_{alpha+nu}, configuration of {COR}_{alpha-nu})
+_KIND_TABLE = {
+    ("P", "P"): "A", ("P", "S"): "B", ("S", "S"): "C",
+    ("P", "O"): "D", ("S", "O"): "E", ("O", "O"): "F",
+    ("P", "W"): "G", ("S", "W"): "H", ("O", "W"): "I",
+}
+
+
+# ----------------------------------------------------------------- exact feasibility
+def _wrap(x):
+    return (x + math.pi) % (2 * math.pi) - math.pi
+
+
+def _poly_min_le0(coef, T1, T2):
+    """Vectorised: does ``sum_k coef[k] T^k <= 0`` for some ``T`` in ``[T1, T2]``? (degree <= 3).
+
+    ``coef`` has shape (n, 4); ``T1``/``T2`` may be infinite; empty where ``T1 > T2``.
+    """
+    c0, c1, c2, c3 = coef.T
+    n = coef.shape[0]
+    ok = np.zeros(n, dtype=bool)
+    nonempty = T1 <= T2
+
+    def ev(T):
+        return ((c3 * T + c2) * T + c1) * T + c0
+
+    with np.errstate(invalid="ignore", over="ignore"):
+        for T in (T1, T2):
+            fin = np.isfinite(T) & nonempty
+            v = np.where(fin, ev(np.where(fin, T, 0.0)), np.inf)
+            ok |= fin & (v <= 0)
+        # critical points 3 c3 T^2 + 2 c2 T + c1 = 0
+        A, B, C = 3 * c3, 2 * c2, c1
+        lin = A == 0
+        disc = B * B - 4 * A * C
+        sq = np.sqrt(np.maximum(disc, 0.0))
+        # stable quadratic roots
+        qq = -0.5 * (B + np.where(B >= 0, 1.0, -1.0) * sq)
+        r1 = np.where(lin, np.where(B != 0, -C / np.where(B != 0, B, 1.0), np.nan), qq / np.where(A != 0, A, 1.0))
+        r2 = np.where(lin, np.nan, np.where(qq != 0, C / np.where(qq != 0, qq, 1.0), np.nan))
+        r1 = np.where(lin | (disc >= 0), r1, np.nan)
+        r2 = np.where(disc >= 0, r2, np.nan)
+        for r in (r1, r2):
+            inside = nonempty & np.isfinite(r) & (r >= T1) & (r <= T2)
+            v = np.where(inside, ev(np.where(inside, r, 0.0)), np.inf)
+            ok |= inside & (v <= 0)
+        # infinite ends: sign of the limit
+        deg3, deg2, deg1 = c3 != 0, (c3 == 0) & (c2 != 0), (c3 == 0) & (c2 == 0) & (c1 != 0)
+        const = (c3 == 0) & (c2 == 0) & (c1 == 0)
+        lead = np.where(deg3, c3, np.where(deg2, c2, np.where(deg1, c1, c0)))
+        odd = deg3 | deg1
+        plus_neg = np.where(const, c0 <= 0, lead < 0)
+        minus_neg = np.where(const, c0 <= 0, np.where(odd, lead > 0, lead < 0))
+        ok |= nonempty & np.isposinf(T2) & plus_neg
+        ok |= nonempty & np.isneginf(T1) & minus_neg
+        # whole real line with constant or anything: covered above
+    return ok
+
+
+def arc_feasible(points, sense, phi_lo, phi_hi, contact, radius):
+    """Exact, vectorised: is each ``r`` in {COR}_f of the disk for some force angle in ``[phi_lo, phi_hi]``
+    whose locus has rotation sense ``sense``?
+
+    Parameters
+    ----------
+    points : (n, 2) array_like
+    sense : (n,) array of +1/-1
+    phi_lo, phi_hi : (n,) arrays (``phi_hi - phi_lo < pi``)
+    contact : (2,) array_like
+    radius : float
+
+    Notes
+    -----
+    With the force line's normal ``n`` (from the CM towards the line) at angle
+    ``theta_c + psi``, ``|psi| < pi/2`` (``d = |c| cos psi > 0``), the force is
+    ``f = s perp(n)``, i.e. ``phi = theta_c + psi + s pi/2``. Writing
+    ``(p, q)`` for ``r`` in the frame of ``c`` and ``T = tan psi`` the disk conditions are
+
+    * ``|r| <= a``:  ``((p T - q)^2 + |c|^2)(a + |r|) - 2 a |c| (|c| - p - q T) <= 0``;
+    * ``|r| > a``:   ``p + q T + |c| <= 0`` and
+      ``-(p + q T)((p T - q)^2 + |c|^2) - a^2 |c| (1 + T^2) <= 0``.
+    """
+    r = np.asarray(points, dtype=float).reshape(-1, 2)
+    n = r.shape[0]
+    s = np.broadcast_to(np.asarray(sense, dtype=float), (n,))
+    lo = np.broadcast_to(np.asarray(phi_lo, dtype=float), (n,))
+    hi = np.broadcast_to(np.asarray(phi_hi, dtype=float), (n,))
+    c = np.asarray(contact, dtype=float)
+    a = float(radius)
+    cn = float(np.hypot(c[0], c[1]))
+    thc = math.atan2(c[1], c[0])
+    uc = c / cn
+    p = r @ uc
+    q = r[:, 1] * uc[0] - r[:, 0] * uc[1]
+    rho = np.hypot(r[:, 0], r[:, 1])
+    # psi interval
+    psa = _wrap(lo - s * _HALF_PI - thc)
+    ln = hi - lo
+    lo1, hi1 = np.maximum(psa, -_HALF_PI), np.minimum(psa + ln, _HALF_PI)
+    lo2, hi2 = np.maximum(psa - 2 * math.pi, -_HALF_PI), np.minimum(psa + ln - 2 * math.pi, _HALF_PI)
+    use2 = (lo1 > hi1) & (lo2 <= hi2)
+    plo, phi_ = np.where(use2, lo2, lo1), np.where(use2, hi2, hi1)
+    with np.errstate(over="ignore"):
+        T1 = np.where(plo <= -_HALF_PI, -np.inf, np.tan(plo))
+        T2 = np.where(phi_ >= _HALF_PI, np.inf, np.tan(phi_))
+    T1 = np.where(plo > phi_, np.inf, T1)
+    T2 = np.where(plo > phi_, -np.inf, T2)
+    out = np.zeros(n, dtype=bool)
+    inner = rho <= a
+    if np.any(inner):
+        pi_, qi, ri = p[inner], q[inner], rho[inner]
+        k = a + ri
+        coef = np.stack([(qi * qi + cn * cn) * k - 2 * a * cn * (cn - pi_),
+                         -2 * pi_ * qi * k + 2 * a * cn * qi,
+                         pi_ * pi_ * k,
+                         np.zeros_like(pi_)], axis=1)
+        out[inner] = _poly_min_le0(coef, T1[inner], T2[inner])
+    outer = ~inner
+    if np.any(outer):
+        po, qo = p[outer], q[outer]
+        t1, t2 = T1[outer].copy(), T2[outer].copy()
+        # linear constraint p + q T + |c| <= 0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tl = (-cn - po) / qo
+        t2 = np.where(qo > 0, np.minimum(t2, tl), t2)
+        t1 = np.where(qo < 0, np.maximum(t1, tl), t1)
+        bad = (qo == 0) & (po + cn > 0)
+        t1 = np.where(bad, np.inf, t1)
+        t2 = np.where(bad, -np.inf, t2)
+        e2, e1, e0 = po * po, -2 * po * qo, qo * qo + cn * cn
+        a2c = a * a * cn
+        coef = np.stack([-(po * e0) - a2c,
+                         -(po * e1 + qo * e0),
+                         -(po * e2 + qo * e1) - a2c,
+                         -(qo * e2)], axis=1)
+        out[outer] = _poly_min_le0(coef, t1, t2)
+    return out
+
+
+# ----------------------------------------------------------------- results
+@dataclass(frozen=True)
+class SketchExtreme:
+    """Extreme of a function over the COR sketch.
+
+    Attributes
+    ----------
+    value : float
+        The extreme value (``+-inf`` when the sketch is unbounded in that direction).
+    point : (2,) ndarray
+        A possible COR attaining ``value`` (inf-valued for a COR at infinity).
+    mode : str
+        ``"stick"``, ``"slip_up"``, ``"slip_down"`` or ``"translation"``.
+    error : float
+        Estimated numerical error of ``value``: the true extreme lies within
+        ``error`` of ``value``, on the side given by ``direction``.
+    direction : ErrorDirection
+        ``UNKNOWN`` for refined samples of a general function (the reported
+        value is attained by a possible COR, so a maximum can only be
+        *under*-reported, by at most ``error`` as estimated); ``EXACT`` for
+        closed-form linear extremes on the sticking locus.
+    """
+
+    value: float
+    point: np.ndarray
+    mode: str
+    error: float = 0.0
+    direction: ErrorDirection = ErrorDirection.UNKNOWN
+
+    @property
+    def bound(self) -> float:
+        """``value`` padded by ``error`` in the safe direction for a maximum (use ``-(-f).bound`` for minima)."""
+        return self.value + self.error
+
+
+# ----------------------------------------------------------------- the sketch
+class CORSketch:
+    """The COR sketch of a push with contact friction (immutable; see :func:`cor_sketch`)."""
+
+    def __init__(self, contact, edge_angle, mu_c, support=Disk(1.0)):
+        c = check_point(contact, "contact")
+        al = check_finite(edge_angle, "edge_angle")
+        if not (0.0 < al < math.pi):
+            raise InputError("edge_angle", f"must lie in (0, pi), got {al}")
+        mu = check_mu(mu_c)
+        if not isinstance(support, Disk):
+            raise InputError("support", "the COR sketch is implemented for disk support regions")
+        a = support.radius
+        if float(np.hypot(*c)) <= 1e-15 * a:
+            raise InputError("contact", "the contact point must not be at the centre of mass")
+        st = object.__setattr__
+        st(self, "contact", c)
+        st(self, "edge_angle", al)
+        st(self, "mu", mu)
+        st(self, "nu", (math.atan(mu[0]), math.atan(mu[1])))
+        st(self, "support", support)
+        st(self, "alpha_hat", np.array([math.cos(al), math.sin(al)]))
+        st(self, "n_hat", np.array([math.sin(al), -math.cos(al)]))
+        st(self, "phi0", al - _HALF_PI)
+
+    def __setattr__(self, name, value):
+        raise AttributeError("CORSketch is immutable")
+
+    def __repr__(self):
+        return (f"CORSketch(contact={self.contact.tolist()}, edge_angle={self.edge_angle!r}, mu={self.mu}, "
+                f"support={self.support!r})")
+
+    # ------------------------------------------------------------ basics
+    @property
+    def radius(self) -> float:
+        return float(self.support.radius)
+
+    @property
+    def scale(self) -> float:
+        return max(self.radius, float(np.hypot(*self.contact)))
+
+    @property
+    def friction_cone(self) -> Tuple[float, float]:
+        """Force-direction angles ``(alpha - nu_max - pi/2, alpha + nu_max - pi/2)`` (eq. 3, figure 3-1)."""
+        return (self.phi0 - self.nu[1], self.phi0 + self.nu[1])
+
+    @property
+    def sticking_line_x(self) -> float:
+        """The sticking line is ``x = c_x`` (section 3.3.1)."""
+        return float(self.contact[0])
+
+    def locus(self, phi: float) -> DiskLocus:
+        """The elementary locus {COR}_phi for the force at angle ``phi``."""
+        return DiskLocus(self.contact, (math.cos(phi), math.sin(phi)), self.support)
+
+    @property
+    def locus_up(self) -> DiskLocus:
+        """{COR}_{alpha - nu_max}: the force at the lower cone edge (slip up)."""
+        return self.locus(self.phi0 - self.nu[1])
+
+    @property
+    def locus_down(self) -> DiskLocus:
+        """{COR}_{alpha + nu_max}: the force at the upper cone edge (slip down)."""
+        return self.locus(self.phi0 + self.nu[1])
+
+    # ------------------------------------------------------------ kinematics
+    def kinematics(self, points):
+        """Kinematic sense and mode of CORs: ``(sense, mode)`` arrays.
+
+        ``sense`` is ``sign(omega) = -sign((c - r) . alpha_hat)`` (0: impossible, on the edge
+        normal through ``c``); ``mode`` is 0 stick (on the sticking line), +1 slip up, -1 slip down.
+        """
+        r = np.asarray(points, dtype=float).reshape(-1, 2)
+        pr = (self.contact - r) @ self.alpha_hat
+        s = -np.sign(pr)
+        dx = r[:, 0] - self.contact[0]
+        mode = np.where(dx == 0, 0, -s * np.sign(dx))
+        return s.astype(int), mode.astype(int)
+
+    def _arcs(self, mode):
+        lo_, hi_ = self.nu
+        p0 = self.phi0
+        lo = np.where(mode == 0, p0 - hi_, np.where(mode > 0, p0 - hi_, p0 + lo_))
+        hi = np.where(mode == 0, p0 + hi_, np.where(mode > 0, p0 - lo_, p0 + hi_))
+        return lo, hi
+
+    def contains(self, points, line_tol: float = 0.0):
+        """Exact membership of CORs in the sketch (vectorised over (n, 2); a (2,) point gives a bool).
+
+        Points with ``|x - c_x| <= line_tol * scale`` are tested as sticking CORs
+        (as well as slipping ones when off the line).
+        """
+        arr = np.asarray(points, dtype=float)
+        single = arr.ndim == 1
+        r = arr.reshape(-1, 2)
+        s, mode = self.kinematics(r)
+        ok = s != 0
+        res = np.zeros(r.shape[0], dtype=bool)
+        if np.any(ok):
+            lo, hi = self._arcs(mode[ok])
+            res[ok] = arc_feasible(r[ok], s[ok], lo, hi, self.contact, self.radius)
+            if line_tol > 0:
+                near = np.abs(r[ok, 0] - self.contact[0]) <= line_tol * self.scale
+                if np.any(near):
+                    lo0, hi0 = self._arcs(np.zeros(int(near.sum()), dtype=int))
+                    rr = r[ok][near].copy()
+                    rr[:, 0] = self.contact[0]
+                    st = arc_feasible(rr, s[ok][near], lo0, hi0, self.contact, self.radius)
+                    sub = res[ok]
+                    sub[near] |= st
+                    res[ok] = sub
+        return bool(res[0]) if single else res
+
+    def _stick_ok(self, y):
+        y = np.asarray(y, dtype=float).reshape(-1)
+        r = np.stack([np.full_like(y, self.contact[0]), y], axis=1)
+        s = np.sign(y - self.contact[1])
+        ok = s != 0
+        res = np.zeros(y.shape, dtype=bool)
+        if np.any(ok):
+            lo, hi = self.friction_cone
+            res[ok] = arc_feasible(r[ok], s[ok], lo, hi, self.contact, self.radius)
+        return res
+
+    # ------------------------------------------------------------ sticking locus
+    @cached_property
+    def _dmin(self) -> float:
+        """Smallest distance from the CM of a force line in the stick cone."""
+        c = self.contact
+        thc = math.atan2(c[1], c[0])
+        lo, hi = self.friction_cone
+        cn = float(np.hypot(*c))
+        for target in (thc, thc + math.pi):
+            if _wrap(target - lo) % (2 * math.pi) <= hi - lo:
+                return 0.0
+        return cn * min(abs(math.sin(lo - thc)), abs(math.sin(hi - thc)))
+
+    @cached_property
+    def stick_intervals(self) -> Tuple[Tuple[float, float], ...]:
+        """The sticking locus as a union of ``y``-intervals on ``x = c_x`` (outward-rounded ~1e-12 relative)."""
+        return _stick_intervals(self)
+
+    @property
+    def stick(self) -> Optional[Tuple[float, float]]:
+        """Sticking-locus endpoints ``(y_low, y_high)`` on the sticking line, or None if empty.
+
+        The exact union over every force direction in the cone (half-angle
+        ``nu_max``) of {COR}_phi on the sticking line, found by exact membership
+        (:func:`arc_feasible`) and vectorised bisection to ~1e-12 relative, the
+        reported ends rounded outward. ``+-inf`` when unbounded.
+        """
+        iv = self.stick_intervals
+        if not iv:
+            return None
+        return (iv[0][0], iv[-1][1])
+
+    @property
+    def stick_tipline_low(self) -> float:
+        """The paper's approximation of the lower sticking endpoint: the tip line at ``x = c_x`` (section 3.5).
+
+        NaN where the construction does not apply: the tip-line point is above
+        the contact, or the locus whose tip it is has ``d > a`` (tip not on the
+        tip line) or a force outside the cone.
+        """
+        from .paper import tip_line
+        tl = tip_line(self.contact, self.radius)
+        y = tl.at_x(self.sticking_line_x)
+        if not math.isfinite(y) or y >= self.contact[1]:
+            return math.nan
+        P = np.array([self.sticking_line_x, y])
+        rp = float(np.hypot(*P))
+        if rp < self.radius:
+            return math.nan
+        nvec = -P / rp               # force-line normal, CM -> line
+        phi = math.atan2(nvec[1], nvec[0]) - _HALF_PI   # f = s perp(n), s = -1
+        lo, hi = self.friction_cone
+        if _wrap(phi - lo) % (2 * math.pi) > hi - lo + 1e-15:
+            return math.nan
+        return y
+
+    # ------------------------------------------------------------ slipping loci
+    def _nu_samples(self, k: int = 9) -> np.ndarray:
+        lo, hi = self.nu
+        if hi - lo <= 0:
+            return np.array([lo])
+        return np.linspace(lo, hi, k)
+
+    def _zone(self, sense: int, up: bool) -> Polygon:
+        """Open wedge of CORs with kinematic sense ``sense`` and slip direction up/down (polygon, large)."""
+        c = self.contact
+        R = 1e4 * self.scale
+        # sign((c - r) . alpha_hat) = -sense  and  sign(r_x - c_x) = -sense * (+1 if up else -1)
+        ah = self.alpha_hat
+        sx = -sense * (1 if up else -1)
+        # half-plane A: (r - c) . alpha_hat has sign +sense
+        nA = ah * sense
+        tA = np.array([-nA[1], nA[0]])
+        hA = Polygon([c + R * tA, c + R * tA + R * nA, c - R * tA + R * nA, c - R * tA])
+        xB = c[0]
+        hB = Polygon([(xB, -R), (xB + sx * R, -R), (xB + sx * R, R), (xB, R)])
+        return hA.intersection(hB)
+
+    def _slip_geometry(self, up: bool) -> BaseGeometry:
+        parts = []
+        for nu in self._nu_samples():
+            phi = self.phi0 - nu if up else self.phi0 + nu
+            L = self.locus(phi)
+            if L.unbounded:
+                continue
+            z = self._zone(L.sense, up)
+            g = L.polygon.intersection(z)
+            if not g.is_empty and g.area > 0:
+                parts.append(g)
+        if not parts:
+            return Polygon()
+        return shapely.union_all(parts)
+
+    @cached_property
+    def slip_up(self) -> BaseGeometry:
+        """Up-slipping locus: union over ``nu`` in the interval of {COR}_{alpha-nu} within its zone (polygonal)."""
+        return self._slip_geometry(True)
+
+    @cached_property
+    def slip_down(self) -> BaseGeometry:
+        """Down-slipping locus: union over ``nu`` of {COR}_{alpha+nu} within its zone (polygonal)."""
+        return self._slip_geometry(False)
+
+    def _slip_nonempty(self, up: bool) -> bool:
+        pts, _, _ = self._slip_samples(up)
+        return len(pts) > 0
+
+    # ------------------------------------------------------------ translation
+    @cached_property
+    def translation_mode(self) -> Optional[str]:
+        """Mode of a pure translation (COR at infinity) if one is consistent, else None."""
+        c = self.contact
+        thc = math.atan2(c[1], c[0])
+        lo_, hi_ = self.nu
+        modes = []
+        for phi in (thc + math.pi, thc):   # force line through the CM
+            delta = _wrap(phi - self.phi0)
+            if abs(delta) > hi_:
+                continue
+            u = -math.cos(self.edge_angle + delta) / math.cos(delta)
+            if abs(u) <= 1e-14:
+                modes.append("stick")
+            elif u > 0 and -hi_ <= delta <= -lo_:
+                modes.append("slip_up")
+            elif u < 0 and lo_ <= delta <= hi_:
+                modes.append("slip_down")
+        return modes[0] if modes else None
+
+    @property
+    def translation_possible(self) -> bool:
+        """A COR at infinity (pure translation) is consistent: rotation-based bounds are infinite."""
+        return self.translation_mode is not None
+
+    @cached_property
+    def translation_direction(self) -> Optional[np.ndarray]:
+        """Unit velocity direction of the consistent translation (along the force through the CM)."""
+        if not self.translation_possible:
+            return None
+        c = self.contact
+        f = -c / float(np.hypot(*c))
+        if f @ self.n_hat <= 0:
+            f = -f
+        return f
+
+    # ------------------------------------------------------------ classification
+    def _elementary(self, L: DiskLocus) -> Tuple[int, str]:
+        """(sense, P/S/O) of an elementary locus w.r.t. the sticking line (section 3.6)."""
+        if L.unbounded:
+            return 0, "W"
+        cx = self.contact[0]
+        e = np.array([1.0 if cx > 0 else -1.0, 0.0])
+        far = L.maximize(e).value
+        if far <= abs(cx):
+            return L.sense, "P"
+        tip_side = float(L.tip @ e)
+        return L.sense, ("O" if tip_side > abs(cx) else "S")
+
+    @cached_property
+    def _classification(self):
+        s_p, cfg_p = self._elementary(self.locus_down)  # {COR}_{alpha+nu}
+        s_m, cfg_m = self._elementary(self.locus_up)    # {COR}_{alpha-nu}
+        if s_p == s_m and s_p != 0:
+            sigma = s_p
+            pair = (cfg_p, cfg_m)
+        else:
+            sigma = {"cw": -1, "ccw": 1}.get(self.rotation_sense)
+            if sigma is None:
+                return None, bool(self.contact[0] > 0), False, ("?", "?"), 0
+            pair = (cfg_p if s_p == sigma else "W", cfg_m if s_m == sigma else "W")
+        mirrored = bool(self.contact[0] > 0)
+        hflip = (sigma == 1) != mirrored
+        if hflip:
+            # the horizontal reflection exchanges the roles of the two cone edges
+            pair = pair[::-1]
+        kind = _KIND_TABLE.get(pair)
+        return kind, mirrored, hflip, pair, sigma
+
+    @property
+    def kind(self) -> Optional[str]:
+        """Distinct sketch of figure 3-6, ``"A"``...``"I"``, in the canonical frame (None if none applies).
+
+        The canonical frame has the contact left of the CM and clockwise
+        rotation; :attr:`mirrored` and :attr:`ccw` tell which reflections lead
+        there (section 3.7). The elementary configurations (P pure slipping,
+        S same-sided split, O opposite-sided split, W wrapped) are those of
+        {COR}_{alpha+nu_max} and {COR}_{alpha-nu_max}.
+        """
+        return self._classification[0]
+
+    @property
+    def mirrored(self) -> bool:
+        """Contact right of the CM (figure 3-5): the kind refers to the vertically reflected sketch."""
+        return self._classification[1]
+
+    @property
+    def ccw(self) -> bool:
+        """The canonical figure must be reflected about a horizontal axis to give this sketch.
+
+        Section 3.7: the counter-clockwise sketches are the horizontal
+        reflections of figure 3-6, the mirrored ones (contact right of the CM)
+        its vertical reflections. A vertical reflection reverses the drawn
+        rotation, so ``ccw == (sketch_sense == +1) != mirrored``. A horizontal
+        reflection exchanges slip up and slip down (:meth:`expected_modes`).
+        """
+        return self._classification[2]
+
+    @property
+    def sketch_sense(self) -> int:
+        """Rotation sense of the non-wrapped elementary loci (+1 ccw, -1 cw; 0 if undetermined)."""
+        return self._classification[4]
+
+    def expected_modes(self) -> Optional[Dict[str, str]]:
+        """Figure 3-6's modes for :attr:`kind`, with up/down exchanged when :attr:`ccw` (None if no kind)."""
+        k = self.kind
+        if k is None:
+            return None
+        m = dict(KIND_MODES[k])
+        if self.ccw:
+            m["slip_up"], m["slip_down"] = m["slip_down"], m["slip_up"]
+        return m
+
+    @property
+    def configurations(self) -> Tuple[str, str]:
+        """Elementary configurations (P, S, O or W) of ({COR}_{alpha+nu_max}, {COR}_{alpha-nu_max})."""
+        return self._classification[3]
+
+    @cached_property
+    def modes(self) -> Dict[str, str]:
+        """{"stick", "slip_up", "slip_down"} -> "impossible" | "possible" | "certain" (from the exact sketch)."""
+        have = {
+            "stick": self.stick is not None or self.translation_mode == "stick",
+            "slip_up": self._slip_nonempty(True) or self.translation_mode == "slip_up",
+            "slip_down": self._slip_nonempty(False) or self.translation_mode == "slip_down",
+        }
+        n = sum(have.values())
+        return {k: ("impossible" if not v else ("certain" if n == 1 else "possible")) for k, v in have.items()}
+
+    @cached_property
+    def rotation_sense(self) -> str:
+        """"cw", "ccw" or "either" (both senses consistent for some support and some mu in the interval)."""
+        senses = set()
+        for lo, hi in self.stick_intervals:
+            if lo < self.contact[1]:
+                senses.add(-1)
+            if hi > self.contact[1]:
+                senses.add(1)
+        for up in (True, False):
+            _, _, ss = self._slip_samples(up)
+            senses.update(int(v) for v in np.unique(ss))
+        if senses == {-1}:
+            return "cw"
+        if senses == {1}:
+            return "ccw"
+        if not senses:
+            return "none"
+        return "either"
+
+    # ------------------------------------------------------------ extremes
+    def _slip_samples(self, up: bool, n: int = 256, k: int = 9):
+        """Boundary samples of the slipping loci within their zones: (points, nu, sense)."""
+        return _slip_samples_cached(self, up, n, k)
+
+    def extreme(self, fn: Callable, maximize: bool = True) -> SketchExtreme:
+        """The possible COR maximising (or minimising) a vectorised ``fn((n,2)) -> (n,)``.
+
+        For functions whose extremum over a region is on its boundary (linear,
+        linear-fractional): the sticking intervals (endpoints and interior
+        samples, refined by Brent's method), the boundaries of the slipping loci
+        over the ``nu`` interval (samples refined by Nelder-Mead in
+        ``(nu, polar angle)``), the edge-normal line bounding the slip zones, and
+        a COR at infinity when translation is possible.
+
+        The reported value is attained by a possible COR (or is the limit at a
+        zone boundary); ``error`` estimates how far the true extreme may lie beyond it.
+        """
+        sgn = 1.0 if maximize else -1.0
+
+        def g(P):
+            return sgn * np.asarray(fn(np.asarray(P, dtype=float).reshape(-1, 2)), dtype=float)
+
+        cands = []  # (value, point, mode)
+        # sticking locus
+        cx = self.sticking_line_x
+        for lo, hi in self.stick_intervals:
+            flo, fhi = lo, hi
+            big = 1e12 * self.scale
+            if not math.isfinite(flo):
+                flo = -big
+            if not math.isfinite(fhi):
+                fhi = big
+            ys = np.linspace(flo, fhi, 65)
+            P = np.stack([np.full_like(ys, cx), ys], 1)
+            v = g(P)
+            v = np.where(np.isfinite(v), v, -np.inf)
+            i = int(np.argmax(v))
+            cands.append((float(v[i]), P[i], "stick"))
+            if 0 < i < len(ys) - 1:
+                res = minimize_scalar(lambda y: -float(g([[cx, y]])[0]), bounds=(ys[i - 1], ys[i + 1]),
+                                      method="bounded", options={"xatol": 1e-13 * self.scale})
+                if np.isfinite(res.fun):
+                    cands.append((-float(res.fun), np.array([cx, res.x]), "stick"))
+        # slipping loci
+        coarse_best = -np.inf
+        for up in (True, False):
+            pts, nus, ss = self._slip_samples(up)
+            if len(pts) == 0:
+                continue
+            v = g(pts)
+            v = np.where(np.isfinite(v), v, -np.inf)
+            i = int(np.argmax(v))
+            mode = "slip_up" if up else "slip_down"
+            cands.append((float(v[i]), pts[i], mode))
+            coarse_best = max(coarse_best, float(v[i]))
+            ref = self._refine_slip(g, up, pts[i], float(nus[i]))
+            if ref is not None:
+                cands.append((ref[0], ref[1], mode))
+        # translation
+        if self.translation_possible:
+            V = self.translation_direction
+            perp = np.array([-V[1], V[0]])
+            big = 1e12 * self.scale
+            for sgn_side in (1.0, -1.0):
+                P = (sgn_side * big * perp)[None, :]
+                v = float(g(P)[0])
+                if np.isfinite(v):
+                    cands.append((v, np.array([math.inf, math.inf]) * sgn_side * perp, "translation"))
+        if not cands:
+            return SketchExtreme(math.nan, np.array([math.nan, math.nan]), "none", 0.0, ErrorDirection.EXACT)
+        best = max(cands, key=lambda t: t[0])
+        val = best[0]
+        err = 0.0
+        if best[2].startswith("slip"):
+            err = max(abs(val - coarse_best), 1e-12 * max(1.0, abs(val)))
+        else:
+            err = 1e-12 * max(1.0, abs(val))
+        return SketchExtreme(sgn * val, np.asarray(best[1], dtype=float), best[2], err, ErrorDirection.UNKNOWN)
+
+    def _refine_slip(self, g, up, p_best, nu_best):
+        """Local refinement of a slipping extreme in (nu, polar angle)."""
+        lo_, hi_ = self.nu
+        c = self.contact
+        a = self.radius
+
+        def point(nu, ang):
+            phi = self.phi0 - nu if up else self.phi0 + nu
+            f = np.array([math.cos(phi), math.sin(phi)])
+            m = f[0] * c[1] - f[1] * c[0]
+            if m == 0:
+                return None, 0
+            nrm = np.array([-f[1], f[0]]) * (1 if m > 0 else -1)
+            d = abs(m)
+            u = np.array([math.cos(ang), math.sin(ang)])
+            R = float(radial_distance(np.array([u @ nrm]), d, a)[0])
+            return R * u, (-1 if m > 0 else 1)
+
+        def obj(x):
+            nu = min(max(x[0], lo_), hi_)
+            P, s = point(nu, x[1])
+            if P is None:
+                return 1e300
+            ks, km = self.kinematics(P)
+            if ks[0] != s or km[0] != (1 if up else -1):
+                return 1e300
+            v = float(g(P)[0])
+            return -v if np.isfinite(v) else 1e300
+
+        x0 = np.array([nu_best, math.atan2(p_best[1], p_best[0])])
+        if not np.isfinite(obj(x0)) or obj(x0) >= 1e299:
+            return None
+        simplex = np.array([x0, x0 + [max(1e-3 * (hi_ - lo_), 1e-9) if hi_ > lo_ else 0.0, 0.0], x0 + [0.0, 1e-2]])
+        if hi_ <= lo_:
+            res = minimize_scalar(lambda t: obj([lo_, t]), bounds=(x0[1] - 0.03, x0[1] + 0.03), method="bounded",
+                                  options={"xatol": 1e-13})
+            xb = np.array([lo_, res.x])
+            fb = res.fun
+        else:
+            res = minimize(obj, x0, method="Nelder-Mead",
+                           options={"initial_simplex": simplex, "xatol": 1e-12, "fatol": 1e-14, "maxiter": 400})
+            xb, fb = res.x, res.fun
+        if fb >= 1e299:
+            return None
+        nu = min(max(xb[0], lo_), hi_)
+        P, _ = point(nu, xb[1])
+        return -float(fb), P
+
+    def extreme_linear(self, w, maximize: bool = True) -> SketchExtreme:
+        """Extreme of ``w . r`` over the sketch (``+-inf`` when unbounded in that direction)."""
+        w = check_point(w, "w")
+        sgn = 1.0 if maximize else -1.0
+        ws = sgn * w
+        # unbounded directions
+        for lo, hi in self.stick_intervals:
+            if (not math.isfinite(hi) and ws[1] > 0) or (not math.isfinite(lo) and ws[1] < 0):
+                return SketchExtreme(sgn * math.inf, np.array([self.sticking_line_x, math.copysign(math.inf, ws[1])]),
+                                     "stick", 0.0, ErrorDirection.EXACT)
+        if self.translation_possible:
+            V = self.translation_direction
+            perp = np.array([-V[1], V[0]])
+            if abs(float(ws @ perp)) > 0:
+                return SketchExtreme(sgn * math.inf, np.array([math.inf, math.inf]), "translation", 0.0,
+                                     ErrorDirection.EXACT)
+        return self.extreme(lambda P: P @ w, maximize=maximize)
+
+    # ------------------------------------------------------------ drawing
+    def plot(self, ax=None, path=None):
+        """Draw the sketch (matplotlib, Agg): edge loci outlined, slip loci shaded, sticking locus bold."""
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        own = ax is None
+        if own:
+            fig, ax = plt.subplots(figsize=(5, 5))
+        t = np.linspace(0, 2 * np.pi, 200)
+        a = self.radius
+        ax.plot(a * np.cos(t), a * np.sin(t), "k-", lw=0.5)
+        for L, col in ((self.locus_up, "tab:red"), (self.locus_down, "tab:blue")):
+            if not L.unbounded:
+                b = L.boundary(256)
+                ax.plot(*np.vstack([b, b[:1]]).T, color=col, lw=0.8)
+        for g, col in ((self.slip_up, "tab:red"), (self.slip_down, "tab:blue")):
+            for p in getattr(g, "geoms", [g]):
+                if not p.is_empty and p.geom_type == "Polygon":
+                    ax.fill(*np.asarray(p.exterior.coords).T, color=col, alpha=0.3)
+        for lo, hi in self.stick_intervals:
+            lo_, hi_ = max(lo, -10 * a), min(hi, 10 * a)
+            ax.plot([self.sticking_line_x] * 2, [lo_, hi_], "k-", lw=3)
+        ax.plot(*self.contact, "ko")
+        ax.set_aspect("equal")
+        if own and path is not None:
+            fig.savefig(path)
+            plt.close(fig)
+        return ax
+
+
+@lru_cache(maxsize=256)
+def _slip_samples_key(cx, cy, al, nlo, nhi, a, up, n, k):
+    sk = CORSketch((cx, cy), al, (math.tan(nlo), math.tan(nhi)), Disk(a))
+    return _slip_samples_impl(sk, up, n, k)
+
+
+def _slip_samples_cached(sk: CORSketch, up, n, k):
+    return _slip_samples_key(float(sk.contact[0]), float(sk.contact[1]), sk.edge_angle, sk.nu[0], sk.nu[1],
+                             sk.radius, bool(up), int(n), int(k))
+
+
+def _slip_samples_impl(sk: CORSketch, up: bool, n: int, k: int):
+    c = sk.contact
+    a = sk.radius
+    nus = sk._nu_samples(k)
+    phis = sk.phi0 - nus if up else sk.phi0 + nus
+    f = np.stack([np.cos(phis), np.sin(phis)], 1)
+    m = f[:, 0] * c[1] - f[:, 1] * c[0]            # perp(f) . c
+    keep = np.abs(m) > 1e-13 * sk.scale
+    f, m, nus = f[keep], m[keep], nus[keep]
+    if len(nus) == 0:
+        return np.zeros((0, 2)), np.zeros(0), np.zeros(0)
+    nrm = np.stack([-f[:, 1], f[:, 0]], 1) * np.sign(m)[:, None]
+    d = np.abs(m)
+    sense = -np.sign(m)
+    ang = np.linspace(0, 2 * math.pi, n, endpoint=False)
+    U = np.stack([np.cos(ang), np.sin(ang)], 1)
+    S = nrm @ U.T                                   # (k, n)
+    R = radial_distance(S, d[:, None] * np.ones_like(S), a)
+    P = U[None, :, :] * R[:, :, None]               # (k, n, 2)
+    # add samples along the edge-normal line through c (the zone boundary where omega -> inf)
+    lam = np.concatenate([-np.geomspace(1e-6, 1e3, 64)[::-1], np.geomspace(1e-6, 1e3, 64)]) * max(a, 1.0)
+    Q = c[None, :] + lam[:, None] * sk.n_hat[None, :]
+    pts = P.reshape(-1, 2)
+    nu_of = np.repeat(nus, n)
+    s_of = np.repeat(sense, n)
+    ks, km = sk.kinematics(pts)
+    want = 1 if up else -1
+    ok = (ks == s_of) & (km == want)
+    out_p, out_nu, out_s = [pts[ok]], [nu_of[ok]], [s_of[ok]]
+    eps = 1e-9 * sk.scale
+    for j in range(len(nus)):
+        # CORs next to the zone boundary where omega -> inf, nudged into the zone
+        Qj = Q + (eps * sense[j]) * sk.alpha_hat[None, :]
+        L = DiskLocus(c, f[j], sk.support)
+        qs, qm = sk.kinematics(Qj)
+        inL = L.contains(Qj) & (qs == sense[j]) & (qm == want)
+        if np.any(inL):
+            out_p.append(Qj[inL])
+            out_nu.append(np.full(int(inL.sum()), nus[j]))
+            out_s.append(np.full(int(inL.sum()), sense[j]))
+    return np.concatenate(out_p), np.concatenate(out_nu), np.concatenate(out_s)
+
+
+def _stick_intervals(sk: CORSketch) -> Tuple[Tuple[float, float], ...]:
+    c = sk.contact
+    a = sk.radius
+    cy = float(c[1])
+    dmin = sk._dmin
+    scale = sk.scale
+    if dmin > 0:
+        Rm = max(a, a * a / dmin) + float(np.hypot(*c)) + a
+        u = np.linspace(-1.0, 1.0, 1025)
+        ys = cy + Rm * np.sign(u) * np.abs(u) ** 2
+        ys = np.concatenate([ys, cy - np.geomspace(1e-9 * scale, Rm, 64), cy + np.geomspace(1e-9 * scale, Rm, 64)])
+        far = None
+    else:
+        w = np.linspace(-_HALF_PI, _HALF_PI, 2049)[1:-1]
+        ys = cy + scale * np.tan(w)
+        far = 1e12 * scale
+    # exact extra candidates: intersections of the cone's edge and centre loci with the line
+    extra = []
+    lo, hi = sk.friction_cone
+    for phi in (lo, sk.phi0, hi):
+        L = sk.locus(phi)
+        for t0, t1 in L.line_intervals((sk.sticking_line_x, 0.0), (0.0, 1.0)):
+            if math.isfinite(t0) and math.isfinite(t1):
+                extra.extend([t0, t1, 0.5 * (t0 + t1)])
+    tl = sk.stick_tipline_low
+    if math.isfinite(tl):
+        extra.append(tl)
+    ys = np.unique(np.concatenate([ys, np.asarray(extra, dtype=float)]))
+    ys = ys[ys != cy]
+    ok = sk._stick_ok(ys)
+    if not np.any(ok):
+        return ()
+    # transitions
+    idx = np.nonzero(ok[1:] != ok[:-1])[0]
+    ins = np.where(ok[idx], ys[idx], ys[idx + 1])
+    outs = np.where(ok[idx], ys[idx + 1], ys[idx])
+    ins, outs = _refine_brackets(sk, ins, outs)
+    # assemble intervals
+    bounds = []
+    i0 = None
+    edges = {int(j): (float(o)) for j, o in zip(idx, outs)}
+    out_list = []
+    start = -math.inf if ok[0] else None
+    if ok[0] and far is not None and sk._stick_ok([cy - far])[0]:
+        start = -math.inf
+    elif ok[0]:
+        start = float(ys[0])
+    for j in range(len(ys) - 1):
+        if ok[j] != ok[j + 1]:
+            e = edges[j]
+            if ok[j + 1]:
+                start = e
+            else:
+                out_list.append((start, e))
+                start = None
+    if start is not None:
+        end = float(ys[-1])
+        if far is not None and sk._stick_ok([cy + far])[0]:
+            end = math.inf
+        out_list.append((start, end))
+    return tuple(out_list)
+
+
+def _refine_brackets(sk, ins, outs, m: int = 48, rtol: float = 1e-13):
+    ins = np.array(ins, dtype=float)
+    outs = np.array(outs, dtype=float)
+    if len(ins) == 0:
+        return ins, outs
+    scale = sk.scale
+    frac = np.linspace(0.0, 1.0, m + 2)[1:-1]
+    for _ in range(40):
+        gap = np.abs(outs - ins)
+        if np.all(gap <= rtol * np.maximum(scale, np.abs(ins))):
+            break
+        Y = ins[:, None] + (outs - ins)[:, None] * frac[None, :]
+        ok = sk._stick_ok(Y.reshape(-1)).reshape(Y.shape)
+        # last inside sample before the first outside one (from the inside end)
+        first_out = np.where(~ok.all(axis=1), np.argmax(~ok, axis=1), m)
+        new_in = np.where(first_out > 0, Y[np.arange(len(ins)), np.maximum(first_out - 1, 0)], ins)
+        new_out = np.where(first_out < m, Y[np.arange(len(ins)), np.minimum(first_out, m - 1)], outs)
+        ins, outs = new_in, new_out
+    return ins, outs
+
+
+def cor_sketch(contact, edge_angle, mu_c, support=Disk(1.0)) -> CORSketch:
+    """The COR sketch of a push with contact friction (section 3).
+
+    Parameters
+    ----------
+    contact : (2,) array_like
+        Contact point ``c`` relative to the CM, sketch frame (pusher along +x).
+    edge_angle : float
+        Angle ``alpha`` of the pushed edge with +x, in ``(0, pi)``.
+    mu_c : float or (float, float)
+        Pusher-part friction: ``m`` means ``[0, m]``; or ``(mu_min, mu_max)``.
+    support : Disk
+        Disk support region (radius ``a``).
+
+    Returns
+    -------
+    CORSketch
+
+    Raises
+    ------
+    InputError
+        Bad contact, edge angle outside ``(0, pi)``, bad friction, non-disk support.
+
+    Examples
+    --------
+    A point pushing a unit disk at collision parameter ``beta = 1``
+    (``c = (-cos beta, sin beta)``, the edge tangent, ``alpha = pi/2 - beta``):
+
+    >>> import math
+    >>> b = 1.0
+    >>> sk = cor_sketch((-math.cos(b), math.sin(b)), math.pi / 2 - b, 0.3)
+    >>> sk.kind, sk.modes["slip_up"], sk.rotation_sense
+    ('I', 'impossible', 'cw')
+    """
+    return CORSketch(contact, edge_angle, mu_c, support)
