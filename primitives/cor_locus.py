@@ -321,7 +321,7 @@ class DiskLocus(CORLocus):
     Examples
     --------
     >>> loc = DiskLocus((0.0, -0.5), (1.0, 0.0), Disk(1.0))   # force line y = -0.5
-    >>> np.round(loc.tip, 12).tolist()                        # a^2/d = 2 above the CM (eq. 1)
+    >>> (np.round(loc.tip, 12) + 0.0).tolist()                # a^2/d = 2 above the CM (eq. 1)
     [0.0, 2.0]
     >>> loc.sense                                             # c x f = 0.5 > 0: counter-clockwise
     1

@@ -61,7 +61,9 @@ def r_tip(edge_angle: float, contact, radius: float = 1.0) -> float:
     al = check_finite(edge_angle, "edge_angle")
     c = check_point(contact, "contact")
     d = abs(math.cos(al) * c[0] + math.sin(al) * c[1])
-    return math.inf if d == 0 else a * a / d
+    if d <= 1e-13 * max(a, float(np.hypot(*c))):
+        return math.inf          # the force line passes through the CM (to rounding)
+    return float(a * a / d)
 
 
 def r_tip_exact(edge_angle: float, contact, radius: float = 1.0) -> float:
