@@ -89,6 +89,7 @@ K. Y. Goldberg, "Orienting polygonal parts without sensors", Algorithmica 10,
 from __future__ import annotations
 
 import functools
+import importlib
 import math
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Tuple
@@ -422,14 +423,27 @@ class FencePushMap:
         if key in self._cache:
             return self._cache[key]
         try:
-            from . import fence_alignment as fa  # noqa: F401
-            fa.fence_alignment
+            importlib.import_module(".fence_alignment", __package__).fence_alignment
         except (ImportError, AttributeError):
             return math.nan
         total = 0.0
         # the worst start is the covered point farthest from the final edge; keep it 1e-9 inside
         # the piece so that the contact vertex is unambiguous
         b, e = self.breakpoints[i], self.piece_ends[i]
+        # a worst start at which a translation is possible (the end of the piece touching the
+        # translation band) makes the bound diverge (the COR at infinity is in the sketch): inf
+        g = self.geometry
+        k = int(self.piece_contact[i])
+        th_k = self.edge_orientations[k]
+        psi_of = lambda th: g.psi_a[k] + float(np.mod(th - th_k + 1e-15, TWO_PI))  # noqa: E731
+        p_lo, p_hi = self.phi_range
+        if self.piece_cw[i] and psi_of(min(hi, e)) >= p_lo - 1e-12 and min(hi, e) >= e - 1e-12 \
+                and psi_of(e) <= p_hi + 1e-12:
+            self._cache[key] = math.inf
+            return math.inf
+        if self.piece_ccw[i] and max(lo, b) <= b + 1e-12 and p_lo - 1e-12 <= psi_of(b) <= p_hi + 1e-12:
+            self._cache[key] = math.inf
+            return math.inf
         try:
             if self.piece_cw[i]:
                 total = max(total, self._chain_distance(i, min(hi, e - 1e-9), -1))
@@ -459,7 +473,7 @@ class FencePushMap:
 
     def _chain_distance(self, i: int, start: float, sense: int) -> float:
         """Sum of vertex-phase bounds from ``start`` along the longest chain in ``sense``."""
-        from .fence_alignment import fence_alignment
+        fence_alignment = importlib.import_module(".fence_alignment", __package__).fence_alignment
         g = self.geometry
         n = g.n
         k = int(self.piece_contact[i])
