@@ -138,7 +138,7 @@ def _fence_geometry(hull, theta, nh, ah):
 
 
 def simulate_fence(polygon, orientation, fence_angle, supports, loads, mu, max_advance=None,
-                   tol: float = 1e-8, event_tol: float = 1e-10, record=None, max_steps: int = 20000) -> FenceRun:
+                   tol: float = 1e-6, event_tol: float = 1e-10, record=None, max_steps: int = 20000) -> FenceRun:
     """Push polygonal parts with a straight fence until an edge is flush (vectorised over worlds).
 
     Parameters
@@ -380,7 +380,7 @@ def _next_contact(path, cum, seg, s, X, a, eps):
 
 
 def simulate_point(radius, path, centers, orientations, supports, loads, mu, origin=(0.0, 0.0),
-                   tol: float = 1e-8, event_tol: float = 1e-11, record=None, max_steps: int = 200000,
+                   tol: float = 1e-6, event_tol: float = 1e-11, record=None, max_steps: int = 200000,
                    stop_after_first: bool = False) -> PointRun:
     """Push disks with a point moving along a polyline (vectorised over worlds).
 

@@ -341,8 +341,9 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
             dpsi = -0.5 * S ** -1.5 * dS
             with np.errstate(divide="ignore", invalid="ignore"):
                 stp = np.where(dpsi > 0, -psi / dpsi, np.inf)
-            rho = np.where(zero, 0.0, rho + np.minimum(stp, 1e6 * (1.0 + rho)))
-            if np.all(np.abs(stp) <= 1e-15 * (1.0 + rho)) or np.all(zero):
+            stp = np.where(zero, 0.0, stp)
+            rho = rho + np.minimum(stp, 1e6 * (1.0 + rho))
+            if np.all(np.abs(stp) <= 1e-14 * (1.0 + rho)):
                 break
         yp = -bp * rho[:, None] / (vals * rho[:, None] + pjs[:, None])
         ynew = np.einsum("nab,nb->na", vecs, yp)

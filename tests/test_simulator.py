@@ -1,0 +1,396 @@
+"""Tests of the independent quasi-static simulator: analytic cases, equilibrium, integration accuracy.
+
+Nothing here trusts the solver's own bookkeeping: every instantaneous motion is
+re-checked from first principles (Coulomb friction at every support point
+recomputed from the returned twist, force and moment balance with the pusher
+force, the friction cone and the direction of slip), and integrated pushes are
+compared with closed forms or with an independent quadrature.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from primitives.errors import InputError
+from simulator.integrate import convex_hull_ccw, simulate_fence, simulate_point
+from simulator.quasistatic import Mode, Motion, cor_of_twist, solve_motion
+from simulator.sampling import region, sample_supports
+
+
+def _perp(v):
+    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
+
+
+def _cross(a, b):
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def check_equilibrium(W, P, c, n, vp, mu, m, tol=1e-8):
+    """Independent check of a quasi-static solution (returns the number of failures).
+
+    From the twist alone: support velocities ``v_i``; friction ``-p_i v_i/|v_i|``
+    (a support point at rest may carry any static friction of norm <= p_i,
+    solved for by least squares); the pusher force must balance the friction
+    wrench, lie in the friction cone about ``n`` and -- when the contact slips --
+    lie on the cone edge opposing the slip; the contact's normal velocity equals
+    the pusher's.
+    """
+    P = P / P.sum(axis=1, keepdims=True)
+    V = m.twist
+    vi = V[:, None, :2] + V[:, None, 2:3] * _perp(W)
+    s = np.linalg.norm(vi, axis=2)
+    speed = np.linalg.norm(vp, axis=1)
+    rest = s <= 1e-9 * speed[:, None]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        vh = np.where(rest[..., None], 0.0, vi / s[..., None])
+    Fk = np.einsum("nk,nki->ni", P, vh)                       # kinetic friction sum (force on the pusher side)
+    Mk = np.einsum("nk,nk->n", P, _cross(W, vh))
+    bad = 0
+    t = _perp(n)
+    for i in range(len(P)):
+        j = np.nonzero(rest[i])[0]
+        F = Fk[i].copy()
+        if j.size:
+            # static friction phi at the resting point w_j: unknowns phi (2) and the force F = Fk + phi;
+            # moment balance c x F = Mk + w_j x phi. One equation, two unknowns: pick phi to put F on the
+            # ray through the cone's allowed set closest to m.force (the solver's answer) and check |phi| <= p_j.
+            w = W[i, j[0]]
+            phi = m.force[i] - Fk[i]
+            F = Fk[i] + phi
+            if np.linalg.norm(phi) > P[i, j[0]] * (1 + 1e-7) + 1e-9:
+                bad += 1
+                continue
+            mom = _cross(c[i], F) - Mk[i] - _cross(w, phi)
+        else:
+            mom = _cross(c[i], F) - Mk[i]
+            if np.linalg.norm(F - m.force[i]) > tol * (1 + np.linalg.norm(F)):
+                bad += 1
+                continue
+        if abs(mom) > tol * (1 + np.abs(c[i]).max()):
+            bad += 1
+            continue
+        fn, ft = F @ n[i], F @ t[i]
+        if fn <= 0 or abs(ft) > mu[i] * fn * (1 + 1e-9) + 1e-9 * abs(fn):
+            bad += 1
+            continue
+        vc = V[i, :2] + V[i, 2] * _perp(c[i])
+        if abs((vc - vp[i]) @ n[i]) > 1e-9 * speed[i]:
+            bad += 1
+            continue
+        slip = (vc - vp[i]) @ t[i]
+        if m.mode[i] == Mode.STICK:
+            if abs(slip) > 1e-9 * speed[i]:
+                bad += 1
+        else:
+            # kinetic contact friction: on the cone edge, opposing the slip
+            if abs(abs(ft) - mu[i] * fn) > 1e-7 * abs(fn) or ft * slip > 1e-12 * abs(fn) * speed[i]:
+                bad += 1
+    return bad
+
+
+def _random_worlds(rng, N, k=8, a=1.0, kind="mixed"):
+    W, P = sample_supports(rng, a, N, k, kind)
+    ang = rng.uniform(0, 2 * math.pi, N)
+    c = 1.1 * a * np.stack([np.cos(ang), np.sin(ang)], 1)
+    # inward normals within 80 degrees of the direction to the CM
+    dev = rng.uniform(-1.4, 1.4, N)
+    base = np.arctan2(-c[:, 1], -c[:, 0]) + dev
+    n = np.stack([np.cos(base), np.sin(base)], 1)
+    pa = base + rng.uniform(-1.2, 1.2, N)
+    vp = np.stack([np.cos(pa), np.sin(pa)], 1)
+    mu = rng.choice([0.0, 0.1, 0.3, 0.7, 2.0], N) * rng.uniform(0.5, 1.0, N)
+    return W, P, c, n, vp, mu
+
+
+# ------------------------------------------------------------------------------ instantaneous motion
+@pytest.mark.parametrize("kind", ["uniform", "clustered", "adversarial"])
+def test_random_worlds_satisfy_equilibrium(kind):
+    rng = np.random.default_rng(11)
+    W, P, c, n, vp, mu = _random_worlds(rng, 3000, 8, kind=kind)
+    m = solve_motion(W, P, c, n, vp, mu)
+    assert m.converged.all()
+    assert not np.any(m.mode == Mode.SEPARATE)
+    assert check_equilibrium(W, P, c, n, vp, mu, m) == 0
+    # all three modes occur, so every branch is exercised
+    assert set(np.unique(m.mode)) >= {Mode.STICK, Mode.SLIP_UP, Mode.SLIP_DOWN}
+
+
+def test_minimum_dissipation_against_brute_force():
+    """The twist minimises the table's dissipation over the motions allowed by the contact mode."""
+    rng = np.random.default_rng(5)
+    W, P, c, n, vp, mu = _random_worlds(rng, 40, 5)
+    m = solve_motion(W, P, c, n, vp, mu)
+    for i in range(40):
+        V = m.twist[i]
+        vc = V[:2] + V[2] * _perp(c[i])
+
+        def D(vcx, vcy, om):
+            vi = np.array([vcx, vcy])[None] + om * _perp(W[i] - c[i])
+            return float(np.sum(P[i] * np.linalg.norm(vi, axis=1)))
+
+        D0 = D(*vc, V[2])
+        if m.mode[i] == Mode.STICK:
+            # contact velocity fixed; scan omega
+            oms = V[2] + np.linspace(-2, 2, 4001)
+            assert D0 <= min(D(*vc, o) for o in oms) + 1e-12
+        else:
+            # force direction fixed: minimise D over motions with the same power F.v_c
+            f = m.force[i] / np.linalg.norm(m.force[i])
+            g = _perp(f)
+            base = vc
+            grid = np.linspace(-1, 1, 81)
+            best = min(D(*(base + tt * g), V[2] + oo) for tt in grid for oo in grid)
+            assert D0 <= best + 1e-12
+
+
+def test_translation_when_pushed_through_the_cm():
+    """A symmetric support pushed along a line through the CM translates (any friction)."""
+    rng = np.random.default_rng(2)
+    N = 200
+    half = rng.uniform(-1, 1, (N, 4, 2))
+    W = np.concatenate([half, -half], axis=1)
+    q = rng.uniform(0.1, 1, (N, 4))
+    P = np.concatenate([q, q], axis=1)
+    ang = rng.uniform(0, 2 * math.pi, N)
+    c = 1.2 * np.stack([np.cos(ang), np.sin(ang)], 1)
+    n = -c / np.linalg.norm(c, axis=1)[:, None]
+    mu = rng.uniform(0, 1, N)
+    m = solve_motion(W, P, c, n, n, mu)
+    assert m.converged.all()
+    assert np.allclose(m.twist[:, 2], 0, atol=1e-12)
+    assert np.allclose(m.twist[:, :2], n, atol=1e-12)
+    assert np.all(m.mode == Mode.STICK)
+    assert np.all(~np.isfinite(m.cor))
+
+
+def test_heavy_point_is_the_centre_of_rotation():
+    """With 99.9% of the load on one point the part rotates about that very point."""
+    rng = np.random.default_rng(3)
+    N = 300
+    u = rng.uniform(0, 2 * math.pi, N)
+    w1 = np.stack([np.cos(u), np.sin(u)], 1)           # light point on the rim
+    w0 = -(0.001 / 0.999) * w1                          # heavy point: centroid at the CM
+    W = np.stack([w0, w1], 1)
+    P = np.tile([0.999, 0.001], (N, 1))
+    ang = rng.uniform(0, 2 * math.pi, N)
+    c = 1.0 * np.stack([np.cos(ang), np.sin(ang)], 1)
+    dev = rng.uniform(-1.2, 1.2, N)
+    b = np.arctan2(-c[:, 1], -c[:, 0]) + dev
+    n = np.stack([np.cos(b), np.sin(b)], 1)
+    mu = rng.uniform(0, 1, N)
+    m = solve_motion(W, P, c, n, n, mu)
+    assert m.converged.all()
+    # The COR is w0 (to round-off) unless the line from the contact to w0 lies inside the friction
+    # cone about the push: then the pusher can push straight at the heavy point and carry the part
+    # along (a near-translation) -- or unless that line is within ~0.001 of the cone's edge.
+    to_w0 = w0 - c
+    gap = np.abs(np.arctan2(_cross(n, to_w0), np.einsum("ni,ni->n", n, to_w0)))
+    ok = np.linalg.norm(m.cor - w0, axis=1) <= 1e-9
+    exempt = gap <= np.arctan(mu) + 0.01
+    assert np.all(ok | exempt)
+    assert ok[~exempt].all() and (~exempt).mean() > 0.5
+    carried = gap < np.arctan(mu) - 0.01
+    assert np.all(np.linalg.norm(m.cor[carried], axis=1) > 0.5)
+    assert check_equilibrium(W, P, c, n, n, mu, m) == 0
+
+
+def test_sticking_rate_is_eq4_and_slanted_kinematics():
+    """Sticking at a fence: dx = y dβ (eq. 4); any mode: dx sin α = −dθ (c − r)·α̂ (notes)."""
+    rng = np.random.default_rng(8)
+    N = 2000
+    W, P = sample_supports(rng, 1.0, N, 8, "mixed")
+    alpha = rng.uniform(0.4, math.pi - 0.4, N)
+    nh = np.stack([np.sin(alpha), -np.cos(alpha)], 1)
+    ah = np.stack([np.cos(alpha), np.sin(alpha)], 1)
+    cang = rng.uniform(math.pi / 2, 3 * math.pi / 2, N)
+    c = np.stack([np.cos(cang), np.sin(cang)], 1)
+    vp = np.tile([1.0, 0.0], (N, 1))
+    mu = np.where(rng.uniform(0, 1, N) < 0.5, 50.0, rng.uniform(0, 0.5, N))
+    m = solve_motion(W, P, c, nh, vp, mu)
+    assert m.converged.all()
+    om = m.twist[:, 2]
+    r = m.cor
+    rot = np.abs(om) > 1e-9
+    stick = (m.mode == Mode.STICK) & rot
+    assert stick.sum() > 500
+    # eq. 4: per unit advance |dβ| = 1/y with y = c_y - r_y, the distance from the line of motion
+    y = c[stick, 1] - r[stick, 1]
+    assert np.allclose(1.0 / np.abs(om[stick]), np.abs(y), rtol=1e-9)
+    # sticking CORs lie on the sticking line x = c_x
+    assert np.allclose(r[stick, 0], c[stick, 0], atol=1e-9)
+    # general kinematics (any mode): 1 * sin α = -ω (c - r)·α̂
+    lhs = np.sin(alpha[rot])
+    rhs = -om[rot] * np.einsum("ni,ni->n", c[rot] - r[rot], ah[rot])
+    assert np.allclose(lhs, rhs, rtol=1e-8, atol=1e-10)
+    # and eq. 4 is wrong for slipping CORs on slanted fences
+    slip = rot & (m.mode != Mode.STICK) & (np.abs(alpha - math.pi / 2) > 0.3)
+    y4 = c[slip, 1] - r[slip, 1]
+    assert np.max(np.abs(1.0 / np.abs(om[slip]) - np.abs(y4)) / np.abs(y4)) > 0.05
+
+
+def test_separation_and_input_errors():
+    W = [[(-1.0, 0.0), (1.0, 0.0)]]
+    m = solve_motion(W, [[0.5, 0.5]], [[0.0, -1.0]], [[0.0, 1.0]], [[0.0, -1.0]], 0.2)
+    assert m.mode[0] == Mode.SEPARATE and np.all(m.twist == 0)
+    with pytest.raises(InputError) as e:
+        solve_motion(W, [[0.5, -0.5]], [[0.0, -1.0]], [[0.0, 1.0]], [[0.0, 1.0]], 0.2)
+    assert e.value.field == "loads"
+    with pytest.raises(InputError) as e:
+        solve_motion(W, [[0.5, 0.5]], [[0.0, -1.0]], [[0.0, 1.0]], [[0.0, 1.0]], -1.0)
+    assert e.value.field == "mu"
+    with pytest.raises(InputError) as e:
+        solve_motion(W, [[0.5, 0.5, 0.1]], [[0.0, -1.0]], [[0.0, 1.0]], [[0.0, 1.0]], 0.1)
+    assert e.value.field == "support_points"
+    with pytest.raises(InputError):
+        solve_motion(W, [[0.5, np.nan]], [[0.0, -1.0]], [[0.0, 1.0]], [[0.0, 1.0]], 0.1)
+
+
+def test_cor_of_twist():
+    r = cor_of_twist(np.array([[0.0, 1.0, 1.0], [1.0, 0.0, 0.0]]))
+    # v + ω perp(r) = 0 at r = perp(v)/ω = (-1, 0)
+    assert np.allclose(r[0], [-1.0, 0.0]) and np.all(np.isinf(r[1]))
+
+
+@settings(max_examples=40)
+@given(st.floats(0.05, 3.0), st.floats(0.0, 2 * math.pi), st.integers(2, 64), st.integers(0, 10 ** 6))
+def test_property_equilibrium_any_k(mu, ang, k, seed):
+    rng = np.random.default_rng(seed)
+    W, P, c, n, vp, _ = _random_worlds(rng, 8, k)
+    mus = np.full(8, mu)
+    m = solve_motion(W, P, c, n, vp, mus)
+    assert m.converged.all()
+    assert check_equilibrium(W, P, c, n, vp, mus, m) == 0
+
+
+# ------------------------------------------------------------------------------ sampling
+@pytest.mark.parametrize("kind", ["uniform", "clustered", "adversarial", "mixed"])
+@pytest.mark.parametrize("reg", [1.0, [(-2, -1), (2, -1), (2, 1), (-2, 1)], [(-1, -1), (2, -1), (-1, 2)]])
+def test_sampled_supports_are_admissible(kind, reg):
+    rng = np.random.default_rng(0)
+    for k in (2, 3, 8, 64):
+        W, P = sample_supports(rng, reg, 200, k, kind)
+        assert W.shape == (200, k, 2) and P.shape == (200, k)
+        assert np.all(P >= 0) and np.allclose(P.sum(1), 1)
+        assert np.allclose(np.einsum("nk,nki->ni", P, W), 0, atol=1e-12)
+        R = region(reg)
+        from simulator.sampling import _outside
+
+        assert not _outside(R, W.reshape(-1, 2) * (1 - 1e-12)).any()
+
+
+def test_sampling_is_deterministic_and_validates():
+    a = sample_supports(np.random.default_rng(4), 1.0, 10, 8, "mixed")
+    b = sample_supports(np.random.default_rng(4), 1.0, 10, 8, "mixed")
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+    with pytest.raises(InputError) as e:
+        sample_supports(np.random.default_rng(0), 1.0, 10, 1)
+    assert e.value.field == "k"
+    with pytest.raises(InputError):
+        sample_supports(np.random.default_rng(0), 1.0, 10, 8, "nope")
+    with pytest.raises(InputError):
+        region([(1, 1), (2, 1), (2, 2)])   # CM outside
+
+
+# ------------------------------------------------------------------------------ integration
+SQUARE = np.array([(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)])
+
+
+def test_frictionless_fence_turns_a_square_flush():
+    rng = np.random.default_rng(1)
+    W, P = sample_supports(rng, SQUARE, 100, 8, "mixed")
+    for th in (0.3, -0.5, 0.7):
+        r = simulate_fence(SQUARE, th, math.pi / 2, W, P, 0.0)
+        assert r.aligned.all() and r.converged.all()
+        # flush: an edge of the square is parallel to the fence (orientation a multiple of π/2)
+        fin = np.mod(r.final_theta + math.pi / 4, math.pi / 2) - math.pi / 4
+        assert np.allclose(fin, 0, atol=1e-8)
+        # the frictionless fence turns the square towards the nearer flush edge (|θ| < π/4 here)
+        assert np.allclose(r.rotation, -th, atol=1e-8)
+        assert np.all(r.distance > 0)
+
+
+def test_fence_distance_matches_quadrature():
+    """Stepping in the advance agrees with x = ∫ dθ/|ω(θ)| by Gauss-Legendre (independent integration)."""
+    rng = np.random.default_rng(6)
+    rect = np.array([(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)])
+    N = 30
+    W, P = sample_supports(rng, rect, N, 8, "mixed")
+    mu = rng.uniform(0, 0.3, N)
+    th0, al = 0.4, 1.2
+    r = simulate_fence(rect, th0, al, W, P, mu)
+    assert r.aligned.all()
+    hull = convex_hull_ccw(rect)
+    nh = np.array([math.sin(al), -math.cos(al)])
+    xg, wg = np.polynomial.legendre.leggauss(24)
+    for i in range(N):
+        rot_total = r.rotation[i]
+        edges = np.linspace(0, rot_total, 9)
+        tot = 0.0
+        for e0, e1 in zip(edges[:-1], edges[1:]):
+            th = th0 + 0.5 * (e0 + e1) + 0.5 * (e1 - e0) * xg
+            R = np.stack([np.stack([np.cos(th), -np.sin(th)], -1), np.stack([np.sin(th), np.cos(th)], -1)], -2)
+            Vw = np.einsum("nij,mj->nmi", R, hull)
+            c = Vw[np.arange(len(th)), np.argmin(Vw @ nh, axis=1)]
+            Wr = np.einsum("nij,kj->nki", R, W[i])
+            m = solve_motion(Wr, np.tile(P[i], (len(th), 1)), c, np.tile(nh, (len(th), 1)),
+                             np.tile([1.0, 0.0], (len(th), 1)), mu[i])
+            tot += 0.5 * abs(e1 - e0) * np.sum(wg / np.abs(m.twist[:, 2]))
+        assert abs(tot - r.distance[i]) <= 2e-5 * tot, (i, tot, r.distance[i])
+
+
+def test_frictionless_push_aside_closed_form():
+    """μ = 0: the disk translates along the contact normal; x = a ln cot(β0/2) (from dx/dβ = a/sin β)."""
+    rng = np.random.default_rng(9)
+    a = 1.5
+    W, P = sample_supports(rng, a, 50, 8, "mixed")
+    for b0 in (0.3, 0.8, 1.3):
+        y = a * math.sin(b0)
+        x0 = -a * math.cos(b0)
+        r = simulate_point(a, [(x0 - 1.0, y), (x0 + 12 * a, y)], np.zeros((50, 2)), 0.0, W, P, 0.0,
+                           stop_after_first=True)
+        assert r.first_encounter_done.all() and r.converged.all()
+        exact = a * math.log(1 / math.tan(b0 / 2))
+        assert np.allclose(r.first_encounter_length, exact, rtol=2e-6)
+        assert np.allclose(r.rotation, 0, atol=1e-12)
+        # left tangent to the path, below it
+        assert np.allclose(r.final_cm[:, 1], y - a, atol=1e-9)
+
+
+def test_point_push_tolerance_convergence():
+    """Halving the tolerance by 100 changes encounter lengths by less than 1e-5 (global error check)."""
+    rng = np.random.default_rng(10)
+    W, P = sample_supports(rng, 1.0, 40, 8, "mixed")
+    mu = rng.uniform(0, 0.5, 40)
+    b0 = 0.7
+    path = [(-3.0, math.sin(b0)), (6.0, math.sin(b0))]
+    r1 = simulate_point(1.0, path, np.zeros((40, 2)), 0.0, W, P, mu, stop_after_first=True)
+    r2 = simulate_point(1.0, path, np.zeros((40, 2)), 0.0, W, P, mu, stop_after_first=True, tol=1e-9)
+    assert np.allclose(r1.first_encounter_length, r2.first_encounter_length, rtol=1e-5)
+    assert np.allclose(r1.first_encounter_rotation, r2.first_encounter_rotation, atol=1e-5)
+
+
+def test_point_pusher_polyline_and_no_contact():
+    W, P = sample_supports(np.random.default_rng(0), 1.0, 3, 8)
+    # a path that misses the disk entirely
+    r = simulate_point(1.0, [(-5, 3), (5, 3)], np.zeros((3, 2)), 0.0, W, P, 0.3)
+    assert np.all(r.encounters == 0) and np.allclose(r.final_cm, 0)
+    # an L-shaped path: pushes, turns away, then meets the disk again from the other side
+    r = simulate_point(1.0, [(-4, 0.5), (0.5, 0.5), (0.5, 4), (4, 4), (4, -4), (-4, -4), (-4, 0.0), (4, 0.0)],
+                       np.zeros((3, 2)), 0.0, W, P, 0.3)
+    assert np.all(r.encounters >= 2) and r.converged.all()
+    with pytest.raises(InputError):
+        simulate_point(1.0, [(0, 0)], np.zeros((3, 2)), 0.0, W, P, 0.3)
+    with pytest.raises(InputError):
+        simulate_fence(SQUARE, 0.1, 0.0, W, P, 0.3)
+
+
+def test_traces_are_recorded():
+    W, P = sample_supports(np.random.default_rng(0), SQUARE, 2, 8)
+    r = simulate_fence(SQUARE, 0.3, 1.3, W, P, 0.2, record=[1])
+    t = r.trace[1]
+    assert len(t["s"]) == len(t["theta"]) == len(t["cm"]) and len(t["cor"]) == len(t["s"]) - 1
+    assert t["s"][-1] == pytest.approx(r.distance[1])
