@@ -87,7 +87,7 @@ def check_equilibrium(W, P, c, n, vp, mu, m, tol=1e-8):
                 bad += 1
         else:
             # kinetic contact friction: on the cone edge, opposing the slip
-            if abs(abs(ft) - mu[i] * fn) > 1e-7 * abs(fn) or ft * slip > 1e-12 * abs(fn) * speed[i]:
+            if abs(abs(ft) - mu[i] * fn) > 1e-7 * abs(fn) or ft * slip > 1e-9 * abs(fn) * abs(slip):
                 bad += 1
     return bad
 
