@@ -532,8 +532,10 @@ def support_for_lp(locus_or_params, r, n_boundary: int = DEFAULT_N_BOUNDARY,
 
 
 # ------------------------------------------------- column generation (fast path)
-_N_FRIC_POOL = 4096  # friction directions priced first (inscribed: inward error 3e-7 relative)
 DEFAULT_N_POOL = 512
+_CG_STALL = 1e-6
+"""Column generation stops when a round improves ``b`` by less than this (relative): the
+interval then errs inward by about that much (1e-6 rad in angle, far below the radial tolerance)."""
 """Boundary candidates per family for column generation (the LP sees only a few)."""
 
 
@@ -543,12 +545,44 @@ def _col_block(A):
             np.ascontiguousarray(A.T).reshape(-1))
 
 
+def _dunit_perp(d, dd):
+    """Derivative of ``perp(d)/|d|`` when ``d`` moves with velocity ``dd``."""
+    n = float(np.hypot(*d))
+    return perp(dd) / n - perp(d) * float(d @ dd) / n ** 3
+
+
+def _envelope(c, r, s, dr, A, colmap, w, x, y, which):
+    """d atan(b*) / dt for ``r(t) = r + t dr`` (see :func:`_interval_cg`)."""
+    d = c - r
+    de1 = s * _dunit_perp(d, -dr)
+    de2 = perp(de1)
+    dbeq = np.array([0.0, 0.0, de1[0], de1[1], float(cross(c, de1))])
+    dAx = np.zeros(5)
+    b = x[0]
+    dAx -= b * np.array([0.0, 0.0, de2[0], de2[1], float(cross(c, de2))])  # the b column is -wrench(e2)
+    act = np.nonzero(x > 0)[0]
+    for j in act:
+        if j < 11:
+            continue
+        k = colmap[j]
+        if k >= 0:
+            wj = w[k]
+            dv = s * _dunit_perp(wj - r, -dr)
+            dAx += x[j] * np.array([0.0, 0.0, dv[0], dv[1], float(cross(wj, dv))])
+        else:  # COR-mass column (r; u; r x u)
+            u = A[2:4, j]
+            dAx += x[j] * np.array([dr[0], dr[1], 0.0, 0.0, float(cross(dr, u))])
+    dV = float(y @ (dbeq - dAx))
+    db = -which * dV  # the objective is -which * b
+    return db / (1.0 + b * b)
+
+
 class _CGFailure(RuntimeError):
     """The warm-started solver returned a non-definitive status (the caller falls back to the dense LP)."""
 
 
 def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, hint=None, out=None,
-                 fix_b=None, solution=None):
+                 fix_b=None, solution=None, dr=None, deriv=None):
     """One end of the force interval by column generation over a dense candidate pool.
 
     Boundary columns are priced over ``boundary_samples(support, r, n_pool)``;
@@ -563,6 +597,10 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
     support points of the solution are appended to it. ``fix_b``: solve the
     feasibility problem for the single force ``e1 + fix_b e2`` instead (phase 1
     only); then ``solution`` (a dict) receives the working columns and values.
+    ``dr``: a direction of motion of ``r``; ``deriv`` (a list) then receives the
+    derivative of the returned ``atan(b)`` along ``dr``, by the envelope theorem
+    (``dV = y . (d beq - dA x)`` with the optimal duals ``y``, the working
+    columns held fixed).
     """
     inf = _hcore.kHighsInf
     d = c - r
@@ -570,6 +608,9 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
     e2 = perp(e1)
     w = boundary_samples(support, r, n_pool)
     nh = 0
+    hint_u = None
+    if isinstance(hint, tuple):
+        hint, hint_u = hint
     if hint is not None and len(hint):
         hw = np.asarray(hint, dtype=float).reshape(-1, 2)
         hw = hw[np.hypot(hw[:, 0] - r[0], hw[:, 1] - r[1]) > 1e-9 * circumradius(support)]
@@ -591,6 +632,8 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
     colmap = [-1] * 11 + list(np.nonzero(chosen)[0])
     if inside:
         u = _friction_dirs(16)
+        if hint_u is not None and len(hint_u):
+            u = np.vstack([np.asarray(hint_u, float).reshape(-1, 2), u])
         cols.append(np.vstack([np.tile(r[:, None], (1, len(u))), u.T, (u @ pr)[None, :]]))
         colmap += [-1] * len(u)
     A0 = np.hstack(cols)
@@ -630,7 +673,7 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
         st, ix, val = _col_block(Anew)
         h.addCols(k, np.zeros(k), np.zeros(k), np.full(k, inf), Anew.size, st, ix, val)
 
-    fric_used = set()
+    fan_done = False
     for phase in (1, 2):
         last_obj = None
         if phase == 2:
@@ -654,13 +697,21 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
             red[chosen] = 0.0
             thr = -1e-8 * max(1.0, float(np.max(np.abs(y))))
             obj = h.getInfo().objective_function_value
-            if last_obj is not None and obj >= last_obj - 1e-13 * max(1.0, abs(obj)) and phase == 2:
-                break  # stalled within the solver's tolerances
+            if last_obj is not None and obj >= last_obj - _CG_STALL * max(1.0, abs(obj)) and phase == 2:
+                # the tail of column generation: stopping early only shrinks the interval (inward),
+                # by about the last improvement (< _CG_STALL relative in b)
+                break
             last_obj = obj
             new = []
             bad = np.nonzero(red < thr)[0]
             if len(bad):
-                k = bad[np.argsort(red[bad])[:8]]
+                # the most negative reduced cost of each of 12 stretches of the pool (spread the new columns)
+                chunk = bad * 12 // pool.shape[1]
+                order = np.lexsort((red[bad], chunk))
+                first = np.ones(len(order), dtype=bool)
+                first[1:] = chunk[order][1:] != chunk[order][:-1]
+                k = bad[order[first]]
+                k = k[np.argsort(red[k])[:12]]
                 chosen[k] = True
                 new.append(pool[:, k])
                 colmap += list(k)
@@ -669,15 +720,16 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
                 ng = float(np.hypot(*g))
                 base = -float(y[:2] @ r)
                 if base - ng < thr and ng > 0:
-                    # best direction of a fine friction polygon (finite: no slow cutting-plane tail)
-                    k = round(math.atan2(g[1], g[0]) / (2 * math.pi) * _N_FRIC_POOL)
-                    th = 2 * math.pi * k / _N_FRIC_POOL
-                    uu = np.array([math.cos(th), math.sin(th)])
-                    if k in fric_used:
-                        uu = g / ng
-                    fric_used.add(k)
-                    new.append(np.array([[r[0]], [r[1]], [uu[0]], [uu[1]], [float(uu @ pr)]]))
-                    colmap.append(-1)
+                    # a fan of directions around the best one: the cutting-plane tail on the
+                    # circle would otherwise take many rounds (error shrinks ~4x per round)
+                    thg = math.atan2(g[1], g[0])
+                    fan = thg + np.array([0.0] + [sg * math.pi / 4 ** k for k in range(3, 9) for sg in (-1, 1)])
+                    if fan_done:
+                        fan = fan[:1]
+                    fan_done = True
+                    uu = np.column_stack([np.cos(fan), np.sin(fan)])
+                    new.append(np.vstack([np.tile(r[:, None], (1, len(uu))), uu.T, (uu @ pr)[None, :]]))
+                    colmap += [-1] * len(uu)
                 elif base < thr:
                     new.append(np.array([[r[0]], [r[1]], [0.0], [0.0], [0.0]]))
                     colmap.append(-1)
@@ -694,10 +746,18 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
                 solution["w"] = w
             return math.atan(float(fix_b))
     x = np.array(h.getSolution().col_value)
+    if dr is not None and deriv is not None:
+        y = np.array(h.getSolution().row_dual)
+        deriv.append(_envelope(c, r, s, np.asarray(dr, float), np.hstack(allcols), np.asarray(colmap), w, x, y,
+                               which))
     if out is not None:
         cm = np.asarray(colmap)
         act = (cm >= 0) & (x > 0)
         out.append(w[cm[act]])
+        fr = (cm < 0) & (x > 0)
+        fr[:11] = False
+        Aall = np.hstack(allcols)
+        out.append(Aall[2:4, fr].T.copy())
     return math.atan(x[0])
 
 

@@ -103,46 +103,58 @@ class LocusExtreme(_LocusExtreme):
 
 
 # ------------------------------------------------------------- ray solver
-def _margin(c, f, phi_f, skey, r, settings, side=None, state=None):
+def _margin(c, f, phi_f, skey, r, settings, side=None, state=None, u=None):
     """Signed angular margin of the force angle inside the force interval at ``r``.
 
     ``side`` -1/+1 measures against one end only (one LP); None uses both
     (two LPs) and also returns the binding end. ``state`` (a dict) carries the
     support points of the last solution of each end, used as column-generation
-    hints for the next, nearby ``r``.
+    hints for the next, nearby ``r``. With ``u`` given, the derivative of the
+    margin along ``u`` is returned too (envelope theorem), else None.
+
+    Returns
+    -------
+    (margin, side, derivative)
     """
     support = _support_from_key(skey)
     m = float(cross(c - r, f))
     if m == 0.0:
-        return -math.pi, side or -1
+        return -math.pi, side or -1, None
     sense = 1 if m > 0 else -1
     sides = (-1, 1) if side is None else (side,)
     d = c - r
     mid = math.atan2(*(sense * perp(d))[::-1])
+    dmid = None if u is None else float(cross(d, -u)) / float(d @ d)
     ends = {}
+    ders = {}
     for which in sides:
+        der = None
         if _HAVE_HIGHS:
             out = []
+            dl = [] if u is not None else None
             hint = None if state is None else state.get((sense, which))
             try:
-                val = _interval_cg(c, support, r, sense, which, settings.n_pool, hint=hint, out=out)
+                val = _interval_cg(c, support, r, sense, which, settings.n_pool, hint=hint, out=out, dr=u, deriv=dl)
             except _CGFailure:
                 val, _ = _interval_lp(c, support, r, sense, settings.doubled().doubled(), which)
             if state is not None and out:
-                state[(sense, which)] = out[0]
+                state[(sense, which)] = (out[0], out[1])
+            if dl:
+                der = dl[0]
         else:  # pragma: no cover - dense LP fallback
             val, _ = _interval_lp(c, support, r, sense, settings, which)
         if val is None:
-            return -math.pi, side or -1
+            return -math.pi, side or -1, None
         ends[which] = val
+        ders[which] = None if (der is None or dmid is None) else which * (dmid + der)
     dphi = (phi_f - mid + math.pi) % (2 * math.pi) - math.pi
     m_lo = dphi - ends[-1] if -1 in ends else math.inf
     m_hi = ends[1] - dphi if 1 in ends else math.inf
     if side == -1:
-        return m_lo, -1
+        return m_lo, -1, ders.get(-1)
     if side == 1:
-        return m_hi, 1
-    return (m_lo, -1) if m_lo <= m_hi else (m_hi, 1)
+        return m_hi, 1, ders.get(1)
+    return (m_lo, -1, ders.get(-1)) if m_lo <= m_hi else (m_hi, 1, ders.get(1))
 
 
 def _ray_limit(c, f, u, t_max) -> float:
@@ -192,6 +204,39 @@ def _illinois(fun, t_in, h_in, t_out, h_out, tol):
     return t_in, t_out
 
 
+def _newton_ray(c, f, phi_f, skey, u, t_hi, settings, tol, guess, h0, state, side, t_in=0.0, t_out=None):
+    """Newton's method on one end's margin along ``t u``, safeguarded by a bracket.
+
+    Returns (t_in, t_out, side, ok): ``t_in`` a proven COR whose margin's
+    linear model puts the LP boundary within ``tol`` beyond it.
+    """
+    h_in = h0
+    t_out = t_hi if t_out is None else t_out
+    t = guess
+    for _ in range(30):
+        if not (t_in < t < t_out):
+            t = 0.5 * (t_in + t_out)
+        m, sd, dm = _margin(c, f, phi_f, skey, t * u, settings, side, state, u)
+        if side is None:
+            side = sd
+        if m >= 0:
+            t_in, h_in = t, m
+            if dm is not None and dm < 0 and m / -dm <= tol:
+                return t_in, min(t_out, t_in + tol), side, True
+        else:
+            t_out = t
+        if t_out - t_in <= tol:
+            return t_in, t_out, side, True
+        if m <= -math.pi or dm is None or dm >= 0:
+            t = 0.5 * (t_in + t_out)
+            continue
+        t_new = t - m / dm
+        if m < 0:
+            t_new -= 0.5 * tol  # aim just inside, where the proof is
+        t = t_new
+    return t_in, t_out, side, False
+
+
 def _solve_ray(c, f, phi_f, skey, u, t_hi, settings, tol, guess=None, h0=None, step=None, state=None,
                side0=None):
     """Boundary radius along ``t u`` in ``(0, t_hi]``; returns (t_in, t_out, clipped).
@@ -200,9 +245,26 @@ def _solve_ray(c, f, phi_f, skey, u, t_hi, settings, tol, guess=None, h0=None, s
     ``[t_in, t_out]``, ``t_out - t_in <= tol``.
     """
     state = {} if state is None else state
+    if _HAVE_HIGHS:
+        if guess is None or not (0 < guess < t_hi):
+            guess = 0.5 * t_hi
+        h0v = h0 if h0 is not None else _margin(c, f, phi_f, skey, np.zeros(2), settings)[0]
+        ti, to, sd, ok = _newton_ray(c, f, phi_f, skey, u, t_hi, settings, tol, guess, h0v, state, side0)
+        if ok:
+            other = _margin(c, f, phi_f, skey, ti * u, settings, -sd, state)[0] if ti > 0 else 1.0
+            if other < 0:  # the other end binds: solve for it inside [0, ti]
+                ti, to, sd, ok = _newton_ray(c, f, phi_f, skey, u, t_hi, settings, tol, 0.5 * ti, h0v, state, -sd,
+                                             0.0, ti)
+                if ok and ti > 0 and _margin(c, f, phi_f, skey, ti * u, settings, -sd, state)[0] < 0:
+                    ok = False
+        if ok:
+            if to >= t_hi and ti >= t_hi * (1 - 1e-12):
+                return t_hi, t_hi, True
+            state["side"] = sd
+            return ti, to, False
 
     def full(t):
-        return _margin(c, f, phi_f, skey, t * u, settings, None, state)
+        return _margin(c, f, phi_f, skey, t * u, settings, None, state)[:2]
 
     if guess is None or not (0 < guess < t_hi):
         guess = 0.5 * t_hi
