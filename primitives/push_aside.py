@@ -61,8 +61,8 @@ Integration and error
 ---------------------
 The rates are tabulated on a graded grid of ``β`` (fine near 0 and near
 ``π/2``) for a unit disk, once per friction interval (``functools.lru_cache``
-on the exact floats), and integrated exactly as monotone cubic (PCHIP)
-interpolants. The stated error of each integral is the difference between the
+on the exact floats), and integrated exactly as cubic-spline interpolants
+in the variable ``w = ln tan(β/2)``. The stated error of each integral is the difference between the
 full-grid and the half-grid integrals (an over-estimate of the full-grid
 error) plus the sketch tolerance times the interval length, and every
 guaranteed number is padded by it in the safe direction. Everything scales
@@ -105,7 +105,7 @@ __all__ = [
     "PushAside",
 ]
 
-BETA_MIN = 1e-3
+BETA_MIN = 0.01
 """Smallest collision parameter (radians) for which bounds are computed."""
 
 _U_MIN = 1e-7          # last tabulated node is π/2 - _U_MIN
@@ -190,6 +190,7 @@ class RatesAt:
     stick_tipline_low: float
 
 
+@lru_cache(maxsize=2048)
 def _disk_sketch(beta: float, mu_lo: float, mu_hi: float):
     from .cor_sketch import cor_sketch  # written alongside; imported lazily
 
@@ -198,8 +199,9 @@ def _disk_sketch(beta: float, mu_lo: float, mu_hi: float):
 
 
 @lru_cache(maxsize=65536)
-def sketch_rates(beta: float, mu_lo: float, mu_hi: float) -> RatesAt:
-    """Extreme rates of eqs. 19 and 29-30 (re-derived) over the COR sketch at ``β`` (unit disk).
+def sketch_rates(beta: float, mu_lo: float, mu_hi: float, whole: bool = False,
+                 spin_min: bool = True) -> RatesAt:
+    """Extreme rates of eq. 19 and of the rotation (re-derived) over the COR sketch at ``β`` (unit disk).
 
     Parameters
     ----------
@@ -207,6 +209,22 @@ def sketch_rates(beta: float, mu_lo: float, mu_hi: float) -> RatesAt:
         Collision parameter in ``(0, π/2)``.
     mu_lo, mu_hi : float
         Pusher-disk friction interval.
+    whole : bool
+        If True, take every extreme over the whole sketch with
+        ``CORSketch.extreme`` / ``extreme_linear`` (slow: a few hundred ms).
+        If False (production), take the advance extremes at the exact ends of
+        the sticking locus (``CORSketch.stick``, 1e-9) -- the paper's claim
+        (section 5.1) that the extremes of θ occur there, which the tests
+        verify against ``whole=True`` over a grid of β and μ -- and the rotation
+        extremes from the structure of the sketch: sticking CORs turn the disk
+        at rate exactly 1 and down-slipping ones slower, so the maximum is 1
+        whenever sticking is possible and up-slipping impossible (checked with
+        ``CORSketch.modes``; otherwise the whole-sketch extreme is used); the
+        minimum is 0 when ``mu_lo == 0`` (frictionless translation) and the
+        whole-sketch extreme (leftmost COR) otherwise.
+    spin_min : bool
+        If False, skip the (slow, for ``mu_lo > 0``) minimum rotation rate and
+        report NaN for it.
 
     Returns
     -------
@@ -214,9 +232,8 @@ def sketch_rates(beta: float, mu_lo: float, mu_hi: float) -> RatesAt:
 
     Notes
     -----
-    Uses ``CORSketch.extreme`` for the linear-fractional ``dx/dβ`` and
-    ``CORSketch.extreme_linear`` for ``x_r``. When ``mu_lo == 0`` the
-    frictionless translation (``dx/dβ = 1/sin β``, no rotation) is merged in.
+    When ``mu_lo == 0`` the frictionless translation (``dx/dβ = 1/sin β``, no
+    rotation) is merged in.
     """
     sb, cb = math.sin(beta), math.cos(beta)
     tip = 2.0 / sb
@@ -225,39 +242,63 @@ def sketch_rates(beta: float, mu_lo: float, mu_hi: float) -> RatesAt:
         v = 1.0 / sb
         return RatesAt(beta, "translation", v, v, v, v, tip, 0.0, 0.0, -math.inf, math.inf, y_tip)
     sk = _disk_sketch(beta, mu_lo, mu_hi)
-
-    def fn(p):
-        return advance_rate(p, beta)
-
-    amax = float(sk.extreme(fn, maximize=True).value)
-    amin = float(sk.extreme(fn, maximize=False).value)
     st = sk.stick
     if st is None:
         ylo, yhi = math.nan, math.nan
+        s_lo = s_hi = math.nan
     else:
         ylo, yhi = float(st[0]), float(st[1])
-    xmin = float(sk.extreme_linear((1.0, 0.0), maximize=False).value)
-    xmax = float(sk.extreme_linear((1.0, 0.0), maximize=True).value)
-    spin_min = cb / -xmin if xmin < 0 else (0.0 if xmin == -math.inf else math.inf)
-    if xmin == -math.inf:
-        spin_min = 0.0
-    spin_max = cb / -xmax if xmax < 0 else math.inf
+        s_lo, s_hi = sb - ylo, sb - yhi
+    if whole:
+        def fn(p):
+            return advance_rate(p, beta)
+
+        amax = float(sk.extreme(fn, maximize=True).value)
+        amin = float(sk.extreme(fn, maximize=False).value)
+
+        def spin(p):
+            x = p[:, 0]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                return np.where(x < 0, cb / np.abs(x), 0.0)
+
+        spin_max = float(sk.extreme(spin, maximize=True).value)
+        spin_min_v = float(sk.extreme(spin, maximize=False).value)
+    else:
+        if st is None:
+            raise RuntimeError(f"empty sticking locus at beta={beta}: the push-aside sketch must be of kind G, H or I")
+        amax, amin = s_lo, s_hi
+        modes = sk.modes
+        if modes.get("slip_up") == "impossible":
+            spin_max = 1.0
+        else:  # pragma: no cover - not expected for a point pushing a disk
+            def spin(p):
+                x = p[:, 0]
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    return np.where(x < 0, cb / np.abs(x), 0.0)
+
+            spin_max = float(sk.extreme(spin, maximize=True).value)
+        if mu_lo == 0.0:
+            spin_min_v = 0.0
+        elif not spin_min:
+            spin_min_v = math.nan
+        else:
+            xmin = float(sk.extreme_linear((1.0, 0.0), maximize=False).value)
+            spin_min_v = cb / -xmin if xmin < 0 else 0.0
     if mu_lo == 0.0:  # the frictionless translation is a possible motion too
         v = 1.0 / sb
         amax, amin = max(amax, v), min(amin, v)
-        spin_min = 0.0
+        spin_min_v = 0.0
     tl = getattr(sk, "stick_tipline_low", y_tip)
     try:
         tl = float(tl)
     except (TypeError, ValueError):
         tl = y_tip
-    return RatesAt(beta, str(sk.kind), amax, amin, sb - ylo, sb - yhi, tip, spin_max, spin_min,
-                   ylo, yhi, tl)
+    return RatesAt(beta, str(sk.kind), amax, amin, s_lo, s_hi, tip, spin_max, spin_min_v, ylo, yhi, tl)
 
 
 # ----------------------------------------------------------------------------- tabulation
 def _nodes() -> np.ndarray:
-    lo = np.geomspace(BETA_MIN, 0.12, 36)
+    lo = np.geomspace(BETA_MIN, 0.12, 30)
     mid = np.linspace(0.12, _HALF_PI - 0.12, 48)
     hi = _HALF_PI - np.geomspace(0.12, _U_MIN, 44)
     b = np.unique(np.concatenate([lo, mid, hi]))
@@ -272,79 +313,105 @@ _FIELDS = ("advance_max", "advance_min", "advance_stick_low", "advance_stick_hig
            "spin_max", "spin_min")
 
 
-@dataclass(frozen=True, eq=False)
 class RateTable:
-    """Tabulated rates over ``β`` for one friction interval (unit disk).
+    """Tabulated rates over ``β`` for one friction interval (unit disk), filled lazily per rate.
 
     ``integral(name, beta0)`` returns ``(value, error)`` of ``∫_{β0}^{π/2}``
     of the named rate, vectorised over ``beta0``; see the module docstring for
-    the error statement.
+    the error statement. ``values[name]`` holds the tabulated rate at ``beta``.
     """
 
-    mu: Tuple[float, float]
-    beta: np.ndarray
-    values: Mapping[str, np.ndarray]
-    kinds: Tuple[str, ...]
-    source: str
-    _anti: Mapping[str, tuple] = field(repr=False, default_factory=dict)
+    def __init__(self, mu_lo: float, mu_hi: float, source: str):
+        if source not in ("sketch", "tipline"):
+            raise InputError("source", f"unknown rate source {source!r}")
+        self.mu = (mu_lo, mu_hi)
+        self.source = source
+        self.beta = _nodes()
+        self._vals: Dict[str, np.ndarray] = {}
+        self._anti: Dict[str, tuple] = {}
+        self._kinds = None
+
+    def _rates(self, spin_min: bool):
+        lo, hi = self.mu
+        return [sketch_rates(float(x), lo, hi, False, spin_min) for x in self.beta]
+
+    @property
+    def kinds(self) -> Tuple[str, ...]:
+        if self._kinds is None:
+            self._kinds = tuple(("tipline" if self.source == "tipline" else r.kind) for r in
+                                (self._rates(False) if self.source == "sketch" else [None] * len(self.beta)))
+        return self._kinds
+
+    @property
+    def values(self) -> "RateTable":
+        return self
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name not in _FIELDS:
+            raise KeyError(name)
+        if name not in self._vals:
+            b = self.beta
+            if self.source == "tipline":  # paper's approximation only, for testing the integration machinery
+                v = np.ones_like(b) if name.startswith("spin") else _eq22_corrected(b)
+            else:
+                rates = self._rates(name == "spin_min")
+                v = np.array([getattr(r, name) for r in rates], dtype=float)
+            self._vals[name] = v
+        return self._vals[name]
 
     def rate(self, name: str, beta):
         from scipy.interpolate import PchipInterpolator
 
-        return PchipInterpolator(self.beta, self.values[name])(np.asarray(beta, dtype=float))
+        return PchipInterpolator(self.beta, self[name])(np.asarray(beta, dtype=float))
+
+    def _antiderivative(self, name: str):
+        if name in self._anti:
+            return self._anti[name]
+        from scipy.interpolate import CubicSpline
+
+        # Integrate in w = ln tan(β/2) (dβ = sin β dw): the integrands g = rate · sin β
+        # stay bounded as β → 0 where the rates grow like 1/β. The end point π/2
+        # (w = 0) is appended by linear extrapolation of the last two nodes; the
+        # extrapolated piece has width _U_MIN, its possible error is padded.
+        b = self.beta
+        bb = np.append(b, _HALF_PI)
+        ww = np.log(np.tan(0.5 * bb))
+        ww[-1] = 0.0
+        v = self[name]
+        # a non-finite rate at a node makes every integral starting at or below it unbounded
+        bad = np.flatnonzero(~np.isfinite(v))
+        j0 = int(bad[-1]) + 1 if len(bad) else 0
+        if j0 >= len(b) - 2:
+            raise RuntimeError(f"rate {name} is not finite near beta = pi/2")
+        if (len(bb) - j0) % 2 == 0:   # keep an odd count so the half grid shares both ends
+            j0 += 1
+        vv = v[j0:]
+        bj = b[j0:]
+        slope = (vv[-1] - vv[-2]) / (bj[-1] - bj[-2])
+        vend = vv[-1] + slope * (_HALF_PI - bj[-1])
+        ga = np.append(vv, vend) * np.sin(bb[j0:])
+        full = CubicSpline(ww[j0:], ga).antiderivative()
+        half = CubicSpline(ww[j0::2], ga[::2]).antiderivative()
+        top_pad = 2.0 * _U_MIN * (abs(vv[-1]) + abs(slope) * _U_MIN)
+        self._anti[name] = (full, half, top_pad, float(b[j0]))
+        return self._anti[name]
 
     def integral(self, name: str, beta0):
-        full, half, top_pad = self._anti[name]
+        full, half, top_pad, b_first = self._antiderivative(name)
         b0 = np.asarray(beta0, dtype=float)
-        bc = np.clip(b0, self.beta[0], _HALF_PI)
+        bc = np.clip(b0, b_first, _HALF_PI)
         w0 = np.log(np.tan(0.5 * bc))
         v = full(0.0) - full(w0)
         vh = half(0.0) - half(w0)
         err = np.abs(v - vh) + _SKETCH_TOL * (_HALF_PI - bc) + top_pad + 1e-15 * np.abs(v)
-        v = np.where(b0 < self.beta[0], np.inf, v)
+        v = np.where(b0 < b_first, np.inf, v)
         return v, err
-
-
-def _build(mu_lo: float, mu_hi: float, source: str) -> RateTable:
-    from scipy.interpolate import PchipInterpolator
-
-    b = _nodes()
-    if source == "sketch":
-        rates = [sketch_rates(float(x), mu_lo, mu_hi) for x in b]
-        vals = {f: np.array([getattr(r, f) for r in rates], dtype=float) for f in _FIELDS}
-        kinds = tuple(r.kind for r in rates)
-    elif source == "tipline":  # paper's approximation only, for testing the integration machinery
-        t = _eq22_corrected(b)
-        vals = {f: t.copy() for f in _FIELDS}
-        vals["spin_max"] = np.ones_like(b)
-        vals["spin_min"] = np.ones_like(b)
-        kinds = tuple("tipline" for _ in b)
-    else:
-        raise InputError("source", f"unknown rate source {source!r}")
-    anti = {}
-    # Integrate in w = ln tan(β/2) (dβ = sin β dw): the integrands g = rate · sin β
-    # stay bounded as β → 0 where the rates grow like 1/β. The end point π/2
-    # (w = 0) is appended by linear extrapolation of the last two nodes; the
-    # extrapolated piece has width _U_MIN, its possible error is padded.
-    bb = np.append(b, _HALF_PI)
-    ww = np.log(np.tan(0.5 * bb))
-    ww[-1] = 0.0
-    for f, v in vals.items():
-        vv = np.where(np.isfinite(v), v, 1e300)
-        slope = (vv[-1] - vv[-2]) / (b[-1] - b[-2])
-        vend = vv[-1] + slope * (_HALF_PI - b[-1])
-        ga = np.append(vv, vend) * np.sin(bb)
-        full = PchipInterpolator(ww, ga).antiderivative()
-        half = PchipInterpolator(ww[::2], ga[::2]).antiderivative()
-        top_pad = 2.0 * _U_MIN * (abs(vv[-1]) + abs(slope) * _U_MIN)
-        anti[f] = (full, half, top_pad)
-    return RateTable((mu_lo, mu_hi), b, vals, kinds, source, anti)
 
 
 @lru_cache(maxsize=64)
 def rate_table(mu_lo: float, mu_hi: float, source: str = "sketch") -> RateTable:
     """The (cached) :class:`RateTable` for the friction interval ``[mu_lo, mu_hi]``."""
-    return _build(float(mu_lo), float(mu_hi), source)
+    return RateTable(float(mu_lo), float(mu_hi), source)
 
 
 # ----------------------------------------------------------------------------- bounds
@@ -392,12 +459,13 @@ def _check_beta(beta, field="beta") -> float:
     return b
 
 
-def encounter_range(beta0, mu, radius: float = 1.0):
+def encounter_range(beta0, mu, radius: float = 1.0, rotation: bool = False):
     """Vectorised guaranteed encounter bounds for collision parameters ``beta0``.
 
-    Returns ``(x_min, x_max, rot_min, rot_max)`` arrays: guaranteed lower/upper
-    bounds on the pusher advance during contact and on the rotation (radians),
-    padded by their stated errors. ``x_max`` is ``inf`` below :data:`BETA_MIN`.
+    Returns ``(x_min, x_max)`` arrays -- guaranteed lower/upper bounds on the
+    pusher advance during contact, padded by their stated errors (``x_max`` is
+    ``inf`` below the first tabulated ``β``) -- and, with ``rotation=True``,
+    also ``(rot_min, rot_max)`` (radians).
     """
     lo, hi = check_mu(mu)
     a = check_positive(radius, "radius")
@@ -405,13 +473,15 @@ def encounter_range(beta0, mu, radius: float = 1.0):
     b0 = np.asarray(beta0, dtype=float)
     xM, eM = t.integral("advance_max", b0)
     xm, em = t.integral("advance_min", b0)
-    rM, erM = t.integral("spin_max", b0)
-    rm, erm = t.integral("spin_min", b0)
     x_max = a * (xM + eM)
     x_min = np.maximum(a * (xm - em), 0.0)
-    x_min = np.where(b0 < t.beta[0], 0.0, x_min)
-    rot_max = np.where(b0 < t.beta[0], _HALF_PI - b0, rM + erM)
-    rot_min = np.where(b0 < t.beta[0], 0.0, np.maximum(rm - erm, 0.0))
+    x_min = np.where(np.isfinite(xm), x_min, 0.0)
+    if not rotation:
+        return x_min, x_max
+    rM, erM = t.integral("spin_max", b0)
+    rm, erm = t.integral("spin_min", b0)
+    rot_max = np.where(np.isfinite(rM), rM + erM, np.inf)
+    rot_min = np.where(np.isfinite(rm), np.maximum(rm - erm, 0.0), 0.0)
     if hi == 0.0:
         rot_max = np.zeros_like(rot_max)
     return x_min, x_max, rot_min, rot_max
@@ -471,6 +541,15 @@ def _bounds_cached(b: float, lo: float, hi: float, a: float) -> PushAsideBound:
     e23 = float(eq23(b, 1.0))
     enc_max, enc_min = a * (xM + eM), max(a * (xm - em), 0.0)
     rot_max, rot_min = rM + erM, max(rm - erm, 0.0)
+    if not math.isfinite(enc_min):
+        enc_min = 0.0
+    # every tabulated max rotation rate is exactly 1 (sticking possible, no up-slip): the exact
+    # maximum rotation is then pi/2 - beta (eq. 25 read in radians), with no quadrature error
+    eq25_ok = bool(np.all(t.values["spin_max"][t.beta >= b - 1e-15] <= 1.0)) and hi > 0.0
+    if eq25_ok:
+        rot_max, erM = min(rot_max, _HALF_PI - b), 0.0
+    if not math.isfinite(rot_min):
+        rot_min = 0.0
     if hi == 0.0:  # frictionless: pure translation, no rotation at all (Mason)
         rot_max = rot_min = erM = erm = 0.0
     arc = a * (_HALF_PI - b)
@@ -487,7 +566,7 @@ def _bounds_cached(b: float, lo: float, hi: float, a: float) -> PushAsideBound:
                               "integral of max |dxi/dbeta| = cos(beta)/|x_r| over the sketch (radians)"),
         "rotation_min": Bound(rot_min, Guarantee.EXACT_NUMERIC, True, erm, ErrorDirection.CONSERVATIVE,
                               "eq. 30 with the true rotation rate cos(beta)/|x_r| minimised over the sketch"),
-        "rotation_eq25": Bound(_HALF_PI - b, Guarantee.PAPER_BOUND, bool(rot_max <= _HALF_PI - b + 1e-9),
+        "rotation_eq25": Bound(_HALF_PI - b, Guarantee.PAPER_BOUND, eq25_ok or hi == 0.0,
                                0.0, ErrorDirection.EXACT,
                                f"eq. 25 read in radians: pi/2 - beta; eq. 25 itself is the arc {arc:.6g}"),
     }
@@ -652,8 +731,8 @@ class PushAside:
         if not met_any:
             return Outcome.fail(Status.INFEASIBLE, "the pusher path does not meet the belief region")
         idx = np.array([m[0] for m in met])
-        xmin_far, _, _, _ = encounter_range(np.maximum(beta_far[idx], 1e-300), mu, a)
-        _, xmax_near, _, _ = encounter_range(np.maximum(beta_near[idx], 1e-300), mu, a)
+        xmin_far, _ = encounter_range(np.maximum(beta_far[idx], 1e-300), mu, a)
+        _, xmax_near = encounter_range(np.maximum(beta_near[idx], 1e-300), mu, a)
         xmax_near = np.where(beta_near[idx] <= 0.0, np.inf, xmax_near)
         enc_max_used, enc_min_used = 0.0, math.inf
         for j, (i, s_lo, s_hi, root_near, root_far) in enumerate(met):
