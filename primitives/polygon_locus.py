@@ -551,8 +551,9 @@ class PolygonLocus(_Base):
         f = np.array(f)
         a = self.scale
         u = np.array([math.cos(theta), math.sin(theta)])
+        st = self.__dict__.setdefault("_ray_state", {})
         t_in, _, _ = _solve_ray(c, f, math.atan2(f[1], f[0]), skey, u, _ray_limit(c, f, u, _t_max(c, f, a)),
-                                self.settings, self.tol * a, guess, None, 1e-3 * a)
+                                self.settings, self.tol * a, guess, None, 1e-3 * a, st, st.get("side"))
         return t_in
 
     def _refine_max(self, score, iters: int = 12) -> Tuple[float, np.ndarray]:
