@@ -214,34 +214,41 @@ def _disk_samples(a: float, r: np.ndarray, n: int) -> np.ndarray:
     return np.vstack(pts)
 
 
+@lru_cache(maxsize=256)
+def _arc_samples(key: tuple, n: int) -> np.ndarray:
+    """Vertices plus about ``n`` points uniform in arc length (independent of r: cached)."""
+    A = np.asarray(key, dtype=float)
+    E = np.roll(A, -1, axis=0) - A
+    L = np.hypot(E[:, 0], E[:, 1])
+    k = np.maximum(0, np.ceil(n * L / L.sum()).astype(int) - 1)
+    e = np.repeat(np.arange(len(A)), k)
+    j = np.concatenate([np.arange(1, m + 1) / (m + 1) for m in k]) if k.sum() else np.zeros(0)
+    out = np.vstack([A, A[e] + j[:, None] * E[e]])
+    out.setflags(write=False)
+    return out
+
+
 def _polygon_samples(coords: np.ndarray, r: np.ndarray, n: int) -> np.ndarray:
     A = coords
-    B = np.roll(coords, -1, axis=0)
-    E = B - A
-    L = np.hypot(E[:, 0], E[:, 1])
-    per = L.sum()
-    out = [A]
-    # uniform in arc length
-    k = np.maximum(0, np.ceil(n * L / per).astype(int) - 1)
-    for i in np.nonzero(k)[0]:
-        t = np.arange(1, k[i] + 1) / (k[i] + 1)
-        out.append(A[i] + t[:, None] * E[i])
-    # uniform in the angle seen from r
+    E = np.roll(coords, -1, axis=0) - A
+    base = _arc_samples(tuple(map(tuple, A.tolist())), n)
+    # uniform in the angle seen from r (vectorised over all edges)
     da = A - r
-    db = B - r
+    db = da + E
     dth = np.arctan2(cross(da, db), np.einsum("ij,ij->i", da, db))
     th0 = np.arctan2(da[:, 1], da[:, 0])
     k = np.maximum(0, np.ceil(n * np.abs(dth) / (2 * math.pi)).astype(int) - 1)
-    for i in np.nonzero(k)[0]:
-        th = th0[i] + dth[i] * (np.arange(1, k[i] + 1) / (k[i] + 1))
-        u = np.column_stack([np.cos(th), np.sin(th)])
-        # r + t u = A + s E; crossing with u gives s = ((r - A) x u) / (E x u)
-        den = cross(np.broadcast_to(E[i], u.shape), u)
-        ok = np.abs(den) > 1e-300
-        s = cross(np.broadcast_to(r - A[i], u[ok].shape), u[ok]) / den[ok]
-        s = np.clip(s, 0.0, 1.0)
-        out.append(A[i] + s[:, None] * E[i])
-    return np.vstack(out)
+    if not k.sum():
+        return np.array(base)
+    e = np.repeat(np.arange(len(A)), k)
+    frac = np.concatenate([np.arange(1, m + 1) / (m + 1) for m in k if m > 0])
+    th = th0[e] + dth[e] * frac
+    u = np.column_stack([np.cos(th), np.sin(th)])
+    # r + t u = A + s E; crossing with u gives s = ((r - A) x u) / (E x u)
+    den = cross(E[e], u)
+    ok = np.abs(den) > 1e-300
+    sv = np.clip(cross(r - A[e[ok]], u[ok]) / den[ok], 0.0, 1.0)
+    return np.vstack([base, A[e[ok]] + sv[:, None] * E[e[ok]]])
 
 
 def boundary_samples(support, r, n: int) -> np.ndarray:
@@ -577,6 +584,33 @@ def _envelope(c, r, s, dr, A, colmap, w, x, y, which):
     return db / (1.0 + b * b)
 
 
+def _boundary_fan(support, pts) -> np.ndarray:
+    """Points of ``dS`` near each of ``pts`` (on ``dS``) at geometric offsets along the boundary."""
+    pts = np.asarray(pts, dtype=float).reshape(-1, 2)
+    if not len(pts):
+        return pts
+    offs = np.array([sg * 0.5 ** k for k in range(5, 14) for sg in (-1, 1)])  # fractions of the perimeter
+    if isinstance(support, Disk):
+        a = support.radius
+        ang = np.arctan2(pts[:, 1], pts[:, 0])[:, None] + 2 * math.pi * offs[None, :]
+        return a * np.column_stack([np.cos(ang).ravel(), np.sin(ang).ravel()])
+    V = np.asarray(support.exterior.coords, dtype=float)
+    E = np.diff(V, axis=0)
+    L = np.hypot(E[:, 0], E[:, 1])
+    cum = np.concatenate([[0.0], np.cumsum(L)])
+    per = cum[-1]
+    # arc-length coordinate of each point: projection on its nearest edge
+    rel = pts[:, None, :] - V[None, :-1, :]
+    tt = np.clip(np.einsum("pei,ei->pe", rel, E) / (L * L)[None, :], 0.0, 1.0)
+    proj = V[None, :-1, :] + tt[..., None] * E[None, :, :]
+    dist = np.hypot(*(proj - pts[:, None, :]).transpose(2, 0, 1))
+    e = np.argmin(dist, axis=1)
+    s0 = cum[e] + tt[np.arange(len(pts)), e] * L[e]
+    sq = np.mod(s0[:, None] + per * offs[None, :], per).ravel()
+    k = np.clip(np.searchsorted(cum, sq, side="right") - 1, 0, len(L) - 1)
+    return V[k] + ((sq - cum[k]) / L[k])[:, None] * E[k]
+
+
 class _CGFailure(RuntimeError):
     """The warm-started solver returned a non-definitive status (the caller falls back to the dense LP)."""
 
@@ -613,6 +647,7 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
         hint, hint_u = hint
     if hint is not None and len(hint):
         hw = np.asarray(hint, dtype=float).reshape(-1, 2)
+        hw = np.vstack([hw, _boundary_fan(support, hw)])
         hw = hw[np.hypot(hw[:, 0] - r[0], hw[:, 1] - r[1]) > 1e-9 * circumradius(support)]
         nh = len(hw)
         w = np.vstack([hw, w])
@@ -623,6 +658,7 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
     beq = np.array([0.0, 0.0, e1[0], e1[1], float(cross(c, e1))])
     colb = -np.array([0.0, 0.0, e2[0], e2[1], float(cross(c, e2))])
     pr = perp(r)
+    fan_done = False
     # initial working set: b, 10 artificials, a coarse subset of the pool, some friction columns
     step = max(1, pool.shape[1] // (12 if nh else 24))
     chosen = np.zeros(pool.shape[1], dtype=bool)
@@ -633,7 +669,12 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
     if inside:
         u = _friction_dirs(16)
         if hint_u is not None and len(hint_u):
-            u = np.vstack([np.asarray(hint_u, float).reshape(-1, 2), u])
+            hu = np.asarray(hint_u, float).reshape(-1, 2)
+            hu = hu[np.hypot(hu[:, 0], hu[:, 1]) > 0.5]
+            th = np.arctan2(hu[:, 1], hu[:, 0])[:, None] + np.array(
+                [0.0] + [sg * math.pi / 4 ** k for k in range(3, 9) for sg in (-1, 1)])[None, :]
+            u = np.vstack([np.column_stack([np.cos(th).ravel(), np.sin(th).ravel()]), u])
+            fan_done = True
         cols.append(np.vstack([np.tile(r[:, None], (1, len(u))), u.T, (u @ pr)[None, :]]))
         colmap += [-1] * len(u)
     A0 = np.hstack(cols)
@@ -673,7 +714,6 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
         st, ix, val = _col_block(Anew)
         h.addCols(k, np.zeros(k), np.zeros(k), np.full(k, inf), Anew.size, st, ix, val)
 
-    fan_done = False
     for phase in (1, 2):
         last_obj = None
         if phase == 2:

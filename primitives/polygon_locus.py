@@ -341,7 +341,7 @@ def _boundary_cached(c, f, skey, n, settings, tol) -> LocusBoundary:
     theta0 = math.atan2(nrm[1], nrm[0])
     state = {}
 
-    def sweep(angles):
+    def sweep(angles, tol=tol):
         radii = np.empty(len(angles))
         clipped = np.zeros(len(angles), dtype=bool)
         prev = []
@@ -366,7 +366,7 @@ def _boundary_cached(c, f, skey, n, settings, tol) -> LocusBoundary:
     # coarse pass at uniform angles, then rays at equal arc length along the coarse ring
     m = max(16, n // 4)
     ang_c = theta0 + np.arange(m) * (2 * math.pi / m)
-    rad_c, _ = sweep(ang_c)
+    rad_c, _ = sweep(ang_c, 10 * tol)  # only places the final rays
     pc = rad_c[:, None] * np.column_stack([np.cos(ang_c), np.sin(ang_c)])
     seg = np.hypot(*(np.roll(pc, -1, axis=0) - pc).T)
     # blend arc length with angle so that no angular gap gets too wide
