@@ -274,3 +274,37 @@ def test_input_errors():
     with pytest.raises(InputError) as e:
         fence_push_map(v, 1.0, 0.1, cm=(5, 5))
     assert e.value.field == "cm"
+
+
+def _have_sketch():
+    try:
+        import primitives.cor_sketch  # noqa: F401
+        return True
+    except ImportError:
+        return False
+
+
+@pytest.mark.skipif(not _have_sketch(), reason="COR sketch module not available")
+def test_voting_sense_agrees_with_cor_sketch():
+    # The map's rotation sense comes from the voting theorem; the COR sketch derives it from the
+    # consistent CORs. They must agree for random contacts, fences and friction intervals.
+    from primitives.cor_sketch import cor_sketch
+    from primitives.geometry import Disk
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        alpha = rng.uniform(0.3, math.pi - 0.3)
+        lo = rng.uniform(0, 0.4)
+        hi = lo + rng.uniform(0, 0.6)
+        c = rng.normal(size=2) * 0.6
+        n = fence_normal(alpha)
+        if -(c @ n) <= 0:
+            c = c - 2 * (c @ n) * n
+        a = max(1.0, 1.01 * float(np.linalg.norm(c)))
+        m = -c
+        psi = math.atan2(n[0] * m[1] - n[1] * m[0], n @ m)
+        v = int(voting_sense(psi, alpha, (lo, hi)))
+        s = cor_sketch(c, alpha, (lo, hi), Disk(a)).rotation_sense
+        assert s in {1: ("ccw",), -1: ("cw",), 0: ("either", "none")}[v], (alpha, lo, hi, c)
+    # exactly through the CM at α = 90°: translation only
+    s = cor_sketch(np.array([-1.0, 0.0]), math.pi / 2, 0.3, Disk(1.0)).rotation_sense
+    assert int(voting_sense(0.0, math.pi / 2, 0.3)) == 0 and s in ("either", "none")
