@@ -451,11 +451,19 @@ def _membership_cg(c, f, support, r, s, n_pool=None):
     e2 = perp(e1)
     n_pool = 4 * DEFAULT_N_POOL if n_pool is None else n_pool
     bf = float(f @ e2) / float(f @ e1)  # f is parallel to e1 + bf e2 (f @ e1 > 0 by the sense)
-    sol = {}
-    try:
-        val = _interval_cg(c, support, r, s, 1, n_pool, fix_b=bf, solution=sol)
-    except _CGFailure:
-        return None, None
+    hint = None
+    for _ in range(4):  # refine around the best support found so far (boundary and friction fans)
+        sol = {}
+        out = []
+        try:
+            val = _interval_cg(c, support, r, s, 1, n_pool, fix_b=bf, solution=sol, hint=hint, out=out)
+        except _CGFailure:
+            return None, None
+        if val is not None and sol:
+            break
+        if len(out) < 2:
+            return None, None
+        hint = (out[0], out[1])
     if val is None or not sol:
         return None, None
     A = sol["A"][:, 11:]
@@ -777,6 +785,14 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
                 break
             add(np.hstack(new))
         if phase == 1 and h.getInfo().objective_function_value > 1e-10 * scale:
+            if out is not None:  # the closest the working set came: hints for a refined retry
+                x = np.array(h.getSolution().col_value)
+                cm = np.asarray(colmap)
+                act = (cm >= 0) & (x > 0)
+                out.append(w[cm[act]])
+                fr = (cm < 0) & (x > 0)
+                fr[:11] = False
+                out.append(np.hstack(allcols)[2:4, fr].T.copy())
             return None
         if fix_b is not None:
             if solution is not None:

@@ -66,6 +66,11 @@ __all__ = ["PolygonLocus", "LocusBoundary", "LocusExtreme"]
 
 DEFAULT_TOL = 1e-5
 """Root-finding tolerance, relative to the support's circumradius."""
+MARGIN_EPS = 2e-6
+"""Vertices are placed where the force angle is at least this far (radians) inside the
+interval of compatible forces, so that each one can be certified independently (from a
+coarser column pool, :func:`primitives.cor_lp.support_for_lp`); the cost is an inward
+shift of about ``MARGIN_EPS / |d margin / dr|``, a few 1e-6 of the part size."""
 
 
 @dataclass(frozen=True)
@@ -148,8 +153,8 @@ def _margin(c, f, phi_f, skey, r, settings, side=None, state=None, u=None):
         ends[which] = val
         ders[which] = None if (der is None or dmid is None) else which * (dmid + der)
     dphi = (phi_f - mid + math.pi) % (2 * math.pi) - math.pi
-    m_lo = dphi - ends[-1] if -1 in ends else math.inf
-    m_hi = ends[1] - dphi if 1 in ends else math.inf
+    m_lo = dphi - ends[-1] - MARGIN_EPS if -1 in ends else math.inf
+    m_hi = ends[1] - dphi - MARGIN_EPS if 1 in ends else math.inf
     if side == -1:
         return m_lo, -1, ders.get(-1)
     if side == 1:
