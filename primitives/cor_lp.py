@@ -41,6 +41,21 @@ concentrated where the columns vary fastest, near the point of ``dS`` closest
 to ``r`` (uniform in the angle seen from ``r``), and a sample never sits
 *at* ``r`` (singular).
 
+Two solvers
+-----------
+* **dense** (:func:`lp_contains`, ``method="dense"``): one ``linprog``/HiGHS
+  LP over ``n_boundary`` samples per family and an inscribed
+  ``n_friction``-gon. Simple and independent: the test oracle.
+* **column generation** (:func:`force_interval_lp` by default, the polygon
+  locus, and certificates the dense LP cannot find): the LP sees only a few
+  columns; boundary columns are priced over a pool of ``n_pool`` samples per
+  family, the COR-mass friction column is priced exactly over the unit circle
+  (its reduced cost is linear in the direction), and HiGHS re-solves warm
+  after each round. Stopping early (``_CG_STALL``) only shrinks the feasible
+  set, so the error stays inward. Uses scipy's bundled HiGHS bindings
+  (``scipy.optimize._highspy``); without them everything falls back to the
+  dense LP.
+
 References
 ----------
 M. A. Peshkin and A. C. Sanderson, "The Motion of a Pushed, Sliding Object,

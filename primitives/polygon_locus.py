@@ -16,26 +16,38 @@ Along each ray ``r(t) = t u`` the signed angular margin
     h(t) = distance of the force angle inside the interval of force
            directions for which r(t) is a COR          (cor_lp.force_interval_lp)
 
-is continuous, positive inside and negative outside; an Illinois
-(regula-falsi) iteration brackets its root to ``tol``. The reported vertex is
-the **inner** end of the final bracket, where the LP found a support
-distribution: every raw boundary vertex is a proven COR (error inward only).
+is continuous, positive inside and negative outside. Each end of the interval
+is one LP, solved by column generation over a dense pool of boundary samples
+with the COR-mass friction priced exactly, warm-started from the support of
+the previous solve; its derivative along the ray comes free from the LP duals
+(envelope theorem), so the root is found by a safeguarded **Newton** iteration
+(about five LP solves per ray; the Illinois/bisection iteration is the
+fallback). Rays are placed at equal arc length along a coarse first pass, so
+the tip region is resolved. Every reported vertex is a point where the LP
+found a support distribution with the force at least ``MARGIN_EPS`` inside
+the compatible interval: a proven COR (error inward only), certifiable on
+its own by :meth:`PolygonLocus.support_for`.
 
 Error statement
 ---------------
-* Root finding: the true LP boundary lies within ``tol`` outside each vertex.
-* Discretisation: the LP errs inward by ``O(N^-2)``. :attr:`PolygonLocus.error`
-  estimates it by recomputing every 8th ray with twice the samples; with
-  ``delta`` the largest change, the remaining error of the ``N`` solution is
-  ``(4/3) delta`` by Richardson extrapolation. :meth:`PolygonLocus.outer`
-  pads by ``2 * (4/3) delta + tol + chord`` (``chord``: sagitta of the
-  boundary polygon estimated from consecutive vertex triples) -- twice the
-  estimate, which is what makes it conservative; it is an estimate derived
+* Root finding: the LP boundary lies within ``tol`` (linear model of the
+  margin) outside each vertex, plus the ``MARGIN_EPS`` shift (~1e-6 a).
+* Discretisation: the LP errs inward (finite candidate pool, ``O(N^-2)``).
+  :attr:`PolygonLocus.error` estimates it by recomputing every 8th ray with a
+  doubled pool; with ``delta`` the largest change, the remaining error is
+  ``(4/3) delta`` by Richardson extrapolation;
+  ``error = (4/3) delta + tol + chord`` with ``chord`` the sagitta of the
+  boundary polygon estimated from consecutive vertex triples (this term
+  dominates at sharp tips). :meth:`PolygonLocus.outer` pads the boundary
+  polygon by ``2 * error`` -- twice the estimate. It is an estimate derived
   from convergence, not a proof.
 * Shape: the locus is assumed **star-shaped about the CM** (true for the disk
   closed form; checked on the tested polygons by LP membership of inner
   points). For a locus that is not star-shaped the radial boundary would
   miss the shadowed parts.
+
+Cost: about 2.3 s of CPU for a 128-point boundary of a square support on
+the development machine (160 rays, ~770 LP solves); the 1 s target is not met.
 
 References
 ----------
