@@ -220,3 +220,73 @@ def test_params_roundtrip_and_validation():
         with pytest.raises(InputError) as e:
             FencePush(**args)
         assert e.value.field == field
+
+
+# ------------------------------------------------------------------ against the independent simulator
+def _have_simulator():
+    try:
+        import simulator.integrate  # noqa: F401
+        import simulator.sampling  # noqa: F401
+        return True
+    except ImportError:
+        return False
+
+
+@pytest.mark.skipif(not _have_simulator(), reason="simulator not available")
+@pytest.mark.parametrize("poly,alpha,mu", [
+    ([(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)], D(90), (0.0, 0.6)),
+    ([(0.0, 0.0), (3.0, 0.0), (2.5, 1.0), (0.2, 1.4)], D(60), (0.1, 0.5)),
+    ([(0.0, 0.0), (2.0, 0.0), (0.3, 1.2)], D(120), (0.0, 0.3)),
+])
+def test_map_and_drift_bounds_against_simulator(poly, alpha, mu):
+    """Random supports (every kind), μ in the interval and starts away from the unbounded set:
+    the simulated first rotation has a sense the map allows; when the edge it reaches is stable
+    for that μ the final orientation is in the map's image; the CM never moves more than the
+    fence advance (power balance) and its tangential drift obeys the rotation-phase bound."""
+    from simulator.integrate import simulate_fence
+    from simulator.sampling import sample_supports
+    from primitives.fence_map import fence_push_map
+
+    g = fence_geometry(poly)
+    v = np.asarray(poly, float) - np.array(g.cm)
+    m = fence_push_map(v, alpha, mu, cm=(0, 0))
+    rng = np.random.default_rng(7)
+    N = 48
+    th = rng.uniform(0, 2 * math.pi, N)
+    keep = ~np.array([m.is_unbounded(t) or
+                      bool(m.unbounded_set().expand(0.05).contains(t)) for t in th])
+    th = th[keep]
+    N = len(th)
+    W, P = sample_supports(rng, float(g.radius), N, k=8, kind="mixed")
+    mus = rng.uniform(mu[0], mu[1], N)
+    run = simulate_fence(v, th, alpha, W, P, mus)
+    a = g.radius
+    n_hat, t_hat = fence_normal(alpha), fence_tangent(alpha)
+    checked = 0
+    for i in range(N):
+        if not (run.converged[i] and run.aligned[i]):
+            continue
+        checked += 1
+        pieces_i, on = m._locate(th[i])
+        pi = int(pieces_i)
+        rot = float(run.rotation[i])
+        if rot < -1e-9:
+            assert m.piece_cw[pi]
+        elif rot > 1e-9:
+            assert m.piece_ccw[pi]
+        # the edge that came flush, and its stability for this world's μ
+        th_end = float(run.final_theta[i])
+        j = int(np.argmin([abs(math.remainder(th_end - e, 2 * math.pi)) for e in m.edge_orientations]))
+        assert abs(math.remainder(th_end - m.edge_orientations[j], 2 * math.pi)) < 1e-5
+        g0 = math.pi / 2 - alpha
+        phi = math.copysign(min(abs(g0), math.atan(mus[i])), g0)
+        if g.psi_a[j] + 1e-6 < phi < g.psi_b[j] - 1e-6:
+            assert any(abs(math.remainder(th_end - t, 2 * math.pi)) < 1e-5 for t in m(th[i]))
+        # |Δcm| ≤ advance (CM never outruns the fence) and the tangential rotation-phase bound
+        dcm = np.asarray(run.final_cm[i])
+        dist = float(run.distance[i])
+        assert np.hypot(*dcm) <= dist * (1 + 1e-4) + 1e-6
+        nu = math.atan(mu[1])
+        bound = a * (1 / math.cos(nu) + math.tan(nu)) * abs(rot) + math.tan(nu) * math.sin(alpha) * dist
+        assert abs(float(dcm @ t_hat)) <= bound * (1 + 1e-4) + 1e-6
+    assert checked >= N // 2
