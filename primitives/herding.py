@@ -1,4 +1,4 @@
-"""Guaranteed spiral herding of a disk by a point pusher (paper section 6).
+r"""Guaranteed spiral herding of a disk by a point pusher (paper section 6).
 
 A point pusher circles a goal with a slowly shrinking radius. A disk (radius
 ``a``, unknown support distribution, pusher friction in ``[mu_min, mu_max]``)
@@ -163,16 +163,32 @@ def critical_radius(beta, mu_c, radius):
         raise InputError("beta", "must be finite")
     if np.any(b < BETA_MIN) or np.any(b >= _HALF_PI):
         raise InputError("beta", f"collision parameters must lie in [{BETA_MIN}, pi/2)")
-    out = np.array([sketch_rates(float(x), lo, hi).advance_max for x in b.reshape(-1)]).reshape(b.shape)
+    out = np.array([_advance_max(float(x), lo, hi) for x in b.reshape(-1)]).reshape(b.shape)
     out = a * out
     return float(out) if out.ndim == 0 else out
+
+
+def _advance_max(beta: float, lo: float, hi: float) -> float:
+    """``r*`` for a unit disk: the distance from the line of motion to the exact lower end of the sticking locus,
+    merged with the frictionless translation when ``lo == 0`` (the whole-sketch maximum, see
+    :func:`primitives.push_aside.sketch_rates`)."""
+    from .push_aside import _disk_sketch
+
+    sb = math.sin(beta)
+    if hi == 0.0:
+        return 1.0 / sb
+    st = _disk_sketch(beta, lo, hi).stick
+    if st is None:
+        raise RuntimeError(f"empty sticking locus at beta={beta}")
+    v = sb - float(st[0])
+    return max(v, 1.0 / sb) if lo == 0.0 else v
 
 
 @lru_cache(maxsize=64)
 def _limit(lo: float, hi: float) -> float:
     u1, u2 = _U_MIN, 2 * _U_MIN
-    r1 = sketch_rates(_HALF_PI - u1, lo, hi).advance_max
-    r2 = sketch_rates(_HALF_PI - u2, lo, hi).advance_max
+    r1 = _advance_max(_HALF_PI - u1, lo, hi)
+    r2 = _advance_max(_HALF_PI - u2, lo, hi)
     return r1 - (r2 - r1) * u1 / (u2 - u1)
 
 
@@ -268,20 +284,33 @@ def critical_distance(r, mu_c, radius):
     return float(out) if out.ndim == 0 else out
 
 
-def _solve_step(ds: _DStar, b_prev: float, m: float) -> float:
-    """Root of ``g - d*(b_prev - m g)`` by bisection (increasing in ``g``)."""
-    lo, hi = 0.0, max((b_prev - ds.r_min) / m, 0.0)
-    if hi <= 0.0:
+def _solve_step(ds: _DStar, b_prev: float, m: float, hi: Optional[float] = None) -> float:
+    """Largest ``g`` (to 1e-14 relative) with ``g <= d*(b_prev - m g)``.
+
+    ``g - d*(b_prev - m g)`` is increasing in ``g`` (``d*`` is non-decreasing),
+    so the root is unique; Brent's method finds it and the result is nudged to
+    the sound side (where ``g <= d*``). ``hi`` is an upper bracket (the
+    previous step: steps shrink).
+    """
+    from scipy.optimize import brentq
+
+    top = max((b_prev - ds.r_min) / m, 0.0)
+    if top <= 0.0:
         return 0.0
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if mid - ds(b_prev - m * mid) > 0.0:
-            hi = mid
-        else:
-            lo = mid
-        if hi - lo <= 1e-13 * max(1.0, b_prev):
-            break
-    return lo  # lo satisfies g <= d*(b_prev - m g): the sound side
+    hi = top if hi is None else min(hi * (1 + 1e-9) + 1e-300, top)
+
+    def f(g):
+        return g - ds(b_prev - m * g)
+
+    if f(hi) <= 0.0:
+        hi = top
+        if f(hi) <= 0.0:
+            return hi
+    tol = 1e-14 * max(1.0, b_prev)
+    g = brentq(f, 0.0, hi, xtol=tol, rtol=1e-15)
+    while g > 0.0 and f(g) > 0.0:
+        g = max(g - 2 * tol, 0.0)
+    return g
 
 
 def herding_radii(mu_c, radius, start_radius, final_radius, kind: str = "too_slow", lookahead: int = 0,
@@ -347,8 +376,9 @@ def herding_radii(mu_c, radius, start_radius, final_radius, kind: str = "too_slo
     out = [b1 / a]
     b = b1 / a
     f = bf / a
+    g = None
     while b > f:
-        g = _solve_step(ds, b, m)
+        g = _solve_step(ds, b, m, g)
         if g <= 0.0:
             raise InputError("final_radius", "the spiral cannot shrink any further at this radius")
         b = b - g

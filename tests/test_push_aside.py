@@ -120,15 +120,21 @@ def test_exact_min_le_max_and_rates_positive(mu):
 
 
 @needs_sketch
-@pytest.mark.parametrize("mu", MUS)
+@pytest.mark.parametrize("mu", [(0.0, 0.25), (0.1, 0.5)])
 def test_theta_extremes_at_sticking_endpoints(mu):
-    # The paper (section 5.1) says the extremes of θ over the sketch occur at the sticking-locus endpoints.
-    # The whole-sketch extreme can never be below the endpoint value; check how far above it is.
-    for b in BETAS:
-        r = sketch_rates(b, 0.0, mu)
-        assert r.advance_max >= r.advance_stick_low - 1e-9
-        assert r.advance_max - r.advance_stick_low < 1e-6, (b, mu, r)
-        assert r.advance_min <= r.advance_stick_high + 1e-9
+    # The paper (section 5.1) says the extremes of θ over the whole sketch (slipping loci included) occur at the
+    # sticking-locus endpoints. Production rates rely on it; check it with CORSketch.extreme over the whole sketch.
+    for b in (0.15, 0.9, 1.45):
+        fast = sketch_rates(b, mu[0], mu[1])
+        whole = sketch_rates(b, mu[0], mu[1], whole=True)
+        assert abs(whole.advance_max - fast.advance_max) < 1e-7, (b, mu, whole, fast)
+        assert abs(whole.advance_min - fast.advance_min) < 1e-7, (b, mu, whole, fast)
+        # the rotation-rate structure: max exactly 1 (sticking), min from the leftmost COR (0 with mu_lo = 0)
+        assert abs(whole.spin_max - fast.spin_max) < 1e-7
+        if mu[0] == 0.0:
+            assert whole.spin_min < 1e-5
+        else:
+            assert abs(whole.spin_min - fast.spin_min) < 1e-7
 
 
 @needs_sketch
