@@ -93,50 +93,39 @@ def _wrap(x):
     return (x + math.pi) % (2 * math.pi) - math.pi
 
 
-def _poly_min_le0(coef, T1, T2):
-    """Vectorised: does ``sum_k coef[k] T^k <= 0`` for some ``T`` in ``[T1, T2]``? (degree <= 3).
+def _poly_min_le0(c0, c1, c2, c3, T1, T2):
+    """Vectorised: does ``c0 + c1 T + c2 T^2 + c3 T^3 <= 0`` for some ``T`` in ``[T1, T2]``?
 
-    ``coef`` has shape (n, 4); ``T1``/``T2`` may be infinite; empty where ``T1 > T2``.
+    ``T1``/``T2`` may be infinite; empty where ``T1 > T2``. The minimum over the
+    interval is at an end or at a real root of the derivative (closed form).
     """
-    c0, c1, c2, c3 = coef.T
-    n = coef.shape[0]
-    ok = np.zeros(n, dtype=bool)
     nonempty = T1 <= T2
-
-    def ev(T):
-        return ((c3 * T + c2) * T + c1) * T + c0
-
-    with np.errstate(invalid="ignore", over="ignore"):
-        for T in (T1, T2):
-            fin = np.isfinite(T) & nonempty
-            v = np.where(fin, ev(np.where(fin, T, 0.0)), np.inf)
-            ok |= fin & (v <= 0)
-        # critical points 3 c3 T^2 + 2 c2 T + c1 = 0
-        A, B, C = 3 * c3, 2 * c2, c1
-        lin = A == 0
-        disc = B * B - 4 * A * C
-        sq = np.sqrt(np.maximum(disc, 0.0))
-        # stable quadratic roots
-        qq = -0.5 * (B + np.where(B >= 0, 1.0, -1.0) * sq)
-        r1 = np.where(lin, np.where(B != 0, -C / np.where(B != 0, B, 1.0), np.nan), qq / np.where(A != 0, A, 1.0))
-        r2 = np.where(lin, np.nan, np.where(qq != 0, C / np.where(qq != 0, qq, 1.0), np.nan))
-        r1 = np.where(lin | (disc >= 0), r1, np.nan)
-        r2 = np.where(disc >= 0, r2, np.nan)
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        T1f = np.where(np.isfinite(T1), T1, 0.0)
+        T2f = np.where(np.isfinite(T2), T2, 0.0)
+        v1 = ((c3 * T1f + c2) * T1f + c1) * T1f + c0
+        v2 = ((c3 * T2f + c2) * T2f + c1) * T2f + c0
+        ok = (np.isfinite(T1) & (v1 <= 0)) | (np.isfinite(T2) & (v2 <= 0))
+        # critical points: 3 c3 T^2 + 2 c2 T + c1 = 0
+        A, B, C = 3.0 * c3, 2.0 * c2, c1
+        disc = B * B - 4.0 * A * C
+        sq = np.sqrt(np.abs(disc))
+        qq = -0.5 * (B + np.copysign(sq, B))
+        quad = A != 0
+        r1 = np.where(quad, qq / np.where(quad, A, 1.0), -C / np.where(B != 0, B, np.nan))
+        r2 = np.where(quad, C / np.where(qq != 0, qq, np.nan), np.nan)
+        real = ~quad | (disc >= 0)
         for r in (r1, r2):
-            inside = nonempty & np.isfinite(r) & (r >= T1) & (r <= T2)
-            v = np.where(inside, ev(np.where(inside, r, 0.0)), np.inf)
-            ok |= inside & (v <= 0)
-        # infinite ends: sign of the limit
-        deg3, deg2, deg1 = c3 != 0, (c3 == 0) & (c2 != 0), (c3 == 0) & (c2 == 0) & (c1 != 0)
-        const = (c3 == 0) & (c2 == 0) & (c1 == 0)
-        lead = np.where(deg3, c3, np.where(deg2, c2, np.where(deg1, c1, c0)))
-        odd = deg3 | deg1
-        plus_neg = np.where(const, c0 <= 0, lead < 0)
-        minus_neg = np.where(const, c0 <= 0, np.where(odd, lead > 0, lead < 0))
-        ok |= nonempty & np.isposinf(T2) & plus_neg
-        ok |= nonempty & np.isneginf(T1) & minus_neg
-        # whole real line with constant or anything: covered above
-    return ok
+            rr = np.where(real & (r >= T1) & (r <= T2), r, np.nan)
+            v = ((c3 * rr + c2) * rr + c1) * rr + c0
+            ok |= v <= 0
+        # infinite ends: sign of the leading coefficient
+        lead = np.where(c3 != 0, c3, np.where(c2 != 0, c2, np.where(c1 != 0, c1, c0)))
+        odd = (c3 != 0) | ((c2 == 0) & (c1 != 0))
+        deg0 = (c3 == 0) & (c2 == 0) & (c1 == 0)
+        ok |= np.isposinf(T2) & ((lead < 0) | (deg0 & (c0 <= 0)))
+        ok |= np.isneginf(T1) & (np.where(odd, lead > 0, lead < 0) | (deg0 & (c0 <= 0)))
+    return ok & nonempty
 
 
 def arc_feasible(points, sense, phi_lo, phi_hi, contact, radius):
@@ -187,36 +176,28 @@ def arc_feasible(points, sense, phi_lo, phi_hi, contact, radius):
         T2 = np.where(phi_ >= _HALF_PI, np.inf, np.tan(phi_))
     T1 = np.where(plo > phi_, np.inf, T1)
     T2 = np.where(plo > phi_, -np.inf, T2)
-    out = np.zeros(n, dtype=bool)
     inner = rho <= a
-    if np.any(inner):
-        pi_, qi, ri = p[inner], q[inner], rho[inner]
-        k = a + ri
-        coef = np.stack([(qi * qi + cn * cn) * k - 2 * a * cn * (cn - pi_),
-                         -2 * pi_ * qi * k + 2 * a * cn * qi,
-                         pi_ * pi_ * k,
-                         np.zeros_like(pi_)], axis=1)
-        out[inner] = _poly_min_le0(coef, T1[inner], T2[inner])
-    outer = ~inner
-    if np.any(outer):
-        po, qo = p[outer], q[outer]
-        t1, t2 = T1[outer].copy(), T2[outer].copy()
-        # linear constraint p + q T + |c| <= 0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tl = (-cn - po) / qo
-        t2 = np.where(qo > 0, np.minimum(t2, tl), t2)
-        t1 = np.where(qo < 0, np.maximum(t1, tl), t1)
-        bad = (qo == 0) & (po + cn > 0)
-        t1 = np.where(bad, np.inf, t1)
-        t2 = np.where(bad, -np.inf, t2)
-        e2, e1, e0 = po * po, -2 * po * qo, qo * qo + cn * cn
-        a2c = a * a * cn
-        coef = np.stack([-(po * e0) - a2c,
-                         -(po * e1 + qo * e0),
-                         -(po * e2 + qo * e1) - a2c,
-                         -(qo * e2)], axis=1)
-        out[outer] = _poly_min_le0(coef, t1, t2)
-    return out
+    # inside the disk: quadratic in T
+    k = a + rho
+    i0 = (q * q + cn * cn) * k - 2.0 * a * cn * (cn - p)
+    i1 = -2.0 * p * q * k + 2.0 * a * cn * q
+    i2 = p * p * k
+    # outside: cubic in T, with the linear constraint p + q T + |c| <= 0
+    e2, e1, e0 = p * p, -2.0 * p * q, q * q + cn * cn
+    a2c = a * a * cn
+    o0 = -(p * e0) - a2c
+    o1 = -(p * e1 + q * e0)
+    o2 = -(p * e2 + q * e1) - a2c
+    o3 = -(q * e2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tl = (-cn - p) / q
+    t2o = np.where(q > 0, np.minimum(T2, tl), T2)
+    t1o = np.where(q < 0, np.maximum(T1, tl), T1)
+    bad = (q == 0) & (p + cn > 0)
+    t1o = np.where(bad, np.inf, t1o)
+    t2o = np.where(bad, -np.inf, t2o)
+    return _poly_min_le0(np.where(inner, i0, o0), np.where(inner, i1, o1), np.where(inner, i2, o2),
+                         np.where(inner, 0.0, o3), np.where(inner, T1, t1o), np.where(inner, T2, t2o))
 
 
 # ----------------------------------------------------------------- results
@@ -329,6 +310,7 @@ class CORSketch:
         r = np.asarray(points, dtype=float).reshape(-1, 2)
         pr = (self.contact - r) @ self.alpha_hat
         s = -np.sign(pr)
+        s = np.where(np.abs(pr) <= 1e-14 * self.scale, 0.0, s)   # omega -> inf: no consistent motion
         dx = r[:, 0] - self.contact[0]
         mode = np.where(dx == 0, 0, -s * np.sign(dx))
         return s.astype(int), mode.astype(int)
@@ -371,6 +353,7 @@ class CORSketch:
         y = np.asarray(y, dtype=float).reshape(-1)
         r = np.stack([np.full_like(y, self.contact[0]), y], axis=1)
         s = np.sign(y - self.contact[1])
+        s = np.where(np.abs(y - self.contact[1]) * math.sin(self.edge_angle) <= 1e-14 * self.scale, 0.0, s)
         ok = s != 0
         res = np.zeros(y.shape, dtype=bool)
         if np.any(ok):
@@ -867,85 +850,81 @@ def _slip_samples_impl(sk: CORSketch, up: bool, n: int, k: int):
 
 
 def _stick_intervals(sk: CORSketch) -> Tuple[Tuple[float, float], ...]:
+    """Sticking locus on ``x = c_x``: exact membership on a grid, transitions refined by multisection.
+
+    The grid covers every COR any locus of the cone can reach (``|r| <= a^2/d_min``, or a
+    tangent-spaced grid when a force line of the cone passes through the CM). Components
+    narrower than the grid spacing (about 1/400 of that range) could be missed; the grid
+    also contains the tip-line point and points clustered at the contact.
+    """
     c = sk.contact
     a = sk.radius
-    cy = float(c[1])
+    cx, cy = float(c[0]), float(c[1])
     dmin = sk._dmin
     scale = sk.scale
+    cn = float(np.hypot(*c))
     if dmin > 0:
-        Rm = max(a, a * a / dmin) + float(np.hypot(*c)) + a
-        u = np.linspace(-1.0, 1.0, 1025)
-        ys = cy + Rm * np.sign(u) * np.abs(u) ** 2
-        ys = np.concatenate([ys, cy - np.geomspace(1e-9 * scale, Rm, 64), cy + np.geomspace(1e-9 * scale, Rm, 64)])
-        far = None
+        # every COR of a cone locus is within a^2/d_min (eq. 1) or a of the CM
+        Rm = max(a, a * a / dmin) + cn + a
     else:
-        w = np.linspace(-_HALF_PI, _HALF_PI, 2049)[1:-1]
-        ys = cy + scale * np.tan(w)
-        far = 1e12 * scale
-    # exact extra candidates: intersections of the cone's edge and centre loci with the line
+        # a force line of the cone passes through the CM: loci of nearly central forces are needles
+        # of length a^2/d and half-width <= a^2/|r| about the line through the CM normal to f, so a
+        # sticking COR (c_x, y) needs |c_x^2 + y c_y| <= |c| (a^2/|r| + a^2/|c|) / cos(eps): bounded
+        # by (c_x^2 + 2 a^2) / |c_y| up to the factor 2 taken here.
+        Rm = (2.0 * (cx * cx + 2 * a * a) / abs(cy) if cy != 0 else math.inf) + 2 * a + cn
+    LIM = 1e8 * scale         # beyond this a COR is numerically a translation
+    far = None
+    if Rm > LIM:
+        Rm, far = LIM, LIM
+    u = np.linspace(-1.0, 1.0, 401)
+    g = np.geomspace(1e-9 * scale, Rm, 200)
+    ys = np.concatenate([cy + Rm * u, cy - g, cy + g])
     extra = []
-    lo, hi = sk.friction_cone
-    for phi in (lo, sk.phi0, hi):
-        L = sk.locus(phi)
-        for t0, t1 in L.line_intervals((sk.sticking_line_x, 0.0), (0.0, 1.0)):
-            if math.isfinite(t0) and math.isfinite(t1):
-                extra.extend([t0, t1, 0.5 * (t0 + t1)])
     tl = sk.stick_tipline_low
     if math.isfinite(tl):
-        extra.append(tl)
-    ys = np.unique(np.concatenate([ys, np.asarray(extra, dtype=float)]))
+        extra.append(np.array([tl]))
+    ys = np.unique(np.concatenate([ys] + extra))
     ys = ys[ys != cy]
     ok = sk._stick_ok(ys)
     if not np.any(ok):
         return ()
-    # transitions
     idx = np.nonzero(ok[1:] != ok[:-1])[0]
     ins = np.where(ok[idx], ys[idx], ys[idx + 1])
     outs = np.where(ok[idx], ys[idx + 1], ys[idx])
     ins, outs = _refine_brackets(sk, ins, outs)
-    # assemble intervals
-    bounds = []
-    i0 = None
-    edges = {int(j): (float(o)) for j, o in zip(idx, outs)}
-    out_list = []
-    start = -math.inf if ok[0] else None
-    if ok[0] and far is not None and sk._stick_ok([cy - far])[0]:
-        start = -math.inf
-    elif ok[0]:
-        start = float(ys[0])
-    for j in range(len(ys) - 1):
-        if ok[j] != ok[j + 1]:
-            e = edges[j]
-            if ok[j + 1]:
-                start = e
-            else:
-                out_list.append((start, e))
-                start = None
-    if start is not None:
-        end = float(ys[-1])
-        if far is not None and sk._stick_ok([cy + far])[0]:
-            end = math.inf
-        out_list.append((start, end))
-    return tuple(out_list)
+    # rising edges (outside -> inside) start intervals, falling edges end them
+    rising = ~ok[idx]
+    starts = list(outs[rising])
+    ends = list(outs[~rising])
+    if ok[0]:
+        lo_end = -math.inf if (far is not None and sk._stick_ok([cy - far])[0]) else float(ys[0])
+        starts.insert(0, lo_end)
+    if ok[-1]:
+        hi_end = math.inf if (far is not None and sk._stick_ok([cy + far])[0]) else float(ys[-1])
+        ends.append(hi_end)
+    return tuple((float(s0), float(e0)) for s0, e0 in zip(starts, ends))
 
 
-def _refine_brackets(sk, ins, outs, m: int = 48, rtol: float = 1e-13):
+def _refine_brackets(sk, ins, outs, m: int = 128, rtol: float = 1e-12):
+    """Shrink each (inside, outside) bracket of the sticking set by vectorised multisection."""
     ins = np.array(ins, dtype=float)
     outs = np.array(outs, dtype=float)
     if len(ins) == 0:
         return ins, outs
     scale = sk.scale
     frac = np.linspace(0.0, 1.0, m + 2)[1:-1]
-    for _ in range(40):
+    rows = np.arange(len(ins))
+    for _ in range(60):
         gap = np.abs(outs - ins)
         if np.all(gap <= rtol * np.maximum(scale, np.abs(ins))):
             break
         Y = ins[:, None] + (outs - ins)[:, None] * frac[None, :]
         ok = sk._stick_ok(Y.reshape(-1)).reshape(Y.shape)
-        # last inside sample before the first outside one (from the inside end)
-        first_out = np.where(~ok.all(axis=1), np.argmax(~ok, axis=1), m)
-        new_in = np.where(first_out > 0, Y[np.arange(len(ins)), np.maximum(first_out - 1, 0)], ins)
-        new_out = np.where(first_out < m, Y[np.arange(len(ins)), np.minimum(first_out, m - 1)], outs)
+        bad = ~ok
+        has_out = bad.any(axis=1)
+        first_out = np.where(has_out, np.argmax(bad, axis=1), m)
+        new_in = np.where(first_out > 0, Y[rows, np.maximum(first_out - 1, 0)], ins)
+        new_out = np.where(has_out, Y[rows, np.minimum(first_out, m - 1)], outs)
         ins, outs = new_in, new_out
     return ins, outs
 
