@@ -664,6 +664,7 @@ class CORSketch:
                     cands.append((-float(res.fun), np.array([cx, res.x]), "stick"))
         # slipping loci
         coarse_best = -np.inf
+        slip_err = 0.0
         for up in (True, False):
             pts, nus, ss = self._slip_samples(up)
             if len(pts) == 0:
@@ -677,6 +678,7 @@ class CORSketch:
             ref = self._refine_slip(g, up, pts[i], float(nus[i]))
             if ref is not None:
                 cands.append((ref[0], ref[1], mode))
+                slip_err = max(slip_err, ref[2])
         # translation
         if self.translation_possible:
             V = self.translation_direction
@@ -693,58 +695,58 @@ class CORSketch:
         val = best[0]
         err = 0.0
         if best[2].startswith("slip"):
-            err = max(abs(val - coarse_best), 1e-12 * max(1.0, abs(val)))
+            # the last zoom step's gain bounds what further refinement could add (geometric convergence)
+            err = max(10.0 * slip_err, 1e-12 * max(1.0, abs(val)))
         else:
             err = 1e-12 * max(1.0, abs(val))
         return SketchExtreme(sgn * val, np.asarray(best[1], dtype=float), best[2], err, ErrorDirection.UNKNOWN)
 
-    def _refine_slip(self, g, up, p_best, nu_best):
-        """Local refinement of a slipping extreme in (nu, polar angle)."""
-        lo_, hi_ = self.nu
+    def _slip_points(self, up, nus, angs):
+        """Boundary points of {COR}_{alpha -+ nu} along polar angles (broadcast (k, m)), with validity mask."""
         c = self.contact
-        a = self.radius
+        phis = self.phi0 - nus if up else self.phi0 + nus
+        fx, fy = np.cos(phis), np.sin(phis)
+        m = fx * c[1] - fy * c[0]
+        sgn = np.sign(m)
+        nx, ny = -fy * sgn, fx * sgn
+        d = np.abs(m)
+        ux, uy = np.cos(angs), np.sin(angs)
+        S = nx * ux + ny * uy
+        dd = np.broadcast_to(d, S.shape)
+        R = radial_distance(S, dd, self.radius)
+        P = np.stack([R * ux * np.ones_like(S), R * uy * np.ones_like(S)], axis=-1)
+        sense = np.broadcast_to(-sgn, S.shape)
+        ks, km = self.kinematics(P.reshape(-1, 2))
+        valid = (dd.reshape(-1) > 1e-13 * self.scale) & (ks == sense.reshape(-1)) & (km == (1 if up else -1))
+        return P.reshape(-1, 2), valid
 
-        def point(nu, ang):
-            phi = self.phi0 - nu if up else self.phi0 + nu
-            f = np.array([math.cos(phi), math.sin(phi)])
-            m = f[0] * c[1] - f[1] * c[0]
-            if m == 0:
-                return None, 0
-            nrm = np.array([-f[1], f[0]]) * (1 if m > 0 else -1)
-            d = abs(m)
-            u = np.array([math.cos(ang), math.sin(ang)])
-            R = float(radial_distance(np.array([u @ nrm]), d, a)[0])
-            return R * u, (-1 if m > 0 else 1)
-
-        def obj(x):
-            nu = min(max(x[0], lo_), hi_)
-            P, s = point(nu, x[1])
-            if P is None:
-                return 1e300
-            ks, km = self.kinematics(P)
-            if ks[0] != s or km[0] != (1 if up else -1):
-                return 1e300
-            v = float(g(P)[0])
-            return -v if np.isfinite(v) else 1e300
-
-        x0 = np.array([nu_best, math.atan2(p_best[1], p_best[0])])
-        if not np.isfinite(obj(x0)) or obj(x0) >= 1e299:
+    def _refine_slip(self, g, up, p_best, nu_best, iters: int = 16):
+        """Vectorised zoom refinement of a slipping extreme over (nu, polar angle) (grid 7 x 9, shrink 3x)."""
+        lo_, hi_ = self.nu
+        x_nu, x_ang = float(nu_best), math.atan2(p_best[1], p_best[0])
+        h_nu = (hi_ - lo_) / 8.0 if hi_ > lo_ else 0.0
+        h_ang = 2 * math.pi / 256
+        best_v, best_p = -np.inf, None
+        prev = -np.inf
+        gn, ga = np.linspace(-1, 1, 7), np.linspace(-1, 1, 9)
+        for _ in range(iters):
+            nus = np.clip(x_nu + h_nu * gn, lo_, hi_)[:, None]
+            angs = (x_ang + h_ang * ga)[None, :]
+            P, valid = self._slip_points(up, nus, angs)
+            if not np.any(valid):
+                break
+            v = np.where(valid, g(P), -np.inf)
+            v = np.where(np.isfinite(v), v, -np.inf)
+            j = int(np.argmax(v))
+            if v[j] > best_v:
+                prev, best_v, best_p = best_v, float(v[j]), P[j].copy()
+                x_nu = float(np.broadcast_to(nus, (7, 9)).reshape(-1)[j])
+                x_ang = float(np.broadcast_to(angs, (7, 9)).reshape(-1)[j])
+            h_nu /= 3.0
+            h_ang /= 3.0
+        if best_p is None:
             return None
-        simplex = np.array([x0, x0 + [max(1e-3 * (hi_ - lo_), 1e-9) if hi_ > lo_ else 0.0, 0.0], x0 + [0.0, 1e-2]])
-        if hi_ <= lo_:
-            res = minimize_scalar(lambda t: obj([lo_, t]), bounds=(x0[1] - 0.03, x0[1] + 0.03), method="bounded",
-                                  options={"xatol": 1e-13})
-            xb = np.array([lo_, res.x])
-            fb = res.fun
-        else:
-            res = minimize(obj, x0, method="Nelder-Mead",
-                           options={"initial_simplex": simplex, "xatol": 1e-12, "fatol": 1e-14, "maxiter": 400})
-            xb, fb = res.x, res.fun
-        if fb >= 1e299:
-            return None
-        nu = min(max(xb[0], lo_), hi_)
-        P, _ = point(nu, xb[1])
-        return -float(fb), P
+        return best_v, best_p, (best_v - prev if np.isfinite(prev) else 0.0)
 
     def extreme_linear(self, w, maximize: bool = True) -> SketchExtreme:
         """Extreme of ``w . r`` over the sketch (``+-inf`` when unbounded in that direction)."""
