@@ -241,19 +241,21 @@ def disk_locus_margin(x, y, d, a):
 
 
 def _newton_desc(fun, x0, maxit=80):
-    """Vectorised Newton iteration for convex increasing functions started right of the root."""
-    x = np.array(x0, dtype=float)
-    for _ in range(maxit):
-        h, dh = fun(x)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = np.where(dh > 0, h / dh, 0.0)
-        step = np.where(np.isfinite(step), step, 0.0)
-        x_new = x - step
-        if np.all(np.abs(step) <= 4 * _EPS * np.abs(x_new) + 1e-300):
-            return x_new
-        x = x_new
-    return x
+    """Vectorised Newton iteration for convex increasing functions started right of the root.
 
+    From an upper bound the iterates decrease monotonically to the root (convexity), so
+    the loop stops when every step is below 4 ulp.
+    """
+    x = np.array(x0, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for _ in range(maxit):
+            h, dh = fun(x)
+            step = h / dh
+            step[~np.isfinite(step)] = 0.0
+            x -= step
+            if (np.abs(step) <= 4 * _EPS * np.abs(x) + 1e-300).all():
+                break
+    return x
 
 
 def radial_distance(S, d, a):
@@ -454,11 +456,12 @@ class DiskLocus(CORLocus):
             res = np.abs(x) <= 1e-12 * fr.a
         else:
             d, a = fr.d, fr.a
-            rho = np.hypot(x, y)
-            x2d2 = x * x + d * d
-            inner = (rho <= a) & (x2d2 * (a + rho) <= 2.0 * a * d * (d - y))
-            t = -y
-            outer = (rho >= a) & (t >= d) & (t * x2d2 <= a * a * d)
+            xx = x * x
+            rho2 = xx + y * y
+            x2d2 = xx + d * d
+            inside_disk = rho2 <= a * a
+            inner = inside_disk & (x2d2 * (a + np.sqrt(rho2)) <= (2.0 * a * d) * (d - y))
+            outer = ~inside_disk & (y <= -d) & (y * x2d2 >= -(a * a * d))
             res = inner | outer
         return bool(res[0]) if single else res
 

@@ -38,6 +38,34 @@ in ``T`` inside the disk and a **cubic** (plus a linear constraint) outside.
 Whether one admissible ``f`` exists is the minimum of that polynomial over an
 interval of ``T``: closed form, vectorised.
 
+Accuracy and error direction
+----------------------------
+* :meth:`CORSketch.contains` is exact (closed form, rounding only).
+* :attr:`CORSketch.stick` endpoints: exact membership on a grid refined by
+  vectorised multisection to 1e-12 relative, rounded **outward**; a sticking
+  component narrower than the grid spacing (1/400 of the reachable range)
+  could be missed.
+* :meth:`CORSketch.extreme`: stick part exact for linear functions (endpoints),
+  Brent-refined otherwise; slipping part sampled (9 values of nu x 256 polar
+  angles plus the zone edge where omega -> inf) and zoom-refined; the value is
+  attained by a possible COR, so a maximum can only be under-reported, by the
+  stated ``error`` (an estimate: 10x the last refinement gain).
+* :attr:`CORSketch.slip_up` / :attr:`CORSketch.slip_down` are polygons for
+  drawing (union over 9 values of nu).
+
+Eq. 24 (point pushing a unit disk, ``c = (-cos b, sin b)``, ``alpha = pi/2 - b``,
+single ``mu_c``): ``beta_I`` is where :attr:`CORSketch.kind` becomes "I" (the
+tip of {COR}_{alpha+nu} crosses the sticking line), ``beta_edge`` where the
+lower sticking endpoint starts to come from the cone-edge locus instead of an
+interior force (degrees; ``tests/test_cor_sketch.py``)::
+
+    mu_c   atan(2 mu_c)   beta_I    beta_edge
+    0.10      11.310      11.310     11.351
+    0.25      26.565      26.565     27.085
+    0.50      45.000      45.000     47.375
+    1.00      63.435      63.435     69.527
+    2.00      75.964      75.964     85.972
+
 References
 ----------
 M. A. Peshkin and A. C. Sanderson, "The Motion of a Pushed, Sliding Object,
@@ -600,7 +628,10 @@ class CORSketch:
 
     @cached_property
     def rotation_sense(self) -> str:
-        """"cw", "ccw" or "either" (both senses consistent for some support and some mu in the interval)."""
+        """"cw", "ccw" or "either" (both senses consistent for some support and some mu in the interval).
+
+        "none" when no finite COR is consistent (only a pure translation, or nothing).
+        """
         senses = set()
         for lo, hi in self.stick_intervals:
             if lo < self.contact[1]:
@@ -720,15 +751,22 @@ class CORSketch:
         valid = (dd.reshape(-1) > 1e-13 * self.scale) & (ks == sense.reshape(-1)) & (km == (1 if up else -1))
         return P.reshape(-1, 2), valid
 
-    def _refine_slip(self, g, up, p_best, nu_best, iters: int = 16):
-        """Vectorised zoom refinement of a slipping extreme over (nu, polar angle) (grid 7 x 9, shrink 3x)."""
+    def _refine_slip(self, g, up, p_best, nu_best, iters: int = 14):
+        """Vectorised zoom refinement of a slipping extreme over (nu, polar angle).
+
+        A 9 x 9 grid around the incumbent, shrunk 4x per step (to ~1e-9 rad), stopped
+        early once two steps gain less than 1e-14 relative.
+        """
         lo_, hi_ = self.nu
         x_nu, x_ang = float(nu_best), math.atan2(p_best[1], p_best[0])
         h_nu = (hi_ - lo_) / 8.0 if hi_ > lo_ else 0.0
         h_ang = 2 * math.pi / 256
         best_v, best_p = -np.inf, None
-        prev = -np.inf
-        gn, ga = np.linspace(-1, 1, 7), np.linspace(-1, 1, 9)
+        gain = 0.0
+        quiet = 0
+        gn = np.linspace(-1, 1, 9) if h_nu > 0 else np.zeros(1)
+        ga = np.linspace(-1, 1, 9)
+        shape = (len(gn), len(ga))
         for _ in range(iters):
             nus = np.clip(x_nu + h_nu * gn, lo_, hi_)[:, None]
             angs = (x_ang + h_ang * ga)[None, :]
@@ -739,14 +777,20 @@ class CORSketch:
             v = np.where(np.isfinite(v), v, -np.inf)
             j = int(np.argmax(v))
             if v[j] > best_v:
-                prev, best_v, best_p = best_v, float(v[j]), P[j].copy()
-                x_nu = float(np.broadcast_to(nus, (7, 9)).reshape(-1)[j])
-                x_ang = float(np.broadcast_to(angs, (7, 9)).reshape(-1)[j])
-            h_nu /= 3.0
-            h_ang /= 3.0
+                gain = float(v[j] - best_v) if np.isfinite(best_v) else 0.0
+                best_v, best_p = float(v[j]), P[j].copy()
+                x_nu = float(np.broadcast_to(nus, shape).reshape(-1)[j])
+                x_ang = float(np.broadcast_to(angs, shape).reshape(-1)[j])
+            else:
+                gain = 0.0
+            quiet = quiet + 1 if gain <= 1e-14 * max(1.0, abs(best_v)) else 0
+            if quiet >= 2:
+                break
+            h_nu /= 4.0
+            h_ang /= 4.0
         if best_p is None:
             return None
-        return best_v, best_p, (best_v - prev if np.isfinite(prev) else 0.0)
+        return best_v, best_p, gain
 
     def extreme_linear(self, w, maximize: bool = True) -> SketchExtreme:
         """Extreme of ``w . r`` over the sketch (``+-inf`` when unbounded in that direction)."""
