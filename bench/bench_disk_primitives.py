@@ -37,8 +37,10 @@ def benchmarks():
         push_aside_bounds(_fresh_beta(), mu, 1.0)
 
     def table():
-        rate_table.cache_clear()
-        rate_table(0.0, 0.3 + 0.01 * (next(_counter) % 50))
+        # a friction bound never used before: every node needs a fresh sketch
+        t = rate_table(0.0, 0.3 + 1e-4 * next(_counter))
+        t.integral("advance_max", 0.5)
+        t.integral("advance_min", 0.5)
 
     return [
         Benchmark("disk: critical radius r*(beta), one beta (cold)", crit, 2e-3, repeat=20,
@@ -48,5 +50,5 @@ def benchmarks():
         Benchmark("disk: one push-aside bound (fresh beta)", bound, 10e-3, repeat=20,
                   note="warm rate table"),
         Benchmark("disk: rate table for a new mu interval", table, None, repeat=1,
-                  note="one-off per friction interval"),
+                  note="one-off per friction interval (advance rates, 120 nodes)"),
     ]

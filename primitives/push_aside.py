@@ -71,6 +71,37 @@ linearly with ``a`` (the sketch is scale-free), rotations do not scale.
 Results below ``BETA_MIN`` (an almost head-on collision) are reported as
 unbounded: the encounter length grows without bound as ``β → 0``.
 
+Measured (unit disk, friction ``[0, μ]``; from ``tests/test_push_aside.py``)
+-------------------------------------------------------------------------
+* The extremes of ``dx/dβ`` over the whole sketch (``CORSketch.extreme``)
+  equal the values at the sticking-locus ends to 1e-7 at every β and μ
+  tried, the paper's claim (section 5.1); production uses the ends.
+* Signed error of eq. 23 against the exact maximum, ``eq23 - exact``:
+
+  ====  ========  ========  ========
+  μ     β = 0.2   β = π/4   β = 1.2
+  ====  ========  ========  ========
+  0.1   +1.2437   +0.6071   +0.2939
+  0.25  +0.4560   +0.3773   +0.2101
+  0.5   +0.0812   +0.1002   +0.0866
+  1.0   -0.0584   -0.0393   -0.0120
+  ====  ========  ========  ========
+
+  Eq. 23 is too high for ``μ ≤ 0.5`` and too low for ``μ = 1`` (the notes'
+  finding, confirmed at every β on the grid).
+* The two neglected effects, integrated over β (section 5.1.2): the tip dip
+  (kinds G, H) always makes eq. 23 too low (+0.0010, +0.0067, +0.0196,
+  +0.0392, +0.0553 for μ = 0.1, 0.25, 0.5, 1, 2). Sketch I makes it too high
+  for μ ≤ 0.5 (+1.242, +0.462, +0.101) but **not** for μ ≥ 1 (-0.018 at
+  μ = 1, -0.009 at μ = 2): there the lower sticking end in kind I stays on
+  or below the tip line (both are at ``-a`` at grazing). The paper's "the
+  latter is a smaller error" holds only for μ ≤ 0.5.
+* Kind I begins at ``tan β = 2μ`` to 1e-5 (eq. 24 is exact as the condition
+  that the tip of ``{COR}_{α+ν}`` lies left of the sticking line): 11.310°,
+  26.565°, 45.000°, 63.435°, 75.964° for μ = 0.1, 0.25, 0.5, 1, 2.
+* The maximum rotation is exactly ``π/2 - β`` (eq. 25 read in radians); the
+  minimum is 0 whenever ``μ_min = 0`` (frictionless translation).
+
 References
 ----------
 Peshkin, M. A. and Sanderson, A. C., *The Motion of a Pushed, Sliding Object,
@@ -102,6 +133,8 @@ __all__ = [
     "push_aside_bounds",
     "encounter_range",
     "eq23",
+    "neglected_effects",
+    "kind_I_onset",
     "PushAside",
 ]
 
@@ -160,7 +193,8 @@ class RatesAt:
     ----------
     beta : float
     kind : str
-        Sketch kind (figure 3-6): "G", "H" or "I" for a point pushing a disk.
+        Sketch kind (figure 3-6): "G", "H" or "I" for a point pushing a disk
+        ("?" when only the advance rates were asked for).
     advance_max, advance_min : float
         Max/min of ``dx/dβ`` (eq. 19) over the whole sketch (exact numeric).
     advance_stick_low, advance_stick_high : float
@@ -200,7 +234,7 @@ def _disk_sketch(beta: float, mu_lo: float, mu_hi: float):
 
 @lru_cache(maxsize=65536)
 def sketch_rates(beta: float, mu_lo: float, mu_hi: float, whole: bool = False,
-                 spin_min: bool = True) -> RatesAt:
+                 spin_min: bool = True, spin: bool = True) -> RatesAt:
     """Extreme rates of eq. 19 and of the rotation (re-derived) over the COR sketch at ``β`` (unit disk).
 
     Parameters
@@ -225,6 +259,9 @@ def sketch_rates(beta: float, mu_lo: float, mu_hi: float, whole: bool = False,
     spin_min : bool
         If False, skip the (slow, for ``mu_lo > 0``) minimum rotation rate and
         report NaN for it.
+    spin : bool
+        If False, skip both rotation rates (NaN), e.g. when only the advance
+        rates are tabulated.
 
     Returns
     -------
@@ -267,8 +304,9 @@ def sketch_rates(beta: float, mu_lo: float, mu_hi: float, whole: bool = False,
         if st is None:
             raise RuntimeError(f"empty sticking locus at beta={beta}: the push-aside sketch must be of kind G, H or I")
         amax, amin = s_lo, s_hi
-        modes = sk.modes
-        if modes.get("slip_up") == "impossible":
+        if not spin:
+            spin_max = math.nan
+        elif sk.modes.get("slip_up") == "impossible":
             spin_max = 1.0
         else:  # pragma: no cover - not expected for a point pushing a disk
             def spin(p):
@@ -279,7 +317,7 @@ def sketch_rates(beta: float, mu_lo: float, mu_hi: float, whole: bool = False,
             spin_max = float(sk.extreme(spin, maximize=True).value)
         if mu_lo == 0.0:
             spin_min_v = 0.0
-        elif not spin_min:
+        elif not (spin and spin_min):
             spin_min_v = math.nan
         else:
             xmin = float(sk.extreme_linear((1.0, 0.0), maximize=False).value)
@@ -293,7 +331,8 @@ def sketch_rates(beta: float, mu_lo: float, mu_hi: float, whole: bool = False,
         tl = float(tl)
     except (TypeError, ValueError):
         tl = y_tip
-    return RatesAt(beta, str(sk.kind), amax, amin, s_lo, s_hi, tip, spin_max, spin_min_v, ylo, yhi, tl)
+    kind = str(sk.kind) if (whole or spin) else "?"   # the classification costs more than the rates
+    return RatesAt(beta, kind, amax, amin, s_lo, s_hi, tip, spin_max, spin_min_v, ylo, yhi, tl)
 
 
 # ----------------------------------------------------------------------------- tabulation
@@ -331,15 +370,20 @@ class RateTable:
         self._anti: Dict[str, tuple] = {}
         self._kinds = None
 
-    def _rates(self, spin_min: bool):
+    def _rates(self, name: Optional[str]):
         lo, hi = self.mu
-        return [sketch_rates(float(x), lo, hi, False, spin_min) for x in self.beta]
+        spin = bool(name) and name.startswith("spin")
+        return [sketch_rates(float(x), lo, hi, False, name == "spin_min", spin) for x in self.beta]
 
     @property
     def kinds(self) -> Tuple[str, ...]:
         if self._kinds is None:
-            self._kinds = tuple(("tipline" if self.source == "tipline" else r.kind) for r in
-                                (self._rates(False) if self.source == "sketch" else [None] * len(self.beta)))
+            if self.source == "tipline":
+                self._kinds = tuple("tipline" for _ in self.beta)
+            else:
+                lo, hi = self.mu
+                self._kinds = tuple(("translation" if hi == 0.0 else str(_disk_sketch(float(x), lo, hi).kind))
+                                    for x in self.beta)
         return self._kinds
 
     @property
@@ -354,7 +398,7 @@ class RateTable:
             if self.source == "tipline":  # paper's approximation only, for testing the integration machinery
                 v = np.ones_like(b) if name.startswith("spin") else _eq22_corrected(b)
             else:
-                rates = self._rates(name == "spin_min")
+                rates = self._rates(name)
                 v = np.array([getattr(r, name) for r in rates], dtype=float)
             self._vals[name] = v
         return self._vals[name]
@@ -603,6 +647,27 @@ def neglected_effects(mu_c) -> Dict[str, float]:
     first_I = float(b[np.argmax(isI)]) if isI.any() else math.nan
     return {"sketch_I": float(-(mid * w)[bothI].sum()), "tip_dip": float((mid * w)[bothGH].sum()),
             "beta_I": first_I}
+
+
+def kind_I_onset(mu_c, tol: float = 1e-5) -> float:
+    """The collision parameter where the push-aside sketch becomes kind I (section 5.1.2), by bisection on
+    ``CORSketch.kind`` between tabulated nodes (compare eq. 24, ``tan β > 2 μ_c``). NaN if never."""
+    lo, hi = check_mu(mu_c)
+    t = rate_table(lo, hi)
+    isI = np.array([k == "I" for k in t.kinds])
+    if not isI.any():
+        return math.nan
+    j = int(np.argmax(isI))
+    if j == 0:
+        return float(t.beta[0])
+    a, b = float(t.beta[j - 1]), float(t.beta[j])
+    while b - a > tol:
+        m = 0.5 * (a + b)
+        if str(_disk_sketch(m, lo, hi).kind) == "I":
+            b = m
+        else:
+            a = m
+    return b
 
 
 # ----------------------------------------------------------------------------- the primitive

@@ -14,7 +14,8 @@ from primitives.contract import Belief, Status
 from primitives.errors import InputError
 from primitives.geometry import Disk
 from primitives import push_aside as pa
-from primitives.push_aside import (BETA_MIN, PushAside, advance_rate, encounter_range, eq23, neglected_effects,
+from primitives.push_aside import (BETA_MIN, PushAside, advance_rate, encounter_range, eq23, kind_I_onset,
+                                   neglected_effects,
                                    push_aside_bounds, rate_table, sketch_rates)
 
 HALF = math.pi / 2
@@ -169,8 +170,9 @@ def test_neglected_effects_signs(mu):
         assert eff["sketch_I"] > 0
     else:
         assert eff["sketch_I"] <= 1e-9
-    # eq. 24 (atan(2 mu)) is approximate: kind I begins slightly later (within 0.03 rad here)
-    assert 0 <= eff["beta_I"] - math.atan(2 * mu) < 0.03
+    # eq. 24: kind I (tip of {COR}_{alpha+nu} left of the sticking line) begins at tan(beta) = 2 mu
+    onset = kind_I_onset(mu, tol=1e-4)
+    assert abs(onset - math.atan(2 * mu)) < 2e-4
 
 
 @needs_sketch
