@@ -641,64 +641,250 @@ def _ext_value(ext) -> Tuple[float, float]:
     return v, err
 
 
-def _rates_from_sketch(sk, c, alpha: float):
-    """(max rate, min rate, extreme error, flag) of dx/dβ over one sketch; flag != "" means unusable."""
-    sense = getattr(sk, "rotation_sense", "cw")
-    if getattr(sk, "translation_possible", False):
-        return math.inf, 0.0, (0.0, 0.0), "translation"
-    if sense != "cw":
-        return math.inf, 0.0, (0.0, 0.0), f"sense:{sense}"
-    ah = np.array([math.cos(alpha), math.sin(alpha)])
-    lo, e_lo = _ext_value(sk.extreme_linear(ah, maximize=False))
-    hi, e_hi = _ext_value(sk.extreme_linear(ah, maximize=True))
-    ca = float(np.dot(c, ah))
-    sa = math.sin(alpha)
-    rmax = (ca - lo) / sa
-    rmin = (ca - hi) / sa
-    return rmax, rmin, (e_lo / sa, e_hi / sa), ""
+_SLIP_MODES = ("slip_up", "slip_down")
 
 
 class _Integrand:
-    """dx/dβ extremes over the COR sketch along the clockwise problem, one sketch per β."""
+    """dx/dβ extremes over the COR sketch along the clockwise problem, one sketch per β.
 
-    def __init__(self, cnorm, beta0, alpha, mu, support_fn):
-        self.cnorm, self.beta0, self.alpha, self.mu = cnorm, beta0, alpha, mu
+    ``__call__(β)`` gives ``(max rate, min rate, error of max, error of min)``
+    from :meth:`CORSketch.extreme_linear` and records which part of the sketch
+    (``stick``, ``slip_up``, ``slip_down``) attains each. :meth:`branch` gives
+    the extreme over one part only, so that a change of the extremal part (a
+    kink of the integrand) can be located by root finding on the difference
+    of two smooth branches.
+    """
+
+    def __init__(self, cnorm, alpha, mu, support_fn):
+        self.cnorm, self.alpha, self.mu = cnorm, alpha, mu
         self.support_fn = support_fn
+        self.ah = np.array([math.cos(alpha), math.sin(alpha)])
+        self.sa = math.sin(alpha)
         self.flags = set()
         self.ext_err = 0.0
         self.count = 0
+        self.modes = {}
+        self._cache = {}
 
     def contact(self, beta):
         return np.array([-self.cnorm * math.cos(beta), self.cnorm * math.sin(beta)])
 
+    def sketch(self, beta):
+        sk = self._cache.get(beta)
+        if sk is None:
+            if len(self._cache) > 256:
+                self._cache.clear()
+            sk = _sketch(self.contact(beta), self.alpha, self.mu, self.support_fn(beta))
+            self.count += 1
+            self._cache[beta] = sk
+        return sk
+
     def __call__(self, beta):
+        sk = self.sketch(beta)
         c = self.contact(beta)
-        sk = _sketch(c, self.alpha, self.mu, self.support_fn(beta))
-        self.count += 1
-        rmax, rmin, err, flag = _rates_from_sketch(sk, c, self.alpha)
+        rmax, rmin, err, flag, modes = _rates_from_sketch(sk, c, self.alpha)
         if flag:
             self.flags.add(flag)
         self.ext_err = max(self.ext_err, *err)
+        self.modes[beta] = modes
         return (rmax, rmin, err[0], err[1])
 
+    def branch(self, beta, mode: str, which: int) -> float:
+        """Max (``which=0``) or min (``which=1``) advance rate over one part of the sketch (±inf if empty)."""
+        sk = self.sketch(beta)
+        c = self.contact(beta)
+        empty = -math.inf if which == 0 else math.inf
+        if mode == "stick":
+            st = sk.stick
+            if st is None:
+                return empty
+            y = st[0] if which == 0 else st[1]
+            if not math.isfinite(y):
+                return -empty
+            v = c[0] * self.ah[0] + y * self.ah[1]
+        elif mode in _SLIP_MODES:
+            cx = c[0]
+            ah = self.ah
+            up = mode == "slip_up"
 
-def _quad_breaks(beta0, beta1, alpha, nu, cnorm, a, n_min: int = 1):
-    """Break points: eq. 6 transitions for both cone edges at both ends of the ν interval, plus a uniform split."""
-    pts = set(np.linspace(beta0, beta1, n_min + 1).tolist())
-    for v in set(nu):
-        for phi in (alpha + v, alpha - v):
-            for t in transition_betas(phi, cnorm, a):
-                if beta0 + 1e-6 < t < beta1 - 1e-6:
-                    pts.add(t)
-    return sorted(pts)
+            def fn(P, sgn=(-1.0 if which == 0 else 1.0)):
+                P = np.asarray(P, dtype=float).reshape(-1, 2)
+                side = P[:, 0] > cx if up else P[:, 0] < cx
+                return np.where(side, sgn * (P @ ah), -np.inf)
+
+            e = sk.extreme(fn, maximize=True)
+            v = float(e.value)
+            if not math.isfinite(v):
+                return empty
+            v = -v if which == 0 else v
+        else:
+            return math.nan
+        return (float(c @ self.ah) - v) / self.sa
+
+    def winner(self, beta, which: int) -> str:
+        if beta not in self.modes:
+            self(beta)
+        return self.modes[beta][which]
+
+    def kink(self, x0: float, x1: float, m0: str, m1: str, which: int, xtol: float) -> Optional[float]:
+        """β in (x0, x1) where the extremal part changes from ``m0`` to ``m1`` (Illinois on the branch gap)."""
+        if m0 not in ("stick",) + _SLIP_MODES or m1 not in ("stick",) + _SLIP_MODES:
+            return None
+
+        def d(b):
+            return self.branch(b, m0, which) - self.branch(b, m1, which)
+
+        f0, f1 = d(x0), d(x1)
+        if math.isfinite(f0) and math.isfinite(f1) and f0 * f1 < 0:
+            a, fa, b, fb = x0, f0, x1, f1
+            side, prev = 0, math.nan
+            for _ in range(16):
+                xm = (a * fb - b * fa) / (fb - fa)
+                if not (min(a, b) < xm < max(a, b)):
+                    xm = 0.5 * (a + b)
+                fm = d(xm)
+                if not math.isfinite(fm) or fm == 0.0:
+                    return xm
+                if fm * fb > 0:
+                    b, fb = xm, fm
+                    if side == -1:
+                        fa *= 0.5
+                    side = -1
+                else:
+                    a, fa = xm, fm
+                    if side == 1:
+                        fb *= 0.5
+                    side = 1
+                if abs(b - a) <= xtol or abs(xm - prev) <= xtol:
+                    return xm
+                prev = xm
+            return 0.5 * (a + b)
+        # no usable sign change of the branch gap: bisect on which part wins
+        for _ in range(12):
+            xm = 0.5 * (x0 + x1)
+            if self.winner(xm, which) == m0:
+                x0 = xm
+            else:
+                x1 = xm
+        return 0.5 * (x0 + x1)
+
+
+def _rates_from_sketch(sk, c, alpha: float):
+    """(max rate, min rate, (errors), flag, (modes)) of dx/dβ over one sketch; flag != "" means unusable."""
+    sense = getattr(sk, "rotation_sense", "cw")
+    if getattr(sk, "translation_possible", False):
+        return math.inf, 0.0, (0.0, 0.0), "translation", ("translation", "translation")
+    if sense != "cw":
+        return math.inf, 0.0, (0.0, 0.0), f"sense:{sense}", ("none", "none")
+    ah = np.array([math.cos(alpha), math.sin(alpha)])
+    e_lo_ = sk.extreme_linear(ah, maximize=False)
+    e_hi_ = sk.extreme_linear(ah, maximize=True)
+    lo, e_lo = _ext_value(e_lo_)
+    hi, e_hi = _ext_value(e_hi_)
+    ca = float(np.dot(c, ah))
+    sa = math.sin(alpha)
+    return (ca - lo) / sa, (ca - hi) / sa, (e_lo / sa, e_hi / sa), "", \
+        (getattr(e_lo_, "mode", "?"), getattr(e_hi_, "mode", "?"))
+
+
+def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, max_sketches: int,
+               pole: Optional[float] = None) -> _Quad:
+    """Adaptive G7-K15 over [b0, b1] that splits at kinks of the integrand.
+
+    ``pole`` (< b0) is a nearby β where a pure translation is possible: there
+    the rate grows like 1/(β − pole), and the integral is taken in
+    ``u = log(β − pole)`` (``dβ = (β − pole) du``), which makes it smooth.
+
+    A piece that misses the tolerance is split where the extremal part of the
+    sketch changes between two of its nodes (located by :meth:`_Integrand.kink`;
+    a misplaced kink by δ costs O(δ²) and shows in the error estimate), or
+    bisected when no change is seen. The error estimate is the summed
+    |K15 − G7| of the first two components (max and min rate); a piece is
+    accepted when it is below ``rtol`` or below the integrated stated error of
+    the sketch extremes (components 2 and 3), both of which pad the bound.
+    """
+    samples = []
+    if pole is not None:
+        to_b = lambda u: pole + math.exp(u)  # noqa: E731
+        to_u = lambda b: math.log(b - pole)  # noqa: E731
+        jac = lambda u: math.exp(u)  # noqa: E731
+    else:
+        to_b = to_u = lambda x: x  # noqa: E731
+        jac = lambda u: 1.0  # noqa: E731
+    node_b = {}
+
+    def piece(a, b):
+        xs = 0.5 * (a + b) + 0.5 * (b - a) * _X15
+        rows = []
+        for x in xs:
+            bx = to_b(float(x))
+            node_b[float(x)] = bx
+            row = f(bx)
+            samples.append((bx, tuple(float(v) for v in row)))
+            rows.append([v * jac(float(x)) for v in row])
+        fx = np.array(rows, dtype=float)
+        h = 0.5 * (b - a)
+        k = h * (_W15 @ fx)
+        g = h * (_W7 @ fx[_G7_IDX])
+        with np.errstate(invalid="ignore"):
+            e = np.abs(k - g)
+        if not np.all(np.isfinite(fx)):
+            k = np.where(np.all(np.isfinite(fx), axis=0), k, np.inf)
+            e = np.full(fx.shape[1], np.inf)
+        return [a, b, k, e, [float(x) for x in xs]]
+
+    pieces = [piece(to_u(b0), to_u(b1))]
+    while True:
+        tot = np.sum([p[2] for p in pieces], axis=0)
+        err = np.sum([p[3] for p in pieces], axis=0)
+        if not np.all(np.isfinite(tot[:2])):
+            return _Quad(tuple(tot), tuple(err), f.count, False, tuple(samples))
+        # the integrand is only known to within the sketch's stated extreme error (integrated in
+        # components 2 and 3, and added to the padding); refining below it buys nothing
+        tol = np.maximum(np.maximum(rtol * np.abs(tot[:2]), atol), np.abs(tot[2:4]))
+        if np.all(err[:2] <= tol):
+            return _Quad(tuple(tot), tuple(err), f.count, True, tuple(samples))
+        if f.count + 15 > max_sketches:
+            return _Quad(tuple(tot), tuple(err), f.count, False, tuple(samples))
+        j = int(np.argmax([np.max(p[3][:2] / tol) for p in pieces]))
+        a, b, _, _, xs = pieces[j]
+        cuts = set()
+        for which in (0, 1):
+            if pieces[j][3][which] <= tol[which] / max(len(pieces), 1):
+                continue
+            for x0, x1 in zip(xs[:-1], xs[1:]):
+                y0, y1 = node_b[x0], node_b[x1]
+                m0, m1 = f.modes.get(y0, ("?", "?"))[which], f.modes.get(y1, ("?", "?"))[which]
+                if m0 != m1:
+                    k = f.kink(y0, y1, m0, m1, which, 1e-7 * (y1 - y0))
+                    k = None if k is None else to_u(k)
+                    if k is not None and a + 1e-7 * (b - a) < k < b - 1e-7 * (b - a):
+                        cuts.add(k)
+        if not cuts:
+            cuts = {0.5 * (a + b)}
+        edges = [a] + sorted(cuts) + [b]
+        pieces[j:j + 1] = [piece(x0, x1) for x0, x1 in zip(edges[:-1], edges[1:]) if x1 > x0]
+
+
+def _nearby_pole(beta0: float, beta1: float, alpha: float, mu) -> Optional[float]:
+    """The closest translation angle below ``beta0`` (see :func:`translation_betas`) if it is within the range length."""
+    nu = (math.atan(mu[0]), math.atan(mu[1]))
+    best = None
+    for t0, t1 in translation_betas(alpha, nu):
+        for k in (-1, 0, 1):
+            t = t1 + k * _TWO_PI
+            if t < beta0 and (best is None or t > best):
+                best = t
+    if best is not None and beta0 - best < (beta1 - beta0):
+        return best
+    return None
 
 
 @functools.lru_cache(maxsize=4096)
 def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: Tuple[float, float],
                 a: float, rtol: float):
-    f = _Integrand(cnorm, beta0, alpha, mu, lambda b: Disk(a))
-    nu = (math.atan(mu[0]), math.atan(mu[1]))
-    q = _gk_adaptive(f, _quad_breaks(beta0, beta1, alpha, nu, cnorm, a), rtol, 1e-12 * a, 3000, 4, 2)
+    f = _Integrand(cnorm, alpha, mu, lambda b: Disk(a))
+    q = _integrate(f, beta0, beta1, rtol, 1e-12 * a, 2000, _nearby_pole(beta0, beta1, alpha, mu))
     return q, frozenset(f.flags), f.ext_err, f.count
 
 
@@ -712,8 +898,8 @@ def _exact_footprint(poly0: Tuple[Tuple[float, float], ...], cnorm: float, beta0
         cs, sn = math.cos(d), math.sin(d)
         return Polygon(p0 @ np.array([[cs, -sn], [sn, cs]]).T)
 
-    f = _Integrand(cnorm, beta0, alpha, mu, support)
-    q = _gk_adaptive(f, [beta0, beta1], rtol, 1e-9 * a, max_eval, 4, 2)
+    f = _Integrand(cnorm, alpha, mu, support)
+    q = _integrate(f, beta0, beta1, rtol, 1e-9 * a, max_eval, _nearby_pole(beta0, beta1, alpha, mu))
     return q, frozenset(f.flags), f.ext_err, f.count
 
 
@@ -1074,7 +1260,7 @@ def rate_profile(result: AlignmentBound, betas=None, n: int = 121):
     if betas is None:
         betas = np.linspace(b0, b1, n)
     betas = np.asarray(betas, dtype=float)
-    f = _Integrand(result.contact_norm, b0, result.alpha_canonical, result.mu, lambda b: Disk(result.radius))
+    f = _Integrand(result.contact_norm, result.alpha_canonical, result.mu, lambda b: Disk(result.radius))
     vals = np.array([f(float(b)) for b in betas])
     nu = math.atan(result.mu[1])
     return {
