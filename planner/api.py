@@ -29,6 +29,7 @@ Examples
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
@@ -39,7 +40,7 @@ from shapely.geometry import LineString, Point, Polygon, box
 from shapely.geometry.base import BaseGeometry
 
 from primitives.arcs import ArcSet
-from primitives.contract import Belief, Bound
+from primitives.contract import Belief, Bound, ErrorDirection, Guarantee
 from primitives.errors import InputError
 from primitives.geometry import Disk, as_polygon
 
@@ -79,6 +80,7 @@ class PlanQuery:
     objects: Tuple[Belief, ...]
     goal_positions: Optional[BaseGeometry] = None
     goal_orientations: Optional[ArcSet] = None
+    goal_unique_orientation: Optional[float] = None
     families: Tuple[Tuple[str, Tuple[Tuple[str, Any], ...]], ...] = ()
     objective: str = "steps"
     workspace: Workspace = Workspace()
@@ -284,7 +286,12 @@ def _build(sc, source, convert_params) -> PlanQuery:
             raise InputError(gfield, "the goal region lies inside an obstacle")
         if obstacles and goal_pos.area == 0 and shapely.union_all(list(obstacles)).covers(goal_pos):
             raise InputError(gfield, "the goal lies inside an obstacle")
-    goal_or = _arcs(g.orientations, "goal.orientations")
+    unique = None
+    if g.orientations == "unique":
+        goal_or = None
+        unique = math.radians(float(g.orientation_tolerance))
+    else:
+        goal_or = _arcs(g.orientations, "goal.orientations")
     if goal_or is not None and goal_or.is_full:
         goal_or = None
     # ---- families
@@ -304,7 +311,8 @@ def _build(sc, source, convert_params) -> PlanQuery:
                 report[key] = dict(val)
     s = sc.search
     return PlanQuery(
-        objects=tuple(objects), goal_positions=goal_pos, goal_orientations=goal_or, families=tuple(fams),
+        objects=tuple(objects), goal_positions=goal_pos, goal_orientations=goal_or,
+        goal_unique_orientation=unique, families=tuple(fams),
         objective=s.objective, workspace=workspace, pusher_radius=float(sc.pusher.radius),
         pusher_start=tuple(sc.pusher.start) if sc.pusher.start is not None else None,
         limits=SearchLimits(s.max_nodes, float(s.max_time), s.max_depth), seed=int(sc.seed),
@@ -429,6 +437,7 @@ class Plan:
     stats: Dict[str, Any] = field(default_factory=dict)
     goal_positions: Optional[BaseGeometry] = None
     goal_orientations: Optional[ArcSet] = None
+    goal_unique_orientation: Optional[float] = None
     workspace: Workspace = Workspace()
     pusher_radius: float = 0.0
     seed: int = 0
@@ -506,10 +515,14 @@ class Plan:
 
 
 def _resolve_families(query: PlanQuery):
-    from .families import get_family
+    from .families import FAMILIES, get_family
     from .search import ActionFamily
 
-    return tuple(ActionFamily(name, get_family(name), params) for name, params in query.families)
+    out = []
+    for name, params in query.families:
+        spec = FAMILIES[name]
+        out.append(ActionFamily(name, get_family(name), params, spec.context, spec.transit))
+    return tuple(out)
 
 
 def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callable[[dict], None]] = None) -> Plan:
@@ -556,7 +569,7 @@ def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callab
         keep = shapely.union_all(others) if others else None
         prob = SearchProblem(
             start=start, goal_positions=query.goal_positions, goal_orientations=query.goal_orientations,
-            families=fams, objective=query.objective, workspace=query.workspace,
+            goal_unique_orientation=query.goal_unique_orientation, families=fams, objective=query.objective, workspace=query.workspace,
             pusher_radius=query.pusher_radius, pusher_start=pusher, limits=query.limits,
             seed=seed * 1000 + i, keep_out=keep, transit_time_limit=query.transit_time)
         res = astar_beliefs(prob, progress=progress)
@@ -597,7 +610,8 @@ def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callab
         success=success, status=status, message=message, steps=steps, cost=cost if success else math.inf,
         objective=query.objective, travel=travel if success else math.inf, initial=tuple(query.objects),
         final=tuple(current), best_measure=best, stats=stats, goal_positions=query.goal_positions,
-        goal_orientations=query.goal_orientations, workspace=query.workspace,
+        goal_orientations=query.goal_orientations, goal_unique_orientation=query.goal_unique_orientation,
+        workspace=query.workspace,
         pusher_radius=query.pusher_radius, seed=seed, name=query.name, units=query.units,
         search_graphs=graphs)
     if query.report:
@@ -623,5 +637,155 @@ def run_reports(query: PlanQuery) -> Dict[str, Any]:
     return out
 
 
-_REPORTS: Dict[str, Callable[[PlanQuery, dict], Any]] = {}
-_REPORT_PLOTS: Dict[str, Callable[[PlanQuery, "Plan", Any], List[Any]]] = {}
+def _report_params(name: str, params: dict, allowed: Dict[str, Any]) -> dict:
+    out = dict(allowed)
+    for k, v in params.items():
+        if k not in allowed:
+            raise InputError(f"report.{name}.{k}", f"unknown parameter; allowed: {sorted(allowed)}")
+        out[k] = v
+    return out
+
+
+@functools.lru_cache(maxsize=16)
+def _alignment(part_wkb: bytes, orientation: float, fence_angle: float, mu: Tuple[float, float], support: str,
+               rtol: float):
+    from primitives.fence_alignment import fence_alignment
+
+    part = shapely.from_wkb(part_wkb)
+    return fence_alignment(part, orientation, fence_angle, mu, support=support, cm=(0.0, 0.0), rtol=rtol)
+
+
+def _fence_alignment_result(query: PlanQuery, params: dict):
+    from primitives.geometry import check_finite
+
+    p = _report_params("fence_alignment", params, {"orientation": None, "fence_angle": 90.0,
+                                                   "support": "footprint", "rtol": 1e-6})
+    if p["orientation"] is None:
+        raise InputError("report.fence_alignment.orientation", "required: the part's orientation (degrees) "
+                         "in the fence frame at first contact")
+    if query.objects[0].is_disk:
+        raise InputError("report.fence_alignment", "needs a polygonal part")
+    th = math.radians(check_finite(p["orientation"], "report.fence_alignment.orientation"))
+    al = math.radians(check_finite(p["fence_angle"], "report.fence_alignment.fence_angle"))
+    if p["support"] not in ("disk", "footprint"):
+        raise InputError("report.fence_alignment.support", f"must be 'disk' or 'footprint', got {p['support']!r}")
+    note = ""
+    try:
+        r = _alignment(shapely.to_wkb(query.part), th, al, query.mu_c, p["support"], float(p["rtol"]))
+    except (InputError, NotImplementedError) as exc:
+        if p["support"] != "footprint":
+            raise
+        note = f"footprint support unavailable ({exc}); disk support only"
+        r = _alignment(shapely.to_wkb(query.part), th, al, query.mu_c, "disk", float(p["rtol"]))
+    return r, note
+
+
+def _report_fence_alignment(query: PlanQuery, params: dict) -> dict:
+    """The five alignment numbers of section 4 with their provenance."""
+    r, note = _fence_alignment_result(query, params)
+    out: Dict[str, Any] = {}
+    for key in ("paper_approx", "paper_bound", "exact_max", "footprint_max", "exact_min"):
+        b = r.bounds.get(key)
+        if b is None:
+            b = Bound(math.nan, Guarantee.EXACT_NUMERIC, False, note="not computed" + (f": {note}" if note else ""))
+        out[key] = b.to_dict()
+    out["beta_initial_deg"] = math.degrees(r.beta_initial)
+    out["beta_final_deg"] = math.degrees(r.beta_final)
+    out["rotation_sense"] = r.rotation_sense
+    out["guaranteed"] = bool(r.guaranteed)
+    if note:
+        out["note"] = note
+    return out
+
+
+def _report_spiral_herding(query: PlanQuery, params: dict) -> dict:
+    """Limiting radius (exact beside eq. 32) and the revolutions of the sound too-slow spiral."""
+    from primitives.herding import eq32, herding_radii, limiting_radius
+
+    p = _report_params("spiral_herding", params, {"start_radius": 100.0, "final_factor": 1.01,
+                                                  "mu_values": [0.1, 0.25, 0.5, 1.0]})
+    b0 = query.objects[0]
+    if not b0.is_disk:
+        raise InputError("report.spiral_herding", "needs a disk part")
+    a = b0.radius
+    binf = limiting_radius(b0.mu_c, a)
+    slow = herding_radii(b0.mu_c, a, float(p["start_radius"]) * a, float(p["final_factor"]) * binf, kind="too_slow")
+    fast = herding_radii(b0.mu_c, a, float(p["start_radius"]) * a, float(p["final_factor"]) * binf, kind="too_fast")
+    return {
+        "limiting_radius": Bound(binf, Guarantee.EXACT_NUMERIC, True, 1e-9 * a, ErrorDirection.UNKNOWN,
+                                 "b_inf from the COR sketch at beta -> pi/2 over the friction interval").to_dict(),
+        "limiting_radius_eq32": Bound(eq32(b0.mu_c, a), Guarantee.PAPER_BOUND, False, note="eq. 32").to_dict(),
+        "revolutions_too_slow": len(slow),
+        "revolutions_too_fast": len(fast),
+        "start_radius": float(p["start_radius"]) * a,
+        "final_radius": float(p["final_factor"]) * binf,
+    }
+
+
+def _report_push_aside(query: PlanQuery, params: dict) -> dict:
+    """Encounter-length bounds of section 5 at given collision parameters (degrees)."""
+    from primitives.push_aside import push_aside_bounds
+
+    p = _report_params("push_aside", params, {"betas": [10.0, 30.0, 60.0]})
+    b0 = query.objects[0]
+    if not b0.is_disk:
+        raise InputError("report.push_aside", "needs a disk part")
+    out: Dict[str, Any] = {}
+    for beta in p["betas"]:
+        r = push_aside_bounds(math.radians(float(beta)), b0.mu_c, b0.radius)
+        out[f"beta={float(beta):g}deg"] = {k: v.to_dict() for k, v in getattr(r, "bounds", {}).items()} or str(r)
+    return out
+
+
+def _plot_fence_alignment(query, plan, path) -> List[Any]:
+    from .plots.fence import plot_fence_alignment
+
+    r, _ = _fence_alignment_result(query, dict(query.report["fence_alignment"]))
+    out = path.with_name(f"{path.stem}.fence_alignment{path.suffix}")
+    plot_fence_alignment(r, query.part, out)
+    return [out]
+
+
+def _plot_spiral_herding(query, plan, path) -> List[Any]:
+    from .plots.herding import plot_critical_radius, plot_spiral_path, plot_spiral_performance
+
+    p = _report_params("spiral_herding", dict(query.report["spiral_herding"]),
+                       {"start_radius": 100.0, "final_factor": 1.01, "mu_values": [0.1, 0.25, 0.5, 1.0]})
+    b0 = query.objects[0]
+    f64 = path.with_name(f"{path.stem}.fig6-4{path.suffix}")
+    f67 = path.with_name(f"{path.stem}.fig6-7{path.suffix}")
+    plot_critical_radius(f64, mu_values=tuple(p["mu_values"]), radius=b0.radius)
+    plot_spiral_performance(f67, mu_c=b0.mu_c, radius=b0.radius, start=float(p["start_radius"]),
+                            final_factor=float(p["final_factor"]))
+    return [f64, f67]
+
+
+def _plot_push_aside(query, plan, path) -> List[Any]:
+    from .plots.herding import plot_push_aside
+    from .families import get_family
+
+    out = []
+    cls = get_family("push_aside")
+    belief = plan.initial[0]
+    for k, s in enumerate(plan.steps):
+        if s.family != "push_aside":
+            continue
+        prim = cls(**{kk: (tuple(v) if isinstance(v, list) else v) for kk, v in s.params.items()})
+        f = path.with_name(f"{path.stem}.push_aside{k + 1}{path.suffix}")
+        plot_push_aside(prim.apply(belief), belief, f)
+        out.append(f)
+        belief = s.belief
+    return out
+
+
+_REPORTS: Dict[str, Callable[[PlanQuery, dict], Any]] = {
+    "fence_alignment": _report_fence_alignment,
+    "spiral_herding": _report_spiral_herding,
+    "push_aside": _report_push_aside,
+}
+
+_REPORT_PLOTS: Dict[str, Callable[[PlanQuery, "Plan", Any], List[Any]]] = {
+    "fence_alignment": _plot_fence_alignment,
+    "spiral_herding": _plot_spiral_herding,
+    "push_aside": _plot_push_aside,
+}

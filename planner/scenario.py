@@ -118,7 +118,10 @@ class Goal(_Model):
     tolerance: Optional[FiniteFloat] = Field(None, gt=0, description="radius around point")
     outside: Optional[List[List[Point2]]] = Field(
         None, description="polygons (e.g. a lane) the whole part must end outside of")
-    orientations: Optional[Arcs] = Field(None, description='"any" or [[start_deg, end_deg], ...]')
+    orientations: Optional[Union[Literal["unique"], Arcs]] = Field(
+        None, description='"any", "unique" (one orientation, whichever; up to symmetry) or [[start_deg, end_deg], ...]')
+    orientation_tolerance: FiniteFloat = Field(
+        1e-6, ge=0, description='degrees: width allowed for "unique" orientations')
 
     @model_validator(mode="after")
     def _forms(self):

@@ -85,6 +85,7 @@ __all__ = [
     "astar_beliefs",
     "belief_key",
     "belief_measure",
+    "orientation_spread",
 ]
 
 
@@ -161,6 +162,9 @@ class ActionFamily:
     name: str
     cls: Any
     params: Tuple[Tuple[str, Any], ...] = ()
+    context: Optional[Callable[[Any], Dict[str, Any]]] = None  # previous primitive -> extra candidates kwargs
+    transit: Optional[Callable[[Any], bool]] = None            # primitive -> needs a pusher transit?
+    preview: Optional[Callable[[Any, Belief], Optional[Outcome]]] = None  # cheap outcome for lazy search
 
     @property
     def kwargs(self) -> Dict[str, Any]:
@@ -176,6 +180,10 @@ class SearchProblem:
     start : Belief
     goal_positions : geometry or None
     goal_orientations : ArcSet or None
+    goal_unique_orientation : float or None
+        If set, the goal also requires the orientations to fit in one arc of
+        this width (radians) modulo the symmetry: "one known orientation",
+        whichever it is.
     families : sequence of ActionFamily
     objective : "steps" or "travel"
     workspace : Workspace
@@ -188,6 +196,10 @@ class SearchProblem:
         swept region nor the pusher may enter.
     transit_time_limit : float
         Seconds per OMPL transit query, when a straight transit is blocked.
+    lazy : bool
+        With the ``"steps"`` objective, use the families' cheap previews
+        (``ActionFamily.preview``) during the search and replay the plan with
+        the full ``apply`` afterwards (see :func:`astar_beliefs`).
     """
 
     start: Belief
@@ -202,9 +214,15 @@ class SearchProblem:
     seed: int = 0
     keep_out: Optional[BaseGeometry] = None
     transit_time_limit: float = 0.5
+    goal_unique_orientation: Optional[float] = None
+    lazy: bool = True
 
     def is_goal(self, b: Belief) -> bool:
-        return b.contained_in(self.goal_positions, self.goal_orientations)
+        if not b.contained_in(self.goal_positions, self.goal_orientations):
+            return False
+        if self.goal_unique_orientation is not None and not b.is_disk:
+            return orientation_spread(b.orientations, b.symmetry) <= self.goal_unique_orientation + 1e-9
+        return True
 
 
 # --------------------------------------------------------------------------- results
@@ -218,6 +236,7 @@ class Step:
     transit: Optional[LineString]
     transit_length: float
     cost: float  # edge cost under the query's objective
+    preview: bool = False  # the outcome is a family preview, not yet the guaranteed outcome
 
     @property
     def params(self) -> dict:
@@ -240,6 +259,9 @@ class SearchStats:
     discarded: Counter = field(default_factory=Counter)
     time: float = 0.0
     max_depth_reached: int = 0
+    previews: int = 0
+    replans: int = 0
+    verified_steps: int = 0
 
     def to_dict(self) -> dict:
         return {
@@ -251,6 +273,9 @@ class SearchStats:
             "discarded": dict(sorted(self.discarded.items())),
             "time": self.time,
             "max_depth_reached": self.max_depth_reached,
+            "previews": self.previews,
+            "replans": self.replans,
+            "verified_steps": self.verified_steps,
         }
 
 
@@ -281,6 +306,33 @@ def belief_key(b: Belief) -> tuple:
     pos = shapely.normalize(shapely.set_precision(b.positions, 1e-9))
     arcs = () if b.is_disk else tuple((_round(s), _round(m)) for s, m in b.orientations.arcs)
     return (shapely.to_wkb(pos), arcs, b.mu_c, b.symmetry)
+
+
+def orientation_spread(arcs: ArcSet, symmetry: int = 1) -> float:
+    """Width of the smallest arc containing ``arcs`` modulo ``2π/symmetry`` (radians).
+
+    Scaling angles by ``symmetry`` maps one period onto the full circle; the
+    smallest covering arc is the circle minus the largest gap between arcs.
+
+    Examples
+    --------
+    >>> import math
+    >>> round(orientation_spread(ArcSet.from_arcs([(0.1, 0.1), (0.1 + math.pi, 0.1 + math.pi)]), 2), 12)
+    0.0
+    >>> round(orientation_spread(ArcSet.from_arcs([(0.0, 0.2), (6.2, 6.2)]), 1), 6)
+    0.283185
+    """
+    if arcs.is_empty:
+        return 0.0
+    k = max(int(symmetry), 1)
+    scaled = ArcSet.from_arcs([(k * s, k * (s + m)) for s, m in arcs.arcs])
+    if scaled.is_full:
+        return TWO_PI / k
+    iv = scaled.intervals()
+    gaps = [((iv[(i + 1) % len(iv)][0] - iv[i][1]) % TWO_PI) for i in range(len(iv))]
+    if len(iv) == 1:
+        gaps = [TWO_PI - iv[0][1] + iv[0][0]]
+    return max(TWO_PI - max(gaps), 0.0) / k
 
 
 def _fold(b: Belief) -> ArcSet:
@@ -434,7 +486,8 @@ def _path_endpoints(outcome: Outcome):
 
 
 # --------------------------------------------------------------------------- search
-def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], None]] = None) -> SearchResult:
+def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], None]] = None,
+                  max_replans: int = 8) -> SearchResult:
     """Find a cheapest sequence of primitives taking ``problem.start`` into the goal.
 
     Parameters
@@ -455,6 +508,21 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
     ------
     InputError
         If a family rejects its parameters, or the objective is unknown.
+
+    Notes
+    -----
+    *Lazy evaluation.* With the ``"steps"`` objective and ``problem.lazy``,
+    a family with a ``preview`` (conveyor fences: the orientation map without
+    the costly push-distance integrals) is expanded with previews. A plan
+    found that way is then **replayed** with every primitive's full
+    ``apply`` from the start belief: each step must be ``OK`` and pass the
+    workspace checks, and the replayed final belief must pass the goal test.
+    If a replayed step fails, that edge (parent belief, primitive) is banned
+    and the search runs again (at most ``max_replans`` times). The returned
+    steps always carry the full guaranteed outcomes. Optimality is with
+    respect to the previews, which for conveyor fences give exactly the
+    orientations ``apply`` gives; a replay failure (a fence too short, an
+    unbounded push distance) only removes edges.
 
     Examples
     --------
@@ -484,18 +552,98 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
     >>> res.success, len(res.steps)  # 1 -> 0.5 -> 0.25
     (True, 2)
     """
-    import networkx as nx
-
     if problem.objective not in ("steps", "travel"):
         raise InputError("search.objective", f"must be 'steps' or 'travel', got {problem.objective!r}")
-    limits = problem.limits
-    stats = SearchStats()
     t0 = time.perf_counter()
-    last_progress = t0
+    stats = SearchStats()
+    banned: set = set()
     transit = _Transit(problem, stats)
+    apply_cache: Dict[tuple, Outcome] = {}
+    while True:
+        res = _astar(problem, progress, banned, stats, transit, apply_cache, t0)
+        if not res.success or not any(st.preview for st in res.steps):
+            break
+        ok, steps, bad = _replay(problem, res.steps, stats, transit, apply_cache)
+        if ok:
+            res.steps = steps
+            res.best_belief = steps[-1].outcome.belief if steps else problem.start
+            res.cost = sum(st.cost for st in steps)
+            res.message += " (replayed with the full guaranteed outcomes)"
+            break
+        banned.add(bad)
+        stats.replans += 1
+        if stats.replans > max_replans:
+            res = SearchResult(False, "replan_limit", f"every plan found on previews failed its replay "
+                               f"({max_replans} re-plans)", [], math.inf, problem.start, res.best_measure, stats,
+                               res.graph, [])
+            break
+    stats.time = time.perf_counter() - t0
+    res.stats = stats
+    return res
+
+
+def _edge_ok(problem: SearchProblem, outcome: Outcome) -> Optional[str]:
+    """Workspace checks of an outcome: ``None`` if fine, else the reason."""
+    return problem.workspace.admits(outcome.pusher_swept, problem.keep_out) or \
+        problem.workspace.admits(outcome.swept_region if outcome.swept_region is not None
+                                 else outcome.belief.occupancy(), problem.keep_out)
+
+
+def _replay(problem: SearchProblem, steps: List["Step"], stats: SearchStats, transit, apply_cache):
+    """Re-apply a plan's primitives with their full outcomes; ``(ok, steps, banned_edge)``."""
+    b = problem.start
+    parent = problem.start
+    pos = problem.pusher_start
+    out_steps: List[Step] = []
+    for st in steps:
+        prim = st.primitive
+        key = (prim, belief_key(b))
+        try:
+            hash(key)
+        except TypeError:
+            key = None
+        outcome = apply_cache.get(key) if key is not None else None
+        if outcome is None:
+            stats.applied += 1
+            outcome = prim.apply(b)
+            if key is not None:
+                apply_cache[key] = outcome
+        bad = (belief_key(parent), prim)
+        if outcome.status is not Status.OK or outcome.belief is None:
+            stats.discarded["replay_" + getattr(outcome.status, "value", str(outcome.status))] += 1
+            return False, [], bad
+        if _edge_ok(problem, outcome):
+            stats.discarded["replay_collision"] += 1
+            return False, [], bad
+        path, tlen = None, 0.0
+        if needs_transit(prim, outcome):
+            s0, e0 = _path_endpoints(outcome)
+            path, tlen, _ = transit(pos, s0, b)
+            if path is None and pos is not None:
+                stats.discarded["replay_transit"] += 1
+                return False, [], bad
+            pos = e0
+        edge = 1.0 if problem.objective == "steps" else float(outcome.cost) + tlen
+        out_steps.append(Step(st.family, prim, outcome, path, tlen, edge, False))
+        stats.verified_steps += 1
+        b = outcome.belief
+        parent = st.outcome.belief
+    if not problem.is_goal(b):
+        stats.discarded["replay_goal"] += 1
+        last_parent = steps[-2].outcome.belief if len(steps) > 1 else problem.start
+        return False, [], (belief_key(last_parent), steps[-1].primitive)
+    return True, out_steps, None
+
+
+def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit, apply_cache, t0) -> SearchResult:
+    import networkx as nx
+
+    limits = problem.limits
+    last_progress = t0
     travel = problem.objective == "travel"
     goal_pos, goal_or = problem.goal_positions, problem.goal_orientations
-    apply_cache: Dict[tuple, Outcome] = {}
+    lazy = problem.lazy and not travel
+    preview_cache: Dict[tuple, Optional[Outcome]] = {}
 
     def h(b: Belief, goal: bool) -> float:
         if travel or goal:
@@ -514,10 +662,10 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
     reached: Dict[Any, List[int]] = {}
     by_key: Dict[tuple, int] = {}
 
-    def add_node(belief, g, depth, parent, step, pos, goal) -> int:
+    def add_node(belief, g, depth, parent, step, pos, goal, ctx=()) -> int:
         nid = len(nodes)
-        k = (belief_key(belief), pkey(pos))
-        nodes.append(dict(belief=belief, g=g, depth=depth, parent=parent, step=step, pos=pos,
+        k = (belief_key(belief), (pkey(pos), ctx))
+        nodes.append(dict(belief=belief, g=g, depth=depth, parent=parent, step=step, pos=pos, ctx=ctx,
                           key=k, goal=goal, alive=True, bounds=belief.positions.bounds,
                           omeasure=0.0 if belief.is_disk else belief.orientations.measure))
         G.add_node(nid, g=float(g), depth=int(depth), goal=bool(goal), state="open", **_summary(belief))
@@ -531,10 +679,10 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
         by_key[k] = nid
         return nid
 
-    def dominated(belief: Belief, g: float, pos) -> bool:
-        """True if ``belief`` covers a belief already reached at cost <= g (same pusher key)."""
+    def dominated(belief: Belief, g: float, pos, ctx=()) -> bool:
+        """True if ``belief`` covers a belief already reached at cost <= g (same pusher key and context)."""
         k0 = belief_key(belief)
-        pk = pkey(pos)
+        pk = (pkey(pos), ctx)
         old = by_key.get((k0, pk))
         if old is not None and nodes[old]["g"] <= g + 1e-12:
             stats.duplicates += 1
@@ -566,7 +714,9 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
 
     start = problem.start
     start_goal = problem.is_goal(start)
-    root = add_node(start, 0.0, 0, None, None, problem.pusher_start, start_goal)
+    root_ctx = tuple((f.name, tuple(sorted(f.context(None).items()))) for f in problem.families
+                     if f.context is not None)
+    root = add_node(start, 0.0, 0, None, None, problem.pusher_start, start_goal, root_ctx)
     best_id, best_meas = root, belief_measure(start, goal_pos, goal_or)
     incumbent: Optional[int] = root if start_goal else None
     counter = 0
@@ -599,9 +749,13 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
         stats.expanded += 1
         G.nodes[nid]["state"] = "expanded"
         belief = rec["belief"]
+        ctx_in = dict(rec["ctx"])
         for fam in problem.families:
+            kwargs = fam.kwargs
+            if fam.context is not None:
+                kwargs.update(dict(ctx_in.get(fam.name, ())) if fam.name in ctx_in else fam.context(None))
             try:
-                cands = fam.cls.candidates(belief, **fam.kwargs)
+                cands = fam.cls.candidates(belief, **kwargs)
                 cands = list(cands)
             except InputError as exc:
                 if exc.field.startswith("primitives."):
@@ -615,7 +769,21 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
                     hash(ck)
                 except TypeError:
                     ck = None
-                outcome = apply_cache.get(ck) if ck is not None else None
+                if ck is not None and banned and (rec["key"][0], prim) in banned:
+                    stats.discarded["banned"] += 1
+                    continue
+                outcome, is_preview = None, False
+                if lazy and fam.preview is not None:
+                    if ck is not None and ck in preview_cache:
+                        outcome = preview_cache[ck]
+                    else:
+                        outcome = fam.preview(prim, belief)
+                        if ck is not None:
+                            preview_cache[ck] = outcome
+                        stats.previews += outcome is not None
+                    is_preview = outcome is not None
+                if outcome is None:
+                    outcome = apply_cache.get(ck) if ck is not None else None
                 if outcome is None:
                     stats.applied += 1
                     outcome = prim.apply(belief)
@@ -624,16 +792,14 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
                 if outcome.status is not Status.OK or outcome.belief is None:
                     stats.discarded[getattr(outcome.status, "value", str(outcome.status))] += 1
                     continue
-                why = problem.workspace.admits(outcome.pusher_swept, problem.keep_out) or \
-                    problem.workspace.admits(outcome.swept_region if outcome.swept_region is not None
-                                             else outcome.belief.occupancy(), problem.keep_out)
+                why = None if is_preview else _edge_ok(problem, outcome)
                 if why:
                     stats.discarded["collision"] += 1
                     continue
                 start_pt, end_pt = _path_endpoints(outcome)
                 path, tlen = None, 0.0
                 pos = rec["pos"]
-                if needs_transit(prim, outcome):
+                if (fam.transit is None or fam.transit(prim)) and needs_transit(prim, outcome):
                     path, tlen, why = transit(rec["pos"], start_pt, belief)
                     if path is None and rec["pos"] is not None:
                         stats.discarded["transit"] += 1
@@ -643,12 +809,14 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
                 g = rec["g"] + edge
                 nb = outcome.belief
                 stats.generated += 1
-                if dominated(nb, g, pos):
+                ctx = tuple((f.name, tuple(sorted(f.context(prim).items()))) for f in problem.families
+                            if f.context is not None)
+                if dominated(nb, g, pos, ctx):
                     stats.pruned += 1
                     continue
                 goal = problem.is_goal(nb)
-                step = Step(fam.name, prim, outcome, path, tlen, edge)
-                cid = add_node(nb, g, rec["depth"] + 1, nid, step, pos, goal)
+                step = Step(fam.name, prim, outcome, path, tlen, edge, is_preview)
+                cid = add_node(nb, g, rec["depth"] + 1, nid, step, pos, goal, ctx)
                 stats.max_depth_reached = max(stats.max_depth_reached, rec["depth"] + 1)
                 meas = belief_measure(nb, goal_pos, goal_or)
                 if meas < best_meas or (meas == best_meas and g < nodes[best_id]["g"]):
@@ -660,7 +828,6 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
                 counter += 1
                 heapq.heappush(open_heap, (g + h(nb, goal), -g, counter, cid))
 
-    stats.time = time.perf_counter() - t0
     if incumbent is not None:
         chain = []
         n = incumbent

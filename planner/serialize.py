@@ -10,7 +10,8 @@ Document layout (``schema = "sensorless-plan"``, ``version = 1``)::
       "part": {"polygon": [[x, y], ...]} | {"radius": r},
       "mu_c": [min, max], "symmetry": k,
       "initial": [belief, ...], "final": [belief, ...], "best_measure": [...],
-      "goal": {"positions": WKT | null, "orientations": [[a, b], ...] | null},
+      "goal": {"positions": WKT | null, "orientations": [[a, b], ...] | null,
+               "unique_orientation": tolerance | null},
       "workspace": {"bounds": [..] | null, "obstacles": [WKT, ...], "belt": WKT | null},
       "pusher_radius": r,
       "steps": [{"object": i, "family": str, "params": {...},
@@ -165,6 +166,7 @@ def plan_to_dict(plan) -> dict:
         "goal": {
             "positions": _wkt(plan.goal_positions),
             "orientations": None if plan.goal_orientations is None else plan.goal_orientations.to_list(),
+            "unique_orientation": plan.goal_unique_orientation,
         },
         "workspace": {
             "bounds": None if ws.bounds is None else list(ws.bounds),
@@ -229,6 +231,7 @@ def plan_from_dict(d: dict, source: Optional[str] = None):
             best_measure=list(d.get("best_measure", [])), stats=d.get("stats", {}),
             goal_positions=_unwkt(g["positions"]),
             goal_orientations=None if g["orientations"] is None else ArcSet.from_list(g["orientations"]),
+            goal_unique_orientation=g.get("unique_orientation"),
             workspace=Workspace(None if ws["bounds"] is None else tuple(ws["bounds"]),
                                 tuple(_unwkt(o) for o in ws["obstacles"]), _unwkt(ws.get("belt"))),
             pusher_radius=float(d.get("pusher_radius", 0.0)), seed=int(d.get("seed", 0)),

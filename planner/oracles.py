@@ -1,0 +1,191 @@
+"""Test oracles, written independently of the search and of the fence mechanics.
+
+:func:`push_function` is Goldberg's frictionless push function (μ = 0), from
+first principles: a fence with unit normal ``n`` (pointing into the part)
+pushes the hull vertex nearest to it; the contact force is along ``n`` through
+that vertex, so the part turns in the sense of the moment ``c × n`` about the
+CM, until an edge lies flush; a flush edge is stable iff the foot of the
+perpendicular from the CM lies inside it (the radius function has a local
+minimum there); otherwise the part keeps turning in the same sense. The
+support distribution does not enter (Mason's voting theorem at μ = 0 gives
+the sense from the line of force alone).
+
+:func:`bfs_orienting` is an exhaustive breadth-first search over *sets* of
+orientations, composing push functions, for the fewest fences that leave one
+orientation up to symmetry — the optimum the A* planner must match at μ = 0.
+
+References
+----------
+K. Y. Goldberg, "Orienting polygonal parts without sensors", Algorithmica 10, 1993.
+M. A. Peshkin, A. C. Sanderson, "Planning robotic manipulation strategies for
+workpieces that slide", IEEE J. Robotics and Automation 4(5), 1988.
+"""
+from __future__ import annotations
+
+import math
+from collections import deque
+from typing import Hashable, Iterable, List, Optional, Sequence, Tuple
+
+import numpy as np
+import shapely
+
+TWO_PI = 2.0 * math.pi
+
+__all__ = ["hull_edges", "stable_flush_orientations", "push_function", "bfs_orienting"]
+
+
+def hull_edges(part) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Hull vertices (CCW, collinear removed), each edge's outward normal angle, and stability.
+
+    Edge ``j`` runs from vertex ``j`` to ``j + 1``. It is *stable* when the
+    foot of the perpendicular from the CM (origin) lies strictly inside it.
+    """
+    hull = shapely.convex_hull(part)
+    v = np.asarray(hull.exterior.coords)[:-1]
+    if not hull.exterior.is_ccw:
+        v = v[::-1]
+    # drop collinear vertices
+    keep = []
+    n = len(v)
+    for i in range(n):
+        a, b, c = v[i - 1], v[i], v[(i + 1) % n]
+        if abs((b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0])) > 1e-12 * max(1.0, np.abs(v).max()) ** 2:
+            keep.append(i)
+    v = v[keep]
+    e = np.roll(v, -1, axis=0) - v
+    normal = np.arctan2(-e[:, 0], e[:, 1])  # outward normal of a CCW edge: rotate the edge by -90°
+    t = -np.einsum("ij,ij->i", v, e) / np.einsum("ij,ij->i", e, e)  # foot parameter of the CM on each edge line
+    stable = (t > 1e-12) & (t < 1 - 1e-12)
+    return v, normal, stable
+
+
+def _wrap(x: float) -> float:
+    return x % TWO_PI
+
+
+def stable_flush_orientations(part, fence_normal: float) -> List[float]:
+    """World orientations in which a stable edge lies flush against a fence of normal angle ``fence_normal``."""
+    _, normal, stable = hull_edges(part)
+    # edge j flush: its outward normal (rotated by θ) points against the fence normal
+    return sorted(_wrap(fence_normal + math.pi - nu) for nu, s in zip(normal, stable) if s)
+
+
+def push_function(part, theta: float, fence_normal: float, max_turn: int = 4) -> Optional[float]:
+    """Final orientation of ``part`` (at orientation ``theta``) pushed by a frictionless fence.
+
+    Parameters
+    ----------
+    part : shapely Polygon
+        The part, CM at the origin.
+    theta : float
+        Initial orientation (radians, world frame).
+    fence_normal : float
+        World angle of the fence's unit normal, pointing from the fence into the part.
+
+    Returns
+    -------
+    float or None
+        The final orientation in [0, 2π), or ``None`` if ``theta`` is an
+        equilibrium that is not stable (the CM exactly on the line of force
+        through a vertex) — a measure-zero set the oracle avoids.
+    """
+    v, normal, stable = hull_edges(part)
+    n = len(v)
+    # work in the fence frame: fence normal along +x; part orientation t
+    t = _wrap(theta - fence_normal)
+    c, s = math.cos(t), math.sin(t)
+    x = v[:, 0] * c - v[:, 1] * s
+    k = int(np.argmin(x))
+    flush_t = np.array([_wrap(math.pi - nu) for nu in normal])  # t at which edge j is flush
+    # exactly flush already?
+    for j in (k - 1) % n, k:
+        if abs(((t - flush_t[j] + math.pi) % TWO_PI) - math.pi) < 1e-12:
+            if stable[j]:
+                return _wrap(flush_t[j] + fence_normal)
+    y = v[k, 0] * s + v[k, 1] * c
+    if abs(y) < 1e-12:
+        return None
+    sense = 1 if y < 0 else -1  # moment of the force (+x) at c about the CM: c × x̂ = -c_y
+    turned = 0
+    while turned <= max_turn * n:
+        # the edge that becomes flush next: CCW rotation brings edge k (from k to k+1) ... test both
+        cands = [(k - 1) % n, k]
+        best, best_d = None, math.inf
+        for j in cands:
+            d = ((flush_t[j] - t) * sense) % TWO_PI
+            if 1e-13 < d < best_d:
+                best, best_d = j, d
+        j = best
+        t = flush_t[j]
+        if stable[j]:
+            return _wrap(t + fence_normal)
+        # unstable: keep turning in the same sense about the edge's other vertex
+        k = (j + 1) % n if k == j else j
+        turned += 1
+    raise RuntimeError("push function did not converge")  # pragma: no cover
+
+
+def _key(theta: float, period: float) -> float:
+    r = round(_wrap(theta) % period, 9)
+    return 0.0 if abs(r - period) < 1e-9 else r
+
+
+def bfs_orienting(part, actions: Sequence[Tuple[float, Hashable]], symmetry: int = 1,
+                  alternate: bool = False, max_depth: int = 12) -> Optional[int]:
+    """Fewest frictionless fence pushes leaving one orientation (up to symmetry), from any orientation.
+
+    Parameters
+    ----------
+    part : shapely Polygon
+        CM at the origin.
+    actions : sequence of (fence_normal, side)
+        The available fences: their normal's world angle, and a side label.
+    symmetry : int
+        Orientations equal modulo ``2π/symmetry`` count as one.
+    alternate : bool
+        Consecutive fences must have different side labels (conveyor fences
+        alternate sides of the belt).
+    max_depth : int
+
+    Returns
+    -------
+    int or None
+        The optimal number of fences, or None if none within ``max_depth``.
+
+    Notes
+    -----
+    The first fence maps the full circle of orientations onto the set of its
+    stable flush orientations (every stable edge's flush orientation is its
+    own image, and nothing else is an image). From then on a state is a finite
+    set of orientations, mapped pointwise by :func:`push_function`.
+    """
+    period = TWO_PI / symmetry
+
+    def done(st):
+        return len(st) <= 1
+
+    start = ("any", None)
+    seen = {start}
+    q = deque([(start, 0)])
+    while q:
+        (state, last), d = q.popleft()
+        if state != "any" and done(state):
+            return d
+        if d >= max_depth:
+            continue
+        for normal, side in actions:
+            if alternate and last is not None and side == last:
+                continue
+            if state == "any":
+                img = frozenset(_key(t, period) for t in stable_flush_orientations(part, normal))
+            else:
+                outs = [push_function(part, t, normal) for t in state]
+                if any(o is None for o in outs):
+                    continue
+                img = frozenset(_key(o, period) for o in outs)
+            # re-expand representatives: the set of actual orientations is the classes' members
+            nxt = (frozenset(img), side if alternate else None)
+            if nxt not in seen:
+                seen.add(nxt)
+                q.append((nxt, d + 1))
+    return None
