@@ -349,6 +349,23 @@ def test_translation_and_rotation_sense():
             assert s.rotation_sense == ("cw" if s.locus_up.sense < 0 else "ccw")
 
 
+def test_rotation_sense_either_over_a_friction_interval():
+    """Over mu in [0, 1] both senses occur: CORs of each sense, confirmed by the brute-force rule."""
+    sk = cor_sketch((-0.48, -0.4), 2.5, (0.0, 1.0))
+    assert sk.rotation_sense == "either"
+    rng = np.random.default_rng(12)
+    P = rng.uniform(-3.5, 3.5, (3000, 2))
+    P[:300, 0] = sk.sticking_line_x
+    inside = sk.contains(P)
+    senses = set()
+    for r in P[inside][:400]:
+        if _brute(sk, r):
+            senses.add(int(sk.kinematics(r[None])[0][0]))
+    assert senses == {-1, 1}
+    # with a single friction value the voting theorem leaves one sense
+    assert cor_sketch((-0.48, -0.4), 2.5, (1.0, 1.0)).rotation_sense in ("cw", "ccw")
+
+
 def test_slip_geometries():
     c, al = _disk_push(1.0)
     sk = cor_sketch(c, al, (0.1, 0.3))
