@@ -13,9 +13,12 @@ and every violation with the full world, so it can be replayed
 Numerical tolerance
 -------------------
 A simulated quantity counts as a violation only when it passes the bound by
-more than ``SIM_RTOL`` relative (plus ``SIM_ATOL`` times the part's radius):
-the integrator's local tolerance is 1e-8 per step and the observed global
-error (tests: step-doubling and quadrature cross-checks) is below 1e-6.
+more than ``SIM_RTOL`` (1e-4) relative (plus ``SIM_ATOL`` times the part's
+radius). Fence pushes are integrated by adaptive Gauss-Kronrod quadrature
+(relative error ~1e-7 against a 1e-10 reference); point pushes by
+Dormand-Prince stepping with local tolerance 1e-7, whose global error was
+measured at <= 2e-5 relative on encounter lengths (tests compare against
+tolerance 1e-10 and against closed forms).
 
 The bounds themselves come from :mod:`primitives` (imported lazily, inside
 the attack functions only); the simulator's mechanics never use them.
@@ -35,7 +38,7 @@ from .sampling import balance, boundary_distance, region, sample_supports, _outs
 __all__ = ["SIM_RTOL", "SIM_ATOL", "Violation", "AttackReport", "attack_fence", "attack_push_aside",
            "attack_herding", "attack_cor_sketch", "sample_mu", "perturb_worlds", "world_dict"]
 
-SIM_RTOL = 1e-5
+SIM_RTOL = 1e-4
 SIM_ATOL = 1e-7
 
 
@@ -258,7 +261,7 @@ def attack_fence(part, orientation: float, fence_angle: float, mu_c, n: int = 50
 # =============================================================================== push-aside
 def attack_push_aside(beta: float, mu_c, radius: float = 1.0, n: int = 500, seed: int = 0, k: int = 8,
                       kind: str = "mixed", refine_rounds: int = 2, refine_keep: int = 12, refine_size: int = 8,
-                      bound=None, tol: float = 1e-6) -> AttackReport:
+                      bound=None, tol: float = 1e-7) -> AttackReport:
     """Attack :func:`primitives.push_aside.push_aside_bounds` with simulated encounters.
 
     The sketch frame of section 5: the disk's CM at the origin, the pusher on the

@@ -10,8 +10,8 @@ Two commanded motions are simulated:
   contacts), as in push-aside (section 5) and spiral herding (section 6).
 
 The independent variable is the pusher's arc length ``s`` (unit speed). Each
-world carries its own step ``ds``; steps use the Bogacki-Shampine 3(2) pair
-with its embedded error estimate (step rejected and shrunk when the error of
+world carries its own step ``ds``; steps use the Dormand-Prince 5(4) pair
+with the embedded error estimate of the Dormand-Prince 5(4) pair (step rejected and shrunk when the error of
 the pose exceeds ``tol``) and never cross an event: the step is cut so the
 remaining rotation to a flush edge, the end of a polyline segment or the
 grazing point is not overshot, and events are located by repeated shortening
@@ -34,11 +34,17 @@ from .quasistatic import Mode, solve_motion
 
 __all__ = ["FenceRun", "PointRun", "simulate_fence", "simulate_point", "convex_hull_ccw", "rot"]
 
-# Bogacki-Shampine 3(2)
-_A21 = 0.5
-_A32 = 0.75
-_B = (2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0)
-_E = (-5.0 / 72.0, 1.0 / 12.0, 1.0 / 9.0, -1.0 / 8.0)
+# Dormand-Prince 5(4): nodes, stage matrix, 5th-order weights and (5th - 4th) error weights
+_C = (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0)
+_A = ((),
+      (1 / 5,),
+      (3 / 40, 9 / 40),
+      (44 / 45, -56 / 15, 32 / 9),
+      (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+      (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656))
+_B5 = (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84)
+_E5 = (35 / 384 - 5179 / 57600, 0.0, 500 / 1113 - 7571 / 16695, 125 / 192 - 393 / 640,
+       -2187 / 6784 + 92097 / 339200, 11 / 84 - 187 / 2100, -1 / 40)
 
 
 def rot(theta):
@@ -138,8 +144,21 @@ def _fence_geometry(hull, theta, nh, ah):
 
 
 def simulate_fence(polygon, orientation, fence_angle, supports, loads, mu, max_advance=None,
-                   tol: float = 1e-6, event_tol: float = 1e-10, record=None, max_steps: int = 20000) -> FenceRun:
+                   tol: float = 1e-6, event_tol: float = 1e-10, record=None, max_steps: int = 20000,
+                   method: str = "auto") -> FenceRun:
     """Push polygonal parts with a straight fence until an edge is flush (vectorised over worlds).
+
+    With a fence the contact geometry depends on the orientation alone, so the
+    motion is the ODE ``dθ/ds = ω(θ)``, ``dX/ds = v(θ)``. ``method="stepping"``
+    integrates it in the advance ``s`` (Dormand-Prince with event location);
+    ``method="quadrature"`` integrates the inverse, ``s = ∫ dθ/|ω(θ)|`` and
+    ``X = ∫ v/|ω| dθ``, from the initial orientation to the flush orientation
+    (known exactly) by adaptive Gauss-Kronrod (G7-K15, panels bisected until
+    ``|K15 - G7| <= tol`` relative), vectorised over all worlds and nodes in
+    one solve per round. ``"auto"`` uses quadrature and falls back to stepping
+    for the worlds where the rotation sense changes, the rotation stalls
+    (``|ω|`` below ``1e-9`` per unit advance: a possible translation), the budget
+    ``max_advance`` ends before alignment, or a trace is recorded.
 
     Parameters
     ----------
@@ -179,6 +198,147 @@ def simulate_fence(polygon, orientation, fence_angle, supports, loads, mu, max_a
     >>> bool(r.aligned[0]), round(float(r.rotation[0]) + 0.3, 6) in (0.0, -0.0)
     (True, True)
     """
+    if method not in ("auto", "quadrature", "stepping"):
+        from primitives.errors import InputError
+
+        raise InputError("method", f"must be 'auto', 'quadrature' or 'stepping', got {method!r}")
+    if method == "stepping" or record:
+        return _fence_stepping(polygon, orientation, fence_angle, supports, loads, mu, max_advance, tol,
+                               event_tol, record, max_steps)
+    return _fence_quadrature(polygon, orientation, fence_angle, supports, loads, mu, max_advance, tol,
+                             event_tol, max_steps)
+
+
+_XK = np.array([0.991455371120812639, 0.949107912342758525, 0.864864423359769073, 0.741531185599394440,
+                0.586087235467691130, 0.405845151377397167, 0.207784955007898468, 0.0])
+_WK = np.array([0.022935322010529225, 0.063092092629978553, 0.104790010322250184, 0.140653259715525919,
+                0.169004726639267903, 0.190350578064785410, 0.204432940075298892, 0.209482141084727828])
+_WG = np.array([0.129484966168869693, 0.279705391489276668, 0.381830050505118945, 0.417959183673469388])
+# 15 Kronrod nodes on [-1, 1] and the weights of both rules (the Gauss nodes are the odd-indexed ones)
+_KX = np.concatenate([-_XK[:-1], [0.0], _XK[:-1][::-1]])
+_KW = np.concatenate([_WK[:-1], [_WK[-1]], _WK[:-1][::-1]])
+_GW = np.zeros(15)
+_GW[[1, 3, 5]] = _WG[:3]
+_GW[7] = _WG[3]
+_GW[[9, 11, 13]] = _WG[:3][::-1]
+
+
+def _fence_quadrature(polygon, orientation, fence_angle, supports, loads, mu, max_advance, tol, event_tol,
+                      max_steps, panels: int = 4, rounds: int = 12):
+    from primitives.errors import InputError
+
+    hull = convex_hull_ccw(polygon)
+    a = float(np.max(np.hypot(hull[:, 0], hull[:, 1])))
+    W = np.asarray(supports, dtype=float)
+    if W.ndim == 2:
+        W = W[None]
+    P = np.asarray(loads, dtype=float)
+    if P.ndim == 1:
+        P = P[None]
+    N = P.shape[0]
+    if W.shape[:2] != P.shape:
+        raise InputError("supports", f"shape {W.shape} does not match loads {P.shape}")
+    theta0 = np.broadcast_to(np.asarray(orientation, dtype=float), (N,)).copy()
+    mu_ = np.broadcast_to(np.asarray(mu, dtype=float), (N,)).copy()
+    al = float(fence_angle)
+    if not (0.0 < al < math.pi):
+        raise InputError("fence_angle", f"must lie in (0, pi), got {al}")
+    nh = np.array([math.sin(al), -math.cos(al)])
+    ah = np.array([math.cos(al), math.sin(al)])
+    smax = 200.0 * a if max_advance is None else float(max_advance)
+
+    def motion(idx, th):
+        _, c, _, _, _, _, _ = _fence_geometry(hull, th, nh, ah)
+        return solve_motion(_rotate(W[idx], th), P[idx], c, np.broadcast_to(nh, c.shape),
+                            np.broadcast_to(np.array([1.0, 0.0]), c.shape), mu_[idx])
+
+    m0, c0, d0, rccw, rcw, nbccw, nbcw = _fence_geometry(hull, theta0, nh, ah)
+    mo0 = motion(np.arange(N), theta0)
+    om0 = mo0.twist[:, 2]
+    sense = np.sign(om0)
+    span = np.where(sense > 0, rccw, np.where(sense < 0, rcw, 0.0))
+    flush_nb = np.where(sense > 0, nbccw, nbcw)
+    fallback = (np.abs(om0) <= 1e-9) | ~mo0.converged
+    already = (span <= event_tol) & ~fallback
+    # panels: world index, start and width (in rotation magnitude from theta0)
+    work = np.nonzero(~fallback & ~already)[0]
+    pw = np.repeat(work, panels)
+    pa = np.tile(np.arange(panels), work.size) * np.repeat(span[work] / panels, panels)
+    pb = pa + np.repeat(span[work] / panels, panels)
+    dist = np.zeros(N)
+    disp = np.zeros((N, 2))
+    modes = np.zeros(N, dtype=np.int64)
+    modes |= (1 << mo0.mode)
+    conv = mo0.converged.copy()
+    bad = fallback.copy()
+    calls = 0
+    for rd in range(rounds + 1):
+        if pw.size == 0:
+            break
+        half = 0.5 * (pb - pa)
+        mid = 0.5 * (pa + pb)
+        u = mid[:, None] + half[:, None] * _KX[None]          # rotation magnitude at the nodes
+        th = theta0[pw][:, None] + sense[pw][:, None] * u
+        idx = np.repeat(pw, 15)
+        mo = motion(idx, th.reshape(-1))
+        calls += 1
+        om = mo.twist[:, 2].reshape(-1, 15)
+        v = mo.twist[:, :2].reshape(-1, 15, 2)
+        np.bitwise_or.at(modes, idx, (1 << mo.mode))
+        np.logical_and.at(conv, idx, mo.converged)
+        wrong = np.any(np.sign(om) != sense[pw][:, None], axis=1) | np.any(np.abs(om) <= 1e-9, axis=1)
+        bad[pw[wrong]] = True
+        inv = 1.0 / np.where(np.abs(om) > 0, np.abs(om), np.inf)
+        K = half * (inv @ _KW)
+        G = half * (inv @ _GW)
+        KX = half[:, None] * np.einsum("pj,pjk->pk", inv * _KW, v)
+        err = np.abs(K - G)
+        # accept a panel when its error is small against its world's total (estimated from this round)
+        tot = np.zeros(N)
+        np.add.at(tot, pw, K)
+        est = np.maximum(tot[pw], dist[pw] + 1e-300)
+        share = np.maximum((pb - pa) / np.maximum(span[pw], 1e-300), 1e-12)
+        okp = (err <= tol * share * np.maximum(est, 1e-12 * a)) | (rd == rounds) | (half <= 1e-13)
+        okp |= bad[pw]
+        np.add.at(dist, pw[okp], K[okp])
+        np.add.at(disp, pw[okp], KX[okp])
+        # bisect the rest
+        r_ = ~okp
+        pw = np.repeat(pw[r_], 2)
+        na, nb = pa[r_], pb[r_]
+        nm = 0.5 * (na + nb)
+        pa = np.stack([na, nm], 1).reshape(-1)
+        pb = np.stack([nm, nb], 1).reshape(-1)
+    aligned = ~bad
+    over = aligned & (dist > smax)
+    redo = bad | over
+    dist = np.where(aligned, dist, np.nan)
+    final_theta = theta0 + np.where(aligned, sense * span, 0.0)
+    final_cm = disp.copy()
+    # restore the normal coordinate exactly: n.(X + c) = d0 + s sin(alpha)
+    if aligned.any():
+        _, cF, _, _, _, _, _ = _fence_geometry(hull, final_theta, nh, ah)
+        gap = (final_cm + cF) @ nh - (d0 + np.nan_to_num(dist) * math.sin(al))
+        final_cm = np.where(aligned[:, None], final_cm - gap[:, None] * nh, final_cm)
+    run = FenceRun(distance=dist, aligned=aligned & ~over, rotation=final_theta - theta0, final_theta=final_theta,
+                   final_cm=final_cm, flush_vertex=np.where(aligned, flush_nb, -1), contact_vertex=m0,
+                   modes=modes, steps=np.full(N, calls), converged=conv, hull=hull, trace=None)
+    if redo.any():
+        j = np.nonzero(redo)[0]
+        sub = _fence_stepping(polygon, theta0[j], fence_angle, W[j], P[j], mu_[j], max_advance, tol, event_tol,
+                              None, max_steps)
+        fields = {}
+        for name in ("distance", "aligned", "rotation", "final_theta", "final_cm", "flush_vertex", "modes",
+                     "steps", "converged"):
+            arr = np.array(getattr(run, name), copy=True)
+            arr[j] = getattr(sub, name)
+            fields[name] = arr
+        run = FenceRun(contact_vertex=m0, hull=hull, trace=None, **fields)
+    return run
+
+
+def _fence_stepping(polygon, orientation, fence_angle, supports, loads, mu, max_advance, tol, event_tol, record,
+                    max_steps) -> FenceRun:
     from primitives.errors import InputError
 
     hull = convex_hull_ccw(polygon)
@@ -206,7 +366,7 @@ def simulate_fence(polygon, orientation, fence_angle, supports, loads, mu, max_a
     theta = theta0.copy()
     X = np.zeros((N, 2))
     s = np.zeros(N)
-    ds = np.full(N, 0.02 * a)
+    ds = np.full(N, 0.1 * a)
     active = np.ones(N, dtype=bool)
     aligned = np.zeros(N, dtype=bool)
     flush = np.full(N, -1)
@@ -242,16 +402,21 @@ def simulate_fence(polygon, orientation, fence_angle, supports, loads, mu, max_a
         with np.errstate(divide="ignore"):
             hev = np.where(np.abs(om1) > 0, rem / np.abs(om1), np.inf)
         h = np.minimum(h, np.maximum(hev, 1e-15 * a))
-        # BS23 stages (theta only drives the geometry; the CM follows)
-        mo2 = rhs(ii, th + _A21 * h * om1)
-        f2 = mo2.twist
-        mo3 = rhs(ii, th + _A32 * h * f2[:, 2])
-        f3 = mo3.twist
-        incr = h[:, None] * (_B[0] * f1 + _B[1] * f2 + _B[2] * f3)
+        # Dormand-Prince stages (theta only drives the geometry; the CM follows)
+        ks = [f1]
+        mos = []
+        for st in range(1, 6):
+            dth = h * sum(_A[st][j] * ks[j][:, 2] for j in range(st))
+            mo = rhs(ii, th + dth)
+            mos.append(mo)
+            ks.append(mo.twist)
+        incr = h[:, None] * sum(_B5[j] * ks[j] for j in range(6))
         thn = th + incr[:, 2]
-        mo4 = rhs(ii, thn)
-        f4 = mo4.twist
-        err = h[:, None] * (_E[0] * f1 + _E[1] * f2 + _E[2] * f3 + _E[3] * f4)
+        mo7 = rhs(ii, thn)
+        mos.append(mo7)
+        ks.append(mo7.twist)
+        err = h[:, None] * sum(_E5[j] * ks[j] for j in range(7))
+        stage_conv = np.logical_and.reduce([m_.converged for m_ in mos])
         en = np.maximum(np.hypot(err[:, 0], err[:, 1]) / a, np.abs(err[:, 2]))
         ok = (en <= tol) | (h <= 1e-12 * a)
         # do not overshoot the flush event: remaining rotation after the step
@@ -266,17 +431,17 @@ def simulate_fence(polygon, orientation, fence_angle, supports, loads, mu, max_a
         s[acc] = s[acc] + h[ok]
         X[acc] = X[acc] + incr[ok, :2]
         steps[acc] += 1
-        conv[acc] &= mo2.converged[ok] & mo3.converged[ok] & mo4.converged[ok]
+        conv[acc] &= stage_conv[ok]
         # restore the contact constraint: n.(X + c) = d0 + s sin(alpha)
         if acc.size:
             _, cA, _, _, _, _, _ = _fence_geometry(hull, theta[acc], nh, ah)
             gap = (X[acc] + cA) @ nh - (d0[acc] + s[acc] * math.sin(al))
             X[acc] -= gap[:, None] * nh
-        # step-size update (standard controller, order 3)
-        fac = np.clip(0.9 * (tol / np.maximum(en, 1e-300)) ** (1.0 / 3.0), 0.2, 5.0)
+        # step-size update (standard controller, order 5)
+        fac = np.clip(0.9 * (tol / np.maximum(en, 1e-300)) ** 0.2, 0.2, 5.0)
         newds = np.where(ok, np.maximum(h, ds[ii]) * fac, h * np.minimum(fac, 0.5))
         newds = np.where(over & ~ok, 0.5 * h, newds)
-        ds[ii] = np.clip(newds, 1e-14 * a, 0.25 * a)
+        ds[ii] = np.clip(newds, 1e-14 * a, 1.0 * a)
         # events
         rem_after = np.where(om1 > 0, rccw2, rcw2)
         hit = now | (ok & (rem_after <= event_tol))
@@ -380,7 +545,7 @@ def _next_contact(path, cum, seg, s, X, a, eps):
 
 
 def simulate_point(radius, path, centers, orientations, supports, loads, mu, origin=(0.0, 0.0),
-                   tol: float = 1e-6, event_tol: float = 1e-11, record=None, max_steps: int = 200000,
+                   tol: float = 1e-7, event_tol: float = 1e-11, record=None, max_steps: int = 200000,
                    stop_after_first: bool = False) -> PointRun:
     """Push disks with a point moving along a polyline (vectorised over worlds).
 
@@ -443,7 +608,7 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
     seg = np.zeros(N, dtype=int)
     contact = np.zeros(N, dtype=bool)
     active = np.ones(N, dtype=bool)
-    ds = np.full(N, 0.05 * a)
+    ds = np.full(N, 0.1 * a)
     enc = np.zeros(N, dtype=np.int64)
     clen = np.zeros(N)
     first_len = np.full(N, np.nan)
@@ -508,11 +673,20 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
         sep_now = g1 <= event_tol
         h = np.minimum(ds[ii], cum[sg + 1] - ss)
         h = np.maximum(h, 0.0)
-        mo2, _, _ = rhs(ii, Xc + _A21 * h[:, None] * f1[:, :2], th + _A21 * h * f1[:, 2], ss + _A21 * h, sg)
-        f2 = mo2.twist
-        mo3, _, _ = rhs(ii, Xc + _A32 * h[:, None] * f2[:, :2], th + _A32 * h * f2[:, 2], ss + _A32 * h, sg)
-        f3 = mo3.twist
-        incr = h[:, None] * (_B[0] * f1 + _B[1] * f2 + _B[2] * f3)
+        # Newton prediction of the grazing point: dg/ds = u . (w - n (n . w))/a with w = v_cm - u
+        wrel = f1[:, :2] - u1
+        dg = np.einsum("ni,ni->n", u1, wrel - nn1 * np.einsum("ni,ni->n", nn1, wrel)[:, None]) / a
+        with np.errstate(divide="ignore", invalid="ignore"):
+            hg = np.where(dg < 0, g1 / -dg * (1 + 1e-9) + 1e-12 * a, np.inf)
+        h = np.minimum(h, hg)
+        ks = [f1]
+        stage_ok = mo1.converged.copy()
+        for st in range(1, 6):
+            dX = h[:, None] * sum(_A[st][j] * ks[j] for j in range(st))
+            mo, _, _ = rhs(ii, Xc + dX[:, :2], th + dX[:, 2], ss + _C[st] * h, sg)
+            stage_ok &= mo.converged
+            ks.append(mo.twist)
+        incr = h[:, None] * sum(_B5[j] * ks[j] for j in range(6))
         Xn = Xc + incr[:, :2]
         thn = th + incr[:, 2]
         sn = ss + h
@@ -522,12 +696,13 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
         dist = np.linalg.norm(dvec, axis=1)
         Xn = Pn + dvec * (a / dist)[:, None]
         mo4, nn4, _ = rhs(ii, Xn, thn, sn, sg)
-        f4 = mo4.twist
-        err = h[:, None] * (_E[0] * f1 + _E[1] * f2 + _E[2] * f3 + _E[3] * f4)
+        stage_ok &= mo4.converged
+        ks.append(mo4.twist)
+        err = h[:, None] * sum(_E5[j] * ks[j] for j in range(7))
         en = np.maximum(np.hypot(err[:, 0], err[:, 1]) / a, np.abs(err[:, 2]))
         g4 = np.einsum("ni,ni->n", nn4, un)
-        # overshooting grazing: the normal speed would turn negative
-        over = g4 < -event_tol
+        # overshooting grazing: the normal speed would turn negative (beyond the event tolerance)
+        over = g4 < -1e-9
         ok = ((en <= tol) | (h <= 1e-13 * a)) & ~sep_now & (~over | (h <= 1e-15 * a))
         acc = ii[ok]
         X[acc] = Xn[ok]
@@ -535,23 +710,23 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
         s[acc] = sn[ok]
         clen[acc] += h[ok]
         steps[acc] += 1
-        conv[acc] &= mo2.converged[ok] & mo3.converged[ok] & mo4.converged[ok]
+        conv[acc] &= stage_ok[ok]
         maxd[acc] = np.maximum(maxd[acc], np.linalg.norm(X[acc] - origin, axis=1))
-        fac = np.clip(0.9 * (tol / np.maximum(en, 1e-300)) ** (1.0 / 3.0), 0.2, 5.0)
+        fac = np.clip(0.9 * (tol / np.maximum(en, 1e-300)) ** 0.2, 0.2, 5.0)
         newds = np.where(ok, np.maximum(h, ds[ii]) * fac, h * np.minimum(fac, 0.5))
         # secant towards the grazing point when overshooting
         with np.errstate(divide="ignore", invalid="ignore"):
             sec = h * g1 / (g1 - g4)
-        newds = np.where(over & ~ok, np.clip(sec, 0.01 * h, 0.9 * h), newds)
+        newds = np.where(over & ~ok, np.clip(sec * (1 + 1e-10) + 1e-12 * a, 0.01 * h, h), newds)
         # approaching grazing: keep steps short relative to the remaining normal speed
-        ds[ii] = np.clip(newds, 1e-15 * a, 0.25 * a)
+        ds[ii] = np.clip(newds, 1e-15 * a, 1.0 * a)
         # segment end reached: move to the next segment (contact persists if still pushing)
         endseg = ok & (s[ii] >= cum[sg + 1] - 1e-14 * (1 + cum[sg + 1]))
         nxt = ii[endseg]
         seg[nxt] = np.minimum(seg[nxt] + 1, nseg)
         finished = ii[endseg & (seg[ii] >= nseg)]
         # separation: grazing reached (or the pusher turned away)
-        sep = sep_now | (ok & (g4 <= event_tol) & ~endseg)
+        sep = sep_now | (ok & (g4 <= 1e-9) & ~endseg)
         # a segment change may turn the pusher away as well
         if nxt.size:
             live = nxt[seg[nxt] < nseg]

@@ -349,18 +349,24 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
         ynew = np.einsum("nab,nb->na", vecs, yp)
         ynew = np.where(zero[:, None], 0.0, ynew)
         dz_k = np.einsum("nab,nb->na", Binv, ynew - yk)
-        # plain Newton where the kink parametrisation is singular (w_j on the force line)
-        sfull = np.maximum(s, 1e-300)
-        vhf = Vi / sfull[..., None]
-        ehf = _perp(vhf)
-        qf = np.stack([np.einsum("ni,nki->nk", ga, ehf), np.einsum("nki,nki->nk", Ua, ehf)], axis=-1)
-        gf = np.einsum("nk,nka->na", Pa, np.stack([np.einsum("ni,nki->nk", ga, vhf),
-                                                   np.einsum("nki,nki->nk", Ua, vhf)], axis=-1))
-        Hf = np.einsum("nk,nka,nkb->nab", Pa / sfull, qf, qf)
-        Hf = Hf + (1e-14 * (Hf[:, 0, 0] + Hf[:, 1, 1]) + 1e-300)[:, None, None] * np.eye(2)
-        Hinv, _ = _inv2(Hf)
-        dz_n = -np.einsum("nab,nb->na", Hinv, gf)
-        dz = np.where(okB[:, None], dz_k, dz_n)
+        # plain Newton where the kink parametrisation is singular (w_j on the force line; rare)
+        dz = dz_k
+        if not okB.all():
+            sing = np.nonzero(~okB)[0]
+            Vs = Vi[sing]
+            sfull = np.maximum(s[sing], 1e-300)
+            vhf = Vs / sfull[..., None]
+            ehf = _perp(vhf)
+            Us = Ua[sing]
+            gs = ga[sing]
+            qf = np.stack([np.einsum("ni,nki->nk", gs, ehf), np.einsum("nki,nki->nk", Us, ehf)], axis=-1)
+            gf = np.einsum("nk,nka->na", Pa[sing], np.stack([np.einsum("ni,nki->nk", gs, vhf),
+                                                             np.einsum("nki,nki->nk", Us, vhf)], axis=-1))
+            Hf = np.einsum("nk,nka,nkb->nab", Pa[sing] / sfull, qf, qf)
+            Hf = Hf + (1e-14 * (Hf[:, 0, 0] + Hf[:, 1, 1]) + 1e-300)[:, None, None] * np.eye(2)
+            Hinv, _ = _inv2(Hf)
+            dz = dz.copy()
+            dz[sing] = -np.einsum("nab,nb->na", Hinv, gf)
         # optimality residual at the current point
         gsub = gR + np.einsum("nba,nb->na", Bj, np.where((np.linalg.norm(yk, axis=1) > 0)[:, None],
                                                          pj[:, None] * yk / np.maximum(np.linalg.norm(yk, axis=1), 1e-300)[:, None], 0.0))
