@@ -518,14 +518,14 @@ class SpiralHerd:
 
     def final_turn(self, radius: float) -> float:
         """Extra angle after the final full circle (radians)."""
-        from .push_aside import push_aside_bounds
+        from .push_aside import encounter_range
 
         a = radius
         d = float(critical_distance(self.final_radius, self.mu_c, a))
         beta = math.asin(min(max(1.0 - d / a, BETA_MIN), 1.0))
         if beta >= _HALF_PI - 1e-12:
             return 2 * math.pi
-        x = push_aside_bounds(beta, self.mu_c, a).encounter_max
+        x = float(encounter_range(beta, self.mu_c, a)[1])
         return min(2 * math.pi, 2.0 * x / max(self.final_radius - a, 1e-9 * a) + 0.1)
 
     def pusher_path_for(self, radius: float) -> LineString:

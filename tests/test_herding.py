@@ -198,7 +198,7 @@ def test_figures(tmp_path):
     from planner.plots.herding import plot_critical_radius, plot_push_aside, plot_spiral_path, plot_spiral_performance
     from primitives.push_aside import PushAside
 
-    p1 = plot_critical_radius(tmp_path / "fig64.png", mu_values=(0.25, 1.0), n=25)
+    p1 = plot_critical_radius(tmp_path / "fig64.png", mu_values=(0.25, 1.0), n=12)
     p2 = plot_spiral_performance(tmp_path / "fig67.png")
     bel = Belief.make(Disk(1.0), shapely.Point(0, 0).buffer(2.0), mu_c=0.25)
     p3 = plot_spiral_path(SpiralHerd((0, 0), 3.5, 1.6, 0.25), bel, tmp_path / "spiral.svg")

@@ -26,15 +26,20 @@ def _plt():
     return plt
 
 
-def _save(fig, path) -> Path:
-    plt = _plt()
+def _check_path(path) -> Path:
     path = Path(path)
     fmt = path.suffix.lower().lstrip(".") or "png"
     if fmt not in ("png", "svg"):
         from primitives.errors import InputError
 
-        plt.close(fig)
         raise InputError("path", f"figure format must be .png or .svg, got {path.suffix!r}")
+    return path
+
+
+def _save(fig, path) -> Path:
+    plt = _plt()
+    path = _check_path(path)
+    fmt = path.suffix.lower().lstrip(".") or "png"
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt, dpi=120)
     plt.close(fig)
@@ -74,6 +79,7 @@ def plot_critical_radius(path, mu_values=(0.1, 0.25, 0.5, 1), radius=1.0, n: int
 
     Dotted lines mark ``1/b_∞`` from eq. 32.
     """
+    _check_path(path)
     from primitives.herding import critical_radius, eq32
     from primitives.push_aside import BETA_MIN
 
@@ -98,6 +104,7 @@ def plot_critical_radius(path, mu_values=(0.1, 0.25, 0.5, 1), radius=1.0, n: int
 def plot_spiral_performance(path, mu_c=0.25, radius=1.0, start=100.0, final_factor: float = 1.01):
     """Figure 6-7: ``(b_n - b_∞)/b_∞`` against the revolution number n, both spirals,
     logarithmic and linear axes."""
+    _check_path(path)
     from primitives.herding import herding_radii, limiting_radius
 
     plt = _plt()
@@ -128,6 +135,7 @@ def plot_spiral_performance(path, mu_c=0.25, radius=1.0, start=100.0, final_fact
 def plot_spiral_path(herd, belief, path, max_points: int = 20000):
     """Draw a :class:`primitives.herding.SpiralHerd`'s pusher path, the initial belief and the
     guaranteed final region."""
+    _check_path(path)
     import shapely
 
     plt = _plt()
@@ -154,6 +162,7 @@ def plot_spiral_path(herd, belief, path, max_points: int = 20000):
 def plot_push_aside(result, belief, path):
     """Draw a push-aside :class:`primitives.contract.Outcome`: initial centres, stroke,
     guaranteed final centres and the swept region."""
+    _check_path(path)
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 5))
     if result.swept_region is not None:
