@@ -203,8 +203,8 @@ def simulate_fence(polygon, orientation, fence_angle, supports, loads, mu, max_a
 
         raise InputError("method", f"must be 'auto', 'quadrature' or 'stepping', got {method!r}")
     if method == "stepping" or record:
-        return _fence_stepping(polygon, orientation, fence_angle, supports, loads, mu, max_advance, tol,
-                               event_tol, record, max_steps)
+        return _fence_stepping(polygon, orientation, fence_angle, supports, loads, mu, max_advance,
+                               min(tol, 1e-9), event_tol, record, max_steps)
     return _fence_quadrature(polygon, orientation, fence_angle, supports, loads, mu, max_advance, tol,
                              event_tol, max_steps)
 
@@ -325,8 +325,8 @@ def _fence_quadrature(polygon, orientation, fence_angle, supports, loads, mu, ma
                    modes=modes, steps=np.full(N, calls), converged=conv, hull=hull, trace=None)
     if redo.any():
         j = np.nonzero(redo)[0]
-        sub = _fence_stepping(polygon, theta0[j], fence_angle, W[j], P[j], mu_[j], max_advance, tol, event_tol,
-                              None, max_steps)
+        sub = _fence_stepping(polygon, theta0[j], fence_angle, W[j], P[j], mu_[j], max_advance, min(tol, 1e-9),
+                              event_tol, None, max_steps)
         fields = {}
         for name in ("distance", "aligned", "rotation", "final_theta", "final_cm", "flush_vertex", "modes",
                      "steps", "converged"):
