@@ -869,8 +869,10 @@ class PushAside:
         region, at offset ``clearance`` (default ``0.05 a``) outside its
         extent, so every centre is met on one side and none straddles the
         line. The stroke starts ``a`` (plus a margin) behind the region and
-        runs on past it by the guaranteed maximum encounter length. With
-        ``corridor`` only strokes whose path lies inside it are kept.
+        runs on past it by the guaranteed maximum encounter length at the
+        clearance. With ``starts`` (or ``start``), strokes start at those
+        points instead. With ``corridor`` only strokes whose path lies inside
+        it are kept.
         """
         if not belief.is_disk:
             return []
@@ -880,22 +882,37 @@ class PushAside:
             directions = [direction]
         if directions is None:
             directions = [2 * math.pi * i / n_directions for i in range(n_directions)]
+        elif np.ndim(directions) == 0:
+            directions = [directions]
+        if start is not None:
+            starts = [start]
+        if starts is not None and np.ndim(starts) == 1:
+            starts = [starts]
         out = []
         P = belief.positions
         c = np.asarray(shapely.get_coordinates(P.convex_hull))
+        beta0 = math.asin(min(clearance / a, 1.0))
+        if beta0 < BETA_MIN:
+            raise InputError("clearance", f"must be at least a sin(BETA_MIN) = {a * math.sin(BETA_MIN):.3g}")
+        xmax = float(encounter_range(beta0, belief.mu_c, a)[1])
         for d in directions:
             d = check_finite(d, "directions")
             u, n = _frame(None, d)
             s = c @ u
             h = c @ n
+            if starts is not None:
+                # user-given start points: run past the region by the guaranteed maximum encounter length
+                for st in starts:
+                    S = check_point(st, "starts")
+                    length = (s.max() - float(S @ u)) + a + xmax + 0.05 * a
+                    if length > 0:
+                        p = cls((float(S[0]), float(S[1])), float(d), float(length))
+                        if corridor is None or corridor.buffer(1e-9).covers(p.pusher_path):
+                            out.append(p)
+                continue
             for side in (+1, -1):
                 # stroke line offset (world-frame, along n) so that all centres lie on one side
                 h_line = (h.min() - clearance) if side > 0 else (h.max() + clearance)
-                width = (h.max() - h.min())
-                beta0 = math.asin(min(clearance / a, 1.0))
-                if beta0 < BETA_MIN:
-                    continue
-                xmax = push_aside_bounds(beta0, belief.mu_c, a).encounter_max if width + clearance < a or True else 0
                 s0 = s.min() - a * 1.05 - clearance
                 length = (s.max() - s0) + xmax + 0.05 * a
                 S = s0 * u + h_line * n

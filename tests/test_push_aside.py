@@ -332,3 +332,14 @@ def test_candidates_are_ok():
     assert all(o.status is Status.OK for o in ok), [o.message for o in ok]
     for o in ok:
         assert o.belief.positions.area < bel.positions.area
+
+
+@needs_sketch
+def test_candidates_with_starts_and_corridor():
+    bel = _belief(shapely.box(0, 0.3, 2, 0.8), 0.25)
+    c1 = list(PushAside.candidates(bel, directions=[0.0], starts=[(-2.0, 0.0)]))
+    assert len(c1) == 1 and c1[0].start == (-2.0, 0.0)
+    assert c1[0].apply(bel).status is Status.OK
+    corridor = shapely.box(-5, -1, 30, 0.25)
+    c2 = list(PushAside.candidates(bel, directions=[0.0, math.pi / 2], corridor=corridor))
+    assert c2 and all(corridor.buffer(1e-9).covers(p.pusher_path) for p in c2)
