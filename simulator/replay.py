@@ -42,7 +42,7 @@ from .sampling import region, sample_supports
 __all__ = ["BATCH", "TrialResult", "VerifyReport", "load_plan_data", "run_batch", "verify_plan", "replay_trial",
            "replay_world"]
 
-BATCH = 50
+BATCH = 125
 POS_TOL = 1e-6      # relative to the part's radius: slack for membership of positions
 ANG_TOL = 1e-6      # radians
 
