@@ -76,7 +76,17 @@ conservative):
    encounter lasts up to ``L`` further revolutions (the paper argues less than
    half a revolution, figure 6-6).
 
-The tests check property 3 numerically on every revolution.
+The tests check property 3 independently of the interpolated ``d*`` (with
+``critical_radius`` evaluated from the sketch) on a sample of revolutions.
+:class:`SpiralHerd` solves ``g (1 + ε) = d*(b - (3 + ε) g)`` (``L = 1``,
+``ε = 0.01``): its polyline path deviates from the nominal radius by at most
+``ε g / 2``, which can widen the gap by that much and lower the radius by
+that much; both are covered by the margin.
+
+The model's limits: the pusher's instantaneous centre of curvature is taken
+to be the spiral centre (for a slowly shrinking spiral the two differ by a
+fraction of the step), and the disk is assumed to be left tangent inside the
+path (quasi-static, as in the paper).
 
 Measured (a = 1; see ``tests/test_herding.py``)
 -----------------------------------------------
@@ -299,8 +309,8 @@ def critical_distance(r, mu_c, radius):
     return float(out) if out.ndim == 0 else out
 
 
-def _solve_step(ds: _DStar, b_prev: float, m: float, hi: Optional[float] = None) -> float:
-    """Largest ``g`` (to 1e-14 relative) with ``g <= d*(b_prev - m g)``.
+def _solve_step(ds: _DStar, b_prev: float, m: float, hi: Optional[float] = None, eps: float = 0.0) -> float:
+    """Largest ``g`` (to 1e-14 relative) with ``g (1 + eps) <= d*(b_prev - (m + eps) g)``.
 
     ``g - d*(b_prev - m g)`` is increasing in ``g`` (``d*`` is non-decreasing),
     so the root is unique; Brent's method finds it and the result is nudged to
@@ -309,13 +319,13 @@ def _solve_step(ds: _DStar, b_prev: float, m: float, hi: Optional[float] = None)
     """
     from scipy.optimize import brentq
 
-    top = max((b_prev - ds.r_min) / m, 0.0)
+    top = max((b_prev - ds.r_min) / (m + eps), 0.0)
     if top <= 0.0:
         return 0.0
     hi = top if hi is None else min(hi * (1 + 1e-9) + 1e-300, top)
 
     def f(g):
-        return g - ds(b_prev - m * g)
+        return g * (1.0 + eps) - ds(b_prev - (m + eps) * g)
 
     if f(hi) <= 0.0:
         hi = top
@@ -329,7 +339,7 @@ def _solve_step(ds: _DStar, b_prev: float, m: float, hi: Optional[float] = None)
 
 
 def herding_radii(mu_c, radius, start_radius, final_radius, kind: str = "too_slow", lookahead: int = 0,
-                  max_revolutions: int = 1_000_000) -> np.ndarray:
+                  max_revolutions: int = 1_000_000, rel_margin: float = 0.0) -> np.ndarray:
     """Radius ``b_n`` of each revolution ``n = 1, 2, ...`` of a herding spiral (section 6.5).
 
     Parameters
@@ -350,6 +360,10 @@ def herding_radii(mu_c, radius, start_radius, final_radius, kind: str = "too_slo
         setting.
     max_revolutions : int
         Safety cap.
+    rel_margin : float
+        Too-slow only: solve ``g (1 + ε) = d*(b_{n-1} - (2 + L + ε) g)``
+        instead, leaving room for a path that deviates from the nominal radius
+        by up to ``ε g / 2`` (the polyline of :class:`SpiralHerd`).
 
     Returns
     -------
@@ -388,12 +402,15 @@ def herding_radii(mu_c, radius, start_radius, final_radius, kind: str = "too_slo
         raise InputError("final_radius", f"{bf} is within the untabulated range just above b_inf = {binf:.9g};"
                          f" use a final radius above {ds.r_min * a:.9g}")
     m = 1.0 if kind == "too_fast" else 2.0 + lookahead
+    eps = 0.0 if kind == "too_fast" else float(check_finite(rel_margin, "rel_margin"))
+    if eps < 0:
+        raise InputError("rel_margin", f"must be >= 0, got {eps}")
     out = [b1 / a]
     b = b1 / a
     f = bf / a
     g = None
     while b > f:
-        g = _solve_step(ds, b, m, g)
+        g = _solve_step(ds, b, m, g, eps)
         if g <= 0.0:
             raise InputError("final_radius", "the spiral cannot shrink any further at this radius")
         b = b - g
@@ -427,20 +444,23 @@ def spiral_gap(mu_c, radius, start_radius, final_radius) -> dict:
 
 
 # ----------------------------------------------------------------------------- the primitive
-def _spiral_points(center, radii, final_turn: float, tol: float) -> np.ndarray:
+def _spiral_points(center, radii, final_turn: float, sag) -> np.ndarray:
     """Polyline of the spiral: radius linear in angle from b_n to b_{n+1} in revolution n,
-    then ``final_turn`` radians at the last radius."""
+    then ``final_turn`` radians at the last radius. Vertices lie on the nominal spiral, so the
+    chords stay inside it by at most ``sag[n]`` in revolution n (``sag[-1]`` on the final circle)."""
     pts = []
     phi0 = 0.0
+    sag = np.broadcast_to(np.asarray(sag, dtype=float), (len(radii),))
     for n in range(len(radii) - 1):
         R0, R1 = radii[n], radii[n + 1]
-        m = max(16, int(math.ceil(math.pi * math.sqrt(max(R0, 1e-12) / (2 * tol)))))
+        m = max(16, int(math.ceil(math.pi / math.acos(max(1.0 - sag[n] / R0, -1.0)))))
         u = np.arange(m) / m
         R = R0 + (R1 - R0) * u
         ph = phi0 + 2 * math.pi * u
         pts.append(np.stack([R * np.cos(ph), R * np.sin(ph)], axis=1))
     Rf = radii[-1]
-    m = max(16, int(math.ceil(math.pi * math.sqrt(max(Rf, 1e-12) / (2 * tol)) * final_turn / (2 * math.pi))))
+    per = max(16, int(math.ceil(math.pi / math.acos(max(1.0 - sag[-1] / Rf, -1.0)))))
+    m = max(16, int(math.ceil(per * final_turn / (2 * math.pi))))
     ph = np.linspace(0.0, final_turn, m + 1)
     pts.append(np.stack([Rf * np.cos(ph), Rf * np.sin(ph)], axis=1))
     return np.concatenate(pts) + np.asarray(center)[None, :]
@@ -485,7 +505,7 @@ class SpiralHerd:
     mu_c: Tuple[float, float]
     family: ClassVar[str] = "spiral_herd"
     lookahead: ClassVar[int] = 1
-    path_tol: ClassVar[float] = 1e-3
+    rel_margin: ClassVar[float] = 0.01
 
     def __post_init__(self):
         c = check_point(self.center, "center")
@@ -511,7 +531,7 @@ class SpiralHerd:
                              f"[{self.mu_c[0]}, {self.mu_c[1]}] and disk radius {a} "
                              f"(eq. 32: {eq32(self.mu_c, a):.9g})")
         b = herding_radii(self.mu_c, a, self.start_radius, self.final_radius, kind="too_slow",
-                          lookahead=self.lookahead)
+                          lookahead=self.lookahead, rel_margin=self.rel_margin)
         b = b.copy()
         b[-1] = self.final_radius  # clamping the last radius up only shortens the last step
         return b
@@ -528,10 +548,19 @@ class SpiralHerd:
         x = float(encounter_range(beta, self.mu_c, a)[1])
         return min(2 * math.pi, 2.0 * x / max(self.final_radius - a, 1e-9 * a) + 0.1)
 
+    def _sags(self, radius: float) -> np.ndarray:
+        """Chord sag allowed in each revolution (and the final circle): half the schedule's margin
+        ``rel_margin * g`` of the unclamped step ``g`` leaving that revolution (steps shrink, so it is
+        at most the margin of the step entering it; clamping the last step only widens its margin)."""
+        raw = herding_radii(self.mu_c, radius, self.start_radius, self.final_radius, kind="too_slow",
+                            lookahead=self.lookahead, rel_margin=self.rel_margin)
+        g = -np.diff(raw)
+        g = np.append(g, g[-1])
+        return 0.5 * self.rel_margin * g
+
     def pusher_path_for(self, radius: float) -> LineString:
         b = self.schedule(radius)
-        pts = _spiral_points(self.center, b, 2 * math.pi + self.final_turn(radius), self.path_tol * radius)
-        return LineString(pts)
+        return LineString(_spiral_points(self.center, b, 2 * math.pi + self.final_turn(radius), self._sags(radius)))
 
     def apply(self, belief: Belief) -> Outcome:
         if not belief.is_disk:
@@ -556,7 +585,7 @@ class SpiralHerd:
                                 f"the spiral centre, more than start_radius - a = {inner:.6g}",
                                 farthest=far, allowed=inner)
         b = self.schedule(a)
-        path = LineString(_spiral_points(self.center, b, 2 * math.pi + self.final_turn(a), self.path_tol * a))
+        path = LineString(_spiral_points(self.center, b, 2 * math.pi + self.final_turn(a), self._sags(a)))
         nseg = 256
         rf = (self.final_radius - a) / math.cos(math.pi / nseg)   # circumscribed polygon: a superset
         final = C.buffer(rf * (1 + 1e-12), quad_segs=nseg // 4)
