@@ -46,10 +46,14 @@ writing ``t = (sin β, cos β)`` (the disk's tangent at ``c``):
   the *leftmost* COR of the sketch (``min x_r``), found exactly with
   ``CORSketch.extreme_linear``; integrating it gives eq. 30.
 
-The maximum and minimum of ``dx/dβ`` are taken over the **whole** sketch with
-``CORSketch.extreme`` (slipping loci included), not only at the sticking-locus
-endpoints; the values at the endpoints are kept beside them so tests can check
-the paper's claim that the extremes of θ occur there.
+The maximum and minimum of ``dx/dβ`` over the sketch are the values at the
+exact ends of the sticking locus (``CORSketch.stick``, rounded outward, so
+the rates are conservative): the paper's claim (section 5.1) that the
+extremes of θ occur there. The tests verify it against the whole-sketch
+extremes (``CORSketch.extreme`` over the sticking segment *and* the slipping
+loci, ``sketch_rates(..., whole=True)``) on a grid of β and friction
+intervals, where the two agree to 1e-7; the whole-sketch search costs a few
+hundred ms per β, the ends a few ms.
 
 Friction known as an interval ``[mu_min, mu_max]``: the sketch is built for the
 whole interval (union over μ), so every bound holds for every μ in it. If
@@ -601,9 +605,9 @@ def _bounds_cached(b: float, lo: float, hi: float, a: float) -> PushAsideBound:
     mu_txt = f"mu in [{lo}, {hi}]"
     bounds = {
         "encounter_max": Bound(enc_max, Guarantee.EXACT_NUMERIC, True, a * eM, ErrorDirection.CONSERVATIVE,
-                               f"eq. 19 integrated at the sketch's max dx/dbeta (whole sketch), {mu_txt}"),
+                               f"eq. 19 integrated at the sketch's max dx/dbeta (lower sticking end), {mu_txt}"),
         "encounter_min": Bound(enc_min, Guarantee.EXACT_NUMERIC, True, a * em, ErrorDirection.CONSERVATIVE,
-                               f"eq. 19 integrated at the sketch's min dx/dbeta (whole sketch), {mu_txt}"),
+                               f"eq. 19 integrated at the sketch's min dx/dbeta (upper sticking end), {mu_txt}"),
         "encounter_eq23": Bound(a * e23, Guarantee.APPROXIMATION, False, 0.0, ErrorDirection.EXACT,
                                 f"eq. 23 (tip line); signed error vs exact max {err23:+.6g}"),
         "rotation_max": Bound(rot_max, Guarantee.EXACT_NUMERIC, True, erM, ErrorDirection.CONSERVATIVE,
