@@ -175,6 +175,11 @@ def plot_push_aside(result, belief, path):
         ax.annotate("", xy=c[-1], xytext=c[0], arrowprops=dict(arrowstyle="->", color="k"))
         ax.plot(c[:, 0], c[:, 1], "k-", lw=1)
     band = result.detail.get("offending_band") if result.detail else None
+    focus = result.swept_region if result.swept_region is not None else belief.positions.buffer(belief.radius)
+    x0, y0, x1, y1 = focus.bounds
+    m = 0.15 * max(x1 - x0, y1 - y0) + belief.radius
+    ax.set_xlim(x0 - m, x1 + m)
+    ax.set_ylim(y0 - m, y1 + m)
     ax.set_aspect("equal")
     ax.set_title(f"Push-aside: {result.status.value} — {result.message}"
                  + (f"\noffending band {band}" if band else "\nblue: initial centres, green: guaranteed final, "
