@@ -669,15 +669,22 @@ class _Integrand:
     def contact(self, beta):
         return np.array([-self.cnorm * math.cos(beta), self.cnorm * math.sin(beta)])
 
-    def sketch(self, beta):
-        sk = self._cache.get(beta)
+    def sketch(self, beta, src: str = "int"):
+        """The sketch at β over the friction interval (``src="int"``) or at one of its ends ("lo", "hi")."""
+        key = (beta, src)
+        sk = self._cache.get(key)
         if sk is None:
-            if len(self._cache) > 256:
+            if len(self._cache) > 512:
                 self._cache.clear()
-            sk = _sketch(self.contact(beta), self.alpha, self.mu, self.support_fn(beta))
+            mu = self.mu if src == "int" else ((self.mu[0],) * 2 if src == "lo" else (self.mu[1],) * 2)
+            sk = _sketch(self.contact(beta), self.alpha, mu, self.support_fn(beta))
             self.count += 1
-            self._cache[beta] = sk
+            self._cache[key] = sk
         return sk
+
+    @property
+    def sources(self):
+        return ("int",) if self.mu[0] == self.mu[1] else ("int", "lo", "hi")
 
     def __call__(self, beta):
         sk = self.sketch(beta)
@@ -685,16 +692,40 @@ class _Integrand:
         rmax, rmin, err, flag, modes = _rates_from_sketch(sk, c, self.alpha)
         if flag:
             self.flags.add(flag)
-        self.ext_err = max(self.ext_err, *err)
-        self.modes[beta] = modes
-        return (rmax, rmin, err[0], err[1])
+        emax, emin = err
+        mmax, mmin = modes[0] + "|int", modes[1] + "|int"
+        if not flag and len(self.sources) > 1:
+            # The sketch of an interval is the union of the sketches over it, so its extremes are at
+            # least those of the sketches at the interval's ends: take those too (a safeguard against an
+            # interval extreme that misses an end of the ν sweep).
+            for src in self.sources[1:]:
+                e_lo = self.sketch(beta, src).extreme_linear(self.ah, maximize=False)
+                e_hi = self.sketch(beta, src).extreme_linear(self.ah, maximize=True)
+                v_lo, err_lo = _ext_value(e_lo)
+                v_hi, err_hi = _ext_value(e_hi)
+                r1 = (float(c @ self.ah) - v_lo) / self.sa
+                r2 = (float(c @ self.ah) - v_hi) / self.sa
+                # only the slipping loci can be missed (the interval's sticking locus contains the ends')
+                tie = 1e-9 * max(1.0, abs(rmax), abs(rmin))
+                if e_lo.mode in _SLIP_MODES and r1 > rmax + tie:
+                    rmax, emax, mmax = r1, err_lo / self.sa, f"{e_lo.mode}|{src}"
+                if e_hi.mode in _SLIP_MODES and r2 < rmin - tie:
+                    rmin, emin, mmin = r2, err_hi / self.sa, f"{e_hi.mode}|{src}"
+        self.ext_err = max(self.ext_err, emax, emin)
+        self.modes[beta] = (mmax, mmin)
+        return (rmax, rmin, emax, emin)
 
     def branch(self, beta, mode: str, which: int) -> float:
-        """Max (``which=0``) or min (``which=1``) advance rate over one part of the sketch (±inf if empty)."""
-        sk = self.sketch(beta)
+        """Max (``which=0``) or min (``which=1``) advance rate over one part of one sketch (±inf if empty).
+
+        ``mode`` is ``"<part>|<source>"`` with part ``stick``/``slip_up``/``slip_down`` and source
+        ``int`` (the interval's sketch) or ``lo``/``hi`` (the sketch at that end of the interval).
+        """
+        part, _, src = mode.partition("|")
+        sk = self.sketch(beta, src or "int")
         c = self.contact(beta)
         empty = -math.inf if which == 0 else math.inf
-        if mode == "stick":
+        if part == "stick":
             st = sk.stick
             if st is None:
                 return empty
@@ -702,10 +733,10 @@ class _Integrand:
             if not math.isfinite(y):
                 return -empty
             v = c[0] * self.ah[0] + y * self.ah[1]
-        elif mode in _SLIP_MODES:
+        elif part in _SLIP_MODES:
             cx = c[0]
             ah = self.ah
-            up = mode == "slip_up"
+            up = part == "slip_up"
 
             def fn(P, sgn=(-1.0 if which == 0 else 1.0)):
                 P = np.asarray(P, dtype=float).reshape(-1, 2)
@@ -728,7 +759,8 @@ class _Integrand:
 
     def kink(self, x0: float, x1: float, m0: str, m1: str, which: int, xtol: float) -> Optional[float]:
         """β in (x0, x1) where the extremal part changes from ``m0`` to ``m1`` (Illinois on the branch gap)."""
-        if m0 not in ("stick",) + _SLIP_MODES or m1 not in ("stick",) + _SLIP_MODES:
+        parts = ("stick",) + _SLIP_MODES
+        if m0.partition("|")[0] not in parts or m1.partition("|")[0] not in parts:
             return None
 
         def d(b):
@@ -1190,8 +1222,20 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         if mirrored:
             pv = pv * np.array([1.0, -1.0])
         poly0 = tuple((float(x), float(y)) for x, y in pv)
-        if guaranteed:
-            qf, flf, exf, cf = _exact_footprint(poly0, cnorm, b0, b1, alpha_c, mu, a, max(float(rtol), 1e-4), 90)
+        try:
+            fp = _exact_footprint(poly0, cnorm, b0, b1, alpha_c, mu, a, max(float(rtol), 1e-4), 90) \
+                if guaranteed else None
+        except InputError as exc:
+            if exc.field != "support":
+                raise
+            fp = "unavailable"
+        if fp == "unavailable":
+            # The footprint lies inside the circumscribed disk, so the disk bounds hold for it too.
+            fp_max, fp_min = exact_max, exact_min
+            fp_err = (err_max, err_min)
+            fp_note = "the COR sketch does not take polygon supports: reporting the disk-support bound"
+        elif guaranteed:
+            qf, flf, exf, cf = fp
             n_sk += cf
             if flf or not math.isfinite(qf.values[0]):
                 fp_max, fp_min = math.inf, 0.0

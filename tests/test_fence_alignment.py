@@ -460,7 +460,10 @@ def _sample_sketch(sk, rng, n=4000):
 
 @needs_sketch
 @pytest.mark.parametrize("p,th,al,mu", [("rect", RECT_THETA, 60, (0.0, 0.25)), ("heptagon", 0.4, 115, (0.1, 0.3)),
-                                        ("triangle", 2.4, 90, (0.0, 0.25))])
+                                        ("triangle", 2.4, 90, (0.0, 0.25)),
+                                        # witness: here the interval sketch's own extreme misses the ν = ν_min
+                                        # end of the slipping sweep by up to 40 % near β = 14°-18°
+                                        ("heptagon", 2.0, 75, (0.1, 0.4))])
 def test_brute_force_sampled_cors_never_beat_exact_max(p, th, al, mu):
     from primitives.cor_sketch import cor_sketch
     from primitives.geometry import Disk
