@@ -737,13 +737,36 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
         st, ix, val = _col_block(Anew)
         h.addCols(k, np.zeros(k), np.zeros(k), np.full(k, inf), Anew.size, st, ix, val)
 
-    for phase in (1, 2):
-        last_obj = None
+    art = np.arange(1, 11, dtype=np.int32)
+
+    def set_phase(phase):
         if phase == 2:
-            h.changeColsBounds(10, np.arange(1, 11, dtype=np.int32), np.zeros(10), np.zeros(10))
+            h.changeColsBounds(10, art, np.zeros(10), np.zeros(10))
             h.changeColsCost(11, np.arange(0, 11, dtype=np.int32), np.append(-float(which), np.zeros(10)))
+        else:
+            h.changeColsBounds(10, art, np.zeros(10), np.full(10, inf))
+            h.changeColsCost(11, np.arange(0, 11, dtype=np.int32), np.append(0.0, np.ones(10)))
+
+    # with a hint from a nearby solve the working set is usually feasible already: try the
+    # objective first and fall back to the artificial phase only if the solver says infeasible
+    phases = (1, 2)
+    solved = False
+    if nh and fix_b is None:
+        set_phase(2)
+        h.run()
+        if h.getModelStatus() in (S.kInfeasible, S.kUnboundedOrInfeasible):
+            set_phase(1)
+        else:
+            phases = (2,)
+            solved = True
+    for phase in phases:
+        last_obj = None
+        if phase == 2 and phases == (1, 2):
+            set_phase(2)
         for _ in range(max_rounds):
-            h.run()
+            if not solved:
+                h.run()
+            solved = False
             ms = h.getModelStatus()
             if ms == S.kUnboundedOrInfeasible:
                 h.setOptionValue("presolve", "off")

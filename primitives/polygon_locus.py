@@ -399,6 +399,19 @@ def _boundary_cached(c, f, skey, n, settings, tol) -> LocusBoundary:
     return LocusBoundary(pts, radii, ang, clipped)
 
 
+_SHARED: dict = {}
+"""Results shared by equal loci (same polygon, contact, force, rays, tolerance, settings)."""
+
+
+def _shared(key, name, compute):
+    k = (key, name)
+    if k not in _SHARED:
+        if len(_SHARED) > 1024:
+            _SHARED.clear()
+        _SHARED[k] = compute()
+    return _SHARED[k]
+
+
 class PolygonLocus(_Base):
     """{COR}_f for a pusher force along ``force_dir`` at ``contact`` on a polygonal support.
 
@@ -494,6 +507,10 @@ class PolygonLocus(_Base):
         return Polygon(self.boundary(self.n_rays))
 
     # ------------------------------------------------------------ error
+    @property
+    def _ckey(self):
+        return (self._key, self.n_rays, self.tol, self.settings)
+
     @cached_property
     def error(self) -> float:
         """Estimated distance by which the raw boundary may lie inside the true locus.
@@ -502,6 +519,9 @@ class PolygonLocus(_Base):
         every 8th ray when the LP samples are doubled (Richardson for an
         ``O(N^-2)`` error) and ``chord`` the polygon's estimated sagitta.
         """
+        return _shared(self._ckey, "error", self._compute_error)
+
+    def _compute_error(self) -> float:
         c, f, skey = self._key
         b = self.boundary_data()
         idx = np.arange(0, len(b.angles), 8)
@@ -610,8 +630,8 @@ class PolygonLocus(_Base):
         inf-valued when :attr:`unbounded`."""
         if self.unbounded:
             return np.array([math.inf, math.inf])
-        _, p = self._refine_max(lambda q: np.hypot(q[:, 0], q[:, 1]))
-        return p
+        return _shared(self._ckey, "tip",
+                       lambda: self._refine_max(lambda q: np.hypot(q[:, 0], q[:, 1]))[1]).copy()
 
     def maximize(self, fn_or_weights) -> LocusExtreme:
         """Maximum of ``w . r`` (or a vectorised ``fn((n, 2)) -> (n,)``) over the locus, with a proven argmax.
