@@ -482,8 +482,10 @@ class PolygonLocus(_Base):
     @property
     def sense(self) -> int:
         """Rotation sense of every COR of the locus: ``sign(c x f)`` (moments about the COR)."""
+        if self.unbounded:
+            return 0
         m = float(cross(self.contact, self.force_dir))
-        return 0 if m == 0 else (1 if m > 0 else -1)
+        return 1 if m > 0 else -1
 
     def _compute(self, n: int, settings: LPSettings) -> LocusBoundary:
         c, f, skey = self._key

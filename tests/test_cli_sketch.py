@@ -138,6 +138,30 @@ def test_bad_polygon_files(tmp_path, content, needle, capsys):
     assert str(f) in lines[0]  # names the file
 
 
+def test_sketch_polygon_uses_circumscribed_disk(tmp_path, capsys):
+    f = tmp_path / "p.toml"
+    f.write_text("vertices = [[-1, -1], [1, -1], [1, 1], [-1, 1]]\n")
+    code, out, err = run(SKETCH + ["--polygon", str(f), "--json"], capsys)
+    assert code == 0, err
+    d = json.loads(out)
+    if "note" in d:  # the sketch engine takes disks only: a sound superset on the circumscribed disk
+        assert d["support"] == {"type": "disk", "radius": pytest.approx(math.sqrt(2))}
+        assert d["part_support"]["type"] == "polygon"
+    png = tmp_path / "s.png"
+    assert run(SKETCH + ["--polygon", str(f), "--plot", str(png)], capsys)[0] == 0
+    assert png.stat().st_size > 20_000
+
+
+def test_unbounded_locus(tmp_path, capsys):
+    f = tmp_path / "p.toml"
+    f.write_text("vertices = [[-1, -1], [1, -1], [1, 1], [-1, 1]]\n")
+    for extra in ([], ["--polygon", str(f)]):
+        code, out, err = run(["locus", "--force-angle", "45", "--contact", "1", "1", "--json"] + extra, capsys)
+        assert code == 0, err
+        d = json.loads(out)
+        assert d["unbounded"] is True and d["r_tip"] == "inf" and d["sense"] == 0
+
+
 def test_both_supports_rejected(tmp_path, capsys):
     f = tmp_path / "p.toml"
     f.write_text("vertices = [[-1, -1], [1, -1], [1, 1], [-1, 1]]\n")

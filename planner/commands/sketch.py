@@ -212,6 +212,24 @@ def locus_json(L, force_angle: float) -> dict:
 
 
 # ----------------------------------------------------------------- commands
+def _sketch_for(c, al, mu, support):
+    """The COR sketch on ``support``; for a polygon the sketch engine cannot take, the sketch on
+    its circumscribed disk (a superset of CORs: sound for bounds, not tight), with a note."""
+    from primitives.cor_sketch import cor_sketch
+    from primitives.errors import InputError
+    from primitives.geometry import Disk, circumradius
+
+    try:
+        return cor_sketch(c, al, mu, support), ""
+    except InputError as exc:
+        if isinstance(support, Disk) or exc.field != "support":
+            raise
+    a = circumradius(support)
+    note = (f"the COR sketch is computed on the circumscribed disk (radius {a:.6g}) of the polygon: every "
+            "COR possible on the polygon is in it (a sound superset, not the tight polygon sketch)")
+    return cor_sketch(c, al, mu, Disk(a)), note
+
+
 def sketch_cmd(
     edge_angle: float = typer.Option(..., "--edge-angle", help="angle of the pushed edge to +x, degrees, in (0, 180)"),
     contact: Tuple[float, float] = typer.Option(..., "--contact", help="contact point X Y relative to the CM"),
@@ -223,7 +241,6 @@ def sketch_cmd(
     json_out: bool = typer.Option(False, "--json", help="print the results as JSON"),
 ):
     """The COR sketch of a push with contact friction (section 3, figures 3-3 and 3-6)."""
-    from primitives.cor_sketch import cor_sketch
     from primitives.geometry import check_finite, check_mu
 
     al = math.radians(check_finite(edge_angle, "--edge-angle"))
@@ -232,10 +249,16 @@ def sketch_cmd(
     mu = check_mu(hi, "--mu-c") if mu_min is None else check_mu((check_finite(mu_min, "--mu-min"), hi), "--mu-c")
     support = _support(radius, polygon)
     _check_plot(plot)
-    sk = cor_sketch(c, al, mu, support)
+    sk, note = _sketch_for(c, al, mu, support)
     if json_out:
-        typer.echo(json.dumps(sketch_json(sk), indent=2))
+        d = sketch_json(sk)
+        if note:
+            d["part_support"] = _support_json(support)
+            d["note"] = note
+        typer.echo(json.dumps(d, indent=2))
     else:
+        if note:
+            typer.echo(f"note: {note}")
         stick = sk.stick
         lo, hi_ = sk.friction_cone
         typer.echo(f"kind {sk.kind}  rotation {sk.rotation_sense}"
@@ -250,7 +273,7 @@ def sketch_cmd(
     if plot is not None:
         from planner.plots.sketch import plot_sketch
 
-        plot_sketch(sk, plot)
+        plot_sketch(sk, plot, part=None if not note else support)
         if not json_out:
             typer.echo(f"wrote {plot}")
 

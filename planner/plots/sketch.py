@@ -100,7 +100,7 @@ def _view_box(sketch_pts, a):
     return box(-lim, -lim, lim, lim), lim
 
 
-def plot_sketch(sketch, path=None, ax=None, title: str | None = None):
+def plot_sketch(sketch, path=None, ax=None, title: str | None = None, part=None):
     """Draw a :class:`primitives.cor_sketch.CORSketch` (figure 3-3 style).
 
     Parameters
@@ -111,6 +111,9 @@ def plot_sketch(sketch, path=None, ax=None, title: str | None = None):
     ax : matplotlib Axes, optional
         Draw into this axes instead of a new figure.
     title : str, optional
+    part : shapely Polygon, optional
+        The part's own footprint, drawn over the support (when the sketch was
+        computed on its circumscribed disk).
 
     Returns
     -------
@@ -150,7 +153,12 @@ def plot_sketch(sketch, path=None, ax=None, title: str | None = None):
     # support and CM
     ring = _support_ring(sk.support)
     ax.fill(ring[:, 0], ring[:, 1], color=_SUPPORT, alpha=0.12, zorder=0)
-    ax.plot(ring[:, 0], ring[:, 1], color=_SUPPORT, lw=1.2, zorder=1, label="support region")
+    ax.plot(ring[:, 0], ring[:, 1], color=_SUPPORT, lw=1.2, zorder=1,
+            label="support region" if part is None else "circumscribed support disk")
+    if part is not None:
+        pr = np.asarray(part.exterior.coords)
+        ax.fill(pr[:, 0], pr[:, 1], color="#555555", alpha=0.12, zorder=0)
+        ax.plot(pr[:, 0], pr[:, 1], color="#555555", lw=1.4, zorder=1, label="part")
     ax.plot([0], [0], "o", color="black", ms=6, zorder=6)
     ax.annotate("CM", (0, 0), xytext=(6, -12), textcoords="offset points", fontsize=10)
 
@@ -211,7 +219,8 @@ def plot_sketch(sketch, path=None, ax=None, title: str | None = None):
     if getattr(sk, "ccw", False):
         flags.append("ccw")
     modes = ", ".join(f"{k.replace('_', ' ')}: {v}" for k, v in sk.modes.items())
-    head = title or (f"COR sketch, kind {kind or '?'}" + (f" ({', '.join(flags)})" if flags else ""))
+    head = title or (f"COR sketch, kind {kind or '?'}" + (f" ({', '.join(flags)})" if flags else "")
+                     + (" -- on the part's circumscribed disk" if part is not None else ""))
     mu = sk.mu
     mu_txt = f"$\\mu_c$ = {mu[1]:g}" if mu[0] == 0 else f"$\\mu_c$ in [{mu[0]:g}, {mu[1]:g}]"
     ax.set_title(f"{head}\n$\\alpha$ = {deg(al):.1f}°, {mu_txt}, rotation {sk.rotation_sense}"
