@@ -191,6 +191,7 @@ def support_key(support) -> tuple:
     return ("polygon",) + tuple(map(tuple, np.round(coords, 15).tolist()))
 
 
+@lru_cache(maxsize=512)
 def _support_from_key(key):
     if key[0] == "disk":
         return Disk(key[1])
@@ -229,6 +230,39 @@ def _disk_samples(a: float, r: np.ndarray, n: int) -> np.ndarray:
     return np.vstack(pts)
 
 
+class _PolyData:
+    """Per-polygon constants (vertices, edges, circumradius), cached by coordinate bytes."""
+
+    __slots__ = ("A", "E", "scale", "arc")
+
+    def __init__(self, A):
+        self.A = A
+        self.E = np.roll(A, -1, axis=0) - A
+        self.scale = float(np.max(np.hypot(A[:, 0], A[:, 1])))
+        self.arc = {}
+
+
+_POLY_CACHE: dict = {}
+
+
+def _polydata(coords: np.ndarray) -> _PolyData:
+    key = coords.tobytes()
+    pd = _POLY_CACHE.get(key)
+    if pd is None:
+        if len(_POLY_CACHE) > 512:
+            _POLY_CACHE.clear()
+        pd = _POLY_CACHE[key] = _PolyData(np.array(coords, dtype=float))
+    return pd
+
+
+def _ranks(k: np.ndarray) -> np.ndarray:
+    """``concatenate([arange(1, m + 1) / (m + 1) for m in k])``, vectorised."""
+    tot = int(k.sum())
+    start = np.repeat(np.cumsum(k) - k, k)
+    j = np.arange(tot) - start + 1
+    return j / np.repeat(k + 1, k)
+
+
 @lru_cache(maxsize=256)
 def _arc_samples(key: tuple, n: int) -> np.ndarray:
     """Vertices plus about ``n`` points uniform in arc length (independent of r: cached)."""
@@ -237,33 +271,42 @@ def _arc_samples(key: tuple, n: int) -> np.ndarray:
     L = np.hypot(E[:, 0], E[:, 1])
     k = np.maximum(0, np.ceil(n * L / L.sum()).astype(int) - 1)
     e = np.repeat(np.arange(len(A)), k)
-    j = np.concatenate([np.arange(1, m + 1) / (m + 1) for m in k]) if k.sum() else np.zeros(0)
+    j = _ranks(k)
     out = np.vstack([A, A[e] + j[:, None] * E[e]])
     out.setflags(write=False)
     return out
 
 
 def _polygon_samples(coords: np.ndarray, r: np.ndarray, n: int) -> np.ndarray:
-    A = coords
-    E = np.roll(coords, -1, axis=0) - A
-    base = _arc_samples(tuple(map(tuple, A.tolist())), n)
+    pd = _polydata(coords)
+    A, E = pd.A, pd.E
+    base = pd.arc.get(n)
+    if base is None:
+        base = pd.arc[n] = _arc_samples(tuple(map(tuple, A.tolist())), n)
     # uniform in the angle seen from r (vectorised over all edges)
     da = A - r
     db = da + E
-    dth = np.arctan2(cross(da, db), np.einsum("ij,ij->i", da, db))
+    dth = np.arctan2(da[:, 0] * db[:, 1] - da[:, 1] * db[:, 0], np.einsum("ij,ij->i", da, db))
     th0 = np.arctan2(da[:, 1], da[:, 0])
     k = np.maximum(0, np.ceil(n * np.abs(dth) / (2 * math.pi)).astype(int) - 1)
     if not k.sum():
         return np.array(base)
     e = np.repeat(np.arange(len(A)), k)
-    frac = np.concatenate([np.arange(1, m + 1) / (m + 1) for m in k if m > 0])
-    th = th0[e] + dth[e] * frac
-    u = np.column_stack([np.cos(th), np.sin(th)])
+    th = th0[e] + dth[e] * _ranks(k)
+    ux, uy = np.cos(th), np.sin(th)
     # r + t u = A + s E; crossing with u gives s = ((r - A) x u) / (E x u)
-    den = cross(E[e], u)
+    Ee = E[e]
+    den = Ee[:, 0] * uy - Ee[:, 1] * ux
     ok = np.abs(den) > 1e-300
-    sv = np.clip(cross(r - A[e[ok]], u[ok]) / den[ok], 0.0, 1.0)
-    return np.vstack([base, A[e[ok]] + sv[:, None] * E[e[ok]]])
+    ra = r - A[e]
+    sv = np.clip((ra[:, 0] * uy - ra[:, 1] * ux)[ok] / den[ok], 0.0, 1.0)
+    return np.vstack([base, A[e[ok]] + sv[:, None] * Ee[ok]])
+
+
+def _scale_of(support) -> float:
+    if isinstance(support, Disk):
+        return support.radius
+    return _polydata(np.asarray(support.exterior.coords, dtype=float)[:-1]).scale
 
 
 def boundary_samples(support, r, n: int) -> np.ndarray:
@@ -271,9 +314,11 @@ def boundary_samples(support, r, n: int) -> np.ndarray:
     r = np.asarray(r, dtype=float)
     if isinstance(support, Disk):
         pts = _disk_samples(support.radius, r, n)
+        scale = support.radius
     else:
-        pts = _polygon_samples(np.asarray(support.exterior.coords, dtype=float)[:-1], r, n)
-    scale = circumradius(support)
+        coords = np.asarray(support.exterior.coords, dtype=float)[:-1]
+        pts = _polygon_samples(coords, r, n)
+        scale = _polydata(coords).scale
     d = np.hypot(pts[:, 0] - r[0], pts[:, 1] - r[1])
     return pts[d > 1e-12 * scale]
 
@@ -575,6 +620,25 @@ def _col_block(A):
             np.ascontiguousarray(A.T).reshape(-1))
 
 
+_SOLVER = None
+
+
+def _solver():
+    """One reusable HiGHS instance (its options set once; each solve passes a new model).
+
+    Not thread-safe: use processes for parallel work (as pytest-xdist does)."""
+    global _SOLVER
+    if _SOLVER is None:
+        h = _hcore._Highs()
+        h.setOptionValue("output_flag", False)
+        h.setOptionValue("dual_feasibility_tolerance", 1e-9)
+        h.setOptionValue("primal_feasibility_tolerance", 1e-9)
+        _SOLVER = h
+    h = _SOLVER
+    h.setOptionValue("presolve", "choose")
+    return h
+
+
 def _dunit_perp(d, dd):
     """Derivative of ``perp(d)/|d|`` when ``d`` moves with velocity ``dd``."""
     n = float(np.hypot(*d))
@@ -671,7 +735,7 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
     if hint is not None and len(hint):
         hw = np.asarray(hint, dtype=float).reshape(-1, 2)
         hw = np.vstack([hw, _boundary_fan(support, hw)])
-        hw = hw[np.hypot(hw[:, 0] - r[0], hw[:, 1] - r[1]) > 1e-9 * circumradius(support)]
+        hw = hw[np.hypot(hw[:, 0] - r[0], hw[:, 1] - r[1]) > 1e-9 * _scale_of(support)]
         nh = len(hw)
         w = np.vstack([hw, w])
     dw = w - r
@@ -702,30 +766,17 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
         colmap += [-1] * len(u)
     A0 = np.hstack(cols)
     n0 = A0.shape[1]
-    h = _hcore._Highs()
-    h.setOptionValue("output_flag", False)
-    h.setOptionValue("dual_feasibility_tolerance", 1e-9)
-    h.setOptionValue("primal_feasibility_tolerance", 1e-9)
-    lp = _hcore.HighsLp()
-    lp.num_col_ = n0
-    lp.num_row_ = 5
+    h = _solver()
+    h.clearModel()
     cost = np.zeros(n0)
     cost[1:11] = 1.0
-    lp.col_cost_ = cost
     lo = np.zeros(n0)
     up = np.full(n0, inf)
     lo[0] = -inf if fix_b is None else float(fix_b)
     up[0] = inf if fix_b is None else float(fix_b)
-    lp.col_lower_ = lo
-    lp.col_upper_ = up
-    lp.row_lower_ = beq
-    lp.row_upper_ = beq
+    h.addRows(5, beq, beq, 0, np.zeros(0, np.int32), np.zeros(0, np.int32), np.zeros(0))
     st, ix, val = _col_block(A0)
-    lp.a_matrix_.format_ = _hcore.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = np.append(st, A0.size).astype(np.int32)
-    lp.a_matrix_.index_ = ix
-    lp.a_matrix_.value_ = val
-    h.passModel(lp)
+    h.addCols(n0, cost, lo, up, A0.size, st, ix, val)
     S = _hcore.HighsModelStatus
     scale = max(1.0, float(np.max(np.abs(pool[:2]))))
 
