@@ -78,6 +78,12 @@ def _check_push_function(verts, alpha):
     m = fence_push_map(verts, alpha, 0.0)
     N = 20000
     grid = np.arange(N) * 2 * math.pi / N
+    # skip configurations the grid oracle cannot resolve: a foot of the perpendicular within 1e-3 rad
+    # of an edge end (a local minimum of r only a few grid steps deep) or two breakpoints within 10 steps
+    g = fence_geometry(verts, m.geometry.cm)
+    assume(np.min(np.abs(np.concatenate([g.psi_a, g.psi_b]))) > 1e-3)
+    bp_all = np.sort(m.breakpoints)
+    assume(np.min(np.diff(np.append(bp_all, bp_all[0] + 2 * math.pi))) > 10 * 2 * math.pi / N)
     r = radius_function(verts, alpha, grid)
     h = 2 * math.pi / N
     # stable orientations = local minima of the radius function
