@@ -621,6 +621,7 @@ def _col_block(A):
 
 
 _SOLVER = None
+_PRESOLVE = "off"  # tiny LPs re-solved warm after adding columns: presolve only costs time
 
 
 def _solver():
@@ -635,7 +636,7 @@ def _solver():
         h.setOptionValue("primal_feasibility_tolerance", 1e-9)
         _SOLVER = h
     h = _SOLVER
-    h.setOptionValue("presolve", "choose")
+    h.setOptionValue("presolve", _PRESOLVE)
     return h
 
 
