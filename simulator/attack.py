@@ -402,7 +402,7 @@ def attack_herding(herd, radius: float, positions, mu_c=None, n: int = 200, seed
         viol.append(Violation("final_radius", float(fd[i]), bound,
                               world_dict(W[i], P[i], mu[i], seed=seed, index=int(i), center0=X0[i],
                                          theta0=float(th0[i]), radius=a, kind="spiral_herd",
-                                         herd=herd.params())))
+                                         herd=herd.params(), path=path, center=C)))
     return AttackReport(
         name="spiral_herd", n_worlds=n,
         observed={"final_dist_max": float(fd.max()), "final_dist_min": float(fd.min()),

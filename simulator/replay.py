@@ -228,7 +228,7 @@ def _fence_step(params, bounds, detail, shape, X, th, W, P, mu):
         # point where the line CM + t F meets the fence line n.(x) = lowest
         with np.errstate(divide="ignore", invalid="ignore"):
             tt = lowest[:, 0] / (F @ nh)
-        hit = (tt * F) @ ah
+        hit = (tt[:, None] * F) @ ah
         stable = (hit >= tmin - 1e-9) & (hit <= tmax + 1e-9)
         info["stable"][ii] = stable | (rest <= 0)
         # initial CM at X (fence frame), contact at s_c
@@ -465,13 +465,11 @@ def replay_world(world: dict) -> dict:
         m = sketch_worlds(world["contact"], world["edge_angle"], np.array([mu]), W, P)
         return {"cor": m.cor[0].tolist(), "mode": int(m.mode[0])}
     if kind == "spiral_herd":
-        from primitives.herding import SpiralHerd
-
-        h = SpiralHerd(**{kk: (tuple(v) if isinstance(v, list) else v) for kk, v in world["herd"].items()})
         a = float(world["radius"])
-        r = simulate_point(a, np.asarray(h.pusher_path_for(a).coords), np.asarray(world["center0"])[None],
-                           world["theta0"], W, P, mu, origin=h.center)
-        return {"final_dist": float(np.linalg.norm(r.final_cm[0] - np.asarray(h.center)))}
+        C = np.asarray(world["center"], dtype=float)
+        r = simulate_point(a, np.asarray(world["path"], dtype=float), np.asarray(world["center0"])[None],
+                           world["theta0"], W, P, mu, origin=C)
+        return {"final_dist": float(np.linalg.norm(r.final_cm[0] - C))}
     from primitives.errors import InputError
 
     raise InputError("world.kind", f"unknown world kind {kind!r}")

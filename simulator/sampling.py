@@ -9,8 +9,8 @@ Three families are sampled, all deterministic for a given generator:
 * ``adversarial`` -- near the extreme distributions of the COR locus
   (``cor-locus-notes.md``, "Exact reduction"): two boundary points on a line
   through the CM (the witch part of the locus), or a point mass at an interior
-  point plus one boundary point opposite (the COR point-mass part), blurred by
-  a little load on extra points.
+  point plus one or two boundary points on the far side (the COR point-mass
+  part), blurred by a little load on extra points.
 
 The centroid condition is met exactly by a *balancing point*: after drawing
 ``k - 1`` points with loads ``q`` (centroid ``g``), one more point is placed on
@@ -202,7 +202,7 @@ def sample_supports(rng, reg, n: int, k: int = 8, kind: str = "uniform"):
         q = rng.dirichlet(np.full(k - 1, 0.5), n)
         return balance(rng, reg, W, q, 0.2, 0.999)
     # adversarial
-    mode = rng.integers(0, 2, n)
+    mode = rng.integers(0, 3, n)
     W = np.zeros((n, k, 2))
     P = np.zeros((n, k))
     t = rng.uniform(0, 2 * math.pi, n)
@@ -217,7 +217,8 @@ def sample_supports(rng, reg, n: int, k: int = 8, kind: str = "uniform"):
     P[sa, 0] = Rm[sa] / (Ru[sa] + Rm[sa])
     P[sa, 1] = Ru[sa] / (Ru[sa] + Rm[sa])
     # (b) a point mass at an interior point r plus the boundary point opposite
-    sb = ~sa
+    sb = mode == 1
+    sc = mode == 2
     rr = rng.uniform(0.0, 1.0, n) ** 0.5
     r = u * (rr * Ru)[:, None] * 0.999
     Rb = Rm * 0.9999
@@ -226,15 +227,51 @@ def sample_supports(rng, reg, n: int, k: int = 8, kind: str = "uniform"):
     W[sb, 1] = -u[sb] * Rb[sb, None]
     P[sb, 0] = qm[sb]
     P[sb, 1] = 1 - qm[sb]
-    if k > 2:
+    # (c) a point mass at r plus two boundary points on either side of the ray opposite to r
+    if sc.any():
+        j = np.nonzero(sc)[0]
+        d = rng.uniform(0.05, 0.5 * math.pi, j.size) * rng.choice([-1, 1], j.size)
+        e = rng.uniform(0.05, 0.5 * math.pi, j.size)
+        base = np.arctan2(-r[j, 1], -r[j, 0])
+        t1, t2 = base + d, base - np.sign(d) * e
+        u1 = np.stack([np.cos(t1), np.sin(t1)], -1)
+        u2 = np.stack([np.cos(t2), np.sin(t2)], -1)
+        b1 = u1 * (boundary_distance(reg, u1) * 0.9999)[:, None]
+        b2 = u2 * (boundary_distance(reg, u2) * 0.9999)[:, None]
+        M = np.stack([b1, b2], -1)                       # columns b1, b2
+        det = M[:, 0, 0] * M[:, 1, 1] - M[:, 0, 1] * M[:, 1, 0]
+        rhs = -r[j]
+        p1 = (rhs[:, 0] * M[:, 1, 1] - rhs[:, 1] * M[:, 0, 1]) / det
+        p2 = (M[:, 0, 0] * rhs[:, 1] - M[:, 1, 0] * rhs[:, 0]) / det
+        ok = (p1 >= 0) & (p2 >= 0) & np.isfinite(p1) & np.isfinite(p2)
+        tot = 1 + np.where(ok, p1 + p2, 0)
+        W[j, 0] = r[j]
+        W[j, 1] = np.where(ok[:, None], b1, -u[j] * Rb[j, None])
+        P[j, 0] = np.where(ok, 1 / tot, qm[j])
+        P[j, 1] = np.where(ok, p1 / tot, 1 - qm[j])
+        if k >= 3:
+            W[j, 2] = np.where(ok[:, None], b2, 0.0)
+            P[j, 2] = np.where(ok, p2 / tot, 0.0)
+        else:
+            # two points only: fall back to family (b)
+            W[j, 1] = -u[j] * Rb[j, None]
+            P[j, 0] = qm[j]
+            P[j, 1] = 1 - qm[j]
+    if k > 3:
         # a little load on extra points, then re-balance with the last point
-        extra = _uniform_points(rng, reg, (n, k - 3)) if k > 3 else np.zeros((n, 0, 2))
-        Wk = np.concatenate([W[:, :2], extra], axis=1)
-        qk = np.concatenate([P[:, :2] * (1 - blur)[:, None],
-                             (blur[:, None] * rng.dirichlet(np.ones(max(k - 3, 1)), n))[:, :max(k - 3, 0)]], axis=1)
-        if k == 3:
-            qk = P[:, :2].copy()
+        extra = _uniform_points(rng, reg, (n, k - 4))
+        Wk = np.concatenate([W[:, :3], extra], axis=1)
+        qk = np.concatenate([P[:, :3] * (1 - blur)[:, None],
+                             blur[:, None] * rng.dirichlet(np.ones(k - 4), n) if k > 4 else np.zeros((n, 0))],
+                            axis=1)
+        if k == 4:
+            qk = P[:, :3].copy()
         W, P = balance(rng, reg, Wk, qk, 0.5, 0.999)
+    else:
+        W, P = W[:, :k], P[:, :k]
+        if k == 3:
+            # families (a)/(b) use two points: give the third a vanishing load
+            pass
         # with no blur the balancing load vanishes (up to round-off)
     return W, P
 

@@ -1,0 +1,256 @@
+"""Soundness attacks: the independent simulator against every guarantee of the primitives.
+
+Tolerances (stated in :mod:`simulator.attack`): a simulated quantity violates
+a bound only if it passes it by more than ``SIM_RTOL`` = 1e-4 relative plus
+``SIM_ATOL`` times the radius; a simulated COR is outside the sketch only if
+it is farther than ``1e-7 a`` from every point the sketch's exact
+``contains`` accepts (simulated CORs are accurate to ~1e-10). The tightness
+ratios (worst observed / bound) are printed (``pytest -s``) and recorded as
+test properties.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from simulator.attack import (SIM_RTOL, attack_cor_sketch, attack_fence, attack_herding, attack_push_aside,
+                              sample_in_region)
+from simulator.integrate import simulate_point
+from simulator.sampling import region, sample_supports
+
+cor_sketch_mod = pytest.importorskip("primitives.cor_sketch")
+
+# (contact, edge angle, friction): fence corners, point pushes of a disk (c on the rim, the tangent
+# edge alpha = pi/2 - beta), contacts outside the disk, mirrored and counter-clockwise cases.
+SKETCH_CASES = [
+    ((-math.cos(1.0), math.sin(1.0)), math.pi / 2 - 1.0, 0.3),
+    ((-math.cos(0.3), math.sin(0.3)), math.pi / 2 - 0.3, (0.1, 0.5)),
+    ((0.0, 1.0), 0.3, 0.5),
+    ((-0.5, 0.5), math.pi / 3, (0.1, 0.4)),
+    ((-0.7, 0.2), 2.0, 0.25),
+    ((0.3, 0.9), 1.2, 1.0),
+    ((-1.5, 0.3), math.pi / 2, 0.2),
+    ((-0.6, -0.7), 1.9, (0.0, 0.8)),
+]
+
+
+@pytest.fixture(scope="module")
+def sketch_attacks():
+    out = []
+    for i, (c, al, mu) in enumerate(SKETCH_CASES):
+        out.append(attack_cor_sketch(c, al, mu, 1.0, n=12500, seed=100 + i))
+    return out
+
+
+def test_simulated_cors_lie_in_the_cor_sketch(sketch_attacks):
+    """10^5 sampled worlds (8 sketches x 12 500, plus refinement rounds): zero CORs outside."""
+    total = 0
+    for (c, al, mu), rep in zip(SKETCH_CASES, sketch_attacks):
+        total += rep.n_worlds
+        assert rep.observed["converged"]
+        assert rep.success, (c, al, mu, rep.violations[:2])
+        print(f"sketch c={tuple(round(x, 3) for x in c)} alpha={al:.3f} mu={mu}: {rep.n_worlds} worlds, "
+              f"modes {rep.observed['modes']}, translations {rep.observed['translations']}")
+    assert total >= 100_000
+
+
+def _certificate_world(c, al, mu_hi, r):
+    """A support that makes ``r`` a COR, from the locus's certificate (an *input* world only)."""
+    from primitives.cor_locus import cor_locus
+    from primitives.geometry import Disk
+
+    nu = math.atan(mu_hi)
+    phi0 = al - math.pi / 2
+    for ph in np.linspace(phi0 - nu, phi0 + nu, 81):
+        L = cor_locus(c, (math.cos(ph), math.sin(ph)), Disk(1.0))
+        if bool(L.contains(r)):
+            cert = L.support_for(r)
+            W = np.vstack([cert.points, r[None]])
+            P = np.append(cert.loads, cert.cor_mass)
+            return W, P
+    return None
+
+
+def test_adversarial_worlds_reach_the_sticking_ends(sketch_attacks, record_property):
+    """Adversarial supports come within 2% of the sticking locus's lower end (where the sketch has one).
+
+    Two attackers: the sampled adversarial/refined worlds of the attack, and worlds built from the
+    frictionless locus's support certificate for a point 0.1% inside the end (used as initial worlds
+    only; the motion is the simulator's own). The closer of the two must be within 2%, and the
+    simulated certificate world must stick on the sticking line inside the sketch.
+    """
+    from simulator.attack import _contains, sketch_worlds
+
+    checked = 0
+    for (c, al, mu), rep in zip(SKETCH_CASES, sketch_attacks):
+        if "stick_low" not in rep.bounds or not math.isfinite(rep.bounds["stick_low"]):
+            continue
+        low = rep.bounds["stick_low"]
+        gap = rep.tightness["stick_low_gap"]
+        assert rep.observed["stick_y_min"] >= low - 1e-7   # soundness, again
+        mu_hi = mu if np.ndim(mu) == 0 else mu[1]
+        r = np.array([c[0], low * (1 - 1e-3) if low < 0 else low * (1 + 1e-3)])
+        world = _certificate_world(c, al, mu_hi, r)
+        gap_cert = math.inf
+        if world is not None:
+            m = sketch_worlds(c, al, np.array([mu_hi]), world[0][None], world[1][None])
+            sk = cor_sketch_mod.cor_sketch(c, al, mu)
+            assert _contains(sk, m.cor, 1e-7)[0]          # soundness of the certificate world too
+            # the force sits on the cone's edge there: stick, or slip with the COR a hair off the line
+            if abs(m.cor[0, 0] - c[0]) <= 1e-6:
+                gap_cert = abs(m.cor[0, 1] - low) / abs(low)
+        best = min(gap, gap_cert)
+        record_property(f"stick_low_gap_{checked}", best)
+        print(f"sticking lower end {low:.6g}: sampled worlds reach {rep.observed['stick_y_min']:.6g} "
+              f"(gap {100 * gap:.3f}%), certificate world gap {100 * gap_cert:.3f}%")
+        assert best <= 0.02, (c, al, mu, rep.observed, rep.bounds)
+        checked += 1
+    assert checked >= 4
+
+
+# ------------------------------------------------------------------------------------------- fence
+RECT = np.array([(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)])
+TRI = np.array([(-1.0, -0.6), (1.2, -0.4), (-0.2, 1.0)])
+TRI = TRI - TRI.mean(axis=0)
+
+FENCE_CASES = [("rect", RECT, 0.3, math.pi / 2, 0.2), ("triangle", TRI, 0.5, 1.9, (0.0, 0.4))]
+
+
+@pytest.mark.parametrize("name,part,theta,alpha,mu", FENCE_CASES, ids=[c[0] for c in FENCE_CASES])
+def test_fence_alignment_distances_within_bounds(name, part, theta, alpha, mu, record_property):
+    fa = pytest.importorskip("primitives.fence_alignment")
+    bound = fa.fence_alignment(part, theta, alpha, mu)
+    if not bound.guaranteed:
+        pytest.skip("no finite guarantee for this configuration")
+    rep = attack_fence(part, theta, alpha, mu, n=250, seed=7, bound=bound, kind="adversarial",
+                       refine_rounds=2, refine_keep=12, refine_size=6)
+    assert rep.success, rep.violations[:2]
+    assert rep.observed["unaligned"] == 0
+    # every simulated part turned by exactly the rotation the bound integrates over
+    assert rep.observed["rotation_abs_max"] == pytest.approx(rep.bounds["rotation"], abs=1e-7)
+    record_property("tightness_max", rep.tightness["max"])
+    record_property("tightness_min", rep.tightness["min"])
+    print(f"fence {name}: worst distance {rep.observed['distance_max']:.6g} / exact_max {rep.bounds['max']:.6g} "
+          f"= {rep.tightness['max']:.4f}; fastest {rep.observed['distance_min']:.6g} vs exact_min "
+          f"{rep.bounds['min']:.6g} (ratio {rep.tightness['min']:.4f})")
+    if name == "rect":
+        # adversarial supports come within 5% of the bound
+        assert rep.tightness["max"] >= 0.95
+
+
+# ------------------------------------------------------------------------------------------- push-aside
+@pytest.mark.parametrize("beta,mu", [(0.3, 0.25), (0.8, (0.1, 0.5)), (1.3, 0.25)])
+def test_push_aside_encounters_within_bounds(beta, mu, record_property):
+    pytest.importorskip("primitives.push_aside")
+    rep = attack_push_aside(beta, mu, 1.0, n=90, seed=3, refine_rounds=1, refine_keep=6, refine_size=4)
+    assert rep.success, rep.violations[:2]
+    assert rep.detail["unfinished"] == 0
+    for k, v in rep.tightness.items():
+        record_property(k, v)
+    print(f"push-aside beta={beta} mu={mu}: observed {rep.observed}, bounds {rep.bounds}, tightness "
+          f"{ {k: round(v, 4) for k, v in rep.tightness.items()} }")
+
+
+# ------------------------------------------------------------------------------------------- herding
+def test_spiral_herding_never_loses_the_disk(record_property):
+    herding = pytest.importorskip("primitives.herding")
+    h = herding.SpiralHerd((0.0, 0.0), 4.0, 1.6, 0.25)
+    rep = attack_herding(h, 1.0, shapely.Point(0, 0).buffer(2.9), n=12, seed=5)
+    assert rep.success, rep.violations[:2]
+    assert rep.observed["encounters_max"] >= 2
+    assert rep.observed["final_dist_max"] <= rep.bounds["final"] * (1 + SIM_RTOL)
+    record_property("tightness_final", rep.tightness["final"])
+    print(f"spiral herding: final distance <= {rep.observed['final_dist_max']:.6g} (bound {rep.bounds['final']:.6g}), "
+          f"encounters up to {rep.observed['encounters_max']}")
+
+
+# ------------------------------------------------------------------------------------------- apply(belief)
+def _in(geom, pts, tol):
+    g = geom.buffer(tol)
+    return shapely.contains_xy(g, pts[:, 0], pts[:, 1])
+
+
+def test_push_aside_apply_outcome_contains_simulated_states():
+    from primitives.contract import Belief
+    from primitives.geometry import Disk
+    from primitives.push_aside import PushAside
+
+    belief = Belief.make(Disk(1.0), shapely.box(-0.5, 0.3, 0.5, 0.7), mu_c=0.25)
+    prim = PushAside((-4.0, 0.0), 0.0, 10.0)
+    out = prim.apply(belief)
+    assert out.success, out.message
+    rng = np.random.default_rng(21)
+    n = 60
+    X0 = sample_in_region(rng, belief.positions, n)
+    W, P = sample_supports(rng, region(1.0), n, 8, "mixed")
+    mu = rng.uniform(0, 0.25, n)
+    mu[:2] = (0.0, 0.25)
+    path = np.asarray(out.pusher_path.coords)
+    r = simulate_point(1.0, path, X0, rng.uniform(0, 2 * math.pi, n), W, P, mu)
+    assert r.converged.all() and np.all(r.encounters == 1)
+    assert _in(out.belief.positions, r.final_cm, 1e-6).all()
+    assert _in(out.swept_region, X0, 1e-9).all()
+
+
+def test_spiral_herd_apply_outcome_contains_simulated_states():
+    from primitives.contract import Belief
+    from primitives.geometry import Disk
+    from primitives.herding import SpiralHerd
+
+    belief = Belief.make(Disk(1.0), shapely.Point(0.5, 0.0).buffer(1.5), mu_c=(0.0, 0.25))
+    prim = SpiralHerd((0.0, 0.0), 4.2, 1.6, 0.25)
+    out = prim.apply(belief)
+    assert out.success, out.message
+    rng = np.random.default_rng(22)
+    n = 8
+    X0 = sample_in_region(rng, belief.positions, n)
+    W, P = sample_supports(rng, region(1.0), n, 8, "mixed")
+    mu = rng.uniform(0, 0.25, n)
+    r = simulate_point(1.0, np.asarray(out.pusher_path.coords), X0, 0.0, W, P, mu, origin=(0.0, 0.0))
+    assert _in(out.belief.positions, r.final_cm, 1e-4).all()
+    assert np.all(r.max_dist <= 4.2 - 1.0 + 1e-9)
+
+
+def test_fence_push_apply_outcome_contains_simulated_states():
+    from primitives.arcs import ArcSet
+    from primitives.contract import Belief
+    from primitives.fence import FencePush
+    from simulator.replay import _contains, _fence_detail, _fence_step
+
+    belief = Belief.make(TRI, shapely.box(0, 0, 1, 0.5), ArcSet.from_arcs([(0.2, 0.5)]), mu_c=0.2)
+    prim = FencePush(direction=0.3, angle=math.pi / 2)
+    out = prim.apply(belief)
+    if not out.success:
+        pytest.skip(f"fence push not guaranteed here: {out.message}")
+    rng = np.random.default_rng(23)
+    n = 40
+    X0 = sample_in_region(rng, belief.positions, n)
+    th0 = rng.uniform(0.2, 0.5, n)
+    W, P = sample_supports(rng, region(TRI), n, 8, "mixed")
+    mu = rng.uniform(0, 0.2, n)
+    mu[:2] = (0.0, 0.2)
+
+    class _Step:
+        params = prim.params()
+
+    bounds = {k: v.to_dict() for k, v in out.bounds.items()}
+    X, th, info = _fence_step(prim.params(), bounds, _fence_detail(_Step, belief), belief.shape, X0, th0, W, P, mu)
+    assert info["converged"].all() and info["aligned"].all()
+    okp, oko = _contains(out.belief, X, th, belief.radius, 1)
+    assert (okp | ~info["stable"]).all() and (oko | ~info["stable"]).all()
+    assert np.nanmax(info["distance"]) <= out.bounds["max_push_distance"].value * (1 + SIM_RTOL)
+
+
+# ------------------------------------------------------------------------------------------- slow sweep
+@pytest.mark.slow
+def test_fence_alignment_large_sweep():
+    """2 000 mixed worlds plus refinement on one configuration (vectorised quadrature)."""
+    fa = pytest.importorskip("primitives.fence_alignment")
+    bound = fa.fence_alignment(RECT, 0.3, math.pi / 2, 0.2)
+    rep = attack_fence(RECT, 0.3, math.pi / 2, 0.2, n=2000, seed=11, bound=bound, kind="mixed",
+                       refine_rounds=1, refine_keep=16, refine_size=8)
+    assert rep.success, rep.violations[:2]
+    print(f"fence sweep: {rep.n_worlds} worlds, tightness {rep.tightness}")
