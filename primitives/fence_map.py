@@ -371,10 +371,13 @@ class FencePushMap:
         arcs += [(b[i], b[i]) for i in np.flatnonzero(self.point_unbounded)]
         return ArcSet.from_arcs(arcs)
 
-    def pieces(self) -> List[dict]:
-        """The map as a list of JSON-friendly rows (one per piece)."""
+    def pieces(self, distances: bool = True) -> List[dict]:
+        """The map as a list of JSON-friendly rows (one per piece).
+
+        ``distances=False`` skips the (lazy, possibly slow) push distances.
+        """
         e = self.piece_ends
-        d = self.max_push_distances
+        d = self.max_push_distances if distances else np.full(self.n_pieces, np.nan)
         return [dict(start=float(self.breakpoints[i]), end=float(e[i]), contact=int(self.piece_contact[i]),
                      finals=[float(self.edge_orientations[j]) for j in self.piece_finals[i]],
                      cw=bool(self.piece_cw[i]), ccw=bool(self.piece_ccw[i]),
@@ -450,6 +453,9 @@ class FencePushMap:
             if self.piece_ccw[i]:
                 total = max(total, self._chain_distance(i, max(lo, b + 1e-9), +1))
         except ImportError:  # the COR sketch machinery is not installed
+            return math.nan
+        except InputError as exc:  # a support the sketch does not handle: no number, not a guess
+            self._cache["distance_error"] = str(exc)
             return math.nan
         self._cache[key] = total
         return total
