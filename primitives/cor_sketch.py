@@ -85,7 +85,7 @@ from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
 from .contract import ErrorDirection
-from .cor_locus import DiskLocus, radial_distance
+from .cor_locus import DiskLocus, disk_locus_margin, radial_distance
 from .errors import InputError
 from .geometry import Disk, check_finite, check_mu, check_point
 
@@ -493,7 +493,7 @@ class CORSketch:
         return self._slip_geometry(False)
 
     def _slip_nonempty(self, up: bool) -> bool:
-        pts, _, _ = self._slip_samples(up)
+        pts = self._slip_samples(up)[0]
         return len(pts) > 0
 
     # ------------------------------------------------------------ translation
@@ -639,7 +639,7 @@ class CORSketch:
             if hi > self.contact[1]:
                 senses.add(1)
         for up in (True, False):
-            _, _, ss = self._slip_samples(up)
+            ss = self._slip_samples(up)[2]
             senses.update(int(v) for v in np.unique(ss))
         if senses == {-1}:
             return "cw"
@@ -697,7 +697,7 @@ class CORSketch:
         coarse_best = -np.inf
         slip_err = 0.0
         for up in (True, False):
-            pts, nus, ss = self._slip_samples(up)
+            pts, nus, ss, hns, has = self._slip_samples(up)
             if len(pts) == 0:
                 continue
             v = g(pts)
@@ -706,7 +706,7 @@ class CORSketch:
             mode = "slip_up" if up else "slip_down"
             cands.append((float(v[i]), pts[i], mode))
             coarse_best = max(coarse_best, float(v[i]))
-            ref = self._refine_slip(g, up, pts[i], float(nus[i]))
+            ref = self._refine_slip(g, up, pts[i], float(nus[i]), float(hns[i]), float(has[i]))
             if ref is not None:
                 cands.append((ref[0], ref[1], mode))
                 slip_err = max(slip_err, ref[2])
@@ -751,7 +751,7 @@ class CORSketch:
         valid = (dd.reshape(-1) > 1e-13 * self.scale) & (ks == sense.reshape(-1)) & (km == (1 if up else -1))
         return P.reshape(-1, 2), valid
 
-    def _refine_slip(self, g, up, p_best, nu_best, iters: int = 14):
+    def _refine_slip(self, g, up, p_best, nu_best, h_nu0=None, h_ang0=None, iters: int = 18):
         """Vectorised zoom refinement of a slipping extreme over (nu, polar angle).
 
         A 9 x 9 grid around the incumbent, shrunk 4x per step (to ~1e-9 rad), stopped
@@ -759,8 +759,8 @@ class CORSketch:
         """
         lo_, hi_ = self.nu
         x_nu, x_ang = float(nu_best), math.atan2(p_best[1], p_best[0])
-        h_nu = (hi_ - lo_) / 8.0 if hi_ > lo_ else 0.0
-        h_ang = 2 * math.pi / 256
+        h_nu = (h_nu0 if h_nu0 else (hi_ - lo_) / 8.0) if hi_ > lo_ else 0.0
+        h_ang = h_ang0 if h_ang0 else 2 * math.pi / 256
         best_v, best_p = -np.inf, None
         gain = 0.0
         quiet = 0
@@ -852,47 +852,116 @@ def _slip_samples_cached(sk: CORSketch, up, n, k):
                              sk.radius, bool(up), int(n), int(k))
 
 
+def _slip_nus(sk: CORSketch, up: bool, k: int) -> np.ndarray:
+    """Values of nu for the slipping samples: uniform in nu and uniform in the tip distance ``a^2/d``.
+
+    ``d(nu)`` (distance of the cone-edge force line from the CM) is concave in
+    nu between its zeros, so the long loci (small ``d``) sit at one end; sampling
+    ``1/d`` uniformly spreads the loci's tips evenly along the tip line.
+    """
+    lo, hi = sk.nu
+    if hi <= lo:
+        return np.array([lo])
+    c = sk.contact
+    nus = np.linspace(lo, hi, k)
+    fine = np.linspace(lo, hi, 129)
+    phis = sk.phi0 - fine if up else sk.phi0 + fine
+    d = np.abs(np.cos(phis) * c[1] - np.sin(phis) * c[0])
+    inv = 1.0 / np.maximum(d, 1e-12 * sk.scale)
+    if np.all(np.diff(inv) >= 0) or np.all(np.diff(inv) <= 0):
+        order = np.argsort(inv)
+        extra = np.interp(np.linspace(inv.min(), inv.max(), k), inv[order], fine[order])
+        nus = np.concatenate([nus, extra])
+    return np.unique(nus)
+
+
+def _batch_boundaries(f, nrm, d, a, n, m=512):
+    """Boundaries of K disk loci at once: (K, n) points, arc-length resampled as in DiskLocus.boundary.
+
+    ``f``, ``nrm``: (K, 2) force directions and line normals; ``d``: (K,) distances.
+    """
+    K = len(d)
+    base = np.arctan2(-nrm[:, 1], -nrm[:, 0])[:, None]            # the tip direction
+    ang = base + np.linspace(-math.pi, math.pi, m + 1)[None, :]
+    S = np.cos(ang) * nrm[:, :1] + np.sin(ang) * nrm[:, 1:]
+    R = radial_distance(S, np.broadcast_to(d[:, None], S.shape), a)
+    X, Y = R * np.cos(ang), R * np.sin(ang)
+    seg = np.hypot(np.diff(X, axis=1), np.diff(Y, axis=1))
+    sl = np.concatenate([np.zeros((K, 1)), np.cumsum(seg, axis=1)], axis=1)
+    sl = sl / sl[:, -1:] + (ang - ang[:, :1]) / (2 * math.pi) * 0.25
+    sl = sl / sl[:, -1:]
+    target = np.linspace(0.0, 1.0, n, endpoint=False)
+    ang_t = np.stack([np.interp(target, sl[i], ang[i]) for i in range(K)])
+    S2 = np.cos(ang_t) * nrm[:, :1] + np.sin(ang_t) * nrm[:, 1:]
+    R2 = radial_distance(S2, np.broadcast_to(d[:, None], S2.shape), a)
+    P = np.stack([R2 * np.cos(ang_t), R2 * np.sin(ang_t)], axis=-1)
+    return P, ang_t
+
+
 def _slip_samples_impl(sk: CORSketch, up: bool, n: int, k: int):
+    """Boundary samples of the slipping loci within their zones.
+
+    Returns ``(points, nu, sense, h_nu, h_ang)``: the last two are the local sample
+    spacings in nu and in polar angle, the starting steps of the zoom refinement.
+    Loci are sampled at values of nu uniform in nu and in the tip distance
+    (:func:`_slip_nus`), each by ``n`` boundary points spaced by arc length, plus
+    its tip, plus points next to the edge-normal line through ``c`` (the zone
+    boundary where ``omega -> inf``).
+    """
     c = sk.contact
     a = sk.radius
-    nus = sk._nu_samples(k)
+    z = np.zeros(0)
+    empty = (np.zeros((0, 2)), z, z, z, z)
+    nus = _slip_nus(sk, up, k)
     phis = sk.phi0 - nus if up else sk.phi0 + nus
     f = np.stack([np.cos(phis), np.sin(phis)], 1)
-    m = f[:, 0] * c[1] - f[:, 1] * c[0]            # perp(f) . c
-    keep = np.abs(m) > 1e-13 * sk.scale
-    f, m, nus = f[keep], m[keep], nus[keep]
-    if len(nus) == 0:
-        return np.zeros((0, 2)), np.zeros(0), np.zeros(0)
-    nrm = np.stack([-f[:, 1], f[:, 0]], 1) * np.sign(m)[:, None]
-    d = np.abs(m)
-    sense = -np.sign(m)
-    ang = np.linspace(0, 2 * math.pi, n, endpoint=False)
-    U = np.stack([np.cos(ang), np.sin(ang)], 1)
-    S = nrm @ U.T                                   # (k, n)
-    R = radial_distance(S, d[:, None] * np.ones_like(S), a)
-    P = U[None, :, :] * R[:, :, None]               # (k, n, 2)
-    # add samples along the edge-normal line through c (the zone boundary where omega -> inf)
-    lam = np.concatenate([-np.geomspace(1e-6, 1e3, 64)[::-1], np.geomspace(1e-6, 1e3, 64)]) * max(a, 1.0)
-    Q = c[None, :] + lam[:, None] * sk.n_hat[None, :]
+    mm = f[:, 0] * c[1] - f[:, 1] * c[0]                      # perp(f) . c
+    keep = np.abs(mm) > 1e-13 * max(a, float(np.hypot(*c)))
+    if not np.any(keep):
+        return empty
+    gaps = np.diff(nus)
+    hn_all = (np.maximum(np.concatenate([[0.0], gaps]), np.concatenate([gaps, [0.0]])) if len(nus) > 1
+              else np.zeros(1))
+    f, mm, nus, hn_all = f[keep], mm[keep], nus[keep], hn_all[keep]
+    K = len(nus)
+    sgn = np.sign(mm)
+    nrm = np.stack([-f[:, 1], f[:, 0]], 1) * sgn[:, None]
+    d = np.abs(mm)
+    sense = -sgn
+    P, ang = _batch_boundaries(f, nrm, d, a, n)
+    da = np.abs(_wrap(np.diff(np.concatenate([ang, ang[:, :1]], axis=1), axis=1)))
+    ha = np.maximum(da, np.roll(da, 1, axis=1))
+    tipd = np.where(d < a, a * a / np.where(d > 0, d, 1.0), a)
+    tips = -nrm * tipd[:, None]
+    P = np.concatenate([P, tips[:, None, :]], axis=1)          # (K, n+1, 2)
+    ha = np.concatenate([ha, ha.min(axis=1, keepdims=True)], axis=1)
     pts = P.reshape(-1, 2)
-    nu_of = np.repeat(nus, n)
-    s_of = np.repeat(sense, n)
-    ks, km = sk.kinematics(pts)
+    nu_of = np.repeat(nus, n + 1)
+    s_of = np.repeat(sense, n + 1)
+    hn_of = np.repeat(hn_all, n + 1)
+    ha_of = ha.reshape(-1)
     want = 1 if up else -1
+    ks, km = sk.kinematics(pts)
     ok = (ks == s_of) & (km == want)
-    out_p, out_nu, out_s = [pts[ok]], [nu_of[ok]], [s_of[ok]]
+    out = [pts[ok]], [nu_of[ok]], [s_of[ok]], [hn_of[ok]], [ha_of[ok]]
+    # CORs next to the zone boundary where omega -> inf, nudged into the zone
+    lam = np.concatenate([-np.geomspace(1e-6, 1e3, 64)[::-1], np.geomspace(1e-6, 1e3, 64)]) * max(a, 1.0)
     eps = 1e-9 * sk.scale
-    for j in range(len(nus)):
-        # CORs next to the zone boundary where omega -> inf, nudged into the zone
-        Qj = Q + (eps * sense[j]) * sk.alpha_hat[None, :]
-        L = DiskLocus(c, f[j], sk.support)
-        qs, qm = sk.kinematics(Qj)
-        inL = L.contains(Qj) & (qs == sense[j]) & (qm == want)
-        if np.any(inL):
-            out_p.append(Qj[inL])
-            out_nu.append(np.full(int(inL.sum()), nus[j]))
-            out_s.append(np.full(int(inL.sum()), sense[j]))
-    return np.concatenate(out_p), np.concatenate(out_nu), np.concatenate(out_s)
+    Q = c[None, None, :] + lam[None, :, None] * sk.n_hat[None, None, :] \
+        + (eps * sense)[:, None, None] * sk.alpha_hat[None, None, :]          # (K, 128, 2)
+    x = Q[..., 0] * f[:, :1] + Q[..., 1] * f[:, 1:]
+    y = Q[..., 0] * nrm[:, :1] + Q[..., 1] * nrm[:, 1:]
+    inL = disk_locus_margin(x, y, d[:, None], a) <= 0
+    qs, qm = sk.kinematics(Q.reshape(-1, 2))
+    inL &= (qs.reshape(inL.shape) == sense[:, None]) & (qm.reshape(inL.shape) == want)
+    if np.any(inL):
+        kk = np.nonzero(inL)[0]
+        out[0].append(Q[inL])
+        out[1].append(nus[kk])
+        out[2].append(sense[kk])
+        out[3].append(hn_all[kk])
+        out[4].append(np.full(len(kk), 2 * math.pi / n))
+    return tuple(np.concatenate(o) for o in out)
 
 
 def _stick_intervals(sk: CORSketch) -> Tuple[Tuple[float, float], ...]:
