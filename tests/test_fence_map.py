@@ -314,3 +314,22 @@ def test_voting_sense_agrees_with_cor_sketch():
     # exactly through the CM at α = 90°: translation only
     s = cor_sketch(np.array([-1.0, 0.0]), math.pi / 2, 0.3, Disk(1.0)).rotation_sense
     assert int(voting_sense(0.0, math.pi / 2, 0.3)) == 0 and s in ("either", "none")
+
+
+def test_edge_unstable_at_mu0_stable_for_moderate_mu():
+    # Hand derivation ("vice versa" of test_flush_stability_changes_with_friction). Triangle with its
+    # centroid at the origin and bottom edge on y = −1 from x = tan 0.1 to x = tan 0.5: seen from the CM
+    # its ends lie at ψ_a = 0.1, ψ_b = 0.5 rad from its outward normal, so at μ = 0 (φ* = 0 < ψ_a) the
+    # foot of the perpendicular misses the edge: unstable. On a 60° fence γ0 = 30° = 0.5236 rad and
+    # φ* = min(γ0, atan μ): μ = 0.2 gives φ* = 0.1974 ∈ [0.1, 0.5] (stable); μ = 0.6 gives φ* = γ0 =
+    # 0.5236 > 0.5 (unstable again, clockwise).
+    xa, xb = math.tan(0.1), math.tan(0.5)
+    v = [(xa, -1.0), (xb, -1.0), (-(xa + xb), 2.0)]
+    g = fence_geometry(v)
+    j = int(np.argmin(np.abs(g.normal_angles - 1.5 * math.pi)))
+    assert np.allclose([g.psi_a[j], g.psi_b[j]], [0.1, 0.5])
+    finals = lambda mu: set(e for f in fence_push_map(v, D(60), mu).piece_finals for e in f)  # noqa: E731
+    assert j not in finals(0.0)
+    assert j in finals((0.2, 0.2))
+    assert j not in finals((0.6, 0.6))
+    assert j in finals((0.0, 0.6))   # the interval holds both regimes
