@@ -290,3 +290,31 @@ def test_map_and_drift_bounds_against_simulator(poly, alpha, mu):
         bound = a * (1 / math.cos(nu) + math.tan(nu)) * abs(rot) + math.tan(nu) * math.sin(alpha) * dist
         assert abs(float(dcm @ t_hat)) <= bound * (1 + 1e-4) + 1e-6
     assert checked >= N // 2
+
+
+@pytest.mark.skipif(not (_have_simulator() and _have_sketch()), reason="simulator or COR sketch not available")
+def test_map_push_distance_bounds_simulated_distance():
+    # μ = 0 keeps each fence_alignment call cheap; starts away from the unstable equilibria
+    from simulator.integrate import simulate_fence
+    from simulator.sampling import sample_supports
+    from primitives.fence_map import fence_push_map
+
+    poly = [(0.0, 0.0), (3.0, 0.0), (2.5, 1.0), (0.2, 1.4)]
+    g = fence_geometry(poly)
+    v = np.asarray(poly, float) - np.array(g.cm)
+    m = fence_push_map(v, D(60), 0.0, cm=(0, 0))
+    rng = np.random.default_rng(11)
+    bad = m.unbounded_set().expand(0.15)
+    th = [t for t in rng.uniform(0, 2 * math.pi, 40) if not bad.contains(t)][:6]
+    K = 24
+    W, P = sample_supports(rng, float(g.radius), K * len(th), k=8, kind="mixed")
+    run = simulate_fence(v, np.repeat(th, K), D(60), W, P, 0.0)
+    for i, t in enumerate(th):
+        bound = m.max_push_distance(ArcSet.point(t))
+        assert math.isfinite(bound)
+        d = run.distance[i * K:(i + 1) * K][run.aligned[i * K:(i + 1) * K]]
+        assert len(d) and np.max(d) <= bound * (1 + 1e-6) + 1e-9, (t, np.max(d), bound)
+    # an arc's bound is at least each of its points' bounds (worst start = far end of each piece)
+    arc = ArcSet.from_arcs([(th[0] - 0.05, th[0] + 0.05)])
+    if not bad.contains(th[0] - 0.05) and not bad.contains(th[0] + 0.05):
+        assert m.max_push_distance(arc) >= m.max_push_distance(ArcSet.point(th[0])) - 1e-12
