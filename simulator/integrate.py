@@ -533,7 +533,7 @@ def _next_contact(path, cum, seg, s, X, a, eps):
         cand = np.where(tin >= t0 - eps, np.maximum(tin, t0), np.where(inside & (tin < t0) & (t0 - b * 0 < -b), t0, np.inf))
         okc = (disc > 0) & (cand <= L) & np.isfinite(cand)
         # approaching at the candidate: (X - P).u > 0
-        Pc = A + cand[:, None] * u
+        Pc = A + np.where(np.isfinite(cand), cand, 0.0)[:, None] * u
         appr = np.einsum("ni,ni->n", X[ii] - Pc, u) > eps
         okc &= appr
         out[ii[okc]] = cum[j[okc]] + cand[okc]

@@ -372,12 +372,9 @@ def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, schedu
         backend = f"dask:{scheduler}"
         with Client(scheduler, set_as_default=False) as client:
             futs = [client.submit(run_batch, data, b, seed, k, pure=False) for b in batches]
-            index = {f.key: i for i, f in enumerate(futs)}
-            from dask.distributed import as_completed
-
-            for f in as_completed(futs):
-                results[index[f.key]] = f.result()
-                done += len(batches[index[f.key]])
+            for i, f in enumerate(futs):
+                results[i] = f.result()
+                done += len(batches[i])
                 if progress:
                     progress(done, trials)
     elif workers and workers > 1:

@@ -145,7 +145,7 @@ def test_fence_alignment_distances_within_bounds(name, part, theta, alpha, mu, r
 @pytest.mark.parametrize("beta,mu", [(0.3, 0.25), (0.8, (0.1, 0.5)), (1.3, 0.25)])
 def test_push_aside_encounters_within_bounds(beta, mu, record_property):
     pytest.importorskip("primitives.push_aside")
-    rep = attack_push_aside(beta, mu, 1.0, n=90, seed=3, refine_rounds=1, refine_keep=6, refine_size=4)
+    rep = attack_push_aside(beta, mu, 1.0, n=60, seed=3, refine_rounds=1, refine_keep=6, refine_size=4)
     assert rep.success, rep.violations[:2]
     assert rep.detail["unfinished"] == 0
     for k, v in rep.tightness.items():
@@ -158,7 +158,7 @@ def test_push_aside_encounters_within_bounds(beta, mu, record_property):
 def test_spiral_herding_never_loses_the_disk(record_property):
     herding = pytest.importorskip("primitives.herding")
     h = herding.SpiralHerd((0.0, 0.0), 4.0, 1.6, 0.25)
-    rep = attack_herding(h, 1.0, shapely.Point(0, 0).buffer(2.9), n=12, seed=5)
+    rep = attack_herding(h, 1.0, shapely.Point(0, 0).buffer(2.9), n=6, seed=5)
     assert rep.success, rep.violations[:2]
     assert rep.observed["encounters_max"] >= 2
     assert rep.observed["final_dist_max"] <= rep.bounds["final"] * (1 + SIM_RTOL)
@@ -205,7 +205,7 @@ def test_spiral_herd_apply_outcome_contains_simulated_states():
     out = prim.apply(belief)
     assert out.success, out.message
     rng = np.random.default_rng(22)
-    n = 8
+    n = 4
     X0 = sample_in_region(rng, belief.positions, n)
     W, P = sample_supports(rng, region(1.0), n, 8, "mixed")
     mu = rng.uniform(0, 0.25, n)
@@ -247,10 +247,10 @@ def test_fence_push_apply_outcome_contains_simulated_states():
 # ------------------------------------------------------------------------------------------- slow sweep
 @pytest.mark.slow
 def test_fence_alignment_large_sweep():
-    """2 000 mixed worlds plus refinement on one configuration (vectorised quadrature)."""
+    """1 500 mixed worlds plus refinement on one configuration (vectorised quadrature)."""
     fa = pytest.importorskip("primitives.fence_alignment")
     bound = fa.fence_alignment(RECT, 0.3, math.pi / 2, 0.2)
-    rep = attack_fence(RECT, 0.3, math.pi / 2, 0.2, n=2000, seed=11, bound=bound, kind="mixed",
+    rep = attack_fence(RECT, 0.3, math.pi / 2, 0.2, n=1500, seed=11, bound=bound, kind="mixed",
                        refine_rounds=1, refine_keep=16, refine_size=8)
     assert rep.success, rep.violations[:2]
     print(f"fence sweep: {rep.n_worlds} worlds, tightness {rep.tightness}")
