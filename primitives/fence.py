@@ -102,7 +102,7 @@ from shapely.geometry import LineString, MultiLineString, MultiPoint, Point, Pol
 from .arcs import ArcSet, TWO_PI
 from .contract import Belief, Bound, ErrorDirection, Guarantee, Outcome, Status
 from .errors import InputError
-from .fence_geometry import check_fence_angle, fence_geometry, fence_normal, fence_tangent
+from .fence_geometry import check_fence_angle, fence_normal, fence_tangent
 from .fence_map import FencePushMap, fence_push_map, SUPPORTS
 from .geometry import check_finite, check_positive
 

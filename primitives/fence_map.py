@@ -92,7 +92,7 @@ import functools
 import importlib
 import math
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional, Tuple
+from typing import Dict, List, Tuple
 
 import numpy as np
 
@@ -100,7 +100,7 @@ from .arcs import ArcSet, TWO_PI
 from .errors import InputError
 from .fence_geometry import (FenceGeometry, check_fence_angle, fence_geometry, flush_orientation,
                              force_angle_range)
-from .geometry import check_finite, check_mu
+from .geometry import check_mu
 
 __all__ = ["FencePushMap", "fence_push_map", "SUPPORTS"]
 
