@@ -288,7 +288,6 @@ def _solve_ray(c, f, phi_f, skey, u, t_hi, settings, tol, guess=None, h0=None, s
     step = max(step or 0.0, 100 * tol)
     h, side = full(guess)
     while h <= -math.pi and guess > 100 * tol:  # infeasible: no binding end known yet
-        t_out_known = guess
         guess = max(guess - step, 0.5 * guess)
         step *= 2
         h, side = full(guess)
