@@ -265,7 +265,31 @@ class SketchExtreme:
 
 # ----------------------------------------------------------------- the sketch
 class CORSketch:
-    """The COR sketch of a push with contact friction (immutable; see :func:`cor_sketch`)."""
+    """The COR sketch of a push with contact friction (immutable; built by :func:`cor_sketch`).
+
+    Attributes
+    ----------
+    contact : (2,) ndarray
+        Contact point ``c`` (sketch frame: CM at the origin, pusher along +x).
+    edge_angle : float
+        ``alpha`` in ``(0, pi)``.
+    mu, nu : (float, float)
+        Friction interval and ``atan`` of it (eq. 3).
+    support : Disk
+    alpha_hat, n_hat : (2,) ndarray
+        Edge direction and inward edge normal (the frictionless force, angle ``alpha - pi/2``).
+
+    Main queries: :meth:`contains`, :attr:`stick`, :attr:`stick_intervals`,
+    :attr:`slip_up`, :attr:`slip_down`, :attr:`kind` (with :attr:`mirrored`,
+    :attr:`ccw`), :attr:`modes`, :attr:`rotation_sense`,
+    :attr:`translation_possible`, :meth:`extreme`, :meth:`extreme_linear`.
+
+    Examples
+    --------
+    >>> sk = CORSketch((-0.62, 0.36), 1.58, (0.5, 0.5))
+    >>> sk.kind, sk.modes["slip_down"]
+    ('D', 'impossible')
+    """
 
     def __init__(self, contact, edge_angle, mu_c, support=Disk(1.0)):
         c = check_point(contact, "contact")
