@@ -420,6 +420,12 @@ class Plan:
         Copied from the query (for display).
     report : dict
         Results of the scenario's extra analyses.
+    assumptions : list of str
+        Conditions the guarantee rests on beyond the query, from steps' bounds
+        named ``excluded_*`` with ``guaranteed=False`` (e.g. starts within a
+        stated angle of a fence's unstable equilibria, which no finite fence
+        can guarantee; opt-in via ``exclude_equilibria``). Empty: the plan is
+        guaranteed for the whole initial belief.
     search_graphs : list of networkx.DiGraph
         The explored belief graph of each object's search (not serialised).
     """
@@ -444,6 +450,7 @@ class Plan:
     name: str = ""
     units: str = "unit"
     report: Dict[str, Any] = field(default_factory=dict)
+    assumptions: List[str] = field(default_factory=list)
     search_graphs: List[Any] = field(default_factory=list, repr=False, compare=False)
 
     @property
@@ -521,7 +528,7 @@ def _resolve_families(query: PlanQuery):
     out = []
     for name, params in query.families:
         spec = FAMILIES[name]
-        out.append(ActionFamily(name, get_family(name), params, spec.context, spec.transit))
+        out.append(ActionFamily(name, get_family(name), params, spec.context, spec.transit, spec.preview))
     return tuple(out)
 
 
@@ -598,6 +605,11 @@ def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callab
         cost += res.cost
         if res.steps:
             current[i] = res.steps[-1].outcome.belief
+    assumptions = []
+    for k, st in enumerate(steps, start=1):
+        for name, bd in st.bounds.items():
+            if name.startswith("excluded") and not bd.guaranteed:
+                assumptions.append(f"step {k} ({st.family}): {name} = {bd.value:.3g} — {bd.note}")
     if success:
         n = len(steps)
         what = "step" + ("s" if n != 1 else "")
@@ -613,7 +625,7 @@ def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callab
         goal_orientations=query.goal_orientations, goal_unique_orientation=query.goal_unique_orientation,
         workspace=query.workspace,
         pusher_radius=query.pusher_radius, seed=seed, name=query.name, units=query.units,
-        search_graphs=graphs)
+        assumptions=assumptions, search_graphs=graphs)
     if query.report:
         result.report = run_reports(query)
     return result

@@ -107,7 +107,7 @@ def _fence_transit(primitive) -> bool:
 FAMILIES: Dict[str, FamilySpec] = {
     "fence_push": FamilySpec(
         "fence_push", "planner.families:ConveyorFencePush",
-        angle_params=frozenset({"angles", "directions", "fence_angles"}),
+        angle_params=frozenset({"angles", "directions", "fence_angles", "exclude_equilibria"}),
         description="a straight fence (conveyor or table) aligns an edge of the part (section 4)",
         context=_fence_context, transit=_fence_transit, preview=lambda p, b: fence_preview(p, b)),
     "push_aside": FamilySpec(
@@ -211,36 +211,32 @@ def needs_transit(primitive, outcome=None, spec: Optional[FamilySpec] = None) ->
 
 
 # --------------------------------------------------------------------------- fence adapter
-_EQ_DELTA = 1e-7
-
-
-def _split_equilibria(fmap, A_f):
+def _split_equilibria(fmap, A_f, exclude: float):
     """``(equilibria, remainder)``: the frictionless unstable equilibria (fence frame) inside the
-    orientation set ``A_f``, and ``A_f`` without an open ``_EQ_DELTA`` neighbourhood of each;
-    ``None`` when there are none, when the translating set has positive measure, or when the
-    remainder would be empty."""
+    orientation set ``A_f``, and ``A_f`` without the open ``exclude``-neighbourhood of each.
+
+    ``None`` when there are none, when the translating set has positive measure
+    (μ > 0), or when the remainder would be empty.
+    """
     import numpy as np
 
     from primitives.arcs import ArcSet
 
     U = fmap.unbounded_set()
-    if U.measure > 1e-12:
+    if U.measure > 1e-12 or exclude <= 0.0:
         return None
-    eq = [float(s) for s, _ in U.arcs if bool(A_f.contains(s, tol=1e-12))]
+    eq = [float(s) for s, _ in U.arcs if bool(A_f.expand(exclude).contains(s, tol=1e-12))]
     if not eq:
-        return None
-    b = np.sort(np.asarray(fmap.breakpoints, dtype=float))
-    gaps = np.diff(np.concatenate([b, [b[0] + 2 * np.pi]]))
-    if len(b) and float(np.min(gaps)) <= 4 * _EQ_DELTA:
         return None
     rem = []
     for s, e in A_f.intervals():
-        cuts = sorted(((p - s) % (2 * np.pi)) + s for p in eq if ((p - s) % (2 * np.pi)) <= e - s + 1e-12)
+        cuts = sorted(((p - s + exclude) % (2 * np.pi)) + s - exclude for p in eq
+                      if ((p - s + exclude) % (2 * np.pi)) <= e - s + 2 * exclude)
         lo = s
         for p in cuts:
-            if p - _EQ_DELTA >= lo:
-                rem.append((lo, p - _EQ_DELTA))
-            lo = p + _EQ_DELTA
+            if p - exclude > lo:
+                rem.append((lo, p - exclude))
+            lo = max(lo, p + exclude)
         if e >= lo:
             rem.append((lo, e))
     if not rem:
@@ -254,144 +250,114 @@ def fence_preview(primitive, belief):
     The orientation map (:func:`primitives.fence_map.fence_push_map`) is fast;
     the guaranteed travel (integrals over COR sketches) is not. For a
     conveyor fence under the ``"steps"`` objective only the orientations
-    matter to the search, so the search may run on previews and then replay
+    matter to the search, so the search runs on previews and then replays
     the plan's steps with the full :meth:`ConveyorFencePush.apply`
-    (``planner.search`` re-plans if a replayed step fails). Returns ``None``
-    (no preview: use ``apply``) for table fences and disks. The preview's
-    orientations are those ``apply`` returns (same map, same equilibrium
-    handling); its positions are the input's (unknown until replay).
+    (:func:`planner.search.astar_beliefs` re-plans if a replayed step
+    fails). Returns ``None`` (no preview: use ``apply``) for table fences and
+    disks. The preview's orientations are those ``apply`` returns (same map,
+    same exclusion); its positions are the input's (unknown until replay).
     """
-    from primitives.arcs import ArcSet
     from primitives.contract import Outcome, Status
 
     if belief.is_disk or getattr(primitive, "side", None) is None:
         return None
     fmap = primitive.fence_map(belief)
     A_f = belief.orientations.shift(-primitive.direction)
+    note = "preview: orientation map only"
     if fmap.bounded(A_f):
         img = fmap.image(A_f)
     else:
-        split = _split_equilibria(fmap, A_f) if belief.mu_c[1] == 0.0 else None
+        split = _split_equilibria(fmap, A_f, getattr(primitive, "exclude", 0.0)) if belief.mu_c[1] == 0.0 else None
         if split is None:
             return Outcome.fail(Status.UNBOUNDED, "a pure translation along the fence is possible (preview)")
         eq, rem = split
-        img = fmap.image(rem).union(ArcSet.from_arcs([(p, p) for p in eq]))
-    return Outcome(Status.OK, "preview: orientation map only", belief.with_(orientations=img.shift(primitive.direction)),
+        if not fmap.bounded(rem):
+            return Outcome.fail(Status.UNBOUNDED, "a pure translation along the fence is possible (preview)")
+        img = fmap.image(rem)
+        note += f"; {len(eq)} equilibrium neighbourhood(s) excluded"
+    return Outcome(Status.OK, note, belief.with_(orientations=img.shift(primitive.direction)),
                    None, 0.0, {}, None, None, {"preview": True})
 
 
 def _make_conveyor_fence_push():
     """Build :class:`ConveyorFencePush` (imports the fence mechanics only when first used)."""
-    from dataclasses import dataclass
+    from dataclasses import dataclass, replace
 
-    import numpy as np
-    import shapely
-    from shapely import affinity
-    from shapely.geometry import LineString, Point
-
-    from primitives.arcs import ArcSet
     from primitives.contract import Bound, ErrorDirection, Guarantee, Outcome, Status
     from primitives.fence import FencePush
-    from primitives.fence_geometry import fence_normal, fence_tangent
 
     @dataclass(frozen=True)
     class ConveyorFencePush(FencePush):
-        """:class:`primitives.fence.FencePush`, plus the frictionless unstable equilibria.
+        """:class:`primitives.fence.FencePush` with an explicit, opt-in exclusion of unstable equilibria.
 
-        At ``mu_max = 0`` the orientations from which a fence push may not
-        terminate are isolated points: the unstable equilibria, where the line
-        of force through the contact vertex passes through the CM. A part
-        exactly there translates along the fence normal without turning (the
-        frictionless contact force is normal to the fence and the table's
-        friction is then one force through the CM), and leaves the fence
-        unchanged. :class:`FencePush` reports any belief containing such a
-        point as ``UNBOUNDED``; this adapter instead returns the sound
-        outcome of a finite push:
+        From an orientation arc containing an unstable equilibrium (the line of
+        force through the contact vertex passes through the CM) no finite fence
+        guarantees alignment: at the equilibrium the part may translate without
+        turning, and next to it the guaranteed push distance grows without
+        bound (about logarithmically in the distance to it). So a fence push
+        from "any orientation" is ``UNBOUNDED`` — at μ = 0 because of isolated
+        points, at μ > 0 because of whole arcs.
 
-        * orientations: the image of the rest of the belief (``FencePush`` on
-          the belief with an open ``1e-7`` rad neighbourhood of each point
-          removed) **plus the equilibrium orientations themselves**;
-        * travel: the remainder's required travel with its alignment
-          distance replaced by the largest *whole-piece* bound of every map
-          piece the belief meets (so the removed neighbourhoods, which lie in
-          those pieces, are covered), padded by ``1e-7·R`` for the radius
-          function over the removed neighbourhoods;
-        * positions: the remainder's final positions plus, for each
-          equilibrium, its CM line ``n̂·cm = h_final + r(θ_eq)`` (translation
-          along ``n̂``; no tangential motion at μ = 0).
+        ``exclude`` (radians, default 0 = off) makes the assumption explicit:
+        at ``mu_max = 0`` the open ``exclude``-neighbourhood of every
+        equilibrium in the belief is removed, and the result is
+        ``FencePush.apply`` on the rest — a guarantee **for every start outside
+        the excluded set**, whose measure is reported as the bound
+        ``excluded_orientations`` with ``guaranteed=False`` (those starts are
+        not covered), and listed in ``detail["excluded_orientations"]``. The
+        planner reports such a plan's assumption in :attr:`planner.api.Plan.assumptions`.
+        With ``mu_max > 0`` nothing is excluded (the translating set has
+        positive measure) and ``UNBOUNDED`` stands.
 
-        With ``mu_max > 0`` the translating set is a union of arcs and
-        ``FencePush``'s ``UNBOUNDED`` is returned unchanged. Everything else
-        (family name, parameters, candidates) is ``FencePush``'s.
+        Everything else (family name, other parameters) is ``FencePush``'s;
+        ``candidates`` takes one more keyword, ``exclude_equilibria`` (radians).
         """
+
+        exclude: float = 0.0
+
+        @classmethod
+        def candidates(cls, belief, exclude_equilibria: float = 0.0, **kwargs):
+            ex = float(exclude_equilibria)
+            if not (ex >= 0.0) or ex != ex or ex > 0.1:
+                from primitives.errors import InputError
+
+                raise InputError("exclude_equilibria", f"must lie in [0, 0.1] rad, got {exclude_equilibria!r}")
+            base = FencePush.candidates.__func__(cls, belief, **kwargs)
+            return [replace(p, exclude=ex) for p in base] if ex > 0 else list(base)
 
         def apply(self, belief):
             out = FencePush.apply(self, belief)
-            if out.status is not Status.UNBOUNDED or belief.is_disk or belief.mu_c[1] > 0.0:
+            if out.status is not Status.UNBOUNDED or belief.is_disk or belief.mu_c[1] > 0.0 or self.exclude <= 0:
                 return out
             fmap = self.fence_map(belief)
-            U = fmap.unbounded_set()
-            if U.measure > 1e-12:
-                return out
-            delta = _EQ_DELTA
             A_f = belief.orientations.shift(-self.direction)
-            split = _split_equilibria(fmap, A_f)
+            split = _split_equilibria(fmap, A_f, self.exclude)
             if split is None:
                 return out
             eq, rem_f = split
-            rem_belief = belief.with_(orientations=rem_f.shift(self.direction))
-            first = FencePush.apply(self, rem_belief)
-            if first.status is not Status.OK:
-                return first
-            # whole-piece distances of every piece the full belief meets
-            pm, bm, _, _ = fmap._overlap(A_f)
-            dists = np.asarray(fmap.max_push_distances, dtype=float)
-            met = [i for i in np.flatnonzero(pm | bm) if not fmap.piece_unbounded[i]]
-            D_full = max([float(dists[i]) for i in met] + [first.bounds["max_push_distance"].value])
-            if not np.isfinite(D_full):
-                return out
-            R = belief.radius
-            T_need = first.bounds["required_travel"].value - first.bounds["max_push_distance"].value + D_full \
-                + delta * R
-            if self.travel is not None and self.travel < T_need - 1e-12 * max(1.0, T_need):
-                return Outcome.fail(Status.INFEASIBLE, f"travel {self.travel:.6g} is below the guaranteed "
-                                    f"{T_need:.6g}", required_travel=T_need)
-            T = T_need if self.travel is None else float(self.travel)
-            again = FencePush(self.direction, self.angle, T, self.support, self.fence_length, self.side, self.gamma)
-            res = again.apply(rem_belief)
+            res = FencePush.apply(self, belief.with_(orientations=rem_f.shift(self.direction)))
             if res.status is not Status.OK:
                 return res
-            # translating parts: CM line at h_final + r(θ_eq), tangential range unchanged
-            alpha = float(self.angle)
-            n = fence_normal(alpha)
-            t_hat = fence_tangent(alpha)
-            P_f = affinity.rotate(belief.positions, -self.direction, origin=(0.0, 0.0), use_radians=True)
-            c = np.asarray(shapely.get_coordinates(P_f), dtype=float)
-            pn, pt = c @ n, c @ t_hat
-            h_final = float(pn.min()) - R + T * np.sin(alpha)
-            hull = np.asarray(fmap.geometry.hull, dtype=float)
-            geoms = []
-            for p in eq:
-                cs, sn = np.cos(p), np.sin(p)
-                rv = np.stack([cs * hull[:, 0] - sn * hull[:, 1], sn * hull[:, 0] + cs * hull[:, 1]], axis=1)
-                r_p = float(np.max(-(rv @ n)))
-                hh = h_final + r_p
-                a0, a1 = hh * n + float(pt.min()) * t_hat, hh * n + float(pt.max()) * t_hat
-                geoms.append(LineString([a0, a1]) if float(pt.max() - pt.min()) > 1e-12 else Point(a0))
-            extra = affinity.rotate(shapely.union_all(geoms), self.direction, origin=(0.0, 0.0), use_radians=True)
-            positions = shapely.union_all([res.belief.positions, extra])
-            orients = res.belief.orientations.union(ArcSet.from_arcs([(p + self.direction, p + self.direction)
-                                                                      for p in eq]))
+            excluded = max(belief.orientations.measure - rem_f.measure, 0.0)
             bounds = dict(res.bounds)
-            bounds["translating_equilibria"] = Bound(
-                float(len(eq)), Guarantee.EXACT_NUMERIC, True, 0.0, ErrorDirection.EXACT,
-                "frictionless unstable equilibria in the belief: these parts translate and keep their orientation")
+            bounds["excluded_orientations"] = Bound(
+                excluded, Guarantee.EXACT_NUMERIC, False, 0.0, ErrorDirection.EXACT,
+                f"NOT covered: starts within {self.exclude:.3g} rad of {len(eq)} unstable equilibria "
+                "(no finite fence guarantees them); measure in radians")
             detail = dict(res.detail)
-            detail["translating_orientations"] = [p + self.direction for p in eq]
-            return Outcome(Status.OK, res.message + f"; {len(eq)} unstable equilibrium orientation(s) kept",
-                           belief.with_(positions=positions, orientations=orients), res.pusher_path, res.cost,
-                           bounds, res.swept_region, res.pusher_swept, detail)
+            detail["excluded_orientations"] = [[p + self.direction - self.exclude, p + self.direction + self.exclude]
+                                               for p in eq]
+            return Outcome(Status.OK, res.message + f"; excluded {len(eq)} equilibrium neighbourhood(s)",
+                           res.belief, res.pusher_path, res.cost, bounds, res.swept_region, res.pusher_swept, detail)
 
+    # advertise FencePush's keywords plus ours, so scenario keys are checked against both
+    import inspect
+
+    base = list(inspect.signature(FencePush.candidates.__func__).parameters.values())
+    var = [p for p in base if p.kind is p.VAR_KEYWORD]
+    named = [p for p in base if p.kind is not p.VAR_KEYWORD]
+    extra = inspect.Parameter("exclude_equilibria", inspect.Parameter.KEYWORD_ONLY, default=0.0)
+    ConveyorFencePush.candidates.__func__.__signature__ = inspect.Signature(named + [extra] + var)
     ConveyorFencePush.__module__ = __name__
     ConveyorFencePush.__qualname__ = "ConveyorFencePush"
     return ConveyorFencePush

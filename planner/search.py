@@ -200,6 +200,10 @@ class SearchProblem:
         With the ``"steps"`` objective, use the families' cheap previews
         (``ActionFamily.preview``) during the search and replay the plan with
         the full ``apply`` afterwards (see :func:`astar_beliefs`).
+    replay : bool
+        Replay a plan found on previews (default). ``False`` returns the
+        preview plan as is — for testing the search alone; such steps are
+        marked ``preview=True`` and are not guarantees.
     """
 
     start: Belief
@@ -216,6 +220,7 @@ class SearchProblem:
     transit_time_limit: float = 0.5
     goal_unique_orientation: Optional[float] = None
     lazy: bool = True
+    replay: bool = True
 
     def is_goal(self, b: Belief) -> bool:
         if not b.contained_in(self.goal_positions, self.goal_orientations):
@@ -560,8 +565,11 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
     transit = _Transit(problem, stats)
     apply_cache: Dict[tuple, Outcome] = {}
     while True:
-        res = _astar(problem, progress, banned, stats, transit, apply_cache, t0)
+        res = _astar(problem, progress, banned, stats, transit, apply_cache, time.perf_counter())
         if not res.success or not any(st.preview for st in res.steps):
+            break
+        if not problem.replay:
+            res.message += " (on previews; NOT replayed: the steps carry no guaranteed outcomes)"
             break
         ok, steps, bad = _replay(problem, res.steps, stats, transit, apply_cache)
         if ok:

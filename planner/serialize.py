@@ -192,6 +192,7 @@ def plan_to_dict(plan) -> dict:
         ],
         "stats": _clean(plan.stats),
         "report": _clean(plan.report),
+        "assumptions": list(plan.assumptions),
     }
 
 
@@ -235,7 +236,8 @@ def plan_from_dict(d: dict, source: Optional[str] = None):
             workspace=Workspace(None if ws["bounds"] is None else tuple(ws["bounds"]),
                                 tuple(_unwkt(o) for o in ws["obstacles"]), _unwkt(ws.get("belt"))),
             pusher_radius=float(d.get("pusher_radius", 0.0)), seed=int(d.get("seed", 0)),
-            name=d.get("name", ""), units=d.get("units", "unit"), report=d.get("report", {}))
+            name=d.get("name", ""), units=d.get("units", "unit"), report=d.get("report", {}),
+            assumptions=list(d.get("assumptions", [])))
     except (KeyError, TypeError, ValueError) as exc:
         if isinstance(exc, InputError):
             raise
@@ -330,6 +332,8 @@ def format_plan(plan) -> str:
         for k, bd in s.bounds.items():
             lines.append("      " + _fmt_bound(k, bd))
         lines.append(f"      guaranteed after: {_fmt_belief(s.belief)}")
+    for a in plan.assumptions:
+        lines.append(f"  ASSUMPTION (not covered by the guarantee): {a}")
     if plan.success:
         lines.append(f"  total cost ({plan.objective}): {plan.cost:.6g}; total pusher travel: {plan.travel:.6g}")
     else:
