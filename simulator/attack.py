@@ -20,8 +20,9 @@ Dormand-Prince stepping with local tolerance 1e-7, whose global error was
 measured at <= 2e-5 relative on encounter lengths (tests compare against
 tolerance 1e-10 and against closed forms).
 
-The bounds themselves come from :mod:`primitives` (imported lazily, inside
-the attack functions only); the simulator's mechanics never use them.
+The bounds themselves are computed by the caller (with :mod:`primitives`) and
+passed in as plain result objects (``bound=``, ``sketch=``, ``herd=``); the
+simulator imports no mechanics from :mod:`primitives`.
 """
 from __future__ import annotations
 
@@ -94,6 +95,29 @@ class AttackReport:
         return {"name": self.name, "n_worlds": self.n_worlds, "observed": self.observed, "bounds": self.bounds,
                 "tightness": self.tightness, "violations": [v.to_dict() for v in self.violations],
                 "tolerance": self.tolerance, "success": self.success, "detail": self.detail}
+
+
+def _mu_interval(mu_c):
+    """``m`` -> ``(0, m)``; ``(lo, hi)`` kept; validated (InputError naming ``mu_c``)."""
+    from primitives.errors import InputError
+
+    if np.ndim(mu_c) == 0:
+        lo, hi = 0.0, float(mu_c)
+    else:
+        if len(mu_c) != 2:
+            raise InputError("mu_c", f"must be a number or an interval (mu_min, mu_max), got {mu_c!r}")
+        lo, hi = float(mu_c[0]), float(mu_c[1])
+    if not (math.isfinite(lo) and math.isfinite(hi)) or lo < 0 or lo > hi:
+        raise InputError("mu_c", f"must be a non-negative interval, got {(lo, hi)}")
+    return (lo, hi)
+
+
+def _need(obj, name):
+    from primitives.errors import InputError
+
+    if obj is None:
+        raise InputError(name, "the bound to attack must be given (the simulator computes no bounds itself)")
+    return obj
 
 
 def world_dict(W, P, mu, **extra) -> dict:
@@ -173,14 +197,10 @@ def attack_fence(part, orientation: float, fence_angle: float, mu_c, n: int = 50
         distance_max / bound_max and ``min`` = bound_min / distance_min.
     """
     from primitives.errors import InputError
-    from primitives.geometry import check_mu
 
-    mu_c = check_mu(mu_c)
+    mu_c = _mu_interval(mu_c)
     part = np.asarray(part, dtype=float)
-    if bound is None:
-        from primitives.fence_alignment import fence_alignment
-
-        bound = fence_alignment(part, orientation, fence_angle, mu_c, support=support)
+    bound = _need(bound, "bound")
     hull = convex_hull_ccw(part)
     a = float(np.max(np.hypot(hull[:, 0], hull[:, 1])))
     if support == "disk":
@@ -274,14 +294,9 @@ def attack_push_aside(beta: float, mu_c, radius: float = 1.0, n: int = 500, seed
         ``observed``: ``encounter_max/min`` (pusher advance in contact) and
         ``rotation_max/min`` (magnitude of the disk's rotation, radians).
     """
-    from primitives.geometry import check_mu
-
-    mu_c = check_mu(mu_c)
+    mu_c = _mu_interval(mu_c)
     a = float(radius)
-    if bound is None:
-        from primitives.push_aside import push_aside_bounds
-
-        bound = push_aside_bounds(beta, mu_c, a)
+    bound = _need(bound, "bound")
     y = a * math.sin(beta)
     x0 = -a * math.cos(beta)
     path = np.array([[x0 - 2 * a, y], [x0 + max(8 * a, 2.5 * float(bound.encounter_max)), y]])
@@ -382,10 +397,8 @@ def attack_herding(herd, radius: float, positions, mu_c=None, n: int = 200, seed
         the spiral centre), ``max_dist`` (largest distance seen during the run);
         bound ``final = final_radius - a``.
     """
-    from primitives.geometry import check_mu
-
     a = float(radius)
-    mu_c = check_mu(herd.mu_c if mu_c is None else mu_c)
+    mu_c = _mu_interval(herd.mu_c if mu_c is None else mu_c)
     path = np.asarray(herd.pusher_path_for(a).coords)
     C = np.asarray(herd.center, dtype=float)
     rng = np.random.default_rng(np.random.SeedSequence(seed))
@@ -434,14 +447,9 @@ def attack_cor_sketch(contact, edge_angle: float, mu_c, radius: float = 1.0, n: 
     (the simulator's CORs are accurate to ~1e-10 relative; the sketch's own
     stated tolerance is added when it has one).
     """
-    from primitives.geometry import Disk, check_mu
-
-    mu_c = check_mu(mu_c)
+    mu_c = _mu_interval(mu_c)
     a = float(radius)
-    if sketch is None:
-        from primitives.cor_sketch import cor_sketch
-
-        sketch = cor_sketch(contact, edge_angle, mu_c, Disk(a))
+    sketch = _need(sketch, "sketch")
     rng = np.random.default_rng(np.random.SeedSequence(seed))
     reg = region(a)
     W, P = sample_supports(rng, reg, n, k, kind)

@@ -408,3 +408,25 @@ def test_traces_are_recorded():
     t = r.trace[1]
     assert len(t["s"]) == len(t["theta"]) == len(t["cm"]) and len(t["cor"]) == len(t["s"]) - 1
     assert t["s"][-1] == pytest.approx(r.distance[1])
+
+
+def test_simulator_imports_no_mechanics_from_primitives():
+    """The simulator shares no code with the bounds: only errors and contract data types are imported."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, math, numpy as np\n"
+        "import simulator, simulator.quasistatic, simulator.integrate, simulator.sampling, simulator.attack\n"
+        "import simulator.replay, simulator.animate\n"
+        "from simulator.sampling import sample_supports\n"
+        "from simulator.integrate import simulate_fence, simulate_point\n"
+        "W, P = sample_supports(np.random.default_rng(0), 1.5, 3, 8)\n"
+        "simulate_fence([(-1, -1), (1, -1), (1, 1), (-1, 1)], 0.3, 1.4, W, P, 0.2)\n"
+        "simulate_point(1.0, [(-3, 0.5), (3, 0.5)], np.zeros((3, 2)), 0.0, W, P, 0.2)\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] == 'primitives'))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    mods = set(eval(out.strip().splitlines()[-1]))
+    assert mods <= {"primitives", "primitives.errors", "primitives.contract", "primitives.arcs",
+                    "primitives.geometry"}, mods

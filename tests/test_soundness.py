@@ -41,7 +41,8 @@ SKETCH_CASES = [
 def sketch_attacks():
     out = []
     for i, (c, al, mu) in enumerate(SKETCH_CASES):
-        out.append(attack_cor_sketch(c, al, mu, 1.0, n=12500, seed=100 + i))
+        sk = cor_sketch_mod.cor_sketch(c, al, mu)
+        out.append(attack_cor_sketch(c, al, mu, 1.0, n=12500, seed=100 + i, sketch=sk))
     return out
 
 
@@ -144,8 +145,9 @@ def test_fence_alignment_distances_within_bounds(name, part, theta, alpha, mu, r
 # ------------------------------------------------------------------------------------------- push-aside
 @pytest.mark.parametrize("beta,mu", [(0.3, 0.25), (0.8, (0.1, 0.5)), (1.3, 0.25)])
 def test_push_aside_encounters_within_bounds(beta, mu, record_property):
-    pytest.importorskip("primitives.push_aside")
-    rep = attack_push_aside(beta, mu, 1.0, n=60, seed=3, refine_rounds=1, refine_keep=6, refine_size=4)
+    pa = pytest.importorskip("primitives.push_aside")
+    rep = attack_push_aside(beta, mu, 1.0, n=60, seed=3, refine_rounds=1, refine_keep=6, refine_size=4,
+                            bound=pa.push_aside_bounds(beta, mu, 1.0))
     assert rep.success, rep.violations[:2]
     assert rep.detail["unfinished"] == 0
     for k, v in rep.tightness.items():
