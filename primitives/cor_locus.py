@@ -59,9 +59,9 @@ from __future__ import annotations
 
 import abc
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property, lru_cache
-from typing import Callable, List, Tuple, Union
+from typing import List, Tuple
 
 import numpy as np
 from numpy.polynomial import polynomial as P
@@ -69,7 +69,7 @@ from scipy.optimize import brentq, minimize_scalar
 from shapely.geometry import LineString, Polygon
 
 from .errors import InputError
-from .geometry import Disk, as_support, check_point, circumradius, cross, perp
+from .geometry import Disk, as_support, check_point, cross, perp
 
 __all__ = [
     "cor_locus",

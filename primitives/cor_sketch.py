@@ -74,13 +74,13 @@ Part 2: Contact Friction", CMU-RI-TR-86-7, 1986, section 3, figures 3-2 to 3-6.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property, lru_cache
-from typing import Callable, Dict, List, Optional, Tuple
+from typing import Callable, Dict, Optional, Tuple
 
 import numpy as np
 import shapely
-from scipy.optimize import minimize, minimize_scalar
+from scipy.optimize import minimize_scalar
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
