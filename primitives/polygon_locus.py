@@ -657,9 +657,10 @@ class PolygonLocus(_Base):
     def line_intervals(self, point, direction) -> List[Tuple[float, float]]:
         """Parameter intervals ``[t0, t1]`` where ``point + t direction`` is in the locus.
 
-        Found on the boundary polygon, then each end refined by bisection on
-        the LP margin to ``tol``; the returned ends are proven CORs (inward
-        error, at most :attr:`error` plus ``tol``).
+        Found on the padded boundary polygon (:meth:`outer`), then each end
+        refined by a safeguarded Newton iteration on the LP margin to ``tol``;
+        the returned ends are proven CORs (inward error, at most about ``tol``
+        plus the discretisation part of :attr:`error`).
         """
         p0 = check_point(point, "point")
         dvec = check_point(direction, "direction")
@@ -683,25 +684,48 @@ class PolygonLocus(_Base):
         return out
 
     def _refine_end(self, p0, dvec, ta, tb):
-        """Shrink the outer bracket ``[ta, tb]`` to proven-inside ends by bisection."""
+        """Shrink the outer bracket ``[ta, tb]`` to proven-inside ends (safeguarded Newton on the margin)."""
+        c, f, skey = self._key
+        c = np.array(c)
+        f = np.array(f)
+        phi_f = math.atan2(f[1], f[0])
         tol = self.tol * self.scale / float(np.hypot(*dvec))
+        state = self.__dict__.setdefault("_ray_state", {})
+
+        def fun(t):
+            m, _, dm = _margin(c, f, phi_f, skey, p0 + t * dvec, self.settings, None, state, dvec)
+            return m, dm
+
         mid = None
         for t in np.linspace(ta, tb, 9)[1:-1]:
-            if self._margin_at(p0 + t * dvec) >= 0:
+            if fun(float(t))[0] >= 0:
                 mid = float(t)
                 break
         if mid is None:
             return None, None
+        pad = (2.0 * self.error + 2 * self.tol * self.scale) / float(np.hypot(*dvec))
         ends = []
         for out_t in (ta, tb):
-            lo, hi = mid, out_t
-            while abs(hi - lo) > tol:
-                m = 0.5 * (lo + hi)
-                if self._margin_at(p0 + m * dvec) >= 0:
-                    lo = m
+            t_in, t_out = mid, out_t
+            t = out_t + math.copysign(min(1.5 * pad, 0.5 * abs(out_t - mid)), mid - out_t)
+            for _ in range(60):
+                if abs(t_out - t_in) <= tol:
+                    break
+                if not (min(t_in, t_out) < t < max(t_in, t_out)):
+                    t = 0.5 * (t_in + t_out)
+                m, dm = fun(t)
+                if m >= 0:
+                    t_in = t
+                    if dm is not None and dm != 0 and -m / dm * math.copysign(1.0, t_out - t_in) >= 0 \
+                            and abs(m / dm) <= tol:
+                        break
                 else:
-                    hi = m
-            ends.append(lo)
+                    t_out = t
+                if m <= -math.pi or dm is None or dm == 0:
+                    t = 0.5 * (t_in + t_out)
+                    continue
+                t = t - m / dm - (0.5 * tol * math.copysign(1.0, t_out - t_in) if m < 0 else 0.0)
+            ends.append(float(t_in))
         return ends[0], ends[1]
 
     def support_for(self, r):
