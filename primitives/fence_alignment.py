@@ -52,15 +52,66 @@ The paper's tip-line approximation (eqs. 5-10) and its corrected bound
 
 Findings recorded by the tests (``tests/test_fence_alignment.py``)
 ------------------------------------------------------------------
+* Kinematics: the normal-velocity rate agrees with a finite rotation of the
+  contact (to 1e-4) and with eq. 4 exactly on the sticking line and for
+  α = 90°; for slipping CORs on slanted fences eq. 4 is off (e.g. 2×1
+  rectangle, 60° fence, β = 45°, μ = 0: the slowest COR advances 5.3 per
+  radian, eq. 4 would say 4.5).
 * Eq. 5's inequality is reversed as printed (for β < 90°): the tip of
   {COR}_{α±ν} lies on the CM side of the sticking line when the left side is
-  **greater** than the right side. Eq. 6's roots are right (they are the
-  roots of eq. 5, ``a²·cos φ + c²·cos β·cos(φ + β) = 0``).
-* Eq. 6 marks where a tip crosses the sticking line, not necessarily where
-  the COR maximising the advance rate changes; the exact bound integrates the
-  pointwise maximum and never uses the regimes.
-* Eqs. 8 + 10 (tip line) are approximations, not bounds; see the tests for
-  the sign pattern measured against ``exact_max``.
+  **greater** than the right side. Eq. 6's roots are right: they match the
+  β where the exact tip (``cor_locus(...).tip``) crosses the sticking line
+  to 1e-8 rad.
+* Eq. 6 marks where a tip crosses the sticking line, not where the COR
+  maximising the advance rate changes; the exact bound integrates the
+  pointwise maximum and splits its quadrature where the extremal part of the
+  sketch changes (found from the sketch, not from eq. 6).
+* Not monotone in μ: the notes' 2×1 rectangle on a 60° fence, β 45° → 56.6°,
+  gives ``exact_max`` = 0.757·a at μ = 0 but 0.535·a at μ = 0.25; the bound
+  over [0, 0.25] is 0.757·a (the paper's eqs. at μ = 0.25: 0.523·a).
+* Eqs. 8 + 10 are not bounds. On the test grid (known μ = 0.3; rectangles,
+  square, triangle, 7-gon; α = 60°, 90°, 115°) they are **below** the exact
+  maximum in every case, by 0.2 % to 24 %: under 0.5 % for α = 90°, 1.4-5 %
+  for slanted fences with β in 25°-100°, and 11-24 % on slanted fences when
+  the push starts with the contact nearly level with the CM (β_initial
+  between −8° and 3°), outside the paper's figures. The notes' "2-11 %" is
+  confirmed for the paper's kind of configuration only.
+* Eqs. 11-15 (with eq. 12's ``s = a⁴/r³``, the largest of the three
+  curvature forms; eq. 2 as printed and the measured ``a⁴/(2r³)`` are
+  smaller, so they add even less) are not bounds either: from −24 % to
+  +1.8 % of the exact maximum on the same grid.
+
+  ====================  =========  ==========  =========  ==========
+  case (μ = 0.3)        β range    exact_max   eqs. 8+10  eqs. 11-15
+  ====================  =========  ==========  =========  ==========
+  2×1, θ=−0.32, 60°     45°-57°    0.5986      −2.3 %     +1.0 %
+  2×1, θ=−0.32, 90°     8°-27°     2.6913      −0.3 %     −0.1 %
+  2×1, θ=−0.32, 115°    −8°-38°    7.3312      −11.3 %    −11.3 %
+  3×1, θ=2.0, 60°       47°-102°   3.4349      −4.8 %     −2.0 %
+  triangle, θ=2.4, 60°  63°-98°    1.5926      −5.2 %     −2.9 %
+  7-gon, θ=0.4, 60°     −3°-20°    1.9583      −24.1 %    −24.1 %
+  7-gon, θ=0.4, 115°    3°-27°     1.9737      −17.3 %    −17.3 %
+  ====================  =========  ==========  =========  ==========
+
+* Independent check: quasi-static simulations (``simulator.quasistatic``)
+  of concrete worlds — random supports inside the part and antipodal pairs
+  on the circumscribed rim — never exceed ``exact_max`` nor undercut
+  ``exact_min``; the rim pairs come within 0.1-5 % of ``exact_max``.
+* The interval sketch's own extreme can miss an end of the slipping sweep
+  (witness: 7-gon, θ = 2.0, α = 75°, μ ∈ [0.1, 0.4], β ≈ 14°-18°: 14.3 vs
+  17.6). The integrand therefore also takes the extremes of the sketches
+  at μ_min and μ_max (the interval's sketch is the union of those over the
+  interval); interior ν never did better in the tested cases.
+
+Numerical error and its direction
+---------------------------------
+``exact_max`` = K15 quadrature + the summed |K15 − G7| estimate + the
+integrated error the sketch states for each extreme (its extreme is attained
+by a possible COR, so it can only be under-reported, by at most that
+error). ``exact_min`` is padded downwards the same way. The quadrature
+refines until its estimate is below ``rtol`` or below the sketch's stated
+error, whichever is larger. Near a β where a translation is possible the
+rate grows like 1/(β − β*); the quadrature then runs in ``log(β − β*)``.
 """
 from __future__ import annotations
 

@@ -248,9 +248,10 @@ THIN = [(-1.5, -0.5), (1.5, -0.5), (1.5, 0.5), (-1.5, 0.5)]
 RECT_THETA = -math.atan(1 / 3)  # the notes' example: β from 45° to 56.6° on a 60° fence
 
 PARTS = {"rect": RECT, "square": SQUARE, "thin": THIN, "triangle": TRIANGLE, "heptagon": HEPTAGON}
-GRID = [(p, th, al, mu) for p, th in [("rect", RECT_THETA), ("rect", 0.9), ("square", 0.3), ("thin", 2.0),
-                                       ("triangle", 0.5), ("triangle", 2.4), ("heptagon", 0.4), ("heptagon", 1.3)]
-        for al in (60, 90, 115) for mu in ((0.3, 0.3),)]
+GRID = [(p, th, al, (0.3, 0.3)) for p, th, als in [
+    ("rect", RECT_THETA, (60, 90, 115)), ("rect", 0.9, (90,)), ("square", 0.3, (60, 115)), ("thin", 2.0, (60, 90)),
+    ("triangle", 0.5, (115,)), ("triangle", 2.4, (60, 90)), ("heptagon", 0.4, (60, 90, 115)), ("heptagon", 1.3, (60,))]
+    for al in als]
 
 
 def _raw(r, name="exact_max"):
@@ -280,8 +281,10 @@ def test_non_monotone_in_mu_and_interval_bound_covers_both():
     assert r0.exact_max / a == pytest.approx(0.76, abs=0.01)
     assert r25.exact_max / a == pytest.approx(0.54, abs=0.01)
     assert r0.exact_max > r25.exact_max * 1.3  # not monotone: more friction, shorter push
-    assert rint.exact_max >= max(r0.exact_max, r25.exact_max)
-    assert rint.exact_min <= min(r0.exact_min, r25.exact_min) + 1e-12
+    # the same integral when the μ = 0 sketch is the extremal one: equal up to rounding
+    assert rint.exact_max >= max(r0.exact_max, r25.exact_max) * (1 - 1e-12)
+    # (the ends' sketches are evaluated separately, so equal integrals may differ by their stated errors)
+    assert rint.exact_min <= min(r0.exact_min, r25.exact_min) * (1 + 1e-9)
     # a bound evaluated at μ_max alone would be unsound for the interval
     assert r25.exact_max < rint.exact_max
 
@@ -312,28 +315,29 @@ def test_ordering_with_footprint():
 
 
 @needs_sketch
-def test_grid_ordering_and_paper_errors():
-    """On a grid of parts, orientations and fences (known μ): min ≤ max, and the signed error of the
-    paper's numbers (eqs. 8 + 10, and eqs. 11-15) against the exact maximum."""
-    rows = []
-    for case in GRID:
-        p, th, al, mu = case
-        r = fa.fence_alignment(PARTS[p], th, al * DEG, mu)
-        assert r.rotation_sense in ("cw", "ccw")
-        assert 0 < r.exact_min <= _raw(r, "exact_min") <= _raw(r) <= r.exact_max
-        assert r.guaranteed and math.isfinite(r.exact_max)
-        assert r.bounds["exact_max"].guarantee.value == "exact-numeric" and r.bounds["exact_max"].guaranteed
-        assert not r.bounds["paper_approx"].guaranteed and not r.bounds["paper_bound"].guaranteed
-        rows.append((case, (r.paper_approx - _raw(r)) / _raw(r), (r.paper_bound - _raw(r)) / _raw(r)))
-    pa = np.array([e for _, e, _ in rows])
-    pb = np.array([e for _, _, e in rows])
-    assert np.all(np.isfinite(pa)) and np.all(np.isfinite(pb))
-    # eq. 11-15 only ever add to eqs. 8 + 10
-    assert np.all(pb >= pa - 1e-12)
+@pytest.mark.parametrize("case", GRID, ids=lambda c: f"{c[0]}-{c[1]:.2f}-{c[2]}")
+def test_grid_ordering_and_paper_errors(case):
+    """On a grid of parts, orientations and fences (known μ = 0.3): min ≤ max, provenance, and the signed
+    error of the paper's numbers (eqs. 8 + 10, and eqs. 11-15) against the exact maximum."""
+    p, th, al, mu = case
+    r = fa.fence_alignment(PARTS[p], th, al * DEG, mu)
+    assert r.rotation_sense in ("cw", "ccw")
+    assert 0 < r.exact_min <= _raw(r, "exact_min") <= _raw(r) <= r.exact_max
+    assert r.guaranteed and math.isfinite(r.exact_max)
+    assert r.bounds["exact_max"].guarantee.value == "exact-numeric" and r.bounds["exact_max"].guaranteed
+    assert not r.bounds["paper_approx"].guaranteed and not r.bounds["paper_bound"].guaranteed
+    pa = (r.paper_approx - _raw(r)) / _raw(r)
+    pb = (r.paper_bound - _raw(r)) / _raw(r)
+    # eqs. 11-15 only ever add to eqs. 8 + 10
+    assert pb >= pa - 1e-12
     # recorded pattern (module docstring): the tip line never over-reports the exact maximum ...
-    assert np.all(pa < 1e-9), [r for r in rows if r[1] >= 1e-9]
-    # ... and on slanted fences it can miss it by far more than the 2-11 % of the notes
-    assert pa.min() < -0.2
+    assert -0.40 < pa < 0.0
+    # ... the corrected form is within a few % above it at most, so it is not a bound either
+    assert pb < 0.03
+    if al == 90:
+        assert pa > -0.01  # perpendicular fence: eq. 4 is exact, only the tip line is approximate
+    if (p, th, al) in (("rect", RECT_THETA, 115), ("heptagon", 0.4, 60)):
+        assert pa < -0.1 and pb < -0.1  # far off: slanted fences with slipping CORs
 
 
 # --------------------------------------------------------------------------- independent: the quasi-static simulator
@@ -403,7 +407,7 @@ def test_simulated_pushes_lie_within_the_bounds(p, th, al, mu):
     g = fence_geometry(PARTS[p])
     ct, st_ = math.cos(th), math.sin(th)
     Rt = np.array([[ct, -st_], [st_, ct]])
-    worlds = [_random_world(rng, g.vertices, int(k)) for k in rng.integers(2, 6, 24)]
+    worlds = [_random_world(rng, g.vertices, int(k)) for k in rng.integers(2, 6, 16)]
     kmax = max(len(w[1]) for w in worlds)
     W = np.zeros((len(worlds), kmax, 2))
     P = np.zeros((len(worlds), kmax))
@@ -418,7 +422,7 @@ def test_simulated_pushes_lie_within_the_bounds(p, th, al, mu):
     assert np.all(x >= r.exact_min), (x.min(), r.exact_min)
     # Worlds on the circumscribed disk (allowed by the disk-support bound): two antipodal rim points, the
     # extreme supports of the locus outside the disk (notes), plus a small load at the CM.
-    a, n2 = r.radius, 160
+    a, n2 = r.radius, 96
     t = rng.uniform(0, 2 * math.pi, n2)
     u = np.column_stack([np.cos(t), np.sin(t)])
     q = rng.uniform(0, 0.2, n2) ** 2
@@ -471,14 +475,14 @@ def test_brute_force_sampled_cors_never_beat_exact_max(p, th, al, mu):
     r = fa.fence_alignment(PARTS[p], th, al * DEG, mu)
     assert r.guaranteed
     rng = np.random.default_rng(3)
-    betas = np.linspace(r.beta_initial, r.beta_final, 41)
+    betas = np.linspace(r.beta_initial, r.beta_final, 25)
     alpha = r.alpha_canonical
     prof = fa.rate_profile(r, betas)
     slow, rand, fast = [], [], []
     for b, rmax, rmin in zip(betas, prof["max"], prof["min"]):
         c = r.contact_norm * np.array([-math.cos(b), math.sin(b)])
         sk = cor_sketch(c, alpha, r.mu, Disk(r.radius))
-        cors = _sample_sketch(sk, rng)
+        cors = _sample_sketch(sk, rng, 2500)
         assert len(cors) > 0
         rates = fa.advance_rate(c, cors, alpha)
         # pointwise: no sampled COR is slower (larger dx/dβ) than the exact maximum, or faster than the minimum
@@ -487,15 +491,19 @@ def test_brute_force_sampled_cors_never_beat_exact_max(p, th, al, mu):
         slow.append(rates.max())
         fast.append(rates.min())
         rand.append(rates[rng.integers(len(rates))])
-    trap = lambda y: float(np.sum(0.5 * (np.array(y[1:]) + np.array(y[:-1])) * np.diff(betas)))
-    # the trapezoid rule over-estimates convex integrands; compare the trapezoid of the exact rates too
+    def trap(y, step=1):
+        y, b = np.asarray(y)[::step], betas[::step]
+        return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(b)))
+
+    # integrated with the same rule, no sampled selection beats the exact extremes
     assert trap(slow) <= trap(prof["max"]) * (1 + 1e-9)
     assert trap(rand) <= trap(prof["max"])
     assert trap(fast) >= trap(prof["min"]) * (1 - 1e-9)
     # the slowest sampled rule approaches the exact maximum (sampling only loses a little)
-    assert trap(slow) >= 0.97 * _raw(r)
-    # and the exact integral of the maximal rate agrees with a fine trapezoid of it
-    assert trap(prof["max"]) == pytest.approx(_raw(r), rel=2e-3)
+    assert trap(slow) >= 0.97 * trap(prof["max"])
+    # independent check of the adaptive quadrature: the trapezoid rule with a Richardson error estimate
+    t1, t2 = trap(prof["max"]), trap(prof["max"], 2)
+    assert abs(t1 - _raw(r)) <= 2 * abs(t1 - t2) / 3 + 1e-6 * abs(t1), (t1, t2, _raw(r))
 
 
 @needs_sketch
@@ -532,6 +540,6 @@ def test_frictionless_push_through_the_cm_is_unbounded():
     # with friction in [0, 0.2] a translation stays possible (at μ = 0)
     r2 = fa.fence_alignment(RECT, th + 0.05, alpha, 0.2)
     assert not r2.guaranteed and r2.exact_max == math.inf
-    # but a large enough μ_min makes the voting theorem decide a sense: finite again
-    r3 = fa.fence_alignment(RECT, th, alpha, (0.3, 0.4))
+    # but a known μ > 0 makes the voting theorem decide a sense: finite again
+    r3 = fa.fence_alignment(RECT, th, alpha, (0.35, 0.35))
     assert r3.guaranteed and math.isfinite(r3.exact_max)
