@@ -357,14 +357,16 @@ def _boundary_cached(c, f, skey, n, settings, tol) -> LocusBoundary:
     theta0 = math.atan2(nrm[1], nrm[0])
     state = {}
 
-    def sweep(angles, tol=tol):
+    def sweep(angles, tol=tol, guesses=None):
         radii = np.empty(len(angles))
         clipped = np.zeros(len(angles), dtype=bool)
         prev = []
         for i, th in enumerate(angles):
             u = np.array([math.cos(th), math.sin(th)])
             hi = _ray_limit(c, f, u, t_max)
-            if len(prev) >= 2:
+            if guesses is not None:
+                guess, step = guesses[i], 0.02 * a
+            elif len(prev) >= 2:
                 guess = 2 * prev[-1] - prev[-2]
                 step = 0.5 * abs(prev[-1] - prev[-2])
             elif prev:
@@ -379,17 +381,26 @@ def _boundary_cached(c, f, skey, n, settings, tol) -> LocusBoundary:
             prev.append(t_in)
         return radii, clipped
 
-    # coarse pass at uniform angles, then rays at equal arc length along the coarse ring
-    m = max(16, n // 4)
-    ang_c = theta0 + np.arange(m) * (2 * math.pi / m)
-    rad_c, _ = sweep(ang_c, 10 * tol)  # only places the final rays
-    pc = rad_c[:, None] * np.column_stack([np.cos(ang_c), np.sin(ang_c)])
-    seg = np.hypot(*(np.roll(pc, -1, axis=0) - pc).T)
-    # blend arc length with angle so that no angular gap gets too wide
-    w = 0.5 * seg / seg.sum() + 0.5 / m
-    cum = np.concatenate([[0.0], np.cumsum(w)])
-    ang = np.interp(np.arange(n) / n, cum, np.append(ang_c, ang_c[0] + 2 * math.pi))
-    radii, clipped = sweep(ang)
+    if n <= 32:
+        ang = theta0 + np.arange(n) * (2 * math.pi / n)
+        radii, clipped = sweep(ang)
+    else:
+        # a quarter of the rays at uniform angles; the rest at equal arc length along that ring
+        # (blended with angle so that no angular gap gets too wide), started from its radii
+        m = n // 4
+        ang_c = theta0 + np.arange(m) * (2 * math.pi / m)
+        rad_c, clip_c = sweep(ang_c)
+        pc = rad_c[:, None] * np.column_stack([np.cos(ang_c), np.sin(ang_c)])
+        seg = np.hypot(*(np.roll(pc, -1, axis=0) - pc).T)
+        w = 0.85 * seg / seg.sum() + 0.15 / m
+        cum = np.concatenate([[0.0], np.cumsum(w)])
+        ang_closed = np.append(ang_c, ang_c[0] + 2 * math.pi)
+        ang_a = np.interp((np.arange(n - m) + 0.5) / (n - m), cum, ang_closed)
+        guesses = np.interp(ang_a, ang_closed, np.append(rad_c, rad_c[0]))
+        rad_a, clip_a = sweep(ang_a, tol, guesses)
+        ang = np.concatenate([ang_c, ang_a])
+        radii = np.concatenate([rad_c, rad_a])
+        clipped = np.concatenate([clip_c, clip_a])
     order = np.argsort(np.mod(ang, 2 * math.pi))
     ang = np.mod(ang, 2 * math.pi)[order]
     radii = radii[order]
