@@ -427,6 +427,17 @@ def _tightness(data, flat):
             cl = np.array([x.get("contact_length", np.nan) for x in recs], dtype=float)
             if cl.size:
                 row["contact_length_max"] = float(np.nanmax(cl))
+            em = b.get("encounter_max_used", {}).get("value")
+            if st["family"] == "push_aside" and em not in (None, "inf") and cl.size and float(em) > 0:
+                row["encounter_max_used"] = float(em)
+                row["tightness"] = float(np.nanmax(cl) / float(em))
+            fr = b.get("final_radius", {}).get("value")
+            if st["family"] == "spiral_herd" and fr not in (None, "inf") and recs:
+                C = np.asarray(st["params"]["center"], dtype=float)
+                fd = np.array([np.linalg.norm(np.asarray(x["cm"]) - C) for x in recs])
+                row["final_dist_max"] = float(fd.max())
+                row["final_radius"] = float(fr)
+                row["tightness"] = float(fd.max() / float(fr)) if float(fr) > 0 else float("nan")
         per_step.append(row)
         if "tightness" in row:
             tight[f"step{si}:{st['family']}"] = row["tightness"]
