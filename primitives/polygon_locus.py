@@ -22,8 +22,9 @@ with the COR-mass friction priced exactly, warm-started from the support of
 the previous solve; its derivative along the ray comes free from the LP duals
 (envelope theorem), so the root is found by a safeguarded **Newton** iteration
 (about five LP solves per ray; the Illinois/bisection iteration is the
-fallback). Rays are placed at equal arc length along a coarse first pass, so
-the tip region is resolved. Every reported vertex is a point where the LP
+fallback). A quarter of the rays are at uniform angles; the others are
+placed at equal arc length along that first ring (and started from its
+radii), so the tip region is resolved. Every reported vertex is a point where the LP
 found a support distribution with the force at least ``MARGIN_EPS`` inside
 the compatible interval: a proven COR (error inward only), certifiable on
 its own by :meth:`PolygonLocus.support_for`.
@@ -46,8 +47,9 @@ Error statement
   points). For a locus that is not star-shaped the radial boundary would
   miss the shadowed parts.
 
-Cost: about 2.3 s of CPU for a 128-point boundary of a square support on
-the development machine (160 rays, ~770 LP solves); the 1 s target is not met.
+Cost: about 1.5 s of CPU for a 128-point boundary of a square support on
+the development machine (~680 column-generation solves, ~3.9 HiGHS runs
+each); the 1 s target is not met.
 
 References
 ----------
