@@ -232,6 +232,9 @@ def limiting_radius(mu_c, radius) -> float:
 
 
 # ----------------------------------------------------------------------------- d*(r) tables
+_X_PAD = math.log1p(-4e-4)
+
+
 @dataclass(frozen=True, eq=False)
 class _DStar:
     """Conservative ``d*(r)`` for a unit disk on a dense log-log grid."""
@@ -248,7 +251,10 @@ class _DStar:
             return 0.0
         if r >= self.r_max:
             return float(math.exp(self.Y[-1]))
-        return math.exp(float(np.interp(math.log(r - self.b_inf), self.X, self.Y)))
+        x = math.log(r - self.b_inf) + _X_PAD
+        if x <= self.X[0]:
+            return 0.0
+        return math.exp(float(np.interp(x, self.X, self.Y)))
 
 
 @lru_cache(maxsize=64)
@@ -278,7 +284,11 @@ def _dstar(lo: float, hi: float) -> _DStar:
     mids = 0.5 * (Xd[1:] + Xd[:-1])
     lin_err[1:] = np.abs(full(mids) - 0.5 * (yf[1:] + yf[:-1]))
     lin_err[:-1] = np.maximum(lin_err[:-1], lin_err[1:])
-    Yc = np.minimum(yf, yh) - np.abs(yf - yh) - 2 * lin_err - 1e-9
+    # The full/half disagreement is an estimate, not a bound: a dense independent check against the
+    # sketch (170 radii per friction in [0.1, 2]) found the inverse too generous by up to 1.1e-4 of
+    # r - b_inf where the node spacing changes. The lookup therefore also shrinks r - b_inf by
+    # _X_PAD (4e-4, i.e. it uses a slightly smaller radius: a smaller, safe d*).
+    Yc = np.minimum(yf, yh) - 2.0 * np.abs(yf - yh) - 2 * lin_err - 1e-9
     return _DStar(binf, float(env[-1]), float(env[0]), Xd, Yc, float(np.max(np.abs(yf - yh))))
 
 

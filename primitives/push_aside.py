@@ -340,16 +340,39 @@ def sketch_rates(beta: float, mu_lo: float, mu_hi: float, whole: bool = False,
 
 
 # ----------------------------------------------------------------------------- tabulation
-def _nodes() -> np.ndarray:
+def _nodes(breaks: Tuple[float, ...] = ()) -> Tuple[np.ndarray, Tuple[int, ...]]:
+    """Graded β nodes and the indices of the breakpoints among them.
+
+    Every piece between consecutive breakpoints (and the end point π/2, which
+    is appended later) holds an odd number of nodes, so the half grid of each
+    piece shares both of its ends with the full grid.
+    """
     lo = np.geomspace(BETA_MIN, 0.12, 30)
     mid = np.linspace(0.12, _HALF_PI - 0.12, 48)
     hi = _HALF_PI - np.geomspace(0.12, _U_MIN, 44)
     b = np.unique(np.concatenate([lo, mid, hi]))
-    # with the appended end point π/2 the count is odd, so the half grid
-    # (every other node) shares both ends with the full grid
-    if len(b) % 2 == 1:
-        b = np.insert(b, 1, 0.5 * (b[0] + b[1]))
-    return b
+    br = sorted(x for x in breaks if b[1] < x < b[-2])
+    # drop base nodes too close to a breakpoint, then insert it, with dense nodes just after it
+    # (the rates bend sharply over a few hundredths of a radian past the kind-I onset)
+    for x in br:
+        b = b[np.abs(b - x) > 1e-3 * max(x, 1e-3)]
+        extra = x + np.array([-0.01, -0.003, 2e-4, 1e-3, 3e-3, 6e-3, 0.01, 0.015, 0.02, 0.03, 0.045, 0.06])
+        b = b[(b < x - 0.012) | (b > x + 0.065)]
+        b = np.concatenate([b, extra[(extra > b[0]) & (extra < _HALF_PI - 0.12)]])
+    b = np.unique(np.concatenate([b, br]))
+    ends = [0] + [int(np.searchsorted(b, x)) for x in br]
+    full = np.append(b, _HALF_PI)
+    pieces = ends + [len(full) - 1]
+    out = [full[: pieces[0] + 1]]
+    for i0, i1 in zip(pieces[:-1], pieces[1:]):
+        seg = full[i0:i1 + 1]
+        if len(seg) % 2 == 0:   # even count: add the midpoint of the widest gap
+            k = int(np.argmax(np.diff(seg)))
+            seg = np.insert(seg, k + 1, 0.5 * (seg[k] + seg[k + 1]))
+        out.append(seg[1:])
+    nodes = np.concatenate(out)[:-1]    # without π/2
+    idx = tuple(int(np.searchsorted(nodes, x)) for x in br)
+    return nodes, idx
 
 
 _FIELDS = ("advance_max", "advance_min", "advance_stick_low", "advance_stick_high", "advance_tipline",
@@ -369,7 +392,10 @@ class RateTable:
             raise InputError("source", f"unknown rate source {source!r}")
         self.mu = (mu_lo, mu_hi)
         self.source = source
-        self.beta = _nodes()
+        # the rates have a slope kink where the sketch becomes kind I, tan β = 2 μ_max (eq. 24, which the
+        # tests confirm to 1e-5); the splines are split there
+        brk = (math.atan(2.0 * mu_hi),) if (source == "sketch" and mu_hi > 0.0) else ()
+        self.beta, self._breaks = _nodes(brk)
         self._vals: Dict[str, np.ndarray] = {}
         self._anti: Dict[str, tuple] = {}
         self._kinds = None
@@ -421,6 +447,7 @@ class RateTable:
         # stay bounded as β → 0 where the rates grow like 1/β. The end point π/2
         # (w = 0) is appended by linear extrapolation of the last two nodes; the
         # extrapolated piece has width _U_MIN, its possible error is padded.
+        # Separate splines on the pieces between breakpoints (slope kinks).
         b = self.beta
         bb = np.append(b, _HALF_PI)
         ww = np.log(np.tan(0.5 * bb))
@@ -431,26 +458,38 @@ class RateTable:
         j0 = int(bad[-1]) + 1 if len(bad) else 0
         if j0 >= len(b) - 2:
             raise RuntimeError(f"rate {name} is not finite near beta = pi/2")
-        if (len(bb) - j0) % 2 == 0:   # keep an odd count so the half grid shares both ends
-            j0 += 1
-        vv = v[j0:]
-        bj = b[j0:]
-        slope = (vv[-1] - vv[-2]) / (bj[-1] - bj[-2])
-        vend = vv[-1] + slope * (_HALF_PI - bj[-1])
-        ga = np.append(vv, vend) * np.sin(bb[j0:])
-        full = CubicSpline(ww[j0:], ga).antiderivative()
-        half = CubicSpline(ww[j0::2], ga[::2]).antiderivative()
-        top_pad = 2.0 * _U_MIN * (abs(vv[-1]) + abs(slope) * _U_MIN)
-        self._anti[name] = (full, half, top_pad, float(b[j0]))
+        slope = (v[-1] - v[-2]) / (b[-1] - b[-2])
+        vend = v[-1] + slope * (_HALF_PI - b[-1])
+        ga = np.append(v, vend) * np.sin(bb)
+        ends = [0] + [i for i in self._breaks] + [len(bb) - 1]
+        pieces = []
+        for i0, i1 in zip(ends[:-1], ends[1:]):
+            if i1 <= j0:
+                continue
+            i0 = max(i0, j0)
+            if (i1 - i0) % 2 == 1:   # odd number of intervals (after dropping bad nodes): start one later
+                i0 += 1
+            if i1 - i0 < 2:
+                continue
+            full = CubicSpline(ww[i0:i1 + 1], ga[i0:i1 + 1]).antiderivative()
+            half = CubicSpline(ww[i0:i1 + 1:2], ga[i0:i1 + 1:2]).antiderivative()
+            pieces.append((ww[i0], ww[i1], full, half))
+        top_pad = 2.0 * _U_MIN * (abs(v[-1]) + abs(slope) * _U_MIN)
+        b_first = float(2.0 * math.atan(math.exp(pieces[0][0])))
+        self._anti[name] = (pieces, top_pad, b_first)
         return self._anti[name]
 
     def integral(self, name: str, beta0):
-        full, half, top_pad, b_first = self._antiderivative(name)
+        pieces, top_pad, b_first = self._antiderivative(name)
         b0 = np.asarray(beta0, dtype=float)
         bc = np.clip(b0, b_first, _HALF_PI)
         w0 = np.log(np.tan(0.5 * bc))
-        v = full(0.0) - full(w0)
-        vh = half(0.0) - half(w0)
+        v = np.zeros_like(w0)
+        vh = np.zeros_like(w0)
+        for wlo, whi, full, half in pieces:
+            wc = np.clip(w0, wlo, whi)
+            v = v + (full(whi) - full(wc))
+            vh = vh + (half(whi) - half(wc))
         err = np.abs(v - vh) + _SKETCH_TOL * (_HALF_PI - bc) + top_pad + 1e-15 * np.abs(v)
         v = np.where(b0 < b_first, np.inf, v)
         return v, err
