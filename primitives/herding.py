@@ -98,10 +98,10 @@ Measured (a = 1; see ``tests/test_herding.py``)
 * μ_c = 0.25, ``b_1 = 100a``: the first step is 0.980a ("almost a per
   revolution"); to reach ``1.01 b_∞`` the too-slow spiral needs 382
   revolutions and the too-fast one 372 (ratio 1.027: a tight bracket on the
-  optimum). To ``1.0001 b_∞``: 27652 revolutions.
+  optimum). To ``1.0001 b_∞``: 27675 revolutions.
 * Exponent ``p`` of ``b_n - b_∞ ~ n^p`` (least squares in log-log) depends on
   the window: -1.76 over n in [30, 100], -1.25 over [300, 1000], -1.02 over
-  [1000, 27652]. The far tail is ``1/n`` (``r* - b_∞`` is linear in
+  [1000, 27675]. The far tail is ``1/n`` (``r* - b_∞`` is linear in
   ``π/2 - β``, so ``d* ∝ (r - b_∞)²`` and ``Δb ∝ (b - b_∞)²``); the paper's
   ``n^-1.6`` is a fit over an intermediate window.
 * Cost (2 cores): ``r*(β)`` about 2-4 ms per fresh β (the sticking end from

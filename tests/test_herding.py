@@ -129,7 +129,7 @@ def test_paper_claims_spiral_performance():
     * at large radius the spiral shrinks by almost a per revolution (first step 0.98a);
     * too-slow and too-fast bracket tightly: 382 vs 372 revolutions to 1.01 b_inf (ratio 1.027);
     * the exponent p of b_n - b_inf ~ n^p depends on the window: about -1.8 over n in [30, 100],
-      -1.25 over [300, 1000] and -1.02 over [1000, 27652] (down to 1.0001 b_inf): the far tail is 1/n, as
+      -1.25 over [300, 1000] and -1.02 over [1000, 27675] (down to 1.0001 b_inf): the far tail is 1/n, as
       expected from r* - b_inf being linear in pi/2 - beta; n^-1.6 is a fit over an intermediate window.
     """
     mu = 0.25

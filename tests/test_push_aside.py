@@ -343,3 +343,19 @@ def test_candidates_with_starts_and_corridor():
     corridor = shapely.box(-5, -1, 30, 0.25)
     c2 = list(PushAside.candidates(bel, directions=[0.0, math.pi / 2], corridor=corridor))
     assert c2 and all(corridor.buffer(1e-9).covers(p.pusher_path) for p in c2)
+
+
+@needs_sketch
+def test_tabulated_integral_against_adaptive_quadrature():
+    # independent of the table: scipy quad on the sketch's exact lower sticking end (critical_radius is the
+    # same rate, evaluated afresh at every abscissa), split at the kind-I onset tan(beta) = 2 mu
+    from primitives.herding import critical_radius
+
+    mu, b0 = 0.25, 0.3
+    exact, err = rate_table(0.0, mu).integral("advance_max", b0)
+    f = lambda b: float(critical_radius(b, mu, 1.0))
+    bI = math.atan(2 * mu)
+    q1, e1 = quad(f, b0, bI, epsabs=1e-8, limit=60)
+    q2, e2 = quad(f, bI, HALF - 1e-7, epsabs=1e-8, limit=60)
+    q = q1 + q2 + 1e-7 * f(HALF - 1e-7)
+    assert abs(q - float(exact)) <= float(err) + e1 + e2, (q, float(exact), float(err))
