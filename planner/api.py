@@ -583,7 +583,7 @@ def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callab
         graphs.append(res.graph)
         sd = res.stats.to_dict()
         per_object.append(sd)
-        for k in ("expanded", "generated", "pruned", "duplicates", "applied"):
+        for k in ("expanded", "generated", "pruned", "duplicates", "applied", "previews", "replans", "verified_steps"):
             totals[k] += sd[k]
         totals["time"] += sd["time"]
         discarded.update(sd["discarded"])

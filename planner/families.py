@@ -244,6 +244,47 @@ def _split_equilibria(fmap, A_f, exclude: float):
     return eq, ArcSet.from_arcs(rem)
 
 
+_MAPS: Dict[tuple, Any] = {}
+
+
+def _fence_map(primitive, belief):
+    """The fence's orientation map for this part, cached per (part object, angle, friction, support)."""
+    key = (id(belief.shape), float(primitive.angle), belief.mu_c, primitive.support)
+    hit = _MAPS.get(key)
+    if hit is not None and hit[0] is belief.shape:
+        return hit[1]
+    if len(_MAPS) > 4096:
+        _MAPS.clear()
+    m = primitive.fence_map(belief)
+    _MAPS[key] = (belief.shape, m)
+    return m
+
+
+def _point_image(fmap, A_f):
+    """Image of a finite set of orientations (all arcs degenerate), pointwise and vectorised.
+
+    Returns ``None`` (use :meth:`FencePushMap.image`) unless every point is more
+    than 1e-8 from every breakpoint and bounded, where the pointwise map and
+    ``image`` (which widens by 1e-9 at breakpoints) agree.
+    """
+    import numpy as np
+
+    from primitives.arcs import ArcSet
+
+    if not A_f.arcs or any(m > 0.0 for _, m in A_f.arcs):
+        return None
+    th = np.array([s for s, _ in A_f.arcs], dtype=float)
+    b = np.asarray(fmap.breakpoints, dtype=float)
+    d = np.abs(np.mod(th[:, None] - b[None, :] + np.pi, 2 * np.pi) - np.pi)
+    if d.size and float(d.min()) <= 1e-8:
+        return None
+    if np.any(fmap.is_unbounded(th)):
+        return None
+    finals = fmap(th)
+    pts = sorted({float(t) for tup in finals for t in tup})
+    return ArcSet.from_arcs([(t, t) for t in pts])
+
+
 def fence_preview(primitive, belief):
     """Cheap preview of a **conveyor** fence push: the exact orientation outcome, nothing else.
 
@@ -261,10 +302,13 @@ def fence_preview(primitive, belief):
 
     if belief.is_disk or getattr(primitive, "side", None) is None:
         return None
-    fmap = primitive.fence_map(belief)
+    fmap = _fence_map(primitive, belief)
     A_f = belief.orientations.shift(-primitive.direction)
     note = "preview: orientation map only"
-    if fmap.bounded(A_f):
+    fast = _point_image(fmap, A_f)
+    if fast is not None:
+        img = fast
+    elif fmap.bounded(A_f):
         img = fmap.image(A_f)
     else:
         split = _split_equilibria(fmap, A_f, getattr(primitive, "exclude", 0.0)) if belief.mu_c[1] == 0.0 else None

@@ -461,8 +461,11 @@ class _Transit:
             bounds = tuple(env.buffer(10 * max(self.problem.pusher_radius, belief.radius, 1.0)).bounds)
         r = self.problem.pusher_radius
         keep = belief.occupancy()
-        if r > 0:
-            keep = keep.difference(Point(p).buffer(2 * r))
+        # OMPL sees the keep-out without small balls at both ends (the previous primitive may leave
+        # the pusher touching the part, the next may start touching it); the returned path is then
+        # re-checked exactly by _blocked, which allows that contact and nothing more
+        eps = max(2 * r, 1e-6 * max(1.0, belief.radius))
+        keep = keep.difference(Point(p).buffer(eps)).difference(Point(q).buffer(eps))
         if self.problem.keep_out is not None:
             keep = keep.union(self.problem.keep_out)
         self.calls += 1
