@@ -11,10 +11,32 @@ from __future__ import annotations
 import importlib
 
 _EXPORTS = {
+    # instantaneous motion
     "Mode": "quasistatic",
     "Motion": "quasistatic",
     "solve_motion": "quasistatic",
     "cor_of_twist": "quasistatic",
+    # integration
+    "simulate_fence": "integrate",
+    "simulate_point": "integrate",
+    "FenceRun": "integrate",
+    "PointRun": "integrate",
+    # worlds
+    "sample_supports": "sampling",
+    "region": "sampling",
+    # attacks on the bounds
+    "attack_cor_sketch": "attack",
+    "attack_fence": "attack",
+    "attack_push_aside": "attack",
+    "attack_herding": "attack",
+    "AttackReport": "attack",
+    "Violation": "attack",
+    # whole plans
+    "verify_plan": "replay",
+    "replay_trial": "replay",
+    "replay_world": "replay",
+    "VerifyReport": "replay",
+    "animate_plan": "animate",
 }
 
 __all__ = sorted(_EXPORTS)
