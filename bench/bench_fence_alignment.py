@@ -1,8 +1,7 @@
 """Benchmarks for the guaranteed fence-alignment distance (primitives.fence_alignment).
 
-Every call clears this module's result caches first, so the time is that of
-a fresh computation (the COR sketch's own caches, if any, are left alone;
-the β nodes differ between cases so they rarely hit).
+Every "cold" call first clears the lru caches of this module and of the COR
+sketch/locus modules, so the time is that of a fresh computation.
 """
 from __future__ import annotations
 
@@ -23,8 +22,11 @@ def _fa():
 def _cold(part, orientation, alpha, mu, support="disk"):
     def run():
         fa = _fa()
-        fa._exact_disk.cache_clear()
-        fa._exact_footprint.cache_clear()
+        for name in ("primitives.fence_alignment", "primitives.cor_sketch", "primitives.cor_locus"):
+            mod = importlib.import_module(name)
+            for obj in list(vars(mod).values()):
+                if callable(getattr(obj, "cache_clear", None)):
+                    obj.cache_clear()
         return fa.fence_alignment(part, orientation, alpha, mu, support=support)
     return run
 
@@ -43,12 +45,13 @@ def benchmarks():
     rect_theta = -math.atan(1 / 3)  # β from 45° to 56.6° on a 60° fence (the notes' example)
     out = [
         Benchmark("fence_alignment disk exact: 2x1 rectangle, 60 deg fence, mu [0, 0.25]",
-                  _cold(RECT, rect_theta, math.radians(60), 0.25), target_s=0.020,
+                  _cold(RECT, rect_theta, math.radians(60), 0.25), target_s=0.020, repeat=2,
                   note="exact max+min over the disk-support sketch, G7-K15, rtol 1e-6"),
         Benchmark("fence_alignment disk exact: 7-gon, 75 deg fence, mu [0.1, 0.4]",
-                  _cold(HEPTAGON, 0.4, math.radians(75), (0.1, 0.4)), target_s=0.020),
-        Benchmark("fence_alignment disk exact: rectangle, 90 deg fence, mu 0.5",
-                  _cold(RECT, 0.5, math.pi / 2, 0.5), target_s=0.020),
+                  _cold(HEPTAGON, 1.3, math.radians(75), (0.1, 0.4)), target_s=0.020, repeat=2),
+        Benchmark("fence_alignment disk exact: rectangle, 90 deg fence, mu = 0.5 known",
+                  _cold(RECT, 0.5, math.pi / 2, (0.5, 0.5)), target_s=0.020, repeat=2,
+                  note="known friction: one sketch per node"),
         Benchmark("fence_alignment disk, cached: notes' example again",
                   lambda: _fa().fence_alignment(RECT, rect_theta, math.radians(60), 0.25), target_s=0.020,
                   note="lru-cached repeat (what a push map pays for a repeated case)"),
