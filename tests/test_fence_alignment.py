@@ -543,3 +543,27 @@ def test_frictionless_push_through_the_cm_is_unbounded():
     # but a known μ > 0 makes the voting theorem decide a sense: finite again
     r3 = fa.fence_alignment(RECT, th, alpha, (0.35, 0.35))
     assert r3.guaranteed and math.isfinite(r3.exact_max)
+
+
+@needs_sketch
+def test_already_flush_needs_no_push_and_result_serialises():
+    import json
+
+    r = fa.fence_alignment(RECT, 0.0, math.pi / 2, 0.3)  # the left edge of the 2×1 rectangle is flush already
+    assert r.guaranteed and r.exact_max == 0.0 and r.exact_min == 0.0 and r.max_push_distance == 0.0
+    assert r.aligned_edge in r.candidate_edges
+    r2 = fa.fence_alignment(RECT, 0.3, math.pi / 2, (0.3, 0.3))
+    d = json.loads(json.dumps(r2.to_dict()))
+    assert d["exact_max"] == pytest.approx(r2.exact_max) and d["bounds"]["exact_max"]["guarantee"] == "exact-numeric"
+    assert r2.bounds["max_push_distance"] == r2.bounds["exact_max"]
+
+
+@needs_sketch
+def test_figure_is_written(tmp_path):
+    from planner.plots.fence import plot_fence_alignment
+
+    r = fa.fence_alignment(RECT, RECT_THETA, 60 * DEG, (0.25, 0.25))
+    out = plot_fence_alignment(r, RECT, tmp_path / "fence.png", n=7)
+    data = (tmp_path / "fence.png").read_bytes()
+    assert out.endswith("fence.png") and data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20000
+    assert not list(tmp_path.glob(".tmp-*"))  # the atomic write left no temporary file
