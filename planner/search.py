@@ -392,6 +392,39 @@ def _summary(b: Belief) -> dict:
     }
 
 
+def tight_occupancy(b: Belief) -> BaseGeometry:
+    """A region guaranteed to contain the whole part, tighter than ``Belief.occupancy`` when possible.
+
+    With finitely many orientations (at most 64) and a position set made of
+    points and segments, the part's possible region is the union, over the
+    orientations and the segments, of the convex hull of the (convex hull of
+    the) rotated part placed at both ends of the segment — the exact
+    Minkowski sum for a convex part, a superset otherwise. Else
+    ``Belief.occupancy()`` (the circumscribed disk swept over the positions).
+    """
+    if b.is_disk or any(m > 0 for _, m in b.orientations.arcs) or len(b.orientations.arcs) > 64:
+        return b.occupancy()
+    parts = []
+    for g in getattr(b.positions, "geoms", [b.positions]):
+        if g.geom_type not in ("Point", "LineString"):
+            return b.occupancy()
+        parts.append(np_coords(g))
+    from shapely import affinity
+
+    hull = b.shape.convex_hull
+    out = []
+    for th, _ in b.orientations.arcs:
+        rot = affinity.rotate(hull, th, origin=(0.0, 0.0), use_radians=True)
+        for pts in parts:
+            out.append(shapely.union_all([affinity.translate(rot, x, y) for x, y in pts]).convex_hull
+                       if len(pts) == 2 else shapely.union_all([affinity.translate(rot, x, y) for x, y in pts]))
+    return shapely.union_all(out)
+
+
+def np_coords(g):
+    return [tuple(c[:2]) for c in g.coords]
+
+
 class _Transit:
     """Collision-free pusher transits between primitives (straight line first, then OMPL)."""
 
@@ -431,7 +464,7 @@ class _Transit:
         why = ws.admits(swept, self.problem.keep_out)
         if why:
             return why
-        occ = belief.occupancy()
+        occ = tight_occupancy(belief)
         rest = swept.difference(Point(p).buffer(r)) if r > 0 else LineString(path.coords)
         if r > 0:
             if rest.intersection(occ).area > 1e-9 * max(r * r, 1e-12):
@@ -460,7 +493,7 @@ class _Transit:
             env = shapely.union_all([occ, Point(p), Point(q)] + list(ws.obstacles)).envelope
             bounds = tuple(env.buffer(10 * max(self.problem.pusher_radius, belief.radius, 1.0)).bounds)
         r = self.problem.pusher_radius
-        keep = belief.occupancy()
+        keep = tight_occupancy(belief)
         # OMPL sees the keep-out without small balls at both ends (the previous primitive may leave
         # the pusher touching the part, the next may start touching it); the returned path is then
         # re-checked exactly by _blocked, which allows that contact and nothing more
