@@ -65,7 +65,13 @@ Findings recorded by the tests (``tests/test_fence_alignment.py``)
 * Eq. 6 marks where a tip crosses the sticking line, not where the COR
   maximising the advance rate changes; the exact bound integrates the
   pointwise maximum and splits its quadrature where the extremal part of the
-  sketch changes (found from the sketch, not from eq. 6).
+  sketch changes (found from the sketch, not from eq. 6). Figure 4-1's
+  setting (1×√3 rectangle, α = 70°, β 45° → 80°, μ ∈ [0, 0.25]): eq. 6 with
+  c = a = 1 has no root in the range, yet the slowest COR leaves the
+  sticking locus for the down-slipping locus at β = 69.24° (the paper quotes
+  a transition at 69.4°); with μ = 0.25 known it stays on the sticking
+  locus past 71°. Exact max 1.4609 (interval), 1.4522 (μ = 0.25); eqs.
+  8 + 10: 1.4119 (−3.4 %), eqs. 11-15: 1.4703.
 * Not monotone in μ: the notes' 2×1 rectangle on a 60° fence, β 45° → 56.6°,
   gives ``exact_max`` = 0.757·a at μ = 0 but 0.535·a at μ = 0.25; the bound
   over [0, 0.25] is 0.757·a (the paper's eqs. at μ = 0.25: 0.523·a).
