@@ -528,7 +528,8 @@ def _resolve_families(query: PlanQuery):
     out = []
     for name, params in query.families:
         spec = FAMILIES[name]
-        out.append(ActionFamily(name, get_family(name), params, spec.context, spec.transit, spec.preview))
+        out.append(ActionFamily(name, get_family(name), params, spec.context, spec.transit, spec.preview,
+                                spec.retreat))
     return tuple(out)
 
 

@@ -73,6 +73,7 @@ class FamilySpec:
     context: Optional[Callable[[Any], Dict[str, Any]]] = None
     transit: Optional[Callable[[Any], bool]] = None
     preview: Optional[Callable[[Any, Any], Any]] = None
+    retreat: Optional[Callable[[Any, Any], Any]] = None
 
     def load(self):
         """Import and return the family's class."""
@@ -99,6 +100,21 @@ def _fence_context(previous) -> Dict[str, Any]:
     return {"last_side": side}
 
 
+def _fence_retreat(primitive, belief):
+    """After a fence push every part lies ahead of the fence's front line (``n̂·x ≥ h_final``),
+    and the fence's motion ``d`` has ``d·n̂ = sin α > 0``: backing the fence out along ``−d`` by
+    ``(R + ε)/sin α`` (``R`` the part's circumradius) moves it away from every part. The belief's
+    occupancy (positions × orientations, unpaired) may straddle the front line; this is the
+    physical fact that lets the pusher leave."""
+    import math
+
+    d = float(primitive.direction)
+    s = math.sin(float(primitive.angle))
+    if s <= 1e-9:
+        return None
+    return (-math.cos(d), -math.sin(d)), belief.radius / s
+
+
 def _fence_transit(primitive) -> bool:
     """A conveyor fence (``side`` set) needs no pusher transit: the belt carries the part."""
     return getattr(primitive, "side", None) is None
@@ -109,7 +125,8 @@ FAMILIES: Dict[str, FamilySpec] = {
         "fence_push", "planner.families:ConveyorFencePush",
         angle_params=frozenset({"angles", "directions", "fence_angles", "exclude_equilibria"}),
         description="a straight fence (conveyor or table) aligns an edge of the part (section 4)",
-        context=_fence_context, transit=_fence_transit, preview=lambda p, b: fence_preview(p, b)),
+        context=_fence_context, transit=_fence_transit, preview=lambda p, b: fence_preview(p, b),
+        retreat=_fence_retreat),
     "push_aside": FamilySpec(
         "push_aside", "primitives.push_aside:PushAside",
         angle_params=frozenset({"directions", "direction"}),

@@ -165,6 +165,8 @@ class ActionFamily:
     context: Optional[Callable[[Any], Dict[str, Any]]] = None  # previous primitive -> extra candidates kwargs
     transit: Optional[Callable[[Any], bool]] = None            # primitive -> needs a pusher transit?
     preview: Optional[Callable[[Any, Belief], Optional[Outcome]]] = None  # cheap outcome for lazy search
+    retreat: Optional[Callable[[Any, Belief], Optional[Tuple[Tuple[float, float], float]]]] = None
+    # (primitive, belief after it) -> (unit direction, length) of a safe straight back-out of the pusher
 
     @property
     def kwargs(self) -> Dict[str, Any]:
@@ -434,9 +436,25 @@ class _Transit:
         self.cache: Dict[tuple, Tuple[Optional[LineString], float, str]] = {}
         self.calls = 0
 
-    def __call__(self, start, goal, belief: Belief) -> Tuple[Optional[LineString], float, str]:
+    def __call__(self, start, goal, belief: Belief, retreat=None) -> Tuple[Optional[LineString], float, str]:
+        """Transit from ``start`` to ``goal``; ``retreat = (u, L)`` first backs out straight along ``u``
+        by ``L`` (declared safe by the previous primitive's family; still checked against the
+        workspace, the obstacles and the other objects)."""
         if start is None:
             return None, 0.0, ""
+        if retreat is not None:
+            (ux, uy), L = retreat
+            p0 = (float(start[0]), float(start[1]))
+            p1 = (p0[0] + L * ux, p0[1] + L * uy)
+            back = LineString([p0, p1])
+            r = max(self.problem.pusher_radius, 0.0)
+            why = self.problem.workspace.admits(back.buffer(r) if r > 0 else back, self.problem.keep_out)
+            if why:
+                return None, math.inf, f"back-out {why}"
+            path, length, msg = self(p1, goal, belief)
+            if path is None:
+                return None, math.inf, msg
+            return LineString([p0] + list(path.coords)), back.length + length, msg
         p = (float(start[0]), float(start[1]))
         q = (float(goal[0]), float(goal[1]))
         if math.hypot(p[0] - q[0], p[1] - q[1]) <= 1e-12:
@@ -516,6 +534,20 @@ class _Transit:
         if why2 is not None:
             return None, math.inf, f"transit path {why2}"
         return path, float(path.length), ""
+
+
+def _retreat(problem: SearchProblem, step, belief: Belief):
+    """The back-out the previous step's family allows, with the pusher radius added to its length."""
+    if step is None:
+        return None
+    for f in problem.families:
+        if f.name == step.family and f.retreat is not None:
+            r = f.retreat(step.primitive, belief)
+            if r is None:
+                return None
+            u, L = r
+            return u, L + 2 * max(problem.pusher_radius, 0.0) + 1e-6 * max(1.0, belief.radius)
+    return None
 
 
 def _path_endpoints(outcome: Outcome):
@@ -662,7 +694,7 @@ def _replay(problem: SearchProblem, steps: List["Step"], stats: SearchStats, tra
         path, tlen = None, 0.0
         if needs_transit(prim, outcome):
             s0, e0 = _path_endpoints(outcome)
-            path, tlen, _ = transit(pos, s0, b)
+            path, tlen, _ = transit(pos, s0, b, _retreat(problem, out_steps[-1] if out_steps else None, b))
             if path is None and pos is not None:
                 stats.discarded["replay_transit"] += 1
                 return False, [], bad
@@ -844,7 +876,7 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
                 path, tlen = None, 0.0
                 pos = rec["pos"]
                 if (fam.transit is None or fam.transit(prim)) and needs_transit(prim, outcome):
-                    path, tlen, why = transit(rec["pos"], start_pt, belief)
+                    path, tlen, why = transit(rec["pos"], start_pt, belief, _retreat(problem, rec["step"], belief))
                     if path is None and rec["pos"] is not None:
                         stats.discarded["transit"] += 1
                         continue
