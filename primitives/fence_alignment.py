@@ -124,21 +124,18 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field
-from typing import Callable, Mapping, Optional, Tuple
+from typing import Mapping, Optional, Tuple
 
 import numpy as np
-import shapely
 from shapely.geometry import Polygon
 
 from .contract import Bound, ErrorDirection, Guarantee
 from .errors import InputError
-from .geometry import Disk, as_polygon, check_finite, check_mu, check_point
+from .geometry import Disk, check_finite, check_mu
 
 __all__ = [
     "AlignmentBound",
-    "FenceContact",
     "fence_alignment",
-    "fence_contact",
     "advance_rate",
     "advance_rate_eq4",
     "translation_betas",
@@ -256,122 +253,6 @@ def _intervals_meet(b_lo: float, b_hi: float, intervals) -> bool:
 
 
 # --------------------------------------------------------------------------- geometry
-@dataclass(frozen=True)
-class FenceContact:
-    """Geometry of the first contact of a fence with a polygon (clockwise problem).
-
-    Attributes
-    ----------
-    vertices : (n, 2) ndarray
-        The ccw polygon in its own frame (the vertex numbering used below).
-    sketch_vertices : (n, 2) ndarray
-        The polygon in the sketch frame (CM at origin, fence along +x), unmirrored.
-    contact_vertex : int
-        Index of the vertex that first meets the advancing fence line.
-    contact : (float, float)
-        ``c`` in the (unmirrored) sketch frame.
-    radius : float
-        Circumradius ``a`` about the CM.
-    already_flush : bool
-        An edge is already flush with the fence at first contact.
-    """
-
-    vertices: np.ndarray
-    sketch_vertices: np.ndarray
-    contact_vertex: int
-    contact: Tuple[float, float]
-    radius: float
-    already_flush: bool
-    flush_vertices: Tuple[int, ...] = ()
-
-    def canonical(self, mirrored: bool):
-        """Canonical clockwise-frame quantities: ``(vertices, contact, fence_angle_fn)``."""
-        v = self.sketch_vertices.copy()
-        if mirrored:
-            v[:, 1] = -v[:, 1]
-        return v
-
-    def rotation_geometry(self, edge_angle: float, mirrored: bool):
-        """β_initial, β_final and the flush vertex pair for the clockwise problem.
-
-        Returns ``(beta_initial, beta_final, (i, j))`` where ``(i, j)`` are the
-        vertex indices of the hull edge that ends flush (``i`` the contact).
-        """
-        v = self.canonical(mirrored)
-        alpha = math.pi - edge_angle if mirrored else edge_angle
-        i = self.contact_vertex
-        c = v[i]
-        beta = math.atan2(c[1], -c[0])
-        hull = _hull_indices(v)
-        if i not in hull:  # numerically on a hull edge: use it anyway
-            hull = sorted(set(hull) | {i}, key=lambda k: math.atan2(v[k, 1], v[k, 0]))
-        # candidate flush partners: every other vertex (the hull neighbour wins)
-        best, best_j = math.inf, -1
-        for j in range(len(v)):
-            if j == i:
-                continue
-            e = v[j] - c
-            if math.hypot(*e) <= 1e-15:
-                continue
-            psi = math.atan2(e[1], e[0])
-            d = (psi - (alpha - math.pi)) % _TWO_PI
-            if d > math.pi + 1e-12:  # would have to turn the wrong way
-                continue
-            # among equal angles (collinear hull vertices) take the farthest
-            key = (round(d, 12), -math.hypot(*e))
-            if best_j < 0 or key < best:
-                best, best_j = key, j
-        dtheta = best[0] if best_j >= 0 else 0.0
-        return beta, beta + dtheta, (i, best_j)
-
-
-def _hull_indices(v: np.ndarray):
-    hull = shapely.MultiPoint([tuple(p) for p in v]).convex_hull
-    coords = np.asarray(hull.exterior.coords)[:-1] if hull.geom_type == "Polygon" else np.zeros((0, 2))
-    idx = []
-    for p in coords:
-        k = int(np.argmin(np.hypot(v[:, 0] - p[0], v[:, 1] - p[1])))
-        idx.append(k)
-    return idx
-
-
-def fence_contact(part, orientation: float, edge_angle: float, cm=None) -> FenceContact:
-    """Validate the part and find the vertex that first meets the advancing fence.
-
-    The fence line (direction α̂) advances along +x; the part lies on the side
-    of its normal ``n = (sin α, −cos α)``. The first vertex met minimises
-    ``n·v``. Ties within ``1e-12`` of the part size mean an edge is already
-    flush.
-
-    Raises
-    ------
-    InputError
-        ``part`` not a simple polygon with positive area; ``cm`` not finite or
-        outside the part; ``orientation`` not finite; ``fence_angle`` outside (0, π).
-    """
-    poly = as_polygon(part, "part")
-    verts = np.asarray(poly.exterior.coords, dtype=float)[:-1]
-    theta = check_finite(orientation, "orientation")
-    alpha = _check_alpha(edge_angle)
-    if cm is None:
-        cmv = np.array(poly.centroid.coords[0])
-    else:
-        cmv = check_point(cm, "cm")
-        if not poly.covers(shapely.Point(*cmv)):
-            raise InputError("cm", f"the centre of mass {cmv.tolist()} lies outside the part")
-    ct, st = math.cos(theta), math.sin(theta)
-    rot = np.array([[ct, -st], [st, ct]])
-    sv = (verts - cmv) @ rot.T
-    n = np.array([math.sin(alpha), -math.cos(alpha)])
-    h = sv @ n
-    scale = float(np.max(np.hypot(sv[:, 0], sv[:, 1])))
-    hmin = float(h.min())
-    ties = tuple(int(k) for k in np.flatnonzero(h <= hmin + 1e-12 * scale))
-    i = int(np.argmin(h))
-    return FenceContact(vertices=verts, sketch_vertices=sv, contact_vertex=i, contact=(float(sv[i, 0]), float(sv[i, 1])),
-                        radius=scale, already_flush=len(ties) > 1, flush_vertices=ties)
-
-
 def _check_alpha(edge_angle) -> float:
     alpha = check_finite(edge_angle, "fence_angle")
     if not (0.0 < alpha < math.pi):
@@ -631,58 +512,6 @@ class _Quad:
     n_eval: int
     converged: bool
     samples: Tuple[Tuple[float, Tuple[float, ...]], ...]   # (β, f(β)) at every node (for plots/tests)
-
-
-def _gk_adaptive(f: Callable[[float], Tuple[float, ...]], breaks, rtol: float, atol: float,
-                 max_eval: int, ncomp: int, ncheck: Optional[int] = None) -> _Quad:
-    """Adaptive G7-K15 quadrature of a vector integrand (one call per node), with forced break points.
-
-    The piece with the largest error estimate is bisected until every
-    component satisfies ``err ≤ max(rtol·|value|, atol)`` or ``max_eval`` is
-    reached. ``err`` is the sum of |K15 − G7| over the pieces, which for a
-    piecewise-smooth integrand over-estimates the error of K15 (the returned
-    value); bounds are padded by it. Only the first ``ncheck`` components
-    drive the refinement (the others, e.g. pointwise error estimates, are
-    just integrated along).
-    """
-    ncheck = ncomp if ncheck is None else ncheck
-    samples = []
-
-    def piece(a, b):
-        xs = 0.5 * (a + b) + 0.5 * (b - a) * _X15
-        fx = np.array([f(float(x)) for x in xs], dtype=float).reshape(15, ncomp)
-        for x, row in zip(xs, fx):
-            samples.append((float(x), tuple(float(v) for v in row)))
-        h = 0.5 * (b - a)
-        k = h * (_W15 @ fx)
-        g = h * (_W7 @ fx[_G7_IDX])
-        with np.errstate(invalid="ignore"):
-            e = np.abs(k - g)
-        if not np.all(np.isfinite(fx)):
-            k = np.where(np.isfinite(k), k, np.inf)
-            e = np.full(ncomp, np.inf)
-        return [a, b, k, e]
-
-    pieces = [piece(a, b) for a, b in zip(breaks[:-1], breaks[1:]) if b > a]
-    n = 15 * len(pieces)
-    while True:
-        tot = np.sum([p[2] for p in pieces], axis=0) if pieces else np.zeros(ncomp)
-        err = np.sum([p[3] for p in pieces], axis=0) if pieces else np.zeros(ncomp)
-        if not np.all(np.isfinite(tot)):
-            return _Quad(tuple(tot), tuple(err), n, False, tuple(samples))
-        tol = np.maximum(rtol * np.abs(tot), atol)[:ncheck]
-        if np.all(err[:ncheck] <= tol):
-            return _Quad(tuple(tot), tuple(err), n, True, tuple(samples))
-        if n + 30 > max_eval:
-            return _Quad(tuple(tot), tuple(err), n, False, tuple(samples))
-        # bisect the piece with the largest error relative to its component's tolerance
-        j = int(np.argmax([np.max(p[3][:ncheck] / tol) for p in pieces]))
-        a, b = pieces[j][0], pieces[j][1]
-        m = 0.5 * (a + b)
-        if not (a < m < b):
-            return _Quad(tuple(tot), tuple(err), n, False, tuple(samples))
-        pieces[j:j + 1] = [piece(a, m), piece(m, b)]
-        n += 30
 
 
 # --------------------------------------------------------------------------- the sketch-based integrands
