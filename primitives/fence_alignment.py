@@ -1096,6 +1096,7 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         exact_max = q.values[0] + err_max
     err_min = q.errors[1] + _pad(q.values[3], q.errors[3]) + 4 * np.finfo(float).eps * abs(q.values[1])
     exact_min = max(0.0, q.values[1] - err_min) if math.isfinite(q.values[1]) else 0.0
+    exact_max, exact_min, err_max, err_min = float(exact_max), float(exact_min), float(err_max), float(err_min)
     guaranteed = math.isfinite(exact_max)
 
     # (4) footprint
@@ -1148,6 +1149,7 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     pa_lo, _ = paper_distance(b0, b1, alpha_c, nu[0], cnorm, a, corrected=False)
     trans_b = tuple(sorted(t for v in (nu[1],) for phi in (alpha_c + v, alpha_c - v)
                            for t in transition_betas(phi, cnorm, a) if b0 < t < b1))
+    pa, pb, pa_lo, fp_max, fp_min = float(pa), float(pb), float(pa_lo), float(fp_max), float(fp_min)
     e_pa, e_pb = _rel(pa, exact_max), _rel(pb, exact_max)
 
     regimes = ", ".join(f"{math.degrees(x0):.2f}-{math.degrees(x1):.2f} deg {r}" for x0, x1, r in pieces)
@@ -1174,7 +1176,8 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     bounds["max_push_distance"] = bounds["footprint_max" if support == "footprint" else "exact_max"]
     bounds["min_push_distance"] = bounds["footprint_min" if support == "footprint" else "exact_min"]
     msg = "; ".join(notes) if notes else "ok"
-    return AlignmentBound(exact_max, exact_min, fp_max, fp_min, pa, pb, e_pa, e_pb, b0, b1, trans_b,
+    return AlignmentBound(exact_max, exact_min, fp_max, fp_min, pa, pb, float(e_pa), float(e_pb), float(b0), float(b1),
+                          trans_b,
                           aligned_edge=edge, candidate_edges=(edge,), rotation_sense=sense, mirrored=mirrored,
                           guaranteed=guaranteed, bounds=bounds, message=msg, n_sketches=n_sk, **common)
 
