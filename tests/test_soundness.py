@@ -104,7 +104,7 @@ def test_adversarial_worlds_reach_the_sticking_ends(sketch_attacks, record_prope
             if abs(m.cor[0, 0] - c[0]) <= 1e-6:
                 gap_cert = abs(m.cor[0, 1] - low) / abs(low)
         best = min(gap, gap_cert)
-        record_property(f"stick_low_gap_{checked}", best)
+        record_property(f"stick_low_gap_{checked}", float(best))
         print(f"sticking lower end {low:.6g}: sampled worlds reach {rep.observed['stick_y_min']:.6g} "
               f"(gap {100 * gap:.3f}%), certificate world gap {100 * gap_cert:.3f}%")
         assert best <= 0.02, (c, al, mu, rep.observed, rep.bounds)
@@ -132,8 +132,8 @@ def test_fence_alignment_distances_within_bounds(name, part, theta, alpha, mu, r
     assert rep.observed["unaligned"] == 0
     # every simulated part turned by exactly the rotation the bound integrates over
     assert rep.observed["rotation_abs_max"] == pytest.approx(rep.bounds["rotation"], abs=1e-7)
-    record_property("tightness_max", rep.tightness["max"])
-    record_property("tightness_min", rep.tightness["min"])
+    record_property("tightness_max", float(rep.tightness["max"]))
+    record_property("tightness_min", float(rep.tightness["min"]))
     print(f"fence {name}: worst distance {rep.observed['distance_max']:.6g} / exact_max {rep.bounds['max']:.6g} "
           f"= {rep.tightness['max']:.4f}; fastest {rep.observed['distance_min']:.6g} vs exact_min "
           f"{rep.bounds['min']:.6g} (ratio {rep.tightness['min']:.4f})")
@@ -151,7 +151,7 @@ def test_push_aside_encounters_within_bounds(beta, mu, record_property):
     assert rep.success, rep.violations[:2]
     assert rep.detail["unfinished"] == 0
     for k, v in rep.tightness.items():
-        record_property(k, v)
+        record_property(k, float(v))
     print(f"push-aside beta={beta} mu={mu}: observed {rep.observed}, bounds {rep.bounds}, tightness "
           f"{ {k: round(v, 4) for k, v in rep.tightness.items()} }")
 
@@ -164,7 +164,7 @@ def test_spiral_herding_never_loses_the_disk(record_property):
     assert rep.success, rep.violations[:2]
     assert rep.observed["encounters_max"] >= 2
     assert rep.observed["final_dist_max"] <= rep.bounds["final"] * (1 + SIM_RTOL)
-    record_property("tightness_final", rep.tightness["final"])
+    record_property("tightness_final", float(rep.tightness["final"]))
     print(f"spiral herding: final distance <= {rep.observed['final_dist_max']:.6g} (bound {rep.bounds['final']:.6g}), "
           f"encounters up to {rep.observed['encounters_max']}")
 
