@@ -30,10 +30,8 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from pathlib import Path
-from typing import Any, Optional
+from typing import Optional
 
 import shapely
 from shapely.geometry import Polygon
@@ -51,32 +49,7 @@ VERSION = 1
 
 
 # --------------------------------------------------------------------------- atoms
-def atomic_write(path, data) -> None:
-    """Write ``data`` (str or bytes) to ``path`` atomically.
-
-    The data go to a temporary file in the same directory, flushed and
-    fsynced, then replace ``path`` with :func:`os.replace`: readers see the
-    old file or the new one, never half of one, and an error leaves the old
-    file untouched.
-    """
-    p = Path(path)
-    d = p.parent if str(p.parent) else Path(".")
-    if not d.is_dir():
-        raise InputError("output", f"directory {str(d)!r} does not exist", str(path))
-    mode = "wb" if isinstance(data, (bytes, bytearray)) else "w"
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=str(d))
-    try:
-        with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8"})) as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, p)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+from planner.io import atomic_write  # noqa: E402,F401  (re-exported)
 
 
 def _num(x: float):

@@ -82,8 +82,16 @@ def test_failed_output_does_not_clobber_existing_file(tmp_path, capsys):
     bad = write(tmp_path, ORIENT12.replace("mu_c = 0.0", "mu_c = nan"))
     assert main(["plan", str(bad), "--out", str(o)]) == 2
     assert o.read_text() == "precious"
-    assert main(["plan", str(write(tmp_path, ORIENT12)), "--out", str(tmp_path / "nodir" / "p.json")]) == 2
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.json", "s.toml"]
+    (tmp_path / "adir").mkdir()
+    assert main(["plan", str(write(tmp_path, ORIENT12)), "--out", str(tmp_path / "adir")]) == 2  # a directory
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["adir", "plan.json", "s.toml"]
+    assert list((tmp_path / "adir").iterdir()) == []  # no temporary file left behind
+
+
+def test_output_directories_are_created(tmp_path):
+    out = tmp_path / "new" / "deeper" / "p.json"
+    assert main(["plan", str(write(tmp_path, ORIENT12)), "--out", str(out)]) == 0
+    assert json.loads(out.read_text())["steps"]
 
 
 def test_validate_and_schema(tmp_path, capsys):

@@ -107,9 +107,6 @@ def _check_plot(plot: Optional[Path]):
         return
     if plot.suffix.lower() not in (".png", ".svg"):
         raise InputError("--plot", f"must end in .png or .svg, got {plot.name!r}")
-    d = plot.parent if str(plot.parent) else Path(".")
-    if not d.is_dir():
-        raise InputError("--plot", f"directory {str(d)!r} does not exist")
 
 
 def _contact(contact) -> Tuple[float, float]:

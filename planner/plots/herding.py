@@ -6,10 +6,7 @@ PNG or SVG (from the file suffix) atomically and returns the path.
 """
 from __future__ import annotations
 
-import io
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -37,27 +34,12 @@ def _check_path(path) -> Path:
 
 
 def _save(fig, path) -> Path:
-    plt = _plt()
-    path = _check_path(path)
-    fmt = path.suffix.lower().lstrip(".") or "png"
-    buf = io.BytesIO()
-    fig.savefig(buf, format=fmt, dpi=120)
-    plt.close(fig)
-    try:
-        from planner.serialize import atomic_write
-    except ImportError:  # pragma: no cover - fallback
-        d = path.parent if str(path.parent) else Path(".")
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(d))
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(buf.getvalue())
-        os.replace(tmp, path)
-    else:
-        atomic_write(path, buf.getvalue())
-    return path
+    from planner.io import save_figure
+
+    return save_figure(fig, _check_path(path), dpi=120)
 
 
 def _draw_geom(ax, g, **kw):
-    import shapely
 
     if g is None or g.is_empty:
         return
@@ -136,7 +118,6 @@ def plot_spiral_path(herd, belief, path, max_points: int = 20000):
     """Draw a :class:`primitives.herding.SpiralHerd`'s pusher path, the initial belief and the
     guaranteed final region."""
     _check_path(path)
-    import shapely
 
     plt = _plt()
     out = herd.apply(belief)

@@ -17,8 +17,6 @@ written atomically (temporary file in the same directory, then ``os.replace``).
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 
 import numpy as np
 
@@ -31,18 +29,9 @@ _SUPPORT = "#9e9e9e"
 
 
 def _atomic_save(fig, path):
-    path = os.fspath(path)
-    d = os.path.dirname(os.path.abspath(path))
-    ext = os.path.splitext(path)[1].lower().lstrip(".") or "png"
-    fd, tmp = tempfile.mkstemp(dir=d, suffix="." + ext, prefix=f".{os.path.basename(path)}.")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=140, bbox_inches="tight", format=ext)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    from planner.io import save_figure
+
+    save_figure(fig, path, close=False, dpi=140, bbox_inches="tight")
 
 
 def _support_ring(support):

@@ -1,0 +1,80 @@
+"""Atomic output files.
+
+Every file the project writes (plans, JSON reports, figures) goes through
+:func:`atomic_write`: the bytes go to a temporary file in the destination
+directory, are flushed and fsynced, and then replace the destination with
+:func:`os.replace`. Readers see the old file or the new one, never half of one,
+and an error leaves an existing file untouched.
+"""
+from __future__ import annotations
+
+import io
+import os
+import tempfile
+from pathlib import Path
+
+from primitives.errors import InputError
+
+__all__ = ["atomic_write", "save_figure"]
+
+FIGURE_FORMATS = ("png", "svg")
+
+
+def atomic_write(path, data) -> Path:
+    """Write ``data`` (str or bytes) to ``path`` atomically, creating missing parent directories.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = tempfile.mkdtemp()
+    >>> p = atomic_write(pathlib.Path(d) / "sub" / "x.txt", "hello")
+    >>> p.read_text()
+    'hello'
+    """
+    p = Path(path)
+    d = p.parent if str(p.parent) else Path(".")
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError("output", f"cannot create directory {str(d)!r}: {exc.strerror}", str(path)) from None
+    if p.is_dir():
+        raise InputError("output", "is a directory", str(path))
+    mode = "wb" if isinstance(data, (bytes, bytearray)) else "w"
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=str(d))
+    try:
+        with os.fdopen(fd, mode, **({} if mode == "wb" else {"encoding": "utf-8"})) as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, p)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    return p
+
+
+def figure_format(path, field: str = "--plot") -> str:
+    """The figure format named by ``path``'s suffix (``png`` or ``svg``), or an InputError."""
+    fmt = Path(path).suffix.lower().lstrip(".")
+    if fmt not in FIGURE_FORMATS:
+        raise InputError(field, f"figure format must be .png or .svg, got {Path(path).suffix or 'no suffix'!r}",
+                         str(path))
+    return fmt
+
+
+def save_figure(fig, path, *, close: bool = True, **savefig_kw) -> Path:
+    """Render a matplotlib figure to memory, then write it to ``path`` atomically."""
+    fmt = figure_format(path)
+    buf = io.BytesIO()
+    savefig_kw.setdefault("dpi", 130)
+    try:
+        fig.savefig(buf, format=fmt, **savefig_kw)
+    finally:
+        if close:
+            import matplotlib.pyplot as plt
+
+            plt.close(fig)
+    return atomic_write(path, buf.getvalue())
