@@ -1,0 +1,526 @@
+"""The COR sketch with contact friction for a polygonal support region (section 3).
+
+Same frame and consistency rule as :mod:`primitives.cor_sketch` (read its
+module docstring): the CM is the origin, the pusher moves along +x, the pushed
+edge makes the angle ``alpha`` with +x, ``phi0 = alpha - pi/2`` is the
+frictionless force direction and ``nu = atan(mu)`` (eq. 3). A COR ``r`` is
+possible iff its kinematic sense ``s`` (the sign of ``omega`` fixed by the
+pusher's normal velocity) equals the rotation sense of {COR}_f for some
+admissible force ``f`` at ``c``, where ``f`` ranges over
+
+* the whole cone ``[phi0 - nu_max, phi0 + nu_max]`` when ``r`` is on the
+  sticking line ``x = c_x`` (stick);
+* the cone edge ``phi0 - nu``, ``nu`` in ``[nu_min, nu_max]``, when ``r``
+  slips up, and ``phi0 + nu`` when it slips down.
+
+Here the support distributions live on a polygon ``S`` (the part's
+footprint) instead of a disk. For a fixed ``r`` the set of force directions
+making ``r`` a COR of sense ``s`` is an angular interval, two linear-fractional
+LPs (:func:`primitives.cor_lp.force_interval_lp`); ``r`` is in the sketch iff
+that interval meets the admissible arc of ``r``'s mode. The signed overlap of
+the two intervals (:meth:`PolygonCORSketch.margin`) is the membership test.
+
+Because every distribution on ``S`` is a distribution on the disk of radius
+``a = circumradius(S)`` about the CM, the polygon sketch is contained in the
+disk sketch (:class:`primitives.cor_sketch.CORSketch`, built alongside as
+:attr:`PolygonCORSketch.disk`), which serves both as the search guide and as
+a hard cap: a reported maximum is never above the disk sketch's (padded)
+maximum, and a minimum never below its minimum.
+
+Method and error direction
+--------------------------
+* Sticking endpoints: exact LP membership on the sticking line, scanned from
+  the disk sketch's endpoint inward (``n_stick`` points), the outermost
+  transition bisected to ``tol * a`` and the reported end rounded **outward**
+  to the outside end of the bracket; then pushed outward further while a 4x
+  larger LP column pool still proves membership (the LP errs inward). A
+  component narrower than the scan spacing could be missed.
+* Slipping extremes of ``fn``: the disk sketch's slipping boundary samples are
+  binned by polar angle; the best sample of each of the ``n_rays`` best bins
+  defines a ray from the CM, along which the outermost LP-feasible point of the
+  polygon sketch is found (scan + bisection, outward-rounded as above, plus the
+  4x-pool check). The value is padded **outward** by the bisection bracket and by
+  an angular-sampling estimate (half the largest drop from the best ray to
+  its angular neighbours), then capped by the disk sketch's padded extreme.
+  The sampling of rays is an estimate, not a proof: a narrow part of the
+  polygon sketch between rays could be missed, so ``direction`` is
+  ``UNKNOWN`` like the disk sketch's, with the cap making the result never
+  worse than the disk bound.
+* :attr:`rotation_sense` and :attr:`translation_mode` are the disk sketch's:
+  translation depends only on the force line through the CM (not on the
+  support), and the disk's set of possible senses contains the polygon's
+  (conservative: "either" may be reported where the polygon is "cw").
+
+Cost: each membership test is two LPs (about 3.5 ms); a linear extreme over
+the slipping loci takes some 100 of them.
+
+References
+----------
+M. A. Peshkin and A. C. Sanderson, "The Motion of a Pushed, Sliding Object,
+Part 2: Contact Friction", CMU-RI-TR-86-7, 1986, sections 2-3 (eqs. 1-3),
+figures 3-2 to 3-6.
+"""
+from __future__ import annotations
+
+import math
+from functools import cached_property
+from typing import Callable, Dict, Optional, Tuple
+
+import numpy as np
+
+from .contract import ErrorDirection
+from .cor_lp import DEFAULT_N_POOL, force_interval_lp
+from .cor_sketch import CORSketch, SketchExtreme
+from .errors import InputError
+from .geometry import Disk, as_support, check_finite, check_mu, check_point, circumradius
+
+__all__ = ["PolygonCORSketch"]
+
+_TWO_PI = 2.0 * math.pi
+
+
+def _wrap(x: float) -> float:
+    return (x + math.pi) % _TWO_PI - math.pi
+
+
+class PolygonCORSketch:
+    """The COR sketch of a push with contact friction on a polygonal support (immutable).
+
+    Parameters
+    ----------
+    contact : (2,) array_like
+        Contact point ``c`` relative to the CM (sketch frame, pusher along +x).
+    edge_angle : float
+        ``alpha`` in ``(0, pi)``.
+    mu_c : float or (float, float)
+        Pusher-part friction (``m`` means ``[0, m]``).
+    support : shapely Polygon or (n, 2) array_like
+        The support region, containing the CM (origin).
+    n_rays : int
+        Rays searched per slipping extreme.
+    n_stick : int
+        Scan points per sticking endpoint.
+    tol : float
+        Bisection tolerance relative to the circumradius.
+    n_pool : int
+        LP column pool (:func:`primitives.cor_lp.force_interval_lp`).
+
+    Raises
+    ------
+    InputError
+        Bad contact, edge angle, friction or polygon (``support``: a disk is
+        refused, use :class:`primitives.cor_sketch.CORSketch`).
+
+    Members used by the fence bound: :attr:`rotation_sense`,
+    :attr:`translation_possible`, :attr:`stick`, :meth:`extreme`,
+    :meth:`extreme_linear`; also :meth:`contains`, :meth:`margin`,
+    :attr:`stick_intervals`, :attr:`modes`, :attr:`disk`.
+
+    Example
+    -------
+    >>> import math
+    >>> sk = PolygonCORSketch((-1.0, -0.5), math.pi / 2, 0.2, [(-1, -0.5), (1, -0.5), (1, 0.5), (-1, 0.5)])
+    >>> e = sk.extreme_linear((0.0, 1.0))
+    >>> e.value <= sk.disk.extreme_linear((0.0, 1.0)).bound
+    True
+    """
+
+    def __init__(self, contact, edge_angle, mu_c, support, n_rays: int = 10, n_stick: int = 12,
+                 tol: float = 2e-4, n_pool: int = DEFAULT_N_POOL):
+        c = check_point(contact, "contact")
+        al = check_finite(edge_angle, "edge_angle")
+        if not (0.0 < al < math.pi):
+            raise InputError("edge_angle", f"must lie in (0, pi), got {al}")
+        mu = check_mu(mu_c)
+        if isinstance(support, Disk):
+            raise InputError("support", "PolygonCORSketch needs a polygon; use CORSketch for a disk")
+        poly = as_support(support, "support")
+        a = circumradius(poly)
+        st = object.__setattr__
+        st(self, "disk", CORSketch(c, al, mu, Disk(a)))
+        st(self, "contact", c)
+        st(self, "edge_angle", al)
+        st(self, "mu", mu)
+        st(self, "nu", self.disk.nu)
+        st(self, "support", poly)
+        st(self, "alpha_hat", self.disk.alpha_hat)
+        st(self, "n_hat", self.disk.n_hat)
+        st(self, "phi0", self.disk.phi0)
+        st(self, "n_rays", int(n_rays))
+        st(self, "n_stick", int(n_stick))
+        st(self, "tol", float(tol))
+        st(self, "n_pool", int(n_pool))
+        st(self, "_memo", {})
+        st(self, "_ext_memo", {})
+        st(self, "n_lp", 0)
+
+    def __setattr__(self, name, value):
+        raise AttributeError("PolygonCORSketch is immutable")
+
+    # ------------------------------------------------------------ basics
+    @property
+    def radius(self) -> float:
+        """Circumradius ``a`` of the support about the CM (the disk sketch's radius)."""
+        return self.disk.radius
+
+    @property
+    def scale(self) -> float:
+        return self.disk.scale
+
+    @property
+    def friction_cone(self) -> Tuple[float, float]:
+        return self.disk.friction_cone
+
+    @property
+    def sticking_line_x(self) -> float:
+        return float(self.contact[0])
+
+    def kinematics(self, points):
+        """Kinematic ``(sense, mode)`` of CORs (support-independent; see :meth:`CORSketch.kinematics`)."""
+        return self.disk.kinematics(points)
+
+    # ------------------------------------------------------------ membership
+    def margin(self, r, pool_factor: int = 1, want: Optional[int] = None) -> float:
+        """Signed angular overlap of the LP force interval at ``r`` with the admissible arc of ``r``'s mode.
+
+        ``>= 0``: ``r`` is a proven COR of the sketch (the LP interval is a subset
+        of the true one); negative: not proven (``-pi`` when the kinematic
+        sense is undefined, the LP is infeasible, ``r`` is at the contact, or
+        ``want`` is given and differs from ``r``'s mode: 0 stick, +1 up, -1 down).
+        """
+        r = np.asarray(r, dtype=float).reshape(2)
+        key = (float(r[0]), float(r[1]), int(pool_factor))
+        memo = self._memo
+        if key in memo:
+            return memo[key]
+        s, mode = self.kinematics(r[None, :])
+        s, mode = int(s[0]), int(mode[0])
+        if want is not None and mode != want:
+            return -math.pi
+        if s == 0 or float(np.hypot(*(r - self.contact))) <= 1e-9 * self.scale:
+            memo[key] = -math.pi
+            return -math.pi
+        lo_a, hi_a = self.disk._arcs(np.array([mode]))
+        lo_a, hi_a = float(lo_a[0]), float(hi_a[0])
+        try:
+            fi = force_interval_lp(self.contact, self.support, r, sense=s, n_pool=self.n_pool * int(pool_factor))
+        except InputError:
+            memo[key] = -math.pi
+            return -math.pi
+        object.__setattr__(self, "n_lp", self.n_lp + 2)
+        if not fi.feasible:
+            m = -math.pi
+        else:
+            lo, hi = fi.lo - fi.mid, fi.hi - fi.mid
+            dA = _wrap(lo_a - fi.mid)
+            w = hi_a - lo_a
+            m = max(min(hi, dA + k + w) - max(lo, dA + k) for k in (-_TWO_PI, 0.0, _TWO_PI))
+        if len(memo) > 20000:
+            memo.clear()
+        memo[key] = m
+        return m
+
+    def contains(self, points):
+        """LP membership (a True is a proof up to rounding; errs inward). Vectorised by a loop."""
+        p = np.asarray(points, dtype=float)
+        single = p.ndim == 1
+        res = np.array([self.margin(q) >= 0 for q in p.reshape(-1, 2)], dtype=bool)
+        return bool(res[0]) if single else res
+
+    def _outermost(self, point_at, t_top: float, n_scan: int, want: Optional[int] = None):
+        """Largest ``t`` in ``(0, t_top]`` with ``point_at(t)`` in the sketch (scan from outside, then bisect).
+
+        Returns ``(t_in, t_out)`` with ``t_in`` proven inside and the outward-rounded
+        ``t_out`` (``t_out >= t_in``; ``t_out`` not proven outside by the 4x pool), or None.
+        """
+        ts = t_top * np.linspace(1.0, 1.0 / n_scan, n_scan)
+        t_in = None
+        t_prev = None
+        m_in = m_prev = -math.pi
+        for t in ts:
+            m = self.margin(point_at(t), want=want)
+            if m >= 0:
+                t_in, m_in = float(t), m
+                break
+            t_prev, m_prev = float(t), m
+        if t_in is None:
+            return None
+        if t_prev is None:
+            return t_in, t_in
+        t_out, m_out = t_prev, m_prev
+        tol = self.tol * self.radius / max(self._speed(point_at), 1e-300)
+        # Illinois (regula falsi) on the continuous margin; bisection where it is -pi (mode change, LP infeasible)
+        last = 0
+        for _ in range(60):
+            if abs(t_out - t_in) <= tol:
+                break
+            if m_out > -math.pi and m_in - m_out > 0:
+                tm = t_in + (t_out - t_in) * m_in / (m_in - m_out)
+                g = min(0.45 * tol, 0.5 * abs(t_out - t_in))
+                lo_t, hi_t = sorted((t_in + math.copysign(g, t_out - t_in), t_out - math.copysign(g, t_out - t_in)))
+                tm = min(max(tm, lo_t), hi_t)
+            else:
+                tm = 0.5 * (t_in + t_out)
+            m = self.margin(point_at(tm), want=want)
+            if m >= 0:
+                t_in, m_in = tm, m
+                if last == 1:
+                    m_out *= 0.5
+                last = 1
+            else:
+                t_out = tm
+                m_out = m
+                if last == -1 and m > -math.pi:
+                    m_in *= 0.5
+                last = -1
+        # the LP errs inward: step outward while a 4x column pool still proves membership
+        step = max(t_out - t_in, 1e-6 * t_top)
+        t = t_out
+        for _ in range(4):
+            if t > t_top or self.margin(point_at(t), pool_factor=4, want=want) < 0:
+                break
+            t_in, t = t, t + step
+            step *= 2
+        return t_in, max(min(t, t_top), t_in)
+
+    @staticmethod
+    def _speed(point_at) -> float:
+        return float(np.hypot(*(point_at(1.0) - point_at(0.0))))
+
+    # ------------------------------------------------------------ sticking locus
+    @cached_property
+    def _stick_ends(self):
+        """((y_low_in, y_low_out), (y_high_in, y_high_out)) or None; ``_out`` are outward-rounded."""
+        div = self.disk.stick_intervals
+        if not div:
+            return None
+        cx, cy = self.sticking_line_x, float(self.contact[1])
+        big = 1e3 * self.scale
+        lo_d, hi_d = max(div[0][0], cy - big), min(div[-1][1], cy + big)
+
+        def end(y_from, y_to):
+            # scan from the disk's end y_to towards its other end y_from (t = 0, excluded)
+            span = y_to - y_from
+            res = self._outermost(lambda t: np.array([cx, y_from + t * span]), 1.0, self.n_stick, want=0)
+            if res is None:
+                return None
+            return (y_from + res[0] * span, y_from + res[1] * span)
+
+        low = end(hi_d, lo_d)
+        if low is None:
+            return None
+        high = end(lo_d, hi_d)
+        if high is None:  # pragma: no cover - the scan from the other end found a proven COR
+            high = (low[0], low[0])
+        # infinite disk ends stay infinite (nothing proven beyond the search range)
+        if not math.isfinite(div[0][0]) and low[0] <= cy - 0.999 * big:
+            low = (low[0], -math.inf)
+        if not math.isfinite(div[-1][1]) and high[0] >= cy + 0.999 * big:
+            high = (high[0], math.inf)
+        return low, high
+
+    @property
+    def stick(self) -> Optional[Tuple[float, float]]:
+        """Sticking-locus endpoints ``(y_low, y_high)`` rounded outward (within the disk's), or None."""
+        e = self._stick_ends
+        if e is None:
+            return None
+        d = self.disk.stick
+        return (max(e[0][1], d[0]), min(e[1][1], d[1]))
+
+    @property
+    def stick_intervals(self) -> Tuple[Tuple[float, float], ...]:
+        """The hull of the sticking locus as one interval (a superset: gaps are not resolved)."""
+        s = self.stick
+        return () if s is None else (s,)
+
+    # ------------------------------------------------------------ translation and sense
+    @property
+    def translation_mode(self):
+        return self.disk.translation_mode
+
+    @property
+    def translation_possible(self) -> bool:
+        return self.disk.translation_possible
+
+    @property
+    def translation_direction(self):
+        return self.disk.translation_direction
+
+    @property
+    def rotation_sense(self) -> str:
+        """The disk sketch's rotation sense (its possible senses contain the polygon's)."""
+        return self.disk.rotation_sense
+
+    @cached_property
+    def modes(self) -> Dict[str, str]:
+        """Modes found possible (a slipping mode counts when its ray search finds a proven COR)."""
+        have = {"stick": self.stick is not None or self.translation_mode == "stick"}
+        for up, name in ((True, "slip_up"), (False, "slip_down")):
+            found = self._slip_extreme(lambda P: -np.hypot(P[:, 0], P[:, 1]), up) is not None
+            have[name] = found or self.translation_mode == name
+        n = sum(have.values())
+        return {k: ("impossible" if not v else ("certain" if n == 1 else "possible")) for k, v in have.items()}
+
+    # ------------------------------------------------------------ extremes
+    def _slip_extreme(self, g: Callable, up: bool, linear: bool = False):
+        """(value, point, pad) of the max of ``g`` over the polygon's slipping locus, or None."""
+        pts, _, _, _, _ = self.disk._slip_samples(up)
+        if len(pts) == 0:
+            return None
+        v = np.asarray(g(pts), dtype=float)
+        v = np.where(np.isfinite(v), v, -np.inf)
+        if not np.any(np.isfinite(v)):
+            return None
+        ang = np.arctan2(pts[:, 1], pts[:, 0])
+        nb = 48
+        b = np.floor((ang + math.pi) / _TWO_PI * nb).astype(int) % nb
+        best = {}
+        for i in np.nonzero(np.isfinite(v))[0]:
+            k = int(b[i])
+            if k not in best or v[i] > v[best[k]]:
+                best[k] = i
+        order = sorted(best.values(), key=lambda i: -v[i])[: self.n_rays]
+        found = []
+        for i in order:
+            p = pts[i]
+            # for g linear along the ray (g(t p) = t g(p)) the ray cannot beat the incumbent: skip it
+            if linear and found and max(v[i], 0.0) <= max(t[0] for t in found):
+                continue
+            res = self._outermost(lambda t, p=p: t * p, 1.0, 8, want=1 if up else -1)
+            if res is None:
+                continue
+            q_in, q_out = res[0] * p, res[1] * p
+            gi = float(g(q_in[None, :])[0])
+            go = float(g(q_out[None, :])[0])
+            if not math.isfinite(gi):
+                continue
+            found.append((gi, q_in, abs(go - gi) if math.isfinite(go) else 0.0, float(ang[i])))
+        if not found:
+            return None
+        found.sort(key=lambda t: -t[0])
+        # one refinement round: rays half-way between the best ray and its nearest evaluated neighbours
+        th = found[0][3]
+        h = min([abs(_wrap(t[3] - th)) for t in found[1:]] + [_TWO_PI / nb])
+        rmax = 1.05 * float(np.max(np.hypot(pts[:, 0], pts[:, 1])))
+        for dth in (-0.5 * h, 0.5 * h):
+            r = self._ray(th + dth, up, rmax, g)
+            if r is not None:
+                found.append(r)
+        found.sort(key=lambda t: -t[0])
+        val, q, pad_b, th = found[0]
+        # angular sampling: half the largest drop to the nearest evaluated ray on either side
+        # (never beyond the disk sketch's best boundary sample in that angular window)
+        drop = 0.0
+        win = _TWO_PI / nb
+        for side in (-1.0, 1.0):
+            nbr = [(abs(_wrap(t[3] - th)), t[0]) for t in found[1:] if side * _wrap(t[3] - th) > 0]
+            if nbr:
+                dth, gv = min(nbr)
+                if dth <= 3 * _TWO_PI / nb:
+                    drop = max(drop, 0.5 * (val - gv))
+                    win = max(win, dth)
+        near = np.abs(np.vectorize(_wrap)(ang - th)) <= win
+        vwin = float(np.max(v[near])) if np.any(near) else math.inf
+        drop = min(drop, max(vwin - val, 0.0))
+        return val, q, pad_b + drop
+
+    def _ray(self, theta: float, up: bool, rmax: float, g: Callable):
+        """Outermost polygon-sketch COR of the wanted slip mode on the ray at ``theta`` from the CM:
+        ``(g value, point, bracket pad, theta)`` or None. The scan starts just beyond the disk
+        sketch's outermost point on the ray (the polygon's sketch is inside the disk's)."""
+        u = np.array([math.cos(theta), math.sin(theta)])
+        want = 1 if up else -1
+        ts = np.linspace(rmax / 400, rmax, 400)
+        P = ts[:, None] * u[None, :]
+        _, km = self.kinematics(P)
+        ind = np.nonzero(self.disk.contains(P) & (km == want))[0]
+        if len(ind) == 0:
+            return None
+        t_top = float(ts[min(ind[-1] + 1, len(ts) - 1)])
+        res = self._outermost(lambda t: t * u, t_top, 8, want=want)
+        if res is None:
+            return None
+        gi = float(g((res[0] * u)[None, :])[0])
+        go = float(g((res[1] * u)[None, :])[0])
+        if not math.isfinite(gi):
+            return None
+        return gi, res[0] * u, abs(go - gi) if math.isfinite(go) else 0.0, float(theta)
+
+    def extreme(self, fn: Callable, maximize: bool = True, linear: bool = False) -> SketchExtreme:
+        """The possible COR maximising (or minimising) a vectorised ``fn((n,2)) -> (n,)``.
+
+        Sticking part: the hull of the sticking endpoints (a superset, sampled
+        at 33 points including the outward-rounded ends); slipping parts: the
+        ray search of the module docstring. ``linear=True`` declares ``fn``
+        homogeneous-linear along rays from the CM (``fn(t r) = t fn(r)``, as
+        for ``w . r``) so that rays which cannot beat the incumbent are
+        skipped. ``error`` pads the value outward (bisection bracket, angular
+        sampling); the result is capped by the disk
+        sketch's padded extreme (the polygon's sketch is inside the disk's).
+        """
+        sgn = 1.0 if maximize else -1.0
+
+        def g(P):
+            return sgn * np.asarray(fn(np.asarray(P, dtype=float).reshape(-1, 2)), dtype=float)
+
+        cands = []
+        st = self.stick
+        if st is not None:
+            lo, hi = st
+            big = 1e12 * self.scale
+            ys = np.linspace(lo if math.isfinite(lo) else -big, hi if math.isfinite(hi) else big, 33)
+            P = np.stack([np.full_like(ys, self.sticking_line_x), ys], 1)
+            v = g(P)
+            v = np.where(np.isfinite(v), v, -np.inf)
+            i = int(np.argmax(v))
+            if np.isfinite(v[i]):
+                cands.append((float(v[i]), P[i], "stick", 1e-12 * max(1.0, abs(float(v[i])))))
+        for up in (True, False):
+            r = self._slip_extreme(g, up, linear)
+            if r is not None:
+                cands.append((r[0], r[1], "slip_up" if up else "slip_down", r[2]))
+        if self.translation_possible:
+            V = self.translation_direction
+            perp = np.array([-V[1], V[0]])
+            big = 1e12 * self.scale
+            for side in (1.0, -1.0):
+                vv = float(g((side * big * perp)[None, :])[0])
+                if np.isfinite(vv):
+                    cands.append((vv, np.array([math.inf, math.inf]) * side * perp, "translation", 0.0))
+        if not cands:
+            return SketchExtreme(math.nan, np.array([math.nan, math.nan]), "none", 0.0, ErrorDirection.EXACT)
+        best = max(cands, key=lambda t: t[0])
+        val, pt, mode, _ = best
+        err = max(t[0] + t[3] for t in cands) - val
+        # cap by the disk sketch (a superset): its padded extreme bounds ours
+        de = self.disk.extreme(fn, maximize=maximize)
+        if math.isfinite(de.value):
+            cap = sgn * de.value + de.error
+            if val + err > cap:
+                err = max(cap - val, 0.0)
+                val = min(val, cap)
+        return SketchExtreme(sgn * val, np.asarray(pt, dtype=float), mode, err, ErrorDirection.UNKNOWN)
+
+    def extreme_linear(self, w, maximize: bool = True) -> SketchExtreme:
+        """Extreme of ``w . r`` over the sketch (``+-inf`` when unbounded in that direction; cached)."""
+        w = check_point(w, "w")
+        key = (float(w[0]), float(w[1]), bool(maximize))
+        if key in self._ext_memo:
+            return self._ext_memo[key]
+        sgn = 1.0 if maximize else -1.0
+        ws = sgn * w
+        st = self.stick
+        out = None
+        if st is not None and ((not math.isfinite(st[1]) and ws[1] > 0) or (not math.isfinite(st[0]) and ws[1] < 0)):
+            out = SketchExtreme(sgn * math.inf, np.array([self.sticking_line_x, math.copysign(math.inf, ws[1])]),
+                                "stick", 0.0, ErrorDirection.EXACT)
+        elif self.translation_possible:
+            V = self.translation_direction
+            if abs(float(ws @ np.array([-V[1], V[0]]))) > 0:
+                out = SketchExtreme(sgn * math.inf, np.array([math.inf, math.inf]), "translation", 0.0,
+                                    ErrorDirection.EXACT)
+        if out is None:
+            out = self.extreme(lambda P: P @ w, maximize=maximize, linear=True)
+        self._ext_memo[key] = out
+        return out
