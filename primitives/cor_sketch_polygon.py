@@ -104,6 +104,8 @@ class PolygonCORSketch:
         Bisection tolerance relative to the circumradius.
     n_pool : int
         LP column pool (:func:`primitives.cor_lp.force_interval_lp`).
+    n_refine : int
+        Rounds of angular refinement around the best ray (two rays each, the step halved).
 
     Raises
     ------
@@ -126,7 +128,7 @@ class PolygonCORSketch:
     """
 
     def __init__(self, contact, edge_angle, mu_c, support, n_rays: int = 10, n_stick: int = 12,
-                 tol: float = 2e-4, n_pool: int = DEFAULT_N_POOL):
+                 tol: float = 1e-6, n_pool: int = DEFAULT_N_POOL, n_refine: int = 6):
         c = check_point(contact, "contact")
         al = check_finite(edge_angle, "edge_angle")
         if not (0.0 < al < math.pi):
@@ -150,6 +152,7 @@ class PolygonCORSketch:
         st(self, "n_stick", int(n_stick))
         st(self, "tol", float(tol))
         st(self, "n_pool", int(n_pool))
+        st(self, "n_refine", int(n_refine))
         st(self, "_memo", {})
         st(self, "_ext_memo", {})
         st(self, "n_lp", 0)
@@ -399,15 +402,18 @@ class PolygonCORSketch:
         if not found:
             return None
         found.sort(key=lambda t: -t[0])
-        # one refinement round: rays half-way between the best ray and its nearest evaluated neighbours
+        # refinement rounds: rays half-way between the best ray and its nearest evaluated neighbours
         th = found[0][3]
         h = min([abs(_wrap(t[3] - th)) for t in found[1:]] + [_TWO_PI / nb])
         rmax = 1.05 * float(np.max(np.hypot(pts[:, 0], pts[:, 1])))
-        for dth in (-0.5 * h, 0.5 * h):
-            r = self._ray(th + dth, up, rmax, g)
-            if r is not None:
-                found.append(r)
-        found.sort(key=lambda t: -t[0])
+        for _ in range(self.n_refine):
+            h *= 0.5
+            for dth in (-h, h):
+                r = self._ray(th + dth, up, rmax, g)
+                if r is not None:
+                    found.append(r)
+            found.sort(key=lambda t: -t[0])
+            th = found[0][3]
         val, q, pad_b, th = found[0]
         # angular sampling: half the largest drop to the nearest evaluated ray on either side
         # (never beyond the disk sketch's best boundary sample in that angular window)

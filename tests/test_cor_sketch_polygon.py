@@ -1,0 +1,225 @@
+"""Tests of the COR sketch for polygon support regions (primitives.cor_sketch_polygon)."""
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import fsolve, nnls
+from shapely.geometry import Point, Polygon
+
+from primitives.cor_sketch import CORSketch, cor_sketch
+from primitives.cor_sketch_polygon import PolygonCORSketch
+from primitives.errors import InputError
+from primitives.geometry import Disk
+
+RECT = [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)]
+DIRS = [(math.cos(t), math.sin(t)) for t in np.linspace(0, 2 * math.pi, 6, endpoint=False)]
+
+
+def _ngon(n):
+    t = np.linspace(0, 2 * math.pi, n, endpoint=False)
+    return np.c_[np.cos(t), np.sin(t)]
+
+
+def _rect_case():
+    # a corner of the 2x1 rectangle (rotated by 0.3) pushed by a fence at alpha = pi/2, as in fence_alignment
+    th = 0.3
+    R = np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]])
+    pv = np.array(RECT) @ R.T
+    c = pv[np.argmin(pv[:, 0])]
+    return c, math.pi / 2, (0.0, 0.2), Polygon(pv)
+
+
+@pytest.fixture(scope="module")
+def rect_sketch():
+    c, al, mu, P = _rect_case()
+    return PolygonCORSketch(c, al, mu, P)
+
+
+@pytest.fixture(scope="module")
+def ngon_sketch():
+    b = 0.7
+    return PolygonCORSketch((-math.cos(b), math.sin(b)), math.pi / 2 - b, (0.1, 0.4), _ngon(64))
+
+
+def test_inputs():
+    with pytest.raises(InputError) as e:
+        PolygonCORSketch((-1.0, 0.0), 1.0, 0.2, Disk(1.0))
+    assert e.value.field == "support"
+    with pytest.raises(InputError) as e:
+        PolygonCORSketch((-1.0, 0.0), 4.0, 0.2, RECT)
+    assert e.value.field == "edge_angle"
+    with pytest.raises(InputError) as e:
+        PolygonCORSketch((-1.0, 0.0), 1.0, 0.2, [(1, 1), (2, 1), (2, 2)])   # CM outside
+    assert e.value.field == "support"
+
+
+def test_membership_inside_disk_sketch(rect_sketch):
+    """Every proven COR of the polygon sketch is in the circumscribed-disk sketch (exact closed form)."""
+    rng = np.random.default_rng(1)
+    sk = rect_sketch
+    P = np.vstack([rng.uniform(-3, 3, (30, 2)),
+                   np.c_[np.full(10, sk.contact[0]), rng.uniform(-15, 2, 10)]])   # the sticking line too
+    inside = sk.contains(P)
+    assert np.any(inside)
+    assert np.all(sk.disk.contains(P[inside]))
+
+
+def _check_bounded(sk):
+    for w in DIRS:
+        for mx in (True, False):
+            e = sk.extreme_linear(w, maximize=mx)
+            d = sk.disk.extreme_linear(w, maximize=mx)
+            if mx:
+                assert e.value + e.error <= d.value + d.error + 1e-12
+            else:
+                assert e.value - e.error >= d.value - d.error - 1e-12
+            # the reported point is a proven COR (by the base or the 4x column pool)
+            if np.all(np.isfinite(e.point)) and e.mode.startswith("slip"):
+                assert max(sk.margin(e.point), sk.margin(e.point, pool_factor=4)) >= 0
+
+
+def test_extremes_bounded_by_disk(rect_sketch):
+    _check_bounded(rect_sketch)
+    st, dst = rect_sketch.stick, rect_sketch.disk.stick
+    assert dst[0] <= st[0] <= st[1] <= dst[1]
+
+
+def test_fine_polygon_approaches_disk(ngon_sketch):
+    """A 64-gon with circumradius 1 contains the disk of radius cos(pi/64), so its true sketch lies between
+    the two disks' sketches: the padded extremes must reach the inner disk's and stay below the outer's."""
+    sk = ngon_sketch
+    inner = CORSketch(sk.contact, sk.edge_angle, sk.mu, Disk(math.cos(math.pi / 64)))
+    for w in DIRS:
+        e = sk.extreme_linear(w)
+        lo, hi = inner.extreme_linear(w), sk.disk.extreme_linear(w)
+        if not math.isfinite(hi.value):
+            continue
+        assert e.value + e.error <= hi.value + hi.error + 1e-12
+        # the LP and ray sampling err inward; the padding must cover it up to a small slack (1e-3 of the size)
+        assert e.value + e.error >= lo.value - 1e-3 * sk.scale, (w, e, lo.value)
+        assert abs(e.value - hi.value) <= 0.01 * max(1.0, abs(hi.value))
+
+
+# ------------------------------------------------------------------ brute force (independent mechanics)
+def _wrench(xs, ps, r, s):
+    """Friction force and moment about the CM of point loads ``ps`` at ``xs`` rotating about ``r`` with sense ``s``."""
+    d = xs - r
+    n = np.hypot(d[:, 0], d[:, 1])
+    v = s * np.c_[-d[:, 1], d[:, 0]] / n[:, None]          # unit velocity directions
+    F = -(ps[:, None] * v)
+    return F.sum(0), float(np.sum(xs[:, 0] * F[:, 1] - xs[:, 1] * F[:, 0]))
+
+
+def _balance(xs, ps, c, f, r, s):
+    """Residual of the quasi-static balance with the pusher force lambda f at c, lambda = -F . f."""
+    F, tau = _wrench(xs, ps, r, s)
+    cf = c[0] * F[1] - c[1] * F[0]
+    return np.array([F[0] * f[1] - F[1] * f[0], tau - cf]), -float(F @ f)
+
+
+def _brute_cors(sk, poly, rng, n_support=25, n_start=6):
+    """CORs produced by random point-load supports on ``poly`` (centroid at the CM) with forces from the admissible set, kept
+    when the pusher kinematics agree (sense of omega, slip direction): each is a possible COR."""
+    c = sk.contact
+    phi0, (nlo, nhi) = sk.edge_angle - math.pi / 2, sk.nu
+    minx, miny, maxx, maxy = poly.bounds
+    out = []
+    verts = np.asarray(poly.exterior.coords)[:-1]
+    for i_sup in range(n_support):
+        if i_sup % 2 == 0:
+            # interior loads, balanced by one load near the CM (the centroid must be the CM, the origin)
+            k = int(rng.integers(1, 5))
+            xs = []
+            while len(xs) < k:
+                q = rng.uniform((minx, miny), (maxx, maxy))
+                if poly.covers(Point(*q)):
+                    xs.append(q)
+            xs = np.array(xs)
+            ps = rng.uniform(0.05, 1.0, k)
+            m = ps @ xs
+            p_b = max(float(np.hypot(*m)) / 0.3, 1e-3)
+            xb = -m / p_b
+            if not poly.covers(Point(*xb)):
+                continue
+            xs = np.vstack([xs, xb])
+            ps = np.append(ps, p_b)
+        else:
+            # loads on the boundary (vertices and edge points), the extreme distributions: non-negative
+            # weights with centroid at the CM by NNLS
+            j = rng.integers(0, len(verts), 4)
+            tt = rng.uniform(0, 1, 4)[:, None]
+            xs = np.vstack([verts[rng.integers(0, len(verts), 2)],
+                            verts[j] * (1 - tt) + verts[(j + 1) % len(verts)] * tt])
+            A = np.vstack([xs.T, np.ones(len(xs))])
+            ps, resid = nnls(A, np.array([0.0, 0.0, 1.0]))
+            if resid > 1e-9:
+                continue
+            keep = ps > 1e-9
+            xs, ps = xs[keep], ps[keep]
+        for mode in ("up", "down", "stick"):
+            for s in (-1, 1):
+                for _ in range(n_start):
+                    if mode == "stick":
+                        x0 = np.array([rng.uniform(-15, 5), rng.uniform(-nhi, nhi)])
+
+                        def res(z):
+                            f = np.array([math.cos(phi0 + z[1]), math.sin(phi0 + z[1])])
+                            return _balance(xs, ps, c, f, np.array([c[0], z[0]]), s)[0]
+
+                        z, info, ier, _ = fsolve(res, x0, full_output=True)
+                        if ier != 1 or abs(z[1]) > nhi or np.max(np.abs(res(z))) > 1e-9:
+                            continue
+                        f = np.array([math.cos(phi0 + z[1]), math.sin(phi0 + z[1])])
+                        r = np.array([c[0], z[0]])
+                    else:
+                        nu = rng.uniform(nlo, nhi)
+                        phi = phi0 - nu if mode == "up" else phi0 + nu
+                        f = np.array([math.cos(phi), math.sin(phi)])
+                        x0 = rng.uniform(-6, 6, 2)
+                        r, info, ier, _ = fsolve(lambda z: _balance(xs, ps, c, f, z, s)[0], x0, full_output=True)
+                        if ier != 1 or np.max(np.abs(_balance(xs, ps, c, f, r, s)[0])) > 1e-9:
+                            continue
+                    if _balance(xs, ps, c, f, r, s)[1] <= 0 or np.min(np.hypot(*(xs - r).T)) < 1e-6:
+                        continue
+                    # pusher kinematics: omega = -sin(alpha) / ((c - r) . alpha_hat) must have sign s, and
+                    # the slip u = (r_x - c_x) / ((c - r) . alpha_hat) must match the mode
+                    pr = float((c - r) @ sk.alpha_hat)
+                    if abs(pr) < 1e-9 or np.sign(-math.sin(sk.edge_angle) / pr) != s:
+                        continue
+                    u = (r[0] - c[0]) / pr
+                    if (mode == "up" and not u > 1e-9) or (mode == "down" and not u < -1e-9):
+                        continue
+                    out.append((r, mode))
+    return out
+
+
+def test_brute_force_cors_inside_sketch(rect_sketch):
+    sk = rect_sketch
+    rng = np.random.default_rng(7)
+    cors = _brute_cors(sk, sk.support, rng)
+    assert len(cors) >= 10, len(cors)
+    R = np.array([r for r, _ in cors])
+    assert np.all(sk.disk.contains(R, line_tol=1e-9))        # sanity of the brute force itself
+    tol = 1e-9 * sk.scale
+    for w in DIRS:
+        e = sk.extreme_linear(w)
+        assert np.all(R @ np.array(w) <= e.value + e.error + tol), w
+    st = sk.stick
+    ys = [r[1] for r, m in cors if m == "stick"]
+    if ys:
+        assert st[0] - tol <= min(ys) and max(ys) <= st[1] + tol
+
+
+def test_fence_footprint_tighter_than_disk():
+    from primitives.fence_alignment import fence_alignment
+
+    if not isinstance(cor_sketch((-1.0, -0.5), 1.5, 0.2, Polygon(RECT)), PolygonCORSketch):
+        pytest.skip("cor_sketch does not dispatch polygon supports")
+    r = fence_alignment(RECT, 0.1, math.pi / 2, (0.2, 0.2), support="footprint")
+    assert r.guaranteed
+    assert r.exact_min <= r.footprint_min <= r.footprint_max <= r.exact_max
+    assert "disk-support bound" not in r.bounds["footprint_max"].note
+    # the footprint's extreme CORs are strictly inside the disk's (the rectangle's corners reach the
+    # circumscribed circle, so the gain is small but positive)
+    assert r.footprint_max < r.exact_max
+    assert r.footprint_min > r.exact_min
