@@ -365,6 +365,82 @@ class PolygonCORSketch:
         n = sum(have.values())
         return {k: ("impossible" if not v else ("certain" if n == 1 else "possible")) for k, v in have.items()}
 
+    # ------------------------------------------------------------ drawing and summaries
+    kind = None
+    """Figure 3-6's classification is a construction on disk loci; not defined here (None)."""
+    mirrored = False
+    ccw = False
+
+    @property
+    def stick_tipline_low(self) -> float:
+        """The paper's tip line is a disk construction (section 3.5): NaN for a polygon support."""
+        return math.nan
+
+    def locus(self, phi: float):
+        """The elementary locus {COR}_phi on the polygon (:class:`primitives.polygon_locus.PolygonLocus`)."""
+        from .polygon_locus import PolygonLocus
+
+        return PolygonLocus(self.contact, (math.cos(phi), math.sin(phi)), self.support, n_rays=32)
+
+    @cached_property
+    def locus_up(self):
+        """{COR}_{alpha - nu_max} on the polygon (slip up)."""
+        return self.locus(self.phi0 - self.nu[1])
+
+    @cached_property
+    def locus_down(self):
+        """{COR}_{alpha + nu_max} on the polygon (slip down)."""
+        return self.locus(self.phi0 + self.nu[1])
+
+    def _slip_drawing(self, up: bool):
+        L = self.locus_up if up else self.locus_down
+        if L.unbounded:
+            from shapely.geometry import Polygon as _P
+
+            return _P()
+        return L.polygon.intersection(self.disk._zone(L.sense, up))
+
+    @cached_property
+    def slip_up(self):
+        """For drawing: {COR}_{alpha-nu_max} on the polygon within its slip-up zone (the cone edge only,
+        not the union over nu; inner approximation)."""
+        return self._slip_drawing(True)
+
+    @cached_property
+    def slip_down(self):
+        """For drawing: {COR}_{alpha+nu_max} on the polygon within its slip-down zone (inner approximation)."""
+        return self._slip_drawing(False)
+
+    def plot(self, ax=None, path=None):
+        """Draw the sketch (matplotlib, Agg): support polygon, edge loci, slip regions, sticking locus."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        own = ax is None
+        if own:
+            fig, ax = plt.subplots(figsize=(5, 5))
+        ax.plot(*np.asarray(self.support.exterior.coords).T, "k-", lw=0.5)
+        for L, col in ((self.locus_up, "tab:red"), (self.locus_down, "tab:blue")):
+            if not L.unbounded:
+                b = L.boundary(L.n_rays)
+                ax.plot(*np.vstack([b, b[:1]]).T, color=col, lw=0.8)
+        for g, col in ((self.slip_up, "tab:red"), (self.slip_down, "tab:blue")):
+            for q in getattr(g, "geoms", [g]):
+                if not q.is_empty and q.geom_type == "Polygon":
+                    ax.fill(*np.asarray(q.exterior.coords).T, color=col, alpha=0.3)
+        st = self.stick
+        if st is not None:
+            a = self.radius
+            ax.plot([self.sticking_line_x] * 2, [max(st[0], -10 * a), min(st[1], 10 * a)], "k-", lw=3)
+        ax.plot(*self.contact, "ko")
+        ax.set_aspect("equal")
+        if own and path is not None:
+            fig.savefig(path)
+            plt.close(fig)
+        return ax
+
     # ------------------------------------------------------------ extremes
     def _slip_extreme(self, g: Callable, up: bool, linear: bool = False):
         """(value, point, pad) of the max of ``g`` over the polygon's slipping locus, or None."""
