@@ -17,8 +17,9 @@ Here the support distributions live on a polygon ``S`` (the part's
 footprint) instead of a disk. For a fixed ``r`` the set of force directions
 making ``r`` a COR of sense ``s`` is an angular interval, two linear-fractional
 LPs (:func:`primitives.cor_lp.force_interval_lp`); ``r`` is in the sketch iff
-that interval meets the admissible arc of ``r``'s mode. The signed overlap of
-the two intervals (:meth:`PolygonCORSketch.margin`) is the membership test.
+that interval meets the admissible arc of ``r``'s mode. The signed depth of
+the best admissible force inside the interval (:meth:`PolygonCORSketch.margin`)
+is the membership test.
 
 Because every distribution on ``S`` is a distribution on the disk of radius
 ``a = circumradius(S)`` about the CM, the polygon sketch is contained in the
@@ -184,7 +185,8 @@ class PolygonCORSketch:
 
     # ------------------------------------------------------------ membership
     def margin(self, r, pool_factor: int = 1, want: Optional[int] = None) -> float:
-        """Signed angular overlap of the LP force interval at ``r`` with the admissible arc of ``r``'s mode.
+        """Signed depth of the admissible arc of ``r``'s mode in the LP force interval at ``r``:
+        ``max`` over admissible ``phi`` of ``min(phi - lo, hi - phi)``.
 
         ``>= 0``: ``r`` is a proven COR of the sketch (the LP interval is a subset
         of the true one); negative: not proven (``-pi`` when the kinematic
@@ -217,7 +219,13 @@ class PolygonCORSketch:
             lo, hi = fi.lo - fi.mid, fi.hi - fi.mid
             dA = _wrap(lo_a - fi.mid)
             w = hi_a - lo_a
-            m = max(min(hi, dA + k + w) - max(lo, dA + k) for k in (-_TWO_PI, 0.0, _TWO_PI))
+            # depth of the best admissible force inside the interval: max over phi in the arc of
+            # min(phi - lo, hi - phi) (continuous, informative also for a single-direction arc)
+            mid = 0.5 * (lo + hi)
+            m = -math.inf
+            for k in (-_TWO_PI, 0.0, _TWO_PI):
+                ph = min(max(mid, dA + k), dA + k + w)
+                m = max(m, min(ph - lo, hi - ph))
         if len(memo) > 20000:
             memo.clear()
         memo[key] = m
