@@ -1079,17 +1079,19 @@ def cor_sketch(contact, edge_angle, mu_c, support=Disk(1.0)) -> CORSketch:
         Angle ``alpha`` of the pushed edge with +x, in ``(0, pi)``.
     mu_c : float or (float, float)
         Pusher-part friction: ``m`` means ``[0, m]``; or ``(mu_min, mu_max)``.
-    support : Disk
-        Disk support region (radius ``a``).
+    support : Disk or polygon
+        Disk support region (radius ``a``), or a polygon (shapely or (n, 2)
+        vertices) containing the CM: then a
+        :class:`primitives.cor_sketch_polygon.PolygonCORSketch`.
 
     Returns
     -------
-    CORSketch
+    CORSketch or PolygonCORSketch
 
     Raises
     ------
     InputError
-        Bad contact, edge angle outside ``(0, pi)``, bad friction, non-disk support.
+        Bad contact, edge angle outside ``(0, pi)``, bad friction, bad support (polygon not containing the CM).
 
     Examples
     --------
@@ -1102,4 +1104,9 @@ def cor_sketch(contact, edge_angle, mu_c, support=Disk(1.0)) -> CORSketch:
     >>> sk.kind, sk.modes["slip_up"], sk.rotation_sense
     ('I', 'impossible', 'cw')
     """
+    if not isinstance(support, Disk):
+        # polygon support: LP-based sketch (primitives.cor_sketch_polygon), capped by the circumscribed disk's
+        from .cor_sketch_polygon import PolygonCORSketch
+
+        return PolygonCORSketch(contact, edge_angle, mu_c, support)
     return CORSketch(contact, edge_angle, mu_c, support)
