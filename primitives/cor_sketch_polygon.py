@@ -52,8 +52,15 @@ Method and error direction
   support), and the disk's set of possible senses contains the polygon's
   (conservative: "either" may be reported where the polygon is "cw").
 
-Cost: each membership test is two LPs (about 3.5 ms); a linear extreme over
-the slipping loci takes some 100 of them.
+Cost: each membership test is two LPs (2-10 ms); a sketch with both linear
+extremes of the fence bound takes 200-700 of them, 1-5 s. The fence footprint
+bound for a 2x1 rectangle (orientation 0.3, fence at pi/2, mu in [0, 0.2]) took
+86 s on the development machine (target 2 s: not met); it is 0.7 % below the
+circumscribed-disk maximum and 11 % above its minimum. The gain on the maximum
+is small because the farthest sticking COR is set by loads at the support
+points farthest from the CM, and a rectangle's corners lie on the
+circumscribed circle (e.g. -13.543 against the disk's -13.554 at first contact,
+matched by brute-force corner loads).
 
 References
 ----------
