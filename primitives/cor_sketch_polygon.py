@@ -1,6 +1,6 @@
 """The COR sketch with contact friction for a polygonal support region (section 3).
 
-Same frame and consistency rule as :mod:`primitives.cor_sketch` (read its
+Same frame and consistency rule as :mod:`primitives.sketch` (read its
 module docstring): the CM is the origin, the pusher moves along +x, the pushed
 edge makes the angle ``alpha`` with +x, ``phi0 = alpha - pi/2`` is the
 frictionless force direction and ``nu = atan(mu)`` (eq. 3). A COR ``r`` is
@@ -23,7 +23,7 @@ is the membership test.
 
 Because every distribution on ``S`` is a distribution on the disk of radius
 ``a = circumradius(S)`` about the CM, the polygon sketch is contained in the
-disk sketch (:class:`primitives.cor_sketch.CORSketch`, built alongside as
+disk sketch (:class:`primitives.sketch.CORSketch`, built alongside as
 :attr:`PolygonCORSketch.disk`), which serves both as the search guide and as
 a hard cap: a reported maximum is never above the disk sketch's (padded)
 maximum, and a minimum never below its minimum.
@@ -54,9 +54,11 @@ Method and error direction
 
 Cost: each membership test is two LPs (2-10 ms); a sketch with both linear
 extremes of the fence bound takes 200-700 of them, 1-5 s. The fence footprint
-bound for a 2x1 rectangle (orientation 0.3, fence at pi/2, mu in [0, 0.2]) took
-86 s on the development machine (target 2 s: not met); it is 0.7 % below the
-circumscribed-disk maximum and 11 % above its minimum. The gain on the maximum
+bound for a 2x1 rectangle takes about 100 s on the development machine
+(target 2 s: not met): orientation 0.3, fence at pi/2, mu in [0, 0.2]: 101 s,
+0.7 % below the circumscribed-disk maximum and 11 % above its minimum;
+orientation -atan(1/3), 60 degree fence, mu in [0, 0.25]: 126 s, 13 % below
+the disk maximum. The gain on the maximum
 is small because the farthest sticking COR is set by loads at the support
 points farthest from the CM, and a rectangle's corners lie on the
 circumscribed circle (e.g. -13.543 against the disk's -13.554 at first contact,
@@ -78,7 +80,7 @@ import numpy as np
 
 from .contract import ErrorDirection
 from .cor_lp import DEFAULT_N_POOL, force_interval_lp
-from .cor_sketch import CORSketch, SketchExtreme
+from .sketch import CORSketch, SketchExtreme
 from .errors import InputError
 from .geometry import Disk, as_support, check_finite, check_mu, check_point, circumradius
 
@@ -119,7 +121,7 @@ class PolygonCORSketch:
     ------
     InputError
         Bad contact, edge angle, friction or polygon (``support``: a disk is
-        refused, use :class:`primitives.cor_sketch.CORSketch`).
+        refused, use :class:`primitives.sketch.CORSketch`).
 
     Members used by the fence bound: :attr:`rotation_sense`,
     :attr:`translation_possible`, :attr:`stick`, :meth:`extreme`,
