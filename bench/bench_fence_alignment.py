@@ -1,4 +1,4 @@
-"""Benchmarks for the guaranteed fence-alignment distance (primitives.fence_alignment).
+"""Benchmarks for the guaranteed fence-alignment distance (primitives.alignment).
 
 Every "cold" call first clears the lru caches of this module and of the COR
 sketch/locus modules, so the time is that of a fresh computation.
@@ -16,13 +16,13 @@ HEPTAGON = [(math.cos(t) * (1.0 + 0.25 * math.sin(3 * t)), math.sin(t) * (1.0 + 
 
 
 def _fa():
-    return importlib.import_module("primitives.fence_alignment")
+    return importlib.import_module("primitives.alignment")
 
 
 def _cold(part, orientation, alpha, mu, support="disk"):
     def run():
         fa = _fa()
-        for name in ("primitives.fence_alignment", "primitives.cor_sketch", "primitives.cor_locus"):
+        for name in ("primitives.alignment", "primitives.sketch", "primitives.locus"):
             mod = importlib.import_module(name)
             for obj in list(vars(mod).values()):
                 if callable(getattr(obj, "cache_clear", None)):
@@ -33,7 +33,7 @@ def _cold(part, orientation, alpha, mu, support="disk"):
 
 def _polygon_sketch_available() -> bool:
     try:
-        from primitives.cor_sketch import cor_sketch
+        from primitives.sketch import cor_sketch
 
         cor_sketch((-0.5, 0.4), 1.2, 0.2, [(-1, -1), (1, -1), (1, 1), (-1, 1)])
         return True

@@ -637,7 +637,7 @@ def run_reports(query: PlanQuery) -> Dict[str, Any]:
     """Run the scenario's extra analyses (``[report]``) and return JSON-able results.
 
     ``fence_alignment``: the five alignment numbers of
-    :func:`primitives.fence_alignment.fence_alignment` (paper approximation,
+    :func:`primitives.alignment.fence_alignment` (paper approximation,
     paper bound, exact max over the disk support, footprint max, exact min),
     each a :class:`~primitives.contract.Bound` dict with its provenance.
     """
@@ -662,7 +662,7 @@ def _report_params(name: str, params: dict, allowed: Dict[str, Any]) -> dict:
 @functools.lru_cache(maxsize=16)
 def _alignment(part_wkb: bytes, orientation: float, fence_angle: float, mu: Tuple[float, float], support: str,
                rtol: float):
-    from primitives.fence_alignment import fence_alignment
+    from primitives.alignment import fence_alignment
 
     part = shapely.from_wkb(part_wkb)
     return fence_alignment(part, orientation, fence_angle, mu, support=support, cm=(0.0, 0.0), rtol=rtol)

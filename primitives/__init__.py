@@ -23,17 +23,17 @@ _EXPORTS = {
     "Status": "contract",
     "Primitive": "contract",
     # COR locus (frictionless) and paper closed forms
-    "cor_locus": "cor_locus",
-    "CORLocus": "cor_locus",
+    "cor_locus": "locus",
+    "CORLocus": "locus",
     "r_tip": "paper",
     "tip_line": "paper",
     "tip_curvature": "paper",
     # COR sketch with contact friction
-    "cor_sketch": "cor_sketch",
-    "CORSketch": "cor_sketch",
+    "cor_sketch": "sketch",
+    "CORSketch": "sketch",
     # fence push (section 4)
-    "fence_alignment": "fence_alignment",
-    "AlignmentBound": "fence_alignment",
+    "fence_alignment": "alignment",
+    "AlignmentBound": "alignment",
     "fence_push_map": "fence_map",
     "FencePushMap": "fence_map",
     "FencePush": "fence",

@@ -471,7 +471,7 @@ class LPCertificate:
 
 def _certificate_class():
     try:
-        from .cor_locus import SupportCertificate  # the shared type, when available
+        from .locus import SupportCertificate  # the shared type, when available
         return SupportCertificate
     except Exception:  # pragma: no cover - cor_locus absent or without the type
         return LPCertificate

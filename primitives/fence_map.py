@@ -65,7 +65,7 @@ largest advance rate over β ∈ [β_start, β_final] with a non-negative
 integrand, so it grows with the rotation still to go: within a piece the
 start farthest from the final edge (the piece's far end) is the worst, and a
 sub-range of starts is bounded by its own farthest point. Distances are
-computed lazily and cached; they are NaN when :mod:`primitives.fence_alignment`
+computed lazily and cached; they are NaN when :mod:`primitives.alignment`
 is unavailable, and ``inf`` on unbounded pieces.
 
 Examples
@@ -397,7 +397,7 @@ class FencePushMap:
         """Guaranteed maximum fence travel (after first contact) over the given starts.
 
         ``inf`` if some start may never terminate, NaN if the distance is not
-        available (no :mod:`primitives.fence_alignment`).
+        available (no :mod:`primitives.alignment`).
         """
         pm, bm, lo, hi = self._overlap(arcset)
         if np.any(self.piece_unbounded[pm]) or np.any(self.point_unbounded[bm]):
@@ -426,7 +426,7 @@ class FencePushMap:
         if key in self._cache:
             return self._cache[key]
         try:
-            importlib.import_module(".fence_alignment", __package__).fence_alignment
+            importlib.import_module(".alignment", __package__).fence_alignment
         except (ImportError, AttributeError):
             return math.nan
         total = 0.0
@@ -479,7 +479,7 @@ class FencePushMap:
 
     def _chain_distance(self, i: int, start: float, sense: int) -> float:
         """Sum of vertex-phase bounds from ``start`` along the longest chain in ``sense``."""
-        fence_alignment = importlib.import_module(".fence_alignment", __package__).fence_alignment
+        fence_alignment = importlib.import_module(".alignment", __package__).fence_alignment
         g = self.geometry
         n = g.n
         k = int(self.piece_contact[i])

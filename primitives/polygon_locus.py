@@ -72,9 +72,9 @@ from .cor_lp import (_HAVE_HIGHS, _CGFailure, LPSettings, _interval_cg, _interva
 from .errors import InputError
 from .geometry import Disk, check_point, circumradius, cross, perp
 
-from .cor_locus import CORLocus as _Base
-from .cor_locus import LocusExtreme as _LocusExtreme
-from .cor_locus import _apply
+from .locus import CORLocus as _Base
+from .locus import LocusExtreme as _LocusExtreme
+from .locus import _apply
 
 __all__ = ["PolygonLocus", "LocusBoundary", "LocusExtreme"]
 
@@ -427,7 +427,7 @@ def _shared(key, name, compute):
 class PolygonLocus(_Base):
     """{COR}_f for a pusher force along ``force_dir`` at ``contact`` on a polygonal support.
 
-    Implements the :class:`primitives.cor_locus.CORLocus` interface.
+    Implements the :class:`primitives.locus.CORLocus` interface.
 
     Parameters
     ----------

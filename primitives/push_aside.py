@@ -230,7 +230,7 @@ class RatesAt:
 
 @lru_cache(maxsize=2048)
 def _disk_sketch(beta: float, mu_lo: float, mu_hi: float):
-    from .cor_sketch import cor_sketch  # written alongside; imported lazily
+    from .sketch import cor_sketch  # written alongside; imported lazily
 
     sb, cb = math.sin(beta), math.cos(beta)
     return cor_sketch((-cb, sb), _HALF_PI - beta, (mu_lo, mu_hi), Disk(1.0))

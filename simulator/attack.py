@@ -172,7 +172,7 @@ def _tight_min(obs, bound):
 def attack_fence(part, orientation: float, fence_angle: float, mu_c, n: int = 500, seed: int = 0, k: int = 8,
                  support: str = "disk", kind: str = "mixed", refine_rounds: int = 2, refine_keep: int = 16,
                  refine_size: int = 8, bound=None, tol: float = 1e-6) -> AttackReport:
-    """Attack :func:`primitives.fence_alignment.fence_alignment` with simulated fence pushes.
+    """Attack :func:`primitives.alignment.fence_alignment` with simulated fence pushes.
 
     Parameters
     ----------
@@ -440,7 +440,7 @@ def sketch_worlds(contact, edge_angle, mu, W, P):
 def attack_cor_sketch(contact, edge_angle: float, mu_c, radius: float = 1.0, n: int = 10000, seed: int = 0,
                       k: int = 8, kind: str = "mixed", sketch=None, tol: float = 1e-7, refine_rounds: int = 3,
                       refine_keep: int = 32, refine_size: int = 16) -> AttackReport:
-    """Attack :func:`primitives.cor_sketch.cor_sketch`: every simulated COR lies in the sketch.
+    """Attack :func:`primitives.sketch.cor_sketch`: every simulated COR lies in the sketch.
 
     ``tol`` is the distance (in units of ``radius``) by which a simulated COR may
     lie outside the sketch's ``contains`` test before it counts as a violation

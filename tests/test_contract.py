@@ -49,3 +49,18 @@ def test_belief_goal_test():
     sq = np.array([(-1, -1), (1, -1), (1, 1), (-1, 1)], float)
     b2 = Belief.make(sq, shapely.Point(0, 0), ArcSet.point(0.1), mu_c=0.0, symmetry=4)
     assert b2.contained_in(None, ArcSet.from_arcs([(0.1 + math.pi / 2 - 0.01, 0.1 + math.pi / 2 + 0.01)]))
+
+
+def test_public_names_are_the_functions_whatever_the_import_order():
+    # Submodules are named differently from the functions they export, so importing a
+    # submodule first must not shadow the package attribute with a module.
+    import subprocess
+    import sys
+
+    code = ("import primitives.locus, primitives.sketch, primitives.alignment, primitives.fence\n"
+            "import primitives\n"
+            "from primitives import cor_locus, cor_sketch, fence_alignment\n"
+            "assert all(callable(f) and not isinstance(f, type(primitives)) for f in "
+            "(cor_locus, cor_sketch, fence_alignment, primitives.cor_locus))\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr

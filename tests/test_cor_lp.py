@@ -1,7 +1,7 @@
 """The LP oracle (primitives.cor_lp) against the disk closed form and against an
 independent replay of the balance equations.
 
-The closed form (primitives.cor_locus.DiskLocus) and the LP are computed in
+The closed form (primitives.locus.DiskLocus) and the LP are computed in
 unrelated ways (a cubic per ray vs. linear programming over boundary samples),
 so agreement is a real check of both. The replay below is written from the
 equations of the problem statement (cor-locus-notes.md), not from the LP code.
@@ -24,7 +24,7 @@ from primitives.cor_lp import (
 from primitives.errors import InputError
 from primitives.geometry import Disk
 
-cor_locus_mod = pytest.importorskip("primitives.cor_locus", reason="the disk closed form (cor_locus) is not present")
+cor_locus_mod = pytest.importorskip("primitives.locus", reason="the disk closed form (cor_locus) is not present")
 DiskLocus = getattr(cor_locus_mod, "DiskLocus", None)
 needs_disk = pytest.mark.skipif(DiskLocus is None, reason="DiskLocus (closed form) not available yet")
 

@@ -6,7 +6,7 @@ import pytest
 from scipy.optimize import fsolve, nnls
 from shapely.geometry import Point, Polygon
 
-from primitives.cor_sketch import CORSketch, cor_sketch
+from primitives.sketch import CORSketch, cor_sketch
 from primitives.cor_sketch_polygon import PolygonCORSketch
 from primitives.errors import InputError
 from primitives.geometry import Disk
@@ -211,7 +211,7 @@ def test_brute_force_cors_inside_sketch(rect_sketch):
 
 
 def test_fence_footprint_tighter_than_disk():
-    from primitives.fence_alignment import fence_alignment
+    from primitives.alignment import fence_alignment
 
     if not isinstance(cor_sketch((-1.0, -0.5), 1.5, 0.2, Polygon(RECT)), PolygonCORSketch):
         pytest.skip("cor_sketch does not dispatch polygon supports")

@@ -12,12 +12,12 @@ from primitives.errors import InputError
 import importlib
 import importlib.util
 
-fa = importlib.import_module("primitives.fence_alignment")
+fa = importlib.import_module("primitives.alignment")
 
 RECT = [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)]
 DEG = math.pi / 180
-needs_sketch = pytest.mark.skipif(importlib.util.find_spec("primitives.cor_sketch") is None,
-                                  reason="primitives.cor_sketch not available yet")
+needs_sketch = pytest.mark.skipif(importlib.util.find_spec("primitives.sketch") is None,
+                                  reason="primitives.sketch not available yet")
 
 
 # --------------------------------------------------------------------------- closed forms against quadrature
@@ -217,7 +217,7 @@ def test_eq6_against_numerical_tip_crossing(phi_deg, c, a):
     """Eq. 6 against the β where the tip of the exact {COR}_φ (cor_locus(...).tip) crosses the sticking line."""
     from scipy.optimize import brentq
 
-    from primitives.cor_locus import cor_locus
+    from primitives.locus import cor_locus
     from primitives.geometry import Disk
 
     phi = phi_deg * DEG
@@ -291,7 +291,7 @@ def test_non_monotone_in_mu_and_interval_bound_covers_both():
 
 def _footprint_sketch_available() -> bool:
     try:
-        from primitives.cor_sketch import cor_sketch
+        from primitives.sketch import cor_sketch
 
         cor_sketch((-0.5, 0.4), 1.2, 0.2, np.array(SQUARE) * 2)
         return True
@@ -469,7 +469,7 @@ def _sample_sketch(sk, rng, n=4000):
                                         # end of the slipping sweep by up to 40 % near β = 14°-18°
                                         ("heptagon", 2.0, 75, (0.1, 0.4))])
 def test_brute_force_sampled_cors_never_beat_exact_max(p, th, al, mu):
-    from primitives.cor_sketch import cor_sketch
+    from primitives.sketch import cor_sketch
     from primitives.geometry import Disk
 
     r = fa.fence_alignment(PARTS[p], th, al * DEG, mu)

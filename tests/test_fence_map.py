@@ -284,7 +284,7 @@ def test_input_errors():
 
 def _have_sketch():
     try:
-        import primitives.cor_sketch  # noqa: F401
+        import primitives.sketch  # noqa: F401
         return True
     except ImportError:
         return False
@@ -294,7 +294,7 @@ def _have_sketch():
 def test_voting_sense_agrees_with_cor_sketch():
     # The map's rotation sense comes from the voting theorem; the COR sketch derives it from the
     # consistent CORs. They must agree for random contacts, fences and friction intervals.
-    from primitives.cor_sketch import cor_sketch
+    from primitives.sketch import cor_sketch
     from primitives.geometry import Disk
     rng = np.random.default_rng(1)
     for _ in range(40):

@@ -19,7 +19,7 @@ RECT = [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)]
 
 def _have_sketch():
     try:
-        import primitives.cor_sketch  # noqa: F401
+        import primitives.sketch  # noqa: F401
         return True
     except ImportError:
         return False
@@ -51,7 +51,7 @@ def test_disk_perpendicular_push_fixes_normal_keeps_tangential():
 def test_disk_sketch_agrees_translation_only():
     # The sketch check of the derivation: head-on contact c = (−a, 0), α = 90°: the sticking line
     # x = −a touches the disk only at c, so the only consistent motion is the translation.
-    from primitives.cor_sketch import cor_sketch
+    from primitives.sketch import cor_sketch
     for mu in (0.0, 0.3, (0.1, 1.0), 2.0):
         sk = cor_sketch(np.array([-1.0, 0.0]), math.pi / 2, mu, Disk(1.0))
         assert sk.translation_possible

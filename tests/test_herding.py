@@ -17,13 +17,13 @@ HALF = math.pi / 2
 
 def _have_sketch():
     try:
-        from primitives.cor_sketch import cor_sketch  # noqa: F401
+        from primitives.sketch import cor_sketch  # noqa: F401
     except Exception:
         return False
     return True
 
 
-needs_sketch = pytest.mark.skipif(not _have_sketch(), reason="primitives.cor_sketch not available")
+needs_sketch = pytest.mark.skipif(not _have_sketch(), reason="primitives.sketch not available")
 
 
 def test_eq32_closed_form():

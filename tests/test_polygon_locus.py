@@ -2,7 +2,7 @@
 
 Checks:
 * every distribution on a polygon is one on its circumscribed disk, so the
-  polygon locus lies inside the disk locus (closed form, primitives.cor_locus);
+  polygon locus lies inside the disk locus (closed form, primitives.locus);
 * a fine regular polygon inscribed in a disk converges to the disk locus;
 * every boundary vertex and every certificate is a genuine COR (independent replay);
 * the outward-padded region contains points an independent, finer dense LP accepts.
@@ -16,7 +16,7 @@ import pytest
 import shapely
 from shapely.geometry import Polygon
 
-from primitives.cor_locus import DiskLocus, cor_locus
+from primitives.locus import DiskLocus, cor_locus
 from primitives.cor_lp import lp_contains_many
 from primitives.errors import InputError
 from primitives.geometry import Disk, circumradius

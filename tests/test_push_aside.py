@@ -23,13 +23,13 @@ HALF = math.pi / 2
 
 def _have_sketch():
     try:
-        from primitives.cor_sketch import cor_sketch  # noqa: F401
+        from primitives.sketch import cor_sketch  # noqa: F401
     except Exception:
         return False
     return True
 
 
-needs_sketch = pytest.mark.skipif(not _have_sketch(), reason="primitives.cor_sketch not available")
+needs_sketch = pytest.mark.skipif(not _have_sketch(), reason="primitives.sketch not available")
 
 
 # ----------------------------------------------------------------------------- closed forms, no sketch
@@ -222,7 +222,7 @@ def _sample_cor(sk, beta, rng, mode):
 
 def _brute_encounter(beta0, mu, rng, steps=120, mode="any"):
     """Integrate eq. 19 from beta0 to pi/2 with CORs drawn from the sketch (midpoint rule on a graded grid)."""
-    from primitives.cor_sketch import cor_sketch
+    from primitives.sketch import cor_sketch
 
     w = np.linspace(math.log(math.tan(beta0 / 2)), 0.0, steps + 1)
     bs = 2 * np.arctan(np.exp(w))

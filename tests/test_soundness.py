@@ -21,7 +21,7 @@ from simulator.attack import (SIM_RTOL, attack_cor_sketch, attack_fence, attack_
 from simulator.integrate import simulate_point
 from simulator.sampling import region, sample_supports
 
-cor_sketch_mod = pytest.importorskip("primitives.cor_sketch")
+cor_sketch_mod = pytest.importorskip("primitives.sketch")
 
 # (contact, edge angle, friction): fence corners, point pushes of a disk (c on the rim, the tangent
 # edge alpha = pi/2 - beta), contacts outside the disk, mirrored and counter-clockwise cases.
@@ -60,7 +60,7 @@ def test_simulated_cors_lie_in_the_cor_sketch(sketch_attacks):
 
 def _certificate_world(c, al, mu_hi, r):
     """A support that makes ``r`` a COR, from the locus's certificate (an *input* world only)."""
-    from primitives.cor_locus import cor_locus
+    from primitives.locus import cor_locus
     from primitives.geometry import Disk
 
     nu = math.atan(mu_hi)
@@ -122,7 +122,7 @@ FENCE_CASES = [("rect", RECT, 0.3, math.pi / 2, 0.2), ("triangle", TRI, 0.5, 1.9
 
 @pytest.mark.parametrize("name,part,theta,alpha,mu", FENCE_CASES, ids=[c[0] for c in FENCE_CASES])
 def test_fence_alignment_distances_within_bounds(name, part, theta, alpha, mu, record_property):
-    fa = pytest.importorskip("primitives.fence_alignment")
+    fa = pytest.importorskip("primitives.alignment")
     bound = fa.fence_alignment(part, theta, alpha, mu)
     if not bound.guaranteed:
         pytest.skip("no finite guarantee for this configuration")
@@ -250,7 +250,7 @@ def test_fence_push_apply_outcome_contains_simulated_states():
 @pytest.mark.slow
 def test_fence_alignment_large_sweep():
     """1 500 mixed worlds plus refinement on one configuration (vectorised quadrature)."""
-    fa = pytest.importorskip("primitives.fence_alignment")
+    fa = pytest.importorskip("primitives.alignment")
     bound = fa.fence_alignment(RECT, 0.3, math.pi / 2, 0.2)
     rep = attack_fence(RECT, 0.3, math.pi / 2, 0.2, n=1500, seed=11, bound=bound, kind="mixed",
                        refine_rounds=1, refine_keep=16, refine_size=8)

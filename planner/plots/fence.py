@@ -51,7 +51,7 @@ def _fill(ax, geom, **kw):
 
 
 def plot_fence_alignment(result, part, path, n: int = 81):
-    """Draw ``result`` (an :class:`primitives.fence_alignment.AlignmentBound`) for ``part`` to ``path``.
+    """Draw ``result`` (an :class:`primitives.alignment.AlignmentBound`) for ``part`` to ``path``.
 
     Parameters
     ----------
@@ -74,8 +74,8 @@ def plot_fence_alignment(result, part, path, n: int = 81):
     import matplotlib.pyplot as plt
     import shapely.affinity
 
-    from primitives.cor_sketch import cor_sketch
-    from primitives.fence_alignment import rate_profile
+    from primitives.sketch import cor_sketch
+    from primitives.alignment import rate_profile
     from primitives.fence_geometry import fence_geometry
     from primitives.geometry import Disk
 

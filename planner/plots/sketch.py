@@ -90,7 +90,7 @@ def _view_box(sketch_pts, a):
 
 
 def plot_sketch(sketch, path=None, ax=None, title: str | None = None, part=None):
-    """Draw a :class:`primitives.cor_sketch.CORSketch` (figure 3-3 style).
+    """Draw a :class:`primitives.sketch.CORSketch` (figure 3-3 style).
 
     Parameters
     ----------

@@ -33,7 +33,7 @@ Exact membership
 For a fixed ``r`` the force lines for which ``r`` is in the disk locus are
 found in closed form: with the normal ``n`` of the force line at angle
 ``theta_c + psi`` (``theta_c`` the polar angle of ``c``) and ``T = tan psi``, the
-disk locus conditions of :mod:`primitives.cor_locus` become a **quadratic**
+disk locus conditions of :mod:`primitives.locus` become a **quadratic**
 in ``T`` inside the disk and a **cubic** (plus a linear constraint) outside.
 Whether one admissible ``f`` exists is the minimum of that polynomial over an
 interval of ``T``: closed form, vectorised.
@@ -85,7 +85,7 @@ from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
 from .contract import ErrorDirection
-from .cor_locus import DiskLocus, disk_locus_margin, radial_distance
+from .locus import DiskLocus, disk_locus_margin, radial_distance
 from .errors import InputError
 from .geometry import Disk, check_finite, check_mu, check_point
 

@@ -516,7 +516,7 @@ class _Quad:
 
 # --------------------------------------------------------------------------- the sketch-based integrands
 def _sketch(contact, alpha, mu, support):
-    from .cor_sketch import cor_sketch
+    from .sketch import cor_sketch
 
     return cor_sketch(contact, alpha, mu, support)
 
@@ -992,7 +992,7 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     -----
     The exact maximum integrates, over β from first contact to alignment, the
     advance rate ``((c − r)·α̂)/sin α`` maximised over the exact COR sketch of
-    the whole friction interval (:func:`primitives.cor_sketch.cor_sketch`
+    the whole friction interval (:func:`primitives.sketch.cor_sketch`
     with the interval), with adaptive Gauss-Kronrod quadrature (G7-K15, break
     points at the eq. 6 transitions) and padded by the summed |K15 − G7|
     error estimate plus the sketch's stated extreme error. Motion is not
@@ -1202,18 +1202,3 @@ def rate_profile(result: AlignmentBound, betas=None, n: int = 121):
         "paper_bound": paper_rate(betas, result.alpha_canonical, nu, result.contact_norm, result.radius,
                                   corrected=True),
     }
-
-
-# The package re-exports the function ``fence_alignment`` under the same name as
-# this module; make the module itself callable so that ``primitives.fence_alignment(...)``
-# works whichever of the two the attribute currently holds.
-import sys as _sys
-import types as _types
-
-
-class _CallableModule(_types.ModuleType):
-    def __call__(self, *args, **kwargs):
-        return fence_alignment(*args, **kwargs)
-
-
-_sys.modules[__name__].__class__ = _CallableModule
