@@ -82,7 +82,6 @@ __all__ = [
     "support_for_lp",
     "force_interval_lp",
     "ForceInterval",
-    "LPCertificate",
     "support_key",
 ]
 
@@ -450,31 +449,10 @@ def lp_contains_many(contact, force_dir, support, points, n_boundary: int = DEFA
 
 
 # ------------------------------------------------------------ certificates
-@dataclass(frozen=True)
-class LPCertificate:
-    """A support distribution making ``r`` the COR (same fields as ``cor_locus.SupportCertificate``).
-
-    ``loads`` and ``cor_mass`` sum to 1; the balance is
-    ``(f, c x f) = lam * (sum_i loads_i (v_i, w_i x v_i) + (cor_friction, r x cor_friction))``
-    and ``sum_i loads_i w_i + cor_mass r = 0``; ``residual`` is the largest
-    absolute error of these five equations.
-    """
-
-    points: np.ndarray
-    loads: np.ndarray
-    cor_mass: float
-    cor_friction: np.ndarray
-    sense: int
-    lam: float
-    residual: float
-
-
 def _certificate_class():
-    try:
-        from .locus import SupportCertificate  # the shared type, when available
-        return SupportCertificate
-    except Exception:  # pragma: no cover - cor_locus absent or without the type
-        return LPCertificate
+    from .locus import SupportCertificate  # the one certificate type (lazy: locus imports this module lazily)
+
+    return SupportCertificate
 
 
 def _balance_residual(c, f, r, s, pts, loads, q, phi, lam) -> float:
