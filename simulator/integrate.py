@@ -25,7 +25,7 @@ Everything here uses only :mod:`simulator.quasistatic`; nothing from
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
@@ -223,8 +223,11 @@ _GW[7] = _WG[3]
 _GW[[9, 11, 13]] = _WG[:3][::-1]
 
 
-def _fence_quadrature(polygon, orientation, fence_angle, supports, loads, mu, max_advance, tol, event_tol,
-                      max_steps, panels: int = 4, rounds: int = 12):
+def _fence_inputs(polygon, orientation, fence_angle, supports, loads, mu, max_advance):
+    """Validated, broadcast inputs shared by the fence integrators.
+
+    Returns ``(hull, a, W, P, N, theta0, mu, alpha, n_hat, alpha_hat, s_max)``.
+    """
     from primitives.errors import InputError
 
     hull = convex_hull_ccw(polygon)
@@ -239,13 +242,20 @@ def _fence_quadrature(polygon, orientation, fence_angle, supports, loads, mu, ma
     if W.shape[:2] != P.shape:
         raise InputError("supports", f"shape {W.shape} does not match loads {P.shape}")
     theta0 = np.broadcast_to(np.asarray(orientation, dtype=float), (N,)).copy()
-    mu_ = np.broadcast_to(np.asarray(mu, dtype=float), (N,)).copy()
+    mu = np.broadcast_to(np.asarray(mu, dtype=float), (N,)).copy()
     al = float(fence_angle)
     if not (0.0 < al < math.pi):
         raise InputError("fence_angle", f"must lie in (0, pi), got {al}")
     nh = np.array([math.sin(al), -math.cos(al)])
     ah = np.array([math.cos(al), math.sin(al)])
     smax = 200.0 * a if max_advance is None else float(max_advance)
+    return hull, a, W, P, N, theta0, mu, al, nh, ah, smax
+
+
+def _fence_quadrature(polygon, orientation, fence_angle, supports, loads, mu, max_advance, tol, event_tol,
+                      max_steps, panels: int = 4, rounds: int = 12):
+    hull, a, W, P, N, theta0, mu_, al, nh, ah, smax = _fence_inputs(
+        polygon, orientation, fence_angle, supports, loads, mu, max_advance)
 
     def motion(idx, th):
         _, c, _, _, _, _, _ = _fence_geometry(hull, th, nh, ah)
@@ -339,28 +349,9 @@ def _fence_quadrature(polygon, orientation, fence_angle, supports, loads, mu, ma
 
 def _fence_stepping(polygon, orientation, fence_angle, supports, loads, mu, max_advance, tol, event_tol, record,
                     max_steps) -> FenceRun:
-    from primitives.errors import InputError
-
-    hull = convex_hull_ccw(polygon)
-    a = float(np.max(np.hypot(hull[:, 0], hull[:, 1])))
-    W = np.asarray(supports, dtype=float)
-    if W.ndim == 2:
-        W = W[None]
-    P = np.asarray(loads, dtype=float)
-    if P.ndim == 1:
-        P = P[None]
-    N = P.shape[0]
-    if W.shape[:2] != P.shape:
-        raise InputError("supports", f"shape {W.shape} does not match loads {P.shape}")
-    theta0 = np.broadcast_to(np.asarray(orientation, dtype=float), (N,)).copy()
-    mu = np.broadcast_to(np.asarray(mu, dtype=float), (N,)).copy()
-    al = float(fence_angle)
-    if not (0.0 < al < math.pi):
-        raise InputError("fence_angle", f"must lie in (0, pi), got {al}")
-    nh = np.array([math.sin(al), -math.cos(al)])
-    ah = np.array([math.cos(al), math.sin(al)])
+    hull, a, W, P, N, theta0, mu, al, nh, ah, smax = _fence_inputs(
+        polygon, orientation, fence_angle, supports, loads, mu, max_advance)
     vp = np.array([1.0, 0.0])
-    smax = 200.0 * a if max_advance is None else float(max_advance)
 
     m0, c0, d0, _, _, _, _ = _fence_geometry(hull, theta0, nh, ah)
     theta = theta0.copy()
@@ -382,8 +373,6 @@ def _fence_stepping(polygon, orientation, fence_angle, supports, loads, mu, max_
         mo = solve_motion(Wr, P[ii], c, np.broadcast_to(nh, c.shape), np.broadcast_to(vp, c.shape), mu[ii])
         return mo
 
-    k1 = None
-    k1_idx = None
     for _ in range(max_steps):
         ii = np.nonzero(active)[0]
         if ii.size == 0:
