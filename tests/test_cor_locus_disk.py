@@ -399,7 +399,6 @@ def test_unbounded_locus_force_through_cm():
 
 
 def test_support_certificate():
-    pytest.importorskip("primitives.cor_lp")
     loc = cor_locus((0.5, 0.3), (0.0, -1.0))
     for r in ([-0.5, 0.1], [-1.5, 0.05]):
         cert = loc.support_for(r)
@@ -426,7 +425,6 @@ def test_input_errors(args, field):
 def test_polygon_support_dispatch_and_validation():
     with pytest.raises(InputError):
         cor_locus((0.5, 0.0), (0.0, 1.0), [(1, 1), (2, 1), (2, 2), (1, 2)])   # CM outside
-    pytest.importorskip("primitives.polygon_locus")
     loc = cor_locus((-0.5, -0.5), (0.0, 1.0), [(-1, -1), (1, -1), (1, 1), (-1, 1)])
     assert isinstance(loc, CORLocus) and not isinstance(loc, DiskLocus)
     assert loc.sense == DiskLocus((-0.5, -0.5), (0.0, 1.0), Disk(math.sqrt(2))).sense

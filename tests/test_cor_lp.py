@@ -24,9 +24,7 @@ from primitives.cor_lp import (
 from primitives.errors import InputError
 from primitives.geometry import Disk
 
-cor_locus_mod = pytest.importorskip("primitives.locus", reason="the disk closed form (cor_locus) is not present")
-DiskLocus = getattr(cor_locus_mod, "DiskLocus", None)
-needs_disk = pytest.mark.skipif(DiskLocus is None, reason="DiskLocus (closed form) not available yet")
+from primitives.locus import DiskLocus
 
 
 # ----------------------------------------------------------------- helpers
@@ -83,7 +81,6 @@ cases = st.tuples(
 
 
 # ----------------------------------------------------------------- membership
-@needs_disk
 @settings(max_examples=12)
 @given(cases, st.integers(0, 10_000))
 def test_membership_agrees_with_closed_form_away_from_boundary(params, seed):
@@ -101,7 +98,6 @@ def test_membership_agrees_with_closed_form_away_from_boundary(params, seed):
     assert np.array_equal(got[far], exact[far]), (pts[far], got[far], exact[far])
 
 
-@needs_disk
 @settings(max_examples=10)
 @given(cases, st.integers(0, 10_000))
 def test_lp_errs_inward(params, seed):
@@ -120,7 +116,6 @@ def test_lp_errs_inward(params, seed):
             assert np.hypot(*p) <= rad * (1 + 1e-9) + 1e-9, (p, rad)
 
 
-@needs_disk
 @settings(max_examples=8)
 @given(cases)
 def test_lp_boundary_distance_matches_closed_form(params):
@@ -163,7 +158,6 @@ def test_known_points():
 
 
 # ----------------------------------------------------------------- certificates
-@needs_disk
 @settings(max_examples=12)
 @given(cases, st.floats(-math.pi, math.pi), st.floats(0.05, 0.95))
 def test_certificates_replay(params, ang, frac):
@@ -225,7 +219,6 @@ def _closed_form_interval(c, disk, r, sense, mid):
     return lo, hi
 
 
-@needs_disk
 @pytest.mark.parametrize("r", [(0.3, -0.2), (1.5, 0.1), (0.9, 0.6), (-0.2, 0.7)])
 def test_force_interval_matches_closed_form(r):
     c = np.array([-0.5, -0.5])

@@ -16,8 +16,6 @@ fa = importlib.import_module("primitives.alignment")
 
 RECT = [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)]
 DEG = math.pi / 180
-needs_sketch = pytest.mark.skipif(importlib.util.find_spec("primitives.sketch") is None,
-                                  reason="primitives.sketch not available yet")
 
 
 # --------------------------------------------------------------------------- closed forms against quadrature
@@ -260,7 +258,6 @@ def _raw(r, name="exact_max"):
     return b.value - b.error if name.endswith("max") else b.value + b.error
 
 
-@needs_sketch
 def test_notes_example_geometry():
     r = fa.fence_alignment(RECT, RECT_THETA, 60 * DEG, 0.25)
     assert r.rotation_sense == "cw" and not r.mirrored
@@ -271,7 +268,6 @@ def test_notes_example_geometry():
     assert math.degrees(r.beta_final) == pytest.approx(45 + 30 - math.degrees(math.atan(1 / 3)), abs=1e-9)
 
 
-@needs_sketch
 def test_non_monotone_in_mu_and_interval_bound_covers_both():
     """Notes: 2×1 rectangle, 60° fence, β 45°→56.6°: exact max ≈ 0.76·a at μ = 0, ≈ 0.54·a at μ = 0.25."""
     a = math.hypot(1.0, 0.5)
@@ -299,7 +295,6 @@ def _footprint_sketch_available() -> bool:
         return False
 
 
-@needs_sketch
 def test_ordering_with_footprint():
     """(5) ≤ (4) ≤ (3): the footprint is inside the circumscribed disk."""
     if not _footprint_sketch_available():
@@ -314,7 +309,6 @@ def test_ordering_with_footprint():
         assert r.max_push_distance == r.footprint_max
 
 
-@needs_sketch
 @pytest.mark.parametrize("case", GRID, ids=lambda c: f"{c[0]}-{c[1]:.2f}-{c[2]}")
 def test_grid_ordering_and_paper_errors(case):
     """On a grid of parts, orientations and fences (known μ = 0.3): min ≤ max, provenance, and the signed
@@ -395,7 +389,6 @@ def _simulate_push(W0, P, c0, alpha, mu, rotation, sense, n_panels=8):
     return total
 
 
-@needs_sketch
 @pytest.mark.parametrize("p,th,al,mu", [("rect", RECT_THETA, 60, (0.0, 0.25)), ("triangle", 0.5, 90, (0.0, 0.4)),
                                         ("heptagon", 0.4, 115, (0.1, 0.3)), ("thin", 2.0, 75, (0.0, 0.5))])
 def test_simulated_pushes_lie_within_the_bounds(p, th, al, mu):
@@ -462,7 +455,6 @@ def _sample_sketch(sk, rng, n=4000):
     return np.vstack(pts) if pts else np.zeros((0, 2))
 
 
-@needs_sketch
 @pytest.mark.parametrize("p,th,al,mu", [("rect", RECT_THETA, 60, (0.0, 0.25)), ("heptagon", 0.4, 115, (0.1, 0.3)),
                                         ("triangle", 2.4, 90, (0.0, 0.25)),
                                         # witness: here the interval sketch's own extreme misses the ν = ν_min
@@ -506,7 +498,6 @@ def test_brute_force_sampled_cors_never_beat_exact_max(p, th, al, mu):
     assert abs(t1 - _raw(r)) <= 2 * abs(t1 - t2) / 3 + 1e-6 * abs(t1), (t1, t2, _raw(r))
 
 
-@needs_sketch
 @pytest.mark.parametrize("p,th,al,mu", [("rect", RECT_THETA, 60, (0.0, 0.25)), ("triangle", 0.5, 115, (0.1, 0.3))])
 def test_mirror_image_turns_the_other_way_with_the_same_distances(p, th, al, mu):
     """Reflecting the world in the line of motion (y → −y) maps α → π − α, θ → −θ and cw → ccw."""
@@ -521,7 +512,6 @@ def test_mirror_image_turns_the_other_way_with_the_same_distances(p, th, al, mu)
         assert getattr(m, name) == pytest.approx(getattr(r, name), rel=1e-9)
 
 
-@needs_sketch
 def test_frictionless_push_through_the_cm_is_unbounded():
     """A frictionless fence whose normal through the contact passes through the CM may only translate the
     part (Mason): no finite alignment distance, not guaranteed, both neighbouring edges possible."""
@@ -545,7 +535,6 @@ def test_frictionless_push_through_the_cm_is_unbounded():
     assert r3.guaranteed and math.isfinite(r3.exact_max)
 
 
-@needs_sketch
 def test_already_flush_needs_no_push_and_result_serialises():
     import json
 
@@ -558,7 +547,6 @@ def test_already_flush_needs_no_push_and_result_serialises():
     assert r2.bounds["max_push_distance"] == r2.bounds["exact_max"]
 
 
-@needs_sketch
 def test_figure_is_written(tmp_path):
     from planner.plots.fence import plot_fence_alignment
 

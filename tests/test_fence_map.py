@@ -282,15 +282,6 @@ def test_input_errors():
     assert e.value.field == "cm"
 
 
-def _have_sketch():
-    try:
-        import primitives.sketch  # noqa: F401
-        return True
-    except ImportError:
-        return False
-
-
-@pytest.mark.skipif(not _have_sketch(), reason="COR sketch module not available")
 def test_voting_sense_agrees_with_cor_sketch():
     # The map's rotation sense comes from the voting theorem; the COR sketch derives it from the
     # consistent CORs. They must agree for random contacts, fences and friction intervals.

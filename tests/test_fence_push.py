@@ -17,17 +17,6 @@ D = math.radians
 RECT = [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)]
 
 
-def _have_sketch():
-    try:
-        import primitives.sketch  # noqa: F401
-        return True
-    except ImportError:
-        return False
-
-
-needs_sketch = pytest.mark.skipif(not _have_sketch(), reason="COR sketch module not available")
-
-
 # ------------------------------------------------------------------ disks
 def test_disk_perpendicular_push_fixes_normal_keeps_tangential():
     # Derivation (module docstring of primitives.fence): for α = 90° the disk's normal velocity equals
@@ -47,7 +36,6 @@ def test_disk_perpendicular_push_fixes_normal_keeps_tangential():
     assert out.swept_region.covers(b.positions) and out.swept_region.covers(out.belief.positions)
 
 
-@needs_sketch
 def test_disk_sketch_agrees_translation_only():
     # The sketch check of the derivation: head-on contact c = (−a, 0), α = 90°: the sticking line
     # x = −a touches the disk only at c, so the only consistent motion is the translation.
@@ -102,7 +90,6 @@ def test_unbounded_when_translation_possible():
     assert out.detail["unbounded_orientations"]
 
 
-@needs_sketch
 def test_polygon_push_orientation_and_strip():
     # rectangle with orientations in [5°, 20°] (world), fence moving along +x (direction 0, α = 90°):
     # the fence-frame orientation is the same, every start turns clockwise onto the short edge
@@ -137,7 +124,6 @@ def test_polygon_push_orientation_and_strip():
     assert out.bounds["max_push_distance"].guarantee.value == "exact-numeric"
 
 
-@needs_sketch
 def test_box_aligned_and_located_by_two_pushes():
     # planner family 4: push along +x, then along +y, both α = 90°
     b = _rect_belief((D(5), D(20)), pos=shapely.box(0, 0, 3, 2))
@@ -150,7 +136,6 @@ def test_box_aligned_and_located_by_two_pushes():
     assert len(o2.belief.orientations.arcs) == 1 and o2.belief.orientations.measure == 0.0
 
 
-@needs_sketch
 def test_travel_and_fence_length_infeasible():
     b = _rect_belief((D(5), D(20)))
     need = FencePush(direction=0.0).apply(b)
@@ -163,7 +148,6 @@ def test_travel_and_fence_length_infeasible():
     assert tiny.status is Status.INFEASIBLE and "fence length" in tiny.message
 
 
-@needs_sketch
 def test_apply_is_deterministic():
     b = _rect_belief((D(5), D(20)))
     p = FencePush(direction=0.0)
@@ -223,16 +207,7 @@ def test_params_roundtrip_and_validation():
 
 
 # ------------------------------------------------------------------ against the independent simulator
-def _have_simulator():
-    try:
-        import simulator.integrate  # noqa: F401
-        import simulator.sampling  # noqa: F401
-        return True
-    except ImportError:
-        return False
 
-
-@pytest.mark.skipif(not _have_simulator(), reason="simulator not available")
 @pytest.mark.parametrize("poly,alpha,mu", [
     ([(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)], D(90), (0.0, 0.6)),
     ([(0.0, 0.0), (3.0, 0.0), (2.5, 1.0), (0.2, 1.4)], D(60), (0.1, 0.5)),
@@ -292,7 +267,6 @@ def test_map_and_drift_bounds_against_simulator(poly, alpha, mu):
     assert checked >= N // 2
 
 
-@pytest.mark.skipif(not (_have_simulator() and _have_sketch()), reason="simulator or COR sketch not available")
 def test_map_push_distance_bounds_simulated_distance():
     # μ = 0 keeps each fence_alignment call cheap; starts away from the unstable equilibria
     from simulator.integrate import simulate_fence

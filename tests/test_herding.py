@@ -15,17 +15,6 @@ from primitives.push_aside import sketch_rates
 HALF = math.pi / 2
 
 
-def _have_sketch():
-    try:
-        from primitives.sketch import cor_sketch  # noqa: F401
-    except Exception:
-        return False
-    return True
-
-
-needs_sketch = pytest.mark.skipif(not _have_sketch(), reason="primitives.sketch not available")
-
-
 def test_eq32_closed_form():
     assert eq32(0.25, 1.0) == 1.25
     assert eq32(1.0, 2.0) == 4.0
@@ -53,7 +42,6 @@ def test_primitive_bad_input():
         SpiralHerd((0, 0), 5.0, 2.0, -0.25)
 
 
-@needs_sketch
 @pytest.mark.parametrize("mu", [0.1, 0.25, 0.5, 1.0, 2.0])
 def test_limiting_radius_matches_eq32(mu):
     b = limiting_radius(mu, 1.0)
@@ -61,7 +49,6 @@ def test_limiting_radius_matches_eq32(mu):
     assert abs(limiting_radius(mu, 3.0) - 3 * b) < 1e-9
 
 
-@needs_sketch
 @pytest.mark.parametrize("mu", [0.1, 0.25, 1.0])
 def test_critical_radius_is_distance_to_lower_sticking_end(mu):
     betas = np.array([0.05, 0.3, 0.8, 1.2, 1.5, HALF - 1e-4])
@@ -72,7 +59,6 @@ def test_critical_radius_is_distance_to_lower_sticking_end(mu):
         assert rv >= eq32(mu, 1.0) - 1e-9
 
 
-@needs_sketch
 @pytest.mark.parametrize("mu", [0.1, 1.0])
 def test_critical_radius_monotone_and_inverse_conservative(mu):
     betas = np.linspace(0.02, HALF - 1e-3, 40)
@@ -94,7 +80,6 @@ def test_critical_radius_monotone_and_inverse_conservative(mu):
     assert np.all(np.diff(d) > 0) and np.all(d < 1.0)
 
 
-@needs_sketch
 def test_too_slow_step_never_exceeds_dstar_during_revolution():
     mu = 0.25
     b = herding_radii(mu, 1.0, 100.0, 1.05 * limiting_radius(mu, 1.0), kind="too_slow")
@@ -109,7 +94,6 @@ def test_too_slow_step_never_exceeds_dstar_during_revolution():
         assert critical_radius(beta, mu, 1.0) <= b_next + 1e-9, (k, gn, b_next)
 
 
-@needs_sketch
 def test_too_fast_is_not_guaranteed():
     mu = 0.25
     b = herding_radii(mu, 1.0, 100.0, 1.05 * limiting_radius(mu, 1.0), kind="too_fast")
@@ -122,7 +106,6 @@ def test_too_fast_is_not_guaranteed():
     assert viol > 0
 
 
-@needs_sketch
 def test_paper_claims_spiral_performance():
     """Figure 6-7 claims, measured (a = 1, mu_c = 0.25, b_1 = 100a; recorded in primitives/herding.py):
 
@@ -152,7 +135,6 @@ def test_paper_claims_spiral_performance():
     assert revolutions_to(1.01 * binf, mu, 1.0, 100.0) == len(slow)
 
 
-@needs_sketch
 def test_final_radius_at_or_below_binf_is_error():
     binf = limiting_radius(0.25, 1.0)
     with pytest.raises(InputError, match="b_inf"):
@@ -163,7 +145,6 @@ def test_final_radius_at_or_below_binf_is_error():
         h.apply(bel)
 
 
-@needs_sketch
 def test_spiral_herd_primitive():
     bel = Belief.make(Disk(1.0), shapely.Point(1.0, 0.5).buffer(4.0), mu_c=0.25)
     h = SpiralHerd((1.0, 0.5), 5.5, 2.0, 0.25)
@@ -187,7 +168,6 @@ def test_spiral_herd_primitive():
     assert o3.status is Status.INFEASIBLE
 
 
-@needs_sketch
 def test_candidates():
     bel = Belief.make(Disk(1.0), shapely.box(0, 0, 4, 3), mu_c=0.25)
     cands = list(SpiralHerd.candidates(bel))
@@ -196,7 +176,6 @@ def test_candidates():
     assert out.status is Status.OK, out.message
 
 
-@needs_sketch
 def test_figures(tmp_path):
     from planner.plots.herding import plot_critical_radius, plot_push_aside, plot_spiral_path, plot_spiral_performance
     from primitives.push_aside import PushAside

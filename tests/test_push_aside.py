@@ -13,23 +13,11 @@ from scipy.integrate import quad
 from primitives.contract import Belief, Status
 from primitives.errors import InputError
 from primitives.geometry import Disk
-from primitives import push_aside as pa
 from primitives.push_aside import (BETA_MIN, PushAside, advance_rate, encounter_range, eq23, kind_I_onset,
                                    neglected_effects,
                                    push_aside_bounds, rate_table, sketch_rates)
 
 HALF = math.pi / 2
-
-
-def _have_sketch():
-    try:
-        from primitives.sketch import cor_sketch  # noqa: F401
-    except Exception:
-        return False
-    return True
-
-
-needs_sketch = pytest.mark.skipif(not _have_sketch(), reason="primitives.sketch not available")
 
 
 # ----------------------------------------------------------------------------- closed forms, no sketch
@@ -108,7 +96,6 @@ BETAS = [0.1, 0.3, math.pi / 4, 1.0, 1.3, 1.5]
 MUS = [0.1, 0.25, 0.5, 1.0]
 
 
-@needs_sketch
 @pytest.mark.parametrize("mu", [0.25, 1.0])
 def test_exact_min_le_max_and_rates_positive(mu):
     for b in BETAS:
@@ -120,7 +107,6 @@ def test_exact_min_le_max_and_rates_positive(mu):
         assert 0 <= res.rotation_min <= res.rotation_max
 
 
-@needs_sketch
 @pytest.mark.parametrize("mu", [(0.0, 0.25), (0.1, 0.5)])
 def test_theta_extremes_at_sticking_endpoints(mu):
     # The paper (section 5.1) says the extremes of θ over the whole sketch (slipping loci included) occur at the
@@ -138,7 +124,6 @@ def test_theta_extremes_at_sticking_endpoints(mu):
             assert abs(whole.spin_min - fast.spin_min) < 1e-7
 
 
-@needs_sketch
 def test_eq23_signed_error_pattern():
     # notes: eq. 23 above the exact maximum for small mu, below it for mu near 1
     rows = []
@@ -157,7 +142,6 @@ def test_eq23_signed_error_pattern():
     assert all(e < 0 for e in big)       # eq. 23 too low for mu = 1 (only the tip dip remains)
 
 
-@needs_sketch
 @pytest.mark.parametrize("mu", [0.25, 1.0])
 def test_neglected_effects_signs(mu):
     eff = neglected_effects(mu)
@@ -177,7 +161,6 @@ def test_neglected_effects_signs(mu):
     assert abs(onset - math.atan(2 * mu)) < 2e-4
 
 
-@needs_sketch
 @pytest.mark.parametrize("mu", [0.25, 1.0])
 def test_rotation_bounds(mu):
     for b in BETAS:
@@ -191,7 +174,6 @@ def test_rotation_bounds(mu):
     assert z.rotation_max == 0 and z.rotation_min == 0
 
 
-@needs_sketch
 def test_interval_contains_endpoint_frictions():
     # the bound over [0.1, 0.5] must contain the bounds at mu = 0.1 and 0.5 taken as [mu, mu]
     b = np.array([0.3, 1.0])
@@ -237,7 +219,6 @@ def _brute_encounter(beta0, mu, rng, steps=120, mode="any"):
     return x, rot
 
 
-@needs_sketch
 def test_brute_force_trajectories_inside_bounds():
     rng = np.random.default_rng(7)
     for beta0, mu in ((0.4, 0.25), (1.0, 0.5), (0.7, 1.0)):
@@ -267,7 +248,6 @@ def test_start_inside_a_disk_is_infeasible():
     assert out.status is Status.INFEASIBLE
 
 
-@needs_sketch
 def test_straddling_region_is_unbounded_with_band():
     b = _belief(shapely.box(2, -0.3, 3, 0.3))
     out = PushAside((-2.0, 0.0), 0.0, 30.0).apply(b)
@@ -276,7 +256,6 @@ def test_straddling_region_is_unbounded_with_band():
     assert any(lo < 0 < hi for lo, hi in band)
 
 
-@needs_sketch
 def test_stroke_too_short_is_unbounded():
     b = _belief(shapely.box(2, 0.2, 3, 0.6))
     out = PushAside((-2.0, 0.0), 0.0, 5.0).apply(b)
@@ -284,7 +263,6 @@ def test_stroke_too_short_is_unbounded():
     assert "may not finish" in out.message
 
 
-@needs_sketch
 def test_region_contains_brute_force_outcomes():
     rng = np.random.default_rng(3)
     a, mu = 1.0, 0.25
@@ -311,7 +289,6 @@ def test_region_contains_brute_force_outcomes():
     assert fin.area < region.area
 
 
-@needs_sketch
 def test_world_frame_rotated_stroke_and_mirror_side():
     bel = _belief(shapely.box(-0.5, -1.5, 0.5, -0.2), 0.25)    # below a stroke along +y? use direction pi/2
     # stroke along +y at x = 0.8: centres have offset h = -(x - 0.8)... left normal of +y is -x
@@ -323,7 +300,6 @@ def test_world_frame_rotated_stroke_and_mirror_side():
     assert np.all(np.abs(c[:, 0] - 0.8) >= 1.0 - 1e-6 - 1e-3)
 
 
-@needs_sketch
 def test_candidates_are_ok():
     bel = _belief(shapely.Point(0, 0).buffer(1.0), 0.25)
     cands = list(PushAside.candidates(bel, n_directions=4))
@@ -334,7 +310,6 @@ def test_candidates_are_ok():
         assert o.belief.positions.area < bel.positions.area
 
 
-@needs_sketch
 def test_candidates_with_starts_and_corridor():
     bel = _belief(shapely.box(0, 0.3, 2, 0.8), 0.25)
     c1 = list(PushAside.candidates(bel, directions=[0.0], starts=[(-2.0, 0.0)]))
@@ -345,7 +320,6 @@ def test_candidates_with_starts_and_corridor():
     assert c2 and all(corridor.buffer(1e-9).covers(p.pusher_path) for p in c2)
 
 
-@needs_sketch
 def test_tabulated_integral_against_adaptive_quadrature():
     # independent of the table: scipy quad on the sketch's exact lower sticking end (critical_radius is the
     # same rate, evaluated afresh at every abscissa), split at the kind-I onset tan(beta) = 2 mu

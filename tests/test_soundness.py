@@ -10,6 +10,7 @@ test properties.
 """
 from __future__ import annotations
 
+import importlib
 import math
 
 import numpy as np
@@ -21,7 +22,7 @@ from simulator.attack import (SIM_RTOL, attack_cor_sketch, attack_fence, attack_
 from simulator.integrate import simulate_point
 from simulator.sampling import region, sample_supports
 
-cor_sketch_mod = pytest.importorskip("primitives.sketch")
+import primitives.sketch as cor_sketch_mod
 
 # (contact, edge angle, friction): fence corners, point pushes of a disk (c on the rim, the tangent
 # edge alpha = pi/2 - beta), contacts outside the disk, mirrored and counter-clockwise cases.
@@ -122,7 +123,7 @@ FENCE_CASES = [("rect", RECT, 0.3, math.pi / 2, 0.2), ("triangle", TRI, 0.5, 1.9
 
 @pytest.mark.parametrize("name,part,theta,alpha,mu", FENCE_CASES, ids=[c[0] for c in FENCE_CASES])
 def test_fence_alignment_distances_within_bounds(name, part, theta, alpha, mu, record_property):
-    fa = pytest.importorskip("primitives.alignment")
+    fa = importlib.import_module("primitives.alignment")
     bound = fa.fence_alignment(part, theta, alpha, mu)
     if not bound.guaranteed:
         pytest.skip("no finite guarantee for this configuration")
@@ -145,7 +146,7 @@ def test_fence_alignment_distances_within_bounds(name, part, theta, alpha, mu, r
 # ------------------------------------------------------------------------------------------- push-aside
 @pytest.mark.parametrize("beta,mu", [(0.3, 0.25), (0.8, (0.1, 0.5)), (1.3, 0.25)])
 def test_push_aside_encounters_within_bounds(beta, mu, record_property):
-    pa = pytest.importorskip("primitives.push_aside")
+    pa = importlib.import_module("primitives.push_aside")
     rep = attack_push_aside(beta, mu, 1.0, n=60, seed=3, refine_rounds=1, refine_keep=6, refine_size=4,
                             bound=pa.push_aside_bounds(beta, mu, 1.0))
     assert rep.success, rep.violations[:2]
@@ -158,7 +159,7 @@ def test_push_aside_encounters_within_bounds(beta, mu, record_property):
 
 # ------------------------------------------------------------------------------------------- herding
 def test_spiral_herding_never_loses_the_disk(record_property):
-    herding = pytest.importorskip("primitives.herding")
+    herding = importlib.import_module("primitives.herding")
     h = herding.SpiralHerd((0.0, 0.0), 4.0, 1.6, 0.25)
     rep = attack_herding(h, 1.0, shapely.Point(0, 0).buffer(2.9), n=6, seed=5)
     assert rep.success, rep.violations[:2]
@@ -250,7 +251,7 @@ def test_fence_push_apply_outcome_contains_simulated_states():
 @pytest.mark.slow
 def test_fence_alignment_large_sweep():
     """1 500 mixed worlds plus refinement on one configuration (vectorised quadrature)."""
-    fa = pytest.importorskip("primitives.alignment")
+    fa = importlib.import_module("primitives.alignment")
     bound = fa.fence_alignment(RECT, 0.3, math.pi / 2, 0.2)
     rep = attack_fence(RECT, 0.3, math.pi / 2, 0.2, n=1500, seed=11, bound=bound, kind="mixed",
                        refine_rounds=1, refine_keep=16, refine_size=8)
