@@ -261,20 +261,51 @@ def _split_equilibria(fmap, A_f, exclude: float):
     return eq, ArcSet.from_arcs(rem)
 
 
-_MAPS: Dict[tuple, Any] = {}
+class _MapEntry:
+    """A cached fence map with the memo tables of :func:`fence_preview`'s pointwise fast path."""
+
+    __slots__ = ("shape", "fmap", "points", "images", "_tables")
+
+    def __init__(self, shape, fmap):
+        self.shape = shape
+        self.fmap = fmap
+        self.points: Dict[float, Dict[float, Any]] = {}   # direction -> world θ -> (θ_f, finals) or False
+        self.images: Dict[tuple, Any] = {}                # (direction, finals) -> world ArcSet
+        self._tables = None
+
+    def tables(self):
+        """The map as plain Python lists (breakpoints, finals as sorted angles, unbounded flags)."""
+        if self._tables is None:
+            m = self.fmap
+            eo = m.edge_orientations
+            self._tables = (
+                [float(x) for x in m.breakpoints],
+                [tuple(sorted(float(eo[e]) for e in f)) for f in m.piece_finals],
+                [tuple(sorted(float(eo[e]) for e in f)) for f in m.point_finals],
+                [bool(x) for x in m.piece_unbounded],
+                [bool(x) for x in m.point_unbounded],
+            )
+        return self._tables
+
+
+_MAPS: Dict[tuple, _MapEntry] = {}
+
+
+def _map_entry(primitive, belief) -> _MapEntry:
+    key = (id(belief.shape), float(primitive.angle), belief.mu_c, primitive.support)
+    hit = _MAPS.get(key)
+    if hit is not None and hit.shape is belief.shape:
+        return hit
+    if len(_MAPS) > 4096:
+        _MAPS.clear()
+    entry = _MapEntry(belief.shape, primitive.fence_map(belief))
+    _MAPS[key] = entry
+    return entry
 
 
 def _fence_map(primitive, belief):
     """The fence's orientation map for this part, cached per (part object, angle, friction, support)."""
-    key = (id(belief.shape), float(primitive.angle), belief.mu_c, primitive.support)
-    hit = _MAPS.get(key)
-    if hit is not None and hit[0] is belief.shape:
-        return hit[1]
-    if len(_MAPS) > 4096:
-        _MAPS.clear()
-    m = primitive.fence_map(belief)
-    _MAPS[key] = (belief.shape, m)
-    return m
+    return _map_entry(primitive, belief).fmap
 
 
 def _point_image(fmap, A_f):
@@ -314,14 +345,51 @@ def fence_preview(primitive, belief):
     fails). Returns ``None`` (no preview: use ``apply``) for table fences and
     disks. The preview's orientations are those ``apply`` returns (same map,
     same exclusion); its positions are the input's (unknown until replay).
-    """
-    from primitives.contract import Outcome, Status
 
+    A belief whose orientations are finitely many points (every belief after
+    the first conveyor fence) is mapped point by point through per-fence memo
+    tables (:func:`_point_preview`); the result is identical to the general
+    path (:func:`_fence_preview_general`), which handles every other case.
+    """
     if belief.is_disk or getattr(primitive, "side", None) is None:
         return None
-    fmap = _fence_map(primitive, belief)
+    entry = _map_entry(primitive, belief)
+    fast = _point_preview(entry, primitive, belief)
+    if fast is not None:
+        return fast
+    return _fence_preview_general(entry.fmap, primitive, belief)
+
+
+_PREVIEW_NOTE = "preview: orientation map only"
+
+
+_CONTRACT: list = []
+
+
+def _contract():
+    """``(Belief, Outcome, Status.OK)``, imported on first use."""
+    if not _CONTRACT:
+        from primitives.contract import Belief, Outcome, Status
+
+        _CONTRACT.extend((Belief, Outcome, Status.OK))
+    return _CONTRACT
+
+
+def _preview_outcome(belief, orientations, note: str = _PREVIEW_NOTE):
+    Belief, Outcome, ok = _contract()
+    if type(belief) is Belief:  # the same value as belief.with_(orientations=...), without dataclasses.replace
+        nb = Belief(belief.shape, belief.positions, orientations, belief.mu_c, belief.symmetry)
+    else:
+        nb = belief.with_(orientations=orientations)
+    return Outcome(ok, note, nb, None, 0.0, {}, None, None, {"preview": True})
+
+
+def _fence_preview_general(fmap, primitive, belief):
+    """:func:`fence_preview` for any belief: shift to the fence frame, map, shift back."""
+    from primitives.contract import Outcome, Status
+
     A_f = belief.orientations.shift(-primitive.direction)
-    note = "preview: orientation map only"
+    note = _PREVIEW_NOTE
     fast = _point_image(fmap, A_f)
     if fast is not None:
         img = fast
@@ -336,8 +404,150 @@ def fence_preview(primitive, belief):
             return Outcome.fail(Status.UNBOUNDED, "a pure translation along the fence is possible (preview)")
         img = fmap.image(rem)
         note += f"; {len(eq)} equilibrium neighbourhood(s) excluded"
-    return Outcome(Status.OK, note, belief.with_(orientations=img.shift(primitive.direction)),
-                   None, 0.0, {}, None, None, {"preview": True})
+    return _preview_outcome(belief, img.shift(primitive.direction), note)
+
+
+def _point_final(entry: _MapEntry, th_f: float):
+    """``(θ_f, finals)`` for one fence-frame orientation ``θ_f ∈ [0, 2π)``, or ``False`` where
+    :func:`_point_image` would decline (within 1e-8 of a breakpoint, or unbounded).
+
+    Scalar Python, the same floating-point operations as ``FencePushMap._locate``
+    (``bisect_right`` is ``searchsorted(side="right")``; Python's float ``%`` and
+    ``np.mod`` are both the floored ``fmod``). Only the two breakpoints bounding
+    ``θ_f``'s piece can be nearest to it; when either is within 1e-6 the exact
+    vectorised test (:func:`_point_final_numpy`) decides instead.
+    """
+    import bisect
+
+    b, piece_f, point_f, piece_u, point_u = entry.tables()
+    nb = len(b)
+    if nb == 0:
+        return _point_final_numpy(entry.fmap, th_f)
+    i = (bisect.bisect_right(b, th_f) - 1) % nb
+    nxt = (i + 1) % nb
+    d_left = abs((th_f - b[i] + math.pi) % _TWO_PI - math.pi)
+    d_right = abs((th_f - b[nxt] + math.pi) % _TWO_PI - math.pi)
+    if min(d_left, d_right) <= 1e-6:
+        return _point_final_numpy(entry.fmap, th_f)
+    # more than 1e-6 from every breakpoint: not on one (``_locate``'s 1e-12), not within 1e-8
+    if piece_u[i]:
+        return False
+    return th_f, piece_f[i]
+
+
+_TWO_PI = 2.0 * math.pi
+
+
+def _point_final_numpy(fmap, th_f: float):
+    """:func:`_point_final` by the elementwise numpy operations of :func:`_point_image` on a
+    one-element array."""
+    import numpy as np
+
+    th = np.array([th_f], dtype=float)
+    b = np.asarray(fmap.breakpoints, dtype=float)
+    d = np.abs(np.mod(th[:, None] - b[None, :] + np.pi, 2 * np.pi) - np.pi)
+    if d.size and float(d.min()) <= 1e-8:
+        return False
+    if np.any(fmap.is_unbounded(th)):
+        return False
+    return th_f, tuple(fmap(th)[0])
+
+
+def _point_preview(entry: _MapEntry, primitive, belief):
+    """:func:`fence_preview` for finitely many orientations, from memo tables; ``None`` to decline.
+
+    Equal to :func:`_fence_preview_general` whenever it answers:
+
+    * ``ArcSet.shift(-d)`` sends each point ``s`` to ``float((s + (-d)) % 2π)``
+      (computed here the same way) and, as the points stay more than 1e-12
+      apart and are not joined across 0, keeps them as separate points — the
+      fast path checks exactly the merge conditions of ``ArcSet._normalise``
+      and declines otherwise;
+    * :func:`_point_image` is elementwise in the points (breakpoint distance,
+      boundedness, finals), so its per-point values can be memoised, and it
+      declines iff some point declines;
+    * the image is then ``ArcSet.from_arcs`` of the sorted union of the
+      finals, shifted by ``d``: memoised per (direction, union).
+    """
+    arcs = belief.orientations.arcs
+    if not arcs:
+        return None
+    d = float(primitive.direction)
+    table = entry.points.get(d)
+    if table is None:
+        table = entry.points[d] = {}
+    if len(arcs) == 1:
+        s, m = arcs[0]
+        if m != 0.0:
+            return None
+        r = table.get(s)
+        if r is None:
+            r = table[s] = _point_final(entry, float((s + -d) % _TWO_PI))
+        if r is False:
+            return None
+        fin = r[1]
+    else:
+        nd = -d
+        ths = []
+        finals = set()
+        for s, m in arcs:
+            if m != 0.0:
+                return None
+            r = table.get(s)
+            if r is None:
+                r = table[s] = _point_final(entry, float((s + nd) % _TWO_PI))
+            if r is False:
+                return None
+            ths.append(r[0])
+            finals.update(r[1])
+        ths.sort()
+        for a, b in zip(ths, ths[1:]):
+            if b <= a + 1e-12:
+                return None   # ArcSet._normalise would merge them
+        if ths[0] <= 1e-12 and ths[-1] >= _TWO_PI - 1e-12:
+            return None       # ... or join them across 2π
+        fin = tuple(sorted(finals))
+    key = (d, fin)
+    hit = entry.images.get(key)
+    if hit is None:
+        from primitives.arcs import ArcSet
+
+        img = ArcSet.from_arcs([(t, t) for t in fin]).shift(primitive.direction)
+        hit = entry.images[key] = (img, {})
+    # the outcome depends on the belief only through its positions and symmetry (the shape and
+    # friction are the map's): memoised per position geometry object (held, so its id stays unique)
+    img, outs = hit
+    if type(belief) is not _contract()[0]:
+        return _preview_outcome(belief, img)
+    bk = (id(belief.positions), belief.symmetry)
+    got = outs.get(bk)
+    if got is not None and got[0] is belief.positions:
+        return got[1]
+    if len(outs) > 64:
+        outs.clear()
+    out = _preview_outcome(belief, img)
+    outs[bk] = (belief.positions, out)
+    return out
+
+
+_CANDIDATES: Dict[tuple, tuple] = {}
+
+
+def _frozen(v):
+    """A hashable, type-faithful copy of a keyword value (lists become tagged tuples)."""
+    if isinstance(v, (list, tuple)):
+        if all(type(x) is float for x in v):
+            return (type(v).__name__, "float") + tuple(v)
+        return (type(v).__name__,) + tuple(_frozen(x) for x in v)
+    hash(v)
+    return (type(v).__name__, v)
+
+
+def _candidates_key(cls, exclude, kwargs):
+    try:
+        return (cls, _frozen(exclude)) + tuple(sorted((k, _frozen(v)) for k, v in kwargs.items()))
+    except TypeError:  # an unhashable value: no memo
+        return None
 
 
 def _make_conveyor_fence_push():
@@ -378,13 +588,24 @@ def _make_conveyor_fence_push():
 
         @classmethod
         def candidates(cls, belief, exclude_equilibria: float = 0.0, **kwargs):
+            # FencePush.candidates does not look at the belief (conveyor and table fences alike):
+            # the list depends on the keyword arguments only and is memoised on them
+            key = _candidates_key(cls, exclude_equilibria, kwargs)
+            hit = _CANDIDATES.get(key) if key is not None else None
+            if hit is not None:
+                return list(hit)
             ex = float(exclude_equilibria)
             if not (ex >= 0.0) or ex != ex or ex > 0.1:
                 from primitives.errors import InputError
 
                 raise InputError("exclude_equilibria", f"must lie in [0, 0.1] rad, got {exclude_equilibria!r}")
             base = FencePush.candidates.__func__(cls, belief, **kwargs)
-            return [replace(p, exclude=ex) for p in base] if ex > 0 else list(base)
+            out = [replace(p, exclude=ex) for p in base] if ex > 0 else list(base)
+            if key is not None:
+                if len(_CANDIDATES) > 1024:
+                    _CANDIDATES.clear()
+                _CANDIDATES[key] = tuple(out)
+            return out
 
         def apply(self, belief):
             out = FencePush.apply(self, belief)

@@ -38,7 +38,10 @@ monotone — applied to a smaller belief their guaranteed result is no larger �
 so any continuation of ``B`` also works from ``A`` at no greater cost, and
 ``B`` can do no better. The converse reading ("prune ``B`` when it is
 contained in an ``A`` already reached") would discard the *better* node and
-is wrong. Equal beliefs are the special case of mutual containment.
+is wrong. Equal beliefs are the special case of mutual containment. Reached
+beliefs are indexed by the start of their first orientation arc, so that a
+belief with finitely many orientations is tested only against the reached
+beliefs it can contain (``_Reached``; the same answer as a full scan).
 
 Determinism
 -----------
@@ -550,12 +553,139 @@ def _retreat(problem: SearchProblem, step, belief: Belief):
     return None
 
 
+_MISS = object()
+
+
 def _path_endpoints(outcome: Outcome):
     pp = outcome.pusher_path
     if pp is None or pp.is_empty:
         return None, None
     coords = list(pp.coords)
     return coords[0][:2], coords[-1][:2]
+
+
+class _Keys:
+    """:func:`belief_key` with memo tables for one search.
+
+    Most beliefs a search meets share their position geometry with their
+    parent (a conveyor fence's preview keeps it) and repeat a few orientation
+    sets, so the position part of the key is memoised per geometry object
+    (held, so its id is not reused) and the orientation part per arcs tuple.
+    The keys are those of :func:`belief_key`.
+    """
+
+    __slots__ = ("pos", "arcs")
+
+    def __init__(self):
+        self.pos: Dict[int, Tuple[BaseGeometry, bytes]] = {}
+        self.arcs: Dict[tuple, tuple] = {}
+
+    def __call__(self, b: Belief) -> tuple:
+        g = b.positions
+        hit = self.pos.get(id(g))
+        if hit is None or hit[0] is not g:
+            hit = (g, shapely.to_wkb(shapely.normalize(shapely.set_precision(g, 1e-9))))
+            self.pos[id(g)] = hit
+        if b.is_disk:
+            arcs = ()
+        else:
+            raw = b.orientations.arcs
+            arcs = self.arcs.get(raw)
+            if arcs is None:
+                arcs = self.arcs[raw] = tuple((_round(s), _round(m)) for s, m in raw)
+        return (hit[1], arcs, b.mu_c, b.symmetry)
+
+
+class _Reached:
+    """The beliefs reached so far (per pusher key and family context), for the dominance test.
+
+    ``dominated(B, g, ...)`` is true iff some reached belief ``A`` with
+    ``g_A <= g + 1e-12`` passes the prefilters (position bounds, orientation
+    measure) and is covered by ``B`` — the same test, on the same nodes, as a
+    scan of every reached belief (``SCAN_ALL = True`` does that scan; the
+    tests compare the two).
+
+    Index: when ``B``'s orientations are finitely many points, ``B`` covers
+    ``A`` only if ``A``'s first arc starts within the covering tolerance
+    (1e-9, far below the bucket width ``h = 1e-3``) of one of ``B``'s points
+    ``t``, modulo 2π (``ArcSet.covers``: ``(s - t + tol) mod 2π <= 2 tol``).
+    So ``A`` is bucketed by ``int(s / h)`` and only the buckets of ``int(t / h)
+    ± 1`` (cyclically, over ``N = int(2π / h) + 1`` buckets; the last bucket
+    is 1.85e-4 wide, more than the tolerance) can hold such an ``A``. Disks,
+    empty orientation sets and beliefs ``B`` with arcs of positive length use
+    the full scan.
+    """
+
+    H = 1e-3
+    NB = int(TWO_PI / H) + 1
+    SCAN_ALL = False
+
+    def __init__(self, nodes: List[dict]):
+        self.nodes = nodes
+        self.groups: Dict[Any, tuple] = {}   # pk -> (all ids, {bucket: ids}, loose ids)
+
+    def add(self, pk, nid: int, belief: Belief) -> None:
+        grp = self.groups.get(pk)
+        if grp is None:
+            grp = self.groups[pk] = ([], {}, [])
+        grp[0].append(nid)
+        arcs = None if belief.is_disk else belief.orientations.arcs
+        if not arcs:
+            grp[2].append(nid)
+        else:
+            grp[1].setdefault(int(arcs[0][0] / self.H), []).append(nid)
+
+    def _candidates(self, grp, belief: Belief):
+        if self.SCAN_ALL or belief.is_disk:
+            return grp[0]
+        arcs = belief.orientations.arcs
+        if not arcs or any(m != 0.0 for _, m in arcs):
+            return grp[0]
+        buckets = grp[1]
+        nb = self.NB
+        seen = set()
+        out = []
+        for t, _ in arcs:
+            bt = int(t / self.H)
+            for b in ((bt - 1) % nb, bt, (bt + 1) % nb):
+                if b in seen:
+                    continue
+                seen.add(b)
+                ids = buckets.get(b)
+                if ids:
+                    out.extend(ids)
+        out.extend(grp[2])
+        return out
+
+    def dominated(self, belief: Belief, g: float, pk, k0) -> bool:
+        grp = self.groups.get(pk)
+        if grp is None:
+            return False
+        nodes = self.nodes
+        bx = belief.positions.bounds
+        buffered = None
+        om = 0.0 if belief.is_disk else belief.orientations.measure
+        for nid in self._candidates(grp, belief):
+            rec = nodes[nid]
+            if rec["g"] > g + 1e-12:
+                continue
+            ob = rec["bounds"]
+            if not (bx[0] <= ob[0] + 1e-9 and bx[1] <= ob[1] + 1e-9 and bx[2] >= ob[2] - 1e-9 and bx[3] >= ob[3] - 1e-9):
+                continue
+            if om + 1e-9 < rec["omeasure"]:
+                continue
+            other = rec["belief"]
+            # Belief.covers(other), with the buffered position region computed once
+            if not (belief.is_disk or belief.orientations.covers(other.orientations)):
+                continue
+            if rec["key"][0][0] == k0[0]:
+                return True
+            if buffered is None:
+                buffered = belief.positions.buffer(1e-9)
+                shapely.prepare(buffered)
+            if buffered.covers(other.positions):
+                return True
+        return False
 
 
 # --------------------------------------------------------------------------- search
@@ -734,13 +864,23 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
     G = nx.DiGraph()
     # node records: id -> dict(belief, g, depth, parent, step, pos, key, goal, alive)
     nodes: List[dict] = []
-    # dominance index: pusher key -> list of node ids reached
-    reached: Dict[Any, List[int]] = {}
+    # dominance index: (pusher key, context) -> node ids reached
+    reached = _Reached(nodes)
     by_key: Dict[tuple, int] = {}
+    keyof = _Keys()
+    ctx_memo: Dict[int, tuple] = {}  # id(primitive) -> (primitive, context); families reuse their instances
 
-    def add_node(belief, g, depth, parent, step, pos, goal, ctx=()) -> int:
+    def context_of(prim) -> tuple:
+        hit = ctx_memo.get(id(prim))
+        if hit is None or hit[0] is not prim:
+            hit = (prim, tuple((f.name, tuple(sorted(f.context(prim).items()))) for f in problem.families
+                               if f.context is not None))
+            ctx_memo[id(prim)] = hit
+        return hit[1]
+
+    def add_node(belief, g, depth, parent, step, pos, goal, ctx=(), k0=None) -> int:
         nid = len(nodes)
-        k = (belief_key(belief), (pkey(pos), ctx))
+        k = (keyof(belief) if k0 is None else k0, (pkey(pos), ctx))
         nodes.append(dict(belief=belief, g=g, depth=depth, parent=parent, step=step, pos=pos, ctx=ctx,
                           key=k, goal=goal, alive=True, bounds=belief.positions.bounds,
                           omeasure=0.0 if belief.is_disk else belief.orientations.measure))
@@ -748,45 +888,23 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
         if parent is not None:
             G.add_edge(parent, nid, family=step.family, params=str(step.params), cost=float(step.cost),
                        transit_length=float(step.transit_length))
-        reached.setdefault(k[1], []).append(nid)
+        reached.add(k[1], nid, belief)
         old = by_key.get(k)
         if old is not None:
             nodes[old]["alive"] = False  # superseded by a cheaper copy (dominated() let this one through)
         by_key[k] = nid
         return nid
 
-    def dominated(belief: Belief, g: float, pos, ctx=()) -> bool:
+    def dominated(belief: Belief, g: float, pos, ctx=(), k0=None) -> bool:
         """True if ``belief`` covers a belief already reached at cost <= g (same pusher key and context)."""
-        k0 = belief_key(belief)
+        if k0 is None:
+            k0 = keyof(belief)
         pk = (pkey(pos), ctx)
         old = by_key.get((k0, pk))
         if old is not None and nodes[old]["g"] <= g + 1e-12:
             stats.duplicates += 1
             return True
-        bx = belief.positions.bounds
-        buffered = None
-        om = 0.0 if belief.is_disk else belief.orientations.measure
-        for nid in reached.get(pk, ()):
-            rec = nodes[nid]
-            if rec["g"] > g + 1e-12:
-                continue
-            ob = rec["bounds"]
-            if not (bx[0] <= ob[0] + 1e-9 and bx[1] <= ob[1] + 1e-9 and bx[2] >= ob[2] - 1e-9 and bx[3] >= ob[3] - 1e-9):
-                continue
-            if om + 1e-9 < rec["omeasure"]:
-                continue
-            other = rec["belief"]
-            # Belief.covers(other), with the buffered position region computed once
-            if not (belief.is_disk or belief.orientations.covers(other.orientations)):
-                continue
-            if rec["key"][0][0] == k0[0]:
-                return True
-            if buffered is None:
-                buffered = belief.positions.buffer(1e-9)
-                shapely.prepare(buffered)
-            if buffered.covers(other.positions):
-                return True
-        return False
+        return reached.dominated(belief, g, pk, k0)
 
     start = problem.start
     start_goal = problem.is_goal(start)
@@ -839,19 +957,21 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
                 raise InputError(f"primitives.{fam.name}.{exc.field}", exc.reason, exc.source) from None
             except TypeError as exc:
                 raise InputError(f"primitives.{fam.name}", f"bad parameters for this family: {exc}") from None
+            bkey = rec["key"][0]
+            use_preview = lazy and fam.preview is not None
             for prim in cands:
+                ck = (prim, bkey)
                 try:
-                    ck = (prim, rec["key"][0])
-                    hash(ck)
+                    hit = preview_cache.get(ck, _MISS)  # also checks that ck is hashable
                 except TypeError:
-                    ck = None
-                if ck is not None and banned and (rec["key"][0], prim) in banned:
+                    ck, hit = None, _MISS
+                if ck is not None and banned and (bkey, prim) in banned:
                     stats.discarded["banned"] += 1
                     continue
                 outcome, is_preview = None, False
-                if lazy and fam.preview is not None:
-                    if ck is not None and ck in preview_cache:
-                        outcome = preview_cache[ck]
+                if use_preview:
+                    if hit is not _MISS:
+                        outcome = hit
                     else:
                         outcome = fam.preview(prim, belief)
                         if ck is not None:
@@ -885,14 +1005,14 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
                 g = rec["g"] + edge
                 nb = outcome.belief
                 stats.generated += 1
-                ctx = tuple((f.name, tuple(sorted(f.context(prim).items()))) for f in problem.families
-                            if f.context is not None)
-                if dominated(nb, g, pos, ctx):
+                ctx = context_of(prim)
+                nk = keyof(nb)
+                if dominated(nb, g, pos, ctx, nk):
                     stats.pruned += 1
                     continue
                 goal = problem.is_goal(nb)
                 step = Step(fam.name, prim, outcome, path, tlen, edge, is_preview)
-                cid = add_node(nb, g, rec["depth"] + 1, nid, step, pos, goal, ctx)
+                cid = add_node(nb, g, rec["depth"] + 1, nid, step, pos, goal, ctx, nk)
                 stats.max_depth_reached = max(stats.max_depth_reached, rec["depth"] + 1)
                 meas = belief_measure(nb, goal_pos, goal_or)
                 if meas < best_meas or (meas == best_meas and g < nodes[best_id]["g"]):
