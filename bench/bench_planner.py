@@ -61,6 +61,22 @@ def _search(n: int, n_angles: int, must_succeed: bool = True):
     return run
 
 
+def _search_cold(n: int, n_angles: int):
+    """As :func:`_search`, but every call starts with empty fence-map and preview caches (a fresh process)."""
+    from planner import families
+    from primitives import fence_map
+
+    run = _search(n, n_angles)
+
+    def cold():
+        families._MAPS.clear()
+        families._CANDIDATES.clear()
+        fence_map._cached_map.cache_clear()
+        return run()
+
+    return cold
+
+
 def _scenario(name: str):
     from planner.api import load_scenario, plan
 
@@ -84,6 +100,8 @@ def benchmarks():
     out = [
         Benchmark("planner: orient 12-gon, 72 fence angles (search)", _search(12, 72), target_s=0.5, repeat=1,
                   note="A* on the fence previews, mu=0, 144 candidates per node; replay excluded"),
+        Benchmark("planner: orient 12-gon, 72 fence angles (search, cold caches)", _search_cold(12, 72), repeat=1,
+                  note="the same, fence maps and preview memo tables built inside the timing (144 maps)"),
         Benchmark("planner: orient rectangle, full plan", _scenario("fence_orient_rectangle"), repeat=1,
                   note="search + replay with sketch-integrated push distances (disk support)"),
         Benchmark("planner: washer localization with obstacles", _scenario("washer_localize"), target_s=3.0,

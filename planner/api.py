@@ -427,7 +427,9 @@ class Plan:
         can guarantee; opt-in via ``exclude_equilibria``). Empty: the plan is
         guaranteed for the whole initial belief.
     search_graphs : list of networkx.DiGraph
-        The explored belief graph of each object's search (not serialised).
+        The explored belief graph of each object's search (not serialised;
+        built on first access from ``graph_logs``, so planning does not
+        import networkx).
     """
 
     success: bool
@@ -451,7 +453,14 @@ class Plan:
     units: str = "unit"
     report: Dict[str, Any] = field(default_factory=dict)
     assumptions: List[str] = field(default_factory=list)
-    search_graphs: List[Any] = field(default_factory=list, repr=False, compare=False)
+    graph_logs: List[Any] = field(default_factory=list, repr=False, compare=False)  # planner.search.GraphLog
+
+    @property
+    def search_graphs(self) -> List[Any]:
+        from .search import as_networkx
+
+        self.graph_logs[:] = [as_networkx(g) for g in self.graph_logs]
+        return self.graph_logs
 
     @property
     def transits(self) -> List[Optional[LineString]]:
@@ -581,7 +590,7 @@ def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callab
             pusher_radius=query.pusher_radius, pusher_start=pusher, limits=query.limits,
             seed=seed * 1000 + i, keep_out=keep, transit_time_limit=query.transit_time)
         res = astar_beliefs(prob, progress=progress)
-        graphs.append(res.graph)
+        graphs.append(res.graph_log)
         sd = res.stats.to_dict()
         per_object.append(sd)
         for k in ("expanded", "generated", "pruned", "duplicates", "applied", "previews", "replans", "verified_steps"):
@@ -626,7 +635,7 @@ def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callab
         goal_orientations=query.goal_orientations, goal_unique_orientation=query.goal_unique_orientation,
         workspace=query.workspace,
         pusher_radius=query.pusher_radius, seed=seed, name=query.name, units=query.units,
-        assumptions=assumptions, search_graphs=graphs)
+        assumptions=assumptions, graph_logs=graphs)
     if query.report:
         result.report = run_reports(query)
     return result

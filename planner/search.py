@@ -85,6 +85,8 @@ __all__ = [
     "Step",
     "SearchStats",
     "SearchResult",
+    "GraphLog",
+    "as_networkx",
     "astar_beliefs",
     "belief_key",
     "belief_measure",
@@ -289,9 +291,46 @@ class SearchStats:
         }
 
 
+class GraphLog:
+    """The explored belief graph as plain data, turned into a ``networkx.DiGraph`` on demand
+    (so that planning does not import networkx).
+
+    ``nodes`` maps node id to its attribute dict, ``edges`` lists ``(u, v, attrs)``.
+    """
+
+    __slots__ = ("nodes", "edges")
+
+    def __init__(self):
+        self.nodes: Dict[int, dict] = {}
+        self.edges: List[tuple] = []
+
+    def add_node(self, nid, **attrs) -> None:
+        self.nodes[nid] = attrs
+
+    def add_edge(self, u, v, **attrs) -> None:
+        self.edges.append((u, v, attrs))
+
+    def to_networkx(self):
+        import networkx as nx
+
+        G = nx.DiGraph()
+        G.add_nodes_from((n, dict(a)) for n, a in self.nodes.items())
+        G.add_edges_from((u, v, dict(a)) for u, v, a in self.edges)
+        return G
+
+
+def as_networkx(graph):
+    """``graph`` as a ``networkx.DiGraph`` (a :class:`GraphLog` is converted)."""
+    return graph.to_networkx() if isinstance(graph, GraphLog) else graph
+
+
 @dataclass
 class SearchResult:
-    """Result of :func:`astar_beliefs` (scipy-style: value, status, message)."""
+    """Result of :func:`astar_beliefs` (scipy-style: value, status, message).
+
+    ``graph`` is the ``networkx.DiGraph`` of the explored beliefs, built on
+    first access from ``graph_log``.
+    """
 
     success: bool
     status: str          # "success" | "no_plan" | "node_limit" | "time_limit" | "depth_limit"
@@ -301,8 +340,15 @@ class SearchResult:
     best_belief: Belief
     best_measure: Tuple[float, ...]
     stats: SearchStats
-    graph: Any           # networkx.DiGraph of the explored beliefs
+    graph_log: Any = field(repr=False)  # GraphLog (or networkx.DiGraph) of the explored beliefs
     plan_nodes: List[int] = field(default_factory=list)
+
+    @property
+    def graph(self):
+        """The explored beliefs as a ``networkx.DiGraph`` (built once, on first access)."""
+        if isinstance(self.graph_log, GraphLog):
+            self.graph_log = self.graph_log.to_networkx()
+        return self.graph_log
 
 
 # --------------------------------------------------------------------------- helpers
@@ -781,7 +827,7 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
         if stats.replans > max_replans:
             res = SearchResult(False, "replan_limit", f"every plan found on previews failed its replay "
                                f"({max_replans} re-plans)", [], math.inf, problem.start, res.best_measure, stats,
-                               res.graph, [])
+                               res.graph_log, [])
             break
     stats.time = time.perf_counter() - t0
     res.stats = stats
@@ -842,8 +888,6 @@ def _replay(problem: SearchProblem, steps: List["Step"], stats: SearchStats, tra
 
 
 def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit, apply_cache, t0) -> SearchResult:
-    import networkx as nx
-
     limits = problem.limits
     last_progress = t0
     travel = problem.objective == "travel"
@@ -861,7 +905,7 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
             return None
         return (_round(pos[0], 7), _round(pos[1], 7))
 
-    G = nx.DiGraph()
+    G = GraphLog()
     # node records: id -> dict(belief, g, depth, parent, step, pos, key, goal, alive)
     nodes: List[dict] = []
     # dominance index: (pusher key, context) -> node ids reached
