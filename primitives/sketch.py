@@ -165,7 +165,8 @@ def arc_feasible(points, sense, phi_lo, phi_hi, contact, radius):
     points : (n, 2) array_like
     sense : (n,) array of +1/-1
     phi_lo, phi_hi : (n,) arrays (``phi_hi - phi_lo < pi``)
-    contact : (2,) array_like
+    contact : (2,) or (n, 2) array_like
+        One contact point for every ``r``, or one per ``r`` (a batch of sketches).
     radius : float
 
     Notes
@@ -186,11 +187,19 @@ def arc_feasible(points, sense, phi_lo, phi_hi, contact, radius):
     hi = np.broadcast_to(np.asarray(phi_hi, dtype=float), (n,))
     c = np.asarray(contact, dtype=float)
     a = float(radius)
-    cn = float(np.hypot(c[0], c[1]))
-    thc = math.atan2(c[1], c[0])
-    uc = c / cn
-    p = r @ uc
-    q = r[:, 1] * uc[0] - r[:, 0] * uc[1]
+    if c.ndim == 1:
+        cn = float(np.hypot(c[0], c[1]))
+        thc = math.atan2(c[1], c[0])
+        uc = c / cn
+        p = r @ uc
+        q = r[:, 1] * uc[0] - r[:, 0] * uc[1]
+    else:
+        c = np.broadcast_to(c, (n, 2))
+        cn = np.hypot(c[:, 0], c[:, 1])
+        thc = np.arctan2(c[:, 1], c[:, 0])
+        ux, uy = c[:, 0] / cn, c[:, 1] / cn
+        p = r[:, 0] * ux + r[:, 1] * uy
+        q = r[:, 1] * ux - r[:, 0] * uy
     rho = np.hypot(r[:, 0], r[:, 1])
     # psi interval
     psa = _wrap(lo - s * _HALF_PI - thc)
