@@ -538,12 +538,24 @@ class _Integrand:
     (``stick``, ``slip_up``, ``slip_down``) attains each. :meth:`branch` gives
     the extreme over one part only, so that a change of the extremal part (a
     kink of the integrand) can be located by root finding on the difference
-    of two smooth branches.
+    of two smooth branches. Where a part appears or vanishes the rate can jump;
+    the bracket left around such a change is charged to the error (``jump_pad``).
+
+    With a disk support (``disk_radius``) :meth:`many` evaluates all the nodes
+    of a quadrature piece in one pass of :func:`primitives.sketch_batch.linear_extremes`,
+    whose rows carry every part's extremes (so branches cost nothing more); a
+    sketch it does not handle (a consistent translation) goes through the
+    single-sketch path above.
     """
 
-    def __init__(self, cnorm, alpha, mu, support_fn):
+    def __init__(self, cnorm, alpha, mu, support_fn, disk_radius: Optional[float] = None):
         self.cnorm, self.alpha, self.mu = cnorm, alpha, mu
         self.support_fn = support_fn
+        self.disk_radius = disk_radius      # a disk support of this radius at every β: batched sketches
+        # where a part of the sketch appears or vanishes the extremal rate can jump: the bracket
+        # [x0, x1] of such a change contributes at most |jump| (x1 - x0) of error to each integral
+        self.jump_pad = [0.0, 0.0]
+        self._batch = {}                    # β -> (SketchBatchExtremes, row) for the batched nodes
         self.ah = np.array([math.cos(alpha), math.sin(alpha)])
         self.sa = math.sin(alpha)
         self.flags = set()
@@ -572,7 +584,57 @@ class _Integrand:
     def sources(self):
         return ("int",) if self.mu[0] == self.mu[1] else ("int", "lo", "hi")
 
+    def many(self, betas):
+        """Rows of :meth:`__call__` at several β, the disk sketches of the batch evaluated together.
+
+        With a disk support (``disk_radius``) the linear extremes of all the sketches come from
+        :func:`primitives.sketch_batch.linear_extremes` at once; a sketch that method does not
+        handle (a force line of the cone through the CM) is evaluated alone.
+        """
+        betas = [float(b) for b in betas]
+        if self.disk_radius is None:
+            return [self(b) for b in betas]
+        need = [b for b in dict.fromkeys(betas) if b not in self._batch and b not in self.modes]
+        if need:
+            from .sketch_batch import linear_extremes
+
+            ext = linear_extremes(np.array([self.contact(b) for b in need]), self.alpha, self.mu,
+                                  self.disk_radius, self.ah)
+            for i, b in enumerate(need):
+                if ext.ok[i]:
+                    self._batch[b] = (ext, i)
+                    self.count += 1
+        rows = []
+        for b in betas:
+            if b in self._batch:
+                rows.append(self._batch_row(b))
+            else:
+                rows.append(self(b))
+        return rows
+
+    def _batch_row(self, beta):
+        ext, i = self._batch[beta]
+        if ext.rotation_sense[i] != "cw":
+            self.flags.add(f"sense:{ext.rotation_sense[i]}")
+            self.modes[beta] = ("none", "none")
+            return (math.inf, 0.0, 0.0, 0.0)
+        ca = float(self.contact(beta) @ self.ah)
+        jmax, jmin = int(np.argmin(ext.vmin[i])), int(np.argmax(ext.vmax[i]))
+        lo, hi = float(ext.vmin[i, jmax]), float(ext.vmax[i, jmin])
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            self.flags.add("sense:none")
+            self.modes[beta] = ("none", "none")
+            return (math.inf, 0.0, 0.0, 0.0)
+        emax, emin = float(ext.emin[i, jmax]) / self.sa, float(ext.emax[i, jmin]) / self.sa
+        self.ext_err = max(self.ext_err, emax, emin)
+        from .sketch_batch import PARTS
+
+        self.modes[beta] = (PARTS[jmax] + "|int", PARTS[jmin] + "|int")
+        return ((ca - lo) / self.sa, (ca - hi) / self.sa, emax, emin)
+
     def __call__(self, beta):
+        if beta in self._batch:
+            return self._batch_row(beta)
         sk = self.sketch(beta)
         c = self.contact(beta)
         rmax, rmin, err, flag, modes = _rates_from_sketch(sk, c, self.alpha)
@@ -608,6 +670,19 @@ class _Integrand:
         ``int`` (the interval's sketch) or ``lo``/``hi`` (the sketch at that end of the interval).
         """
         part, _, src = mode.partition("|")
+        if self.disk_radius is not None and (src or "int") == "int":
+            self.many([beta])
+            if beta in self._batch:
+                from .sketch_batch import PARTS
+
+                if part not in PARTS:
+                    return math.nan
+                ext, i = self._batch[beta]
+                j = PARTS.index(part)
+                v = float(ext.vmin[i, j] if which == 0 else ext.vmax[i, j])
+                if not math.isfinite(v):
+                    return -math.inf if which == 0 else math.inf
+                return (float(self.contact(beta) @ self.ah) - v) / self.sa
         sk = self.sketch(beta, src or "int")
         c = self.contact(beta)
         empty = -math.inf if which == 0 else math.inf
@@ -640,14 +715,60 @@ class _Integrand:
 
     def winner(self, beta, which: int) -> str:
         if beta not in self.modes:
-            self(beta)
+            self.many([beta])
         return self.modes[beta][which]
+
+    def _kink_batched(self, x0: float, x1: float, m0: str, m1: str, which: int, xtol: float,
+                      m: int = 7) -> float:
+        """:meth:`kink` with batched sketches (disk support): one batch of ``m`` nodes around the secant root.
+
+        Every batched node carries the extremes of all three parts, so the branch gap is known at both
+        ends of the bracket: its secant root, refined by one batch of ``m`` nodes within an eighth of the
+        bracket around it and a last secant step. A kink misplaced by δ costs O(δ²) in the quadrature
+        and shows in its error estimate.
+        """
+        def gap(x):
+            return self.branch(x, m0, which) - self.branch(x, m1, which)
+
+        g0, g1 = gap(x0), gap(x1)
+        if math.isfinite(g0) and math.isfinite(g1) and g0 * g1 < 0:
+            xe = x0 - g0 * (x1 - x0) / (g1 - g0)
+            q = 0.125 * (x1 - x0)
+            lo, hi = max(x0, xe - q), min(x1, xe + q)
+            xs = [lo + (hi - lo) * (i + 1) / (m + 1) for i in range(m)]
+            self.many(xs)
+            pts, vals = [x0] + xs + [x1], [g0] + [gap(x) for x in xs] + [g1]
+            if all(math.isfinite(v) for v in vals):
+                for i in range(len(pts) - 1):
+                    if vals[i] == 0.0:
+                        return pts[i]
+                    if vals[i] * vals[i + 1] < 0:
+                        return pts[i] - vals[i] * (pts[i + 1] - pts[i]) / (vals[i + 1] - vals[i])
+        # no usable branch gap (a part appears or vanishes: the rate may jump): locate the change of the
+        # winning part by multisection and charge the bracket's possible jump to the error
+        for _ in range(6):
+            if x1 - x0 <= xtol:
+                break
+            xs = [x0 + (x1 - x0) * (i + 1) / (m + 1) for i in range(m)]
+            self.many(xs)
+            win = [self.winner(x, which) == m0 for x in xs]
+            j = next((i for i in range(m) if not win[i]), m)
+            x0, x1 = (xs[j - 1] if j > 0 else x0), (xs[j] if j < m else x1)
+        self._charge_jump(x0, x1, which)
+        return 0.5 * (x0 + x1)
+
+    def _charge_jump(self, x0: float, x1: float, which: int) -> None:
+        r0, r1 = self.many([x0, x1])
+        jump = abs(r1[which] - r0[which])
+        self.jump_pad[which] += (jump if math.isfinite(jump) else math.inf) * (x1 - x0)
 
     def kink(self, x0: float, x1: float, m0: str, m1: str, which: int, xtol: float) -> Optional[float]:
         """β in (x0, x1) where the extremal part changes from ``m0`` to ``m1`` (Illinois on the branch gap)."""
         parts = ("stick",) + _SLIP_MODES
         if m0.partition("|")[0] not in parts or m1.partition("|")[0] not in parts:
             return None
+        if self.disk_radius is not None and m0.endswith("|int") and m1.endswith("|int"):
+            return self._kink_batched(x0, x1, m0, m1, which, xtol)
 
         def d(b):
             return self.branch(b, m0, which) - self.branch(b, m1, which)
@@ -677,13 +798,14 @@ class _Integrand:
                     return xm
                 prev = xm
             return 0.5 * (a + b)
-        # no usable sign change of the branch gap: bisect on which part wins
+        # no usable sign change of the branch gap: bisect on which part wins (the rate may jump there)
         for _ in range(12):
             xm = 0.5 * (x0 + x1)
             if self.winner(xm, which) == m0:
                 x0 = xm
             else:
                 x1 = xm
+        self._charge_jump(x0, x1, which)
         return 0.5 * (x0 + x1)
 
 
@@ -734,10 +856,9 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
     def piece(a, b):
         xs = 0.5 * (a + b) + 0.5 * (b - a) * _X15
         rows = []
-        for x in xs:
-            bx = to_b(float(x))
+        bxs = [to_b(float(x)) for x in xs]
+        for x, bx, row in zip(xs, bxs, f.many(bxs)):
             node_b[float(x)] = bx
-            row = f(bx)
             samples.append((bx, tuple(float(v) for v in row)))
             rows.append([v * jac(float(x)) for v in row])
         fx = np.array(rows, dtype=float)
@@ -760,10 +881,14 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
         # the integrand is only known to within the sketch's stated extreme error (integrated in
         # components 2 and 3, and added to the padding); refining below it buys nothing
         tol = np.maximum(np.maximum(rtol * np.abs(tot[:2]), atol), np.abs(tot[2:4]))
+        # the error of jump brackets (see _Integrand.jump_pad) is not reduced by splitting: it pads
+        # the reported error without entering the convergence test
+        padded = err.copy()
+        padded[:2] += np.asarray(f.jump_pad)
         if np.all(err[:2] <= tol):
-            return _Quad(tuple(tot), tuple(err), f.count, True, tuple(samples))
+            return _Quad(tuple(tot), tuple(padded), f.count, True, tuple(samples))
         if f.count + 15 > max_sketches:
-            return _Quad(tuple(tot), tuple(err), f.count, False, tuple(samples))
+            return _Quad(tuple(tot), tuple(padded), f.count, False, tuple(samples))
         j = int(np.argmax([np.max(p[3][:2] / tol) for p in pieces]))
         a, b, _, _, xs = pieces[j]
         cuts = set()
@@ -801,7 +926,7 @@ def _nearby_pole(beta0: float, beta1: float, alpha: float, mu) -> Optional[float
 @functools.lru_cache(maxsize=4096)
 def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: Tuple[float, float],
                 a: float, rtol: float):
-    f = _Integrand(cnorm, alpha, mu, lambda b: Disk(a))
+    f = _Integrand(cnorm, alpha, mu, lambda b: Disk(a), disk_radius=a)
     q = _integrate(f, beta0, beta1, rtol, 1e-12 * a, 2000, _nearby_pole(beta0, beta1, alpha, mu))
     return q, frozenset(f.flags), f.ext_err, f.count
 
@@ -1053,8 +1178,13 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
                                                                        "max_push_distance": z},
                               message="already aligned", n_sketches=0, **common)
 
-    sk0 = _sketch(np.array(c), alpha, mu, Disk(a))
-    sense = getattr(sk0, "rotation_sense", "cw")
+    from .sketch_batch import unanimous_sense
+
+    # the rotation sense at first contact: from the friction cone alone when it does not straddle the
+    # CM (voting theorem), else from the sketch
+    sense = unanimous_sense(c, alpha, mu)
+    if sense is None:
+        sense = getattr(_sketch(np.array(c), alpha, mu, Disk(a)), "rotation_sense", "cw")
     if sense not in ("cw", "ccw"):
         edges = (int(fe.cw_edge), int(fe.ccw_edge))
         inf = Bound(math.inf, Guarantee.EXACT_NUMERIC, False, 0.0, ErrorDirection.CONSERVATIVE,
