@@ -1,0 +1,507 @@
+"""A small simplex for the five-row force-interval LPs of :mod:`primitives.cor_lp`.
+
+The LP of one end of the force interval at a COR ``r`` (sense ``s``) is
+
+    max  which * b   s.t.  sum_j x_j a_j - b e2w = e1w,   x >= 0,  b free,
+
+with five rows (centroid x, y, force x, y, moment about the CM), a pool of
+boundary columns ``a_j = (w_j; v_j; w_j x v_j)`` and, when ``r`` is inside
+the support, COR-mass columns ``(r; u; r x u)`` for any ``|u| <= 1``
+(:mod:`primitives.cor_lp`, module docstring). With five rows a revised
+simplex with the explicit 5 x 5 basis inverse prices the whole pool (about a
+thousand columns) with one 5 x N product per pivot, far cheaper than a round
+of column generation through a general LP solver's Python bindings; the
+previous nearby solution's basis makes a warm start.
+
+* Boundary columns: the whole pool is priced at every pivot (Dantzig's rule,
+  Harris' two-pass ratio test, the inverse refactorised every 16 pivots).
+* COR-mass friction: a 64-gon of unit directions is in the pool, and the
+  exact best direction over the unit disk (the reduced cost is linear in
+  ``u``) is added with a fan of directions around it, in rounds: when no
+  column of the pool prices out (as :func:`primitives.cor_lp._interval_cg`).
+* Two phases (artificial variables, then the objective). A warm basis from
+  the previous nearby solve skips phase 1: used directly when primal
+  feasible, else repaired by a few dual simplex pivots, else discarded.
+* The tail of the friction cutting planes converges linearly; the objective
+  phase stops when three pivots (one of them a generated column) gained less
+  than ``_STALL_REL`` relative in ``b`` -- the rule of the column
+  generation's ``_CG_STALL``.
+* With a direction ``dr`` the derivative of the end along it comes from the
+  optimal duals (envelope theorem), for Newton steps of the callers.
+
+Soundness
+---------
+The result is used only through its primal solution: every returned end
+``b`` comes with loads ``x >= 0`` recomputed from the basis columns and
+re-checked against the equalities (residual <= ``_RES_TOL`` relative); an
+unbounded end (the open limit ``mid +- pi/2``) is returned only with a
+verified ray (``A d = 0``, ``d >= 0``). Any failure (singular basis,
+iteration limit, residual, unverified ray) raises :class:`SmallLPFailure`
+so that the caller falls back to the column-generation LP. A premature
+"optimal" (a tolerance, the stall rule, a degenerate stall) returns a
+smaller ``which * b``, i.e. a *narrower* force interval: the error stays
+inward, like the discretisation. Tested against the column generation and
+against independent certificates in ``tests/test_lp_small.py``.
+"""
+from __future__ import annotations
+
+import math
+from typing import Optional, Tuple
+
+import numpy as np
+
+__all__ = ["SmallLPFailure", "interval", "interval_end"]
+
+_PIV_TOL = 1e-11
+_PIV_REL = 1e-9
+_REFACTOR = 16
+_FEAS_TOL = 1e-10
+_RES_TOL = 1e-9
+_MAX_IT = 150
+_STALL_REL = 1e-6
+_N_FRIC0 = 64
+_FAN = np.array(  # offsets of the friction fan around a generated direction
+    [0.0] + [sg * math.pi / 4 ** k for k in range(3, 9) for sg in (-1, 1)])
+
+
+_FRIC0 = np.column_stack([np.cos(np.arange(_N_FRIC0) * (2 * math.pi / _N_FRIC0)),
+                          np.sin(np.arange(_N_FRIC0) * (2 * math.pi / _N_FRIC0))])
+
+
+def _dunit_perp(d, dd):
+    """Derivative of ``perp(d)/|d|`` when ``d`` moves with velocity ``dd``."""
+    n = math.hypot(d[0], d[1])
+    k = (d[0] * dd[0] + d[1] * dd[1]) / n ** 3
+    return np.array([-dd[1] / n + d[1] * k, dd[0] / n - d[0] * k])
+
+
+class SmallLPFailure(RuntimeError):
+    """The dense simplex did not reach a verified answer (the caller falls back)."""
+
+
+def _cols_boundary(w, r, s):
+    dw = w - r
+    nd = np.hypot(dw[:, 0], dw[:, 1])
+    vx = -s * dw[:, 1] / nd
+    vy = s * dw[:, 0] / nd
+    return np.vstack([w[:, 0], w[:, 1], vx, vy, w[:, 0] * vy - w[:, 1] * vx])
+
+
+def _cols_friction(r, u):
+    u = np.asarray(u, dtype=float).reshape(-1, 2)
+    k = len(u)
+    return np.vstack([np.full(k, r[0]), np.full(k, r[1]), u[:, 0], u[:, 1], r[0] * u[:, 1] - r[1] * u[:, 0]])
+
+
+def interval_end(c, r, s, which, w, inside, warm=None, dr=None) -> Tuple[Optional[float], dict]:
+    """One end of the force interval at ``r`` over the boundary pool ``w`` (dense simplex).
+
+    Parameters
+    ----------
+    c, r : (2,) ndarray
+        Contact and COR (CM frame).
+    s : {+1, -1}
+        Rotation sense.
+    which : {-1, +1}
+        Minimise (-1) or maximise (+1) ``b`` with ``f = e1 + b e2``.
+    w : (M, 2) ndarray
+        Boundary samples (never at ``r``).
+    inside : bool
+        Whether ``r`` lies in the support (COR-mass columns allowed).
+    warm : dict, optional
+        ``{"w": (k, 2) points, "u": (j, 2) friction vectors, "neg": bool}`` of a
+        previous solve: their columns are added and tried as the initial basis.
+    dr : (2,) array_like, optional
+        A direction of motion of ``r``: ``info["deriv"]`` is then the derivative
+        of the value along it (envelope theorem; absent when unbounded).
+
+    Returns
+    -------
+    (value, info)
+        ``value``: ``atan(b*)``, ``which * pi/2`` when unbounded (the open end),
+        None when infeasible. ``info``: ``{"w", "u", "neg", "b", "pivots"}``
+        with the support of the solution (for the next warm start).
+
+    Raises
+    ------
+    SmallLPFailure
+        Iteration limit or a residual above tolerance.
+    """
+    vals, infos = interval(c, r, s, w, inside, (which,), warm, dr)
+    return vals[which], infos[which]
+
+
+def interval(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None):
+    """Ends of the force interval at ``r`` (see :func:`interval_end`), phase 1 shared.
+
+    ``warm``: one info dict (used for the first side) or a dict ``{side: info}``
+    of a previous nearby solve. Returns ``(values, infos)``, dicts keyed by the
+    side; when the LP is infeasible every value is None. Each side after the
+    first starts from its own warm basis when that is primal feasible, else
+    from the previous side's optimal basis. With ``dr`` (a direction of motion
+    of ``r``) each info also has ``"deriv"``, the derivative of the returned
+    ``atan(b)`` along ``dr`` (envelope theorem, the basis held; absent when unbounded).
+    """
+    if warm is not None and not isinstance(warm.get(sides[0], None), dict):
+        warm = {sides[0]: warm} if "w" in warm or "u" in warm else None
+    lp = _Tableau(c, r, s, w, inside, warm, sides)
+    vals, infos = {}, {}
+    if not lp.feasible():
+        for sd in sides:
+            vals[sd], infos[sd] = None, {"pivots": lp.pivots}
+        return vals, infos
+    for k, sd in enumerate(sides):
+        if k:
+            lp.warm_basis(sd)
+        vals[sd], infos[sd] = lp.solve(sd, dr)
+    return vals, infos
+
+
+class _Tableau:
+    """Revised simplex over the columns ``[artificials | b+ | b- | friction | pool]`` of the force-interval
+    LP, with the explicit 5x5 basis inverse ``Binv`` (pricing is one 5 x N product per pivot)."""
+
+    def __init__(self, c, r, s, w, inside, warm=None, sides=(-1, 1)):
+        d = c - r
+        nd = math.hypot(d[0], d[1])
+        e1 = s * np.array([-d[1], d[0]]) / nd
+        e2 = np.array([-e1[1], e1[0]])
+        beq = np.array([0.0, 0.0, e1[0], e1[1], c[0] * e1[1] - c[1] * e1[0]])
+        colb = -np.array([0.0, 0.0, e2[0], e2[1], c[0] * e2[1] - c[1] * e2[0]])
+        parts_w, parts_u = [], []
+        self.hint_cols = {}  # side -> (b column, friction indices, boundary indices) of its warm columns
+        hints = []
+        for sd in sides:
+            h = None if warm is None else warm.get(sd)
+            if not h or ("w" not in h and "u" not in h):
+                continue
+            hw = np.asarray(h.get("w", np.zeros((0, 2))), dtype=float).reshape(-1, 2)
+            hw = hw[np.hypot(hw[:, 0] - r[0], hw[:, 1] - r[1]) > 1e-9 * max(1.0, nd)]
+            hu = np.asarray(h.get("u", np.zeros((0, 2))), dtype=float).reshape(-1, 2) if inside else np.zeros((0, 2))
+            hints.append((sd, bool(h.get("neg")), sum(len(p) for p in parts_u), len(hu),
+                          sum(len(p) for p in parts_w), len(hw)))
+            parts_w.append(hw)
+            parts_u.append(hu)
+        parts_w.append(np.asarray(w, dtype=float).reshape(-1, 2))
+        W = np.vstack(parts_w) if len(parts_w) > 1 else parts_w[0]
+        if inside:
+            U0 = np.vstack(parts_u + [np.zeros((1, 2)), _FRIC0])
+        else:
+            U0 = np.zeros((0, 2))
+        n_fr0 = len(U0)
+        D = np.where(beq < 0, -1.0, 1.0)
+        blocks = [np.diag(D), colb[:, None], -colb[:, None]]
+        if inside:
+            blocks.append(_cols_friction(r, U0))
+        blocks.append(_cols_boundary(W, r, s))
+        A = np.hstack(blocks)
+        n0 = A.shape[1]
+        cap = n0 + 160
+        self.A = np.empty((5, cap))
+        self.A[:, :n0] = A
+        self.Binv = np.diag(D)
+        self.rhs = np.empty(5)
+        self.cost = np.zeros(cap)
+        self.n = self.n0 = n0
+        self.cap = cap
+        self.D, self.beq, self.r, self.inside = D, beq, r, inside
+        self.c, self.s = c, s
+        self.pr = np.array([-r[1], r[0]])
+        self.W = W
+        self.fr = {7 + k: U0[k] for k in range(n_fr0)}
+        self.i_w0 = i_w0 = 7 + n_fr0
+        self.scale = max(1.0, float(np.max(np.abs(W))) if len(W) else 1.0, abs(r[0]), abs(r[1]))
+        self.pivots = 0
+        self.phase1_needed = True
+        self.basis = np.arange(5)
+        for sd, neg, iu, ku, iw, kw in hints:
+            self.hint_cols[sd] = [6 if neg else 5] + list(range(7 + iu, 7 + iu + ku)) + \
+                list(range(i_w0 + iw, i_w0 + iw + kw))
+        if hints and len(self.hint_cols[hints[0][0]]) <= 5 and hints[0][0] == sides[0]:
+            if self._try_basis(self.hint_cols[sides[0]], sides[0]):
+                self.phase1_needed = False
+        if self.phase1_needed:
+            self.Binv = np.diag(D)
+            self.rhs[:] = np.abs(beq)
+            self.basis = np.arange(5)
+
+    def _grow(self):
+        cap = self.cap + 256
+        A = np.empty((5, cap))
+        A[:, :self.n] = self.A[:, :self.n]
+        self.A = A
+        cost = np.zeros(cap)
+        cost[:self.n] = self.cost[:self.n]
+        self.cost = cost
+        self.cap = cap
+
+    def warm_basis(self, side) -> bool:
+        """Switch to the warm basis of ``side`` if it is primal feasible here (or repaired by dual pivots)."""
+        cand = self.hint_cols.get(side)
+        if cand is None or len(cand) > 5:
+            return False
+        return self._try_basis(cand, side)
+
+    def _try_basis(self, cand, which=None) -> bool:
+        """Make ``cand`` (padded with artificials) the basis if it is nonsingular and primal feasible
+        here; with ``which``, a primal-infeasible basis is repaired by dual simplex pivots (the
+        previous optimum at a nearby ``r`` is nearly dual feasible). On failure the state is kept."""
+        A = self.A
+        bas = np.array(list(cand) + [k for k in range(5) if k not in cand][: 5 - len(cand)])
+        B = A[:, bas]
+        try:
+            if not np.linalg.cond(B) < 1e10:
+                return False
+            Binv = np.linalg.inv(B)
+        except np.linalg.LinAlgError:
+            return False
+        xb = Binv @ self.beq
+        tol = _FEAS_TOL * self.scale
+        art = bas < 5
+        if np.any(np.abs(xb[art]) > tol):
+            return False
+        if np.all(xb >= -tol):
+            self.Binv = Binv
+            self.rhs[:] = np.maximum(xb, 0.0)
+            self.basis = bas
+            return True
+        if which is None:
+            return False
+        saved = (self.Binv, self.rhs.copy(), self.basis, self.pivots)
+        self.Binv = Binv
+        self.rhs[:] = xb
+        self.basis = bas
+        if self._dual(which):
+            return True
+        self.Binv, r0, self.basis, self.pivots = saved
+        self.rhs[:] = r0
+        return False
+
+    def _refactor(self, clip=True):
+        """Recompute the inverse from the basis columns (limits the growth of rounding errors)."""
+        self.Binv = np.linalg.inv(self.A[:, self.basis])
+        xb = self.Binv @ self.beq
+        self.rhs[:] = np.maximum(xb, 0.0) if clip else xb
+
+    def _pivot(self, p, col):
+        """Replace the basic variable of row ``p`` by the column whose ``Binv a`` is ``col``."""
+        Binv, rhs = self.Binv, self.rhs
+        piv = col[p]
+        rowp = Binv[p] / piv
+        rp = rhs[p] / piv
+        colq = col.copy()
+        colq[p] = 0.0
+        Binv -= colq[:, None] * rowp[None, :]
+        Binv[p] = rowp
+        rhs -= colq * rp
+        rhs[p] = rp
+        self.pivots += 1
+
+    def _check_ray(self, q, col, which):
+        """An unbounded ray must be a real one: ``A d = 0``, ``d >= 0``, ``which * b`` increasing."""
+        n = self.n
+        dvec = np.zeros(n)
+        dvec[q] = 1.0
+        dvec[self.basis] -= col
+        dvec[np.abs(dvec) < 1e-14] = 0.0
+        res = float(np.max(np.abs(self.A[:, 5:n] @ dvec[5:n])))
+        ok = res <= _RES_TOL * max(1.0, float(np.max(np.abs(dvec)))) and not np.any(dvec[5:n] < 0) \
+            and np.all(dvec[:5] == 0.0) and which * (dvec[5] - dvec[6]) > 0
+        if not ok:
+            raise SmallLPFailure("unverified unbounded ray")
+
+    def _dual(self, which, max_it: int = 5) -> bool:
+        """Dual simplex pivots (phase-2 costs, artificials barred) until the basis is primal feasible;
+        False when that fails within ``max_it`` pivots or the row test finds no entering column."""
+        rhs, cost, A = self.rhs, self.cost, self.A
+        cost[:] = 0.0
+        cost[5] = -which
+        cost[6] = which
+        tol = _FEAS_TOL * self.scale
+        n = self.n
+        for it in range(max_it + 1):
+            p = int(np.argmin(rhs))
+            if rhs[p] >= -tol:
+                np.maximum(rhs, 0.0, out=rhs)
+                return True
+            if it == max_it:
+                return False
+            basis = self.basis
+            y = cost[basis] @ self.Binv
+            row = self.Binv[p] @ A[:, :n]
+            red = cost[:n] - y @ A[:, :n]
+            cand = row < -_PIV_TOL
+            cand[:5] = False
+            bl = basis.tolist()
+            if 5 in bl:
+                cand[6] = False
+            if 6 in bl:
+                cand[5] = False
+            idx = np.nonzero(cand)[0]
+            if not len(idx):
+                return False
+            dn = np.maximum(red[idx], 0.0)
+            ar = -row[idx]
+            ok = ar > _PIV_REL * float(np.max(ar))
+            idx, dn, ar = idx[ok], dn[ok], ar[ok]
+            # Harris: the largest pivot among the near-minimal ratios
+            tmax = float(np.min((dn + 1e-12) / ar))
+            near = dn <= tmax * ar
+            q = int(idx[int(np.argmax(np.where(near, ar, -np.inf)))])
+            self._pivot(p, self.Binv @ A[:, q])
+            basis[p] = q
+            if self.pivots % _REFACTOR == 0:
+                self._refactor(clip=False)
+        return False
+
+    def _run(self, phase, which):
+        A, rhs, basis, cost = self.A, self.rhs, self.basis, self.cost
+        cost[:] = 0.0
+        if phase == 1:
+            cost[:5] = 1.0
+        else:
+            cost[5] = -which
+            cost[6] = which
+        r, pr, inside = self.r, self.pr, self.inside
+        hist = []
+        ftol = _FEAS_TOL * self.scale
+        for _ in range(_MAX_IT):
+            n = self.n
+            bl = basis.tolist()
+            y = cost[basis] @ self.Binv
+            red = cost[:n] - y @ A[:, :n]
+            if phase == 2:
+                red[:5] = 0.0
+            # b = x5 - x6: the partner of a basic half never enters (the basis would be singular)
+            if 5 in bl:
+                red[6] = 0.0
+            if 6 in bl:
+                red[5] = 0.0
+            y0, y1, y2, y3, y4 = y.tolist()
+            ymax = max(1.0, abs(y0), abs(y1), abs(y2), abs(y3), abs(y4))
+            thr = -1e-9 * ymax
+            q = int(red.argmin())
+            dq = float(red[q])
+            gen = False
+            if inside:
+                g0 = y2 + y4 * pr[0]
+                g1 = y3 + y4 * pr[1]
+                ng = math.hypot(g0, g1)
+                rf = -(y0 * r[0] + y1 * r[1]) - ng
+                if rf < thr and ng > 0 and dq >= thr:
+                    # no pool column improves: the exact best direction enters, with a fan around it
+                    # added to the pool (a round of cutting planes on the friction circle)
+                    if n + len(_FAN) > self.cap:
+                        self._grow()
+                        A, cost = self.A, self.cost
+                    th = math.atan2(g1, g0) + _FAN
+                    U = np.column_stack([np.cos(th), np.sin(th)])
+                    k = len(U)
+                    A[:, n:n + k] = _cols_friction(r, U)
+                    for j in range(k):
+                        self.fr[n + j] = U[j]
+                    q, dq = n, rf
+                    self.n = n = n + k
+                    gen = True
+            if dq >= thr:
+                return "optimal"
+            col = self.Binv @ A[:, q]
+            cl = col.tolist()
+            rl = rhs.tolist()
+            ptol = _PIV_REL * max(1.0, max(abs(v) for v in cl))
+            # a basic artificial (phase 2, at zero) leaves at its first nonzero entry
+            p = -1
+            if phase == 2:
+                for k in range(5):
+                    if bl[k] < 5 and abs(cl[k]) > ptol:
+                        p = k
+                        break
+            if p < 0:
+                # Harris' two-pass ratio test: the largest pivot among the near-minimal ratios
+                ok = [k for k in range(5) if cl[k] > ptol and (phase == 1 or bl[k] >= 5)]
+                if not ok:
+                    self._check_ray(q, col, which)
+                    return "unbounded"
+                tmax = min((rl[k] + ftol) / cl[k] for k in ok)
+                p = max((k for k in ok if rl[k] <= tmax * cl[k]), key=lambda k: cl[k])
+            self._pivot(p, col)
+            np.maximum(rhs, 0.0, out=rhs)
+            basis[p] = q
+            if self.pivots % _REFACTOR == 0:
+                self._refactor()
+            if phase == 2:
+                # the tail (friction cutting planes on the circle, neighbouring pool samples) converges
+                # linearly, about 2x per pivot: stop when the last three pivots, one of them a generated
+                # friction column, moved b by less than _STALL_REL relative (the rule of the column
+                # generation's _CG_STALL; stopping early only narrows the interval: inward)
+                bl = basis.tolist()
+                bnow = (rhs[bl.index(5)] if 5 in bl else 0.0) - (rhs[bl.index(6)] if 6 in bl else 0.0)
+                hist.append((float(bnow), gen))
+                if len(hist) >= 4 and (hist[-1][1] or hist[-2][1] or hist[-3][1]):
+                    gain = which * (hist[-1][0] - hist[-4][0])
+                    if 0.0 < gain < _STALL_REL * max(1.0, abs(hist[-1][0])):
+                        return "optimal"
+        raise SmallLPFailure("iteration limit")
+
+    def feasible(self) -> bool:
+        if self.phase1_needed:
+            st = self._run(1, 0)
+            if st != "optimal":  # pragma: no cover - phase 1 is bounded below by 0
+                raise SmallLPFailure("phase 1 " + st)
+            self.phase1_needed = False
+            self.infeasible = float(np.sum(self.rhs[self.basis < 5])) > 1e-10 * self.scale
+        else:
+            self.infeasible = False
+        return not self.infeasible
+
+    def solve(self, which, dr=None):
+        st = self._run(2, which)
+        n, basis = self.n, self.basis
+        # final values from the basis columns themselves (not the updated tableau)
+        try:
+            xb = np.linalg.solve(self.A[:, basis], self.beq)
+        except np.linalg.LinAlgError:
+            raise SmallLPFailure("singular final basis")
+        if np.any(xb < -_FEAS_TOL * self.scale):
+            raise SmallLPFailure("final basis infeasible")
+        x = np.zeros(n)
+        x[basis] = np.maximum(xb, 0.0)
+        # verify the primal solution (the only thing a caller relies on)
+        res = self.A[:, 5:n] @ x[5:n] - self.beq
+        err = float(np.max(np.abs(res)))
+        if not (err <= _RES_TOL * self.scale) or np.any(x[5:n] < 0):
+            raise SmallLPFailure(f"residual {err:.3g}")
+        bval = float(x[5] - x[6])
+        isb = (basis >= self.i_w0) & (basis < self.n0)
+        info = {"w": self.W[basis[isb] - self.i_w0],
+                "u": np.array([self.fr[j] for j in basis if j in self.fr]).reshape(-1, 2),
+                "neg": bval < 0, "b": bval, "pivots": self.pivots, "x": x}
+        if st == "unbounded":
+            return which * math.pi / 2, info
+        if dr is not None:
+            info["deriv"] = self._derivative(which, x, bval, np.asarray(dr, dtype=float))
+        return math.atan(bval), info
+
+    def _derivative(self, which, x, b, dr) -> float:
+        """``d atan(b*) / dt`` for ``r(t) = r + t dr`` by the envelope theorem: ``dz = y . (d beq - dA x)``
+        with the optimal duals ``y`` and the basic columns held (``z = -which b``)."""
+        c, r, s = self.c, self.r, self.s
+        y = self.cost[self.basis] @ self.Binv
+        d = c - r
+        de1 = s * _dunit_perp(d, -dr)
+        de2 = np.array([-de1[1], de1[0]])
+        dbeq = np.array([0.0, 0.0, de1[0], de1[1], c[0] * de1[1] - c[1] * de1[0]])
+        dAx = -b * np.array([0.0, 0.0, de2[0], de2[1], c[0] * de2[1] - c[1] * de2[0]])
+        for j in self.basis:
+            xj = x[j]
+            if j < 7 or xj <= 0.0:
+                continue
+            if j in self.fr:
+                u = self.fr[j]
+                dAx += xj * np.array([dr[0], dr[1], 0.0, 0.0, dr[0] * u[1] - dr[1] * u[0]])
+            else:
+                wj = self.W[j - self.i_w0]
+                dv = s * _dunit_perp(wj - r, -dr)
+                dAx += xj * np.array([0.0, 0.0, dv[0], dv[1], wj[0] * dv[1] - wj[1] * dv[0]])
+        dz = float(y @ (dbeq - dAx))
+        return -which * dz / (1.0 + b * b)
