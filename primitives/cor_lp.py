@@ -650,12 +650,13 @@ def _envelope(c, r, s, dr, A, colmap, w, x, y, which):
     return db / (1.0 + b * b)
 
 
-def _boundary_fan(support, pts) -> np.ndarray:
-    """Points of ``dS`` near each of ``pts`` (on ``dS``) at geometric offsets along the boundary."""
+def _boundary_fan(support, pts, ks=range(5, 14)) -> np.ndarray:
+    """Points of ``dS`` near each of ``pts`` (on ``dS``) at geometric offsets along the boundary
+    (``+-2^-k`` of the perimeter for ``k`` in ``ks``)."""
     pts = np.asarray(pts, dtype=float).reshape(-1, 2)
     if not len(pts):
         return pts
-    offs = np.array([sg * 0.5 ** k for k in range(5, 14) for sg in (-1, 1)])  # fractions of the perimeter
+    offs = np.array([sg * 0.5 ** k for k in ks for sg in (-1, 1)])  # fractions of the perimeter
     if isinstance(support, Disk):
         a = support.radius
         ang = np.arctan2(pts[:, 1], pts[:, 0])[:, None] + 2 * math.pi * offs[None, :]
