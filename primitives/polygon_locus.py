@@ -17,9 +17,12 @@ Along each ray ``r(t) = t u`` the signed angular margin
            directions for which r(t) is a COR          (cor_lp.force_interval_lp)
 
 is continuous, positive inside and negative outside. Each end of the interval
-is one LP, solved by column generation over a dense pool of boundary samples
-with the COR-mass friction priced exactly, warm-started from the support of
-the previous solve; its derivative along the ray comes free from the LP duals
+is one LP over a dense pool of boundary samples (plus a fan of points around
+the previous solve's support) with the COR-mass friction priced exactly,
+solved by the five-row simplex of :mod:`primitives.lp_small` warm-started
+from the previous solve's basis (column generation through HiGHS,
+:func:`primitives.cor_lp._interval_cg`, when it fails); its derivative along
+the ray comes free from the LP duals
 (envelope theorem), so the root is found by a safeguarded **Newton** iteration
 (about five LP solves per ray; the Illinois/bisection iteration is the
 fallback). A quarter of the rays are at uniform angles; the others are
@@ -47,9 +50,10 @@ Error statement
   points). For a locus that is not star-shaped the radial boundary would
   miss the shadowed parts.
 
-Cost: about 1.5 s of CPU for a 128-point boundary of a square support on
-the development machine (~680 column-generation solves, ~3.9 HiGHS runs
-each); the 1 s target is not met.
+Cost: about 0.6-0.8 s of CPU for a 128-point boundary of a square support
+on the development machine (~680 interval-end solves; 1.2-1.5 s with column
+generation for every solve). The two solvers agree to the root-finding
+tolerance plus their stopping rules (``tests/test_polygon_locus.py``).
 
 References
 ----------
@@ -67,8 +71,17 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
 
-from .cor_lp import (_HAVE_HIGHS, _CGFailure, LPSettings, _interval_cg, _interval_lp, _support_from_key, _validate,
-                     lp_contains_many, support_for_lp, support_key)
+from .cor_lp import (_HAVE_HIGHS, _CGFailure, LPSettings, _boundary_fan, _inside_support, _interval_cg, _interval_lp,
+                     _scale_of, _support_from_key, _validate, boundary_samples, lp_contains_many, support_for_lp,
+                     support_key)
+from .lp_small import SmallLPFailure
+from .lp_small import interval_end as _interval_end_small
+
+_USE_SMALL = True
+"""Solve the interval ends with :mod:`primitives.lp_small` (the column-generation LP when it fails)."""
+_SMALL_FAILED = object()
+_FAN_KS = range(6, 14, 3)
+"""Offsets 2^-6, 2^-9, 2^-12 of the perimeter around the previous support (the warm start's hints)."""
 from .errors import InputError
 from .geometry import Disk, check_point, circumradius, cross, perp
 
@@ -146,9 +159,34 @@ def _margin(c, f, phi_f, skey, r, settings, side=None, state=None, u=None):
     dmid = None if u is None else float(cross(d, -u)) / float(d @ d)
     ends = {}
     ders = {}
+    w_pool = None
+    inside = None
     for which in sides:
         der = None
-        if _HAVE_HIGHS:
+        val = _SMALL_FAILED
+        if _USE_SMALL:
+            # the dense five-row simplex (primitives.lp_small), warm-started from the last solve of this end
+            key = ("small", sense, which)
+            warm = None if state is None else state.get(key)
+            if w_pool is None:
+                w_pool = boundary_samples(support, r, settings.n_pool)
+                inside = _inside_support(support, r)
+            w_use = w_pool
+            if warm is not None and len(warm["w"]):
+                # points of dS near the previous support (as the column generation's hints do)
+                fan = _boundary_fan(support, warm["w"], _FAN_KS)
+                fan = fan[np.hypot(fan[:, 0] - r[0], fan[:, 1] - r[1]) > 1e-9 * _scale_of(support)]
+                w_use = np.vstack([w_pool, fan])
+            try:
+                val, info = _interval_end_small(c, r, sense, which, w_use, inside, warm=warm, dr=u)
+                if state is not None and "w" in info:
+                    state[key] = info
+                der = info.get("deriv")
+            except SmallLPFailure:
+                val = _SMALL_FAILED
+        if val is not _SMALL_FAILED:
+            pass
+        elif _HAVE_HIGHS:
             out = []
             dl = [] if u is not None else None
             hint = None if state is None else state.get((sense, which))

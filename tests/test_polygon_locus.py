@@ -134,3 +134,23 @@ def test_bad_polygons():
         PolygonLocus((0.0, 0.0), (0.0, 1.0), SQUARE)
     with pytest.raises(InputError, match="polygon"):
         PolygonLocus((1.0, 0.0), (0.0, 1.0), Disk(1.0))
+
+
+@pytest.mark.parametrize("k", range(len(CASES)), ids=["square", "square-side", "L-shape"])
+def test_dense_simplex_matches_column_generation(k, monkeypatch):
+    """The interval ends by the dense simplex (primitives.lp_small, the default) and by column generation
+    (HiGHS) give the same boundary within the root-finding tolerance plus the stopping rules of both LPs."""
+    import primitives.polygon_locus as pl
+
+    poly, c, f = CASES[k]
+    radii = {}
+    for flag in (True, False):
+        monkeypatch.setattr(pl, "_USE_SMALL", flag)
+        pl._boundary_cached.cache_clear()
+        pl._SHARED.clear()
+        radii[flag] = PolygonLocus(c, f, poly, n_rays=32).boundary_data().radii
+    pl._boundary_cached.cache_clear()
+    pl._SHARED.clear()
+    a = circumradius(Polygon(poly))
+    # tol (1e-5 a) on each side, plus about 1e-5 a for the early stops of the two LPs
+    assert np.max(np.abs(radii[True] - radii[False])) <= 3e-5 * a, np.abs(radii[True] - radii[False]).max()
