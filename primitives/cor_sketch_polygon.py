@@ -47,18 +47,47 @@ Method and error direction
   polygon sketch between rays could be missed, so ``direction`` is
   ``UNKNOWN`` like the disk sketch's, with the cap making the result never
   worse than the disk bound.
+* Fast path (``fast=True``, the default; ``fast=False`` is the method above,
+  kept as the test oracle): the force intervals come from the five-row
+  simplex of :mod:`primitives.lp_small` on the same pool (plus a fan around
+  the previous support), warm-started from the previous solve (column
+  generation if it fails; same inward error direction). Lines are searched
+  by safeguarded Newton steps on the margin, whose derivative comes from the
+  LP duals (a Newton root that lands outside is retried 0.9 of the way, then
+  bisected; a steepening margin is treated as a square-root end, Newton on
+  ``m^2``); the sticking ends and the best ray get the 4x-pool outward step
+  as above. Slipping extremes: the ``min(n_rays, 3)`` best bins, then
+  ``n_refine`` steps of successive parabolic interpolation in the polar
+  angle (each ray guessed from its neighbour's polygon/disk radius ratio);
+  the same outward padding (bracket, half the drop to the nearest rays on
+  each side) and the same disk cap. A slipping mode is skipped when the disk
+  sketch's padded extreme over that mode alone (computed as
+  :meth:`primitives.sketch.CORSketch.extreme` computes its slipping
+  candidates) is not above a proven value from the other parts, and its ray
+  search stops once a proven value reaches that cap: the polygon's part of a
+  mode lies inside the disk's part of the same mode (the mode is kinematic).
+  The sticking ends depend on the friction interval only through
+  ``nu_max``; sketches that share it (the quadrature's interval sketch and
+  the sketch at its upper end) share one computation (module cache).
+  ``tests/test_cor_sketch_polygon.py`` checks that the fast padded extremes
+  reach every legacy proven value and that its sticking ends contain the
+  legacy proven ends.
 * :attr:`rotation_sense` and :attr:`translation_mode` are the disk sketch's:
   translation depends only on the force line through the CM (not on the
   support), and the disk's set of possible senses contains the polygon's
   (conservative: "either" may be reported where the polygon is "cw").
 
-Cost: each membership test is two LPs (2-10 ms); a sketch with both linear
-extremes of the fence bound takes 200-700 of them, 1-5 s. The fence footprint
-bound for a 2x1 rectangle takes about 100 s on the development machine
-(target 2 s: not met): orientation 0.3, fence at pi/2, mu in [0, 0.2]: 101 s,
+Cost (legacy path): each membership test is two LPs (2-10 ms); a sketch
+with both linear extremes of the fence bound takes 200-700 of them, 1-5 s.
+The fence footprint bound for a 2x1 rectangle took about 100 s on the
+development machine: orientation 0.3, fence at pi/2, mu in [0, 0.2]: 101 s,
 0.7 % below the circumscribed-disk maximum and 11 % above its minimum;
 orientation -atan(1/3), 60 degree fence, mu in [0, 0.25]: 126 s, 13 % below
-the disk maximum. The gain on the maximum
+the disk maximum. Fast path: 40-60 interval solves (0.5-3 ms each, more
+inside the support where the friction is priced) per sketch with both
+linear extremes, 0.05-0.25 s; the second fence case takes 4.5-5.5 s of CPU
+(target 2 s: not met), with a maximum 1.2e-7 above and a minimum 1e-7
+below the legacy path's. The gain on the maximum
 is small because the farthest sticking COR is set by loads at the support
 points farthest from the CM, and a rectangle's corners lie on the
 circumscribed circle (e.g. -13.543 against the disk's -13.554 at first contact,
@@ -79,7 +108,9 @@ from typing import Callable, Dict, Optional, Tuple
 import numpy as np
 
 from .contract import ErrorDirection
-from .cor_lp import DEFAULT_N_POOL, force_interval_lp
+from .cor_lp import DEFAULT_N_POOL, ForceInterval, _boundary_fan, _force_interval, _inside_support, _polygon_samples, \
+    force_interval_lp, LPSettings
+from .lp_small import SmallLPFailure, interval as _small_interval
 from .sketch import CORSketch, SketchExtreme
 from .errors import InputError
 from .geometry import Disk, as_support, check_finite, check_mu, check_point, circumradius
@@ -87,6 +118,7 @@ from .geometry import Disk, as_support, check_finite, check_mu, check_point, cir
 __all__ = ["PolygonCORSketch"]
 
 _TWO_PI = 2.0 * math.pi
+_STICK_CACHE: dict = {}
 
 
 def _wrap(x: float) -> float:
@@ -115,7 +147,11 @@ class PolygonCORSketch:
     n_pool : int
         LP column pool (:func:`primitives.cor_lp.force_interval_lp`).
     n_refine : int
-        Rounds of angular refinement around the best ray (two rays each, the step halved).
+        Rounds of angular refinement around the best ray (legacy: two rays each, the step
+        halved; fast: one parabolic-interpolation ray each).
+    fast : bool
+        The fast path of the module docstring (default); False: the legacy search with
+        column-generation LPs (the test oracle).
 
     Raises
     ------
@@ -138,7 +174,7 @@ class PolygonCORSketch:
     """
 
     def __init__(self, contact, edge_angle, mu_c, support, n_rays: int = 10, n_stick: int = 12,
-                 tol: float = 1e-6, n_pool: int = DEFAULT_N_POOL, n_refine: int = 6):
+                 tol: float = 1e-6, n_pool: int = DEFAULT_N_POOL, n_refine: int = 6, fast: bool = True):
         c = check_point(contact, "contact")
         al = check_finite(edge_angle, "edge_angle")
         if not (0.0 < al < math.pi):
@@ -163,9 +199,14 @@ class PolygonCORSketch:
         st(self, "tol", float(tol))
         st(self, "n_pool", int(n_pool))
         st(self, "n_refine", int(n_refine))
+        st(self, "n_rays_fast", max(1, min(int(n_rays), 3)))
+        st(self, "n_refine_fast", max(0, int(n_refine)))
         st(self, "_memo", {})
         st(self, "_ext_memo", {})
         st(self, "n_lp", 0)
+        st(self, "fast", bool(fast))
+        st(self, "_warm", {})
+        st(self, "_coords", np.asarray(poly.exterior.coords, dtype=float)[:-1].copy())
 
     def __setattr__(self, name, value):
         raise AttributeError("PolygonCORSketch is immutable")
@@ -217,7 +258,11 @@ class PolygonCORSketch:
         lo_a, hi_a = self.disk._arcs(np.array([mode]))
         lo_a, hi_a = float(lo_a[0]), float(hi_a[0])
         try:
-            fi = force_interval_lp(self.contact, self.support, r, sense=s, n_pool=self.n_pool * int(pool_factor))
+            if self.fast:
+                fi = self._interval(r, s, self.n_pool * int(pool_factor))
+            else:
+                fi = force_interval_lp(self.contact, self.support, r, sense=s,
+                                       n_pool=self.n_pool * int(pool_factor))
         except InputError:
             memo[key] = -math.pi
             return -math.pi
@@ -239,6 +284,86 @@ class PolygonCORSketch:
             memo.clear()
         memo[key] = m
         return m
+
+    def margin_d(self, r, dr, want: Optional[int] = None) -> Tuple[float, Optional[float]]:
+        """:meth:`margin` at ``r`` and its derivative along ``dr`` (envelope theorem on the LP duals;
+        None where not available: ``-pi`` margins, unbounded ends, the fallback solver)."""
+        r = np.asarray(r, dtype=float).reshape(2)
+        dr = np.asarray(dr, dtype=float).reshape(2)
+        s, mode = self.kinematics(r[None, :])
+        s, mode = int(s[0]), int(mode[0])
+        if (want is not None and mode != want) or s == 0 or \
+                float(np.hypot(*(r - self.contact))) <= 1e-9 * self.scale:
+            return -math.pi, None
+        lo_a, hi_a = self.disk._arcs(np.array([mode]))
+        lo_a, hi_a = float(lo_a[0]), float(hi_a[0])
+        try:
+            fi, der = self._interval(r, s, self.n_pool, dr=dr)
+        except InputError:
+            return -math.pi, None
+        object.__setattr__(self, "n_lp", self.n_lp + 2)
+        if not fi.feasible:
+            return -math.pi, None
+        lo, hi = fi.lo - fi.mid, fi.hi - fi.mid
+        dA = _wrap(lo_a - fi.mid)
+        w = hi_a - lo_a
+        mid = 0.5 * (lo + hi)
+        best = (-math.inf, None)
+        for k in (-_TWO_PI, 0.0, _TWO_PI):
+            ph = min(max(mid, dA + k), dA + k + w)
+            m = min(ph - lo, hi - ph)
+            if m > best[0]:
+                interior = dA + k < mid < dA + k + w
+                best = (m, ("mid" if interior else ("lo" if ph - lo <= hi - ph else "hi")))
+        m, which = best
+        key = (float(r[0]), float(r[1]), 1)
+        self._memo[key] = m
+        if der is None:
+            return m, None
+        dlo, dhi = der
+        if which == "mid":
+            dm = None if dlo is None or dhi is None else 0.5 * (dhi - dlo)
+        elif which == "lo":
+            dm = None if dlo is None else -dlo
+        else:
+            dm = dhi
+        return m, dm
+
+    def _interval(self, r: np.ndarray, s: int, n_pool: int, dr=None):
+        """The force interval at ``r`` (sense ``s``) by the dense five-row simplex
+        (:mod:`primitives.lp_small`), warm-started from the previous solve of the same sense and pool;
+        the column-generation LP of :mod:`primitives.cor_lp` if that fails. Same pool, same error
+        direction (inward) as :func:`primitives.cor_lp.force_interval_lp`."""
+        c = self.contact
+        if float(np.hypot(*(c - r))) <= 1e-12 * self.radius:
+            raise InputError("r", "the COR must not be at the contact point")
+        d = c - r
+        mid = math.atan2(s * d[0], -s * d[1])
+        key = (s, n_pool)
+        w = _polygon_samples(self._coords, r, n_pool)
+        warm = self._warm.get(key)
+        if warm is not None:
+            # points of dS near the previous support (as the column generation's hints do)
+            hw = [warm[k]["w"] for k in (-1, 1) if k in warm and "w" in warm[k] and len(warm[k]["w"])]
+            if hw:
+                w = np.vstack([w, _boundary_fan(self.support, np.vstack(hw), range(6, 14, 3))])
+        w = w[np.hypot(w[:, 0] - r[0], w[:, 1] - r[1]) > 1e-12 * self.radius]
+        try:
+            vals, infos = _small_interval(c, r, s, w, _inside_support(self.support, r), warm=warm, dr=dr)
+        except SmallLPFailure:
+            fi = _force_interval(c, self.support, r, s, LPSettings(), (-1, 1), True, n_pool)
+            return fi if dr is None else (fi, None)
+        if vals[-1] is None:
+            fi = ForceInterval(r, s, math.nan, math.nan, False, mid, "no force direction makes r a COR")
+            return fi if dr is None else (fi, None)
+        self._warm[key] = infos
+        fi = ForceInterval(r, s, mid + vals[-1], mid + vals[1], True, mid, "")
+        if dr is None:
+            return fi
+        # d mid / dt: the angle of perp(c - r) turns with c - r
+        dmid = float(d[0] * (-dr[1]) - d[1] * (-dr[0])) / float(d @ d)
+        der = tuple(None if "deriv" not in infos[k] else dmid + infos[k]["deriv"] for k in (-1, 1))
+        return fi, der
 
     def contains(self, points):
         """LP membership (a True is a proof up to rounding; errs inward). Vectorised by a loop."""
@@ -303,6 +428,132 @@ class PolygonCORSketch:
             step *= 2
         return t_in, max(min(t, t_top), t_in)
 
+    def _outermost_fast(self, point_at, t_top: float, want: Optional[int] = None, guess: Optional[float] = None):
+        """As :meth:`_outermost` (same return, same outward rounding except the 4x-pool step, see
+        :meth:`_push_out`), with fewer LP solves: ``t_top`` first, then inward from ``guess`` (default
+        ``0.98 t_top``) by doubling steps down to ``t_top / 8``, then Illinois on the margin."""
+        m_top = self.margin(point_at(t_top), want=want)
+        if m_top >= 0:
+            return t_top, t_top
+        t_out, m_out = t_top, m_top
+        t = 0.98 * t_top if guess is None or not (0.0 < guess < t_top) else float(guess)
+        step = max(t_top - t, 0.02 * t_top)
+        t_in = None
+        while True:
+            m = self.margin(point_at(t), want=want)
+            if m >= 0:
+                t_in, m_in = t, m
+                break
+            t_out, m_out = t, m
+            if t <= t_top / 8 * (1 + 1e-12):
+                return None
+            t = max(t - step, t_top / 8)
+            step *= 2
+        tol = self.tol * self.radius / max(self._speed(point_at), 1e-300)
+        last = 0
+        for _ in range(60):
+            if abs(t_out - t_in) <= tol:
+                break
+            if m_out > -math.pi and m_in - m_out > 0:
+                tm = t_in + (t_out - t_in) * m_in / (m_in - m_out)
+                g = min(0.45 * tol, 0.5 * abs(t_out - t_in))
+                lo_t, hi_t = sorted((t_in + math.copysign(g, t_out - t_in), t_out - math.copysign(g, t_out - t_in)))
+                tm = min(max(tm, lo_t), hi_t)
+            else:
+                tm = 0.5 * (t_in + t_out)
+            m = self.margin(point_at(tm), want=want)
+            if m >= 0:
+                t_in, m_in = tm, m
+                if last == 1:
+                    m_out *= 0.5
+                last = 1
+            else:
+                t_out, m_out = tm, m
+                if last == -1 and m > -math.pi:
+                    m_in *= 0.5
+                last = -1
+        return t_in, t_out
+
+    def _newton_line(self, p0, d, t_top: float, want: Optional[int] = None, guess: Optional[float] = None):
+        """Outermost-boundary search along ``r(t) = p0 + t d``, ``t`` in ``(0, t_top]``, by safeguarded
+        Newton steps on the margin (derivative from the LP duals), as :meth:`_outermost_fast` returns:
+        ``(t_in, t_out)`` with ``t_in`` proven (``t_out`` a non-member, or the linear model's boundary
+        within ``tol`` beyond ``t_in``), or None; falls back to :meth:`_outermost_fast`.
+
+        From the outermost proven point the Newton root (aimed ``tol/2`` inside) is tried; when it
+        lands outside (the LP becomes infeasible there, or the margin is convex), 0.9 of the way to
+        it, then bisection."""
+        p0 = np.asarray(p0, dtype=float)
+        d = np.asarray(d, dtype=float)
+        sp = float(np.hypot(*d))
+        tol = self.tol * self.radius / max(sp, 1e-300)
+        t_in = m_in = dm_in = None
+        t_out, out_known, top_done = t_top, False, False
+        t = 0.98 * t_top if guess is None or not (0.0 < guess < t_top) else float(guess)
+        step = 0.02 * t_top
+        fails = 0
+        kappa = 1.0
+        for _ in range(40):
+            m, dm = self.margin_d(p0 + t * d, d, want)
+            top_done = top_done or t >= t_top
+            if m >= 0:
+                if t >= t_top:
+                    return t_top, t_top
+                if t_in is None or t > t_in:
+                    if dm_in is not None and dm is not None and dm < 0 and dm_in < 0:
+                        # the slope steepening outward: a square-root-like end, Newton on m^2 (half step)
+                        kappa = 0.5 if dm < 1.3 * dm_in else 1.0
+                    t_in, m_in, dm_in = t, m, dm
+                if dm is not None and dm < 0 and m / -dm <= tol:
+                    return t, min(t_out, t + tol)
+                fails = 0
+            else:
+                if not out_known or t < t_out:
+                    t_out, out_known = t, True
+                if t_in is not None:
+                    fails += 1
+            if t_in is not None and out_known and t_out - t_in <= tol:
+                return t_in, t_out
+            if t_in is None:
+                # nothing proven yet: Newton from this (outside) point if the margin is informative,
+                # else step inward with doubling steps
+                if m > -math.pi and dm is not None and dm < 0:
+                    t_new = t + m / -dm - 0.5 * tol
+                    t_new = min(t_new, t - 0.5 * tol)
+                else:
+                    t_new = t - step
+                    step *= 2
+                if t <= t_top / 8 * (1 + 1e-12):
+                    break
+                t_new = max(t_new, t_top / 8)
+            else:
+                pred = math.inf
+                if dm_in is not None and dm_in < 0:
+                    pred = t_in + kappa * m_in / -dm_in - 0.5 * tol
+                if pred < t_out and fails == 0:
+                    t_new = max(pred, t_in + 0.25 * tol)
+                elif fails <= 1:
+                    t_new = t_in + (0.9 if kappa == 1.0 else 0.5) * (t_out - t_in)
+                else:
+                    t_new = 0.5 * (t_in + t_out)
+                if t_new >= t_top:
+                    t_new = t_top if not top_done else 0.5 * (t_in + t_out)
+            t = t_new
+        return self._outermost_fast(lambda tt: p0 + tt * d, t_top, want=want,
+                                    guess=t_in if t_in is not None else None)
+
+    def _push_out(self, point_at, t_in: float, t_out: float, t_top: float, want: Optional[int] = None):
+        """The LP errs inward: step outward from ``t_out`` while a 4x column pool still proves membership
+        (as at the end of :meth:`_outermost`); returns the new ``(t_in, t_out)``."""
+        step = max(t_out - t_in, 1e-6 * t_top)
+        t = t_out
+        for _ in range(4):
+            if t > t_top or self.margin(point_at(t), pool_factor=4, want=want) < 0:
+                break
+            t_in, t = t, t + step
+            step *= 2
+        return t_in, max(min(t, t_top), t_in)
+
     @staticmethod
     def _speed(point_at) -> float:
         return float(np.hypot(*(point_at(1.0) - point_at(0.0))))
@@ -310,10 +561,26 @@ class PolygonCORSketch:
     # ------------------------------------------------------------ sticking locus
     @cached_property
     def _stick_ends(self):
-        """((y_low_in, y_low_out), (y_high_in, y_high_out)) or None; ``_out`` are outward-rounded."""
+        """((y_low_in, y_low_out), (y_high_in, y_high_out)) or None; ``_out`` are outward-rounded.
+
+        The sticking locus depends on the friction interval only through ``nu_max`` (the whole cone is
+        admissible on the line), so sketches that differ only in ``nu_min`` (the quadrature's interval
+        sketch and the sketch at its upper end) share the result (a module-level cache of the same
+        computation)."""
         div = self.disk.stick_intervals
         if not div:
             return None
+        key = (self.fast, tuple(self.contact.tolist()), self.edge_angle, float(self.nu[1]), tuple(div),
+               self._coords.tobytes(), self.n_pool, self.tol, self.n_stick)
+        hit = _STICK_CACHE.get(key)
+        if hit is None:
+            hit = self._stick_ends_compute(div)
+            if len(_STICK_CACHE) > 256:
+                _STICK_CACHE.clear()
+            _STICK_CACHE[key] = hit
+        return hit
+
+    def _stick_ends_compute(self, div):
         cx, cy = self.sticking_line_x, float(self.contact[1])
         big = 1e3 * self.scale
         lo_d, hi_d = max(div[0][0], cy - big), min(div[-1][1], cy + big)
@@ -321,7 +588,16 @@ class PolygonCORSketch:
         def end(y_from, y_to):
             # scan from the disk's end y_to towards its other end y_from (t = 0, excluded)
             span = y_to - y_from
-            res = self._outermost(lambda t: np.array([cx, y_from + t * span]), 1.0, self.n_stick, want=0)
+
+            def at(t):
+                return np.array([cx, y_from + t * span])
+
+            if self.fast:
+                res = self._newton_line(np.array([cx, y_from]), np.array([0.0, span]), 1.0, want=0)
+                if res is not None and res[0] < 1.0:
+                    res = self._push_out(at, res[0], res[1], 1.0, want=0)
+            else:
+                res = self._outermost(at, 1.0, self.n_stick, want=0)
             if res is None:
                 return None
             return (y_from + res[0] * span, y_from + res[1] * span)
@@ -459,8 +735,166 @@ class PolygonCORSketch:
         return ax
 
     # ------------------------------------------------------------ extremes
+    def _disk_slip_cap(self, g: Callable, up: bool) -> float:
+        """Padded max of ``g`` over the disk sketch's slipping part of one mode (-inf if empty), computed
+        as :meth:`primitives.sketch.CORSketch.extreme` computes its slipping candidates (boundary samples,
+        zoom refinement, the refinement's last gain x10): the polygon's part of that mode lies inside."""
+        d = self.disk
+        pts, nus, _, hns, has = d._slip_samples(up)
+        if len(pts) == 0:
+            return -math.inf
+        v = np.asarray(g(pts), dtype=float)
+        v = np.where(np.isfinite(v), v, -np.inf)
+        i = int(np.argmax(v))
+        best = float(v[i])
+        if not math.isfinite(best):
+            return -math.inf
+        ref = d._refine_slip(g, up, pts[i], float(nus[i]), float(hns[i]), float(has[i]))
+        err = 0.0
+        if ref is not None:
+            best = max(best, ref[0])
+            err = ref[2]
+        return best + max(10.0 * err, 1e-12 * max(1.0, abs(best)))
+
+    def _slip_extreme_fast(self, g: Callable, up: bool, linear: bool = False, floor: float = -math.inf,
+                           cap: Optional[float] = None):
+        """(value, point, pad) of the max of ``g`` over the polygon's slipping locus, or None (fast path).
+
+        The rays of :meth:`_slip_extreme` (best disk samples per angular bin), but only the
+        ``n_rays_fast`` best bins and ``n_refine_fast`` refinement rounds; a ray's search starts at the
+        disk sketch's outermost point on it, guessed inward by the polygon/disk radius ratio of the
+        previous ray; the search stops early when a proven value reaches the disk's padded cap
+        of the mode; the 4x-pool outward step is applied to the best ray. ``floor``: an incumbent
+        from other parts; rays (for linear ``g``) that cannot beat it are skipped."""
+        pts, _, _, _, _ = self.disk._slip_samples(up)
+        if len(pts) == 0:
+            return None
+        v = np.asarray(g(pts), dtype=float)
+        v = np.where(np.isfinite(v), v, -np.inf)
+        if not np.any(np.isfinite(v)):
+            return None
+        want = 1 if up else -1
+        ang = np.arctan2(pts[:, 1], pts[:, 0])
+        nb = 48
+        b = np.floor((ang + math.pi) / _TWO_PI * nb).astype(int) % nb
+        fin = np.nonzero(np.isfinite(v))[0]
+        # best sample of each bin, bins by decreasing value
+        o = fin[np.lexsort((-v[fin], b[fin]))]
+        first = np.ones(len(o), dtype=bool)
+        first[1:] = b[o][1:] != b[o][:-1]
+        order = o[first][np.argsort(-v[o[first]], kind="stable")][: self.n_rays_fast]
+        if cap is None:
+            cap = self._disk_slip_cap(g, up)
+        rmax = 1.05 * float(np.max(np.hypot(pts[:, 0], pts[:, 1])))
+        found = []
+        ratio = [None]
+
+        def ray(theta, t_top=None, p=None):
+            u = np.array([math.cos(theta), math.sin(theta)])
+            if p is None:
+                ts = np.linspace(rmax / 400, rmax, 400)
+                P = ts[:, None] * u[None, :]
+                _, km = self.kinematics(P)
+                ind = np.nonzero(self.disk.contains(P) & (km == want))[0]
+                if len(ind) == 0:
+                    return None
+                t_top = float(ts[min(ind[-1] + 1, len(ts) - 1)])
+            else:
+                t_top = float(np.hypot(*p))
+            guess = None if ratio[0] is None else min(ratio[0] * 1.001, 0.999) * t_top
+            res = self._newton_line(np.zeros(2), u, t_top, want=want, guess=guess)
+            if res is None:
+                return None
+            ratio[0] = res[0] / t_top
+            gi = float(g((res[0] * u)[None, :])[0])
+            go = float(g((res[1] * u)[None, :])[0])
+            if not math.isfinite(gi):
+                return None
+            return gi, res[0] * u, abs(go - gi) if math.isfinite(go) else 0.0, float(theta), t_top, u, res
+
+        def done():
+            return bool(found) and found[0][0] >= cap - self.tol * self.radius
+
+        for i in order:
+            inc = max([t[0] for t in found] + [floor])
+            if linear and math.isfinite(inc) and max(v[i], 0.0) <= inc:
+                continue
+            r = ray(float(ang[i]), p=pts[i])
+            if r is not None:
+                found.append(r)
+                found.sort(key=lambda t: -t[0])
+            if done():
+                break
+        if not found:
+            return None
+        # local refinement in the polar angle: successive parabolic interpolation through the best ray
+        # and its nearest evaluated neighbours (a half step where that is not defined)
+        th = found[0][3]
+        h = 0.5 * min([abs(_wrap(t[3] - th)) for t in found[1:]] + [_TWO_PI / nb])
+        failed = set()
+        for _ in range(self.n_refine_fast):
+            if done():
+                break
+            th, fb = found[0][3], found[0][0]
+            left = [(_wrap(t[3] - th), t[0]) for t in found[1:] if _wrap(t[3] - th) < 0]
+            right = [(_wrap(t[3] - th), t[0]) for t in found[1:] if _wrap(t[3] - th) > 0]
+            nxt = None
+            if not left or max(left)[0] < -2 * h:
+                nxt = th - h
+            elif not right or min(right)[0] > 2 * h:
+                nxt = th + h
+            else:
+                (x0, f0), (x2, f2) = max(left), min(right)
+                den = (x0 * (fb - f2) - x2 * (fb - f0))
+                num = (x0 * x0 * (fb - f2) - x2 * x2 * (fb - f0))
+                if den < 0:  # concave through the three: the vertex lies between the neighbours
+                    xv = 0.5 * num / den
+                    lo_x, hi_x = 0.9 * x0, 0.9 * x2
+                    nxt = th + min(max(xv, lo_x), hi_x)
+                    if abs(nxt - th) < 1e-3 * h:
+                        nxt = th + (0.25 * x2 if abs(x2) > abs(x0) else 0.25 * x0)
+                else:
+                    nxt = th + (0.5 * x2 if abs(x2) > abs(x0) else 0.5 * x0)
+                h = max(0.5 * min(-x0, x2), 1e-7)
+            key = round(float(nxt), 12)
+            if key in failed or min(abs(_wrap(nxt - t[3])) for t in found) < 1e-8:
+                break
+            r = ray(float(nxt))
+            if r is None:
+                failed.add(key)
+                h *= 0.5
+                continue
+            found.append(r)
+            found.sort(key=lambda t: -t[0])
+            if self.tol * self.radius >= abs(r[0] - fb) and abs(_wrap(r[3] - th)) < 1e-5:
+                break
+        val, q, pad_b, th, t_top, u, (t_in, t_out) = found[0]
+        # the LP errs inward: step outward with the 4x pool on the best ray
+        if t_in < t_top:
+            ti, to = self._push_out(lambda t: t * u, t_in, t_out, t_top, want=want)
+            gi = float(g((ti * u)[None, :])[0])
+            go = float(g((to * u)[None, :])[0])
+            if math.isfinite(gi) and gi >= val:
+                val, q = gi, ti * u
+                pad_b = abs(go - gi) if math.isfinite(go) else 0.0
+        drop = 0.0
+        win = _TWO_PI / nb
+        for side in (-1.0, 1.0):
+            nbr = [(abs(_wrap(t[3] - th)), t[0]) for t in found[1:] if side * _wrap(t[3] - th) > 0]
+            if nbr:
+                dth, gv = min(nbr)
+                if dth <= 3 * _TWO_PI / nb:
+                    drop = max(drop, 0.5 * (val - gv))
+                    win = max(win, dth)
+        near = np.abs(np.vectorize(_wrap)(ang - th)) <= win
+        vwin = float(np.max(v[near])) if np.any(near) else math.inf
+        drop = min(drop, max(vwin - val, 0.0))
+        return val, q, pad_b + drop
+
     def _slip_extreme(self, g: Callable, up: bool, linear: bool = False):
         """(value, point, pad) of the max of ``g`` over the polygon's slipping locus, or None."""
+        if self.fast:
+            return self._slip_extreme_fast(g, up, linear)
         pts, _, _, _, _ = self.disk._slip_samples(up)
         if len(pts) == 0:
             return None
@@ -575,10 +1009,21 @@ class PolygonCORSketch:
             i = int(np.argmax(v))
             if np.isfinite(v[i]):
                 cands.append((float(v[i]), P[i], "stick", 1e-12 * max(1.0, abs(float(v[i])))))
-        for up in (True, False):
-            r = self._slip_extreme(g, up, linear)
-            if r is not None:
-                cands.append((r[0], r[1], "slip_up" if up else "slip_down", r[2]))
+        if self.fast:
+            # modes by decreasing disk cap; a mode whose cap is below a proven value cannot win
+            caps = sorted(((self._disk_slip_cap(g, up), up) for up in (True, False)), key=lambda t: -t[0])
+            for cap, up in caps:
+                inc = max([t[0] for t in cands], default=-math.inf)
+                if not math.isfinite(cap) or cap <= inc:
+                    continue
+                r = self._slip_extreme_fast(g, up, linear, floor=inc, cap=cap)
+                if r is not None:
+                    cands.append((r[0], r[1], "slip_up" if up else "slip_down", r[2]))
+        else:
+            for up in (True, False):
+                r = self._slip_extreme(g, up, linear)
+                if r is not None:
+                    cands.append((r[0], r[1], "slip_up" if up else "slip_down", r[2]))
         if self.translation_possible:
             V = self.translation_direction
             perp = np.array([-V[1], V[0]])

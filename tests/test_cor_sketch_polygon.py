@@ -224,3 +224,53 @@ def test_fence_footprint_tighter_than_disk():
     # the rectangle's corners reach the circumscribed circle, so the far sticking COR moves little)
     assert r.footprint_max < r.exact_max
     assert r.footprint_min > r.exact_min
+
+
+# ------------------------------------------------------------------ fast path against the legacy path
+@pytest.fixture(scope="module")
+def rect_pair():
+    c, al, mu, P = _rect_case()
+    return PolygonCORSketch(c, al, mu, P), PolygonCORSketch(c, al, mu, P, fast=False)
+
+
+# both LPs stop early by at most this much in angle (cor_lp._CG_STALL, lp_small._STALL_REL: 1e-6 relative in b)
+_STALL_RAD = 1e-5
+
+
+def test_fast_margin_against_legacy(rect_pair):
+    """Same pool: the dense simplex's force interval is the column generation's up to both stopping rules, so a
+    COR the legacy LP proves with some depth is proven by the fast one, and the margins agree."""
+    fast, old = rect_pair
+    rng = np.random.default_rng(4)
+    P = np.vstack([rng.uniform(-3, 3, (40, 2)), np.c_[np.full(10, fast.contact[0]), rng.uniform(-15, 2, 10)]])
+    n_in = 0
+    for r in P:
+        mf, mo = fast.margin(r), old.margin(r)
+        if mo > -math.pi:
+            assert mf >= mo - _STALL_RAD, (r, mf, mo)
+        if mo >= _STALL_RAD:
+            assert mf >= 0
+            n_in += 1
+    assert n_in >= 5
+
+
+def test_fast_extremes_cover_legacy(rect_pair):
+    """The fast search (Newton on the margin, parabolic refinement in angle, per-mode disk caps) reports a padded
+    extreme at least as far out as the legacy search's proven value: it errs only outward relative to it."""
+    fast, old = rect_pair
+    tol = 1e-9 * fast.scale
+    for w in DIRS[::2]:
+        for mx in (True, False):
+            e, d = fast.extreme_linear(w, maximize=mx), old.extreme_linear(w, maximize=mx)
+            if not math.isfinite(d.value):
+                assert e.value == d.value
+                continue
+            if mx:
+                assert e.value + e.error >= d.value - tol, (w, e, d)
+            else:
+                assert e.value - e.error <= d.value + tol, (w, e, d)
+    # the sticking locus: the fast (outward-rounded) ends contain the legacy's proven ends
+    ef, eo = fast._stick_ends, old._stick_ends
+    if eo is not None:
+        assert ef is not None
+        assert fast.stick[0] <= eo[0][0] + tol and fast.stick[1] >= eo[1][0] - tol
