@@ -69,8 +69,7 @@ def _search_cold(n: int, n_angles: int):
     run = _search(n, n_angles)
 
     def cold():
-        families._MAPS.clear()
-        families._CANDIDATES.clear()
+        families.clear_caches()
         fence_map._cached_map.cache_clear()
         return run()
 

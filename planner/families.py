@@ -351,13 +351,33 @@ def fence_preview(primitive, belief):
     tables (:func:`_point_preview`); the result is identical to the general
     path (:func:`_fence_preview_general`), which handles every other case.
     """
-    if belief.is_disk or getattr(primitive, "side", None) is None:
-        return None
-    entry = _map_entry(primitive, belief)
-    fast = _point_preview(entry, primitive, belief)
+    shape = belief.shape
+    hit = _PRIMS.get(id(primitive))
+    if hit is not None and hit[0] is primitive and hit[1] is shape and hit[2] == belief.mu_c:
+        entry, table = hit[3], hit[4]  # what _map_entry would return (same part object, angle, friction, support)
+    else:
+        if belief.is_disk or getattr(primitive, "side", None) is None:
+            return None
+        entry = _map_entry(primitive, belief)
+        table = entry.points.setdefault(float(primitive.direction), {})
+        if len(_PRIMS) > 65536:
+            _PRIMS.clear()
+        _PRIMS[id(primitive)] = (primitive, shape, belief.mu_c, entry, table)
+    fast = _point_preview(entry, primitive, belief, table)
     if fast is not None:
         return fast
     return _fence_preview_general(entry.fmap, primitive, belief)
+
+
+_PRIMS: Dict[int, tuple] = {}  # id(primitive) -> (primitive, part, mu_c, _MapEntry): skips the key of _map_entry
+
+
+def clear_caches() -> None:
+    """Empty the fence maps, preview memo tables and memoised candidates of this module."""
+    _MAPS.clear()
+    _PRIMS.clear()
+    _CANDIDATES.clear()
+    _SEPARATED.clear()
 
 
 _PREVIEW_NOTE = "preview: orientation map only"
@@ -453,7 +473,26 @@ def _point_final_numpy(fmap, th_f: float):
     return th_f, tuple(fmap(th)[0])
 
 
-def _point_preview(entry: _MapEntry, primitive, belief):
+_SEPARATED: Dict[tuple, bool] = {}
+
+
+def _well_separated(arcs) -> bool:
+    """True if the points ``arcs`` (sorted starts in [0, 2π), lengths 0) are more than 4e-12 apart
+    cyclically. A rotation moves every point by the same angle up to one rounding (< 1e-15), so
+    their images then stay more than 1e-12 apart (no merge) and no two of them lie within 1e-12 on
+    both sides of 0 (no join across 2π, which needs a cyclic gap of at most 2e-12)."""
+    hit = _SEPARATED.get(arcs)
+    if hit is None:
+        st = [s for s, _ in arcs]
+        gaps = [b - a for a, b in zip(st, st[1:])] + [st[0] + _TWO_PI - st[-1]]
+        hit = min(gaps) > 4e-12
+        if len(_SEPARATED) > 65536:
+            _SEPARATED.clear()
+        _SEPARATED[arcs] = hit
+    return hit
+
+
+def _point_preview(entry: _MapEntry, primitive, belief, table=None):
     """:func:`fence_preview` for finitely many orientations, from memo tables; ``None`` to decline.
 
     Equal to :func:`_fence_preview_general` whenever it answers:
@@ -467,15 +506,16 @@ def _point_preview(entry: _MapEntry, primitive, belief):
       boundedness, finals), so its per-point values can be memoised, and it
       declines iff some point declines;
     * the image is then ``ArcSet.from_arcs`` of the sorted union of the
-      finals, shifted by ``d``: memoised per (direction, union).
+      finals, shifted by ``d``: memoised per (direction, per-point finals),
+      the finals named by the identity of their tuples in ``entry.points``
+      (which live as long as the entry).
     """
     arcs = belief.orientations.arcs
     if not arcs:
         return None
     d = float(primitive.direction)
-    table = entry.points.get(d)
     if table is None:
-        table = entry.points[d] = {}
+        table = entry.points.setdefault(d, {})
     if len(arcs) == 1:
         s, m = arcs[0]
         if m != 0.0:
@@ -486,10 +526,11 @@ def _point_preview(entry: _MapEntry, primitive, belief):
         if r is False:
             return None
         fin = r[1]
+        key = (d, id(fin))
     else:
         nd = -d
-        ths = []
-        finals = set()
+        key = [d]
+        rs = []
         for s, m in arcs:
             if m != 0.0:
                 return None
@@ -498,26 +539,29 @@ def _point_preview(entry: _MapEntry, primitive, belief):
                 r = table[s] = _point_final(entry, float((s + nd) % _TWO_PI))
             if r is False:
                 return None
-            ths.append(r[0])
-            finals.update(r[1])
-        ths.sort()
-        for a, b in zip(ths, ths[1:]):
-            if b <= a + 1e-12:
-                return None   # ArcSet._normalise would merge them
-        if ths[0] <= 1e-12 and ths[-1] >= _TWO_PI - 1e-12:
-            return None       # ... or join them across 2π
-        fin = tuple(sorted(finals))
-    key = (d, fin)
+            rs.append(r)
+            key.append(id(r[1]))
+        if not _well_separated(arcs):
+            ths = sorted(r[0] for r in rs)
+            for a, b in zip(ths, ths[1:]):
+                if b <= a + 1e-12:
+                    return None   # ArcSet._normalise would merge them
+            if ths[0] <= 1e-12 and ths[-1] >= _TWO_PI - 1e-12:
+                return None       # ... or join them across 2π
+        key = tuple(key)          # the per-point finals in order (a finer key than their union)
+        fin = None
     hit = entry.images.get(key)
     if hit is None:
         from primitives.arcs import ArcSet
 
+        if fin is None:
+            fin = sorted({t for r in rs for t in r[1]})
         img = ArcSet.from_arcs([(t, t) for t in fin]).shift(primitive.direction)
         hit = entry.images[key] = (img, {})
     # the outcome depends on the belief only through its positions and symmetry (the shape and
     # friction are the map's): memoised per position geometry object (held, so its id stays unique)
     img, outs = hit
-    if type(belief) is not _contract()[0]:
+    if type(belief) is not (_CONTRACT[0] if _CONTRACT else _contract()[0]):
         return _preview_outcome(belief, img)
     bk = (id(belief.positions), belief.symmetry)
     got = outs.get(bk)

@@ -620,13 +620,22 @@ class _Keys:
     The keys are those of :func:`belief_key`.
     """
 
-    __slots__ = ("pos", "arcs")
+    __slots__ = ("pos", "arcs", "beliefs")
 
     def __init__(self):
         self.pos: Dict[int, Tuple[BaseGeometry, bytes]] = {}
         self.arcs: Dict[tuple, tuple] = {}
+        self.beliefs: Dict[int, Tuple[Belief, tuple]] = {}  # families may return the same belief object again
 
     def __call__(self, b: Belief) -> tuple:
+        hit = self.beliefs.get(id(b))
+        if hit is not None and hit[0] is b:
+            return hit[1]
+        k = self._key(b)
+        self.beliefs[id(b)] = (b, k)
+        return k
+
+    def _key(self, b: Belief) -> tuple:
         g = b.positions
         hit = self.pos.get(id(g))
         if hit is None or hit[0] is not g:
@@ -906,6 +915,7 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
         return (_round(pos[0], 7), _round(pos[1], 7))
 
     G = GraphLog()
+    OK = Status.OK
     # node records: id -> dict(belief, g, depth, parent, step, pos, key, goal, alive)
     nodes: List[dict] = []
     # dominance index: (pusher key, context) -> node ids reached
@@ -935,20 +945,9 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
         reached.add(k[1], nid, belief)
         old = by_key.get(k)
         if old is not None:
-            nodes[old]["alive"] = False  # superseded by a cheaper copy (dominated() let this one through)
+            nodes[old]["alive"] = False  # superseded by a cheaper copy (the dominance test let this one through)
         by_key[k] = nid
         return nid
-
-    def dominated(belief: Belief, g: float, pos, ctx=(), k0=None) -> bool:
-        """True if ``belief`` covers a belief already reached at cost <= g (same pusher key and context)."""
-        if k0 is None:
-            k0 = keyof(belief)
-        pk = (pkey(pos), ctx)
-        old = by_key.get((k0, pk))
-        if old is not None and nodes[old]["g"] <= g + 1e-12:
-            stats.duplicates += 1
-            return True
-        return reached.dominated(belief, g, pk, k0)
 
     start = problem.start
     start_goal = problem.is_goal(start)
@@ -1002,11 +1001,16 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
             except TypeError as exc:
                 raise InputError(f"primitives.{fam.name}", f"bad parameters for this family: {exc}") from None
             bkey = rec["key"][0]
+            rec_pos, rec_g, fam_transit = rec["pos"], rec["g"], fam.transit
             use_preview = lazy and fam.preview is not None
+            # previews of this belief, by primitive: preview_cache[(prim, bkey)] in two levels
+            previews = preview_cache.get(bkey)
+            if previews is None:
+                previews = preview_cache[bkey] = {}
             for prim in cands:
-                ck = (prim, bkey)
                 try:
-                    hit = preview_cache.get(ck, _MISS)  # also checks that ck is hashable
+                    hit = previews.get(prim, _MISS)  # also checks that prim is hashable
+                    ck = (prim, bkey)
                 except TypeError:
                     ck, hit = None, _MISS
                 if ck is not None and banned and (bkey, prim) in banned:
@@ -1019,7 +1023,7 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
                     else:
                         outcome = fam.preview(prim, belief)
                         if ck is not None:
-                            preview_cache[ck] = outcome
+                            previews[prim] = outcome
                         stats.previews += outcome is not None
                     is_preview = outcome is not None
                 if outcome is None:
@@ -1029,29 +1033,37 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
                     outcome = prim.apply(belief)
                     if ck is not None:
                         apply_cache[ck] = outcome
-                if outcome.status is not Status.OK or outcome.belief is None:
+                if outcome.status is not OK or outcome.belief is None:
                     stats.discarded[getattr(outcome.status, "value", str(outcome.status))] += 1
                     continue
                 why = None if is_preview else _edge_ok(problem, outcome)
                 if why:
                     stats.discarded["collision"] += 1
                     continue
-                start_pt, end_pt = _path_endpoints(outcome)
                 path, tlen = None, 0.0
-                pos = rec["pos"]
-                if (fam.transit is None or fam.transit(prim)) and needs_transit(prim, outcome):
-                    path, tlen, why = transit(rec["pos"], start_pt, belief, _retreat(problem, rec["step"], belief))
-                    if path is None and rec["pos"] is not None:
+                pos = rec_pos
+                if (fam_transit is None or fam_transit(prim)) and needs_transit(prim, outcome):
+                    start_pt, end_pt = _path_endpoints(outcome)
+                    path, tlen, why = transit(rec_pos, start_pt, belief, _retreat(problem, rec["step"], belief))
+                    if path is None and rec_pos is not None:
                         stats.discarded["transit"] += 1
                         continue
                     pos = end_pt
                 edge = 1.0 if not travel else float(outcome.cost) + tlen
-                g = rec["g"] + edge
+                g = rec_g + edge
                 nb = outcome.belief
                 stats.generated += 1
                 ctx = context_of(prim)
                 nk = keyof(nb)
-                if dominated(nb, g, pos, ctx, nk):
+                # dominance: an equal belief (same pusher key and context) reached at no greater cost,
+                # or one contained in nb
+                pk = (pkey(pos), ctx)
+                old = by_key.get((nk, pk))
+                if old is not None and nodes[old]["g"] <= g + 1e-12:
+                    stats.duplicates += 1
+                    stats.pruned += 1
+                    continue
+                if reached.dominated(nb, g, pk, nk):
                     stats.pruned += 1
                     continue
                 goal = problem.is_goal(nb)

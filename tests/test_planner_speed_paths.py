@@ -44,8 +44,7 @@ def _fences(n_angles: int, last_side=None):
 
 
 def _clear_caches():
-    fam_mod._MAPS.clear()
-    fam_mod._CANDIDATES.clear()
+    fam_mod.clear_caches()
 
 
 def _same_outcome(a, b):
