@@ -596,7 +596,7 @@ def _candidates_key(cls, exclude, kwargs):
 
 def _make_conveyor_fence_push():
     """Build :class:`ConveyorFencePush` (imports the fence mechanics only when first used)."""
-    from dataclasses import dataclass, replace
+    from dataclasses import dataclass, fields, replace
 
     from primitives.contract import Bound, ErrorDirection, Guarantee, Outcome, Status
     from primitives.fence import FencePush
@@ -629,6 +629,21 @@ def _make_conveyor_fence_push():
         """
 
         exclude: float = 0.0
+
+        def __hash__(self):
+            # the dataclass hash (of the tuple of every field), computed once per instance: the
+            # search hashes each memoised candidate many times. Not pickled (string hashes are
+            # salted per process).
+            h = self.__dict__.get("_hash")
+            if h is None:
+                h = hash(tuple(getattr(self, f.name) for f in fields(self)))
+                object.__setattr__(self, "_hash", h)
+            return h
+
+        def __getstate__(self):
+            state = dict(self.__dict__)
+            state.pop("_hash", None)
+            return state
 
         @classmethod
         def candidates(cls, belief, exclude_equilibria: float = 0.0, **kwargs):

@@ -620,20 +620,26 @@ class _Keys:
     The keys are those of :func:`belief_key`.
     """
 
-    __slots__ = ("pos", "arcs", "beliefs")
+    __slots__ = ("pos", "arcs", "beliefs", "ids")
 
     def __init__(self):
         self.pos: Dict[int, Tuple[BaseGeometry, bytes]] = {}
         self.arcs: Dict[tuple, tuple] = {}
-        self.beliefs: Dict[int, Tuple[Belief, tuple]] = {}  # families may return the same belief object again
+        self.beliefs: Dict[int, tuple] = {}  # families may return the same belief object again
+        self.ids: Dict[tuple, int] = {}      # key -> a small int, equal ints iff equal keys
 
     def __call__(self, b: Belief) -> tuple:
+        return self.ident(b)[0]
+
+    def ident(self, b: Belief) -> Tuple[tuple, int]:
+        """``(belief_key(b), its number)``."""
         hit = self.beliefs.get(id(b))
         if hit is not None and hit[0] is b:
-            return hit[1]
+            return hit[1], hit[2]
         k = self._key(b)
-        self.beliefs[id(b)] = (b, k)
-        return k
+        kid = self.ids.setdefault(k, len(self.ids))
+        self.beliefs[id(b)] = (b, k, kid)
+        return k, kid
 
     def _key(self, b: Belief) -> tuple:
         g = b.positions
@@ -920,21 +926,26 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
     nodes: List[dict] = []
     # dominance index: (pusher key, context) -> node ids reached
     reached = _Reached(nodes)
+    # (belief key, (pusher key, context)) -> latest node, with the belief key and the context
+    # numbered (equal numbers iff equal values), so that the lookup hashes two ints and a pusher key
     by_key: Dict[tuple, int] = {}
     keyof = _Keys()
-    ctx_memo: Dict[int, tuple] = {}  # id(primitive) -> (primitive, context); families reuse their instances
+    ctx_ids: Dict[tuple, int] = {}
+    ctx_memo: Dict[int, tuple] = {}  # id(primitive) -> (primitive, context, its number); families reuse instances
 
-    def context_of(prim) -> tuple:
+    def context_of(prim) -> Tuple[tuple, int]:
         hit = ctx_memo.get(id(prim))
         if hit is None or hit[0] is not prim:
-            hit = (prim, tuple((f.name, tuple(sorted(f.context(prim).items()))) for f in problem.families
-                               if f.context is not None))
+            ctx = tuple((f.name, tuple(sorted(f.context(prim).items()))) for f in problem.families
+                        if f.context is not None)
+            hit = (prim, ctx, ctx_ids.setdefault(ctx, len(ctx_ids)))
             ctx_memo[id(prim)] = hit
-        return hit[1]
+        return hit[1], hit[2]
 
-    def add_node(belief, g, depth, parent, step, pos, goal, ctx=(), k0=None) -> int:
+    def add_node(belief, g, depth, parent, step, pos, goal, ctx=()) -> int:
         nid = len(nodes)
-        k = (keyof(belief) if k0 is None else k0, (pkey(pos), ctx))
+        k0, kid = keyof.ident(belief)
+        k = (k0, (pkey(pos), ctx))
         nodes.append(dict(belief=belief, g=g, depth=depth, parent=parent, step=step, pos=pos, ctx=ctx,
                           key=k, goal=goal, alive=True, bounds=belief.positions.bounds,
                           omeasure=0.0 if belief.is_disk else belief.orientations.measure))
@@ -943,10 +954,11 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
             G.add_edge(parent, nid, family=step.family, params=str(step.params), cost=float(step.cost),
                        transit_length=float(step.transit_length))
         reached.add(k[1], nid, belief)
-        old = by_key.get(k)
+        fk = (kid, k[1][0], ctx_ids.setdefault(ctx, len(ctx_ids)))
+        old = by_key.get(fk)
         if old is not None:
             nodes[old]["alive"] = False  # superseded by a cheaper copy (the dominance test let this one through)
-        by_key[k] = nid
+        by_key[fk] = nid
         return nid
 
     start = problem.start
@@ -1053,22 +1065,22 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
                 g = rec_g + edge
                 nb = outcome.belief
                 stats.generated += 1
-                ctx = context_of(prim)
-                nk = keyof(nb)
+                ctx, ctx_id = context_of(prim)
+                nk, nkid = keyof.ident(nb)
                 # dominance: an equal belief (same pusher key and context) reached at no greater cost,
                 # or one contained in nb
-                pk = (pkey(pos), ctx)
-                old = by_key.get((nk, pk))
+                pos_key = pkey(pos)
+                old = by_key.get((nkid, pos_key, ctx_id))
                 if old is not None and nodes[old]["g"] <= g + 1e-12:
                     stats.duplicates += 1
                     stats.pruned += 1
                     continue
-                if reached.dominated(nb, g, pk, nk):
+                if reached.dominated(nb, g, (pos_key, ctx), nk):
                     stats.pruned += 1
                     continue
                 goal = problem.is_goal(nb)
                 step = Step(fam.name, prim, outcome, path, tlen, edge, is_preview)
-                cid = add_node(nb, g, rec["depth"] + 1, nid, step, pos, goal, ctx, nk)
+                cid = add_node(nb, g, rec["depth"] + 1, nid, step, pos, goal, ctx)
                 stats.max_depth_reached = max(stats.max_depth_reached, rec["depth"] + 1)
                 meas = belief_measure(nb, goal_pos, goal_or)
                 if meas < best_meas or (meas == best_meas and g < nodes[best_id]["g"]):
