@@ -108,8 +108,8 @@ from typing import Callable, Dict, Optional, Tuple
 import numpy as np
 
 from .contract import ErrorDirection
-from .cor_lp import DEFAULT_N_POOL, ForceInterval, _boundary_fan, _force_interval, _inside_support, _polygon_samples, \
-    force_interval_lp, LPSettings
+from .cor_lp import _HAVE_HIGHS, DEFAULT_N_POOL, ForceInterval, LPSettings, _force_interval, _inside_support, \
+    _polygon_samples, force_interval_lp
 from .lp_small import SmallLPFailure, interval as _small_interval
 from .sketch import CORSketch, SketchExtreme
 from .errors import InputError
@@ -346,12 +346,12 @@ class PolygonCORSketch:
             # points of dS near the previous support (as the column generation's hints do)
             hw = [warm[k]["w"] for k in (-1, 1) if k in warm and "w" in warm[k] and len(warm[k]["w"])]
             if hw:
-                w = np.vstack([w, _boundary_fan(self.support, np.vstack(hw), range(6, 14, 3))])
+                w = np.vstack([w, self._fan(np.vstack(hw))])
         w = w[np.hypot(w[:, 0] - r[0], w[:, 1] - r[1]) > 1e-12 * self.radius]
         try:
             vals, infos = _small_interval(c, r, s, w, _inside_support(self.support, r), warm=warm, dr=dr)
         except SmallLPFailure:
-            fi = _force_interval(c, self.support, r, s, LPSettings(), (-1, 1), True, n_pool)
+            fi = _force_interval(c, self.support, r, s, LPSettings(), (-1, 1), _HAVE_HIGHS, n_pool)
             return fi if dr is None else (fi, None)
         if vals[-1] is None:
             fi = ForceInterval(r, s, math.nan, math.nan, False, mid, "no force direction makes r a COR")
@@ -364,6 +364,30 @@ class PolygonCORSketch:
         dmid = float(d[0] * (-dr[1]) - d[1] * (-dr[0])) / float(d @ d)
         der = tuple(None if "deriv" not in infos[k] else dmid + infos[k]["deriv"] for k in (-1, 1))
         return fi, der
+
+    def _fan(self, pts: np.ndarray) -> np.ndarray:
+        """Points of the boundary at offsets +-2^-6, 2^-9, 2^-12 of the perimeter around each of ``pts``
+        (on the boundary): :func:`primitives.cor_lp._boundary_fan` with the polygon's edges cached."""
+        geo = self.__dict__.get("_fan_geo")
+        if geo is None:
+            V = np.vstack([self._coords, self._coords[:1]])
+            E = np.diff(V, axis=0)
+            L = np.hypot(E[:, 0], E[:, 1])
+            cum = np.concatenate([[0.0], np.cumsum(L)])
+            offs = np.array([sg * 0.5 ** k for k in range(6, 14, 3) for sg in (-1, 1)])
+            geo = (V, E, L, cum, offs)
+            object.__setattr__(self, "_fan_geo", geo)
+        V, E, L, cum, offs = geo
+        per = cum[-1]
+        rel = pts[:, None, :] - V[None, :-1, :]
+        tt = np.clip(np.einsum("pei,ei->pe", rel, E) / (L * L)[None, :], 0.0, 1.0)
+        proj = V[None, :-1, :] + tt[..., None] * E[None, :, :]
+        dist = np.hypot(proj[..., 0] - pts[:, None, 0], proj[..., 1] - pts[:, None, 1])
+        e = np.argmin(dist, axis=1)
+        s0 = cum[e] + tt[np.arange(len(pts)), e] * L[e]
+        sq = np.mod(s0[:, None] + per * offs[None, :], per).ravel()
+        k = np.clip(np.searchsorted(cum, sq, side="right") - 1, 0, len(L) - 1)
+        return V[k] + ((sq - cum[k]) / L[k])[:, None] * E[k]
 
     def contains(self, points):
         """LP membership (a True is a proof up to rounding; errs inward). Vectorised by a loop."""

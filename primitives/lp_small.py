@@ -250,10 +250,11 @@ class _Tableau:
         bas = np.array(list(cand) + [k for k in range(5) if k not in cand][: 5 - len(cand)])
         B = A[:, bas]
         try:
-            if not np.linalg.cond(B) < 1e10:
-                return False
             Binv = np.linalg.inv(B)
         except np.linalg.LinAlgError:
+            return False
+        # condition number in the infinity norm (cheap; the final solve re-checks the residual anyway)
+        if not np.abs(B).sum(axis=1).max() * np.abs(Binv).sum(axis=1).max() < 1e10:
             return False
         xb = Binv @ self.beq
         tol = _FEAS_TOL * self.scale
