@@ -206,6 +206,7 @@ class PolygonCORSketch:
         st(self, "n_lp", 0)
         st(self, "fast", bool(fast))
         st(self, "_warm", {})
+        st(self, "_disk_best", {})
         st(self, "_coords", np.asarray(poly.exterior.coords, dtype=float)[:-1].copy())
 
     def __setattr__(self, name, value):
@@ -778,6 +779,7 @@ class PolygonCORSketch:
         if ref is not None:
             best = max(best, ref[0])
             err = ref[2]
+        self._disk_best[up] = best
         return best + max(10.0 * err, 1e-12 * max(1.0, abs(best)))
 
     def _slip_extreme_fast(self, g: Callable, up: bool, linear: bool = False, floor: float = -math.inf,
@@ -816,13 +818,24 @@ class PolygonCORSketch:
         def ray(theta, t_top=None, p=None):
             u = np.array([math.cos(theta), math.sin(theta)])
             if p is None:
-                ts = np.linspace(rmax / 400, rmax, 400)
-                P = ts[:, None] * u[None, :]
-                _, km = self.kinematics(P)
-                ind = np.nonzero(self.disk.contains(P) & (km == want))[0]
-                if len(ind) == 0:
+                # the disk sketch's outermost point of the mode on the ray: 200 samples, then 32 in the
+                # cell beyond the last one inside (as fine as 6400 samples); t_top is the first sample out
+                def last_in(ts):
+                    P = ts[:, None] * u[None, :]
+                    _, km = self.kinematics(P)
+                    ind = np.nonzero(self.disk.contains(P) & (km == want))[0]
+                    return None if len(ind) == 0 else int(ind[-1])
+
+                ts = np.linspace(rmax / 200, rmax, 200)
+                i = last_in(ts)
+                if i is None:
                     return None
-                t_top = float(ts[min(ind[-1] + 1, len(ts) - 1)])
+                if i + 1 < len(ts):
+                    tf = np.linspace(ts[i], ts[i + 1], 33)[1:]
+                    j = last_in(tf)
+                    t_top = float(tf[0] if j is None else tf[min(j + 1, len(tf) - 1)])
+                else:
+                    t_top = float(ts[-1])
             else:
                 t_top = float(np.hypot(*p))
             guess = None if ratio[0] is None else min(ratio[0] * 1.001, 0.999) * t_top
@@ -1034,6 +1047,7 @@ class PolygonCORSketch:
             if np.isfinite(v[i]):
                 cands.append((float(v[i]), P[i], "stick", 1e-12 * max(1.0, abs(float(v[i])))))
         if self.fast:
+            self._disk_best.clear()
             # modes by decreasing disk cap; a mode whose cap is below a proven value cannot win
             caps = sorted(((self._disk_slip_cap(g, up), up) for up in (True, False)), key=lambda t: -t[0])
             for cap, up in caps:
@@ -1061,9 +1075,13 @@ class PolygonCORSketch:
         best = max(cands, key=lambda t: t[0])
         val, pt, mode, _ = best
         err = max(t[0] + t[3] for t in cands) - val
-        # cap by the disk sketch (a superset): its padded extreme bounds ours
-        de = self.disk.extreme(fn, maximize=maximize)
-        if math.isfinite(de.value):
+        # cap by the disk sketch (a superset): its padded extreme bounds ours. The cap only lowers the
+        # result; it cannot bind when the result is below a value the disk's extreme attains (its refined
+        # slipping candidates, computed above on the fast path): then it is not computed.
+        floor_d = max(self._disk_best.values(), default=-math.inf) if self.fast else -math.inf
+        self._disk_best.clear()
+        de = None if val + err <= floor_d else self.disk.extreme(fn, maximize=maximize)
+        if de is not None and math.isfinite(de.value):
             cap = sgn * de.value + de.error
             if val + err > cap:
                 err = max(cap - val, 0.0)
