@@ -282,3 +282,27 @@ def test_point_preview_declines_where_the_shift_would_merge_or_join_points():
             checked += 1
         _same_outcome(fence_preview(p, b), fam_mod._fence_preview_general(entry.fmap, p, b))
     assert checked == 2
+
+
+def test_planning_does_not_import_networkx_until_the_graph_is_asked_for():
+    import subprocess
+    import sys
+    import textwrap
+
+    code = textwrap.dedent('''
+        import math, sys
+        import shapely
+        from planner.families import FAMILIES, get_family
+        from planner.search import ActionFamily, SearchProblem, astar_beliefs
+        from primitives import ArcSet, Belief
+        spec = FAMILIES["fence_push"]
+        fam = ActionFamily("fence_push", get_family("fence_push"), (("angles", [0.5, 1.0]), ("alternate", True)),
+                           spec.context, spec.transit, spec.preview)
+        b0 = Belief.make(shapely.box(-1, -0.5, 1, 0.5), shapely.Point(0, 0), ArcSet.from_arcs([(0.1, 0.1), (1.2, 1.2)]))
+        res = astar_beliefs(SearchProblem(b0, goal_unique_orientation=1e-6, families=(fam,), replay=False))
+        before = "networkx" in sys.modules
+        n = res.graph.number_of_nodes()
+        print(before, "networkx" in sys.modules, n == res.stats.generated - res.stats.pruned + 1)
+    ''')
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "True", "True"]
