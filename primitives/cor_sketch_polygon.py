@@ -84,10 +84,10 @@ development machine: orientation 0.3, fence at pi/2, mu in [0, 0.2]: 101 s,
 0.7 % below the circumscribed-disk maximum and 11 % above its minimum;
 orientation -atan(1/3), 60 degree fence, mu in [0, 0.25]: 126 s, 13 % below
 the disk maximum. Fast path: 40-60 interval solves (0.5-3 ms each, more
-inside the support where the friction is priced) per sketch with both
-linear extremes, 0.05-0.25 s; the second fence case takes 4.5-5.5 s of CPU
-(target 2 s: not met), with a maximum 1.2e-7 above and a minimum 1e-7
-below the legacy path's. The gain on the maximum
+inside the support where the friction is priced) per sketch with its
+sticking ends and both linear extremes, 65 ms and 94 ms of CPU for the
+first-contact sketches of the two cases (legacy 2.2 s and 2.0 s); the
+fence bounds take 4-6 s of CPU each (target 2 s: not met). The gain on the maximum
 is small because the farthest sticking COR is set by loads at the support
 points farthest from the CM, and a rectangle's corners lie on the
 circumscribed circle (e.g. -13.543 against the disk's -13.554 at first contact,
@@ -926,6 +926,9 @@ class PolygonCORSketch:
         near = np.abs(np.vectorize(_wrap)(ang - th)) <= win
         vwin = float(np.max(v[near])) if np.any(near) else math.inf
         drop = min(drop, max(vwin - val, 0.0))
+        if done():
+            # the search stopped at the disk's cap of the mode: the pad reaches it
+            drop = max(drop, cap - val - pad_b)
         return val, q, pad_b + drop
 
     def _slip_extreme(self, g: Callable, up: bool, linear: bool = False):
