@@ -243,11 +243,17 @@ def translation_betas(edge_angle: float, nu: Tuple[float, float]):
     return out
 
 
-def _intervals_meet(b_lo: float, b_hi: float, intervals) -> bool:
+def _intervals_meet(b_lo: float, b_hi: float, intervals, tol: float = 1e-12) -> bool:
+    """Does [b_lo, b_hi] meet one of the β intervals (mod 2π)? Within ``tol`` counts as meeting.
+
+    β from a vertex's coordinates and a band edge from the angles differ by rounding where they
+    coincide in exact arithmetic (a start exactly at the edge of a translation band, whose bound
+    is infinite); the tolerance errs towards "translation possible", the safe side.
+    """
     for t0, t1 in intervals:
         for k in (-1, 0, 1, 2):
             s0, s1 = t0 + k * _TWO_PI, t1 + k * _TWO_PI
-            if s0 <= b_hi and s1 >= b_lo:
+            if s0 <= b_hi + tol and s1 >= b_lo - tol:
                 return True
     return False
 
@@ -828,7 +834,7 @@ def _rates_from_sketch(sk, c, alpha: float):
 
 
 def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, max_sketches: int,
-               pole: Optional[float] = None) -> _Quad:
+               pole: Optional[float] = None, comps: Tuple[int, ...] = (0, 1)) -> _Quad:
     """Adaptive G7-K15 over [b0, b1] that splits at kinks of the integrand.
 
     ``pole`` (< b0) is a nearby β where a pure translation is possible: there
@@ -842,6 +848,8 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
     |K15 − G7| of the first two components (max and min rate); a piece is
     accepted when it is below ``rtol`` or below the integrated stated error of
     the sketch extremes (components 2 and 3), both of which pad the bound.
+    ``comps`` names the components (0: max rate, 1: min rate) whose error is
+    controlled: (1,) when the maximum is known to be infinite (a translation).
     """
     samples = []
     if pole is not None:
@@ -868,31 +876,34 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
         with np.errstate(invalid="ignore"):
             e = np.abs(k - g)
         if not np.all(np.isfinite(fx)):
-            k = np.where(np.all(np.isfinite(fx), axis=0), k, np.inf)
-            e = np.full(fx.shape[1], np.inf)
+            okc = np.all(np.isfinite(fx), axis=0)
+            k = np.where(okc, k, np.inf)
+            e = np.where(okc, e, np.inf)
         return [a, b, k, e, [float(x) for x in xs]]
 
+    cs = list(comps)
     pieces = [piece(to_u(b0), to_u(b1))]
     while True:
         tot = np.sum([p[2] for p in pieces], axis=0)
         err = np.sum([p[3] for p in pieces], axis=0)
-        if not np.all(np.isfinite(tot[:2])):
+        if not np.all(np.isfinite(tot[cs])):
             return _Quad(tuple(tot), tuple(err), f.count, False, tuple(samples))
         # the integrand is only known to within the sketch's stated extreme error (integrated in
         # components 2 and 3, and added to the padding); refining below it buys nothing
-        tol = np.maximum(np.maximum(rtol * np.abs(tot[:2]), atol), np.abs(tot[2:4]))
+        tol = np.full(2, np.inf)
+        tol[cs] = np.maximum(np.maximum(rtol * np.abs(tot[cs]), atol), np.abs(tot[2:4][cs]))
         # the error of jump brackets (see _Integrand.jump_pad) is not reduced by splitting: it pads
         # the reported error without entering the convergence test
         padded = err.copy()
         padded[:2] += np.asarray(f.jump_pad)
-        if np.all(err[:2] <= tol):
+        if np.all(err[cs] <= tol[cs]):
             return _Quad(tuple(tot), tuple(padded), f.count, True, tuple(samples))
         if f.count + 15 > max_sketches:
             return _Quad(tuple(tot), tuple(padded), f.count, False, tuple(samples))
-        j = int(np.argmax([np.max(p[3][:2] / tol) for p in pieces]))
+        j = int(np.argmax([np.max(p[3][cs] / tol[cs]) for p in pieces]))
         a, b, _, _, xs = pieces[j]
         cuts = set()
-        for which in (0, 1):
+        for which in cs:
             if pieces[j][3][which] <= tol[which] / max(len(pieces), 1):
                 continue
             for x0, x1 in zip(xs[:-1], xs[1:]):
@@ -925,9 +936,10 @@ def _nearby_pole(beta0: float, beta1: float, alpha: float, mu) -> Optional[float
 
 @functools.lru_cache(maxsize=4096)
 def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: Tuple[float, float],
-                a: float, rtol: float):
+                a: float, rtol: float, only_min: bool = False):
     f = _Integrand(cnorm, alpha, mu, lambda b: Disk(a), disk_radius=a)
-    q = _integrate(f, beta0, beta1, rtol, 1e-12 * a, 2000, _nearby_pole(beta0, beta1, alpha, mu))
+    q = _integrate(f, beta0, beta1, rtol, 1e-12 * a, 2000, _nearby_pole(beta0, beta1, alpha, mu),
+                   comps=(1,) if only_min else (0, 1))
     return q, frozenset(f.flags), f.ext_err, f.count
 
 
@@ -1077,7 +1089,7 @@ def _rel(x: float, ref: float) -> float:
 
 
 def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk", mu_min=None, cm=None,
-                    rtol: float = 1e-6) -> AlignmentBound:
+                    rtol: float = 1e-6, contact_vertex: Optional[int] = None) -> AlignmentBound:
     """Guaranteed fence advance to align a polygonal part pushed at one corner (section 4).
 
     Parameters
@@ -1101,6 +1113,10 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     rtol : float
         Relative tolerance of the quadrature (the footprint bound uses
         ``max(rtol, 1e-4)``).
+    contact_vertex : int, optional
+        Hull vertex (index into the part's convex hull, counter-clockwise) that touches the
+        fence, for an ``orientation`` where two vertices touch it (an edge flush) and the
+        part turns about the given one. Default: the vertex the fence meets first.
 
     Returns
     -------
@@ -1157,7 +1173,7 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         mu = check_mu(mu_c)
     g = fence_geometry(part, cm)
     a = g.radius
-    fe = flush_edges(g, theta, alpha)
+    fe = flush_edges(g, theta, alpha, contact=contact_vertex)
     k = int(fe.contact)
     beta0 = float(fe.beta)
     ct, st = math.cos(theta), math.sin(theta)
@@ -1167,9 +1183,7 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     common = dict(contact_vertex=k, contact=c, support=support, mu=mu, fence_angle=alpha, orientation=theta,
                   radius=a, cm=g.cm)
 
-    # already flush: nothing to do
-    if float(fe.cw_rotation) <= 1e-12 or float(fe.ccw_rotation) <= 1e-12:
-        edge = int(fe.cw_edge) if float(fe.cw_rotation) <= 1e-12 else int(fe.ccw_edge)
+    def aligned(edge):
         z = Bound(0.0, Guarantee.EXACT_NUMERIC, True, 0.0, ErrorDirection.EXACT, "an edge is already flush")
         return AlignmentBound(0.0, 0.0, 0.0 if support == "footprint" else math.nan,
                               0.0 if support == "footprint" else math.nan, 0.0, 0.0, math.nan, math.nan,
@@ -1178,6 +1192,12 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
                                                                        "max_push_distance": z},
                               message="already aligned", n_sketches=0, **common)
 
+    # already flush: nothing to do (with a named contact vertex, only if the part turns towards the
+    # flush edge -- it may turn about that vertex away from it)
+    flush_cw, flush_ccw = float(fe.cw_rotation) <= 1e-12, float(fe.ccw_rotation) <= 1e-12
+    if contact_vertex is None and (flush_cw or flush_ccw):
+        return aligned(int(fe.cw_edge) if flush_cw else int(fe.ccw_edge))
+
     from .sketch_batch import unanimous_sense
 
     # the rotation sense at first contact: from the friction cone alone when it does not straddle the
@@ -1185,6 +1205,8 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     sense = unanimous_sense(c, alpha, mu)
     if sense is None:
         sense = getattr(_sketch(np.array(c), alpha, mu, Disk(a)), "rotation_sense", "cw")
+    if (sense == "cw" and flush_cw) or (sense == "ccw" and flush_ccw):
+        return aligned(int(fe.cw_edge) if sense == "cw" else int(fe.ccw_edge))
     if sense not in ("cw", "ccw"):
         edges = (int(fe.cw_edge), int(fe.ccw_edge))
         inf = Bound(math.inf, Guarantee.EXACT_NUMERIC, False, 0.0, ErrorDirection.CONSERVATIVE,
@@ -1211,7 +1233,8 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     trans = _intervals_meet(b0, b1, translation_betas(alpha_c, nu))
 
     # (3) and (5): exact, disk support
-    q, flags, ext_err, count = _exact_disk(cnorm, b0, b1, alpha_c, mu, a, float(rtol))
+    # with a translation possible the maximum is infinite: only the minimum's integral is controlled
+    q, flags, ext_err, count = _exact_disk(cnorm, b0, b1, alpha_c, mu, a, float(rtol), bool(trans))
     n_sk = 1 + count
     notes = []
     if trans or flags or not q.converged or not math.isfinite(q.values[0]):

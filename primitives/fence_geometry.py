@@ -407,8 +407,13 @@ class FlushEdges:
     ccw_beta_final: np.ndarray
 
 
-def flush_edges(part, theta, alpha, cm=None) -> FlushEdges:
+def flush_edges(part, theta, alpha, cm=None, contact=None) -> FlushEdges:
     """Contact vertex, β, and for each rotation sense which edge becomes flush, where and at which β.
+
+    ``contact`` (a hull vertex index, scalar ``theta`` only) names the contact vertex instead of
+    :func:`contact_index`: at an orientation where two vertices touch the fence (an edge flush)
+    either may be the one the part turns about. It must touch the fence there (to 1e-9 of the
+    part's size), else InputError.
 
     Examples
     --------
@@ -422,8 +427,20 @@ def flush_edges(part, theta, alpha, cm=None) -> FlushEdges:
     g = fence_geometry(part, cm)
     alpha = check_fence_angle(alpha)
     theta = np.asarray(theta, dtype=float)
-    k = contact_index(g, theta, alpha)
-    b = beta(g, theta, alpha)
+    if contact is None:
+        k = contact_index(g, theta, alpha)
+        b = beta(g, theta, alpha)
+    else:
+        if theta.ndim != 0 or not (0 <= int(contact) < g.n):
+            raise InputError("contact", f"must be a hull vertex index in [0, {g.n}) with a scalar theta")
+        k = np.asarray(int(contact))
+        cs, sn = math.cos(float(theta)), math.sin(float(theta))
+        v = g.hull[int(k)]
+        c = np.array([cs * v[0] - sn * v[1], sn * v[0] + cs * v[1]])
+        n_hat = fence_normal(alpha)
+        if abs(float(-c @ n_hat) - float(fence_offset(g, theta, alpha))) > 1e-9 * g.radius:
+            raise InputError("contact", f"hull vertex {int(k)} does not touch the fence at theta={float(theta)}")
+        b = np.asarray(math.atan2(c[1], -c[0]))
     p = math.pi / 2 - alpha - b
     p = np.arctan2(np.sin(p), np.cos(p))
     phi_f = alpha + math.pi / 2
@@ -432,8 +449,10 @@ def flush_edges(part, theta, alpha, cm=None) -> FlushEdges:
     nu_p = g.normal_angles[kp]
     cw_rot = np.mod(nu_k + theta - phi_f, TWO_PI)
     ccw_rot = np.mod(phi_f - nu_p - theta, TWO_PI)
-    # at an exact breakpoint the contact is vertex k of flush edge k: cw rotation 0 (not 2π)
+    # at an exact breakpoint the contact is vertex k of flush edge k: cw rotation 0 (not 2π); a
+    # named contact at the other end of a flush edge (k - 1) has ccw rotation 0
     cw_rot = np.where(cw_rot > TWO_PI - 1e-12, 0.0, cw_rot)
+    ccw_rot = np.where(ccw_rot > TWO_PI - 1e-12, 0.0, ccw_rot)
     return FlushEdges(
         contact=k, beta=b, psi=p,
         cw_edge=k, cw_rotation=cw_rot, cw_theta=np.mod(theta - cw_rot, TWO_PI), cw_beta_final=b + cw_rot,

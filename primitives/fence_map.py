@@ -412,7 +412,7 @@ class FencePushMap:
             # an isolated breakpoint: bounded by the adjacent pieces' worst starts nearest it
             b = self.breakpoints[i]
             for j in ((i - 1) % self.n_pieces, i):
-                d = self._piece_distance(j, b - 1e-9 if j != i else b, b + 1e-9 if j == i else b)
+                d = self._piece_distance(j, b, b)
                 if math.isnan(d):
                     return math.nan
                 best = max(best, d)
@@ -430,8 +430,8 @@ class FencePushMap:
         except (ImportError, AttributeError):
             return math.nan
         total = 0.0
-        # the worst start is the covered point farthest from the final edge; keep it 1e-9 inside
-        # the piece so that the contact vertex is unambiguous
+        # the worst start is the covered point farthest from the final edge, up to the piece's end,
+        # where two vertices touch the fence: the bound names the piece's contact vertex there
         b, e = self.breakpoints[i], self.piece_ends[i]
         # a worst start at which a translation is possible (the end of the piece touching the
         # translation band) makes the bound diverge (the COR at infinity is in the sketch): inf
@@ -449,9 +449,9 @@ class FencePushMap:
             return math.inf
         try:
             if self.piece_cw[i]:
-                total = max(total, self._chain_distance(i, min(hi, e - 1e-9), -1))
+                total = max(total, self._chain_distance(i, min(hi, e), -1))
             if self.piece_ccw[i]:
-                total = max(total, self._chain_distance(i, max(lo, b + 1e-9), +1))
+                total = max(total, self._chain_distance(i, max(lo, b), +1))
         except ImportError:  # the COR sketch machinery is not installed
             return math.nan
         except InputError as exc:  # a support the sketch does not handle: no number, not a guess
@@ -498,16 +498,16 @@ class FencePushMap:
                 p_a = lo if step == 0 and psi_lo < lo else (psi_lo if step == 0 else max(lo, float(np.max(g.psi_b[[(k + s) % n for s in range(step)]]))))
                 p_b = hi
                 if step > 0:
-                    theta = float(self.edge_orientations[(vk - 1) % n]) - 1e-9
+                    theta = float(self.edge_orientations[(vk - 1) % n])    # edge vk-1 flush: turn about vk
             else:
                 vk = (k - step) % n
                 p_b = hi if step == 0 and psi_hi > hi else (psi_hi if step == 0 else min(hi, float(np.min(g.psi_a[[(k - 1 - s) % n for s in range(step)]]))))
                 p_a = lo
                 if step > 0:
-                    theta = float(self.edge_orientations[vk]) + 1e-9
+                    theta = float(self.edge_orientations[vk])              # edge vk flush: turn about vk
             mu = self._mu_range(p_a, p_b)
             r = fence_alignment(g.vertices + np.array(g.cm), theta, self.fence_angle, mu[1], support=self.support,
-                                mu_min=mu[0], cm=g.cm)
+                                mu_min=mu[0], cm=g.cm, contact_vertex=vk)
             val = r.footprint_max if self.support == "footprint" else r.exact_max
             if val is None or not getattr(r, "guaranteed", True):
                 return math.inf

@@ -146,8 +146,8 @@ def test_advance_rate_against_finite_rotation(alpha, rx, ry, beta):
         cs, sn = math.cos(t), math.sin(t)
         return (p - r) @ np.array([[cs, -sn], [sn, cs]]).T + r
 
-    # the fence line, moved by dx along +x, moves by dx·sin α along n
-    dx_num = (float(rot(c[None], -h)[0] @ n) - float(c @ n)) / (h * math.sin(alpha))
+    # the fence line, moved by dx along +x, moves by dx·sin α along n (central difference: O(h²))
+    dx_num = (float(rot(c[None], -h)[0] @ n) - float(rot(c[None], h)[0] @ n)) / (2 * h * math.sin(alpha))
     assert float(fa.advance_rate(c, r, alpha)) == pytest.approx(dx_num, rel=1e-4, abs=1e-6)
 
 

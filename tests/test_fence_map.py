@@ -324,3 +324,36 @@ def test_edge_unstable_at_mu0_stable_for_moderate_mu():
     assert j in finals((0.2, 0.2))
     assert j not in finals((0.6, 0.6))
     assert j in finals((0.0, 0.6))   # the interval holds both regimes
+
+
+def test_bound_at_a_flush_orientation_is_the_limit_from_the_side_of_its_contact():
+    """Where an edge is flush two vertices touch the fence; naming the one the part turns about gives
+    the bound for the start exactly there, the limit of the bounds from that vertex's side (the
+    push map's worst starts at piece ends and chain phases are taken this way, not 1e-9 inside)."""
+    import primitives.alignment as fa
+    from primitives.fence_geometry import contact_index, flush_edges
+
+    # a bar with short, unstable end edges: the part turns away from them about either end vertex
+    part = [(-2, -0.3), (1.6, -0.3), (2.1, -0.05), (2.1, 0.05), (1.6, 0.3), (-2, 0.3)]
+    alpha, mu = math.radians(75), 0.1
+    g = fence_geometry(part)
+    th = [float(x) for x in fence_push_map(part, alpha, mu).edge_orientations]   # every edge flush
+    compared = 0
+    for t in th:
+        for side in (-1.0, 1.0):
+            k = int(contact_index(g, t + side * 1e-4, alpha))
+            exact = fa.fence_alignment(part, t, alpha, mu, contact_vertex=k)
+            near = [fa.fence_alignment(part, t + side * d, alpha, mu) for d in (1e-4, 1e-6)]
+            if not (exact.guaranteed and all(r.guaranteed for r in near)) or exact.exact_max == 0.0:
+                continue
+            if any(r.contact_vertex != k or r.rotation_sense != exact.rotation_sense for r in near):
+                continue
+            assert near[0].exact_max <= near[1].exact_max + 1e-9 <= exact.exact_max + 2e-9
+            assert exact.exact_max - near[1].exact_max <= 1e-4 * exact.exact_max
+            compared += 1
+    assert compared >= 2
+    # a vertex that does not touch the fence there is refused
+    k = int(contact_index(g, th[0] + 1e-4, alpha))
+    with pytest.raises(InputError) as ei:
+        flush_edges(g, th[0], alpha, contact=(k + 2) % g.n)
+    assert ei.value.field == "contact"
