@@ -295,27 +295,43 @@ class GraphLog:
     """The explored belief graph as plain data, turned into a ``networkx.DiGraph`` on demand
     (so that planning does not import networkx).
 
-    ``nodes`` maps node id to its attribute dict, ``edges`` lists ``(u, v, attrs)``.
+    ``nodes`` maps node id to its attribute dict, ``edges`` lists ``(u, v, attrs)``. A node
+    added with ``belief=`` gets the belief's ``positions`` / ``orientations`` text, an edge
+    added with ``step=`` the step's ``family``, ``params``, ``cost`` and ``transit_length``,
+    both computed only when the graph is built.
     """
 
-    __slots__ = ("nodes", "edges")
+    __slots__ = ("nodes", "edges", "_beliefs")
 
     def __init__(self):
         self.nodes: Dict[int, dict] = {}
         self.edges: List[tuple] = []
+        self._beliefs: Dict[int, Belief] = {}
 
-    def add_node(self, nid, **attrs) -> None:
+    def add_node(self, nid, belief: Optional[Belief] = None, **attrs) -> None:
+        if belief is not None:
+            attrs["positions"] = attrs["orientations"] = None  # placeholders keep the attribute order
+            self._beliefs[nid] = belief
         self.nodes[nid] = attrs
 
-    def add_edge(self, u, v, **attrs) -> None:
-        self.edges.append((u, v, attrs))
+    def add_edge(self, u, v, step: Optional["Step"] = None, **attrs) -> None:
+        self.edges.append((u, v, step, attrs))
 
     def to_networkx(self):
         import networkx as nx
 
         G = nx.DiGraph()
-        G.add_nodes_from((n, dict(a)) for n, a in self.nodes.items())
-        G.add_edges_from((u, v, dict(a)) for u, v, a in self.edges)
+        for n, a in self.nodes.items():
+            a = dict(a)
+            b = self._beliefs.get(n)
+            if b is not None:
+                a.update(_summary(b))
+            G.add_node(n, **a)
+        for u, v, st, a in self.edges:
+            if st is not None:
+                a = dict(family=st.family, params=str(st.params), cost=float(st.cost),
+                         transit_length=float(st.transit_length), **a)
+            G.add_edge(u, v, **a)
         return G
 
 
@@ -949,10 +965,9 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
         nodes.append(dict(belief=belief, g=g, depth=depth, parent=parent, step=step, pos=pos, ctx=ctx,
                           key=k, goal=goal, alive=True, bounds=belief.positions.bounds,
                           omeasure=0.0 if belief.is_disk else belief.orientations.measure))
-        G.add_node(nid, g=float(g), depth=int(depth), goal=bool(goal), state="open", **_summary(belief))
+        G.add_node(nid, belief, g=float(g), depth=int(depth), goal=bool(goal), state="open")
         if parent is not None:
-            G.add_edge(parent, nid, family=step.family, params=str(step.params), cost=float(step.cost),
-                       transit_length=float(step.transit_length))
+            G.add_edge(parent, nid, step)
         reached.add(k[1], nid, belief)
         fk = (kid, k[1][0], ctx_ids.setdefault(ctx, len(ctx_ids)))
         old = by_key.get(fk)
