@@ -270,7 +270,7 @@ class _MapEntry:
         self.shape = shape
         self.fmap = fmap
         self.points: Dict[float, Dict[float, Any]] = {}   # direction -> world θ -> (θ_f, finals) or False
-        self.images: Dict[tuple, Any] = {}                # (direction, finals) -> world ArcSet
+        self.images: Dict[tuple, Any] = {}                # (direction, ids of finals) -> (world ArcSet, outcomes)
         self._tables = None
 
     def tables(self):
@@ -369,7 +369,8 @@ def fence_preview(primitive, belief):
     return _fence_preview_general(entry.fmap, primitive, belief)
 
 
-_PRIMS: Dict[int, tuple] = {}  # id(primitive) -> (primitive, part, mu_c, _MapEntry): skips the key of _map_entry
+# id(primitive) -> (primitive, part, mu_c, _MapEntry, its table for the fence's direction): skips _map_entry's key
+_PRIMS: Dict[int, tuple] = {}
 
 
 def clear_caches() -> None:
