@@ -46,7 +46,7 @@ def benchmarks():
     out = [
         Benchmark("fence_alignment disk exact: 2x1 rectangle, 60 deg fence, mu [0, 0.25]",
                   _cold(RECT, rect_theta, math.radians(60), 0.25), target_s=0.020, repeat=2,
-                  note="exact max+min over the disk-support sketch, G7-K15, rtol 1e-6"),
+                  note="exact max+min over the disk-support sketch, G7-K15, rtol 1e-6, nodes batched"),
         Benchmark("fence_alignment disk exact: 7-gon, 75 deg fence, mu [0.1, 0.4]",
                   _cold(HEPTAGON, 1.3, math.radians(75), (0.1, 0.4)), target_s=0.020, repeat=2),
         Benchmark("fence_alignment disk exact: rectangle, 90 deg fence, mu = 0.5 known",

@@ -105,9 +105,20 @@ Findings recorded by the tests (``tests/test_fence_alignment.py``)
   ``exact_min``; the rim pairs come within 0.1-5 % of ``exact_max``.
 * The interval sketch's own extreme can miss an end of the slipping sweep
   (witness: 7-gon, θ = 2.0, α = 75°, μ ∈ [0.1, 0.4], β ≈ 14°-18°: 14.3 vs
-  17.6). The integrand therefore also takes the extremes of the sketches
-  at μ_min and μ_max (the interval's sketch is the union of those over the
-  interval); interior ν never did better in the tested cases.
+  17.6). The single-sketch integrand therefore also takes the extremes of the
+  sketches at μ_min and μ_max (the interval's sketch is the union of those
+  over the interval). The batched integrand used for the disk support
+  (:mod:`primitives.sketch_batch`) refines both ends of the interval itself,
+  besides the best interior ν's.
+
+Evaluation
+----------
+For the disk support all nodes of a quadrature piece are evaluated in one
+vectorised pass (:func:`primitives.sketch_batch.linear_extremes`); sketches
+with a consistent translation, and the footprint support, go one at a time
+through :class:`primitives.sketch.CORSketch` / the polygon sketch. The sense
+at first contact comes from the friction cone when it decides it
+(:func:`primitives.sketch_batch.unanimous_sense`).
 
 Numerical error and its direction
 ---------------------------------
@@ -118,6 +129,9 @@ error). ``exact_min`` is padded downwards the same way. The quadrature
 refines until its estimate is below ``rtol`` or below the sketch's stated
 error, whichever is larger. Near a β where a translation is possible the
 rate grows like 1/(β − β*); the quadrature then runs in ``log(β − β*)``.
+Where a part of the sketch appears or vanishes the extremal rate can jump;
+the bracket left around the change (1/8⁶ of a node spacing) is charged to
+the error as |jump| times its width.
 """
 from __future__ import annotations
 
