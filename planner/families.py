@@ -264,13 +264,14 @@ def _split_equilibria(fmap, A_f, exclude: float):
 class _MapEntry:
     """A cached fence map with the memo tables of :func:`fence_preview`'s pointwise fast path."""
 
-    __slots__ = ("shape", "fmap", "points", "images", "_tables")
+    __slots__ = ("shape", "fmap", "points", "images", "general", "_tables")
 
     def __init__(self, shape, fmap):
         self.shape = shape
         self.fmap = fmap
         self.points: Dict[float, Dict[float, Any]] = {}   # direction -> world θ -> (θ_f, finals) or False
         self.images: Dict[tuple, Any] = {}                # (direction, ids of finals) -> (world ArcSet, outcomes)
+        self.general: Dict[tuple, Any] = {}               # (direction, exclude, arcs) -> general preview result
         self._tables = None
 
     def tables(self):
@@ -366,11 +367,29 @@ def fence_preview(primitive, belief):
     fast = _point_preview(entry, primitive, belief, table)
     if fast is not None:
         return fast
-    return _fence_preview_general(entry.fmap, primitive, belief)
+    if not _MEMO_GENERAL:
+        return _fence_preview_general(entry.fmap, primitive, belief)
+    # the general path (arcs of positive length: the first fence from "any orientation", ~1 ms) is a
+    # function of the map, the direction, the exclusion and the orientations: memoised on them
+    key = (float(primitive.direction), float(getattr(primitive, "exclude", 0.0)), belief.orientations.arcs)
+    res = entry.general.get(key)
+    if res is None:
+        out = _fence_preview_general(entry.fmap, primitive, belief)
+        res = (out, None, None) if out.belief is None else (None, out.belief.orientations, out.message)
+        if len(entry.general) > 4096:
+            entry.general.clear()
+        entry.general[key] = res
+        return out
+    if res[0] is not None:
+        return res[0]  # a failed preview does not depend on the belief's positions
+    return _preview_outcome(belief, res[1], res[2])
 
 
 # id(primitive) -> (primitive, part, mu_c, _MapEntry, its table for the fence's direction): skips _map_entry's key
 _PRIMS: Dict[int, tuple] = {}
+
+
+_MEMO_GENERAL = True  # tests switch the memo of the general path off to compare against it
 
 
 def clear_caches() -> None:

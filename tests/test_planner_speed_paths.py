@@ -241,6 +241,7 @@ def test_search_with_and_without_the_fast_paths(monkeypatch, n, k, mu):
     fast_warm = _signature(astar_beliefs(prob))  # memo tables filled by the first search
     with monkeypatch.context() as m:
         m.setattr(fam_mod, "_point_preview", lambda *a: None)
+        m.setattr(fam_mod, "_MEMO_GENERAL", False)
         m.setattr(search_mod._Reached, "SCAN_ALL", True)
         m.setattr(fam_mod, "_candidates_key", lambda *a: None)
         _clear_caches()
