@@ -97,9 +97,9 @@ def _cli_fence_align():
 
 def benchmarks():
     out = [
-        Benchmark("planner: orient 12-gon, 72 fence angles (search)", _search(12, 72), target_s=0.5, repeat=1,
+        Benchmark("planner: orient 12-gon, 72 fence angles (search)", _search(12, 72), target_s=0.5, repeat=3,
                   note="A* on the fence previews, mu=0, 144 candidates per node; replay excluded"),
-        Benchmark("planner: orient 12-gon, 72 fence angles (search, cold caches)", _search_cold(12, 72), repeat=1,
+        Benchmark("planner: orient 12-gon, 72 fence angles (search, cold caches)", _search_cold(12, 72), repeat=3,
                   note="the same, fence maps and preview memo tables built inside the timing (144 maps)"),
         Benchmark("planner: orient rectangle, full plan", _scenario("fence_orient_rectangle"), repeat=1,
                   note="search + replay with sketch-integrated push distances (disk support)"),
@@ -107,10 +107,10 @@ def benchmarks():
                   repeat=1, note="spiral herd + 2 fence pushes, transits among 2 obstacles"),
     ]
     for n in (4, 8, 16, 32, 64):
-        out.append(Benchmark(f"planner: orient {n}-gon, 12 angles (search)", _search(n, 12, False), repeat=1,
+        out.append(Benchmark(f"planner: orient {n}-gon, 12 angles (search)", _search(n, 12, False), repeat=3,
                              note="scaling with part complexity (plan or exhausted search)"))
     for k in (6, 12, 24, 48, 72):
-        out.append(Benchmark(f"planner: orient 12-gon, {k} angles (search)", _search(12, k, False), repeat=1,
+        out.append(Benchmark(f"planner: orient 12-gon, {k} angles (search)", _search(12, k, False), repeat=3,
                              note="scaling with the number of candidate angles (plan or exhausted search)"))
     out.append(Benchmark("planner: sensorless plan fence_align.toml (process)", _cli_fence_align, target_s=1.5,
                          repeat=1, note="whole process, import included; exact + paper alignment numbers"))
