@@ -57,8 +57,10 @@ Method and error direction
   bisected; a steepening margin is treated as a square-root end, Newton on
   ``m^2``); the sticking ends and the best ray get the 4x-pool outward step
   as above. Slipping extremes: the ``min(n_rays, 3)`` best bins, then
-  ``n_refine`` steps of successive parabolic interpolation in the polar
-  angle (each ray guessed from its neighbour's polygon/disk radius ratio);
+  ``n_refine + 2`` steps of refinement in the polar
+  angle by Brent's rule (parabolic steps where they shrink the bracket fast
+  enough, golden-section steps otherwise: the best angle can sit at a kink)
+  (each ray guessed from its neighbour's polygon/disk radius ratio);
   the same outward padding (bracket, half the drop to the nearest rays on
   each side) and the same disk cap. A slipping mode is skipped when the disk
   sketch's padded extreme over that mode alone (computed as
@@ -148,7 +150,7 @@ class PolygonCORSketch:
         LP column pool (:func:`primitives.cor_lp.force_interval_lp`).
     n_refine : int
         Rounds of angular refinement around the best ray (legacy: two rays each, the step
-        halved; fast: one parabolic-interpolation ray each).
+        halved; fast: ``n_refine + 2`` single rays by Brent's rule).
     fast : bool
         The fast path of the module docstring (default); False: the legacy search with
         column-generation LPs (the test oracle).
@@ -200,7 +202,7 @@ class PolygonCORSketch:
         st(self, "n_pool", int(n_pool))
         st(self, "n_refine", int(n_refine))
         st(self, "n_rays_fast", max(1, min(int(n_rays), 3)))
-        st(self, "n_refine_fast", max(0, int(n_refine)))
+        st(self, "n_refine_fast", max(0, int(n_refine) + 6))
         st(self, "_memo", {})
         st(self, "_ext_memo", {})
         st(self, "n_lp", 0)
@@ -864,37 +866,42 @@ class PolygonCORSketch:
                 break
         if not found:
             return None
-        # local refinement in the polar angle: successive parabolic interpolation through the best ray
-        # and its nearest evaluated neighbours (a half step where that is not defined)
+        # local refinement in the polar angle (Brent's rule): a parabola through the best ray and its
+        # nearest evaluated neighbours where it is concave and shrinks the bracket fast enough, else a
+        # golden-section step into the larger side (the best angle can sit at a kink of the outermost
+        # value, where parabolas alone converge slowly); a half step outward where no neighbour brackets
         th = found[0][3]
         h = 0.5 * min([abs(_wrap(t[3] - th)) for t in found[1:]] + [_TWO_PI / nb])
         failed = set()
+        prev_step = math.inf
         for _ in range(self.n_refine_fast):
             if done():
                 break
             th, fb = found[0][3], found[0][0]
             left = [(_wrap(t[3] - th), t[0]) for t in found[1:] if _wrap(t[3] - th) < 0]
             right = [(_wrap(t[3] - th), t[0]) for t in found[1:] if _wrap(t[3] - th) > 0]
-            nxt = None
             if not left or max(left)[0] < -2 * h:
-                nxt = th - h
+                dx = -h
             elif not right or min(right)[0] > 2 * h:
-                nxt = th + h
+                dx = h
             else:
                 (x0, f0), (x2, f2) = max(left), min(right)
-                den = (x0 * (fb - f2) - x2 * (fb - f0))
-                num = (x0 * x0 * (fb - f2) - x2 * x2 * (fb - f0))
-                if den < 0:  # concave through the three: the vertex lies between the neighbours
-                    xv = 0.5 * num / den
-                    lo_x, hi_x = 0.9 * x0, 0.9 * x2
-                    nxt = th + min(max(xv, lo_x), hi_x)
-                    if abs(nxt - th) < 1e-3 * h:
-                        nxt = th + (0.25 * x2 if abs(x2) > abs(x0) else 0.25 * x0)
-                else:
-                    nxt = th + (0.5 * x2 if abs(x2) > abs(x0) else 0.5 * x0)
+                if max(-x0, x2) < 1e-7:
+                    break
+                golden = 0.381966 * (x2 if x2 > -x0 else x0)
+                dx = golden
+                den = x0 * (fb - f2) - x2 * (fb - f0)
+                if den < 0:
+                    xv = 0.5 * (x0 * x0 * (fb - f2) - x2 * x2 * (fb - f0)) / den
+                    if 0.05 * x0 < xv < 0.05 * x2 or not (0.9 * x0 < xv < 0.9 * x2) or abs(xv) >= 0.5 * prev_step:
+                        xv = None
+                    if xv is not None:
+                        dx = xv
                 h = max(0.5 * min(-x0, x2), 1e-7)
+            prev_step = abs(dx)
+            nxt = th + dx
             key = round(float(nxt), 12)
-            if key in failed or min(abs(_wrap(nxt - t[3])) for t in found) < 1e-8:
+            if key in failed or min(abs(_wrap(nxt - t[3])) for t in found) < 1e-9:
                 break
             r = ray(float(nxt))
             if r is None:
@@ -903,8 +910,6 @@ class PolygonCORSketch:
                 continue
             found.append(r)
             found.sort(key=lambda t: -t[0])
-            if self.tol * self.radius >= abs(r[0] - fb) and abs(_wrap(r[3] - th)) < 1e-5:
-                break
         val, q, pad_b, th, t_top, u, (t_in, t_out) = found[0]
         # the LP errs inward: step outward with the 4x pool on the best ray
         if t_in < t_top:

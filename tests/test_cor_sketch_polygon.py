@@ -274,3 +274,39 @@ def test_fast_extremes_cover_legacy(rect_pair):
     if eo is not None:
         assert ef is not None
         assert fast.stick[0] <= eo[0][0] + tol and fast.stick[1] >= eo[1][0] - tol
+
+
+def _legacy_proven(sk, e, w, maximize):
+    """The legacy extreme's value at its proven COR (for the sticking part: at the proven ends, before the
+    outward rounding that its value includes)."""
+    if e.mode != "stick":
+        return e.value
+    (l0, _), (h0, _) = sk._stick_ends
+    v = np.c_[np.full(33, sk.sticking_line_x), np.linspace(l0, h0, 33)] @ np.asarray(w)
+    return float(v.max() if maximize else v.min())
+
+
+@pytest.mark.parametrize("shape,theta,alpha,mu,t,maximize", [
+    ("hept", 1.3, 75.0, (0.1, 0.4), 3.44, True),     # the best angle at a kink of the outermost value
+    ("tri", -0.2, 100.0, (0.05, 0.2), 0.30, True),    # attained on the sticking locus
+    ("L", 0.4, 70.0, (0.0, 0.3), 0.30, False),
+])
+def test_fast_extremes_cover_legacy_other_shapes(shape, theta, alpha, mu, t, maximize):
+    hept = [(math.cos(s) * (1.0 + 0.25 * math.sin(3 * s)), math.sin(s) * (1.0 + 0.25 * math.sin(3 * s)))
+            for s in np.linspace(0, 2 * math.pi, 7, endpoint=False)]
+    lsh = np.array([(0, 0), (3, 0), (3, 1.5), (1.5, 1.5), (1.5, 3), (0, 3)], float)
+    tri = np.array([(-1.0, -0.6), (1.2, -0.4), (-0.1, 1.0)])
+    poly = {"hept": np.array(hept), "L": lsh - Polygon(lsh).centroid.coords[0],
+            "tri": tri - Polygon(tri).centroid.coords[0]}[shape]
+    P = poly @ np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]]).T
+    c = P[np.argmin(P[:, 0])]
+    fast = PolygonCORSketch(c, math.radians(alpha), mu, Polygon(P))
+    old = PolygonCORSketch(c, math.radians(alpha), mu, Polygon(P), fast=False)
+    w = (math.cos(t), math.sin(t))
+    e, d = fast.extreme_linear(w, maximize=maximize), old.extreme_linear(w, maximize=maximize)
+    ref = _legacy_proven(old, d, w, maximize)
+    tol = 1e-9 * fast.scale
+    if maximize:
+        assert e.value + e.error >= ref - tol, (e, d, ref)
+    else:
+        assert e.value - e.error <= ref + tol, (e, d, ref)
