@@ -202,7 +202,7 @@ class PolygonCORSketch:
         st(self, "n_pool", int(n_pool))
         st(self, "n_refine", int(n_refine))
         st(self, "n_rays_fast", max(1, min(int(n_rays), 3)))
-        st(self, "n_refine_fast", max(0, int(n_refine) + 6))
+        st(self, "n_refine_fast", max(0, int(n_refine) + 2))
         st(self, "_memo", {})
         st(self, "_ext_memo", {})
         st(self, "n_lp", 0)
