@@ -120,7 +120,16 @@ from .geometry import Disk, as_support, check_finite, check_mu, check_point, cir
 __all__ = ["PolygonCORSketch"]
 
 _TWO_PI = 2.0 * math.pi
-_STICK_CACHE: dict = {}
+class _Cache(dict):
+    """A dict with ``cache_clear`` (so that cold benchmarks clear it like the modules' lru caches)."""
+
+    def cache_clear(self):
+        self.clear()
+
+
+_STICK_CACHE = _Cache()
+del _Cache  # only the instance is a module-level object with ``cache_clear``
+"""Sticking ends shared by sketches that differ only in ``nu_min`` (see :attr:`PolygonCORSketch._stick_ends`)."""
 
 
 def _wrap(x: float) -> float:
