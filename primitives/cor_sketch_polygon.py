@@ -56,12 +56,12 @@ Method and error direction
   LP duals (a Newton root that lands outside is retried 0.9 of the way, then
   bisected; a steepening margin is treated as a square-root end, Newton on
   ``m^2``); the sticking ends and the best ray get the 4x-pool outward step
-  as above. Slipping extremes: the ``min(n_rays, 3)`` best bins, then
-  ``n_refine + 2`` steps of refinement in the polar
-  angle by Brent's rule (parabolic steps where they shrink the bracket fast
-  enough, golden-section steps otherwise: the best angle can sit at a kink)
-  (each ray guessed from its neighbour's polygon/disk radius ratio);
-  the same outward padding (bracket, half the drop to the nearest rays on
+  as above, and are rounded at least ``tol * a`` beyond the last proven
+  point. Slipping extremes: the ``min(n_rays, 3)`` best bins, then
+  ``n_refine + 2`` steps of refinement in the polar angle by Brent's rule
+  (parabolic steps where they shrink the bracket fast enough, golden-section
+  steps otherwise: the best angle can sit at a kink), each ray guessed from
+  its neighbour's polygon/disk radius ratio; the same outward padding (bracket, half the drop to the nearest rays on
   each side) and the same disk cap. A slipping mode is skipped when the disk
   sketch's padded extreme over that mode alone (computed as
   :meth:`primitives.sketch.CORSketch.extreme` computes its slipping
@@ -580,7 +580,9 @@ class PolygonCORSketch:
 
     def _push_out(self, point_at, t_in: float, t_out: float, t_top: float, want: Optional[int] = None):
         """The LP errs inward: step outward from ``t_out`` while a 4x column pool still proves membership
-        (as at the end of :meth:`_outermost`); returns the new ``(t_in, t_out)``."""
+        (as at the end of :meth:`_outermost`); returns the new ``(t_in, t_out)``. The rounded end is at
+        least ``tol * radius`` beyond the last proven point (the widest final bracket of the legacy
+        search), within ``t_top``."""
         step = max(t_out - t_in, 1e-6 * t_top)
         t = t_out
         for _ in range(4):
@@ -588,7 +590,8 @@ class PolygonCORSketch:
                 break
             t_in, t = t, t + step
             step *= 2
-        return t_in, max(min(t, t_top), t_in)
+        tol = self.tol * self.radius / max(self._speed(point_at), 1e-300)
+        return t_in, max(min(max(t, t_in + tol), t_top), t_in)
 
     @staticmethod
     def _speed(point_at) -> float:
