@@ -175,8 +175,9 @@ def simulate_fence(polygon, orientation, fence_angle, supports, loads, mu, max_a
         Loads (centroid at the CM).
     mu : float or (N,) array_like
         Pusher-part friction of each world.
-    max_advance : float, optional
-        Advance budget (default ``200 x`` the circumradius).
+    max_advance : float or (N,) array_like, optional
+        Advance budget, one for all worlds or one per world (default ``200 x``
+        the circumradius). Each world's run depends on its own budget only.
     tol : float
         Local error tolerance of a step (pose, in units of the circumradius and radians).
     event_tol : float
@@ -226,7 +227,7 @@ _GW[[9, 11, 13]] = _WG[:3][::-1]
 def _fence_inputs(polygon, orientation, fence_angle, supports, loads, mu, max_advance):
     """Validated, broadcast inputs shared by the fence integrators.
 
-    Returns ``(hull, a, W, P, N, theta0, mu, alpha, n_hat, alpha_hat, s_max)``.
+    Returns ``(hull, a, W, P, N, theta0, mu, alpha, n_hat, alpha_hat, s_max)`` (``s_max`` per world).
     """
     from primitives.errors import InputError
 
@@ -248,7 +249,12 @@ def _fence_inputs(polygon, orientation, fence_angle, supports, loads, mu, max_ad
         raise InputError("fence_angle", f"must lie in (0, pi), got {al}")
     nh = np.array([math.sin(al), -math.cos(al)])
     ah = np.array([math.cos(al), math.sin(al)])
-    smax = 200.0 * a if max_advance is None else float(max_advance)
+    if max_advance is None:
+        smax = np.full(N, 200.0 * a)
+    else:
+        smax = np.broadcast_to(np.asarray(max_advance, dtype=float), (N,)).copy()
+        if np.any(np.isnan(smax)):
+            raise InputError("max_advance", "must not be nan")
     return hull, a, W, P, N, theta0, mu, al, nh, ah, smax
 
 
@@ -335,7 +341,7 @@ def _fence_quadrature(polygon, orientation, fence_angle, supports, loads, mu, ma
                    modes=modes, steps=np.full(N, calls), converged=conv, hull=hull, trace=None)
     if redo.any():
         j = np.nonzero(redo)[0]
-        sub = _fence_stepping(polygon, theta0[j], fence_angle, W[j], P[j], mu_[j], max_advance, min(tol, 1e-9),
+        sub = _fence_stepping(polygon, theta0[j], fence_angle, W[j], P[j], mu_[j], smax[j], min(tol, 1e-9),
                               event_tol, None, max_steps)
         fields = {}
         for name in ("distance", "aligned", "rotation", "final_theta", "final_cm", "flush_vertex", "modes",
@@ -387,7 +393,7 @@ def _fence_stepping(polygon, orientation, fence_angle, supports, loads, mu, max_
         rem = np.where(om1 > 0, rccw, np.where(om1 < 0, rcw, np.inf))
         # already flush?
         now = rem <= event_tol
-        h = np.minimum(ds[ii], smax - s[ii])
+        h = np.minimum(ds[ii], smax[ii] - s[ii])
         with np.errstate(divide="ignore"):
             hev = np.where(np.abs(om1) > 0, rem / np.abs(om1), np.inf)
         h = np.minimum(h, np.maximum(hev, 1e-15 * a))
@@ -437,7 +443,7 @@ def _fence_stepping(polygon, orientation, fence_angle, supports, loads, mu, max_
         nb = np.where(om1 > 0, nbccw, nbcw)
         aligned[ii[hit]] = True
         flush[ii[hit]] = nb[hit]
-        out = s[ii] >= smax - 1e-12 * a
+        out = s[ii] >= smax[ii] - 1e-12 * a
         active[ii[hit | out]] = False
         for i in rec:
             if i in set(acc.tolist()):

@@ -331,8 +331,11 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
         # secular equation for rho = |y|: sum_m b_m^2/(h_m rho + p)^2 = 1. The function
         # psi(rho) = (sum_m b_m^2/(h_m rho + p)^2)^(-1/2) - 1 is increasing and concave (a power
         # mean of exponent -2 of affine functions), so Newton from rho = 0 converges monotonically.
+        # Each world stops at its own convergence, so its result does not depend on the other worlds
+        # of the batch (verification results are then independent of how trials are batched).
         rho = np.zeros(na)
         pjs = np.maximum(pj, 1e-300)
+        live = ~zero
         for _ in range(30):
             den = vals * rho[:, None] + pjs[:, None]
             S = np.sum(bp * bp / den ** 2, axis=1)
@@ -341,9 +344,10 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
             dpsi = -0.5 * S ** -1.5 * dS
             with np.errstate(divide="ignore", invalid="ignore"):
                 stp = np.where(dpsi > 0, -psi / dpsi, np.inf)
-            stp = np.where(zero, 0.0, stp)
+            stp = np.where(live, stp, 0.0)
             rho = rho + np.minimum(stp, 1e6 * (1.0 + rho))
-            if np.all(np.abs(stp) <= 1e-14 * (1.0 + rho)):
+            live &= np.abs(stp) > 1e-14 * (1.0 + rho)
+            if not live.any():
                 break
         yp = -bp * rho[:, None] / (vals * rho[:, None] + pjs[:, None])
         ynew = np.einsum("nab,nb->na", vecs, yp)

@@ -7,14 +7,16 @@ pusher-part friction inside the belief's interval -- from its own seed
 plan with the simulator and checks that the simulated state after the step
 lies in the step's guaranteed belief.
 
-Trials are grouped in fixed batches of :data:`BATCH` (independent of the
-number of workers), each batch simulated vectorised; batches run serially, in
-a :class:`concurrent.futures.ProcessPoolExecutor`, or on a Dask cluster. The
-computation of a batch does not depend on where it runs, so the results are
-identical for every backend and worker count.
+Trials are grouped in batches, each batch simulated vectorised; batches run
+serially, in a :class:`concurrent.futures.ProcessPoolExecutor`, or on a Dask
+cluster. Every world is integrated with its own step sizes, iteration counts
+and budgets, so a trial's result does not depend on which other trials share
+its batch: batches are as large as the workers allow (one per worker, at most
+:data:`MAX_BATCH` trials), and the results are identical for every backend,
+worker count and batch layout.
 
-Only plain data crosses process boundaries: the plan's JSON text and integer
-trial ranges.
+Only plain data crosses process boundaries: the plan (sent once per worker
+process) and integer trial ranges.
 
 Commanded motions per family (all from the plan's parameters / paths):
 
@@ -39,10 +41,10 @@ import numpy as np
 from .integrate import convex_hull_ccw, rot, simulate_fence, simulate_point
 from .sampling import region, sample_supports
 
-__all__ = ["BATCH", "TrialResult", "VerifyReport", "load_plan_data", "run_batch", "verify_plan", "replay_trial",
+__all__ = ["MAX_BATCH", "TrialResult", "trial_seed", "VerifyReport", "load_plan_data", "run_batch", "verify_plan", "replay_trial",
            "replay_world"]
 
-BATCH = 125
+MAX_BATCH = 1000    # trials per batch at most (larger batches amortise the per-step overhead)
 POS_TOL = 1e-6      # relative to the part's radius: slack for membership of positions
 ANG_TOL = 1e-6      # radians
 
@@ -193,20 +195,11 @@ def _fence_step(params, bounds, detail, shape, X, th, W, P, mu):
     touch = remain > 0
     if touch.any():
         ii = np.nonzero(touch)[0]
-        r = simulate_fence(poly, thf[ii], al, W[ii], P[ii], mu[ii], max_advance=float(remain[ii].max()))
-        # worlds whose budget ended before alignment: re-run with their own budget
-        late = ~r.aligned | (r.distance > remain[ii])
+        # each world with its own budget: the travel left after its first contact
+        r = simulate_fence(poly, thf[ii], al, W[ii], P[ii], mu[ii], max_advance=remain[ii])
         dist = np.where(r.aligned, r.distance, np.inf)
-        fX = r.final_cm.copy()
-        fth = r.final_theta.copy()
-        if late.any():
-            jj = np.nonzero(late)[0]
-            for j in jj:          # rare: separate budgets
-                rj = simulate_fence(poly, thf[ii[j]], al, W[ii[j]][None], P[ii[j]][None], mu[ii[j]],
-                                    max_advance=float(remain[ii[j]]))
-                fX[j] = rj.final_cm[0]
-                fth[j] = rj.final_theta[0]
-                dist[j] = rj.distance[0] if rj.aligned[0] else np.inf
+        fX = r.final_cm
+        fth = r.final_theta
         info["distance"][ii] = dist
         info["aligned"][ii] = np.isfinite(dist)
         info["converged"][ii] = r.converged
@@ -238,15 +231,21 @@ def _fence_step(params, bounds, detail, shape, X, th, W, P, mu):
 
 
 # ------------------------------------------------------------------------------------ batches
+def trial_seed(seed: int, trial: int) -> np.random.SeedSequence:
+    """The seed of trial ``trial``: ``SeedSequence(seed).spawn(n)[trial]`` for any ``n > trial``."""
+    return np.random.SeedSequence(int(seed), spawn_key=(int(trial),))
+
+
 def run_batch(data: dict, trial_ids: Sequence[int], seed: int, k: int = 8) -> List[TrialResult]:
     """Simulate the trials ``trial_ids`` of a plan (plain data in and out; runs in any process)."""
-    plan = _plan_objects(data)
-    ss = np.random.SeedSequence(seed)
-    children = ss.spawn(int(max(trial_ids)) + 1)
+    return _run_trials(data, _plan_objects(data), trial_ids, seed, k)
+
+
+def _run_trials(data: dict, plan, trial_ids: Sequence[int], seed: int, k: int) -> List[TrialResult]:
     nobj = len(plan.initial)
     worlds = []
     for t in trial_ids:
-        rng = np.random.default_rng(children[t])
+        rng = np.random.default_rng(trial_seed(seed, t))
         worlds.append([_sample_trial(rng, plan.initial[o], k) for o in range(nobj)])
     N = len(trial_ids)
     state_X = {o: np.array([worlds[i][o][0] for i in range(N)]) for o in range(nobj)}
@@ -324,8 +323,27 @@ def _fence_detail(step, belief_before):
     return {"fence_frame": {"h0": float((Xf @ nh).min() - belief_before.radius)}}
 
 
-def _batches(trials: int):
-    return [list(range(s, min(s + BATCH, trials))) for s in range(0, trials, BATCH)]
+def _batches(trials: int, parts: int = 1):
+    """Trial ranges ``(start, stop)``: a multiple of ``parts`` batches of near-equal size, each at most
+    :data:`MAX_BATCH` trials (fewer batches than ``parts`` only when there are fewer trials)."""
+    parts = max(1, min(int(parts), trials))
+    n = parts * -(-trials // (parts * MAX_BATCH))
+    n = min(n, trials)
+    cuts = [trials * i // n for i in range(n + 1)]
+    return [(cuts[i], cuts[i + 1]) for i in range(n)]
+
+
+_WORKER: dict = {}
+
+
+def _init_worker(data: dict):
+    """Process-pool initializer: the plan is received and rebuilt once per worker process."""
+    _WORKER["data"] = data
+    _WORKER["plan"] = _plan_objects(data)
+
+
+def _worker_batch(start: int, stop: int, seed: int, k: int) -> List[TrialResult]:
+    return _run_trials(_WORKER["data"], _WORKER["plan"], range(start, stop), seed, k)
 
 
 def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, scheduler: Optional[str] = None,
@@ -360,8 +378,8 @@ def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, schedu
     data = load_plan_data(plan)
     if not data.get("steps"):
         raise InputError("plan", "the plan has no steps to verify")
-    batches = _batches(int(trials))
-    results: List[List[TrialResult]] = [None] * len(batches)
+    trials = int(trials)
+    results: List[List[TrialResult]] = []
     done = 0
     backend = "serial"
     if scheduler:
@@ -371,10 +389,14 @@ def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, schedu
             raise InputError("scheduler", "dask[distributed] is not installed (pip install 'sensorless[cluster]')")
         backend = f"dask:{scheduler}"
         with Client(scheduler, set_as_default=False) as client:
-            futs = [client.submit(run_batch, data, b, seed, k, pure=False) for b in batches]
+            slots = sum(client.nthreads().values()) or 1
+            batches = _batches(trials, slots)
+            results = [None] * len(batches)
+            shared = client.scatter(data, broadcast=True)
+            futs = [client.submit(run_batch, shared, list(range(*b)), seed, k, pure=False) for b in batches]
             for i, f in enumerate(futs):
                 results[i] = f.result()
-                done += len(batches[i])
+                done += batches[i][1] - batches[i][0]
                 if progress:
                     progress(done, trials)
     elif workers and workers > 1:
@@ -382,19 +404,23 @@ def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, schedu
         import multiprocessing as mp
 
         backend = f"process-pool:{workers}"
+        batches = _batches(trials, workers)
+        results = [None] * len(batches)
         ctx = mp.get_context("spawn")
-        with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as ex:
-            futs = {ex.submit(run_batch, data, b, seed, k): i for i, b in enumerate(batches)}
+        with cf.ProcessPoolExecutor(max_workers=min(workers, len(batches)), mp_context=ctx,
+                                    initializer=_init_worker, initargs=(data,)) as ex:
+            futs = {ex.submit(_worker_batch, b[0], b[1], seed, k): i for i, b in enumerate(batches)}
             for f in cf.as_completed(futs):
                 i = futs[f]
                 results[i] = f.result()
-                done += len(batches[i])
+                done += batches[i][1] - batches[i][0]
                 if progress:
                     progress(done, trials)
     else:
-        for i, b in enumerate(batches):
-            results[i] = run_batch(data, b, seed, k)
-            done += len(b)
+        plan_obj = _plan_objects(data)
+        for b in _batches(trials):
+            results.append(_run_trials(data, plan_obj, range(*b), seed, k))
+            done += b[1] - b[0]
             if progress:
                 progress(done, trials)
     flat = [r for batch in results for r in batch]
