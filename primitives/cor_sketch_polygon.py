@@ -87,9 +87,12 @@ development machine: orientation 0.3, fence at pi/2, mu in [0, 0.2]: 101 s,
 orientation -atan(1/3), 60 degree fence, mu in [0, 0.25]: 126 s, 13 % below
 the disk maximum. Fast path: 40-60 interval solves (0.5-3 ms each, more
 inside the support where the friction is priced) per sketch with its
-sticking ends and both linear extremes, 65 ms and 94 ms of CPU for the
+sticking ends and both linear extremes, 80-110 ms of CPU for the
 first-contact sketches of the two cases (legacy 2.2 s and 2.0 s); the
-fence bounds take 4-6 s of CPU each (target 2 s: not met). The gain on the maximum
+fence bounds take about 4 s of CPU each (legacy 103 s and 150 s on the same
+loaded machine; target 2 s: not met), with maxima 2.351 and 0.7381620
+(legacy 2.343 and 0.7381619) and minima 0.06510002 and 0.05931306 (legacy
+0.06510015 and 0.05931307). The gain on the maximum
 is small because the farthest sticking COR is set by loads at the support
 points farthest from the CM, and a rectangle's corners lie on the
 circumscribed circle (e.g. -13.543 against the disk's -13.554 at first contact,
