@@ -631,6 +631,17 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
         Wr = _rotate(W[ii], th)
         return solve_motion(Wr, P[ii], c, nn, u, mu[ii]), nn, u
 
+    # first-same-as-last: the motion at a world's current state, kept from its last step (the final
+    # stage of an accepted step is evaluated at the accepted state; a rejected step keeps its state)
+    # and invalid when the state changes otherwise (new contact, new segment).
+    k_ok = np.zeros(N, dtype=bool)
+    k_tw = np.zeros((N, 3))
+    k_mode = np.zeros(N, dtype=np.int64)
+    k_conv = np.ones(N, dtype=bool)
+    k_cor = np.zeros((N, 2))
+    k_nn = np.zeros((N, 2))
+    k_u = np.zeros((N, 2))
+
     for _ in range(max_steps):
         # worlds out of contact: jump to the next contact
         free = active & ~contact
@@ -644,6 +655,7 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
             s[go] = snext[~done]
             seg[go] = sgn[~done]
             contact[go] = True
+            k_ok[go] = False
             enc[go] += 1
             enc_s0[go] = s[go]
             enc_th0[go] = theta[go]
@@ -660,10 +672,15 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
                 break
             continue
         Xc, th, ss, sg = X[ii], theta[ii], s[ii], seg[ii]
-        mo1, nn1, u1 = rhs(ii, Xc, th, ss, sg)
-        f1 = mo1.twist
-        modes[ii] |= (1 << mo1.mode)
-        conv[ii] &= mo1.converged
+        new = ~k_ok[ii]
+        if new.any():
+            jn = ii[new]
+            mo, nnj, uj = rhs(jn, Xc[new], th[new], ss[new], sg[new])
+            k_tw[jn], k_mode[jn], k_conv[jn], k_cor[jn], k_nn[jn], k_u[jn] = (
+                mo.twist, mo.mode, mo.converged, mo.cor, nnj, uj)
+        f1, mode1, conv1, cor1, nn1, u1 = k_tw[ii], k_mode[ii], k_conv[ii], k_cor[ii], k_nn[ii], k_u[ii]
+        modes[ii] |= (1 << mode1)
+        conv[ii] &= conv1
         g1 = np.einsum("ni,ni->n", nn1, u1)       # normal approach speed, > 0 while pushing
         sep_now = g1 <= event_tol
         h = np.minimum(ds[ii], cum[sg + 1] - ss)
@@ -675,7 +692,7 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
             hg = np.where(dg < 0, g1 / -dg * (1 + 1e-9) + 1e-12 * a, np.inf)
         h = np.minimum(h, hg)
         ks = [f1]
-        stage_ok = mo1.converged.copy()
+        stage_ok = conv1.copy()
         for st in range(1, 6):
             dX = h[:, None] * sum(_A[st][j] * ks[j] for j in range(st))
             mo, _, _ = rhs(ii, Xc + dX[:, :2], th + dX[:, 2], ss + _C[st] * h, sg)
@@ -690,7 +707,7 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
         dvec = Xn - Pn
         dist = np.linalg.norm(dvec, axis=1)
         Xn = Pn + dvec * (a / dist)[:, None]
-        mo4, nn4, _ = rhs(ii, Xn, thn, sn, sg)
+        mo4, nn4, u4 = rhs(ii, Xn, thn, sn, sg)
         stage_ok &= mo4.converged
         ks.append(mo4.twist)
         err = h[:, None] * sum(_E5[j] * ks[j] for j in range(7))
@@ -703,6 +720,9 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
         X[acc] = Xn[ok]
         theta[acc] = thn[ok]
         s[acc] = sn[ok]
+        k_tw[acc], k_mode[acc], k_conv[acc], k_cor[acc], k_nn[acc], k_u[acc] = (
+            mo4.twist[ok], mo4.mode[ok], mo4.converged[ok], mo4.cor[ok], nn4[ok], u4[ok])
+        k_ok[ii] = True
         clen[acc] += h[ok]
         steps[acc] += 1
         conv[acc] &= stage_ok[ok]
@@ -719,6 +739,7 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
         endseg = ok & (s[ii] >= cum[sg + 1] - 1e-14 * (1 + cum[sg + 1]))
         nxt = ii[endseg]
         seg[nxt] = np.minimum(seg[nxt] + 1, nseg)
+        k_ok[nxt] = False
         finished = ii[endseg & (seg[ii] >= nseg)]
         # separation: grazing reached (or the pusher turned away)
         sep = sep_now | (ok & (g4 <= 1e-9) & ~endseg)
@@ -752,8 +773,8 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
                 j = int(np.nonzero(ii == i)[0][0])
                 Pp, _ = pusher_at(s[[i]], np.minimum(seg[[i]], nseg - 1))
                 t["s"].append(float(s[i])); t["cm"].append(X[i].copy()); t["theta"].append(float(theta[i]))
-                t["pusher"].append(Pp[0].copy()); t["cor"].append(X[i] + mo1.cor[j])
-                t["mode"].append(int(mo1.mode[j]))
+                t["pusher"].append(Pp[0].copy()); t["cor"].append(X[i] + cor1[j])
+                t["mode"].append(int(mode1[j]))
     # worlds still in contact when the path ended
     open_ = np.isnan(first_len) & (enc >= 1)
     first_len[open_] = s[open_] - enc_s0[open_]
