@@ -366,6 +366,10 @@ class SearchResult:
             self.graph_log = self.graph_log.to_networkx()
         return self.graph_log
 
+    @graph.setter
+    def graph(self, value) -> None:
+        self.graph_log = value
+
 
 # --------------------------------------------------------------------------- helpers
 def _round(x: float, nd: int = 9) -> float:
