@@ -38,8 +38,8 @@ def _certificate():
 def benchmarks():
     return [
         Benchmark("polygon locus boundary, 128 pts (square)", _boundary_128, target_s=1.0, repeat=1,
-                  note="radial Newton on the CG force-interval margin; vertices proven, error <= 1e-4 a "
-                       "(+ chord error)"),
+                  note="radial Newton on the force-interval margin (five-row simplex, CG fallback); vertices proven, "
+                       "error <= 1e-4 a (+ chord error)"),
         Benchmark("LP membership test (dense, 96+96 samples)", _membership_dense, target_s=None, repeat=20),
         Benchmark("force interval, both ends (column generation)", _interval_cg, target_s=None, repeat=10),
         Benchmark("support certificate, polished", _certificate, target_s=None, repeat=10),
