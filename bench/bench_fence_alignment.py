@@ -1,7 +1,7 @@
 """Benchmarks for the guaranteed fence-alignment distance (primitives.alignment).
 
-Every "cold" call first clears the lru caches of this module and of the COR
-sketch/locus modules, so the time is that of a fresh computation.
+Every "cold" call first clears the caches of the alignment module and of the COR
+sketch/locus modules (disk and polygon), so the time is that of a fresh computation.
 """
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ def _fa():
 def _cold(part, orientation, alpha, mu, support="disk"):
     def run():
         fa = _fa()
-        for name in ("primitives.alignment", "primitives.sketch", "primitives.locus"):
+        for name in ("primitives.alignment", "primitives.sketch", "primitives.locus", "primitives.cor_sketch_polygon"):
             mod = importlib.import_module(name)
             for obj in list(vars(mod).values()):
                 if callable(getattr(obj, "cache_clear", None)):
