@@ -519,7 +519,7 @@ class FencePushMap:
 
 
 # --------------------------------------------------------------- builder
-@functools.lru_cache(maxsize=128)
+@functools.lru_cache(maxsize=1024)
 def _cached_map(g: FenceGeometry, alpha: float, mu: Tuple[float, float], support: str) -> FencePushMap:
     n = g.n
     lo, hi = force_angle_range(alpha, mu)

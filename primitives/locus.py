@@ -65,7 +65,6 @@ from typing import List, Tuple
 
 import numpy as np
 from numpy.polynomial import polynomial as P
-from scipy.optimize import brentq, minimize_scalar
 from shapely.geometry import LineString, Polygon
 
 from .errors import InputError
@@ -559,6 +558,8 @@ class DiskLocus(CORLocus):
             p = self._polar(np.array([th]))
             return -float(_apply(fn_or_weights, p)[0])
 
+        from scipy.optimize import minimize_scalar    # imported when needed: it is slow to import
+
         res = minimize_scalar(neg, bounds=(ang[i] - h, ang[i] + h), method="bounded",
                               options={"xatol": 1e-13})
         best_v, best_p = float(vals[i]), pts[i].copy()
@@ -662,7 +663,9 @@ def _disk_line_intervals(x0, y0, ux, uy, d, a):
         while j + 1 < ncell and inside[j + 1]:
             j += 1
         # cell i..j inside; boundaries at cands[i-1] (between mids[i-1], mids[i]) and cands[j]
-        f = lambda t: float(marg(t)[0])
+        from scipy.optimize import brentq
+
+        f = lambda t: float(marg(t)[0])  # noqa: E731
         t0 = brentq(f, mids[i - 1], mids[i], xtol=1e-15 * span, rtol=4 * _EPS) if i > 0 else -math.inf
         t1 = brentq(f, mids[j], mids[j + 1], xtol=1e-15 * span, rtol=4 * _EPS) if j + 1 < ncell else math.inf
         out.append((t0, t1))

@@ -80,7 +80,6 @@ from typing import Callable, Dict, Optional, Tuple
 
 import numpy as np
 import shapely
-from scipy.optimize import minimize_scalar
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
@@ -722,6 +721,8 @@ class CORSketch:
             i = int(np.argmax(v))
             cands.append((float(v[i]), P[i], "stick"))
             if 0 < i < len(ys) - 1:
+                from scipy.optimize import minimize_scalar    # imported when needed: it is slow to import
+
                 res = minimize_scalar(lambda y: -float(g([[cx, y]])[0]), bounds=(ys[i - 1], ys[i + 1]),
                                       method="bounded", options={"xatol": 1e-13 * self.scale})
                 if np.isfinite(res.fun):
