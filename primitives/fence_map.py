@@ -571,8 +571,9 @@ def _cached_map(g: FenceGeometry, alpha: float, mu: Tuple[float, float], support
     for row in B:
         if merged and not row[11]:
             prev = merged[-1]
-            same = (np.array_equal(prev[2], row[2]) and prev[3] == row[3] and prev[4] == row[4] and prev[5] == row[5]
-                    and np.array_equal(row[9], row[2]) and row[10] == row[3])
+            # (the edge sets are small bool arrays: compare their bytes, array_equal costs 4 µs a call)
+            same = (prev[2].tobytes() == row[2].tobytes() and prev[3] == row[3] and prev[4] == row[4]
+                    and prev[5] == row[5] and row[9].tobytes() == row[2].tobytes() and row[10] == row[3])
             if same:
                 prev[7] = max(prev[7], row[7])
                 prev[8] = max(prev[8], row[8])
