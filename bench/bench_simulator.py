@@ -4,6 +4,13 @@ Targets (2-core machine): >= 10^4 instantaneous solves per second for 8-point
 supports (vectorised); verifying a 5-step plan with 1000 trials <= 60 s
 (two worker processes); the same verification with 1 and 2 workers for the
 scaling.
+
+A verification batch costs a fixed part (the integration runs as many steps as
+its slowest world needs, each a handful of vectorised solves whose overhead
+hardly depends on the number of worlds) plus a small part per trial, so one
+large batch per worker is cheapest; with few trials the fixed part dominates
+and a second worker gains little (on this plan about 6 s fixed and 14 ms per
+trial of CPU time per worker).
 """
 from __future__ import annotations
 
@@ -92,4 +99,7 @@ def benchmarks():
         Benchmark("verify: 5-step plan, 1000 trials, 2 workers",
                   lambda: verify_plan(five_step_plan(), trials=1000, seed=0, workers=2), target_s=60.0, repeat=1,
                   setup=five_step_plan, note="target <= 60 s"),
+        Benchmark("verify: 5-step plan, 1000 trials, 1 worker",
+                  lambda: verify_plan(five_step_plan(), trials=1000, seed=0, workers=1), repeat=1,
+                  setup=five_step_plan, note="scaling: compare with 2 workers"),
     ]

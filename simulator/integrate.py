@@ -32,7 +32,7 @@ import numpy as np
 
 from .quasistatic import Mode, solve_motion
 
-__all__ = ["FenceRun", "PointRun", "simulate_fence", "simulate_point", "convex_hull_ccw", "rot"]
+__all__ = ["FenceRun", "PointRun", "simulate_fence", "simulate_point", "convex_hull_ccw", "rot", "dot2", "apply2"]
 
 # Dormand-Prince 5(4): nodes, stage matrix, 5th-order weights and (5th - 4th) error weights
 _C = (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0)
@@ -52,6 +52,20 @@ def rot(theta):
     t = np.asarray(theta, dtype=float)
     c, s = np.cos(t), np.sin(t)
     return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
+
+
+def dot2(x, v):
+    """``x @ v`` for vectors ``v`` of length 2, computed elementwise.
+
+    Unlike a BLAS product, the rounding of a row never depends on how many rows
+    there are, so a world's result does not depend on the batch it is in.
+    """
+    return x[..., 0] * v[0] + x[..., 1] * v[1]
+
+
+def apply2(x, m):
+    """``x @ m`` for a 2x2 matrix ``m``, elementwise (see :func:`dot2`)."""
+    return np.stack([x[..., 0] * m[0, 0] + x[..., 1] * m[1, 0], x[..., 0] * m[0, 1] + x[..., 1] * m[1, 1]], -1)
 
 
 def _rotate(points, theta):
@@ -118,7 +132,7 @@ class FenceRun:
 def _fence_geometry(hull, theta, nh, ah):
     """Contact vertex index, contact point and remaining ccw / cw rotations to a flush edge."""
     Vw = np.einsum("nij,mj->nmi", rot(theta), hull)           # (N,m,2)
-    off = Vw @ nh                                             # (N,m)
+    off = dot2(Vw, nh)                                        # (N,m)
     m = np.argmin(off, axis=1)
     M = hull.shape[0]
     idx = np.arange(len(theta))
@@ -130,7 +144,7 @@ def _fence_geometry(hull, theta, nh, ah):
     for d in (1, -1):
         nb = (m + d) % M
         e = Vw[idx, nb] - c
-        phi = np.arctan2(ah[0] * e[:, 1] - ah[1] * e[:, 0], e @ ah)   # in [-pi, 0] when the neighbour is behind
+        phi = np.arctan2(ah[0] * e[:, 1] - ah[1] * e[:, 0], dot2(e, ah))   # in [-pi, 0] when the neighbour is behind
         phi = np.where(phi > 0, np.where(phi > math.pi / 2, phi - 2 * math.pi, 0.0), phi)
         r_ccw = -phi
         r_cw = phi + math.pi
@@ -305,8 +319,8 @@ def _fence_quadrature(polygon, orientation, fence_angle, supports, loads, mu, ma
         wrong = np.any(np.sign(om) != sense[pw][:, None], axis=1) | np.any(np.abs(om) <= 1e-9, axis=1)
         bad[pw[wrong]] = True
         inv = 1.0 / np.where(np.abs(om) > 0, np.abs(om), np.inf)
-        K = half * (inv @ _KW)
-        G = half * (inv @ _GW)
+        K = half * np.einsum("pj,j->p", inv, _KW)
+        G = half * np.einsum("pj,j->p", inv, _GW)
         KX = half[:, None] * np.einsum("pj,pjk->pk", inv * _KW, v)
         err = np.abs(K - G)
         # accept a panel when its error is small against its world's total (estimated from this round)
@@ -334,7 +348,7 @@ def _fence_quadrature(polygon, orientation, fence_angle, supports, loads, mu, ma
     # restore the normal coordinate exactly: n.(X + c) = d0 + s sin(alpha)
     if aligned.any():
         _, cF, _, _, _, _, _ = _fence_geometry(hull, final_theta, nh, ah)
-        gap = (final_cm + cF) @ nh - (d0 + np.nan_to_num(dist) * math.sin(al))
+        gap = dot2(final_cm + cF, nh) - (d0 + np.nan_to_num(dist) * math.sin(al))
         final_cm = np.where(aligned[:, None], final_cm - gap[:, None] * nh, final_cm)
     run = FenceRun(distance=dist, aligned=aligned & ~over, rotation=final_theta - theta0, final_theta=final_theta,
                    final_cm=final_cm, flush_vertex=np.where(aligned, flush_nb, -1), contact_vertex=m0,
@@ -430,7 +444,7 @@ def _fence_stepping(polygon, orientation, fence_angle, supports, loads, mu, max_
         # restore the contact constraint: n.(X + c) = d0 + s sin(alpha)
         if acc.size:
             _, cA, _, _, _, _, _ = _fence_geometry(hull, theta[acc], nh, ah)
-            gap = (X[acc] + cA) @ nh - (d0[acc] + s[acc] * math.sin(al))
+            gap = dot2(X[acc] + cA, nh) - (d0[acc] + s[acc] * math.sin(al))
             X[acc] -= gap[:, None] * nh
         # step-size update (standard controller, order 5)
         fac = np.clip(0.9 * (tol / np.maximum(en, 1e-300)) ** 0.2, 0.2, 5.0)

@@ -105,6 +105,17 @@ class Motion:
     residual: np.ndarray
 
 
+def _norm(v):
+    """Euclidean norm over the last axis (of length 2); the same rounding as ``np.linalg.norm``, cheaper."""
+    x, y = v[..., 0], v[..., 1]
+    return np.sqrt(x * x + y * y)
+
+
+def _dot(a, b):
+    """Dot product over the last axis (of length 2), broadcasting; the rounding of a two-term einsum."""
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]
+
+
 def _perp(v):
     return np.stack([-v[..., 1], v[..., 0]], axis=-1)
 
@@ -151,7 +162,7 @@ def _stick(W, P, c, vp, tol=1e-13, maxit=200):
         with np.errstate(divide="ignore", invalid="ignore"):
             g = np.where(s > 0, num / s, 0.0)
             h = np.where(s > 0, q * q / (s * s2), 0.0)
-        return np.sum(P * g, axis=1), np.sum(P * h, axis=1)
+        return (P * g).sum(axis=1), (P * h).sum(axis=1)
 
     # bracket: D'(omega) -> +/- sum p|u| as omega -> +/- inf
     speed = np.sqrt(vv[:, 0])
@@ -168,40 +179,42 @@ def _stick(W, P, c, vp, tol=1e-13, maxit=200):
         hi = np.where(bad_hi, hi * 8, hi)
     om = np.zeros(N)
     active = np.ones(N, dtype=bool)
-    dx_old = hi - lo
-    pu = np.sum(P * np.sqrt(a), axis=1)
-    full = (P, a, b, vv, q)
+    pu = (P * np.sqrt(a)).sum(axis=1)
+    # the unconverged worlds' data, compacted only when some world finishes (per-world arithmetic as is)
+    ia = np.arange(N)
+    Pa, aa, ba, va, qa = P, a, b, vv, q
+    o, l0, u0, dxo = om.copy(), lo, hi, hi - lo
+    tola, wida = tol * pu, speed / scale
     for _ in range(maxit):
-        ia = np.nonzero(active)[0]
         if ia.size == 0:
             break
-        # work on the unconverged worlds only
-        Pa, aa, ba, va, qa = (x[ia] for x in full)
-        o = om[ia]
         s2 = np.maximum(va + 2 * o[:, None] * ba + (o * o)[:, None] * aa, 0.0)
         sq = np.sqrt(s2)
         with np.errstate(divide="ignore", invalid="ignore"):
             gg = np.where(sq > 0, (ba + o[:, None] * aa) / sq, 0.0)
             hh = np.where(sq > 0, qa * qa / (sq * s2), 0.0)
-        g = np.sum(Pa * gg, axis=1)
-        h = np.sum(Pa * hh, axis=1)
-        l, u = lo[ia], hi[ia]
-        l = np.where(g < 0, o, l)
-        u = np.where(g > 0, o, u)
-        with np.errstate(divide="ignore", invalid="ignore"):
+            g = (Pa * gg).sum(axis=1)
+            h = (Pa * hh).sum(axis=1)
+            l = np.where(g < 0, o, l0)
+            u = np.where(g > 0, o, u0)
             step = np.where(h > 0, -g / h, np.nan)
         new = o + step
         # rtsafe rule: bisect when Newton leaves the bracket or does not halve the step
-        out = ~np.isfinite(new) | (new <= l) | (new >= u) | (np.abs(step) > 0.5 * np.abs(dx_old[ia]))
+        out = ~np.isfinite(new) | (new <= l) | (new >= u) | (np.abs(step) > 0.5 * np.abs(dxo))
         new = np.where(out, 0.5 * (l + u), new)
-        dx_old[ia] = np.where(out, 0.5 * (u - l), step)
-        done = (np.abs(g) <= tol * pu[ia]) | ((u - l) <= 4e-16 * (np.abs(o) + speed[ia] / scale[ia]))
-        lo[ia], hi[ia] = l, u
+        dxo = np.where(out, 0.5 * (u - l), step)
+        done = (np.abs(g) <= tola) | ((u - l) <= 4e-16 * (np.abs(o) + wida))
         om[ia] = np.where(done, o, new)
-        active[ia] = ~done
+        if done.any():
+            active[ia[done]] = False
+            keep = ~done
+            ia, Pa, aa, ba, va, qa = ia[keep], Pa[keep], aa[keep], ba[keep], va[keep], qa[keep]
+            o, l0, u0, dxo, tola, wida = new[keep], l[keep], u[keep], dxo[keep], tola[keep], wida[keep]
+        else:
+            o, l0, u0 = new, l, u
     # force, with the static friction of a support point the COR sits on (a kink)
     Vi = vp[:, None, :] + om[:, None, None] * U
-    s = np.linalg.norm(Vi, axis=2)
+    s = _norm(Vi)
     kink_tol = 1e-9 * speed[:, None]
     at = s <= kink_tol
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -255,8 +268,8 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
     N, k, _ = W.shape
     g = _perp(f)
     U = _perp(W - c[:, None, :])                     # (N,k,2)
-    un = np.linalg.norm(U, axis=2)
-    pscale = np.maximum(np.sum(P * un, axis=1), 1e-300)
+    un = _norm(U)
+    pscale = np.maximum((P * un).sum(axis=1), 1e-300)
     gu = np.einsum("ni,nki->nk", g, U)               # g.u_i
     fu = np.einsum("ni,nki->nk", f, U)               # f.u_i
     uu = un * un
@@ -266,19 +279,19 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
         return f[:, None, :] + tau[:, None, None] * g[:, None, :] + om[:, None, None] * U
 
     def dval(tau, om):
-        return np.sum(P * np.linalg.norm(vel(tau, om), axis=2), axis=1)
+        return (P * _norm(vel(tau, om))).sum(axis=1)
 
     tau = np.zeros(N)
     om = np.zeros(N)
     for _ in range(iters_irls):
-        s = np.linalg.norm(vel(tau, om), axis=2)
+        s = _norm(vel(tau, om))
         wgt = P / np.maximum(s, 1e-9)
         # normal equations of  sum w |f + tau g + om u|^2 ; g.f = 0, |g| = 1
-        m11 = np.sum(wgt, axis=1)
-        m12 = np.sum(wgt * gu, axis=1)
-        m22 = np.sum(wgt * uu, axis=1)
+        m11 = (wgt).sum(axis=1)
+        m12 = (wgt * gu).sum(axis=1)
+        m22 = (wgt * uu).sum(axis=1)
         r1 = np.zeros(N)
-        r2 = -np.sum(wgt * fu, axis=1)
+        r2 = -(wgt * fu).sum(axis=1)
         det = m11 * m22 - m12 * m12
         det = np.where(np.abs(det) > 1e-300, det, 1e-300)
         tau = (m22 * r1 - m12 * r2) / det
@@ -290,14 +303,16 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
     jstar = np.zeros(N, dtype=int)
     phi_j = np.zeros((N, 2))
     act = np.ones(N, dtype=bool)
+    # the active worlds' data, compacted only when some world finishes (per-world arithmetic as is)
+    ia = idx
+    Pa, Ua, fa, ga = P, U, f, g
+    una, psa = un.max(axis=1), pscale
+    ta, oa, Da = tau.copy(), om.copy(), D.copy()
     for _ in range(iters_newton):
-        ia = np.nonzero(act)[0]
         if ia.size == 0:
             break
-        Pa, Ua, fa, ga = P[ia], U[ia], f[ia], g[ia]
-        Vi = vel(tau[ia], om[ia])[...] if False else (fa[:, None, :] + tau[ia, None, None] * ga[:, None, :]
-                                                       + om[ia, None, None] * Ua)
-        s = np.linalg.norm(Vi, axis=2)
+        Vi = fa[:, None, :] + ta[:, None, None] * ga[:, None, :] + oa[:, None, None] * Ua
+        s = _norm(Vi)
         sw = np.where(Pa > 0, s, np.inf)
         j = np.argmin(sw, axis=1)
         na = ia.size
@@ -307,15 +322,16 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
         sm = np.where(mask, np.maximum(s, 1e-300), 1.0)
         vh = Vi / sm[..., None]
         eh = _perp(vh)
-        q = np.stack([np.einsum("ni,nki->nk", ga, eh), np.einsum("nki,nki->nk", Ua, eh)], axis=-1)
-        gv = np.stack([np.einsum("ni,nki->nk", ga, vh), np.einsum("nki,nki->nk", Ua, vh)], axis=-1)
+        gb = ga[:, None, :]
+        q = np.stack([_dot(gb, eh), _dot(Ua, eh)], axis=-1)
+        gv = np.stack([_dot(gb, vh), _dot(Ua, vh)], axis=-1)
         wm = np.where(mask, Pa / sm, 0.0)
         gR = np.einsum("nk,nka->na", np.where(mask, Pa, 0.0), gv)
         HR = np.einsum("nk,nka,nkb->nab", wm, q, q)
         # kink term in y = v_j = f + B_j z, B_j = [g, u_j]
         Bj = np.stack([ga, Ua[ra, j]], axis=-1)        # (na,2,2), columns g, u_j
         Binv, det = _inv2(Bj)
-        okB = np.abs(det) > 1e-10 * un[ia].max(axis=1)
+        okB = np.abs(det) > 1e-10 * una
         Binv = np.where(okB[:, None, None], Binv, 0.0)
         yk = Vi[ra, j]
         pj = Pa[ra, j]
@@ -323,7 +339,7 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
         gt = np.einsum("nab,nb->na", BiT, gR)
         Ht = np.einsum("nab,nbc,ncd->nad", BiT, HR, Binv)
         bb = gt - np.einsum("nab,nb->na", Ht, yk)
-        bn = np.linalg.norm(bb, axis=1)
+        bn = _norm(bb)
         vals, vecs = _sym2_eig(Ht)
         vals = np.maximum(vals, 0.0)
         bp = np.einsum("nab,na->nb", vecs, bb)
@@ -338,8 +354,8 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
         live = ~zero
         for _ in range(30):
             den = vals * rho[:, None] + pjs[:, None]
-            S = np.sum(bp * bp / den ** 2, axis=1)
-            dS = -2.0 * np.sum(bp * bp * vals / den ** 3, axis=1)
+            S = (bp * bp / den ** 2).sum(axis=1)
+            dS = -2.0 * (bp * bp * vals / den ** 3).sum(axis=1)
             psi = S ** -0.5 - 1.0
             dpsi = -0.5 * S ** -1.5 * dS
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -372,37 +388,40 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
             dz = dz.copy()
             dz[sing] = -np.einsum("nab,nb->na", Hinv, gf)
         # optimality residual at the current point
-        gsub = gR + np.einsum("nba,nb->na", Bj, np.where((np.linalg.norm(yk, axis=1) > 0)[:, None],
-                                                         pj[:, None] * yk / np.maximum(np.linalg.norm(yk, axis=1), 1e-300)[:, None], 0.0))
-        r_smooth = np.linalg.norm(gsub, axis=1) / pscale[ia]
-        is_stuck_now = okB & zero & (np.linalg.norm(yk, axis=1) <= 1e-14)
+        gsub = gR + np.einsum("nba,nb->na", Bj, np.where((_norm(yk) > 0)[:, None],
+                                                         pj[:, None] * yk / np.maximum(_norm(yk), 1e-300)[:, None], 0.0))
+        r_smooth = _norm(gsub) / psa
+        is_stuck_now = okB & zero & (_norm(yk) <= 1e-14)
         r = np.where(is_stuck_now, 0.0, r_smooth)
         done = r <= tol
         # line search on the true dissipation
         t = np.ones(na)
-        Da = D[ia]
         for _ in range(40):
-            tn = tau[ia] + t * dz[:, 0]
-            on = om[ia] + t * dz[:, 1]
-            Dn = np.sum(Pa * np.linalg.norm(fa[:, None, :] + tn[:, None, None] * ga[:, None, :]
-                                            + on[:, None, None] * Ua, axis=2), axis=1)
+            tn = ta + t * dz[:, 0]
+            on = oa + t * dz[:, 1]
+            Dn = (Pa * _norm(fa[:, None, :] + tn[:, None, None] * ga[:, None, :]
+                                            + on[:, None, None] * Ua)).sum(axis=1)
             worse = (Dn > Da * (1 + 1e-15)) & ~done
             if not worse.any():
                 break
             t = np.where(worse, 0.5 * t, t)
         acc = ~done & (Dn <= Da * (1 + 1e-15))
-        tau[ia] = np.where(acc, tn, tau[ia])
-        om[ia] = np.where(acc, on, om[ia])
-        D[ia] = np.where(acc, Dn, Da)
+        ta = np.where(acc, tn, ta)
+        oa = np.where(acc, on, oa)
+        Da = np.where(acc, Dn, Da)
+        tau[ia], om[ia], D[ia] = ta, oa, Da
         # converged: optimal now, or the step no longer moves anything
-        stall = ~done & ((t < 1e-12) | (np.linalg.norm(t[:, None] * dz, axis=1) <= 1e-16 * (1 + np.abs(om[ia]) * un[ia].max(axis=1) + np.abs(tau[ia]))))
+        stall = ~done & ((t < 1e-12) | (_norm(t[:, None] * dz) <= 1e-16 * (1 + np.abs(oa) * una + np.abs(ta))))
         res[ia] = r
         conv[ia] = done
         # a step that landed exactly on the kink is recognised on the next pass
-        act[ia] = ~(done | stall)
+        keep = ~(done | stall)
+        act[ia] = keep
+        if not keep.all():
+            ia, Pa, Ua, fa, ga, una, psa, ta, oa, Da = (x[keep] for x in (ia, Pa, Ua, fa, ga, una, psa, ta, oa, Da))
     # exact sub-gradient test at the nearest support point
     Vi = vel(tau, om)
-    s = np.linalg.norm(Vi, axis=2)
+    s = _norm(Vi)
     j = np.argmin(np.where(P > 0, s, np.inf), axis=1)
     Bj = np.stack([g, U[idx, j]], axis=-1)
     Binv, det = _inv2(Bj)
@@ -410,7 +429,7 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
     Binv = np.where(okB[:, None, None], Binv, 0.0)
     zj = -np.einsum("nab,nb->na", Binv, f)
     Vj = vel(zj[:, 0], zj[:, 1])
-    sj = np.linalg.norm(Vj, axis=2)
+    sj = _norm(Vj)
     mask = np.ones((N, k), dtype=bool)
     mask[idx, j] = False
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -420,14 +439,14 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
     pj = P[idx, j]
     # B_j^T phi = -g_others  ->  phi = -B_j^{-T} g_others (the static friction at w_j)
     phi = -np.einsum("nba,nb->na", Binv, gothers)
-    stuck = okB & (np.linalg.norm(phi, axis=1) <= pj * (1 + 1e-12)) & (pj > 0)
+    stuck = okB & (_norm(phi) <= pj * (1 + 1e-12)) & (pj > 0)
     tau = np.where(stuck, zj[:, 0], tau)
     om = np.where(stuck, zj[:, 1], om)
     res = np.where(stuck, 0.0, res)
     # a Newton iteration that stalls at round-off level is converged
     conv = conv | stuck | (res <= 1e-9)
     Vi = vel(tau, om)
-    s = np.linalg.norm(Vi, axis=2)
+    s = _norm(Vi)
     with np.errstate(divide="ignore", invalid="ignore"):
         vh = np.where((s > 0)[..., None], Vi / s[..., None], 0.0)
     vh[idx[stuck], j[stuck]] = phi[stuck] / pj[stuck, None]
@@ -503,7 +522,7 @@ def solve_motion(support_points, loads, contact, normal, pusher_velocity, mu, mu
     if np.any(mu < 0):
         raise InputError("mu", "must be non-negative")
     P = P / tot[:, None]
-    nn = np.linalg.norm(n, axis=1)
+    nn = _norm(n)
     if np.any(nn <= 0):
         raise InputError("normal", "must be non-zero")
     n = n / nn[:, None]
@@ -516,7 +535,7 @@ def solve_motion(support_points, loads, contact, normal, pusher_velocity, mu, mu
     res = np.zeros(N)
 
     vn = np.einsum("ni,ni->n", n, vp)
-    push = vn > 1e-14 * np.linalg.norm(vp, axis=1)
+    push = vn > 1e-14 * _norm(vp)
     if push.any():
         ii = np.nonzero(push)[0]
         Wi, Pi, ci, ni, vpi, mui = W[ii], P[ii], c[ii], n[ii], vp[ii], mu[ii]
@@ -577,7 +596,7 @@ def solve_motion(support_points, loads, contact, normal, pusher_velocity, mu, mu
             smode[jj] = np.where(rel > 0, int(Mode.SLIP_UP), int(Mode.SLIP_DOWN))
             # consistency: friction (sign of phi along t) must oppose the relative slip along t
             relt = np.einsum("ni,ni->n", sv[jj] - vpi[jj], tj)
-            consistent = okn & (relt * sgn <= 1e-9 * np.linalg.norm(vpi[jj], axis=1))
+            consistent = okn & (relt * sgn <= 1e-9 * _norm(vpi[jj]))
             sconv[jj] = cv & consistent
             sres[jj] = gn
         vc_out[ii] = sv

@@ -38,7 +38,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
-from .integrate import convex_hull_ccw, rot, simulate_fence, simulate_point
+from .integrate import apply2, convex_hull_ccw, dot2, rot, simulate_fence, simulate_point
 from .sampling import region, sample_supports
 
 __all__ = ["MAX_BATCH", "TrialResult", "trial_seed", "VerifyReport", "load_plan_data", "run_batch", "verify_plan", "replay_trial",
@@ -128,8 +128,8 @@ def _contains(belief, X, th, a, sym):
     import shapely
 
     reg = belief.positions.buffer(POS_TOL * a)
-    okp = shapely.contains_xy(reg, X[:, 0], X[:, 1]) | np.array(
-        [reg.distance(shapely.Point(x)) <= 0 for x in X]) if len(X) else np.zeros(0, bool)
+    # inside or on the boundary (distance 0), vectorised over the trials
+    okp = shapely.intersects_xy(reg, X[:, 0], X[:, 1]) if len(X) else np.zeros(0, bool)
     if belief.is_disk:
         return okp, np.ones(len(X), bool)
     arcs = belief.orientations
@@ -152,7 +152,7 @@ def _fence_step(params, bounds, detail, shape, X, th, W, P, mu):
     nh = np.array([math.sin(al), -math.cos(al)])
     ah = np.array([math.cos(al), math.sin(al)])
     Rd = rot(-d)
-    Xf = X @ Rd.T                     # fence frame
+    Xf = apply2(X, Rd.T)              # fence frame (per-row arithmetic throughout: see dot2)
     thf = th - d
     h0 = float(detail["fence_frame"]["h0"])
     travel = params.get("travel")
@@ -164,7 +164,7 @@ def _fence_step(params, bounds, detail, shape, X, th, W, P, mu):
     if hasattr(shape, "radius"):       # disk against a fence: contact -a n, integrated in one go
         a = shape.radius
         c = np.tile(-a * nh, (N, 1))
-        s_c = (Xf @ nh - a - h0) / sa
+        s_c = (dot2(Xf, nh) - a - h0) / sa
         remain = np.maximum(T - s_c, 0.0)
         Xn, thn = Xf.copy(), thf.copy()
         nsteps = 64
@@ -182,13 +182,13 @@ def _fence_step(params, bounds, detail, shape, X, th, W, P, mu):
             Xn = Xn + inc[:, :2]
             thn = thn + inc[:, 2]
         # exact normal coordinate
-        Xn = Xn + ((h0 + np.maximum(T, s_c) * sa + a - Xn @ nh))[:, None] * nh * (remain > 0)[:, None]
-        return Xn @ Rd, thn + d, info
+        Xn = Xn + ((h0 + np.maximum(T, s_c) * sa + a - dot2(Xn, nh)))[:, None] * nh * (remain > 0)[:, None]
+        return apply2(Xn, Rd), thn + d, info
     poly = np.asarray(shape.exterior.coords)[:-1]
     hull = convex_hull_ccw(poly)
     Vw = np.einsum("nij,mj->nmi", rot(thf), hull)
-    rmin = (Vw @ nh).min(axis=1)
-    s_c = (Xf @ nh + rmin - h0) / sa
+    rmin = dot2(Vw, nh).min(axis=1)
+    s_c = (dot2(Xf, nh) + rmin - h0) / sa
     remain = T - s_c
     out_X = Xf.copy()
     out_th = thf.copy()
@@ -212,22 +212,22 @@ def _fence_step(params, bounds, detail, shape, X, th, W, P, mu):
         v = F * (sa / np.cos(phi))[:, None]
         # stability: the force line through the CM meets the flush edge
         Vf = np.einsum("nij,mj->nmi", rot(fth), hull)
-        off = Vf @ nh
+        off = dot2(Vf, nh)
         lowest = off.min(axis=1, keepdims=True)
         on = off <= lowest + 1e-7 * np.abs(hull).max()
-        tpos = Vf @ ah
+        tpos = dot2(Vf, ah)
         tmin = np.where(on, tpos, np.inf).min(axis=1)
         tmax = np.where(on, tpos, -np.inf).max(axis=1)
         # point where the line CM + t F meets the fence line n.(x) = lowest
         with np.errstate(divide="ignore", invalid="ignore"):
-            tt = lowest[:, 0] / (F @ nh)
-        hit = (tt[:, None] * F) @ ah
+            tt = lowest[:, 0] / dot2(F, nh)
+        hit = dot2(tt[:, None] * F, ah)
         stable = (hit >= tmin - 1e-9) & (hit <= tmax + 1e-9)
         info["stable"][ii] = stable | (rest <= 0)
         # initial CM at X (fence frame), contact at s_c
         out_X[ii] = Xf[ii] + fX + rest[:, None] * v
         out_th[ii] = fth
-    return out_X @ Rd, out_th + d, info
+    return apply2(out_X, Rd), out_th + d, info
 
 
 # ------------------------------------------------------------------------------------ batches

@@ -431,3 +431,69 @@ def test_simulator_imports_no_mechanics_from_primitives():
     mods = set(eval(out.strip().splitlines()[-1]))
     assert mods <= {"primitives", "primitives.errors", "primitives.contract", "primitives.arcs",
                     "primitives.geometry"}, mods
+
+
+# ------------------------------------------------------------------- independence of the batch layout
+def _same_rows(a, b, rows):
+    """Fields of two runs agree bit for bit on ``rows`` of ``a`` (``b`` holds exactly those rows)."""
+    for name in ("final_cm", "final_theta", "rotation", "encounters", "contact_length", "distance", "aligned"):
+        if hasattr(a, name):
+            x, y = np.asarray(getattr(a, name))[rows], np.asarray(getattr(b, name))
+            assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), name
+
+
+def test_point_push_of_a_world_does_not_depend_on_its_batch():
+    """A world's trajectory is its own: simulated with others, alone or in another subset, bit for bit.
+
+    ``verify_plan`` sizes its batches by the workers and relies on this for identical results on every
+    backend; any iteration stopped by a batch-wide test (rather than per world) breaks it at round-off
+    level, which the adaptive steps then amplify.
+    """
+    rng = np.random.default_rng(21)
+    n = 24
+    W, P = sample_supports(rng, 1.0, n, 8, "mixed")
+    mu = rng.uniform(0.0, 0.4, n)
+    X0 = rng.uniform(-0.3, 0.3, (n, 2))
+    th0 = rng.uniform(-1, 1, n)
+    path = [(-3.0, 0.4), (4.0, 0.4), (4.0, 3.5), (-3.0, 2.0)]
+    full = simulate_point(1.0, path, X0, th0, W, P, mu)
+    assert np.all(full.encounters >= 1)
+    for rows in (np.arange(0, n, 2), np.array([5]), np.array([n - 1, 3, 11])):
+        part = simulate_point(1.0, path, X0[rows], th0[rows], W[rows], P[rows], mu[rows])
+        _same_rows(full, part, rows)
+
+
+def test_fence_budgets_per_world_match_separate_runs():
+    """``max_advance`` per world: the same as running each world with its own scalar budget."""
+    rng = np.random.default_rng(22)
+    tri = np.array([(-1.0, -0.6), (1.2, -0.4), (-0.2, 1.0)])
+    tri = tri - tri.mean(axis=0)
+    n = 8
+    W, P = sample_supports(rng, tri, n, 8, "mixed")
+    mu = rng.uniform(0.0, 0.4, n)
+    free = simulate_fence(tri, 0.5, 1.9, W, P, mu)
+    assert free.aligned.all()
+    # half the worlds get a budget that ends before alignment, half a generous one
+    budget = np.where(np.arange(n) % 2 == 0, 0.5 * free.distance, 3.0 * free.distance)
+    run = simulate_fence(tri, 0.5, 1.9, W, P, mu, max_advance=budget)
+    assert np.array_equal(run.aligned, np.arange(n) % 2 == 1)
+    for i in range(n):
+        one = simulate_fence(tri, 0.5, 1.9, W[i:i + 1], P[i:i + 1], mu[i], max_advance=float(budget[i]))
+        _same_rows(run, one, np.array([i]))
+
+
+def test_trial_seeds_and_batches():
+    from simulator.replay import MAX_BATCH, _batches, trial_seed
+
+    for seed in (0, 3, 2 ** 40 + 1):
+        kids = np.random.SeedSequence(seed).spawn(40)
+        for t in (0, 1, 17, 39):
+            assert np.array_equal(np.random.default_rng(kids[t]).random(4),
+                                  np.random.default_rng(trial_seed(seed, t)).random(4))
+    for trials in (1, 2, 7, 200, 1000, MAX_BATCH * 2 + 1, 5 * MAX_BATCH + 3):
+        for parts in (1, 2, 3, 8):
+            b = _batches(trials, parts)
+            assert b[0][0] == 0 and b[-1][1] == trials and all(x[1] == y[0] for x, y in zip(b, b[1:]))
+            sizes = [y - x for x, y in b]
+            assert min(sizes) >= 1 and max(sizes) <= MAX_BATCH and max(sizes) - min(sizes) <= 1
+            assert len(b) == min(trials, parts) or len(b) % parts == 0
