@@ -523,6 +523,17 @@ _X15 = np.concatenate([-_XGK[:-1], _XGK[::-1]])           # 15 nodes, ascending
 _W15 = np.concatenate([_WGK[:-1], _WGK[::-1]])
 _G7_IDX = np.array([1, 3, 5, 7, 9, 11, 13])                 # Gauss nodes inside the Kronrod set
 _W7 = np.concatenate([_WG[:-1], _WG[::-1]])
+# the G3-K7 pair (Kronrod 1965: exact to degree 11 and 5), for integrands whose nodes are costly
+_X7 = np.array([-0.960491268708020283423507092629080, -0.774596669241483377035853079956480,
+                -0.434243749346802558002071502844628, 0.0, 0.434243749346802558002071502844628,
+                0.774596669241483377035853079956480, 0.960491268708020283423507092629080])
+_W7K = np.array([0.104656226026467265193823857192073, 0.268488089868333440728569280666710,
+                 0.401397414775962222905051818618432, 0.450916538658474142345110087045571,
+                 0.401397414775962222905051818618432, 0.268488089868333440728569280666710,
+                 0.104656226026467265193823857192073])
+_G3_IDX = np.array([1, 3, 5])
+_W3 = np.array([5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0])
+_RULES = {15: (_X15, _W15, _G7_IDX, _W7), 7: (_X7, _W7K, _G3_IDX, _W3)}
 
 
 @dataclass(frozen=True)
@@ -848,7 +859,7 @@ def _rates_from_sketch(sk, c, alpha: float):
 
 
 def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, max_sketches: int,
-               pole: Optional[float] = None, comps: Tuple[int, ...] = (0, 1)) -> _Quad:
+               pole: Optional[float] = None, comps: Tuple[int, ...] = (0, 1), nodes: int = 15) -> _Quad:
     """Adaptive G7-K15 over [b0, b1] that splits at kinks of the integrand.
 
     ``pole`` (< b0) is a nearby β where a pure translation is possible: there
@@ -864,6 +875,8 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
     the sketch extremes (components 2 and 3), both of which pad the bound.
     ``comps`` names the components (0: max rate, 1: min rate) whose error is
     controlled: (1,) when the maximum is known to be infinite (a translation).
+    ``nodes`` picks the rule: 15 (G7-K15) or 7 (G3-K7, for costly nodes at a
+    coarse tolerance).
     """
     samples = []
     if pole is not None:
@@ -876,7 +889,7 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
     node_b = {}
 
     def piece(a, b):
-        xs = 0.5 * (a + b) + 0.5 * (b - a) * _X15
+        xs = 0.5 * (a + b) + 0.5 * (b - a) * X
         rows = []
         bxs = [to_b(float(x)) for x in xs]
         for x, bx, row in zip(xs, bxs, f.many(bxs)):
@@ -885,8 +898,8 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
             rows.append([v * jac(float(x)) for v in row])
         fx = np.array(rows, dtype=float)
         h = 0.5 * (b - a)
-        k = h * (_W15 @ fx)
-        g = h * (_W7 @ fx[_G7_IDX])
+        k = h * (WK @ fx)
+        g = h * (WG @ fx[G_IDX])
         with np.errstate(invalid="ignore"):
             e = np.abs(k - g)
         if not np.all(np.isfinite(fx)):
@@ -895,6 +908,7 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
             e = np.where(okc, e, np.inf)
         return [a, b, k, e, [float(x) for x in xs]]
 
+    X, WK, G_IDX, WG = _RULES[nodes]
     cs = list(comps)
     pieces = [piece(to_u(b0), to_u(b1))]
     while True:
@@ -912,7 +926,7 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
         padded[:2] += np.asarray(f.jump_pad)
         if np.all(err[cs] <= tol[cs]):
             return _Quad(tuple(tot), tuple(padded), f.count, True, tuple(samples))
-        if f.count + 15 > max_sketches:
+        if f.count + nodes > max_sketches:
             return _Quad(tuple(tot), tuple(padded), f.count, False, tuple(samples))
         j = int(np.argmax([np.max(p[3][cs] / tol[cs]) for p in pieces]))
         a, b, _, _, xs = pieces[j]
@@ -957,9 +971,13 @@ def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: Tupl
     return q, frozenset(f.flags), f.ext_err, f.count
 
 
+_FOOTPRINT_NODES = 7     # each node is an LP-based polygon sketch (~0.1 s): G3-K7 at the footprint's rtol 1e-4
+
+
 @functools.lru_cache(maxsize=512)
 def _exact_footprint(poly0: Tuple[Tuple[float, float], ...], cnorm: float, beta0: float, beta1: float,
-                     alpha: float, mu: Tuple[float, float], a: float, rtol: float, max_eval: int):
+                     alpha: float, mu: Tuple[float, float], a: float, rtol: float, max_eval: int,
+                     nodes: int = _FOOTPRINT_NODES):
     p0 = np.array(poly0)
 
     def support(beta):
@@ -968,7 +986,7 @@ def _exact_footprint(poly0: Tuple[Tuple[float, float], ...], cnorm: float, beta0
         return Polygon(p0 @ np.array([[cs, -sn], [sn, cs]]).T)
 
     f = _Integrand(cnorm, alpha, mu, support)
-    q = _integrate(f, beta0, beta1, rtol, 1e-9 * a, max_eval, _nearby_pole(beta0, beta1, alpha, mu))
+    q = _integrate(f, beta0, beta1, rtol, 1e-9 * a, max_eval, _nearby_pole(beta0, beta1, alpha, mu), nodes=nodes)
     return q, frozenset(f.flags), f.ext_err, f.count
 
 

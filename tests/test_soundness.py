@@ -143,6 +143,23 @@ def test_fence_alignment_distances_within_bounds(name, part, theta, alpha, mu, r
         assert rep.tightness["max"] >= 0.95
 
 
+def test_footprint_alignment_distances_within_bounds(record_property):
+    """(4) and (5) against simulations whose supports lie in the part's own footprint: every
+    simulated alignment is within [exact_min, footprint_max] (the footprint bound is LP-based and
+    integrated with G3-K7, so it gets its own attack)."""
+    fa = importlib.import_module("primitives.alignment")
+    bound = fa.fence_alignment(RECT, 0.3, math.pi / 2, 0.2, support="footprint")
+    assert bound.guaranteed and bound.footprint_max <= bound.exact_max
+    rep = attack_fence(RECT, 0.3, math.pi / 2, 0.2, n=150, seed=11, bound=bound, support="footprint",
+                       kind="adversarial", refine_rounds=2, refine_keep=10, refine_size=6)
+    assert rep.success, rep.violations[:2]
+    assert rep.observed["unaligned"] == 0
+    record_property("tightness_footprint_max", float(rep.tightness["max"]))
+    print(f"footprint: worst distance {rep.observed['distance_max']:.6g} / footprint_max {rep.bounds['max']:.6g} "
+          f"= {rep.tightness['max']:.4f}")
+    assert rep.tightness["max"] >= 0.8            # the attack gets near the bound: it can fail
+
+
 # ------------------------------------------------------------------------------------------- push-aside
 @pytest.mark.parametrize("beta,mu", [(0.3, 0.25), (0.8, (0.1, 0.5)), (1.3, 0.25)])
 def test_push_aside_encounters_within_bounds(beta, mu, record_property):
