@@ -2,7 +2,7 @@
 
 ``benchmarks()`` returns a list of :class:`Benchmark`. ``python -m bench``
 imports every module, times each case (best of ``repeat`` runs after a warm-up
-call) and prints one table with the target beside the measurement.
+call, unless ``warmup=False``) and prints one table with the target beside the measurement.
 """
 from __future__ import annotations
 
@@ -19,12 +19,14 @@ class Benchmark:
     repeat: int = 5
     note: str = ""
     setup: Optional[Callable[[], object]] = None
+    warmup: bool = True   # False for long rows whose cost is not caches or imports
 
 
 def measure(b: Benchmark) -> float:
     if b.setup is not None:
         b.setup()
-    b.fn()  # warm-up (caches, imports)
+    if b.warmup:
+        b.fn()  # warm-up (caches, imports)
     best = float("inf")
     for _ in range(b.repeat):
         t0 = time.perf_counter()

@@ -98,8 +98,8 @@ def benchmarks():
                   setup=five_step_plan),
         Benchmark("verify: 5-step plan, 1000 trials, 2 workers",
                   lambda: verify_plan(five_step_plan(), trials=1000, seed=0, workers=2), target_s=60.0, repeat=1,
-                  setup=five_step_plan, note="target <= 60 s"),
+                  setup=five_step_plan, warmup=False, note="target <= 60 s"),
         Benchmark("verify: 5-step plan, 1000 trials, 1 worker",
                   lambda: verify_plan(five_step_plan(), trials=1000, seed=0, workers=1), repeat=1,
-                  setup=five_step_plan, note="scaling: compare with 2 workers"),
+                  setup=five_step_plan, warmup=False, note="scaling: compare with 2 workers"),
     ]
