@@ -1,13 +1,10 @@
 """End to end with the real primitive families: conveyor orienting against the μ = 0 BFS oracle,
-the oracle against the fence map, washer pushes, friction making orienting impossible, shipped scenarios.
-
-Scenarios whose planning needs the sketch-integrated push distances of many
-pieces (minutes on two cores) run only with ``SENSORLESS_E2E_FULL=1``.
+the oracle against the fence map, washer pushes, friction making orienting impossible, and every
+shipped scenario planned end to end (about 10 s in all on two cores).
 """
 from __future__ import annotations
 
 import math
-import os
 import textwrap
 from pathlib import Path
 
@@ -22,7 +19,6 @@ from primitives import ArcSet
 
 SCEN = Path(__file__).resolve().parent.parent / "scenarios"
 ORIENT = ["rectangle", "lbracket", "7gon"]
-FULL = os.environ.get("SENSORLESS_E2E_FULL") == "1"
 
 
 def conveyor_actions(angles):
@@ -154,8 +150,6 @@ def test_two_perpendicular_fences_pin_a_washer(tmp_path):
     assert final.distance(shapely.Point(3.0, 2.0)) < 1e-9 and final.length < 1e-9
 
 
-@pytest.mark.skipif(not FULL, reason="minutes on two cores (sketch-integrated push distances); "
-                    "set SENSORLESS_E2E_FULL=1")
 @pytest.mark.parametrize("name", ["fence_orient_lbracket", "fence_orient_7gon", "washer_localize", "clear_lane",
                                   "box_align", "fence_align", "push_aside", "spiral_herding"])
 def test_shipped_scenario_plans(name):
