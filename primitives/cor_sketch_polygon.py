@@ -139,6 +139,25 @@ def _wrap(x: float) -> float:
     return (x + math.pi) % _TWO_PI - math.pi
 
 
+def _angular_drop(found, th: float, val: float, ang, v, nb: int) -> float:
+    """Angular-sampling pad of a slipping extreme found on the ray at ``th``: half the largest drop to
+    the nearest evaluated ray on either side (``found`` rows ``(value, ..., theta, ...)``, value first,
+    angle fourth, the best first), never beyond the disk sketch's best boundary sample ``v`` (at polar
+    angles ``ang``) in that angular window (``nb`` bins)."""
+    drop = 0.0
+    win = _TWO_PI / nb
+    for side in (-1.0, 1.0):
+        nbr = [(abs(_wrap(t[3] - th)), t[0]) for t in found[1:] if side * _wrap(t[3] - th) > 0]
+        if nbr:
+            dth, gv = min(nbr)
+            if dth <= 3 * _TWO_PI / nb:
+                drop = max(drop, 0.5 * (val - gv))
+                win = max(win, dth)
+    near = np.abs(np.vectorize(_wrap)(ang - th)) <= win
+    vwin = float(np.max(v[near])) if np.any(near) else math.inf
+    return min(drop, max(vwin - val, 0.0))
+
+
 class PolygonCORSketch:
     """The COR sketch of a push with contact friction on a polygonal support (immutable).
 
@@ -432,40 +451,9 @@ class PolygonCORSketch:
         if t_prev is None:
             return t_in, t_in
         t_out, m_out = t_prev, m_prev
-        tol = self.tol * self.radius / max(self._speed(point_at), 1e-300)
-        # Illinois (regula falsi) on the continuous margin; bisection where it is -pi (mode change, LP infeasible)
-        last = 0
-        for _ in range(60):
-            if abs(t_out - t_in) <= tol:
-                break
-            if m_out > -math.pi and m_in - m_out > 0:
-                tm = t_in + (t_out - t_in) * m_in / (m_in - m_out)
-                g = min(0.45 * tol, 0.5 * abs(t_out - t_in))
-                lo_t, hi_t = sorted((t_in + math.copysign(g, t_out - t_in), t_out - math.copysign(g, t_out - t_in)))
-                tm = min(max(tm, lo_t), hi_t)
-            else:
-                tm = 0.5 * (t_in + t_out)
-            m = self.margin(point_at(tm), want=want)
-            if m >= 0:
-                t_in, m_in = tm, m
-                if last == 1:
-                    m_out *= 0.5
-                last = 1
-            else:
-                t_out = tm
-                m_out = m
-                if last == -1 and m > -math.pi:
-                    m_in *= 0.5
-                last = -1
+        t_in, t_out = self._illinois(point_at, want, t_in, m_in, t_out, m_out)
         # the LP errs inward: step outward while a 4x column pool still proves membership
-        step = max(t_out - t_in, 1e-6 * t_top)
-        t = t_out
-        for _ in range(4):
-            if t > t_top or self.margin(point_at(t), pool_factor=4, want=want) < 0:
-                break
-            t_in, t = t, t + step
-            step *= 2
-        return t_in, max(min(t, t_top), t_in)
+        return self._push_out(point_at, t_in, t_out, t_top, want=want, beyond=False)
 
     def _outermost_fast(self, point_at, t_top: float, want: Optional[int] = None, guess: Optional[float] = None):
         """As :meth:`_outermost` (same return, same outward rounding except the 4x-pool step, see
@@ -488,6 +476,12 @@ class PolygonCORSketch:
                 return None
             t = max(t - step, t_top / 8)
             step *= 2
+        return self._illinois(point_at, want, t_in, m_in, t_out, m_out)
+
+    def _illinois(self, point_at, want, t_in: float, m_in: float, t_out: float, m_out: float):
+        """Shrink a bracket (inside ``t_in``, outside ``t_out``) of the sketch's boundary along a line to
+        ``tol * a``: Illinois (regula falsi) on the continuous margin, bisection where it is -pi (mode
+        change, LP infeasible). Returns ``(t_in, t_out)``."""
         tol = self.tol * self.radius / max(self._speed(point_at), 1e-300)
         last = 0
         for _ in range(60):
@@ -581,11 +575,12 @@ class PolygonCORSketch:
         return self._outermost_fast(lambda tt: p0 + tt * d, t_top, want=want,
                                     guess=t_in if t_in is not None else None)
 
-    def _push_out(self, point_at, t_in: float, t_out: float, t_top: float, want: Optional[int] = None):
-        """The LP errs inward: step outward from ``t_out`` while a 4x column pool still proves membership
-        (as at the end of :meth:`_outermost`); returns the new ``(t_in, t_out)``. The rounded end is at
-        least ``tol * radius`` beyond the last proven point (the widest final bracket of the legacy
-        search), within ``t_top``."""
+    def _push_out(self, point_at, t_in: float, t_out: float, t_top: float, want: Optional[int] = None,
+                  beyond: bool = True):
+        """The LP errs inward: step outward from ``t_out`` while a 4x column pool still proves membership;
+        returns the new ``(t_in, t_out)``. With ``beyond`` (the fast path) the rounded end is at least
+        ``tol * radius`` beyond the last proven point (the widest final bracket of the legacy search),
+        within ``t_top``; the legacy search (:meth:`_outermost`) rounds to the first unproven step."""
         step = max(t_out - t_in, 1e-6 * t_top)
         t = t_out
         for _ in range(4):
@@ -593,7 +588,7 @@ class PolygonCORSketch:
                 break
             t_in, t = t, t + step
             step *= 2
-        tol = self.tol * self.radius / max(self._speed(point_at), 1e-300)
+        tol = self.tol * self.radius / max(self._speed(point_at), 1e-300) if beyond else 0.0
         return t_in, max(min(max(t, t_in + tol), t_top), t_in)
 
     @staticmethod
@@ -809,13 +804,10 @@ class PolygonCORSketch:
         previous ray; the search stops early when a proven value reaches the disk's padded cap
         of the mode; the 4x-pool outward step is applied to the best ray. ``floor``: an incumbent
         from other parts; rays (for linear ``g``) that cannot beat it are skipped."""
-        pts, _, _, _, _ = self.disk._slip_samples(up)
-        if len(pts) == 0:
+        got = self._disk_slip_values(g, up)
+        if got is None:
             return None
-        v = np.asarray(g(pts), dtype=float)
-        v = np.where(np.isfinite(v), v, -np.inf)
-        if not np.any(np.isfinite(v)):
-            return None
+        pts, v = got
         want = 1 if up else -1
         ang = np.arctan2(pts[:, 1], pts[:, 0])
         nb = 48
@@ -934,27 +926,15 @@ class PolygonCORSketch:
             if math.isfinite(gi) and gi >= val:
                 val, q = gi, ti * u
                 pad_b = abs(go - gi) if math.isfinite(go) else 0.0
-        drop = 0.0
-        win = _TWO_PI / nb
-        for side in (-1.0, 1.0):
-            nbr = [(abs(_wrap(t[3] - th)), t[0]) for t in found[1:] if side * _wrap(t[3] - th) > 0]
-            if nbr:
-                dth, gv = min(nbr)
-                if dth <= 3 * _TWO_PI / nb:
-                    drop = max(drop, 0.5 * (val - gv))
-                    win = max(win, dth)
-        near = np.abs(np.vectorize(_wrap)(ang - th)) <= win
-        vwin = float(np.max(v[near])) if np.any(near) else math.inf
-        drop = min(drop, max(vwin - val, 0.0))
+        drop = _angular_drop(found, th, val, ang, v, nb)
         if done():
             # the search stopped at the disk's cap of the mode: the pad reaches it
             drop = max(drop, cap - val - pad_b)
         return val, q, pad_b + drop
 
-    def _slip_extreme(self, g: Callable, up: bool, linear: bool = False):
-        """(value, point, pad) of the max of ``g`` over the polygon's slipping locus, or None."""
-        if self.fast:
-            return self._slip_extreme_fast(g, up, linear)
+    def _disk_slip_values(self, g: Callable, up: bool):
+        """The disk sketch's slipping boundary samples of the mode and ``g`` on them (``-inf`` where not
+        finite), the guide of the ray searches; None when no sample has a finite value."""
         pts, _, _, _, _ = self.disk._slip_samples(up)
         if len(pts) == 0:
             return None
@@ -962,6 +942,16 @@ class PolygonCORSketch:
         v = np.where(np.isfinite(v), v, -np.inf)
         if not np.any(np.isfinite(v)):
             return None
+        return pts, v
+
+    def _slip_extreme(self, g: Callable, up: bool, linear: bool = False):
+        """(value, point, pad) of the max of ``g`` over the polygon's slipping locus, or None."""
+        if self.fast:
+            return self._slip_extreme_fast(g, up, linear)
+        got = self._disk_slip_values(g, up)
+        if got is None:
+            return None
+        pts, v = got
         ang = np.arctan2(pts[:, 1], pts[:, 0])
         nb = 48
         b = np.floor((ang + math.pi) / _TWO_PI * nb).astype(int) % nb
@@ -1002,21 +992,7 @@ class PolygonCORSketch:
             found.sort(key=lambda t: -t[0])
             th = found[0][3]
         val, q, pad_b, th = found[0]
-        # angular sampling: half the largest drop to the nearest evaluated ray on either side
-        # (never beyond the disk sketch's best boundary sample in that angular window)
-        drop = 0.0
-        win = _TWO_PI / nb
-        for side in (-1.0, 1.0):
-            nbr = [(abs(_wrap(t[3] - th)), t[0]) for t in found[1:] if side * _wrap(t[3] - th) > 0]
-            if nbr:
-                dth, gv = min(nbr)
-                if dth <= 3 * _TWO_PI / nb:
-                    drop = max(drop, 0.5 * (val - gv))
-                    win = max(win, dth)
-        near = np.abs(np.vectorize(_wrap)(ang - th)) <= win
-        vwin = float(np.max(v[near])) if np.any(near) else math.inf
-        drop = min(drop, max(vwin - val, 0.0))
-        return val, q, pad_b + drop
+        return val, q, pad_b + _angular_drop(found, th, val, ang, v, nb)
 
     def _ray(self, theta: float, up: bool, rmax: float, g: Callable):
         """Outermost polygon-sketch COR of the wanted slip mode on the ray at ``theta`` from the CM:
