@@ -370,8 +370,11 @@ class FencePush:
             bounds["max_push_distance"] = Bound(D, guar, True, 0.0, ErrorDirection.CONSERVATIVE,
                                                 f"fence_alignment exact bound ({self.support} support), summed over "
                                                 "the vertex phases of the worst start")
-            bounds["min_push_distance"] = Bound(0.0, guar, True, 0.0, ErrorDirection.CONSERVATIVE,
-                                                "trivial lower bound (a start may already be flush)")
+            d_min = fmap.min_push_distance(arcs_f)
+            bounds["min_push_distance"] = Bound(d_min, guar, True, 0.0, ErrorDirection.CONSERVATIVE,
+                                                "exact minimum (disk support) from the covered start nearest its "
+                                                "final edge" if d_min > 0 else
+                                                "trivial lower bound (a covered start may already be flush)")
             bounds["tangential_drift"] = Bound(max(-d_lo, d_hi), guar, True, 0.0, ErrorDirection.CONSERVATIVE,
                                                "flush phase sin α·tan φ* per unit travel; rotation phase "
                                                "a(1/cos ν + tan ν)Δβ + tan ν sin α D, capped by |v_cm| ≤ |v_fence|")

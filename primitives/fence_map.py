@@ -418,6 +418,40 @@ class FencePushMap:
                 best = max(best, d)
         return best
 
+    def min_push_distance(self, arcset: ArcSet) -> float:
+        """Guaranteed minimum fence travel (after first contact) over the given starts: a lower bound.
+
+        A start's configuration against the fence depends on its orientation only, and within a
+        piece the part turns one way, so a start farther from the piece's final edge passes through
+        every nearer one: the minimum over the covered starts of a piece is at least the exact
+        minimum (:func:`primitives.alignment.fence_alignment`'s ``exact_min``, disk support, the
+        map's whole friction interval, first vertex phase only) from the covered start nearest the
+        final edge. 0 where a covered start is flush or at a breakpoint, where the sense is not
+        unique, or where the distance is not available.
+        """
+        pm, bm, lo, hi = self._overlap(arcset)
+        if np.any(bm & ~pm):
+            return 0.0
+        fence_alignment = importlib.import_module(".alignment", __package__).fence_alignment
+        b, e = self.breakpoints, self.piece_ends
+        g = self.geometry
+        best = math.inf
+        for i in np.flatnonzero(pm):
+            cw, ccw = bool(self.piece_cw[i]), bool(self.piece_ccw[i])
+            if cw == ccw or self.piece_translation[i] or self.piece_unbounded[i]:
+                return 0.0
+            start = float(lo[i] if cw else hi[i])                 # the covered start nearest the final edge
+            if (start <= b[i] + 1e-12) if cw else (start >= e[i] - 1e-12):
+                return 0.0
+            key = ("dmin", int(i), round(start, 12))
+            if key not in self._cache:
+                r = fence_alignment(g.vertices + np.array(g.cm), start, self.fence_angle, self.mu_c[1],
+                                    mu_min=self.mu_c[0], cm=g.cm, contact_vertex=int(self.piece_contact[i]))
+                v = float(r.exact_min)
+                self._cache[key] = v if math.isfinite(v) and v > 0 else 0.0
+            best = min(best, self._cache[key])
+        return best if math.isfinite(best) else 0.0
+
     def _piece_distance(self, i: int, lo: float, hi: float) -> float:
         """Bound on the travel for starts in [lo, hi] within piece ``i`` (unwrapped coordinates)."""
         if self.piece_unbounded[i]:

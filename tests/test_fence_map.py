@@ -357,3 +357,31 @@ def test_bound_at_a_flush_orientation_is_the_limit_from_the_side_of_its_contact(
     with pytest.raises(InputError) as ei:
         flush_edges(g, th[0], alpha, contact=(k + 2) % g.n)
     assert ei.value.field == "contact"
+
+
+def test_min_push_distance_is_the_near_end_minimum_and_bounds_the_arc():
+    """Within a one-sense piece the part passes through every start nearer its final edge, so the
+    minimum over an arc of starts is the exact minimum from its near end: no start of the arc has a
+    smaller exact minimum, and a simulated world never aligns sooner."""
+    import primitives.alignment as fa
+    from simulator.attack import attack_fence
+
+    part = [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)]
+    alpha, mu = math.radians(75), 0.15
+    m = fence_push_map(part, alpha, mu)
+    i = next(j for j in range(m.n_pieces) if m.piece_cw[j] != m.piece_ccw[j] and not m.piece_unbounded[j]
+             and not m.piece_translation[j])
+    b, e = float(m.breakpoints[i]), float(m.piece_ends[i])
+    lo, hi = b + 0.3 * (e - b), b + 0.7 * (e - b)
+    d = m.min_push_distance(ArcSet.from_arcs([(lo, hi)]))
+    near, far = (lo, hi) if m.piece_cw[i] else (hi, lo)
+    assert d == pytest.approx(fa.fence_alignment(part, near, alpha, mu).exact_min, rel=1e-12)
+    assert d > 0
+    for t in np.linspace(lo, hi, 5):
+        assert fa.fence_alignment(part, float(t), alpha, mu).exact_min >= d - 1e-9
+    bound = fa.fence_alignment(part, far, alpha, mu)
+    rep = attack_fence(np.array(part), far, alpha, mu, n=60, seed=3, bound=bound, kind="adversarial",
+                       refine_rounds=1, refine_keep=6, refine_size=4)
+    assert rep.success and rep.observed["distance_min"] >= d - 1e-9
+    # a covered flush orientation makes the bound trivial
+    assert m.min_push_distance(ArcSet.from_arcs([(b, hi)])) == 0.0
