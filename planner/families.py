@@ -229,11 +229,14 @@ def needs_transit(primitive, outcome=None, spec: Optional[FamilySpec] = None) ->
 
 # --------------------------------------------------------------------------- fence adapter
 def _split_equilibria(fmap, A_f, exclude: float):
-    """``(equilibria, remainder)``: the frictionless unstable equilibria (fence frame) inside the
-    orientation set ``A_f``, and ``A_f`` without the open ``exclude``-neighbourhood of each.
+    """``(equilibria, remainder)``: the isolated starts without a finite guarantee (unstable
+    equilibria, fence frame) inside the orientation set ``A_f``, and ``A_f`` without the open
+    ``exclude``-neighbourhood of each.
 
-    ``None`` when there are none, when the translating set has positive measure
-    (μ > 0), or when the remainder would be empty.
+    ``None`` when there are none, when the translating set has positive measure (a friction
+    *interval* on a slanted fence: the effective push angle φ* sweeps a range), or when the
+    remainder would be empty. With friction known exactly (or on a fence at 90°) φ* is one
+    angle and the equilibria are isolated, as at μ = 0.
     """
     import numpy as np
 
@@ -436,7 +439,7 @@ def _fence_preview_general(fmap, primitive, belief):
     elif fmap.bounded(A_f):
         img = fmap.image(A_f)
     else:
-        split = _split_equilibria(fmap, A_f, getattr(primitive, "exclude", 0.0)) if belief.mu_c[1] == 0.0 else None
+        split = _split_equilibria(fmap, A_f, getattr(primitive, "exclude", 0.0))
         if split is None:
             return Outcome.fail(Status.UNBOUNDED, "a pure translation along the fence is possible (preview)")
         eq, rem = split
@@ -634,15 +637,17 @@ def _make_conveyor_fence_push():
         points, at μ > 0 because of whole arcs.
 
         ``exclude`` (radians, default 0 = off) makes the assumption explicit:
-        at ``mu_max = 0`` the open ``exclude``-neighbourhood of every
-        equilibrium in the belief is removed, and the result is
+        where the starts without a finite guarantee are isolated points (μ = 0,
+        a friction known exactly, or a fence at 90°: φ* is one angle) the open
+        ``exclude``-neighbourhood of every such equilibrium in the belief is
+        removed, and the result is
         ``FencePush.apply`` on the rest — a guarantee **for every start outside
         the excluded set**, whose measure is reported as the bound
         ``excluded_orientations`` with ``guaranteed=False`` (those starts are
         not covered), and listed in ``detail["excluded_orientations"]``. The
         planner reports such a plan's assumption in :attr:`planner.api.Plan.assumptions`.
-        With ``mu_max > 0`` nothing is excluded (the translating set has
-        positive measure) and ``UNBOUNDED`` stands.
+        With a friction interval on a slanted fence nothing is excluded (the
+        translating set has positive measure) and ``UNBOUNDED`` stands.
 
         Everything else (family name, other parameters) is ``FencePush``'s;
         ``candidates`` takes one more keyword, ``exclude_equilibria`` (radians).
@@ -688,7 +693,7 @@ def _make_conveyor_fence_push():
 
         def apply(self, belief):
             out = FencePush.apply(self, belief)
-            if out.status is not Status.UNBOUNDED or belief.is_disk or belief.mu_c[1] > 0.0 or self.exclude <= 0:
+            if out.status is not Status.UNBOUNDED or belief.is_disk or self.exclude <= 0:
                 return out
             fmap = self.fence_map(belief)
             A_f = belief.orientations.shift(-self.direction)

@@ -83,13 +83,39 @@ def test_push_function_oracle_agrees_with_fence_map(name):
 
 
 def test_friction_makes_orienting_from_any_orientation_impossible(tmp_path):
+    """A friction interval on slanted fences: the effective push angle φ* sweeps a range, so every
+    fence has whole arcs of starts that may translate (no isolated equilibria to exclude)."""
     text = (SCEN / "fence_orient_rectangle.toml").read_text().replace("mu_c = 0.0", "mu_c = 0.2")
+    text = text.replace("angles = [15, 30, 45, 60, 75, 90]", "angles = [15, 30, 45, 60, 75]")
+    assert "angles = [15, 30, 45, 60, 75]" in text
     f = tmp_path / "r.toml"
     f.write_text(text)
     q = load_scenario(f)
     res = search_only(q)
     assert not res.success and res.status == "no_plan"
     assert res.stats.discarded["unbounded"] == res.stats.generated + res.stats.discarded["unbounded"] > 0
+
+
+@pytest.mark.parametrize("mu, fences", [("[0.3, 0.3]", None), ("0.2", "[15, 30, 45, 60, 75, 90]")])
+def test_orienting_with_friction_where_the_equilibria_are_isolated(tmp_path, mu, fences):
+    """With the friction known exactly, or with a fence at 90° (φ* = 0 for every μ), the starts that may
+    translate are isolated again: orienting from any orientation works under the same stated
+    assumption as at μ = 0, and simulated worlds stay inside every guaranteed belief."""
+    from simulator.replay import verify_plan
+
+    text = (SCEN / "fence_orient_rectangle.toml").read_text().replace("mu_c = 0.0", f"mu_c = {mu}")
+    if fences is None:
+        text = text.replace("angles = [15, 30, 45, 60, 75, 90]", "angles = [15, 30, 45, 60, 75]")
+    f = tmp_path / "r.toml"
+    f.write_text(text)
+    p = plan(load_scenario(f))
+    assert p.success, p.message
+    assert p.assumptions and "excluded_orientations" in p.assumptions[0]
+    assert orientation_spread(p.final[0].orientations, 2) <= 1e-6
+    if fences is not None:          # only the 90° fence has isolated equilibria here: it comes first
+        assert abs(p.steps[0].params["angle"] - math.pi / 2) < 1e-12
+    rep = verify_plan(p.to_json(), trials=12, seed=3)
+    assert rep.success, rep.violations[:2]
 
 
 def test_without_exclusion_orienting_from_any_is_unbounded(tmp_path):
