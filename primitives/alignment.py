@@ -678,8 +678,16 @@ class _Integrand:
             # least those of the sketches at the interval's ends: take those too (a safeguard against an
             # interval extreme that misses an end of the ν sweep).
             for src in self.sources[1:]:
-                e_lo = self.sketch(beta, src).extreme_linear(self.ah, maximize=False)
-                e_hi = self.sketch(beta, src).extreme_linear(self.ah, maximize=True)
+                sk_e = self.sketch(beta, src)
+                if getattr(sk_e, "accepts_slip_beyond", False):
+                    # only slipping CORs beating the interval's extremes matter (its sticking part
+                    # contains the end's): the polygon sketch skips the rest
+                    ca = float(c @ self.ah)
+                    e_lo = sk_e.extreme_linear(self.ah, maximize=False, slip_beyond=ca - rmax * self.sa)
+                    e_hi = sk_e.extreme_linear(self.ah, maximize=True, slip_beyond=ca - rmin * self.sa)
+                else:
+                    e_lo = sk_e.extreme_linear(self.ah, maximize=False)
+                    e_hi = sk_e.extreme_linear(self.ah, maximize=True)
                 v_lo, err_lo = _ext_value(e_lo)
                 v_hi, err_hi = _ext_value(e_hi)
                 r1 = (float(c @ self.ah) - v_lo) / self.sa

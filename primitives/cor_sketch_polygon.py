@@ -1016,7 +1016,11 @@ class PolygonCORSketch:
             return None
         return gi, res[0] * u, abs(go - gi) if math.isfinite(go) else 0.0, float(theta)
 
-    def extreme(self, fn: Callable, maximize: bool = True, linear: bool = False) -> SketchExtreme:
+    accepts_slip_beyond = True
+    """:meth:`extreme` and :meth:`extreme_linear` take ``slip_beyond``."""
+
+    def extreme(self, fn: Callable, maximize: bool = True, linear: bool = False,
+                slip_beyond: Optional[float] = None) -> SketchExtreme:
         """The possible COR maximising (or minimising) a vectorised ``fn((n,2)) -> (n,)``.
 
         Sticking part: the hull of the sticking endpoints (a superset, sampled
@@ -1027,6 +1031,11 @@ class PolygonCORSketch:
         skipped. ``error`` pads the value outward (bisection bracket, angular
         sampling); the result is capped by the disk
         sketch's padded extreme (the polygon's sketch is inside the disk's).
+
+        ``slip_beyond`` (a value of ``fn``) asks only whether a slipping COR does better than it:
+        the sticking part is skipped (the caller has a sketch whose sticking part contains this
+        one's, e.g. that of a wider friction interval) and so is every mode whose disk cap does not
+        beat it; mode ``"none"`` with a NaN value when nothing does.
         """
         sgn = 1.0 if maximize else -1.0
 
@@ -1034,7 +1043,8 @@ class PolygonCORSketch:
             return sgn * np.asarray(fn(np.asarray(P, dtype=float).reshape(-1, 2)), dtype=float)
 
         cands = []
-        st = self.stick
+        st = self.stick if slip_beyond is None else None
+        floor0 = -math.inf if slip_beyond is None else sgn * float(slip_beyond)
         if st is not None:
             lo, hi = st
             big = 1e12 * self.scale
@@ -1050,7 +1060,7 @@ class PolygonCORSketch:
             # modes by decreasing disk cap; a mode whose cap is below a proven value cannot win
             caps = sorted(((self._disk_slip_cap(g, up), up) for up in (True, False)), key=lambda t: -t[0])
             for cap, up in caps:
-                inc = max([t[0] for t in cands], default=-math.inf)
+                inc = max([t[0] for t in cands] + [floor0])
                 if not math.isfinite(cap) or cap <= inc:
                     continue
                 r = self._slip_extreme_fast(g, up, linear, floor=inc, cap=cap)
@@ -1087,10 +1097,12 @@ class PolygonCORSketch:
                 val = min(val, cap)
         return SketchExtreme(sgn * val, np.asarray(pt, dtype=float), mode, err, ErrorDirection.UNKNOWN)
 
-    def extreme_linear(self, w, maximize: bool = True) -> SketchExtreme:
-        """Extreme of ``w . r`` over the sketch (``+-inf`` when unbounded in that direction; cached)."""
+    def extreme_linear(self, w, maximize: bool = True, slip_beyond: Optional[float] = None) -> SketchExtreme:
+        """Extreme of ``w . r`` over the sketch (``+-inf`` when unbounded in that direction; cached).
+
+        ``slip_beyond``: only slipping CORs doing better than this value (see :meth:`extreme`)."""
         w = check_point(w, "w")
-        key = (float(w[0]), float(w[1]), bool(maximize))
+        key = (float(w[0]), float(w[1]), bool(maximize), None if slip_beyond is None else float(slip_beyond))
         if key in self._ext_memo:
             return self._ext_memo[key]
         sgn = 1.0 if maximize else -1.0
@@ -1106,6 +1118,6 @@ class PolygonCORSketch:
                 out = SketchExtreme(sgn * math.inf, np.array([math.inf, math.inf]), "translation", 0.0,
                                     ErrorDirection.EXACT)
         if out is None:
-            out = self.extreme(lambda P: P @ w, maximize=maximize, linear=True)
+            out = self.extreme(lambda P: P @ w, maximize=maximize, linear=True, slip_beyond=slip_beyond)
         self._ext_memo[key] = out
         return out

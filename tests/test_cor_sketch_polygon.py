@@ -310,3 +310,28 @@ def test_fast_extremes_cover_legacy_other_shapes(shape, theta, alpha, mu, t, max
         assert e.value + e.error >= ref - tol, (e, d, ref)
     else:
         assert e.value - e.error <= ref + tol, (e, d, ref)
+
+
+def test_slip_beyond_asks_only_for_slipping_cors_above_a_value():
+    """``slip_beyond`` returns a slipping extreme above the given value or "none": never a sticking COR,
+    never a value at or below it, and, asked below everything, the best slipping value of the sketch."""
+    c, al, _, P = _rect_case()
+    w = np.array([math.cos(al), math.sin(al)])
+    checked = 0
+    sk = PolygonCORSketch(c, al, (0.0, 0.6), P)
+    for maximize in (True, False):
+        sgn = 1.0 if maximize else -1.0
+        full = sk.extreme_linear(w, maximize)
+        low = sk.extreme_linear(w, maximize, slip_beyond=-sgn * 1e9)
+        if low.mode == "none":                    # no slipping COR at all: the extreme sticks
+            assert full.mode == "stick"
+            continue
+        checked += 1
+        assert low.mode in ("slip_up", "slip_down")
+        if full.mode in ("slip_up", "slip_down"):
+            assert low.value == pytest.approx(full.value, rel=1e-9, abs=1e-12)
+        else:
+            assert sgn * low.value <= sgn * full.value + full.error + 1e-12
+        high = sk.extreme_linear(w, maximize, slip_beyond=low.value + sgn * 1.0)
+        assert high.mode == "none" and math.isnan(high.value)
+    assert checked >= 1
