@@ -59,7 +59,7 @@ __all__ = ["SketchBatchExtremes", "linear_extremes", "unanimous_sense", "PARTS"]
 _HALF_PI = 0.5 * math.pi
 _TWO_PI = 2.0 * math.pi
 _ERR_FLOOR = 1e-7  # smallest stated error of a refined slipping extreme, relative (the refinement's
-                   # shortfall against the single-sketch search on 2400 random sketches stayed below 8e-8)
+                   # shortfall against the single-sketch search stayed below 3e-9 on ~3000 random sketches)
 
 PARTS = ("stick", "slip_up", "slip_down")
 """The parts of a sketch, in the column order of :class:`SketchBatchExtremes`."""
