@@ -371,16 +371,18 @@ def _slip_extremes(fam: _SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: 
             back = np.empty_like(by_nu)
             np.put_along_axis(back, by_nu, np.broadcast_to(np.arange(J), (B, J)).copy(), 1)
             slope[:, cols] = np.take_along_axis(sl, back, 1)
-    groups = [(np.stack(free, axis=1), h_nu0, n_st if J > 1 else 1)]
+    # (free seeds restart at a third of the sample spacing, to follow the ridge in nu; the ends go on
+    # from where their polish stopped, to the same final width)
+    groups = [(np.stack(free, axis=1), h_nu0, n_st if J > 1 else 1, 1, iters)]
     if J > 1:
         groups.append((np.stack([np.zeros(B, dtype=int), np.full(B, n_nu - 1),
-                                 np.full(B, J), np.full(B, J + n_nu - 1)], axis=1), 0.0, 1))
+                                 np.full(B, J), np.full(B, J + n_nu - 1)], axis=1), 0.0, 1, 4, iters - 3))
     incs, gains, sgs, pxs, pys = [], [], [], [], []
-    for idx, hn, m_nu in groups:
+    for idx, hn, m_nu, done, its in groups:
         sg = np.take(SG, idx)
         tk = lambda v: np.take_along_axis(v, idx, 1)  # noqa: E731
         i2, _, _, px2, py2, g2 = _zoom(fam, sg, tk(inc), tk(x_nu), tk(x_ang), tk(px), tk(py), np.full(idx.shape, hn),
-                                       tk(h_ang0) / shrink, w, nu_lo, nu_hi, iters=iters, shrink=shrink,
+                                       tk(h_ang0) / shrink ** done, w, nu_lo, nu_hi, iters=its, shrink=shrink,
                                        m_nu=m_nu, m_ang=n_st, slope=tk(slope))
         incs.append(i2)
         gains.append(g2)
