@@ -1213,7 +1213,12 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         mu = check_mu(mu_c)
     g = fence_geometry(part, cm)
     a = g.radius
-    fe = flush_edges(g, theta, alpha, contact=contact_vertex)
+    try:
+        fe = flush_edges(g, theta, alpha, contact=contact_vertex)
+    except InputError as exc:
+        if exc.field != "contact":
+            raise
+        raise InputError("contact_vertex", exc.reason) from None
     k = int(fe.contact)
     beta0 = float(fe.beta)
     ct, st = math.cos(theta), math.sin(theta)

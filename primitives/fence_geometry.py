@@ -431,8 +431,10 @@ def flush_edges(part, theta, alpha, cm=None, contact=None) -> FlushEdges:
         k = contact_index(g, theta, alpha)
         b = beta(g, theta, alpha)
     else:
-        if theta.ndim != 0 or not (0 <= int(contact) < g.n):
-            raise InputError("contact", f"must be a hull vertex index in [0, {g.n}) with a scalar theta")
+        if (theta.ndim != 0 or isinstance(contact, bool) or not isinstance(contact, (int, np.integer))
+                or not (0 <= int(contact) < g.n)):
+            raise InputError("contact", f"must be a hull vertex index (an integer in [0, {g.n})) with a scalar "
+                                        f"theta, got {contact!r}")
         k = np.asarray(int(contact))
         cs, sn = math.cos(float(theta)), math.sin(float(theta))
         v = g.hull[int(k)]

@@ -201,6 +201,8 @@ def test_translation_betas_agree_with_voting_theorem():
     (dict(part=[(0, 0), (1, 1), (1, 0), (0, 1)]), "part"), (dict(part=[(0, 0), (1, 1), (2, 2)]), "part"),
     (dict(part=[(0, 0), (1, 0)]), "part"), (dict(cm=(5.0, 5.0)), "cm"), (dict(cm=(float("nan"), 0)), "cm"),
     (dict(mu_c=0.2, mu_min=0.5), "mu_min"), (dict(mu_c=0.2, mu_min=-0.1), "mu_min"), (dict(rtol=0.0), "rtol"),
+    (dict(contact_vertex=7), "contact_vertex"), (dict(contact_vertex=1.5), "contact_vertex"),
+    (dict(contact_vertex=True), "contact_vertex"), (dict(contact_vertex=0), "contact_vertex"),  # not touching
 ])
 def test_bad_input_names_the_argument(kwargs, field):
     args = dict(part=RECT, orientation=0.3, fence_angle=math.pi / 2, mu_c=0.2)
