@@ -469,8 +469,6 @@ def paper_distance(beta0: float, beta1: float, alpha: float, nu: float, c: float
     (float, list)
         The distance and the pieces ``(b0, b1, regime)``.
     """
-    from scipy.integrate import quad
-
     cuts = {beta0, beta1}
     for phi in (alpha + nu, alpha - nu):
         for t in transition_betas(phi, c, a):
@@ -491,7 +489,7 @@ def paper_distance(beta0: float, beta1: float, alpha: float, nu: float, c: float
         if reg == "stick":
             d = float(x_sticklow(b1, c, a) - x_sticklow(b0, c, a))
             if corrected:
-                d += quad(lambda b: float(y_dip(b, c, a, form)), b0, b1, epsabs=1e-13, epsrel=1e-11)[0]
+                d += _quad_smooth(lambda b: y_dip(b, c, a, form), b0, b1)
         else:
             phi = alpha + nu if reg == "slip+" else alpha - nu
             if math.cos(phi + b0) >= 0 or math.cos(phi + b1) >= 0:
@@ -502,8 +500,7 @@ def paper_distance(beta0: float, beta1: float, alpha: float, nu: float, c: float
                 if form == "eq12":
                     d += float(x_adnl(b1, phi, c, a) - x_adnl(b0, phi, c, a))
                 else:
-                    d += quad(lambda b: float(y_bound_slip(b, phi, c, a, form) - y_sliplow(b, phi, c, a)),
-                              b0, b1, epsabs=1e-13, epsrel=1e-11)[0]
+                    d += _quad_smooth(lambda b: y_bound_slip(b, phi, c, a, form) - y_sliplow(b, phi, c, a), b0, b1)
         total += d
     return total, pieces
 
@@ -534,6 +531,33 @@ _W7K = np.array([0.104656226026467265193823857192073, 0.268488089868333440728569
 _G3_IDX = np.array([1, 3, 5])
 _W3 = np.array([5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0])
 _RULES = {15: (_X15, _W15, _G7_IDX, _W7), 7: (_X7, _W7K, _G3_IDX, _W3)}
+
+
+def _quad_smooth(fn, b0: float, b1: float, epsabs: float = 1e-13, epsrel: float = 1e-11,
+                 max_pieces: int = 200) -> float:
+    """Adaptive G7-K15 of a vectorised smooth ``fn`` over [b0, b1] (the paper's correction integrals).
+
+    Bisects the piece with the largest |K15 - G7| until the summed estimate is below
+    ``max(epsabs, epsrel * |total|)`` or ``max_pieces`` pieces are in use. Only for the
+    paper's comparison numbers (eqs. 13-15), which are not guarantees.
+    """
+    def piece(a, b):
+        h = 0.5 * (b - a)
+        y = np.asarray(fn(0.5 * (a + b) + h * _X15), dtype=float)
+        k = h * float(_W15 @ y)
+        return [abs(k - h * float(_W7 @ y[_G7_IDX])), a, b, k]
+
+    pieces = [piece(b0, b1)]
+    while len(pieces) < max_pieces:
+        tot = sum(p[3] for p in pieces)
+        err = sum(p[0] for p in pieces)
+        if not math.isfinite(tot) or err <= max(epsabs, epsrel * abs(tot)):
+            break
+        pieces.sort(key=lambda p: p[0])
+        _, a, b, _ = pieces.pop()
+        m = 0.5 * (a + b)
+        pieces += [piece(a, m), piece(m, b)]
+    return float(sum(p[3] for p in pieces))
 
 
 @dataclass(frozen=True)

@@ -557,3 +557,21 @@ def test_figure_is_written(tmp_path):
     data = (tmp_path / "fence.png").read_bytes()
     assert out.endswith("fence.png") and data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20000
     assert not list(tmp_path.glob(".tmp-*"))  # the atomic write left no temporary file
+
+
+@pytest.mark.parametrize("form", ["eq12", "eq2", "measured"])
+@pytest.mark.parametrize("alpha_deg,nu,beta0,beta1,c,a", [
+    (60, math.atan(0.25), 40, 85, 1.0, 1.0),      # sticking-lowest between eq. 6 roots, slipping outside
+    (70, math.atan(0.25), 45, 80, 1.0, 1.0),      # figure 4-1
+    (90, 0.0, 20, 70, 0.8, 1.118),
+])
+def test_paper_distance_matches_scipy_quadrature_of_its_rate(form, alpha_deg, nu, beta0, beta1, c, a):
+    """paper_distance sums closed forms (eqs. 8, 10, 13) and its own G7-K15 of eq. 15 / eq. 11;
+    scipy's QUADPACK over the rate of eq. 4 (paper_rate) on the same pieces must agree."""
+    alpha = alpha_deg * DEG
+    for corrected in (False, True):
+        d, pieces = fa.paper_distance(beta0 * DEG, beta1 * DEG, alpha, nu, c, a, corrected=corrected, form=form)
+        assert len(pieces) >= 1
+        ref = sum(quad(lambda b: float(fa.paper_rate(b, alpha, nu, c, a, corrected, form)[0]), b0, b1,
+                       epsabs=1e-13, epsrel=1e-11, limit=200)[0] for b0, b1, _ in pieces)
+        assert d == pytest.approx(ref, rel=1e-9, abs=1e-12)
