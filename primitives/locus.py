@@ -257,8 +257,31 @@ def _newton_desc(fun, x0, maxit=80):
     return x
 
 
+try:  # the compiled elementwise version (setup.py); the numpy code below stays the reference
+    from . import _kernels
+except ImportError:  # pragma: no cover - the extension is not built
+    _kernels = None
+
+
 def radial_distance(S, d, a):
     """Boundary distance of the disk locus along rays with ``S = u . n`` (vectorised; ``d`` may be an array).
+
+    See :func:`_radial_distance_numpy` (the definition); this runs the compiled
+    elementwise loop of :mod:`primitives._kernels` when it is built (equal to a
+    few ulp: each element's Newton iteration stops on its own step).
+    """
+    if _kernels is None:
+        return _radial_distance_numpy(S, d, a)
+    S = np.asarray(S, dtype=float)
+    S_, d_ = np.broadcast_arrays(S, np.asarray(d, dtype=float))
+    out = np.empty(S_.shape)
+    _kernels.radial_distance(np.ascontiguousarray(S_).reshape(-1), np.ascontiguousarray(d_).reshape(-1),
+                             float(a), out.reshape(-1))
+    return out
+
+
+def _radial_distance_numpy(S, d, a):
+    """Boundary distance of the disk locus along rays with ``S = u . n`` (numpy reference).
 
     Inner curve: the positive root of ``C^2 R^3 + a C^2 R^2 + (d^2 + 2 S a d) R - a d^2``
     (``C^2 = 1 - S^2``) when it is below ``a``; otherwise the root of the witch cubic

@@ -51,7 +51,7 @@ import numpy as np
 
 from .geometry import check_mu, check_positive
 from .errors import InputError
-from .locus import disk_locus_margin, radial_distance
+from .locus import _kernels, disk_locus_margin, radial_distance
 from .sketch import arc_feasible
 
 __all__ = ["SketchBatchExtremes", "linear_extremes", "unanimous_sense", "PARTS"]
@@ -203,6 +203,8 @@ class _SlipFamily:
         self.phi0 = alpha - _HALF_PI
         self.ah = np.array([math.cos(alpha), math.sin(alpha)])
         self.want = np.where(up, 1.0, -1.0)            # +1 up: phi = phi0 - nu; -1 down: phi0 + nu
+        self._C = np.ascontiguousarray(C, dtype=float)
+        self._scale = np.ascontiguousarray(np.broadcast_to(np.asarray(scale, dtype=float), (len(C),)))
 
     def frame(self, nu, b):
         """Force-line frame of the loci at ``nu`` (array) for rows ``b`` (same shape)."""
@@ -228,6 +230,20 @@ class _SlipFamily:
         The angle is measured from the tip (the direction ``-n``), which turns with ν: an extreme keeps
         nearly the same offset as ν changes, so a zoom in (ν, offset) follows it along an axis.
         """
+        if _kernels is None:
+            return self._points_numpy(nu, off, b)
+        nu_, off_, b_ = np.broadcast_arrays(np.asarray(nu, dtype=float), np.asarray(off, dtype=float),
+                                            np.asarray(b, dtype=np.intp))
+        X, Y = np.empty(nu_.shape), np.empty(nu_.shape)
+        V = np.empty(nu_.shape, dtype=np.uint8)
+        _kernels.slip_points(np.ascontiguousarray(nu_).reshape(-1), np.ascontiguousarray(off_).reshape(-1),
+                             np.ascontiguousarray(b_).reshape(-1), self._C, self.want, self._scale,
+                             self.phi0, float(self.ah[0]), float(self.ah[1]), float(self.a),
+                             X.reshape(-1), Y.reshape(-1), V.reshape(-1))
+        return X, Y, V.view(bool)
+
+    def _points_numpy(self, nu, off, b):
+        """:meth:`points` in numpy (the reference of the compiled :func:`primitives._kernels.slip_points`)."""
         fx, fy, nx, ny, d, sense = self.frame(nu, b)
         c0, s0 = -nx, -ny                        # unit tip direction
         co, so = np.cos(off), np.sin(off)

@@ -1,0 +1,114 @@
+"""The compiled kernels (primitives._kernels) against their numpy references.
+
+Each kernel is an elementwise loop of vectorised numpy code that stays the
+definition; the only intended difference is the Newton stopping rule (per
+element instead of per array), worth a few ulp.
+"""
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from primitives import locus, sketch_batch
+
+kernels = locus._kernels
+needs_ext = pytest.mark.skipif(kernels is None, reason="primitives._kernels is not built (SENSORLESS_NO_EXT)")
+
+
+def test_extension_is_built_unless_opted_out():
+    # CI builds it (pip install -e .): a silent fallback to numpy would hide a broken build
+    if os.environ.get("SENSORLESS_NO_EXT"):
+        pytest.skip("built without the extension on purpose")
+    assert kernels is not None, "primitives._kernels failed to build or import"
+    assert sketch_batch._kernels is kernels
+
+
+def _rel(x, y):
+    x, y = np.asarray(x), np.asarray(y)
+    same = (x == y) | (np.isnan(x) & np.isnan(y))
+    with np.errstate(invalid="ignore"):
+        d = np.abs(x - y) / np.maximum(np.abs(y), 1e-300)
+    return np.where(same, 0.0, d)
+
+
+@needs_ext
+def test_radial_distance_matches_numpy_on_random_rays():
+    rng = np.random.default_rng(7)
+    S = rng.uniform(-1.0, 1.0, 20000)
+    d = np.exp(rng.uniform(math.log(1e-6), math.log(1e3), S.shape))
+    for a in (1e-3, 0.7, 1.0, 25.0):
+        ref = locus._radial_distance_numpy(S, d * a, a)
+        got = locus.radial_distance(S, d * a, a)
+        assert got.shape == ref.shape
+        assert float(np.max(_rel(got, ref))) < 1e-13
+
+
+@needs_ext
+def test_radial_distance_edge_values():
+    a = 1.3
+    S = np.array([-1.0, 1.0, 0.0, -1.0, 1.0, -0.999999999, 1.5, -2.0, np.nan, 0.3, -0.5, -1.0])
+    d = np.array([1e-12, 1e-12, 5.0, 2.0, 0.0, 1e4, 0.5, 0.5, 1.0, np.nan, 0.0, 1e-300])
+    with np.errstate(over="ignore"):
+        ref = locus._radial_distance_numpy(S, d, a)
+    got = locus.radial_distance(S, d, a)
+    assert np.array_equal(np.isnan(got), np.isnan(ref))
+    assert float(np.max(_rel(got, ref))) < 1e-13
+    # broadcasting of a scalar d, and (n, m) shapes, as the callers use it
+    S2 = np.linspace(-1, 1, 12).reshape(3, 4)
+    assert np.allclose(locus.radial_distance(S2, 0.4, a), locus._radial_distance_numpy(S2, 0.4, a), rtol=1e-13)
+
+
+@needs_ext
+@settings(max_examples=200, deadline=None)
+@given(S=st.floats(-1.0, 1.0), d=st.floats(1e-9, 1e3), a=st.floats(1e-3, 1e2))
+def test_radial_distance_matches_numpy_on_drawn_rays(S, d, a):
+    R = float(locus.radial_distance(np.array([S]), np.array([d]), a)[0])
+    ref = float(locus._radial_distance_numpy(np.array([S]), np.array([d]), a)[0])
+    assert R == pytest.approx(ref, rel=1e-12, abs=1e-300)
+
+
+def _family(rng, B, alpha):
+    C = np.column_stack([-rng.uniform(0.1, 2.0, B), rng.uniform(0.05, 2.0, B)])
+    up = rng.uniform(size=B) < 0.5
+    scale = np.hypot(C[:, 0], C[:, 1]) + 1.0
+    return sketch_batch._SlipFamily(C, alpha, up, 1.1, scale)
+
+
+@needs_ext
+@pytest.mark.parametrize("alpha", [0.4, math.pi / 2, 2.2])
+def test_slip_points_match_numpy(alpha):
+    rng = np.random.default_rng(11)
+    B = 40
+    fam = _family(rng, B, alpha)
+    shape = (B, 3, 5, 5)
+    nu = rng.uniform(0.0, 0.6, shape)
+    off = rng.uniform(-math.pi, math.pi, shape)
+    b = np.broadcast_to(np.arange(B)[:, None, None, None], shape)
+    X0, Y0, V0 = fam._points_numpy(nu, off, b)
+    X1, Y1, V1 = fam.points(nu, off, b)
+    assert X1.shape == shape and V1.dtype == bool
+    assert float(np.max(_rel(X1, X0))) < 1e-12 and float(np.max(_rel(Y1, Y0))) < 1e-12
+    assert np.array_equal(V1, V0)
+    assert 0 < int(V0.sum()) < V0.size    # both consistent and inconsistent CORs were exercised
+
+
+@needs_ext
+def test_linear_extremes_unchanged_by_the_kernels(monkeypatch):
+    """The batched sketch extremes with and without the compiled kernels agree to rounding."""
+    C = np.array([[-0.8, 0.5], [-1.0, 0.3], [-0.4, 0.9], [-1.2, 0.2]])
+    alpha = math.radians(70)
+    ah = np.array([math.cos(alpha), math.sin(alpha)])
+    got = sketch_batch.linear_extremes(C, alpha, (0.0, 0.25), 1.2, ah)
+    monkeypatch.setattr(sketch_batch, "_kernels", None)
+    monkeypatch.setattr(locus, "_kernels", None)
+    ref = sketch_batch.linear_extremes(C, alpha, (0.0, 0.25), 1.2, ah)
+    assert np.array_equal(got.ok, ref.ok)
+    for name in ("vmax", "vmin", "stick"):
+        g, r = getattr(got, name), getattr(ref, name)
+        fin = np.isfinite(r)
+        assert np.array_equal(fin, np.isfinite(g))
+        assert np.allclose(g[fin], r[fin], rtol=1e-9, atol=1e-12)
