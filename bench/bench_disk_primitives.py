@@ -8,7 +8,6 @@
 from __future__ import annotations
 
 import itertools
-import math
 
 from bench._harness import Benchmark
 
@@ -23,7 +22,7 @@ def _fresh_beta():
 
 def benchmarks():
     from primitives.herding import critical_radius, herding_radii, limiting_radius
-    from primitives.push_aside import _bounds_cached, push_aside_bounds, rate_table
+    from primitives.push_aside import push_aside_bounds, rate_table
 
     mu = 0.25
 

@@ -127,7 +127,7 @@ from shapely.geometry import LineString
 from .contract import Belief, Bound, ErrorDirection, Guarantee, Outcome, Status
 from .errors import InputError
 from .geometry import check_finite, check_mu, check_point, check_positive
-from .push_aside import _HALF_PI, _U_MIN, BETA_MIN, rate_table, sketch_rates
+from .push_aside import _HALF_PI, _U_MIN, BETA_MIN, rate_table
 
 __all__ = [
     "critical_radius",

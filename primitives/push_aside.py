@@ -114,7 +114,7 @@ Part 2: Contact Friction*, 1986, section 5 (eqs. 16-30) and figure 3-6.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 from typing import ClassVar, Dict, Iterable, Mapping, Optional, Tuple
 
@@ -675,8 +675,6 @@ def neglected_effects(mu_c) -> Dict[str, float]:
 
     Unit disk.
     """
-    from scipy.interpolate import PchipInterpolator
-
     lo, hi = check_mu(mu_c)
     t = rate_table(lo, hi)
     diff = t.values["advance_stick_low"] - t.values["advance_tipline"]

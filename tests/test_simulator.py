@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from primitives.errors import InputError
 from simulator.integrate import convex_hull_ccw, simulate_fence, simulate_point
-from simulator.quasistatic import Mode, Motion, cor_of_twist, solve_motion
+from simulator.quasistatic import Mode, cor_of_twist, solve_motion
 from simulator.sampling import region, sample_supports
 
 

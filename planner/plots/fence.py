@@ -72,7 +72,6 @@ def plot_fence_alignment(result, part, path, n: int = 81):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import shapely.affinity
 
     from primitives.sketch import cor_sketch
     from primitives.alignment import rate_profile
