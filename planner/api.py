@@ -29,7 +29,6 @@ Examples
 """
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
@@ -542,7 +541,8 @@ def _resolve_families(query: PlanQuery):
     return tuple(out)
 
 
-def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callable[[dict], None]] = None) -> Plan:
+def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callable[[dict], None]] = None,
+         workers: int = 1) -> Plan:
     """Plan a sequence of guaranteed primitives taking every object into the goal.
 
     Parameters
@@ -552,6 +552,10 @@ def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callab
         Overrides ``query.seed`` (the transit planner's seed).
     progress : callable, optional
         Receives a dict of search counters about twice a second.
+    workers : int
+        Processes for the costly report analyses (the footprint bound's quadrature
+        nodes, see :func:`primitives.alignment.fence_alignment`); the plan and every
+        number are the same for any value. Default 1.
 
     Returns
     -------
@@ -637,12 +641,12 @@ def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callab
         pusher_radius=query.pusher_radius, seed=seed, name=query.name, units=query.units,
         assumptions=assumptions, graph_logs=graphs)
     if query.report:
-        result.report = run_reports(query)
+        result.report = run_reports(query, workers=workers)
     return result
 
 
 # --------------------------------------------------------------------------- reports
-def run_reports(query: PlanQuery) -> Dict[str, Any]:
+def run_reports(query: PlanQuery, workers: int = 1) -> Dict[str, Any]:
     """Run the scenario's extra analyses (``[report]``) and return JSON-able results.
 
     ``fence_alignment``: the five alignment numbers of
@@ -655,7 +659,7 @@ def run_reports(query: PlanQuery) -> Dict[str, Any]:
         fn = _REPORTS.get(name)
         if fn is None:
             raise InputError(f"report.{name}", "unknown analysis")
-        out[name] = fn(query, dict(params))
+        out[name] = fn(query, dict(params), workers)
     return out
 
 
@@ -668,16 +672,25 @@ def _report_params(name: str, params: dict, allowed: Dict[str, Any]) -> dict:
     return out
 
 
-@functools.lru_cache(maxsize=16)
+_ALIGNMENTS: Dict[tuple, Any] = {}
+
+
 def _alignment(part_wkb: bytes, orientation: float, fence_angle: float, mu: Tuple[float, float], support: str,
-               rtol: float):
+               rtol: float, workers: int = 1):
+    """fence_alignment, memoised on everything but ``workers`` (the report and its plot share it)."""
     from primitives.alignment import fence_alignment
 
-    part = shapely.from_wkb(part_wkb)
-    return fence_alignment(part, orientation, fence_angle, mu, support=support, cm=(0.0, 0.0), rtol=rtol)
+    key = (part_wkb, orientation, fence_angle, mu, support, rtol)
+    if key not in _ALIGNMENTS:
+        if len(_ALIGNMENTS) >= 16:
+            _ALIGNMENTS.clear()
+        part = shapely.from_wkb(part_wkb)
+        _ALIGNMENTS[key] = fence_alignment(part, orientation, fence_angle, mu, support=support, cm=(0.0, 0.0),
+                                           rtol=rtol, workers=workers)
+    return _ALIGNMENTS[key]
 
 
-def _fence_alignment_result(query: PlanQuery, params: dict):
+def _fence_alignment_result(query: PlanQuery, params: dict, workers: int = 1):
     from primitives.geometry import check_finite
 
     p = _report_params("fence_alignment", params, {"orientation": None, "fence_angle": 90.0,
@@ -693,7 +706,7 @@ def _fence_alignment_result(query: PlanQuery, params: dict):
         raise InputError("report.fence_alignment.support", f"must be 'disk' or 'footprint', got {p['support']!r}")
     note = ""
     try:
-        r = _alignment(shapely.to_wkb(query.part), th, al, query.mu_c, p["support"], float(p["rtol"]))
+        r = _alignment(shapely.to_wkb(query.part), th, al, query.mu_c, p["support"], float(p["rtol"]), workers)
     except (InputError, NotImplementedError) as exc:
         if p["support"] != "footprint":
             raise
@@ -702,9 +715,9 @@ def _fence_alignment_result(query: PlanQuery, params: dict):
     return r, note
 
 
-def _report_fence_alignment(query: PlanQuery, params: dict) -> dict:
+def _report_fence_alignment(query: PlanQuery, params: dict, workers: int = 1) -> dict:
     """The five alignment numbers of section 4 with their provenance."""
-    r, note = _fence_alignment_result(query, params)
+    r, note = _fence_alignment_result(query, params, workers)
     out: Dict[str, Any] = {}
     for key in ("paper_approx", "paper_bound", "exact_max", "footprint_max", "exact_min"):
         b = r.bounds.get(key)
@@ -720,7 +733,7 @@ def _report_fence_alignment(query: PlanQuery, params: dict) -> dict:
     return out
 
 
-def _report_spiral_herding(query: PlanQuery, params: dict) -> dict:
+def _report_spiral_herding(query: PlanQuery, params: dict, workers: int = 1) -> dict:
     """Limiting radius (exact beside eq. 32) and the revolutions of the sound too-slow spiral."""
     from primitives.herding import eq32, herding_radii, limiting_radius
 
@@ -744,7 +757,7 @@ def _report_spiral_herding(query: PlanQuery, params: dict) -> dict:
     }
 
 
-def _report_push_aside(query: PlanQuery, params: dict) -> dict:
+def _report_push_aside(query: PlanQuery, params: dict, workers: int = 1) -> dict:
     """Encounter-length bounds of section 5 at given collision parameters (degrees)."""
     from primitives.push_aside import push_aside_bounds
 
@@ -769,7 +782,7 @@ def _plot_fence_alignment(query, plan, path) -> List[Any]:
 
 
 def _plot_spiral_herding(query, plan, path) -> List[Any]:
-    from .plots.herding import plot_critical_radius, plot_spiral_path, plot_spiral_performance
+    from .plots.herding import plot_critical_radius, plot_spiral_performance
 
     p = _report_params("spiral_herding", dict(query.report["spiral_herding"]),
                        {"start_radius": 100.0, "final_factor": 1.01, "mu_values": [0.1, 0.25, 0.5, 1.0]})
@@ -800,7 +813,7 @@ def _plot_push_aside(query, plan, path) -> List[Any]:
     return out
 
 
-_REPORTS: Dict[str, Callable[[PlanQuery, dict], Any]] = {
+_REPORTS: Dict[str, Callable[[PlanQuery, dict, int], Any]] = {  # (query, params, workers)
     "fence_alignment": _report_fence_alignment,
     "spiral_herding": _report_spiral_herding,
     "push_aside": _report_push_aside,

@@ -136,6 +136,7 @@ the error as |jump| times its width.
 from __future__ import annotations
 
 import functools
+from collections import OrderedDict
 import math
 from dataclasses import dataclass, field
 from typing import Mapping, Optional, Tuple
@@ -603,8 +604,10 @@ class _Integrand:
     single-sketch path above.
     """
 
-    def __init__(self, cnorm, alpha, mu, support_fn, disk_radius: Optional[float] = None):
+    def __init__(self, cnorm, alpha, mu, support_fn, disk_radius: Optional[float] = None, workers: int = 1):
         self.cnorm, self.alpha, self.mu = cnorm, alpha, mu
+        self.workers = int(workers)         # processes for the nodes of a piece (non-disk supports)
+        self._rows = {}                     # β -> row of the nodes evaluated by the workers
         self.support_fn = support_fn
         self.disk_radius = disk_radius      # a disk support of this radius at every β: batched sketches
         # where a part of the sketch appears or vanishes the extremal rate can jump: the bracket
@@ -648,7 +651,17 @@ class _Integrand:
         """
         betas = [float(b) for b in betas]
         if self.disk_radius is None:
-            return [self(b) for b in betas]
+            need = [b for b in dict.fromkeys(betas) if b not in self.modes]
+            if self.workers > 1 and len(need) > 1:
+                from ._parallel import fork_map
+
+                for b, (row, modes, flags, ext_err, count) in zip(need, fork_map(self._node, need, self.workers)):
+                    self._rows[b] = row
+                    self.modes[b] = modes
+                    self.flags |= flags
+                    self.ext_err = max(self.ext_err, ext_err)
+                    self.count += count
+            return [self._rows[b] if b in self._rows else self(b) for b in betas]
         need = [b for b in dict.fromkeys(betas) if b not in self._batch and b not in self.modes]
         if need:
             from .sketch_batch import linear_extremes
@@ -666,6 +679,15 @@ class _Integrand:
             else:
                 rows.append(self(b))
         return rows
+
+    def _node(self, beta):
+        """One node evaluated for :func:`primitives._parallel.fork_map`: its row and what it recorded."""
+        flags0, count0, err0 = set(self.flags), self.count, self.ext_err
+        self.ext_err = 0.0
+        row = self(beta)
+        out = (row, self.modes[beta], self.flags - flags0, self.ext_err, self.count - count0)
+        self.ext_err = max(err0, self.ext_err)
+        return out
 
     def _batch_row(self, beta):
         ext, i = self._batch[beta]
@@ -1006,10 +1028,38 @@ def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: Tupl
 _FOOTPRINT_NODES = 7     # each node is an LP-based polygon sketch (~0.1 s): G3-K7 at the footprint's rtol 1e-4
 
 
-@functools.lru_cache(maxsize=512)
+class _Memo(OrderedDict):
+    """A small LRU dict with ``cache_clear`` (like the lru caches the cold benchmarks clear)."""
+
+    def __init__(self, maxsize: int):
+        super().__init__()
+        self.maxsize = maxsize
+
+    def get_or(self, key, compute):
+        if key in self:
+            self.move_to_end(key)
+            return self[key]
+        val = self[key] = compute()
+        if len(self) > self.maxsize:
+            self.popitem(last=False)
+        return val
+
+    def cache_clear(self):
+        self.clear()
+
+
+_FOOTPRINT_CACHE = _Memo(512)
+"""Footprint integrals by their arguments but ``workers`` (the result does not depend on it)."""
+
+
 def _exact_footprint(poly0: Tuple[Tuple[float, float], ...], cnorm: float, beta0: float, beta1: float,
                      alpha: float, mu: Tuple[float, float], a: float, rtol: float, max_eval: int,
-                     nodes: int = _FOOTPRINT_NODES):
+                     nodes: int = _FOOTPRINT_NODES, workers: int = 1):
+    key = (poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes)
+    return _FOOTPRINT_CACHE.get_or(key, lambda: _exact_footprint_compute(*key, workers=workers))
+
+
+def _exact_footprint_compute(poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes, workers):
     p0 = np.array(poly0)
 
     def support(beta):
@@ -1017,7 +1067,7 @@ def _exact_footprint(poly0: Tuple[Tuple[float, float], ...], cnorm: float, beta0
         cs, sn = math.cos(d), math.sin(d)
         return Polygon(p0 @ np.array([[cs, -sn], [sn, cs]]).T)
 
-    f = _Integrand(cnorm, alpha, mu, support)
+    f = _Integrand(cnorm, alpha, mu, support, workers=workers)
     q = _integrate(f, beta0, beta1, rtol, 1e-9 * a, max_eval, _nearby_pole(beta0, beta1, alpha, mu), nodes=nodes)
     return q, frozenset(f.flags), f.ext_err, f.count
 
@@ -1153,7 +1203,7 @@ def _rel(x: float, ref: float) -> float:
 
 
 def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk", mu_min=None, cm=None,
-                    rtol: float = 1e-6, contact_vertex: Optional[int] = None) -> AlignmentBound:
+                    rtol: float = 1e-6, contact_vertex: Optional[int] = None, workers: int = 1) -> AlignmentBound:
     """Guaranteed fence advance to align a polygonal part pushed at one corner (section 4).
 
     Parameters
@@ -1181,6 +1231,10 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         Hull vertex (index into the part's convex hull, counter-clockwise) that touches the
         fence, for an ``orientation`` where two vertices touch it (an edge flush) and the
         part turns about the given one. Default: the vertex the fence meets first.
+    workers : int
+        Processes for the footprint bound's quadrature nodes (POSIX ``fork``; the caller
+        counts as one). The nodes of a piece are strided over the processes, so the
+        result is the same for any value. Default 1 (no process is started).
 
     Returns
     -------
@@ -1191,7 +1245,7 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     InputError
         Bad polygon (``part``), CM outside the part (``cm``), NaN/inf
         ``orientation``, ``fence_angle`` outside (0, π), negative or reversed
-        friction (``mu_c``/``mu_min``), unknown ``support``, bad ``rtol``.
+        friction (``mu_c``/``mu_min``), unknown ``support``, bad ``rtol``, ``workers`` not a positive integer.
 
     Notes
     -----
@@ -1221,6 +1275,8 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     rtol = check_finite(rtol, "rtol")
     if not (0 < rtol < 1):
         raise InputError("rtol", f"must lie in (0, 1), got {rtol}")
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
+        raise InputError("workers", f"must be a positive integer, got {workers!r}")
     theta = check_finite(orientation, "orientation")
     alpha = _check_alpha(fence_angle)
     if mu_min is not None:
@@ -1332,7 +1388,8 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
             pv = pv * np.array([1.0, -1.0])
         poly0 = tuple((float(x), float(y)) for x, y in pv)
         try:
-            fp = _exact_footprint(poly0, cnorm, b0, b1, alpha_c, mu, a, max(float(rtol), 1e-4), 90) \
+            fp = _exact_footprint(poly0, cnorm, b0, b1, alpha_c, mu, a, max(float(rtol), 1e-4), 90,
+                                  workers=workers) \
                 if guaranteed else None
         except InputError as exc:
             if exc.field != "support":

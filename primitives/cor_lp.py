@@ -69,7 +69,6 @@ from functools import lru_cache
 from typing import Optional, Sequence
 
 import numpy as np
-from scipy.optimize import linprog, nnls
 
 from .errors import InputError
 from .geometry import Disk, as_support, check_point, circumradius, cross, perp
@@ -116,12 +115,22 @@ class LPSettings:
 
 
 # -------------------------------------------------------------- LP backend
-try:  # HiGHS through scipy's bundled bindings: about half the overhead of linprog
-    from scipy.optimize._highspy import _core as _hcore
+@lru_cache(maxsize=None)
+def _highs():
+    """HiGHS through scipy's bundled bindings (about half the overhead of ``linprog``), or None.
 
-    _HAVE_HIGHS = hasattr(_hcore, "_Highs")
-except Exception:  # pragma: no cover - other scipy builds
-    _HAVE_HIGHS = False
+    Imported on first use: ``scipy.optimize`` costs about 0.3 s of import, and the fast
+    paths (:mod:`primitives.lp_small`) need it only to fall back.
+    """
+    try:
+        from scipy.optimize._highspy import _core
+    except Exception:  # pragma: no cover - other scipy builds
+        return None
+    return _core if hasattr(_core, "_Highs") else None
+
+
+def _have_highs() -> bool:
+    return _highs() is not None
 
 
 @dataclass(frozen=True)
@@ -134,24 +143,26 @@ class _LPResult:
 def _lp(cost, A, b, free_last: bool = False) -> _LPResult:
     """min cost.x s.t. A x = b, x >= 0 (the last variable free if ``free_last``), by HiGHS."""
     m, n = A.shape
-    if _HAVE_HIGHS:
+    if _have_highs():
         try:
             return _lp_highs(cost, A, b, free_last)
         except Exception:  # pragma: no cover - binding mismatch: use the public API
             pass
     bounds = [(0, None)] * (n - 1) + [(None, None) if free_last else (0, None)]
+    from scipy.optimize import linprog
+
     res = linprog(cost, A_eq=A, b_eq=b, bounds=bounds, method="highs")
     return _LPResult(int(res.status) if res.status in (0, 2, 3) else 4, res.x, str(res.message))
 
 
 def _lp_highs(cost, A, b, free_last):
     m, n = A.shape
-    h = _hcore._Highs()
+    h = _highs()._Highs()
     h.setOptionValue("output_flag", False)
-    lp = _hcore.HighsLp()
+    lp = _highs().HighsLp()
     lp.num_col_ = n
     lp.num_row_ = m
-    inf = _hcore.kHighsInf
+    inf = _highs().kHighsInf
     lp.col_cost_ = np.asarray(cost, dtype=float)
     lo = np.zeros(n)
     if free_last:
@@ -160,14 +171,14 @@ def _lp_highs(cost, A, b, free_last):
     lp.col_upper_ = np.full(n, inf)
     lp.row_lower_ = np.asarray(b, dtype=float)
     lp.row_upper_ = np.asarray(b, dtype=float)
-    lp.a_matrix_.format_ = _hcore.MatrixFormat.kColwise
+    lp.a_matrix_.format_ = _highs().MatrixFormat.kColwise
     lp.a_matrix_.start_ = np.arange(0, m * n + 1, m, dtype=np.int32)
     lp.a_matrix_.index_ = np.tile(np.arange(m, dtype=np.int32), n)
     lp.a_matrix_.value_ = np.ascontiguousarray(A.T).reshape(-1)
     h.passModel(lp)
     h.run()
     st = h.getModelStatus()
-    S = _hcore.HighsModelStatus
+    S = _highs().HighsModelStatus
     if st == S.kUnboundedOrInfeasible:
         h.setOptionValue("presolve", "off")
         h.run()
@@ -472,6 +483,8 @@ def _polish(A, b, x):
     best = x
     for thr in (tol, 0.0):
         act = np.nonzero(x > thr)[0] if thr > 0 else np.argsort(-x)[: max(len(act), 5)]
+        from scipy.optimize import nnls
+
         sol, _ = nnls(A[:, act], b, maxiter=50 * len(act) + 50)
         y = np.zeros_like(x)
         y[act] = sol
@@ -561,7 +574,7 @@ def support_for_lp(locus_or_params, r, n_boundary: int = DEFAULT_N_BOUNDARY,
         if x is not None:
             break
         settings = LPSettings(4 * settings.n_boundary, 4 * settings.n_friction)
-    if x is None and s != 0 and _HAVE_HIGHS:
+    if x is None and s != 0 and _have_highs():
         x, data = _membership_cg(c, f, support, r, s)
     if x is None:
         why = "it lies on the force line" if s == 0 else "no support distribution found"
@@ -608,7 +621,7 @@ def _solver():
     Not thread-safe: use processes for parallel work (as pytest-xdist does)."""
     global _SOLVER
     if _SOLVER is None:
-        h = _hcore._Highs()
+        h = _highs()._Highs()
         h.setOptionValue("output_flag", False)
         h.setOptionValue("dual_feasibility_tolerance", 1e-9)
         h.setOptionValue("primal_feasibility_tolerance", 1e-9)
@@ -703,7 +716,7 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
     (``dV = y . (d beq - dA x)`` with the optimal duals ``y``, the working
     columns held fixed).
     """
-    inf = _hcore.kHighsInf
+    inf = _highs().kHighsInf
     d = c - r
     e1 = s * perp(d) / float(np.hypot(*d))
     e2 = perp(e1)
@@ -757,7 +770,7 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
     h.addRows(5, beq, beq, 0, np.zeros(0, np.int32), np.zeros(0, np.int32), np.zeros(0))
     st, ix, val = _col_block(A0)
     h.addCols(n0, cost, lo, up, A0.size, st, ix, val)
-    S = _hcore.HighsModelStatus
+    S = _highs().HighsModelStatus
     scale = max(1.0, float(np.max(np.abs(pool[:2]))))
 
     allcols = [A0]
@@ -1016,8 +1029,8 @@ def force_interval_lp(contact, support, r, sense: Optional[int] = None,
     settings = LPSettings(int(n_boundary), int(n_friction))
     if method not in ("auto", "cg", "dense"):
         raise InputError("method", f"must be 'auto', 'cg' or 'dense', got {method!r}")
-    use_cg = _HAVE_HIGHS and method != "dense"
-    if method == "cg" and not _HAVE_HIGHS:  # pragma: no cover
+    use_cg = _have_highs() and method != "dense"
+    if method == "cg" and not _have_highs():  # pragma: no cover
         raise InputError("method", "column generation needs scipy's bundled HiGHS bindings")
     return _force_interval(c, support, r, s, settings, tuple(sides), use_cg, int(n_pool))
 

@@ -113,7 +113,7 @@ from typing import Callable, Dict, Optional, Tuple
 import numpy as np
 
 from .contract import ErrorDirection
-from .cor_lp import _HAVE_HIGHS, DEFAULT_N_POOL, ForceInterval, LPSettings, _force_interval, _inside_support, \
+from .cor_lp import _have_highs, DEFAULT_N_POOL, ForceInterval, LPSettings, _force_interval, _inside_support, \
     _polygon_samples, force_interval_lp
 from .lp_small import SmallLPFailure, interval as _small_interval
 from .sketch import CORSketch, SketchExtreme
@@ -385,7 +385,7 @@ class PolygonCORSketch:
         try:
             vals, infos = _small_interval(c, r, s, w, _inside_support(self.support, r), warm=warm, dr=dr)
         except SmallLPFailure:
-            fi = _force_interval(c, self.support, r, s, LPSettings(), (-1, 1), _HAVE_HIGHS, n_pool)
+            fi = _force_interval(c, self.support, r, s, LPSettings(), (-1, 1), _have_highs(), n_pool)
             return fi if dr is None else (fi, None)
         if vals[-1] is None:
             fi = ForceInterval(r, s, math.nan, math.nan, False, mid, "no force direction makes r a COR")

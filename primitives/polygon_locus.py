@@ -71,7 +71,7 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
 
-from .cor_lp import (_HAVE_HIGHS, _CGFailure, LPSettings, _boundary_fan, _inside_support, _interval_cg, _interval_lp,
+from .cor_lp import (_have_highs, _CGFailure, LPSettings, _boundary_fan, _inside_support, _interval_cg, _interval_lp,
                      _scale_of, _support_from_key, _validate, boundary_samples, lp_contains_many, support_for_lp,
                      support_key)
 from .lp_small import SmallLPFailure
@@ -186,7 +186,7 @@ def _margin(c, f, phi_f, skey, r, settings, side=None, state=None, u=None):
                 val = _SMALL_FAILED
         if val is not _SMALL_FAILED:
             pass
-        elif _HAVE_HIGHS:
+        elif _have_highs():
             out = []
             dl = [] if u is not None else None
             hint = None if state is None else state.get((sense, which))
@@ -302,7 +302,7 @@ def _solve_ray(c, f, phi_f, skey, u, t_hi, settings, tol, guess=None, h0=None, s
     ``[t_in, t_out]``, ``t_out - t_in <= tol``.
     """
     state = {} if state is None else state
-    if _HAVE_HIGHS:
+    if _have_highs():
         if guess is None or not (0 < guess < t_hi):
             guess = 0.5 * t_hi
         h0v = h0 if h0 is not None else _margin(c, f, phi_f, skey, np.zeros(2), settings)[0]

@@ -5,7 +5,6 @@ import json
 import os
 import subprocess
 import sys
-import textwrap
 from pathlib import Path
 
 import pytest
@@ -14,7 +13,6 @@ from planner.cli import main
 from planner.families import FAMILIES, FamilySpec, register_family
 
 from test_api import ORIENT, PermMap, FakeMap, write
-from test_search import from_idx
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -113,3 +111,11 @@ def test_real_process_validate_and_schema(tmp_path):
     r = subprocess.run([sys.executable, "-m", "planner.cli", "validate", str(bad)], capture_output=True, text=True,
                        env=env, cwd=ROOT, timeout=120)
     assert r.returncode == 2 and "flavour" in r.stderr and str(bad) in r.stderr
+
+
+def test_plan_workers_option(tmp_path, capsys):
+    s = write(tmp_path, ORIENT12)
+    assert main(["plan", str(s), "--workers", "2"]) == 0
+    assert "plan found" in capsys.readouterr().out
+    assert main(["plan", str(s), "--workers", "0"]) == 2   # below the minimum: a usage error
+    assert "--workers" in capsys.readouterr().err

@@ -57,13 +57,19 @@ def plan_cmd(
     out: Optional[Path] = typer.Option(None, "--out", help="write the plan as JSON to this file"),
     plot: Optional[Path] = typer.Option(None, "--plot", help="draw the plan (PNG or SVG)"),
     seed: Optional[int] = typer.Option(None, "--seed", help="override the scenario's seed"),
+    workers: Optional[int] = typer.Option(
+        None, "--workers", min=1,
+        help="processes for costly report analyses (the footprint bound); default: the CPUs available; "
+             "the results are the same for any value"),
 ):
     """Plan a guaranteed sequence of primitives for SCENARIO."""
     from planner.api import load_scenario, plan
+    from primitives._parallel import available_workers
 
     _check_plot_path(plot)
     query = load_scenario(scenario)
-    result = plan(query, seed=seed, progress=_progress_printer())
+    result = plan(query, seed=seed, progress=_progress_printer(),
+                  workers=available_workers() if workers is None else workers)
     text = result.to_json(indent=2)
     if out is not None:
         from planner.serialize import atomic_write

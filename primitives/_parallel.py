@@ -1,0 +1,124 @@
+"""Deterministic fork-based map for costly pure evaluations (the footprint bound's quadrature nodes).
+
+:func:`fork_map` evaluates ``fn`` over ``items`` with ``workers`` processes:
+the calling process takes ``items[0::workers]`` and forked children take the
+other strides, so the assignment never depends on timing. Each child inherits
+the caller's state (closures, caches) by ``fork`` and sends back pickled
+results through a pipe. The results must depend only on the item (``fn``
+pure given the state at the fork), so they equal a sequential evaluation;
+``tests/test_parallel.py`` checks that for the footprint bound.
+
+Without ``os.fork`` (Windows), with ``workers <= 1``, or with fewer than two
+items it is a plain list comprehension. A child that fails sends its
+exception, which is re-raised in the caller.
+"""
+from __future__ import annotations
+
+import os
+import pickle
+from typing import Callable, List, Sequence, TypeVar
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+__all__ = ["fork_map", "available_workers"]
+
+
+def available_workers() -> int:
+    """The CPUs this process may run on (``os.sched_getaffinity`` where it exists)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _read_all(fd: int) -> bytes:
+    chunks = []
+    while True:
+        b = os.read(fd, 1 << 16)
+        if not b:
+            break
+        chunks.append(b)
+    return b"".join(chunks)
+
+
+def fork_map(fn: Callable[[T], R], items: Sequence[T], workers: int = 1) -> List[R]:
+    """``[fn(x) for x in items]``, strided over ``workers`` forked processes (see module docstring).
+
+    Parameters
+    ----------
+    fn : callable
+        Pure given the caller's state at the call; its results must pickle.
+    items : sequence
+    workers : int
+        Processes in all, the caller included (1: sequential).
+
+    Returns
+    -------
+    list
+        The results in the order of ``items``.
+
+    Raises
+    ------
+    Exception
+        Whatever ``fn`` raised, in the caller or in a child.
+
+    Example
+    -------
+    >>> fork_map(lambda x: x * x, [1, 2, 3, 4], workers=2)
+    [1, 4, 9, 16]
+    """
+    items = list(items)
+    k = min(int(workers), len(items))
+    if k <= 1 or not hasattr(os, "fork"):
+        return [fn(x) for x in items]
+    children = []
+    try:
+        for w in range(1, k):
+            rfd, wfd = os.pipe()
+            pid = os.fork()
+            if pid == 0:  # pragma: no cover - runs in the child (coverage does not follow forks)
+                os.close(rfd)
+                code = 0
+                try:
+                    try:
+                        payload = (True, [fn(x) for x in items[w::k]])
+                    except BaseException as exc:  # noqa: BLE001 - sent to the caller
+                        payload = (False, exc)
+                        code = 1
+                    data = pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL)
+                    view = memoryview(data)
+                    while view:
+                        view = view[os.write(wfd, view):]
+                finally:
+                    os.close(wfd)
+                    os._exit(code)
+            os.close(wfd)
+            children.append((w, pid, rfd))
+        mine = [fn(x) for x in items[0::k]]
+        out: List = [None] * len(items)
+        out[0::k] = mine
+        failure = None
+        for w, pid, rfd in children:
+            data = _read_all(rfd)
+            os.close(rfd)
+            os.waitpid(pid, 0)
+            ok, res = pickle.loads(data) if data else (False, RuntimeError("a worker process died"))
+            if not ok:
+                failure = failure or res
+                continue
+            out[w::k] = res
+        children = []
+        if failure is not None:
+            raise failure
+        return out
+    finally:
+        for _, pid, rfd in children:  # the caller failed: reap the children
+            try:
+                os.close(rfd)
+            except OSError:
+                pass
+            try:
+                os.waitpid(pid, 0)
+            except OSError:
+                pass
