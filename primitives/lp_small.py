@@ -131,6 +131,12 @@ def interval_end(c, r, s, which, w, inside, warm=None, dr=None) -> Tuple[Optiona
     return vals[which], infos[which]
 
 
+try:  # the compiled port of _Tableau (setup.py); the Python class below stays the reference
+    from . import _lp_kernel
+except ImportError:  # pragma: no cover - the extension is not built
+    _lp_kernel = None
+
+
 def interval(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None):
     """Ends of the force interval at ``r`` (see :func:`interval_end`), phase 1 shared.
 
@@ -141,7 +147,21 @@ def interval(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None):
     from the previous side's optimal basis. With ``dr`` (a direction of motion
     of ``r``) each info also has ``"deriv"``, the derivative of the returned
     ``atan(b)`` along ``dr`` (envelope theorem, the basis held; absent when unbounded).
+
+    Runs :class:`primitives._lp_kernel.Tableau` (the compiled port of :class:`_Tableau`,
+    5 x 5 inverses by Gauss-Jordan instead of LAPACK) when it is built, else
+    :func:`_interval_python`; both verify every primal solution the same way.
     """
+    if _lp_kernel is not None:
+        try:
+            return _lp_kernel.interval(c, r, s, w, inside, sides, warm, dr)
+        except _lp_kernel.LPFailure as exc:
+            raise SmallLPFailure(str(exc)) from None
+    return _interval_python(c, r, s, w, inside, sides, warm, dr)
+
+
+def _interval_python(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None):
+    """:func:`interval` on :class:`_Tableau` (the reference implementation)."""
     if warm is not None and not isinstance(warm.get(sides[0], None), dict):
         warm = {sides[0]: warm} if "w" in warm or "u" in warm else None
     lp = _Tableau(c, r, s, w, inside, warm, sides)

@@ -1,4 +1,4 @@
-"""The compiled kernels (primitives._kernels) against their numpy references.
+"""The compiled kernels (primitives._kernels, primitives._lp_kernel) against their Python references.
 
 Each kernel is an elementwise loop of vectorised numpy code that stays the
 definition; the only intended difference is the Newton stopping rule (per
@@ -13,10 +13,15 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from primitives import locus, sketch_batch
+from primitives import locus, lp_small, sketch_batch
+from primitives.cor_lp import _inside_support, boundary_samples
+from primitives.lp_small import SmallLPFailure
+
+from test_lp_small import HEPT, POOL, RECT, STALL_RAD, _points, _rotated
 
 kernels = locus._kernels
 needs_ext = pytest.mark.skipif(kernels is None, reason="primitives._kernels is not built (SENSORLESS_NO_EXT)")
+needs_lp_ext = pytest.mark.skipif(lp_small._lp_kernel is None, reason="primitives._lp_kernel is not built")
 
 
 def test_extension_is_built_unless_opted_out():
@@ -25,6 +30,7 @@ def test_extension_is_built_unless_opted_out():
         pytest.skip("built without the extension on purpose")
     assert kernels is not None, "primitives._kernels failed to build or import"
     assert sketch_batch._kernels is kernels
+    assert lp_small._lp_kernel is not None, "primitives._lp_kernel failed to build or import"
 
 
 def _rel(x, y):
@@ -112,3 +118,45 @@ def test_linear_extremes_unchanged_by_the_kernels(monkeypatch):
         fin = np.isfinite(r)
         assert np.array_equal(fin, np.isfinite(g))
         assert np.allclose(g[fin], r[fin], rtol=1e-9, atol=1e-12)
+
+
+@needs_lp_ext
+def test_compiled_tableau_matches_the_python_reference():
+    """Same LP, same pivoting rules: the ends agree up to the stall tolerance, feasibility exactly, the
+    envelope derivatives closely (a tie between bases may differ), and the compiled constants are the
+    reference's."""
+    from primitives import _lp_kernel
+
+    for name, v in _lp_kernel.CONSTANTS.items():
+        assert np.allclose(getattr(lp_small, name), v, rtol=0, atol=0), name
+    rng = np.random.default_rng(21)
+    n_cmp = n_inside = 0
+    for poly, th in ((RECT, 0.3), (HEPT, 1.1), (RECT, 2.0)):
+        P = _rotated(poly, th)
+        pv = np.asarray(P.exterior.coords)[:-1]
+        c = pv[np.argmin(pv[:, 0])]
+        for r in np.vstack([_points(rng, 30), rng.normal(scale=1e-3, size=(6, 2))]):
+            if np.hypot(*(c - r)) < 1e-3:
+                continue
+            w = boundary_samples(P, r, POOL)
+            inside = _inside_support(P, r)
+            dr = rng.normal(size=2)
+            for s in (1, -1):
+                try:
+                    ref, iref = lp_small._interval_python(c, r, s, w, inside, dr=dr)
+                except SmallLPFailure:  # pragma: no cover - the reference fell back
+                    continue
+                got, igot = lp_small.interval(c, r, s, w, inside, dr=dr)
+                assert (got[-1] is None) == (ref[-1] is None), (r, s)
+                if ref[-1] is None:
+                    continue
+                for k in (-1, 1):
+                    assert abs(got[k] - ref[k]) <= STALL_RAD, (r, s, k, got[k], ref[k])
+                    if "deriv" in iref[k] and "deriv" in igot[k] and abs(ref[k]) < 1.4:
+                        assert igot[k]["deriv"] == pytest.approx(iref[k]["deriv"], rel=0.05, abs=1e-6)
+                # a warm start from the compiled solution is accepted by the reference and vice versa
+                again, _ = lp_small._interval_python(c, r, s, w, inside, warm=igot)
+                assert abs(again[-1] - ref[-1]) <= STALL_RAD and abs(again[1] - ref[1]) <= STALL_RAD
+                n_cmp += 1
+                n_inside += inside
+    assert n_cmp >= 100 and n_inside >= 10

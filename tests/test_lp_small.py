@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon
 
+from primitives import lp_small
 from primitives.cor_lp import _CGFailure, _inside_support, _interval_cg, boundary_samples, support_for_lp
 from primitives.lp_small import SmallLPFailure, interval, interval_end
 
@@ -27,6 +28,16 @@ POOL = 512
 # simplex after three pivots gaining less than 1e-6 relative (lp_small._STALL_REL): in angle each
 # is below ~1e-5 rad for the |b| <= 30 seen here
 STALL_RAD = 1e-5
+
+
+@pytest.fixture(autouse=True, params=["compiled", "python"])
+def impl(request, monkeypatch):
+    """Every check runs on the compiled tableau (primitives._lp_kernel) and on the Python reference."""
+    if request.param == "python":
+        monkeypatch.setattr(lp_small, "_lp_kernel", None)
+    elif lp_small._lp_kernel is None:  # pragma: no cover - built without the extension
+        pytest.skip("primitives._lp_kernel is not built")
+    return request.param
 
 
 def _rotated(poly, th):
@@ -192,3 +203,4 @@ def test_failure_is_an_exception_not_an_answer():
     except SmallLPFailure:
         return
     assert v[-1] is None and v[1] is None
+
