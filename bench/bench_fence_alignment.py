@@ -25,7 +25,7 @@ def _cold(part, orientation, alpha, mu, support="disk"):
         for name in ("primitives.alignment", "primitives.sketch", "primitives.locus", "primitives.cor_sketch_polygon"):
             mod = importlib.import_module(name)
             for obj in list(vars(mod).values()):
-                if callable(getattr(obj, "cache_clear", None)):
+                if not isinstance(obj, type) and callable(getattr(obj, "cache_clear", None)):
                     obj.cache_clear()
         return fa.fence_alignment(part, orientation, alpha, mu, support=support)
     return run
