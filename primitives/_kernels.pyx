@@ -8,16 +8,21 @@ Each function here has a numpy reference that stays the definition:
   same cubics and the same monotone Newton iteration from an upper bound);
 * :func:`slip_points` -- :meth:`primitives.sketch_batch._SlipFamily._points_numpy`
   (boundary points of the cone-edge loci by (nu, polar angle) and their
-  kinematic consistency).
+  kinematic consistency);
+* :func:`arc_feasible` -- :func:`primitives.sketch._arc_feasible_numpy` (exact
+  membership of a COR in the disk locus of some force in an arc: a cubic's
+  minimum over an interval, in closed form).
 
 The loops do per element what the vectorised code does per array; the only
-difference is that an element's Newton iteration stops when its own step is
-below 4 ulp instead of when every element's is (a few ulp).
+differences are that an element's Newton iteration stops when its own step is
+below 4 ulp instead of when every element's is (a few ulp), and the C
+library's ``tan`` against numpy's (an ulp, which can flip a membership test
+only for a COR within rounding of the locus boundary).
 ``tests/test_kernels.py`` compares each with its reference on random and edge
 inputs. The modules fall back to the references when this extension is not
 built.
 """
-from libc.math cimport cos, sin, fabs, cbrt, isfinite, NAN, INFINITY
+from libc.math cimport cos, sin, tan, fabs, cbrt, sqrt, hypot, atan2, fmod, copysign, isfinite, NAN, INFINITY
 
 cdef double _EPS4 = 4.0 * 2.220446049250313e-16
 
@@ -123,3 +128,138 @@ def slip_points(const double[::1] nu, const double[::1] off, const Py_ssize_t[::
                 s = 0.0
             mode = -s * _sign(x - cx)
             V[i] = (d > 1e-13 * scale[bi]) and s == sense and s != 0.0 and mode == w
+
+
+cdef double _HALF_PI = 1.5707963267948966
+cdef double _PI = 3.141592653589793
+cdef double _TWO_PI = 6.283185307179586
+
+
+cdef inline double _cubic(double c0, double c1, double c2, double c3, double t) noexcept nogil:
+    return ((c3 * t + c2) * t + c1) * t + c0
+
+
+cdef bint _poly_min_le0(double c0, double c1, double c2, double c3, double T1, double T2) noexcept nogil:
+    """Does ``c0 + c1 T + c2 T^2 + c3 T^3 <= 0`` for some ``T`` in ``[T1, T2]`` (see the numpy reference)."""
+    cdef bint ok, quad, real, odd, deg0
+    cdef double T1f, T2f, A, B, C, disc, sq, qq, r1, r2, lead, r
+    cdef int k
+    if not (T1 <= T2):
+        return False
+    T1f = T1 if isfinite(T1) else 0.0
+    T2f = T2 if isfinite(T2) else 0.0
+    ok = (isfinite(T1) and _cubic(c0, c1, c2, c3, T1f) <= 0.0) or (isfinite(T2) and _cubic(c0, c1, c2, c3, T2f) <= 0.0)
+    if ok:
+        return True
+    # critical points: 3 c3 T^2 + 2 c2 T + c1 = 0
+    A = 3.0 * c3
+    B = 2.0 * c2
+    C = c1
+    disc = B * B - 4.0 * A * C
+    sq = sqrt(fabs(disc))
+    qq = -0.5 * (B + copysign(sq, B))
+    quad = A != 0.0
+    if quad:
+        r1 = qq / A
+        r2 = C / qq if qq != 0.0 else NAN
+    else:
+        r1 = -C / B if B != 0.0 else NAN
+        r2 = NAN
+    real = (not quad) or disc >= 0.0
+    if real:
+        for k in range(2):
+            r = r1 if k == 0 else r2
+            if r >= T1 and r <= T2 and _cubic(c0, c1, c2, c3, r) <= 0.0:
+                return True
+    # infinite ends: sign of the leading coefficient
+    if c3 != 0.0:
+        lead = c3
+    elif c2 != 0.0:
+        lead = c2
+    elif c1 != 0.0:
+        lead = c1
+    else:
+        lead = c0
+    odd = (c3 != 0.0) or (c2 == 0.0 and c1 != 0.0)
+    deg0 = c3 == 0.0 and c2 == 0.0 and c1 == 0.0
+    if T2 == INFINITY and (lead < 0.0 or (deg0 and c0 <= 0.0)):
+        return True
+    if T1 == -INFINITY and (((lead > 0.0) if odd else (lead < 0.0)) or (deg0 and c0 <= 0.0)):
+        return True
+    return False
+
+
+cdef inline double _wrap(double x) noexcept nogil:
+    cdef double m = fmod(x + _PI, _TWO_PI)
+    if m != 0.0 and m < 0.0:
+        m += _TWO_PI
+    return m - _PI
+
+
+cdef bint _arc_feasible(double rx, double ry, double s, double lo, double hi, double cx, double cy,
+                        double a) noexcept nogil:
+    cdef double cn, thc, ux, uy, p, q, rho, psa, ln, lo1, hi1, lo2, hi2, plo, phi, T1, T2
+    cdef double k, i0, i1, i2, e0, e1, e2, a2c, o0, o1, o2, o3, tl, t1o, t2o
+    if not (rx == rx and ry == ry and s == s and lo == lo and hi == hi and cx == cx and cy == cy):
+        return False
+    cn = hypot(cx, cy)
+    thc = atan2(cy, cx)
+    ux = cx / cn
+    uy = cy / cn
+    p = rx * ux + ry * uy
+    q = ry * ux - rx * uy
+    rho = hypot(rx, ry)
+    # psi interval
+    psa = _wrap(lo - s * _HALF_PI - thc)
+    ln = hi - lo
+    lo1 = psa if psa > -_HALF_PI else -_HALF_PI
+    hi1 = psa + ln if psa + ln < _HALF_PI else _HALF_PI
+    lo2 = psa - 2.0 * _PI if psa - 2.0 * _PI > -_HALF_PI else -_HALF_PI
+    hi2 = psa + ln - 2.0 * _PI if psa + ln - 2.0 * _PI < _HALF_PI else _HALF_PI
+    if lo1 > hi1 and lo2 <= hi2:
+        plo, phi = lo2, hi2
+    else:
+        plo, phi = lo1, hi1
+    T1 = -INFINITY if plo <= -_HALF_PI else tan(plo)
+    T2 = INFINITY if phi >= _HALF_PI else tan(phi)
+    if plo > phi:
+        T1, T2 = INFINITY, -INFINITY
+    if rho <= a:
+        # inside the disk: quadratic in T
+        k = a + rho
+        i0 = (q * q + cn * cn) * k - 2.0 * a * cn * (cn - p)
+        i1 = -2.0 * p * q * k + 2.0 * a * cn * q
+        i2 = p * p * k
+        return _poly_min_le0(i0, i1, i2, 0.0, T1, T2)
+    # outside: cubic in T, with the linear constraint p + q T + |c| <= 0
+    e2 = p * p
+    e1 = -2.0 * p * q
+    e0 = q * q + cn * cn
+    a2c = a * a * cn
+    o0 = -(p * e0) - a2c
+    o1 = -(p * e1 + q * e0)
+    o2 = -(p * e2 + q * e1) - a2c
+    o3 = -(q * e2)
+    t1o, t2o = T1, T2
+    if q > 0.0:
+        tl = (-cn - p) / q
+        t2o = T2 if T2 < tl else tl
+    elif q < 0.0:
+        tl = (-cn - p) / q
+        t1o = T1 if T1 > tl else tl
+    elif p + cn > 0.0:
+        t1o, t2o = INFINITY, -INFINITY
+    return _poly_min_le0(o0, o1, o2, o3, t1o, t2o)
+
+
+def arc_feasible(const double[:, ::1] r, const double[::1] s, const double[::1] lo, const double[::1] hi,
+                 const double[:, ::1] c, double a, unsigned char[::1] out):
+    """``out[i]``: is ``r[i]`` in {COR}_f of the disk for some force angle in ``[lo[i], hi[i]]`` whose
+    locus has rotation sense ``s[i]`` (:func:`primitives.sketch._arc_feasible_numpy`); ``c`` has one
+    row per point or a single row for all."""
+    cdef Py_ssize_t i, n = r.shape[0]
+    cdef bint one = c.shape[0] == 1
+    with nogil:
+        for i in range(n):
+            out[i] = _arc_feasible(r[i, 0], r[i, 1], s[i], lo[i], hi[i], c[0 if one else i, 0],
+                                   c[0 if one else i, 1], a)

@@ -84,7 +84,7 @@ from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
 from .contract import ErrorDirection
-from .locus import DiskLocus, disk_locus_margin, radial_distance
+from .locus import DiskLocus, _kernels, disk_locus_margin, radial_distance
 from .errors import InputError
 from .geometry import Disk, check_finite, check_mu, check_point
 
@@ -158,6 +158,29 @@ def _poly_min_le0(c0, c1, c2, c3, T1, T2):
 def arc_feasible(points, sense, phi_lo, phi_hi, contact, radius):
     """Exact, vectorised: is each ``r`` in {COR}_f of the disk for some force angle in ``[phi_lo, phi_hi]``
     whose locus has rotation sense ``sense``?
+
+    Same parameters and result as :func:`_arc_feasible_numpy` (the definition, with the
+    derivation); this runs the compiled elementwise loop of :mod:`primitives._kernels` when
+    it is built.
+    """
+    if _kernels is None:
+        return _arc_feasible_numpy(points, sense, phi_lo, phi_hi, contact, radius)
+    r = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 2))
+    n = r.shape[0]
+    c = np.asarray(contact, dtype=float)
+    c = np.ascontiguousarray(c.reshape(1, 2) if c.ndim == 1 else np.broadcast_to(c, (n, 2)))
+    out = np.empty(n, dtype=np.uint8)
+
+    def vec(x):
+        return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (n,)))
+
+    _kernels.arc_feasible(r, vec(sense), vec(phi_lo), vec(phi_hi), c, float(radius), out)
+    return out.view(bool)
+
+
+def _arc_feasible_numpy(points, sense, phi_lo, phi_hi, contact, radius):
+    """Exact, vectorised: is each ``r`` in {COR}_f of the disk for some force angle in ``[phi_lo, phi_hi]``
+    whose locus has rotation sense ``sense``? (numpy reference of :func:`arc_feasible`)
 
     Parameters
     ----------

@@ -160,3 +160,40 @@ def test_compiled_tableau_matches_the_python_reference():
                 n_cmp += 1
                 n_inside += inside
     assert n_cmp >= 100 and n_inside >= 10
+
+
+@needs_ext
+@pytest.mark.parametrize("per_point", [False, True])
+def test_arc_feasible_matches_numpy(per_point):
+    from primitives import sketch
+
+    rng = np.random.default_rng(5)
+    n = 40000
+    a = 1.2
+    r = np.vstack([rng.uniform(-4, 4, (n // 2, 2)), rng.normal(scale=0.8, size=(n // 2, 2))])
+    sense = np.where(rng.uniform(size=n) < 0.5, 1.0, -1.0)
+    lo = rng.uniform(-math.pi, math.pi, n)
+    hi = lo + rng.uniform(0.0, 3.0, n) * (rng.uniform(size=n) < 0.9)      # some arcs of zero width
+    if per_point:
+        c = np.column_stack([-rng.uniform(0.2, 2.0, n), rng.uniform(-1.0, 2.0, n)])
+    else:
+        c = np.array([-0.9, 0.6])
+    ref = sketch._arc_feasible_numpy(r, sense, lo, hi, c, a)
+    got = sketch.arc_feasible(r, sense, lo, hi, c, a)
+    assert got.dtype == bool and got.shape == ref.shape
+    assert 0.05 < ref.mean() < 0.95                       # both answers are common
+    # an ulp of tan (C library against numpy) may flip a COR within rounding of the boundary only
+    assert int(np.sum(got != ref)) <= 2
+
+
+@needs_ext
+def test_arc_feasible_edge_values():
+    from primitives import sketch
+
+    c = np.array([-1.0, 0.5])
+    pts = np.array([[0.0, 0.0], [5.0, 5.0], [-1.0, 0.5], [0.3, -0.2], [np.nan, 0.0], [1e8, -1e8], [0.0, 1.2]])
+    for lo, hi in ((-math.pi / 2, math.pi / 2), (0.3, 0.3), (-3.0, 3.0), (2.0, 1.0)):
+        for s in (1.0, -1.0):
+            ref = sketch._arc_feasible_numpy(pts, s, lo, hi, c, 1.2)
+            got = sketch.arc_feasible(pts, s, lo, hi, c, 1.2)
+            assert np.array_equal(got, ref), (lo, hi, s, got, ref)
