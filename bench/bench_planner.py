@@ -89,10 +89,12 @@ def _scenario(name: str):
     return run
 
 
-def _cli_fence_align():
-    env = dict(os.environ, MPLBACKEND="Agg")
-    subprocess.run([sys.executable, "-m", "planner.cli", "plan", str(ROOT / "scenarios" / "fence_align.toml")],
-                   check=True, capture_output=True, env=env, cwd=ROOT)
+def _cli_fence_align(*extra):
+    def run():
+        env = dict(os.environ, MPLBACKEND="Agg")
+        subprocess.run([sys.executable, "-m", "planner.cli", "plan", str(ROOT / "scenarios" / "fence_align.toml"),
+                        *extra], check=True, capture_output=True, env=env, cwd=ROOT)
+    return run
 
 
 def benchmarks():
@@ -112,6 +114,9 @@ def benchmarks():
     for k in (6, 12, 24, 48, 72):
         out.append(Benchmark(f"planner: orient 12-gon, {k} angles (search)", _search(12, k, False), repeat=3,
                              note="scaling with the number of candidate angles (plan or exhausted search)"))
-    out.append(Benchmark("planner: sensorless plan fence_align.toml (process)", _cli_fence_align, target_s=1.5,
-                         repeat=1, note="whole process, import included; exact + paper alignment numbers"))
+    out.append(Benchmark("planner: sensorless plan fence_align.toml (process)", _cli_fence_align(), target_s=1.5,
+                         repeat=2, note="whole process, import included; five alignment numbers, "
+                              "footprint nodes over the CPUs available (--workers default)"))
+    out.append(Benchmark("planner: sensorless plan fence_align.toml --workers 1 (process)",
+                         _cli_fence_align("--workers", "1"), repeat=2, note="the same on one core"))
     return out

@@ -1025,7 +1025,7 @@ def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: Tupl
     return q, frozenset(f.flags), f.ext_err, f.count
 
 
-_FOOTPRINT_NODES = 7     # each node is an LP-based polygon sketch (~0.1 s): G3-K7 at the footprint's rtol 1e-4
+_FOOTPRINT_NODES = 7     # each node is three LP-based polygon sketches (0.15-0.2 s): G3-K7 at the footprint's rtol 1e-4
 
 
 class _Memo(OrderedDict):

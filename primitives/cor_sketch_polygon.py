@@ -92,7 +92,11 @@ first-contact sketches of the two cases (legacy 2.2 s and 2.0 s); the
 fence bounds take about 4 s of CPU each (legacy 103 s and 150 s on the same
 loaded machine; target 2 s: not met), with maxima 2.351 and 0.7381620
 (legacy 2.343 and 0.7381619) and minima 0.06510002 and 0.05931306 (legacy
-0.06510015 and 0.05931307). The gain on the maximum
+0.06510015 and 0.05931307). With the compiled tableau (:mod:`primitives._lp_kernel`)
+an interval solve takes about 0.3 ms instead of 1.5-2 ms, a fence-bound node (the
+interval's sketch and the sketches at its two ends, about 200 solves) 0.15-0.2 s, and
+the footprint bound of the 60 degree case 0.74 s (``python -m bench footprint``).
+The gain on the maximum
 is small because the farthest sticking COR is set by loads at the support
 points farthest from the CM, and a rectangle's corners lie on the
 circumscribed circle (e.g. -13.543 against the disk's -13.554 at first contact,

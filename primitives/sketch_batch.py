@@ -36,6 +36,11 @@ Method (same frame and consistency rule as :mod:`primitives.sketch`)
   direction unknown — as for the single sketch, which on 3000 random sketches
   it never trailed by more than 3e-9 relative (and beat by up to 3e-6).
 
+The boundary points of the slipping loci (:meth:`_SlipFamily.points`), the
+sticking membership (:func:`primitives.sketch.arc_feasible`) and the locus
+distances run as compiled elementwise loops (:mod:`primitives._kernels`) when
+they are built; a batch of 15 sketches then takes 10-15 ms (numpy alone: 25-35 ms).
+
 References
 ----------
 M. A. Peshkin and A. C. Sanderson, "The Motion of a Pushed, Sliding Object,
