@@ -126,20 +126,6 @@ cdef inline void _dunit_perp(double d0, double d1, double dd0, double dd1, doubl
     o1[0] = dd0 / n - d0 * k
 
 
-def _cols_boundary(w, r, s):
-    dw = w - r
-    nd = np.hypot(dw[:, 0], dw[:, 1])
-    vx = -s * dw[:, 1] / nd
-    vy = s * dw[:, 0] / nd
-    return np.vstack([w[:, 0], w[:, 1], vx, vy, w[:, 0] * vy - w[:, 1] * vx])
-
-
-def _cols_friction(r, u):
-    u = np.asarray(u, dtype=float).reshape(-1, 2)
-    k = len(u)
-    return np.vstack([np.full(k, r[0]), np.full(k, r[1]), u[:, 0], u[:, 1], r[0] * u[:, 1] - r[1] * u[:, 0]])
-
-
 cdef class Tableau:
     """Revised simplex over ``[artificials | b+ | b- | friction | pool]`` (see the module docstring)."""
 
@@ -158,6 +144,8 @@ cdef class Tableau:
     cdef dict hint_cols
 
     def __init__(self, c, r, int s, w, bint inside, warm=None, sides=(-1, 1)):
+        from .lp_small import _FRIC0, _cols_boundary, _cols_friction  # the reference's column builders
+
         c = np.asarray(c, dtype=float)
         r = np.asarray(r, dtype=float)
         d = c - r
@@ -182,10 +170,8 @@ cdef class Tableau:
             parts_u.append(hu)
         parts_w.append(np.asarray(w, dtype=float).reshape(-1, 2))
         W = np.ascontiguousarray(np.vstack(parts_w) if len(parts_w) > 1 else parts_w[0])
-        n_fric = 64
-        th = np.arange(n_fric) * (2 * math.pi / n_fric)
         if inside:
-            U0 = np.vstack(parts_u + [np.zeros((1, 2)), np.column_stack([np.cos(th), np.sin(th)])])
+            U0 = np.vstack(parts_u + [np.zeros((1, 2)), _FRIC0])
         else:
             U0 = np.zeros((0, 2))
         n_fr0 = len(U0)
