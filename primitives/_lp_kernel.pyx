@@ -4,12 +4,13 @@
 :class:`Tableau` is a line-by-line port of :class:`primitives.lp_small._Tableau`
 (read that module's docstring: the LP, the pricing, Harris' ratio test, the
 friction cutting planes, the stall rule, the dual repair of warm bases, the
-primal verification, the envelope derivative). The 5 x 5 inverses and the
-final solve use Gauss-Jordan elimination with partial pivoting instead of
+primal verification, the envelope derivative). The 5 x 5 inverses (also
+for the final solve) use Gauss-Jordan elimination with partial pivoting instead of
 LAPACK; the result is used only through the verified primal solution, so the
 guarantee (an end is achievable; errors are inward) is the reference's.
 Failures raise :class:`LPFailure`, which :mod:`primitives.lp_small` turns into
-its ``SmallLPFailure``. ``tests/test_lp_small.py`` runs its checks on both
+its ``SmallLPFailure``; the LP's columns (``lp_small._assemble``) and the driver of
+the two ends (``lp_small._drive``) are the reference's own. ``tests/test_lp_small.py`` runs its checks on both
 implementations and compares them.
 """
 import math
@@ -83,42 +84,6 @@ cdef bint _inv5(const double* B, double* out) noexcept:
     return True
 
 
-cdef bint _solve5(const double* B, const double* b, double* x) noexcept:
-    """``x = B^-1 b`` (row-major 5 x 5) by Gaussian elimination with partial pivoting; False if singular."""
-    cdef double M[5][6]
-    cdef int i, j, k, p
-    cdef double best, v, f
-    for i in range(5):
-        for j in range(5):
-            M[i][j] = B[5 * i + j]
-        M[i][5] = b[i]
-    for k in range(5):
-        p = k
-        best = fabs(M[k][k])
-        for i in range(k + 1, 5):
-            if fabs(M[i][k]) > best:
-                best = fabs(M[i][k])
-                p = i
-        if best == 0.0 or best != best:
-            return False
-        if p != k:
-            for j in range(6):
-                v = M[k][j]
-                M[k][j] = M[p][j]
-                M[p][j] = v
-        for i in range(k + 1, 5):
-            f = M[i][k] / M[k][k]
-            if f != 0.0:
-                for j in range(k, 6):
-                    M[i][j] -= f * M[k][j]
-    for i in range(4, -1, -1):
-        v = M[i][5]
-        for j in range(i + 1, 5):
-            v -= M[i][j] * x[j]
-        x[i] = v / M[i][i]
-    return True
-
-
 cdef inline void _dunit_perp(double d0, double d1, double dd0, double dd1, double* o0, double* o1) noexcept:
     cdef double n = hypot(d0, d1)
     cdef double k = (d0 * dd0 + d1 * dd1) / (n * n * n)
@@ -144,43 +109,13 @@ cdef class Tableau:
     cdef dict hint_cols
 
     def __init__(self, c, r, int s, w, bint inside, warm=None, sides=(-1, 1)):
-        from .lp_small import _FRIC0, _cols_boundary, _cols_friction  # the reference's column builders
+        from .lp_small import _assemble  # the reference's LP, column for column
 
         c = np.asarray(c, dtype=float)
         r = np.asarray(r, dtype=float)
-        d = c - r
-        nd = math.hypot(d[0], d[1])
-        e1 = s * np.array([-d[1], d[0]]) / nd
-        e2 = np.array([-e1[1], e1[0]])
-        beq = np.array([0.0, 0.0, e1[0], e1[1], c[0] * e1[1] - c[1] * e1[0]])
-        colb = -np.array([0.0, 0.0, e2[0], e2[1], c[0] * e2[1] - c[1] * e2[0]])
-        parts_w, parts_u = [], []
-        self.hint_cols = {}
-        hints = []
-        for sd in sides:
-            h = None if warm is None else warm.get(sd)
-            if not h or ("w" not in h and "u" not in h):
-                continue
-            hw = np.asarray(h.get("w", np.zeros((0, 2))), dtype=float).reshape(-1, 2)
-            hw = hw[np.hypot(hw[:, 0] - r[0], hw[:, 1] - r[1]) > 1e-9 * max(1.0, nd)]
-            hu = np.asarray(h.get("u", np.zeros((0, 2))), dtype=float).reshape(-1, 2) if inside else np.zeros((0, 2))
-            hints.append((sd, bool(h.get("neg")), sum(len(p) for p in parts_u), len(hu),
-                          sum(len(p) for p in parts_w), len(hw)))
-            parts_w.append(hw)
-            parts_u.append(hu)
-        parts_w.append(np.asarray(w, dtype=float).reshape(-1, 2))
-        W = np.ascontiguousarray(np.vstack(parts_w) if len(parts_w) > 1 else parts_w[0])
-        if inside:
-            U0 = np.vstack(parts_u + [np.zeros((1, 2)), _FRIC0])
-        else:
-            U0 = np.zeros((0, 2))
+        A0, beq, D, W, U0, hint_cols = _assemble(c, r, s, w, inside, warm, sides)
         n_fr0 = len(U0)
-        D = np.where(beq < 0, -1.0, 1.0)
-        blocks = [np.diag(D), colb[:, None], -colb[:, None]]
-        if inside:
-            blocks.append(_cols_friction(r, U0))
-        blocks.append(_cols_boundary(W, r, s))
-        A0 = np.hstack(blocks)
+        self.hint_cols = hint_cols
         n0 = A0.shape[1]
         cap = n0 + 16 * N_FAN
         self.A_np = np.zeros((5, cap))
@@ -208,10 +143,7 @@ cdef class Tableau:
         self.pivots = 0
         self.phase1_needed = True
         self.basis = np.arange(5, dtype=np.intp)
-        for sd, neg, iu, ku, iw, kw in hints:
-            self.hint_cols[sd] = [6 if neg else 5] + list(range(7 + iu, 7 + iu + ku)) + \
-                list(range(self.i_w0 + iw, self.i_w0 + iw + kw))
-        if hints and len(self.hint_cols[hints[0][0]]) <= 5 and hints[0][0] == sides[0]:
+        if len(self.hint_cols.get(sides[0], range(6))) <= 5:
             if self._try_basis(self.hint_cols[sides[0]], sides[0], True):
                 self.phase1_needed = False
         if self.phase1_needed:
@@ -365,6 +297,17 @@ cdef class Tableau:
                 v += self.Binv[i, k] * self.A[k, q]
             col[i] = v
 
+    cdef void _halves(self, bint* b5, bint* b6) noexcept:
+        """Whether ``b+`` (column 5) and ``b-`` (column 6) are basic (the partner of a basic half never enters)."""
+        cdef int k
+        b5[0] = False
+        b6[0] = False
+        for k in range(5):
+            if self.basis[k] == 5:
+                b5[0] = True
+            if self.basis[k] == 6:
+                b6[0] = True
+
     cdef void _duals(self, double* y) noexcept:
         """``y = cost[basis] Binv``."""
         cdef int i, k
@@ -432,13 +375,7 @@ cdef class Tableau:
             if it == max_it:
                 return False
             self._duals(y)
-            b5 = False
-            b6 = False
-            for k in range(5):
-                if self.basis[k] == 5:
-                    b5 = True
-                if self.basis[k] == 6:
-                    b6 = True
+            self._halves(&b5, &b6)
             armax = 0.0
             for j in range(5, n):
                 v = 0.0
@@ -502,13 +439,7 @@ cdef class Tableau:
         for it in range(MAX_IT):
             n = self.n
             self._duals(y)
-            b5 = False
-            b6 = False
-            for k in range(5):
-                if self.basis[k] == 5:
-                    b5 = True
-                if self.basis[k] == 6:
-                    b6 = True
+            self._halves(&b5, &b6)
             q = 0
             dq = 1e300
             for j in range(n):
@@ -620,6 +551,7 @@ cdef class Tableau:
         cdef Py_ssize_t n = self.n, j
         cdef int i, k
         cdef double B[5][5]
+        cdef double Bi[5][5]
         cdef double bq[5]
         cdef double xb[5]
         cdef double err = 0.0, v, bval
@@ -628,8 +560,13 @@ cdef class Tableau:
             bq[i] = self.beq[i]
             for k in range(5):
                 B[i][k] = self.A[i, self.basis[k]]
-        if not _solve5(&B[0][0], bq, xb):
+        if not _inv5(&B[0][0], &Bi[0][0]):
             raise LPFailure("singular final basis")
+        for i in range(5):
+            v = 0.0
+            for k in range(5):
+                v += Bi[i][k] * bq[k]
+            xb[i] = v
         for k in range(5):
             if xb[k] < -FEAS_TOL * self.scale:
                 raise LPFailure("final basis infeasible")
@@ -708,19 +645,3 @@ cdef class Tableau:
             dz += y[i] * (dbeq[i] - dAx[i])
         return -which * dz / (1.0 + b * b)
 
-
-def interval(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None):
-    """:func:`primitives.lp_small.interval` on the compiled tableau (raises :class:`LPFailure`)."""
-    if warm is not None and not isinstance(warm.get(sides[0], None), dict):
-        warm = {sides[0]: warm} if "w" in warm or "u" in warm else None
-    lp = Tableau(c, r, int(s), w, bool(inside), warm, sides)
-    vals, infos = {}, {}
-    if not lp.feasible():
-        for sd in sides:
-            vals[sd], infos[sd] = None, {"pivots": lp.pivots}
-        return vals, infos
-    for k, sd in enumerate(sides):
-        if k:
-            lp.warm_basis(sd)
-        vals[sd], infos[sd] = lp.solve(sd, dr)
-    return vals, infos

@@ -154,7 +154,7 @@ def interval(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None):
     """
     if _lp_kernel is not None:
         try:
-            return _lp_kernel.interval(c, r, s, w, inside, sides, warm, dr)
+            return _drive(_lp_kernel.Tableau, c, r, int(s), w, bool(inside), sides, warm, dr)
         except _lp_kernel.LPFailure as exc:
             raise SmallLPFailure(str(exc)) from None
     return _interval_python(c, r, s, w, inside, sides, warm, dr)
@@ -162,9 +162,14 @@ def interval(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None):
 
 def _interval_python(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None):
     """:func:`interval` on :class:`_Tableau` (the reference implementation)."""
+    return _drive(_Tableau, c, r, s, w, inside, sides, warm, dr)
+
+
+def _drive(tableau, c, r, s, w, inside, sides, warm, dr):
+    """Phase 1 once, then each side's end (its own warm basis when feasible), on a tableau class."""
     if warm is not None and not isinstance(warm.get(sides[0], None), dict):
         warm = {sides[0]: warm} if "w" in warm or "u" in warm else None
-    lp = _Tableau(c, r, s, w, inside, warm, sides)
+    lp = tableau(c, r, s, w, inside, warm, sides)
     vals, infos = {}, {}
     if not lp.feasible():
         for sd in sides:
@@ -177,44 +182,59 @@ def _interval_python(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None):
     return vals, infos
 
 
+def _assemble(c, r, s, w, inside, warm, sides):
+    """The force-interval LP at ``r``: columns ``[artificials | b+ | b- | friction | pool]``.
+
+    Returns ``(A, beq, D, W, U0, hint_cols)``: the (5, n0) column matrix, the right-hand side,
+    the artificials' signs, the boundary pool (warm-start points first), the friction
+    directions of the COR-mass columns 7.. (warm ones first), and for each side with a warm
+    start the column indices of its previous basis (b column, friction, boundary). Shared
+    by :class:`_Tableau` and the compiled :class:`primitives._lp_kernel.Tableau`.
+    """
+    c = np.asarray(c, dtype=float)
+    r = np.asarray(r, dtype=float)
+    d = c - r
+    nd = math.hypot(d[0], d[1])
+    e1 = s * np.array([-d[1], d[0]]) / nd
+    e2 = np.array([-e1[1], e1[0]])
+    beq = np.array([0.0, 0.0, e1[0], e1[1], c[0] * e1[1] - c[1] * e1[0]])
+    colb = -np.array([0.0, 0.0, e2[0], e2[1], c[0] * e2[1] - c[1] * e2[0]])
+    parts_w, parts_u = [], []
+    hints = []
+    for sd in sides:
+        h = None if warm is None else warm.get(sd)
+        if not h or ("w" not in h and "u" not in h):
+            continue
+        hw = np.asarray(h.get("w", np.zeros((0, 2))), dtype=float).reshape(-1, 2)
+        hw = hw[np.hypot(hw[:, 0] - r[0], hw[:, 1] - r[1]) > 1e-9 * max(1.0, nd)]
+        hu = np.asarray(h.get("u", np.zeros((0, 2))), dtype=float).reshape(-1, 2) if inside else np.zeros((0, 2))
+        hints.append((sd, bool(h.get("neg")), sum(len(p) for p in parts_u), len(hu),
+                      sum(len(p) for p in parts_w), len(hw)))
+        parts_w.append(hw)
+        parts_u.append(hu)
+    parts_w.append(np.asarray(w, dtype=float).reshape(-1, 2))
+    W = np.ascontiguousarray(np.vstack(parts_w) if len(parts_w) > 1 else parts_w[0])
+    U0 = np.vstack(parts_u + [np.zeros((1, 2)), _FRIC0]) if inside else np.zeros((0, 2))
+    D = np.where(beq < 0, -1.0, 1.0)
+    blocks = [np.diag(D), colb[:, None], -colb[:, None]]
+    if inside:
+        blocks.append(_cols_friction(r, U0))
+    blocks.append(_cols_boundary(W, r, s))
+    i_w0 = 7 + len(U0)
+    hint_cols = {sd: [6 if neg else 5] + list(range(7 + iu, 7 + iu + ku)) + list(range(i_w0 + iw, i_w0 + iw + kw))
+                 for sd, neg, iu, ku, iw, kw in hints}
+    return np.hstack(blocks), beq, D, W, U0, hint_cols
+
+
 class _Tableau:
     """Revised simplex over the columns ``[artificials | b+ | b- | friction | pool]`` of the force-interval
     LP, with the explicit 5x5 basis inverse ``Binv`` (pricing is one 5 x N product per pivot)."""
 
     def __init__(self, c, r, s, w, inside, warm=None, sides=(-1, 1)):
-        d = c - r
-        nd = math.hypot(d[0], d[1])
-        e1 = s * np.array([-d[1], d[0]]) / nd
-        e2 = np.array([-e1[1], e1[0]])
-        beq = np.array([0.0, 0.0, e1[0], e1[1], c[0] * e1[1] - c[1] * e1[0]])
-        colb = -np.array([0.0, 0.0, e2[0], e2[1], c[0] * e2[1] - c[1] * e2[0]])
-        parts_w, parts_u = [], []
-        self.hint_cols = {}  # side -> (b column, friction indices, boundary indices) of its warm columns
-        hints = []
-        for sd in sides:
-            h = None if warm is None else warm.get(sd)
-            if not h or ("w" not in h and "u" not in h):
-                continue
-            hw = np.asarray(h.get("w", np.zeros((0, 2))), dtype=float).reshape(-1, 2)
-            hw = hw[np.hypot(hw[:, 0] - r[0], hw[:, 1] - r[1]) > 1e-9 * max(1.0, nd)]
-            hu = np.asarray(h.get("u", np.zeros((0, 2))), dtype=float).reshape(-1, 2) if inside else np.zeros((0, 2))
-            hints.append((sd, bool(h.get("neg")), sum(len(p) for p in parts_u), len(hu),
-                          sum(len(p) for p in parts_w), len(hw)))
-            parts_w.append(hw)
-            parts_u.append(hu)
-        parts_w.append(np.asarray(w, dtype=float).reshape(-1, 2))
-        W = np.vstack(parts_w) if len(parts_w) > 1 else parts_w[0]
-        if inside:
-            U0 = np.vstack(parts_u + [np.zeros((1, 2)), _FRIC0])
-        else:
-            U0 = np.zeros((0, 2))
+        c, r = np.asarray(c, dtype=float), np.asarray(r, dtype=float)
+        A, beq, D, W, U0, hint_cols = _assemble(c, r, s, w, inside, warm, sides)
         n_fr0 = len(U0)
-        D = np.where(beq < 0, -1.0, 1.0)
-        blocks = [np.diag(D), colb[:, None], -colb[:, None]]
-        if inside:
-            blocks.append(_cols_friction(r, U0))
-        blocks.append(_cols_boundary(W, r, s))
-        A = np.hstack(blocks)
+        self.hint_cols = hint_cols  # side -> (b column, friction indices, boundary indices) of its warm columns
         n0 = A.shape[1]
         cap = n0 + 160
         self.A = np.empty((5, cap))
@@ -229,15 +249,12 @@ class _Tableau:
         self.pr = np.array([-r[1], r[0]])
         self.W = W
         self.fr = {7 + k: U0[k] for k in range(n_fr0)}
-        self.i_w0 = i_w0 = 7 + n_fr0
+        self.i_w0 = 7 + n_fr0
         self.scale = max(1.0, float(np.max(np.abs(W))) if len(W) else 1.0, abs(r[0]), abs(r[1]))
         self.pivots = 0
         self.phase1_needed = True
         self.basis = np.arange(5)
-        for sd, neg, iu, ku, iw, kw in hints:
-            self.hint_cols[sd] = [6 if neg else 5] + list(range(7 + iu, 7 + iu + ku)) + \
-                list(range(i_w0 + iw, i_w0 + iw + kw))
-        if hints and len(self.hint_cols[hints[0][0]]) <= 5 and hints[0][0] == sides[0]:
+        if len(self.hint_cols.get(sides[0], range(6))) <= 5:
             if self._try_basis(self.hint_cols[sides[0]], sides[0]):
                 self.phase1_needed = False
         if self.phase1_needed:
