@@ -287,6 +287,33 @@ def test_non_monotone_in_mu_and_interval_bound_covers_both():
     assert r25.exact_max < rint.exact_max
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("part,theta,alpha_deg,mu", [
+    (HEPTAGON, 0.4, 115, (0.1, 0.3)),     # the interval sketch's own search misses here (the ends catch it)
+    (RECT, RECT_THETA, 60, (0.0, 0.25)),
+])
+def test_interval_bounds_cover_every_known_friction_inside(part, theta, alpha_deg, mu):
+    """The sketch of a friction interval is the union of the known-friction sketches over it, so the interval's
+    maximum can be below no known-friction estimate inside it (the reported bound minus its padding), and
+    its minimum above none: for the disk and for the footprint support, at the ends and inside."""
+    alpha = alpha_deg * DEG
+    I = fa.fence_alignment(part, theta, alpha, mu, support="footprint", workers=2)
+    for m in np.linspace(mu[0], mu[1], 5):
+        K = fa.fence_alignment(part, theta, alpha, (float(m), float(m)), support="footprint", workers=2)
+        for key, lower in (("exact_max", False), ("footprint_max", False), ("exact_min", True),
+                           ("footprint_min", True)):
+            bi, bk = I.bounds.get(key), K.bounds.get(key)
+            if bi is None or bk is None:   # footprint_min is an attribute only
+                vi, vk, ek = getattr(I, key), getattr(K, key), 0.0
+            else:
+                vi, vk, ek = bi.value, bk.value, bk.error
+            slack = 2 * ek + 1e-9 * abs(vk)
+            if lower:
+                assert vi <= vk + slack, (key, m, vi, vk, ek)
+            else:
+                assert vi >= vk - slack, (key, m, vi, vk, ek)
+
+
 def _footprint_sketch_available() -> bool:
     try:
         from primitives.sketch import cor_sketch
