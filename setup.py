@@ -13,7 +13,7 @@ ext_modules = []
 if not os.environ.get("SENSORLESS_NO_EXT"):
     from Cython.Build import cythonize
 
-    ext_modules = cythonize([Extension(f"primitives.{name}", [f"primitives/{name}.pyx"], extra_compile_args=["-O3"])
+    ext_modules = cythonize([Extension(f"primitives.{name}", [f"primitives/{name}.pyx"], extra_compile_args=["-O3", "-fno-math-errno"])
                              for name in ("_kernels", "_lp_kernel")],
                             compiler_directives={"language_level": 3}, quiet=True)
 
