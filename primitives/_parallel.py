@@ -8,20 +8,28 @@ results through a pipe. The results must depend only on the item (``fn``
 pure given the state at the fork), so they equal a sequential evaluation;
 ``tests/test_parallel.py`` checks that for the footprint bound.
 
-Without ``os.fork`` (Windows), with ``workers <= 1``, or with fewer than two
-items it is a plain list comprehension. A child that fails sends its
+Off Linux (Windows has no ``fork``; on macOS a forked child of a process
+that loaded system frameworks can crash, which is why Python's
+multiprocessing left ``fork`` there), while other Python threads run (a
+child could inherit a lock one of them holds), with ``workers <= 1``, or
+with fewer than two items it is a plain list comprehension. A child that fails sends its
 exception, which is re-raised in the caller.
 """
 from __future__ import annotations
 
 import os
 import pickle
+import sys
+import threading
 from typing import Callable, List, Sequence, TypeVar
 
 T = TypeVar("T")
 R = TypeVar("R")
 
 __all__ = ["fork_map", "available_workers"]
+
+
+_CAN_FORK = sys.platform.startswith("linux") and hasattr(os, "fork")
 
 
 def available_workers() -> int:
@@ -70,7 +78,7 @@ def fork_map(fn: Callable[[T], R], items: Sequence[T], workers: int = 1) -> List
     """
     items = list(items)
     k = min(int(workers), len(items))
-    if k <= 1 or not hasattr(os, "fork"):
+    if k <= 1 or not _CAN_FORK or threading.active_count() > 1:
         return [fn(x) for x in items]
     children = []
     try:

@@ -7,10 +7,10 @@ import os
 import pytest
 
 from primitives import alignment as fa
-from primitives._parallel import available_workers, fork_map
+from primitives._parallel import _CAN_FORK, available_workers, fork_map
 from primitives.errors import InputError
 
-needs_fork = pytest.mark.skipif(not hasattr(os, "fork"), reason="no os.fork")
+needs_fork = pytest.mark.skipif(not _CAN_FORK, reason="fork_map forks on Linux only")
 
 
 @needs_fork
@@ -22,6 +22,21 @@ def test_fork_map_keeps_order_and_runs_in_children():
     pids = [p for _, p in out]
     assert all(pids[i] == parent for i in range(0, 7, 3))
     assert len({pids[i] for i in range(7) if i % 3}) == 2 and parent not in {pids[1], pids[2]}
+
+
+@needs_fork
+def test_fork_map_stays_in_process_while_other_threads_run():
+    import threading
+
+    stop = threading.Event()
+    t = threading.Thread(target=stop.wait)
+    t.start()
+    try:
+        pids = fork_map(lambda x: os.getpid(), [0, 1, 2, 3], workers=2)
+    finally:
+        stop.set()
+        t.join()
+    assert set(pids) == {os.getpid()}
 
 
 def test_fork_map_sequential_cases():
