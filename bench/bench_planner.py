@@ -101,8 +101,9 @@ def benchmarks():
     out = [
         Benchmark("planner: orient 12-gon, 72 fence angles (search)", _search(12, 72), target_s=0.5, repeat=3,
                   note="A* on the fence previews, mu=0, 144 candidates per node; replay excluded"),
-        Benchmark("planner: orient 12-gon, 72 fence angles (search, cold caches)", _search_cold(12, 72), repeat=3,
-                  note="the same, fence maps and preview memo tables built inside the timing (144 maps)"),
+        Benchmark("planner: orient 12-gon, 72 fence angles (search, cold caches)", _search_cold(12, 72), target_s=0.5,
+                  repeat=3, note="the same as one query in a fresh process: fence maps and preview memo tables "
+                                 "built inside the timing (144 maps)"),
         Benchmark("planner: orient rectangle, full plan", _scenario("fence_orient_rectangle"), repeat=1,
                   note="search + replay with sketch-integrated push distances (disk support)"),
         Benchmark("planner: washer localization with obstacles", _scenario("washer_localize"), target_s=3.0,

@@ -170,17 +170,20 @@ def _vertex_outcomes(k, psi, lo, hi, cw_tab, ccw_tab):
     return cw_fin, ccw_fin, cw, ccw, trans, cw_roll, ccw_roll, cw_len, ccw_len
 
 
-def _flush_outcomes(j, lo, hi, g: FenceGeometry, cw_tab, ccw_tab):
-    """Outcomes when hull edge ``j`` is already flush (vectorised over ``j``)."""
-    j = np.asarray(j)
-    n = g.n
+def _flush_contacts(j, g: FenceGeometry):
+    """Outcomes when hull edge ``j`` is already flush come from the vertex contacts it continues from:
+    clockwise from vertex j+1 (its ψ is ψ_b of edge j), counter-clockwise from vertex j (ψ_a). Returns
+    ``(k, psi)`` of both, concatenated, for :func:`_vertex_outcomes` (see :func:`_flush_from`)."""
+    return np.concatenate([(j + 1) % g.n, j]), np.concatenate([g.psi_b[j], g.psi_a[j]])
+
+
+def _flush_from(j, lo, hi, g: FenceGeometry, a, b):
+    """Finals and roll flags of flush edges ``j`` from the outcomes ``a`` (clockwise) and ``b``
+    (counter-clockwise) of their :func:`_flush_contacts`."""
     pa, pb = g.psi_a[j], g.psi_b[j]
     stable = (np.maximum(pa, lo) <= np.minimum(pb, hi))
-    fin = np.zeros((len(j), n), dtype=bool)
+    fin = np.zeros((len(j), g.n), dtype=bool)
     fin[np.arange(len(j)), j] = stable
-    # continue clockwise from vertex j+1 (its ψ is ψ_b of edge j), counter-clockwise from vertex j (ψ_a)
-    a = _vertex_outcomes((j + 1) % n, pb, lo, hi, cw_tab, ccw_tab)
-    b = _vertex_outcomes(j, pa, lo, hi, cw_tab, ccw_tab)
     fin |= a[0] | b[1]
     roll = a[5] | b[6]
     return fin, roll
@@ -561,76 +564,73 @@ def _cached_map(g: FenceGeometry, alpha: float, mu: Tuple[float, float], support
     width = np.diff(np.append(g.normal_angles, g.normal_angles[0] + TWO_PI))  # ν_{k+1} − ν_k
     w = np.roll(width, 1)                                            # vertex k spans (θ_k, θ_k + w_k)
     cw_tab, ccw_tab = _cw_tables(g), _ccw_tables(g)
-    # candidate cut values of ψ inside each vertex interval
+    # candidate cut values of ψ inside each vertex interval: pieces (k, [a, b)) in vertex order
     X = np.unique(np.concatenate([[lo, hi], g.psi_a, g.psi_b]))
     off = X[None, :] - g.psi_a[:, None]                              # θ − θ_k at ψ = x
     valid = (off > _TOL) & (off < w[:, None] - _TOL)
-    starts, contact, psis_mid, cut_k, cut_psi, kinds = [], [], [], [], [], []
-    for k in range(n):
-        cuts = np.sort(off[k][valid[k]])
-        edges = np.concatenate([[0.0], cuts, [w[k]]])
-        for a_, b_ in zip(edges[:-1], edges[1:]):
-            starts.append(th_edge[k] + a_)
-            contact.append(k)
-            psis_mid.append(g.psi_a[k] + 0.5 * (a_ + b_))
-        for c in cuts:
-            cut_k.append(k)
-            cut_psi.append(g.psi_a[k] + c)
-    starts = np.array(starts)
-    contact = np.array(contact, dtype=int)
-    cwf, ccwf, cw, ccw, trans, cwr, ccwr, cwl, ccwl = _vertex_outcomes(contact, np.array(psis_mid), lo, hi, cw_tab, ccw_tab)
+    n_cut = valid.sum(axis=1)
+    # cut offsets of each vertex, sorted (X is sorted, so off[k] is too): edges 0, cuts..., w_k
+    cut_k = np.repeat(np.arange(n), n_cut)
+    cut_off = off[valid]
+    m_k = n_cut + 1                                                  # pieces of vertex k
+    contact = np.repeat(np.arange(n), m_k)
+    first = np.concatenate([[0], np.cumsum(m_k)[:-1]])               # index of each vertex's first piece
+    is_flush = np.zeros(len(contact), dtype=bool)
+    is_flush[first] = True
+    a_ = np.zeros(len(contact))
+    a_[~is_flush] = cut_off
+    b_ = np.empty(len(contact))
+    b_[:-1] = a_[1:]
+    last = first + n_cut                                             # each vertex's last piece ends at w_k
+    b_[last] = w
+    starts = th_edge[contact] + a_
+    psis_mid = g.psi_a[contact] + 0.5 * (a_ + b_)
+    # one vectorised evaluation: the pieces, the interior cuts, and the contacts of the flush edges
+    fk, fpsi = _flush_contacts(np.arange(n), g)
+    npc, nct = len(contact), len(cut_k)
+    out = _vertex_outcomes(np.concatenate([contact, cut_k, fk]),
+                           np.concatenate([psis_mid, g.psi_a[cut_k] + cut_off, fpsi]), lo, hi, cw_tab, ccw_tab)
+    cwf, ccwf, cw, ccw, trans, cwr, ccwr, cwl, ccwl = (o[:npc] for o in out)
+    c = [o[npc:npc + nct] for o in out]
     fin = cwf | ccwf
     unb = trans | cwr | ccwr
     # point values: flush edges (start of each vertex interval) and interior cuts
-    pf_flush, pr_flush = _flush_outcomes(np.arange(n), lo, hi, g, cw_tab, ccw_tab)
-    if cut_k:
-        c = _vertex_outcomes(np.array(cut_k), np.array(cut_psi), lo, hi, cw_tab, ccw_tab)
-        pf_cut, pr_cut = c[0] | c[1], c[4] | c[5] | c[6]
-    # assemble breakpoints with point values; merge equal neighbours within a vertex interval
-    B = []   # rows: start, contact, fin, unb, cw, ccw, trans, cwl, ccwl, point_fin, point_unb, is_flush
-    ci = 0
-    piece = 0
-    for k in range(n):
-        m = int(np.sum(valid[k])) + 1
-        for s in range(m):
-            if s == 0:
-                pfin, punb, flush = pf_flush[k], pr_flush[k], True
-            else:
-                pfin, punb, flush = pf_cut[ci], pr_cut[ci], False
-                ci += 1
-            B.append([starts[piece], k, fin[piece], unb[piece], cw[piece], ccw[piece], trans[piece],
-                      cwl[piece], ccwl[piece], pfin, punb, flush])
-            piece += 1
-    merged = []
-    for row in B:
-        if merged and not row[11]:
-            prev = merged[-1]
-            # (the edge sets are small bool arrays: compare their bytes, array_equal costs 4 µs a call)
-            same = (prev[2].tobytes() == row[2].tobytes() and prev[3] == row[3] and prev[4] == row[4]
-                    and prev[5] == row[5] and row[9].tobytes() == row[2].tobytes() and row[10] == row[3])
-            if same:
-                prev[7] = max(prev[7], row[7])
-                prev[8] = max(prev[8], row[8])
-                continue
-        merged.append(row)
-    order = np.argsort(np.mod([r[0] for r in merged], TWO_PI), kind="stable")
-    merged = [merged[i] for i in order]
+    pf_flush, pr_flush = _flush_from(np.arange(n), lo, hi, g, [o[npc + nct:npc + nct + n] for o in out],
+                                     [o[npc + nct + n:] for o in out])
+    pfin = np.empty_like(fin)
+    punb = np.empty(len(contact), dtype=bool)
+    pfin[is_flush], punb[is_flush] = pf_flush, pr_flush
+    if nct:
+        pfin[~is_flush], punb[~is_flush] = c[0] | c[1], c[4] | c[5] | c[6]
+    # merge a cut piece into the previous one when nothing changes across the cut (finals, bounds,
+    # senses, and the cut's point value equal to the piece's); runs of merged pieces keep their first
+    # start and the longest chains
+    same = np.zeros(len(contact), dtype=bool)
+    same[1:] = (~is_flush[1:] & np.all(fin[1:] == fin[:-1], axis=1) & (unb[1:] == unb[:-1])
+                & (cw[1:] == cw[:-1]) & (ccw[1:] == ccw[:-1]) & np.all(pfin[1:] == fin[1:], axis=1)
+                & (punb[1:] == unb[1:]))
+    keep = np.flatnonzero(~same)
+    cwl_m, ccwl_m = np.maximum.reduceat(cwl, keep), np.maximum.reduceat(ccwl, keep)
+    order = np.argsort(np.mod(starts[keep], TWO_PI), kind="stable")
+    rows = keep[order]
+    fin_m, unb_m = fin[rows], unb[rows]
     # point values are at least the union of the two adjacent pieces
-    for i in range(len(merged)):
-        left = merged[i - 1]
-        merged[i][9] = merged[i][9] | left[2] | merged[i][2]
-        merged[i][10] = bool(merged[i][10] or left[3] or merged[i][3])
-    bp = np.mod(np.array([r[0] for r in merged]), TWO_PI)
-    ro = np.array
+    pfin_m = pfin[rows] | np.roll(fin_m, 1, axis=0) | fin_m
+    punb_m = punb[rows] | np.roll(unb_m, 1) | unb_m
+    bp = np.mod(starts[rows], TWO_PI)
+
+    def finals(M):
+        """Row by row, the indices of the True entries (the edge sets), as tuples of ints."""
+        r, c = np.nonzero(M)
+        return tuple(tuple(x.tolist()) for x in np.split(c, np.searchsorted(r, np.arange(1, len(M)))))
+
     result = FencePushMap(
         geometry=g, fence_angle=alpha, mu_c=mu, support=support, breakpoints=bp,
-        piece_contact=ro([r[1] for r in merged]).astype(int),
-        piece_finals=tuple(tuple(int(x) for x in np.flatnonzero(r[2])) for r in merged),
-        piece_cw=ro([bool(r[4]) for r in merged]), piece_ccw=ro([bool(r[5]) for r in merged]),
-        piece_translation=ro([bool(r[6]) for r in merged]), piece_unbounded=ro([bool(r[3]) for r in merged]),
-        piece_cw_phases=ro([int(r[7]) for r in merged]), piece_ccw_phases=ro([int(r[8]) for r in merged]),
-        point_finals=tuple(tuple(int(x) for x in np.flatnonzero(r[9])) for r in merged),
-        point_unbounded=ro([bool(r[10]) for r in merged]),
+        piece_contact=contact[rows].astype(int), piece_finals=finals(fin_m),
+        piece_cw=cw[rows].astype(bool), piece_ccw=ccw[rows].astype(bool),
+        piece_translation=trans[rows].astype(bool), piece_unbounded=unb_m.astype(bool),
+        piece_cw_phases=cwl_m[order].astype(int), piece_ccw_phases=ccwl_m[order].astype(int),
+        point_finals=finals(pfin_m), point_unbounded=punb_m.astype(bool),
         edge_orientations=th_edge, phi_range=(lo, hi),
     )
     for a in (result.breakpoints, result.piece_contact, result.piece_cw, result.piece_ccw, result.piece_translation,
