@@ -1232,9 +1232,10 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         fence, for an ``orientation`` where two vertices touch it (an edge flush) and the
         part turns about the given one. Default: the vertex the fence meets first.
     workers : int
-        Processes for the footprint bound's quadrature nodes (POSIX ``fork``; the caller
-        counts as one). The nodes of a piece are strided over the processes, so the
-        result is the same for any value. Default 1 (no process is started).
+        Processes for the footprint bound's quadrature nodes (forked on Linux, see
+        :func:`primitives._parallel.fork_map`; the caller counts as one; elsewhere the
+        nodes run in this process). The nodes of a piece are strided over the processes,
+        so the result is the same for any value. Default 1 (no process is started).
 
     Returns
     -------

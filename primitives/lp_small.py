@@ -42,6 +42,14 @@ so that the caller falls back to the column-generation LP. A premature
 smaller ``which * b``, i.e. a *narrower* force interval: the error stays
 inward, like the discretisation. Tested against the column generation and
 against independent certificates in ``tests/test_lp_small.py``.
+
+Compiled port
+-------------
+:func:`interval` runs :class:`primitives._lp_kernel.Tableau`, a Cython port of
+:class:`_Tableau` on the same columns (:func:`_assemble`) and the same driver
+(:func:`_drive`), when the extension is built (about 0.3 ms a solve instead of
+1.5-2 ms); :class:`_Tableau` stays the reference and the fallback. The tests
+run every check on both and compare them.
 """
 from __future__ import annotations
 
