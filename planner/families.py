@@ -714,7 +714,8 @@ def _make_conveyor_fence_push():
             detail["excluded_orientations"] = [[p + self.direction - self.exclude, p + self.direction + self.exclude]
                                                for p in eq]
             return Outcome(Status.OK, res.message + f"; excluded {len(eq)} equilibrium neighbourhood(s)",
-                           res.belief, res.pusher_path, res.cost, bounds, res.swept_region, res.pusher_swept, detail)
+                           res.belief, res.pusher_path, res.cost, bounds, res.swept_region, res.pusher_swept, detail,
+                           res.pusher_body)
 
     # advertise FencePush's keywords plus ours, so scenario keys are checked against both
     import inspect

@@ -251,6 +251,11 @@ class Outcome:
         Region swept by the pusher or fence body.
     detail : mapping
         Primitive-specific extras (JSON-serialisable), e.g. the offending band.
+    pusher_body : (geometry, geometry) or None
+        The pusher's body (world frame) where ``pusher_path`` starts and where it ends,
+        for pushers larger than the query's pusher disk (a fence: its front segment);
+        ``None`` for a point pusher (the pusher disk at the path's ends). The planner's
+        transits carry it (:mod:`planner.search`).
     """
 
     status: Status
@@ -262,6 +267,7 @@ class Outcome:
     swept_region: Optional[BaseGeometry] = None
     pusher_swept: Optional[BaseGeometry] = None
     detail: Mapping[str, Any] = field(default_factory=dict)
+    pusher_body: Optional[Tuple[BaseGeometry, BaseGeometry]] = None
 
     @property
     def success(self) -> bool:

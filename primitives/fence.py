@@ -437,4 +437,6 @@ class FencePush:
         return Outcome(status=Status.OK, message=msg, belief=new_belief,
                        pusher_path=_to_world(path_f, self.direction), cost=float(T), bounds=bounds,
                        swept_region=_to_world(swept_f, self.direction),
-                       pusher_swept=_to_world(pusher_f, self.direction), detail=detail)
+                       pusher_swept=_to_world(pusher_f, self.direction), detail=detail,
+                       pusher_body=(_to_world(LineString(seg0), self.direction),
+                                    _to_world(LineString(seg1), self.direction)))
