@@ -999,7 +999,11 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
         if not cuts:
             cuts = {0.5 * (a + b)}
         edges = [a] + sorted(cuts) + [b]
-        pieces[j:j + 1] = [piece(x0, x1) for x0, x1 in zip(edges[:-1], edges[1:]) if x1 > x0]
+        spans = [(x0, x1) for x0, x1 in zip(edges[:-1], edges[1:]) if x1 > x0]
+        # the nodes of all the new pieces in one batch (one pass of the batched sketches, or one
+        # round of the worker processes), then the pieces from them
+        f.many([to_b(float(x)) for x0, x1 in spans for x in 0.5 * (x0 + x1) + 0.5 * (x1 - x0) * X])
+        pieces[j:j + 1] = [piece(x0, x1) for x0, x1 in spans]
 
 
 def _nearby_pole(beta0: float, beta1: float, alpha: float, mu) -> Optional[float]:
