@@ -308,29 +308,31 @@ class FencePushMap:
         nb = len(b)
         if arcset.is_full:
             return np.ones(nb, bool), np.ones(nb, bool), b.copy(), e.copy()
-        pm = np.zeros(nb, dtype=bool)
-        bm = np.zeros(nb, dtype=bool)
+        if not arcset.arcs:
+            return np.zeros(nb, bool), np.zeros(nb, bool), np.full(nb, np.inf), np.full(nb, -np.inf)
+        # every arc against every piece at once (rows: arcs)
+        s = np.array([a for a, _ in arcset.arcs])[:, None]
+        length = np.array([m for _, m in arcset.arcs])[:, None]
+        pb = np.mod(b - s, TWO_PI)                # piece start, relative to the arc start
+        pb = np.where(pb > TWO_PI - tol, pb - TWO_PI, pb)   # a start just before s counts as at s
+        pe = pb + plen
+        bm = np.any(pb <= length + tol, axis=0)
+        # the piece's copy at pb: meets [0, L] iff pb < L + tol
+        m1 = pb < length + tol
+        c1lo = b + np.maximum(0.0, -pb)
+        c1hi = b + np.minimum(plen, length - pb)
+        # the piece's copy at pb - 2π (pieces running past the arc start): meets iff pe - 2π > -tol
+        m2 = pe - TWO_PI > -tol
+        c2lo = b + (TWO_PI - pb)
+        c2hi = b + np.minimum(plen, length + TWO_PI - pb)
         lo = np.full(nb, np.inf)
         hi = np.full(nb, -np.inf)
-        for s, length in arcset.arcs:
-            pb = np.mod(b - s, TWO_PI)            # piece start, relative to the arc start
-            pb = np.where(pb > TWO_PI - tol, pb - TWO_PI, pb)   # a start just before s counts as at s
-            pe = pb + plen
-            bm |= (pb <= length + tol)
-            # the piece's copy at pb: meets [0, L] iff pb < L + tol
-            m1 = pb < length + tol
-            c1lo = b + np.maximum(0.0, -pb)
-            c1hi = b + np.minimum(plen, length - pb)
-            # the piece's copy at pb - 2π (pieces running past the arc start): meets iff pe - 2π > -tol
-            m2 = pe - TWO_PI > -tol
-            c2lo = b + (TWO_PI - pb)
-            c2hi = b + np.minimum(plen, length + TWO_PI - pb)
-            for m, clo, chi in ((m1, c1lo, c1hi), (m2, c2lo, c2hi)):
-                clo = np.clip(clo, b, e)
-                chi = np.clip(np.maximum(chi, clo), b, e)
-                lo = np.where(m, np.minimum(lo, clo), lo)
-                hi = np.where(m, np.maximum(hi, chi), hi)
-                pm |= m
+        for m, clo, chi in ((m1, c1lo, c1hi), (m2, c2lo, c2hi)):
+            clo = np.clip(clo, b, e)
+            chi = np.clip(np.maximum(chi, clo), b, e)
+            lo = np.minimum(lo, np.min(np.where(m, clo, np.inf), axis=0))
+            hi = np.maximum(hi, np.max(np.where(m, chi, -np.inf), axis=0))
+        pm = np.any(m1 | m2, axis=0)
         return pm, bm, lo, hi
 
     # -------------------------------------------------------- public API
