@@ -265,9 +265,9 @@ def _newton_ray(c, f, phi_f, skey, u, t_hi, settings, tol, guess, h0, state, sid
     """Newton's method on one end's margin along ``t u``, safeguarded by a bracket.
 
     Returns (t_in, t_out, side, ok): ``t_in`` a proven COR whose margin's
-    linear model puts the LP boundary within ``tol`` beyond it.
+    linear model puts the LP boundary within ``tol`` beyond it. (``h0``, the margin at the CM,
+    is not needed here: the bracket starts at ``t_in``.)
     """
-    h_in = h0
     t_out = t_hi if t_out is None else t_out
     t = guess
     for _ in range(30):
@@ -277,7 +277,7 @@ def _newton_ray(c, f, phi_f, skey, u, t_hi, settings, tol, guess, h0, state, sid
         if side is None:
             side = sd
         if m >= 0:
-            t_in, h_in = t, m
+            t_in = t
             if dm is not None and dm < 0 and m / -dm <= tol:
                 return t_in, min(t_out, t_in + tol), side, True
         else:

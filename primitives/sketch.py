@@ -980,7 +980,6 @@ def _slip_samples_impl(sk: CORSketch, up: bool, n: int, k: int):
     hn_all = (np.maximum(np.concatenate([[0.0], gaps]), np.concatenate([gaps, [0.0]])) if len(nus) > 1
               else np.zeros(1))
     f, mm, nus, hn_all = f[keep], mm[keep], nus[keep], hn_all[keep]
-    K = len(nus)
     sgn = np.sign(mm)
     nrm = np.stack([-f[:, 1], f[:, 0]], 1) * sgn[:, None]
     d = np.abs(mm)

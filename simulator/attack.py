@@ -28,13 +28,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List
 
 import numpy as np
 
 from .integrate import convex_hull_ccw, simulate_fence, simulate_point
 from .quasistatic import solve_motion, Mode
-from .sampling import balance, boundary_distance, region, sample_supports, _outside
+from .sampling import balance, region, sample_supports, _outside
 
 __all__ = ["SIM_RTOL", "SIM_ATOL", "Violation", "AttackReport", "attack_fence", "attack_push_aside",
            "attack_herding", "attack_cor_sketch", "sample_mu", "perturb_worlds", "world_dict"]
@@ -325,7 +325,6 @@ def attack_push_aside(beta: float, mu_c, radius: float = 1.0, n: int = 500, seed
         L2, R2 = run(W2, P2, mu2)
         cW = np.concatenate([cW[sel], W2]); cP = np.concatenate([cP[sel], P2]); cmu = np.concatenate([cmu[sel], mu2])
         cL = np.concatenate([cL[sel], L2]); cR = np.concatenate([cR[sel], R2])
-    kmax = max(x.shape[1] for x in rec["W"])
     Wa = np.concatenate(rec["W"]); Pa = np.concatenate(rec["P"]); mua = np.concatenate(rec["mu"])
     La = np.concatenate(rec["len"]); Ra = np.concatenate(rec["rot"]); Da = np.concatenate(rec["done"])
     b = {"encounter_max": float(bound.encounter_max), "encounter_min": float(bound.encounter_min),

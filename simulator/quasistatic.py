@@ -300,8 +300,6 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
     conv = np.zeros(N, dtype=bool)
     res = np.full(N, np.inf)
     stuck = np.zeros(N, dtype=bool)
-    jstar = np.zeros(N, dtype=int)
-    phi_j = np.zeros((N, 2))
     act = np.ones(N, dtype=bool)
     # the active worlds' data, compacted only when some world finishes (per-world arithmetic as is)
     ia = idx

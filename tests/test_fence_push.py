@@ -236,7 +236,7 @@ def test_map_and_drift_bounds_against_simulator(poly, alpha, mu):
     mus = rng.uniform(mu[0], mu[1], N)
     run = simulate_fence(v, th, alpha, W, P, mus)
     a = g.radius
-    n_hat, t_hat = fence_normal(alpha), fence_tangent(alpha)
+    t_hat = fence_tangent(alpha)
     checked = 0
     for i in range(N):
         if not (run.converged[i] and run.aligned[i]):
