@@ -108,7 +108,8 @@ cdef class Tableau:
     cdef double cx, cy, rx, ry, s, scale
     cdef dict hint_cols
 
-    def __init__(self, c, r, int s, w, bint inside, warm=None, sides=(-1, 1)):
+    def __init__(self, c, r, int s, w, bint inside, warm=None, sides=(-1, 1), int extra=16 * N_FAN):
+        """``extra``: room for generated friction columns before the arrays grow (tests shrink it)."""
         from .lp_small import _assemble  # the reference's LP, column for column
 
         c = np.asarray(c, dtype=float)
@@ -117,7 +118,7 @@ cdef class Tableau:
         n_fr0 = len(U0)
         self.hint_cols = hint_cols
         n0 = A0.shape[1]
-        cap = n0 + 16 * N_FAN
+        cap = n0 + max(int(extra), 0)
         self.A_np = np.zeros((5, cap))
         self.A_np[:, :n0] = A0
         self.A = self.A_np

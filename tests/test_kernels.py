@@ -197,3 +197,39 @@ def test_arc_feasible_edge_values():
             ref = sketch._arc_feasible_numpy(pts, s, lo, hi, c, 1.2)
             got = sketch.arc_feasible(pts, s, lo, hi, c, 1.2)
             assert np.array_equal(got, ref), (lo, hi, s, got, ref)
+
+
+@needs_lp_ext
+def test_compiled_tableau_growth_changes_nothing():
+    """With no spare room every generated friction fan reallocates the tableau: the same answers."""
+    from primitives import _lp_kernel
+
+    rng = np.random.default_rng(4)
+    P = _rotated(HEPT, 1.1)
+    pv = np.asarray(P.exterior.coords)[:-1]
+    c = pv[np.argmin(pv[:, 0])]
+    n_cmp = n_realloc = 0
+    for r in rng.uniform(-0.6, 0.6, (40, 2)):
+        if not _inside_support(P, r):
+            continue
+        w = boundary_samples(P, r, POOL)
+        for s in (1, -1):
+            try:
+                ref, iref = lp_small._drive(_lp_kernel.Tableau, c, r, s, w, True, (-1, 1), None, (1.0, 0.0))
+            except _lp_kernel.LPFailure:  # pragma: no cover - fell back
+                continue
+            made = []
+
+            def tight(*a, made=made):
+                made.append(_lp_kernel.Tableau(*a, extra=0))
+                return made[-1]
+
+            got, igot = lp_small._drive(tight, c, r, s, w, True, (-1, 1), None, (1.0, 0.0))
+            n_realloc += made[0].cap > made[0].n0
+            assert got == ref
+            for k in (-1, 1):
+                if ref[k] is not None:
+                    assert igot[k]["b"] == iref[k]["b"] and igot[k].get("deriv") == iref[k].get("deriv")
+                    assert np.array_equal(igot[k]["u"], iref[k]["u"])
+            n_cmp += 1
+    assert n_cmp >= 20 and n_realloc >= 10
