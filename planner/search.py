@@ -532,8 +532,7 @@ class _Transit:
             p0 = (float(start[0]), float(start[1]))
             p1 = (p0[0] + L * ux, p0[1] + L * uy)
             back = LineString([p0, p1])
-            r = max(self.problem.pusher_radius, 0.0)
-            why = self.problem.workspace.admits(back.buffer(r) if r > 0 else back, self.problem.keep_out)
+            why = self._clearance_why(back, max(self.problem.pusher_radius, 0.0))
             if why:
                 return None, math.inf, f"back-out {why}"
             path, length, msg = self(p1, goal, belief)
@@ -682,18 +681,34 @@ class _Transit:
         x = (p[0] + D * u[0], p[1] + D * u[1]) if u is not None else p
         b0 = body if body is not None else Point(p)
         moved = affinity.translate(b0, x[0] - p[0], x[1] - p[1])
-        swept = shapely.union_all([b0, moved]).convex_hull
-        swept = swept.buffer(r) if r > 0 else swept
-        why = ws.admits(swept, extra)
+        hull = shapely.union_all([b0, moved]).convex_hull
+        why = self._clearance_why(hull, r)
         if why:
             return None, f"the straight motion {why}"
         if check_part:
-            own = b0.buffer(r) if r > 0 else b0
-            rest = swept.difference(own)
+            rest = _inflate(hull, r, outward=True).difference(_inflate(b0, r, outward=False))
             if rest.intersection(occ).area > 1e-9 * max(rho * rho, 1e-12) or \
                     (rest.area == 0.0 and rest.intersects(occ.buffer(-1e-9))):
                 return None, "the straight motion crosses the part's possible region"
         return x, ""
+
+    def _clearance_why(self, geom: BaseGeometry, r: float) -> Optional[str]:
+        """Exactly: does ``geom`` inflated by ``r`` stay in the bounds and off the obstacles and the other
+        objects? ``None`` if so, else the reason. The bounds are a convex box, so the vertices decide;
+        the rest are GEOS distances (no buffer's polygonal error); touching at distance ``r`` is a hit."""
+        ws = self.problem.workspace
+        if ws.bounds is not None:
+            x0, y0, x1, y1 = ws.bounds
+            c = shapely.get_coordinates(geom)
+            if len(c) and not (float(c[:, 0].min()) >= x0 + r and float(c[:, 0].max()) <= x1 - r
+                               and float(c[:, 1].min()) >= y0 + r and float(c[:, 1].max()) <= y1 - r):
+                return "leaves the workspace bounds"
+        for g, why in [(o, "hits an obstacle") for o in ws.obstacles] + \
+                ([(self.problem.keep_out, "hits another object's region")]
+                 if self.problem.keep_out is not None and not self.problem.keep_out.is_empty else []):
+            if (float(shapely.distance(g, geom)) <= r) if r > 0 else _overlaps(geom, g):
+                return why
+        return None
 
     def _plan_cached(self, p, q, belief: Belief, radius: float, exempt_ends: bool = True):
         if math.hypot(p[0] - q[0], p[1] - q[1]) <= 1e-12:
@@ -704,8 +719,10 @@ class _Transit:
             hit = self.cache[key] = self._plan(p, q, belief, radius, exempt_ends)
         return hit
 
-    def _blocked(self, path: LineString, p, belief: Belief, radius: Optional[float] = None) -> Optional[str]:
-        """Why ``path`` is not a safe pusher transit (``None`` if it is).
+    def _blocked(self, path: LineString, p, belief: Belief, radius: Optional[float] = None,
+                 exempt: bool = True) -> Optional[str]:
+        """Why ``path`` is not a safe pusher transit (``None`` if it is); ``exempt=False``: the disk at ``p``
+        may not touch the part either.
 
         The part lies inside ``belief.occupancy()`` and (physically) does not
         overlap the pusher disk at ``p``, where the previous primitive left
@@ -714,13 +731,16 @@ class _Transit:
         objects, and stays inside the bounds.
         """
         r = max(self.problem.pusher_radius if radius is None else radius, 0.0)
-        swept = path.buffer(r) if r > 0 else path
-        ws = self.problem.workspace
-        why = ws.admits(swept, self.problem.keep_out)
+        why = self._clearance_why(path, r)
         if why:
             return why
         occ = tight_occupancy(belief)
-        rest = swept.difference(Point(p).buffer(r)) if r > 0 else LineString(path.coords)
+        if not exempt and r > 0:
+            return "crosses the part's possible region" if float(shapely.distance(occ, path)) <= r else None
+        # the disk at p may touch the part: the swept region (inflated outward) minus that disk (inflated
+        # inward) must miss it
+        rest = _inflate(path, r, outward=True).difference(_inflate(Point(p), r, outward=False)) if r > 0 \
+            else LineString(path.coords)
         if r > 0:
             if rest.intersection(occ).area > 1e-9 * max(r * r, 1e-12):
                 return "crosses the part's possible region"
@@ -737,7 +757,7 @@ class _Transit:
         OMPL. ``exempt_ends``: the ends may touch the part (OMPL does not see it near them; the exact
         check of :meth:`_blocked` allows that contact and nothing more)."""
         straight = LineString([p, q])
-        why = self._blocked(straight, p, belief, radius)
+        why = self._blocked(straight, p, belief, radius, exempt_ends)
         if why is None:
             return straight, straight.length, ""
         try:
@@ -771,7 +791,7 @@ class _Transit:
         ok = str(getattr(res, "status", "")).lower()
         if path is None or not ("ok" in ok or "success" in ok or "exact" in ok):
             return None, math.inf, f"no transit found ({getattr(res, 'message', '')})"
-        why2 = self._blocked(path, p, belief, radius)
+        why2 = self._blocked(path, p, belief, radius, exempt_ends)
         if why2 is not None:
             return None, math.inf, f"transit path {why2}"
         return path, float(path.length), ""
@@ -792,6 +812,14 @@ def _retreat(problem: SearchProblem, step, belief: Belief):
 
 
 _MISS = object()
+
+
+def _inflate(g: BaseGeometry, r: float, outward: bool) -> BaseGeometry:
+    """``g`` buffered by ``r`` as a polygon containing (``outward``) or contained in the true offset region:
+    the chords of a buffer lie inside its circles, so the outward one uses ``r / cos(pi / 64)``."""
+    if r <= 0:
+        return g
+    return g.buffer(r / math.cos(math.pi / 64) if outward else r, quad_segs=16)
 
 
 def _unit_from(path: LineString, last: bool, reverse: bool):

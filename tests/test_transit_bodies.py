@@ -139,3 +139,19 @@ def st_outcome(q, step, belief):
     cls = get_family(step.family)
     prim = cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in step.params.items()})
     return prim.apply(belief)
+
+
+def test_transit_check_is_exact_where_a_buffer_polygon_is_not():
+    """An obstacle 0.9995 from the end of a transit of a radius-1 pusher, between two vertices of the
+    buffer's polygonal cap: a buffered test misses it, the exact check (GEOS distance) does not."""
+    belief = _washer(-12.0, 12.0)
+    p, q = (-5.0, 0.0), (5.0, 0.0)
+    a = math.pi / 64                       # midway between buffer vertices (quad_segs 16: every pi/32)
+    ob = Point(5.0 + 0.9995 * math.cos(a), 0.9995 * math.sin(a)).buffer(1e-5, quad_segs=4)
+    tr = _transit([ob], belief, r=1.0)
+    path = LineString([p, q])
+    assert not path.buffer(1.0).intersects(ob)           # what a buffer-based check would accept
+    assert tr._blocked(path, p, belief) == "hits an obstacle"
+    assert tr._blocked(path, p, belief, exempt=False) == "hits an obstacle"
+    got, length, why = tr(p, q, belief)
+    assert got is None and math.isinf(length) and why
