@@ -1,7 +1,7 @@
 """Build of the optional compiled kernels (metadata lives in pyproject.toml).
 
-``primitives._kernels`` (elementwise versions of the disk locus's inner loops)
-and ``primitives._lp_kernel`` (the five-row simplex of ``primitives.lp_small``)
+``primitives.mechanics._kernels`` (elementwise versions of the disk locus's inner
+loops) and ``primitives.lp._tableau`` (the five-row simplex of ``primitives.lp.small``)
 are Cython extensions; every caller falls back to the Python reference when they
 are not built (``SENSORLESS_NO_EXT=1`` skips the build, e.g. without a C compiler).
 """
@@ -13,8 +13,8 @@ ext_modules = []
 if not os.environ.get("SENSORLESS_NO_EXT"):
     from Cython.Build import cythonize
 
-    ext_modules = cythonize([Extension(f"primitives.{name}", [f"primitives/{name}.pyx"], extra_compile_args=["-O3", "-fno-math-errno"])
-                             for name in ("_kernels", "_lp_kernel")],
+    ext_modules = cythonize([Extension(name, [name.replace(".", "/") + ".pyx"], extra_compile_args=["-O3", "-fno-math-errno"])
+                             for name in ("primitives.mechanics._kernels", "primitives.lp._tableau")],
                             compiler_directives={"language_level": 3}, quiet=True)
 
 setup(ext_modules=ext_modules)

@@ -1,4 +1,4 @@
-"""Benchmarks of the exact disk COR engine (primitives.locus, primitives.sketch).
+"""Benchmarks of the exact disk COR engine (primitives.mechanics.locus, primitives.mechanics.sketch).
 
 Every call builds a fresh object with slightly different parameters, so the
 pure-function caches do not hide the work.
@@ -14,8 +14,8 @@ from bench._harness import Benchmark
 
 
 def benchmarks():
-    from primitives.locus import DiskLocus
-    from primitives.sketch import cor_sketch
+    from primitives.mechanics.locus.disk import DiskLocus
+    from primitives.mechanics.sketch.factory import cor_sketch
     from primitives.geometry import Disk
 
     counter = itertools.count()

@@ -21,8 +21,9 @@ def _fresh_beta():
 
 
 def benchmarks():
-    from primitives.herding import critical_radius, herding_radii, limiting_radius
-    from primitives.push_aside import push_aside_bounds, rate_table
+    from primitives.disk.herding import critical_radius, herding_radii, limiting_radius
+    from primitives.disk.push_aside import push_aside_bounds
+    from primitives.disk.rates import rate_table
 
     mu = 0.25
 

@@ -1,4 +1,4 @@
-"""Benchmarks for the guaranteed fence-alignment distance (primitives.alignment).
+"""Benchmarks for the guaranteed fence-alignment distance (primitives.fence.alignment).
 
 Every "cold" call first clears the caches of the alignment module and of the COR
 sketch/locus modules (disk and polygon), so the time is that of a fresh computation.
@@ -16,13 +16,13 @@ HEPTAGON = [(math.cos(t) * (1.0 + 0.25 * math.sin(3 * t)), math.sin(t) * (1.0 + 
 
 
 def _fa():
-    return importlib.import_module("primitives.alignment")
+    return importlib.import_module("primitives.fence.alignment")
 
 
 def _cold(part, orientation, alpha, mu, support="disk"):
     def run():
         fa = _fa()
-        for name in ("primitives.alignment", "primitives.sketch", "primitives.locus", "primitives.cor_sketch_polygon"):
+        for name in ("primitives.fence.alignment", "primitives.mechanics.sketch", "primitives.mechanics.locus", "primitives.mechanics.sketch.polygon"):
             mod = importlib.import_module(name)
             for obj in list(vars(mod).values()):
                 if not isinstance(obj, type) and callable(getattr(obj, "cache_clear", None)):
@@ -33,7 +33,7 @@ def _cold(part, orientation, alpha, mu, support="disk"):
 
 def _polygon_sketch_available() -> bool:
     try:
-        from primitives.sketch import cor_sketch
+        from primitives.mechanics.sketch.factory import cor_sketch
 
         cor_sketch((-0.5, 0.4), 1.2, 0.2, [(-1, -1), (1, -1), (1, 1), (-1, 1)])
         return True

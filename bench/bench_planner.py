@@ -64,7 +64,7 @@ def _search(n: int, n_angles: int, must_succeed: bool = True):
 def _search_cold(n: int, n_angles: int):
     """As :func:`_search`, but every call starts with empty fence-map and preview caches (a fresh process)."""
     from planner import families
-    from primitives import fence_map
+    from primitives.fence import push_map as fence_map
 
     run = _search(n, n_angles)
 

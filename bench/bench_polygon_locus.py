@@ -1,4 +1,4 @@
-"""Benchmarks of the polygon-support COR locus and the LP oracle (primitives.polygon_locus, primitives.cor_lp)."""
+"""Benchmarks of the polygon-support COR locus and the LP oracle (primitives.mechanics.locus.polygon, primitives.mechanics.locus.membership)."""
 from __future__ import annotations
 
 from bench._harness import Benchmark
@@ -8,29 +8,29 @@ _C, _F = (-0.5, -0.5), (0.0, 1.0)
 
 
 def _boundary_128():
-    from primitives.polygon_locus import _boundary_cached
+    from primitives.mechanics.locus.polygon import _boundary_cached
 
     _boundary_cached.cache_clear()  # time the computation, not the cache
-    from primitives.polygon_locus import PolygonLocus
+    from primitives.mechanics.locus.polygon import PolygonLocus
 
     return PolygonLocus(_C, _F, _SQUARE, n_rays=128).boundary_data()
 
 
 def _membership_dense():
-    from primitives.cor_lp import _contains_cached, lp_contains
+    from primitives.mechanics.locus.membership import _contains_cached, lp_contains
 
     _contains_cached.cache_clear()
     return lp_contains(_C, _F, _SQUARE, (1.2, 0.3))
 
 
 def _interval_cg():
-    from primitives.cor_lp import force_interval_lp
+    from primitives.mechanics.locus.force_interval import force_interval_lp
 
     return force_interval_lp(_C, _SQUARE, (1.2, 0.3), sense=-1)
 
 
 def _certificate():
-    from primitives.cor_lp import support_for_lp
+    from primitives.mechanics.locus.certificate import support_for_lp
 
     return support_for_lp((_C, _F, _SQUARE), (1.2, 0.3))
 

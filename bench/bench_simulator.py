@@ -41,7 +41,7 @@ def five_step_plan() -> str:
     from planner.api import Plan, PlanStep
     from primitives.contract import Belief
     from primitives.geometry import Disk
-    from primitives.push_aside import PushAside
+    from primitives.disk.push_aside import PushAside
 
     b0 = Belief.make(Disk(1.0), shapely.box(-0.5, 0.3, 0.5, 0.7), mu_c=0.25)
     steps, b = [], b0

@@ -554,7 +554,7 @@ def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callab
         Receives a dict of search counters about twice a second.
     workers : int
         Processes for the costly report analyses (the footprint bound's quadrature
-        nodes, see :func:`primitives.alignment.fence_alignment`); the plan and every
+        nodes, see :func:`primitives.fence.alignment.fence_alignment`); the plan and every
         number are the same for any value. Default 1.
 
     Returns
@@ -650,7 +650,7 @@ def run_reports(query: PlanQuery, workers: int = 1) -> Dict[str, Any]:
     """Run the scenario's extra analyses (``[report]``) and return JSON-able results.
 
     ``fence_alignment``: the five alignment numbers of
-    :func:`primitives.alignment.fence_alignment` (paper approximation,
+    :func:`primitives.fence.alignment.fence_alignment` (paper approximation,
     paper bound, exact max over the disk support, footprint max, exact min),
     each a :class:`~primitives.contract.Bound` dict with its provenance.
     """
@@ -678,7 +678,7 @@ _ALIGNMENTS: Dict[tuple, Any] = {}
 def _alignment(part_wkb: bytes, orientation: float, fence_angle: float, mu: Tuple[float, float], support: str,
                rtol: float, workers: int = 1):
     """fence_alignment, memoised on everything but ``workers`` (the report and its plot share it)."""
-    from primitives.alignment import fence_alignment
+    from primitives.fence.alignment import fence_alignment
 
     key = (part_wkb, orientation, fence_angle, mu, support, rtol)
     if key not in _ALIGNMENTS:
@@ -735,7 +735,7 @@ def _report_fence_alignment(query: PlanQuery, params: dict, workers: int = 1) ->
 
 def _report_spiral_herding(query: PlanQuery, params: dict, workers: int = 1) -> dict:
     """Limiting radius (exact beside eq. 32) and the revolutions of the sound too-slow spiral."""
-    from primitives.herding import eq32, herding_radii, limiting_radius
+    from primitives.disk.herding import eq32, herding_radii, limiting_radius
 
     p = _report_params("spiral_herding", params, {"start_radius": 100.0, "final_factor": 1.01,
                                                   "mu_values": [0.1, 0.25, 0.5, 1.0]})
@@ -759,7 +759,7 @@ def _report_spiral_herding(query: PlanQuery, params: dict, workers: int = 1) -> 
 
 def _report_push_aside(query: PlanQuery, params: dict, workers: int = 1) -> dict:
     """Encounter-length bounds of section 5 at given collision parameters (degrees)."""
-    from primitives.push_aside import push_aside_bounds
+    from primitives.disk.push_aside import push_aside_bounds
 
     p = _report_params("push_aside", params, {"betas": [10.0, 30.0, 60.0]})
     b0 = query.objects[0]

@@ -128,13 +128,13 @@ FAMILIES: Dict[str, FamilySpec] = {
         context=_fence_context, transit=_fence_transit, preview=lambda p, b: fence_preview(p, b),
         retreat=_fence_retreat),
     "push_aside": FamilySpec(
-        "push_aside", "primitives.push_aside:PushAside",
+        "push_aside", "primitives.disk.push_aside:PushAside",
         angle_params=frozenset({"directions", "direction"}),
         point_params=frozenset({"starts", "start"}),
         geometry_params=frozenset({"corridor"}),
         description="a point pusher moving along a line pushes a disk aside (section 5)"),
     "spiral_herd": FamilySpec(
-        "spiral_herd", "primitives.herding:SpiralHerd",
+        "spiral_herd", "primitives.disk.herding:SpiralHerd",
         point_params=frozenset({"center", "centers", "goal"}),
         description="a point pusher spirals in and herds a disk towards the centre (section 6)"),
 }
@@ -340,7 +340,7 @@ def _point_image(fmap, A_f):
 def fence_preview(primitive, belief):
     """Cheap preview of a **conveyor** fence push: the exact orientation outcome, nothing else.
 
-    The orientation map (:func:`primitives.fence_map.fence_push_map`) is fast;
+    The orientation map (:func:`primitives.fence.push_map.fence_push_map`) is fast;
     the guaranteed travel (integrals over COR sketches) is not. For a
     conveyor fence under the ``"steps"`` objective only the orientations
     matter to the search, so the search runs on previews and then replays
@@ -622,7 +622,7 @@ def _make_conveyor_fence_push():
     from dataclasses import dataclass, fields, replace
 
     from primitives.contract import Bound, ErrorDirection, Guarantee, Outcome, Status
-    from primitives.fence import FencePush
+    from primitives.fence.push import FencePush
 
     @dataclass(frozen=True)
     class ConveyorFencePush(FencePush):

@@ -172,7 +172,7 @@ def _tight_min(obs, bound):
 def attack_fence(part, orientation: float, fence_angle: float, mu_c, n: int = 500, seed: int = 0, k: int = 8,
                  support: str = "disk", kind: str = "mixed", refine_rounds: int = 2, refine_keep: int = 16,
                  refine_size: int = 8, bound=None, tol: float = 1e-6) -> AttackReport:
-    """Attack :func:`primitives.alignment.fence_alignment` with simulated fence pushes.
+    """Attack :func:`primitives.fence.alignment.fence_alignment` with simulated fence pushes.
 
     Parameters
     ----------
@@ -282,7 +282,7 @@ def attack_fence(part, orientation: float, fence_angle: float, mu_c, n: int = 50
 def attack_push_aside(beta: float, mu_c, radius: float = 1.0, n: int = 500, seed: int = 0, k: int = 8,
                       kind: str = "mixed", refine_rounds: int = 2, refine_keep: int = 12, refine_size: int = 8,
                       bound=None, tol: float = 1e-7) -> AttackReport:
-    """Attack :func:`primitives.push_aside.push_aside_bounds` with simulated encounters.
+    """Attack :func:`primitives.disk.push_aside.push_aside_bounds` with simulated encounters.
 
     The sketch frame of section 5: the disk's CM at the origin, the pusher on the
     line ``y = a sin(beta)`` moving along +x from ``x = -3a``; the encounter is
@@ -377,7 +377,7 @@ def sample_in_region(rng, geom, n: int) -> np.ndarray:
 
 def attack_herding(herd, radius: float, positions, mu_c=None, n: int = 200, seed: int = 0, k: int = 8,
                    kind: str = "mixed", tol: float = 1e-7) -> AttackReport:
-    """Attack a :class:`primitives.herding.SpiralHerd`: the disk is never lost and ends inside the final radius.
+    """Attack a :class:`primitives.disk.herding.SpiralHerd`: the disk is never lost and ends inside the final radius.
 
     Parameters
     ----------
@@ -439,7 +439,7 @@ def sketch_worlds(contact, edge_angle, mu, W, P):
 def attack_cor_sketch(contact, edge_angle: float, mu_c, radius: float = 1.0, n: int = 10000, seed: int = 0,
                       k: int = 8, kind: str = "mixed", sketch=None, tol: float = 1e-7, refine_rounds: int = 3,
                       refine_keep: int = 32, refine_size: int = 16) -> AttackReport:
-    """Attack :func:`primitives.sketch.cor_sketch`: every simulated COR lies in the sketch.
+    """Attack :func:`primitives.mechanics.sketch.cor_sketch`: every simulated COR lies in the sketch.
 
     ``tol`` is the distance (in units of ``radius``) by which a simulated COR may
     lie outside the sketch's ``contains`` test before it counts as a violation

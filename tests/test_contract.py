@@ -57,7 +57,7 @@ def test_public_names_are_the_functions_whatever_the_import_order():
     import subprocess
     import sys
 
-    code = ("import primitives.locus, primitives.sketch, primitives.alignment, primitives.fence\n"
+    code = ("import primitives.mechanics.locus, primitives.mechanics.sketch, primitives.fence.alignment, primitives.fence\n"
             "import primitives\n"
             "from primitives import cor_locus, cor_sketch, fence_alignment\n"
             "assert all(callable(f) and not isinstance(f, type(primitives)) for f in "

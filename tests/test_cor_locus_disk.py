@@ -1,4 +1,4 @@
-"""Tests of the closed-form COR locus for a disk support (primitives.locus) and of eqs. 1-3.
+"""Tests of the closed-form COR locus for a disk support (primitives.mechanics.locus) and of eqs. 1-3.
 
 Independent references used here:
 
@@ -21,9 +21,11 @@ from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 from primitives import InputError
-from primitives.locus import CORLocus, DiskLocus, cor_locus, disk_locus_margin
+from primitives.mechanics.locus.base import CORLocus
+from primitives.mechanics.locus.disk import DiskLocus, disk_locus_margin
+from primitives.mechanics.locus.factory import cor_locus
 from primitives.geometry import Disk
-from primitives.paper import friction_angle, r_tip, r_tip_exact, tip_curvature, tip_line
+from primitives.mechanics.paper import friction_angle, r_tip, r_tip_exact, tip_curvature, tip_line
 
 
 # ----------------------------------------------------------------- independent oracle

@@ -1,7 +1,7 @@
-"""The LP oracle (primitives.cor_lp) against the disk closed form and against an
+"""The LP oracle (primitives.mechanics.locus.membership) against the disk closed form and against an
 independent replay of the balance equations.
 
-The closed form (primitives.locus.DiskLocus) and the LP are computed in
+The closed form (primitives.mechanics.locus.DiskLocus) and the LP are computed in
 unrelated ways (a cubic per ray vs. linear programming over boundary samples),
 so agreement is a real check of both. The replay below is written from the
 equations of the problem statement (cor-locus-notes.md), not from the LP code.
@@ -15,16 +15,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from primitives.cor_lp import (
-    force_interval_lp,
-    lp_contains,
-    lp_contains_many,
-    support_for_lp,
-)
+from primitives.mechanics.locus.force_interval import force_interval_lp
+from primitives.mechanics.locus.certificate import support_for_lp
+from primitives.mechanics.locus.membership import lp_contains, lp_contains_many
 from primitives.errors import InputError
 from primitives.geometry import Disk
 
-from primitives.locus import DiskLocus
+from primitives.mechanics.locus.disk import DiskLocus
 
 
 # ----------------------------------------------------------------- helpers
@@ -121,8 +118,9 @@ def test_lp_errs_inward(params, seed):
 def test_lp_boundary_distance_matches_closed_form(params):
     """Radial bisection on the dense LP lands within 1e-2 relative (and never outside) of the closed form;
     the column-generation margin used by PolygonLocus lands within 1e-4."""
-    from primitives.cor_lp import LPSettings, support_key
-    from primitives.polygon_locus import _margin, _solve_ray
+    from primitives.mechanics.locus.membership import LPSettings
+    from primitives.mechanics.support import support_key
+    from primitives.mechanics.locus.polygon import _margin, _solve_ray
 
     c, f, disk = case(*params)
     loc = DiskLocus(c, f, disk)

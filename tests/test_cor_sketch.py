@@ -1,4 +1,4 @@
-"""Tests of the COR sketch with contact friction (primitives.sketch), section 3 of the paper.
+"""Tests of the COR sketch with contact friction (primitives.mechanics.sketch), section 3 of the paper.
 
 The independent reference is a brute-force sketch: force directions sampled
 densely over the cone (sticking CORs) or over the nu interval at the matching
@@ -36,8 +36,9 @@ from scipy.optimize import minimize_scalar
 
 from primitives import InputError
 from primitives.contract import ErrorDirection
-from primitives.locus import DiskLocus, disk_locus_margin
-from primitives.sketch import KIND_MODES, CORSketch, arc_feasible, cor_sketch
+from primitives.mechanics.locus.disk import DiskLocus, disk_locus_margin
+from primitives.mechanics.sketch.disk import KIND_MODES, CORSketch, arc_feasible
+from primitives.mechanics.sketch.factory import cor_sketch
 from primitives.geometry import Disk
 
 

@@ -1,4 +1,4 @@
-"""Tests of the COR sketch for polygon support regions (primitives.cor_sketch_polygon)."""
+"""Tests of the COR sketch for polygon support regions (primitives.mechanics.sketch.polygon)."""
 import math
 
 import numpy as np
@@ -6,8 +6,9 @@ import pytest
 from scipy.optimize import fsolve, nnls
 from shapely.geometry import Point, Polygon
 
-from primitives.sketch import CORSketch, cor_sketch
-from primitives.cor_sketch_polygon import PolygonCORSketch
+from primitives.mechanics.sketch.disk import CORSketch
+from primitives.mechanics.sketch.factory import cor_sketch
+from primitives.mechanics.sketch.polygon import PolygonCORSketch
 from primitives.errors import InputError
 from primitives.geometry import Disk
 
@@ -211,7 +212,7 @@ def test_brute_force_cors_inside_sketch(rect_sketch):
 
 
 def test_fence_footprint_tighter_than_disk():
-    from primitives.alignment import fence_alignment
+    from primitives.fence.alignment import fence_alignment
 
     if not isinstance(cor_sketch((-1.0, -0.5), 1.5, 0.2, Polygon(RECT)), PolygonCORSketch):
         pytest.skip("cor_sketch does not dispatch polygon supports")

@@ -71,7 +71,7 @@ def test_conveyor_orienting_matches_bfs_oracle(name):
 @pytest.mark.parametrize("name", ORIENT)
 def test_push_function_oracle_agrees_with_fence_map(name):
     """Two independent constructions of the frictionless push function (α = 90°)."""
-    from primitives.fence_map import fence_push_map
+    from primitives.fence.push_map import fence_push_map
 
     q = load_scenario(SCEN / f"fence_orient_{name}.toml")
     m = fence_push_map(q.part, math.pi / 2, 0.0, cm=(0.0, 0.0))

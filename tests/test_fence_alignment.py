@@ -12,7 +12,8 @@ from primitives.errors import InputError
 import importlib
 import importlib.util
 
-fa = importlib.import_module("primitives.alignment")
+fa = importlib.import_module("primitives.fence.alignment")
+fp = importlib.import_module("primitives.fence.paper")
 
 RECT = [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)]
 DEG = math.pi / 180
@@ -28,16 +29,16 @@ def test_eq8_is_integral_of_eq7(phi_deg, c, a, b0, b1):
     b0, b1 = b0 * DEG, b1 * DEG
     # the integrand must be regular: cos(φ + β) < 0 on the range
     assert np.all(np.cos(phi + np.linspace(b0, b1, 50)) < 0)
-    num = quad(lambda b: float(fa.y_sliplow(b, phi, c, a)), b0, b1, epsabs=1e-13, epsrel=1e-12)[0]
-    closed = float(fa.x_sliplow(b1, phi, c, a) - fa.x_sliplow(b0, phi, c, a))
+    num = quad(lambda b: float(fp.y_sliplow(b, phi, c, a)), b0, b1, epsabs=1e-13, epsrel=1e-12)[0]
+    closed = float(fp.x_sliplow(b1, phi, c, a) - fp.x_sliplow(b0, phi, c, a))
     assert closed == pytest.approx(num, rel=1e-10)
 
 
 @pytest.mark.parametrize("c,a,b0,b1", [(1.0, 1.0, 45, 80), (0.5, 1.0, 10, 170), (1.118, 1.118, 60, 100)])
 def test_eq10_is_integral_of_eq9(c, a, b0, b1):
     b0, b1 = b0 * DEG, b1 * DEG
-    num = quad(lambda b: float(fa.y_sticklow(b, c, a)), b0, b1, epsabs=1e-13, epsrel=1e-12)[0]
-    closed = float(fa.x_sticklow(b1, c, a) - fa.x_sticklow(b0, c, a))
+    num = quad(lambda b: float(fp.y_sticklow(b, c, a)), b0, b1, epsabs=1e-13, epsrel=1e-12)[0]
+    closed = float(fp.x_sticklow(b1, c, a) - fp.x_sticklow(b0, c, a))
     assert closed == pytest.approx(num, rel=1e-10)
 
 
@@ -45,9 +46,9 @@ def test_eq10_is_integral_of_eq9(c, a, b0, b1):
 def test_eq13_is_integral_of_eq11_correction_with_eq12(phi_deg, c, a, b0, b1):
     phi = phi_deg * DEG
     b0, b1 = b0 * DEG, b1 * DEG
-    corr = lambda b: float(fa.y_bound_slip(b, phi, c, a, "eq12") - fa.y_sliplow(b, phi, c, a))
+    corr = lambda b: float(fp.y_bound_slip(b, phi, c, a, "eq12") - fp.y_sliplow(b, phi, c, a))
     num = quad(corr, b0, b1, epsabs=1e-14, epsrel=1e-12)[0]
-    closed = float(fa.x_adnl(b1, phi, c, a) - fa.x_adnl(b0, phi, c, a))
+    closed = float(fp.x_adnl(b1, phi, c, a) - fp.x_adnl(b0, phi, c, a))
     assert closed == pytest.approx(num, rel=1e-9)
 
 
@@ -58,20 +59,20 @@ def test_eq7_and_eq9_are_distances_to_tip_points():
     c = cn * np.array([-math.cos(beta), math.sin(beta)])
     ph = np.array([math.cos(phi), math.sin(phi)])
     tip = -(a * a / abs(ph @ c)) * ph
-    assert c[1] - tip[1] == pytest.approx(float(fa.y_sliplow(beta, phi, cn, a)), rel=1e-12)
+    assert c[1] - tip[1] == pytest.approx(float(fp.y_sliplow(beta, phi, cn, a)), rel=1e-12)
     # tip ∩ sticking line: x = c_x and r·ĉ = −a²/|c|
     ch = c / cn
     y = (-a * a / cn - c[0] * ch[0]) / ch[1]
-    assert c[1] - y == pytest.approx(float(fa.y_sticklow(beta, cn, a)), rel=1e-12)
+    assert c[1] - y == pytest.approx(float(fp.y_sticklow(beta, cn, a)), rel=1e-12)
     assert tip @ ch == pytest.approx(-a * a / cn, rel=1e-12)
 
 
 def test_curvature_forms_order():
     # eq. 12 (a⁴/r³) ≥ eq. 2 as printed ≥ measured a⁴/(2r³) for r ≥ a: eq. 12 makes eq. 11 largest
     r = np.linspace(1.0, 5.0, 41)
-    s12 = fa._tip_radius_of_curvature(r, 1.0, "eq12")
-    s2 = fa._tip_radius_of_curvature(r, 1.0, "eq2")
-    sm = fa._tip_radius_of_curvature(r, 1.0, "measured")
+    s12 = fp._tip_radius_of_curvature(r, 1.0, "eq12")
+    s2 = fp._tip_radius_of_curvature(r, 1.0, "eq2")
+    sm = fp._tip_radius_of_curvature(r, 1.0, "measured")
     assert np.all(s12 >= s2) and np.all(s2 >= sm)
     # the factor eq2/measured is 4r⁴/(a⁴ + 2r⁴), from 4/3 to 2 (notes)
     assert np.allclose(s2 / sm, 4 * r ** 4 / (1 + 2 * r ** 4))
@@ -83,17 +84,17 @@ def test_eq15_matches_printed_form_for_unit_radius():
     for beta in np.linspace(10, 80, 8) * DEG:
         ax = math.atan((1 + c * c + math.tan(beta) ** 2) / (c * c * math.tan(beta)))
         printed = math.cos(ax) ** 3 / (c ** 3 * math.cos(beta) ** 3 * math.sin(beta)) * (1 + math.cos(ax + beta))
-        assert float(fa.y_dip(beta, c, 1.0)) == pytest.approx(printed, rel=1e-12)
+        assert float(fp.y_dip(beta, c, 1.0)) == pytest.approx(printed, rel=1e-12)
 
 
 # --------------------------------------------------------------------------- eqs. 5 and 6
 @pytest.mark.parametrize("phi_deg,c,a", [(72, 1.0, 1.0), (75, 1.118, 1.118), (80, 0.9, 1.0), (85, 0.7, 1.0)])
 def test_eq6_roots_solve_eq5_and_put_the_tip_on_the_sticking_line(phi_deg, c, a):
     phi = phi_deg * DEG
-    roots = fa.transition_betas(phi, c, a)
+    roots = fp.transition_betas(phi, c, a)
     assert roots, "expected real roots for these cases"
     for b in roots:
-        assert abs(float(fa.eq5_residual(b, phi, c, a))) < 1e-8 * (a * a + c * c)
+        assert abs(float(fp.eq5_residual(b, phi, c, a))) < 1e-8 * (a * a + c * c)
         tip_x = a * a / (c * math.cos(phi + b)) * math.cos(phi)
         assert tip_x == pytest.approx(-c * math.cos(b), abs=1e-10)
 
@@ -105,10 +106,10 @@ def test_eq5_inequality_direction_is_reversed():
     for b in np.linspace(2, 88, 200) * DEG:
         if math.cos(phi + b) >= 0:
             continue
-        resid = float(fa.eq5_residual(b, phi, c, a))  # LHS − RHS
+        resid = float(fp.eq5_residual(b, phi, c, a))  # LHS − RHS
         if abs(resid) < 1e-6:
             continue
-        cm_side = bool(fa.tip_on_cm_side(b, phi, c, a))
+        cm_side = bool(fp.tip_on_cm_side(b, phi, c, a))
         assert cm_side == (resid > 0)
         checked += 1
     assert checked > 50
@@ -117,15 +118,15 @@ def test_eq5_inequality_direction_is_reversed():
 def test_paper_regimes_match_example_structure():
     # A sticking-lowest start that changes to slipping-lowest with {COR}_{α+ν} (figure 4-3 kind of example)
     alpha, nu, c, a = 60 * DEG, math.atan(0.25), 1.0, 1.0
-    t = fa.transition_betas(alpha + nu, c, a)
+    t = fp.transition_betas(alpha + nu, c, a)
     # real roots need c⁴tan²φ ≥ 4a²(a² + c²); here tan φ ≈ 3.49 ≥ √8
     assert len(t) == 2
     lo, hi = t
     # between the roots the tip of {COR}_{α+ν} is on the CM side (and {COR}_{α−ν}'s is not): sticking-lowest;
     # outside them it is on the far side: slipping-lowest on {COR}_{α+ν}
-    assert fa.paper_regime(0.5 * (lo + hi), alpha, nu, c, a) == "stick"
-    assert fa.paper_regime(hi + 2 * DEG, alpha, nu, c, a) == "slip+"
-    assert fa.paper_regime(lo - 2 * DEG, alpha, nu, c, a) == "slip+"
+    assert fp.paper_regime(0.5 * (lo + hi), alpha, nu, c, a) == "stick"
+    assert fp.paper_regime(hi + 2 * DEG, alpha, nu, c, a) == "slip+"
+    assert fp.paper_regime(lo - 2 * DEG, alpha, nu, c, a) == "slip+"
 
 
 # --------------------------------------------------------------------------- kinematics
@@ -173,8 +174,8 @@ def test_advance_rate_differs_from_eq4_for_slipping_cor_on_slanted_fence():
 
 
 def test_translation_betas_agree_with_voting_theorem():
-    """Independent: Mason's voting theorem in primitives.fence_geometry (sense 0 ⇔ translation possible)."""
-    from primitives.fence_geometry import voting_sense
+    """Independent: Mason's voting theorem in primitives.fence.geometry (sense 0 ⇔ translation possible)."""
+    from primitives.fence.geometry import voting_sense
 
     for alpha in np.array([30, 45, 60, 90, 110, 135]) * DEG:
         for mu in [(0.0, 0.0), (0.0, 0.3), (0.1, 0.5), (0.0, 2.0)]:
@@ -217,7 +218,7 @@ def test_eq6_against_numerical_tip_crossing(phi_deg, c, a):
     """Eq. 6 against the β where the tip of the exact {COR}_φ (cor_locus(...).tip) crosses the sticking line."""
     from scipy.optimize import brentq
 
-    from primitives.locus import cor_locus
+    from primitives.mechanics.locus.factory import cor_locus
     from primitives.geometry import Disk
 
     phi = phi_deg * DEG
@@ -230,7 +231,7 @@ def test_eq6_against_numerical_tip_crossing(phi_deg, c, a):
     grid = np.linspace(max(1e-3, math.pi / 2 - phi + 1e-3), math.pi / 2 - 1e-3, 120)
     g = np.array([gap(b) for b in grid])
     found = [brentq(gap, grid[i], grid[i + 1], xtol=1e-13) for i in range(len(grid) - 1) if g[i] * g[i + 1] < 0]
-    expected = [t for t in fa.transition_betas(phi, c, a) if grid[0] < t < grid[-1]]
+    expected = [t for t in fp.transition_betas(phi, c, a) if grid[0] < t < grid[-1]]
     assert len(found) == len(expected) and len(found) > 0
     for t_num, t_eq6 in zip(sorted(found), sorted(expected)):
         assert t_num == pytest.approx(t_eq6, abs=1e-8)
@@ -316,7 +317,7 @@ def test_interval_bounds_cover_every_known_friction_inside(part, theta, alpha_de
 
 def _footprint_sketch_available() -> bool:
     try:
-        from primitives.sketch import cor_sketch
+        from primitives.mechanics.sketch.factory import cor_sketch
 
         cor_sketch((-0.5, 0.4), 1.2, 0.2, np.array(SQUARE) * 2)
         return True
@@ -421,7 +422,7 @@ def _simulate_push(W0, P, c0, alpha, mu, rotation, sense, n_panels=8):
 @pytest.mark.parametrize("p,th,al,mu", [("rect", RECT_THETA, 60, (0.0, 0.25)), ("triangle", 0.5, 90, (0.0, 0.4)),
                                         ("heptagon", 0.4, 115, (0.1, 0.3)), ("thin", 2.0, 75, (0.0, 0.5))])
 def test_simulated_pushes_lie_within_the_bounds(p, th, al, mu):
-    from primitives.fence_geometry import fence_geometry
+    from primitives.fence.geometry import fence_geometry
 
     rng = np.random.default_rng(7)
     r = fa.fence_alignment(PARTS[p], th, al * DEG, mu)
@@ -490,7 +491,7 @@ def _sample_sketch(sk, rng, n=4000):
                                         # end of the slipping sweep by up to 40 % near β = 14°-18°
                                         ("heptagon", 2.0, 75, (0.1, 0.4))])
 def test_brute_force_sampled_cors_never_beat_exact_max(p, th, al, mu):
-    from primitives.sketch import cor_sketch
+    from primitives.mechanics.sketch.factory import cor_sketch
     from primitives.geometry import Disk
 
     r = fa.fence_alignment(PARTS[p], th, al * DEG, mu)
@@ -546,7 +547,7 @@ def test_frictionless_push_through_the_cm_is_unbounded():
     part (Mason): no finite alignment distance, not guaranteed, both neighbouring edges possible."""
     from scipy.optimize import brentq
 
-    from primitives.fence_geometry import beta as fbeta
+    from primitives.fence.geometry import beta as fbeta
 
     alpha = 60 * DEG
     # the normal (sin α, −cos α) through c passes through the CM iff ψ = π/2 − α − β = 0, i.e. β = 30°
@@ -597,8 +598,8 @@ def test_paper_distance_matches_scipy_quadrature_of_its_rate(form, alpha_deg, nu
     scipy's QUADPACK over the rate of eq. 4 (paper_rate) on the same pieces must agree."""
     alpha = alpha_deg * DEG
     for corrected in (False, True):
-        d, pieces = fa.paper_distance(beta0 * DEG, beta1 * DEG, alpha, nu, c, a, corrected=corrected, form=form)
+        d, pieces = fp.paper_distance(beta0 * DEG, beta1 * DEG, alpha, nu, c, a, corrected=corrected, form=form)
         assert len(pieces) >= 1
-        ref = sum(quad(lambda b: float(fa.paper_rate(b, alpha, nu, c, a, corrected, form)[0]), b0, b1,
+        ref = sum(quad(lambda b: float(fp.paper_rate(b, alpha, nu, c, a, corrected, form)[0]), b0, b1,
                        epsabs=1e-13, epsrel=1e-11, limit=200)[0] for b0, b1, _ in pieces)
         assert d == pytest.approx(ref, rel=1e-9, abs=1e-12)

@@ -13,8 +13,8 @@ from hypothesis import assume, given, settings, strategies as st
 
 from primitives.arcs import ArcSet
 from primitives.errors import InputError
-from primitives.fence_geometry import fence_geometry, fence_normal, force_angle_range, voting_sense
-from primitives.fence_map import fence_push_map
+from primitives.fence.geometry import fence_geometry, fence_normal, force_angle_range, voting_sense
+from primitives.fence.push_map import fence_push_map
 
 D = math.radians
 
@@ -285,7 +285,7 @@ def test_input_errors():
 def test_voting_sense_agrees_with_cor_sketch():
     # The map's rotation sense comes from the voting theorem; the COR sketch derives it from the
     # consistent CORs. They must agree for random contacts, fences and friction intervals.
-    from primitives.sketch import cor_sketch
+    from primitives.mechanics.sketch.factory import cor_sketch
     from primitives.geometry import Disk
     rng = np.random.default_rng(1)
     for _ in range(40):
@@ -330,8 +330,8 @@ def test_bound_at_a_flush_orientation_is_the_limit_from_the_side_of_its_contact(
     """Where an edge is flush two vertices touch the fence; naming the one the part turns about gives
     the bound for the start exactly there, the limit of the bounds from that vertex's side (the
     push map's worst starts at piece ends and chain phases are taken this way, not 1e-9 inside)."""
-    import primitives.alignment as fa
-    from primitives.fence_geometry import contact_index, flush_edges
+    import primitives.fence.alignment as fa
+    from primitives.fence.geometry import contact_index, flush_edges
 
     # a bar with short, unstable end edges: the part turns away from them about either end vertex
     part = [(-2, -0.3), (1.6, -0.3), (2.1, -0.05), (2.1, 0.05), (1.6, 0.3), (-2, 0.3)]
@@ -363,7 +363,7 @@ def test_min_push_distance_is_the_near_end_minimum_and_bounds_the_arc():
     """Within a one-sense piece the part passes through every start nearer its final edge, so the
     minimum over an arc of starts is the exact minimum from its near end: no start of the arc has a
     smaller exact minimum, and a simulated world never aligns sooner."""
-    import primitives.alignment as fa
+    import primitives.fence.alignment as fa
     from simulator.attack import attack_fence
 
     part = [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)]

@@ -9,8 +9,8 @@ from shapely.geometry import Point, Polygon
 from primitives.arcs import ArcSet
 from primitives.contract import Belief, Primitive, Status
 from primitives.errors import InputError
-from primitives.fence import FencePush, conveyor_fence
-from primitives.fence_geometry import fence_geometry, fence_normal, fence_tangent
+from primitives.fence.push import FencePush, conveyor_fence
+from primitives.fence.geometry import fence_geometry, fence_normal, fence_tangent
 from primitives.geometry import Disk
 
 D = math.radians
@@ -39,7 +39,7 @@ def test_disk_perpendicular_push_fixes_normal_keeps_tangential():
 def test_disk_sketch_agrees_translation_only():
     # The sketch check of the derivation: head-on contact c = (−a, 0), α = 90°: the sticking line
     # x = −a touches the disk only at c, so the only consistent motion is the translation.
-    from primitives.sketch import cor_sketch
+    from primitives.mechanics.sketch.factory import cor_sketch
     for mu in (0.0, 0.3, (0.1, 1.0), 2.0):
         sk = cor_sketch(np.array([-1.0, 0.0]), math.pi / 2, mu, Disk(1.0))
         assert sk.translation_possible
@@ -159,7 +159,7 @@ def test_apply_is_deterministic():
 def test_world_frame_rotation_of_orientations():
     # a fence moving along direction δ sees the fence-frame orientation θ_w − δ: the same rectangle
     # belief rotated by δ with the fence rotated by δ gives the rotated image
-    from primitives.fence_map import fence_push_map
+    from primitives.fence.push_map import fence_push_map
     m = fence_push_map(Polygon(RECT), math.pi / 2, 0.0, cm=(0, 0))
     delta = 0.7
     arc = ArcSet.from_arcs([(D(5) + delta, D(20) + delta)])
@@ -220,7 +220,7 @@ def test_map_and_drift_bounds_against_simulator(poly, alpha, mu):
     fence advance (power balance) and its tangential drift obeys the rotation-phase bound."""
     from simulator.integrate import simulate_fence
     from simulator.sampling import sample_supports
-    from primitives.fence_map import fence_push_map
+    from primitives.fence.push_map import fence_push_map
 
     g = fence_geometry(poly)
     v = np.asarray(poly, float) - np.array(g.cm)
@@ -271,7 +271,7 @@ def test_map_push_distance_bounds_simulated_distance():
     # μ = 0 keeps each fence_alignment call cheap; starts away from the unstable equilibria
     from simulator.integrate import simulate_fence
     from simulator.sampling import sample_supports
-    from primitives.fence_map import fence_push_map
+    from primitives.fence.push_map import fence_push_map
 
     poly = [(0.0, 0.0), (3.0, 0.0), (2.5, 1.0), (0.2, 1.4)]
     g = fence_geometry(poly)

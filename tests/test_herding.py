@@ -8,9 +8,8 @@ import shapely
 from primitives.contract import Belief, Status
 from primitives.errors import InputError
 from primitives.geometry import Disk
-from primitives.herding import (SpiralHerd, approach_exponent, critical_beta, critical_distance, critical_radius,
-                                eq32, herding_radii, limiting_radius, revolutions_to, spiral_gap)
-from primitives.push_aside import sketch_rates
+from primitives.disk.herding import (SpiralHerd, approach_exponent, critical_beta, critical_distance, critical_radius, eq32, herding_radii, limiting_radius, revolutions_to, spiral_gap)
+from primitives.disk.rates import sketch_rates
 
 HALF = math.pi / 2
 
@@ -178,7 +177,7 @@ def test_candidates():
 
 def test_figures(tmp_path):
     from planner.plots.herding import plot_critical_radius, plot_push_aside, plot_spiral_path, plot_spiral_performance
-    from primitives.push_aside import PushAside
+    from primitives.disk.push_aside import PushAside
 
     p1 = plot_critical_radius(tmp_path / "fig64.png", mu_values=(0.25, 1.0), n=12)
     p2 = plot_spiral_performance(tmp_path / "fig67.png")

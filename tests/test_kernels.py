@@ -1,4 +1,4 @@
-"""The compiled kernels (primitives._kernels, primitives._lp_kernel) against their Python references.
+"""The compiled kernels (primitives.mechanics._kernels, primitives.lp._tableau) against their Python references.
 
 Each kernel is an elementwise loop of vectorised numpy code that stays the
 definition; the only intended difference is the Newton stopping rule (per
@@ -13,24 +13,28 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from primitives import locus, lp_small, sketch_batch
-from primitives.cor_lp import _inside_support, boundary_samples
-from primitives.lp_small import SmallLPFailure
+from primitives.lp import small as lp_small
+from primitives.mechanics import kernels as mechanics_kernels
+from primitives.mechanics.locus import disk as locus
+from primitives.mechanics.sketch import batch as sketch_batch
+from primitives.mechanics.support import _inside_support, boundary_samples
+from primitives.lp import columns as lp_columns
+from primitives.lp.small import SmallLPFailure
 
 from test_lp_small import HEPT, POOL, RECT, STALL_RAD, _points, _rotated
 
-kernels = locus._kernels
-needs_ext = pytest.mark.skipif(kernels is None, reason="primitives._kernels is not built (SENSORLESS_NO_EXT)")
-needs_lp_ext = pytest.mark.skipif(lp_small._lp_kernel is None, reason="primitives._lp_kernel is not built")
+kernels = mechanics_kernels.compiled
+needs_ext = pytest.mark.skipif(kernels is None, reason="primitives.mechanics._kernels is not built (SENSORLESS_NO_EXT)")
+needs_lp_ext = pytest.mark.skipif(lp_small.compiled is None, reason="primitives.lp._tableau is not built")
 
 
 def test_extension_is_built_unless_opted_out():
     # CI builds it (pip install -e .): a silent fallback to numpy would hide a broken build
     if os.environ.get("SENSORLESS_NO_EXT"):
         pytest.skip("built without the extension on purpose")
-    assert kernels is not None, "primitives._kernels failed to build or import"
+    assert kernels is not None, "primitives.mechanics._kernels failed to build or import"
     assert sketch_batch._kernels is kernels
-    assert lp_small._lp_kernel is not None, "primitives._lp_kernel failed to build or import"
+    assert lp_small.compiled is not None, "primitives.lp._tableau failed to build or import"
 
 
 def _rel(x, y):
@@ -47,7 +51,7 @@ def test_radial_distance_matches_numpy_on_random_rays():
     S = rng.uniform(-1.0, 1.0, 20000)
     d = np.exp(rng.uniform(math.log(1e-6), math.log(1e3), S.shape))
     for a in (1e-3, 0.7, 1.0, 25.0):
-        ref = locus._radial_distance_numpy(S, d * a, a)
+        ref = locus.radial_distance_reference(S, d * a, a)
         got = locus.radial_distance(S, d * a, a)
         assert got.shape == ref.shape
         assert float(np.max(_rel(got, ref))) < 1e-13
@@ -59,13 +63,13 @@ def test_radial_distance_edge_values():
     S = np.array([-1.0, 1.0, 0.0, -1.0, 1.0, -0.999999999, 1.5, -2.0, np.nan, 0.3, -0.5, -1.0])
     d = np.array([1e-12, 1e-12, 5.0, 2.0, 0.0, 1e4, 0.5, 0.5, 1.0, np.nan, 0.0, 1e-300])
     with np.errstate(over="ignore"):
-        ref = locus._radial_distance_numpy(S, d, a)
+        ref = locus.radial_distance_reference(S, d, a)
     got = locus.radial_distance(S, d, a)
     assert np.array_equal(np.isnan(got), np.isnan(ref))
     assert float(np.max(_rel(got, ref))) < 1e-13
     # broadcasting of a scalar d, and (n, m) shapes, as the callers use it
     S2 = np.linspace(-1, 1, 12).reshape(3, 4)
-    assert np.allclose(locus.radial_distance(S2, 0.4, a), locus._radial_distance_numpy(S2, 0.4, a), rtol=1e-13)
+    assert np.allclose(locus.radial_distance(S2, 0.4, a), locus.radial_distance_reference(S2, 0.4, a), rtol=1e-13)
 
 
 @needs_ext
@@ -73,7 +77,7 @@ def test_radial_distance_edge_values():
 @given(S=st.floats(-1.0, 1.0), d=st.floats(1e-9, 1e3), a=st.floats(1e-3, 1e2))
 def test_radial_distance_matches_numpy_on_drawn_rays(S, d, a):
     R = float(locus.radial_distance(np.array([S]), np.array([d]), a)[0])
-    ref = float(locus._radial_distance_numpy(np.array([S]), np.array([d]), a)[0])
+    ref = float(locus.radial_distance_reference(np.array([S]), np.array([d]), a)[0])
     assert R == pytest.approx(ref, rel=1e-12, abs=1e-300)
 
 
@@ -81,7 +85,7 @@ def _family(rng, B, alpha):
     C = np.column_stack([-rng.uniform(0.1, 2.0, B), rng.uniform(0.05, 2.0, B)])
     up = rng.uniform(size=B) < 0.5
     scale = np.hypot(C[:, 0], C[:, 1]) + 1.0
-    return sketch_batch._SlipFamily(C, alpha, up, 1.1, scale)
+    return sketch_batch.SlipFamily(C, alpha, up, 1.1, scale)
 
 
 @needs_ext
@@ -94,7 +98,7 @@ def test_slip_points_match_numpy(alpha):
     nu = rng.uniform(0.0, 0.6, shape)
     off = rng.uniform(-math.pi, math.pi, shape)
     b = np.broadcast_to(np.arange(B)[:, None, None, None], shape)
-    X0, Y0, V0 = fam._points_numpy(nu, off, b)
+    X0, Y0, V0 = fam.points_reference(nu, off, b)
     X1, Y1, V1 = fam.points(nu, off, b)
     assert X1.shape == shape and V1.dtype == bool
     assert float(np.max(_rel(X1, X0))) < 1e-12 and float(np.max(_rel(Y1, Y0))) < 1e-12
@@ -125,10 +129,11 @@ def test_compiled_tableau_matches_the_python_reference():
     """Same LP, same pivoting rules: the ends agree up to the stall tolerance, feasibility exactly, the
     envelope derivatives closely (a tie between bases may differ), and the compiled constants are the
     reference's."""
-    from primitives import _lp_kernel
+    from primitives.lp import _tableau as _lp_kernel
 
+    assert _lp_kernel.CONSTANTS.keys() == lp_columns.CONSTANTS.keys()
     for name, v in _lp_kernel.CONSTANTS.items():
-        assert np.allclose(getattr(lp_small, name), v, rtol=0, atol=0), name
+        assert np.allclose(lp_columns.CONSTANTS[name], v, rtol=0, atol=0), name
     rng = np.random.default_rng(21)
     n_cmp = n_inside = 0
     for poly, th in ((RECT, 0.3), (HEPT, 1.1), (RECT, 2.0)):
@@ -143,7 +148,7 @@ def test_compiled_tableau_matches_the_python_reference():
             dr = rng.normal(size=2)
             for s in (1, -1):
                 try:
-                    ref, iref = lp_small._interval_python(c, r, s, w, inside, dr=dr)
+                    ref, iref = lp_small.interval_reference(c, r, s, w, inside, dr=dr)
                 except SmallLPFailure:  # pragma: no cover - the reference fell back
                     continue
                 got, igot = lp_small.interval(c, r, s, w, inside, dr=dr)
@@ -155,7 +160,7 @@ def test_compiled_tableau_matches_the_python_reference():
                     if "deriv" in iref[k] and "deriv" in igot[k] and abs(ref[k]) < 1.4:
                         assert igot[k]["deriv"] == pytest.approx(iref[k]["deriv"], rel=0.05, abs=1e-6)
                 # a warm start from the compiled solution is accepted by the reference and vice versa
-                again, _ = lp_small._interval_python(c, r, s, w, inside, warm=igot)
+                again, _ = lp_small.interval_reference(c, r, s, w, inside, warm=igot)
                 assert abs(again[-1] - ref[-1]) <= STALL_RAD and abs(again[1] - ref[1]) <= STALL_RAD
                 n_cmp += 1
                 n_inside += inside
@@ -165,7 +170,7 @@ def test_compiled_tableau_matches_the_python_reference():
 @needs_ext
 @pytest.mark.parametrize("per_point", [False, True])
 def test_arc_feasible_matches_numpy(per_point):
-    from primitives import sketch
+    from primitives.mechanics.sketch import disk as sketch
 
     rng = np.random.default_rng(5)
     n = 40000
@@ -178,7 +183,7 @@ def test_arc_feasible_matches_numpy(per_point):
         c = np.column_stack([-rng.uniform(0.2, 2.0, n), rng.uniform(-1.0, 2.0, n)])
     else:
         c = np.array([-0.9, 0.6])
-    ref = sketch._arc_feasible_numpy(r, sense, lo, hi, c, a)
+    ref = sketch.arc_feasible_reference(r, sense, lo, hi, c, a)
     got = sketch.arc_feasible(r, sense, lo, hi, c, a)
     assert got.dtype == bool and got.shape == ref.shape
     assert 0.05 < ref.mean() < 0.95                       # both answers are common
@@ -188,13 +193,13 @@ def test_arc_feasible_matches_numpy(per_point):
 
 @needs_ext
 def test_arc_feasible_edge_values():
-    from primitives import sketch
+    from primitives.mechanics.sketch import disk as sketch
 
     c = np.array([-1.0, 0.5])
     pts = np.array([[0.0, 0.0], [5.0, 5.0], [-1.0, 0.5], [0.3, -0.2], [np.nan, 0.0], [1e8, -1e8], [0.0, 1.2]])
     for lo, hi in ((-math.pi / 2, math.pi / 2), (0.3, 0.3), (-3.0, 3.0), (2.0, 1.0)):
         for s in (1.0, -1.0):
-            ref = sketch._arc_feasible_numpy(pts, s, lo, hi, c, 1.2)
+            ref = sketch.arc_feasible_reference(pts, s, lo, hi, c, 1.2)
             got = sketch.arc_feasible(pts, s, lo, hi, c, 1.2)
             assert np.array_equal(got, ref), (lo, hi, s, got, ref)
 
@@ -202,7 +207,7 @@ def test_arc_feasible_edge_values():
 @needs_lp_ext
 def test_compiled_tableau_growth_changes_nothing():
     """With no spare room every generated friction fan reallocates the tableau: the same answers."""
-    from primitives import _lp_kernel
+    from primitives.lp import _tableau as _lp_kernel
 
     rng = np.random.default_rng(4)
     P = _rotated(HEPT, 1.1)
@@ -215,7 +220,7 @@ def test_compiled_tableau_growth_changes_nothing():
         w = boundary_samples(P, r, POOL)
         for s in (1, -1):
             try:
-                ref, iref = lp_small._drive(_lp_kernel.Tableau, c, r, s, w, True, (-1, 1), None, (1.0, 0.0))
+                ref, iref = lp_columns.drive(_lp_kernel.Tableau, c, r, s, w, True, (-1, 1), None, (1.0, 0.0))
             except _lp_kernel.LPFailure:  # pragma: no cover - fell back
                 continue
             made = []
@@ -224,7 +229,7 @@ def test_compiled_tableau_growth_changes_nothing():
                 made.append(_lp_kernel.Tableau(*a, extra=0))
                 return made[-1]
 
-            got, igot = lp_small._drive(tight, c, r, s, w, True, (-1, 1), None, (1.0, 0.0))
+            got, igot = lp_columns.drive(tight, c, r, s, w, True, (-1, 1), None, (1.0, 0.0))
             n_realloc += made[0].cap > made[0].n0
             assert got == ref
             for k in (-1, 1):

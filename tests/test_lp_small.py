@@ -1,5 +1,5 @@
-"""The dense five-row simplex (primitives.lp_small) against the column-generation LP of
-primitives.cor_lp (HiGHS) and against independent certificates.
+"""The dense five-row simplex (primitives.lp.small) against the column-generation LP of
+primitives.mechanics.locus.membership (HiGHS) and against independent certificates.
 
 The simplex is used only through its primal solutions, so the checks are: (1) every end it
 reports is achievable -- a force just inside it is certified by support_for_lp, which solves its
@@ -16,9 +16,11 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon
 
-from primitives import lp_small
-from primitives.cor_lp import _CGFailure, _inside_support, _interval_cg, boundary_samples, support_for_lp
-from primitives.lp_small import SmallLPFailure, interval, interval_end
+from primitives.lp import small as lp_small
+from primitives.mechanics.locus.force_interval import _CGFailure, _interval_cg
+from primitives.mechanics.support import _inside_support, boundary_samples
+from primitives.mechanics.locus.certificate import support_for_lp
+from primitives.lp.small import SmallLPFailure, interval, interval_end
 
 RECT = [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)]
 HEPT = [(math.cos(t) * (1.0 + 0.25 * math.sin(3 * t)), math.sin(t) * (1.0 + 0.25 * math.sin(3 * t)))
@@ -32,11 +34,11 @@ STALL_RAD = 1e-5
 
 @pytest.fixture(autouse=True, params=["compiled", "python"])
 def impl(request, monkeypatch):
-    """Every check runs on the compiled tableau (primitives._lp_kernel) and on the Python reference."""
+    """Every check runs on the compiled tableau (primitives.lp._tableau) and on the Python reference."""
     if request.param == "python":
-        monkeypatch.setattr(lp_small, "_lp_kernel", None)
-    elif lp_small._lp_kernel is None:  # pragma: no cover - built without the extension
-        pytest.skip("primitives._lp_kernel is not built")
+        monkeypatch.setattr(lp_small, "compiled", None)
+    elif lp_small.compiled is None:  # pragma: no cover - built without the extension
+        pytest.skip("primitives.lp._tableau is not built")
     return request.param
 
 

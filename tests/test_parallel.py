@@ -1,4 +1,4 @@
-"""primitives._parallel.fork_map, and the footprint bound evaluated by several processes."""
+"""primitives.numerics.parallel.fork_map, and the footprint bound evaluated by several processes."""
 from __future__ import annotations
 
 import math
@@ -6,8 +6,8 @@ import os
 
 import pytest
 
-from primitives import alignment as fa
-from primitives._parallel import _CAN_FORK, available_workers, fork_map
+from primitives.fence import alignment as fa
+from primitives.numerics.parallel import _CAN_FORK, available_workers, fork_map
 from primitives.errors import InputError
 
 needs_fork = pytest.mark.skipif(not _CAN_FORK, reason="fork_map forks on Linux only")

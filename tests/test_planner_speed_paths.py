@@ -192,7 +192,7 @@ def test_memoised_keys_equal_belief_key():
 
 
 def test_memoised_candidates_equal_a_fresh_construction():
-    from primitives.fence import FencePush
+    from primitives.fence.push import FencePush
 
     cls = get_family("fence_push")
     kw = dict(angles=[0.3, 0.7, 1.1], alternate=True, last_side="right", exclude_equilibria=1e-6)

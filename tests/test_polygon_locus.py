@@ -1,8 +1,8 @@
-"""The polygon-support COR locus (primitives.polygon_locus).
+"""The polygon-support COR locus (primitives.mechanics.locus.polygon).
 
 Checks:
 * every distribution on a polygon is one on its circumscribed disk, so the
-  polygon locus lies inside the disk locus (closed form, primitives.locus);
+  polygon locus lies inside the disk locus (closed form, primitives.mechanics.locus);
 * a fine regular polygon inscribed in a disk converges to the disk locus;
 * every boundary vertex and every certificate is a genuine COR (independent replay);
 * the outward-padded region contains points an independent, finer dense LP accepts.
@@ -16,11 +16,12 @@ import pytest
 import shapely
 from shapely.geometry import Polygon
 
-from primitives.locus import DiskLocus, cor_locus
-from primitives.cor_lp import lp_contains_many
+from primitives.mechanics.locus.disk import DiskLocus
+from primitives.mechanics.locus.factory import cor_locus
+from primitives.mechanics.locus.membership import lp_contains_many
 from primitives.errors import InputError
 from primitives.geometry import Disk, circumradius
-from primitives.polygon_locus import PolygonLocus
+from primitives.mechanics.locus.polygon import PolygonLocus
 
 from test_cor_lp import admissible, replay
 
@@ -138,9 +139,9 @@ def test_bad_polygons():
 
 @pytest.mark.parametrize("k", range(len(CASES)), ids=["square", "square-side", "L-shape"])
 def test_dense_simplex_matches_column_generation(k, monkeypatch):
-    """The interval ends by the dense simplex (primitives.lp_small, the default) and by column generation
+    """The interval ends by the dense simplex (primitives.lp.small, the default) and by column generation
     (HiGHS) give the same boundary within the root-finding tolerance plus the stopping rules of both LPs."""
-    import primitives.polygon_locus as pl
+    import primitives.mechanics.locus.polygon as pl
 
     poly, c, f = CASES[k]
     radii = {}

@@ -1,7 +1,7 @@
 """Push-aside of a disk by a point (section 5): closed forms, exact bounds, the primitive.
 
 Recorded measurements (a = 1; printed by ``python -m pytest -s tests/test_push_aside.py``)
-are summarised in the final report of the module :mod:`primitives.push_aside`.
+are summarised in the final report of the module :mod:`primitives.disk.push_aside`.
 """
 import math
 
@@ -13,9 +13,8 @@ from scipy.integrate import quad
 from primitives.contract import Belief, Status
 from primitives.errors import InputError
 from primitives.geometry import Disk
-from primitives.push_aside import (BETA_MIN, PushAside, advance_rate, encounter_range, eq23, kind_I_onset,
-                                   neglected_effects,
-                                   push_aside_bounds, rate_table, sketch_rates)
+from primitives.disk.rates import BETA_MIN, advance_rate, eq23, rate_table, sketch_rates
+from primitives.disk.push_aside import PushAside, encounter_range, kind_I_onset, neglected_effects, push_aside_bounds
 
 HALF = math.pi / 2
 
@@ -204,7 +203,7 @@ def _sample_cor(sk, beta, rng, mode):
 
 def _brute_encounter(beta0, mu, rng, steps=120, mode="any"):
     """Integrate eq. 19 from beta0 to pi/2 with CORs drawn from the sketch (midpoint rule on a graded grid)."""
-    from primitives.sketch import cor_sketch
+    from primitives.mechanics.sketch.factory import cor_sketch
 
     w = np.linspace(math.log(math.tan(beta0 / 2)), 0.0, steps + 1)
     bs = 2 * np.arctan(np.exp(w))
@@ -323,7 +322,7 @@ def test_candidates_with_starts_and_corridor():
 def test_tabulated_integral_against_adaptive_quadrature():
     # independent of the table: scipy quad on the sketch's exact lower sticking end (critical_radius is the
     # same rate, evaluated afresh at every abscissa), split at the kind-I onset tan(beta) = 2 mu
-    from primitives.herding import critical_radius
+    from primitives.disk.herding import critical_radius
 
     mu, b0 = 0.25, 0.3
     exact, err = rate_table(0.0, mu).integral("advance_max", b0)

@@ -1,7 +1,7 @@
 """The batched linear extremes of disk COR sketches against the single-sketch reference.
 
-``primitives.sketch_batch.linear_extremes`` is the fence bound's integrand; every
-number it returns is checked here against :class:`primitives.sketch.CORSketch`
+``primitives.mechanics.sketch.batch.linear_extremes`` is the fence bound's integrand; every
+number it returns is checked here against :class:`primitives.mechanics.sketch.disk.CORSketch`
 (its own exact membership, sticking ends and sampled extremes), computed
 independently one sketch at a time.
 """
@@ -13,8 +13,9 @@ from hypothesis import given, settings, strategies as st
 
 from primitives import Disk
 from primitives.errors import InputError
-from primitives.sketch import arc_feasible, cor_sketch
-from primitives.sketch_batch import PARTS, linear_extremes, unanimous_sense
+from primitives.mechanics.sketch.disk import arc_feasible
+from primitives.mechanics.sketch.factory import cor_sketch
+from primitives.mechanics.sketch.batch import PARTS, linear_extremes, unanimous_sense
 
 
 def _random_batch(rng, K=4):

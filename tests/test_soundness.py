@@ -22,7 +22,7 @@ from simulator.attack import (SIM_RTOL, attack_cor_sketch, attack_fence, attack_
 from simulator.integrate import simulate_point
 from simulator.sampling import region, sample_supports
 
-import primitives.sketch as cor_sketch_mod
+import primitives.mechanics.sketch as cor_sketch_mod  # noqa: E402
 
 # (contact, edge angle, friction): fence corners, point pushes of a disk (c on the rim, the tangent
 # edge alpha = pi/2 - beta), contacts outside the disk, mirrored and counter-clockwise cases.
@@ -61,7 +61,7 @@ def test_simulated_cors_lie_in_the_cor_sketch(sketch_attacks):
 
 def _certificate_world(c, al, mu_hi, r):
     """A support that makes ``r`` a COR, from the locus's certificate (an *input* world only)."""
-    from primitives.locus import cor_locus
+    from primitives.mechanics.locus.factory import cor_locus
     from primitives.geometry import Disk
 
     nu = math.atan(mu_hi)
@@ -123,7 +123,7 @@ FENCE_CASES = [("rect", RECT, 0.3, math.pi / 2, 0.2), ("triangle", TRI, 0.5, 1.9
 
 @pytest.mark.parametrize("name,part,theta,alpha,mu", FENCE_CASES, ids=[c[0] for c in FENCE_CASES])
 def test_fence_alignment_distances_within_bounds(name, part, theta, alpha, mu, record_property):
-    fa = importlib.import_module("primitives.alignment")
+    fa = importlib.import_module("primitives.fence.alignment")
     bound = fa.fence_alignment(part, theta, alpha, mu)
     if not bound.guaranteed:
         pytest.skip("no finite guarantee for this configuration")
@@ -147,7 +147,7 @@ def test_footprint_alignment_distances_within_bounds(record_property):
     """(4) and (5) against simulations whose supports lie in the part's own footprint: every
     simulated alignment is within [exact_min, footprint_max] (the footprint bound is LP-based and
     integrated with G3-K7, so it gets its own attack)."""
-    fa = importlib.import_module("primitives.alignment")
+    fa = importlib.import_module("primitives.fence.alignment")
     bound = fa.fence_alignment(RECT, 0.3, math.pi / 2, 0.2, support="footprint")
     assert bound.guaranteed and bound.footprint_max <= bound.exact_max
     rep = attack_fence(RECT, 0.3, math.pi / 2, 0.2, n=150, seed=11, bound=bound, support="footprint",
@@ -163,7 +163,7 @@ def test_footprint_alignment_distances_within_bounds(record_property):
 # ------------------------------------------------------------------------------------------- push-aside
 @pytest.mark.parametrize("beta,mu", [(0.3, 0.25), (0.8, (0.1, 0.5)), (1.3, 0.25)])
 def test_push_aside_encounters_within_bounds(beta, mu, record_property):
-    pa = importlib.import_module("primitives.push_aside")
+    pa = importlib.import_module("primitives.disk.push_aside")
     rep = attack_push_aside(beta, mu, 1.0, n=60, seed=3, refine_rounds=1, refine_keep=6, refine_size=4,
                             bound=pa.push_aside_bounds(beta, mu, 1.0))
     assert rep.success, rep.violations[:2]
@@ -176,7 +176,7 @@ def test_push_aside_encounters_within_bounds(beta, mu, record_property):
 
 # ------------------------------------------------------------------------------------------- herding
 def test_spiral_herding_never_loses_the_disk(record_property):
-    herding = importlib.import_module("primitives.herding")
+    herding = importlib.import_module("primitives.disk.herding")
     h = herding.SpiralHerd((0.0, 0.0), 4.0, 1.6, 0.25)
     rep = attack_herding(h, 1.0, shapely.Point(0, 0).buffer(2.9), n=6, seed=5)
     assert rep.success, rep.violations[:2]
@@ -196,7 +196,7 @@ def _in(geom, pts, tol):
 def test_push_aside_apply_outcome_contains_simulated_states():
     from primitives.contract import Belief
     from primitives.geometry import Disk
-    from primitives.push_aside import PushAside
+    from primitives.disk.push_aside import PushAside
 
     belief = Belief.make(Disk(1.0), shapely.box(-0.5, 0.3, 0.5, 0.7), mu_c=0.25)
     prim = PushAside((-4.0, 0.0), 0.0, 10.0)
@@ -218,7 +218,7 @@ def test_push_aside_apply_outcome_contains_simulated_states():
 def test_spiral_herd_apply_outcome_contains_simulated_states():
     from primitives.contract import Belief
     from primitives.geometry import Disk
-    from primitives.herding import SpiralHerd
+    from primitives.disk.herding import SpiralHerd
 
     belief = Belief.make(Disk(1.0), shapely.Point(0.5, 0.0).buffer(1.5), mu_c=(0.0, 0.25))
     prim = SpiralHerd((0.0, 0.0), 4.2, 1.6, 0.25)
@@ -237,7 +237,7 @@ def test_spiral_herd_apply_outcome_contains_simulated_states():
 def test_fence_push_apply_outcome_contains_simulated_states():
     from primitives.arcs import ArcSet
     from primitives.contract import Belief
-    from primitives.fence import FencePush
+    from primitives.fence.push import FencePush
     from simulator.replay import _contains, _fence_detail, _fence_step
 
     belief = Belief.make(TRI, shapely.box(0, 0, 1, 0.5), ArcSet.from_arcs([(0.2, 0.5)]), mu_c=0.2)
@@ -268,7 +268,7 @@ def test_fence_push_apply_outcome_contains_simulated_states():
 @pytest.mark.slow
 def test_fence_alignment_large_sweep():
     """1 500 mixed worlds plus refinement on one configuration (vectorised quadrature)."""
-    fa = importlib.import_module("primitives.alignment")
+    fa = importlib.import_module("primitives.fence.alignment")
     bound = fa.fence_alignment(RECT, 0.3, math.pi / 2, 0.2)
     rep = attack_fence(RECT, 0.3, math.pi / 2, 0.2, n=1500, seed=11, bound=bound, kind="mixed",
                        refine_rounds=1, refine_keep=16, refine_size=8)

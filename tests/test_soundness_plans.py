@@ -24,7 +24,7 @@ def push_aside_plan_json() -> str:
     from planner.api import Plan, PlanStep
     from primitives.contract import Belief
     from primitives.geometry import Disk
-    from primitives.push_aside import PushAside
+    from primitives.disk.push_aside import PushAside
 
     b0 = Belief.make(Disk(1.0), shapely.box(-0.5, 0.3, 0.5, 0.7), mu_c=0.25)
     steps, b = [], b0
@@ -45,7 +45,7 @@ def fence_plan_json():
     from planner.api import Plan, PlanStep
     from primitives.arcs import ArcSet
     from primitives.contract import Belief
-    from primitives.fence import FencePush
+    from primitives.fence.push import FencePush
 
     tri = np.array([(-1.0, -0.6), (1.2, -0.4), (-0.2, 1.0)])
     tri = tri - tri.mean(axis=0)

@@ -64,7 +64,7 @@ def plan_cmd(
 ):
     """Plan a guaranteed sequence of primitives for SCENARIO."""
     from planner.api import load_scenario, plan
-    from primitives._parallel import available_workers
+    from primitives.numerics.parallel import available_workers
 
     _check_plot_path(plot)
     query = load_scenario(scenario)

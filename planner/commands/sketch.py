@@ -212,7 +212,7 @@ def locus_json(L, force_angle: float) -> dict:
 def _sketch_for(c, al, mu, support):
     """The COR sketch on ``support``; for a polygon the sketch engine cannot take, the sketch on
     its circumscribed disk (a superset of CORs: sound for bounds, not tight), with a note."""
-    from primitives.sketch import cor_sketch
+    from primitives.mechanics.sketch.factory import cor_sketch
     from primitives.errors import InputError
     from primitives.geometry import Disk, circumradius
 
@@ -284,7 +284,7 @@ def locus_cmd(
     json_out: bool = typer.Option(False, "--json", help="print the results as JSON"),
 ):
     """The frictionless COR locus {COR}_f of one push (section 2, eq. 1)."""
-    from primitives.locus import cor_locus
+    from primitives.mechanics.locus.factory import cor_locus
     from primitives.geometry import check_finite
 
     phi = math.radians(check_finite(force_angle, "--force-angle"))

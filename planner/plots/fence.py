@@ -51,7 +51,7 @@ def _fill(ax, geom, **kw):
 
 
 def plot_fence_alignment(result, part, path, n: int = 81):
-    """Draw ``result`` (an :class:`primitives.alignment.AlignmentBound`) for ``part`` to ``path``.
+    """Draw ``result`` (an :class:`primitives.fence.alignment.AlignmentBound`) for ``part`` to ``path``.
 
     Parameters
     ----------
@@ -73,9 +73,9 @@ def plot_fence_alignment(result, part, path, n: int = 81):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from primitives.sketch import cor_sketch
-    from primitives.alignment import rate_profile
-    from primitives.fence_geometry import fence_geometry
+    from primitives.mechanics.sketch.factory import cor_sketch
+    from primitives.fence.alignment import rate_profile
+    from primitives.fence.geometry import fence_geometry
     from primitives.geometry import Disk
 
     g = fence_geometry(part, result.cm)

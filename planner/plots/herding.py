@@ -62,8 +62,8 @@ def plot_critical_radius(path, mu_values=(0.1, 0.25, 0.5, 1), radius=1.0, n: int
     Dotted lines mark ``1/b_∞`` from eq. 32.
     """
     _check_path(path)
-    from primitives.herding import critical_radius, eq32
-    from primitives.push_aside import BETA_MIN
+    from primitives.disk.herding import critical_radius, eq32
+    from primitives.disk.rates import BETA_MIN
 
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 4.2))
@@ -87,7 +87,7 @@ def plot_spiral_performance(path, mu_c=0.25, radius=1.0, start=100.0, final_fact
     """Figure 6-7: ``(b_n - b_∞)/b_∞`` against the revolution number n, both spirals,
     logarithmic and linear axes."""
     _check_path(path)
-    from primitives.herding import herding_radii, limiting_radius
+    from primitives.disk.herding import herding_radii, limiting_radius
 
     plt = _plt()
     binf = limiting_radius(mu_c, radius)
@@ -115,7 +115,7 @@ def plot_spiral_performance(path, mu_c=0.25, radius=1.0, start=100.0, final_fact
 
 
 def plot_spiral_path(herd, belief, path, max_points: int = 20000):
-    """Draw a :class:`primitives.herding.SpiralHerd`'s pusher path, the initial belief and the
+    """Draw a :class:`primitives.disk.herding.SpiralHerd`'s pusher path, the initial belief and the
     guaranteed final region."""
     _check_path(path)
 

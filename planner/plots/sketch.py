@@ -90,7 +90,7 @@ def _view_box(sketch_pts, a):
 
 
 def plot_sketch(sketch, path=None, ax=None, title: str | None = None, part=None):
-    """Draw a :class:`primitives.sketch.CORSketch` (figure 3-3 style).
+    """Draw a :class:`primitives.mechanics.sketch.disk.CORSketch` (figure 3-3 style).
 
     Parameters
     ----------
@@ -114,7 +114,7 @@ def plot_sketch(sketch, path=None, ax=None, title: str | None = None, part=None)
     import matplotlib.pyplot as plt
     from matplotlib.patches import FancyArrowPatch, Wedge
 
-    from primitives.paper import tip_line
+    from primitives.mechanics.paper import tip_line
 
     sk = sketch
     a = _scale(sk.support)

@@ -124,10 +124,11 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString
 
-from .contract import Belief, Bound, ErrorDirection, Guarantee, Outcome, Status
-from .errors import InputError
-from .geometry import check_finite, check_mu, check_point, check_positive
-from .push_aside import _HALF_PI, _U_MIN, BETA_MIN, rate_table
+from ..contract import Belief, Bound, ErrorDirection, Guarantee, Outcome, Status
+from ..errors import InputError
+from ..geometry import check_finite, check_mu, check_point, check_positive
+from .push_aside import encounter_range
+from .rates import _HALF_PI, _U_MIN, BETA_MIN, _disk_sketch, rate_table
 
 __all__ = [
     "critical_radius",
@@ -196,9 +197,7 @@ def critical_radius(beta, mu_c, radius):
 def _advance_max(beta: float, lo: float, hi: float) -> float:
     """``r*`` for a unit disk: the distance from the line of motion to the exact lower end of the sticking locus,
     merged with the frictionless translation when ``lo == 0`` (the whole-sketch maximum, see
-    :func:`primitives.push_aside.sketch_rates`)."""
-    from .push_aside import _disk_sketch
-
+    :func:`primitives.disk.rates.sketch_rates`)."""
     sb = math.sin(beta)
     if hi == 0.0:
         return 1.0 / sb
@@ -548,8 +547,6 @@ class SpiralHerd:
 
     def final_turn(self, radius: float) -> float:
         """Extra angle after the final full circle (radians)."""
-        from .push_aside import encounter_range
-
         a = radius
         d = float(critical_distance(self.final_radius, self.mu_c, a))
         beta = math.asin(min(max(1.0 - d / a, BETA_MIN), 1.0))

@@ -33,7 +33,7 @@ Exact membership
 For a fixed ``r`` the force lines for which ``r`` is in the disk locus are
 found in closed form: with the normal ``n`` of the force line at angle
 ``theta_c + psi`` (``theta_c`` the polar angle of ``c``) and ``T = tan psi``, the
-disk locus conditions of :mod:`primitives.locus` become a **quadratic**
+disk locus conditions of :mod:`primitives.mechanics.locus` become a **quadratic**
 in ``T`` inside the disk and a **cubic** (plus a linear constraint) outside.
 Whether one admissible ``f`` exists is the minimum of that polynomial over an
 interval of ``T``: closed form, vectorised.
@@ -74,7 +74,6 @@ Part 2: Contact Friction", CMU-RI-TR-86-7, 1986, section 3, figures 3-2 to 3-6.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from functools import cached_property, lru_cache
 from typing import Callable, Dict, Optional, Tuple
 
@@ -83,12 +82,15 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
-from .contract import ErrorDirection
-from .locus import DiskLocus, _kernels, disk_locus_margin, radial_distance
-from .errors import InputError
-from .geometry import Disk, check_finite, check_mu, check_point
+from ...contract import ErrorDirection
+from ..locus.disk import DiskLocus, disk_locus_margin, radial_distance
+from .base import SketchExtreme
+from ..kernels import compiled as _kernels
+from ..paper import tip_line
+from ...errors import InputError
+from ...geometry import Disk, check_finite, check_mu, check_point
 
-__all__ = ["cor_sketch", "CORSketch", "SketchExtreme", "arc_feasible", "KIND_MODES"]
+__all__ = ["CORSketch", "arc_feasible", "arc_feasible_reference", "KIND_MODES"]
 
 _HALF_PI = 0.5 * math.pi
 
@@ -159,12 +161,12 @@ def arc_feasible(points, sense, phi_lo, phi_hi, contact, radius):
     """Exact, vectorised: is each ``r`` in {COR}_f of the disk for some force angle in ``[phi_lo, phi_hi]``
     whose locus has rotation sense ``sense``?
 
-    Same parameters and result as :func:`_arc_feasible_numpy` (the definition, with the
-    derivation); this runs the compiled elementwise loop of :mod:`primitives._kernels` when
+    Same parameters and result as :func:`arc_feasible_reference` (the definition, with the
+    derivation); this runs the compiled elementwise loop of :mod:`primitives.mechanics._kernels` when
     it is built.
     """
     if _kernels is None:
-        return _arc_feasible_numpy(points, sense, phi_lo, phi_hi, contact, radius)
+        return arc_feasible_reference(points, sense, phi_lo, phi_hi, contact, radius)
     r = np.ascontiguousarray(np.asarray(points, dtype=float).reshape(-1, 2))
     n = r.shape[0]
     c = np.asarray(contact, dtype=float)
@@ -178,7 +180,7 @@ def arc_feasible(points, sense, phi_lo, phi_hi, contact, radius):
     return out.view(bool)
 
 
-def _arc_feasible_numpy(points, sense, phi_lo, phi_hi, contact, radius):
+def arc_feasible_reference(points, sense, phi_lo, phi_hi, contact, radius):
     """Exact, vectorised: is each ``r`` in {COR}_f of the disk for some force angle in ``[phi_lo, phi_hi]``
     whose locus has rotation sense ``sense``? (numpy reference of :func:`arc_feasible`)
 
@@ -260,38 +262,6 @@ def _arc_feasible_numpy(points, sense, phi_lo, phi_hi, contact, radius):
 
 
 # ----------------------------------------------------------------- results
-@dataclass(frozen=True)
-class SketchExtreme:
-    """Extreme of a function over the COR sketch.
-
-    Attributes
-    ----------
-    value : float
-        The extreme value (``+-inf`` when the sketch is unbounded in that direction).
-    point : (2,) ndarray
-        A possible COR attaining ``value`` (inf-valued for a COR at infinity).
-    mode : str
-        ``"stick"``, ``"slip_up"``, ``"slip_down"`` or ``"translation"``.
-    error : float
-        Estimated numerical error of ``value``: the true extreme lies within
-        ``error`` of ``value``, on the side given by ``direction``.
-    direction : ErrorDirection
-        ``UNKNOWN`` for refined samples of a general function (the reported
-        value is attained by a possible COR, so a maximum can only be
-        *under*-reported, by at most ``error`` as estimated); ``EXACT`` for
-        closed-form linear extremes on the sticking locus.
-    """
-
-    value: float
-    point: np.ndarray
-    mode: str
-    error: float = 0.0
-    direction: ErrorDirection = ErrorDirection.UNKNOWN
-
-    @property
-    def bound(self) -> float:
-        """``value`` padded by ``error`` in the safe direction for a maximum (use ``-(-f).bound`` for minima)."""
-        return self.value + self.error
 
 
 # ----------------------------------------------------------------- the sketch
@@ -484,7 +454,6 @@ class CORSketch:
         the contact, or the locus whose tip it is has ``d > a`` (tip not on the
         tip line) or a force outside the cone.
         """
-        from .paper import tip_line
         tl = tip_line(self.contact, self.radius)
         y = tl.at_x(self.sticking_line_x)
         if not math.isfinite(y) or y >= self.contact[1]:
@@ -1100,45 +1069,3 @@ def _refine_brackets(sk, ins, outs, m: int = 128, rtol: float = 1e-12):
     return ins, outs
 
 
-def cor_sketch(contact, edge_angle, mu_c, support=Disk(1.0)) -> CORSketch:
-    """The COR sketch of a push with contact friction (section 3).
-
-    Parameters
-    ----------
-    contact : (2,) array_like
-        Contact point ``c`` relative to the CM, sketch frame (pusher along +x).
-    edge_angle : float
-        Angle ``alpha`` of the pushed edge with +x, in ``(0, pi)``.
-    mu_c : float or (float, float)
-        Pusher-part friction: ``m`` means ``[0, m]``; or ``(mu_min, mu_max)``.
-    support : Disk or polygon
-        Disk support region (radius ``a``), or a polygon (shapely or (n, 2)
-        vertices) containing the CM: then a
-        :class:`primitives.cor_sketch_polygon.PolygonCORSketch`.
-
-    Returns
-    -------
-    CORSketch or PolygonCORSketch
-
-    Raises
-    ------
-    InputError
-        Bad contact, edge angle outside ``(0, pi)``, bad friction, bad support (polygon not containing the CM).
-
-    Examples
-    --------
-    A point pushing a unit disk at collision parameter ``beta = 1``
-    (``c = (-cos beta, sin beta)``, the edge tangent, ``alpha = pi/2 - beta``):
-
-    >>> import math
-    >>> b = 1.0
-    >>> sk = cor_sketch((-math.cos(b), math.sin(b)), math.pi / 2 - b, 0.3)
-    >>> sk.kind, sk.modes["slip_up"], sk.rotation_sense
-    ('I', 'impossible', 'cw')
-    """
-    if not isinstance(support, Disk):
-        # polygon support: LP-based sketch (primitives.cor_sketch_polygon), capped by the circumscribed disk's
-        from .cor_sketch_polygon import PolygonCORSketch
-
-        return PolygonCORSketch(contact, edge_angle, mu_c, support)
-    return CORSketch(contact, edge_angle, mu_c, support)

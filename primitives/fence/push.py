@@ -6,7 +6,7 @@ World frame: the table (or the conveyor belt). The **fence frame** is the
 world rotated by ``-direction``: the fence moves along its +x, its front edge
 makes the angle ``angle`` (α) with that motion, ``n̂ = (sin α, −cos α)`` is
 the front line's normal pointing into the parts and ``α̂ = (cos α, sin α)``
-runs along it (see :mod:`primitives.fence_geometry`). A part's world
+runs along it (see :mod:`primitives.fence.geometry`). A part's world
 orientation θ_w and its fence-frame orientation differ by ``direction``:
 ``θ_fence = θ_w − direction``.
 
@@ -18,7 +18,7 @@ along ``direction``. Let ``h`` denote the front line's offset ``n̂·p``; it
 grows by ``sin α`` per unit of travel.
 
 * **Orientation.** The belief's orientation arcs go through the fence's
-  orientation map (:func:`primitives.fence_map.fence_push_map`); the result
+  orientation map (:func:`primitives.fence.push_map.fence_push_map`); the result
   is the finite set of flush orientations that can be reached.
 * **Required travel.** A part with CM offset ``n̂·cm`` and fence offset
   (radius function) ``r(θ)`` is first touched after
@@ -38,7 +38,7 @@ grows by ``sin α`` per unit of travel.
      most ``μ_s`` times the weight). Hence ``|v_cm| ≤ |v_fence|`` for every
      support distribution and every μ: the CM moves at most the fence travel.
   2. *Flush phase.* An aligned part translates; its velocity is parallel to
-     the contact force, at angle φ* from n̂ (see :mod:`primitives.fence_map`),
+     the contact force, at angle φ* from n̂ (see :mod:`primitives.fence.push_map`),
      with normal speed ``sin α`` per unit travel, so it drifts
      ``sin α·tan φ*`` per unit travel along α̂: between 0 (frictionless
      sliding) and ``cos α`` (sticking), over φ* ∈ [phi_lo, phi_hi].
@@ -99,14 +99,14 @@ import shapely
 from shapely import affinity
 from shapely.geometry import LineString, MultiLineString, MultiPoint, Point, Polygon
 
-from .arcs import ArcSet, TWO_PI
-from .contract import Belief, Bound, ErrorDirection, Guarantee, Outcome, Status
-from .errors import InputError
-from .fence_geometry import check_fence_angle, fence_normal, fence_tangent
-from .fence_map import FencePushMap, fence_push_map, SUPPORTS
-from .geometry import check_finite, check_positive
+from ..arcs import ArcSet, TWO_PI
+from ..contract import Belief, Bound, ErrorDirection, Guarantee, Outcome, Status
+from ..errors import InputError
+from .geometry import check_fence_angle, fence_normal, fence_tangent
+from .push_map import FencePushMap, fence_push_map, SUPPORTS
+from ..geometry import check_finite, check_positive
 
-__all__ = ["FencePush", "FencePushMap", "fence_push_map", "conveyor_fence"]
+__all__ = ["FencePush", "conveyor_fence"]
 
 _SIDES = ("left", "right")
 

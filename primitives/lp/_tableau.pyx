@@ -1,16 +1,16 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
-"""Compiled five-row simplex of :mod:`primitives.lp_small` (the same algorithm, typed loops).
+"""Compiled five-row simplex of :mod:`primitives.lp.small` (the same algorithm, typed loops).
 
-:class:`Tableau` is a line-by-line port of :class:`primitives.lp_small._Tableau`
+:class:`Tableau` is a line-by-line port of :class:`primitives.lp.tableau.Tableau`
 (read that module's docstring: the LP, the pricing, Harris' ratio test, the
 friction cutting planes, the stall rule, the dual repair of warm bases, the
 primal verification, the envelope derivative). The 5 x 5 inverses (also
 for the final solve) use Gauss-Jordan elimination with partial pivoting instead of
 LAPACK; the result is used only through the verified primal solution, so the
 guarantee (an end is achievable; errors are inward) is the reference's.
-Failures raise :class:`LPFailure`, which :mod:`primitives.lp_small` turns into
-its ``SmallLPFailure``; the LP's columns (``lp_small._assemble``) and the driver of
-the two ends (``lp_small._drive``) are the reference's own. ``tests/test_lp_small.py`` runs its checks on both
+Failures raise :class:`LPFailure`, which :mod:`primitives.lp.small` turns into
+its ``SmallLPFailure``; the LP's columns (``lp_small.assemble``) and the driver of
+the two ends (``lp_small.drive``) are the reference's own. ``tests/test_lp_small.py`` runs its checks on both
 implementations and compares them.
 """
 import math
@@ -34,10 +34,10 @@ for _k in range(6):
     FAN[1 + 2 * _k] = -math.pi / 4.0 ** (_k + 3)
     FAN[2 + 2 * _k] = math.pi / 4.0 ** (_k + 3)
 
-CONSTANTS = {"_PIV_TOL": PIV_TOL, "_PIV_REL": PIV_REL, "_REFACTOR": REFACTOR, "_FEAS_TOL": FEAS_TOL,
-             "_RES_TOL": RES_TOL, "_MAX_IT": MAX_IT, "_STALL_REL": STALL_REL,
-             "_FAN": [FAN[i] for i in range(N_FAN)]}
-"""The tolerances, compared with :mod:`primitives.lp_small`'s by the tests."""
+CONSTANTS = {"PIV_TOL": PIV_TOL, "PIV_REL": PIV_REL, "REFACTOR": REFACTOR, "FEAS_TOL": FEAS_TOL,
+             "RES_TOL": RES_TOL, "MAX_IT": MAX_IT, "STALL_REL": STALL_REL,
+             "FAN": [FAN[i] for i in range(N_FAN)]}
+"""The tolerances, compared with :data:`primitives.lp.columns.CONSTANTS` by the tests."""
 
 cdef int OPTIMAL = 0
 cdef int UNBOUNDED = 1
@@ -110,11 +110,11 @@ cdef class Tableau:
 
     def __init__(self, c, r, int s, w, bint inside, warm=None, sides=(-1, 1), int extra=16 * N_FAN):
         """``extra``: room for generated friction columns before the arrays grow (tests shrink it)."""
-        from .lp_small import _assemble  # the reference's LP, column for column
+        from .columns import assemble  # the reference's LP, column for column
 
         c = np.asarray(c, dtype=float)
         r = np.asarray(r, dtype=float)
-        A0, beq, D, W, U0, hint_cols = _assemble(c, r, s, w, inside, warm, sides)
+        A0, beq, D, W, U0, hint_cols = assemble(c, r, s, w, inside, warm, sides)
         n_fr0 = len(U0)
         self.hint_cols = hint_cols
         n0 = A0.shape[1]

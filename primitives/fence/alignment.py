@@ -108,17 +108,17 @@ Findings recorded by the tests (``tests/test_fence_alignment.py``)
   17.6). The single-sketch integrand therefore also takes the extremes of the
   sketches at μ_min and μ_max (the interval's sketch is the union of those
   over the interval). The batched integrand used for the disk support
-  (:mod:`primitives.sketch_batch`) refines both ends of the interval itself,
+  (:mod:`primitives.mechanics.sketch.batch`) refines both ends of the interval itself,
   besides the best interior ν's.
 
 Evaluation
 ----------
 For the disk support all nodes of a quadrature piece are evaluated in one
-vectorised pass (:func:`primitives.sketch_batch.linear_extremes`); sketches
+vectorised pass (:func:`primitives.mechanics.sketch.batch.linear_extremes`); sketches
 with a consistent translation, and the footprint support, go one at a time
-through :class:`primitives.sketch.CORSketch` / the polygon sketch. The sense
+through :class:`primitives.mechanics.sketch.disk.CORSketch` / the polygon sketch. The sense
 at first contact comes from the friction cone when it decides it
-(:func:`primitives.sketch_batch.unanimous_sense`).
+(:func:`primitives.mechanics.sketch.batch.unanimous_sense`).
 
 Numerical error and its direction
 ---------------------------------
@@ -144,9 +144,15 @@ from typing import Mapping, Optional, Tuple
 import numpy as np
 from shapely.geometry import Polygon
 
-from .contract import Bound, ErrorDirection, Guarantee
-from .errors import InputError
-from .geometry import Disk, check_finite, check_mu
+from ..contract import Bound, ErrorDirection, Guarantee
+from ..errors import InputError
+from ..geometry import Disk, check_finite, check_mu
+from ..mechanics.sketch.batch import PARTS, linear_extremes, unanimous_sense
+from ..mechanics.sketch.factory import cor_sketch
+from ..numerics.parallel import fork_map
+from ..numerics.quadrature import RULES
+from .geometry import fence_geometry, flush_edges
+from .paper import paper_distance, paper_rate, transition_betas
 
 __all__ = [
     "AlignmentBound",
@@ -154,19 +160,6 @@ __all__ = [
     "advance_rate",
     "advance_rate_eq4",
     "translation_betas",
-    "eq5_residual",
-    "tip_on_cm_side",
-    "transition_betas",
-    "y_sliplow",
-    "x_sliplow",
-    "y_sticklow",
-    "x_sticklow",
-    "y_bound_slip",
-    "x_adnl",
-    "y_dip",
-    "paper_regime",
-    "paper_rate",
-    "paper_distance",
     "rate_profile",
 ]
 
@@ -282,283 +275,9 @@ def _check_alpha(edge_angle) -> float:
 
 
 # --------------------------------------------------------------------------- the paper's formulas (section 4)
-def eq5_residual(beta, phi, c: float, a: float):
-    """Eq. 5 written as a residual: ``(a² + c²) − (−a² tan β tan(φ + β))``.
-
-    Eq. 5 (``a² + c² = −a² tan β tan(α ± ν + β)``, φ = α ± ν) is the condition
-    for the tip of {COR}_φ to lie on the sticking line. Multiplying by
-    ``cos β cos(φ + β)`` it is ``a² cos φ + c² cos β cos(φ + β) = 0``.
-    The paper says the tip is on the CM side when the residual is negative;
-    :func:`tip_on_cm_side` gives the correct rule (for β < π/2 and a
-    clockwise locus, the CM side goes with a **positive** residual).
-    """
-    beta = np.asarray(beta, dtype=float)
-    return (a * a + c * c) + a * a * np.tan(beta) * np.tan(phi + beta)
-
-
-def tip_on_cm_side(beta, phi, c: float, a: float):
-    """True where the tip of {COR}_φ (eq. 1 on the tip line) lies on the CM side of the sticking line.
-
-    In the clockwise problem the tip is ``−r_tip·φ̂`` with
-    ``r_tip = −a²/(c cos(φ + β))`` (eq. 7) and the sticking line is
-    ``x = −c cos β``. A "wrapped" locus (``cos(φ + β) ≥ 0``) counts as having its
-    tip on the far side from the CM, as in the paper.
-    """
-    beta = np.asarray(beta, dtype=float)
-    cp = np.cos(phi + beta)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        rt = -a * a / (c * cp)
-        tip_x = -rt * np.cos(phi)
-    xs = -c * np.cos(beta)
-    same = np.where(xs < 0, tip_x > xs, tip_x < xs)
-    return np.where(cp < 0, same, np.where(xs < 0, False, True))
-
-
-def transition_betas(phi: float, c: float, a: float):
-    """Eq. 6: the collision angles β in (0, π) at which the tip of {COR}_φ crosses the sticking line.
-
-    ``tan β = (c² tan φ ± sqrt(c⁴ tan² φ − 4a²(a² + c²)))/(2a²)`` (roots of eq. 5
-    as a quadratic in tan β). Returns a sorted tuple (empty when complex).
-    """
-    u = math.tan(phi)
-    disc = c ** 4 * u * u - 4 * a * a * (a * a + c * c)
-    if not math.isfinite(u) or disc < 0:
-        return ()
-    root = math.sqrt(disc)
-    out = []
-    for sgn in (1.0, -1.0):
-        t = (c * c * u + sgn * root) / (2 * a * a)
-        out.append(math.atan(t) % math.pi)
-    return tuple(sorted(set(out)))
-
-
-def y_sliplow(beta, phi, c: float, a: float):
-    """Eq. 7: distance from the line of motion to the tip of {COR}_φ (slipping-lowest, tip line).
-
-    ``y = c sin β + r_tip sin φ`` with ``r_tip = −a²/(c cos(φ + β))`` (eq. 1).
-    """
-    beta = np.asarray(beta, dtype=float)
-    return c * np.sin(beta) - a * a * np.sin(phi) / (c * np.cos(phi + beta))
-
-
-def x_sliplow(beta, phi, c: float, a: float):
-    """Eq. 8: indefinite integral of eq. 7 in β (eq. 4, dx = y dβ).
-
-    ``x = −c cos β − (a² sin φ/(2c))·log|(1 + sin(φ + β))/(1 − sin(φ + β))|``.
-    """
-    beta = np.asarray(beta, dtype=float)
-    s = np.sin(phi + beta)
-    with np.errstate(divide="ignore"):
-        return -c * np.cos(beta) - a * a * math.sin(phi) / (2 * c) * np.log(np.abs((1 + s) / (1 - s)))
-
-
-def y_sticklow(beta, c: float, a: float):
-    """Eq. 9: distance from the line of motion to the tip line ∩ sticking line, ``(c² + a²)/(c sin β)``."""
-    beta = np.asarray(beta, dtype=float)
-    return (c * c + a * a) / (c * np.sin(beta))
-
-
-def x_sticklow(beta, c: float, a: float):
-    """Eq. 10: indefinite integral of eq. 9, ``((c² + a²)/(2c))·log|(1 − cos β)/(1 + cos β)|``."""
-    beta = np.asarray(beta, dtype=float)
-    cb = np.cos(beta)
-    with np.errstate(divide="ignore"):
-        return (c * c + a * a) / (2 * c) * np.log(np.abs((1 - cb) / (1 + cb)))
-
-
-def _tip_radius_of_curvature(r, a: float, form: str):
-    """Tip radius of curvature ``s`` of {COR}: eq. 12's ``a⁴/r³`` ("eq12", the largest),
-    eq. 2 as printed ``r/(1/2 + r⁴/a⁴)`` ("eq2"), or the measured ``a⁴/(2r³)`` ("measured")."""
-    r = np.asarray(r, dtype=float)
-    if form == "eq12":
-        return a ** 4 / r ** 3
-    if form == "eq2":
-        return r / (0.5 + r ** 4 / a ** 4)
-    if form == "measured":
-        return a ** 4 / (2 * r ** 3)
-    raise InputError("form", f"unknown curvature form {form!r}")
-
-
-def y_bound_slip(beta, phi, c: float, a: float, form: str = "eq12"):
-    """Eq. 11: ``c sin β + (r_tip − s) sin φ + s`` (lowest point of the osculating tip circle)."""
-    beta = np.asarray(beta, dtype=float)
-    rt = -a * a / (c * np.cos(phi + beta))
-    s = _tip_radius_of_curvature(rt, a, form)
-    return c * np.sin(beta) + (rt - s) * math.sin(phi) + s
-
-
-def x_adnl(beta, phi, c: float, a: float):
-    """Eq. 13: indefinite integral of the eq. 11 correction ``s (1 − sin φ)`` with eq. 12's ``s = a⁴/r_tip³``.
-
-    ``x = −(c³/a²)(1 − sin φ)(sin(φ + β) − sin³(φ + β)/3)``.
-    """
-    u = np.sin(phi + np.asarray(beta, dtype=float))
-    return -(c ** 3) / (a * a) * (1 - math.sin(phi)) * (u - u ** 3 / 3.0)
-
-
-def y_dip(beta, c: float, a: float, form: str = "eq12"):
-    """Eq. 15 (eq. 14 evaluated at the tip line ∩ sticking line), generalised to radius ``a``.
-
-    ``y_dip = s(r_x)(1 + cos(α_x + β))/sin β`` with ``r_x`` the distance from
-    the CM to ``X`` = tip line ∩ sticking line, ``X = −r_x(cos α_x, sin α_x)``,
-    ``tan α_x = (a² + c² cos² β)/(c² sin β cos β)`` (eq. 15 with a = 1:
-    ``(1 + c² + tan² β)/(c² tan β)``) and ``s`` eq. 12's ``a⁴/r_x³`` by default
-    (then ``s = a⁴ cos³ α_x/(c³ cos³ β)``, eq. 15's numerator).
-    """
-    beta = np.asarray(beta, dtype=float)
-    xx = -c * np.cos(beta)
-    xy = -(a * a / c + c * np.cos(beta) ** 2) / np.sin(beta)
-    rx = np.hypot(xx, xy)
-    ax = np.arctan2(-xy, -xx)
-    s = _tip_radius_of_curvature(rx, a, form)
-    return s * (1 + np.cos(ax + beta)) / np.sin(beta)
-
-
-def paper_regime(beta, alpha: float, nu: float, c: float, a: float):
-    """The paper's regime at β: ``"slip+"`` (lowest COR is the tip of {COR}_{α+ν}),
-    ``"slip-"`` (tip of {COR}_{α−ν}) or ``"stick"`` (tip line ∩ sticking line), section 4.
-
-    The α+ν locus contributes in the down-slipping zone (left of the sticking
-    line), the α−ν locus in the up-slipping zone (right). With the tips in
-    their usual order (α+ν right of α−ν), opposite sides mean sticking-lowest.
-    """
-    beta = float(beta)
-    xs = -c * math.cos(beta)
-    cp = math.cos(alpha + nu + beta)
-    if cp < 0:
-        tip_x = a * a / (c * cp) * math.cos(alpha + nu)
-        if tip_x < xs:
-            return "slip+"
-    cm = math.cos(alpha - nu + beta)
-    if cm < 0:
-        tip_x = a * a / (c * cm) * math.cos(alpha - nu)
-        if tip_x > xs:
-            return "slip-"
-    return "stick"
-
-
-def paper_rate(beta, alpha: float, nu: float, c: float, a: float, corrected: bool = False, form: str = "eq12"):
-    """The paper's advance rate dx/dβ = y (eq. 4) at β: eq. 7 or eq. 9 (``corrected``: eq. 11 or eq. 9 + eq. 15)."""
-    out = []
-    for b in np.atleast_1d(np.asarray(beta, dtype=float)):
-        reg = paper_regime(b, alpha, nu, c, a)
-        if reg == "stick":
-            y = float(y_sticklow(b, c, a))
-            if corrected:
-                y += float(y_dip(b, c, a, form))
-        else:
-            phi = alpha + nu if reg == "slip+" else alpha - nu
-            y = float(y_bound_slip(b, phi, c, a, form) if corrected else y_sliplow(b, phi, c, a))
-        out.append(y)
-    return np.asarray(out)
-
-
-def paper_distance(beta0: float, beta1: float, alpha: float, nu: float, c: float, a: float,
-                   corrected: bool = False, form: str = "eq12"):
-    """The paper's push distance from β0 to β1 (section 4).
-
-    Splits [β0, β1] at the eq. 6 transition angles of {COR}_{α±ν} (and at the
-    wrapping angles, where a tip leaves to infinity), decides the regime on
-    each piece from the tip positions, and sums closed forms: eq. 8 for
-    slipping-lowest and eq. 10 for sticking-lowest pieces. With ``corrected``
-    it adds eq. 13 (slipping; exact only with eq. 12's ``s``; other forms
-    are integrated numerically) and the eq. 15 dip integrated numerically
-    (sticking).
-
-    Returns
-    -------
-    (float, list)
-        The distance and the pieces ``(b0, b1, regime)``.
-    """
-    cuts = {beta0, beta1}
-    for phi in (alpha + nu, alpha - nu):
-        for t in transition_betas(phi, c, a):
-            if beta0 < t < beta1:
-                cuts.add(t)
-        w = (math.pi / 2 - phi) % math.pi  # cos(φ + β) = 0
-        for k in (-1, 0, 1):
-            t = w + k * math.pi
-            if beta0 < t < beta1:
-                cuts.add(t)
-    cuts = sorted(cuts)
-    total, pieces = 0.0, []
-    for b0, b1 in zip(cuts[:-1], cuts[1:]):
-        if b1 <= b0:
-            continue
-        reg = paper_regime(0.5 * (b0 + b1), alpha, nu, c, a)
-        pieces.append((b0, b1, reg))
-        if reg == "stick":
-            d = float(x_sticklow(b1, c, a) - x_sticklow(b0, c, a))
-            if corrected:
-                d += _quad_smooth(lambda b: y_dip(b, c, a, form), b0, b1)
-        else:
-            phi = alpha + nu if reg == "slip+" else alpha - nu
-            if math.cos(phi + b0) >= 0 or math.cos(phi + b1) >= 0:
-                total = math.inf
-                continue
-            d = float(x_sliplow(b1, phi, c, a) - x_sliplow(b0, phi, c, a))
-            if corrected:
-                if form == "eq12":
-                    d += float(x_adnl(b1, phi, c, a) - x_adnl(b0, phi, c, a))
-                else:
-                    d += _quad_smooth(lambda b: y_bound_slip(b, phi, c, a, form) - y_sliplow(b, phi, c, a), b0, b1)
-        total += d
-    return total, pieces
 
 
 # --------------------------------------------------------------------------- adaptive Gauss-Kronrod
-_XGK = np.array([0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
-                 0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
-                 0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
-                 0.207784955007898467600689403773245, 0.0])
-_WGK = np.array([0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
-                 0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
-                 0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
-                 0.204432940075298892414161999234649, 0.209482141084727828012999174891714])
-_WG = np.array([0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
-                0.381830050505118944950369775488975, 0.417959183673469387755102040816327])
-_X15 = np.concatenate([-_XGK[:-1], _XGK[::-1]])           # 15 nodes, ascending
-_W15 = np.concatenate([_WGK[:-1], _WGK[::-1]])
-_G7_IDX = np.array([1, 3, 5, 7, 9, 11, 13])                 # Gauss nodes inside the Kronrod set
-_W7 = np.concatenate([_WG[:-1], _WG[::-1]])
-# the G3-K7 pair (Kronrod 1965: exact to degree 11 and 5), for integrands whose nodes are costly
-_X7 = np.array([-0.960491268708020283423507092629080, -0.774596669241483377035853079956480,
-                -0.434243749346802558002071502844628, 0.0, 0.434243749346802558002071502844628,
-                0.774596669241483377035853079956480, 0.960491268708020283423507092629080])
-_W7K = np.array([0.104656226026467265193823857192073, 0.268488089868333440728569280666710,
-                 0.401397414775962222905051818618432, 0.450916538658474142345110087045571,
-                 0.401397414775962222905051818618432, 0.268488089868333440728569280666710,
-                 0.104656226026467265193823857192073])
-_G3_IDX = np.array([1, 3, 5])
-_W3 = np.array([5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0])
-_RULES = {15: (_X15, _W15, _G7_IDX, _W7), 7: (_X7, _W7K, _G3_IDX, _W3)}
-
-
-def _quad_smooth(fn, b0: float, b1: float, epsabs: float = 1e-13, epsrel: float = 1e-11,
-                 max_pieces: int = 200) -> float:
-    """Adaptive G7-K15 of a vectorised smooth ``fn`` over [b0, b1] (the paper's correction integrals).
-
-    Bisects the piece with the largest |K15 - G7| until the summed estimate is below
-    ``max(epsabs, epsrel * |total|)`` or ``max_pieces`` pieces are in use. Only for the
-    paper's comparison numbers (eqs. 13-15), which are not guarantees.
-    """
-    def piece(a, b):
-        h = 0.5 * (b - a)
-        y = np.asarray(fn(0.5 * (a + b) + h * _X15), dtype=float)
-        k = h * float(_W15 @ y)
-        return [abs(k - h * float(_W7 @ y[_G7_IDX])), a, b, k]
-
-    pieces = [piece(b0, b1)]
-    while len(pieces) < max_pieces:
-        tot = sum(p[3] for p in pieces)
-        err = sum(p[0] for p in pieces)
-        if not math.isfinite(tot) or err <= max(epsabs, epsrel * abs(tot)):
-            break
-        pieces.sort(key=lambda p: p[0])
-        _, a, b, _ = pieces.pop()
-        m = 0.5 * (a + b)
-        pieces += [piece(a, m), piece(m, b)]
-    return float(sum(p[3] for p in pieces))
 
 
 @dataclass(frozen=True)
@@ -572,8 +291,6 @@ class _Quad:
 
 # --------------------------------------------------------------------------- the sketch-based integrands
 def _sketch(contact, alpha, mu, support):
-    from .sketch import cor_sketch
-
     return cor_sketch(contact, alpha, mu, support)
 
 
@@ -598,7 +315,7 @@ class _Integrand:
     the bracket left around such a change is charged to the error (``jump_pad``).
 
     With a disk support (``disk_radius``) :meth:`many` evaluates all the nodes
-    of a quadrature piece in one pass of :func:`primitives.sketch_batch.linear_extremes`,
+    of a quadrature piece in one pass of :func:`primitives.mechanics.sketch.batch.linear_extremes`,
     whose rows carry every part's extremes (so branches cost nothing more); a
     sketch it does not handle (a consistent translation) goes through the
     single-sketch path above.
@@ -646,15 +363,13 @@ class _Integrand:
         """Rows of :meth:`__call__` at several β, the disk sketches of the batch evaluated together.
 
         With a disk support (``disk_radius``) the linear extremes of all the sketches come from
-        :func:`primitives.sketch_batch.linear_extremes` at once; a sketch that method does not
+        :func:`primitives.mechanics.sketch.batch.linear_extremes` at once; a sketch that method does not
         handle (a force line of the cone through the CM) is evaluated alone.
         """
         betas = [float(b) for b in betas]
         if self.disk_radius is None:
             need = [b for b in dict.fromkeys(betas) if b not in self.modes]
             if self.workers > 1 and len(need) > 1:
-                from ._parallel import fork_map
-
                 for b, (row, modes, flags, ext_err, count) in zip(need, fork_map(self._node, need, self.workers)):
                     self._rows[b] = row
                     self.modes[b] = modes
@@ -664,8 +379,6 @@ class _Integrand:
             return [self._rows[b] if b in self._rows else self(b) for b in betas]
         need = [b for b in dict.fromkeys(betas) if b not in self._batch and b not in self.modes]
         if need:
-            from .sketch_batch import linear_extremes
-
             ext = linear_extremes(np.array([self.contact(b) for b in need]), self.alpha, self.mu,
                                   self.disk_radius, self.ah)
             for i, b in enumerate(need):
@@ -681,7 +394,7 @@ class _Integrand:
         return rows
 
     def _node(self, beta):
-        """One node evaluated for :func:`primitives._parallel.fork_map`: its row and what it recorded."""
+        """One node evaluated for :func:`primitives.numerics.parallel.fork_map`: its row and what it recorded."""
         flags0, count0, err0 = set(self.flags), self.count, self.ext_err
         self.ext_err = 0.0
         row = self(beta)
@@ -704,8 +417,6 @@ class _Integrand:
             return (math.inf, 0.0, 0.0, 0.0)
         emax, emin = float(ext.emin[i, jmax]) / self.sa, float(ext.emax[i, jmin]) / self.sa
         self.ext_err = max(self.ext_err, emax, emin)
-        from .sketch_batch import PARTS
-
         self.modes[beta] = (PARTS[jmax] + "|int", PARTS[jmin] + "|int")
         return ((ca - lo) / self.sa, (ca - hi) / self.sa, emax, emin)
 
@@ -758,8 +469,6 @@ class _Integrand:
         if self.disk_radius is not None and (src or "int") == "int":
             self.many([beta])
             if beta in self._batch:
-                from .sketch_batch import PARTS
-
                 if part not in PARTS:
                     return math.nan
                 ext, i = self._batch[beta]
@@ -962,7 +671,7 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
             e = np.where(okc, e, np.inf)
         return [a, b, k, e, [float(x) for x in xs]]
 
-    X, WK, G_IDX, WG = _RULES[nodes]
+    X, WK, G_IDX, WG = RULES[nodes]
     cs = list(comps)
     pieces = [piece(to_u(b0), to_u(b1))]
     while True:
@@ -1112,7 +821,7 @@ class AlignmentBound:
         Eq. 6 transition angles of {COR}_{α±ν_max} inside the range.
     contact_vertex : int
         Hull vertex touching the fence (numbering of
-        :func:`primitives.fence_geometry.fence_geometry`).
+        :func:`primitives.fence.geometry.fence_geometry`).
     contact : (float, float)
         ``c`` (contact − CM) in the sketch frame.
     aligned_edge : int
@@ -1237,7 +946,7 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         part turns about the given one. Default: the vertex the fence meets first.
     workers : int
         Processes for the footprint bound's quadrature nodes (forked on Linux, see
-        :func:`primitives._parallel.fork_map`; the caller counts as one; elsewhere the
+        :func:`primitives.numerics.parallel.fork_map`; the caller counts as one; elsewhere the
         nodes run in this process). The nodes of a piece are strided over the processes,
         so the result is the same for any value. Default 1 (no process is started).
 
@@ -1256,7 +965,7 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     -----
     The exact maximum integrates, over β from first contact to alignment, the
     advance rate ``((c − r)·α̂)/sin α`` maximised over the exact COR sketch of
-    the whole friction interval (:func:`primitives.sketch.cor_sketch`
+    the whole friction interval (:func:`primitives.mechanics.sketch.cor_sketch`
     with the interval), with adaptive Gauss-Kronrod quadrature (G7-K15, break
     points at the eq. 6 transitions) and padded by the summed |K15 − G7|
     error estimate plus the sketch's stated extreme error. Motion is not
@@ -1273,8 +982,6 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     ----------
     Peshkin & Sanderson (1986), Part 2, section 4 (eqs. 4-15, figures 4-1 to 4-8).
     """
-    from .fence_geometry import fence_geometry, flush_edges
-
     if support not in ("disk", "footprint"):
         raise InputError("support", f"must be 'disk' or 'footprint', got {support!r}")
     rtol = check_finite(rtol, "rtol")
@@ -1327,8 +1034,6 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     flush_cw, flush_ccw = float(fe.cw_rotation) <= 1e-12, float(fe.ccw_rotation) <= 1e-12
     if contact_vertex is None and (flush_cw or flush_ccw):
         return aligned(int(fe.cw_edge) if flush_cw else int(fe.ccw_edge))
-
-    from .sketch_batch import unanimous_sense
 
     # the rotation sense at first contact: from the friction cone alone when it does not straddle the
     # CM (voting theorem), else from the sketch

@@ -1,24 +1,24 @@
 """Linear extremes of many disk-support COR sketches at once (the fence bound's integrand).
 
-The exact fence bound (:func:`primitives.alignment.fence_alignment`) needs,
+The exact fence bound (:func:`primitives.fence.alignment.fence_alignment`) needs,
 at every quadrature node β, the largest and smallest value of ``w · r`` over
 the COR sketch of the whole friction interval (``w = α̂``: the advance rate is
-``((c − r)·α̂)/sin α``, eq. 4 corrected). :meth:`primitives.sketch.CORSketch.extreme_linear`
+``((c − r)·α̂)/sin α``, eq. 4 corrected). :meth:`primitives.mechanics.sketch.disk.CORSketch.extreme_linear`
 answers that for one sketch; this module answers it for a batch of sketches
 that share the edge angle, the friction interval and the disk radius and differ
 in the contact point, with every step vectorised over the batch. The
 single-sketch implementation stays the reference (``tests/test_sketch_batch.py``
 compares the two).
 
-Method (same frame and consistency rule as :mod:`primitives.sketch`)
+Method (same frame and consistency rule as :mod:`primitives.mechanics.sketch`)
 -------------------------------------------------------------------
 * **Applicability.** The batch handles a sketch unless a pure translation is
   consistent (a force line through the CM in the cone with a matching slip
-  mode, as :attr:`primitives.sketch.CORSketch.translation_mode`) or the
+  mode, as :attr:`primitives.mechanics.sketch.disk.CORSketch.translation_mode`) or the
   reachable CORs exceed 1e8 times the part size; those sketches are flagged
   (``ok`` False) and left to the single-sketch path. The rotation senses of
   the possible CORs are collected from the sticking ends and the slipping samples.
-* **Sticking locus** (``x = c_x``): exact membership (:func:`primitives.sketch.arc_feasible`)
+* **Sticking locus** (``x = c_x``): exact membership (:func:`primitives.mechanics.sketch.disk.arc_feasible`)
   on a grid over every reachable COR, the outermost transitions refined by
   multisection to 1e-12 relative, reported ends rounded **outward**. For a
   linear function its extremes are at these ends (exact up to that rounding).
@@ -36,9 +36,9 @@ Method (same frame and consistency rule as :mod:`primitives.sketch`)
   direction unknown — as for the single sketch, which on 3000 random sketches
   it never trailed by more than 3e-9 relative (and beat by up to 3e-6).
 
-The boundary points of the slipping loci (:meth:`_SlipFamily.points`), the
-sticking membership (:func:`primitives.sketch.arc_feasible`) and the locus
-distances run as compiled elementwise loops (:mod:`primitives._kernels`) when
+The boundary points of the slipping loci (:meth:`SlipFamily.points`), the
+sticking membership (:func:`primitives.mechanics.sketch.disk.arc_feasible`) and the locus
+distances run as compiled elementwise loops (:mod:`primitives.mechanics._kernels`) when
 they are built; a batch of 15 sketches then takes 10-15 ms (numpy alone: 25-35 ms).
 
 References
@@ -54,12 +54,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import check_mu, check_positive
-from .errors import InputError
-from .locus import _kernels, disk_locus_margin, radial_distance
-from .sketch import arc_feasible
+from ...geometry import check_mu, check_positive
+from ...errors import InputError
+from ..kernels import compiled as _kernels
+from ..locus.disk import disk_locus_margin, radial_distance
+from .disk import arc_feasible
 
-__all__ = ["SketchBatchExtremes", "linear_extremes", "unanimous_sense", "PARTS"]
+__all__ = ["SketchBatchExtremes", "SlipFamily", "linear_extremes", "unanimous_sense", "PARTS"]
 
 _HALF_PI = 0.5 * math.pi
 _TWO_PI = 2.0 * math.pi
@@ -80,7 +81,7 @@ class SketchBatchExtremes:
         The batch method applies (see the module docstring); rows where it is
         False carry NaN and must be computed one sketch at a time.
     rotation_sense : (K,) object ndarray
-        As :attr:`primitives.sketch.CORSketch.rotation_sense`: ``"cw"``, ``"ccw"``, ``"either"``
+        As :attr:`primitives.mechanics.sketch.disk.CORSketch.rotation_sense`: ``"cw"``, ``"ccw"``, ``"either"``
         or ``"none"`` (``""`` where not ``ok``).
     stick : (K, 2) ndarray
         Sticking-locus ends ``(y_low, y_high)`` on ``x = c_x``, rounded outward (NaN if empty).
@@ -194,7 +195,7 @@ def _stick_ends(cx, cy, scale, rm, sin_al, cone, a, n_grid: int = 241, n_geo: in
 
 
 # --------------------------------------------------------------------------- slipping loci
-class _SlipFamily:
+class SlipFamily:
     """The cone-edge loci of a batch of (sketch, slip mode) rows: boundary points by (ν, polar angle).
 
     Row ``b`` has contact ``C[b]`` and slip mode ``up[b]``: its loci are {COR}_{α−ν} (slip up) or
@@ -236,7 +237,7 @@ class _SlipFamily:
         nearly the same offset as ν changes, so a zoom in (ν, offset) follows it along an axis.
         """
         if _kernels is None:
-            return self._points_numpy(nu, off, b)
+            return self.points_reference(nu, off, b)
         nu_, off_, b_ = np.broadcast_arrays(np.asarray(nu, dtype=float), np.asarray(off, dtype=float),
                                             np.asarray(b, dtype=np.intp))
         X, Y = np.empty(nu_.shape), np.empty(nu_.shape)
@@ -247,8 +248,8 @@ class _SlipFamily:
                              X.reshape(-1), Y.reshape(-1), V.reshape(-1))
         return X, Y, V.view(bool)
 
-    def _points_numpy(self, nu, off, b):
-        """:meth:`points` in numpy (the reference of the compiled :func:`primitives._kernels.slip_points`)."""
+    def points_reference(self, nu, off, b):
+        """:meth:`points` in numpy (the reference of the compiled :func:`primitives.mechanics._kernels.slip_points`)."""
         fx, fy, nx, ny, d, sense = self.frame(nu, b)
         c0, s0 = -nx, -ny                        # unit tip direction
         co, so = np.cos(off), np.sin(off)
@@ -305,7 +306,7 @@ def _zoom(fam, sg, inc, x_nu, x_ang, px, py, h_nu, h_ang, w, nu_lo, nu_hi, iters
     return inc, x_nu, x_ang, px, py, gain
 
 
-def _slip_extremes(fam: _SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: int = 6, n_zone: int = 16,
+def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: int = 6, n_zone: int = 16,
                    iters: int = 10, shrink: float = 3.0, n_st: int = 5):
     """(vmax, vmin, emax, emin, pmax, pmin, cw, ccw) of ``w . r`` over the slipping part of every row.
 
@@ -455,7 +456,7 @@ def _slip_extremes(fam: _SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: 
 def unanimous_sense(contact, edge_angle: float, mu_c) -> "str | None":
     """The rotation sense of every possible COR when the friction cone alone decides it, else None.
 
-    Each force ``f`` of the cone gives a locus {COR}_f of sense ``sign(c × f)`` (primitives.locus);
+    Each force ``f`` of the cone gives a locus {COR}_f of sense ``sign(c × f)`` (primitives.mechanics.locus);
     when the cone does not contain the line through the contact and the CM, every force of it, and so
     every possible COR of the sketch (sticking or slipping), has the same sense (Mason's voting
     theorem). Closed form, no sampling; None when the cone straddles the CM.
@@ -512,7 +513,7 @@ def linear_extremes(contacts, edge_angle: float, mu_c, radius: float, w) -> Sket
     Examples
     --------
     >>> import math
-    >>> from primitives.sketch import cor_sketch
+    >>> from primitives.mechanics.sketch import cor_sketch
     >>> al = math.radians(60); w = (math.cos(al), math.sin(al))
     >>> c = [(-0.9, 0.6), (-0.8, 0.7)]
     >>> b = linear_extremes(c, al, (0.0, 0.25), 1.12, w)
@@ -558,7 +559,7 @@ def linear_extremes(contacts, edge_angle: float, mu_c, radius: float, w) -> Sket
     dmin = np.where(through, 0.0, cn * np.minimum(np.abs(np.sin(lo - thc)), np.abs(np.sin(hi - thc))))
     with np.errstate(divide="ignore"):
         # every COR of a cone locus is within a^2/d_min (eq. 1) or a of the CM; with a central force in
-        # the cone the needle-shaped loci still bound a sticking COR (see primitives.sketch._stick_intervals)
+        # the cone the needle-shaped loci still bound a sticking COR (see primitives.mechanics.sketch._stick_intervals)
         rm = np.where(dmin > 0, np.maximum(a, a * a / np.where(dmin > 0, dmin, 1.0)) + cn + a,
                       np.where(cy != 0, 2.0 * (cx * cx + 2 * a * a) / np.abs(np.where(cy != 0, cy, 1.0)), np.inf)
                       + 2 * a + cn)
@@ -589,7 +590,7 @@ def linear_extremes(contacts, edge_angle: float, mu_c, radius: float, w) -> Sket
         ccw = has & (ends[:, 1] > Ck[:, 1])
         n = len(k)
         up = np.repeat([True, False], n)
-        fam = _SlipFamily(np.concatenate([Ck, Ck]), al, up, a, np.concatenate([scale[k], scale[k]]))
+        fam = SlipFamily(np.concatenate([Ck, Ck]), al, up, a, np.concatenate([scale[k], scale[k]]))
         v1, v2, e1, e2, p1, p2, s1, s2 = _slip_extremes(fam, 2 * n, nlo, nhi, w)
         for col, rows in ((1, slice(0, n)), (2, slice(n, 2 * n))):
             vmax[k, col], vmin[k, col], emax[k, col], emin[k, col] = v1[rows], v2[rows], e1[rows], e2[rows]

@@ -1,7 +1,7 @@
 """Closed forms of the paper's section 2 and 3.2 (eqs. 1-3), with their stated validity.
 
 These are the paper's formulas, kept for comparison with the exact locus of
-:mod:`primitives.locus`. Where a formula is only valid in a range, or is
+:mod:`primitives.mechanics.locus`. Where a formula is only valid in a range, or is
 not what the exact locus shows, the docstring says so and the tests
 (``tests/test_cor_locus_disk.py``) check the claim against the numerical locus.
 
@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError
-from .geometry import check_finite, check_point, check_positive
+from ..errors import InputError
+from ..geometry import check_finite, check_point, check_positive
 
 __all__ = ["r_tip", "r_tip_exact", "tip_line", "TipLine", "tip_curvature", "friction_angle"]
 

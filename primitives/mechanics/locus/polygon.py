@@ -19,9 +19,9 @@ Along each ray ``r(t) = t u`` the signed angular margin
 is continuous, positive inside and negative outside. Each end of the interval
 is one LP over a dense pool of boundary samples (plus a fan of points around
 the previous solve's support) with the COR-mass friction priced exactly,
-solved by the five-row simplex of :mod:`primitives.lp_small` warm-started
+solved by the five-row simplex of :mod:`primitives.lp.small` warm-started
 from the previous solve's basis (column generation through HiGHS,
-:func:`primitives.cor_lp._interval_cg`, when it fails); its derivative along
+:func:`primitives.mechanics.locus.force_interval._interval_cg`, when it fails); its derivative along
 the ray comes free from the LP duals
 (envelope theorem), so the root is found by a safeguarded **Newton** iteration
 (about five LP solves per ray; the Illinois/bisection iteration is the
@@ -71,32 +71,35 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
 
-from .cor_lp import (_have_highs, _CGFailure, LPSettings, _boundary_fan, _inside_support, _interval_cg, _interval_lp,
-                     _scale_of, _support_from_key, _validate, boundary_samples, lp_contains_many, support_for_lp,
-                     support_key)
-from .lp_small import SmallLPFailure
-from .lp_small import interval_end as _interval_end_small
+from ...lp import highs
+from .force_interval import _CGFailure, _boundary_fan, _interval_cg, _interval_lp
+from .certificate import support_for_lp
+from .membership import LPSettings, _validate, lp_contains_many
+from ..support import _inside_support, _scale_of, _support_from_key, boundary_samples, support_key
+from ...lp.small import SmallLPFailure
+from ...lp.small import interval_end as _interval_end_small
+
+from ...errors import InputError
+from ...geometry import Disk, check_point, circumradius, cross, perp
+
+from .base import CORLocus as _Base
+from .base import LocusExtreme as _LocusExtreme
+from .base import _apply
+
+__all__ = ["PolygonLocus", "LocusBoundary", "LocusExtreme"]
 
 _USE_SMALL = True
-"""Solve the interval ends with :mod:`primitives.lp_small` (the column-generation LP when it fails)."""
+"""Solve the interval ends with :mod:`primitives.lp.small` (the column-generation LP when it fails)."""
 _SMALL_FAILED = object()
 _FAN_KS = range(6, 14, 3)
 """Offsets 2^-6, 2^-9, 2^-12 of the perimeter around the previous support (the warm start's hints)."""
-from .errors import InputError
-from .geometry import Disk, check_point, circumradius, cross, perp
-
-from .locus import CORLocus as _Base
-from .locus import LocusExtreme as _LocusExtreme
-from .locus import _apply
-
-__all__ = ["PolygonLocus", "LocusBoundary", "LocusExtreme"]
 
 DEFAULT_TOL = 1e-5
 """Root-finding tolerance, relative to the support's circumradius."""
 MARGIN_EPS = 2e-6
 """Vertices are placed where the force angle is at least this far (radians) inside the
 interval of compatible forces, so that each one can be certified independently (from a
-coarser column pool, :func:`primitives.cor_lp.support_for_lp`); the cost is an inward
+coarser column pool, :func:`primitives.mechanics.locus.certificate.support_for_lp`); the cost is an inward
 shift of about ``MARGIN_EPS / |d margin / dr|``, a few 1e-6 of the part size."""
 
 
@@ -165,7 +168,7 @@ def _margin(c, f, phi_f, skey, r, settings, side=None, state=None, u=None):
         der = None
         val = _SMALL_FAILED
         if _USE_SMALL:
-            # the dense five-row simplex (primitives.lp_small), warm-started from the last solve of this end
+            # the dense five-row simplex (primitives.lp.small), warm-started from the last solve of this end
             key = ("small", sense, which)
             warm = None if state is None else state.get(key)
             if w_pool is None:
@@ -186,7 +189,7 @@ def _margin(c, f, phi_f, skey, r, settings, side=None, state=None, u=None):
                 val = _SMALL_FAILED
         if val is not _SMALL_FAILED:
             pass
-        elif _have_highs():
+        elif highs.available():
             out = []
             dl = [] if u is not None else None
             hint = None if state is None else state.get((sense, which))
@@ -302,7 +305,7 @@ def _solve_ray(c, f, phi_f, skey, u, t_hi, settings, tol, guess=None, h0=None, s
     ``[t_in, t_out]``, ``t_out - t_in <= tol``.
     """
     state = {} if state is None else state
-    if _have_highs():
+    if highs.available():
         if guess is None or not (0 < guess < t_hi):
             guess = 0.5 * t_hi
         h0v = h0 if h0 is not None else _margin(c, f, phi_f, skey, np.zeros(2), settings)[0]
@@ -465,7 +468,7 @@ def _shared(key, name, compute):
 class PolygonLocus(_Base):
     """{COR}_f for a pusher force along ``force_dir`` at ``contact`` on a polygonal support.
 
-    Implements the :class:`primitives.locus.CORLocus` interface.
+    Implements the :class:`primitives.mechanics.locus.CORLocus` interface.
 
     Parameters
     ----------
@@ -480,7 +483,7 @@ class PolygonLocus(_Base):
     tol : float
         Radial root-finding tolerance relative to the circumradius.
     settings : LPSettings, optional
-        LP discretisation (see :mod:`primitives.cor_lp`).
+        LP discretisation (see :mod:`primitives.mechanics.locus.membership`).
 
     Raises
     ------

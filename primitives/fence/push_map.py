@@ -1,7 +1,7 @@
 """The orientation map of a straight fence push, with contact friction (paper section 4).
 
 For every initial orientation θ of a polygonal part (fence frame, see
-:mod:`primitives.fence_geometry`) the map gives the set of orientations in
+:mod:`primitives.fence.geometry`) the map gives the set of orientations in
 which the part can end up — lying flush on one of its convex-hull edges — and
 a guaranteed maximum fence travel, for **every** support distribution and
 **every** pusher–part friction μ in ``[mu_min, mu_max]``.
@@ -16,7 +16,7 @@ whatever the support distribution. With ψ the angle from n̂ to the line
 contact → CM, the votes are ``sign(ψ − γ0)``, ``sign(ψ − ν)``, ``sign(ψ + ν)``,
 so the part turns counter-clockwise iff ``ψ > φ*``, clockwise iff ``ψ < φ*``,
 and can translate only when ``ψ = φ*``, where ``φ* = clip(γ0, −ν, ν)``
-(:func:`~primitives.fence_geometry.force_angle_range`). This is the same
+(:func:`~primitives.fence.geometry.force_angle_range`). This is the same
 partition as the COR sketch's ``rotation_sense``: the sketch is empty on one
 side (its CORs all have one sense) except where the sticking/slipping force
 line passes through the CM. A clockwise turn decreases ψ (it moves away from
@@ -65,7 +65,7 @@ largest advance rate over β ∈ [β_start, β_final] with a non-negative
 integrand, so it grows with the rotation still to go: within a piece the
 start farthest from the final edge (the piece's far end) is the worst, and a
 sub-range of starts is bounded by its own farthest point. Distances are
-computed lazily and cached; they are NaN when :mod:`primitives.alignment`
+computed lazily and cached; they are NaN when :mod:`primitives.fence.alignment`
 is unavailable, and ``inf`` on unbounded pieces.
 
 Examples
@@ -96,11 +96,10 @@ from typing import Dict, List, Tuple
 
 import numpy as np
 
-from .arcs import ArcSet, TWO_PI
-from .errors import InputError
-from .fence_geometry import (FenceGeometry, check_fence_angle, fence_geometry, flush_orientation,
-                             force_angle_range)
-from .geometry import check_mu
+from ..arcs import ArcSet, TWO_PI
+from ..errors import InputError
+from .geometry import FenceGeometry, check_fence_angle, fence_geometry, flush_orientation, force_angle_range
+from ..geometry import check_mu
 
 __all__ = ["FencePushMap", "fence_push_map", "SUPPORTS"]
 
@@ -402,7 +401,7 @@ class FencePushMap:
         """Guaranteed maximum fence travel (after first contact) over the given starts.
 
         ``inf`` if some start may never terminate, NaN if the distance is not
-        available (no :mod:`primitives.alignment`).
+        available (no :mod:`primitives.fence.alignment`).
         """
         pm, bm, lo, hi = self._overlap(arcset)
         if np.any(self.piece_unbounded[pm]) or np.any(self.point_unbounded[bm]):
@@ -429,7 +428,7 @@ class FencePushMap:
         A start's configuration against the fence depends on its orientation only, and within a
         piece the part turns one way, so a start farther from the piece's final edge passes through
         every nearer one: the minimum over the covered starts of a piece is at least the exact
-        minimum (:func:`primitives.alignment.fence_alignment`'s ``exact_min``, disk support, the
+        minimum (:func:`primitives.fence.alignment.fence_alignment`'s ``exact_min``, disk support, the
         map's whole friction interval, first vertex phase only) from the covered start nearest the
         final edge. 0 where a covered start is flush or at a breakpoint, where the sense is not
         unique, or where the distance is not available.

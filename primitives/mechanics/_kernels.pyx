@@ -3,13 +3,13 @@
 
 Each function here has a numpy reference that stays the definition:
 
-* :func:`radial_distance` -- :func:`primitives.locus._radial_distance_numpy`
+* :func:`radial_distance` -- :func:`primitives.mechanics.locus.radial_distance_reference`
   (boundary distance of the disk locus along rays, eqs. 1-2 generalised; the
   same cubics and the same monotone Newton iteration from an upper bound);
-* :func:`slip_points` -- :meth:`primitives.sketch_batch._SlipFamily._points_numpy`
+* :func:`slip_points` -- :meth:`primitives.mechanics.sketch.batch.SlipFamily.points_reference`
   (boundary points of the cone-edge loci by (nu, polar angle) and their
   kinematic consistency);
-* :func:`arc_feasible` -- :func:`primitives.sketch._arc_feasible_numpy` (exact
+* :func:`arc_feasible` -- :func:`primitives.mechanics.sketch.arc_feasible_reference` (exact
   membership of a COR in the disk locus of some force in an arc: a cubic's
   minimum over an interval, in closed form).
 
@@ -255,7 +255,7 @@ cdef bint _arc_feasible(double rx, double ry, double s, double lo, double hi, do
 def arc_feasible(const double[:, ::1] r, const double[::1] s, const double[::1] lo, const double[::1] hi,
                  const double[:, ::1] c, double a, unsigned char[::1] out):
     """``out[i]``: is ``r[i]`` in {COR}_f of the disk for some force angle in ``[lo[i], hi[i]]`` whose
-    locus has rotation sense ``s[i]`` (:func:`primitives.sketch._arc_feasible_numpy`); ``c`` has one
+    locus has rotation sense ``s[i]`` (:func:`primitives.mechanics.sketch.arc_feasible_reference`); ``c`` has one
     row per point or a single row for all."""
     cdef Py_ssize_t i, n = r.shape[0]
     cdef bint one = c.shape[0] == 1

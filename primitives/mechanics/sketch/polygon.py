@@ -1,6 +1,6 @@
 """The COR sketch with contact friction for a polygonal support region (section 3).
 
-Same frame and consistency rule as :mod:`primitives.sketch` (read its
+Same frame and consistency rule as :mod:`primitives.mechanics.sketch` (read its
 module docstring): the CM is the origin, the pusher moves along +x, the pushed
 edge makes the angle ``alpha`` with +x, ``phi0 = alpha - pi/2`` is the
 frictionless force direction and ``nu = atan(mu)`` (eq. 3). A COR ``r`` is
@@ -16,14 +16,14 @@ admissible force ``f`` at ``c``, where ``f`` ranges over
 Here the support distributions live on a polygon ``S`` (the part's
 footprint) instead of a disk. For a fixed ``r`` the set of force directions
 making ``r`` a COR of sense ``s`` is an angular interval, two linear-fractional
-LPs (:func:`primitives.cor_lp.force_interval_lp`); ``r`` is in the sketch iff
+LPs (:func:`primitives.mechanics.locus.force_interval.force_interval_lp`); ``r`` is in the sketch iff
 that interval meets the admissible arc of ``r``'s mode. The signed depth of
 the best admissible force inside the interval (:meth:`PolygonCORSketch.margin`)
 is the membership test.
 
 Because every distribution on ``S`` is a distribution on the disk of radius
 ``a = circumradius(S)`` about the CM, the polygon sketch is contained in the
-disk sketch (:class:`primitives.sketch.CORSketch`, built alongside as
+disk sketch (:class:`primitives.mechanics.sketch.disk.CORSketch`, built alongside as
 :attr:`PolygonCORSketch.disk`), which serves both as the search guide and as
 a hard cap: a reported maximum is never above the disk sketch's (padded)
 maximum, and a minimum never below its minimum.
@@ -49,7 +49,7 @@ Method and error direction
   worse than the disk bound.
 * Fast path (``fast=True``, the default; ``fast=False`` is the method above,
   kept as the test oracle): the force intervals come from the five-row
-  simplex of :mod:`primitives.lp_small` on the same pool (plus a fan around
+  simplex of :mod:`primitives.lp.small` on the same pool (plus a fan around
   the previous support), warm-started from the previous solve (column
   generation if it fails; same inward error direction). Lines are searched
   by safeguarded Newton steps on the margin, whose derivative comes from the
@@ -64,7 +64,7 @@ Method and error direction
   its neighbour's polygon/disk radius ratio; the same outward padding (bracket, half the drop to the nearest rays on
   each side) and the same disk cap. A slipping mode is skipped when the disk
   sketch's padded extreme over that mode alone (computed as
-  :meth:`primitives.sketch.CORSketch.extreme` computes its slipping
+  :meth:`primitives.mechanics.sketch.disk.CORSketch.extreme` computes its slipping
   candidates) is not above a proven value from the other parts, and its ray
   search stops once a proven value reaches that cap: the polygon's part of a
   mode lies inside the disk's part of the same mode (the mode is kinematic).
@@ -92,7 +92,7 @@ first-contact sketches of the two cases (legacy 2.2 s and 2.0 s); the
 fence bounds take about 4 s of CPU each (legacy 103 s and 150 s on the same
 loaded machine; target 2 s: not met), with maxima 2.351 and 0.7381620
 (legacy 2.343 and 0.7381619) and minima 0.06510002 and 0.05931306 (legacy
-0.06510015 and 0.05931307). With the compiled tableau (:mod:`primitives._lp_kernel`)
+0.06510015 and 0.05931307). With the compiled tableau (:mod:`primitives.lp._tableau`)
 an interval solve takes about 0.3 ms instead of 1.5-2 ms, a fence-bound node (the
 interval's sketch and the sketches at its two ends, about 200 solves) 0.15-0.2 s, and
 the footprint bound of the 60 degree case 0.74 s (``python -m bench footprint``).
@@ -116,17 +116,23 @@ from typing import Callable, Dict, Optional, Tuple
 
 import numpy as np
 
-from .contract import ErrorDirection
-from .cor_lp import _have_highs, DEFAULT_N_POOL, ForceInterval, LPSettings, _force_interval, _inside_support, \
-    _polygon_samples, force_interval_lp
-from .lp_small import SmallLPFailure, interval as _small_interval
-from .sketch import CORSketch, SketchExtreme
-from .errors import InputError
-from .geometry import Disk, as_support, check_finite, check_mu, check_point, circumradius
+from ...contract import ErrorDirection
+from ...lp import highs
+from ..locus.polygon import PolygonLocus
+from ..locus.force_interval import DEFAULT_N_POOL, ForceInterval, _force_interval, force_interval_lp
+from ..locus.membership import LPSettings
+from ..support import _inside_support, _polygon_samples
+from ...lp.small import SmallLPFailure, interval as _small_interval
+from .disk import CORSketch
+from .base import SketchExtreme
+from ...errors import InputError
+from ...geometry import Disk, as_support, check_finite, check_mu, check_point, circumradius
 
 __all__ = ["PolygonCORSketch"]
 
 _TWO_PI = 2.0 * math.pi
+
+
 class _Cache(dict):
     """A dict with ``cache_clear`` (so that cold benchmarks clear it like the modules' lru caches)."""
 
@@ -182,7 +188,7 @@ class PolygonCORSketch:
     tol : float
         Bisection tolerance relative to the circumradius.
     n_pool : int
-        LP column pool (:func:`primitives.cor_lp.force_interval_lp`).
+        LP column pool (:func:`primitives.mechanics.locus.force_interval.force_interval_lp`).
     n_refine : int
         Rounds of angular refinement around the best ray (legacy: two rays each, the step
         halved; fast: ``n_refine + 2`` single rays by Brent's rule).
@@ -194,7 +200,7 @@ class PolygonCORSketch:
     ------
     InputError
         Bad contact, edge angle, friction or polygon (``support``: a disk is
-        refused, use :class:`primitives.sketch.CORSketch`).
+        refused, use :class:`primitives.mechanics.sketch.disk.CORSketch`).
 
     Members used by the fence bound: :attr:`rotation_sense`,
     :attr:`translation_possible`, :attr:`stick`, :meth:`extreme`,
@@ -369,9 +375,9 @@ class PolygonCORSketch:
 
     def _interval(self, r: np.ndarray, s: int, n_pool: int, dr=None):
         """The force interval at ``r`` (sense ``s``) by the dense five-row simplex
-        (:mod:`primitives.lp_small`), warm-started from the previous solve of the same sense and pool;
-        the column-generation LP of :mod:`primitives.cor_lp` if that fails. Same pool, same error
-        direction (inward) as :func:`primitives.cor_lp.force_interval_lp`."""
+        (:mod:`primitives.lp.small`), warm-started from the previous solve of the same sense and pool;
+        the column-generation LP of :mod:`primitives.mechanics.locus.membership` if that fails. Same pool, same error
+        direction (inward) as :func:`primitives.mechanics.locus.force_interval.force_interval_lp`."""
         c = self.contact
         if float(np.hypot(*(c - r))) <= 1e-12 * self.radius:
             raise InputError("r", "the COR must not be at the contact point")
@@ -389,7 +395,7 @@ class PolygonCORSketch:
         try:
             vals, infos = _small_interval(c, r, s, w, _inside_support(self.support, r), warm=warm, dr=dr)
         except SmallLPFailure:
-            fi = _force_interval(c, self.support, r, s, LPSettings(), (-1, 1), _have_highs(), n_pool)
+            fi = _force_interval(c, self.support, r, s, LPSettings(), (-1, 1), highs.available(), n_pool)
             return fi if dr is None else (fi, None)
         if vals[-1] is None:
             fi = ForceInterval(r, s, math.nan, math.nan, False, mid, "no force direction makes r a COR")
@@ -405,7 +411,7 @@ class PolygonCORSketch:
 
     def _fan(self, pts: np.ndarray) -> np.ndarray:
         """Points of the boundary at offsets +-2^-6, 2^-9, 2^-12 of the perimeter around each of ``pts``
-        (on the boundary): :func:`primitives.cor_lp._boundary_fan` with the polygon's edges cached."""
+        (on the boundary): :func:`primitives.mechanics.locus.membership._boundary_fan` with the polygon's edges cached."""
         geo = self.__dict__.get("_fan_geo")
         if geo is None:
             V = np.vstack([self._coords, self._coords[:1]])
@@ -711,9 +717,7 @@ class PolygonCORSketch:
         return math.nan
 
     def locus(self, phi: float):
-        """The elementary locus {COR}_phi on the polygon (:class:`primitives.polygon_locus.PolygonLocus`)."""
-        from .polygon_locus import PolygonLocus
-
+        """The elementary locus {COR}_phi on the polygon (:class:`primitives.mechanics.locus.polygon.PolygonLocus`)."""
         return PolygonLocus(self.contact, (math.cos(phi), math.sin(phi)), self.support, n_rays=32)
 
     @cached_property
@@ -778,7 +782,7 @@ class PolygonCORSketch:
     # ------------------------------------------------------------ extremes
     def _disk_slip_cap(self, g: Callable, up: bool) -> float:
         """Padded max of ``g`` over the disk sketch's slipping part of one mode (-inf if empty), computed
-        as :meth:`primitives.sketch.CORSketch.extreme` computes its slipping candidates (boundary samples,
+        as :meth:`primitives.mechanics.sketch.disk.CORSketch.extreme` computes its slipping candidates (boundary samples,
         zoom refinement, the refinement's last gain x10): the polygon's part of that mode lies inside."""
         d = self.disk
         pts, nus, _, hns, has = d._slip_samples(up)

@@ -41,13 +41,13 @@ tip (farthest COR) is at ``t = a^2/d`` when ``d < a`` -- this is eq. 1,
 ``r_tip = a^2 / (alpha . c)`` -- and on the support circle (distance ``a``) when
 ``d >= a``, where eq. 1 no longer applies. The radius of curvature of the
 boundary at the tip is ``d^3 / (2 a^2) = a^4 / (2 r_tip^3)``, half the
-large-``r_tip`` limit of eq. 2 as printed (see :func:`primitives.paper.tip_curvature`).
+large-``r_tip`` limit of eq. 2 as printed (see :func:`primitives.mechanics.paper.tip_curvature`).
 
 The closed form was checked against an independent LP over rim samples plus
 a COR point mass and against random 2-/3-point and COR-mass supports replayed
 through the balance equations (``tests/test_cor_locus_disk.py``).
 
-Polygonal support regions are handled by :class:`primitives.polygon_locus.PolygonLocus`,
+Polygonal support regions are handled by :class:`primitives.mechanics.locus.polygon.PolygonLocus`,
 which implements the same :class:`CORLocus` interface.
 
 References
@@ -57,7 +57,6 @@ Part 2: Contact Friction", CMU-RI-TR-86-7, 1986, section 2 (eqs. 1-2).
 """
 from __future__ import annotations
 
-import abc
 import math
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
@@ -65,162 +64,24 @@ from typing import List, Tuple
 
 import numpy as np
 from numpy.polynomial import polynomial as P
-from shapely.geometry import LineString, Polygon
+from shapely.geometry import Polygon
 
-from .errors import InputError
-from .geometry import Disk, as_support, check_point, cross, perp
+from ...errors import InputError
+from ...geometry import Disk, check_point, cross, perp
+from ..kernels import compiled as _kernels
+from ..support import SupportCertificate
+from .base import CORLocus, LocusExtreme, _apply
+from .certificate import support_for_lp
 
-__all__ = [
-    "cor_locus",
-    "CORLocus",
-    "DiskLocus",
-    "SupportCertificate",
-    "LocusExtreme",
-    "disk_locus_margin",
-    "radial_distance",
-]
+__all__ = ["DiskLocus", "disk_locus_margin", "radial_distance", "radial_distance_reference"]
 
 _EPS = np.finfo(float).eps
 
 
 # ----------------------------------------------------------------- results
-@dataclass(frozen=True)
-class SupportCertificate:
-    """A support distribution that makes ``r`` the COR of a push.
-
-    The loads and ``cor_mass`` sum to 1 and satisfy ``sum loads_i points_i +
-    cor_mass r = 0`` (centroid at the CM) and the balance
-    ``(f, c x f) = lam (sum_i loads_i (v_i, w_i x v_i) + (cor_friction, r x cor_friction))``.
-
-    Attributes
-    ----------
-    points : (k, 2) ndarray
-        Support points (on the boundary of the support region).
-    loads : (k,) ndarray
-        Their normal loads (>= 0).
-    cor_mass : float
-        Load at the COR itself (0 when the COR is outside the support).
-    cor_friction : (2,) ndarray
-        Static friction force at the COR point (``|cor_friction| <= cor_mass``).
-    sense : int
-        +1 counter-clockwise, -1 clockwise.
-    lam : float
-        Ratio of pushing force to table friction (``> 0``).
-    residual : float
-        Largest absolute error of the centroid and wrench equations.
-    """
-
-    points: np.ndarray
-    loads: np.ndarray
-    cor_mass: float
-    cor_friction: np.ndarray
-    sense: int
-    lam: float
-    residual: float
-
-
-@dataclass(frozen=True)
-class LocusExtreme:
-    """Maximum of a function over a locus: ``value`` at ``point``. Unpacks as ``value, point``."""
-
-    value: float
-    point: np.ndarray
-
-    def __iter__(self):
-        yield self.value
-        yield self.point
 
 
 # ----------------------------------------------------------------- interface
-class CORLocus(abc.ABC):
-    """Abstract frictionless COR locus {COR}_f (immutable).
-
-    Attributes
-    ----------
-    contact : (2,) ndarray
-        Contact point ``c`` relative to the CM.
-    force_dir : (2,) ndarray
-        Unit force direction ``f``.
-    support : Disk or shapely Polygon
-        The support region.
-
-    Subclasses implement :meth:`contains`, :meth:`boundary`, :attr:`tip`,
-    :attr:`sense` and :meth:`support_for`; the other methods have generic
-    (polygonal, approximate) defaults that exact subclasses override.
-    """
-
-    contact: np.ndarray
-    force_dir: np.ndarray
-    support: object
-
-    @abc.abstractmethod
-    def contains(self, points):
-        """Membership: bool for a (2,) point, bool ndarray for (n, 2) points."""
-
-    @abc.abstractmethod
-    def boundary(self, n: int = 256) -> np.ndarray:
-        """``n`` boundary points, a counter-clockwise ring (not closed)."""
-
-    @property
-    @abc.abstractmethod
-    def tip(self) -> np.ndarray:
-        """The COR farthest from the CM ((2,) ndarray; inf-valued if unbounded)."""
-
-    @property
-    @abc.abstractmethod
-    def sense(self) -> int:
-        """Rotation sense shared by every COR of the locus (+1 ccw, -1 cw)."""
-
-    @abc.abstractmethod
-    def support_for(self, r) -> SupportCertificate:
-        """A support distribution making ``r`` the COR (raises InputError if none)."""
-
-    @property
-    def unbounded(self) -> bool:
-        """True when the force line passes through the CM (a COR at infinity is possible)."""
-        return False
-
-    @cached_property
-    def polygon(self) -> Polygon:
-        """Shapely polygon of :meth:`boundary` (cached; for drawing and coarse geometry)."""
-        return Polygon(self.boundary(256))
-
-    def line_intervals(self, point, direction) -> List[Tuple[float, float]]:
-        """Parameter intervals ``(t0, t1)`` where ``point + t direction`` is in the locus.
-
-        Generic default: intersection with :attr:`polygon` (approximate).
-        """
-        p0 = check_point(point, "point")
-        u = check_point(direction, "direction")
-        nu = float(u @ u)
-        if nu == 0:
-            raise InputError("direction", "must be non-zero")
-        R = 4.0 * float(np.max(np.hypot(*self.boundary(64).T))) + float(np.hypot(*p0))
-        span = R / math.sqrt(nu)
-        seg = LineString([p0 - span * u, p0 + span * u])
-        inter = self.polygon.intersection(seg)
-        out = []
-        for g in getattr(inter, "geoms", [inter]):
-            if g.is_empty or g.geom_type != "LineString":
-                continue
-            q = np.asarray(g.coords)
-            ts = sorted(float((x - p0) @ u) / nu for x in q[[0, -1]])
-            out.append((ts[0], ts[1]))
-        return sorted(out)
-
-    def maximize(self, fn_or_weights) -> LocusExtreme:
-        """Maximum of ``w . r`` (or of a vectorised ``fn((n,2)) -> (n,)``) over the boundary samples."""
-        pts = self.boundary(1024)
-        vals = _apply(fn_or_weights, pts)
-        i = int(np.argmax(vals))
-        return LocusExtreme(float(vals[i]), pts[i].copy())
-
-
-def _apply(fn_or_weights, pts):
-    if callable(fn_or_weights):
-        return np.asarray(fn_or_weights(pts), dtype=float)
-    w = check_point(fn_or_weights, "weights")
-    return pts @ w
 
 
 # ----------------------------------------------------------------- disk closed form
@@ -257,21 +118,15 @@ def _newton_desc(fun, x0, maxit=80):
     return x
 
 
-try:  # the compiled elementwise version (setup.py); the numpy code below stays the reference
-    from . import _kernels
-except ImportError:  # pragma: no cover - the extension is not built
-    _kernels = None
-
-
 def radial_distance(S, d, a):
     """Boundary distance of the disk locus along rays with ``S = u . n`` (vectorised; ``d`` may be an array).
 
-    See :func:`_radial_distance_numpy` (the definition); this runs the compiled
-    elementwise loop of :mod:`primitives._kernels` when it is built (equal to a
+    See :func:`radial_distance_reference` (the definition); this runs the compiled
+    elementwise loop of :mod:`primitives.mechanics._kernels` when it is built (equal to a
     few ulp: each element's Newton iteration stops on its own step).
     """
     if _kernels is None:
-        return _radial_distance_numpy(S, d, a)
+        return radial_distance_reference(S, d, a)
     S = np.asarray(S, dtype=float)
     S_, d_ = np.broadcast_arrays(S, np.asarray(d, dtype=float))
     out = np.empty(S_.shape)
@@ -280,7 +135,7 @@ def radial_distance(S, d, a):
     return out
 
 
-def _radial_distance_numpy(S, d, a):
+def radial_distance_reference(S, d, a):
     """Boundary distance of the disk locus along rays with ``S = u . n`` (numpy reference).
 
     Inner curve: the positive root of ``C^2 R^3 + a C^2 R^2 + (d^2 + 2 S a d) R - a d^2``
@@ -598,7 +453,7 @@ class DiskLocus(CORLocus):
     def support_for(self, r) -> SupportCertificate:
         """A support distribution making ``r`` the COR.
 
-        Uses :func:`primitives.cor_lp.support_for_lp` (imported lazily).
+        Uses :func:`~primitives.mechanics.locus.certificate.support_for_lp`.
 
         Raises
         ------
@@ -608,7 +463,6 @@ class DiskLocus(CORLocus):
         r = check_point(r, "r")
         if not self.contains(r):
             raise InputError("r", f"{r.tolist()} is not in the COR locus")
-        from .cor_lp import support_for_lp  # lazy: the LP oracle
         return support_for_lp(self, r)
 
 
@@ -697,46 +551,3 @@ def _disk_line_intervals(x0, y0, ux, uy, d, a):
 
 
 # ----------------------------------------------------------------- factory
-def cor_locus(contact, force_dir, support=Disk(1.0)) -> CORLocus:
-    """The frictionless COR locus {COR}_f of a push at ``contact`` along ``force_dir``.
-
-    Parameters
-    ----------
-    contact : (2,) array_like
-        Contact point ``c`` relative to the CM (finite, not the CM).
-    force_dir : (2,) array_like
-        Force direction ``f`` (normalised; zero raises).
-    support : Disk, shapely Polygon or (n, 2) array_like
-        Support region containing the CM. A disk gives the exact closed form
-        (:class:`DiskLocus`); a polygon dispatches to
-        :class:`primitives.polygon_locus.PolygonLocus`.
-
-    Returns
-    -------
-    CORLocus
-
-    Raises
-    ------
-    InputError
-        Non-finite contact or direction, zero direction, contact at the CM,
-        invalid support or CM outside the support.
-
-    Examples
-    --------
-    >>> loc = cor_locus((0.5, 0.3), (0.0, -1.0), Disk(1.0))  # force line x = 0.5
-    >>> round(float(np.hypot(*loc.tip)), 12)                 # a^2/d = 1/0.5 (eq. 1)
-    2.0
-    >>> loc.sense                                            # clockwise
-    -1
-    """
-    c = check_point(contact, "contact")
-    f = check_point(force_dir, "force_dir")
-    if not np.any(f):
-        raise InputError("force_dir", "must be non-zero")
-    sup = as_support(support, "support")
-    if not np.any(c):
-        raise InputError("contact", "the contact point must not be at the centre of mass")
-    if isinstance(sup, Disk):
-        return DiskLocus(c, f, sup)
-    from .polygon_locus import PolygonLocus  # lazy: polygon support
-    return PolygonLocus(c, f, sup)

@@ -55,8 +55,8 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from .errors import InputError
-from .geometry import as_polygon, check_finite, check_mu, check_point
+from ..errors import InputError
+from ..geometry import as_polygon, check_finite, check_mu, check_point
 
 TWO_PI = 2.0 * math.pi
 

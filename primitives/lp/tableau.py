@@ -1,246 +1,28 @@
-"""A small simplex for the five-row force-interval LPs of :mod:`primitives.cor_lp`.
+"""The five-row revised simplex of :mod:`primitives.lp.small`, in Python.
 
-The LP of one end of the force interval at a COR ``r`` (sense ``s``) is
-
-    max  which * b   s.t.  sum_j x_j a_j - b e2w = e1w,   x >= 0,  b free,
-
-with five rows (centroid x, y, force x, y, moment about the CM), a pool of
-boundary columns ``a_j = (w_j; v_j; w_j x v_j)`` and, when ``r`` is inside
-the support, COR-mass columns ``(r; u; r x u)`` for any ``|u| <= 1``
-(:mod:`primitives.cor_lp`, module docstring). With five rows a revised
-simplex with the explicit 5 x 5 basis inverse prices the whole pool (about a
-thousand columns) with one 5 x N product per pivot, far cheaper than a round
-of column generation through a general LP solver's Python bindings; the
-previous nearby solution's basis makes a warm start.
-
-* Boundary columns: the whole pool is priced at every pivot (Dantzig's rule,
-  Harris' two-pass ratio test, the inverse refactorised every 16 pivots).
-* COR-mass friction: a 64-gon of unit directions is in the pool, and the
-  exact best direction over the unit disk (the reduced cost is linear in
-  ``u``) is added with a fan of directions around it, in rounds: when no
-  column of the pool prices out (as :func:`primitives.cor_lp._interval_cg`).
-* Two phases (artificial variables, then the objective). A warm basis from
-  the previous nearby solve skips phase 1: used directly when primal
-  feasible, else repaired by a few dual simplex pivots, else discarded.
-* The tail of the friction cutting planes converges linearly; the objective
-  phase stops when three pivots (one of them a generated column) gained less
-  than ``_STALL_REL`` relative in ``b`` -- the rule of the column
-  generation's ``_CG_STALL``.
-* With a direction ``dr`` the derivative of the end along it comes from the
-  optimal duals (envelope theorem), for Newton steps of the callers.
-
-Soundness
----------
-The result is used only through its primal solution: every returned end
-``b`` comes with loads ``x >= 0`` recomputed from the basis columns and
-re-checked against the equalities (residual <= ``_RES_TOL`` relative); an
-unbounded end (the open limit ``mid +- pi/2``) is returned only with a
-verified ray (``A d = 0``, ``d >= 0``). Any failure (singular basis,
-iteration limit, residual, unverified ray) raises :class:`SmallLPFailure`
-so that the caller falls back to the column-generation LP. A premature
-"optimal" (a tolerance, the stall rule, a degenerate stall) returns a
-smaller ``which * b``, i.e. a *narrower* force interval: the error stays
-inward, like the discretisation. Tested against the column generation and
-against independent certificates in ``tests/test_lp_small.py``.
-
-Compiled port
--------------
-:func:`interval` runs :class:`primitives._lp_kernel.Tableau`, a Cython port of
-:class:`_Tableau` on the same columns (:func:`_assemble`) and the same driver
-(:func:`_drive`), when the extension is built (about 0.3 ms a solve instead of
-1.5-2 ms); :class:`_Tableau` stays the reference and the fallback. The tests
-run every check on both and compare them.
+This is the reference implementation: :mod:`primitives.lp._tableau` is its
+compiled port (same pivots, same tolerances), and every test of the small LP
+runs on both. It is also the fallback when the extension is not built.
 """
 from __future__ import annotations
 
 import math
-from typing import Optional, Tuple
 
 import numpy as np
 
-__all__ = ["SmallLPFailure", "interval", "interval_end"]
+from .columns import (_FAN, _FEAS_TOL, _MAX_IT, _PIV_REL, _PIV_TOL, _REFACTOR, _RES_TOL, _STALL_REL,
+                      SmallLPFailure, assemble, _cols_friction, _dunit_perp)
 
-_PIV_TOL = 1e-11
-_PIV_REL = 1e-9
-_REFACTOR = 16
-_FEAS_TOL = 1e-10
-_RES_TOL = 1e-9
-_MAX_IT = 150
-_STALL_REL = 1e-6
-_N_FRIC0 = 64
-_FAN = np.array(  # offsets of the friction fan around a generated direction
-    [0.0] + [sg * math.pi / 4 ** k for k in range(3, 9) for sg in (-1, 1)])
+__all__ = ["Tableau"]
 
 
-_FRIC0 = np.column_stack([np.cos(np.arange(_N_FRIC0) * (2 * math.pi / _N_FRIC0)),
-                          np.sin(np.arange(_N_FRIC0) * (2 * math.pi / _N_FRIC0))])
-
-
-def _dunit_perp(d, dd):
-    """Derivative of ``perp(d)/|d|`` when ``d`` moves with velocity ``dd``."""
-    n = math.hypot(d[0], d[1])
-    k = (d[0] * dd[0] + d[1] * dd[1]) / n ** 3
-    return np.array([-dd[1] / n + d[1] * k, dd[0] / n - d[0] * k])
-
-
-class SmallLPFailure(RuntimeError):
-    """The dense simplex did not reach a verified answer (the caller falls back)."""
-
-
-def _cols_boundary(w, r, s):
-    dw = w - r
-    nd = np.hypot(dw[:, 0], dw[:, 1])
-    vx = -s * dw[:, 1] / nd
-    vy = s * dw[:, 0] / nd
-    return np.vstack([w[:, 0], w[:, 1], vx, vy, w[:, 0] * vy - w[:, 1] * vx])
-
-
-def _cols_friction(r, u):
-    u = np.asarray(u, dtype=float).reshape(-1, 2)
-    k = len(u)
-    return np.vstack([np.full(k, r[0]), np.full(k, r[1]), u[:, 0], u[:, 1], r[0] * u[:, 1] - r[1] * u[:, 0]])
-
-
-def interval_end(c, r, s, which, w, inside, warm=None, dr=None) -> Tuple[Optional[float], dict]:
-    """One end of the force interval at ``r`` over the boundary pool ``w`` (dense simplex).
-
-    Parameters
-    ----------
-    c, r : (2,) ndarray
-        Contact and COR (CM frame).
-    s : {+1, -1}
-        Rotation sense.
-    which : {-1, +1}
-        Minimise (-1) or maximise (+1) ``b`` with ``f = e1 + b e2``.
-    w : (M, 2) ndarray
-        Boundary samples (never at ``r``).
-    inside : bool
-        Whether ``r`` lies in the support (COR-mass columns allowed).
-    warm : dict, optional
-        ``{"w": (k, 2) points, "u": (j, 2) friction vectors, "neg": bool}`` of a
-        previous solve: their columns are added and tried as the initial basis.
-    dr : (2,) array_like, optional
-        A direction of motion of ``r``: ``info["deriv"]`` is then the derivative
-        of the value along it (envelope theorem; absent when unbounded).
-
-    Returns
-    -------
-    (value, info)
-        ``value``: ``atan(b*)``, ``which * pi/2`` when unbounded (the open end),
-        None when infeasible. ``info``: ``{"w", "u", "neg", "b", "pivots"}``
-        with the support of the solution (for the next warm start).
-
-    Raises
-    ------
-    SmallLPFailure
-        Iteration limit or a residual above tolerance.
-    """
-    vals, infos = interval(c, r, s, w, inside, (which,), warm, dr)
-    return vals[which], infos[which]
-
-
-try:  # the compiled port of _Tableau (setup.py); the Python class below stays the reference
-    from . import _lp_kernel
-except ImportError:  # pragma: no cover - the extension is not built
-    _lp_kernel = None
-
-
-def interval(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None):
-    """Ends of the force interval at ``r`` (see :func:`interval_end`), phase 1 shared.
-
-    ``warm``: one info dict (used for the first side) or a dict ``{side: info}``
-    of a previous nearby solve. Returns ``(values, infos)``, dicts keyed by the
-    side; when the LP is infeasible every value is None. Each side after the
-    first starts from its own warm basis when that is primal feasible, else
-    from the previous side's optimal basis. With ``dr`` (a direction of motion
-    of ``r``) each info also has ``"deriv"``, the derivative of the returned
-    ``atan(b)`` along ``dr`` (envelope theorem, the basis held; absent when unbounded).
-
-    Runs :class:`primitives._lp_kernel.Tableau` (the compiled port of :class:`_Tableau`,
-    5 x 5 inverses by Gauss-Jordan instead of LAPACK) when it is built, else
-    :func:`_interval_python`; both verify every primal solution the same way.
-    """
-    if _lp_kernel is not None:
-        try:
-            return _drive(_lp_kernel.Tableau, c, r, int(s), w, bool(inside), sides, warm, dr)
-        except _lp_kernel.LPFailure as exc:
-            raise SmallLPFailure(str(exc)) from None
-    return _interval_python(c, r, s, w, inside, sides, warm, dr)
-
-
-def _interval_python(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None):
-    """:func:`interval` on :class:`_Tableau` (the reference implementation)."""
-    return _drive(_Tableau, c, r, s, w, inside, sides, warm, dr)
-
-
-def _drive(tableau, c, r, s, w, inside, sides, warm, dr):
-    """Phase 1 once, then each side's end (its own warm basis when feasible), on a tableau class."""
-    if warm is not None and not isinstance(warm.get(sides[0], None), dict):
-        warm = {sides[0]: warm} if "w" in warm or "u" in warm else None
-    lp = tableau(c, r, s, w, inside, warm, sides)
-    vals, infos = {}, {}
-    if not lp.feasible():
-        for sd in sides:
-            vals[sd], infos[sd] = None, {"pivots": lp.pivots}
-        return vals, infos
-    for k, sd in enumerate(sides):
-        if k:
-            lp.warm_basis(sd)
-        vals[sd], infos[sd] = lp.solve(sd, dr)
-    return vals, infos
-
-
-def _assemble(c, r, s, w, inside, warm, sides):
-    """The force-interval LP at ``r``: columns ``[artificials | b+ | b- | friction | pool]``.
-
-    Returns ``(A, beq, D, W, U0, hint_cols)``: the (5, n0) column matrix, the right-hand side,
-    the artificials' signs, the boundary pool (warm-start points first), the friction
-    directions of the COR-mass columns 7.. (warm ones first), and for each side with a warm
-    start the column indices of its previous basis (b column, friction, boundary). Shared
-    by :class:`_Tableau` and the compiled :class:`primitives._lp_kernel.Tableau`.
-    """
-    c = np.asarray(c, dtype=float)
-    r = np.asarray(r, dtype=float)
-    d = c - r
-    nd = math.hypot(d[0], d[1])
-    e1 = s * np.array([-d[1], d[0]]) / nd
-    e2 = np.array([-e1[1], e1[0]])
-    beq = np.array([0.0, 0.0, e1[0], e1[1], c[0] * e1[1] - c[1] * e1[0]])
-    colb = -np.array([0.0, 0.0, e2[0], e2[1], c[0] * e2[1] - c[1] * e2[0]])
-    parts_w, parts_u = [], []
-    hints = []
-    for sd in sides:
-        h = None if warm is None else warm.get(sd)
-        if not h or ("w" not in h and "u" not in h):
-            continue
-        hw = np.asarray(h.get("w", np.zeros((0, 2))), dtype=float).reshape(-1, 2)
-        hw = hw[np.hypot(hw[:, 0] - r[0], hw[:, 1] - r[1]) > 1e-9 * max(1.0, nd)]
-        hu = np.asarray(h.get("u", np.zeros((0, 2))), dtype=float).reshape(-1, 2) if inside else np.zeros((0, 2))
-        hints.append((sd, bool(h.get("neg")), sum(len(p) for p in parts_u), len(hu),
-                      sum(len(p) for p in parts_w), len(hw)))
-        parts_w.append(hw)
-        parts_u.append(hu)
-    parts_w.append(np.asarray(w, dtype=float).reshape(-1, 2))
-    W = np.ascontiguousarray(np.vstack(parts_w) if len(parts_w) > 1 else parts_w[0])
-    U0 = np.vstack(parts_u + [np.zeros((1, 2)), _FRIC0]) if inside else np.zeros((0, 2))
-    D = np.where(beq < 0, -1.0, 1.0)
-    blocks = [np.diag(D), colb[:, None], -colb[:, None]]
-    if inside:
-        blocks.append(_cols_friction(r, U0))
-    blocks.append(_cols_boundary(W, r, s))
-    i_w0 = 7 + len(U0)
-    hint_cols = {sd: [6 if neg else 5] + list(range(7 + iu, 7 + iu + ku)) + list(range(i_w0 + iw, i_w0 + iw + kw))
-                 for sd, neg, iu, ku, iw, kw in hints}
-    return np.hstack(blocks), beq, D, W, U0, hint_cols
-
-
-class _Tableau:
+class Tableau:
     """Revised simplex over the columns ``[artificials | b+ | b- | friction | pool]`` of the force-interval
     LP, with the explicit 5x5 basis inverse ``Binv`` (pricing is one 5 x N product per pivot)."""
 
     def __init__(self, c, r, s, w, inside, warm=None, sides=(-1, 1)):
         c, r = np.asarray(c, dtype=float), np.asarray(r, dtype=float)
-        A, beq, D, W, U0, hint_cols = _assemble(c, r, s, w, inside, warm, sides)
+        A, beq, D, W, U0, hint_cols = assemble(c, r, s, w, inside, warm, sides)
         n_fr0 = len(U0)
         self.hint_cols = hint_cols  # side -> (b column, friction indices, boundary indices) of its warm columns
         n0 = A.shape[1]
