@@ -7,18 +7,18 @@ call, unless ``warmup=False``) and prints one table with the target beside the m
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable, Optional
 
 
 @dataclass
 class Benchmark:
     name: str
     fn: Callable[[], object]
-    target_s: Optional[float] = None  # the target on a 2-core machine, seconds per call
+    target_s: float | None = None  # the target on a 2-core machine, seconds per call
     repeat: int = 5
     note: str = ""
-    setup: Optional[Callable[[], object]] = None
+    setup: Callable[[], object] | None = None
     warmup: bool = True   # False for long rows whose cost is not caches or imports
 
 

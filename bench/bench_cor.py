@@ -14,9 +14,9 @@ from bench._harness import Benchmark
 
 
 def benchmarks():
+    from primitives.geometry import Disk
     from primitives.mechanics.locus.disk import DiskLocus
     from primitives.mechanics.sketch.factory import cor_sketch
-    from primitives.geometry import Disk
 
     counter = itertools.count()
     pts = np.random.default_rng(0).uniform(-2.5, 2.5, (100_000, 2))

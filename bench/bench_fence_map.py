@@ -28,8 +28,8 @@ def benchmarks():
 
     from primitives.arcs import ArcSet
     from primitives.contract import Belief
-    from primitives.fence.push import FencePush
     from primitives.fence.geometry import _build
+    from primitives.fence.push import FencePush
     from primitives.fence.push_map import _cached_map, fence_push_map
     from primitives.geometry import Disk
 

@@ -15,7 +15,7 @@ trial of CPU time per worker).
 from __future__ import annotations
 
 import math
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -33,15 +33,15 @@ def _worlds(N, k=8, seed=0):
     return W, P, c, n, n.copy(), rng.uniform(0, 1, N)
 
 
-@lru_cache(maxsize=None)
+@cache
 def five_step_plan() -> str:
     """Five push-aside strokes, each pushing the washer across the previous stroke's lane."""
     import shapely
 
     from planner.api import Plan, PlanStep
     from primitives.contract import Belief
-    from primitives.geometry import Disk
     from primitives.disk.push_aside import PushAside
+    from primitives.geometry import Disk
 
     b0 = Belief.make(Disk(1.0), shapely.box(-0.5, 0.3, 0.5, 0.7), mu_c=0.25)
     steps, b = [], b0

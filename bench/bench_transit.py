@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import statistics
 import time
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import shapely
@@ -32,7 +32,7 @@ def _regular_polygon(cx, cy, radius, n, phase):
     return shapely.Polygon(np.c_[cx + radius * np.cos(t), cy + radius * np.sin(t)])
 
 
-@lru_cache(maxsize=None)
+@cache
 def table(n_vertices: int, seed: int = 0):
     """10 obstacles (regular ``n_vertices``-gons, radii 1-2.2) and 20 blocked start/goal pairs."""
     from planner.transit import TransitProblem

@@ -30,8 +30,9 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
+from typing import Any
 
 import numpy as np
 import shapely
@@ -76,15 +77,15 @@ class PlanQuery:
         Extra analyses (``[report]`` of the scenario), parameters converted.
     """
 
-    objects: Tuple[Belief, ...]
-    goal_positions: Optional[BaseGeometry] = None
-    goal_orientations: Optional[ArcSet] = None
-    goal_unique_orientation: Optional[float] = None
-    families: Tuple[Tuple[str, Tuple[Tuple[str, Any], ...]], ...] = ()
+    objects: tuple[Belief, ...]
+    goal_positions: BaseGeometry | None = None
+    goal_orientations: ArcSet | None = None
+    goal_unique_orientation: float | None = None
+    families: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...] = ()
     objective: str = "steps"
     workspace: Workspace = Workspace()
     pusher_radius: float = 0.0
-    pusher_start: Optional[Tuple[float, float]] = None
+    pusher_start: tuple[float, float] | None = None
     limits: SearchLimits = SearchLimits()
     seed: int = 0
     transit_time: float = 0.5
@@ -92,14 +93,14 @@ class PlanQuery:
     name: str = ""
     description: str = ""
     units: str = "unit"
-    source: Optional[str] = None
+    source: str | None = None
 
     @property
     def part(self):
         return self.objects[0].shape
 
     @property
-    def mu_c(self) -> Tuple[float, float]:
+    def mu_c(self) -> tuple[float, float]:
         return self.objects[0].mu_c
 
 
@@ -154,7 +155,7 @@ def _region(spec, field: str, outer: bool) -> BaseGeometry:
     return box(x0, y0, x1, y1)
 
 
-def _arcs(value, field: str) -> Optional[ArcSet]:
+def _arcs(value, field: str) -> ArcSet | None:
     if value is None or value == "any":
         return None if value is None else ArcSet.full()
     try:
@@ -163,7 +164,7 @@ def _arcs(value, field: str) -> Optional[ArcSet]:
         raise InputError(field, exc.reason) from None
 
 
-def _check_family_params(name: str, kwargs: Dict[str, Any]) -> None:
+def _check_family_params(name: str, kwargs: dict[str, Any]) -> None:
     """Check the keyword names against the family's ``candidates`` signature."""
     import inspect
 
@@ -186,7 +187,7 @@ def _check_family_params(name: str, kwargs: Dict[str, Any]) -> None:
                              f"unknown parameter of family {name!r}; it takes {sorted(allowed)}")
 
 
-def query_from_scenario(sc, source: Optional[str] = None) -> PlanQuery:
+def query_from_scenario(sc, source: str | None = None) -> PlanQuery:
     """Build a :class:`PlanQuery` from a validated :class:`planner.scenario.Scenario`.
 
     Checks the geometry: the part is a simple polygon with its CM inside; the
@@ -203,7 +204,7 @@ def query_from_scenario(sc, source: Optional[str] = None) -> PlanQuery:
     try:
         return _build(sc, source, convert_params)
     except InputError as exc:
-        raise exc.with_source(source) if source and not exc.source else exc
+        raise (exc.with_source(source) if source and not exc.source else exc) from None
 
 
 def _build(sc, source, convert_params) -> PlanQuery:
@@ -254,7 +255,7 @@ def _build(sc, source, convert_params) -> PlanQuery:
         try:
             b = Belief.make(shape, pos, orient, mu_c=mu if not isinstance(mu, tuple) else tuple(mu), symmetry=symmetry)
         except InputError as exc:
-            raise exc.under(fld) if exc.field != "mu_c" else exc
+            raise (exc.under(fld) if exc.field != "mu_c" else exc) from None
         objects.append(b)
     # ---- goal
     g = sc.goal
@@ -380,8 +381,8 @@ class PlanStep:
     object: int
     family: str
     params: Mapping[str, Any]
-    pusher_path: Optional[LineString]
-    transit: Optional[LineString]
+    pusher_path: LineString | None
+    transit: LineString | None
     transit_length: float
     cost: float
     belief: Belief
@@ -434,35 +435,35 @@ class Plan:
     success: bool
     status: str
     message: str
-    steps: List[PlanStep]
+    steps: list[PlanStep]
     cost: float
     objective: str
     travel: float
-    initial: Tuple[Belief, ...]
-    final: Tuple[Belief, ...]
-    best_measure: List[Any] = field(default_factory=list)
-    stats: Dict[str, Any] = field(default_factory=dict)
-    goal_positions: Optional[BaseGeometry] = None
-    goal_orientations: Optional[ArcSet] = None
-    goal_unique_orientation: Optional[float] = None
+    initial: tuple[Belief, ...]
+    final: tuple[Belief, ...]
+    best_measure: list[Any] = field(default_factory=list)
+    stats: dict[str, Any] = field(default_factory=dict)
+    goal_positions: BaseGeometry | None = None
+    goal_orientations: ArcSet | None = None
+    goal_unique_orientation: float | None = None
     workspace: Workspace = Workspace()
     pusher_radius: float = 0.0
     seed: int = 0
     name: str = ""
     units: str = "unit"
-    report: Dict[str, Any] = field(default_factory=dict)
-    assumptions: List[str] = field(default_factory=list)
-    graph_logs: List[Any] = field(default_factory=list, repr=False, compare=False)  # planner.search.GraphLog
+    report: dict[str, Any] = field(default_factory=dict)
+    assumptions: list[str] = field(default_factory=list)
+    graph_logs: list[Any] = field(default_factory=list, repr=False, compare=False)  # planner.search.GraphLog
 
     @property
-    def search_graphs(self) -> List[Any]:
+    def search_graphs(self) -> list[Any]:
         from .search import as_networkx
 
         self.graph_logs[:] = [as_networkx(g) for g in self.graph_logs]
         return self.graph_logs
 
     @property
-    def transits(self) -> List[Optional[LineString]]:
+    def transits(self) -> list[LineString | None]:
         """The transit path before each step (None where none)."""
         return [s.transit for s in self.steps]
 
@@ -510,14 +511,14 @@ class Plan:
         else:
             atomic_write(path, json.dumps(nx.node_link_data(G, edges="edges"), default=str, indent=1))
 
-    def to_json(self, indent: Optional[int] = None) -> str:
+    def to_json(self, indent: int | None = None) -> str:
         """A versioned JSON document (see :mod:`planner.serialize`)."""
         from .serialize import plan_to_json
 
         return plan_to_json(self, indent=indent)
 
     @staticmethod
-    def from_json(text: str) -> "Plan":
+    def from_json(text: str) -> Plan:
         from .serialize import plan_from_json
 
         return plan_from_json(text)
@@ -541,7 +542,7 @@ def _resolve_families(query: PlanQuery):
     return tuple(out)
 
 
-def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callable[[dict], None]] = None,
+def plan(query: PlanQuery, seed: int | None = None, progress: Callable[[dict], None] | None = None,
          workers: int = 1) -> Plan:
     """Plan a sequence of guaranteed primitives taking every object into the goal.
 
@@ -577,7 +578,7 @@ def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callab
     fams = _resolve_families(query)
     current = list(query.objects)
     pusher = query.pusher_start
-    steps: List[PlanStep] = []
+    steps: list[PlanStep] = []
     totals = Counter()
     discarded = Counter()
     per_object = []
@@ -646,7 +647,7 @@ def plan(query: PlanQuery, seed: Optional[int] = None, progress: Optional[Callab
 
 
 # --------------------------------------------------------------------------- reports
-def run_reports(query: PlanQuery, workers: int = 1) -> Dict[str, Any]:
+def run_reports(query: PlanQuery, workers: int = 1) -> dict[str, Any]:
     """Run the scenario's extra analyses (``[report]``) and return JSON-able results.
 
     ``fence_alignment``: the five alignment numbers of
@@ -654,7 +655,7 @@ def run_reports(query: PlanQuery, workers: int = 1) -> Dict[str, Any]:
     paper bound, exact max over the disk support, footprint max, exact min),
     each a :class:`~primitives.contract.Bound` dict with its provenance.
     """
-    out: Dict[str, Any] = {}
+    out: dict[str, Any] = {}
     for name, params in query.report.items():
         fn = _REPORTS.get(name)
         if fn is None:
@@ -663,7 +664,7 @@ def run_reports(query: PlanQuery, workers: int = 1) -> Dict[str, Any]:
     return out
 
 
-def _report_params(name: str, params: dict, allowed: Dict[str, Any]) -> dict:
+def _report_params(name: str, params: dict, allowed: dict[str, Any]) -> dict:
     out = dict(allowed)
     for k, v in params.items():
         if k not in allowed:
@@ -672,10 +673,10 @@ def _report_params(name: str, params: dict, allowed: Dict[str, Any]) -> dict:
     return out
 
 
-_ALIGNMENTS: Dict[tuple, Any] = {}
+_ALIGNMENTS: dict[tuple, Any] = {}
 
 
-def _alignment(part_wkb: bytes, orientation: float, fence_angle: float, mu: Tuple[float, float], support: str,
+def _alignment(part_wkb: bytes, orientation: float, fence_angle: float, mu: tuple[float, float], support: str,
                rtol: float, workers: int = 1):
     """fence_alignment, memoised on everything but ``workers`` (the report and its plot share it)."""
     from primitives.fence.alignment import fence_alignment
@@ -718,7 +719,7 @@ def _fence_alignment_result(query: PlanQuery, params: dict, workers: int = 1):
 def _report_fence_alignment(query: PlanQuery, params: dict, workers: int = 1) -> dict:
     """The five alignment numbers of section 4 with their provenance."""
     r, note = _fence_alignment_result(query, params, workers)
-    out: Dict[str, Any] = {}
+    out: dict[str, Any] = {}
     for key in ("paper_approx", "paper_bound", "exact_max", "footprint_max", "exact_min"):
         b = r.bounds.get(key)
         if b is None:
@@ -765,14 +766,14 @@ def _report_push_aside(query: PlanQuery, params: dict, workers: int = 1) -> dict
     b0 = query.objects[0]
     if not b0.is_disk:
         raise InputError("report.push_aside", "needs a disk part")
-    out: Dict[str, Any] = {}
+    out: dict[str, Any] = {}
     for beta in p["betas"]:
         r = push_aside_bounds(math.radians(float(beta)), b0.mu_c, b0.radius)
         out[f"beta={float(beta):g}deg"] = {k: v.to_dict() for k, v in getattr(r, "bounds", {}).items()} or str(r)
     return out
 
 
-def _plot_fence_alignment(query, plan, path) -> List[Any]:
+def _plot_fence_alignment(query, plan, path) -> list[Any]:
     from .plots.fence import plot_fence_alignment
 
     r, _ = _fence_alignment_result(query, dict(query.report["fence_alignment"]))
@@ -781,7 +782,7 @@ def _plot_fence_alignment(query, plan, path) -> List[Any]:
     return [out]
 
 
-def _plot_spiral_herding(query, plan, path) -> List[Any]:
+def _plot_spiral_herding(query, plan, path) -> list[Any]:
     from .plots.herding import plot_critical_radius, plot_spiral_performance
 
     p = _report_params("spiral_herding", dict(query.report["spiral_herding"]),
@@ -795,9 +796,9 @@ def _plot_spiral_herding(query, plan, path) -> List[Any]:
     return [f64, f67]
 
 
-def _plot_push_aside(query, plan, path) -> List[Any]:
-    from .plots.herding import plot_push_aside
+def _plot_push_aside(query, plan, path) -> list[Any]:
     from .families import get_family
+    from .plots.herding import plot_push_aside
 
     out = []
     cls = get_family("push_aside")
@@ -813,13 +814,13 @@ def _plot_push_aside(query, plan, path) -> List[Any]:
     return out
 
 
-_REPORTS: Dict[str, Callable[[PlanQuery, dict, int], Any]] = {  # (query, params, workers)
+_REPORTS: dict[str, Callable[[PlanQuery, dict, int], Any]] = {  # (query, params, workers)
     "fence_alignment": _report_fence_alignment,
     "spiral_herding": _report_spiral_herding,
     "push_aside": _report_push_aside,
 }
 
-_REPORT_PLOTS: Dict[str, Callable[[PlanQuery, "Plan", Any], List[Any]]] = {
+_REPORT_PLOTS: dict[str, Callable[[PlanQuery, Plan, Any], list[Any]]] = {
     "fence_alignment": _plot_fence_alignment,
     "spiral_herding": _plot_spiral_herding,
     "push_aside": _plot_push_aside,

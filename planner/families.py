@@ -52,8 +52,9 @@ from __future__ import annotations
 
 import importlib
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, FrozenSet, Mapping, Optional
+from typing import Any
 
 from primitives.errors import InputError
 
@@ -66,14 +67,14 @@ class FamilySpec:
 
     name: str
     target: Any  # "module:Class" or the class itself
-    angle_params: FrozenSet[str] = frozenset()
-    point_params: FrozenSet[str] = frozenset()
-    geometry_params: FrozenSet[str] = frozenset()
+    angle_params: frozenset[str] = frozenset()
+    point_params: frozenset[str] = frozenset()
+    geometry_params: frozenset[str] = frozenset()
     description: str = ""
-    context: Optional[Callable[[Any], Dict[str, Any]]] = None
-    transit: Optional[Callable[[Any], bool]] = None
-    preview: Optional[Callable[[Any, Any], Any]] = None
-    retreat: Optional[Callable[[Any, Any], Any]] = None
+    context: Callable[[Any], dict[str, Any]] | None = None
+    transit: Callable[[Any], bool] | None = None
+    preview: Callable[[Any, Any], Any] | None = None
+    retreat: Callable[[Any, Any], Any] | None = None
 
     def load(self):
         """Import and return the family's class."""
@@ -94,7 +95,7 @@ class FamilySpec:
                              f"primitive family {self.name!r} is not available ({self.target} missing)") from None
 
 
-def _fence_context(previous) -> Dict[str, Any]:
+def _fence_context(previous) -> dict[str, Any]:
     """Conveyor fences alternate sides: tell ``candidates`` the side of the previous fence."""
     side = getattr(previous, "side", None) if getattr(previous, "family", None) == "fence_push" else None
     return {"last_side": side}
@@ -120,7 +121,7 @@ def _fence_transit(primitive) -> bool:
     return getattr(primitive, "side", None) is None
 
 
-FAMILIES: Dict[str, FamilySpec] = {
+FAMILIES: dict[str, FamilySpec] = {
     "fence_push": FamilySpec(
         "fence_push", "planner.families:ConveyorFencePush",
         angle_params=frozenset({"angles", "directions", "fence_angles", "exclude_equilibria"}),
@@ -185,7 +186,7 @@ def _geometry(value, field: str):
     return as_polygon(value, field)
 
 
-def convert_params(name: str, params: Mapping[str, Any]) -> Dict[str, Any]:
+def convert_params(name: str, params: Mapping[str, Any]) -> dict[str, Any]:
     """Convert a scenario's ``[primitives.<name>]`` table to ``candidates`` keyword arguments.
 
     Degrees become radians for the family's ``angle_params``; points and
@@ -200,7 +201,7 @@ def convert_params(name: str, params: Mapping[str, Any]) -> Dict[str, Any]:
     spec = FAMILIES.get(name)
     if spec is None:
         raise InputError(f"primitives.{name}", f"unknown primitive family; known: {sorted(FAMILIES)}")
-    out: Dict[str, Any] = {}
+    out: dict[str, Any] = {}
     for key, value in params.items():
         fld = f"primitives.{name}.{key}"
         if key in spec.angle_params and value is not None:
@@ -214,7 +215,7 @@ def convert_params(name: str, params: Mapping[str, Any]) -> Dict[str, Any]:
     return out
 
 
-def needs_transit(primitive, outcome=None, spec: Optional[FamilySpec] = None) -> bool:
+def needs_transit(primitive, outcome=None, spec: FamilySpec | None = None) -> bool:
     """Whether the pusher must transit to this primitive's start (see module docstring)."""
     if spec is None:
         spec = FAMILIES.get(getattr(primitive, "family", None))
@@ -272,9 +273,9 @@ class _MapEntry:
     def __init__(self, shape, fmap):
         self.shape = shape
         self.fmap = fmap
-        self.points: Dict[float, Dict[float, Any]] = {}   # direction -> world θ -> (θ_f, finals) or False
-        self.images: Dict[tuple, Any] = {}                # (direction, ids of finals) -> (world ArcSet, outcomes)
-        self.general: Dict[tuple, Any] = {}               # (direction, exclude, arcs) -> general preview result
+        self.points: dict[float, dict[float, Any]] = {}   # direction -> world θ -> (θ_f, finals) or False
+        self.images: dict[tuple, Any] = {}                # (direction, ids of finals) -> (world ArcSet, outcomes)
+        self.general: dict[tuple, Any] = {}               # (direction, exclude, arcs) -> general preview result
         self._tables = None
 
     def tables(self):
@@ -292,7 +293,7 @@ class _MapEntry:
         return self._tables
 
 
-_MAPS: Dict[tuple, _MapEntry] = {}
+_MAPS: dict[tuple, _MapEntry] = {}
 
 
 def _map_entry(primitive, belief) -> _MapEntry:
@@ -389,7 +390,7 @@ def fence_preview(primitive, belief):
 
 
 # id(primitive) -> (primitive, part, mu_c, _MapEntry, its table for the fence's direction): skips _map_entry's key
-_PRIMS: Dict[int, tuple] = {}
+_PRIMS: dict[int, tuple] = {}
 
 
 _MEMO_GENERAL = True  # tests switch the memo of the general path off to compare against it
@@ -496,7 +497,7 @@ def _point_final_numpy(fmap, th_f: float):
     return th_f, tuple(fmap(th)[0])
 
 
-_SEPARATED: Dict[tuple, bool] = {}
+_SEPARATED: dict[tuple, bool] = {}
 
 
 def _well_separated(arcs) -> bool:
@@ -597,7 +598,7 @@ def _point_preview(entry: _MapEntry, primitive, belief, table=None):
     return out
 
 
-_CANDIDATES: Dict[tuple, tuple] = {}
+_CANDIDATES: dict[tuple, tuple] = {}
 
 
 def _frozen(v):

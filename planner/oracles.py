@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from typing import Hashable, List, Optional, Sequence, Tuple
+from collections.abc import Hashable, Sequence
 
 import numpy as np
 import shapely
@@ -34,7 +34,7 @@ TWO_PI = 2.0 * math.pi
 __all__ = ["hull_edges", "stable_flush_orientations", "push_function", "bfs_orienting"]
 
 
-def hull_edges(part) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+def hull_edges(part) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Hull vertices (CCW, collinear removed), each edge's outward normal angle, and stability.
 
     Edge ``j`` runs from vertex ``j`` to ``j + 1``. It is *stable* when the
@@ -63,14 +63,14 @@ def _wrap(x: float) -> float:
     return x % TWO_PI
 
 
-def stable_flush_orientations(part, fence_normal: float) -> List[float]:
+def stable_flush_orientations(part, fence_normal: float) -> list[float]:
     """World orientations in which a stable edge lies flush against a fence of normal angle ``fence_normal``."""
     _, normal, stable = hull_edges(part)
     # edge j flush: its outward normal (rotated by θ) points against the fence normal
     return sorted(_wrap(fence_normal + math.pi - nu) for nu, s in zip(normal, stable) if s)
 
 
-def push_function(part, theta: float, fence_normal: float, max_turn: int = 4) -> Optional[float]:
+def push_function(part, theta: float, fence_normal: float, max_turn: int = 4) -> float | None:
     """Final orientation of ``part`` (at orientation ``theta``) pushed by a frictionless fence.
 
     Parameters
@@ -130,8 +130,8 @@ def _key(theta: float, period: float) -> float:
     return 0.0 if abs(r - period) < 1e-9 else r
 
 
-def bfs_orienting(part, actions: Sequence[Tuple[float, Hashable]], symmetry: int = 1,
-                  alternate: bool = False, max_depth: int = 12) -> Optional[int]:
+def bfs_orienting(part, actions: Sequence[tuple[float, Hashable]], symmetry: int = 1,
+                  alternate: bool = False, max_depth: int = 12) -> int | None:
     """Fewest frictionless fence pushes leaving one orientation (up to symmetry), from any orientation.
 
     Parameters

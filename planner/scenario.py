@@ -9,7 +9,7 @@ the reason.
 
 Examples
 --------
->>> import tomllib
+>>> from planner.scenario import tomllib
 >>> text = '''
 ... schema_version = 1
 ... mu_c = 0.0
@@ -34,10 +34,15 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any, Dict, List, Literal, Optional, Tuple, Union
+from typing import Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 from pydantic.types import FiniteFloat
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
 
 from primitives.errors import InputError
 
@@ -52,7 +57,7 @@ __all__ = [
 
 SCHEMA_VERSION = 1
 
-Point2 = Tuple[FiniteFloat, FiniteFloat]
+Point2 = tuple[FiniteFloat, FiniteFloat]
 
 
 class _Model(BaseModel):
@@ -69,10 +74,10 @@ class Circle(_Model):
 class Region(_Model):
     """Exactly one of ``point``, ``circle``, ``polygon``, ``box``."""
 
-    point: Optional[Point2] = Field(None, description="a known position [x, y]")
-    circle: Optional[Circle] = Field(None, description="{ center = [x, y], radius = r }")
-    polygon: Optional[List[Point2]] = Field(None, description="vertices [[x, y], ...]")
-    box: Optional[Tuple[FiniteFloat, FiniteFloat, FiniteFloat, FiniteFloat]] = Field(
+    point: Point2 | None = Field(None, description="a known position [x, y]")
+    circle: Circle | None = Field(None, description="{ center = [x, y], radius = r }")
+    polygon: list[Point2] | None = Field(None, description="vertices [[x, y], ...]")
+    box: tuple[FiniteFloat, FiniteFloat, FiniteFloat, FiniteFloat] | None = Field(
         None, description="[xmin, ymin, xmax, ymax]")
 
     @model_validator(mode="after")
@@ -83,16 +88,16 @@ class Region(_Model):
         return self
 
 
-Arcs = Union[Literal["any"], List[Tuple[FiniteFloat, FiniteFloat]]]
+Arcs = Union[Literal["any"], list[tuple[FiniteFloat, FiniteFloat]]]  # noqa: UP007 - a runtime alias (Python 3.10)
 
 
 class Part(_Model):
     """The part: a polygon (its own frame) or a disk radius."""
 
-    polygon: Optional[List[Point2]] = Field(None, description="vertices in the part's own frame")
-    radius: Optional[FiniteFloat] = Field(None, gt=0, description="a disk (washer) of this radius")
-    cm: Optional[Point2] = Field(None, description="centre of mass; default the area centroid")
-    symmetry: Optional[int] = Field(None, ge=1, description="rotational symmetry order; default detected")
+    polygon: list[Point2] | None = Field(None, description="vertices in the part's own frame")
+    radius: FiniteFloat | None = Field(None, gt=0, description="a disk (washer) of this radius")
+    cm: Point2 | None = Field(None, description="centre of mass; default the area centroid")
+    symmetry: int | None = Field(None, ge=1, description="rotational symmetry order; default detected")
 
     @model_validator(mode="after")
     def _one(self):
@@ -113,12 +118,12 @@ class Initial(_Model):
 class Goal(_Model):
     """The goal: a region for the CM, or a tolerance around a point, or outside a corridor; orientations."""
 
-    positions: Optional[Region] = None
-    point: Optional[Point2] = Field(None, description="goal point, with tolerance")
-    tolerance: Optional[FiniteFloat] = Field(None, gt=0, description="radius around point")
-    outside: Optional[List[List[Point2]]] = Field(
+    positions: Region | None = None
+    point: Point2 | None = Field(None, description="goal point, with tolerance")
+    tolerance: FiniteFloat | None = Field(None, gt=0, description="radius around point")
+    outside: list[list[Point2]] | None = Field(
         None, description="polygons (e.g. a lane) the whole part must end outside of")
-    orientations: Optional[Union[Literal["unique"], Arcs]] = Field(
+    orientations: Literal["unique"] | Arcs | None = Field(
         None, description='"any", "unique" (one orientation, whichever; up to symmetry) or [[start_deg, end_deg], ...]')
     orientation_tolerance: FiniteFloat = Field(
         1e-6, ge=0, description='degrees: width allowed for "unique" orientations')
@@ -142,10 +147,10 @@ class Belt(_Model):
 
 
 class WorkspaceSpec(_Model):
-    bounds: Optional[Tuple[FiniteFloat, FiniteFloat, FiniteFloat, FiniteFloat]] = Field(
+    bounds: tuple[FiniteFloat, FiniteFloat, FiniteFloat, FiniteFloat] | None = Field(
         None, description="[xmin, ymin, xmax, ymax]")
-    obstacles: List[List[Point2]] = Field(default_factory=list, description="obstacle polygons")
-    belt: Optional[Belt] = None
+    obstacles: list[list[Point2]] = Field(default_factory=list, description="obstacle polygons")
+    belt: Belt | None = None
 
     @field_validator("bounds")
     @classmethod
@@ -157,7 +162,7 @@ class WorkspaceSpec(_Model):
 
 class Pusher(_Model):
     radius: FiniteFloat = Field(0.0, ge=0, description="pusher radius (0 = point)")
-    start: Optional[Point2] = Field(None, description="pusher start; unknown = first transit free")
+    start: Point2 | None = Field(None, description="pusher start; unknown = first transit free")
 
 
 class SearchSpec(_Model):
@@ -171,9 +176,9 @@ class SearchSpec(_Model):
 class Report(_Model):
     """Extra analyses printed (and plotted with --plot) beside the plan."""
 
-    fence_alignment: Optional[Dict[str, Any]] = None
-    push_aside: Optional[Dict[str, Any]] = None
-    spiral_herding: Optional[Dict[str, Any]] = None
+    fence_alignment: dict[str, Any] | None = None
+    push_aside: dict[str, Any] | None = None
+    spiral_herding: dict[str, Any] | None = None
 
 
 class Scenario(_Model):
@@ -185,16 +190,16 @@ class Scenario(_Model):
     units: str = Field("unit", description="label of the length unit")
     seed: int = 0
     part: Part
-    initial: Union[Initial, List[Initial]] = Field(description="one object, or [[initial]] for several")
+    initial: Initial | list[Initial] = Field(description="one object, or [[initial]] for several")
     goal: Goal
-    mu_c: Union[FiniteFloat, Tuple[FiniteFloat, FiniteFloat]] = Field(
+    mu_c: FiniteFloat | tuple[FiniteFloat, FiniteFloat] = Field(
         description="pusher-part friction: m (= [0, m]) or [min, max]")
     workspace: WorkspaceSpec = WorkspaceSpec()
     pusher: Pusher = Pusher()
-    primitives: Dict[str, Dict[str, Any]] = Field(
+    primitives: dict[str, dict[str, Any]] = Field(
         default_factory=dict, description="allowed families and their candidates() parameters (angles in degrees)")
     search: SearchSpec = SearchSpec()
-    report: Optional[Report] = None
+    report: Report | None = None
 
     @field_validator("mu_c")
     @classmethod
@@ -217,7 +222,7 @@ class Scenario(_Model):
         return v
 
     @property
-    def objects(self) -> List[Initial]:
+    def objects(self) -> list[Initial]:
         return list(self.initial) if isinstance(self.initial, list) else [self.initial]
 
 
@@ -254,7 +259,7 @@ def _reason(err: dict) -> str:
     return msg
 
 
-def pydantic_to_input_error(exc: ValidationError, source: Optional[str] = None) -> InputError:
+def pydantic_to_input_error(exc: ValidationError, source: str | None = None) -> InputError:
     """One :class:`InputError` (field path + reason) from a pydantic ``ValidationError``.
 
     With unions pydantic reports one error per alternative; the one with the
@@ -273,7 +278,7 @@ def pydantic_to_input_error(exc: ValidationError, source: Optional[str] = None) 
 
 
 # ------------------------------------------------------------------ reading
-def validate_dict(data: Dict[str, Any], source: Optional[str] = None) -> Scenario:
+def validate_dict(data: dict[str, Any], source: str | None = None) -> Scenario:
     """Validate a parsed TOML document against the schema (types and keys only)."""
     if not isinstance(data, dict):
         raise InputError("(top level)", "a scenario must be a TOML table", source)
@@ -288,7 +293,6 @@ def validate_dict(data: Dict[str, Any], source: Optional[str] = None) -> Scenari
 
 def read_scenario(path) -> Scenario:
     """Read and validate a scenario file (schema level)."""
-    import tomllib
 
     p = Path(path)
     src = str(path)

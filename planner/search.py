@@ -72,8 +72,9 @@ import heapq
 import math
 import time
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Any
 
 import shapely
 import shapely.ops
@@ -81,7 +82,7 @@ from shapely import affinity
 from shapely.geometry import LineString, Point, box
 from shapely.geometry.base import BaseGeometry
 
-from primitives.arcs import ArcSet, TWO_PI
+from primitives.arcs import TWO_PI, ArcSet
 from primitives.contract import Belief, Outcome, Status
 from primitives.errors import InputError
 
@@ -119,19 +120,19 @@ class Workspace:
         The conveyor belt region (drawn; conveyor fences use it).
     """
 
-    bounds: Optional[Tuple[float, float, float, float]] = None
-    obstacles: Tuple[BaseGeometry, ...] = ()
-    belt: Optional[BaseGeometry] = None
+    bounds: tuple[float, float, float, float] | None = None
+    obstacles: tuple[BaseGeometry, ...] = ()
+    belt: BaseGeometry | None = None
 
     @property
-    def region(self) -> Optional[BaseGeometry]:
+    def region(self) -> BaseGeometry | None:
         return None if self.bounds is None else box(*self.bounds)
 
     @property
-    def obstacle_union(self) -> Optional[BaseGeometry]:
+    def obstacle_union(self) -> BaseGeometry | None:
         return shapely.union_all(list(self.obstacles)) if self.obstacles else None
 
-    def admits(self, geom: Optional[BaseGeometry], extra: Optional[BaseGeometry] = None) -> Optional[str]:
+    def admits(self, geom: BaseGeometry | None, extra: BaseGeometry | None = None) -> str | None:
         """``None`` if ``geom`` lies in the workspace and misses every obstacle, else the reason."""
         if geom is None or geom.is_empty:
             return None
@@ -166,7 +167,7 @@ class SearchLimits:
     """Node, time and depth limits (``None`` = no limit for time)."""
 
     max_nodes: int = 20000       # expansions
-    max_time: Optional[float] = 30.0
+    max_time: float | None = 30.0
     max_depth: int = 12
 
 
@@ -176,15 +177,15 @@ class ActionFamily:
 
     name: str
     cls: Any
-    params: Tuple[Tuple[str, Any], ...] = ()
-    context: Optional[Callable[[Any], Dict[str, Any]]] = None  # previous primitive -> extra candidates kwargs
-    transit: Optional[Callable[[Any], bool]] = None            # primitive -> needs a pusher transit?
-    preview: Optional[Callable[[Any, Belief], Optional[Outcome]]] = None  # cheap outcome for lazy search
-    retreat: Optional[Callable[[Any, Belief], Optional[Tuple[Tuple[float, float], float]]]] = None
+    params: tuple[tuple[str, Any], ...] = ()
+    context: Callable[[Any], dict[str, Any]] | None = None  # previous primitive -> extra candidates kwargs
+    transit: Callable[[Any], bool] | None = None            # primitive -> needs a pusher transit?
+    preview: Callable[[Any, Belief], Outcome | None] | None = None  # cheap outcome for lazy search
+    retreat: Callable[[Any, Belief], tuple[tuple[float, float], float] | None] | None = None
     # (primitive, belief after it) -> (unit direction, length) of a safe straight back-out of the pusher
 
     @property
-    def kwargs(self) -> Dict[str, Any]:
+    def kwargs(self) -> dict[str, Any]:
         return dict(self.params)
 
 
@@ -224,18 +225,18 @@ class SearchProblem:
     """
 
     start: Belief
-    goal_positions: Optional[BaseGeometry] = None
-    goal_orientations: Optional[ArcSet] = None
-    families: Tuple[ActionFamily, ...] = ()
+    goal_positions: BaseGeometry | None = None
+    goal_orientations: ArcSet | None = None
+    families: tuple[ActionFamily, ...] = ()
     objective: str = "steps"
     workspace: Workspace = Workspace()
     pusher_radius: float = 0.0
-    pusher_start: Optional[Tuple[float, float]] = None
+    pusher_start: tuple[float, float] | None = None
     limits: SearchLimits = SearchLimits()
     seed: int = 0
-    keep_out: Optional[BaseGeometry] = None
+    keep_out: BaseGeometry | None = None
     transit_time_limit: float = 0.5
-    goal_unique_orientation: Optional[float] = None
+    goal_unique_orientation: float | None = None
     lazy: bool = True
     replay: bool = True
 
@@ -255,7 +256,7 @@ class Step:
     family: str
     primitive: Any
     outcome: Outcome
-    transit: Optional[LineString]
+    transit: LineString | None
     transit_length: float
     cost: float  # edge cost under the query's objective
     preview: bool = False  # the outcome is a family preview, not yet the guaranteed outcome
@@ -314,17 +315,17 @@ class GraphLog:
     __slots__ = ("nodes", "edges", "_beliefs")
 
     def __init__(self):
-        self.nodes: Dict[int, dict] = {}
-        self.edges: List[tuple] = []
-        self._beliefs: Dict[int, Belief] = {}
+        self.nodes: dict[int, dict] = {}
+        self.edges: list[tuple] = []
+        self._beliefs: dict[int, Belief] = {}
 
-    def add_node(self, nid, belief: Optional[Belief] = None, **attrs) -> None:
+    def add_node(self, nid, belief: Belief | None = None, **attrs) -> None:
         if belief is not None:
             attrs["positions"] = attrs["orientations"] = None  # placeholders keep the attribute order
             self._beliefs[nid] = belief
         self.nodes[nid] = attrs
 
-    def add_edge(self, u, v, step: Optional["Step"] = None, **attrs) -> None:
+    def add_edge(self, u, v, step: Step | None = None, **attrs) -> None:
         self.edges.append((u, v, step, attrs))
 
     def to_networkx(self):
@@ -361,13 +362,13 @@ class SearchResult:
     success: bool
     status: str          # "success" | "no_plan" | "node_limit" | "time_limit" | "depth_limit"
     message: str
-    steps: List[Step]
+    steps: list[Step]
     cost: float
     best_belief: Belief
-    best_measure: Tuple[float, ...]
+    best_measure: tuple[float, ...]
     stats: SearchStats
     graph_log: Any = field(repr=False)  # GraphLog (or networkx.DiGraph) of the explored beliefs
-    plan_nodes: List[int] = field(default_factory=list)
+    plan_nodes: list[int] = field(default_factory=list)
 
     @property
     def graph(self):
@@ -428,7 +429,7 @@ def _fold(b: Belief) -> ArcSet:
     return b.orientations
 
 
-def belief_measure(b: Belief, goal_positions=None, goal_orientations=None) -> Tuple[float, float, float]:
+def belief_measure(b: Belief, goal_positions=None, goal_orientations=None) -> tuple[float, float, float]:
     """Remaining uncertainty of a belief, smaller is better (used for the best belief reached).
 
     The tuple, compared lexicographically, is
@@ -511,11 +512,11 @@ class _Transit:
     def __init__(self, problem: SearchProblem, stats: SearchStats):
         self.problem = problem
         self.stats = stats
-        self.cache: Dict[tuple, Tuple[Optional[LineString], float, str]] = {}
+        self.cache: dict[tuple, tuple[LineString | None, float, str]] = {}
         self.calls = 0
 
-    def __call__(self, start, goal, belief: Belief, retreat=None, prev: Optional[Outcome] = None,
-                 nxt: Optional[Outcome] = None) -> Tuple[Optional[LineString], float, str]:
+    def __call__(self, start, goal, belief: Belief, retreat=None, prev: Outcome | None = None,
+                 nxt: Outcome | None = None) -> tuple[LineString | None, float, str]:
         """Transit from ``start`` to ``goal``; ``retreat = (u, L)`` first backs out straight along ``u``
         by ``L`` (declared safe by the previous primitive's family; still checked against the
         workspace, the obstacles and the other objects). ``prev`` and ``nxt``: the outcomes of the
@@ -692,7 +693,7 @@ class _Transit:
                 return None, "the straight motion crosses the part's possible region"
         return x, ""
 
-    def _clearance_why(self, geom: BaseGeometry, r: float) -> Optional[str]:
+    def _clearance_why(self, geom: BaseGeometry, r: float) -> str | None:
         """Exactly: does ``geom`` inflated by ``r`` stay in the bounds and off the obstacles and the other
         objects? ``None`` if so, else the reason. The bounds are a convex box, so the vertices decide;
         the rest are GEOS distances (no buffer's polygonal error); touching at distance ``r`` is a hit."""
@@ -719,8 +720,8 @@ class _Transit:
             hit = self.cache[key] = self._plan(p, q, belief, radius, exempt_ends)
         return hit
 
-    def _blocked(self, path: LineString, p, belief: Belief, radius: Optional[float] = None,
-                 exempt: bool = True) -> Optional[str]:
+    def _blocked(self, path: LineString, p, belief: Belief, radius: float | None = None,
+                 exempt: bool = True) -> str | None:
         """Why ``path`` is not a safe pusher transit (``None`` if it is); ``exempt=False``: the disk at ``p``
         may not touch the part either.
 
@@ -752,7 +753,7 @@ class _Transit:
                 return "crosses the part's possible region"
         return None
 
-    def _plan(self, p, q, belief: Belief, radius: Optional[float] = None, exempt_ends: bool = True):
+    def _plan(self, p, q, belief: Belief, radius: float | None = None, exempt_ends: bool = True):
         """A transit of the disk of ``radius`` (the pusher's by default) from ``p`` to ``q``: straight, else
         OMPL. ``exempt_ends``: the ends may touch the part (OMPL does not see it near them; the exact
         check of :meth:`_blocked` allows that contact and nothing more)."""
@@ -855,15 +856,15 @@ class _Keys:
     __slots__ = ("pos", "arcs", "beliefs", "ids")
 
     def __init__(self):
-        self.pos: Dict[int, Tuple[BaseGeometry, bytes]] = {}
-        self.arcs: Dict[tuple, tuple] = {}
-        self.beliefs: Dict[int, tuple] = {}  # families may return the same belief object again
-        self.ids: Dict[tuple, int] = {}      # key -> a small int, equal ints iff equal keys
+        self.pos: dict[int, tuple[BaseGeometry, bytes]] = {}
+        self.arcs: dict[tuple, tuple] = {}
+        self.beliefs: dict[int, tuple] = {}  # families may return the same belief object again
+        self.ids: dict[tuple, int] = {}      # key -> a small int, equal ints iff equal keys
 
     def __call__(self, b: Belief) -> tuple:
         return self.ident(b)[0]
 
-    def ident(self, b: Belief) -> Tuple[tuple, int]:
+    def ident(self, b: Belief) -> tuple[tuple, int]:
         """``(belief_key(b), its number)``."""
         hit = self.beliefs.get(id(b))
         if hit is not None and hit[0] is b:
@@ -913,9 +914,9 @@ class _Reached:
     NB = int(TWO_PI / H) + 1
     SCAN_ALL = False
 
-    def __init__(self, nodes: List[dict]):
+    def __init__(self, nodes: list[dict]):
         self.nodes = nodes
-        self.groups: Dict[Any, tuple] = {}   # pk -> (all ids, {bucket: ids}, loose ids)
+        self.groups: dict[Any, tuple] = {}   # pk -> (all ids, {bucket: ids}, loose ids)
 
     def add(self, pk, nid: int, belief: Belief) -> None:
         grp = self.groups.get(pk)
@@ -982,7 +983,7 @@ class _Reached:
 
 
 # --------------------------------------------------------------------------- search
-def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], None]] = None,
+def astar_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | None = None,
                   max_replans: int = 8) -> SearchResult:
     """Find a cheapest sequence of primitives taking ``problem.start`` into the goal.
 
@@ -1054,7 +1055,7 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
     stats = SearchStats()
     banned: set = set()
     transit = _Transit(problem, stats)
-    apply_cache: Dict[tuple, Outcome] = {}
+    apply_cache: dict[tuple, Outcome] = {}
     while True:
         res = _astar(problem, progress, banned, stats, transit, apply_cache, time.perf_counter())
         if not res.success or not any(st.preview for st in res.steps):
@@ -1081,19 +1082,19 @@ def astar_beliefs(problem: SearchProblem, progress: Optional[Callable[[dict], No
     return res
 
 
-def _edge_ok(problem: SearchProblem, outcome: Outcome) -> Optional[str]:
+def _edge_ok(problem: SearchProblem, outcome: Outcome) -> str | None:
     """Workspace checks of an outcome: ``None`` if fine, else the reason."""
     return problem.workspace.admits(outcome.pusher_swept, problem.keep_out) or \
         problem.workspace.admits(outcome.swept_region if outcome.swept_region is not None
                                  else outcome.belief.occupancy(), problem.keep_out)
 
 
-def _replay(problem: SearchProblem, steps: List["Step"], stats: SearchStats, transit, apply_cache):
+def _replay(problem: SearchProblem, steps: list[Step], stats: SearchStats, transit, apply_cache):
     """Re-apply a plan's primitives with their full outcomes; ``(ok, steps, banned_edge)``."""
     b = problem.start
     parent = problem.start
     pos = problem.pusher_start
-    out_steps: List[Step] = []
+    out_steps: list[Step] = []
     for st in steps:
         prim = st.primitive
         key = (prim, belief_key(b))
@@ -1141,7 +1142,7 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
     travel = problem.objective == "travel"
     goal_pos, goal_or = problem.goal_positions, problem.goal_orientations
     lazy = problem.lazy and not travel
-    preview_cache: Dict[tuple, Optional[Outcome]] = {}
+    preview_cache: dict[tuple, Outcome | None] = {}
 
     def h(b: Belief, goal: bool) -> float:
         if travel or goal:
@@ -1156,17 +1157,17 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
     G = GraphLog()
     OK = Status.OK
     # node records: id -> dict(belief, g, depth, parent, step, pos, key, goal, alive)
-    nodes: List[dict] = []
+    nodes: list[dict] = []
     # dominance index: (pusher key, context) -> node ids reached
     reached = _Reached(nodes)
     # (belief key, (pusher key, context)) -> latest node, with the belief key and the context
     # numbered (equal numbers iff equal values), so that the lookup hashes two ints and a pusher key
-    by_key: Dict[tuple, int] = {}
+    by_key: dict[tuple, int] = {}
     keyof = _Keys()
-    ctx_ids: Dict[tuple, int] = {}
-    ctx_memo: Dict[int, tuple] = {}  # id(primitive) -> (primitive, context, its number); families reuse instances
+    ctx_ids: dict[tuple, int] = {}
+    ctx_memo: dict[int, tuple] = {}  # id(primitive) -> (primitive, context, its number); families reuse instances
 
-    def context_of(prim) -> Tuple[tuple, int]:
+    def context_of(prim) -> tuple[tuple, int]:
         hit = ctx_memo.get(id(prim))
         if hit is None or hit[0] is not prim:
             ctx = tuple((f.name, tuple(sorted(f.context(prim).items()))) for f in problem.families
@@ -1199,9 +1200,9 @@ def _astar(problem: SearchProblem, progress, banned, stats: SearchStats, transit
                      if f.context is not None)
     root = add_node(start, 0.0, 0, None, None, problem.pusher_start, start_goal, root_ctx)
     best_id, best_meas = root, belief_measure(start, goal_pos, goal_or)
-    incumbent: Optional[int] = root if start_goal else None
+    incumbent: int | None = root if start_goal else None
     counter = 0
-    open_heap: List[tuple] = [(h(start, start_goal), -0.0, counter, root)]
+    open_heap: list[tuple] = [(h(start, start_goal), -0.0, counter, root)]
     status, message = None, ""
     depth_cut = False
 

@@ -31,7 +31,6 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
-from typing import Optional
 
 import shapely
 from shapely.geometry import Polygon
@@ -61,7 +60,7 @@ def _unnum(x) -> float:
     return float(x)
 
 
-def _wkt(g) -> Optional[str]:
+def _wkt(g) -> str | None:
     if g is None:
         return None
     return shapely.to_wkt(g, rounding_precision=-1, trim=True)
@@ -87,7 +86,7 @@ def _clean(obj):
         return _clean(obj.item())
     if hasattr(obj, "tolist"):
         return _clean(obj.tolist())
-    if hasattr(obj, "value") and isinstance(getattr(obj, "value"), str):  # enums
+    if hasattr(obj, "value") and isinstance(obj.value, str):  # enums
         return obj.value
     return obj
 
@@ -169,7 +168,7 @@ def plan_to_dict(plan) -> dict:
     }
 
 
-def plan_from_dict(d: dict, source: Optional[str] = None):
+def plan_from_dict(d: dict, source: str | None = None):
     """Rebuild a :class:`~planner.api.Plan` from :func:`plan_to_dict` output.
 
     Raises
@@ -217,11 +216,11 @@ def plan_from_dict(d: dict, source: Optional[str] = None):
         raise InputError("(plan)", f"malformed plan document: {exc!r}", source) from None
 
 
-def plan_to_json(plan, indent: Optional[int] = None) -> str:
+def plan_to_json(plan, indent: int | None = None) -> str:
     return json.dumps(plan_to_dict(plan), indent=indent, allow_nan=False)
 
 
-def plan_from_json(text: str, source: Optional[str] = None):
+def plan_from_json(text: str, source: str | None = None):
     try:
         d = json.loads(text)
     except json.JSONDecodeError as exc:

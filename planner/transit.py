@@ -77,7 +77,6 @@ import operator
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 from shapely.geometry import LineString
@@ -118,7 +117,7 @@ class TransitResult:
     """
 
     status: str
-    path: Optional[LineString]
+    path: LineString | None
     length: float
     message: str
     planner: str

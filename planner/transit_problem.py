@@ -51,7 +51,6 @@ import math
 import weakref
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Optional, Tuple
 
 import numpy as np
 import shapely
@@ -108,9 +107,9 @@ class TransitProblem:
     (True, False)
     """
 
-    bounds: Tuple[float, float, float, float]
-    obstacles: Tuple[Polygon, ...] = ()
-    keep_out: Optional[BaseGeometry] = None
+    bounds: tuple[float, float, float, float]
+    obstacles: tuple[Polygon, ...] = ()
+    keep_out: BaseGeometry | None = None
     pusher_radius: float = 0.0
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False, hash=False)
 
@@ -167,7 +166,7 @@ class TransitProblem:
 
     # ------------------------------------------------------------------ geometry
     @property
-    def free_bounds(self) -> Tuple[float, float, float, float]:
+    def free_bounds(self) -> tuple[float, float, float, float]:
         """The box the pusher's reference point must stay in (``bounds`` shrunk by the radius)."""
         r = self.pusher_radius
         x0, y0, x1, y1 = self.bounds
@@ -184,7 +183,7 @@ class TransitProblem:
         return 1e-9 * max(1.0, max(abs(v) for v in self.bounds))
 
     @cached_property
-    def blocked(self) -> Optional[BaseGeometry]:
+    def blocked(self) -> BaseGeometry | None:
         """``unary_union(obstacles + keep_out)`` (exact, not inflated), prepared; ``None`` if empty."""
         parts = list(self.obstacles) + ([self.keep_out] if self.keep_out is not None else [])
         if not parts:
@@ -193,7 +192,7 @@ class TransitProblem:
         shapely.prepare(u)
         return u
 
-    def _buffered(self, radius: float) -> Optional[BaseGeometry]:
+    def _buffered(self, radius: float) -> BaseGeometry | None:
         if self.blocked is None:
             return None
         g = self.blocked.buffer(radius, quad_segs=QUAD_SEGS) if radius > 0 else shapely.unary_union(
@@ -202,12 +201,12 @@ class TransitProblem:
         return g
 
     @cached_property
-    def forbidden_inner(self) -> Optional[BaseGeometry]:
+    def forbidden_inner(self) -> BaseGeometry | None:
         """An inner approximation of the forbidden set (inside the true one), prepared."""
         return self._buffered(self.pusher_radius * (1.0 - _INNER_SHRINK))
 
     @cached_property
-    def forbidden(self) -> Optional[BaseGeometry]:
+    def forbidden(self) -> BaseGeometry | None:
         """An outer approximation of the forbidden set (contains the true one), prepared."""
         r = self.pusher_radius
         if r == 0.0:
@@ -323,7 +322,7 @@ class TransitProblem:
             return np.full(np.broadcast(x, y).shape, np.inf)
         return shapely.distance(self.blocked, shapely.points(x, y)) - self.pusher_radius
 
-    def why_invalid(self, point, name: str = "point") -> Optional[str]:
+    def why_invalid(self, point, name: str = "point") -> str | None:
         """A human-readable reason why ``point`` is not a free state, or ``None`` if it is."""
         p = check_point(point, name)
         if bool(self.is_valid_xy(p[0], p[1])):

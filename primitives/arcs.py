@@ -6,8 +6,8 @@ counter-clockwise positive, and are taken modulo 2π.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable, Tuple
 
 import numpy as np
 
@@ -41,23 +41,23 @@ class ArcSet:
     True
     """
 
-    arcs: Tuple[Tuple[float, float], ...] = ()
+    arcs: tuple[tuple[float, float], ...] = ()
 
     # ------------------------------------------------------------------ build
     @staticmethod
-    def empty() -> "ArcSet":
+    def empty() -> ArcSet:
         return ArcSet(())
 
     @staticmethod
-    def full() -> "ArcSet":
+    def full() -> ArcSet:
         return ArcSet(((0.0, TWO_PI),))
 
     @staticmethod
-    def point(theta: float) -> "ArcSet":
+    def point(theta: float) -> ArcSet:
         return ArcSet.from_arcs([(theta, theta)])
 
     @staticmethod
-    def from_arcs(pairs: Iterable[Tuple[float, float]]) -> "ArcSet":
+    def from_arcs(pairs: Iterable[tuple[float, float]]) -> ArcSet:
         """Build from ``(start, end)`` pairs, each running counter-clockwise from start to end."""
         items = []
         for lo, hi in pairs:
@@ -72,7 +72,7 @@ class ArcSet:
         return ArcSet._normalise(items)
 
     @staticmethod
-    def _normalise(items) -> "ArcSet":
+    def _normalise(items) -> ArcSet:
         segs = []
         for lo, length in items:
             if length >= TWO_PI - 1e-12:
@@ -126,7 +126,7 @@ class ArcSet:
             out |= wrap(th - s + tol) <= length + 2 * tol
         return out
 
-    def covers(self, other: "ArcSet", tol: float = 1e-9) -> bool:
+    def covers(self, other: ArcSet, tol: float = 1e-9) -> bool:
         """True if every orientation in ``other`` is in ``self``."""
         if other.is_empty:
             return True
@@ -144,17 +144,17 @@ class ArcSet:
         return True
 
     # ----------------------------------------------------------- operations
-    def union(self, other: "ArcSet") -> "ArcSet":
+    def union(self, other: ArcSet) -> ArcSet:
         return ArcSet._normalise(list(self.arcs) + list(other.arcs))
 
-    def shift(self, delta: float) -> "ArcSet":
+    def shift(self, delta: float) -> ArcSet:
         return ArcSet._normalise([(s + delta, m) for s, m in self.arcs])
 
-    def expand(self, eps: float) -> "ArcSet":
+    def expand(self, eps: float) -> ArcSet:
         """Grow every arc by ``eps`` on both ends (eps ≥ 0)."""
         return ArcSet._normalise([(s - eps, m + 2 * eps) for s, m in self.arcs])
 
-    def modulo(self, period: float) -> "ArcSet":
+    def modulo(self, period: float) -> ArcSet:
         """Fold the set onto one period ``2π/k`` and repeat it k times (symmetry classes).
 
         The result contains every orientation equivalent, under rotation by
@@ -173,5 +173,5 @@ class ArcSet:
         return [[s, s + m] for s, m in self.arcs]
 
     @staticmethod
-    def from_list(data) -> "ArcSet":
+    def from_list(data) -> ArcSet:
         return ArcSet.from_arcs([(a, b) for a, b in data])

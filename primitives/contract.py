@@ -23,8 +23,9 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any, ClassVar, Iterable, Mapping, Optional, Protocol, Tuple, Union, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 import shapely
@@ -108,7 +109,7 @@ class Bound:
         }
 
     @staticmethod
-    def from_dict(d: Mapping) -> "Bound":
+    def from_dict(d: Mapping) -> Bound:
         v = d["value"]
         v = float(v)
         return Bound(v, Guarantee(d["guarantee"]), bool(d["guaranteed"]), float(d.get("error", 0.0)),
@@ -158,14 +159,14 @@ class Belief:
     True
     """
 
-    shape: Union[Polygon, Disk]
+    shape: Polygon | Disk
     positions: BaseGeometry
     orientations: ArcSet
-    mu_c: Tuple[float, float]
+    mu_c: tuple[float, float]
     symmetry: int = 1
 
     @staticmethod
-    def make(shape, positions, orientations: Optional[ArcSet] = None, mu_c=0.0, symmetry: int = 1) -> "Belief":
+    def make(shape, positions, orientations: ArcSet | None = None, mu_c=0.0, symmetry: int = 1) -> Belief:
         """Validating constructor (the dataclass constructor does not validate)."""
         if not isinstance(shape, Disk):
             shape = as_polygon(shape, "part")
@@ -191,7 +192,7 @@ class Belief:
         """Distance from the CM to the part's farthest point (the circumscribed disk's radius)."""
         return part_radius(self.shape)
 
-    def with_(self, **changes) -> "Belief":
+    def with_(self, **changes) -> Belief:
         """A copy with some fields changed."""
         return replace(self, **changes)
 
@@ -202,7 +203,7 @@ class Belief:
         """
         return self.positions.buffer(self.radius)
 
-    def contained_in(self, goal_positions: Optional[BaseGeometry], goal_orientations: Optional[ArcSet] = None,
+    def contained_in(self, goal_positions: BaseGeometry | None, goal_orientations: ArcSet | None = None,
                      tol: float = 1e-9) -> bool:
         """Goal test: positions inside the goal region and orientations inside the goal arcs
         (modulo the part's symmetry)."""
@@ -214,7 +215,7 @@ class Belief:
                 return False
         return True
 
-    def covers(self, other: "Belief", tol: float = 1e-9) -> bool:
+    def covers(self, other: Belief, tol: float = 1e-9) -> bool:
         """Dominance: every state of ``other`` is a state of ``self``."""
         return self.positions.buffer(tol).covers(other.positions) and (
             self.is_disk or self.orientations.covers(other.orientations, tol))
@@ -260,21 +261,21 @@ class Outcome:
 
     status: Status
     message: str = ""
-    belief: Optional[Belief] = None
-    pusher_path: Optional[LineString] = None
+    belief: Belief | None = None
+    pusher_path: LineString | None = None
     cost: float = 0.0
     bounds: Mapping[str, Bound] = field(default_factory=dict)
-    swept_region: Optional[BaseGeometry] = None
-    pusher_swept: Optional[BaseGeometry] = None
+    swept_region: BaseGeometry | None = None
+    pusher_swept: BaseGeometry | None = None
     detail: Mapping[str, Any] = field(default_factory=dict)
-    pusher_body: Optional[Tuple[BaseGeometry, BaseGeometry]] = None
+    pusher_body: tuple[BaseGeometry, BaseGeometry] | None = None
 
     @property
     def success(self) -> bool:
         return self.status is Status.OK
 
     @staticmethod
-    def fail(status: Status, message: str, **detail) -> "Outcome":
+    def fail(status: Status, message: str, **detail) -> Outcome:
         return Outcome(status=status, message=message, detail=detail)
 
 
@@ -298,6 +299,6 @@ class Primitive(Protocol):
         ...
 
     @classmethod
-    def candidates(cls, belief: Belief, **family_params) -> Iterable["Primitive"]:
+    def candidates(cls, belief: Belief, **family_params) -> Iterable[Primitive]:
         """Candidate instances for ``belief``, from the family's parameter ranges."""
         ...

@@ -36,11 +36,11 @@ class InputError(ValueError):
         prefix = f"{source}: " if source else ""
         super().__init__(f"{prefix}{field}: {reason}")
 
-    def with_source(self, source: str) -> "InputError":
+    def with_source(self, source: str) -> InputError:
         """Return a copy of this error that names ``source`` as its file."""
         return InputError(self.field, self.reason, source)
 
-    def under(self, prefix: str) -> "InputError":
+    def under(self, prefix: str) -> InputError:
         """Return a copy whose field is nested below ``prefix``."""
         field = f"{prefix}.{self.field}" if prefix else self.field
         return InputError(field, self.reason, self.source)

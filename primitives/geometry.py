@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Tuple
 
 import numpy as np
 import shapely
@@ -91,7 +90,7 @@ def check_point(value, field: str) -> np.ndarray:
     return p
 
 
-def check_mu(mu_c, field: str = "mu_c") -> Tuple[float, float]:
+def check_mu(mu_c, field: str = "mu_c") -> tuple[float, float]:
     """Normalise a pusher-part friction bound to an interval ``(mu_min, mu_max)``.
 
     A number ``m`` means the interval ``(0, m)``: the true friction is only

@@ -89,7 +89,8 @@ def animate_frames(frames, shape, path, fps: int = 20, title: str = "") -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib import animation
-    from matplotlib.patches import Circle, Polygon as MPoly
+    from matplotlib.patches import Circle
+    from matplotlib.patches import Polygon as MPoly
 
     writer = check_writer(path)
     pts = np.array([f["cm"] for f in frames])

@@ -28,13 +28,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Dict, List
+from typing import Any
 
 import numpy as np
 
 from .integrate import convex_hull_ccw, simulate_fence, simulate_point
-from .quasistatic import solve_motion, Mode
-from .sampling import balance, region, sample_supports, _outside
+from .quasistatic import Mode, solve_motion
+from .sampling import _outside, balance, region, sample_supports
 
 __all__ = ["SIM_RTOL", "SIM_ATOL", "Violation", "AttackReport", "attack_fence", "attack_push_aside",
            "attack_herding", "attack_cor_sketch", "sample_mu", "perturb_worlds", "world_dict"]
@@ -50,7 +50,7 @@ class Violation:
     quantity: str
     observed: float
     bound: float
-    world: Dict[str, Any]
+    world: dict[str, Any]
 
     def to_dict(self) -> dict:
         return {"quantity": self.quantity, "observed": self.observed, "bound": self.bound, "world": self.world}
@@ -80,12 +80,12 @@ class AttackReport:
 
     name: str
     n_worlds: int
-    observed: Dict[str, float]
-    bounds: Dict[str, float]
-    tightness: Dict[str, float]
-    violations: List[Violation]
-    tolerance: Dict[str, float]
-    detail: Dict[str, Any] = field(default_factory=dict)
+    observed: dict[str, float]
+    bounds: dict[str, float]
+    tightness: dict[str, float]
+    violations: list[Violation]
+    tolerance: dict[str, float]
+    detail: dict[str, Any] = field(default_factory=dict)
 
     @property
     def success(self) -> bool:

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
@@ -126,7 +125,7 @@ class FenceRun:
     steps: np.ndarray
     converged: np.ndarray
     hull: np.ndarray
-    trace: Optional[dict] = None
+    trace: dict | None = None
 
 
 def _fence_geometry(hull, theta, nh, ah):
@@ -509,7 +508,7 @@ class PointRun:
     modes: np.ndarray
     steps: np.ndarray
     converged: np.ndarray
-    trace: Optional[dict] = None
+    trace: dict | None = None
 
 
 def _next_contact(path, cum, seg, s, X, a, eps):

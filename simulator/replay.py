@@ -33,8 +33,9 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, List, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -56,12 +57,12 @@ class VerifyReport:
     trials: int
     seed: int
     steps: int
-    violations: List[dict]
-    tightness: Dict[str, float]
-    per_step: List[dict]
+    violations: list[dict]
+    tightness: dict[str, float]
+    per_step: list[dict]
     backend: str
     unsimulated: int = 0
-    detail: Dict[str, Any] = field(default_factory=dict)
+    detail: dict[str, Any] = field(default_factory=dict)
 
     @property
     def success(self) -> bool:
@@ -168,8 +169,8 @@ def _fence_step(params, bounds, detail, shape, X, th, W, P, mu):
         remain = np.maximum(T - s_c, 0.0)
         Xn, thn = Xf.copy(), thf.copy()
         nsteps = 64
-        from .quasistatic import solve_motion
         from .integrate import _rotate
+        from .quasistatic import solve_motion
 
         def f(t_):
             m = solve_motion(_rotate(W, t_), P, c, np.tile(nh, (N, 1)), np.tile([1.0, 0.0], (N, 1)), mu)
@@ -182,7 +183,7 @@ def _fence_step(params, bounds, detail, shape, X, th, W, P, mu):
             Xn = Xn + inc[:, :2]
             thn = thn + inc[:, 2]
         # exact normal coordinate
-        Xn = Xn + ((h0 + np.maximum(T, s_c) * sa + a - dot2(Xn, nh)))[:, None] * nh * (remain > 0)[:, None]
+        Xn = Xn + (h0 + np.maximum(T, s_c) * sa + a - dot2(Xn, nh))[:, None] * nh * (remain > 0)[:, None]
         return apply2(Xn, Rd), thn + d, info
     poly = np.asarray(shape.exterior.coords)[:-1]
     hull = convex_hull_ccw(poly)
@@ -236,12 +237,12 @@ def trial_seed(seed: int, trial: int) -> np.random.SeedSequence:
     return np.random.SeedSequence(int(seed), spawn_key=(int(trial),))
 
 
-def run_batch(data: dict, trial_ids: Sequence[int], seed: int, k: int = 8) -> List[TrialResult]:
+def run_batch(data: dict, trial_ids: Sequence[int], seed: int, k: int = 8) -> list[TrialResult]:
     """Simulate the trials ``trial_ids`` of a plan (plain data in and out; runs in any process)."""
     return _run_trials(data, _plan_objects(data), trial_ids, seed, k)
 
 
-def _run_trials(data: dict, plan, trial_ids: Sequence[int], seed: int, k: int) -> List[TrialResult]:
+def _run_trials(data: dict, plan, trial_ids: Sequence[int], seed: int, k: int) -> list[TrialResult]:
     nobj = len(plan.initial)
     worlds = []
     for t in trial_ids:
@@ -342,12 +343,12 @@ def _init_worker(data: dict):
     _WORKER["plan"] = _plan_objects(data)
 
 
-def _worker_batch(start: int, stop: int, seed: int, k: int) -> List[TrialResult]:
+def _worker_batch(start: int, stop: int, seed: int, k: int) -> list[TrialResult]:
     return _run_trials(_WORKER["data"], _WORKER["plan"], range(start, stop), seed, k)
 
 
-def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, scheduler: Optional[str] = None,
-                progress: Optional[Callable[[int, int], None]] = None, k: int = 8) -> VerifyReport:
+def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, scheduler: str | None = None,
+                progress: Callable[[int, int], None] | None = None, k: int = 8) -> VerifyReport:
     """Run a plan's steps in ``trials`` sampled worlds and check every guaranteed belief.
 
     Parameters
@@ -379,14 +380,14 @@ def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, schedu
     if not data.get("steps"):
         raise InputError("plan", "the plan has no steps to verify")
     trials = int(trials)
-    results: List[List[TrialResult]] = []
+    results: list[list[TrialResult]] = []
     done = 0
     backend = "serial"
     if scheduler:
         try:
             from dask.distributed import Client
         except ImportError:  # pragma: no cover
-            raise InputError("scheduler", "dask[distributed] is not installed (pip install 'sensorless[cluster]')")
+            raise InputError("scheduler", "dask[distributed] is not installed (pip install 'sensorless[cluster]')") from None
         backend = f"dask:{scheduler}"
         with Client(scheduler, set_as_default=False) as client:
             slots = sum(client.nthreads().values()) or 1

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
@@ -38,7 +37,7 @@ class Region:
     """A support region: disk of ``radius`` (``vertices is None``) or a polygon."""
 
     radius: float
-    vertices: Optional[np.ndarray] = None
+    vertices: np.ndarray | None = None
 
     @property
     def is_disk(self) -> bool:

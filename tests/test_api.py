@@ -9,13 +9,12 @@ from typing import ClassVar
 
 import pytest
 from shapely.geometry import LineString, Point
+from test_search import from_idx, make_family, random_maps, to_idx
 
 from planner.api import Plan, load_scenario, plan
 from planner.families import FAMILIES, FamilySpec, register_family
 from planner.serialize import SCHEMA, VERSION, atomic_write, plan_from_json
 from primitives import Bound, ErrorDirection, Guarantee, InputError, Outcome, Status
-
-from test_search import from_idx, make_family, random_maps, to_idx
 
 
 # ------------------------------------------------------------------ fake families

@@ -8,11 +8,10 @@ import sys
 from pathlib import Path
 
 import pytest
+from test_api import ORIENT, FakeMap, PermMap, write
 
 from planner.cli import main
 from planner.families import FAMILIES, FamilySpec, register_family
-
-from test_api import ORIENT, PermMap, FakeMap, write
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -21,10 +21,10 @@ from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 from primitives import InputError
+from primitives.geometry import Disk
 from primitives.mechanics.locus.base import CORLocus
 from primitives.mechanics.locus.disk import DiskLocus, disk_locus_margin
 from primitives.mechanics.locus.factory import cor_locus
-from primitives.geometry import Disk
 from primitives.mechanics.paper import friction_angle, r_tip, r_tip_exact, tip_curvature, tip_line
 
 

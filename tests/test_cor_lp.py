@@ -15,13 +15,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from primitives.mechanics.locus.force_interval import force_interval_lp
-from primitives.mechanics.locus.certificate import support_for_lp
-from primitives.mechanics.locus.membership import lp_contains, lp_contains_many
 from primitives.errors import InputError
 from primitives.geometry import Disk
-
+from primitives.mechanics.locus.certificate import support_for_lp
 from primitives.mechanics.locus.disk import DiskLocus
+from primitives.mechanics.locus.force_interval import force_interval_lp
+from primitives.mechanics.locus.membership import lp_contains, lp_contains_many
 
 
 # ----------------------------------------------------------------- helpers
@@ -108,7 +107,7 @@ def test_lp_errs_inward(params, seed):
     k = 1.0 + rng.uniform(-0.01, 0.01, 10)  # inside the band where errors would show
     pts = (k * R)[:, None] * u
     got = lp_contains_many(c, f, disk, pts)
-    for p, g, rad, uu in zip(pts, got, R, u):
+    for p, g, rad in zip(pts, got, R):
         if g:
             assert np.hypot(*p) <= rad * (1 + 1e-9) + 1e-9, (p, rad)
 
@@ -119,8 +118,8 @@ def test_lp_boundary_distance_matches_closed_form(params):
     """Radial bisection on the dense LP lands within 1e-2 relative (and never outside) of the closed form;
     the column-generation margin used by PolygonLocus lands within 1e-4."""
     from primitives.mechanics.locus.membership import LPSettings
-    from primitives.mechanics.support import support_key
     from primitives.mechanics.locus.polygon import _margin, _solve_ray
+    from primitives.mechanics.support import support_key
 
     c, f, disk = case(*params)
     loc = DiskLocus(c, f, disk)

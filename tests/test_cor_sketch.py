@@ -36,10 +36,10 @@ from scipy.optimize import minimize_scalar
 
 from primitives import InputError
 from primitives.contract import ErrorDirection
+from primitives.geometry import Disk
 from primitives.mechanics.locus.disk import DiskLocus, disk_locus_margin
 from primitives.mechanics.sketch.disk import KIND_MODES, CORSketch, arc_feasible
 from primitives.mechanics.sketch.factory import cor_sketch
-from primitives.geometry import Disk
 
 
 # ----------------------------------------------------------------- brute force
@@ -421,7 +421,7 @@ def test_extreme_linear_matches_stick_endpoints():
     # the reported endpoint is rounded outward by ~1e-12; just inside it is a possible COR
     assert sk.contains(lo.point + [0.0, 1e-9], line_tol=1e-12)
     hi = sk.extreme_linear((0.0, 1.0), maximize=False)
-    assert hi.value <= -(-sk.stick[0]) + 1e-12 or hi.value <= sk.stick[0] + 1e-12
+    assert hi.value <= sk.stick[0] + 1e-12
     assert isinstance(lo.direction, ErrorDirection)
 
 

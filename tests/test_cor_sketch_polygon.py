@@ -6,11 +6,11 @@ import pytest
 from scipy.optimize import fsolve, nnls
 from shapely.geometry import Point, Polygon
 
+from primitives.errors import InputError
+from primitives.geometry import Disk
 from primitives.mechanics.sketch.disk import CORSketch
 from primitives.mechanics.sketch.factory import cor_sketch
 from primitives.mechanics.sketch.polygon import PolygonCORSketch
-from primitives.errors import InputError
-from primitives.geometry import Disk
 
 RECT = [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)]
 DIRS = [(math.cos(t), math.sin(t)) for t in np.linspace(0, 2 * math.pi, 6, endpoint=False)]

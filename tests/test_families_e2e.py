@@ -57,7 +57,7 @@ def test_conveyor_orienting_matches_bfs_oracle(name):
     state = None
     for s in res.steps:
         p = s.primitive
-        normal = math.atan2(-(-math.cos(p.angle)), -math.sin(p.angle))
+        normal = math.atan2(math.cos(p.angle), -math.sin(p.angle))
         if state is None:
             from planner.oracles import stable_flush_orientations
 

@@ -1,16 +1,17 @@
 """Tests for primitives.fence_alignment (paper section 4: aligning a part with a fence)."""
 from __future__ import annotations
 
+import importlib
+import importlib.util
 import math
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from primitives.errors import InputError
-import importlib
-import importlib.util
 
 fa = importlib.import_module("primitives.fence.alignment")
 fp = importlib.import_module("primitives.fence.paper")
@@ -218,8 +219,8 @@ def test_eq6_against_numerical_tip_crossing(phi_deg, c, a):
     """Eq. 6 against the β where the tip of the exact {COR}_φ (cor_locus(...).tip) crosses the sticking line."""
     from scipy.optimize import brentq
 
-    from primitives.mechanics.locus.factory import cor_locus
     from primitives.geometry import Disk
+    from primitives.mechanics.locus.factory import cor_locus
 
     phi = phi_deg * DEG
     f = np.array([math.sin(phi), -math.cos(phi)])  # the force of {COR}_φ, at angle φ − π/2
@@ -491,8 +492,8 @@ def _sample_sketch(sk, rng, n=4000):
                                         # end of the slipping sweep by up to 40 % near β = 14°-18°
                                         ("heptagon", 2.0, 75, (0.1, 0.4))])
 def test_brute_force_sampled_cors_never_beat_exact_max(p, th, al, mu):
-    from primitives.mechanics.sketch.factory import cor_sketch
     from primitives.geometry import Disk
+    from primitives.mechanics.sketch.factory import cor_sketch
 
     r = fa.fence_alignment(PARTS[p], th, al * DEG, mu)
     assert r.guaranteed

@@ -4,10 +4,28 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import assume, given, strategies as st
+from hypothesis import assume, given
+from hypothesis import strategies as st
 
 from primitives.errors import InputError
-from primitives.fence.geometry import (beta, contact_breakpoints, contact_index, contact_point, fence_geometry, fence_normal, fence_offset, fence_tangent, flush_edges, flush_orientation, force_angle_range, hull_at, part_cm, part_radius, psi, vertices_at)
+from primitives.fence.geometry import (
+    beta,
+    contact_breakpoints,
+    contact_index,
+    contact_point,
+    fence_geometry,
+    fence_normal,
+    fence_offset,
+    fence_tangent,
+    flush_edges,
+    flush_orientation,
+    force_angle_range,
+    hull_at,
+    part_cm,
+    part_radius,
+    psi,
+    vertices_at,
+)
 
 
 @st.composite

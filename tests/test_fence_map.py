@@ -9,7 +9,8 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import assume, given, settings, strategies as st
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from primitives.arcs import ArcSet
 from primitives.errors import InputError
@@ -285,8 +286,8 @@ def test_input_errors():
 def test_voting_sense_agrees_with_cor_sketch():
     # The map's rotation sense comes from the voting theorem; the COR sketch derives it from the
     # consistent CORs. They must agree for random contacts, fences and friction intervals.
-    from primitives.mechanics.sketch.factory import cor_sketch
     from primitives.geometry import Disk
+    from primitives.mechanics.sketch.factory import cor_sketch
     rng = np.random.default_rng(1)
     for _ in range(40):
         alpha = rng.uniform(0.3, math.pi - 0.3)

@@ -9,8 +9,8 @@ from shapely.geometry import Point, Polygon
 from primitives.arcs import ArcSet
 from primitives.contract import Belief, Primitive, Status
 from primitives.errors import InputError
-from primitives.fence.push import FencePush, conveyor_fence
 from primitives.fence.geometry import fence_geometry, fence_normal, fence_tangent
+from primitives.fence.push import FencePush, conveyor_fence
 from primitives.geometry import Disk
 
 D = math.radians
@@ -218,9 +218,9 @@ def test_map_and_drift_bounds_against_simulator(poly, alpha, mu):
     the simulated first rotation has a sense the map allows; when the edge it reaches is stable
     for that μ the final orientation is in the map's image; the CM never moves more than the
     fence advance (power balance) and its tangential drift obeys the rotation-phase bound."""
+    from primitives.fence.push_map import fence_push_map
     from simulator.integrate import simulate_fence
     from simulator.sampling import sample_supports
-    from primitives.fence.push_map import fence_push_map
 
     g = fence_geometry(poly)
     v = np.asarray(poly, float) - np.array(g.cm)
@@ -269,9 +269,9 @@ def test_map_and_drift_bounds_against_simulator(poly, alpha, mu):
 
 def test_map_push_distance_bounds_simulated_distance():
     # μ = 0 keeps each fence_alignment call cheap; starts away from the unstable equilibria
+    from primitives.fence.push_map import fence_push_map
     from simulator.integrate import simulate_fence
     from simulator.sampling import sample_supports
-    from primitives.fence.push_map import fence_push_map
 
     poly = [(0.0, 0.0), (3.0, 0.0), (2.5, 1.0), (0.2, 1.4)]
     g = fence_geometry(poly)

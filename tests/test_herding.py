@@ -6,10 +6,21 @@ import pytest
 import shapely
 
 from primitives.contract import Belief, Status
+from primitives.disk.herding import (
+    SpiralHerd,
+    approach_exponent,
+    critical_beta,
+    critical_distance,
+    critical_radius,
+    eq32,
+    herding_radii,
+    limiting_radius,
+    revolutions_to,
+    spiral_gap,
+)
+from primitives.disk.rates import sketch_rates
 from primitives.errors import InputError
 from primitives.geometry import Disk
-from primitives.disk.herding import (SpiralHerd, approach_exponent, critical_beta, critical_distance, critical_radius, eq32, herding_radii, limiting_radius, revolutions_to, spiral_gap)
-from primitives.disk.rates import sketch_rates
 
 HALF = math.pi / 2
 

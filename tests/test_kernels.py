@@ -11,17 +11,17 @@ import os
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from test_lp_small import HEPT, POOL, RECT, STALL_RAD, _points, _rotated
 
+from primitives.lp import columns as lp_columns
 from primitives.lp import small as lp_small
+from primitives.lp.small import SmallLPFailure
 from primitives.mechanics import kernels as mechanics_kernels
 from primitives.mechanics.locus import disk as locus
 from primitives.mechanics.sketch import batch as sketch_batch
 from primitives.mechanics.support import _inside_support, boundary_samples
-from primitives.lp import columns as lp_columns
-from primitives.lp.small import SmallLPFailure
-
-from test_lp_small import HEPT, POOL, RECT, STALL_RAD, _points, _rotated
 
 kernels = mechanics_kernels.compiled
 needs_ext = pytest.mark.skipif(kernels is None, reason="primitives.mechanics._kernels is not built (SENSORLESS_NO_EXT)")

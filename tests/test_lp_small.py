@@ -17,10 +17,10 @@ import pytest
 from shapely.geometry import Polygon
 
 from primitives.lp import small as lp_small
+from primitives.lp.small import SmallLPFailure, interval, interval_end
+from primitives.mechanics.locus.certificate import support_for_lp
 from primitives.mechanics.locus.force_interval import _CGFailure, _interval_cg
 from primitives.mechanics.support import _inside_support, boundary_samples
-from primitives.mechanics.locus.certificate import support_for_lp
-from primitives.lp.small import SmallLPFailure, interval, interval_end
 
 RECT = [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)]
 HEPT = [(math.cos(t) * (1.0 + 0.25 * math.sin(3 * t)), math.sin(t) * (1.0 + 0.25 * math.sin(3 * t)))

@@ -6,9 +6,9 @@ import os
 
 import pytest
 
+from primitives.errors import InputError
 from primitives.fence import alignment as fa
 from primitives.numerics.parallel import _CAN_FORK, available_workers, fork_map
-from primitives.errors import InputError
 
 needs_fork = pytest.mark.skipif(not _CAN_FORK, reason="fork_map forks on Linux only")
 

@@ -24,7 +24,7 @@ from planner import families as fam_mod
 from planner import search as search_mod
 from planner.families import FAMILIES, fence_preview, get_family
 from planner.search import ActionFamily, SearchLimits, SearchProblem, astar_beliefs, belief_key
-from primitives import ArcSet, Belief
+from primitives import ArcSet, Belief, InputError
 
 TWO_PI = 2 * math.pi
 
@@ -158,7 +158,7 @@ def test_dominance_index_equals_the_full_scan():
     fast, full = search_mod._Reached(nodes), search_mod._Reached(nodes)
     full.SCAN_ALL = True
     results = []
-    for i in range(600):
+    for _ in range(600):
         b = _random_belief(rng, shape, positions)
         g = float(rng.integers(0, 4))
         k0 = keys(b)
@@ -205,9 +205,9 @@ def test_memoised_candidates_equal_a_fresh_construction():
     assert all(p.side == "left" and p.exclude == 1e-6 for p in again)
     assert cls.candidates(None, **dict(kw, last_side="left")) != again
     assert len(cls.candidates(None, **dict(kw, angles=(0.3, 0.7)))) == 2
-    with pytest.raises(Exception):
+    with pytest.raises(InputError):
         cls.candidates(None, **dict(kw, exclude_equilibria=0.5))
-    with pytest.raises(Exception):  # a bad value is still rejected when a good one was memoised
+    with pytest.raises(InputError):  # a bad value is still rejected when a good one was memoised
         cls.candidates(None, **dict(kw, last_side="up"))
 
 

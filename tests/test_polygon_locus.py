@@ -15,15 +15,14 @@ import numpy as np
 import pytest
 import shapely
 from shapely.geometry import Polygon
+from test_cor_lp import admissible, replay
 
+from primitives.errors import InputError
+from primitives.geometry import Disk, circumradius
 from primitives.mechanics.locus.disk import DiskLocus
 from primitives.mechanics.locus.factory import cor_locus
 from primitives.mechanics.locus.membership import lp_contains_many
-from primitives.errors import InputError
-from primitives.geometry import Disk, circumradius
 from primitives.mechanics.locus.polygon import PolygonLocus
-
-from test_cor_lp import admissible, replay
 
 SQUARE = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
 # an L-shaped (non-convex) part, CM at the origin of its frame

@@ -11,10 +11,10 @@ import shapely
 from scipy.integrate import quad
 
 from primitives.contract import Belief, Status
+from primitives.disk.push_aside import PushAside, encounter_range, kind_I_onset, neglected_effects, push_aside_bounds
+from primitives.disk.rates import BETA_MIN, advance_rate, eq23, rate_table, sketch_rates
 from primitives.errors import InputError
 from primitives.geometry import Disk
-from primitives.disk.rates import BETA_MIN, advance_rate, eq23, rate_table, sketch_rates
-from primitives.disk.push_aside import PushAside, encounter_range, kind_I_onset, neglected_effects, push_aside_bounds
 
 HALF = math.pi / 2
 
@@ -222,7 +222,7 @@ def test_brute_force_trajectories_inside_bounds():
     rng = np.random.default_rng(7)
     for beta0, mu in ((0.4, 0.25), (1.0, 0.5), (0.7, 1.0)):
         res = push_aside_bounds(beta0, mu, 1.0)
-        for k in range(1):
+        for _ in range(1):
             x, rot = _brute_encounter(beta0, mu, rng, steps=40)
             # the midpoint rule with piecewise-constant COR choice is itself a possible motion law up to O(h^2)
             assert res.encounter_min - 1e-3 <= x <= res.encounter_max + 1e-3

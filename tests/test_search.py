@@ -18,8 +18,15 @@ import pytest
 import shapely
 from shapely.geometry import LineString, Point
 
-from planner.search import (ActionFamily, SearchLimits, SearchProblem, Workspace, astar_beliefs, belief_key,
-                            belief_measure)
+from planner.search import (
+    ActionFamily,
+    SearchLimits,
+    SearchProblem,
+    Workspace,
+    astar_beliefs,
+    belief_key,
+    belief_measure,
+)
 from primitives import ArcSet, Belief, Bound, Guarantee, Outcome, Status
 
 N = 12

@@ -9,13 +9,14 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from primitives import Disk
 from primitives.errors import InputError
+from primitives.mechanics.sketch.batch import PARTS, linear_extremes, unanimous_sense
 from primitives.mechanics.sketch.disk import arc_feasible
 from primitives.mechanics.sketch.factory import cor_sketch
-from primitives.mechanics.sketch.batch import PARTS, linear_extremes, unanimous_sense
 
 
 def _random_batch(rng, K=4):

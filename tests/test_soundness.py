@@ -17,12 +17,17 @@ import numpy as np
 import pytest
 import shapely
 
-from simulator.attack import (SIM_RTOL, attack_cor_sketch, attack_fence, attack_herding, attack_push_aside,
-                              sample_in_region)
+import primitives.mechanics.sketch as cor_sketch_mod  # noqa: E402
+from simulator.attack import (
+    SIM_RTOL,
+    attack_cor_sketch,
+    attack_fence,
+    attack_herding,
+    attack_push_aside,
+    sample_in_region,
+)
 from simulator.integrate import simulate_point
 from simulator.sampling import region, sample_supports
-
-import primitives.mechanics.sketch as cor_sketch_mod  # noqa: E402
 
 # (contact, edge angle, friction): fence corners, point pushes of a disk (c on the rim, the tangent
 # edge alpha = pi/2 - beta), contacts outside the disk, mirrored and counter-clockwise cases.
@@ -61,8 +66,8 @@ def test_simulated_cors_lie_in_the_cor_sketch(sketch_attacks):
 
 def _certificate_world(c, al, mu_hi, r):
     """A support that makes ``r`` a COR, from the locus's certificate (an *input* world only)."""
-    from primitives.mechanics.locus.factory import cor_locus
     from primitives.geometry import Disk
+    from primitives.mechanics.locus.factory import cor_locus
 
     nu = math.atan(mu_hi)
     phi0 = al - math.pi / 2
@@ -195,8 +200,8 @@ def _in(geom, pts, tol):
 
 def test_push_aside_apply_outcome_contains_simulated_states():
     from primitives.contract import Belief
-    from primitives.geometry import Disk
     from primitives.disk.push_aside import PushAside
+    from primitives.geometry import Disk
 
     belief = Belief.make(Disk(1.0), shapely.box(-0.5, 0.3, 0.5, 0.7), mu_c=0.25)
     prim = PushAside((-4.0, 0.0), 0.0, 10.0)
@@ -217,8 +222,8 @@ def test_push_aside_apply_outcome_contains_simulated_states():
 
 def test_spiral_herd_apply_outcome_contains_simulated_states():
     from primitives.contract import Belief
-    from primitives.geometry import Disk
     from primitives.disk.herding import SpiralHerd
+    from primitives.geometry import Disk
 
     belief = Belief.make(Disk(1.0), shapely.Point(0.5, 0.0).buffer(1.5), mu_c=(0.0, 0.25))
     prim = SpiralHerd((0.0, 0.0), 4.2, 1.6, 0.25)

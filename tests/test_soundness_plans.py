@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 import math
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -18,13 +18,13 @@ from planner.cli import main
 from simulator.replay import replay_trial, verify_plan
 
 
-@lru_cache(maxsize=None)
+@cache
 def push_aside_plan_json() -> str:
     """Two push-aside strokes on a disk, built through the primitive contract (no search)."""
     from planner.api import Plan, PlanStep
     from primitives.contract import Belief
-    from primitives.geometry import Disk
     from primitives.disk.push_aside import PushAside
+    from primitives.geometry import Disk
 
     b0 = Belief.make(Disk(1.0), shapely.box(-0.5, 0.3, 0.5, 0.7), mu_c=0.25)
     steps, b = [], b0
@@ -40,7 +40,7 @@ def push_aside_plan_json() -> str:
     return plan.to_json()
 
 
-@lru_cache(maxsize=None)
+@cache
 def fence_plan_json():
     from planner.api import Plan, PlanStep
     from primitives.arcs import ArcSet

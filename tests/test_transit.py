@@ -12,6 +12,7 @@ Every returned path is checked *independently* of the implementation:
 """
 from __future__ import annotations
 
+import dataclasses
 import doctest
 import math
 import time
@@ -432,7 +433,7 @@ def test_problem_is_immutable_value_object():
     b = TransitProblem(bounds=(0, 0, 10, 10), obstacles=[[(1, 1), (2, 1), (2, 2)]], pusher_radius=0.1)
     assert a == b and hash(a) == hash(b)
     assert isinstance(a.obstacles, tuple) and isinstance(a.obstacles[0], Polygon)
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         a.pusher_radius = 1.0
     si = a.space_information()
     assert si is a.space_information()  # built once, cached

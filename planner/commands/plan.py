@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -44,7 +43,7 @@ def _suffixed(path: Path, tag: str) -> Path:
     return path.with_name(f"{path.stem}.{tag}{path.suffix}")
 
 
-def _check_plot_path(plot: Optional[Path]):
+def _check_plot_path(plot: Path | None):
     from primitives.errors import InputError
 
     if plot is not None and plot.suffix.lower() not in (".png", ".svg"):
@@ -54,10 +53,10 @@ def _check_plot_path(plot: Optional[Path]):
 def plan_cmd(
     scenario: Path = typer.Argument(..., help="scenario file (TOML)"),
     json_out: bool = typer.Option(False, "--json", help="print the plan as JSON instead of the summary"),
-    out: Optional[Path] = typer.Option(None, "--out", help="write the plan as JSON to this file"),
-    plot: Optional[Path] = typer.Option(None, "--plot", help="draw the plan (PNG or SVG)"),
-    seed: Optional[int] = typer.Option(None, "--seed", help="override the scenario's seed"),
-    workers: Optional[int] = typer.Option(
+    out: Path | None = typer.Option(None, "--out", help="write the plan as JSON to this file"),
+    plot: Path | None = typer.Option(None, "--plot", help="draw the plan (PNG or SVG)"),
+    seed: int | None = typer.Option(None, "--seed", help="override the scenario's seed"),
+    workers: int | None = typer.Option(
         None, "--workers", min=1,
         help="processes for costly report analyses (the footprint bound); default: the CPUs available; "
              "the results are the same for any value"),
@@ -118,7 +117,7 @@ def schema_cmd():
 
 def show_cmd(
     plan_file: Path = typer.Argument(..., help="a plan written by 'sensorless plan --out'"),
-    plot: Optional[Path] = typer.Option(None, "--plot", help="draw the plan (PNG or SVG)"),
+    plot: Path | None = typer.Option(None, "--plot", help="draw the plan (PNG or SVG)"),
 ):
     """Print a saved plan's summary and optionally draw it."""
     from planner.serialize import read_plan

@@ -17,7 +17,6 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
-from typing import List, Optional, Tuple
 
 import typer
 
@@ -89,7 +88,7 @@ def load_polygon_file(path):
         raise exc.with_source(src) from None
 
 
-def _support(radius: Optional[float], polygon: Optional[Path]):
+def _support(radius: float | None, polygon: Path | None):
     from primitives.errors import InputError
     from primitives.geometry import Disk, check_positive
 
@@ -100,7 +99,7 @@ def _support(radius: Optional[float], polygon: Optional[Path]):
     return Disk(check_positive(1.0 if radius is None else radius, "--radius"))
 
 
-def _check_plot(plot: Optional[Path]):
+def _check_plot(plot: Path | None):
     from primitives.errors import InputError
 
     if plot is None:
@@ -109,7 +108,7 @@ def _check_plot(plot: Optional[Path]):
         raise InputError("--plot", f"must end in .png or .svg, got {plot.name!r}")
 
 
-def _contact(contact) -> Tuple[float, float]:
+def _contact(contact) -> tuple[float, float]:
     from primitives.geometry import check_point
 
     return tuple(check_point(contact, "--contact").tolist())
@@ -125,7 +124,7 @@ def _num(v):
     return v
 
 
-def _pts(a) -> List:
+def _pts(a) -> list:
     import numpy as np
 
     if a is None:
@@ -212,9 +211,9 @@ def locus_json(L, force_angle: float) -> dict:
 def _sketch_for(c, al, mu, support):
     """The COR sketch on ``support``; for a polygon the sketch engine cannot take, the sketch on
     its circumscribed disk (a superset of CORs: sound for bounds, not tight), with a note."""
-    from primitives.mechanics.sketch.factory import cor_sketch
     from primitives.errors import InputError
     from primitives.geometry import Disk, circumradius
+    from primitives.mechanics.sketch.factory import cor_sketch
 
     try:
         return cor_sketch(c, al, mu, support), ""
@@ -229,12 +228,12 @@ def _sketch_for(c, al, mu, support):
 
 def sketch_cmd(
     edge_angle: float = typer.Option(..., "--edge-angle", help="angle of the pushed edge to +x, degrees, in (0, 180)"),
-    contact: Tuple[float, float] = typer.Option(..., "--contact", help="contact point X Y relative to the CM"),
+    contact: tuple[float, float] = typer.Option(..., "--contact", help="contact point X Y relative to the CM"),
     mu_c: float = typer.Option(..., "--mu-c", help="pusher-part friction (upper end of the interval)"),
-    mu_min: Optional[float] = typer.Option(None, "--mu-min", help="lower end of the friction interval (default 0)"),
-    radius: Optional[float] = typer.Option(None, "--radius", help="disk support region radius (default 1)"),
-    polygon: Optional[Path] = typer.Option(None, "--polygon", help=_POLYGON_HELP),
-    plot: Optional[Path] = typer.Option(None, "--plot", help="write the figure (.png or .svg)"),
+    mu_min: float | None = typer.Option(None, "--mu-min", help="lower end of the friction interval (default 0)"),
+    radius: float | None = typer.Option(None, "--radius", help="disk support region radius (default 1)"),
+    polygon: Path | None = typer.Option(None, "--polygon", help=_POLYGON_HELP),
+    plot: Path | None = typer.Option(None, "--plot", help="write the figure (.png or .svg)"),
     json_out: bool = typer.Option(False, "--json", help="print the results as JSON"),
 ):
     """The COR sketch of a push with contact friction (section 3, figures 3-3 and 3-6)."""
@@ -277,15 +276,15 @@ def sketch_cmd(
 
 def locus_cmd(
     force_angle: float = typer.Option(..., "--force-angle", help="direction of the pushing force, degrees from +x"),
-    contact: Tuple[float, float] = typer.Option(..., "--contact", help="contact point X Y relative to the CM"),
-    radius: Optional[float] = typer.Option(None, "--radius", help="disk support region radius (default 1)"),
-    polygon: Optional[Path] = typer.Option(None, "--polygon", help=_POLYGON_HELP),
-    plot: Optional[Path] = typer.Option(None, "--plot", help="write the figure (.png or .svg)"),
+    contact: tuple[float, float] = typer.Option(..., "--contact", help="contact point X Y relative to the CM"),
+    radius: float | None = typer.Option(None, "--radius", help="disk support region radius (default 1)"),
+    polygon: Path | None = typer.Option(None, "--polygon", help=_POLYGON_HELP),
+    plot: Path | None = typer.Option(None, "--plot", help="write the figure (.png or .svg)"),
     json_out: bool = typer.Option(False, "--json", help="print the results as JSON"),
 ):
     """The frictionless COR locus {COR}_f of one push (section 2, eq. 1)."""
-    from primitives.mechanics.locus.factory import cor_locus
     from primitives.geometry import check_finite
+    from primitives.mechanics.locus.factory import cor_locus
 
     phi = math.radians(check_finite(force_angle, "--force-angle"))
     c = _contact(contact)

@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -32,7 +31,8 @@ def _load(target: Path, seed: int):
 
         plan = plan_from_json(text, str(target))
         return plan, plan.to_json()
-    from planner.api import load_scenario, plan as make_plan
+    from planner.api import load_scenario
+    from planner.api import plan as make_plan
 
     query = load_scenario(target)
     result = make_plan(query)
@@ -68,10 +68,10 @@ def verify_cmd(
     trials: int = typer.Option(100, "--trials", help="number of simulated trials"),
     seed: int = typer.Option(0, "--seed", help="seed of the trials (trial i uses SeedSequence(seed).spawn(...)[i])"),
     workers: int = typer.Option(0, "--workers", help="worker processes (0: one per CPU, 1: in this process)"),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address (needs the [cluster] extra)"),
+    scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address (needs the [cluster] extra)"),
     json_out: bool = typer.Option(False, "--json", help="print the report as JSON"),
-    animate: Optional[Path] = typer.Option(None, "--animate", help="render one execution to a .gif or .mp4"),
-    replay: Optional[int] = typer.Option(None, "--replay", help="re-run only this trial (from a violation report)"),
+    animate: Path | None = typer.Option(None, "--animate", help="render one execution to a .gif or .mp4"),
+    replay: int | None = typer.Option(None, "--replay", help="re-run only this trial (from a violation report)"),
 ):
     """Verify a plan's guarantees against the quasi-static simulator; exit 1 on any violation."""
     import os

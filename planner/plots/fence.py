@@ -73,10 +73,10 @@ def plot_fence_alignment(result, part, path, n: int = 81):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from primitives.mechanics.sketch.factory import cor_sketch
     from primitives.fence.alignment import rate_profile
     from primitives.fence.geometry import fence_geometry
     from primitives.geometry import Disk
+    from primitives.mechanics.sketch.factory import cor_sketch
 
     g = fence_geometry(part, result.cm)
     th = result.orientation

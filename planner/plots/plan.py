@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import List
 
 import numpy as np
 
@@ -72,7 +71,7 @@ def _draw_line(ax, line, **kw):
         ax.annotate("", xy=xy[-1], xytext=xy[-2], arrowprops=dict(arrowstyle="->", color=kw.get("color", "k")))
 
 
-def _sample_orientations(arcs, k: int = 9) -> List[float]:
+def _sample_orientations(arcs, k: int = 9) -> list[float]:
     out = []
     for a, b in arcs.intervals():
         if b - a < 1e-9:
@@ -219,7 +218,7 @@ def plot_plan(plan, path) -> Path:
     return path
 
 
-def plot_reports(query, plan, path) -> List[Path]:
+def plot_reports(query, plan, path) -> list[Path]:
     """Draw the figures of the scenario's ``[report]`` analyses beside ``path``.
 
     Each analysis goes to ``<stem>.<analysis>.<suffix>`` (e.g.

@@ -116,9 +116,10 @@ Part 2: Contact Friction*, 1986, section 6 (eqs. 31-34, figures 6-4 and 6-7).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import ClassVar, Iterable, Optional, Tuple
+from typing import ClassVar
 
 import numpy as np
 import shapely
@@ -318,7 +319,7 @@ def critical_distance(r, mu_c, radius):
     return float(out) if out.ndim == 0 else out
 
 
-def _solve_step(ds: _DStar, b_prev: float, m: float, hi: Optional[float] = None, eps: float = 0.0) -> float:
+def _solve_step(ds: _DStar, b_prev: float, m: float, hi: float | None = None, eps: float = 0.0) -> float:
     """Largest ``g`` (to 1e-14 relative) with ``g (1 + eps) <= d*(b_prev - (m + eps) g)``.
 
     ``g - d*(b_prev - m g)`` is increasing in ``g`` (``d*`` is non-decreasing),
@@ -435,7 +436,7 @@ def revolutions_to(b, mu_c, radius, start_radius, kind: str = "too_slow") -> int
     return int(len(herding_radii(mu_c, radius, start_radius, b, kind=kind)))
 
 
-def approach_exponent(radii: np.ndarray, b_inf: float, window: Tuple[int, int]) -> float:
+def approach_exponent(radii: np.ndarray, b_inf: float, window: tuple[int, int]) -> float:
     """Least-squares slope ``p`` of ``log(b_n - b_∞)`` against ``log n`` over ``n ∈ window``:
     ``b_n - b_∞ ~ n^p`` (the paper reports ``p ≈ -1.6``)."""
     n = np.arange(1, len(radii) + 1)
@@ -508,10 +509,10 @@ class SpiralHerd:
     whose friction interval is not inside ``mu_c``.
     """
 
-    center: Tuple[float, float]
+    center: tuple[float, float]
     start_radius: float
     final_radius: float
-    mu_c: Tuple[float, float]
+    mu_c: tuple[float, float]
     family: ClassVar[str] = "spiral_herd"
     lookahead: ClassVar[int] = 1
     rel_margin: ClassVar[float] = 0.01
@@ -619,7 +620,7 @@ class SpiralHerd:
     @classmethod
     def candidates(cls, belief: Belief, center=None, centers=None, goal=None, final_radii=None,
                    final_factors: Iterable[float] = (1.05, 1.25, 1.6), margin: float = 1e-6,
-                   **_ignored) -> Iterable["SpiralHerd"]:
+                   **_ignored) -> Iterable[SpiralHerd]:
         """Spirals about the belief's enclosing-circle centre (and ``center``/``centers``/``goal``).
 
         The start radius is the farthest belief point from the centre plus ``a``

@@ -114,9 +114,10 @@ Part 2: Contact Friction*, 1986, section 5 (eqs. 16-30) and figure 3-6.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import ClassVar, Dict, Iterable, Mapping, Optional, Tuple
+from typing import ClassVar
 
 import numpy as np
 import shapely
@@ -173,7 +174,7 @@ class PushAsideBound:
     """
 
     beta: float
-    mu: Tuple[float, float]
+    mu: tuple[float, float]
     radius: float
     encounter_max: float
     encounter_min: float
@@ -306,7 +307,7 @@ def _bounds_cached(b: float, lo: float, hi: float, a: float) -> PushAsideBound:
     return PushAsideBound(b, (lo, hi), a, enc_max, enc_min, a * e23, err23, rot_max, rot_min, arc, bounds)
 
 
-def neglected_effects(mu_c) -> Dict[str, float]:
+def neglected_effects(mu_c) -> dict[str, float]:
     """The two effects eq. 23 neglects (section 5.1.2), integrated over ``β`` in ``(BETA_MIN, π/2)``.
 
     Returns a dict with
@@ -412,7 +413,7 @@ class PushAside:
     10.0
     """
 
-    start: Tuple[float, float]
+    start: tuple[float, float]
     direction: float
     length: float
     family: ClassVar[str] = "push_aside"
@@ -546,9 +547,9 @@ class PushAside:
 
     # ------------------------------------------------------------------ candidates
     @classmethod
-    def candidates(cls, belief: Belief, corridor: Optional[BaseGeometry] = None, clearance: float = None,
-                   directions: Optional[Iterable[float]] = None, starts=None, direction=None, start=None,
-                   n_directions: int = 8, **_ignored) -> Iterable["PushAside"]:
+    def candidates(cls, belief: Belief, corridor: BaseGeometry | None = None, clearance: float = None,
+                   directions: Iterable[float] | None = None, starts=None, direction=None, start=None,
+                   n_directions: int = 8, **_ignored) -> Iterable[PushAside]:
         """Strokes whose centre line misses the belief region, tangent to it on one side.
 
         For each direction (``directions`` in radians, default ``n_directions``

@@ -12,7 +12,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Dict, Optional, Tuple
 
 import numpy as np
 
@@ -218,7 +217,7 @@ def sketch_rates(beta: float, mu_lo: float, mu_hi: float, whole: bool = False,
     return RatesAt(beta, kind, amax, amin, s_lo, s_hi, tip, spin_max, spin_min_v, ylo, yhi, tl)
 
 
-def _nodes(breaks: Tuple[float, ...] = ()) -> Tuple[np.ndarray, Tuple[int, ...]]:
+def _nodes(breaks: tuple[float, ...] = ()) -> tuple[np.ndarray, tuple[int, ...]]:
     """Graded β nodes and the indices of the breakpoints among them.
 
     Every piece between consecutive breakpoints (and the end point π/2, which
@@ -273,17 +272,17 @@ class RateTable:
         # tests confirm to 1e-5); the splines are split there
         brk = (math.atan(2.0 * mu_hi),) if (source == "sketch" and mu_hi > 0.0) else ()
         self.beta, self._breaks = _nodes(brk)
-        self._vals: Dict[str, np.ndarray] = {}
-        self._anti: Dict[str, tuple] = {}
+        self._vals: dict[str, np.ndarray] = {}
+        self._anti: dict[str, tuple] = {}
         self._kinds = None
 
-    def _rates(self, name: Optional[str]):
+    def _rates(self, name: str | None):
         lo, hi = self.mu
         spin = bool(name) and name.startswith("spin")
         return [sketch_rates(float(x), lo, hi, False, name == "spin_min", spin) for x in self.beta]
 
     @property
-    def kinds(self) -> Tuple[str, ...]:
+    def kinds(self) -> tuple[str, ...]:
         if self._kinds is None:
             if self.source == "tipline":
                 self._kinds = tuple("tipline" for _ in self.beta)
@@ -294,7 +293,7 @@ class RateTable:
         return self._kinds
 
     @property
-    def values(self) -> "RateTable":
+    def values(self) -> RateTable:
         return self
 
     def __getitem__(self, name: str) -> np.ndarray:

@@ -136,10 +136,10 @@ the error as |jump| times its width.
 from __future__ import annotations
 
 import functools
-from collections import OrderedDict
 import math
+from collections import OrderedDict
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Mapping, Optional, Tuple
 
 import numpy as np
 from shapely.geometry import Polygon
@@ -207,7 +207,7 @@ def advance_rate_eq4(contact, cor):
     return c[..., 1] - r[..., 1]
 
 
-def translation_betas(edge_angle: float, nu: Tuple[float, float]):
+def translation_betas(edge_angle: float, nu: tuple[float, float]):
     """Collision angles β at which a pure translation is a consistent motion (clockwise problem).
 
     A pure translation needs the pusher force through the CM (the table's
@@ -282,11 +282,11 @@ def _check_alpha(edge_angle) -> float:
 
 @dataclass(frozen=True)
 class _Quad:
-    values: Tuple[float, ...]     # one integral per integrand component
-    errors: Tuple[float, ...]     # Gauss-Kronrod error estimate |K15 − G7| summed over pieces
+    values: tuple[float, ...]     # one integral per integrand component
+    errors: tuple[float, ...]     # Gauss-Kronrod error estimate |K15 − G7| summed over pieces
     n_eval: int
     converged: bool
-    samples: Tuple[Tuple[float, Tuple[float, ...]], ...]   # (β, f(β)) at every node (for plots/tests)
+    samples: tuple[tuple[float, tuple[float, ...]], ...]   # (β, f(β)) at every node (for plots/tests)
 
 
 # --------------------------------------------------------------------------- the sketch-based integrands
@@ -294,7 +294,7 @@ def _sketch(contact, alpha, mu, support):
     return cor_sketch(contact, alpha, mu, support)
 
 
-def _ext_value(ext) -> Tuple[float, float]:
+def _ext_value(ext) -> tuple[float, float]:
     v = float(ext.value if hasattr(ext, "value") else ext[0])
     err = float(getattr(ext, "error", 0.0) or 0.0)
     return v, err
@@ -321,7 +321,7 @@ class _Integrand:
     single-sketch path above.
     """
 
-    def __init__(self, cnorm, alpha, mu, support_fn, disk_radius: Optional[float] = None, workers: int = 1):
+    def __init__(self, cnorm, alpha, mu, support_fn, disk_radius: float | None = None, workers: int = 1):
         self.cnorm, self.alpha, self.mu = cnorm, alpha, mu
         self.workers = int(workers)         # processes for the nodes of a piece (non-disk supports)
         self._rows = {}                     # β -> row of the nodes evaluated by the workers
@@ -556,7 +556,7 @@ class _Integrand:
         jump = abs(r1[which] - r0[which])
         self.jump_pad[which] += (jump if math.isfinite(jump) else math.inf) * (x1 - x0)
 
-    def kink(self, x0: float, x1: float, m0: str, m1: str, which: int, xtol: float) -> Optional[float]:
+    def kink(self, x0: float, x1: float, m0: str, m1: str, which: int, xtol: float) -> float | None:
         """β in (x0, x1) where the extremal part changes from ``m0`` to ``m1`` (Illinois on the branch gap)."""
         parts = ("stick",) + _SLIP_MODES
         if m0.partition("|")[0] not in parts or m1.partition("|")[0] not in parts:
@@ -622,7 +622,7 @@ def _rates_from_sketch(sk, c, alpha: float):
 
 
 def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, max_sketches: int,
-               pole: Optional[float] = None, comps: Tuple[int, ...] = (0, 1), nodes: int = 15) -> _Quad:
+               pole: float | None = None, comps: tuple[int, ...] = (0, 1), nodes: int = 15) -> _Quad:
     """Adaptive G7-K15 over [b0, b1] that splits at kinks of the integrand.
 
     ``pole`` (< b0) is a nearby β where a pure translation is possible: there
@@ -715,11 +715,11 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
         pieces[j:j + 1] = [piece(x0, x1) for x0, x1 in spans]
 
 
-def _nearby_pole(beta0: float, beta1: float, alpha: float, mu) -> Optional[float]:
+def _nearby_pole(beta0: float, beta1: float, alpha: float, mu) -> float | None:
     """The closest translation angle below ``beta0`` (see :func:`translation_betas`) if it is within the range length."""
     nu = (math.atan(mu[0]), math.atan(mu[1]))
     best = None
-    for t0, t1 in translation_betas(alpha, nu):
+    for _t0, t1 in translation_betas(alpha, nu):
         for k in (-1, 0, 1):
             t = t1 + k * _TWO_PI
             if t < beta0 and (best is None or t > best):
@@ -730,7 +730,7 @@ def _nearby_pole(beta0: float, beta1: float, alpha: float, mu) -> Optional[float
 
 
 @functools.lru_cache(maxsize=4096)
-def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: Tuple[float, float],
+def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: tuple[float, float],
                 a: float, rtol: float, only_min: bool = False):
     f = _Integrand(cnorm, alpha, mu, lambda b: Disk(a), disk_radius=a)
     q = _integrate(f, beta0, beta1, rtol, 1e-12 * a, 2000, _nearby_pole(beta0, beta1, alpha, mu),
@@ -765,8 +765,8 @@ _FOOTPRINT_CACHE = _Memo(512)
 """Footprint integrals by their arguments but ``workers`` (the result does not depend on it)."""
 
 
-def _exact_footprint(poly0: Tuple[Tuple[float, float], ...], cnorm: float, beta0: float, beta1: float,
-                     alpha: float, mu: Tuple[float, float], a: float, rtol: float, max_eval: int,
+def _exact_footprint(poly0: tuple[tuple[float, float], ...], cnorm: float, beta0: float, beta1: float,
+                     alpha: float, mu: tuple[float, float], a: float, rtol: float, max_eval: int,
                      nodes: int = _FOOTPRINT_NODES, workers: int = 1):
     key = (poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes)
     return _FOOTPRINT_CACHE.get_or(key, lambda: _exact_footprint_compute(*key, workers=workers))
@@ -849,20 +849,20 @@ class AlignmentBound:
     paper_bound_error: float
     beta_initial: float
     beta_final: float
-    beta_transitions: Tuple[float, ...]
+    beta_transitions: tuple[float, ...]
     contact_vertex: int
-    contact: Tuple[float, float]
+    contact: tuple[float, float]
     aligned_edge: int
-    candidate_edges: Tuple[int, ...]
+    candidate_edges: tuple[int, ...]
     rotation_sense: str
     mirrored: bool
     guaranteed: bool
     support: str
-    mu: Tuple[float, float]
+    mu: tuple[float, float]
     fence_angle: float
     orientation: float
     radius: float
-    cm: Tuple[float, float]
+    cm: tuple[float, float]
     bounds: Mapping[str, Bound] = field(default_factory=dict)
     message: str = ""
     n_sketches: int = 0
@@ -915,8 +915,60 @@ def _rel(x: float, ref: float) -> float:
     return (x - ref) / ref
 
 
+def _friction_interval(mu_c, mu_min) -> tuple[float, float]:
+    """``(mu_min, mu_max)`` from :func:`fence_alignment`'s ``mu_c`` and optional ``mu_min`` (validated)."""
+    if mu_min is None:
+        return check_mu(mu_c)
+    if isinstance(mu_c, (tuple, list, np.ndarray)):
+        raise InputError("mu_min", "give either an interval mu_c or a number mu_c with mu_min, not both")
+    lo = check_finite(mu_min, "mu_min")
+    if lo < 0:
+        raise InputError("mu_min", f"friction must be non-negative, got {lo}")
+    hi = check_finite(mu_c, "mu_c")
+    if hi < lo:
+        raise InputError("mu_min", f"mu_min={lo} exceeds mu_c={hi}")
+    return (lo, hi)
+
+
+def _footprint_bounds(poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guaranteed, disk):
+    """The footprint-support bounds of :func:`fence_alignment` in the canonical problem.
+
+    ``poly0`` is the part in the clockwise sketch frame and ``disk`` the disk-support
+    ``(exact_max, exact_min, err_max, err_min)``, which also hold for the footprint (it lies
+    inside the circumscribed disk). Returns ``(fp_max, fp_min, (err_max, err_min), note, n_sketches)``.
+    """
+    exact_max, exact_min, err_max, err_min = disk
+    try:
+        fp = _exact_footprint(poly0, cnorm, b0, b1, alpha_c, mu, a, max(float(rtol), 1e-4), 90,
+                              workers=workers) \
+            if guaranteed else None
+    except InputError as exc:
+        if exc.field != "support":
+            raise
+        fp = "unavailable"
+    if fp == "unavailable":
+        return (exact_max, exact_min, (err_max, err_min),
+                "the COR sketch does not take polygon supports: reporting the disk-support bound", 0)
+    if not guaranteed:
+        return math.inf, exact_min, (math.nan, math.nan), "", 0
+    qf, flf, exf, cf = fp
+    if flf or not math.isfinite(qf.values[0]):
+        return math.inf, 0.0, (math.nan, math.nan), "footprint sketch: " + ", ".join(sorted(flf)), cf
+    fp_note = ""
+    e1 = qf.errors[0] + _pad(qf.values[2], qf.errors[2])
+    e2 = qf.errors[1] + _pad(qf.values[3], qf.errors[3])
+    fp_max = qf.values[0] + e1
+    fp_min = max(0.0, qf.values[1] - e2)
+    if not qf.converged:
+        fp_note = f"quadrature stopped at {qf.n_eval} sketches (error estimate {e1:.2e} added)"
+    if fp_max > exact_max:
+        fp_note += f"; capped by the disk bound (raw {fp_max:.6g})"
+        fp_max = exact_max
+    return fp_max, max(fp_min, exact_min), (e1, e2), fp_note, cf
+
+
 def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk", mu_min=None, cm=None,
-                    rtol: float = 1e-6, contact_vertex: Optional[int] = None, workers: int = 1) -> AlignmentBound:
+                    rtol: float = 1e-6, contact_vertex: int | None = None, workers: int = 1) -> AlignmentBound:
     """Guaranteed fence advance to align a polygonal part pushed at one corner (section 4).
 
     Parameters
@@ -991,18 +1043,7 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         raise InputError("workers", f"must be a positive integer, got {workers!r}")
     theta = check_finite(orientation, "orientation")
     alpha = _check_alpha(fence_angle)
-    if mu_min is not None:
-        if isinstance(mu_c, (tuple, list, np.ndarray)):
-            raise InputError("mu_min", "give either an interval mu_c or a number mu_c with mu_min, not both")
-        lo = check_finite(mu_min, "mu_min")
-        if lo < 0:
-            raise InputError("mu_min", f"friction must be non-negative, got {lo}")
-        hi = check_finite(mu_c, "mu_c")
-        if hi < lo:
-            raise InputError("mu_min", f"mu_min={lo} exceeds mu_c={hi}")
-        mu = (lo, hi)
-    else:
-        mu = check_mu(mu_c)
+    mu = _friction_interval(mu_c, mu_min)
     g = fence_geometry(part, cm)
     a = g.radius
     try:
@@ -1097,40 +1138,9 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         if mirrored:
             pv = pv * np.array([1.0, -1.0])
         poly0 = tuple((float(x), float(y)) for x, y in pv)
-        try:
-            fp = _exact_footprint(poly0, cnorm, b0, b1, alpha_c, mu, a, max(float(rtol), 1e-4), 90,
-                                  workers=workers) \
-                if guaranteed else None
-        except InputError as exc:
-            if exc.field != "support":
-                raise
-            fp = "unavailable"
-        if fp == "unavailable":
-            # The footprint lies inside the circumscribed disk, so the disk bounds hold for it too.
-            fp_max, fp_min = exact_max, exact_min
-            fp_err = (err_max, err_min)
-            fp_note = "the COR sketch does not take polygon supports: reporting the disk-support bound"
-        elif guaranteed:
-            qf, flf, exf, cf = fp
-            n_sk += cf
-            if flf or not math.isfinite(qf.values[0]):
-                fp_max, fp_min = math.inf, 0.0
-                fp_note = "footprint sketch: " + ", ".join(sorted(flf))
-            else:
-                e1 = qf.errors[0] + _pad(qf.values[2], qf.errors[2])
-                e2 = qf.errors[1] + _pad(qf.values[3], qf.errors[3])
-                fp_err = (e1, e2)
-                fp_max = qf.values[0] + e1
-                fp_min = max(0.0, qf.values[1] - e2)
-                if not qf.converged:
-                    fp_note = f"quadrature stopped at {qf.n_eval} sketches (error estimate {e1:.2e} added)"
-                # The footprint lies inside the circumscribed disk, so the disk bounds also hold for it.
-                if fp_max > exact_max:
-                    fp_note += f"; capped by the disk bound (raw {fp_max:.6g})"
-                    fp_max = exact_max
-                fp_min = max(fp_min, exact_min)
-        else:
-            fp_max, fp_min = math.inf, exact_min
+        fp_max, fp_min, fp_err, fp_note, cf = _footprint_bounds(
+            poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guaranteed, (exact_max, exact_min, err_max, err_min))
+        n_sk += cf
 
     # (1) and (2): the paper's numbers at μ_c = μ_max
     pa, pieces = paper_distance(b0, b1, alpha_c, nu[1], cnorm, a, corrected=False)

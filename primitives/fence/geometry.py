@@ -49,7 +49,6 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import Optional, Tuple
 
 import numpy as np
 import shapely
@@ -165,7 +164,7 @@ class FenceGeometry:
 
     vertices: np.ndarray
     hull: np.ndarray
-    cm: Tuple[float, float]
+    cm: tuple[float, float]
     normal_angles: np.ndarray
     heights: np.ndarray
     lengths: np.ndarray
@@ -186,7 +185,7 @@ class FenceGeometry:
 
 
 @functools.lru_cache(maxsize=256)
-def _build(coords: Tuple[Tuple[float, float], ...], cm: Optional[Tuple[float, float]]) -> FenceGeometry:
+def _build(coords: tuple[tuple[float, float], ...], cm: tuple[float, float] | None) -> FenceGeometry:
     poly = as_polygon(np.array(coords, dtype=float), "part")
     if cm is None:
         c = poly.centroid
@@ -357,7 +356,7 @@ def fence_offset(part, theta, alpha, cm=None) -> np.ndarray:
     return -(c[..., 0] * n[0] + c[..., 1] * n[1])
 
 
-def adjacent_edges(part, theta, alpha, cm=None) -> Tuple[np.ndarray, np.ndarray]:
+def adjacent_edges(part, theta, alpha, cm=None) -> tuple[np.ndarray, np.ndarray]:
     """The two hull edges at the contact: ``(ccw_edge, cw_edge)`` = edges ``k − 1`` and ``k``.
 
     A counter-clockwise rotation makes ``ccw_edge`` flush, a clockwise one ``cw_edge``.
@@ -463,7 +462,7 @@ def flush_edges(part, theta, alpha, cm=None, contact=None) -> FlushEdges:
 
 
 # ---------------------------------------------------------- rotation sense
-def force_angle_range(alpha, mu_c) -> Tuple[float, float]:
+def force_angle_range(alpha, mu_c) -> tuple[float, float]:
     """Range of the effective push angle φ* (from n̂, counter-clockwise) over the friction interval.
 
     By Mason's voting theorem (three votes: the pushing direction +x, at

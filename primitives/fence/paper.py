@@ -240,6 +240,7 @@ def paper_distance(beta0: float, beta1: float, alpha: float, nu: float, c: float
                 if form == "eq12":
                     d += float(x_adnl(b1, phi, c, a) - x_adnl(b0, phi, c, a))
                 else:
-                    d += quad_smooth(lambda b: y_bound_slip(b, phi, c, a, form) - y_sliplow(b, phi, c, a), b0, b1)
+                    d += quad_smooth(lambda b, phi=phi: y_bound_slip(b, phi, c, a, form) - y_sliplow(b, phi, c, a),
+                                     b0, b1)
         total += d
     return total, pieces

@@ -91,20 +91,21 @@ conveyor/fence orienting strategies.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass
-from typing import ClassVar, Iterable, List, Optional, Sequence
+from typing import ClassVar
 
 import numpy as np
 import shapely
 from shapely import affinity
 from shapely.geometry import LineString, MultiLineString, MultiPoint, Point, Polygon
 
-from ..arcs import ArcSet, TWO_PI
+from ..arcs import TWO_PI, ArcSet
 from ..contract import Belief, Bound, ErrorDirection, Guarantee, Outcome, Status
 from ..errors import InputError
-from .geometry import check_fence_angle, fence_normal, fence_tangent
-from .push_map import FencePushMap, fence_push_map, SUPPORTS
 from ..geometry import check_finite, check_positive
+from .geometry import check_fence_angle, fence_normal, fence_tangent
+from .push_map import SUPPORTS, FencePushMap, fence_push_map
 
 __all__ = ["FencePush", "conveyor_fence"]
 
@@ -215,11 +216,11 @@ class FencePush:
 
     direction: float
     angle: float = math.pi / 2
-    travel: Optional[float] = None
+    travel: float | None = None
     support: str = "disk"
-    fence_length: Optional[float] = None
-    side: Optional[str] = None
-    gamma: Optional[float] = None
+    fence_length: float | None = None
+    side: str | None = None
+    gamma: float | None = None
 
     family: ClassVar[str] = "fence_push"
 
@@ -243,15 +244,15 @@ class FencePush:
         return {k: (float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else v) for k, v in d.items()}
 
     @classmethod
-    def from_params(cls, params: dict) -> "FencePush":
+    def from_params(cls, params: dict) -> FencePush:
         return cls(**params)
 
     @classmethod
-    def candidates(cls, belief: Belief, angles: Optional[Sequence[float]] = None,
-                   sides: Sequence[str] = _SIDES, alternate: bool = False, last_side: Optional[str] = None,
-                   directions: Optional[Sequence[float]] = None, fence_angles: Sequence[float] = (math.pi / 2,),
-                   support: str = "disk", travel: Optional[float] = None, fence_length: Optional[float] = None,
-                   **_ignored) -> Iterable["FencePush"]:
+    def candidates(cls, belief: Belief, angles: Sequence[float] | None = None,
+                   sides: Sequence[str] = _SIDES, alternate: bool = False, last_side: str | None = None,
+                   directions: Sequence[float] | None = None, fence_angles: Sequence[float] = (math.pi / 2,),
+                   support: str = "disk", travel: float | None = None, fence_length: float | None = None,
+                   **_ignored) -> Iterable[FencePush]:
         """Candidate fence pushes.
 
         Conveyor mode (default, ``directions`` not given): the belt moves along
@@ -264,7 +265,7 @@ class FencePush:
         Table mode (``directions`` given): one fence per world direction and
         per front angle in ``fence_angles`` (default perpendicular).
         """
-        out: List[FencePush] = []
+        out: list[FencePush] = []
         if directions is not None:
             for d in directions:
                 for a in fence_angles:

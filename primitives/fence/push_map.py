@@ -89,17 +89,16 @@ K. Y. Goldberg, "Orienting polygonal parts without sensors", Algorithmica 10,
 from __future__ import annotations
 
 import functools
-import importlib
 import math
 from dataclasses import dataclass, field
-from typing import Dict, List, Tuple
 
 import numpy as np
 
-from ..arcs import ArcSet, TWO_PI
+from ..arcs import TWO_PI, ArcSet
 from ..errors import InputError
-from .geometry import FenceGeometry, check_fence_angle, fence_geometry, flush_orientation, force_angle_range
 from ..geometry import check_mu
+from .alignment import fence_alignment
+from .geometry import FenceGeometry, check_fence_angle, fence_geometry, flush_orientation, force_angle_range
 
 __all__ = ["FencePushMap", "fence_push_map", "SUPPORTS"]
 
@@ -229,22 +228,22 @@ class FencePushMap:
 
     geometry: FenceGeometry
     fence_angle: float
-    mu_c: Tuple[float, float]
+    mu_c: tuple[float, float]
     support: str
     breakpoints: np.ndarray
     piece_contact: np.ndarray
-    piece_finals: Tuple[Tuple[int, ...], ...]
+    piece_finals: tuple[tuple[int, ...], ...]
     piece_cw: np.ndarray
     piece_ccw: np.ndarray
     piece_translation: np.ndarray
     piece_unbounded: np.ndarray
     piece_cw_phases: np.ndarray
     piece_ccw_phases: np.ndarray
-    point_finals: Tuple[Tuple[int, ...], ...]
+    point_finals: tuple[tuple[int, ...], ...]
     point_unbounded: np.ndarray
     edge_orientations: np.ndarray
-    phi_range: Tuple[float, float]
-    _cache: Dict = field(default_factory=dict, repr=False, compare=False)
+    phi_range: tuple[float, float]
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     # ------------------------------------------------------------ helpers
     @property
@@ -353,7 +352,7 @@ class FencePushMap:
             edges.update(self.point_finals[i])
         return ArcSet.from_arcs([(float(self.edge_orientations[e]),) * 2 for e in sorted(edges)])
 
-    def final_edges(self, arcset: ArcSet) -> Tuple[int, ...]:
+    def final_edges(self, arcset: ArcSet) -> tuple[int, ...]:
         """Hull edges that can end flush from the given orientations."""
         pm, bm, _, _ = self._overlap(arcset)
         edges = set()
@@ -375,7 +374,7 @@ class FencePushMap:
         arcs += [(b[i], b[i]) for i in np.flatnonzero(self.point_unbounded)]
         return ArcSet.from_arcs(arcs)
 
-    def pieces(self, distances: bool = True) -> List[dict]:
+    def pieces(self, distances: bool = True) -> list[dict]:
         """The map as a list of JSON-friendly rows (one per piece).
 
         ``distances=False`` skips the (lazy, possibly slow) push distances.
@@ -436,7 +435,6 @@ class FencePushMap:
         pm, bm, lo, hi = self._overlap(arcset)
         if np.any(bm & ~pm):
             return 0.0
-        fence_alignment = importlib.import_module(".alignment", __package__).fence_alignment
         b, e = self.breakpoints, self.piece_ends
         g = self.geometry
         best = math.inf
@@ -463,10 +461,6 @@ class FencePushMap:
         key = ("d", int(i), round(float(lo), 12), round(float(hi), 12))
         if key in self._cache:
             return self._cache[key]
-        try:
-            importlib.import_module(".alignment", __package__).fence_alignment
-        except (ImportError, AttributeError):
-            return math.nan
         total = 0.0
         # the worst start is the covered point farthest from the final edge, up to the piece's end,
         # where two vertices touch the fence: the bound names the piece's contact vertex there
@@ -498,7 +492,7 @@ class FencePushMap:
         self._cache[key] = total
         return total
 
-    def _mu_range(self, phi_a: float, phi_b: float) -> Tuple[float, float]:
+    def _mu_range(self, phi_a: float, phi_b: float) -> tuple[float, float]:
         """Friction sub-interval whose φ* lies in [phi_a, phi_b] (a superset)."""
         mlo, mhi = self.mu_c
         g0 = math.pi / 2 - self.fence_angle
@@ -517,7 +511,6 @@ class FencePushMap:
 
     def _chain_distance(self, i: int, start: float, sense: int) -> float:
         """Sum of vertex-phase bounds from ``start`` along the longest chain in ``sense``."""
-        fence_alignment = importlib.import_module(".alignment", __package__).fence_alignment
         g = self.geometry
         n = g.n
         k = int(self.piece_contact[i])
@@ -558,7 +551,7 @@ class FencePushMap:
 
 # --------------------------------------------------------------- builder
 @functools.lru_cache(maxsize=1024)
-def _cached_map(g: FenceGeometry, alpha: float, mu: Tuple[float, float], support: str) -> FencePushMap:
+def _cached_map(g: FenceGeometry, alpha: float, mu: tuple[float, float], support: str) -> FencePushMap:
     n = g.n
     lo, hi = force_angle_range(alpha, mu)
     th_edge = flush_orientation(g, np.arange(n), alpha)              # θ_j: edge j flush

@@ -15,15 +15,14 @@ Examples
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
-from typing import Optional
+from functools import cache
 
 import numpy as np
 
 __all__ = ["api", "available", "LPResult", "solve", "column_block", "shared_solver", "PRESOLVE"]
 
 
-@lru_cache(maxsize=None)
+@cache
 def api():
     """The ``highspy`` module, or None when it is not installed (imported on first use)."""
     try:
@@ -53,7 +52,7 @@ class LPResult:
     """
 
     status: int
-    x: Optional[np.ndarray]
+    x: np.ndarray | None
     message: str = ""
 
 

@@ -53,8 +53,6 @@ run every check on both and compare them.
 """
 from __future__ import annotations
 
-from typing import Optional, Tuple
-
 from .columns import SmallLPFailure, drive
 from .tableau import Tableau
 
@@ -66,7 +64,7 @@ except ImportError:  # pragma: no cover - the extension is not built
 __all__ = ["SmallLPFailure", "interval", "interval_end", "interval_reference", "compiled"]
 
 
-def interval_end(c, r, s, which, w, inside, warm=None, dr=None) -> Tuple[Optional[float], dict]:
+def interval_end(c, r, s, which, w, inside, warm=None, dr=None) -> tuple[float | None, dict]:
     """One end of the force interval at ``r`` over the boundary pool ``w`` (dense simplex).
 
     Parameters

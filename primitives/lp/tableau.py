@@ -10,8 +10,20 @@ import math
 
 import numpy as np
 
-from .columns import (_FAN, _FEAS_TOL, _MAX_IT, _PIV_REL, _PIV_TOL, _REFACTOR, _RES_TOL, _STALL_REL,
-                      SmallLPFailure, assemble, _cols_friction, _dunit_perp)
+from .columns import (
+    _FAN,
+    _FEAS_TOL,
+    _MAX_IT,
+    _PIV_REL,
+    _PIV_TOL,
+    _REFACTOR,
+    _RES_TOL,
+    _STALL_REL,
+    SmallLPFailure,
+    _cols_friction,
+    _dunit_perp,
+    assemble,
+)
 
 __all__ = ["Tableau"]
 
@@ -289,7 +301,7 @@ class Tableau:
         try:
             xb = np.linalg.solve(self.A[:, basis], self.beq)
         except np.linalg.LinAlgError:
-            raise SmallLPFailure("singular final basis")
+            raise SmallLPFailure("singular final basis") from None
         if np.any(xb < -_FEAS_TOL * self.scale):
             raise SmallLPFailure("final basis infeasible")
         x = np.zeros(n)

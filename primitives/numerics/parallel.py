@@ -21,7 +21,8 @@ import os
 import pickle
 import sys
 import threading
-from typing import Callable, List, Sequence, TypeVar
+from collections.abc import Callable, Sequence
+from typing import TypeVar
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -50,7 +51,7 @@ def _read_all(fd: int) -> bytes:
     return b"".join(chunks)
 
 
-def fork_map(fn: Callable[[T], R], items: Sequence[T], workers: int = 1) -> List[R]:
+def fork_map(fn: Callable[[T], R], items: Sequence[T], workers: int = 1) -> list[R]:
     """``[fn(x) for x in items]``, strided over ``workers`` forked processes (see module docstring).
 
     Parameters
@@ -104,7 +105,7 @@ def fork_map(fn: Callable[[T], R], items: Sequence[T], workers: int = 1) -> List
             os.close(wfd)
             children.append((w, pid, rfd))
         mine = [fn(x) for x in items[0::k]]
-        out: List = [None] * len(items)
+        out: list = [None] * len(items)
         out[0::k] = mine
         failure = None
         for w, pid, rfd in children:

@@ -10,7 +10,6 @@ import abc
 import math
 from dataclasses import dataclass
 from functools import cached_property
-from typing import List, Tuple
 
 import numpy as np
 from shapely.geometry import LineString, Polygon
@@ -87,7 +86,7 @@ class CORLocus(abc.ABC):
         """Shapely polygon of :meth:`boundary` (cached; for drawing and coarse geometry)."""
         return Polygon(self.boundary(256))
 
-    def line_intervals(self, point, direction) -> List[Tuple[float, float]]:
+    def line_intervals(self, point, direction) -> list[tuple[float, float]]:
         """Parameter intervals ``(t0, t1)`` where ``point + t direction`` is in the locus.
 
         Generic default: intersection with :attr:`polygon` (approximate).

@@ -60,7 +60,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
-from typing import List, Tuple
 
 import numpy as np
 from numpy.polynomial import polynomial as P
@@ -277,7 +276,7 @@ class DiskLocus(CORLocus):
         """Unit vector from the CM towards the tip (``-n``, normal to the force line)."""
         return -self._fr.n
 
-    def to_local(self, points) -> Tuple[np.ndarray, np.ndarray]:
+    def to_local(self, points) -> tuple[np.ndarray, np.ndarray]:
         """Force-line frame coordinates ``(x, y)`` of (n, 2) points."""
         p = np.asarray(points, dtype=float)
         return p @ self._fr.f, p @ self._fr.n
@@ -387,7 +386,7 @@ class DiskLocus(CORLocus):
         return Polygon(self.boundary(256))
 
     # ------------------------------------------------------------ lines
-    def line_intervals(self, point, direction) -> List[Tuple[float, float]]:
+    def line_intervals(self, point, direction) -> list[tuple[float, float]]:
         """Exact parameter intervals where ``point + t direction`` lies in the locus.
 
         Breakpoints are the real roots of the boundary polynomials restricted
@@ -436,7 +435,7 @@ class DiskLocus(CORLocus):
             p = self._polar(np.array([th]))
             return -float(_apply(fn_or_weights, p)[0])
 
-        from scipy.optimize import minimize_scalar    # imported when needed: it is slow to import
+        from scipy.optimize import minimize_scalar  # imported when needed: it is slow to import
 
         res = minimize_scalar(neg, bounds=(ang[i] - h, ang[i] + h), method="bounded",
                               options={"xatol": 1e-13})

@@ -11,8 +11,8 @@ fallback. Every discretisation shrinks the cone, so the interval errs inward.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Optional, Sequence
 
 import numpy as np
 
@@ -122,17 +122,10 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
     d = c - r
     e1 = s * perp(d) / float(np.hypot(*d))
     e2 = perp(e1)
-    w = boundary_samples(support, r, n_pool)
-    nh = 0
     hint_u = None
     if isinstance(hint, tuple):
         hint, hint_u = hint
-    if hint is not None and len(hint):
-        hw = np.asarray(hint, dtype=float).reshape(-1, 2)
-        hw = np.vstack([hw, _boundary_fan(support, hw)])
-        hw = hw[np.hypot(hw[:, 0] - r[0], hw[:, 1] - r[1]) > 1e-9 * _scale_of(support)]
-        nh = len(hw)
-        w = np.vstack([hw, w])
+    w, nh = _candidate_pool(support, r, n_pool, hint)
     dw = w - r
     v = s * perp(dw) / np.hypot(dw[:, 0], dw[:, 1])[:, None]
     pool = np.column_stack([w, v, cross(w, v)]).T  # (5, M)
@@ -149,14 +142,7 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
     cols = [colb[:, None], np.hstack([np.eye(5), -np.eye(5)]), pool[:, chosen]]
     colmap = [-1] * 11 + list(np.nonzero(chosen)[0])
     if inside:
-        u = _friction_dirs(16)
-        if hint_u is not None and len(hint_u):
-            hu = np.asarray(hint_u, float).reshape(-1, 2)
-            hu = hu[np.hypot(hu[:, 0], hu[:, 1]) > 0.5]
-            th = np.arctan2(hu[:, 1], hu[:, 0])[:, None] + np.array(
-                [0.0] + [sg * math.pi / 4 ** k for k in range(3, 9) for sg in (-1, 1)])[None, :]
-            u = np.vstack([np.column_stack([np.cos(th).ravel(), np.sin(th).ravel()]), u])
-            fan_done = True
+        u, fan_done = _initial_friction(hint_u)
         cols.append(np.vstack([np.tile(r[:, None], (1, len(u))), u.T, (u @ pr)[None, :]]))
         colmap += [-1] * len(u)
     A0 = np.hstack(cols)
@@ -234,49 +220,15 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
                 # by about the last improvement (< _CG_STALL relative in b)
                 break
             last_obj = obj
-            new = []
-            bad = np.nonzero(red < thr)[0]
-            if len(bad):
-                # the most negative reduced cost of each of 12 stretches of the pool (spread the new columns)
-                chunk = bad * 12 // pool.shape[1]
-                order = np.lexsort((red[bad], chunk))
-                first = np.ones(len(order), dtype=bool)
-                first[1:] = chunk[order][1:] != chunk[order][:-1]
-                k = bad[order[first]]
-                k = k[np.argsort(red[k])[:12]]
-                chosen[k] = True
-                new.append(pool[:, k])
-                colmap += list(k)
+            new = _price_boundary(red, thr, pool, chosen, colmap)
             if inside:
-                g = y[2:4] + y[4] * pr
-                ng = float(np.hypot(*g))
-                base = -float(y[:2] @ r)
-                if base - ng < thr and ng > 0:
-                    # a fan of directions around the best one: the cutting-plane tail on the
-                    # circle would otherwise take many rounds (error shrinks ~4x per round)
-                    thg = math.atan2(g[1], g[0])
-                    fan = thg + np.array([0.0] + [sg * math.pi / 4 ** k for k in range(3, 9) for sg in (-1, 1)])
-                    if fan_done:
-                        fan = fan[:1]
-                    fan_done = True
-                    uu = np.column_stack([np.cos(fan), np.sin(fan)])
-                    new.append(np.vstack([np.tile(r[:, None], (1, len(uu))), uu.T, (uu @ pr)[None, :]]))
-                    colmap += [-1] * len(uu)
-                elif base < thr:
-                    new.append(np.array([[r[0]], [r[1]], [0.0], [0.0], [0.0]]))
-                    colmap.append(-1)
+                fan_done = _price_friction(y, thr, r, pr, fan_done, new, colmap)
             if not new:
                 break
             add(np.hstack(new))
         if phase == 1 and h.getInfo().objective_function_value > 1e-10 * scale:
             if out is not None:  # the closest the working set came: hints for a refined retry
-                x = np.array(h.getSolution().col_value)
-                cm = np.asarray(colmap)
-                act = (cm >= 0) & (x > 0)
-                out.append(w[cm[act]])
-                fr = (cm < 0) & (x > 0)
-                fr[:11] = False
-                out.append(np.hstack(allcols)[2:4, fr].T.copy())
+                out.extend(_support_of(np.array(h.getSolution().col_value), colmap, w, allcols))
             return None
         if fix_b is not None:
             if solution is not None:
@@ -291,14 +243,85 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
         deriv.append(_envelope(c, r, s, np.asarray(dr, float), np.hstack(allcols), np.asarray(colmap), w, x, y,
                                which))
     if out is not None:
-        cm = np.asarray(colmap)
-        act = (cm >= 0) & (x > 0)
-        out.append(w[cm[act]])
-        fr = (cm < 0) & (x > 0)
-        fr[:11] = False
-        Aall = np.hstack(allcols)
-        out.append(Aall[2:4, fr].T.copy())
+        out.extend(_support_of(x, colmap, w, allcols))
     return math.atan(x[0])
+
+
+def _candidate_pool(support, r, n_pool, hint):
+    """Boundary candidates of :func:`_interval_cg`: the hint's points and a fan around each, then the
+    pool samples. Returns ``(w, number of hint points first)``."""
+    w = boundary_samples(support, r, n_pool)
+    if hint is None or not len(hint):
+        return w, 0
+    hw = np.asarray(hint, dtype=float).reshape(-1, 2)
+    hw = np.vstack([hw, _boundary_fan(support, hw)])
+    hw = hw[np.hypot(hw[:, 0] - r[0], hw[:, 1] - r[1]) > 1e-9 * _scale_of(support)]
+    return np.vstack([hw, w]), len(hw)
+
+
+def _initial_friction(hint_u):
+    """COR-mass friction directions of :func:`_interval_cg`'s first working set (16 regular ones, and a
+    fan around each hinted direction first). Returns ``(directions, fan_done)``."""
+    u = _friction_dirs(16)
+    if hint_u is None or not len(hint_u):
+        return u, False
+    hu = np.asarray(hint_u, float).reshape(-1, 2)
+    hu = hu[np.hypot(hu[:, 0], hu[:, 1]) > 0.5]
+    th = np.arctan2(hu[:, 1], hu[:, 0])[:, None] + np.array(
+        [0.0] + [sg * math.pi / 4 ** k for k in range(3, 9) for sg in (-1, 1)])[None, :]
+    return np.vstack([np.column_stack([np.cos(th).ravel(), np.sin(th).ravel()]), u]), True
+
+
+def _price_boundary(red, thr, pool, chosen, colmap) -> list:
+    """New boundary columns of :func:`_interval_cg`: the most negative reduced cost of each of 12
+    stretches of the pool (spreading the new columns), at most 12; marks them ``chosen``."""
+    new = []
+    bad = np.nonzero(red < thr)[0]
+    if len(bad):
+        chunk = bad * 12 // pool.shape[1]
+        order = np.lexsort((red[bad], chunk))
+        first = np.ones(len(order), dtype=bool)
+        first[1:] = chunk[order][1:] != chunk[order][:-1]
+        k = bad[order[first]]
+        k = k[np.argsort(red[k])[:12]]
+        chosen[k] = True
+        new.append(pool[:, k])
+        colmap += list(k)
+    return new
+
+
+def _price_friction(y, thr, r, pr, fan_done, new, colmap) -> bool:
+    """The COR-mass friction column priced exactly over the unit disk (appended to ``new``).
+
+    The reduced cost is linear in the direction ``u``, so the best ``u`` is a normalised vector;
+    the first time, a fan of directions around it is added too (the cutting-plane tail on the
+    circle would otherwise take many rounds, its error shrinking about 4x per round). Returns
+    the new ``fan_done``."""
+    g = y[2:4] + y[4] * pr
+    ng = float(np.hypot(*g))
+    base = -float(y[:2] @ r)
+    if base - ng < thr and ng > 0:
+        thg = math.atan2(g[1], g[0])
+        fan = thg + np.array([0.0] + [sg * math.pi / 4 ** k for k in range(3, 9) for sg in (-1, 1)])
+        if fan_done:
+            fan = fan[:1]
+        uu = np.column_stack([np.cos(fan), np.sin(fan)])
+        new.append(np.vstack([np.tile(r[:, None], (1, len(uu))), uu.T, (uu @ pr)[None, :]]))
+        colmap += [-1] * len(uu)
+        return True
+    if base < thr:
+        new.append(np.array([[r[0]], [r[1]], [0.0], [0.0], [0.0]]))
+        colmap.append(-1)
+    return fan_done
+
+
+def _support_of(x, colmap, w, allcols):
+    """The support of a solution of :func:`_interval_cg`: its boundary points and COR-mass friction vectors."""
+    cm = np.asarray(colmap)
+    act = (cm >= 0) & (x > 0)
+    fr = (cm < 0) & (x > 0)
+    fr[:11] = False
+    return [w[cm[act]], np.hstack(allcols)[2:4, fr].T.copy()]
 
 
 @dataclass(frozen=True)
@@ -366,7 +389,7 @@ def _interval_lp(c, support, r, s, settings, which):
     return math.atan(res.x[-1]), mid
 
 
-def force_interval_lp(contact, support, r, sense: Optional[int] = None,
+def force_interval_lp(contact, support, r, sense: int | None = None,
                       n_boundary: int = DEFAULT_N_BOUNDARY, n_friction: int = DEFAULT_N_FRICTION,
                       sides: Sequence[int] = (-1, 1), method: str = "auto",
                       n_pool: int = DEFAULT_N_POOL) -> ForceInterval:

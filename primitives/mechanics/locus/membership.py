@@ -102,7 +102,7 @@ class LPSettings:
     n_friction: int = DEFAULT_N_FRICTION
     n_pool: int = 512
 
-    def doubled(self) -> "LPSettings":
+    def doubled(self) -> LPSettings:
         return LPSettings(2 * self.n_boundary, 2 * self.n_friction, 2 * self.n_pool)
 
 

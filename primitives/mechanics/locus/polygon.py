@@ -65,26 +65,23 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
-from typing import List, Optional, Tuple
 
 import numpy as np
 import shapely
 from shapely.geometry import LineString, Polygon
 
-from ...lp import highs
-from .force_interval import _CGFailure, _boundary_fan, _interval_cg, _interval_lp
-from .certificate import support_for_lp
-from .membership import LPSettings, _validate, lp_contains_many
-from ..support import _inside_support, _scale_of, _support_from_key, boundary_samples, support_key
-from ...lp.small import SmallLPFailure
-from ...lp.small import interval_end as _interval_end_small
-
 from ...errors import InputError
 from ...geometry import Disk, check_point, circumradius, cross, perp
-
+from ...lp import highs
+from ...lp.small import SmallLPFailure
+from ...lp.small import interval_end as _interval_end_small
+from ..support import _inside_support, _scale_of, _support_from_key, boundary_samples, support_key
 from .base import CORLocus as _Base
 from .base import LocusExtreme as _LocusExtreme
 from .base import _apply
+from .certificate import support_for_lp
+from .force_interval import _boundary_fan, _CGFailure, _interval_cg, _interval_lp
+from .membership import LPSettings, _validate, lp_contains_many
 
 __all__ = ["PolygonLocus", "LocusBoundary", "LocusExtreme"]
 
@@ -501,7 +498,7 @@ class PolygonLocus(_Base):
     """
 
     def __init__(self, contact, force_dir, polygon, n_rays: int = 128, tol: float = DEFAULT_TOL,
-                 settings: Optional[LPSettings] = None):
+                 settings: LPSettings | None = None):
         c, f, support = _validate(contact, force_dir, polygon)
         if isinstance(support, Disk):
             raise InputError("polygon", "PolygonLocus needs a polygon; use cor_locus() for a disk")
@@ -544,7 +541,7 @@ class PolygonLocus(_Base):
         c, f, skey = self._key
         return _boundary_cached(c, f, skey, int(n), settings, self.tol)
 
-    def boundary_data(self, n: Optional[int] = None) -> LocusBoundary:
+    def boundary_data(self, n: int | None = None) -> LocusBoundary:
         """The raw boundary computation (radii, angles, clip flags)."""
         return self._compute(n or self.n_rays, self.settings)
 
@@ -605,7 +602,7 @@ class PolygonLocus(_Base):
         dist = np.abs(cross(ch, m - a)) / np.where(L > 0, L, 1.0)
         return float(np.max(dist) / 4.0)
 
-    def outer(self, margin: Optional[float] = None) -> Polygon:
+    def outer(self, margin: float | None = None) -> Polygon:
         """A region containing the locus: the boundary polygon buffered by ``margin``
         (default ``2 * error``, twice the convergence estimate)."""
         m = 2.0 * self.error if margin is None else float(margin)
@@ -637,7 +634,7 @@ class PolygonLocus(_Base):
         return _margin(np.array(c), np.array(f), math.atan2(f[1], f[0]), skey, np.asarray(r, float),
                        settings or self.settings)[0]
 
-    def _ray_radius(self, theta: float, guess: Optional[float] = None) -> float:
+    def _ray_radius(self, theta: float, guess: float | None = None) -> float:
         c, f, skey = self._key
         c = np.array(c)
         f = np.array(f)
@@ -648,7 +645,7 @@ class PolygonLocus(_Base):
                                 self.settings, self.tol * a, guess, None, 1e-3 * a, st, st.get("side"))
         return t_in
 
-    def _refine_max(self, score, iters: int = 12) -> Tuple[float, np.ndarray]:
+    def _refine_max(self, score, iters: int = 12) -> tuple[float, np.ndarray]:
         """Golden-section refinement over the ray angle of ``score(point)`` around the best vertex."""
         b = self.boundary_data()
         vals = score(b.points)
@@ -708,7 +705,7 @@ class PolygonLocus(_Base):
         v, p = self._refine_max(score)
         return LocusExtreme(v, p, err)
 
-    def line_intervals(self, point, direction) -> List[Tuple[float, float]]:
+    def line_intervals(self, point, direction) -> list[tuple[float, float]]:
         """Parameter intervals ``[t0, t1]`` where ``point + t direction`` is in the locus.
 
         Found on the padded boundary polygon (:meth:`outer`), then each end

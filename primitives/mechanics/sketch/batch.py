@@ -54,8 +54,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...geometry import check_mu, check_positive
 from ...errors import InputError
+from ...geometry import check_mu, check_positive
 from ..kernels import compiled as _kernels
 from ..locus.disk import disk_locus_margin, radial_distance
 from .disk import arc_feasible
@@ -402,7 +402,7 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
     incs, gains, sgs, pxs, pys = [], [], [], [], []
     for idx, hn, m_nu, done, its in groups:
         sg = np.take(SG, idx)
-        tk = lambda v: np.take_along_axis(v, idx, 1)  # noqa: E731
+        tk = lambda v, idx=idx: np.take_along_axis(v, idx, 1)  # noqa: E731
         i2, _, _, px2, py2, g2 = _zoom(fam, sg, tk(inc), tk(x_nu), tk(x_ang), tk(px), tk(py), np.full(idx.shape, hn),
                                        tk(h_ang0) / shrink ** done, w, nu_lo, nu_hi, iters=its, shrink=shrink,
                                        m_nu=m_nu, m_ang=n_st, slope=tk(slope))
@@ -453,7 +453,7 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
 
 
 # --------------------------------------------------------------------------- the batch
-def unanimous_sense(contact, edge_angle: float, mu_c) -> "str | None":
+def unanimous_sense(contact, edge_angle: float, mu_c) -> str | None:
     """The rotation sense of every possible COR when the friction cone alone decides it, else None.
 
     Each force ``f`` of the cone gives a locus {COR}_f of sense ``sign(c × f)`` (primitives.mechanics.locus);

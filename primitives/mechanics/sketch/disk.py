@@ -74,8 +74,8 @@ Part 2: Contact Friction", CMU-RI-TR-86-7, 1986, section 3, figures 3-2 to 3-6.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from functools import cached_property, lru_cache
-from typing import Callable, Dict, Optional, Tuple
 
 import numpy as np
 import shapely
@@ -83,18 +83,18 @@ from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
 from ...contract import ErrorDirection
-from ..locus.disk import DiskLocus, disk_locus_margin, radial_distance
-from .base import SketchExtreme
-from ..kernels import compiled as _kernels
-from ..paper import tip_line
 from ...errors import InputError
 from ...geometry import Disk, check_finite, check_mu, check_point
+from ..kernels import compiled as _kernels
+from ..locus.disk import DiskLocus, disk_locus_margin, radial_distance
+from ..paper import tip_line
+from .base import SketchExtreme
 
 __all__ = ["CORSketch", "arc_feasible", "arc_feasible_reference", "KIND_MODES"]
 
 _HALF_PI = 0.5 * math.pi
 
-KIND_MODES: Dict[str, Dict[str, str]] = {
+KIND_MODES: dict[str, dict[str, str]] = {
     "A": {"stick": "impossible", "slip_up": "certain", "slip_down": "impossible"},
     "B": {"stick": "possible", "slip_up": "possible", "slip_down": "impossible"},
     "C": {"stick": "possible", "slip_up": "possible", "slip_down": "possible"},
@@ -330,7 +330,7 @@ class CORSketch:
         return max(self.radius, float(np.hypot(*self.contact)))
 
     @property
-    def friction_cone(self) -> Tuple[float, float]:
+    def friction_cone(self) -> tuple[float, float]:
         """Force-direction angles ``(alpha - nu_max - pi/2, alpha + nu_max - pi/2)`` (eq. 3, figure 3-1)."""
         return (self.phi0 - self.nu[1], self.phi0 + self.nu[1])
 
@@ -428,12 +428,12 @@ class CORSketch:
         return cn * min(abs(math.sin(lo - thc)), abs(math.sin(hi - thc)))
 
     @cached_property
-    def stick_intervals(self) -> Tuple[Tuple[float, float], ...]:
+    def stick_intervals(self) -> tuple[tuple[float, float], ...]:
         """The sticking locus as a union of ``y``-intervals on ``x = c_x`` (outward-rounded ~1e-12 relative)."""
         return _stick_intervals(self)
 
     @property
-    def stick(self) -> Optional[Tuple[float, float]]:
+    def stick(self) -> tuple[float, float] | None:
         """Sticking-locus endpoints ``(y_low, y_high)`` on the sticking line, or None if empty.
 
         The exact union over every force direction in the cone (half-angle
@@ -522,7 +522,7 @@ class CORSketch:
 
     # ------------------------------------------------------------ translation
     @cached_property
-    def translation_mode(self) -> Optional[str]:
+    def translation_mode(self) -> str | None:
         """Mode of a pure translation (COR at infinity) if one is consistent, else None."""
         c = self.contact
         thc = math.atan2(c[1], c[0])
@@ -547,7 +547,7 @@ class CORSketch:
         return self.translation_mode is not None
 
     @cached_property
-    def translation_direction(self) -> Optional[np.ndarray]:
+    def translation_direction(self) -> np.ndarray | None:
         """Unit velocity direction of the consistent translation (along the force through the CM)."""
         if not self.translation_possible:
             return None
@@ -558,7 +558,7 @@ class CORSketch:
         return f
 
     # ------------------------------------------------------------ classification
-    def _elementary(self, L: DiskLocus) -> Tuple[int, str]:
+    def _elementary(self, L: DiskLocus) -> tuple[int, str]:
         """(sense, P/S/O) of an elementary locus w.r.t. the sticking line (section 3.6)."""
         if L.unbounded:
             return 0, "W"
@@ -591,7 +591,7 @@ class CORSketch:
         return kind, mirrored, hflip, pair, sigma
 
     @property
-    def kind(self) -> Optional[str]:
+    def kind(self) -> str | None:
         """Distinct sketch of figure 3-6, ``"A"``...``"I"``, in the canonical frame (None if none applies).
 
         The canonical frame has the contact left of the CM and clockwise
@@ -624,7 +624,7 @@ class CORSketch:
         """Rotation sense of the non-wrapped elementary loci (+1 ccw, -1 cw; 0 if undetermined)."""
         return self._classification[4]
 
-    def expected_modes(self) -> Optional[Dict[str, str]]:
+    def expected_modes(self) -> dict[str, str] | None:
         """Figure 3-6's modes for :attr:`kind`, with up/down exchanged when :attr:`ccw` (None if no kind)."""
         k = self.kind
         if k is None:
@@ -635,12 +635,12 @@ class CORSketch:
         return m
 
     @property
-    def configurations(self) -> Tuple[str, str]:
+    def configurations(self) -> tuple[str, str]:
         """Elementary configurations (P, S, O or W) of ({COR}_{alpha+nu_max}, {COR}_{alpha-nu_max})."""
         return self._classification[3]
 
     @cached_property
-    def modes(self) -> Dict[str, str]:
+    def modes(self) -> dict[str, str]:
         """{"stick", "slip_up", "slip_down"} -> "impossible" | "possible" | "certain" (from the exact sketch)."""
         have = {
             "stick": self.stick is not None or self.translation_mode == "stick",
@@ -713,7 +713,7 @@ class CORSketch:
             i = int(np.argmax(v))
             cands.append((float(v[i]), P[i], "stick"))
             if 0 < i < len(ys) - 1:
-                from scipy.optimize import minimize_scalar    # imported when needed: it is slow to import
+                from scipy.optimize import minimize_scalar  # imported when needed: it is slow to import
 
                 res = minimize_scalar(lambda y: -float(g([[cx, y]])[0]), bounds=(ys[i - 1], ys[i + 1]),
                                       method="bounded", options={"xatol": 1e-13 * self.scale})
@@ -989,7 +989,7 @@ def _slip_samples_impl(sk: CORSketch, up: bool, n: int, k: int):
     return tuple(np.concatenate(o) for o in out)
 
 
-def _stick_intervals(sk: CORSketch) -> Tuple[Tuple[float, float], ...]:
+def _stick_intervals(sk: CORSketch) -> tuple[tuple[float, float], ...]:
     """Sticking locus on ``x = c_x``: exact membership on a grid, transitions refined by multisection.
 
     The grid covers every COR any locus of the cone can reach (``|r| <= a^2/d_min``, or a

@@ -111,22 +111,23 @@ figures 3-2 to 3-6.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from functools import cached_property
-from typing import Callable, Dict, Optional, Tuple
 
 import numpy as np
 
 from ...contract import ErrorDirection
-from ...lp import highs
-from ..locus.polygon import PolygonLocus
-from ..locus.force_interval import DEFAULT_N_POOL, ForceInterval, _force_interval, force_interval_lp
-from ..locus.membership import LPSettings
-from ..support import _inside_support, _polygon_samples
-from ...lp.small import SmallLPFailure, interval as _small_interval
-from .disk import CORSketch
-from .base import SketchExtreme
 from ...errors import InputError
 from ...geometry import Disk, as_support, check_finite, check_mu, check_point, circumradius
+from ...lp import highs
+from ...lp.small import SmallLPFailure
+from ...lp.small import interval as _small_interval
+from ..locus.force_interval import DEFAULT_N_POOL, ForceInterval, _force_interval, force_interval_lp
+from ..locus.membership import LPSettings
+from ..locus.polygon import PolygonLocus
+from ..support import _inside_support, _polygon_samples
+from .base import SketchExtreme
+from .disk import CORSketch
 
 __all__ = ["PolygonCORSketch"]
 
@@ -166,6 +167,33 @@ def _angular_drop(found, th: float, val: float, ang, v, nb: int) -> float:
     near = np.abs(np.vectorize(_wrap)(ang - th)) <= win
     vwin = float(np.max(v[near])) if np.any(near) else math.inf
     return min(drop, max(vwin - val, 0.0))
+
+
+def _angle_step(found, h: float, prev_step: float):
+    """The next polar-angle offset from the best ray ``found[0]`` (Brent's rule), or None to stop.
+
+    ``found``: ``(value, ..., angle, ...)`` tuples, best first. A parabola through the best ray and
+    its nearest evaluated neighbours where it is concave and shrinks the bracket fast enough, else a
+    golden-section step into the larger side; a step of ``h`` outward where no neighbour brackets
+    the best angle within ``2 h``. Returns ``(dx, new h)``.
+    """
+    th, fb = found[0][3], found[0][0]
+    left = [(_wrap(t[3] - th), t[0]) for t in found[1:] if _wrap(t[3] - th) < 0]
+    right = [(_wrap(t[3] - th), t[0]) for t in found[1:] if _wrap(t[3] - th) > 0]
+    if not left or max(left)[0] < -2 * h:
+        return -h, h
+    if not right or min(right)[0] > 2 * h:
+        return h, h
+    (x0, f0), (x2, f2) = max(left), min(right)
+    if max(-x0, x2) < 1e-7:
+        return None
+    dx = 0.381966 * (x2 if x2 > -x0 else x0)  # golden section into the larger side
+    den = x0 * (fb - f2) - x2 * (fb - f0)
+    if den < 0:
+        xv = 0.5 * (x0 * x0 * (fb - f2) - x2 * x2 * (fb - f0)) / den
+        if not (0.05 * x0 < xv < 0.05 * x2 or not (0.9 * x0 < xv < 0.9 * x2) or abs(xv) >= 0.5 * prev_step):
+            dx = xv
+    return dx, max(0.5 * min(-x0, x2), 1e-7)
 
 
 class PolygonCORSketch:
@@ -266,7 +294,7 @@ class PolygonCORSketch:
         return self.disk.scale
 
     @property
-    def friction_cone(self) -> Tuple[float, float]:
+    def friction_cone(self) -> tuple[float, float]:
         return self.disk.friction_cone
 
     @property
@@ -278,7 +306,7 @@ class PolygonCORSketch:
         return self.disk.kinematics(points)
 
     # ------------------------------------------------------------ membership
-    def margin(self, r, pool_factor: int = 1, want: Optional[int] = None) -> float:
+    def margin(self, r, pool_factor: int = 1, want: int | None = None) -> float:
         """Signed depth of the admissible arc of ``r``'s mode in the LP force interval at ``r``:
         ``max`` over admissible ``phi`` of ``min(phi - lo, hi - phi)``.
 
@@ -329,7 +357,7 @@ class PolygonCORSketch:
         memo[key] = m
         return m
 
-    def margin_d(self, r, dr, want: Optional[int] = None) -> Tuple[float, Optional[float]]:
+    def margin_d(self, r, dr, want: int | None = None) -> tuple[float, float | None]:
         """:meth:`margin` at ``r`` and its derivative along ``dr`` (envelope theorem on the LP duals;
         None where not available: ``-pi`` margins, unbounded ends, the fallback solver)."""
         r = np.asarray(r, dtype=float).reshape(2)
@@ -440,7 +468,7 @@ class PolygonCORSketch:
         res = np.array([self.margin(q) >= 0 for q in p.reshape(-1, 2)], dtype=bool)
         return bool(res[0]) if single else res
 
-    def _outermost(self, point_at, t_top: float, n_scan: int, want: Optional[int] = None):
+    def _outermost(self, point_at, t_top: float, n_scan: int, want: int | None = None):
         """Largest ``t`` in ``(0, t_top]`` with ``point_at(t)`` in the sketch (scan from outside, then bisect).
 
         Returns ``(t_in, t_out)`` with ``t_in`` proven inside and the outward-rounded
@@ -465,7 +493,7 @@ class PolygonCORSketch:
         # the LP errs inward: step outward while a 4x column pool still proves membership
         return self._push_out(point_at, t_in, t_out, t_top, want=want, beyond=False)
 
-    def _outermost_fast(self, point_at, t_top: float, want: Optional[int] = None, guess: Optional[float] = None):
+    def _outermost_fast(self, point_at, t_top: float, want: int | None = None, guess: float | None = None):
         """As :meth:`_outermost` (same return, same outward rounding except the 4x-pool step, see
         :meth:`_push_out`), with fewer LP solves: ``t_top`` first, then inward from ``guess`` (default
         ``0.98 t_top``) by doubling steps down to ``t_top / 8``, then Illinois on the margin."""
@@ -517,7 +545,7 @@ class PolygonCORSketch:
                 last = -1
         return t_in, t_out
 
-    def _newton_line(self, p0, d, t_top: float, want: Optional[int] = None, guess: Optional[float] = None):
+    def _newton_line(self, p0, d, t_top: float, want: int | None = None, guess: float | None = None):
         """Outermost-boundary search along ``r(t) = p0 + t d``, ``t`` in ``(0, t_top]``, by safeguarded
         Newton steps on the margin (derivative from the LP duals), as :meth:`_outermost_fast` returns:
         ``(t_in, t_out)`` with ``t_in`` proven (``t_out`` a non-member, or the linear model's boundary
@@ -585,7 +613,7 @@ class PolygonCORSketch:
         return self._outermost_fast(lambda tt: p0 + tt * d, t_top, want=want,
                                     guess=t_in if t_in is not None else None)
 
-    def _push_out(self, point_at, t_in: float, t_out: float, t_top: float, want: Optional[int] = None,
+    def _push_out(self, point_at, t_in: float, t_out: float, t_top: float, want: int | None = None,
                   beyond: bool = True):
         """The LP errs inward: step outward from ``t_out`` while a 4x column pool still proves membership;
         returns the new ``(t_in, t_out)``. With ``beyond`` (the fast path) the rounded end is at least
@@ -663,7 +691,7 @@ class PolygonCORSketch:
         return low, high
 
     @property
-    def stick(self) -> Optional[Tuple[float, float]]:
+    def stick(self) -> tuple[float, float] | None:
         """Sticking-locus endpoints ``(y_low, y_high)`` rounded outward (within the disk's), or None."""
         e = self._stick_ends
         if e is None:
@@ -672,7 +700,7 @@ class PolygonCORSketch:
         return (max(e[0][1], d[0]), min(e[1][1], d[1]))
 
     @property
-    def stick_intervals(self) -> Tuple[Tuple[float, float], ...]:
+    def stick_intervals(self) -> tuple[tuple[float, float], ...]:
         """The hull of the sticking locus as one interval (a superset: gaps are not resolved)."""
         s = self.stick
         return () if s is None else (s,)
@@ -696,7 +724,7 @@ class PolygonCORSketch:
         return self.disk.rotation_sense
 
     @cached_property
-    def modes(self) -> Dict[str, str]:
+    def modes(self) -> dict[str, str]:
         """Modes found possible (a slipping mode counts when its ray search finds a proven COR)."""
         have = {"stick": self.stick is not None or self.translation_mode == "stick"}
         for up, name in ((True, "slip_up"), (False, "slip_down")):
@@ -803,7 +831,7 @@ class PolygonCORSketch:
         return best + max(10.0 * err, 1e-12 * max(1.0, abs(best)))
 
     def _slip_extreme_fast(self, g: Callable, up: bool, linear: bool = False, floor: float = -math.inf,
-                           cap: Optional[float] = None):
+                           cap: float | None = None):
         """(value, point, pad) of the max of ``g`` over the polygon's slipping locus, or None (fast path).
 
         The rays of :meth:`_slip_extreme` (best disk samples per angular bin), but only the
@@ -892,27 +920,11 @@ class PolygonCORSketch:
         for _ in range(self.n_refine_fast):
             if done():
                 break
-            th, fb = found[0][3], found[0][0]
-            left = [(_wrap(t[3] - th), t[0]) for t in found[1:] if _wrap(t[3] - th) < 0]
-            right = [(_wrap(t[3] - th), t[0]) for t in found[1:] if _wrap(t[3] - th) > 0]
-            if not left or max(left)[0] < -2 * h:
-                dx = -h
-            elif not right or min(right)[0] > 2 * h:
-                dx = h
-            else:
-                (x0, f0), (x2, f2) = max(left), min(right)
-                if max(-x0, x2) < 1e-7:
-                    break
-                golden = 0.381966 * (x2 if x2 > -x0 else x0)
-                dx = golden
-                den = x0 * (fb - f2) - x2 * (fb - f0)
-                if den < 0:
-                    xv = 0.5 * (x0 * x0 * (fb - f2) - x2 * x2 * (fb - f0)) / den
-                    if 0.05 * x0 < xv < 0.05 * x2 or not (0.9 * x0 < xv < 0.9 * x2) or abs(xv) >= 0.5 * prev_step:
-                        xv = None
-                    if xv is not None:
-                        dx = xv
-                h = max(0.5 * min(-x0, x2), 1e-7)
+            th = found[0][3]
+            step = _angle_step(found, h, prev_step)
+            if step is None:
+                break
+            dx, h = step
             prev_step = abs(dx)
             nxt = th + dx
             key = round(float(nxt), 12)
@@ -1028,7 +1040,7 @@ class PolygonCORSketch:
     """:meth:`extreme` and :meth:`extreme_linear` take ``slip_beyond``."""
 
     def extreme(self, fn: Callable, maximize: bool = True, linear: bool = False,
-                slip_beyond: Optional[float] = None) -> SketchExtreme:
+                slip_beyond: float | None = None) -> SketchExtreme:
         """The possible COR maximising (or minimising) a vectorised ``fn((n,2)) -> (n,)``.
 
         Sticking part: the hull of the sticking endpoints (a superset, sampled
@@ -1105,7 +1117,7 @@ class PolygonCORSketch:
                 val = min(val, cap)
         return SketchExtreme(sgn * val, np.asarray(pt, dtype=float), mode, err, ErrorDirection.UNKNOWN)
 
-    def extreme_linear(self, w, maximize: bool = True, slip_beyond: Optional[float] = None) -> SketchExtreme:
+    def extreme_linear(self, w, maximize: bool = True, slip_beyond: float | None = None) -> SketchExtreme:
         """Extreme of ``w . r`` over the sketch (``+-inf`` when unbounded in that direction; cached).
 
         ``slip_beyond``: only slipping CORs doing better than this value (see :meth:`extreme`)."""
