@@ -88,7 +88,7 @@ to be the spiral centre (for a slowly shrinking spiral the two differ by a
 fraction of the step), and the disk is assumed to be left tangent inside the
 path (quasi-static, as in the paper).
 
-Measured (a = 1; see ``tests/test_herding.py``)
+Measured (a = 1; see ``tests/primitives/test_herding.py``)
 -----------------------------------------------
 * ``b_∞`` from the sketch equals eq. 32 to 1e-6 for μ = 0.1, 0.25, 0.5, 1, 2.
 * ``r*(β)`` equals the distance to the exact lower sticking end (the maximum

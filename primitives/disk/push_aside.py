@@ -75,7 +75,7 @@ linearly with ``a`` (the sketch is scale-free), rotations do not scale.
 Results below ``BETA_MIN`` (an almost head-on collision) are reported as
 unbounded: the encounter length grows without bound as ``β → 0``.
 
-Measured (unit disk, friction ``[0, μ]``; from ``tests/test_push_aside.py``)
+Measured (unit disk, friction ``[0, μ]``; from ``tests/primitives/test_push_aside.py``)
 -------------------------------------------------------------------------
 * The extremes of ``dx/dβ`` over the whole sketch (``CORSketch.extreme``)
   equal the values at the sticking-locus ends to 1e-7 at every β and μ

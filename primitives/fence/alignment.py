@@ -50,7 +50,7 @@ radius ``a`` = the part's circumradius about the CM), or ``footprint_max``
 The paper's tip-line approximation (eqs. 5-10) and its corrected bound
 (eqs. 11-15) are reported beside it, with their signed error.
 
-Findings recorded by the tests (``tests/test_fence_alignment.py``)
+Findings recorded by the tests (``tests/primitives/test_fence_alignment.py``)
 ------------------------------------------------------------------
 * Kinematics: the normal-velocity rate agrees with a finite rotation of the
   contact (to 1e-4) and with eq. 4 exactly on the sticking line and for

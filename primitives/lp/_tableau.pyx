@@ -10,7 +10,7 @@ LAPACK; the result is used only through the verified primal solution, so the
 guarantee (an end is achievable; errors are inward) is the reference's.
 Failures raise :class:`LPFailure`, which :mod:`primitives.lp.small` turns into
 its ``SmallLPFailure``; the LP's columns (``lp_small.assemble``) and the driver of
-the two ends (``lp_small.drive``) are the reference's own. ``tests/test_lp_small.py`` runs its checks on both
+the two ends (``lp_small.drive``) are the reference's own. ``tests/primitives/test_lp_small.py`` runs its checks on both
 implementations and compares them.
 """
 import math

@@ -41,7 +41,7 @@ so that the caller falls back to the column-generation LP. A premature
 "optimal" (a tolerance, the stall rule, a degenerate stall) returns a
 smaller ``which * b``, i.e. a *narrower* force interval: the error stays
 inward, like the discretisation. Tested against the column generation and
-against independent certificates in ``tests/test_lp_small.py``.
+against independent certificates in ``tests/primitives/test_lp_small.py``.
 
 Compiled port
 -------------

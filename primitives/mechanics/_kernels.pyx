@@ -18,7 +18,7 @@ differences are that an element's Newton iteration stops when its own step is
 below 4 ulp instead of when every element's is (a few ulp), and the C
 library's ``tan`` against numpy's (an ulp, which can flip a membership test
 only for a COR within rounding of the locus boundary).
-``tests/test_kernels.py`` compares each with its reference on random and edge
+``tests/primitives/test_kernels.py`` compares each with its reference on random and edge
 inputs. The modules fall back to the references when this extension is not
 built.
 """

@@ -3,7 +3,7 @@
 These are the paper's formulas, kept for comparison with the exact locus of
 :mod:`primitives.mechanics.locus`. Where a formula is only valid in a range, or is
 not what the exact locus shows, the docstring says so and the tests
-(``tests/test_cor_locus_disk.py``) check the claim against the numerical locus.
+(``tests/primitives/test_cor_locus_disk.py``) check the claim against the numerical locus.
 
 References
 ----------
@@ -48,7 +48,7 @@ def r_tip(edge_angle: float, contact, radius: float = 1.0) -> float:
     the CM. Eq. 1 is exact for ``d <= a``. For ``d > a`` the exact tip is on the
     support circle, at distance ``a`` (see :func:`r_tip_exact`); eq. 1 then
     *under*-states it (``alpha_hat . c = 1.5, a = 1``: eq. 1 gives 0.667, the
-    locus reaches 1.0). Confirmed in ``tests/test_cor_locus_disk.py``.
+    locus reaches 1.0). Confirmed in ``tests/primitives/test_cor_locus_disk.py``.
 
     Examples
     --------

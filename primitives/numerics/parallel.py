@@ -6,7 +6,7 @@ other strides, so the assignment never depends on timing. Each child inherits
 the caller's state (closures, caches) by ``fork`` and sends back pickled
 results through a pipe. The results must depend only on the item (``fn``
 pure given the state at the fork), so they equal a sequential evaluation;
-``tests/test_parallel.py`` checks that for the footprint bound.
+``tests/primitives/test_parallel.py`` checks that for the footprint bound.
 
 Off Linux (Windows has no ``fork``; on macOS a forked child of a process
 that loaded system frameworks can crash, which is why Python's

@@ -27,7 +27,7 @@ towards ``L``, ``d = c . n > 0`` the distance of ``L`` from the CM,
       (x^2 + d^2) (a + rho) <= 2 a d (d - y)                         (I)
 
   which is the factored form of ``((a + rho) rho / (d - y) + y)^2 + x^2 <= a^2``
-  (the two differ by the factor ``(a + rho)``, see ``tests/test_cor_locus_disk.py``);
+  (the two differ by the factor ``(a + rho)``, see ``tests/primitives/test_cor_locus_disk.py``);
 * outside the disk (``rho >= a``; extreme supports: two antipodal rim points)::
 
       t >= d   and   t (x^2 + d^2) <= a^2 d                          (W)
@@ -45,7 +45,7 @@ large-``r_tip`` limit of eq. 2 as printed (see :func:`primitives.mechanics.paper
 
 The closed form was checked against an independent LP over rim samples plus
 a COR point mass and against random 2-/3-point and COR-mass supports replayed
-through the balance equations (``tests/test_cor_locus_disk.py``).
+through the balance equations (``tests/primitives/test_cor_locus_disk.py``).
 
 Polygonal support regions are handled by :class:`primitives.mechanics.locus.polygon.PolygonLocus`,
 which implements the same :class:`CORLocus` interface.

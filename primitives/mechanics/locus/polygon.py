@@ -53,7 +53,7 @@ Error statement
 Cost: about 0.6-0.8 s of CPU for a 128-point boundary of a square support
 on the development machine (~680 interval-end solves; 1.2-1.5 s with column
 generation for every solve). The two solvers agree to the root-finding
-tolerance plus their stopping rules (``tests/test_polygon_locus.py``).
+tolerance plus their stopping rules (``tests/primitives/test_polygon_locus.py``).
 
 References
 ----------

@@ -7,7 +7,7 @@ the COR sketch of the whole friction interval (``w = α̂``: the advance rate is
 answers that for one sketch; this module answers it for a batch of sketches
 that share the edge angle, the friction interval and the disk radius and differ
 in the contact point, with every step vectorised over the batch. The
-single-sketch implementation stays the reference (``tests/test_sketch_batch.py``
+single-sketch implementation stays the reference (``tests/primitives/test_sketch_batch.py``
 compares the two).
 
 Method (same frame and consistency rule as :mod:`primitives.mechanics.sketch`)

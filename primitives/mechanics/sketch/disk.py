@@ -57,7 +57,7 @@ Eq. 24 (point pushing a unit disk, ``c = (-cos b, sin b)``, ``alpha = pi/2 - b``
 single ``mu_c``): ``beta_I`` is where :attr:`CORSketch.kind` becomes "I" (the
 tip of {COR}_{alpha+nu} crosses the sticking line), ``beta_edge`` where the
 lower sticking endpoint starts to come from the cone-edge locus instead of an
-interior force (degrees; ``tests/test_cor_sketch.py``)::
+interior force (degrees; ``tests/primitives/test_cor_sketch.py``)::
 
     mu_c   atan(2 mu_c)   beta_I    beta_edge
     0.10      11.310      11.310     11.351

@@ -71,7 +71,7 @@ Method and error direction
   The sticking ends depend on the friction interval only through
   ``nu_max``; sketches that share it (the quadrature's interval sketch and
   the sketch at its upper end) share one computation (module cache).
-  ``tests/test_cor_sketch_polygon.py`` checks that the fast padded extremes
+  ``tests/primitives/test_cor_sketch_polygon.py`` checks that the fast padded extremes
   reach every legacy proven value and that its sticking ends contain the
   legacy proven ends.
 * :attr:`rotation_sense` and :attr:`translation_mode` are the disk sketch's:

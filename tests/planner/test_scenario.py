@@ -13,7 +13,7 @@ from planner.api import detect_symmetry, load_scenario
 from planner.scenario import json_schema, read_scenario
 from primitives import InputError
 
-SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
 BASE = """
 schema_version = 1

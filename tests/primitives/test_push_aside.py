@@ -1,6 +1,6 @@
 """Push-aside of a disk by a point (section 5): closed forms, exact bounds, the primitive.
 
-Recorded measurements (a = 1; printed by ``python -m pytest -s tests/test_push_aside.py``)
+Recorded measurements (a = 1; printed by ``python -m pytest -s tests/primitives/test_push_aside.py``)
 are summarised in the final report of the module :mod:`primitives.disk.push_aside`.
 """
 import math

@@ -20,7 +20,7 @@ from planner.search import SearchProblem, SearchStats, Workspace, _Transit, tigh
 from primitives import ArcSet, Belief
 from primitives.contract import Outcome, Status
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _fence_outcome(mid, direction, length, travel=1.0):

@@ -13,7 +13,7 @@ from test_api import ORIENT, FakeMap, PermMap, write
 from planner.cli import main
 from planner.families import FAMILIES, FamilySpec, register_family
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 # the fake map acts on 12 sampled orientations (multiples of 30°): start from those
 ORIENT12 = ORIENT.replace('orientations = "any"', "orientations = " + str(

@@ -13,11 +13,11 @@ import pytest
 import shapely
 
 from planner.api import _resolve_families, load_scenario, plan
-from planner.oracles import bfs_orienting, push_function
+from oracles.orienting import bfs_orienting, push_function
 from planner.search import SearchProblem, astar_beliefs, orientation_spread
 from primitives import ArcSet
 
-SCEN = Path(__file__).resolve().parent.parent / "scenarios"
+SCEN = Path(__file__).resolve().parents[2] / "scenarios"
 ORIENT = ["rectangle", "lbracket", "7gon"]
 
 
@@ -59,7 +59,7 @@ def test_conveyor_orienting_matches_bfs_oracle(name):
         p = s.primitive
         normal = math.atan2(math.cos(p.angle), -math.sin(p.angle))
         if state is None:
-            from planner.oracles import stable_flush_orientations
+            from oracles.orienting import stable_flush_orientations
 
             state = set(round(t % period, 7) % round(period, 7) for t in stable_flush_orientations(q.part, normal))
         else:

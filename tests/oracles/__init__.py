@@ -1,0 +1,1 @@
+"""Reference implementations the tests compare the package against, written independently of it."""
