@@ -33,10 +33,21 @@ cdef int _k
 for _k in range(6):
     FAN[1 + 2 * _k] = -math.pi / 4.0 ** (_k + 3)
     FAN[2 + 2 * _k] = math.pi / 4.0 ** (_k + 3)
+cdef int EDGE_M = 64
+cdef int EDGE_ITERS = 20
+cdef int EDGE_MULTI = 8
+cdef int N_EDGE_FAN = 10
+cdef double EDGE_FAN[10]
+for _k in range(5):
+    EDGE_FAN[2 * _k] = -0.25 ** (_k + 1)
+    EDGE_FAN[2 * _k + 1] = 0.25 ** (_k + 1)
+cdef double GOLD = 0.5 * (math.sqrt(5.0) - 1.0)
+cdef int MAX_BRACKETS = 256
 
 CONSTANTS = {"PIV_TOL": PIV_TOL, "PIV_REL": PIV_REL, "REFACTOR": REFACTOR, "FEAS_TOL": FEAS_TOL,
              "RES_TOL": RES_TOL, "MAX_IT": MAX_IT, "STALL_REL": STALL_REL,
-             "FAN": [FAN[i] for i in range(N_FAN)]}
+             "FAN": [FAN[i] for i in range(N_FAN)], "EDGE_M": EDGE_M, "EDGE_ITERS": EDGE_ITERS,
+             "EDGE_FAN": [EDGE_FAN[i] for i in range(N_EDGE_FAN)], "EDGE_MULTI": EDGE_MULTI}
 """The tolerances, compared with :data:`primitives.lp.columns.CONSTANTS` by the tests."""
 
 cdef int OPTIMAL = 0
@@ -91,13 +102,44 @@ cdef inline void _dunit_perp(double d0, double d1, double dd0, double dd1, doubl
     o1[0] = dd0 / n - d0 * k
 
 
+cdef inline double _rc_boundary(const double* y, double rx, double ry, double s, double wx, double wy,
+                                double tiny) noexcept:
+    """Reduced cost ``-y . a(w)`` of the boundary column at ``w`` (``+inf`` at ``w = r``)."""
+    cdef double dx = wx - rx, dy = wy - ry
+    cdef double nd = hypot(dx, dy)
+    if not nd > tiny:
+        return 1e300
+    return -(y[0] * wx + y[1] * wy) - s * (-y[2] * dy + y[3] * dx + y[4] * (wx * dx + wy * dy)) / nd
+
+
+cdef inline double _edge_t(double rx, double ry, double ax, double ay, double ex, double ey, double pa,
+                          double dpsi, double f) noexcept:
+    """The parameter ``t`` of the edge ``a + t e`` seen from ``r`` at the fraction ``f`` of its angular span
+    (ends exact)."""
+    cdef double t, psi, ux, uy, den
+    if f <= 0.0:
+        return 0.0
+    if f >= 1.0:
+        return 1.0
+    psi = pa + dpsi * f
+    ux = cos(psi)
+    uy = sin(psi)
+    den = ex * uy - ey * ux
+    t = ((rx - ax) * uy - (ry - ay) * ux) / den
+    if not (t == t) or t > 1e300 or t < -1e300:
+        t = f
+    return 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+
+
 cdef class Tableau:
     """Revised simplex over ``[artificials | b+ | b- | friction | pool]`` (see the module docstring)."""
 
-    cdef object A_np, U_np, fr_np
+    cdef object A_np, U_np, fr_np, V_np
     cdef double[:, ::1] A
-    cdef double[:, ::1] U
-    cdef unsigned char[::1] isfr
+    cdef double[:, ::1] U           # friction direction (kind 1) or generated boundary point (kind 2)
+    cdef unsigned char[::1] isfr    # column kind: 0 pool/other, 1 friction, 2 generated boundary
+    cdef double[:, ::1] V           # support polygon for exact boundary pricing (n_edges = 0: none)
+    cdef int n_edges
     cdef double[:, ::1] Binv
     cdef double[::1] rhs, cost, beq, red, work
     cdef Py_ssize_t[::1] basis
@@ -108,8 +150,10 @@ cdef class Tableau:
     cdef double cx, cy, rx, ry, s, scale
     cdef dict hint_cols
 
-    def __init__(self, c, r, int s, w, bint inside, warm=None, sides=(-1, 1), int extra=16 * N_FAN):
-        """``extra``: room for generated friction columns before the arrays grow (tests shrink it)."""
+    def __init__(self, c, r, int s, w, bint inside, warm=None, sides=(-1, 1), int extra=16 * N_FAN,
+                 edges=None):
+        """``extra``: room for generated columns before the arrays grow (tests shrink it); ``edges``:
+        the support polygon's vertices for exact boundary pricing (see the reference)."""
         from .columns import assemble  # the reference's LP, column for column
 
         c = np.asarray(c, dtype=float)
@@ -140,6 +184,13 @@ cdef class Tableau:
         self.cx, self.cy, self.rx, self.ry, self.s = c[0], c[1], r[0], r[1], s
         self.W = W
         self.i_w0 = 7 + n_fr0
+        if edges is None:
+            self.V_np = np.zeros((1, 2))
+            self.n_edges = 0
+        else:
+            self.V_np = np.ascontiguousarray(edges, dtype=float).reshape(-1, 2)
+            self.n_edges = self.V_np.shape[0]
+        self.V = self.V_np
         self.scale = max(1.0, float(np.max(np.abs(W))) if len(W) else 1.0, abs(r[0]), abs(r[1]))
         self.pivots = 0
         self.phase1_needed = True
@@ -152,6 +203,223 @@ cdef class Tableau:
             for i in range(5):
                 self.rhs[i] = abs(beq[i])
             self.basis = np.arange(5, dtype=np.intp)
+
+    cdef void _set_boundary(self, Py_ssize_t j, double wx, double wy) noexcept:
+        """Column ``j`` := the boundary column at ``w`` (a generated point, kind 2)."""
+        cdef double dx = wx - self.rx, dy = wy - self.ry
+        cdef double nd = hypot(dx, dy)
+        cdef double vx = -self.s * dy / nd, vy = self.s * dx / nd
+        self.A[0, j] = wx
+        self.A[1, j] = wy
+        self.A[2, j] = vx
+        self.A[3, j] = vy
+        self.A[4, j] = wx * vy - wy * vx
+        self.U[j, 0] = wx
+        self.U[j, 1] = wy
+        self.isfr[j] = 2
+
+    cdef bint _boundary_point(self, Py_ssize_t j, double* wx, double* wy) noexcept:
+        """The boundary point of column ``j`` (pool or generated); False for other columns."""
+        if self.isfr[j] == 2:
+            wx[0] = self.U[j, 0]
+            wy[0] = self.U[j, 1]
+            return True
+        if self.i_w0 <= j < self.n0:
+            wx[0] = self.W[j - self.i_w0, 0]
+            wy[0] = self.W[j - self.i_w0, 1]
+            return True
+        return False
+
+    cdef double _price_edges(self, double* y, double* pts, double* costs, double* fan, int* n_out) except? -1e300:
+        """:func:`primitives.lp.columns.price_edges` on the support polygon: the least reduced cost, the
+        best refined points (at most EDGE_MULTI, best first, into ``pts``/``costs``, their number into
+        ``n_out``) and the fan around the best (``fan``)."""
+        cdef int ne = self.n_edges, e, k, m, it, nbk = 0, i, j, kbest, hb, q
+        cdef double rx = self.rx, ry = self.ry, s = self.s
+        cdef double tiny = 1e-12 * max(1.0, max(fabs(rx), fabs(ry)))
+        cdef double ax, ay, ex, ey, pa, pb, dpsi, f, v, best_s, fbest
+        cdef double lo, hi, x1, x2, f1, f2, ph, fh, a, b, l2, t, px, py, dd, dmin, fs_best = 1e300
+        cdef double fs_x = 0.0, fs_w = 0.0, t_prev, t_cur, t_km1 = 0.0, t_kp1 = 0.0, ta, th, tb
+        cdef int fs_e = -1
+        cdef double br_lo[256]
+        cdef double br_hi[256]
+        cdef int br_e[256]
+        cdef double res_x[256]
+        cdef double res_f[256]
+        cdef double res_w[256]
+        cdef unsigned char used[256]
+        cdef int ms[64]
+        cdef double pas[64]
+        cdef double dps[64]
+        cdef double ts[130]
+        if ne > 64:
+            raise LPFailure("too many polygon edges for exact pricing")
+        for e in range(ne):
+            ax = self.V[e, 0]
+            ay = self.V[e, 1]
+            ex = self.V[(e + 1) % ne, 0] - ax
+            ey = self.V[(e + 1) % ne, 1] - ay
+            pa = atan2(ay - ry, ax - rx)
+            pb = atan2(ay + ey - ry, ax + ex - rx)
+            dpsi = pb - pa
+            while dpsi > math.pi:
+                dpsi -= 2.0 * math.pi
+            while dpsi < -math.pi:
+                dpsi += 2.0 * math.pi
+            m = <int>math.ceil(EDGE_M * fabs(dpsi) / (2.0 * math.pi))
+            if m < 2:
+                m = 2
+            ms[e] = m
+            pas[e] = pa
+            dps[e] = dpsi
+            best_s = 1e300
+            kbest = -1
+            for k in range(m + 1):
+                t = _edge_t(rx, ry, ax, ay, ex, ey, pa, dpsi, (<double>k) / m)
+                ts[k] = t
+                v = _rc_boundary(y, rx, ry, s, ax + t * ex, ay + t * ey, tiny)
+                if v < best_s:
+                    best_s = v
+                    kbest = k
+            if kbest >= 0 and best_s < 1e300:
+                if best_s < fs_best:
+                    fs_best = best_s
+                    fs_x = ts[kbest]
+                    fs_e = e
+                    fs_w = 1.0 / m
+                if nbk < MAX_BRACKETS:
+                    a = ts[kbest - 1 if kbest > 0 else 0]
+                    b = ts[kbest + 1 if kbest < m else m]
+                    br_lo[nbk] = min(a, b)
+                    br_hi[nbk] = max(a, b)
+                    br_e[nbk] = e
+                    nbk += 1
+        # brackets on both sides of the basic boundary points
+        for i in range(5):
+            j = self.basis[i]
+            if not self._boundary_point(j, &px, &py):
+                continue
+            hb = -1
+            dmin = 1e300
+            for e in range(ne):
+                ax = self.V[e, 0]
+                ay = self.V[e, 1]
+                ex = self.V[(e + 1) % ne, 0] - ax
+                ey = self.V[(e + 1) % ne, 1] - ay
+                l2 = ex * ex + ey * ey
+                t = ((px - ax) * ex + (py - ay) * ey) / l2 if l2 > 0 else 0.0
+                t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+                dd = hypot(ax + t * ex - px, ay + t * ey - py)
+                if dd < dmin:
+                    dmin = dd
+                    hb = e
+            if hb < 0 or dps[hb] == 0.0:
+                continue
+            ax = self.V[hb, 0]
+            ay = self.V[hb, 1]
+            ex = self.V[(hb + 1) % ne, 0] - ax
+            ey = self.V[(hb + 1) % ne, 1] - ay
+            ph = atan2(py - ry, px - rx)
+            v = ph - pas[hb]
+            while v > math.pi:
+                v -= 2.0 * math.pi
+            while v < -math.pi:
+                v += 2.0 * math.pi
+            fh = v / dps[hb]
+            fh = 0.0 if fh < 0.0 else (1.0 if fh > 1.0 else fh)
+            ta = _edge_t(rx, ry, ax, ay, ex, ey, pas[hb], dps[hb], max(fh - 1.0 / ms[hb], 0.0))
+            th = _edge_t(rx, ry, ax, ay, ex, ey, pas[hb], dps[hb], fh)
+            tb = _edge_t(rx, ry, ax, ay, ex, ey, pas[hb], dps[hb], min(fh + 1.0 / ms[hb], 1.0))
+            for k in range(2):
+                a = min(ta, th) if k == 0 else min(th, tb)
+                b = max(ta, th) if k == 0 else max(th, tb)
+                if b > a and nbk < MAX_BRACKETS:
+                    br_lo[nbk] = a
+                    br_hi[nbk] = b
+                    br_e[nbk] = hb
+                    nbk += 1
+        n_out[0] = 0
+        if nbk == 0:
+            return 1e300
+        # golden section in the edge parameter on every bracket
+        for i in range(nbk):
+            e = br_e[i]
+            ax = self.V[e, 0]
+            ay = self.V[e, 1]
+            ex = self.V[(e + 1) % ne, 0] - ax
+            ey = self.V[(e + 1) % ne, 1] - ay
+            lo = br_lo[i]
+            hi = br_hi[i]
+            res_w[i] = hi - lo
+            x1 = hi - GOLD * (hi - lo)
+            x2 = lo + GOLD * (hi - lo)
+            f1 = _rc_boundary(y, rx, ry, s, ax + x1 * ex, ay + x1 * ey, tiny)
+            f2 = _rc_boundary(y, rx, ry, s, ax + x2 * ex, ay + x2 * ey, tiny)
+            for it in range(EDGE_ITERS):
+                if f1 <= f2:
+                    hi = x2
+                    x2 = x1
+                    f2 = f1
+                    x1 = hi - GOLD * (hi - lo)
+                    f1 = _rc_boundary(y, rx, ry, s, ax + x1 * ex, ay + x1 * ey, tiny)
+                else:
+                    lo = x1
+                    x1 = x2
+                    f1 = f2
+                    x2 = lo + GOLD * (hi - lo)
+                    f2 = _rc_boundary(y, rx, ry, s, ax + x2 * ex, ay + x2 * ey, tiny)
+            if f1 <= f2:
+                res_x[i] = x1
+                res_f[i] = f1
+            else:
+                res_x[i] = x2
+                res_f[i] = f2
+        # a sample can beat the refinements (the ends of an edge)
+        kbest = 0
+        for i in range(1, nbk):
+            if res_f[i] < res_f[kbest]:
+                kbest = i
+        if fs_best < res_f[kbest] and nbk < MAX_BRACKETS:
+            res_x[nbk] = fs_x
+            res_f[nbk] = fs_best
+            br_e[nbk] = fs_e
+            res_w[nbk] = fs_w
+            kbest = nbk
+            nbk += 1
+        fbest = res_f[kbest]
+        if not fbest < 1e300:
+            return 1e300
+        # the best EDGE_MULTI refined points, best first (selection by repeated minimum, stable)
+        for i in range(nbk):
+            used[i] = 0
+        for k in range(EDGE_MULTI):
+            j = -1
+            for i in range(nbk):
+                if not used[i] and (j < 0 or res_f[i] < res_f[j]):
+                    j = i
+            if j < 0:
+                break
+            used[j] = 1
+            e = br_e[j]
+            ax = self.V[e, 0]
+            ay = self.V[e, 1]
+            ex = self.V[(e + 1) % ne, 0] - ax
+            ey = self.V[(e + 1) % ne, 1] - ay
+            pts[2 * k] = ax + res_x[j] * ex
+            pts[2 * k + 1] = ay + res_x[j] * ey
+            costs[k] = res_f[j]
+            n_out[0] = k + 1
+        e = br_e[kbest]
+        ax = self.V[e, 0]
+        ay = self.V[e, 1]
+        ex = self.V[(e + 1) % ne, 0] - ax
+        ey = self.V[(e + 1) % ne, 1] - ay
+        for k in range(N_EDGE_FAN):
+            t = res_x[kbest] + EDGE_FAN[k] * (0.5 * res_w[kbest])
+            t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+            fan[2 * k] = ax + t * ex
+            fan[2 * k + 1] = ay + t * ey
+        return fbest
 
     cdef void _grow(self):
         cdef int cap = self.cap + 256
@@ -424,8 +692,12 @@ cdef class Tableau:
         cdef double y[5]
         cdef double col[5]
         cdef double ftol = FEAS_TOL * self.scale
-        cdef double ymax, thr, dq, g0, g1, ng, rf, th0, ux, uy, ptol, tmax, bnow, gain, v
+        cdef double ymax, thr, dq, g0, g1, ng, rf, rb, th0, ux, uy, ptol, tmax, bnow, gain, v
         cdef bint gen, b5, b6
+        cdef double nb_pts[16]
+        cdef double nb_cost[8]
+        cdef double fan_pts[20]
+        cdef int nb = 0, kk
         cdef double hist_b[160]
         cdef bint hist_g[160]
         cdef double rx = self.rx, ry = self.ry
@@ -457,31 +729,52 @@ cdef class Tableau:
                 ymax = max(ymax, fabs(y[i]))
             thr = -1e-9 * ymax
             gen = False
-            if self.inside:
+            rf = 1e300
+            rb = 1e300
+            g0 = g1 = 0.0
+            if self.inside and dq >= thr:
                 g0 = y[2] + y[4] * (-ry)
                 g1 = y[3] + y[4] * rx
                 ng = hypot(g0, g1)
-                rf = -(y[0] * rx + y[1] * ry) - ng
-                if rf < thr and ng > 0 and dq >= thr:
-                    # no pool column improves: the exact best direction enters, with a fan around it
-                    if n + N_FAN > self.cap:
-                        self._grow()
-                    th0 = atan2(g1, g0)
-                    for k in range(N_FAN):
-                        ux = cos(th0 + FAN[k])
-                        uy = sin(th0 + FAN[k])
-                        self.A[0, n + k] = rx
-                        self.A[1, n + k] = ry
-                        self.A[2, n + k] = ux
-                        self.A[3, n + k] = uy
-                        self.A[4, n + k] = rx * uy - ry * ux
-                        self.U[n + k, 0] = ux
-                        self.U[n + k, 1] = uy
-                        self.isfr[n + k] = 1
-                    q = n
-                    dq = rf
-                    self.n = n = n + N_FAN
-                    gen = True
+                if ng > 0:
+                    rf = -(y[0] * rx + y[1] * ry) - ng
+            if self.n_edges > 0 and dq >= thr:
+                rb = self._price_edges(y, nb_pts, nb_cost, fan_pts, &nb)
+            if rf < thr and rf <= rb:
+                # no pool column improves: the exact best direction enters, with a fan around it
+                if n + N_FAN > self.cap:
+                    self._grow()
+                th0 = atan2(g1, g0)
+                for k in range(N_FAN):
+                    ux = cos(th0 + FAN[k])
+                    uy = sin(th0 + FAN[k])
+                    self.A[0, n + k] = rx
+                    self.A[1, n + k] = ry
+                    self.A[2, n + k] = ux
+                    self.A[3, n + k] = uy
+                    self.A[4, n + k] = rx * uy - ry * ux
+                    self.U[n + k, 0] = ux
+                    self.U[n + k, 1] = uy
+                    self.isfr[n + k] = 1
+                q = n
+                dq = rf
+                self.n = n = n + N_FAN
+                gen = True
+            elif rb < thr:
+                # the best boundary point (and every refined one that prices out) with its fan
+                while n + nb + N_EDGE_FAN > self.cap:
+                    self._grow()
+                kk = 0
+                for k in range(nb):
+                    if nb_cost[k] < thr:
+                        self._set_boundary(n + kk, nb_pts[2 * k], nb_pts[2 * k + 1])
+                        kk += 1
+                for k in range(N_EDGE_FAN):
+                    self._set_boundary(n + kk + k, fan_pts[2 * k], fan_pts[2 * k + 1])
+                q = n
+                dq = rb
+                self.n = n = n + kk + N_EDGE_FAN
+                gen = True
             if dq >= thr:
                 return OPTIMAL
             self._column(q, col)
@@ -532,6 +825,81 @@ cdef class Tableau:
                         return OPTIMAL
         raise LPFailure("iteration limit")
 
+    cdef bint _reduced(self, double* xb) except *:
+        """The reference's ``_reduced``: on success ``xb`` holds the solution on the loaded columns."""
+        cdef double tol = FEAS_TOL * self.scale
+        cdef int keep[5]
+        cdef int nk = 0, i, j, k
+        cdef double M[5][5]
+        cdef double Mi[5][5]
+        cdef double rhs[5]
+        cdef double xk[5]
+        cdef double v, err = 0.0
+        for k in range(5):
+            if xb[k] > tol:
+                keep[nk] = k
+                nk += 1
+        if nk == 0:
+            return False
+        # normal equations (Bk^T Bk) xk = Bk^T beq, padded to 5 x 5 with the identity
+        for i in range(5):
+            rhs[i] = 0.0
+            for j in range(5):
+                M[i][j] = 1.0 if i == j else 0.0
+        for i in range(nk):
+            v = 0.0
+            for k in range(5):
+                v += self.A[k, self.basis[keep[i]]] * self.beq[k]
+            rhs[i] = v
+            for j in range(nk):
+                v = 0.0
+                for k in range(5):
+                    v += self.A[k, self.basis[keep[i]]] * self.A[k, self.basis[keep[j]]]
+                M[i][j] = v
+        if not _inv5(&M[0][0], &Mi[0][0]):
+            return False
+        cdef double res5[5]
+        cdef double corr[5]
+        cdef int it
+        for i in range(nk):
+            v = 0.0
+            for j in range(nk):
+                v += Mi[i][j] * rhs[j]
+            xk[i] = v
+        for it in range(2):  # iterative refinement (the normal equations square the condition)
+            for k in range(5):
+                v = self.beq[k]
+                for i in range(nk):
+                    v -= self.A[k, self.basis[keep[i]]] * xk[i]
+                res5[k] = v
+            for i in range(nk):
+                v = 0.0
+                for k in range(5):
+                    v += self.A[k, self.basis[keep[i]]] * res5[k]
+                corr[i] = v
+            for i in range(nk):
+                v = 0.0
+                for j in range(nk):
+                    v += Mi[i][j] * corr[j]
+                xk[i] += v
+        for i in range(nk):
+            if xk[i] < -tol:
+                return False
+            if xk[i] < 0.0:
+                xk[i] = 0.0
+        for k in range(5):
+            v = -self.beq[k]
+            for i in range(nk):
+                v += self.A[k, self.basis[keep[i]]] * xk[i]
+            err = max(err, fabs(v))
+        if not (err <= RES_TOL * self.scale):
+            return False
+        for k in range(5):
+            xb[k] = 0.0
+        for i in range(nk):
+            xb[keep[i]] = xk[i]
+        return True
+
     def feasible(self):
         cdef double v = 0.0
         cdef int k
@@ -557,6 +925,7 @@ cdef class Tableau:
         cdef double xb[5]
         cdef double err = 0.0, v, bval
         cdef double[::1] x
+        cdef bint bad = False
         for i in range(5):
             bq[i] = self.beq[i]
             for k in range(5):
@@ -570,6 +939,11 @@ cdef class Tableau:
             xb[i] = v
         for k in range(5):
             if xb[k] < -FEAS_TOL * self.scale:
+                bad = True
+        if bad:
+            # with exact boundary pricing the optimum can be degenerate and ill-conditioned (a support
+            # point and its fan neighbours at zero load): the basic columns that carry load alone
+            if self.n_edges == 0 or not self._reduced(xb):
                 raise LPFailure("final basis infeasible")
         x_np = np.zeros(n)
         x = x_np
@@ -589,12 +963,20 @@ cdef class Tableau:
         basis = np.asarray(self.basis)
         isb = (basis >= self.i_w0) & (basis < self.n0)
         fr = np.asarray(self.isfr)
-        info = {"w": np.asarray(self.W)[basis[isb] - self.i_w0],
+        wsup = np.asarray(self.W)[basis[isb] - self.i_w0]
+        gen = basis[fr[basis] == 2]
+        if len(gen):
+            wsup = np.vstack([wsup, np.asarray(self.U)[gen]])
+        info = {"w": wsup,
                 "u": np.asarray(self.U)[basis[fr[basis] == 1]].reshape(-1, 2).copy(),
                 "neg": bval < 0, "b": bval, "pivots": self.pivots, "x": x_np}
         if st == UNBOUNDED:
             return which * math.pi / 2, info
-        if dr is not None:
+        if isinstance(dr, str):
+            if dr != "grad":
+                raise ValueError(f"dr must be a direction or 'grad', got {dr!r}")
+            info["grad"] = (self._derivative(which, x, bval, 1.0, 0.0), self._derivative(which, x, bval, 0.0, 1.0))
+        elif dr is not None:
             info["deriv"] = self._derivative(which, x, bval, float(dr[0]), float(dr[1]))
         return atan(bval), info
 
@@ -627,15 +1009,19 @@ cdef class Tableau:
             xj = x[j]
             if j < 7 or xj <= 0.0:
                 continue
-            if self.isfr[j]:
+            if self.isfr[j] == 1:
                 u0 = self.U[j, 0]
                 u1 = self.U[j, 1]
                 dAx[0] += xj * drx
                 dAx[1] += xj * dry
                 dAx[4] += xj * (drx * u1 - dry * u0)
             else:
-                w0 = self.W[j - self.i_w0, 0]
-                w1 = self.W[j - self.i_w0, 1]
+                if self.isfr[j] == 2:
+                    w0 = self.U[j, 0]
+                    w1 = self.U[j, 1]
+                else:
+                    w0 = self.W[j - self.i_w0, 0]
+                    w1 = self.W[j - self.i_w0, 1]
                 _dunit_perp(w0 - self.rx, w1 - self.ry, -drx, -dry, &v0, &v1)
                 v0 *= self.s
                 v1 *= self.s

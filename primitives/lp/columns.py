@@ -3,6 +3,18 @@
 Shared, column for column, by the Python reference tableau
 (:mod:`primitives.lp.tableau`) and its compiled port
 (:mod:`primitives.lp._tableau`), so the two solve the same LP.
+
+Exact boundary pricing
+----------------------
+With the support polygon's vertices (``edges``) the boundary is priced over
+the continuum of its points, not only over the pool: when no pool column
+prices out, :func:`price_edges` finds the boundary point of least reduced
+cost (samples uniform in the angle seen from ``r``, the best cell refined by
+golden section), and it enters with a fan of neighbours on its edge -- the
+cutting planes the friction circle gets. Every column is a real boundary
+point, so a solution is still a real support distribution; a pricing that
+misses the true minimum only stops the simplex early, which narrows the
+interval (inward, as the pool's discretisation does).
 """
 from __future__ import annotations
 
@@ -32,12 +44,28 @@ _N_FRIC0 = 64
 _FAN = np.array(  # offsets of the friction fan around a generated direction
     [0.0] + [sg * math.pi / 4 ** k for k in range(3, 9) for sg in (-1, 1)])
 
+_EDGE_M = 64
+"""Pricing samples of the boundary per full turn of the angle seen from ``r`` (at least 2 per edge)."""
+
+_EDGE_ITERS = 20
+"""Golden-section steps on a refined bracket (shrinks it by 0.618^20 ~ 7e-5; the fan reaches finer)."""
+
+_EDGE_FAN = np.array([sg * 0.25 ** k for k in range(1, 6) for sg in (-1, 1)])
+"""Offsets of the fan around a generated boundary point, in units of half its bracket (edge parameter)."""
+
+_EDGE_MULTI = 8
+"""Refined boundary points that may enter the pool in one pricing round (multiple pricing)."""
+
+_GOLD = 0.5 * (math.sqrt(5.0) - 1.0)
+
 _FRIC0 = np.column_stack([np.cos(np.arange(_N_FRIC0) * (2 * math.pi / _N_FRIC0)),
                           np.sin(np.arange(_N_FRIC0) * (2 * math.pi / _N_FRIC0))])
 
 
 CONSTANTS = {"PIV_TOL": _PIV_TOL, "PIV_REL": _PIV_REL, "REFACTOR": _REFACTOR, "FEAS_TOL": _FEAS_TOL,
-             "RES_TOL": _RES_TOL, "MAX_IT": _MAX_IT, "STALL_REL": _STALL_REL, "FAN": _FAN.tolist()}
+             "RES_TOL": _RES_TOL, "MAX_IT": _MAX_IT, "STALL_REL": _STALL_REL, "FAN": _FAN.tolist(),
+             "EDGE_M": _EDGE_M, "EDGE_ITERS": _EDGE_ITERS, "EDGE_FAN": _EDGE_FAN.tolist(),
+             "EDGE_MULTI": _EDGE_MULTI}
 """The tolerances of the simplex (the compiled port carries its own copy, compared by the tests)."""
 
 def _dunit_perp(d, dd):
@@ -57,6 +85,137 @@ def _cols_boundary(w, r, s):
     vx = -s * dw[:, 1] / nd
     vy = s * dw[:, 0] / nd
     return np.vstack([w[:, 0], w[:, 1], vx, vy, w[:, 0] * vy - w[:, 1] * vx])
+
+
+def boundary_reduced_costs(y, r, s, w) -> np.ndarray:
+    """Reduced costs ``-y . a_j`` of boundary columns at points ``w`` ((k, 2); +inf where ``w = r``)."""
+    w = np.asarray(w, dtype=float).reshape(-1, 2)
+    dx, dy = w[:, 0] - r[0], w[:, 1] - r[1]
+    nd = np.hypot(dx, dy)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rc = -(y[0] * w[:, 0] + y[1] * w[:, 1]) - s * (-y[2] * dy + y[3] * dx
+                                                      + y[4] * (w[:, 0] * dx + w[:, 1] * dy)) / nd
+    return np.where(nd > 1e-12 * max(1.0, float(np.max(np.abs(r)))), rc, np.inf)
+
+
+def _edge_frames(r, V):
+    """Per edge of ``V``: start vertex, edge vector, angle of the start seen from ``r`` and the signed
+    angle the edge subtends (in (-pi, pi])."""
+    A = V
+    E = np.roll(V, -1, axis=0) - V
+    pa = np.arctan2(A[:, 1] - r[1], A[:, 0] - r[0])
+    pb = np.arctan2(A[:, 1] + E[:, 1] - r[1], A[:, 0] + E[:, 0] - r[0])
+    dpsi = (pb - pa + math.pi) % (2 * math.pi) - math.pi
+    return A, E, pa, dpsi
+
+
+def _edge_t(r, A, E, pa, dpsi, e, f):
+    """Edge parameters ``t`` (point ``A + t E``) of edges ``e`` seen from ``r`` at fractions ``f`` of
+    their angular span (the ends exact)."""
+    psi = pa[e] + dpsi[e] * f
+    ux, uy = np.cos(psi), np.sin(psi)
+    Ex, Ey = E[e, 0], E[e, 1]
+    den = Ex * uy - Ey * ux
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = ((r[0] - A[e, 0]) * uy - (r[1] - A[e, 1]) * ux) / den
+    t = np.clip(np.where(np.isfinite(t), t, f), 0.0, 1.0)
+    return np.where(f <= 0.0, 0.0, np.where(f >= 1.0, 1.0, t))
+
+
+def _edge_xy(A, E, e, t):
+    return np.column_stack([A[e, 0] + t * E[e, 0], A[e, 1] + t * E[e, 1]])
+
+
+def price_edges(y, r, s, V, hints=None):
+    """The boundary point of least reduced cost on the polygon ``V`` ((n, 2), counter-clockwise).
+
+    Each edge is sampled uniformly in the angle seen from ``r`` (``_EDGE_M`` per turn, at least
+    two cells per edge, the vertices included). Golden section in the edge parameter
+    (``_EDGE_ITERS`` steps) then refines the two cells around each edge's best sample and, on
+    each side of every point of ``hints`` (the basic boundary points: at a non-optimal basis the
+    improving points lie next to them), one cell.
+
+    Returns ``(rc, points, costs, fan)``: the least reduced cost; the refined points, best first
+    (at most ``_EDGE_MULTI``), and their reduced costs; ``len(_EDGE_FAN)`` neighbours of the best
+    point on its edge (offsets in units of its cell's parameter length). ``(inf, None, None,
+    None)`` when no point can be priced.
+    """
+    V = np.asarray(V, dtype=float)
+    n = len(V)
+    A, E, pa, dpsi = _edge_frames(r, V)
+    m = np.maximum(2, np.ceil(_EDGE_M * np.abs(dpsi) / (2 * math.pi)).astype(int))
+    first = np.concatenate([[0], np.cumsum(m + 1)[:-1]])
+    e_s = np.repeat(np.arange(n), m + 1)
+    k_s = np.arange(len(e_s)) - first[e_s]
+    t_s = _edge_t(r, A, E, pa, dpsi, e_s, k_s / m[e_s])
+    rc_s = boundary_reduced_costs(y, r, s, _edge_xy(A, E, e_s, t_s))
+    lo_b, hi_b, e_b = [], [], []
+    for e in range(n):
+        seg = rc_s[first[e]:first[e] + m[e] + 1]
+        k = int(np.argmin(seg))
+        if math.isfinite(seg[k]):
+            lo_b.append(t_s[first[e] + max(k - 1, 0)])
+            hi_b.append(t_s[first[e] + min(k + 1, m[e])])
+            e_b.append(e)
+    if hints is not None and len(hints):
+        H = np.asarray(hints, dtype=float).reshape(-1, 2)
+        # the edge of each hint: the one nearest to it
+        rel = H[:, None, :] - A[None, :, :]
+        L2 = np.einsum("ij,ij->i", E, E)
+        tt = np.clip(np.einsum("hei,ei->he", rel, E) / L2[None, :], 0.0, 1.0)
+        proj = A[None, :, :] + tt[..., None] * E[None, :, :]
+        eh = np.argmin(np.hypot(proj[..., 0] - H[:, None, 0], proj[..., 1] - H[:, None, 1]), axis=1)
+        for h, e in zip(H, eh.tolist()):
+            if dpsi[e] == 0.0:
+                continue
+            ph = math.atan2(h[1] - r[1], h[0] - r[0])
+            fh = min(max(((ph - pa[e] + math.pi) % (2 * math.pi) - math.pi) / dpsi[e], 0.0), 1.0)
+            ta, th, tb = _edge_t(r, A, E, pa, dpsi, np.full(3, e),
+                                 np.array([max(fh - 1.0 / m[e], 0.0), fh, min(fh + 1.0 / m[e], 1.0)]))
+            for a, b in ((min(ta, th), max(ta, th)), (min(th, tb), max(th, tb))):
+                if b > a:
+                    lo_b.append(a)
+                    hi_b.append(b)
+                    e_b.append(e)
+    if not e_b:
+        return math.inf, None, None, None
+    lo = np.array(lo_b, dtype=float)
+    hi = np.array(hi_b, dtype=float)
+    eb = np.array(e_b)
+    lo, hi = np.minimum(lo, hi), np.maximum(lo, hi)
+    width = hi - lo
+
+    def val(t):
+        return boundary_reduced_costs(y, r, s, _edge_xy(A, E, eb, t))
+
+    x1, x2 = hi - _GOLD * (hi - lo), lo + _GOLD * (hi - lo)
+    f1, f2 = val(x1), val(x2)
+    for _ in range(_EDGE_ITERS):
+        left = f1 <= f2
+        hi = np.where(left, x2, hi)
+        lo = np.where(left, lo, x1)
+        nx1 = np.where(left, hi - _GOLD * (hi - lo), x2)
+        nx2 = np.where(left, x1, lo + _GOLD * (hi - lo))
+        fn = val(np.where(left, nx1, nx2))
+        f1, f2 = np.where(left, fn, f2), np.where(left, f1, fn)
+        x1, x2 = nx1, nx2
+    xb = np.where(f1 <= f2, x1, x2)
+    fb = np.minimum(f1, f2)
+    # a sample can beat the refinements (the ends of an edge)
+    ks = int(np.argmin(rc_s))
+    if rc_s[ks] < np.min(fb):
+        xb = np.append(xb, t_s[ks])
+        fb = np.append(fb, rc_s[ks])
+        eb = np.append(eb, e_s[ks])
+        width = np.append(width, 1.0 / m[e_s[ks]])
+    j = int(np.argmin(fb))
+    if not math.isfinite(fb[j]):
+        return math.inf, None, None, None
+    e, x = int(eb[j]), float(xb[j])
+    fan = _edge_xy(A, E, np.full(len(_EDGE_FAN), e), np.clip(x + _EDGE_FAN * (0.5 * width[j]), 0.0, 1.0))
+    # every refined point that prices out enters the pool with the best (multiple pricing)
+    order = np.argsort(fb, kind="stable")[:_EDGE_MULTI]
+    return float(fb[j]), _edge_xy(A, E, eb[order], xb[order]), fb[order], fan
 
 
 def _cols_friction(r, u):
@@ -109,11 +268,15 @@ def assemble(c, r, s, w, inside, warm, sides):
     return np.hstack(blocks), beq, D, W, U0, hint_cols
 
 
-def drive(tableau, c, r, s, w, inside, sides, warm, dr):
-    """Phase 1 once, then each side's end (its own warm basis when feasible), on a tableau class."""
+def drive(tableau, c, r, s, w, inside, sides, warm, dr, edges=None):
+    """Phase 1 once, then each side's end (its own warm basis when feasible), on a tableau class.
+
+    ``edges`` (the support polygon's vertices) turns on exact boundary pricing; ``dr="grad"``
+    asks each side for the gradient of its end (``info["grad"]``)."""
     if warm is not None and not isinstance(warm.get(sides[0], None), dict):
         warm = {sides[0]: warm} if "w" in warm or "u" in warm else None
-    lp = tableau(c, r, s, w, inside, warm, sides)
+    lp = tableau(c, r, s, w, inside, warm, sides) if edges is None else \
+        tableau(c, r, s, w, inside, warm, sides, edges=edges)
     vals, infos = {}, {}
     if not lp.feasible():
         for sd in sides:

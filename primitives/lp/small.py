@@ -104,7 +104,7 @@ def interval_end(c, r, s, which, w, inside, warm=None, dr=None) -> tuple[float |
 
 
 
-def interval(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None):
+def interval(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None, edges=None):
     """Ends of the force interval at ``r`` (see :func:`interval_end`), phase 1 shared.
 
     ``warm``: one info dict (used for the first side) or a dict ``{side: info}``
@@ -121,14 +121,14 @@ def interval(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None):
     """
     if compiled is not None:
         try:
-            return drive(compiled.Tableau, c, r, int(s), w, bool(inside), sides, warm, dr)
+            return drive(compiled.Tableau, c, r, int(s), w, bool(inside), sides, warm, dr, edges)
         except compiled.LPFailure as exc:
             raise SmallLPFailure(str(exc)) from None
-    return interval_reference(c, r, s, w, inside, sides, warm, dr)
+    return interval_reference(c, r, s, w, inside, sides, warm, dr, edges)
 
 
-def interval_reference(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None):
+def interval_reference(c, r, s, w, inside, sides=(-1, 1), warm=None, dr=None, edges=None):
     """:func:`interval` on :class:`_Tableau` (the reference implementation)."""
-    return drive(Tableau, c, r, s, w, inside, sides, warm, dr)
+    return drive(Tableau, c, r, s, w, inside, sides, warm, dr, edges)
 
 

@@ -11,6 +11,8 @@ import math
 import numpy as np
 
 from .columns import (
+    _EDGE_FAN,
+    _EDGE_MULTI,
     _FAN,
     _FEAS_TOL,
     _MAX_IT,
@@ -20,9 +22,11 @@ from .columns import (
     _RES_TOL,
     _STALL_REL,
     SmallLPFailure,
+    _cols_boundary,
     _cols_friction,
     _dunit_perp,
     assemble,
+    price_edges,
 )
 
 __all__ = ["Tableau"]
@@ -32,7 +36,9 @@ class Tableau:
     """Revised simplex over the columns ``[artificials | b+ | b- | friction | pool]`` of the force-interval
     LP, with the explicit 5x5 basis inverse ``Binv`` (pricing is one 5 x N product per pivot)."""
 
-    def __init__(self, c, r, s, w, inside, warm=None, sides=(-1, 1)):
+    def __init__(self, c, r, s, w, inside, warm=None, sides=(-1, 1), edges=None):
+        """``edges``: the support polygon's vertices ((n, 2), counter-clockwise) for exact boundary
+        pricing (:func:`primitives.lp.columns.price_edges`); None prices the pool only."""
         c, r = np.asarray(c, dtype=float), np.asarray(r, dtype=float)
         A, beq, D, W, U0, hint_cols = assemble(c, r, s, w, inside, warm, sides)
         n_fr0 = len(U0)
@@ -51,6 +57,8 @@ class Tableau:
         self.pr = np.array([-r[1], r[0]])
         self.W = W
         self.fr = {7 + k: U0[k] for k in range(n_fr0)}
+        self.gw = {}                 # generated boundary columns: index -> point
+        self.V = None if edges is None else np.asarray(edges, dtype=float).reshape(-1, 2)
         self.i_w0 = 7 + n_fr0
         self.scale = max(1.0, float(np.max(np.abs(W))) if len(W) else 1.0, abs(r[0]), abs(r[1]))
         self.pivots = 0
@@ -116,6 +124,31 @@ class Tableau:
         self.Binv, r0, self.basis, self.pivots = saved
         self.rhs[:] = r0
         return False
+
+    def _reduced(self, xb):
+        """The final basis's solution on its loaded columns alone (``xb > FEAS_TOL``, least squares by
+        the normal equations), or None unless it is non-negative and solves the equalities to
+        ``RES_TOL`` (a degenerate basis whose exact solution ``xb`` is slightly negative)."""
+        tol = _FEAS_TOL * self.scale
+        keep = xb > tol
+        if not np.any(keep):
+            return None
+        Bk = self.A[:, self.basis[keep]]
+        try:
+            M = Bk.T @ Bk
+            xk = np.linalg.solve(M, Bk.T @ self.beq)
+            for _ in range(2):  # iterative refinement (the normal equations square the condition)
+                xk = xk + np.linalg.solve(M, Bk.T @ (self.beq - Bk @ xk))
+        except np.linalg.LinAlgError:
+            return None
+        if np.any(xk < -tol):
+            return None
+        xk = np.maximum(xk, 0.0)
+        if not float(np.max(np.abs(Bk @ xk - self.beq))) <= _RES_TOL * self.scale:
+            return None
+        out = np.zeros(5)
+        out[keep] = xk
+        return out
 
     def _refactor(self, clip=True):
         """Recompute the inverse from the basis columns (limits the growth of rounding errors)."""
@@ -223,17 +256,24 @@ class Tableau:
             q = int(red.argmin())
             dq = float(red[q])
             gen = False
-            if inside:
+            rf = rb = math.inf
+            if inside and dq >= thr:
                 g0 = y2 + y4 * pr[0]
                 g1 = y3 + y4 * pr[1]
                 ng = math.hypot(g0, g1)
-                rf = -(y0 * r[0] + y1 * r[1]) - ng
-                if rf < thr and ng > 0 and dq >= thr:
-                    # no pool column improves: the exact best direction enters, with a fan around it
-                    # added to the pool (a round of cutting planes on the friction circle)
-                    if n + len(_FAN) > self.cap:
-                        self._grow()
-                        A, cost = self.A, self.cost
+                if ng > 0:
+                    rf = -(y0 * r[0] + y1 * r[1]) - ng
+            if self.V is not None and dq >= thr:
+                hb = [self.gw[j] if j in self.gw else self.W[j - self.i_w0] for j in bl
+                      if j in self.gw or self.i_w0 <= j < self.n0]
+                rb, wb, cb, fan = price_edges(y, r, self.s, self.V, hb)
+            if min(rf, rb) < thr:
+                # no pool column improves: the exact best friction direction or boundary point
+                # enters, with a fan around it added to the pool (a round of cutting planes)
+                if n + len(_FAN) + len(_EDGE_FAN) + _EDGE_MULTI > self.cap:
+                    self._grow()
+                    A, cost = self.A, self.cost
+                if rf <= rb:
                     th = math.atan2(g1, g0) + _FAN
                     U = np.column_stack([np.cos(th), np.sin(th)])
                     k = len(U)
@@ -241,8 +281,15 @@ class Tableau:
                     for j in range(k):
                         self.fr[n + j] = U[j]
                     q, dq = n, rf
-                    self.n = n = n + k
-                    gen = True
+                else:
+                    Wn = np.vstack([wb[cb < thr], fan])
+                    k = len(Wn)
+                    A[:, n:n + k] = _cols_boundary(Wn, r, self.s)
+                    for j in range(k):
+                        self.gw[n + j] = Wn[j]
+                    q, dq = n, rb
+                self.n = n = n + k
+                gen = True
             if dq >= thr:
                 return "optimal"
             col = self.Binv @ A[:, q]
@@ -303,7 +350,11 @@ class Tableau:
         except np.linalg.LinAlgError:
             raise SmallLPFailure("singular final basis") from None
         if np.any(xb < -_FEAS_TOL * self.scale):
-            raise SmallLPFailure("final basis infeasible")
+            # with exact boundary pricing the optimum can be degenerate and ill-conditioned (a support
+            # point and its fan neighbours at zero load): the basic columns that carry load alone
+            xb = self._reduced(xb) if self.V is not None else None
+            if xb is None:
+                raise SmallLPFailure("final basis infeasible")
         x = np.zeros(n)
         x[basis] = np.maximum(xb, 0.0)
         # verify the primal solution (the only thing a caller relies on)
@@ -313,12 +364,16 @@ class Tableau:
             raise SmallLPFailure(f"residual {err:.3g}")
         bval = float(x[5] - x[6])
         isb = (basis >= self.i_w0) & (basis < self.n0)
-        info = {"w": self.W[basis[isb] - self.i_w0],
+        wsup = [self.W[j - self.i_w0] for j in basis[isb]] + [self.gw[j] for j in basis if j in self.gw]
+        info = {"w": np.array(wsup, dtype=float).reshape(-1, 2),
                 "u": np.array([self.fr[j] for j in basis if j in self.fr]).reshape(-1, 2),
                 "neg": bval < 0, "b": bval, "pivots": self.pivots, "x": x}
         if st == "unbounded":
             return which * math.pi / 2, info
-        if dr is not None:
+        if isinstance(dr, str) and dr == "grad":
+            info["grad"] = (self._derivative(which, x, bval, np.array([1.0, 0.0])),
+                            self._derivative(which, x, bval, np.array([0.0, 1.0])))
+        elif dr is not None:
             info["deriv"] = self._derivative(which, x, bval, np.asarray(dr, dtype=float))
         return math.atan(bval), info
 
@@ -340,7 +395,7 @@ class Tableau:
                 u = self.fr[j]
                 dAx += xj * np.array([dr[0], dr[1], 0.0, 0.0, dr[0] * u[1] - dr[1] * u[0]])
             else:
-                wj = self.W[j - self.i_w0]
+                wj = self.gw[j] if j in self.gw else self.W[j - self.i_w0]
                 dv = s * _dunit_perp(wj - r, -dr)
                 dAx += xj * np.array([0.0, 0.0, dv[0], dv[1], wj[0] * dv[1] - wj[1] * dv[0]])
         dz = float(y @ (dbeq - dAx))
