@@ -135,6 +135,7 @@ the error as |jump| times its width.
 """
 from __future__ import annotations
 
+import bisect
 import functools
 import math
 from collections import OrderedDict
@@ -149,6 +150,7 @@ from ..errors import InputError
 from ..geometry import Disk, check_finite, check_mu
 from ..mechanics.sketch.batch import PARTS, linear_extremes, unanimous_sense
 from ..mechanics.sketch.factory import cor_sketch
+from ..mechanics.sketch.footprint import FootprintSketch, TrackFailure
 from ..numerics.parallel import fork_map
 from ..numerics.quadrature import RULES
 from .geometry import fence_geometry, flush_edges
@@ -338,6 +340,9 @@ class _Integrand:
         self.count = 0
         self.modes = {}
         self._cache = {}
+
+    winner_bisections = 12
+    """Bisections on the winning part where the branch gap gives no root (the bracket left is charged)."""
 
     def contact(self, beta):
         return np.array([-self.cnorm * math.cos(beta), self.cnorm * math.sin(beta)])
@@ -593,7 +598,7 @@ class _Integrand:
                 prev = xm
             return 0.5 * (a + b)
         # no usable sign change of the branch gap: bisect on which part wins (the rate may jump there)
-        for _ in range(12):
+        for _ in range(self.winner_bisections):
             xm = 0.5 * (x0 + x1)
             if self.winner(xm, which) == m0:
                 x0 = xm
@@ -738,7 +743,217 @@ def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: tupl
     return q, frozenset(f.flags), f.ext_err, f.count
 
 
-_FOOTPRINT_NODES = 7     # each node is three LP-based polygon sketches (0.15-0.2 s): G3-K7 at the footprint's rtol 1e-4
+_FOOTPRINT_NODES = 7
+"""G7-K15 for the footprint bound, as for the disk (a tracked node costs a few interval solves)."""
+_FOOTPRINT_RTOL = 1e-4
+"""Smallest relative tolerance of the footprint bound's quadrature."""
+_FOOTPRINT_MAX_NODES = 600
+
+
+class _FootprintIntegrand(_Integrand):
+    """dx/dβ extremes over the footprint-support sketch, node after node (the footprint bound's integrand).
+
+    Each node is a :class:`primitives.mechanics.sketch.footprint.FootprintSketch` warm-started from
+    the nearest node evaluated before it (nodes are taken in increasing β within a batch); the
+    disk-support sketches of the same nodes (:func:`primitives.mechanics.sketch.batch.linear_extremes`,
+    one batch) give the rotation sense, bound every part's extreme (the footprint lies inside the
+    circumscribed disk, so its sketch inside the disk's) and decide which parts need a search: a
+    slipping part whose disk extreme cannot beat a proven value of another part is skipped. A node
+    the tracker cannot settle (:class:`primitives.mechanics.sketch.footprint.TrackFailure`), and
+    every node where the disk batch does not apply (a translation), goes through the single-sketch
+    path of the parent class (:class:`primitives.mechanics.sketch.polygon.PolygonCORSketch` over the
+    interval and at its two ends).
+    """
+
+    def __init__(self, cnorm, alpha, mu, poly0, beta0, a):
+        self.poly0 = np.asarray(poly0, dtype=float)
+        if _signed_area(self.poly0) < 0:
+            self.poly0 = self.poly0[::-1].copy()
+        self.beta0 = float(beta0)
+        super().__init__(cnorm, alpha, mu, self._shapely_support)
+        self.a = float(a)
+        self.nu = (math.atan(mu[0]), math.atan(mu[1]))
+        self._sk = {}            # β -> FootprintSketch (tracked nodes)
+        self._disk = {}          # β -> disk-sketch row (dict)
+        self._tracked = []       # sorted β of the tracked nodes
+        self._rows = {}
+        self.fallbacks = 0
+        self.n_lp = 0
+
+    def polygon(self, beta):
+        d = -(beta - self.beta0)
+        cs, sn = math.cos(d), math.sin(d)
+        return self.poly0 @ np.array([[cs, -sn], [sn, cs]]).T
+
+    def _shapely_support(self, beta):
+        return Polygon(self.polygon(beta))
+
+    def _disk_rows(self, betas):
+        need = [b for b in betas if b not in self._disk]
+        if not need:
+            return
+        ext = linear_extremes(np.array([self.contact(b) for b in need]), self.alpha, self.mu, self.a, self.ah)
+        for i, b in enumerate(need):
+            self._disk[b] = None if not ext.ok[i] else {
+                "sense": ext.rotation_sense[i], "stick": ext.stick[i], "vmin": ext.vmin[i], "vmax": ext.vmax[i],
+                "emin": ext.emin[i], "emax": ext.emax[i], "pmin": ext.pmin[i], "pmax": ext.pmax[i]}
+
+    def _nearest(self, beta):
+        if not self._tracked:
+            return None
+        i = bisect.bisect_left(self._tracked, beta)
+        cand = [self._tracked[j] for j in (i - 1, i) if 0 <= j < len(self._tracked)]
+        return self._sk[min(cand, key=lambda x: abs(x - beta))]
+
+    def many(self, betas):
+        betas = [float(b) for b in betas]
+        need = sorted(b for b in dict.fromkeys(betas) if b not in self._rows)
+        if need:
+            self._disk_rows(need)
+            for b in need:
+                self._rows[b] = self._node(b)
+        return [self._rows[b] for b in betas]
+
+    def __call__(self, beta):
+        return self.many([beta])[0]
+
+    def _fallback(self, beta):
+        self.fallbacks += 1
+        return _Integrand.__call__(self, beta)
+
+    def _node(self, beta):
+        row = self._disk[beta]
+        if row is None:
+            return self._fallback(beta)
+        if row["sense"] != "cw":
+            self.flags.add(f"sense:{row['sense']}")
+            self.modes[beta] = ("none", "none")
+            return (math.inf, 0.0, 0.0, 0.0)
+        sk = FootprintSketch(self.contact(beta), self.alpha, self.nu, self.polygon(beta), self.ah, -1, row,
+                             warm=self._nearest(beta), beta=beta)
+        try:
+            lo = self._extreme(sk, row, False)
+            hi = self._extreme(sk, row, True)
+        except TrackFailure:
+            self.n_lp += sk.lp_count
+            return self._fallback(beta)
+        self.n_lp += sk.lp_count
+        self.count += 1
+        self._sk[beta] = sk
+        bisect.insort(self._tracked, beta)
+        ca = float(self.contact(beta) @ self.ah)
+        (v_lo, e_lo, p_lo), (v_hi, e_hi, p_hi) = lo, hi
+        if not (math.isfinite(v_lo) and math.isfinite(v_hi)):
+            self.flags.add("sense:none")
+            self.modes[beta] = ("none", "none")
+            return (math.inf, 0.0, 0.0, 0.0)
+        emax, emin = e_lo / self.sa, e_hi / self.sa
+        self.ext_err = max(self.ext_err, emax, emin)
+        self.modes[beta] = (p_lo + "|int", p_hi + "|int")
+        return ((ca - v_lo) / self.sa, (ca - v_hi) / self.sa, emax, emin)
+
+    @staticmethod
+    def _extreme(sk, row, maximize: bool):
+        """Extreme of ``w · r`` over the footprint's sketch: ``(value, error, part)``, the error outward and
+        capped by the disk sketch's bound of each part."""
+        vd = row["vmax"] if maximize else row["vmin"]
+        ed = row["emax"] if maximize else row["emin"]
+        sg = 1.0 if maximize else -1.0
+        # parts by their disk bound, most promising first
+        order = sorted(range(3), key=lambda j: -sg * vd[j])
+        best_v, best_b, best_j = -math.inf, -math.inf, -1        # in the maximised sense sg * (w . r)
+        for j in order:
+            bd = sg * float(vd[j]) + float(ed[j])                  # the disk's bound of this part
+            if not math.isfinite(bd) and bd < 0:
+                continue                                           # the part is empty
+            if bd <= best_v:
+                continue                                           # it cannot beat a proven value
+            v, e, _ = sk.extreme(PARTS[j], maximize)
+            v = sg * v
+            if not math.isfinite(v):
+                continue
+            b = min(v + e, bd)                                     # the footprint lies in the disk
+            # ties (a slipping part meeting the sticking line where the sticking part ends) go to the
+            # sticking part, so that the winning part does not flicker between nodes
+            tie = 1e-9 * max(1.0, abs(v))
+            if v > best_v + tie or (abs(v - best_v) <= tie and j == 0):
+                best_v, best_j = v, j
+            best_b = max(best_b, b)
+        if best_j < 0:
+            return (-sg * math.inf, 0.0, "none")
+        return (sg * best_v, max(best_b - best_v, 0.0), PARTS[best_j])
+
+    winner_bisections = 6
+
+    def kink(self, x0: float, x1: float, m0: str, m1: str, which: int, xtol: float) -> float | None:
+        """:meth:`_Integrand.kink` to 1e-4 of the bracket: a kink misplaced by δ costs O(δ²) in the
+        quadrature (and shows in its error estimate), far below the footprint's tolerance here; where a
+        part appears or vanishes, 6 bisections on the winner (the footprint's rate is continuous there:
+        the bracket's charged jump is small)."""
+        xtol = max(xtol, 1e-4 * abs(x1 - x0))
+        parts = ("stick",) + _SLIP_MODES
+        if m0.partition("|")[0] not in parts or m1.partition("|")[0] not in parts:
+            return None
+
+        def d(b):
+            return self.branch(b, m0, which) - self.branch(b, m1, which)
+
+        f0, f1 = d(x0), d(x1)
+        if math.isfinite(f0) and math.isfinite(f1) and f0 * f1 < 0:
+            # Illinois on the branch gap while both branches exist
+            a, fa, b, fb = x0, f0, x1, f1
+            side = 0
+            for _ in range(16):
+                xm = (a * fb - b * fa) / (fb - fa)
+                if not (min(a, b) < xm < max(a, b)):
+                    xm = 0.5 * (a + b)
+                fm = d(xm)
+                if fm == 0.0:
+                    return xm
+                if not math.isfinite(fm):
+                    x0, x1 = a, b         # a part vanishes inside: bisect on the winner below
+                    break
+                if fm * fb > 0:
+                    b, fb = xm, fm
+                    if side == -1:
+                        fa *= 0.5
+                    side = -1
+                else:
+                    a, fa = xm, fm
+                    if side == 1:
+                        fb *= 0.5
+                    side = 1
+                if abs(b - a) <= xtol:
+                    return 0.5 * (a + b)
+            else:
+                return 0.5 * (a + b)
+        for _ in range(self.winner_bisections):
+            xm = 0.5 * (x0 + x1)
+            if self.winner(xm, which) == m0:
+                x0 = xm
+            else:
+                x1 = xm
+        self._charge_jump(x0, x1, which)
+        return 0.5 * (x0 + x1)
+
+    def branch(self, beta, mode, which: int) -> float:
+        part, _, src = mode.partition("|")
+        self.many([beta])
+        sk = self._sk.get(beta)
+        if sk is None or (src or "int") != "int" or part not in PARTS:
+            return _Integrand.branch(self, beta, mode, which)
+        try:
+            v, _, _ = sk.extreme(part, maximize=(which == 1))
+        except TrackFailure:
+            return _Integrand.branch(self, beta, mode, which)
+        if not math.isfinite(v):
+            return -math.inf if which == 0 else math.inf
+        return (float(self.contact(beta) @ self.ah) - v) / self.sa
+
+
+def _signed_area(P) -> float:
+    x, y = P[:, 0], P[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
 class _Memo(OrderedDict):
@@ -773,14 +988,7 @@ def _exact_footprint(poly0: tuple[tuple[float, float], ...], cnorm: float, beta0
 
 
 def _exact_footprint_compute(poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes, workers):
-    p0 = np.array(poly0)
-
-    def support(beta):
-        d = -(beta - beta0)
-        cs, sn = math.cos(d), math.sin(d)
-        return Polygon(p0 @ np.array([[cs, -sn], [sn, cs]]).T)
-
-    f = _Integrand(cnorm, alpha, mu, support, workers=workers)
+    f = _FootprintIntegrand(cnorm, alpha, mu, poly0, beta0, a)
     q = _integrate(f, beta0, beta1, rtol, 1e-9 * a, max_eval, _nearby_pole(beta0, beta1, alpha, mu), nodes=nodes)
     return q, frozenset(f.flags), f.ext_err, f.count
 
@@ -939,8 +1147,8 @@ def _footprint_bounds(poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guara
     """
     exact_max, exact_min, err_max, err_min = disk
     try:
-        fp = _exact_footprint(poly0, cnorm, b0, b1, alpha_c, mu, a, max(float(rtol), 1e-4), 90,
-                              workers=workers) \
+        fp = _exact_footprint(poly0, cnorm, b0, b1, alpha_c, mu, a, max(float(rtol), _FOOTPRINT_RTOL),
+                              _FOOTPRINT_MAX_NODES, workers=workers) \
             if guaranteed else None
     except InputError as exc:
         if exc.field != "support":

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from libc.math cimport fabs, hypot, atan, atan2, cos, sin
+from libc.math cimport fabs, hypot, atan, atan2, cos, sin, sqrt
 
 cdef double PIV_TOL = 1e-11
 cdef double PIV_REL = 1e-9
@@ -34,14 +34,13 @@ for _k in range(6):
     FAN[1 + 2 * _k] = -math.pi / 4.0 ** (_k + 3)
     FAN[2 + 2 * _k] = math.pi / 4.0 ** (_k + 3)
 cdef int EDGE_M = 64
-cdef int EDGE_ITERS = 20
+cdef int EDGE_ITERS = 10
 cdef int EDGE_MULTI = 8
 cdef int N_EDGE_FAN = 10
 cdef double EDGE_FAN[10]
 for _k in range(5):
     EDGE_FAN[2 * _k] = -0.25 ** (_k + 1)
     EDGE_FAN[2 * _k + 1] = 0.25 ** (_k + 1)
-cdef double GOLD = 0.5 * (math.sqrt(5.0) - 1.0)
 cdef int MAX_BRACKETS = 256
 
 CONSTANTS = {"PIV_TOL": PIV_TOL, "PIV_REL": PIV_REL, "REFACTOR": REFACTOR, "FEAS_TOL": FEAS_TOL,
@@ -112,6 +111,72 @@ cdef inline double _rc_boundary(const double* y, double rx, double ry, double s,
     return -(y[0] * wx + y[1] * wy) - s * (-y[2] * dy + y[3] * dx + y[4] * (wx * dx + wy * dy)) / nd
 
 
+cdef void _edge_minimum(const double* y, double rx, double ry, double s, double ax, double ay, double ex,
+                        double ey, double lo, double hi, double* t_out, double* v_out) noexcept:
+    """:func:`primitives.lp.columns.edge_minimum`: the least reduced cost on ``a + t e``, ``t`` in ``[lo, hi]``."""
+    cdef double dx0 = ax - rx, dy0 = ay - ry
+    cdef double n0 = -y[2] * dy0 + y[3] * dx0 + y[4] * (ax * dx0 + ay * dy0)
+    cdef double n1 = -y[2] * ey + y[3] * ex + y[4] * (ax * ex + ex * dx0 + ay * ey + ey * dy0)
+    cdef double n2 = y[4] * (ex * ex + ey * ey)
+    cdef double q0 = dx0 * dx0 + dy0 * dy0, q1 = 2.0 * (dx0 * ex + dy0 * ey), q2 = ex * ex + ey * ey
+    cdef double l0 = -(y[0] * ax + y[1] * ay), l1 = -(y[0] * ex + y[1] * ey)
+    cdef double tiny = 1e-12 * max(1.0, max(fabs(rx), fabs(ry)))
+    cdef double tiny2 = tiny * tiny
+    cdef double vlo, glo, hlo, vhi, ghi, hhi, v, g, h, t, tn, a, b, best_t, best_v
+    cdef int it
+    _edge_at3(lo, n0, n1, n2, q0, q1, q2, l0, l1, s, tiny2, &vlo, &glo, &hlo)
+    _edge_at3(hi, n0, n1, n2, q0, q1, q2, l0, l1, s, tiny2, &vhi, &ghi, &hhi)
+    if vlo <= vhi:
+        best_t, best_v = lo, vlo
+    else:
+        best_t, best_v = hi, vhi
+    if glo < 0.0 < ghi:
+        a = lo
+        b = hi
+        t = lo - glo * (hi - lo) / (ghi - glo)
+        for it in range(EDGE_ITERS):
+            _edge_at3(t, n0, n1, n2, q0, q1, q2, l0, l1, s, tiny2, &v, &g, &h)
+            if v < best_v:
+                best_t, best_v = t, v
+            if g < 0.0:
+                a = t
+            else:
+                b = t
+            tn = t - g / h if h > 0.0 else 0.5 * (a + b)
+            if not (a < tn < b):
+                tn = 0.5 * (a + b)
+            if fabs(tn - t) <= 1e-13 * max(1.0, fabs(t)) or b - a <= 1e-13:
+                break
+            t = tn
+    t_out[0] = best_t
+    v_out[0] = best_v
+
+
+cdef inline void _edge_at3(double t, double n0, double n1, double n2, double q0, double q1, double q2,
+                           double l0, double l1, double s, double tiny2, double* v, double* g,
+                           double* h) noexcept:
+    cdef double Q = q0 + t * (q1 + t * q2)
+    cdef double N, dN, ddN, dQ, ddQ, iq, iq3, f, df, ddf
+    if not Q > tiny2:
+        v[0] = 1e300
+        g[0] = 0.0
+        h[0] = 0.0
+        return
+    N = n0 + t * (n1 + t * n2)
+    dN = n1 + 2.0 * n2 * t
+    ddN = 2.0 * n2
+    dQ = q1 + 2.0 * q2 * t
+    ddQ = 2.0 * q2
+    iq = 1.0 / sqrt(Q)
+    iq3 = iq / Q
+    f = N * iq
+    df = dN * iq - 0.5 * N * dQ * iq3
+    ddf = ddN * iq - dN * dQ * iq3 - 0.5 * N * ddQ * iq3 + 0.75 * N * dQ * dQ * iq3 / Q
+    v[0] = l0 + l1 * t - s * f
+    g[0] = l1 - s * df
+    h[0] = -s * ddf
+
+
 cdef inline double _edge_t(double rx, double ry, double ax, double ay, double ex, double ey, double pa,
                           double dpsi, double f) noexcept:
     """The parameter ``t`` of the edge ``a + t e`` seen from ``r`` at the fraction ``f`` of its angular span
@@ -129,6 +194,91 @@ cdef inline double _edge_t(double rx, double ry, double ax, double ay, double ex
     if not (t == t) or t > 1e300 or t < -1e300:
         t = f
     return 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+
+
+cdef double[:, ::1] _FRIC0_V = np.column_stack([np.cos(np.arange(64) * (2 * math.pi / 64)),
+                                                 np.sin(np.arange(64) * (2 * math.pi / 64))])
+
+
+def assemble(c, r, int s, w, bint inside, warm, sides):
+    """:func:`primitives.lp.columns.assemble` with typed loops: the same columns in the same order
+    (the tests compare the two)."""
+    cdef double cx = c[0], cy = c[1], rx = r[0], ry = r[1]
+    cdef double d0 = cx - rx, d1 = cy - ry
+    cdef double nd = hypot(d0, d1)
+    cdef double e1x = s * (-d1) / nd, e1y = s * d0 / nd
+    cdef double e2x = -e1y, e2y = e1x
+    cdef double tol_h = 1e-9 * max(1.0, nd)
+    cdef Py_ssize_t i, j, k, nw, nu, n0, col
+    cdef double wx, wy, dx, dy, ndw, vx, vy, ux, uy
+    hints = []
+    parts_w = []
+    parts_u = []
+    cdef int iu = 0, iw = 0
+    for sd in sides:
+        h = None if warm is None else warm.get(sd)
+        if not h or ("w" not in h and "u" not in h):
+            continue
+        hw = np.asarray(h.get("w", np.zeros((0, 2))), dtype=float).reshape(-1, 2)
+        if len(hw):
+            hw = hw[np.hypot(hw[:, 0] - rx, hw[:, 1] - ry) > tol_h]
+        hu = np.asarray(h.get("u", np.zeros((0, 2))), dtype=float).reshape(-1, 2) if inside else np.zeros((0, 2))
+        hints.append((sd, bool(h.get("neg")), iu, len(hu), iw, len(hw)))
+        iu += len(hu)
+        iw += len(hw)
+        parts_w.append(hw)
+        parts_u.append(hu)
+    parts_w.append(np.asarray(w, dtype=float).reshape(-1, 2))
+    W_np = np.ascontiguousarray(np.vstack(parts_w) if len(parts_w) > 1 else parts_w[0])
+    cdef double[:, ::1] Wv = W_np
+    nw = W_np.shape[0]
+    if inside:
+        U_np = np.ascontiguousarray(np.vstack(parts_u + [np.zeros((1, 2)), np.asarray(_FRIC0_V)]))
+    else:
+        U_np = np.zeros((0, 2))
+    cdef double[:, ::1] Uv = U_np
+    nu = U_np.shape[0]
+    beq_np = np.array([0.0, 0.0, e1x, e1y, cx * e1y - cy * e1x])
+    cdef double[::1] beq = beq_np
+    D_np = np.where(beq_np < 0, -1.0, 1.0)
+    n0 = 7 + nu + nw
+    A_np = np.zeros((5, n0))
+    cdef double[:, ::1] A = A_np
+    for i in range(5):
+        A[i, i] = D_np[i]
+    A[2, 5] = -e2x
+    A[3, 5] = -e2y
+    A[4, 5] = -(cx * e2y - cy * e2x)
+    A[2, 6] = e2x
+    A[3, 6] = e2y
+    A[4, 6] = cx * e2y - cy * e2x
+    for k in range(nu):
+        col = 7 + k
+        ux = Uv[k, 0]
+        uy = Uv[k, 1]
+        A[0, col] = rx
+        A[1, col] = ry
+        A[2, col] = ux
+        A[3, col] = uy
+        A[4, col] = rx * uy - ry * ux
+    for k in range(nw):
+        col = 7 + nu + k
+        wx = Wv[k, 0]
+        wy = Wv[k, 1]
+        dx = wx - rx
+        dy = wy - ry
+        ndw = hypot(dx, dy)
+        vx = -s * dy / ndw
+        vy = s * dx / ndw
+        A[0, col] = wx
+        A[1, col] = wy
+        A[2, col] = vx
+        A[3, col] = vy
+        A[4, col] = wx * vy - wy * vx
+    i_w0 = 7 + nu
+    hint_cols = {sd: [6 if neg else 5] + list(range(7 + a, 7 + a + ka)) + list(range(i_w0 + b, i_w0 + b + kb))
+                 for sd, neg, a, ka, b, kb in hints}
+    return A_np, beq_np, D_np, W_np, U_np, hint_cols
 
 
 cdef class Tableau:
@@ -154,8 +304,6 @@ cdef class Tableau:
                  edges=None):
         """``extra``: room for generated columns before the arrays grow (tests shrink it); ``edges``:
         the support polygon's vertices for exact boundary pricing (see the reference)."""
-        from .columns import assemble  # the reference's LP, column for column
-
         c = np.asarray(c, dtype=float)
         r = np.asarray(r, dtype=float)
         A0, beq, D, W, U0, hint_cols = assemble(c, r, s, w, inside, warm, sides)
@@ -341,39 +489,15 @@ cdef class Tableau:
         n_out[0] = 0
         if nbk == 0:
             return 1e300
-        # golden section in the edge parameter on every bracket
+        # safeguarded Newton in the edge parameter on every bracket
         for i in range(nbk):
             e = br_e[i]
             ax = self.V[e, 0]
             ay = self.V[e, 1]
             ex = self.V[(e + 1) % ne, 0] - ax
             ey = self.V[(e + 1) % ne, 1] - ay
-            lo = br_lo[i]
-            hi = br_hi[i]
-            res_w[i] = hi - lo
-            x1 = hi - GOLD * (hi - lo)
-            x2 = lo + GOLD * (hi - lo)
-            f1 = _rc_boundary(y, rx, ry, s, ax + x1 * ex, ay + x1 * ey, tiny)
-            f2 = _rc_boundary(y, rx, ry, s, ax + x2 * ex, ay + x2 * ey, tiny)
-            for it in range(EDGE_ITERS):
-                if f1 <= f2:
-                    hi = x2
-                    x2 = x1
-                    f2 = f1
-                    x1 = hi - GOLD * (hi - lo)
-                    f1 = _rc_boundary(y, rx, ry, s, ax + x1 * ex, ay + x1 * ey, tiny)
-                else:
-                    lo = x1
-                    x1 = x2
-                    f1 = f2
-                    x2 = lo + GOLD * (hi - lo)
-                    f2 = _rc_boundary(y, rx, ry, s, ax + x2 * ex, ay + x2 * ey, tiny)
-            if f1 <= f2:
-                res_x[i] = x1
-                res_f[i] = f1
-            else:
-                res_x[i] = x2
-                res_f[i] = f2
+            res_w[i] = br_hi[i] - br_lo[i]
+            _edge_minimum(y, rx, ry, s, ax, ay, ex, ey, br_lo[i], br_hi[i], &res_x[i], &res_f[i])
         # a sample can beat the refinements (the ends of an edge)
         kbest = 0
         for i in range(1, nbk):
@@ -960,15 +1084,21 @@ cdef class Tableau:
         if not (err <= RES_TOL * self.scale):
             raise LPFailure(f"residual {err:.3g}")
         bval = x[5] - x[6]
-        basis = np.asarray(self.basis)
-        isb = (basis >= self.i_w0) & (basis < self.n0)
-        fr = np.asarray(self.isfr)
-        wsup = np.asarray(self.W)[basis[isb] - self.i_w0]
-        gen = basis[fr[basis] == 2]
-        if len(gen):
-            wsup = np.vstack([wsup, np.asarray(self.U)[gen]])
-        info = {"w": wsup,
-                "u": np.asarray(self.U)[basis[fr[basis] == 1]].reshape(-1, 2).copy(),
+        # the support of the solution (pool boundary points, then generated ones, each in basis order)
+        wl = []
+        ul = []
+        for k in range(5):
+            j = self.basis[k]
+            if self.isfr[j] == 1:
+                ul.append((self.U[j, 0], self.U[j, 1]))
+            elif self.isfr[j] != 2 and self.i_w0 <= j < self.n0:
+                wl.append((self.W[j - self.i_w0, 0], self.W[j - self.i_w0, 1]))
+        for k in range(5):
+            j = self.basis[k]
+            if self.isfr[j] == 2:
+                wl.append((self.U[j, 0], self.U[j, 1]))
+        info = {"w": np.array(wl, dtype=float).reshape(-1, 2),
+                "u": np.array(ul, dtype=float).reshape(-1, 2),
                 "neg": bval < 0, "b": bval, "pivots": self.pivots, "x": x_np}
         if st == UNBOUNDED:
             return which * math.pi / 2, info

@@ -9,8 +9,8 @@ Exact boundary pricing
 With the support polygon's vertices (``edges``) the boundary is priced over
 the continuum of its points, not only over the pool: when no pool column
 prices out, :func:`price_edges` finds the boundary point of least reduced
-cost (samples uniform in the angle seen from ``r``, the best cell refined by
-golden section), and it enters with a fan of neighbours on its edge -- the
+cost (samples uniform in the angle seen from ``r``, the best cells refined by
+safeguarded Newton steps on the closed-form derivatives), and it enters with a fan of neighbours on its edge -- the
 cutting planes the friction circle gets. Every column is a real boundary
 point, so a solution is still a real support distribution; a pricing that
 misses the true minimum only stops the simplex early, which narrows the
@@ -47,16 +47,14 @@ _FAN = np.array(  # offsets of the friction fan around a generated direction
 _EDGE_M = 64
 """Pricing samples of the boundary per full turn of the angle seen from ``r`` (at least 2 per edge)."""
 
-_EDGE_ITERS = 20
-"""Golden-section steps on a refined bracket (shrinks it by 0.618^20 ~ 7e-5; the fan reaches finer)."""
+_EDGE_ITERS = 10
+"""Safeguarded Newton steps on a bracket (:func:`edge_minimum`)."""
 
 _EDGE_FAN = np.array([sg * 0.25 ** k for k in range(1, 6) for sg in (-1, 1)])
 """Offsets of the fan around a generated boundary point, in units of half its bracket (edge parameter)."""
 
 _EDGE_MULTI = 8
 """Refined boundary points that may enter the pool in one pricing round (multiple pricing)."""
-
-_GOLD = 0.5 * (math.sqrt(5.0) - 1.0)
 
 _FRIC0 = np.column_stack([np.cos(np.arange(_N_FRIC0) * (2 * math.pi / _N_FRIC0)),
                           np.sin(np.arange(_N_FRIC0) * (2 * math.pi / _N_FRIC0))])
@@ -126,12 +124,67 @@ def _edge_xy(A, E, e, t):
     return np.column_stack([A[e, 0] + t * E[e, 0], A[e, 1] + t * E[e, 1]])
 
 
+def edge_minimum(y, r, s, A, E, lo: float, hi: float):
+    """Least reduced cost of the boundary columns on the edge ``A + t E``, ``t`` in ``[lo, hi]``: ``(t, rc)``.
+
+    Along an edge the reduced cost is ``l0 + l1 t - s N(t) / sqrt(Q(t))`` with ``N`` and ``Q = |A + t E - r|^2``
+    quadratics, so its first two derivatives are closed forms. Where the derivative changes sign from
+    ``-`` to ``+`` over the bracket its root is found by Newton steps safeguarded by bisection
+    (``_EDGE_ITERS`` at most); otherwise, and whenever an end is lower, the minimum is an end.
+    """
+    y0, y1, y2, y3, y4 = float(y[0]), float(y[1]), float(y[2]), float(y[3]), float(y[4])
+    ax, ay, ex, ey = float(A[0]), float(A[1]), float(E[0]), float(E[1])
+    dx0, dy0 = ax - float(r[0]), ay - float(r[1])
+    n0 = -y2 * dy0 + y3 * dx0 + y4 * (ax * dx0 + ay * dy0)
+    n1 = -y2 * ey + y3 * ex + y4 * (ax * ex + ex * dx0 + ay * ey + ey * dy0)
+    n2 = y4 * (ex * ex + ey * ey)
+    q0, q1, q2 = dx0 * dx0 + dy0 * dy0, 2.0 * (dx0 * ex + dy0 * ey), ex * ex + ey * ey
+    l0, l1 = -(y0 * ax + y1 * ay), -(y0 * ex + y1 * ey)
+    tiny2 = (1e-12 * max(1.0, abs(float(r[0])), abs(float(r[1])))) ** 2
+
+    def at(t):
+        Q = q0 + t * (q1 + t * q2)
+        if not Q > tiny2:
+            return math.inf, 0.0, 0.0
+        N = n0 + t * (n1 + t * n2)
+        dN, ddN = n1 + 2.0 * n2 * t, 2.0 * n2
+        dQ, ddQ = q1 + 2.0 * q2 * t, 2.0 * q2
+        iq = 1.0 / math.sqrt(Q)
+        iq3 = iq / Q
+        f = N * iq
+        df = dN * iq - 0.5 * N * dQ * iq3
+        ddf = ddN * iq - dN * dQ * iq3 - 0.5 * N * ddQ * iq3 + 0.75 * N * dQ * dQ * iq3 / Q
+        return l0 + l1 * t - s * f, l1 - s * df, -s * ddf
+
+    vlo, glo, _ = at(lo)
+    vhi, ghi, _ = at(hi)
+    best_t, best_v = (lo, vlo) if vlo <= vhi else (hi, vhi)
+    if glo < 0.0 < ghi:
+        a, b = lo, hi
+        t = lo - glo * (hi - lo) / (ghi - glo)
+        for _ in range(_EDGE_ITERS):
+            v, g, h = at(t)
+            if v < best_v:
+                best_t, best_v = t, v
+            if g < 0.0:
+                a = t
+            else:
+                b = t
+            tn = t - g / h if h > 0.0 else 0.5 * (a + b)
+            if not (a < tn < b):
+                tn = 0.5 * (a + b)
+            if abs(tn - t) <= 1e-13 * max(1.0, abs(t)) or b - a <= 1e-13:
+                break
+            t = tn
+    return best_t, best_v
+
+
 def price_edges(y, r, s, V, hints=None):
     """The boundary point of least reduced cost on the polygon ``V`` ((n, 2), counter-clockwise).
 
     Each edge is sampled uniformly in the angle seen from ``r`` (``_EDGE_M`` per turn, at least
-    two cells per edge, the vertices included). Golden section in the edge parameter
-    (``_EDGE_ITERS`` steps) then refines the two cells around each edge's best sample and, on
+    two cells per edge, the vertices included). :func:`edge_minimum` then refines the two cells
+    around each edge's best sample and, on
     each side of every point of ``hints`` (the basic boundary points: at a non-optimal basis the
     improving points lie next to them), one cell.
 
@@ -185,22 +238,9 @@ def price_edges(y, r, s, V, hints=None):
     lo, hi = np.minimum(lo, hi), np.maximum(lo, hi)
     width = hi - lo
 
-    def val(t):
-        return boundary_reduced_costs(y, r, s, _edge_xy(A, E, eb, t))
-
-    x1, x2 = hi - _GOLD * (hi - lo), lo + _GOLD * (hi - lo)
-    f1, f2 = val(x1), val(x2)
-    for _ in range(_EDGE_ITERS):
-        left = f1 <= f2
-        hi = np.where(left, x2, hi)
-        lo = np.where(left, lo, x1)
-        nx1 = np.where(left, hi - _GOLD * (hi - lo), x2)
-        nx2 = np.where(left, x1, lo + _GOLD * (hi - lo))
-        fn = val(np.where(left, nx1, nx2))
-        f1, f2 = np.where(left, fn, f2), np.where(left, f1, fn)
-        x1, x2 = nx1, nx2
-    xb = np.where(f1 <= f2, x1, x2)
-    fb = np.minimum(f1, f2)
+    got = [edge_minimum(y, r, s, A[e], E[e], float(a), float(b)) for e, a, b in zip(eb.tolist(), lo, hi)]
+    xb = np.array([g[0] for g in got])
+    fb = np.array([g[1] for g in got])
     # a sample can beat the refinements (the ends of an edge)
     ks = int(np.argmin(rc_s))
     if rc_s[ks] < np.min(fb):
