@@ -817,9 +817,23 @@ class _FootprintIntegrand(_Integrand):
     def __call__(self, beta):
         return self.many([beta])[0]
 
-    def _fallback(self, beta):
+    def _fallback(self, beta, row=None):
+        """A node the tracker cannot settle: the disk sketch's extremes (the footprint's sketch lies inside
+        the disk's, so they bound it; sound, only less tight), or where the disk batch does not apply
+        (a translation is consistent) the single-sketch path, which reports it."""
         self.fallbacks += 1
-        return _Integrand.__call__(self, beta)
+        if row is None:
+            return _Integrand.__call__(self, beta)
+        ca = float(self.contact(beta) @ self.ah)
+        jmax, jmin = int(np.argmin(row["vmin"])), int(np.argmax(row["vmax"]))
+        lo = float(row["vmin"][jmax]) - float(row["emin"][jmax])
+        hi = float(row["vmax"][jmin]) + float(row["emax"][jmin])
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            self.flags.add("sense:none")
+            self.modes[beta] = ("none", "none")
+            return (math.inf, 0.0, 0.0, 0.0)
+        self.modes[beta] = (PARTS[jmax] + "|disk", PARTS[jmin] + "|disk")
+        return ((ca - lo) / self.sa, (ca - hi) / self.sa, 0.0, 0.0)
 
     def _node(self, beta):
         row = self._disk[beta]
@@ -836,7 +850,7 @@ class _FootprintIntegrand(_Integrand):
             hi = self._extreme(sk, row, True)
         except TrackFailure:
             self.n_lp += sk.lp_count
-            return self._fallback(beta)
+            return self._fallback(beta, row)
         self.n_lp += sk.lp_count
         self.count += 1
         self._sk[beta] = sk
@@ -940,6 +954,15 @@ class _FootprintIntegrand(_Integrand):
         part, _, src = mode.partition("|")
         self.many([beta])
         sk = self._sk.get(beta)
+        row = self._disk.get(beta)
+        if sk is None and row is not None and part in PARTS:
+            # a node evaluated from the disk sketch: its parts' bounds
+            j = PARTS.index(part)
+            v = float(row["vmin"][j]) - float(row["emin"][j]) if which == 0 else \
+                float(row["vmax"][j]) + float(row["emax"][j])
+            if not math.isfinite(v):
+                return -math.inf if which == 0 else math.inf
+            return (float(self.contact(beta) @ self.ah) - v) / self.sa
         if sk is None or (src or "int") != "int" or part not in PARTS:
             return _Integrand.branch(self, beta, mode, which)
         try:

@@ -277,6 +277,8 @@ class FootprintSketch:
         self.alpha = float(edge_angle)
         self.nu = (float(nu[0]), float(nu[1]))
         self.V = np.ascontiguousarray(polygon, dtype=float)
+        x, y = self.V[:, 0], self.V[:, 1]
+        self.ccw = float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))) > 0
         self.w = np.asarray(w, dtype=float)
         self.s = int(sense)
         self.disk = disk
@@ -475,6 +477,12 @@ class FootprintSketch:
         if t_in >= t_zhi and zn is not None and m_in >= 0:
             # the ray leaves the zone first: the zone line is the boundary here
             return t_in, 0.0, zn / np.hypot(*zn), zkind
+        if t_out > t_in:
+            e = self._edge_between(t_in * u, t_out * u)
+            if e is not None:
+                # the part ends where the COR leaves the support: inside, a load at the COR itself may
+                # take any friction; just outside only the loads next to it, sliding along the edge
+                return t_in, (t_out - t_in), self.edge_normal(e), f"edge:{e}"
         if g is None:
             raise TrackFailure("open interval end at a boundary point")
         ng = float(np.hypot(*g))
@@ -506,6 +514,40 @@ class FootprintSketch:
                 return self._vertex(lp, part, y, kinds, gw)
         return None
 
+    def edge_normal(self, e: int) -> np.ndarray:
+        """Inward unit normal of the support's edge ``e`` (from vertex ``e`` to ``e + 1``)."""
+        E = self.V[(e + 1) % len(self.V)] - self.V[e]
+        n = np.array([-E[1], E[0]]) / float(np.hypot(*E))
+        return n if self.ccw else -n
+
+    def _edge_between(self, p, q):
+        """The support edge the segment ``p``-``q`` crosses where ``p`` is in the support and ``q`` is not."""
+        V = self.V
+        if not (_inside(V, float(p[0]), float(p[1])) and not _inside(V, float(q[0]), float(q[1]))):
+            return None
+        d = q - p
+        best = None
+        for e in range(len(V)):
+            a, b = V[e], V[(e + 1) % len(V)]
+            E = b - a
+            den = d[0] * E[1] - d[1] * E[0]
+            if den == 0.0:
+                continue
+            w = a - p
+            t = (w[0] * E[1] - w[1] * E[0]) / den
+            u = (w[0] * d[1] - w[1] * d[0]) / den
+            if -1e-9 <= t <= 1.0 + 1e-9 and -1e-9 <= u <= 1.0 + 1e-9 and (best is None or t < best[0]):
+                best = (t, e)
+        return None if best is None else best[1]
+
+    def _linear(self, kind: str):
+        """``(n, b)`` of a linear constraint ``n · r + b >= 0``: a support edge ``edge:e``, or None."""
+        if kind.startswith("edge:"):
+            e = int(kind[5:])
+            n = self.edge_normal(e)
+            return n, -float(n @ self.V[e])
+        return None
+
     def _vertex(self, lp: _LP, part: str, start, kinds, gw):
         """The corner where the constraints ``kinds`` (two of h1, h2, h3) vanish together, if it is a local
         maximum of ``gw . r`` over the part: ``(point, value, pad)`` with the point a proven member next
@@ -525,6 +567,10 @@ class FootprintSketch:
             if cons is None:
                 return None
             cd = {k: (h, g) for h, g, k in cons}
+            for k in kinds:
+                lin = self._linear(k)
+                if lin is not None:
+                    cd[k] = (float(lin[0] @ x) + lin[1], lin[0])
             (h1, g1), (h2, g2) = cd[kinds[0]], cd[kinds[1]]
             if g1 is None or g2 is None:
                 return None
@@ -538,7 +584,7 @@ class FootprintSketch:
                 break
             for _ in range(10):
                 y = x + d
-                if all(float(n @ y) + b > 0 for n, b in zones):
+                if all(float(n @ y) + b > 0 for n, b in zones + [lin for lin in map(self._linear, kinds) if lin]):
                     cy = self._constraints(lp, part, y)
                     if cy is not None and min(q[0] for q in cy) >= 0:
                         x = y
@@ -556,6 +602,8 @@ class FootprintSketch:
         v = float(gw @ x)
         pad = max(float(gw @ d0), 0.0)
         for k in kinds:
+            if self._linear(k) is not None:
+                continue
             g = cd[k][1]
             pad += _ANGLE_TOL / float(np.hypot(*g)) * abs(float(gw @ g)) / float(np.hypot(*g))
         return x, v, pad
@@ -870,9 +918,11 @@ class _SlipSearch:
                 continue
             rising = 0
             # a neighbour on another constraint: the extreme may be the corner where the two meet
-            others = [q for q in (a_, b_) if self.member(q) and q["kind"] != m_["kind"]
-                      and q["kind"] in ("h1", "h2", "h3")]
-            if others and m_["kind"] in ("h1", "h2", "h3"):
+            def cornerable(k):
+                return k in ("h1", "h2", "h3") or k.startswith("edge:")
+
+            others = [q for q in (a_, b_) if self.member(q) and q["kind"] != m_["kind"] and cornerable(q["kind"])]
+            if others and cornerable(m_["kind"]):
                 pair = tuple(sorted((m_["kind"], others[0]["kind"])))
                 if pair not in tried:
                     tried.add(pair)

@@ -1,0 +1,172 @@
+"""The footprint bound's tracked integrand (primitives.mechanics.sketch.footprint) against the slow
+reference it replaced (tests/oracles/footprint_reference.py: PolygonCORSketch searched afresh at
+each node, over the friction interval and at both its ends).
+
+At a node the fast path reports the extreme advance rates with their errors (outward). It is
+"never less sound" when its upper bound of the maximum reaches every rate the reference proved
+(and its lower bound of the minimum stays below), up to the reference's outward rounding of its
+sticking ends (1e-6 of the circumradius). Where the two disagree beyond both stated errors, the
+fast path is the more conservative one, and its extreme COR is checked to be a member by an
+independent LP (column generation through HiGHS, 4096 boundary samples): the reference's ray
+search missed that part of the sketch (docs/findings.md, "Footprint sketch").
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from oracles.footprint_reference import fast_rates, node_setup, reference_footprint, reference_rates
+from shapely.geometry import Polygon
+
+from primitives.fence import alignment as fa
+from primitives.mechanics.locus.force_interval import force_interval_lp
+
+PARTS = {
+    "rect": [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)],
+    "rect3": [(-1.5, -0.5), (1.5, -0.5), (1.5, 0.5), (-1.5, 0.5)],
+    "square": [(-1, -1), (1, -1), (1, 1), (-1, 1)],
+    "tri": [(0.0, 0.0), (2.0, 0.0), (0.6, 1.2)],
+    "hept": [(math.cos(t) * (1.0 + 0.25 * math.sin(3 * t)), math.sin(t) * (1.0 + 0.25 * math.sin(3 * t)))
+             for t in [2 * math.pi * k / 7 for k in range(7)]],
+    "L": [(0, 0), (3, 0), (3, 0.8), (0.8, 0.8), (0.8, 2), (0, 2)],
+    "bench": [(-0.1, -0.05), (0.1, -0.05), (0.1, 0.05), (-0.1, 0.05)],
+}
+REF_ROUND = 1e-6      # the reference rounds its sticking ends outward by tol * a (PolygonCORSketch.tol)
+
+
+def seeded_cases(n: int, seed: int):
+    """``n`` random fence pushes (part, orientation, fence angle, friction) and a node of each."""
+    rng = np.random.default_rng(seed)
+    names = sorted(PARTS)
+    out = []
+    while len(out) < n:
+        name = names[int(rng.integers(len(names)))]
+        th = float(rng.uniform(0.0, 2 * math.pi))
+        al = math.radians(float(rng.uniform(40.0, 140.0)))
+        lo = float(rng.choice([0.0, 0.0, 0.1]))
+        hi = lo + float(rng.choice([0.0, 0.1, 0.25, 0.5]))
+        node = node_setup(PARTS[name], th, al, (lo, hi))
+        if node is None:
+            continue
+        out.append((name, node, float(rng.uniform(node.beta0, node.beta1))))
+    return out
+
+
+def _member(node, beta, point, part) -> bool:
+    """Independent membership (HiGHS column generation, 4096 samples) of a COR in a part of the sketch,
+    to 1e-6 rad (both LPs stop short of the optimum by about that much)."""
+    c = np.array([-node.cnorm * math.cos(beta), node.cnorm * math.sin(beta)])
+    fi = force_interval_lp(c, Polygon(node.polygon(beta)), np.asarray(point), sense=-1, n_pool=4096)
+    if not fi.feasible:
+        return False
+    phi0 = node.alpha - math.pi / 2
+    nlo, nhi = math.atan(node.mu[0]), math.atan(node.mu[1])
+    a0, a1 = {"stick": (phi0 - nhi, phi0 + nhi), "slip_up": (phi0 - nhi, phi0 - nlo),
+              "slip_down": (phi0 + nlo, phi0 + nhi)}[part]
+    return fi.hi >= a0 - 1e-6 and fi.lo <= a1 + 1e-6
+
+
+def _check(name, node, beta):
+    """Compare one node; returns 1 if the fast path is the more conservative one there."""
+    ref = reference_rates(node, beta)
+    rows, f = fast_rates(node, [beta])
+    fast = rows[0]
+    # the reference's sticking ends are rounded outward along search lines up to 1e3 times the part
+    # long (its push-out steps are 1e-6 of the line): relative 1e-5 where a sticking end decides
+    tol_max = REF_ROUND * node.radius * 4.0 / math.sin(node.alpha) + \
+        (1e-5 if ref[4][0].startswith("stick") else 1e-9) * abs(ref[0])
+    tol_min = REF_ROUND * node.radius * 4.0 / math.sin(node.alpha) + \
+        (1e-5 if ref[4][1].startswith("stick") else 1e-9) * abs(ref[1])
+    # never less sound: the fast bounds contain every rate the reference proved
+    assert fast[0] + fast[2] >= ref[0] - tol_max, (name, beta, fast, ref)
+    assert fast[1] - fast[3] <= ref[1] + tol_min, (name, beta, fast, ref)
+    wider = 0
+    for which, sg in ((0, 1.0), (1, -1.0)):
+        gap = sg * (fast[which] - ref[which]) - (fast[2 + which] + ref[2 + which]) - (tol_max if which == 0
+                                                                                   else tol_min)
+        if gap <= 0:
+            continue
+        # beyond both errors: the fast path found more of the sketch; its extreme must be a member
+        wider += 1
+        sk = f._sk.get(beta)
+        if sk is None:
+            # a node the tracker left to the disk sketch: its bound contains the footprint's
+            assert fast[4][which].endswith("|disk")
+            continue
+        part = fast[4][which].partition("|")[0]
+        v, e, p = sk.results[(part, which == 1)]
+        assert _member(node, beta, p, part), (name, beta, part, p)
+    return wider, f.fallbacks
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_fast_nodes_against_the_reference(seed):
+    """60 seeded nodes (a quick tier of the 240 below)."""
+    got = [_check(*case) for case in seeded_cases(30, 100 + seed)]
+    assert sum(fb for _, fb in got) <= 3          # nodes left to the disk sketch are rare
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(8))
+def test_fast_nodes_against_the_reference_many(seed):
+    """240 seeded nodes: parts, orientations, fence angles 40-140 degrees, friction known or an interval."""
+    got = [_check(*case) for case in seeded_cases(30, seed)]
+    assert sum(fb for _, fb in got) <= 3
+
+
+def test_warm_starts_agree_with_cold_ones():
+    """Nodes evaluated in sequence (each warm-started from the last) agree with the same nodes evaluated
+    alone, within their stated errors, where both are tracked; a node the tracker leaves to the disk
+    sketch is only less tight, never less sound."""
+    for name, th, al, mu in (("bench", math.radians(108.45), math.radians(60), (0.0, 0.25)),
+                             ("hept", 1.3, math.radians(75), (0.1, 0.4)),
+                             ("L", 0.7, math.radians(100), (0.0, 0.0))):
+        node = node_setup(PARTS[name], th, al, mu)
+        betas = np.linspace(node.beta0, node.beta1, 14)[1:-1]
+        seq, fw = fast_rates(node, betas)
+        for b, row in zip(betas, seq):
+            (cold,), fc = fast_rates(node, [b])
+            for which, sg in ((0, 1.0), (1, -1.0)):
+                tol = row[2 + which] + cold[2 + which] + 1e-9 * abs(cold[which])
+                if b in fw._sk and b in fc._sk:
+                    assert abs(row[which] - cold[which]) <= tol, (name, b, which, row, cold)
+                elif b in fw._sk:        # cold went to the disk sketch, whose bound contains the footprint's
+                    assert sg * (cold[which] - row[which]) >= -tol, (name, b, which, row, cold)
+                elif b in fc._sk:
+                    assert sg * (row[which] - cold[which]) >= -tol, (name, b, which, row, cold)
+
+
+def test_spike_tip_beyond_the_reference():
+    """The finding recorded in docs/findings.md: on the bench rectangle the extreme of the slipping part is
+    the sharp tip of the locus of an end of the friction interval; the reference's rays stop short of it
+    by more than its stated error, the tracked corner reaches it, and it is a member."""
+    node = node_setup(PARTS["bench"], math.radians(108.45), math.radians(60), (0.0, 0.25))
+    beta = math.radians(44.98)
+    ref = reference_rates(node, beta)
+    (fast,), f = fast_rates(node, [beta])
+    assert fast[4][0] == "slip_down|int"
+    assert fast[0] > ref[0] + ref[2]              # beyond the reference's stated error
+    v, e, p = f._sk[beta].results[("slip_down", False)]
+    assert _member(node, beta, p, "slip_down")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name,th,al,mu", [
+    ("bench", 108.45, 60.0, (0.0, 0.25)),
+    ("rect", 17.0, 90.0, (0.0, 0.2)),
+    ("hept", 75.0, 75.0, (0.1, 0.4)),
+    ("tri", 140.0, 60.0, (0.0, 0.3)),
+])
+def test_footprint_bound_against_the_reference(name, th, al, mu):
+    """Whole bounds: the fast footprint maximum is at least the reference's integral (it may be tighter:
+    the reference's padding is larger), its minimum at most the reference's, both within the disk bounds."""
+    th, al = math.radians(th), math.radians(al)
+    node = node_setup(PARTS[name], th, al, mu)
+    r = fa.fence_alignment(PARTS[name], th, al, mu, support="footprint")
+    vmax, vmin, emax, emin, _ = reference_footprint(node)
+    assert r.footprint_max >= vmax - 1e-4 * vmax
+    assert r.footprint_min <= vmin + emin + 1e-4 * vmin
+    assert r.footprint_max <= r.exact_max and r.footprint_min >= r.exact_min
+    # agreement: within the reference's padding
+    assert r.footprint_max <= vmax + emax + 1e-4 * vmax
