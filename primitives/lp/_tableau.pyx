@@ -36,6 +36,9 @@ for _k in range(6):
 cdef int EDGE_M = 64
 cdef int EDGE_ITERS = 10
 cdef int EDGE_MULTI = 8
+cdef int EDGE_LOCAL = 3
+cdef double EDGE_STALL_REL = 1e-8
+cdef double EDGE_STALL_RC = 1e-7
 cdef int N_EDGE_FAN = 10
 cdef double EDGE_FAN[10]
 for _k in range(5):
@@ -46,7 +49,9 @@ cdef int MAX_BRACKETS = 256
 CONSTANTS = {"PIV_TOL": PIV_TOL, "PIV_REL": PIV_REL, "REFACTOR": REFACTOR, "FEAS_TOL": FEAS_TOL,
              "RES_TOL": RES_TOL, "MAX_IT": MAX_IT, "STALL_REL": STALL_REL,
              "FAN": [FAN[i] for i in range(N_FAN)], "EDGE_M": EDGE_M, "EDGE_ITERS": EDGE_ITERS,
-             "EDGE_FAN": [EDGE_FAN[i] for i in range(N_EDGE_FAN)], "EDGE_MULTI": EDGE_MULTI}
+             "EDGE_FAN": [EDGE_FAN[i] for i in range(N_EDGE_FAN)], "EDGE_MULTI": EDGE_MULTI,
+             "EDGE_LOCAL": EDGE_LOCAL, "EDGE_STALL_REL": EDGE_STALL_REL,
+             "EDGE_STALL_RC": EDGE_STALL_RC}
 """The tolerances, compared with :data:`primitives.lp.columns.CONSTANTS` by the tests."""
 
 cdef int OPTIMAL = 0
@@ -352,10 +357,13 @@ cdef class Tableau:
                 self.rhs[i] = abs(beq[i])
             self.basis = np.arange(5, dtype=np.intp)
 
-    cdef void _set_boundary(self, Py_ssize_t j, double wx, double wy) noexcept:
-        """Column ``j`` := the boundary column at ``w`` (a generated point, kind 2)."""
+    cdef bint _set_boundary(self, Py_ssize_t j, double wx, double wy) noexcept:
+        """Column ``j`` := the boundary column at ``w`` (a generated point, kind 2); False (nothing set)
+        for a point at the COR."""
         cdef double dx = wx - self.rx, dy = wy - self.ry
         cdef double nd = hypot(dx, dy)
+        if not nd > 1e-12 * max(1.0, max(fabs(self.rx), fabs(self.ry))):
+            return False
         cdef double vx = -self.s * dy / nd, vy = self.s * dx / nd
         self.A[0, j] = wx
         self.A[1, j] = wy
@@ -365,6 +373,7 @@ cdef class Tableau:
         self.U[j, 0] = wx
         self.U[j, 1] = wy
         self.isfr[j] = 2
+        return True
 
     cdef bint _boundary_point(self, Py_ssize_t j, double* wx, double* wy) noexcept:
         """The boundary point of column ``j`` (pool or generated); False for other columns."""
@@ -400,6 +409,8 @@ cdef class Tableau:
         cdef double pas[64]
         cdef double dps[64]
         cdef double ts[130]
+        cdef double rcs[130]
+        cdef bint islo[130]
         if ne > 64:
             raise LPFailure("too many polygon edges for exact pricing")
         for e in range(ne):
@@ -420,21 +431,26 @@ cdef class Tableau:
             ms[e] = m
             pas[e] = pa
             dps[e] = dpsi
-            best_s = 1e300
-            kbest = -1
             for k in range(m + 1):
                 t = _edge_t(rx, ry, ax, ay, ex, ey, pa, dpsi, (<double>k) / m)
                 ts[k] = t
-                v = _rc_boundary(y, rx, ry, s, ax + t * ex, ay + t * ey, tiny)
-                if v < best_s:
-                    best_s = v
-                    kbest = k
-            if kbest >= 0 and best_s < 1e300:
-                if best_s < fs_best:
-                    fs_best = best_s
-                    fs_x = ts[kbest]
+                rcs[k] = _rc_boundary(y, rx, ry, s, ax + t * ex, ay + t * ey, tiny)
+                if rcs[k] < fs_best:
+                    fs_best = rcs[k]
+                    fs_x = t
                     fs_e = e
                     fs_w = 1.0 / m
+            # the best EDGE_LOCAL discrete local minima of the samples (ties: the first)
+            for k in range(m + 1):
+                islo[k] = rcs[k] < 1e300 and (k == 0 or rcs[k] <= rcs[k - 1]) and (k == m or rcs[k] <= rcs[k + 1])
+            for q in range(EDGE_LOCAL):
+                kbest = -1
+                for k in range(m + 1):
+                    if islo[k] and (kbest < 0 or rcs[k] < rcs[kbest]):
+                        kbest = k
+                if kbest < 0:
+                    break
+                islo[kbest] = False
                 if nbk < MAX_BRACKETS:
                     a = ts[kbest - 1 if kbest > 0 else 0]
                     b = ts[kbest + 1 if kbest < m else m]
@@ -890,14 +906,16 @@ cdef class Tableau:
                     self._grow()
                 kk = 0
                 for k in range(nb):
-                    if nb_cost[k] < thr:
-                        self._set_boundary(n + kk, nb_pts[2 * k], nb_pts[2 * k + 1])
+                    if nb_cost[k] < thr and self._set_boundary(n + kk, nb_pts[2 * k], nb_pts[2 * k + 1]):
                         kk += 1
+                if kk == 0:
+                    return OPTIMAL          # nothing that can enter (the points are at the COR)
                 for k in range(N_EDGE_FAN):
-                    self._set_boundary(n + kk + k, fan_pts[2 * k], fan_pts[2 * k + 1])
+                    if self._set_boundary(n + kk, fan_pts[2 * k], fan_pts[2 * k + 1]):
+                        kk += 1
                 q = n
                 dq = rb
-                self.n = n = n + kk + N_EDGE_FAN
+                self.n = n = n + kk
                 gen = True
             if dq >= thr:
                 return OPTIMAL
@@ -926,6 +944,8 @@ cdef class Tableau:
                         if self.rhs[k] <= tmax * col[k] and col[k] > v:
                             v = col[k]
                             p = k
+            if p < 0:
+                raise LPFailure("no pivot row (non-finite column)")
             self._pivot(p, col)
             for i in range(5):
                 if self.rhs[i] < 0.0:
@@ -945,7 +965,9 @@ cdef class Tableau:
                 nh += 1
                 if nh >= 4 and (hist_g[nh - 1] or hist_g[nh - 2] or hist_g[nh - 3]):
                     gain = which * (hist_b[nh - 1] - hist_b[nh - 4])
-                    if 0.0 < gain < STALL_REL * max(1.0, fabs(hist_b[nh - 1])):
+                    if 0.0 < gain < (STALL_REL if self.n_edges == 0 else EDGE_STALL_REL) * \
+                            max(1.0, fabs(hist_b[nh - 1])) and \
+                            (self.n_edges == 0 or dq > -EDGE_STALL_RC * ymax):
                         return OPTIMAL
         raise LPFailure("iteration limit")
 
@@ -1039,19 +1061,15 @@ cdef class Tableau:
             self.infeasible = False
         return not self.infeasible
 
-    def solve(self, int which, dr=None):
-        cdef int st = self._run(2, which)
-        cdef Py_ssize_t n = self.n, j
+    cdef int _final(self, int which, double* xb) except -1:
+        """The verified basic solution of the final basis into ``xb`` (aligned with ``basis``)."""
+        cdef Py_ssize_t j
         cdef int i, k
         cdef double B[5][5]
         cdef double Bi[5][5]
-        cdef double bq[5]
-        cdef double xb[5]
-        cdef double err = 0.0, v, bval
-        cdef double[::1] x
+        cdef double err = 0.0, v
         cdef bint bad = False
         for i in range(5):
-            bq[i] = self.beq[i]
             for k in range(5):
                 B[i][k] = self.A[i, self.basis[k]]
         if not _inv5(&B[0][0], &Bi[0][0]):
@@ -1059,7 +1077,7 @@ cdef class Tableau:
         for i in range(5):
             v = 0.0
             for k in range(5):
-                v += Bi[i][k] * bq[k]
+                v += Bi[i][k] * self.beq[k]
             xb[i] = v
         for k in range(5):
             if xb[k] < -FEAS_TOL * self.scale:
@@ -1069,21 +1087,43 @@ cdef class Tableau:
             # point and its fan neighbours at zero load): the basic columns that carry load alone
             if self.n_edges == 0 or not self._reduced(xb):
                 raise LPFailure("final basis infeasible")
-        x_np = np.zeros(n)
-        x = x_np
         for k in range(5):
-            x[self.basis[k]] = xb[k] if xb[k] > 0.0 else 0.0
+            if xb[k] < 0.0:
+                xb[k] = 0.0
         # verify the primal solution (the only thing a caller relies on)
         for i in range(5):
             v = -self.beq[i]
             for k in range(5):
                 j = self.basis[k]
                 if j >= 5:
-                    v += self.A[i, j] * x[j]
+                    v += self.A[i, j] * xb[k]
             err = max(err, fabs(v))
         if not (err <= RES_TOL * self.scale):
             raise LPFailure(f"residual {err:.3g}")
-        bval = x[5] - x[6]
+        return 0
+
+    cdef double _bval(self, double* xb) noexcept:
+        cdef int k
+        cdef double b = 0.0
+        for k in range(5):
+            if self.basis[k] == 5:
+                b += xb[k]
+            elif self.basis[k] == 6:
+                b -= xb[k]
+        return b
+
+    def solve(self, int which, dr=None):
+        cdef int st = self._run(2, which)
+        cdef Py_ssize_t n = self.n, j
+        cdef int k
+        cdef double xb[5]
+        cdef double bval
+        self._final(which, xb)
+        x_np = np.zeros(n)
+        cdef double[::1] x = x_np
+        for k in range(5):
+            x[self.basis[k]] = xb[k]
+        bval = self._bval(xb)
         # the support of the solution (pool boundary points, then generated ones, each in basis order)
         wl = []
         ul = []
@@ -1105,13 +1145,14 @@ cdef class Tableau:
         if isinstance(dr, str):
             if dr != "grad":
                 raise ValueError(f"dr must be a direction or 'grad', got {dr!r}")
-            info["grad"] = (self._derivative(which, x, bval, 1.0, 0.0), self._derivative(which, x, bval, 0.0, 1.0))
+            info["grad"] = (self._deriv5(which, xb, bval, 1.0, 0.0), self._deriv5(which, xb, bval, 0.0, 1.0))
         elif dr is not None:
-            info["deriv"] = self._derivative(which, x, bval, float(dr[0]), float(dr[1]))
+            info["deriv"] = self._deriv5(which, xb, bval, float(dr[0]), float(dr[1]))
         return atan(bval), info
 
-    cdef double _derivative(self, int which, double[::1] x, double b, double drx, double dry):
-        """``d atan(b*) / dt`` for ``r(t) = r + t dr`` by the envelope theorem (see the reference)."""
+    cdef double _deriv5(self, int which, double* xb, double b, double drx, double dry) noexcept:
+        """``d atan(b*) / dt`` for ``r(t) = r + t dr`` by the envelope theorem (see the reference);
+        ``xb`` the basic values, aligned with ``basis``."""
         cdef double y[5]
         cdef double dbeq[5]
         cdef double dAx[5]
@@ -1136,7 +1177,7 @@ cdef class Tableau:
         dAx[4] = -b * (self.cx * f1 - self.cy * f0)
         for k in range(5):
             j = self.basis[k]
-            xj = x[j]
+            xj = xb[k]
             if j < 7 or xj <= 0.0:
                 continue
             if self.isfr[j] == 1:

@@ -53,6 +53,16 @@ _EDGE_ITERS = 10
 _EDGE_FAN = np.array([sg * 0.25 ** k for k in range(1, 6) for sg in (-1, 1)])
 """Offsets of the fan around a generated boundary point, in units of half its bracket (edge parameter)."""
 
+_EDGE_STALL_REL = 1e-8
+"""The stall rule with exact boundary pricing (whose tail is short): three pivots gaining less."""
+
+_EDGE_STALL_RC = 1e-7
+"""... and only once the entering reduced cost is above ``-_EDGE_STALL_RC`` times the largest dual (a small
+gain with a large reduced cost is a degenerate step)."""
+
+_EDGE_LOCAL = 3
+"""Local minima of an edge's samples refined in each pricing round (the best ones)."""
+
 _EDGE_MULTI = 8
 """Refined boundary points that may enter the pool in one pricing round (multiple pricing)."""
 
@@ -63,7 +73,8 @@ _FRIC0 = np.column_stack([np.cos(np.arange(_N_FRIC0) * (2 * math.pi / _N_FRIC0))
 CONSTANTS = {"PIV_TOL": _PIV_TOL, "PIV_REL": _PIV_REL, "REFACTOR": _REFACTOR, "FEAS_TOL": _FEAS_TOL,
              "RES_TOL": _RES_TOL, "MAX_IT": _MAX_IT, "STALL_REL": _STALL_REL, "FAN": _FAN.tolist(),
              "EDGE_M": _EDGE_M, "EDGE_ITERS": _EDGE_ITERS, "EDGE_FAN": _EDGE_FAN.tolist(),
-             "EDGE_MULTI": _EDGE_MULTI}
+             "EDGE_MULTI": _EDGE_MULTI, "EDGE_LOCAL": _EDGE_LOCAL,
+             "EDGE_STALL_REL": _EDGE_STALL_REL, "EDGE_STALL_RC": _EDGE_STALL_RC}
 """The tolerances of the simplex (the compiled port carries its own copy, compared by the tests)."""
 
 def _dunit_perp(d, dd):
@@ -184,7 +195,7 @@ def price_edges(y, r, s, V, hints=None):
 
     Each edge is sampled uniformly in the angle seen from ``r`` (``_EDGE_M`` per turn, at least
     two cells per edge, the vertices included). :func:`edge_minimum` then refines the two cells
-    around each edge's best sample and, on
+    around each of an edge's best ``_EDGE_LOCAL`` local minima among its samples and, on
     each side of every point of ``hints`` (the basic boundary points: at a non-optimal basis the
     improving points lie next to them), one cell.
 
@@ -205,8 +216,10 @@ def price_edges(y, r, s, V, hints=None):
     lo_b, hi_b, e_b = [], [], []
     for e in range(n):
         seg = rc_s[first[e]:first[e] + m[e] + 1]
-        k = int(np.argmin(seg))
-        if math.isfinite(seg[k]):
+        # the discrete local minima of the edge's samples, the best _EDGE_LOCAL of them
+        loc = [k for k in range(len(seg)) if math.isfinite(seg[k]) and (k == 0 or seg[k] <= seg[k - 1])
+               and (k == len(seg) - 1 or seg[k] <= seg[k + 1])]
+        for k in sorted(loc, key=lambda k: seg[k])[:_EDGE_LOCAL]:
             lo_b.append(t_s[first[e] + max(k - 1, 0)])
             hi_b.append(t_s[first[e] + min(k + 1, m[e])])
             e_b.append(e)

@@ -12,6 +12,8 @@ import numpy as np
 
 from .columns import (
     _EDGE_FAN,
+    _EDGE_STALL_RC,
+    _EDGE_STALL_REL,
     _EDGE_MULTI,
     _FAN,
     _FEAS_TOL,
@@ -283,6 +285,11 @@ class Tableau:
                     q, dq = n, rf
                 else:
                     Wn = np.vstack([wb[cb < thr], fan])
+                    # never a point at the COR (its column is undefined)
+                    tiny = 1e-12 * max(1.0, abs(float(r[0])), abs(float(r[1])))
+                    Wn = Wn[np.hypot(Wn[:, 0] - r[0], Wn[:, 1] - r[1]) > tiny]
+                    if not len(Wn) or not np.hypot(*(wb[0] - r)) > tiny:
+                        return "optimal"
                     k = len(Wn)
                     A[:, n:n + k] = _cols_boundary(Wn, r, self.s)
                     for j in range(k):
@@ -310,7 +317,10 @@ class Tableau:
                     self._check_ray(q, col, which)
                     return "unbounded"
                 tmax = min((rl[k] + ftol) / cl[k] for k in ok)
-                p = max((k for k in ok if rl[k] <= tmax * cl[k]), key=lambda k: cl[k])
+                cand = [k for k in ok if rl[k] <= tmax * cl[k]]
+                if not cand:
+                    raise SmallLPFailure("no pivot row (non-finite column)")
+                p = max(cand, key=lambda k: cl[k])
             self._pivot(p, col)
             np.maximum(rhs, 0.0, out=rhs)
             basis[p] = q
@@ -326,7 +336,11 @@ class Tableau:
                 hist.append((float(bnow), gen))
                 if len(hist) >= 4 and (hist[-1][1] or hist[-2][1] or hist[-3][1]):
                     gain = which * (hist[-1][0] - hist[-4][0])
-                    if 0.0 < gain < _STALL_REL * max(1.0, abs(hist[-1][0])):
+                    stall = _STALL_REL if self.V is None else _EDGE_STALL_REL
+                    # with exact boundary pricing a small gain can be a degenerate step, not the tail:
+                    # the stall counts only once the entering reduced cost is small as well
+                    tail = self.V is None or dq > -_EDGE_STALL_RC * ymax
+                    if 0.0 < gain < stall * max(1.0, abs(hist[-1][0])) and tail:
                         return "optimal"
         raise SmallLPFailure("iteration limit")
 

@@ -7,8 +7,8 @@ At a node the fast path reports the extreme advance rates with their errors (out
 (and its lower bound of the minimum stays below), up to the reference's outward rounding of its
 sticking ends (1e-6 of the circumradius). Where the two disagree beyond both stated errors, the
 fast path is the more conservative one, and its extreme COR is checked to be a member by an
-independent LP (column generation through HiGHS, 4096 boundary samples): the reference's ray
-search missed that part of the sketch (docs/findings.md, "Footprint sketch").
+independent LP (column generation through HiGHS, 4096 boundary samples, which errs inward): the
+reference's ray search missed that part of the sketch (docs/findings.md, "Footprint sketch").
 """
 from __future__ import annotations
 
@@ -54,17 +54,21 @@ def seeded_cases(n: int, seed: int):
 
 
 def _member(node, beta, point, part) -> bool:
-    """Independent membership (HiGHS column generation, 4096 samples) of a COR in a part of the sketch,
-    to 1e-6 rad (both LPs stop short of the optimum by about that much)."""
+    """Independent membership of a COR in a part of the sketch, 1e-5 (else 1e-4) of its distance inside it
+    (towards the CM: the LPs stop short of the optimum by about 1e-6 rad): the interval of force directions
+    found by column generation through HiGHS (4096 boundary samples; it errs inward) meets the part's arc."""
     c = np.array([-node.cnorm * math.cos(beta), node.cnorm * math.sin(beta)])
-    fi = force_interval_lp(c, Polygon(node.polygon(beta)), np.asarray(point), sense=-1, n_pool=4096)
-    if not fi.feasible:
-        return False
+    P = Polygon(node.polygon(beta))
     phi0 = node.alpha - math.pi / 2
     nlo, nhi = math.atan(node.mu[0]), math.atan(node.mu[1])
     a0, a1 = {"stick": (phi0 - nhi, phi0 + nhi), "slip_up": (phi0 - nhi, phi0 - nlo),
               "slip_down": (phi0 + nlo, phi0 + nhi)}[part]
-    return fi.hi >= a0 - 1e-6 and fi.lo <= a1 + 1e-6
+    for inward in (1e-5, 1e-4):
+        q = (1.0 - inward) * np.asarray(point, dtype=float)
+        fi = force_interval_lp(c, P, q, sense=-1, n_pool=4096)
+        if fi.feasible and fi.hi >= a0 and fi.lo <= a1:
+            return True
+    return False
 
 
 def _check(name, node, beta):

@@ -288,6 +288,11 @@ class FootprintSketch:
         lo, hi = self.nu
         self.arcs = {"stick": (phi0 - hi, phi0 + hi), "slip_up": (phi0 - hi, phi0 - lo),
                      "slip_down": (phi0 + lo, phi0 + hi)}
+        # the loci of the ends of the friction interval, within the slipping zones ("<part>@0", "@1")
+        for part in ("slip_up", "slip_down"):
+            a0, a1 = self.arcs[part]
+            self.arcs[part + "@0"] = (a0, a0)
+            self.arcs[part + "@1"] = (a1, a1)
         self.warm = warm
         self.results = {}        # (part, maximize) -> (value, error, point)
         self.state = {}          # (part, maximize) -> search state for the next node
@@ -350,6 +355,7 @@ class FootprintSketch:
 
     def _zones(self, part):
         """Linear zone constraints ``(n, b)`` meaning ``n · r + b > 0`` (sense, and slip direction)."""
+        part = part.partition("@")[0]
         s, c, ah = self.s, self.c, self.ah
         out = [(s * ah, -s * float(c @ ah))]                      # s (r - c) . alpha_hat > 0
         if part == "slip_up":
@@ -494,11 +500,36 @@ class FootprintSketch:
 
     # ------------------------------------------------------------ slipping extremes
     def _slip_extreme(self, part: str, maximize: bool):
-        """``(value, error, point, dominated)`` of the extreme of ``w . r`` over a slipping part, or None
-        if it is empty (:class:`_SlipSearch`). ``dominated``: the extreme is where the part meets the
-        sticking line, a point of the sticking locus (a limit of slipping CORs with admissible forces),
-        so the sticking part's extreme bounds it."""
-        return _SlipSearch(self, part, maximize).run()
+        """``(value, error, point)`` of the extreme of ``w . r`` over a slipping part, or None if it is empty.
+
+        The part is the union over the friction interval of the loci of its cone edge. Its extreme is
+        on the locus of an end of the interval or on the envelope of the loci between them, and the
+        loci of the two ends can each give a local extreme of the union (two lobes). So besides the
+        search over the union, each end's locus is searched (:class:`_SlipSearch`, each tracked from
+        node to node), and the best is taken. A search whose extreme is where the part meets the
+        sticking line (a point of the sticking locus: a limit of slipping CORs with admissible forces)
+        is bounded by the sticking part's extreme and reported as that."""
+        subs = [part]
+        best = None
+        bound = -math.inf
+        sg = 1.0 if maximize else -1.0
+        for sub in subs:
+            got = _SlipSearch(self, sub, maximize).run()
+            if got is None:
+                continue
+            v, err, p, dominated = got
+            if dominated:
+                vs, es, ps = self.extreme("stick", maximize)
+                if not math.isfinite(vs):
+                    raise TrackFailure("a slipping part meets an empty sticking locus")
+                v, err, p = vs, es, ps
+            bound = max(bound, sg * v + err)
+            if best is None or sg * v > sg * best[0]:
+                best = (v, err, p)
+        if best is None:
+            return None
+        v, _, p = best
+        return v, max(bound - sg * v, 0.0), p
 
     def _corner_from(self, lp: _LP, part: str, x, kinds, gw):
         """:meth:`_vertex` from a point that may lie outside the part: pulled towards the CM until it is a
@@ -625,16 +656,6 @@ class FootprintSketch:
                 r = (float(self.w @ p), pad * abs(float(self.w[1])), p)
         else:
             r = self._slip_extreme(part, maximize)
-            if r is not None:
-                v, err, p, dominated = r
-                if dominated:
-                    # the part's extreme is a point of the sticking locus: the sticking part's extreme
-                    # bounds it (reported as that, so that the sticking part is the one that wins)
-                    vs, es, ps = self.extreme("stick", maximize)
-                    if not math.isfinite(vs):
-                        raise TrackFailure("a slipping part meets an empty sticking locus")
-                    v, err, p = vs, es, ps
-                r = (v, err, p)
         if r is None:
             r = (-math.inf if maximize else math.inf, 0.0, np.array([math.nan, math.nan]))
         self.results[key] = r
@@ -665,7 +686,7 @@ class _SlipSearch:
         self.lp = sk._lp(self.key)
         self.prev = sk._prev(self.key)
         self.pred = sk._predict(self.key)
-        dp = sk.disk["pmax" if maximize else "pmin"][PARTS.index(part)]
+        dp = sk.disk["pmax" if maximize else "pmin"][PARTS.index(part.partition("@")[0])]
         self.dp = dp if np.all(np.isfinite(dp)) else None
         self.rays = {}
         self.t_top = None
@@ -917,6 +938,13 @@ class _SlipSearch:
                         b_, thb = nq, th_p
                 continue
             rising = 0
+            # the boundary rises towards a neighbour on the sticking line (the zone's edge): the extreme
+            # is the corner on that line, a point of the sticking locus
+            if any(self.member(q) and q["kind"] == "zone_slip" and (thq - m_["theta"]) * m_["D"] > 0
+                   for q, thq in ((a_, tha), (b_, thb))):
+                m_ = dict(m_, kind="zone_slip")
+                self.side = 1.0 if m_["D"] > 0 else -1.0
+                break
             # a neighbour on another constraint: the extreme may be the corner where the two meet
             def cornerable(k):
                 return k in ("h1", "h2", "h3") or k.startswith("edge:")
@@ -934,11 +962,13 @@ class _SlipSearch:
                         return self._finish(x, v, pad, corner=pair)
             bounds = [self._side_bound(a_, tha, m_, 0), self._side_bound(b_, thb, m_, 1)]
             U = max(b[0] for b in bounds)
-            if U - m_["val"] <= max(vtol, 2e-7 * abs(m_["val"]), m_["pad"]) or thb - tha <= 1e-9:
+            if U - m_["val"] <= max(vtol, 2e-7 * abs(m_["val"])) or thb - tha <= 1e-9:
                 break
             _, side, thx, lo_t, hi_t = max(bounds, key=lambda b: (b[0], b[4] - b[3]))
             wdt = hi_t - lo_t
             thx = min(max(thx, lo_t + 0.05 * wdt), hi_t - 0.05 * wdt)
+            if float(thx) in self.rays or abs(thx - m_["theta"]) <= 1e-12:
+                break                      # converged to the resolution of the angle
             nq = self.ray(thx, m_["t"])
             if self._val(nq) > m_["val"]:
                 if side == 0:
