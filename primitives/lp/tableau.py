@@ -12,9 +12,9 @@ import numpy as np
 
 from .columns import (
     _EDGE_FAN,
+    _EDGE_MULTI,
     _EDGE_STALL_RC,
     _EDGE_STALL_REL,
-    _EDGE_MULTI,
     _FAN,
     _FEAS_TOL,
     _MAX_IT,
@@ -237,7 +237,6 @@ class Tableau:
         else:
             cost[5] = -which
             cost[6] = which
-        r, pr, inside = self.r, self.pr, self.inside
         hist = []
         ftol = _FEAS_TOL * self.scale
         for _ in range(_MAX_IT):
@@ -258,45 +257,15 @@ class Tableau:
             q = int(red.argmin())
             dq = float(red[q])
             gen = False
-            rf = rb = math.inf
-            if inside and dq >= thr:
-                g0 = y2 + y4 * pr[0]
-                g1 = y3 + y4 * pr[1]
-                ng = math.hypot(g0, g1)
-                if ng > 0:
-                    rf = -(y0 * r[0] + y1 * r[1]) - ng
-            if self.V is not None and dq >= thr:
-                hb = [self.gw[j] if j in self.gw else self.W[j - self.i_w0] for j in bl
-                      if j in self.gw or self.i_w0 <= j < self.n0]
-                rb, wb, cb, fan = price_edges(y, r, self.s, self.V, hb)
-            if min(rf, rb) < thr:
-                # no pool column improves: the exact best friction direction or boundary point
-                # enters, with a fan around it added to the pool (a round of cutting planes)
-                if n + len(_FAN) + len(_EDGE_FAN) + _EDGE_MULTI > self.cap:
-                    self._grow()
+            if dq >= thr:
+                got = self._generate(y, bl, thr)
+                if got is None:
+                    return "optimal"
+                if got is not False:
+                    q, dq = got
                     A, cost = self.A, self.cost
-                if rf <= rb:
-                    th = math.atan2(g1, g0) + _FAN
-                    U = np.column_stack([np.cos(th), np.sin(th)])
-                    k = len(U)
-                    A[:, n:n + k] = _cols_friction(r, U)
-                    for j in range(k):
-                        self.fr[n + j] = U[j]
-                    q, dq = n, rf
-                else:
-                    Wn = np.vstack([wb[cb < thr], fan])
-                    # never a point at the COR (its column is undefined)
-                    tiny = 1e-12 * max(1.0, abs(float(r[0])), abs(float(r[1])))
-                    Wn = Wn[np.hypot(Wn[:, 0] - r[0], Wn[:, 1] - r[1]) > tiny]
-                    if not len(Wn) or not np.hypot(*(wb[0] - r)) > tiny:
-                        return "optimal"
-                    k = len(Wn)
-                    A[:, n:n + k] = _cols_boundary(Wn, r, self.s)
-                    for j in range(k):
-                        self.gw[n + j] = Wn[j]
-                    q, dq = n, rb
-                self.n = n = n + k
-                gen = True
+                    n = self.n
+                    gen = True
             if dq >= thr:
                 return "optimal"
             col = self.Binv @ A[:, q]
@@ -343,6 +312,53 @@ class Tableau:
                     if 0.0 < gain < stall * max(1.0, abs(hist[-1][0])) and tail:
                         return "optimal"
         raise SmallLPFailure("iteration limit")
+
+    def _generate(self, y, bl, thr):
+        """No pool column prices out: the exact best COR-mass friction direction or boundary point enters
+        with a fan around it (a round of cutting planes). Returns its ``(column, reduced cost)``, False
+        when nothing prices out, None when the only candidates are at the COR (optimal)."""
+        r, pr = self.r, self.pr
+        y0, y1, y2, y3, y4 = y.tolist()
+        rf = rb = math.inf
+        if self.inside:
+            g0 = y2 + y4 * pr[0]
+            g1 = y3 + y4 * pr[1]
+            ng = math.hypot(g0, g1)
+            if ng > 0:
+                rf = -(y0 * r[0] + y1 * r[1]) - ng
+        if self.V is not None:
+            hb = [self.gw[j] if j in self.gw else self.W[j - self.i_w0] for j in bl
+                  if j in self.gw or self.i_w0 <= j < self.n0]
+            rb, wb, cb, fan = price_edges(y, r, self.s, self.V, hb)
+        if not min(rf, rb) < thr:
+            return False
+        n = self.n
+        if n + len(_FAN) + len(_EDGE_FAN) + _EDGE_MULTI > self.cap:
+            self._grow()
+        A = self.A
+        if rf <= rb:
+            th = math.atan2(g1, g0) + _FAN
+            U = np.column_stack([np.cos(th), np.sin(th)])
+            k = len(U)
+            A[:, n:n + k] = _cols_friction(r, U)
+            for j in range(k):
+                self.fr[n + j] = U[j]
+            self.n = n + k
+            return n, rf
+        # never a point at the COR (its column is undefined)
+        tiny = 1e-12 * max(1.0, abs(float(r[0])), abs(float(r[1])))
+        best = wb[cb < thr]
+        best = best[np.hypot(best[:, 0] - r[0], best[:, 1] - r[1]) > tiny]
+        if not len(best):
+            return None
+        fan = fan[np.hypot(fan[:, 0] - r[0], fan[:, 1] - r[1]) > tiny]
+        Wn = np.vstack([best, fan])
+        k = len(Wn)
+        A[:, n:n + k] = _cols_boundary(Wn, r, self.s)
+        for j in range(k):
+            self.gw[n + j] = Wn[j]
+        self.n = n + k
+        return n, rb
 
     def feasible(self) -> bool:
         if self.phase1_needed:
