@@ -289,7 +289,7 @@ def assemble(c, r, int s, w, bint inside, warm, sides):
 cdef class Tableau:
     """Revised simplex over ``[artificials | b+ | b- | friction | pool]`` (see the module docstring)."""
 
-    cdef object A_np, U_np, fr_np, V_np
+    cdef object A_np, U_np, fr_np, V_np, W_np
     cdef double[:, ::1] A
     cdef double[:, ::1] U           # friction direction (kind 1) or generated boundary point (kind 2)
     cdef unsigned char[::1] isfr    # column kind: 0 pool/other, 1 friction, 2 generated boundary
@@ -560,6 +560,188 @@ cdef class Tableau:
             fan[2 * k] = ax + t * ex
             fan[2 * k + 1] = ay + t * ey
         return fbest
+
+    cdef void _buffers(self, int cap):
+        """Arrays for ``cap`` columns, kept when they are large enough (zeroed where the LP reads them)."""
+        cdef Py_ssize_t j
+        if self.A_np is None or self.A_np.shape[1] < cap:
+            cap = max(cap, 2 * (0 if self.A_np is None else self.A_np.shape[1]))
+            self.A_np = np.zeros((5, cap))
+            self.U_np = np.zeros((cap, 2))
+            self.fr_np = np.zeros(cap, dtype=np.uint8)
+            self.A, self.U, self.isfr = self.A_np, self.U_np, self.fr_np
+            self.cost = np.zeros(cap)
+            self.red = np.zeros(cap)
+            self.work = np.zeros(cap)
+            self.Binv = np.zeros((5, 5))
+            self.rhs = np.zeros(5)
+            self.beq = np.zeros(5)
+            self.basis = np.arange(5, dtype=np.intp)
+        else:
+            cap = self.A_np.shape[1]
+            for j in range(cap):
+                self.isfr[j] = 0
+        self.cap = cap
+
+    cdef void _load(self, double cx, double cy, double rx, double ry, int s, bint inside, double[:, ::1] V,
+                    object warm) except *:
+        """The LP of ``Tableau(c, r, s, w, inside, warm, (-1, 1), edges=V)`` with ``w`` the vertices of ``V``
+        that are not at ``r``, assembled into this object's buffers (the same columns, in the same order,
+        as :func:`assemble`)."""
+        cdef double d0 = cx - rx, d1 = cy - ry
+        cdef double nd = hypot(d0, d1)
+        cdef double e1x = s * (-d1) / nd, e1y = s * d0 / nd
+        cdef double e2x = -e1y, e2y = e1x
+        cdef double tol_h = 1e-9 * max(1.0, nd)
+        cdef double vmax = 0.0, wx, wy, dx, dy, ndw, vx, vy, ux, uy
+        cdef int nv = V.shape[0], i, k, sd_i, nu = 0, nw = 0, col, n0, iu, iw, ku, kw
+        cdef double hw[2][8][2]
+        cdef double hu[2][8][2]
+        cdef int nhw[2]
+        cdef int nhu[2]
+        cdef bint neg[2]
+        cdef bint has[2]
+        cdef double[:, ::1] arr
+        for i in range(nv):
+            vmax = max(vmax, max(fabs(V[i, 0]), fabs(V[i, 1])))
+        cdef double tiny_v = 1e-12 * max(1.0, vmax)
+        # warm hints per side (-1, then +1), as assemble reads them
+        for sd_i in range(2):
+            has[sd_i] = False
+            nhw[sd_i] = 0
+            nhu[sd_i] = 0
+            neg[sd_i] = False
+            h = None if warm is None else warm.get(-1 if sd_i == 0 else 1)
+            if not h or ("w" not in h and "u" not in h):
+                continue
+            has[sd_i] = True
+            neg[sd_i] = bool(h.get("neg"))
+            if "w" in h and len(h["w"]):
+                arr = np.ascontiguousarray(h["w"], dtype=float).reshape(-1, 2)
+                for k in range(min(arr.shape[0], 8)):
+                    if hypot(arr[k, 0] - rx, arr[k, 1] - ry) > tol_h:
+                        hw[sd_i][nhw[sd_i]][0] = arr[k, 0]
+                        hw[sd_i][nhw[sd_i]][1] = arr[k, 1]
+                        nhw[sd_i] += 1
+            if inside and "u" in h and len(h["u"]):
+                arr = np.ascontiguousarray(h["u"], dtype=float).reshape(-1, 2)
+                for k in range(min(arr.shape[0], 8)):
+                    hu[sd_i][nhu[sd_i]][0] = arr[k, 0]
+                    hu[sd_i][nhu[sd_i]][1] = arr[k, 1]
+                    nhu[sd_i] += 1
+        nu = (nhu[0] + nhu[1] + 1 + 64) if inside else 0
+        nw = nhw[0] + nhw[1]
+        for i in range(nv):
+            if hypot(V[i, 0] - rx, V[i, 1] - ry) > tiny_v:
+                nw += 1
+        n0 = 7 + nu + nw
+        self._buffers(n0 + 16 * N_FAN)
+        if self.W_np is None or self.W_np.shape[0] < nw:
+            self.W_np = np.zeros((max(nw, 16), 2))
+        self.W = self.W_np
+        self.beq[0] = 0.0
+        self.beq[1] = 0.0
+        self.beq[2] = e1x
+        self.beq[3] = e1y
+        self.beq[4] = cx * e1y - cy * e1x
+        for i in range(5):
+            for k in range(5):
+                self.A[i, k] = 0.0
+                self.Binv[i, k] = 0.0
+            self.A[i, i] = -1.0 if self.beq[i] < 0 else 1.0
+        self.A[0, 5] = 0.0
+        self.A[1, 5] = 0.0
+        self.A[2, 5] = -e2x
+        self.A[3, 5] = -e2y
+        self.A[4, 5] = -(cx * e2y - cy * e2x)
+        self.A[0, 6] = 0.0
+        self.A[1, 6] = 0.0
+        self.A[2, 6] = e2x
+        self.A[3, 6] = e2y
+        self.A[4, 6] = cx * e2y - cy * e2x
+        col = 7
+        if inside:
+            for sd_i in range(2):
+                for k in range(nhu[sd_i]):
+                    self._set_friction(col, rx, ry, hu[sd_i][k][0], hu[sd_i][k][1])
+                    col += 1
+            self._set_friction(col, rx, ry, 0.0, 0.0)
+            col += 1
+            for k in range(64):
+                self._set_friction(col, rx, ry, _FRIC0_V[k, 0], _FRIC0_V[k, 1])
+                col += 1
+        self.i_w0 = col
+        k = 0
+        for sd_i in range(2):
+            for i in range(nhw[sd_i]):
+                self.W[k, 0] = hw[sd_i][i][0]
+                self.W[k, 1] = hw[sd_i][i][1]
+                k += 1
+        for i in range(nv):
+            if hypot(V[i, 0] - rx, V[i, 1] - ry) > tiny_v:
+                self.W[k, 0] = V[i, 0]
+                self.W[k, 1] = V[i, 1]
+                k += 1
+        for k in range(nw):
+            wx = self.W[k, 0]
+            wy = self.W[k, 1]
+            dx = wx - rx
+            dy = wy - ry
+            ndw = hypot(dx, dy)
+            vx = -s * dy / ndw
+            vy = s * dx / ndw
+            self.A[0, col] = wx
+            self.A[1, col] = wy
+            self.A[2, col] = vx
+            self.A[3, col] = vy
+            self.A[4, col] = wx * vy - wy * vx
+            self.isfr[col] = 0
+            col += 1
+        self.n = self.n0 = n0
+        self.inside = inside
+        self.cx, self.cy, self.rx, self.ry, self.s = cx, cy, rx, ry, s
+        self.V_np = V.base if V.base is not None else np.asarray(V)
+        self.V = V
+        self.n_edges = nv
+        self.scale = max(1.0, max(fabs(rx), fabs(ry)))
+        for k in range(nw):
+            self.scale = max(self.scale, max(fabs(self.W[k, 0]), fabs(self.W[k, 1])))
+        self.pivots = 0
+        self.phase1_needed = True
+        # hint columns of each side: [b column] + friction + boundary (assemble's layout)
+        self.hint_cols = {}
+        iu = 7
+        iw = self.i_w0
+        for sd_i in range(2):
+            if not has[sd_i]:
+                continue
+            ku = nhu[sd_i] if inside else 0
+            kw = nhw[sd_i]
+            self.hint_cols[-1 if sd_i == 0 else 1] = [6 if neg[sd_i] else 5] + list(range(iu, iu + ku)) + \
+                list(range(iw, iw + kw))
+            iu += ku
+            iw += kw
+        for i in range(5):
+            self.basis[i] = i
+        first = self.hint_cols.get(-1)
+        if first is not None and len(first) <= 5 and self._try_basis(first, -1, True):
+            self.phase1_needed = False
+        if self.phase1_needed:
+            for i in range(5):
+                for k in range(5):
+                    self.Binv[i, k] = self.A[i, k] if i == k else 0.0
+                self.rhs[i] = fabs(self.beq[i])
+                self.basis[i] = i
+
+    cdef void _set_friction(self, Py_ssize_t j, double rx, double ry, double ux, double uy) noexcept:
+        self.A[0, j] = rx
+        self.A[1, j] = ry
+        self.A[2, j] = ux
+        self.A[3, j] = uy
+        self.A[4, j] = rx * uy - ry * ux
+        self.U[j, 0] = ux
+        self.U[j, 1] = uy
+        self.isfr[j] = 1
 
     cdef void _grow(self):
         cdef int cap = self.cap + 256
@@ -1112,6 +1294,26 @@ cdef class Tableau:
                 b -= xb[k]
         return b
 
+    cdef dict _support(self, double bval):
+        """The support of the final basis (pool boundary points, then generated ones, each in basis
+        order; friction directions) as :meth:`solve`'s info, without ``x``."""
+        cdef int k
+        cdef Py_ssize_t j
+        wl = []
+        ul = []
+        for k in range(5):
+            j = self.basis[k]
+            if self.isfr[j] == 1:
+                ul.append((self.U[j, 0], self.U[j, 1]))
+            elif self.isfr[j] != 2 and self.i_w0 <= j < self.n0:
+                wl.append((self.W[j - self.i_w0, 0], self.W[j - self.i_w0, 1]))
+        for k in range(5):
+            j = self.basis[k]
+            if self.isfr[j] == 2:
+                wl.append((self.U[j, 0], self.U[j, 1]))
+        return {"w": np.array(wl, dtype=float).reshape(-1, 2), "u": np.array(ul, dtype=float).reshape(-1, 2),
+                "neg": bval < 0, "b": bval, "pivots": self.pivots}
+
     def solve(self, int which, dr=None):
         cdef int st = self._run(2, which)
         cdef Py_ssize_t n = self.n, j
@@ -1203,3 +1405,64 @@ cdef class Tableau:
             dz += y[i] * (dbeq[i] - dAx[i])
         return -which * dz / (1.0 + b * b)
 
+
+
+cdef class PolygonLP:
+    """The force-interval LP of one sense on one support polygon, exact boundary pricing, warm-started from
+    its own previous solve: ``interval(c, r, s, w, inside, warm, (-1, 1), "grad", V)`` of
+    :mod:`primitives.lp.small` with ``w`` the vertices of ``V`` not at ``r`` (the reference path, which
+    the tests compare), compiled end to end with the tableau's buffers reused between solves.
+
+    :meth:`at` returns None (no force makes ``r`` a COR of this sense) or ``(lo, hi, glo, ghi)``: the
+    ends ``atan(b)`` and their gradients in ``r`` (None at an open end); ``warm`` is the last solve's
+    supports (the ``infos`` of :func:`primitives.lp.small.interval`). Raises :class:`LPFailure`.
+    """
+
+    cdef Tableau tab
+    cdef double cx, cy
+    cdef int s
+    cdef object V_np
+    cdef double[:, ::1] V
+    cdef public object warm
+
+    def __init__(self, c, V, int s, warm=None):
+        self.cx = float(c[0])
+        self.cy = float(c[1])
+        self.s = s
+        self.V_np = np.ascontiguousarray(V, dtype=float).reshape(-1, 2)
+        self.V = self.V_np
+        self.warm = warm
+        self.tab = Tableau.__new__(Tableau)
+        self.tab.A_np = None
+        self.tab.W_np = None
+
+    def at(self, double rx, double ry, bint inside):
+        cdef Tableau tab = self.tab
+        cdef double xb[5]
+        cdef double b, glo0 = 0.0, glo1 = 0.0, ghi0 = 0.0, ghi1 = 0.0
+        cdef int st, k, side
+        cdef double vals[2]
+        cdef bint opened[2]
+        tab._load(self.cx, self.cy, rx, ry, self.s, inside, self.V, self.warm)
+        if not tab.feasible():
+            return None
+        infos = {}
+        for k in range(2):
+            side = -1 if k == 0 else 1
+            if k:
+                tab.warm_basis(1)
+            st = tab._run(2, side)
+            tab._final(side, xb)
+            b = tab._bval(xb)
+            opened[k] = st == UNBOUNDED
+            vals[k] = side * math.pi / 2 if opened[k] else atan(b)
+            if not opened[k]:
+                if k == 0:
+                    glo0 = tab._deriv5(side, xb, b, 1.0, 0.0)
+                    glo1 = tab._deriv5(side, xb, b, 0.0, 1.0)
+                else:
+                    ghi0 = tab._deriv5(side, xb, b, 1.0, 0.0)
+                    ghi1 = tab._deriv5(side, xb, b, 0.0, 1.0)
+            infos[side] = tab._support(b)
+        self.warm = infos
+        return (vals[0], vals[1], None if opened[0] else (glo0, glo1), None if opened[1] else (ghi0, ghi1))

@@ -59,10 +59,13 @@ import math
 import numpy as np
 
 from ...lp.small import SmallLPFailure
+from ...lp.small import compiled as _compiled
 from ...lp.small import interval as _interval
 from ..support import _polygon_samples
 
 __all__ = ["FootprintSketch", "TrackFailure", "PARTS"]
+
+_LPFailure = RuntimeError if _compiled is None else _compiled.LPFailure
 
 PARTS = ("stick", "slip_up", "slip_down")
 
@@ -125,16 +128,38 @@ class _Probe:
 
 
 class _LP:
-    """The force-interval LP of one sense on one polygon, warm-started from its previous solve."""
+    """The force-interval LP of one sense on one polygon, warm-started from its previous solve (the compiled
+    :class:`primitives.lp._tableau.PolygonLP` when it is built, else :func:`primitives.lp.small.interval`)."""
 
-    __slots__ = ("c", "V", "s", "tiny", "warm", "n", "failures")
+    __slots__ = ("c", "V", "s", "tiny", "_warm", "n", "failures", "fast")
 
     def __init__(self, c, V, s, warm=None):
         self.c, self.V, self.s = c, V, int(s)
         self.tiny = 1e-12 * max(1.0, float(np.max(np.abs(V))))
-        self.warm = warm
+        self._warm = warm
         self.n = 0
         self.failures = 0
+        self.fast = None if _compiled is None else _compiled.PolygonLP(c, V, self.s, warm)
+
+    @property
+    def warm(self):
+        return self._warm if self.fast is None else self.fast.warm
+
+    def _solve_fast(self, r, inside):
+        got = self.fast.at(float(r[0]), float(r[1]), bool(inside))
+        if got is None:
+            return None
+        lo, hi, glo, ghi = got
+        return {-1: lo, 1: hi}, (glo, ghi)
+
+    def _solve(self, c, r, s, w, inside, warm):
+        vals, infos = _interval(c, r, s, w, inside, (-1, 1), warm, "grad", self.V)
+        if vals[1] is None or vals[-1] is None:
+            return None
+        self._warm = infos
+        if self.fast is not None:
+            self.fast.warm = infos
+        return vals, (infos[-1].get("grad"), infos[1].get("grad"))
 
     def at(self, r) -> _Probe | None:
         """The interval at ``r`` (None: no force makes ``r`` a COR of this sense, or ``r`` is the contact)."""
@@ -150,26 +175,28 @@ class _LP:
         inside = _inside(V, float(r[0]), float(r[1]))
         self.n += 1
         try:
-            vals, infos = _interval(c, r, s, w, inside, (-1, 1), self.warm, "grad", V)
-        except SmallLPFailure:
+            got = self._solve_fast(r, inside) if self.fast is not None else self._solve(c, r, s, w, inside, self._warm)
+        except (SmallLPFailure, _LPFailure):
             # degenerate and ill-conditioned next to a fold: a cold start, then the boundary pool alone
             # (its own inward error); a point no solver settles counts as outside
             self.failures += 1
             try:
-                vals, infos = _interval(c, r, s, w, inside, (-1, 1), None, "grad", V)
+                got = self._solve(c, r, s, w, inside, None)
             except SmallLPFailure:
                 try:
                     pool = np.vstack([w, _polygon_samples(V, np.asarray(r, dtype=float), 512)])
                     pool = pool[np.hypot(pool[:, 0] - r[0], pool[:, 1] - r[1]) > self.tiny]
                     vals, infos = _interval(c, r, s, pool, inside, (-1, 1), None, "grad")
+                    got = None if vals[1] is None or vals[-1] is None else \
+                        (vals, (infos[-1].get("grad"), infos[1].get("grad")))
                 except SmallLPFailure:
                     return None
-        if vals[1] is None or vals[-1] is None:
+        if got is None:
             return None
-        self.warm = infos
+        vals, (g_lo, g_hi) = got
         gm = np.array([d1, -d0]) / nd2
-        glo = gm + np.asarray(infos[-1]["grad"]) if "grad" in infos[-1] else None
-        ghi = gm + np.asarray(infos[1]["grad"]) if "grad" in infos[1] else None
+        glo = None if g_lo is None else gm + np.asarray(g_lo)
+        ghi = None if g_hi is None else gm + np.asarray(g_hi)
         return _Probe(np.array(r, dtype=float), mid, mid + vals[-1], mid + vals[1], glo, ghi)
 
 
@@ -399,8 +426,11 @@ class FootprintSketch:
         return best[1], best[2], (best[3], best[4])
 
     # ------------------------------------------------------------ sticking ends
-    def _stick_end(self, low: bool):
-        """``(y, error, point)`` of the lower (``low``) or upper end of the sticking locus."""
+    def _stick_end(self, low: bool, other: bool = True):
+        """``(y, error, point)`` of the lower (``low``) or upper end of the sticking locus, or None if empty.
+
+        Searched from the far end of the disk's sticking locus inward; where that scan steps over a
+        short locus, a member found from the other end bounds the search (``other``)."""
         key = ("stick", low)
         ds = self.disk["stick"]
         if ds is None or not (math.isfinite(ds[0]) and math.isfinite(ds[1])):
@@ -427,6 +457,12 @@ class FootprintSketch:
             return self._along(self._constraints(lp, "stick", (cx, y)), dvec)
 
         res = _outermost(ev, 1.0, t_guess, _RTOL * self.a / abs(dy), accept=_ACCEPT * self.a / abs(dy))
+        if res is None and other:
+            far = self._stick_end(not low, other=False)
+            if far is not None:
+                t_b = min(max((far[0] - y0) / dy, 0.0), 1.0)
+                res = _outermost(ev, 1.0, t_guess, _RTOL * self.a / abs(dy), t_bottom=t_b,
+                                 accept=_ACCEPT * self.a / abs(dy))
         if res is None:
             return None
         t_in, t_out, m_in, dm_in, info = res
@@ -509,12 +545,16 @@ class FootprintSketch:
         node to node), and the best is taken. A search whose extreme is where the part meets the
         sticking line (a point of the sticking locus: a limit of slipping CORs with admissible forces)
         is bounded by the sticking part's extreme and reported as that."""
-        subs = [part]
         best = None
         bound = -math.inf
         sg = 1.0 if maximize else -1.0
-        for sub in subs:
-            got = _SlipSearch(self, sub, maximize).run()
+        first = _SlipSearch(self, part, maximize)
+        found = [first.run()]
+        if self.nu[0] < self.nu[1] and found[0] is not None and not found[0][3]:
+            # the loci of the interval's two ends can each give a local extreme (a lobe of the union):
+            # the other one, found by rays past the first (or tracked from the previous node)
+            found.append(_SlipSearch(self, part, maximize, lobe=first).run())
+        for got in found:
             if got is None:
                 continue
             v, err, p, dominated = got
@@ -678,9 +718,10 @@ class _SlipSearch:
     side where the part ends.
     """
 
-    def __init__(self, sk: FootprintSketch, part: str, maximize: bool):
+    def __init__(self, sk: FootprintSketch, part: str, maximize: bool, lobe=None):
         self.sk, self.part = sk, part
-        self.key = (part, maximize)
+        self.lobe = lobe            # the search of the other lobe: the first search
+        self.key = (part, maximize) if lobe is None else (part, maximize, 2)
         self.sg = 1.0 if maximize else -1.0
         self.gw = self.sg * sk.w
         self.lp = sk._lp(self.key)
@@ -689,6 +730,7 @@ class _SlipSearch:
         dp = sk.disk["pmax" if maximize else "pmin"][PARTS.index(part.partition("@")[0])]
         self.dp = dp if np.all(np.isfinite(dp)) else None
         self.rays = {}
+        self.best_ray = None
         self.t_top = None
         self.side = 0.0          # where the extreme is at the sticking line: the sense of theta towards it
 
@@ -737,6 +779,10 @@ class _SlipSearch:
     # ------------------------------------------------------------ result
     def _finish(self, p, value, err, dominated=False, corner=None, empty=False, where=None):
         sk, prev = self.sk, self.prev
+        if p is not None:
+            th = math.atan2(p[1], p[0])
+            near = [q for q in self.rays.values() if self.member(q)]
+            self.best_ray = max(near, key=lambda q: q["val"]) if near else {"theta": th, "t": float(np.hypot(*p))}
         if empty:
             if where is None and prev is not None and "theta" in prev:
                 where = (prev["theta"], prev["t"])
@@ -752,8 +798,45 @@ class _SlipSearch:
         return self.sg * value, err, p, dominated
 
     # ------------------------------------------------------------ the search
+    def _lobe_seed(self):
+        """A ray on the other end's constraint past the first search's extreme (steps of 0.5 to 8 degrees
+        both ways), the best one, or None."""
+        first = self.lobe
+        m = first.best_ray
+        if m is None or m.get("kind") not in ("h1", "h2"):
+            return None
+        other = "h2" if m["kind"] == "h1" else "h1"
+        best = None
+        for d in np.radians([0.5, 1.0, 2.0, 4.0, 8.0]):
+            for sgn in (-1.0, 1.0):
+                q = self.ray(m["theta"] + sgn * d, m["t"])
+                if self.member(q) and q["kind"] == other and (best is None or q["val"] > best["val"]):
+                    best = q
+        return best
+
     def run(self):
         sk = self.sk
+        if self.lobe is not None:
+            self.t_top = self.lobe.t_top
+            if self.prev is not None and self.prev.get("absent") and self.pred is None:
+                sk.state[self.key] = {"absent": True}
+                return None
+            seeds = self._seeds()[:1] if self.pred is not None else []
+            if not seeds:
+                q = self._lobe_seed()
+                if q is None:
+                    sk.state[self.key] = {"absent": True}
+                    return None
+                seeds = [(q["theta"], q["t"])]
+            best = None
+            for th, tg in seeds:
+                q = self.ray(th, tg)
+                if self.member(q) and (best is None or q["val"] > best["val"]):
+                    best = q
+            if best is None:
+                sk.state[self.key] = {"absent": True}
+                return None
+            return self._refine(*self._bracket(best))
         seeds = self._seeds()
         if not seeds:
             return None
@@ -771,9 +854,9 @@ class _SlipSearch:
         if best is None:
             best = self._scan(t_seed)
             if best is None:
-                if self.prev is not None and ("p" in self.prev or self.prev.get("empty")):
-                    return self._finish(None, None, None, empty=True)
-                raise TrackFailure("slipping part not found")
+                # as the single-sketch search concludes: no ray finds a member, the part is empty (a
+                # part found at the previous node has vanished: it shrinks continuously with β)
+                return self._finish(None, None, None, empty=True)
         return self._refine(*self._bracket(best))
 
     def _fast(self):
@@ -833,12 +916,14 @@ class _SlipSearch:
         return None
 
     def _scan(self, t_seed):
-        """The seeds miss the part (it can be a sliver of the disk's): rays around the predicted angle, then
-        over the half-plane where ``gw · r > 0``; the best member or None."""
+        """The seeds miss the part (it can be a sliver of the disk's): rays around the predicted angle, around
+        the disk's extreme, then over the half-plane where ``gw · r > 0``; the best member or None."""
         th_w = math.atan2(self.gw[1], self.gw[0])
         scan = []
         if self.pred is not None:
             scan += list(math.atan2(self.pred[1], self.pred[0]) + np.radians(np.linspace(-2.0, 2.0, 9)))
+        if self.dp is not None:
+            scan += list(math.atan2(self.dp[1], self.dp[0]) + np.radians(np.linspace(-10.0, 10.0, 21)))
         scan += list(th_w + np.linspace(-0.5 * math.pi, 0.5 * math.pi, 33)[1:-1])
         best = None
         for th in scan:
