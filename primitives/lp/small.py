@@ -64,7 +64,7 @@ except ImportError:  # pragma: no cover - the extension is not built
 __all__ = ["SmallLPFailure", "interval", "interval_end", "interval_reference", "compiled"]
 
 
-def interval_end(c, r, s, which, w, inside, warm=None, dr=None) -> tuple[float | None, dict]:
+def interval_end(c, r, s, which, w, inside, warm=None, dr=None, edges=None) -> tuple[float | None, dict]:
     """One end of the force interval at ``r`` over the boundary pool ``w`` (dense simplex).
 
     Parameters
@@ -85,6 +85,9 @@ def interval_end(c, r, s, which, w, inside, warm=None, dr=None) -> tuple[float |
     dr : (2,) array_like, optional
         A direction of motion of ``r``: ``info["deriv"]`` is then the derivative
         of the value along it (envelope theorem; absent when unbounded).
+    edges : (n, 2) array_like, optional
+        The support polygon's vertices: its boundary is priced exactly along the edges
+        (:func:`primitives.lp.columns.price_edges`), so ``w`` needs only a few points.
 
     Returns
     -------
@@ -98,7 +101,7 @@ def interval_end(c, r, s, which, w, inside, warm=None, dr=None) -> tuple[float |
     SmallLPFailure
         Iteration limit or a residual above tolerance.
     """
-    vals, infos = interval(c, r, s, w, inside, (which,), warm, dr)
+    vals, infos = interval(c, r, s, w, inside, (which,), warm, dr, edges)
     return vals[which], infos[which]
 
 

@@ -134,6 +134,12 @@ class LocusExtreme(_LocusExtreme):
     error: float = 0.0
 
 
+@lru_cache(maxsize=512)
+def _vertices(skey) -> np.ndarray:
+    """The support polygon's vertices (counter-clockwise, not closed) for exact boundary pricing."""
+    return np.ascontiguousarray(np.asarray(_support_from_key(skey).exterior.coords, dtype=float)[:-1])
+
+
 # ------------------------------------------------------------- ray solver
 def _margin(c, f, phi_f, skey, r, settings, side=None, state=None, u=None):
     """Signed angular margin of the force angle inside the force interval at ``r``.
@@ -165,20 +171,27 @@ def _margin(c, f, phi_f, skey, r, settings, side=None, state=None, u=None):
         der = None
         val = _SMALL_FAILED
         if _USE_SMALL:
-            # the dense five-row simplex (primitives.lp.small), warm-started from the last solve of this end
+            # the five-row simplex (primitives.lp.small) pricing the polygon's boundary exactly along its
+            # edges, warm-started from the last solve of this end
             key = ("small", sense, which)
             warm = None if state is None else state.get(key)
+            polygon = skey[0] == "polygon"
             if w_pool is None:
-                w_pool = boundary_samples(support, r, settings.n_pool)
                 inside = _inside_support(support, r)
+                if polygon:
+                    V = _vertices(skey)
+                    w_pool = V[np.hypot(V[:, 0] - r[0], V[:, 1] - r[1]) > 1e-12 * _scale_of(support)]
+                else:
+                    w_pool = boundary_samples(support, r, settings.n_pool)
             w_use = w_pool
-            if warm is not None and len(warm["w"]):
+            if not polygon and warm is not None and len(warm["w"]):
                 # points of dS near the previous support (as the column generation's hints do)
                 fan = _boundary_fan(support, warm["w"], _FAN_KS)
                 fan = fan[np.hypot(fan[:, 0] - r[0], fan[:, 1] - r[1]) > 1e-9 * _scale_of(support)]
                 w_use = np.vstack([w_pool, fan])
             try:
-                val, info = _interval_end_small(c, r, sense, which, w_use, inside, warm=warm, dr=u)
+                val, info = _interval_end_small(c, r, sense, which, w_use, inside, warm=warm, dr=u,
+                                                edges=_vertices(skey) if polygon else None)
                 if state is not None and "w" in info:
                     state[key] = info
                 der = info.get("deriv")
