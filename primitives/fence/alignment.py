@@ -634,10 +634,16 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
     the rate grows like 1/(β − pole), and the integral is taken in
     ``u = log(β − pole)`` (``dβ = (β − pole) du``), which makes it smooth.
 
-    A piece that misses the tolerance is split where the extremal part of the
-    sketch changes between two of its nodes (located by :meth:`_Integrand.kink`;
-    a misplaced kink by δ costs O(δ²) and shows in the error estimate), or
-    bisected when no change is seen. The error estimate is the summed
+    A piece is split where the extremal part of the sketch changes between two
+    of its nodes or between a node and an end of the piece (located by
+    :meth:`_Integrand.kink`; a misplaced kink by δ costs O(δ²) and shows in the
+    error estimate), whatever its error estimate says: the |K15 − G7| estimate
+    of a piece with a kink inside can be far too small (``docs/findings.md``,
+    "A change of part next to the end of the range"). The ends of the range are
+    evaluated for that (the ends of a bisected piece are nodes of its parent; a
+    cut at a kink is not checked); a piece narrower than 1e-9 of the range is
+    not split for a change of part alone. A piece without such a change that misses the
+    tolerance is split at its centre. The error estimate is the summed
     |K15 − G7| of the first two components (max and min rate); a piece is
     accepted when it is below ``rtol`` or below the integrated stated error of
     the sketch extremes (components 2 and 3), both of which pad the bound.
@@ -655,8 +661,12 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
         to_b = to_u = lambda x: x  # noqa: E731
         jac = lambda u: 1.0  # noqa: E731
     node_b = {}
+    X, WK, G_IDX, WG = RULES[nodes]
+    cs = list(comps)
+    # a piece narrower than this (in u) is no longer split for a change of part alone
+    floor = 1e-9 * abs(to_u(b1) - to_u(b0))
 
-    def piece(a, b):
+    def piece(a, b, ends):
         xs = 0.5 * (a + b) + 0.5 * (b - a) * X
         rows = []
         bxs = [to_b(float(x)) for x in xs]
@@ -674,11 +684,20 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
             okc = np.all(np.isfinite(fx), axis=0)
             k = np.where(okc, k, np.inf)
             e = np.where(okc, e, np.inf)
-        return [a, b, k, e, [float(x) for x in xs]]
+        # ends: the β of the ends whose part is compared with the nodes' (None: a cut at a kink)
+        return [a, b, k, e, [float(x) for x in xs], ends]
 
-    X, WK, G_IDX, WG = RULES[nodes]
-    cs = list(comps)
-    pieces = [piece(to_u(b0), to_u(b1))]
+    def changes(p, which):
+        """Consecutive points of a piece (its checked ends, its nodes) where the winning part changes."""
+        if p[1] - p[0] <= floor:
+            return []
+        pts = [node_b[x] for x in p[4]]
+        pts = [y for y in [p[5][0]] + pts + [p[5][1]] if y is not None]
+        ms = [f.modes.get(y, ("?", "?"))[which] for y in pts]
+        return [(pts[i], pts[i + 1], ms[i], ms[i + 1]) for i in range(len(ms) - 1) if ms[i] != ms[i + 1]]
+
+    f.many([b0, b1] + [to_b(float(x)) for x in 0.5 * (to_u(b0) + to_u(b1)) + 0.5 * (to_u(b1) - to_u(b0)) * X])
+    pieces = [piece(to_u(b0), to_u(b1), (b0, b1))]
     while True:
         tot = np.sum([p[2] for p in pieces], axis=0)
         err = np.sum([p[3] for p in pieces], axis=0)
@@ -692,32 +711,34 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
         # the reported error without entering the convergence test
         padded = err.copy()
         padded[:2] += np.asarray(f.jump_pad)
-        if np.all(err[cs] <= tol[cs]):
+        kinked = [i for i, p in enumerate(pieces) if any(changes(p, w) for w in cs)]
+        if not kinked and np.all(err[cs] <= tol[cs]):
             return _Quad(tuple(tot), tuple(padded), f.count, True, tuple(samples))
         if f.count + nodes > max_sketches:
             return _Quad(tuple(tot), tuple(padded), f.count, False, tuple(samples))
-        j = int(np.argmax([np.max(p[3][cs] / tol[cs]) for p in pieces]))
-        a, b, _, _, xs = pieces[j]
+        if kinked:
+            j = max(kinked, key=lambda i: pieces[i][1] - pieces[i][0])
+        else:
+            j = int(np.argmax([np.max(p[3][cs] / tol[cs]) for p in pieces]))
+        a, b, _, _, xs, (end_a, end_b) = pieces[j]
         cuts = set()
         for which in cs:
-            if pieces[j][3][which] <= tol[which] / max(len(pieces), 1):
-                continue
-            for x0, x1 in zip(xs[:-1], xs[1:]):
-                y0, y1 = node_b[x0], node_b[x1]
-                m0, m1 = f.modes.get(y0, ("?", "?"))[which], f.modes.get(y1, ("?", "?"))[which]
-                if m0 != m1:
-                    k = f.kink(y0, y1, m0, m1, which, 1e-7 * (y1 - y0))
-                    k = None if k is None else to_u(k)
-                    if k is not None and a + 1e-7 * (b - a) < k < b - 1e-7 * (b - a):
-                        cuts.add(k)
+            for y0, y1, m0, m1 in changes(pieces[j], which):
+                k = f.kink(y0, y1, m0, m1, which, 1e-7 * (y1 - y0))
+                k = None if k is None else to_u(k)
+                if k is not None and a + 1e-7 * (b - a) < k < b - 1e-7 * (b - a):
+                    cuts.add(k)
+        # the ends of the new pieces: those of the piece, a kink unchecked, the centre (a node) checked
+        ends = {a: end_a, b: end_b}
         if not cuts:
-            cuts = {0.5 * (a + b)}
+            mid = 0.5 * (a + b)
+            cuts, ends[mid] = {mid}, node_b.get(mid, to_b(mid))
         edges = [a] + sorted(cuts) + [b]
         spans = [(x0, x1) for x0, x1 in zip(edges[:-1], edges[1:]) if x1 > x0]
         # the nodes of all the new pieces in one batch (one pass of the batched sketches, or one
         # round of the worker processes), then the pieces from them
         f.many([to_b(float(x)) for x0, x1 in spans for x in 0.5 * (x0 + x1) + 0.5 * (x1 - x0) * X])
-        pieces[j:j + 1] = [piece(x0, x1) for x0, x1 in spans]
+        pieces[j:j + 1] = [piece(x0, x1, (ends.get(x0), ends.get(x1))) for x0, x1 in spans]
 
 
 def _nearby_pole(beta0: float, beta1: float, alpha: float, mu) -> float | None:
@@ -739,10 +760,12 @@ def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: tupl
                 a: float, rtol: float, only_min: bool = False):
     f = _Integrand(cnorm, alpha, mu, lambda b: Disk(a), disk_radius=a)
     q = _integrate(f, beta0, beta1, rtol, 1e-12 * a, 2000, _nearby_pole(beta0, beta1, alpha, mu),
-                   comps=(1,) if only_min else (0, 1))
+                   comps=(1,) if only_min else (0, 1), nodes=_DISK_NODES)
     return q, frozenset(f.flags), f.ext_err, f.count
 
 
+_DISK_NODES = 15
+"""G7-K15 for the disk bound."""
 _FOOTPRINT_NODES = 7
 """G7-K15 for the footprint bound, as for the disk (a tracked node costs a few interval solves)."""
 _FOOTPRINT_RTOL = 1e-4

@@ -340,6 +340,23 @@ def test_ordering_with_footprint():
         assert r.max_push_distance == r.footprint_max
 
 
+def test_a_change_of_part_between_the_last_node_and_the_end_is_integrated():
+    """The slowest COR moves to the sticking locus 0.17° before alignment, between the last node of the
+    range's single G7-K15 piece and its end: the ends are evaluated, the kink found, and the padded
+    minimum lies below a fine reference quadrature of the same integrand (it was 1.3e-6 above it)."""
+    from primitives.geometry import Disk
+    r = fa.fence_alignment(RECT, 108.45 * DEG, 60 * DEG, 0.25)
+    assert not r.mirrored
+    f = fa._Integrand(math.hypot(*r.contact), 60 * DEG, r.mu, lambda b: Disk(r.radius), disk_radius=r.radius)
+    ends = f.many([r.beta_final - 1e-3, r.beta_final])
+    assert [f.modes[b][1] for b in (r.beta_final - 1e-3, r.beta_final)] == ["stick|int"] * 2
+    assert ends[0][1] > 0
+    ref, err = quad(lambda b: f.many([b])[0][1], r.beta_initial, r.beta_final, epsabs=1e-13, epsrel=1e-12,
+                    limit=200, points=[r.beta_final - 3e-3])
+    assert r.exact_min <= ref - err, (r.exact_min, ref)
+    assert ref - r.exact_min < 1e-6
+
+
 @pytest.mark.parametrize("case", GRID, ids=lambda c: f"{c[0]}-{c[1]:.2f}-{c[2]}")
 def test_grid_ordering_and_paper_errors(case):
     """On a grid of parts, orientations and fences (known μ = 0.3): min ≤ max, provenance, and the signed
