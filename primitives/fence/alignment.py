@@ -997,6 +997,76 @@ class _FootprintIntegrand(_Integrand):
         return (float(self.contact(beta) @ self.ah) - v) / self.sa
 
 
+def _cells(b0: float, b1: float, cell: float | None):
+    """``[(lo, hi), ...]`` covering ``[b0, b1]``: one piece, or the head ``[b0, g]`` and cells of width ``cell``
+    on the grid ``b1 - k cell`` (canonical for the vertex phase, whatever the start)."""
+    if cell is None or not (b1 - b0 > cell):
+        return [(b0, b1)]
+    # the grid on multiples of 1e-12 rad from β_final rounded up (β_final computed from another start
+    # differs in its last digits): the pieces cover [b0, e], e - b1 < 1e-12 (see _sum_quads' caller)
+    e = math.ceil(b1 * 1e12) / 1e12
+    k = int(math.floor((e - b0) / cell - 1e-12))
+    grid = [round(e - i * cell, 12) for i in range(k, -1, -1)]
+    out = [(b0, grid[0])] if grid[0] > b0 else []
+    out += list(zip(grid[:-1], grid[1:]))
+    return out
+
+
+def _key(x: float) -> float:
+    """``x`` to 13 significant digits: a cache key that another start's rounding maps to the same value."""
+    return float(f"{x:.13g}")
+
+
+def _overhang(q: _Quad, b1: float, pieces) -> _Quad:
+    """The pieces end up to 1e-12 past ``b1``: that sliver's share (the largest rate sampled times its width)
+    is added to both errors (the minimum may count it, the maximum need not)."""
+    extra = pieces[-1][1] - b1
+    if extra <= 0 or not q.samples:
+        return q
+    peak = max((max(abs(v[0]), abs(v[1])) for _, v in q.samples if math.isfinite(v[0]) and math.isfinite(v[1])),
+               default=0.0)
+    errs = list(q.errors)
+    errs[0] += extra * peak
+    errs[1] += extra * peak
+    return _Quad(q.values, tuple(errs), q.n_eval, q.converged, q.samples)
+
+
+def _sum_quads(qs) -> _Quad:
+    """The integral over consecutive pieces: values and errors added, converged if all are."""
+    vals = tuple(float(sum(q.values[i] for q in qs)) for i in range(len(qs[0].values)))
+    errs = tuple(float(sum(q.errors[i] for q in qs)) for i in range(len(qs[0].errors)))
+    return _Quad(vals, errs, sum(q.n_eval for q in qs), all(q.converged for q in qs),
+                 tuple(x for q in qs for x in q.samples))
+
+
+def _exact_disk_cells(cnorm, b0, b1, alpha, mu, a, rtol, only_min, cell):
+    """:func:`_exact_disk` over :func:`_cells` (each piece cached: a later start reuses the cells)."""
+    if cell is None:
+        return _exact_disk(cnorm, b0, b1, alpha, mu, a, rtol, only_min)
+    pieces = _cells(b0, b1, cell)
+    got = [_exact_disk(_key(cnorm), lo, hi, _key(alpha), mu, _key(a), rtol, only_min) for lo, hi in pieces]
+    return (_overhang(_sum_quads([g[0] for g in got]), b1, pieces), frozenset().union(*(g[1] for g in got)),
+            max(g[2] for g in got), sum(g[3] for g in got))
+
+
+def _exact_footprint_cells(poly0, cnorm, b0, b1, alpha, mu, a, rtol, max_eval, cell, workers=1):
+    """:func:`_exact_footprint` over :func:`_cells`, the part turned to each cell's start (coordinates rounded
+    to 1e-13 so that the cache finds a cell again from another start)."""
+    if cell is None:
+        return _exact_footprint(poly0, cnorm, b0, b1, alpha, mu, a, rtol, max_eval, workers=workers)
+    p0 = np.asarray(poly0, dtype=float)
+    got = []
+    pieces = _cells(b0, b1, cell)
+    for lo, hi in pieces:
+        d = -(lo - b0)
+        cs, sn = math.cos(d), math.sin(d)
+        pl = tuple((_key(float(x)), _key(float(y))) for x, y in p0 @ np.array([[cs, -sn], [sn, cs]]).T)
+        got.append(_exact_footprint(pl, _key(cnorm), lo, hi, _key(alpha), mu, _key(a), rtol, max_eval,
+                                    workers=workers))
+    return (_overhang(_sum_quads([g[0] for g in got]), b1, pieces), frozenset().union(*(g[1] for g in got)),
+            max(g[2] for g in got), sum(g[3] for g in got))
+
+
 def _signed_area(P) -> float:
     x, y = P[:, 0], P[:, 1]
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
@@ -1184,7 +1254,7 @@ def _friction_interval(mu_c, mu_min) -> tuple[float, float]:
     return (lo, hi)
 
 
-def _footprint_bounds(poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guaranteed, disk):
+def _footprint_bounds(poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guaranteed, disk, cell=None):
     """The footprint-support bounds of :func:`fence_alignment` in the canonical problem.
 
     ``poly0`` is the part in the clockwise sketch frame and ``disk`` the disk-support
@@ -1193,8 +1263,8 @@ def _footprint_bounds(poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guara
     """
     exact_max, exact_min, err_max, err_min = disk
     try:
-        fp = _exact_footprint(poly0, cnorm, b0, b1, alpha_c, mu, a, max(float(rtol), _FOOTPRINT_RTOL),
-                              _FOOTPRINT_MAX_NODES, workers=workers) \
+        fp = _exact_footprint_cells(poly0, cnorm, b0, b1, alpha_c, mu, a, max(float(rtol), _FOOTPRINT_RTOL),
+                                    _FOOTPRINT_MAX_NODES, cell, workers=workers) \
             if guaranteed else None
     except InputError as exc:
         if exc.field != "support":
@@ -1222,7 +1292,8 @@ def _footprint_bounds(poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guara
 
 
 def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk", mu_min=None, cm=None,
-                    rtol: float = 1e-6, contact_vertex: int | None = None, workers: int = 1) -> AlignmentBound:
+                    rtol: float = 1e-6, contact_vertex: int | None = None, workers: int = 1,
+                    cell: float | None = None) -> AlignmentBound:
     """Guaranteed fence advance to align a polygonal part pushed at one corner (section 4).
 
     Parameters
@@ -1255,6 +1326,13 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         :func:`primitives.numerics.parallel.fork_map`; the caller counts as one; elsewhere the
         nodes run in this process). The nodes of a piece are strided over the processes,
         so the result is the same for any value. Default 1 (no process is started).
+    cell : float, optional
+        Split the integrals at a grid of collision angles ``β_final - k cell`` (radians) that depends
+        only on the part, the contact vertex, the fence angle and the friction, not on the start: the
+        integral over each cell is cached, so another start in the same vertex phase (a search over
+        push directions, the steps of a plan) computes only its head ``[β_initial, first grid point]``.
+        The bound is the sum, each piece with its own error (no less sound, a little more padding).
+        Default None: one integral.
 
     Returns
     -------
@@ -1265,7 +1343,8 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     InputError
         Bad polygon (``part``), CM outside the part (``cm``), NaN/inf
         ``orientation``, ``fence_angle`` outside (0, π), negative or reversed
-        friction (``mu_c``/``mu_min``), unknown ``support``, bad ``rtol``, ``workers`` not a positive integer.
+        friction (``mu_c``/``mu_min``), unknown ``support``, bad ``rtol``, ``workers`` not a positive integer,
+        ``cell`` not a positive number.
 
     Notes
     -----
@@ -1295,6 +1374,10 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         raise InputError("rtol", f"must lie in (0, 1), got {rtol}")
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
         raise InputError("workers", f"must be a positive integer, got {workers!r}")
+    if cell is not None:
+        cell = check_finite(cell, "cell")
+        if not cell > 0:
+            raise InputError("cell", f"must be positive (radians), got {cell}")
     theta = check_finite(orientation, "orientation")
     alpha = _check_alpha(fence_angle)
     mu = _friction_interval(mu_c, mu_min)
@@ -1364,7 +1447,7 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
 
     # (3) and (5): exact, disk support
     # with a translation possible the maximum is infinite: only the minimum's integral is controlled
-    q, flags, ext_err, count = _exact_disk(cnorm, b0, b1, alpha_c, mu, a, float(rtol), bool(trans))
+    q, flags, ext_err, count = _exact_disk_cells(cnorm, b0, b1, alpha_c, mu, a, float(rtol), bool(trans), cell)
     n_sk = 1 + count
     notes = []
     if trans or flags or not q.converged or not math.isfinite(q.values[0]):
@@ -1393,7 +1476,8 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
             pv = pv * np.array([1.0, -1.0])
         poly0 = tuple((float(x), float(y)) for x, y in pv)
         fp_max, fp_min, fp_err, fp_note, cf = _footprint_bounds(
-            poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guaranteed, (exact_max, exact_min, err_max, err_min))
+            poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guaranteed, (exact_max, exact_min, err_max, err_min),
+            cell)
         n_sk += cf
 
     # (1) and (2): the paper's numbers at μ_c = μ_max

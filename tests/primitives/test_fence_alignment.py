@@ -205,6 +205,7 @@ def test_translation_betas_agree_with_voting_theorem():
     (dict(mu_c=0.2, mu_min=0.5), "mu_min"), (dict(mu_c=0.2, mu_min=-0.1), "mu_min"), (dict(rtol=0.0), "rtol"),
     (dict(contact_vertex=7), "contact_vertex"), (dict(contact_vertex=1.5), "contact_vertex"),
     (dict(contact_vertex=True), "contact_vertex"), (dict(contact_vertex=0), "contact_vertex"),  # not touching
+    (dict(cell=0.0), "cell"), (dict(cell=-0.1), "cell"), (dict(cell=float("nan")), "cell"),
 ])
 def test_bad_input_names_the_argument(kwargs, field):
     args = dict(part=RECT, orientation=0.3, fence_angle=math.pi / 2, mu_c=0.2)
@@ -338,6 +339,35 @@ def test_ordering_with_footprint():
         assert r.footprint_max <= r.exact_max
         assert "capped" not in r.bounds["footprint_max"].note, r.bounds["footprint_max"].note
         assert r.max_push_distance == r.footprint_max
+
+
+@pytest.mark.parametrize("support", ["disk", "footprint"])
+def test_cells_are_reused_by_another_start_and_agree_with_one_integral(support, monkeypatch):
+    """``cell``: the integrals split on a grid fixed by the vertex phase; a second start in the same
+    phase integrates only its head cell, and both agree with the single integral within their errors."""
+    if support == "footprint" and not _footprint_sketch_available():
+        pytest.skip("the COR sketch does not take polygon supports yet")
+    inner = "_exact_footprint_compute" if support == "footprint" else "_exact_disk"
+    fa._exact_disk.cache_clear()
+    fa._FOOTPRINT_CACHE.cache_clear()
+    calls = []
+    original = getattr(fa, inner)
+    if support == "footprint":
+        monkeypatch.setattr(fa, inner, lambda *a, **k: calls.append(a[2:4]) or original(*a, **k))
+    name = "footprint_max" if support == "footprint" else "exact_max"
+    al, cell = 60 * DEG, 8 * DEG
+    for th in (108.45, 109.75):
+        one = fa.fence_alignment(RECT, th * DEG, al, 0.25, support=support)
+        before = fa._exact_disk.cache_info().misses if support == "disk" else len(calls)
+        split = fa.fence_alignment(RECT, th * DEG, al, 0.25, support=support, cell=cell)
+        after = fa._exact_disk.cache_info().misses if support == "disk" else len(calls)
+        assert split.guaranteed and one.guaranteed
+        assert split.beta_final == pytest.approx(one.beta_final, abs=1e-12)
+        n_cells = math.ceil(abs(split.beta_final - split.beta_initial) / cell)
+        assert after - before == (n_cells if th == 108.45 else 1)   # the second start: its head cell only
+        for key in (name, "exact_min"):
+            b1, b2 = one.bounds[key], split.bounds[key]
+            assert abs(b1.value - b2.value) <= b1.error + b2.error + 1e-12, (key, b1, b2)
 
 
 def test_a_change_of_part_between_the_last_node_and_the_end_is_integrated():
