@@ -33,19 +33,16 @@ def _part(n: int, seed: int = 0):
 
 
 def _orient_problem(n: int, n_angles: int):
-    from planner.families import FAMILIES, get_family
-    from planner.search import ActionFamily, SearchLimits, SearchProblem
+    from planner.families import get_family
+    from planner.search import ActionFamily, Goal, SearchLimits, SearchProblem, SearchSettings
     from primitives import ArcSet, Belief
 
     part = _part(n)
     b0 = Belief.make(part, shapely.Point(0, 0), ArcSet.full(), mu_c=0.0, symmetry=1)
-    spec = FAMILIES["fence_push"]
     angles = [math.radians(90.0 * (i + 1) / n_angles) for i in range(n_angles)]
     fam = ActionFamily("fence_push", get_family("fence_push"),
-                       (("angles", angles), ("alternate", True), ("exclude_equilibria", 1e-6)),
-                       spec.context, spec.transit, spec.preview)
-    return SearchProblem(b0, goal_unique_orientation=1e-6, families=(fam,), replay=False,
-                         limits=SearchLimits(max_nodes=200000, max_time=600, max_depth=20))
+                       (("angles", angles), ("alternate", True), ("exclude_equilibria", 1e-6)))
+    return SearchProblem(b0, goal=Goal(unique_orientation=1e-6), families=(fam,), replay=False, settings=SearchSettings(limits=SearchLimits(max_nodes=200000, max_time=600, max_depth=20)))
 
 
 def _search(n: int, n_angles: int, must_succeed: bool = True):
@@ -63,14 +60,12 @@ def _search(n: int, n_angles: int, must_succeed: bool = True):
 
 def _search_cold(n: int, n_angles: int):
     """As :func:`_search`, but every call starts with empty fence-map and preview caches (a fresh process)."""
-    from planner import families
-    from primitives.fence import push_map as fence_map
+    from primitives.fence import clear_caches
 
     run = _search(n, n_angles)
 
     def cold():
-        families.clear_caches()
-        fence_map._cached_map.cache_clear()
+        clear_caches()
         return run()
 
     return cold

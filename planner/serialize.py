@@ -40,16 +40,19 @@ from primitives.contract import Belief, Bound
 from primitives.errors import InputError
 from primitives.geometry import Disk
 
+from .query import PlanQuery
+from .search.problem import Goal, SearchSettings
+from .search.result import SearchStatus
+from .workspace import Workspace
+
 __all__ = ["SCHEMA", "VERSION", "plan_to_dict", "plan_from_dict", "plan_to_json", "plan_from_json",
-           "atomic_write", "format_plan", "read_plan"]
+           "read_plan_file"]
 
 SCHEMA = "sensorless-plan"
 VERSION = 1
 
 
 # --------------------------------------------------------------------------- atoms
-from planner.io import atomic_write  # noqa: E402,F401  (re-exported)
-
 
 def _num(x: float):
     x = float(x)
@@ -125,7 +128,7 @@ def plan_to_dict(plan) -> dict:
         "seed": plan.seed,
         "objective": plan.objective,
         "success": plan.success,
-        "status": plan.status,
+        "status": getattr(plan.status, "value", plan.status),
         "message": plan.message,
         "cost": _num(plan.cost),
         "travel": _num(plan.travel),
@@ -136,9 +139,9 @@ def plan_to_dict(plan) -> dict:
         "final": [_belief(b) for b in plan.final],
         "best_measure": _clean(list(plan.best_measure)),
         "goal": {
-            "positions": _wkt(plan.goal_positions),
-            "orientations": None if plan.goal_orientations is None else plan.goal_orientations.to_list(),
-            "unique_orientation": plan.goal_unique_orientation,
+            "positions": _wkt(plan.goal.positions),
+            "orientations": None if plan.goal.orientations is None else plan.goal.orientations.to_list(),
+            "unique_orientation": plan.goal.unique_orientation,
         },
         "workspace": {
             "bounds": None if ws.bounds is None else list(ws.bounds),
@@ -168,17 +171,20 @@ def plan_to_dict(plan) -> dict:
     }
 
 
-def plan_from_dict(d: dict, source: str | None = None):
-    """Rebuild a :class:`~planner.api.Plan` from :func:`plan_to_dict` output.
+def plan_from_dict(d: dict, source: str | None = None) -> dict:
+    """The constructor arguments of a :class:`~planner.result.Plan` from :func:`plan_to_dict` output.
+
+    Returns a dict of the plan's fields, with ``steps`` a list of dicts of
+    :class:`~planner.result.PlanStep` fields and ``query`` the
+    :class:`~planner.query.PlanQuery` the document records (objects, goal,
+    settings, name and units; no families or report parameters).
+    :meth:`planner.result.Plan.from_dict` builds the plan from it.
 
     Raises
     ------
     InputError
-        If the document is not a plan of a supported version.
+        If the document is not a plan of a supported version, or is malformed.
     """
-    from .api import Plan, PlanStep
-    from .search import Workspace
-
     if not isinstance(d, dict) or d.get("schema") != SCHEMA:
         raise InputError("schema", f"not a {SCHEMA} document", source)
     if d.get("version") != VERSION:
@@ -188,27 +194,30 @@ def plan_from_dict(d: dict, source: str | None = None):
         mu = tuple(float(v) for v in d["mu_c"])
         sym = int(d["symmetry"])
         steps = [
-            PlanStep(int(s["object"]), s["family"], s["params"], _unwkt(s["pusher_path"]), _unwkt(s["transit"]),
-                     _unnum(s["transit_length"]), _unnum(s["cost"]), _unbelief(s["belief"], shape, mu, sym),
-                     {k: Bound.from_dict(v) for k, v in s["bounds"].items()}, s.get("message", ""),
-                     _unnum(s.get("travel", 0.0)))
+            dict(object=int(s["object"]), family=s["family"], params=s["params"], pusher_path=_unwkt(s["pusher_path"]),
+                 transit=_unwkt(s["transit"]), transit_length=_unnum(s["transit_length"]), cost=_unnum(s["cost"]),
+                 belief=_unbelief(s["belief"], shape, mu, sym),
+                 bounds={k: Bound.from_dict(v) for k, v in s["bounds"].items()}, message=s.get("message", ""),
+                 travel=_unnum(s.get("travel", 0.0)))
             for s in d["steps"]
         ]
         ws = d["workspace"]
         g = d["goal"]
-        return Plan(
-            success=bool(d["success"]), status=d["status"], message=d["message"], steps=steps,
-            cost=_unnum(d["cost"]), objective=d["objective"], travel=_unnum(d["travel"]),
-            initial=tuple(_unbelief(b, shape, mu, sym) for b in d["initial"]),
-            final=tuple(_unbelief(b, shape, mu, sym) for b in d["final"]),
-            best_measure=list(d.get("best_measure", [])), stats=d.get("stats", {}),
-            goal_positions=_unwkt(g["positions"]),
-            goal_orientations=None if g["orientations"] is None else ArcSet.from_list(g["orientations"]),
-            goal_unique_orientation=g.get("unique_orientation"),
-            workspace=Workspace(None if ws["bounds"] is None else tuple(ws["bounds"]),
-                                tuple(_unwkt(o) for o in ws["obstacles"]), _unwkt(ws.get("belt"))),
-            pusher_radius=float(d.get("pusher_radius", 0.0)), seed=int(d.get("seed", 0)),
-            name=d.get("name", ""), units=d.get("units", "unit"), report=d.get("report", {}),
+        initial = tuple(_unbelief(b, shape, mu, sym) for b in d["initial"])
+        workspace = Workspace(None if ws["bounds"] is None else tuple(ws["bounds"]),
+                              tuple(_unwkt(o) for o in ws["obstacles"]), _unwkt(ws.get("belt")))
+        goal = Goal(_unwkt(g["positions"]),
+                    None if g["orientations"] is None else ArcSet.from_list(g["orientations"]),
+                    g.get("unique_orientation"))
+        settings = SearchSettings(objective=d["objective"], workspace=workspace,
+                                  pusher_radius=float(d.get("pusher_radius", 0.0)))
+        query = PlanQuery(objects=initial, goal=goal, settings=settings, seed=int(d.get("seed", 0)),
+                          name=d.get("name", ""), units=d.get("units", "unit"), source=source)
+        return dict(
+            success=bool(d["success"]), status=SearchStatus(d["status"]), message=d["message"], steps=steps,
+            cost=_unnum(d["cost"]), travel=_unnum(d["travel"]), initial=initial,
+            final=tuple(_unbelief(b, shape, mu, sym) for b in d["final"]), query=query, seed=int(d.get("seed", 0)),
+            best_measure=list(d.get("best_measure", [])), stats=d.get("stats", {}), report=d.get("report", {}),
             assumptions=list(d.get("assumptions", [])))
     except (KeyError, TypeError, ValueError) as exc:
         if isinstance(exc, InputError):
@@ -220,7 +229,8 @@ def plan_to_json(plan, indent: int | None = None) -> str:
     return json.dumps(plan_to_dict(plan), indent=indent, allow_nan=False)
 
 
-def plan_from_json(text: str, source: str | None = None):
+def plan_from_json(text: str, source: str | None = None) -> dict:
+    """:func:`plan_from_dict` of a JSON text."""
     try:
         d = json.loads(text)
     except json.JSONDecodeError as exc:
@@ -228,104 +238,11 @@ def plan_from_json(text: str, source: str | None = None):
     return plan_from_dict(d, source)
 
 
-def read_plan(path):
-    """Read a plan file written by ``sensorless plan --out``."""
+def read_plan_file(path) -> dict:
+    """:func:`plan_from_dict` of a plan file written by ``sensorless plan --out``."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise InputError("(file)", f"cannot read: {exc.strerror or exc}", str(path)) from None
     return plan_from_json(text, str(path))
-
-
-# --------------------------------------------------------------------------- text
-def _fmt_arcs(arcs: ArcSet) -> str:
-    if arcs.is_full:
-        return "any"
-    parts = []
-    for a, b in arcs.intervals():
-        if abs(b - a) < 1e-9:
-            parts.append(f"{math.degrees(a):.2f}°")
-        else:
-            parts.append(f"[{math.degrees(a):.2f}°, {math.degrees(b):.2f}°]")
-    return ", ".join(parts) if parts else "none"
-
-
-def _fmt_pos(g) -> str:
-    if g.geom_type == "Point":
-        return f"point ({g.x:.4g}, {g.y:.4g})"
-    x0, y0, x1, y1 = g.bounds
-    return f"{g.geom_type.lower()} of area {g.area:.4g} in [{x0:.4g}, {x1:.4g}]×[{y0:.4g}, {y1:.4g}]"
-
-
-def _fmt_belief(b: Belief) -> str:
-    s = f"positions: {_fmt_pos(b.positions)}"
-    if not b.is_disk:
-        s += f"; orientations: {_fmt_arcs(b.orientations)}"
-        if b.symmetry > 1:
-            s += f" (mod {360.0 / b.symmetry:g}°)"
-    return s
-
-
-def _fmt_bound(name: str, b: Bound) -> str:
-    v = f"{b.value:.6g}" if math.isfinite(b.value) else str(b.value)
-    kind = "GUARANTEED" if b.guaranteed else "not guaranteed"
-    err = f" ±{b.error:.2g} ({b.direction.value})" if b.error else ""
-    note = f" — {b.note}" if b.note else ""
-    return f"{name} = {v}{err} [{b.guarantee.value}, {kind}]{note}"
-
-
-def _fmt_params(params) -> str:
-    out = []
-    for k, v in params.items():
-        if isinstance(v, float):
-            out.append(f"{k}={v:.6g}")
-        else:
-            out.append(f"{k}={v}")
-    return ", ".join(out)
-
-
-def format_plan(plan) -> str:
-    """The human-readable summary printed by ``sensorless plan``."""
-    lines = []
-    title = plan.name or "plan"
-    lines.append(f"{title}: {plan.message}")
-    mu = plan.initial[0].mu_c
-    lines.append(f"  friction mu_c in [{mu[0]:g}, {mu[1]:g}]; objective: {plan.objective}; units: {plan.units}")
-    for i, b in enumerate(plan.initial):
-        who = f"object {i} " if len(plan.initial) > 1 else ""
-        lines.append(f"  initial {who}belief: {_fmt_belief(b)}")
-    for n, s in enumerate(plan.steps, start=1):
-        who = f" [object {s.object}]" if len(plan.initial) > 1 else ""
-        lines.append(f"  step {n}{who}: {s.family}({_fmt_params(s.params)})")
-        if s.transit is not None and s.transit_length > 0:
-            lines.append(f"      transit before it: length {s.transit_length:.4g}")
-        lines.append(f"      pusher travel {s.travel:.4g}; edge cost {s.cost:.4g}")
-        for k, bd in s.bounds.items():
-            lines.append("      " + _fmt_bound(k, bd))
-        lines.append(f"      guaranteed after: {_fmt_belief(s.belief)}")
-    for a in plan.assumptions:
-        lines.append(f"  ASSUMPTION (not covered by the guarantee): {a}")
-    if plan.success:
-        lines.append(f"  total cost ({plan.objective}): {plan.cost:.6g}; total pusher travel: {plan.travel:.6g}")
-    else:
-        for i, b in enumerate(plan.final):
-            who = f"object {i} " if len(plan.final) > 1 else ""
-            lines.append(f"  best {who}belief reached: {_fmt_belief(b)}")
-        if plan.best_measure:
-            lines.append(f"  remaining uncertainty (orientation, area outside goal, distance to goal): "
-                         f"{plan.best_measure}")
-    st = plan.stats
-    if st:
-        lines.append(f"  search: {st.get('expanded', 0)} expanded, {st.get('generated', 0)} generated, "
-                     f"{st.get('pruned', 0)} pruned, discarded {st.get('discarded', {})}, "
-                     f"{float(st.get('time', 0.0)):.3g} s")
-    for name, rep in (plan.report or {}).items():
-        lines.append(f"  report {name}:")
-        if isinstance(rep, dict):
-            for k, v in rep.items():
-                if isinstance(v, dict) and "guarantee" in v:
-                    lines.append("      " + _fmt_bound(k, Bound.from_dict(v)))
-                else:
-                    lines.append(f"      {k} = {v}")
-    return "\n".join(lines)

@@ -10,7 +10,30 @@ and a class-level candidate generator that proposes instances for a belief::
     for p in FencePush.candidates(belief, **family_params): ...
 
 The planner composes primitives **only** through this contract, so a new
-primitive family needs no change to the search.
+primitive family needs no change to the search. Besides the required
+members (:class:`Primitive`), a family may implement optional hooks; the
+planner reads them through the functions below, which supply the defaults:
+
+=========================  =================================  ==========================================
+hook                       read by                            default
+=========================  =================================  ==========================================
+``preview(belief)``        :func:`preview_of`                 None: no cheap preview, use ``apply``
+``retreat(belief)``        :func:`retreat_of`                 None: no declared safe back-out
+``needs_transit``          :func:`needs_transit`              True (False: the belt, not the pusher,
+                                                              carries the part to the next primitive)
+``context(previous)``      :func:`context_of`                 no context
+=========================  =================================  ==========================================
+
+* ``preview(belief)`` returns an ``Outcome`` whose orientations are exactly
+  those of ``apply`` and which is cheap; it carries ``detail["preview"] =
+  True`` and is never a guarantee: the planner replays every step of a plan
+  found on previews with ``apply``.
+* ``retreat(belief)``: after the primitive, a straight motion
+  ``(unit direction, length)`` along which the pusher body moves away from
+  every possible part (the planner still checks it against everything else).
+* ``context(previous)`` (a classmethod): extra keyword arguments for
+  ``candidates`` that depend on the previous primitive of the plan (of any
+  family, or None at the start); conveyor fences alternate sides with it.
 
 Frames and units
 ----------------
@@ -45,6 +68,10 @@ __all__ = [
     "Outcome",
     "Primitive",
     "part_radius",
+    "preview_of",
+    "retreat_of",
+    "needs_transit",
+    "context_of",
 ]
 
 
@@ -302,3 +329,30 @@ class Primitive(Protocol):
     def candidates(cls, belief: Belief, **family_params) -> Iterable[Primitive]:
         """Candidate instances for ``belief``, from the family's parameter ranges."""
         ...
+
+
+def preview_of(primitive, belief: Belief) -> Outcome | None:
+    """The primitive's cheap preview of ``belief``'s outcome, or None (see the module docstring)."""
+    hook = getattr(primitive, "preview", None)
+    return None if hook is None else hook(belief)
+
+
+def retreat_of(primitive, belief: Belief) -> tuple[tuple[float, float], float] | None:
+    """The safe straight back-out ``(unit direction, length)`` after the primitive, or None."""
+    hook = getattr(primitive, "retreat", None)
+    return None if hook is None else hook(belief)
+
+
+def needs_transit(primitive, outcome: Outcome | None = None) -> bool:
+    """Whether the pusher must move to the primitive's start: not when the primitive says so
+    (``needs_transit`` false) or when its outcome has no pusher path."""
+    if not getattr(primitive, "needs_transit", True):
+        return False
+    return not (outcome is not None and outcome.pusher_path is None)
+
+
+def context_of(cls, previous) -> dict[str, Any] | None:
+    """The extra ``candidates`` keywords family ``cls`` derives from the ``previous`` primitive
+    (None when the family keeps no context)."""
+    hook = getattr(cls, "context", None)
+    return None if hook is None else dict(hook(previous))

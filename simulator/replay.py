@@ -79,7 +79,7 @@ TrialResult = dict
 
 # ------------------------------------------------------------------------------------ plan data
 def load_plan_data(plan) -> dict:
-    """Plain-data view of a plan: a :class:`planner.api.Plan`, its JSON text, or the parsed dict."""
+    """Plain-data view of a plan: a :class:`planner.result.Plan`, its JSON text, or the parsed dict."""
     if isinstance(plan, dict):
         return plan
     if isinstance(plan, str):
@@ -89,9 +89,9 @@ def load_plan_data(plan) -> dict:
 
 def _plan_objects(data):
     """Rebuild the plan (beliefs as objects) from plain data (inside a worker)."""
-    from planner.serialize import plan_from_dict
+    from planner.result import Plan
 
-    return plan_from_dict(data)
+    return Plan.from_dict(data)
 
 
 def _sample_arcs(rng, arcs, n):
@@ -353,7 +353,7 @@ def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, schedu
 
     Parameters
     ----------
-    plan : planner.api.Plan, JSON text or dict
+    plan : planner.result.Plan, JSON text or dict
     trials, seed : int
         Trial ``i`` draws its world from ``SeedSequence(seed).spawn(trials)[i]``.
     workers : int

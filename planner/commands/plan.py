@@ -71,7 +71,7 @@ def plan_cmd(
                   workers=available_workers() if workers is None else workers)
     text = result.to_json(indent=2)
     if out is not None:
-        from planner.serialize import atomic_write
+        from planner.io import atomic_write
 
         atomic_write(out, text + "\n")
     if json_out:
@@ -79,7 +79,8 @@ def plan_cmd(
     else:
         typer.echo(result.summary())
     if plot is not None:
-        from planner.plots.plan import plot_plan, plot_reports
+        from planner.plots.plan import plot_plan
+        from planner.plots.reports import plot_reports
 
         plot_plan(result, plot)
         written = [str(plot)]
@@ -98,10 +99,10 @@ def validate_cmd(scenario: Path = typer.Argument(..., help="scenario file (TOML)
     from planner.api import load_scenario
 
     q = load_scenario(scenario)
-    fams = ", ".join(n for n, _ in q.families)
+    fams = ", ".join(f.name for f in q.families)
     shape = "disk" if q.objects[0].is_disk else f"{len(q.part.exterior.coords) - 1}-gon"
     typer.echo(f"{scenario}: valid ({shape} part, {len(q.objects)} object(s), mu_c in "
-               f"[{q.mu_c[0]:g}, {q.mu_c[1]:g}], families: {fams}, objective: {q.objective})")
+               f"[{q.mu_c[0]:g}, {q.mu_c[1]:g}], families: {fams}, objective: {q.settings.objective})")
     _exit(0)
 
 
@@ -120,7 +121,7 @@ def show_cmd(
     plot: Path | None = typer.Option(None, "--plot", help="draw the plan (PNG or SVG)"),
 ):
     """Print a saved plan's summary and optionally draw it."""
-    from planner.serialize import read_plan
+    from planner.result import read_plan
 
     _check_plot_path(plot)
     p = read_plan(plan_file)

@@ -27,9 +27,9 @@ def _load(target: Path, seed: int):
         raise InputError("(file)", "no such file", str(target))
     text = target.read_text(encoding="utf-8")
     if target.suffix.lower() == ".json":
-        from planner.serialize import plan_from_json
+        from planner.result import Plan
 
-        plan = plan_from_json(text, str(target))
+        plan = Plan.from_json(text, str(target))
         return plan, plan.to_json()
     from planner.api import load_scenario
     from planner.api import plan as make_plan

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["plot_plan", "plot_reports"]
+__all__ = ["plot_plan"]
 
 _MAX_PANELS = 16
 
@@ -115,8 +115,8 @@ def _extent(plan):
         x0, y0, x1, y1 = plan.workspace.bounds
     else:
         x0, y0, x1, y1 = shapely.union_all([g for g in geoms if g is not None]).bounds
-    if plan.goal_positions is not None and plan.workspace.bounds is None:
-        gx = plan.goal_positions.bounds
+    if plan.goal.positions is not None and plan.workspace.bounds is None:
+        gx = plan.goal.positions.bounds
         x0, y0, x1, y1 = min(x0, gx[0]), min(y0, gx[1]), max(x1, gx[2]), max(y1, gx[3])
     pad = 0.05 * max(x1 - x0, y1 - y0, 1e-9)
     return x0 - pad, y0 - pad, x1 + pad, y1 + pad
@@ -148,7 +148,7 @@ def plot_plan(plan, path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from planner.serialize import atomic_write
+    from planner.io import atomic_write
 
     path = Path(path)
     stages = [(None, b, i) for i, b in enumerate(plan.initial)] if len(plan.initial) > 1 else [(None, plan.initial[0], 0)]
@@ -177,8 +177,8 @@ def plot_plan(plan, path) -> Path:
             _draw_geom(ax, ws.belt, facecolor="0.93", edgecolor="0.6", lw=0.6)
         for o in ws.obstacles:
             _draw_geom(ax, o, facecolor="0.45", edgecolor="0.2")
-        if plan.goal_positions is not None:
-            _draw_geom(ax, plan.goal_positions, facecolor="tab:green", edgecolor="tab:green", alpha=0.15)
+        if plan.goal.positions is not None:
+            _draw_geom(ax, plan.goal.positions, facecolor="tab:green", edgecolor="tab:green", alpha=0.15)
         if isinstance(step, type(None)) or step == "best":
             title = "initial" if step is None else "best reached"
             if len(plan.initial) > 1:
@@ -218,19 +218,3 @@ def plot_plan(plan, path) -> Path:
     return path
 
 
-def plot_reports(query, plan, path) -> list[Path]:
-    """Draw the figures of the scenario's ``[report]`` analyses beside ``path``.
-
-    Each analysis goes to ``<stem>.<analysis>.<suffix>`` (e.g.
-    ``plan.fence_alignment.png``), written atomically. Returns the files.
-    """
-    from planner.api import _REPORT_PLOTS
-
-    path = Path(path)
-    out = []
-    for name in (query.report or {}):
-        fn = _REPORT_PLOTS.get(name)
-        if fn is None:
-            continue
-        out += fn(query, plan, path)
-    return out

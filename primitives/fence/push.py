@@ -92,7 +92,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields, replace
 from typing import ClassVar
 
 import numpy as np
@@ -104,10 +104,11 @@ from ..arcs import TWO_PI, ArcSet
 from ..contract import Belief, Bound, ErrorDirection, Guarantee, Outcome, Status
 from ..errors import InputError
 from ..geometry import check_finite, check_positive
+from . import preview as _preview
 from .geometry import check_fence_angle, fence_normal, fence_tangent
-from .push_map import SUPPORTS, FencePushMap, fence_push_map
+from .push_map import SUPPORTS, FencePushMap, _cached_map, fence_push_map
 
-__all__ = ["FencePush", "conveyor_fence"]
+__all__ = ["FencePush", "conveyor_fence", "clear_caches"]
 
 _SIDES = ("left", "right")
 
@@ -177,6 +178,33 @@ def _max_rotation(fmap: FencePushMap, arcs: ArcSet) -> float:
     return best
 
 
+_CANDIDATES: dict[tuple, tuple] = {}
+
+
+def _frozen(v):
+    """A hashable, type-faithful copy of a keyword value (lists become tagged tuples)."""
+    if isinstance(v, (list, tuple)):
+        if all(type(x) is float for x in v):
+            return (type(v).__name__, "float") + tuple(v)
+        return (type(v).__name__,) + tuple(_frozen(x) for x in v)
+    hash(v)
+    return (type(v).__name__, v)
+
+
+def _candidates_key(cls, exclude, kwargs):
+    try:
+        return (cls, _frozen(exclude)) + tuple(sorted((k, _frozen(v)) for k, v in kwargs.items()))
+    except TypeError:  # an unhashable value: no memo
+        return None
+
+
+def clear_caches() -> None:
+    """Empty every cache of the fence primitives: memoised candidates, preview tables and orientation maps."""
+    _CANDIDATES.clear()
+    _preview.clear_caches()
+    _cached_map.cache_clear()
+
+
 @dataclass(frozen=True)
 class FencePush:
     """A straight fence pushed through a belief (paper section 4).
@@ -200,6 +228,24 @@ class FencePush:
         Conveyor bookkeeping: which side of the belt the fence is on.
     gamma : float, optional
         Conveyor bookkeeping: the fence's angle to the belt.
+    exclude : float
+        Radians, default 0 (off): an explicit, opt-in exclusion of unstable
+        equilibria. From an orientation arc containing an unstable equilibrium
+        (the line of force through the contact vertex passes through the CM)
+        no finite fence guarantees alignment: at the equilibrium the part may
+        translate without turning, and next to it the guaranteed push distance
+        grows without bound (about logarithmically in the distance to it). So a
+        fence push from "any orientation" is ``UNBOUNDED`` — at μ = 0 because
+        of isolated points, at μ > 0 on a slanted fence because of whole arcs.
+        Where the starts without a finite guarantee are isolated points (μ = 0,
+        a friction known exactly, or a fence at 90°: φ* is one angle) the open
+        ``exclude``-neighbourhood of every such equilibrium in the belief is
+        removed, and the result is the push of the rest — a guarantee **for
+        every start outside the excluded set**, whose measure is reported as
+        the bound ``excluded_orientations`` with ``guaranteed=False`` (those
+        starts are not covered) and listed in ``detail["excluded_orientations"]``.
+        With a friction interval on a slanted fence nothing is excluded (the
+        translating set has positive measure) and ``UNBOUNDED`` stands.
 
     Examples
     --------
@@ -221,8 +267,23 @@ class FencePush:
     fence_length: float | None = None
     side: str | None = None
     gamma: float | None = None
+    exclude: float = 0.0
 
     family: ClassVar[str] = "fence_push"
+
+    def __hash__(self):
+        # the dataclass hash (of the tuple of every field), computed once per instance: a search
+        # hashes each memoised candidate many times. Not pickled (string hashes are salted per process).
+        h = self.__dict__.get("_hash")
+        if h is None:
+            h = hash(tuple(getattr(self, f.name) for f in fields(self)))
+            object.__setattr__(self, "_hash", h)
+        return h
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        state.pop("_hash", None)
+        return state
 
     def __post_init__(self):
         check_finite(self.direction, "direction")
@@ -237,6 +298,9 @@ class FencePush:
             check_positive(self.fence_length, "fence_length")
         if self.side is not None and self.side not in _SIDES:
             raise InputError("side", f"must be 'left', 'right' or None, got {self.side!r}")
+        ex = check_finite(self.exclude, "exclude")
+        if ex < 0:
+            raise InputError("exclude", f"must be non-negative, got {ex}")
 
     # --------------------------------------------------------------- contract
     def params(self) -> dict:
@@ -252,7 +316,7 @@ class FencePush:
                    sides: Sequence[str] = _SIDES, alternate: bool = False, last_side: str | None = None,
                    directions: Sequence[float] | None = None, fence_angles: Sequence[float] = (math.pi / 2,),
                    support: str = "disk", travel: float | None = None, fence_length: float | None = None,
-                   **_ignored) -> Iterable[FencePush]:
+                   exclude_equilibria: float = 0.0, **_ignored) -> Iterable[FencePush]:
         """Candidate fence pushes.
 
         Conveyor mode (default, ``directions`` not given): the belt moves along
@@ -264,7 +328,31 @@ class FencePush:
 
         Table mode (``directions`` given): one fence per world direction and
         per front angle in ``fence_angles`` (default perpendicular).
+
+        ``exclude_equilibria`` (radians, in [0, 0.1]) is every candidate's
+        ``exclude``. The list does not depend on the belief, and is memoised
+        on the keyword arguments.
         """
+        kwargs = dict(angles=angles, sides=sides, alternate=alternate, last_side=last_side, directions=directions,
+                      fence_angles=fence_angles, support=support, travel=travel, fence_length=fence_length)
+        key = _candidates_key(cls, exclude_equilibria, kwargs)
+        hit = _CANDIDATES.get(key) if key is not None else None
+        if hit is not None:
+            return list(hit)
+        ex = float(exclude_equilibria)
+        if not (ex >= 0.0) or ex != ex or ex > 0.1:
+            raise InputError("exclude_equilibria", f"must lie in [0, 0.1] rad, got {exclude_equilibria!r}")
+        base = cls._candidates(**kwargs)
+        out = [replace(p, exclude=ex) for p in base] if ex > 0 else list(base)
+        if key is not None:
+            if len(_CANDIDATES) > 1024:
+                _CANDIDATES.clear()
+            _CANDIDATES[key] = tuple(out)
+        return out
+
+    @classmethod
+    def _candidates(cls, angles, sides, alternate, last_side, directions, fence_angles, support, travel,
+                    fence_length) -> list[FencePush]:
         out: list[FencePush] = []
         if directions is not None:
             for d in directions:
@@ -295,9 +383,68 @@ class FencePush:
         return fence_push_map(belief.shape, self.angle, belief.mu_c, cm=(0.0, 0.0), support=self.support)
 
     def apply(self, belief: Belief) -> Outcome:
-        """Guaranteed outcome of the push (see the module docstring)."""
+        """Guaranteed outcome of the push (see the module docstring), with the opt-in exclusion of
+        unstable equilibria (``exclude``)."""
         if not isinstance(belief, Belief):
             raise InputError("belief", "must be a Belief")
+        out = self._push(belief)
+        if out.status is not Status.UNBOUNDED or belief.is_disk or self.exclude <= 0:
+            return out
+        fmap = self.fence_map(belief)
+        A_f = belief.orientations.shift(-self.direction)
+        split = _preview._split_equilibria(fmap, A_f, self.exclude)
+        if split is None:
+            return out
+        eq, rem_f = split
+        res = self._push(belief.with_(orientations=rem_f.shift(self.direction)))
+        if res.status is not Status.OK:
+            return res
+        excluded = max(belief.orientations.measure - rem_f.measure, 0.0)
+        bounds = dict(res.bounds)
+        bounds["excluded_orientations"] = Bound(
+            excluded, Guarantee.EXACT_NUMERIC, False, 0.0, ErrorDirection.EXACT,
+            f"NOT covered: starts within {self.exclude:.3g} rad of {len(eq)} unstable equilibria "
+            "(no finite fence guarantees them); measure in radians")
+        detail = dict(res.detail)
+        detail["excluded_orientations"] = [[p + self.direction - self.exclude, p + self.direction + self.exclude]
+                                           for p in eq]
+        return Outcome(Status.OK, res.message + f"; excluded {len(eq)} equilibrium neighbourhood(s)",
+                       res.belief, res.pusher_path, res.cost, bounds, res.swept_region, res.pusher_swept, detail,
+                       res.pusher_body)
+
+    # ----------------------------------------------------- optional contract hooks
+    def preview(self, belief: Belief) -> Outcome | None:
+        """The exact orientation outcome of a conveyor fence, cheaply (:func:`.preview.fence_preview`);
+        None for table fences and disks."""
+        return _preview.fence_preview(self, belief)
+
+    def retreat(self, belief: Belief) -> tuple[tuple[float, float], float] | None:
+        """A straight back-out that moves the fence away from every part after the push.
+
+        Every part lies ahead of the fence's front line (``n̂·x ≥ h_final``), and the fence's
+        motion ``d`` has ``d·n̂ = sin α > 0``: backing out along ``−d`` by ``R / sin α`` (``R`` the
+        part's circumradius) moves the fence away from every part. The belief's occupancy
+        (positions × orientations, unpaired) may straddle the front line; this is the physical
+        fact that lets the pusher leave.
+        """
+        d = float(self.direction)
+        s = math.sin(float(self.angle))
+        if s <= 1e-9:
+            return None
+        return (-math.cos(d), -math.sin(d)), belief.radius / s
+
+    @property
+    def needs_transit(self) -> bool:
+        """A conveyor fence (``side`` set) needs no pusher transit: the belt carries the part."""
+        return self.side is None
+
+    @classmethod
+    def context(cls, previous) -> dict:
+        """Conveyor fences alternate sides: ``candidates`` learns the side of the previous fence."""
+        side = getattr(previous, "side", None) if getattr(previous, "family", None) == "fence_push" else None
+        return {"last_side": side}
+
+    def _push(self, belief: Belief) -> Outcome:
         alpha = float(self.angle)
         sa, ca = math.sin(alpha), math.cos(alpha)
         n = fence_normal(alpha)

@@ -13,7 +13,8 @@ from test_search import from_idx, make_family, random_maps, to_idx
 
 from planner.api import Plan, load_scenario, plan
 from planner.families import FAMILIES, FamilySpec, register_family
-from planner.serialize import SCHEMA, VERSION, atomic_write, plan_from_json
+from planner.io import atomic_write
+from planner.serialize import SCHEMA, VERSION, plan_from_json
 from primitives import Bound, ErrorDirection, Guarantee, InputError, Outcome, Status
 
 
@@ -157,10 +158,10 @@ def test_several_objects_planned_in_sequence_without_disturbing_each_other(tmp_p
     for s in p.steps:
         for j, other in enumerate(current):
             if j != s.object:
-                assert not s.pusher_path.buffer(q.pusher_radius).intersects(other.occupancy().buffer(-1e-9))
+                assert not s.pusher_path.buffer(q.settings.pusher_radius).intersects(other.occupancy().buffer(-1e-9))
         current[s.object] = s.belief
     for b in p.final:
-        assert b.contained_in(q.goal_positions)
+        assert b.contained_in(q.goal.positions)
     # travel objective: cost = primitive travel + transits
     assert p.cost == pytest.approx(sum(s.travel + s.transit_length for s in p.steps))
     assert p.travel == pytest.approx(p.cost)

@@ -11,10 +11,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import shapely
-
-from planner.api import _resolve_families, load_scenario, plan
 from oracles.orienting import bfs_orienting, push_function
-from planner.search import SearchProblem, astar_beliefs, orientation_spread
+
+from planner.api import load_scenario, plan
+from planner.beliefs import orientation_spread
+from planner.search import SearchProblem, SearchSettings, astar_beliefs
 from primitives import ArcSet
 
 SCEN = Path(__file__).resolve().parents[2] / "scenarios"
@@ -34,8 +35,8 @@ def conveyor_actions(angles):
 
 
 def search_only(q):
-    prob = SearchProblem(q.objects[0], goal_unique_orientation=q.goal_unique_orientation,
-                         families=_resolve_families(q), replay=False, limits=q.limits)
+    prob = SearchProblem(q.objects[0], q.goal, q.families, replay=False,
+                         settings=SearchSettings(limits=q.settings.limits))
     return astar_beliefs(prob)
 
 
@@ -43,7 +44,7 @@ def search_only(q):
 def test_conveyor_orienting_matches_bfs_oracle(name):
     q = load_scenario(SCEN / f"fence_orient_{name}.toml")
     res = search_only(q)
-    angles = dict(dict(q.families)["fence_push"])["angles"]
+    angles = {f.name: f.kwargs for f in q.families}["fence_push"]["angles"]
     expect = bfs_orienting(q.part, conveyor_actions(angles), symmetry=q.objects[0].symmetry, alternate=True)
     assert expect is not None
     assert res.success, res.message
@@ -138,7 +139,7 @@ def test_rectangle_orienting_full_plan_with_guarantees(tmp_path):
     assert orientation_spread(p.final[0].orientations, 2) <= 1e-6
     assert p.stats["verified_steps"] == 2
     j = p.to_json()
-    from planner.api import Plan
+    from planner.result import Plan
 
     assert Plan.from_json(j).to_json() == j
 

@@ -5,7 +5,7 @@
   ``FencePushMap.image``, shift back) — equal outcomes, exactly;
 * the scalar map lookup (``_point_final``) against the vectorised one;
 * the dominance index (``_Reached``) against the scan of every reached belief;
-* the memoised belief keys (``_Keys``) against ``belief_key``;
+* the memoised belief keys (``BeliefKeys``) against ``belief_key``;
 * the memoised conveyor-fence candidates against a fresh construction;
 * whole searches with every fast path on and off: the same plan, statistics
   and explored graph.
@@ -20,11 +20,14 @@ import pytest
 import shapely
 from shapely.geometry import Point
 
-from planner import families as fam_mod
-from planner import search as search_mod
-from planner.families import FAMILIES, fence_preview, get_family
-from planner.search import ActionFamily, SearchLimits, SearchProblem, astar_beliefs, belief_key
+from planner.beliefs import belief_key
+from planner.families import get_family
+from planner.search import ActionFamily, Goal, SearchLimits, SearchProblem, SearchSettings, astar_beliefs
+from planner.search import keys as search_mod
 from primitives import ArcSet, Belief, InputError
+from primitives.fence import clear_caches, fence_preview
+from primitives.fence import preview as fam_mod
+from primitives.fence import push as push_mod
 
 TWO_PI = 2 * math.pi
 
@@ -44,7 +47,7 @@ def _fences(n_angles: int, last_side=None):
 
 
 def _clear_caches():
-    fam_mod.clear_caches()
+    clear_caches()
 
 
 def _same_outcome(a, b):
@@ -96,7 +99,7 @@ def test_point_preview_equals_the_general_preview(n, seed, mu):
     rng = np.random.default_rng(seed)
     pos = Point(0.0, 0.0)
     b0 = Belief.make(part, pos, ArcSet.full(), mu_c=mu)
-    probe = [(fam_mod._fence_map(p, b0), float(p.direction)) for p in fences]
+    probe = [(fam_mod._map_entry(p, b0).fmap, float(p.direction)) for p in fences]
     answered = declined = 0
     for orients in _orientation_sets(probe, rng, 150):
         b = Belief(part, pos, orients, b0.mu_c, 1)
@@ -153,9 +156,9 @@ def test_dominance_index_equals_the_full_scan():
     shape = shapely.box(-1, -0.5, 1, 0.5)
     positions = [Point(0, 0), Point(0, 0), shapely.box(-1, -1, 1, 1), shapely.box(-0.5, -0.5, 0.5, 0.5),
                  shapely.LineString([(0, 0), (1, 0)])]
-    keys = search_mod._Keys()
+    keys = search_mod.BeliefKeys()
     nodes = []
-    fast, full = search_mod._Reached(nodes), search_mod._Reached(nodes)
+    fast, full = search_mod.Reached(nodes), search_mod.Reached(nodes)
     full.SCAN_ALL = True
     results = []
     for _ in range(600):
@@ -184,7 +187,7 @@ def test_memoised_keys_equal_belief_key():
     rng = np.random.default_rng(5)
     shape = shapely.box(-1, -0.5, 1, 0.5)
     positions = [Point(0, 0), shapely.box(-1, -1, 1, 1), Point(1e-10, 0)]
-    keys = search_mod._Keys()
+    keys = search_mod.BeliefKeys()
     for _ in range(300):
         b = _random_belief(rng, shape, positions)
         assert keys(b) == belief_key(b)
@@ -212,17 +215,14 @@ def test_memoised_candidates_equal_a_fresh_construction():
 
 
 def _orient(n: int, n_angles: int, mu: float = 0.0, symmetry: int = 1, depth: int = 20):
-    spec = FAMILIES["fence_push"]
     part = _ngon(n, 0)
     # with friction a fence from "any orientation" is unbounded: start from 24 known candidates
     start = ArcSet.full() if mu == 0.0 else ArcSet.from_arcs([(t, t) for t in np.arange(24) * (TWO_PI / 24) + 0.01])
     b0 = Belief.make(part, Point(0, 0), start, mu_c=mu, symmetry=symmetry)
     angles = [math.radians(90.0 * (i + 1) / n_angles) for i in range(n_angles)]
     fam = ActionFamily("fence_push", get_family("fence_push"),
-                       (("angles", angles), ("alternate", True), ("exclude_equilibria", 1e-6)),
-                       spec.context, spec.transit, spec.preview)
-    return SearchProblem(b0, goal_unique_orientation=1e-6, families=(fam,), replay=False,
-                         limits=SearchLimits(max_nodes=200000, max_time=None, max_depth=depth))
+                       (("angles", angles), ("alternate", True), ("exclude_equilibria", 1e-6)))
+    return SearchProblem(b0, goal=Goal(unique_orientation=1e-6), families=(fam,), replay=False, settings=SearchSettings(limits=SearchLimits(max_nodes=200000, max_time=None, max_depth=depth)))
 
 
 def _signature(res):
@@ -242,8 +242,8 @@ def test_search_with_and_without_the_fast_paths(monkeypatch, n, k, mu):
     with monkeypatch.context() as m:
         m.setattr(fam_mod, "_point_preview", lambda *a: None)
         m.setattr(fam_mod, "_MEMO_GENERAL", False)
-        m.setattr(search_mod._Reached, "SCAN_ALL", True)
-        m.setattr(fam_mod, "_candidates_key", lambda *a: None)
+        m.setattr(search_mod.Reached, "SCAN_ALL", True)
+        m.setattr(push_mod, "_candidates_key", lambda *a: None)
         _clear_caches()
         slow = _signature(astar_beliefs(prob))
     assert fast == slow == fast_warm
@@ -293,14 +293,12 @@ def test_planning_does_not_import_networkx_until_the_graph_is_asked_for():
     code = textwrap.dedent('''
         import math, sys
         import shapely
-        from planner.families import FAMILIES, get_family
-        from planner.search import ActionFamily, SearchProblem, astar_beliefs
+        from planner.families import get_family
+        from planner.search import ActionFamily, Goal, SearchProblem, astar_beliefs
         from primitives import ArcSet, Belief
-        spec = FAMILIES["fence_push"]
-        fam = ActionFamily("fence_push", get_family("fence_push"), (("angles", [0.5, 1.0]), ("alternate", True)),
-                           spec.context, spec.transit, spec.preview)
+        fam = ActionFamily("fence_push", get_family("fence_push"), (("angles", [0.5, 1.0]), ("alternate", True)))
         b0 = Belief.make(shapely.box(-1, -0.5, 1, 0.5), shapely.Point(0, 0), ArcSet.from_arcs([(0.1, 0.1), (1.2, 1.2)]))
-        res = astar_beliefs(SearchProblem(b0, goal_unique_orientation=1e-6, families=(fam,), replay=False))
+        res = astar_beliefs(SearchProblem(b0, Goal(unique_orientation=1e-6), families=(fam,), replay=False))
         before = "networkx" in sys.modules
         n = res.graph.number_of_nodes()
         print(before, "networkx" in sys.modules, n == res.stats.generated - res.stats.pruned + 1)

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 import shapely
 
-from planner.api import detect_symmetry, load_scenario
+from planner.query import detect_symmetry, load_scenario
 from planner.scenario import json_schema, read_scenario
 from primitives import InputError
 
@@ -60,7 +60,7 @@ def test_base_loads(tmp_path):
     assert b.orientations.is_full
     # the initial circle is circumscribed (contains the true disk), the goal circle inscribed
     assert b.positions.covers(shapely.Point(0, 0).buffer(1.0, quad_segs=256))
-    assert shapely.Point(3, 0).buffer(0.5, quad_segs=256).covers(q.goal_positions)
+    assert shapely.Point(3, 0).buffer(0.5, quad_segs=256).covers(q.goal.positions)
 
 
 @pytest.mark.parametrize("patch, field, reason", [
@@ -119,7 +119,7 @@ def test_degrees_in_files_radians_inside(tmp_path):
                             + "directions = [0, 90]\n"))
     (s, m), = q.objects[0].orientations.arcs
     assert s == pytest.approx(math.radians(10)) and m == pytest.approx(math.radians(10))
-    kw = dict(dict(q.families)["push_aside"])
+    kw = {f.name: f.kwargs for f in q.families}["push_aside"]
     assert kw["directions"] == pytest.approx([0.0, math.pi / 2])
 
 
@@ -142,8 +142,8 @@ def test_several_objects_and_outside_goal(tmp_path):
     q = load_scenario(write(tmp_path, text))
     assert len(q.objects) == 2
     # the CM must stay a radius (0.5) away from the lane: y = 0.9 is fine, y = 0.9 - 0.5 is not
-    assert q.goal_positions.covers(shapely.Point(0, 1.01))
-    assert not q.goal_positions.covers(shapely.Point(0, 0.99))
+    assert q.goal.positions.covers(shapely.Point(0, 1.01))
+    assert not q.goal.positions.covers(shapely.Point(0, 0.99))
 
 
 def test_symmetry_detection():

@@ -18,15 +18,9 @@ import pytest
 import shapely
 from shapely.geometry import LineString, Point
 
-from planner.search import (
-    ActionFamily,
-    SearchLimits,
-    SearchProblem,
-    Workspace,
-    astar_beliefs,
-    belief_key,
-    belief_measure,
-)
+from planner.beliefs import belief_key, belief_measure
+from planner.search import ActionFamily, Goal, SearchLimits, SearchProblem, SearchSettings, astar_beliefs
+from planner.workspace import Workspace
 from primitives import ArcSet, Belief, Bound, Guarantee, Outcome, Status
 
 N = 12
@@ -54,7 +48,7 @@ def make_family(maps, costs=None, name="fake_map"):
     class FakeMap:
         k: int
         family: ClassVar[str] = name
-        transit: ClassVar[bool] = False
+        needs_transit: ClassVar[bool] = False
 
         def apply(self, b):
             img = frozenset(maps[self.k][i] for i in to_idx(b.orientations))
@@ -121,8 +115,7 @@ def test_steps_optimal_against_bfs(seed):
     maps = random_maps(seed)
     fam = make_family(maps)
     # goal: orientation 0 exactly (a specific orientation, not any singleton)
-    prob = SearchProblem(start_belief(), goal_orientations=from_idx([0]), families=(ActionFamily("f", fam),),
-                         limits=SearchLimits(max_nodes=10 ** 6, max_time=None, max_depth=50))
+    prob = SearchProblem(start_belief(), goal=Goal(orientations=from_idx([0])), families=(ActionFamily("f", fam),), settings=SearchSettings(limits=SearchLimits(max_nodes=10 ** 6, max_time=None, max_depth=50)))
     res = astar_beliefs(prob)
     expect = brute_bfs(maps, range(N), lambda s: s == {0})
     if expect is None:
@@ -143,8 +136,7 @@ def test_travel_optimal_against_dijkstra(seed):
     rng = np.random.default_rng(seed)
     costs = tuple(float(c) for c in rng.uniform(0.2, 3.0, len(maps)))
     fam = make_family(maps, costs)
-    prob = SearchProblem(start_belief(), goal_orientations=from_idx([3]), families=(ActionFamily("f", fam),),
-                         objective="travel", limits=SearchLimits(max_nodes=10 ** 6, max_time=None, max_depth=50))
+    prob = SearchProblem(start_belief(), goal=Goal(orientations=from_idx([3])), families=(ActionFamily("f", fam),), settings=SearchSettings(objective="travel", limits=SearchLimits(max_nodes=10 ** 6, max_time=None, max_depth=50)))
     res = astar_beliefs(prob)
     expect = brute_dijkstra(maps, costs, range(N), lambda s: s == {3})
     if expect is None:
@@ -160,13 +152,12 @@ def test_goal_with_symmetry_counts_equivalent_orientations():
     maps = (tuple(0 if i < 6 else 6 for i in range(N)),)
     fam = make_family(maps)
     b = Belief.make(RECT, Point(0, 0), from_idx(range(N)), symmetry=2)
-    prob = SearchProblem(b, goal_orientations=ArcSet.from_arcs([(-1e-6, 1e-6)]), families=(ActionFamily("f", fam),))
+    prob = SearchProblem(b, goal=Goal(orientations=ArcSet.from_arcs([(-1e-6, 1e-6)])), families=(ActionFamily("f", fam),))
     res = astar_beliefs(prob)
     assert res.success and len(res.steps) == 1
     # without symmetry the same belief is not in the goal and no plan exists
     b1 = Belief.make(RECT, Point(0, 0), from_idx(range(N)), symmetry=1)
-    res1 = astar_beliefs(SearchProblem(b1, goal_orientations=ArcSet.from_arcs([(-1e-6, 1e-6)]),
-                                       families=(ActionFamily("f", fam),)))
+    res1 = astar_beliefs(SearchProblem(b1, goal=Goal(orientations=ArcSet.from_arcs([(-1e-6, 1e-6)])), families=(ActionFamily("f", fam),)))
     assert not res1.success and res1.status == "no_plan"
 
 
@@ -178,7 +169,7 @@ def test_goal_with_arcs():
     b2 = Belief.make(RECT, Point(0, 0), ArcSet.from_arcs([(-0.1, 0.1)]))
     assert b2.contained_in(None, ArcSet.from_arcs([(-0.2, 0.2)]))
     # start already in the goal: zero-step plan
-    res = astar_beliefs(SearchProblem(b2, goal_orientations=ArcSet.from_arcs([(-0.2, 0.2)])))
+    res = astar_beliefs(SearchProblem(b2, goal=Goal(orientations=ArcSet.from_arcs([(-0.2, 0.2)]))))
     assert res.success and res.steps == [] and res.cost == 0
 
 
@@ -189,7 +180,7 @@ class Grow:
 
     op: str
     family: ClassVar[str] = "grow"
-    transit: ClassVar[bool] = False
+    needs_transit: ClassVar[bool] = False
 
     def apply(self, b):
         (s, w), = b.orientations.arcs
@@ -207,7 +198,7 @@ class Grow:
 
 def test_superset_beliefs_are_pruned_and_subsets_kept():
     b = Belief.make(RECT, Point(0, 0), ArcSet(((0.0, 1.0),)))
-    prob = SearchProblem(b, goal_orientations=ArcSet(((0.0, 0.2),)), families=(ActionFamily("g", Grow),))
+    prob = SearchProblem(b, goal=Goal(orientations=ArcSet(((0.0, 0.2),))), families=(ActionFamily("g", Grow),))
     res = astar_beliefs(prob)
     assert res.success
     assert [s.params["op"] for s in res.steps] == ["cut", "cut", "cut"]  # 1 -> .5 -> .25 -> .125
@@ -228,7 +219,7 @@ def test_dominance_never_loses_optimality_with_supersets_at_lower_cost():
     @dataclass(frozen=True)
     class Widen:
         family: ClassVar[str] = "widen"
-        transit: ClassVar[bool] = False
+        needs_transit: ClassVar[bool] = False
 
         def apply(self, b):
             return Outcome(Status.OK, belief=b.with_(orientations=from_idx(range(N))), cost=0.01)
@@ -240,9 +231,7 @@ def test_dominance_never_loses_optimality_with_supersets_at_lower_cost():
         def candidates(cls, belief):
             yield cls()
 
-    prob = SearchProblem(start_belief(), goal_orientations=from_idx([0]),
-                         families=(ActionFamily("f", fam), ActionFamily("w", Widen)), objective="travel",
-                         limits=SearchLimits(max_nodes=10 ** 6, max_time=None, max_depth=50))
+    prob = SearchProblem(start_belief(), goal=Goal(orientations=from_idx([0])), families=(ActionFamily("f", fam), ActionFamily("w", Widen)), settings=SearchSettings(objective="travel", limits=SearchLimits(max_nodes=10 ** 6, max_time=None, max_depth=50)))
     res = astar_beliefs(prob)
     expect = brute_dijkstra(maps, [1.0] * len(maps), range(N), lambda s: s == {0})
     assert (expect is None and not res.success) or res.cost == pytest.approx(expect)
@@ -257,8 +246,7 @@ def _perm_family():
 
 
 def test_no_plan_exhausted_reports_reason_and_best():
-    res = astar_beliefs(SearchProblem(start_belief(range(4)), goal_orientations=from_idx([0]),
-                                      families=(ActionFamily("p", _perm_family()),)))
+    res = astar_beliefs(SearchProblem(start_belief(range(4)), goal=Goal(orientations=from_idx([0])), families=(ActionFamily("p", _perm_family()),)))
     assert not res.success and res.status == "no_plan"
     assert "no plan exists" in res.message
     assert res.best_belief is not None and len(res.best_belief.orientations.arcs) == 4
@@ -268,18 +256,18 @@ def test_no_plan_exhausted_reports_reason_and_best():
 def test_node_depth_and_time_limits():
     maps = random_maps(5)
     fam = make_family(maps)
-    base = dict(goal_orientations=from_idx([0]), families=(ActionFamily("f", fam),))
+    base = dict(goal=Goal(orientations=from_idx([0])), families=(ActionFamily("f", fam),))
     full = astar_beliefs(SearchProblem(start_belief(), **base))
     assert full.success and len(full.steps) >= 2
-    r = astar_beliefs(SearchProblem(start_belief(), limits=SearchLimits(max_nodes=1), **base))
+    r = astar_beliefs(SearchProblem(start_belief(), settings=SearchSettings(limits=SearchLimits(max_nodes=1)), **base))
     assert not r.success and r.status == "node_limit" and r.stats.expanded == 1
     # the best belief reached is no worse than the start by the documented measure
     assert belief_measure(r.best_belief, None, from_idx([0])) <= belief_measure(start_belief(), None, from_idx([0]))
-    r = astar_beliefs(SearchProblem(start_belief(), limits=SearchLimits(max_depth=len(full.steps) - 1), **base))
+    r = astar_beliefs(SearchProblem(start_belief(), settings=SearchSettings(limits=SearchLimits(max_depth=len(full.steps) - 1)), **base))
     assert not r.success and r.status == "depth_limit"
-    r = astar_beliefs(SearchProblem(start_belief(), limits=SearchLimits(max_depth=len(full.steps)), **base))
+    r = astar_beliefs(SearchProblem(start_belief(), settings=SearchSettings(limits=SearchLimits(max_depth=len(full.steps))), **base))
     assert r.success and len(r.steps) == len(full.steps)
-    r = astar_beliefs(SearchProblem(start_belief(), limits=SearchLimits(max_time=1e-9), **base))
+    r = astar_beliefs(SearchProblem(start_belief(), settings=SearchSettings(limits=SearchLimits(max_time=1e-9)), **base))
     assert r.status in ("time_limit", "success")  # the root expansion may finish first
 
 
@@ -288,7 +276,7 @@ def test_discarded_outcomes_are_counted():
     class Flaky:
         i: int
         family: ClassVar[str] = "flaky"
-        transit: ClassVar[bool] = False
+        needs_transit: ClassVar[bool] = False
 
         def apply(self, b):
             if self.i == 0:
@@ -304,8 +292,7 @@ def test_discarded_outcomes_are_counted():
         def candidates(cls, belief):
             return [cls(0), cls(1), cls(2)]
 
-    res = astar_beliefs(SearchProblem(start_belief(), goal_orientations=from_idx([0]),
-                                      families=(ActionFamily("x", Flaky),)))
+    res = astar_beliefs(SearchProblem(start_belief(), goal=Goal(orientations=from_idx([0])), families=(ActionFamily("x", Flaky),)))
     assert res.success and len(res.steps) == 1
     assert res.stats.discarded["unbounded"] == 1 and res.stats.discarded["infeasible"] == 1
 
@@ -344,8 +331,7 @@ def test_collisions_and_workspace_discard():
     goal = Point(0.5, 3.0).buffer(0.8)
     ws = Workspace(bounds=(-3, -3, 3, 5), obstacles=(shapely.box(1.8, -3, 3, -2),))
     starts = ((-0.5, 3.0), (2.5, -2.5), (-0.5, 6.0))  # fine / pusher hits the obstacle / out of bounds
-    prob = SearchProblem(b, goal_positions=goal, families=(ActionFamily("s", Shift, (("starts", starts),)),),
-                         workspace=ws, pusher_radius=0.05)
+    prob = SearchProblem(b, goal=Goal(positions=goal), families=(ActionFamily("s", Shift, (("starts", starts),)),), settings=SearchSettings(workspace=ws, pusher_radius=0.05))
     res = astar_beliefs(prob)
     assert res.success
     assert all(s.params["y"] == 3.0 for s in res.steps)
@@ -357,8 +343,7 @@ def test_transit_cost_counts_in_travel():
 
     b = Belief.make(Disk(0.2), Point(0, 0).buffer(0.5))
     goal = Point(0.5, 3.0).buffer(0.6)
-    prob = SearchProblem(b, goal_positions=goal, families=(ActionFamily("s", Shift, (("starts", ((-0.5, 3.0),)),)),),
-                         objective="travel", pusher_start=(-0.5, 2.0), workspace=Workspace(bounds=(-3, -3, 3, 5)))
+    prob = SearchProblem(b, goal=Goal(positions=goal), families=(ActionFamily("s", Shift, (("starts", ((-0.5, 3.0),)),)),), pusher_start=(-0.5, 2.0), settings=SearchSettings(objective="travel", workspace=Workspace(bounds=(-3, -3, 3, 5))))
     res = astar_beliefs(prob)
     assert res.success
     first = res.steps[0]
@@ -375,9 +360,7 @@ def test_transit_blocked_by_belief_is_discarded_or_routed():
 
     # the only start lies inside the part's possible region: no safe transit can reach it
     b = Belief.make(Disk(0.2), Point(0, 0).buffer(1.0))
-    prob = SearchProblem(b, goal_positions=Point(0.5, 0).buffer(0.5),
-                         families=(ActionFamily("s", Shift, (("starts", ((0.0, 0.0),)),)),),
-                         pusher_start=(-2.5, 0.0), workspace=Workspace(bounds=(-3, -3, 3, 3)))
+    prob = SearchProblem(b, goal=Goal(positions=Point(0.5, 0).buffer(0.5)), families=(ActionFamily("s", Shift, (("starts", ((0.0, 0.0),)),)),), pusher_start=(-2.5, 0.0), settings=SearchSettings(workspace=Workspace(bounds=(-3, -3, 3, 3))))
     res = astar_beliefs(prob)
     assert not res.success and res.stats.discarded["transit"] >= 1
 
@@ -388,7 +371,7 @@ def test_deterministic_and_graph_exportable(tmp_path):
 
     maps = random_maps(7)
     fam = make_family(maps)
-    prob = SearchProblem(start_belief(), goal_orientations=from_idx([0]), families=(ActionFamily("f", fam),))
+    prob = SearchProblem(start_belief(), goal=Goal(orientations=from_idx([0])), families=(ActionFamily("f", fam),))
     r1 = astar_beliefs(prob)
     r2 = astar_beliefs(prob)
     assert [s.params for s in r1.steps] == [s.params for s in r2.steps]

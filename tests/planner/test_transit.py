@@ -24,8 +24,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon, box
 
-import planner.transit as transit_mod
-import planner.transit_problem as problem_mod
+import planner.transit.ompl as transit_mod
+import planner.transit.problem as problem_mod
 from planner.transit import STATUSES, TransitProblem, TransitResult, plan_transit
 from primitives.errors import InputError
 

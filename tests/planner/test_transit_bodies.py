@@ -1,6 +1,6 @@
 """Transits that carry a pusher body (a fence): leave straight, move as the covering disk, arrive straight.
 
-The planner's transit (planner.search._Transit) is checked here independently of its construction:
+The planner's transit (planner.transit.TransitPlanner) is checked here independently of its construction:
 the fence segment swept along the first and the last leg of every transit, and the disk that covers
 the fence at any orientation swept along the legs between, must miss the obstacles and stay in the
 workspace; the disk must also miss the part's possible region.
@@ -16,7 +16,9 @@ from shapely import affinity
 from shapely.geometry import LineString, Point, box
 
 from planner.api import load_scenario, plan
-from planner.search import SearchProblem, SearchStats, Workspace, _Transit, tight_occupancy
+from planner.beliefs import tight_occupancy
+from planner.transit import TransitPlanner
+from planner.workspace import Workspace
 from primitives import ArcSet, Belief
 from primitives.contract import Outcome, Status
 
@@ -46,9 +48,7 @@ def _sweep(body, a, b, at_start, r):
 
 
 def _transit(obstacles, belief, r=0.1):
-    prob = SearchProblem(start=belief, workspace=Workspace(bounds=(-20, -20, 20, 20), obstacles=tuple(obstacles)),
-                         pusher_radius=r, seed=3)
-    return _Transit(prob, SearchStats())
+    return TransitPlanner(Workspace(bounds=(-20, -20, 20, 20), obstacles=tuple(obstacles)), r, seed=3)
 
 
 def _washer(x, y):
@@ -96,10 +96,10 @@ def test_shipped_plans_carry_the_fence_body_through_their_transits(name):
     q = load_scenario(ROOT / "scenarios" / f"{name}.toml")
     p = plan(q)
     assert p.success, p.message
-    ws = q.workspace
+    ws = q.settings.workspace
     region = box(*ws.bounds).buffer(1e-9)
     obstacles = shapely.union_all(list(ws.obstacles)) if ws.obstacles else None
-    r = q.pusher_radius
+    r = q.settings.pusher_radius
     belief = q.objects[0]
     prev_body = None
     checked = 0

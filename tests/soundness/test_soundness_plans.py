@@ -21,7 +21,7 @@ from simulator.replay import replay_trial, verify_plan
 @cache
 def push_aside_plan_json() -> str:
     """Two push-aside strokes on a disk, built through the primitive contract (no search)."""
-    from planner.api import Plan, PlanStep
+    from planner.result import Plan, PlanStep
     from primitives.contract import Belief
     from primitives.disk.push_aside import PushAside
     from primitives.geometry import Disk
@@ -35,14 +35,14 @@ def push_aside_plan_json() -> str:
                               transit=None, transit_length=0.0, cost=1.0, belief=out.belief, bounds=out.bounds,
                               message=out.message, travel=out.cost))
         b = out.belief
-    plan = Plan(success=True, status="success", message="", steps=steps, cost=2.0, objective="steps",
+    plan = Plan(success=True, status="success", message="", steps=steps, cost=2.0,
                 travel=sum(s.travel for s in steps), initial=(b0,), final=(b,))
     return plan.to_json()
 
 
 @cache
 def fence_plan_json():
-    from planner.api import Plan, PlanStep
+    from planner.result import Plan, PlanStep
     from primitives.arcs import ArcSet
     from primitives.contract import Belief
     from primitives.fence.push import FencePush
@@ -57,7 +57,7 @@ def fence_plan_json():
     step = PlanStep(object=0, family=prim.family, params=prim.params(), pusher_path=out.pusher_path,
                     transit=None, transit_length=0.0, cost=1.0, belief=out.belief, bounds=out.bounds,
                     message=out.message, travel=out.cost)
-    plan = Plan(success=True, status="success", message="", steps=[step], cost=1.0, objective="steps",
+    plan = Plan(success=True, status="success", message="", steps=[step], cost=1.0,
                 travel=out.cost, initial=(b0,), final=(out.belief,))
     return plan.to_json()
 

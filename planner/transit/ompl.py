@@ -2,7 +2,7 @@
 
 Between guaranteed primitives the pusher moves freely across the table. The
 *problem* (state space, bounds, validity) is a :class:`TransitProblem`
-(:mod:`planner.transit_problem`); this module holds the *planner* side:
+(:mod:`planner.transit.problem`); this module holds the *planner* side:
 :func:`plan_transit` picks an OMPL planner, seeds it, solves, simplifies and
 validates, and returns a :class:`TransitResult`.
 
@@ -52,13 +52,13 @@ Examples
 >>> wall = (box(4, 0, 6, 4), box(4, 6, 6, 10))          # a wall with a gap 4 < y < 6
 >>> prob = TransitProblem(bounds=(0, 0, 10, 10), obstacles=wall, pusher_radius=0.5)
 >>> res = plan_transit(prob, (1, 1), (9, 1), seed=3)
->>> res.status, res.success, res.planner
+>>> res.status.value, res.success, res.planner
 ('ok', True, 'RRTConnect')
 >>> prob.path_valid(res.path)
 True
 >>> plan_transit(prob, (1, 1), (1, 9)).planner        # the straight segment is free
 'straight'
->>> plan_transit(prob, (5, 1), (9, 1)).status
+>>> plan_transit(prob, (5, 1), (9, 1)).status.value
 'start_invalid'
 
 References
@@ -72,6 +72,7 @@ References
 """
 from __future__ import annotations
 
+import enum
 import math
 import operator
 import time
@@ -84,14 +85,25 @@ from shapely.geometry import LineString
 from primitives.errors import InputError
 from primitives.geometry import check_finite, check_point
 
-from .transit_problem import TransitProblem
+from .problem import TransitProblem
 
-__all__ = ["TransitProblem", "TransitResult", "plan_transit", "PLANNERS", "STATUSES"]
+__all__ = ["TransitProblem", "TransitResult", "TransitStatus", "plan_transit", "PLANNERS", "STATUSES"]
 
 #: Planners accepted by :func:`plan_transit`.
 PLANNERS = ("RRTConnect", "BITstar")
-#: Every status a :class:`TransitResult` can carry.
-STATUSES = ("ok", "start_invalid", "goal_invalid", "no_path")
+
+
+class TransitStatus(str, enum.Enum):
+    """How a transit query ended (the ``status`` of :class:`TransitResult`)."""
+
+    OK = "ok"
+    START_INVALID = "start_invalid"
+    GOAL_INVALID = "goal_invalid"
+    NO_PATH = "no_path"
+
+
+#: Every status a :class:`TransitResult` can carry (the values of :class:`TransitStatus`).
+STATUSES = tuple(s.value for s in TransitStatus)
 
 
 @dataclass(frozen=True)
@@ -100,8 +112,9 @@ class TransitResult:
 
     Attributes
     ----------
-    status : str
-        ``"ok"``, ``"start_invalid"``, ``"goal_invalid"`` or ``"no_path"``.
+    status : TransitStatus
+        ``OK``, ``START_INVALID``, ``GOAL_INVALID`` or ``NO_PATH`` (a ``str`` enum: it compares
+        equal to ``"ok"`` etc.).
     path : LineString or None
         The pusher reference point's path in the world frame, from start to
         goal; every segment is exactly collision-free. ``None`` unless ok.
@@ -116,7 +129,7 @@ class TransitResult:
         Wall-clock seconds spent in :func:`plan_transit`.
     """
 
-    status: str
+    status: TransitStatus
     path: LineString | None
     length: float
     message: str
@@ -125,8 +138,8 @@ class TransitResult:
 
     @property
     def success(self) -> bool:
-        """``True`` iff ``status == "ok"``."""
-        return self.status == "ok"
+        """``True`` iff ``status`` is ``OK``."""
+        return self.status is TransitStatus.OK
 
 
 @contextmanager
@@ -276,7 +289,7 @@ def plan_transit(problem: TransitProblem, start, goal, seed: int = 0, time_limit
 
     def done(status, path=None, message="", used="none"):
         length = float(path.length) if path is not None else math.inf
-        return TransitResult(status, path, length, message, used, time.perf_counter() - t0)
+        return TransitResult(TransitStatus(status), path, length, message, used, time.perf_counter() - t0)
 
     why = problem.why_invalid(start, "start")
     if why is not None:
