@@ -14,7 +14,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
 import shapely
 from shapely import affinity
 from shapely.geometry import Point, Polygon, box
@@ -23,9 +22,11 @@ from shapely.geometry.base import BaseGeometry
 from primitives.arcs import ArcSet
 from primitives.contract import Belief
 from primitives.errors import InputError
-from primitives.geometry import Disk, as_polygon
+from primitives.geometry import Disk, as_polygon, check_symmetry
+from primitives.geometry import detect_symmetry as _detect_symmetry
 
-from .families import convert_params, get_family
+from .families import FAMILIES, convert_params, get_family
+from .params import check_family_table
 from .scenario import read_scenario
 from .search.problem import ActionFamily, Goal, SearchLimits, SearchSettings
 from .workspace import Workspace
@@ -59,6 +60,9 @@ class PlanQuery:
         Extra analyses (``[report]`` of the scenario), parameters converted.
     name, description, units, source : str
         From the scenario file (``units`` labels the part's length unit).
+    notes : tuple of str
+        Facts found while checking the scenario that a reader should know (how the part's
+        symmetry was established, a near symmetry that was not accepted).
     """
 
     objects: tuple[Belief, ...]
@@ -72,6 +76,7 @@ class PlanQuery:
     description: str = ""
     units: str = "unit"
     source: str | None = None
+    notes: tuple[str, ...] = ()
 
     @property
     def part(self):
@@ -83,34 +88,24 @@ class PlanQuery:
         return self.objects[0].mu_c
 
 
-def detect_symmetry(poly: Polygon, tol: float = 1e-7) -> int:
-    """Rotational symmetry order of ``poly`` about the origin (its CM).
+def detect_symmetry(poly: Polygon, tol: float | None = None) -> int:
+    """Rotational symmetry order of ``poly`` about the origin (its CM), within a relative tolerance.
 
-    The largest ``k`` such that rotating by ``2π/k`` maps the polygon onto
-    itself (tested on the vertices, collinear ones removed, and confirmed on
-    the area of the symmetric difference).
+    The largest ``k`` (at most :data:`primitives.geometry.MAX_SYMMETRY`) such that the outline
+    rotated by ``2π/k`` lies within ``tol`` (default
+    :data:`primitives.geometry.SYMMETRY_TOLERANCE`) of the part's radius of itself; see
+    :func:`primitives.geometry.detect_symmetry`, which also reports a near miss. A declared
+    symmetry is checked with the same tolerance (:func:`primitives.geometry.check_symmetry`).
 
     Examples
     --------
     >>> detect_symmetry(box(-2, -1, 2, 1)), detect_symmetry(box(-1, -1, 1, 1))
     (2, 4)
+    >>> hexagon = Polygon([(1, 0), (0.5, 0.866), (-0.5, 0.866), (-1, 0), (-0.5, -0.866), (0.5, -0.866)])
+    >>> detect_symmetry(hexagon)  # vertices rounded to 3 decimals
+    6
     """
-    p = shapely.simplify(poly, 0.0)
-    pts = np.asarray(p.exterior.coords)[:-1]
-    n = len(pts)
-    scale = max(float(np.max(np.hypot(pts[:, 0], pts[:, 1]))), 1e-12)
-    for k in range(n, 1, -1):
-        if n % k:
-            continue
-        th = 2 * math.pi / k
-        c, s = math.cos(th), math.sin(th)
-        rot = pts @ np.array([[c, s], [-s, c]])
-        d = np.min(np.hypot(rot[:, None, 0] - pts[None, :, 0], rot[:, None, 1] - pts[None, :, 1]), axis=1)
-        if np.all(d <= tol * scale):
-            q = affinity.rotate(p, th, origin=(0, 0), use_radians=True)
-            if p.symmetric_difference(q).area <= 1e-9 * p.area:
-                return k
-    return 1
+    return _detect_symmetry(poly)[0] if tol is None else _detect_symmetry(poly, tol)[0]
 
 
 def _circle(center, r, outer: bool) -> Polygon:
@@ -179,7 +174,7 @@ def query_from_scenario(sc, source: str | None = None) -> PlanQuery:
 
 
 def _build(sc, source) -> PlanQuery:
-    shape, symmetry = _part(sc.part)
+    shape, symmetry, notes = _part(sc.part, sc.units)
     workspace = _workspace(sc.workspace)
     objects = _objects(sc, shape, symmetry, workspace)
     s = sc.search
@@ -191,23 +186,41 @@ def _build(sc, source) -> PlanQuery:
         for key in ("fence_alignment", "push_aside", "spiral_herding"):
             val = getattr(sc.report, key)
             if val is not None:
-                report[key] = dict(val)
+                report[key] = val.model_dump(exclude_unset=True) if hasattr(val, "model_dump") else dict(val)
     return PlanQuery(
-        objects=tuple(objects), goal=_goal(sc.goal, objects, workspace), families=_families(sc.primitives),
-        settings=settings, pusher_start=tuple(sc.pusher.start) if sc.pusher.start is not None else None,
-        seed=int(sc.seed), report=report, name=sc.name, description=sc.description, units=sc.units, source=source)
+        objects=tuple(objects), goal=_goal(sc.goal, objects, workspace),
+        families=_families(sc.primitives, workspace), settings=settings,
+        pusher_start=tuple(sc.pusher.start) if sc.pusher.start is not None else None,
+        seed=int(sc.seed), report=report, name=sc.name, description=sc.description, units=sc.units, source=source,
+        notes=tuple(notes))
 
 
-def _part(spec):
-    """``(shape, symmetry)``: a Disk, or the polygon moved so that its CM is the origin."""
+def _part(spec, units: str = ""):
+    """``(shape, symmetry, notes)``: a Disk, or the polygon moved so that its CM is the origin.
+
+    A declared symmetry is verified (:func:`primitives.geometry.check_symmetry`), never trusted;
+    otherwise it is detected with the same tolerance, and a near miss is noted.
+    """
     if spec.radius is not None:
-        return Disk(float(spec.radius)), 1
+        return Disk(float(spec.radius)), 1, []
     poly = as_polygon(spec.polygon, "part.polygon")
     cm = Point(spec.cm) if spec.cm is not None else poly.centroid
     if not poly.covers(cm):
         raise InputError("part.cm", f"the centre of mass {list(cm.coords[0])} lies outside the part")
+    if spec.cm is not None and not poly.contains(cm):
+        raise InputError("part.cm", f"the centre of mass {list(cm.coords[0])} lies on the part's outline; "
+                                    "it must lie inside")
     shape = affinity.translate(poly, -cm.x, -cm.y)
-    return shape, spec.symmetry if spec.symmetry is not None else detect_symmetry(shape)
+    u = units if units and units != "unit" else ""
+    if spec.symmetry is not None:
+        check_symmetry(shape, spec.symmetry, "part.symmetry", units=u)
+        return shape, int(spec.symmetry), []
+    order, miss = _detect_symmetry(shape)
+    notes = []
+    if miss is not None:
+        as_ = f"{order}-fold symmetric" if order > 1 else "having no rotational symmetry"
+        notes.append(f"the part is treated as {as_}, not {miss.order}-fold: {miss.describe(u)}")
+    return shape, order, notes
 
 
 def _workspace(ws_spec) -> Workspace:
@@ -291,15 +304,33 @@ def _goal(g, objects, workspace: Workspace) -> Goal:
     return Goal(goal_pos, goal_or, unique)
 
 
-def _families(tables) -> tuple[ActionFamily, ...]:
+def _families(tables, workspace: Workspace | None = None) -> tuple[ActionFamily, ...]:
     if not tables:
         raise InputError("primitives", "no primitive family is allowed; add a [primitives.<family>] table")
     fams = []
     for name, table in tables.items():
+        table = check_family_table(name, table)
+        _check_points_in_bounds(name, table, workspace)
         kwargs = convert_params(name, table)
         _check_family_params(name, kwargs)
         fams.append(ActionFamily(name, get_family(name), tuple(kwargs.items())))
     return tuple(fams)
+
+
+def _check_points_in_bounds(name: str, table: Mapping[str, Any], workspace: Workspace | None) -> None:
+    """A family's points (a spiral's centre, a stroke's start) must lie inside the workspace bounds."""
+    spec = FAMILIES.get(name)
+    if spec is None or workspace is None or workspace.bounds is None:
+        return
+    x0, y0, x1, y1 = workspace.bounds
+    for key in sorted(spec.point_params & set(table)):
+        v = table[key]
+        pts = v if v and isinstance(v[0], (list, tuple)) else [v]
+        for i, p in enumerate(pts):
+            if len(p) == 2 and not (x0 <= p[0] <= x1 and y0 <= p[1] <= y1):
+                where = key if pts is not v else f"{key}[{i}]"
+                raise InputError(f"primitives.{name}.{where}",
+                                 f"{list(p)} lies outside the workspace bounds {list(workspace.bounds)}")
 
 
 def load_scenario(path) -> PlanQuery:

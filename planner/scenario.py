@@ -33,8 +33,7 @@ primitives.errors.InputError: x.toml: colour: unknown key (extra inputs are not 
 from __future__ import annotations
 
 import math
-from pathlib import Path
-from typing import Any, Literal, Union
+from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 from pydantic.types import FiniteFloat
@@ -45,6 +44,10 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
 from primitives.errors import InputError
+from primitives.geometry import MAX_SYMMETRY
+
+from .limits import MAX_VERTICES, check_nesting, read_text_file
+from .params import FenceAlignmentReport, PushAsideReport, SpiralHerdingReport
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -58,6 +61,7 @@ __all__ = [
 SCHEMA_VERSION = 1
 
 Point2 = tuple[FiniteFloat, FiniteFloat]
+Vertices = Annotated[list[Point2], Field(max_length=MAX_VERTICES)]
 
 
 class _Model(BaseModel):
@@ -76,7 +80,7 @@ class Region(_Model):
 
     point: Point2 | None = Field(None, description="a known position [x, y]")
     circle: Circle | None = Field(None, description="{ center = [x, y], radius = r }")
-    polygon: list[Point2] | None = Field(None, description="vertices [[x, y], ...]")
+    polygon: Vertices | None = Field(None, description="vertices [[x, y], ...]")
     box: tuple[FiniteFloat, FiniteFloat, FiniteFloat, FiniteFloat] | None = Field(
         None, description="[xmin, ymin, xmax, ymax]")
 
@@ -94,10 +98,12 @@ Arcs = Union[Literal["any"], list[tuple[FiniteFloat, FiniteFloat]]]  # noqa: UP0
 class Part(_Model):
     """The part: a polygon (its own frame) or a disk radius."""
 
-    polygon: list[Point2] | None = Field(None, description="vertices in the part's own frame")
+    polygon: Vertices | None = Field(None, description="vertices in the part's own frame")
     radius: FiniteFloat | None = Field(None, gt=0, description="a disk (washer) of this radius")
     cm: Point2 | None = Field(None, description="centre of mass; default the area centroid")
-    symmetry: int | None = Field(None, ge=1, description="rotational symmetry order; default detected")
+    symmetry: int | None = Field(
+        None, ge=1, le=MAX_SYMMETRY, strict=True,
+        description="rotational symmetry order about the CM; verified against the polygon; default detected")
 
     @model_validator(mode="after")
     def _one(self):
@@ -121,7 +127,7 @@ class Goal(_Model):
     positions: Region | None = None
     point: Point2 | None = Field(None, description="goal point, with tolerance")
     tolerance: FiniteFloat | None = Field(None, gt=0, description="radius around point")
-    outside: list[list[Point2]] | None = Field(
+    outside: list[Vertices] | None = Field(
         None, description="polygons (e.g. a lane) the whole part must end outside of")
     orientations: Literal["unique"] | Arcs | None = Field(
         None, description='"any", "unique" (one orientation, whichever; up to symmetry) or [[start_deg, end_deg], ...]')
@@ -149,7 +155,7 @@ class Belt(_Model):
 class WorkspaceSpec(_Model):
     bounds: tuple[FiniteFloat, FiniteFloat, FiniteFloat, FiniteFloat] | None = Field(
         None, description="[xmin, ymin, xmax, ymax]")
-    obstacles: list[list[Point2]] = Field(default_factory=list, description="obstacle polygons")
+    obstacles: list[Vertices] = Field(default_factory=list, description="obstacle polygons")
     belt: Belt | None = None
 
     @field_validator("bounds")
@@ -176,9 +182,9 @@ class SearchSpec(_Model):
 class Report(_Model):
     """Extra analyses printed (and plotted with --plot) beside the plan."""
 
-    fence_alignment: dict[str, Any] | None = None
-    push_aside: dict[str, Any] | None = None
-    spiral_herding: dict[str, Any] | None = None
+    fence_alignment: FenceAlignmentReport | None = None
+    push_aside: PushAsideReport | None = None
+    spiral_herding: SpiralHerdingReport | None = None
 
 
 class Scenario(_Model):
@@ -249,6 +255,13 @@ def _reason(err: dict) -> str:
         return "unknown key (extra inputs are not permitted)"
     if t == "missing":
         return "required key is missing"
+    ctx = err.get("ctx") or {}
+    if t == "too_short" and ctx.get("min_length") == 1:
+        return "must not be empty"
+    if t in ("too_short", "too_long"):
+        n = ctx.get("actual_length")
+        lim = ctx.get("min_length") if t == "too_short" else ctx.get("max_length")
+        return f"has {n} item(s); {'at least' if t == 'too_short' else 'the limit is'} {lim}"
     if msg.startswith("Value error, "):
         msg = msg[len("Value error, "):]
     inp = err.get("input")
@@ -292,22 +305,16 @@ def validate_dict(data: dict[str, Any], source: str | None = None) -> Scenario:
 
 
 def read_scenario(path) -> Scenario:
-    """Read and validate a scenario file (schema level)."""
-
-    p = Path(path)
+    """Read and validate a scenario file (schema level), within the limits of :mod:`planner.limits`."""
     src = str(path)
+    text = read_text_file(path, what="scenario file")
+    check_nesting(text, "toml", src)
     try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise InputError("(file)", "no such file", src) from None
-    except OSError as exc:
-        raise InputError("(file)", f"cannot read: {exc.strerror}", src) from None
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError:
-        raise InputError("(file)", "not UTF-8 text", src) from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError("(file)", f"TOML syntax error: {exc}", src) from None
+    except RecursionError:
+        raise InputError("(file)", "nested too deeply", src) from None
     return validate_dict(data, source=src)
 
 

@@ -34,6 +34,12 @@ __all__ = [
     "perp",
     "cross",
     "circumradius",
+    "SYMMETRY_TOLERANCE",
+    "MAX_SYMMETRY",
+    "SymmetryCheck",
+    "symmetry_defect",
+    "detect_symmetry",
+    "check_symmetry",
 ]
 
 
@@ -199,3 +205,223 @@ def circumradius(support) -> float:
         return support.radius
     coords = np.asarray(support.exterior.coords, dtype=float)
     return float(np.max(np.hypot(coords[:, 0], coords[:, 1])))
+
+
+# ------------------------------------------------------------------ rotational symmetry
+SYMMETRY_TOLERANCE = 1e-3
+"""Relative tolerance of a rotational symmetry: the outline rotated by 360°/k about the CM must lie
+within this fraction of the part's radius (its farthest point from the CM) of the outline."""
+
+MAX_SYMMETRY = 64
+"""Largest symmetry order accepted or detected (orientation sets are repeated k times)."""
+
+_MAX_SAMPLES = 50_000
+
+
+@dataclass(frozen=True)
+class SymmetryCheck:
+    """How far a polygon is from mapping onto itself under a rotation by ``2π/order`` about the origin.
+
+    Attributes
+    ----------
+    order : int
+        The symmetry order ``k`` tested.
+    defect : float
+        Sound upper bound on the Hausdorff distance between the outline and its rotation
+        (the part's length units).
+    lower : float
+        Lower bound on the same distance.
+    size : float
+        The part's radius about the origin (the scale of the tolerance).
+    tolerance : float
+        Relative tolerance: accepted when ``defect <= tolerance * size``.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> c = symmetry_defect(box(-1.5, -0.5, 1.5, 0.5), 4)
+    >>> c.accepted, round(c.lower, 3) <= 1.0 <= round(c.defect, 3)
+    (False, True)
+    >>> symmetry_defect(box(-1.5, -0.5, 1.5, 0.5), 2).accepted
+    True
+    """
+
+    order: int
+    defect: float
+    lower: float
+    size: float
+    tolerance: float = SYMMETRY_TOLERANCE
+
+    @property
+    def accepted(self) -> bool:
+        return self.defect <= self.tolerance * self.size
+
+    @property
+    def relative(self) -> float:
+        """``defect / size``."""
+        return self.defect / self.size if self.size > 0 else math.inf
+
+    def describe(self, units: str = "") -> str:
+        """A sentence stating the distance in the part's units and relative to its radius."""
+        u = f" {units}" if units else ""
+        deg = 360.0 / self.order
+        return (f"rotated by {deg:.4g}° about its centre of mass the outline moves by up to {self.defect:.3g}{u} "
+                f"({100 * self.relative:.3g}% of the part's radius; {self.order}-fold symmetry is accepted up to "
+                f"{100 * self.tolerance:.3g}%)")
+
+
+class _Outline:
+    """Dense samples of a polygon's outline, with a KD-tree, for the symmetry bounds."""
+
+    def __init__(self, poly: Polygon, tol: float, coarse: bool = False):
+        from scipy.spatial import cKDTree
+
+        ring = np.asarray(poly.exterior.coords, dtype=float)
+        self.vertices = ring[:-1]
+        self.size = float(np.max(np.hypot(self.vertices[:, 0], self.vertices[:, 1])))
+        seg = np.diff(ring, axis=0)
+        lengths = np.hypot(seg[:, 0], seg[:, 1])
+        perimeter = float(np.sum(lengths))
+        h = self.size / 1000.0 if coarse else tol * self.size / 4.0
+        h = max(h, perimeter / _MAX_SAMPLES, 1e-300)
+        counts = np.maximum(np.ceil(lengths / h).astype(np.int64), 1)
+        idx = np.repeat(np.arange(len(seg)), counts)
+        start = np.repeat(np.cumsum(counts) - counts, counts)
+        frac = (np.arange(int(np.sum(counts))) - start) / counts[idx]
+        self.samples = ring[:-1][idx] + seg[idx] * frac[:, None]
+        self.spacing = float(np.max(lengths / counts))  # every outline point is within spacing/2 of a sample
+        self.tree = cKDTree(self.samples, balanced_tree=False, compact_nodes=False)
+
+    def directed(self, points: np.ndarray, theta: float, bound: float = math.inf) -> float:
+        """Largest distance from the rotated ``points`` to the nearest outline sample (inf: beyond ``bound``)."""
+        d, _ = self.tree.query(rotate(points, theta), distance_upper_bound=bound)
+        return float(np.max(d))
+
+
+def _check(outline: _Outline, k: int, tol: float, vertices_only: bool = False, bound: float = math.inf,
+           poly: Polygon | None = None) -> SymmetryCheck:
+    """The check of order ``k`` on ``outline``; distances beyond ``bound`` are measured on a coarse
+    outline of ``poly`` (or, without it, reported as ``lower = bound, defect = inf``)."""
+    th = 2 * math.pi / k
+    pts = outline.vertices if vertices_only else outline.samples
+    half = outline.spacing / 2
+    reach = bound + half
+    d = max(outline.directed(pts, th, reach), outline.directed(pts, -th, reach))
+    if math.isinf(d):
+        if poly is None or vertices_only:
+            return SymmetryCheck(k, math.inf, bound, outline.size, tol)
+        coarse = _Outline(poly, tol, coarse=True)
+        c = _check(coarse, k, tol)
+        return SymmetryCheck(k, c.defect, max(c.lower, bound), outline.size, tol)
+    # every outline point lies within half a spacing of a sample: the sampled distance is within
+    # half a spacing of the true one on each side (and the vertices give only a lower bound)
+    upper = math.inf if vertices_only else d + 2 * half
+    return SymmetryCheck(k, upper, max(d - half, 0.0), outline.size, tol)
+
+
+def symmetry_defect(poly: Polygon, k: int, tol: float = SYMMETRY_TOLERANCE) -> SymmetryCheck:
+    """Bounds on the distance between ``poly``'s outline and its rotation by ``2π/k`` about the origin.
+
+    The outline is sampled at a spacing ``h`` of at most ``tol/4`` of the part's radius
+    (coarser only for outlines longer than 50000 such steps); since the distance to a set is
+    1-Lipschitz, the sampled Hausdorff distance ``D`` gives ``D - h/2 <= true <= D + h``.
+    Distances beyond ten times the tolerance are measured on a coarser sampling (a thousandth
+    of the radius), with the same bounds.
+
+    Parameters
+    ----------
+    poly : shapely Polygon
+        The part, its centre of mass at the origin.
+    k : int
+        Symmetry order (``k = 1`` is the identity).
+    tol : float
+        Relative tolerance stored in the result (see :attr:`SymmetryCheck.accepted`).
+
+    Returns
+    -------
+    SymmetryCheck
+    """
+    k = int(k)
+    outline = _Outline(poly, tol)
+    if k <= 1:
+        return SymmetryCheck(1, 0.0, 0.0, outline.size, tol)
+    return _check(outline, k, tol, bound=10 * tol * outline.size, poly=poly)
+
+
+def detect_symmetry(poly: Polygon, tol: float = SYMMETRY_TOLERANCE, max_order: int = MAX_SYMMETRY,
+                    near: float | None = None) -> tuple[int, SymmetryCheck | None]:
+    """The largest rotational symmetry order of ``poly`` about the origin within ``tol``.
+
+    Orders up to ``min(max_order, number of vertices)`` are tried from the largest down; each is
+    first screened on the vertices (a lower bound), then confirmed on the sampled outline (an
+    upper bound, :func:`symmetry_defect`). Returns ``(order, near_miss)`` where ``near_miss``
+    is the check of the largest order that is not accepted, is not a divisor of ``order``, and
+    lies within ``near`` (default ``10 * tol``) of the part's radius -- a nearly symmetric part
+    (None if there is none).
+
+    Examples
+    --------
+    >>> import math
+    >>> from shapely.geometry import Polygon, box
+    >>> detect_symmetry(box(-2, -1, 2, 1))[0], detect_symmetry(box(-1, -1, 1, 1))[0]
+    (2, 4)
+    >>> hexagon = Polygon([(round(math.cos(i * math.pi / 3), 4), round(math.sin(i * math.pi / 3), 4))
+    ...                    for i in range(6)])
+    >>> detect_symmetry(hexagon)[0]
+    6
+    """
+    outline = _Outline(poly, tol)
+    near = 10 * tol if near is None else near
+    scale = outline.size
+    top = min(int(max_order), len(outline.vertices))
+    order, rejected = 1, []
+    for k in range(top, 1, -1):
+        v = _check(outline, k, tol, vertices_only=True, bound=near * scale)
+        if v.lower > tol * scale:
+            rejected.append(v)
+            continue
+        c = _check(outline, k, tol, bound=near * scale)
+        if c.accepted:
+            order = k
+            break
+        rejected.append(c)
+    # the largest higher order the part is close to (rejected on the vertices or on the outline)
+    miss = None
+    for c in rejected:
+        beyond = c.lower > near * scale or (math.isinf(c.defect) and c.lower >= near * scale)
+        if order % c.order == 0 or beyond:
+            continue
+        if math.isinf(c.defect):
+            c = _check(outline, c.order, tol, bound=near * scale)
+        if c.lower <= near * scale and math.isfinite(c.defect):
+            miss = c
+            break
+    return order, miss
+
+
+def check_symmetry(poly: Polygon, k: int, field: str = "symmetry", tol: float = SYMMETRY_TOLERANCE,
+                   units: str = "") -> SymmetryCheck:
+    """Verify a declared symmetry order ``k`` of ``poly`` about the origin (its CM).
+
+    Raises
+    ------
+    InputError
+        If ``k`` is not an integer in ``[1, MAX_SYMMETRY]`` or the outline rotated by ``2π/k``
+        is not within ``tol`` of the part's radius of itself.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> check_symmetry(box(-1, -1, 1, 1), 4).accepted
+    True
+    >>> check_symmetry(box(-1.5, -0.5, 1.5, 0.5), 4)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    primitives.errors.InputError: symmetry: the part does not have 4-fold symmetry: rotated by 90° about ...
+    """
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= int(k) <= MAX_SYMMETRY:
+        raise InputError(field, f"must be an integer from 1 to {MAX_SYMMETRY}, got {k!r}")
+    c = symmetry_defect(poly, int(k), tol)
+    if not c.accepted:
+        raise InputError(field, f"the part does not have {int(k)}-fold symmetry: {c.describe(units)}")
+    return c
