@@ -15,7 +15,7 @@ from pathlib import Path
 
 from primitives.errors import InputError
 
-__all__ = ["atomic_write", "save_figure"]
+__all__ = ["atomic_write", "save_figure", "check_output_path", "figure_format"]
 
 FIGURE_FORMATS = ("png", "svg")
 
@@ -40,7 +40,10 @@ def atomic_write(path, data) -> Path:
     if p.is_dir():
         raise InputError("output", "is a directory", str(path))
     mode = "wb" if isinstance(data, (bytes, bytearray)) else "w"
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=str(d))
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=str(d))
+    except OSError as exc:
+        raise InputError("output", f"cannot write in {str(d)!r}: {exc.strerror or exc}", str(path)) from None
     umask = os.umask(0)
     os.umask(umask)
     os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600 files; give outputs the usual permissions
@@ -56,6 +59,60 @@ def atomic_write(path, data) -> Path:
         except OSError:
             pass
         raise
+    return p
+
+
+def check_output_path(path, field: str, suffixes: tuple[str, ...] | None = None, inputs=()) -> Path:
+    """Check, before any work, that ``path`` can be written by :func:`atomic_write`.
+
+    The path must not be a directory or another non-regular file, nor one of ``inputs``; its
+    suffix must be one of ``suffixes`` (if given); its nearest existing ancestor must be a
+    writable directory (probed by creating and removing a temporary file there). Nothing is
+    left behind: missing directories are created only when the file is written.
+
+    Raises
+    ------
+    InputError
+        Naming ``field`` and ``path``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> check_output_path(d / "new" / "plan.json", "--out") == d / "new" / "plan.json"
+    True
+    >>> check_output_path(d, "--out")
+    Traceback (most recent call last):
+    ...
+    primitives.errors.InputError: ...: --out: is a directory
+    """
+    p = Path(path)
+    src = str(path)
+    if suffixes is not None and p.suffix.lower() not in suffixes:
+        raise InputError(field, f"must end in {' or '.join(suffixes)}, got {p.suffix or 'no suffix'!r}", src)
+    if p.is_dir():
+        raise InputError(field, "is a directory", src)
+    if p.exists() and not p.is_file():
+        raise InputError(field, "exists and is not a regular file", src)
+    for q in inputs:
+        try:
+            if q is not None and p.exists() and Path(q).exists() and os.path.samefile(p, q):
+                raise InputError(field, f"is the input file {str(q)!r}; it would be overwritten", src)
+        except OSError:
+            pass
+    d = p.parent if str(p.parent) else Path(".")
+    while not d.exists():
+        if d.parent == d:
+            break
+        d = d.parent
+    if not d.is_dir():
+        raise InputError(field, f"cannot create the directory: {str(d)!r} is a file", src)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".sensorless-probe.", dir=str(d))
+    except OSError as exc:
+        raise InputError(field, f"cannot write in {str(d)!r}: {exc.strerror or exc}", src) from None
+    os.close(fd)
+    os.unlink(tmp)
     return p
 
 

@@ -18,7 +18,7 @@ Document layout (``schema = "sensorless-plan"``, ``version = 1``)::
                  "pusher_path": WKT | null, "transit": WKT | null,
                  "transit_length": x, "cost": x, "travel": x,
                  "belief": belief, "bounds": {name: Bound.to_dict()}, "message": str}],
-      "stats": {...}, "report": {...}
+      "stats": {...}, "report": {...}, "assumptions": [str, ...], "notes": [str, ...]
     }
 
 where a *belief* is ``{"positions": WKT, "orientations": [[a, b], ...]}``
@@ -168,6 +168,7 @@ def plan_to_dict(plan) -> dict:
         "stats": _clean(plan.stats),
         "report": _clean(plan.report),
         "assumptions": list(plan.assumptions),
+        "notes": list(getattr(plan.query, "notes", ()) or ()),
     }
 
 
@@ -212,7 +213,8 @@ def plan_from_dict(d: dict, source: str | None = None) -> dict:
         settings = SearchSettings(objective=d["objective"], workspace=workspace,
                                   pusher_radius=float(d.get("pusher_radius", 0.0)))
         query = PlanQuery(objects=initial, goal=goal, settings=settings, seed=int(d.get("seed", 0)),
-                          name=d.get("name", ""), units=d.get("units", "unit"), source=source)
+                          name=d.get("name", ""), units=d.get("units", "unit"), source=source,
+                          notes=tuple(str(n) for n in d.get("notes", []) if isinstance(n, str)))
         return dict(
             success=bool(d["success"]), status=SearchStatus(d["status"]), message=d["message"], steps=steps,
             cost=_unnum(d["cost"]), travel=_unnum(d["travel"]), initial=initial,

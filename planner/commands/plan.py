@@ -4,7 +4,9 @@ Imports of the planner, the mechanics and matplotlib happen inside the
 commands, so that the CLI starts fast.
 
 Exit codes: 0 a plan (or a valid file), 1 no plan within the limits (the
-reason and the best belief reached are printed), 2 bad input.
+reason and the best belief reached are printed), 2 bad input (also a plan
+file that fails :func:`planner.plan_check.check_plan`, and an output path that
+cannot be written: both are checked before any work), 3 an internal failure.
 """
 from __future__ import annotations
 
@@ -15,6 +17,9 @@ import typer
 
 __all__ = ["register"]
 
+MAX_SEED = 2**62
+MAX_WORKERS = 256
+
 
 def _exit(code: int):
     # typer.Exit is swallowed by click when the app runs with standalone_mode=False
@@ -22,87 +27,159 @@ def _exit(code: int):
     raise SystemExit(code)
 
 
-def _progress_printer():
-    import time
+class _Progress:
+    """Progress lines on stderr, at most one a second: rewritten in place on a terminal."""
 
-    state = {"last": 0.0}
+    def __init__(self, enabled: bool = True):
+        import time
 
-    def progress(info: dict):
-        now = time.perf_counter()
-        if now - state["last"] < 1.0:
+        self._time = time.perf_counter
+        self.enabled = enabled
+        self.last = self._time()
+        self.tty = sys.stderr.isatty()
+        self.dirty = False
+
+    def line(self, text: str, force: bool = False):
+        if not self.enabled:
             return
-        state["last"] = now
-        print(f"  searching: {info.get('expanded', 0)} expanded, {info.get('generated', 0)} generated, "
-              f"{info.get('pruned', 0)} pruned, {info.get('open', 0)} open, {info.get('elapsed', 0.0):.1f} s",
-              file=sys.stderr, flush=True)
+        now = self._time()
+        if not force and now - self.last < 1.0:
+            return
+        self.last = now
+        if self.tty:
+            sys.stderr.write("\r\x1b[K" + text)
+            self.dirty = True
+        else:
+            sys.stderr.write(text + "\n")
+        sys.stderr.flush()
 
-    return progress
+    def done(self):
+        if self.dirty:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+            self.dirty = False
+
+    def steps(self, what: str):
+        def report(i: int, n: int):
+            self.line(f"  {what}: step {i + 1} of {n} ...")
+
+        return report
+
+    def search(self, info: dict):
+        self.line(f"  searching: {info.get('expanded', 0)} beliefs expanded, {info.get('generated', 0)} generated, "
+                  f"{info.get('open', 0)} open, {info.get('elapsed', 0.0):.0f} s")
 
 
-def _suffixed(path: Path, tag: str) -> Path:
-    return path.with_name(f"{path.stem}.{tag}{path.suffix}")
-
-
-def _check_plot_path(plot: Path | None):
+def _check_outputs(out: Path | None, plot: Path | None, inputs=()):
+    """Every output path is checked before any work (and written atomically afterwards)."""
+    from planner.io import check_output_path
     from primitives.errors import InputError
 
-    if plot is not None and plot.suffix.lower() not in (".png", ".svg"):
-        raise InputError("--plot", f"must end in .png or .svg, got {plot.name!r}")
+    if out is not None:
+        check_output_path(out, "--out", (".json",), inputs=inputs)
+    if plot is not None:
+        check_output_path(plot, "--plot", (".png", ".svg"), inputs=inputs)
+    if out is not None and plot is not None and Path(out).resolve() == Path(plot).resolve():
+        raise InputError("--plot", "is the same file as --out", str(plot))
+
+
+def _workers(workers: int | None) -> int:
+    from primitives.numerics.parallel import available_workers
+
+    return available_workers() if not workers else int(workers)
+
+
+def _run_plan(query, seed, workers, progress: _Progress):
+    """The search, then the report analyses, each with its progress line."""
+    from dataclasses import replace
+
+    from planner.api import plan
+    from planner.reports import run_reports
+
+    progress.line(f"planning {query.name or query.source or 'the scenario'}: searching ...", force=True)
+    result = plan(replace(query, report={}), seed=seed, progress=progress.search, workers=workers)
+    progress.done()
+    if query.report:
+        progress.line(f"  analyses: {', '.join(query.report)} ...", force=True)
+        result.report = run_reports(query, workers=workers)
+    result.query = replace(result.query, report=query.report)
+    return result
+
+
+def _self_check(result, progress: _Progress):
+    """The plan made, checked like a plan file (:func:`planner.plan_check.check_plan`): a plan that
+    fails its own check is an internal failure, never printed as a guarantee."""
+    from planner.plan_check import check_plan
+    from primitives.errors import InputError
+
+    try:
+        _, checks = check_plan(result.to_dict(), "(the plan made)", progress=progress.steps("checking"))
+    except InputError as exc:
+        raise RuntimeError(f"the plan made fails its own check: {exc}") from None
+    progress.done()
+    return checks
 
 
 def plan_cmd(
-    scenario: Path = typer.Argument(..., help="scenario file (TOML)"),
+    scenario: Path = typer.Argument(..., help="scenario file (TOML)", show_default=False),
     json_out: bool = typer.Option(False, "--json", help="print the plan as JSON instead of the summary"),
-    out: Path | None = typer.Option(None, "--out", help="write the plan as JSON to this file"),
-    plot: Path | None = typer.Option(None, "--plot", help="draw the plan (PNG or SVG)"),
-    seed: int | None = typer.Option(None, "--seed", help="override the scenario's seed"),
+    out: Path | None = typer.Option(None, "--out", help="write the plan as JSON to this file (checked before the search)"),
+    plot: Path | None = typer.Option(None, "--plot", help="draw the plan (PNG or SVG; checked before the search)"),
+    seed: int | None = typer.Option(None, "--seed", min=0, max=MAX_SEED,
+                                    help="override the scenario's seed (of the transit planner)"),
     workers: int | None = typer.Option(
-        None, "--workers", min=1,
-        help="processes for costly report analyses (the footprint bound); default: the CPUs available; "
+        None, "--workers", min=0, max=MAX_WORKERS,
+        help="processes for costly report analyses (the footprint bound); 0 or default: the CPUs available; "
              "the results are the same for any value"),
+    quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress lines on stderr"),
 ):
     """Plan a guaranteed sequence of primitives for SCENARIO."""
-    from planner.api import load_scenario, plan
-    from primitives.numerics.parallel import available_workers
+    from planner.api import load_scenario
 
-    _check_plot_path(plot)
+    _check_outputs(out, plot, inputs=(scenario,))
     query = load_scenario(scenario)
-    result = plan(query, seed=seed, progress=_progress_printer(),
-                  workers=available_workers() if workers is None else workers)
+    progress = _Progress(enabled=not quiet)
+    result = _run_plan(query, seed, _workers(workers), progress)
+    checks = _self_check(result, progress) if result.success else None
     text = result.to_json(indent=2)
+    written = []
     if out is not None:
         from planner.io import atomic_write
 
         atomic_write(out, text + "\n")
-    if json_out:
-        typer.echo(text)
-    else:
-        typer.echo(result.summary())
+        written.append(str(out))
     if plot is not None:
         from planner.plots.plan import plot_plan
         from planner.plots.reports import plot_reports
 
+        progress.line("  drawing ...", force=True)
         plot_plan(result, plot)
-        written = [str(plot)]
-        written += [str(p) for p in plot_reports(query, result, plot)]
+        written += [str(plot)] + [str(p) for p in plot_reports(query, result, plot)]
+    from planner.summary import format_plan
+
+    typer.echo(text if json_out else format_plan(result, checks))
+    if written:
         print("wrote " + ", ".join(written), file=sys.stderr)
-    if out is not None:
-        print(f"wrote {out}", file=sys.stderr)
     if not result.success:
         print(f"no plan: {result.message}", file=sys.stderr)
         _exit(1)
     _exit(0)
 
 
-def validate_cmd(scenario: Path = typer.Argument(..., help="scenario file (TOML)")):
+def validate_cmd(scenario: Path = typer.Argument(..., help="scenario file (TOML)", show_default=False)):
     """Check SCENARIO against the schema and its geometry; print a one-line summary."""
     from planner.api import load_scenario
+    from planner.summary import format_symmetry
 
     q = load_scenario(scenario)
     fams = ", ".join(f.name for f in q.families)
-    shape = "disk" if q.objects[0].is_disk else f"{len(q.part.exterior.coords) - 1}-gon"
-    typer.echo(f"{scenario}: valid ({shape} part, {len(q.objects)} object(s), mu_c in "
+    b = q.objects[0]
+    shape = "disk" if b.is_disk else f"{len(q.part.exterior.coords) - 1}-gon"
+    sym = "" if b.is_disk else f", {format_symmetry(b.symmetry)}"
+    typer.echo(f"{scenario}: valid ({shape} part{sym}, {len(q.objects)} object(s), mu_c in "
                f"[{q.mu_c[0]:g}, {q.mu_c[1]:g}], families: {fams}, objective: {q.settings.objective})")
+    for note in q.notes:
+        typer.echo(f"  note: {note}")
     _exit(0)
 
 
@@ -117,15 +194,18 @@ def schema_cmd():
 
 
 def show_cmd(
-    plan_file: Path = typer.Argument(..., help="a plan written by 'sensorless plan --out'"),
+    plan_file: Path = typer.Argument(..., help="a plan written by 'sensorless plan --out'", show_default=False),
     plot: Path | None = typer.Option(None, "--plot", help="draw the plan (PNG or SVG)"),
 ):
-    """Print a saved plan's summary and optionally draw it."""
-    from planner.result import read_plan
+    """Check a saved plan (schema, families, numbers, geometry, beliefs), print its summary, optionally draw it."""
+    from planner.plan_check import read_checked_plan
+    from planner.summary import format_plan
 
-    _check_plot_path(plot)
-    p = read_plan(plan_file)
-    typer.echo(p.summary())
+    _check_outputs(None, plot, inputs=(plan_file,))
+    progress = _Progress()
+    p, checks = read_checked_plan(plan_file, with_checks=True, progress=progress.steps("checking"))
+    progress.done()
+    typer.echo(format_plan(p, checks))
     if plot is not None:
         from planner.plots.plan import plot_plan
 

@@ -116,5 +116,8 @@ def test_plan_workers_option(tmp_path, capsys):
     s = write(tmp_path, ORIENT12)
     assert main(["plan", str(s), "--workers", "2"]) == 0
     assert "plan found" in capsys.readouterr().out
-    assert main(["plan", str(s), "--workers", "0"]) == 2   # below the minimum: a usage error
-    assert "--workers" in capsys.readouterr().err
+    assert main(["plan", str(s), "--workers", "0"]) == 0   # 0: the CPUs available, as in verify
+    capsys.readouterr()
+    assert main(["plan", str(s), "--workers", "-1"]) == 2  # below the minimum: a usage error, one line
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--workers" in err[0]
