@@ -153,7 +153,7 @@ def plan_cmd(
         from planner.plots.reports import plot_reports
 
         progress.line("  drawing ...", force=True)
-        plot_plan(result, plot)
+        plot_plan(result, plot, checks)
         written += [str(plot)] + [str(p) for p in plot_reports(query, result, plot)]
     from planner.summary import format_plan
 
@@ -209,7 +209,7 @@ def show_cmd(
     if plot is not None:
         from planner.plots.plan import plot_plan
 
-        plot_plan(p, plot)
+        plot_plan(p, plot, checks)
         print(f"wrote {plot}", file=sys.stderr)
     _exit(0 if p.success else 1)
 

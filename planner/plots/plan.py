@@ -1,135 +1,335 @@
-"""Drawing a plan: workspace, pusher paths, transits and the belief shrinking step by step.
+"""Drawing a plan: one column per stage, the scene zoomed to the part and the fence, the orientation belief as a ring.
 
-One figure, one panel per stage (the initial belief, then the guaranteed
-belief after each step). Every panel shows the workspace bounds, obstacles
-and belt, the goal region, the belief's position region and occupancy, the
-pusher path of the step that produced it (solid) and the transit before it
-(dashed), and — for polygonal parts — the part drawn at its possible
-orientations with an orientation dial (the arcs of possible orientations on a
-circle around the part).
+Each stage (the start, then the guaranteed belief after each step) gets a
+scene panel and, for a polygonal part, an orientation ring beneath it:
+
+* the scene is zoomed to the part and the fence (or the pusher's stroke):
+  the part drawn at each of its possible orientations (folded onto one
+  symmetry period) in the middle of its possible positions (the belief is a
+  product: every position with every orientation), the region of
+  possible centres of mass, the fence at the end of its push (its front edge
+  at the length it needs), the pusher path and the transit before it, the
+  goal region, obstacles, and in conveyor mode the belt with its direction of
+  motion;
+* the ring shows the possible orientations (red) on a 360° circle, with the
+  goal orientations (green) where the goal sets them.
+
+One legend for the figure; the title wraps instead of being cut off. Units
+label the axes. Matplotlib's backend is never chosen here (the CLI and the
+tests run headless with ``MPLBACKEND=Agg``); the figure is drawn off-screen
+and written atomically (:func:`planner.io.save_figure`).
 """
 from __future__ import annotations
 
 import math
+import textwrap
 from pathlib import Path
 
 import numpy as np
 
+from ..summary import fmt_deg, fmt_num, format_orientations
+
 __all__ = ["plot_plan"]
 
-_MAX_PANELS = 16
+_MAX_PANELS = 12
+_NCOLS = 4
+_PART = "tab:blue"
+_CM = "tab:purple"
+_FENCE = "black"
+_PATH = "tab:orange"
+_TRANSIT = "tab:olive"
+_GOAL = "tab:green"
+_ORIENT = "tab:red"
 
 
-def _poly_xy(geom):
-    """Exterior rings of a (multi)polygon as arrays."""
+def _geoms(geom):
     if geom is None or geom.is_empty:
         return []
-    gt = geom.geom_type
-    if gt == "Polygon":
-        return [np.asarray(geom.exterior.coords)]
-    if gt in ("MultiPolygon", "GeometryCollection"):
-        out = []
-        for g in geom.geoms:
-            out += _poly_xy(g)
-        return out
-    return []
+    return list(geom.geoms) if hasattr(geom, "geoms") else [geom]
 
 
 def _draw_geom(ax, geom, **kw):
-    if geom is None or geom.is_empty:
-        return
-    gt = geom.geom_type
-    if gt == "Point":
-        ax.plot([geom.x], [geom.y], "o", ms=4, color=kw.get("edgecolor", kw.get("color", "k")))
-    elif gt in ("LineString", "LinearRing"):
-        xy = np.asarray(geom.coords)
-        ax.plot(xy[:, 0], xy[:, 1], color=kw.get("edgecolor", "k"), lw=kw.get("lw", 1.0))
-    elif gt in ("Polygon", "MultiPolygon", "GeometryCollection", "MultiPoint", "MultiLineString"):
-        if gt in ("MultiPoint", "MultiLineString", "GeometryCollection"):
-            for g in geom.geoms:
-                _draw_geom(ax, g, **kw)
-            return
-        from matplotlib.patches import Polygon as MplPolygon
+    from matplotlib.patches import Polygon as MplPolygon
 
-        polys = [geom] if gt == "Polygon" else list(geom.geoms)
-        for p in polys:
-            ax.add_patch(MplPolygon(np.asarray(p.exterior.coords), closed=True,
-                                    facecolor=kw.get("facecolor", "none"), edgecolor=kw.get("edgecolor", "k"),
-                                    lw=kw.get("lw", 1.0), alpha=kw.get("alpha", 1.0), ls=kw.get("ls", "-"),
-                                    hatch=kw.get("hatch")))
-            for hole in p.interiors:
-                ax.add_patch(MplPolygon(np.asarray(hole.coords), closed=True, facecolor="white",
-                                        edgecolor=kw.get("edgecolor", "k"), lw=kw.get("lw", 1.0) * 0.5))
+    for g in _geoms(geom):
+        gt = g.geom_type
+        if gt == "Point":
+            ax.plot([g.x], [g.y], "o", ms=kw.get("ms", 3), color=kw.get("edgecolor", "k"), zorder=kw.get("zorder", 3))
+        elif gt in ("LineString", "LinearRing"):
+            xy = np.asarray(g.coords)
+            ax.plot(xy[:, 0], xy[:, 1], color=kw.get("edgecolor", "k"), lw=kw.get("lw", 1.0),
+                    zorder=kw.get("zorder", 3), solid_capstyle="round")
+        elif gt == "Polygon":
+            ax.add_patch(MplPolygon(np.asarray(g.exterior.coords), closed=True, facecolor=kw.get("facecolor", "none"),
+                                    edgecolor=kw.get("edgecolor", "k"), lw=kw.get("lw", 1.0),
+                                    alpha=kw.get("alpha", 1.0), ls=kw.get("ls", "-"), hatch=kw.get("hatch"),
+                                    zorder=kw.get("zorder", 1)))
+        else:
+            _draw_geom(ax, g, **kw)
 
 
-def _draw_line(ax, line, **kw):
+def _arrow(ax, line, color, ls="-", lw=1.4, zorder=4):
     if line is None or line.is_empty:
         return
     xy = np.asarray(line.coords)
-    ax.plot(xy[:, 0], xy[:, 1], **kw)
-    if len(xy) >= 2 and kw.get("ls", "-") == "-":
-        ax.annotate("", xy=xy[-1], xytext=xy[-2], arrowprops=dict(arrowstyle="->", color=kw.get("color", "k")))
+    ax.plot(xy[:, 0], xy[:, 1], color=color, ls=ls, lw=lw, zorder=zorder)
+    if len(xy) >= 2 and np.hypot(*(xy[-1] - xy[-2])) > 0:
+        ax.annotate("", xy=xy[-1], xytext=xy[-2], zorder=zorder,
+                    arrowprops=dict(arrowstyle="-|>", color=color, lw=lw, mutation_scale=10))
 
 
-def _sample_orientations(arcs, k: int = 9) -> list[float]:
+def _orientations(belief, limit: int = 12) -> list[float]:
+    """Orientations to draw the part at: each point of the set once modulo the symmetry, a few per arc."""
+    k = max(belief.symmetry, 1)
+    period = 2 * math.pi / k
     out = []
-    for a, b in arcs.intervals():
-        if b - a < 1e-9:
-            out.append(a)
+    for s, m in belief.orientations.arcs:
+        if m < 1e-9:
+            out.append(math.fmod(s, period))
         else:
-            n = max(2, int(math.ceil(k * (b - a) / (2 * math.pi))) + 1)
-            out += list(np.linspace(a, b, n))
-    return out[:48]
+            n = max(2, min(6, int(math.ceil(6 * m / period)) + 1))
+            out += [math.fmod(t, period) for t in np.linspace(s, s + min(m, period), n)]
+    uniq = []
+    for t in sorted(x % period for x in out):
+        if not uniq or t - uniq[-1] > 1e-6:
+            uniq.append(t)
+    return uniq[:limit]
 
 
-def _draw_part(ax, belief, anchor, scale_dial: float):
+def _anchors(positions) -> list[tuple[float, float]]:
+    """Where to draw the part: the middle of each possible-position segment, or a region's representative point."""
+    pts = []
+    for g in _geoms(positions):
+        if g.geom_type == "Point":
+            pts.append((g.x, g.y))
+        elif g.geom_type == "LineString":
+            m = g.interpolate(0.5, normalized=True)
+            pts.append((m.x, m.y))
+        else:
+            c = g.representative_point()
+            pts.append((c.x, c.y))
+    uniq = []
+    for p in pts:
+        if all(math.hypot(p[0] - q[0], p[1] - q[1]) > 1e-9 for q in uniq):
+            uniq.append(p)
+    return uniq[:6]
+
+
+def _draw_belief(ax, belief):
     from shapely import affinity
 
+    _draw_geom(ax, belief.positions, facecolor=_CM, edgecolor=_CM, alpha=0.35, lw=2.0, zorder=5, ms=3)
+    anchors = _anchors(belief.positions)
     if belief.is_disk:
+        for a in anchors:
+            _draw_geom(ax, affinity.translate(belief.shape.polygon, *a), edgecolor=_PART, lw=0.9, zorder=2)
+        if belief.positions.geom_type not in ("Point", "LineString", "MultiLineString", "MultiPoint"):
+            _draw_geom(ax, belief.occupancy(), facecolor=_PART, edgecolor=_PART, alpha=0.08, lw=0.5, zorder=1)
         return
-    thetas = _sample_orientations(belief.orientations)
-    for th in thetas:
-        p = affinity.translate(affinity.rotate(belief.shape, th, origin=(0, 0), use_radians=True), *anchor)
-        xy = np.asarray(p.exterior.coords)
-        ax.plot(xy[:, 0], xy[:, 1], color="tab:blue", lw=0.8, alpha=0.35 if len(thetas) > 1 else 0.9)
-    # orientation dial
-    R = scale_dial
-    circ = np.linspace(0, 2 * math.pi, 200)
-    ax.plot(anchor[0] + R * np.cos(circ), anchor[1] + R * np.sin(circ), color="0.8", lw=0.6)
-    for a, b in belief.orientations.intervals():
-        if b - a < 1e-9:
-            ax.plot([anchor[0], anchor[0] + R * math.cos(a)], [anchor[1], anchor[1] + R * math.sin(a)],
-                    color="tab:red", lw=1.5)
-        else:
-            t = np.linspace(a, b, max(3, int(60 * (b - a) / math.pi)))
-            ax.plot(anchor[0] + R * np.cos(t), anchor[1] + R * np.sin(t), color="tab:red", lw=2.5)
+    thetas = _orientations(belief)
+    full = belief.orientations.measure >= 2 * math.pi / max(belief.symmetry, 1) - 1e-9
+    for a in anchors:
+        if full:
+            _draw_geom(ax, affinity.translate(belief.shape, *a).buffer(0), facecolor="none", edgecolor=_PART, lw=0.9,
+                       zorder=2)
+            ax.add_patch(__import__("matplotlib.patches", fromlist=["Circle"]).Circle(
+                a, belief.radius, facecolor=_PART, edgecolor=_PART, alpha=0.08, lw=0.5, ls="--", zorder=1))
+            continue
+        for th in thetas:
+            p = affinity.translate(affinity.rotate(belief.shape, th, origin=(0, 0), use_radians=True), *a)
+            _draw_geom(ax, p, facecolor=_PART, edgecolor=_PART, alpha=0.25 if len(thetas) > 1 else 0.45, lw=0.9,
+                       zorder=2)
 
 
-def _extent(plan):
+def _fence_segment(step, length):
+    """The fence's front edge at the end of its push: centred on the path's end, at direction + angle."""
+    from shapely.geometry import LineString
+
+    p = step.params
+    if step.family != "fence_push" or step.pusher_path is None or length is None:
+        return None
+    end = np.asarray(step.pusher_path.coords[-1][:2])
+    th = float(p.get("direction", 0.0)) + float(p.get("angle", math.pi / 2))
+    t = np.array([math.cos(th), math.sin(th)]) * 0.5 * float(length)
+    return LineString([end - t, end + t])
+
+
+def _conveyor(step) -> bool:
+    return step is not None and step.family == "fence_push" and step.params.get("side") is not None
+
+
+def _extent(geoms, pad: float = 0.15):
     import shapely
 
-    geoms = [b.occupancy() for b in plan.initial] + [s.belief.occupancy() for s in plan.steps]
-    geoms += [s.pusher_path for s in plan.steps if s.pusher_path is not None]
-    geoms += [s.transit for s in plan.steps if s.transit is not None]
-    if plan.workspace.bounds is not None:
-        x0, y0, x1, y1 = plan.workspace.bounds
+    gs = [g for g in geoms if g is not None and not g.is_empty]
+    x0, y0, x1, y1 = shapely.union_all(gs).bounds
+    w, h = x1 - x0, y1 - y0
+    s = max(w, h, 1e-9)
+    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+    half = 0.5 * s * (1 + 2 * pad)
+    hw, hh = max(half, 0.5 * w * (1 + 2 * pad)), max(half * 0.75, 0.5 * h * (1 + 2 * pad))
+    return cx - hw, cy - hh, cx + hw, cy + hh
+
+
+def _ring(ax, belief, goal):
+    """The orientation belief as arcs on a circle (0° to the right, counter-clockwise)."""
+    ax.set_theta_zero_location("E")
+    ax.set_ylim(0, 1.2)
+    ax.set_yticks([])
+    ax.set_xticks(np.radians([0, 90, 180, 270]))
+    ax.set_xticklabels(["0°", "90°", "180°", "270°"], fontsize=6)
+    ax.tick_params(pad=-2)
+    ax.grid(False)
+    ax.spines["polar"].set_visible(False)
+    t = np.linspace(0, 2 * math.pi, 361)
+    ax.plot(t, np.ones_like(t), color="0.8", lw=3)
+    if goal is not None and goal.orientations is not None:
+        g = goal.orientations.modulo(2 * math.pi / belief.symmetry) if belief.symmetry > 1 else goal.orientations
+        for s, m in g.arcs:
+            tt = np.linspace(s, s + max(m, 0.02), 30)
+            ax.plot(tt, np.full_like(tt, 1.12), color=_GOAL, lw=3, solid_capstyle="butt")
+    for s, m in belief.orientations.arcs:
+        if m < 1e-9:
+            ax.plot([s, s], [0.75, 1.1], color=_ORIENT, lw=2)
+        else:
+            tt = np.linspace(s, s + m, max(3, int(90 * m / math.pi)))
+            ax.plot(tt, np.ones_like(tt), color=_ORIENT, lw=4, solid_capstyle="butt")
+
+
+def _title(k: int, step, belief, n_objects: int, obj: int, units: str, fence_no: int | None) -> str:
+    if step is None:
+        head = "start"
+    elif step == "best":
+        head = "best belief reached (no plan)"
     else:
-        x0, y0, x1, y1 = shapely.union_all([g for g in geoms if g is not None]).bounds
-    if plan.goal.positions is not None and plan.workspace.bounds is None:
-        gx = plan.goal.positions.bounds
-        x0, y0, x1, y1 = min(x0, gx[0]), min(y0, gx[1]), max(x1, gx[2]), max(y1, gx[3])
-    pad = 0.05 * max(x1 - x0, y1 - y0, 1e-9)
-    return x0 - pad, y0 - pad, x1 + pad, y1 + pad
+        p = step.params
+        if step.family == "fence_push" and p.get("side") is not None and p.get("gamma") is not None:
+            head = f"{k}. fence {fence_no}: {p['side']}, {fmt_deg(p['gamma'])} to the belt"
+        elif step.family == "fence_push":
+            head = f"{k}. fence {fence_no}: towards {fmt_deg(p.get('direction', 0.0))}"
+        else:
+            head = f"{k}. {step.family.replace('_', ' ')}"
+    if n_objects > 1:
+        head += f" (object {obj})"
+    if belief.is_disk:
+        area = belief.positions.area
+        sub = f"centre region area {fmt_num(area)}" if area > 0 else "centre on a point or line"
+    else:
+        sub = "orientation " + format_orientations(belief.orientations, belief.symmetry)
+    return head + "\n" + textwrap.shorten(sub, 60, placeholder=" ...")
 
 
-def plot_plan(plan, path) -> Path:
-    """Draw ``plan`` (a :class:`planner.api.Plan`) to ``path`` (PNG or SVG), atomically.
+def _stages(plan):
+    stages = [(None, b, i) for i, b in enumerate(plan.initial)]
+    stages += [(s, s.belief, s.object) for s in plan.steps]
+    if not plan.success:
+        stages += [("best", b, i) for i, b in enumerate(plan.final)]
+    if len(stages) > _MAX_PANELS:
+        stages = stages[:_MAX_PANELS // 2] + stages[-(_MAX_PANELS // 2):]
+    return stages
+
+
+def _fence_lengths(plan, step_checks):
+    if step_checks is not None:
+        return [getattr(c, "fence_length", None) for c in step_checks]
+    if not any(s.family == "fence_push" and s.params.get("fence_length") is None for s in plan.steps):
+        return [s.params.get("fence_length") for s in plan.steps]
+    try:
+        from ..plan_check import check_plan
+
+        _, checks = check_plan(plan.to_dict(), None)
+        return [c.fence_length for c in checks]
+    except Exception:  # noqa: BLE001 - a picture without the fence length is still a picture
+        return [None] * len(plan.steps)
+
+
+def _scene(ax, plan, step, belief, before, fence, obj, current):
+    ws = plan.workspace
+    R = belief.radius
+    # zoom to the part: its possible places with a margin, the fence if it is of the part's size
+    # (a longer fence is clipped; its length is in the summary), a pusher's stroke likewise
+    geoms = [belief.occupancy().buffer(1.5 * R)]
+    if fence is not None and fence.length <= 8 * R:
+        geoms.append(fence)
+    if step not in (None, "best") and step.family != "fence_push" and step.pusher_path is not None:
+        if step.pusher_path.length <= 20 * R:
+            geoms.append(step.pusher_path)
+        if before is not None and before.occupancy().distance(belief.occupancy()) <= 10 * R:
+            geoms.append(before.occupancy())
+    if plan.goal.positions is not None and step in (None, "best"):
+        geoms.append(plan.goal.positions)
+    x0, y0, x1, y1 = _extent(geoms)
+    conveyor = _conveyor(step) or (step is None and any(_conveyor(s) for s in plan.steps))
+    if conveyor:
+        ax.axhspan(y0 - 1e9, y1 + 1e9, color="0.93", zorder=0)
+        for yy in np.linspace(y0, y1, 4)[1:-1]:
+            ax.annotate("", xy=(x0 + 0.9 * (x1 - x0), yy), xytext=(x0 + 0.7 * (x1 - x0), yy), zorder=0,
+                        arrowprops=dict(arrowstyle="-|>", color="0.7", lw=1.0))
+    if ws.belt is not None:
+        _draw_geom(ax, ws.belt, facecolor="0.93", edgecolor="0.75", lw=0.6, zorder=0)
+    if ws.bounds is not None:
+        bx0, by0, bx1, by1 = ws.bounds
+        ax.plot([bx0, bx1, bx1, bx0, bx0], [by0, by0, by1, by1, by0], color="0.3", lw=1.0, zorder=1)
+    for o in ws.obstacles:
+        _draw_geom(ax, o, facecolor="0.55", edgecolor="0.3", zorder=1)
+    if plan.goal.positions is not None:
+        _draw_geom(ax, plan.goal.positions, facecolor=_GOAL, edgecolor=_GOAL, alpha=0.2, zorder=1)
+    for j, b in enumerate(current):
+        if j != obj:
+            _draw_geom(ax, b.occupancy(), facecolor="0.85", edgecolor="0.6", alpha=0.6, lw=0.5, zorder=1)
+    if step not in (None, "best"):
+        if step.transit is not None:
+            _arrow(ax, step.transit, _TRANSIT, ls="--", lw=1.0)
+        if not _conveyor(step):
+            _arrow(ax, step.pusher_path, _PATH)
+        if fence is not None:
+            _draw_geom(ax, fence, edgecolor=_FENCE, lw=3.0, zorder=6)
+    _draw_belief(ax, belief)
+    ax.set_aspect("equal")
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.tick_params(labelsize=6)
+    u = plan.units if plan.units and plan.units != "unit" else "units"
+    ax.set_xlabel(f"x ({u})", fontsize=6, labelpad=1)
+    ax.set_ylabel(f"y ({u})", fontsize=6, labelpad=1)
+    return conveyor
+
+
+def _legend(fig, plan, conveyor: bool, polygonal: bool):
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    h = [Patch(facecolor=_PART, edgecolor=_PART, alpha=0.35, label="the part, at its possible orientations"),
+         Line2D([], [], color=_CM, lw=2.5, alpha=0.6, label="possible centres of mass")]
+    if any(s.family == "fence_push" for s in plan.steps):
+        h.append(Line2D([], [], color=_FENCE, lw=3, label="fence (front edge, at the end of its push)"))
+    if any(s.family != "fence_push" or s.params.get("side") is None for s in plan.steps):
+        h.append(Line2D([], [], color=_PATH, lw=1.4, label="pusher path"))
+    if any(s.transit is not None for s in plan.steps):
+        h.append(Line2D([], [], color=_TRANSIT, lw=1.0, ls="--", label="transit"))
+    if conveyor:
+        h.append(Patch(facecolor="0.93", edgecolor="0.7", label="belt (moves →)"))
+    if plan.goal.positions is not None:
+        h.append(Patch(facecolor=_GOAL, alpha=0.3, label="goal region"))
+    if plan.workspace.obstacles:
+        h.append(Patch(facecolor="0.55", label="obstacle"))
+    if polygonal:
+        h.append(Line2D([], [], color=_ORIENT, lw=3, label="possible orientations (ring)"))
+        if plan.goal.orientations is not None:
+            h.append(Line2D([], [], color=_GOAL, lw=3, label="goal orientations (ring)"))
+    fig.legend(handles=h, loc="lower center", ncol=min(4, len(h)), fontsize=7, frameon=False)
+
+
+def plot_plan(plan, path, step_checks=None) -> Path:
+    """Draw ``plan`` (a :class:`planner.result.Plan`) to ``path`` (PNG or SVG), atomically.
 
     Parameters
     ----------
-    plan : planner.api.Plan
+    plan : planner.result.Plan
     path : str or Path
-        Output file; the suffix picks the format.
+        Output file; the suffix picks the format (``.png`` or ``.svg``).
+    step_checks : list of planner.plan_check.StepCheck, optional
+        The recomputed steps (for each fence's length); recomputed here when not given.
 
     Returns
     -------
@@ -141,80 +341,46 @@ def plot_plan(plan, path) -> Path:
     >>> from planner.plots.plan import plot_plan
     >>> plot_plan(result, "plan.png")  # doctest: +SKIP
     """
-    import io
-
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from planner.io import atomic_write
+    from planner.io import figure_format, save_figure
 
     path = Path(path)
-    stages = [(None, b, i) for i, b in enumerate(plan.initial)] if len(plan.initial) > 1 else [(None, plan.initial[0], 0)]
-    stages += [(s, s.belief, s.object) for s in plan.steps]
-    if not plan.success:
-        stages += [("best", b, i) for i, b in enumerate(plan.final)]
-    if len(stages) > _MAX_PANELS:
-        stages = stages[:_MAX_PANELS // 2] + stages[-(_MAX_PANELS // 2):]
+    figure_format(path)
+    stages = _stages(plan)
+    polygonal = not plan.initial[0].is_disk
+    lengths = _fence_lengths(plan, step_checks)
     n = len(stages)
-    ncols = min(4, n)
+    ncols = n if n <= _NCOLS + 1 else _NCOLS
     nrows = int(math.ceil(n / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 3.4 * nrows), squeeze=False)
-    x0, y0, x1, y1 = _extent(plan)
-    dial = 0.6 * max(plan.initial[0].radius, 0.05 * max(x1 - x0, y1 - y0))
+    rows = [3.0, 1.0] * nrows if polygonal else [3.0] * nrows
+    fig = plt.figure(figsize=(3.3 * ncols, sum(rows) * 0.95 + 1.3))
+    gs = fig.add_gridspec(len(rows), ncols, height_ratios=rows, hspace=0.55, wspace=0.3)
     current = list(plan.initial)
-    for k, ax in enumerate(axes.flat):
-        if k >= n:
-            ax.axis("off")
-            continue
-        step, belief, obj = stages[k]
-        ws = plan.workspace
-        if ws.bounds is not None:
-            bx0, by0, bx1, by1 = ws.bounds
-            ax.plot([bx0, bx1, bx1, bx0, bx0], [by0, by0, by1, by1, by0], color="k", lw=1.0)
-        if ws.belt is not None:
-            _draw_geom(ax, ws.belt, facecolor="0.93", edgecolor="0.6", lw=0.6)
-        for o in ws.obstacles:
-            _draw_geom(ax, o, facecolor="0.45", edgecolor="0.2")
-        if plan.goal.positions is not None:
-            _draw_geom(ax, plan.goal.positions, facecolor="tab:green", edgecolor="tab:green", alpha=0.15)
-        if isinstance(step, type(None)) or step == "best":
-            title = "initial" if step is None else "best reached"
-            if len(plan.initial) > 1:
-                title += f" (object {obj})"
-        else:
-            title = f"{k if len(plan.initial) == 1 else k - len(plan.initial) + 1}. {step.family}"
-            if step.transit is not None:
-                _draw_line(ax, step.transit, color="tab:purple", ls="--", lw=1.0)
-            _draw_line(ax, step.pusher_path, color="tab:orange", ls="-", lw=1.6)
+    before = {i: b for i, b in enumerate(plan.initial)}
+    conveyor_any = False
+    fence_no = 0
+    for k, (step, belief, obj) in enumerate(stages):
+        r, c = divmod(k, ncols)
+        ax = fig.add_subplot(gs[(2 * r) if polygonal else r, c])
+        fence = None
         if step not in (None, "best"):
+            idx = plan.steps.index(step)
+            if step.family == "fence_push":
+                fence_no = sum(1 for s in plan.steps[:idx + 1] if s.family == "fence_push")
+            fence = _fence_segment(step, lengths[idx] if idx < len(lengths) else None)
             current[obj] = belief
-        for j, b in enumerate(current):
-            if j != obj:
-                _draw_geom(ax, b.occupancy(), facecolor="0.85", edgecolor="0.6", alpha=0.6, lw=0.5)
-        _draw_geom(ax, belief.occupancy(), facecolor="tab:blue", edgecolor="tab:blue", alpha=0.12, lw=0.5)
-        _draw_geom(ax, belief.positions, facecolor="tab:blue", edgecolor="tab:blue", alpha=0.35, lw=1.0)
-        c = belief.positions.representative_point() if belief.positions.geom_type != "Point" else belief.positions
-        _draw_part(ax, belief, (c.x, c.y), dial)
-        if not belief.is_disk:
-            meas = math.degrees(belief.orientations.measure)
-            title += f"\n{len(belief.orientations.arcs)} orientation arc(s), {meas:.3g}°"
-        else:
-            title += f"\nposition area {belief.positions.area:.3g}"
-        ax.set_title(title, fontsize=8)
-        ax.set_aspect("equal")
-        ax.set_xlim(x0, x1)
-        ax.set_ylim(y0, y1)
-        ax.tick_params(labelsize=6)
+        conveyor_any |= _scene(ax, plan, step, belief, before.get(obj), fence, obj, current)
+        number = k - len(plan.initial) + 1
+        ax.set_title(_title(number, step, belief, len(plan.initial), obj, plan.units, fence_no), fontsize=7.5)
+        if polygonal:
+            rax = fig.add_subplot(gs[2 * r + 1, c], projection="polar")
+            _ring(rax, belief, plan.goal)
+        if step not in (None, "best"):
+            before[obj] = belief
     status = "plan" if plan.success else "NO PLAN"
-    fig.suptitle(f"{plan.name or 'plan'} — {status}: {plan.message}", fontsize=9)
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fmt = path.suffix.lower().lstrip(".") or "png"
-    fig.savefig(buf, format=fmt, dpi=110)
-    plt.close(fig)
-    atomic_write(path, buf.getvalue())
-    return path
-
-
+    title = f"{plan.name or 'plan'} — {status}: {plan.message}"
+    fig.suptitle("\n".join(textwrap.wrap(title, 40 * ncols)), fontsize=9)
+    _legend(fig, plan, conveyor_any, polygonal)
+    fig.subplots_adjust(left=0.06, right=0.98, top=1 - 0.75 / (sum(rows) * 0.95 + 1.3), bottom=0.6 / (sum(rows) * 0.95 + 1.3) + 0.04)
+    return save_figure(fig, path, dpi=110)
