@@ -11,12 +11,14 @@ refused with one line naming the file, the field and the limit (exit 2).
 ======================  ==========  =============================================
 limit                   value       what it guards against
 ======================  ==========  =============================================
-``MAX_FILE_BYTES``      16 MiB      memory and parse time of hostile files
+``MAX_FILE_BYTES``      4 MiB       memory and parse time of hostile files
 ``MAX_NESTING``         32          the parsers' recursion (TOML, JSON)
 ``MAX_VERTICES``        2000        the mechanics' cost (per polygon)
 ``MAX_SYMMETRY``        64          orientation sets repeated k times
 ``MAX_TRIALS``          10⁶         ``verify`` running for days
 ``MAX_STEPS``           64          steps in a plan file
+``MAX_OBJECTS``         64          objects (``[[initial]]``) of a scenario
+``MAX_SEARCH_TIME``     86400 s     ``[search] max_time`` (one day)
 ======================  ==========  =============================================
 
 Examples
@@ -36,14 +38,17 @@ from pathlib import Path
 from primitives.errors import InputError
 from primitives.geometry import MAX_SYMMETRY
 
-__all__ = ["MAX_FILE_BYTES", "MAX_NESTING", "MAX_VERTICES", "MAX_SYMMETRY", "MAX_TRIALS", "MAX_STEPS",
+__all__ = ["MAX_FILE_BYTES", "MAX_NESTING", "MAX_VERTICES", "MAX_SYMMETRY", "MAX_TRIALS", "MAX_STEPS", "MAX_OBJECTS",
+           "MAX_SEARCH_TIME",
            "read_text_file", "nesting_depth", "check_nesting"]
 
-MAX_FILE_BYTES = 16 * 1024 * 1024
+MAX_FILE_BYTES = 4 * 1024 * 1024
 MAX_NESTING = 32
 MAX_VERTICES = 2000
 MAX_TRIALS = 1_000_000
 MAX_STEPS = 64
+MAX_OBJECTS = 64
+MAX_SEARCH_TIME = 86400.0
 
 
 def read_text_file(path, field: str = "(file)", what: str = "file") -> str:

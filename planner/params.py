@@ -26,8 +26,17 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictInt, ValidationError, model_validator
-from pydantic.types import FiniteFloat
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    StrictBool,
+    StrictInt,
+    ValidationError,
+    model_validator,
+)
+from pydantic.types import FiniteFloat as _LaxFinite
 
 from primitives.errors import InputError
 
@@ -37,6 +46,15 @@ __all__ = ["FAMILY_PARAMS", "REPORT_PARAMS", "check_family_table", "FencePushPar
            "SpiralHerdParams", "FenceAlignmentReport", "SpiralHerdingReport", "PushAsideReport"]
 
 _MAX_ITEMS = 360
+
+
+def _number(v):
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ValueError(f"must be a number, got {v!r}")
+    return v
+
+
+FiniteFloat = Annotated[_LaxFinite, BeforeValidator(_number)]
 
 Point2 = tuple[FiniteFloat, FiniteFloat]
 ConveyorAngle = Annotated[FiniteFloat, Field(gt=0, le=90, description="degrees to the belt, in (0, 90]")]

@@ -130,6 +130,10 @@ def _region(spec, field: str, outer: bool) -> BaseGeometry:
 def _arcs(value, field: str) -> ArcSet | None:
     if value is None or value == "any":
         return None if value is None else ArcSet.full()
+    for i, (a, b) in enumerate(value):
+        if b < a:
+            raise InputError(f"{field}[{i}]", f"arc end {b:g}° precedes its start {a:g}° (arcs run counter-clockwise "
+                                              f"from start to end; write [{a:g}, {b + 360:g}] to wrap past 360°)")
     try:
         return ArcSet.from_arcs([(math.radians(a), math.radians(b)) for a, b in value])
     except InputError as exc:

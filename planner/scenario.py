@@ -46,7 +46,7 @@ except ModuleNotFoundError:  # Python 3.10
 from primitives.errors import InputError
 from primitives.geometry import MAX_SYMMETRY
 
-from .limits import MAX_VERTICES, check_nesting, read_text_file
+from .limits import MAX_OBJECTS, MAX_SEARCH_TIME, MAX_VERTICES, check_nesting, read_text_file
 from .params import FenceAlignmentReport, PushAsideReport, SpiralHerdingReport
 
 __all__ = [
@@ -174,9 +174,9 @@ class Pusher(_Model):
 class SearchSpec(_Model):
     objective: Literal["steps", "travel"] = "steps"
     max_nodes: int = Field(20000, ge=1)
-    max_time: FiniteFloat = Field(30.0, gt=0, description="seconds")
+    max_time: FiniteFloat = Field(30.0, gt=0, le=MAX_SEARCH_TIME, description="seconds (at most one day)")
     max_depth: int = Field(12, ge=1)
-    transit_time: FiniteFloat = Field(0.5, gt=0, description="seconds per OMPL transit query")
+    transit_time: FiniteFloat = Field(0.5, gt=0, le=600, description="seconds per OMPL transit query")
 
 
 class Report(_Model):
@@ -194,9 +194,10 @@ class Scenario(_Model):
     name: str = ""
     description: str = ""
     units: str = Field("unit", description="label of the length unit")
-    seed: int = 0
+    seed: int = Field(0, ge=0, le=2**62, description="seed of the transit planner (non-negative)")
     part: Part
-    initial: Initial | list[Initial] = Field(description="one object, or [[initial]] for several")
+    initial: Initial | Annotated[list[Initial], Field(min_length=1, max_length=MAX_OBJECTS)] = Field(
+        description="one object, or [[initial]] for several")
     goal: Goal
     mu_c: FiniteFloat | tuple[FiniteFloat, FiniteFloat] = Field(
         description="pusher-part friction: m (= [0, m]) or [min, max]")
@@ -279,7 +280,9 @@ def pydantic_to_input_error(exc: ValidationError, source: str | None = None) -> 
     longest location (the deepest, most specific) is reported.
     """
     rank = {"extra_forbidden": 0, "value_error": 1, "finite_number": 1, "greater_than": 1,
-            "greater_than_equal": 1, "missing": 3}
+            "greater_than_equal": 1, "too_long": 1, "too_short": 1, "missing": 3,
+            # the wrong kind of value for one alternative of a union: the other alternative's error is better
+            "model_type": 5, "dict_type": 5, "list_type": 5, "tuple_type": 5, "model_attributes_type": 5}
 
     def key(e):
         loc = _loc(e["loc"])

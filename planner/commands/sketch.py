@@ -38,28 +38,27 @@ def load_polygon_file(path):
     """
     import numpy as np
 
+    from planner.limits import MAX_VERTICES, check_nesting, read_text_file
     from primitives.errors import InputError
     from primitives.geometry import as_support, check_point
 
     p = Path(path)
     src = str(p)
-    if not p.is_file():
-        raise InputError("--polygon", "file not found", src)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError("--polygon", f"cannot read the file ({exc.__class__.__name__})", src) from None
+    text = read_text_file(p, "--polygon", "support polygon file")
     data = None
-    if p.suffix.lower() == ".json" or text.lstrip().startswith(("{", "[")):
+    syntax = "json" if p.suffix.lower() == ".json" or text.lstrip().startswith(("{", "[")) else "toml"
+    try:
+        check_nesting(text, syntax, src)
+    except InputError as exc:
+        raise InputError("--polygon", exc.reason, src) from None
+    if syntax == "json":
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
             raise InputError("file", f"invalid JSON ({exc.msg} at line {exc.lineno})", src) from None
     else:
-        try:
-            import tomllib
-        except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
-            import tomli as tomllib
+        from planner.scenario import tomllib
+
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
@@ -74,6 +73,8 @@ def load_polygon_file(path):
         raise InputError("vertices", "must be a list of [x, y] number pairs", src) from None
     if verts.ndim != 2 or verts.shape[1] != 2:
         raise InputError("vertices", f"must be a list of [x, y] pairs, got shape {verts.shape}", src)
+    if len(verts) > MAX_VERTICES:
+        raise InputError("vertices", f"has {len(verts)} vertices; the limit is {MAX_VERTICES}", src)
     cm = np.zeros(2)
     if "cm" in data:
         try:
@@ -104,8 +105,11 @@ def _check_plot(plot: Path | None):
 
     if plot is None:
         return
+    from planner.io import check_output_path
+
     if plot.suffix.lower() not in (".png", ".svg"):
         raise InputError("--plot", f"must end in .png or .svg, got {plot.name!r}")
+    check_output_path(plot, "--plot", (".png", ".svg"))
 
 
 def _contact(contact) -> tuple[float, float]:

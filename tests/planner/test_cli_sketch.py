@@ -104,7 +104,7 @@ def test_plots_written_atomically(tmp_path, capsys):
         (["locus", "--force-angle", "90", "--contact", "0", "0"], "contact"),
         (["locus", "--force-angle", "inf", "--contact", "1", "0"], "force-angle"),
         (["locus", "--force-angle", "90", "--contact", "1", "0", "--plot", "x.pdf"], "--plot"),
-        (["locus", "--force-angle", "90", "--contact", "1", "0", "--polygon", "/nonexistent/p.json"], "not found"),
+        (["locus", "--force-angle", "90", "--contact", "1", "0", "--polygon", "/nonexistent/p.json"], "no such file"),
     ],
 )
 def test_bad_arguments_exit_2_one_line(argv, needle, capsys):

@@ -81,7 +81,7 @@ def test_base_loads(tmp_path):
     (("tolerance = 0.5", "tolerance = -0.5"), "goal.tolerance", "greater than 0"),
     (("[primitives.push_aside]", "[primitives.teleport]"), "primitives", "unknown primitive family"),
     (("schema_version = 1", "schema_version = 7"), "schema_version", "unsupported"),
-    (("orientations = \"any\"", "orientations = [[10, 5]]"), "initial.orientations", "precedes"),
+    (("orientations = \"any\"", "orientations = [[10, 5]]"), "initial.orientations[0]", "precedes"),
     (("bounds = [-5, -5, 5, 5]", "bounds = [5, -5, -5, 5]"), "workspace.bounds", "xmin < xmax"),
     (("[workspace]", "[workspace]\nbelt = { width = 'wide' }"), "workspace.belt.width", ""),
 ])
