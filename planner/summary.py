@@ -25,7 +25,7 @@ from collections.abc import Sequence
 from primitives.arcs import ArcSet
 from primitives.contract import Belief, Bound
 
-__all__ = ["format_plan", "format_orientations", "format_positions", "format_symmetry", "describe_step", "fmt_num",
+__all__ = ["format_plan", "headline", "format_orientations", "format_positions", "format_symmetry", "describe_step", "fmt_num",
            "fmt_deg"]
 
 _TWO_PI = 2 * math.pi
@@ -97,7 +97,10 @@ def format_orientations(arcs: ArcSet, symmetry: int = 1) -> str:
         if m < 1e-9:
             parts.append(fmt_deg(a))
         else:
-            parts.append(f"{fmt_deg(a)} to {fmt_deg(a + m)}")
+            lo, hi = fmt_deg(a), fmt_deg(a + m)
+            if lo == hi:
+                lo, hi = fmt_deg(a, 7), fmt_deg(a + m, 7)
+            parts.append(f"{lo} to {hi}")
     text = ", ".join(parts) if parts else "none"
     return text + (f" (mod {360.0 / k:g}°)" if k > 1 else "")
 
@@ -161,7 +164,8 @@ def _fmt_bound(name: str, b: Bound, units: str = "") -> str:
     if b.error:
         e = fmt_deg(b.error) if angular else fmt_num(b.error, 2)
         err = f" ±{e} ({b.direction.value})"
-    note = f" — {degrees_in_text(b.note)}" if b.note else ""
+    text = degrees_in_text(b.note).strip().rstrip(";").strip() if b.note else ""
+    note = f" — {text}" if text else ""
     return f"{_LABELS.get(name, name.replace('_', ' '))} {v}{err} [{b.guarantee.value}, {kind}]{note}"
 
 
@@ -217,20 +221,29 @@ def _fmt_goal(plan) -> str:
     return "; ".join(parts) or "any state"
 
 
-def _fmt_measure(best: Sequence, units: str) -> str:
-    names = ("orientations outside the goal", "area outside the goal", "distance to the goal")
+def _fmt_measure(plan) -> str:
+    """The remaining uncertainty of the best belief: its orientations (how many, or how wide, up to symmetry),
+    and from the search's measure the area outside the goal and the distance to it."""
     out = []
-    for i, (n, v) in enumerate(zip(names, best)):
-        try:
-            x = float(v)
-        except (TypeError, ValueError):
-            continue
-        if i == 0:
-            out.append(f"{n} {fmt_deg(min(x, _TWO_PI))}")
-        elif i == 1:
-            out.append(f"{n} {fmt_num(x)}")
+    b = plan.final[0] if plan.final else None
+    if b is not None and not b.is_disk:
+        k = max(b.symmetry, 1)
+        period = _TWO_PI / k
+        folded = b.orientations.modulo(period) if k > 1 else b.orientations
+        width = sum(m for _, m in folded.arcs) / k if k > 1 else folded.measure
+        if width < 1e-9:
+            n = len(format_orientations(b.orientations, k).split(","))
+            out.append(f"{n} possible orientation{'s' if n != 1 else ''}" + (" (up to symmetry)" if k > 1 else ""))
         else:
-            out.append(f"{n} {_len(x, units)}")
+            out.append(f"orientations spread over {fmt_deg(min(width, period))}")
+    best = list(plan.best_measure or [])
+    for i, name in ((1, "area outside the goal"), (2, "distance to the goal")):
+        if i < len(best):
+            try:
+                x = float(best[i])
+            except (TypeError, ValueError):
+                continue
+            out.append(f"{name} {fmt_num(x) if i == 1 else _len(x, plan.units)}")
     return ", ".join(out)
 
 
@@ -251,6 +264,18 @@ def _fmt_report(name: str, rep, units: str) -> list[str]:
     return lines
 
 
+def headline(plan) -> str:
+    """The plan's first line: found (steps, cost, what is guaranteed) or why not."""
+    if not plan.success:
+        return plan.message
+    n = len(plan.steps)
+    objs = f" over {len(plan.initial)} objects" if len(plan.initial) > 1 else ""
+    cost = "" if plan.objective == "steps" else f", {plan.objective} cost {_len(plan.cost, plan.units)}"
+    under = " (but for the assumptions below)" if _assumptions(plan) else ""
+    return f"plan found: {n} step{'s' if n != 1 else ''}{cost}{objs}, guaranteed{under} for every support " \
+           f"distribution and every friction in the interval"
+
+
 def _assumptions(plan) -> list[str]:
     """The plan's assumptions in degrees: the steps' ``excluded_*`` bounds that are not guaranteed."""
     out = []
@@ -268,7 +293,7 @@ def format_plan(plan, step_checks: Sequence | None = None) -> str:
     recomputed outcomes know, such as each fence's length.
     """
     u = plan.units
-    lines = [f"{plan.name or 'plan'}: {plan.message}"]
+    lines = [f"{plan.name or 'plan'}: {headline(plan)}"]
     b0 = plan.initial[0]
     mu = b0.mu_c
     if b0.is_disk:
@@ -306,13 +331,14 @@ def format_plan(plan, step_checks: Sequence | None = None) -> str:
         for i, b in enumerate(plan.final):
             who = f"object {i} " if len(plan.final) > 1 else ""
             lines.append(f"  best {who}belief reached: {_fmt_belief(b, u)}")
-        if plan.best_measure:
-            lines.append(f"  remaining uncertainty: {_fmt_measure(plan.best_measure, u)}")
+        if plan.best_measure or plan.final:
+            lines.append(f"  remaining uncertainty: {_fmt_measure(plan)}")
     st = plan.stats
     if st:
         disc = st.get("discarded") or {}
         d = (", candidates discarded: " + ", ".join(f"{v} {k}" for k, v in sorted(disc.items()))) if disc else ""
-        lines.append(f"  search: {st.get('expanded', 0)} beliefs expanded, {st.get('generated', 0)} generated, "
+        e = int(st.get("expanded", 0) or 0)
+        lines.append(f"  search: {e} belief{'s' if e != 1 else ''} expanded, {st.get('generated', 0)} generated, "
                      f"{st.get('pruned', 0)} pruned{d}; {fmt_num(float(st.get('time', 0.0)), 3)} s")
     for name, rep in (plan.report or {}).items():
         lines += _fmt_report(name, rep, u)

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..summary import fmt_deg, fmt_num, format_orientations
+from ..summary import fmt_deg, fmt_num, format_orientations, headline
 
 __all__ = ["plot_plan"]
 
@@ -68,14 +68,17 @@ def _draw_geom(ax, geom, **kw):
             _draw_geom(ax, g, **kw)
 
 
-def _arrow(ax, line, color, ls="-", lw=1.4, zorder=4):
+def _arrow(ax, line, color, ls="-", lw=1.4, zorder=4, scale: float = 1.0):
+    """The path, and a short arrowhead at its end (drawn only when the end is in view)."""
     if line is None or line.is_empty:
         return
-    xy = np.asarray(line.coords)
+    xy = np.asarray(line.coords)[:, :2]
     ax.plot(xy[:, 0], xy[:, 1], color=color, ls=ls, lw=lw, zorder=zorder)
-    if len(xy) >= 2 and np.hypot(*(xy[-1] - xy[-2])) > 0:
-        ax.annotate("", xy=xy[-1], xytext=xy[-2], zorder=zorder,
-                    arrowprops=dict(arrowstyle="-|>", color=color, lw=lw, mutation_scale=10))
+    d = xy[-1] - xy[-2] if len(xy) >= 2 else np.zeros(2)
+    n = float(np.hypot(*d))
+    if n > 0:
+        ax.annotate("", xy=xy[-1], xytext=xy[-1] - d / n * min(n, 0.04 * scale), zorder=zorder,
+                    annotation_clip=True, arrowprops=dict(arrowstyle="-|>", color=color, lw=lw, mutation_scale=10))
 
 
 def _orientations(belief, limit: int = 12) -> list[float]:
@@ -155,7 +158,13 @@ def _fence_segment(step, length):
 
 
 def _conveyor(step) -> bool:
-    return step is not None and step.family == "fence_push" and step.params.get("side") is not None
+    return step not in (None, "best") and step.family == "fence_push" and step.params.get("side") is not None
+
+
+def _conveyor_families(plan) -> bool:
+    """A plan of conveyor fences (also when it has no step yet): fence_push without table directions."""
+    fams = getattr(plan.query, "families", ()) or ()
+    return any(f.name == "fence_push" and "directions" not in dict(f.params) for f in fams)
 
 
 def _extent(geoms, pad: float = 0.15):
@@ -259,12 +268,13 @@ def _scene(ax, plan, step, belief, before, fence, obj, current):
     if plan.goal.positions is not None and step in (None, "best"):
         geoms.append(plan.goal.positions)
     x0, y0, x1, y1 = _extent(geoms)
-    conveyor = _conveyor(step) or (step is None and any(_conveyor(s) for s in plan.steps))
+    conveyor = _conveyor(step) or (step in (None, "best") and any(_conveyor(s) for s in plan.steps)) or (
+        step in (None, "best") and _conveyor_families(plan))
     if conveyor:
         ax.axhspan(y0 - 1e9, y1 + 1e9, color="0.93", zorder=0)
         for yy in np.linspace(y0, y1, 4)[1:-1]:
             ax.annotate("", xy=(x0 + 0.9 * (x1 - x0), yy), xytext=(x0 + 0.7 * (x1 - x0), yy), zorder=0,
-                        arrowprops=dict(arrowstyle="-|>", color="0.7", lw=1.0))
+                        annotation_clip=True, arrowprops=dict(arrowstyle="-|>", color="0.7", lw=1.0))
     if ws.belt is not None:
         _draw_geom(ax, ws.belt, facecolor="0.93", edgecolor="0.75", lw=0.6, zorder=0)
     if ws.bounds is not None:
@@ -278,10 +288,11 @@ def _scene(ax, plan, step, belief, before, fence, obj, current):
         if j != obj:
             _draw_geom(ax, b.occupancy(), facecolor="0.85", edgecolor="0.6", alpha=0.6, lw=0.5, zorder=1)
     if step not in (None, "best"):
+        view = max(x1 - x0, y1 - y0)
         if step.transit is not None:
-            _arrow(ax, step.transit, _TRANSIT, ls="--", lw=1.0)
+            _arrow(ax, step.transit, _TRANSIT, ls="--", lw=1.0, scale=view)
         if not _conveyor(step):
-            _arrow(ax, step.pusher_path, _PATH)
+            _arrow(ax, step.pusher_path, _PATH, scale=view)
         if fence is not None:
             _draw_geom(ax, fence, edgecolor=_FENCE, lw=3.0, zorder=6)
     _draw_belief(ax, belief)
@@ -295,7 +306,7 @@ def _scene(ax, plan, step, belief, before, fence, obj, current):
     return conveyor
 
 
-def _legend(fig, plan, conveyor: bool, polygonal: bool):
+def _legend(fig, plan, conveyor: bool, polygonal: bool, ncol: int = 4) -> int:
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
@@ -317,7 +328,8 @@ def _legend(fig, plan, conveyor: bool, polygonal: bool):
         h.append(Line2D([], [], color=_ORIENT, lw=3, label="possible orientations (ring)"))
         if plan.goal.orientations is not None:
             h.append(Line2D([], [], color=_GOAL, lw=3, label="goal orientations (ring)"))
-    fig.legend(handles=h, loc="lower center", ncol=min(4, len(h)), fontsize=7, frameon=False)
+    fig.legend(handles=h, loc="lower center", ncol=min(ncol, len(h)), fontsize=7, frameon=False)
+    return int(math.ceil(len(h) / min(ncol, len(h))))
 
 
 def plot_plan(plan, path, step_checks=None) -> Path:
@@ -354,7 +366,10 @@ def plot_plan(plan, path, step_checks=None) -> Path:
     ncols = n if n <= _NCOLS + 1 else _NCOLS
     nrows = int(math.ceil(n / ncols))
     rows = [3.0, 1.0] * nrows if polygonal else [3.0] * nrows
-    fig = plt.figure(figsize=(3.3 * ncols, sum(rows) * 0.95 + 1.3))
+    width = max(3.3 * ncols, 7.5)
+    legend_cols = 4 if width >= 12 else 2
+    height = sum(rows) * 0.95 + 1.6
+    fig = plt.figure(figsize=(width, height))
     gs = fig.add_gridspec(len(rows), ncols, height_ratios=rows, hspace=0.55, wspace=0.3)
     current = list(plan.initial)
     before = {i: b for i, b in enumerate(plan.initial)}
@@ -379,8 +394,11 @@ def plot_plan(plan, path, step_checks=None) -> Path:
         if step not in (None, "best"):
             before[obj] = belief
     status = "plan" if plan.success else "NO PLAN"
-    title = f"{plan.name or 'plan'} — {status}: {plan.message}"
-    fig.suptitle("\n".join(textwrap.wrap(title, 40 * ncols)), fontsize=9)
-    _legend(fig, plan, conveyor_any, polygonal)
-    fig.subplots_adjust(left=0.06, right=0.98, top=1 - 0.75 / (sum(rows) * 0.95 + 1.3), bottom=0.6 / (sum(rows) * 0.95 + 1.3) + 0.04)
+    title = f"{plan.name or 'plan'} — {status}: {headline(plan)}"
+    wrapped = textwrap.wrap(title, int(12 * width))
+    fig.suptitle("\n".join(wrapped), fontsize=9)
+    legend_rows = _legend(fig, plan, conveyor_any, polygonal, legend_cols)
+    title_lines = len(wrapped)
+    fig.subplots_adjust(left=0.06, right=0.98, top=1 - (0.35 + 0.2 * title_lines) / height,
+                        bottom=(0.35 + 0.17 * legend_rows) / height + 0.03)
     return save_figure(fig, path, dpi=110)
