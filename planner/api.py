@@ -22,9 +22,9 @@ optimal across objects (the order is the file's order).
 Examples
 --------
 >>> from planner import load_scenario, plan
->>> q = load_scenario("scenarios/fence_orient_rectangle.toml")  # doctest: +SKIP
->>> p = plan(q)                                                   # doctest: +SKIP
->>> p.success, len(p.steps)                                       # doctest: +SKIP
+>>> q = load_scenario("scenarios/fence_orient_rectangle.toml")
+>>> p = plan(q)
+>>> p.success, len(p.steps)
 (True, 2)
 """
 from __future__ import annotations

@@ -10,6 +10,7 @@ Exit codes: 0 success, 1 no plan / verification found a violation,
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 
 import typer
@@ -32,6 +33,9 @@ for _name in _COMMAND_MODULES:
 def main(argv=None) -> int:
     """Console entry point: run the app, turning bad input into one line and exit code 2."""
     from primitives.errors import InputError
+
+    # the command line draws to files only: matplotlib's file backend unless the user chose one
+    os.environ.setdefault("MPLBACKEND", "Agg")
 
     try:
         rv = app(args=argv, standalone_mode=False)

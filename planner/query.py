@@ -322,8 +322,8 @@ def load_scenario(path) -> PlanQuery:
 
     Examples
     --------
-    >>> q = load_scenario("scenarios/fence_orient_rectangle.toml")  # doctest: +SKIP
-    >>> q.objects[0].symmetry                                         # doctest: +SKIP
+    >>> q = load_scenario("scenarios/fence_orient_rectangle.toml")
+    >>> q.objects[0].symmetry
     2
     """
     src = str(path)

@@ -84,9 +84,6 @@ def plan_frames(plan, seed: int, trial: int, max_frames: int = 240):
 
 def animate_frames(frames, shape, path, fps: int = 20, title: str = "") -> Path:
     """Render frames (see :func:`plan_frames`) to ``path`` (.gif or .mp4)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib import animation
     from matplotlib.patches import Circle

@@ -68,9 +68,6 @@ def plot_fence_alignment(result, part, path, n: int = 81):
     str
         The path written.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     from primitives.fence.alignment import rate_profile

@@ -15,9 +15,6 @@ __all__ = ["plot_critical_radius", "plot_spiral_performance", "plot_spiral_path"
 
 
 def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     return plt

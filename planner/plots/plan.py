@@ -138,14 +138,15 @@ def plot_plan(plan, path) -> Path:
 
     Examples
     --------
-    >>> from planner.plots.plan import plot_plan
-    >>> plot_plan(result, "plan.png")  # doctest: +SKIP
+    >>> import pathlib, tempfile
+    >>> from planner import load_scenario, plan
+    >>> result = plan(load_scenario("scenarios/fence_orient_rectangle.toml"))
+    >>> out = plot_plan(result, pathlib.Path(tempfile.mkdtemp()) / "plan.png")
+    >>> out.suffix, out.stat().st_size > 0
+    ('.png', True)
     """
     import io
 
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     from planner.io import atomic_write

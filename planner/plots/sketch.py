@@ -108,9 +108,6 @@ def plot_sketch(sketch, path=None, ax=None, title: str | None = None, part=None)
     -------
     matplotlib Figure
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.patches import FancyArrowPatch, Wedge
 
@@ -245,9 +242,6 @@ def plot_locus(locus, path=None, ax=None, title: str | None = None, n: int = 256
     -------
     matplotlib Figure
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.patches import FancyArrowPatch
 

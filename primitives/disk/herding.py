@@ -181,7 +181,13 @@ def critical_radius(beta, mu_c, radius):
 
     Examples
     --------
-    >>> r = critical_radius(1.5, 0.25, 1.0)   # doctest: +SKIP
+    Nearly grazing (``β`` close to π/2) the circle must be at least about ``a sin β``
+    wide, and friction widens it:
+
+    >>> import math
+    >>> r = critical_radius(1.5, 0.25, 1.0)
+    >>> bool(r >= math.sin(1.5)), bool(r > critical_radius(1.5, 0.0, 1.0))
+    (True, True)
     """
     lo, hi = check_mu(mu_c)
     a = check_positive(radius, "radius")
@@ -224,7 +230,13 @@ def limiting_radius(mu_c, radius) -> float:
 
     Examples
     --------
-    >>> b = limiting_radius(0.25, 1.0)    # doctest: +SKIP
+    Without friction the disk is herded down to its own radius; with friction the
+    exact limit stays within eq. 32's ``a(1 + μ)``:
+
+    >>> round(limiting_radius(0.0, 1.0), 9)
+    1.0
+    >>> limiting_radius(0.25, 1.0) <= eq32(0.25, 1.0) + 1e-9
+    True
     """
     lo, hi = check_mu(mu_c)
     a = check_positive(radius, "radius")
@@ -388,8 +400,8 @@ def herding_radii(mu_c, radius, start_radius, final_radius, kind: str = "too_slo
 
     Examples
     --------
-    >>> b = herding_radii(0.25, 1.0, 100.0, 2.0)    # doctest: +SKIP
-    >>> b[0], b[-1] <= 2.0
+    >>> b = herding_radii(0.25, 1.0, 100.0, 2.0)
+    >>> float(b[0]), bool(b[-1] <= 2.0)   # from the start radius down to the final one
     (100.0, True)
     """
     lo, hi = check_mu(mu_c)

@@ -248,7 +248,8 @@ def push_aside_bounds(beta, mu_c, radius) -> PushAsideBound:
 
     Examples
     --------
-    >>> b = push_aside_bounds(math.pi / 4, 0.25, 1.0)   # doctest: +SKIP
+    >>> import math
+    >>> b = push_aside_bounds(math.pi / 4, 0.25, 1.0)
     >>> b.encounter_min <= b.encounter_max
     True
 

@@ -226,6 +226,7 @@ def test_atomic_write_keeps_old_file_on_error(tmp_path):
     assert f.read_text() == "new"
 
 
+@pytest.mark.slow
 def test_plot_plan_writes_png_and_svg(tmp_path):
     from planner.plots.plan import plot_plan
 

@@ -30,6 +30,7 @@ def _families():
     FAMILIES.update(saved)
 
 
+@pytest.mark.slow
 def test_plan_exit_0_summary_json_out_and_plot(tmp_path, capsys):
     s = write(tmp_path, ORIENT12)
     assert main(["plan", str(s)]) == 0
@@ -100,6 +101,7 @@ def test_validate_and_schema(tmp_path, capsys):
     assert schema["title"] == "sensorless scenario" and "part" in schema["properties"]
 
 
+@pytest.mark.slow
 def test_real_process_validate_and_schema(tmp_path):
     env = dict(os.environ, MPLBACKEND="Agg")
     r = subprocess.run([sys.executable, "-m", "planner.cli", "schema"], capture_output=True, text=True, env=env,

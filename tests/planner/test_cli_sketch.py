@@ -138,6 +138,7 @@ def test_bad_polygon_files(tmp_path, content, needle, capsys):
     assert str(f) in lines[0]  # names the file
 
 
+@pytest.mark.slow
 def test_sketch_polygon_uses_circumscribed_disk(tmp_path, capsys):
     f = tmp_path / "p.toml"
     f.write_text("vertices = [[-1, -1], [1, -1], [1, 1], [-1, 1]]\n")
@@ -169,6 +170,7 @@ def test_both_supports_rejected(tmp_path, capsys):
     assert code == 2 and "not both" in err
 
 
+@pytest.mark.slow
 def test_subprocess_entry_point(tmp_path):
     exe = Path(sys.executable).with_name("sensorless")
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "planner.cli"]

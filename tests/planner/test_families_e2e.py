@@ -40,6 +40,7 @@ def search_only(q):
     return astar_beliefs(prob)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ORIENT)
 def test_conveyor_orienting_matches_bfs_oracle(name):
     q = load_scenario(SCEN / f"fence_orient_{name}.toml")
@@ -97,6 +98,7 @@ def test_friction_makes_orienting_from_any_orientation_impossible(tmp_path):
     assert res.stats.discarded["unbounded"] == res.stats.generated + res.stats.discarded["unbounded"] > 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mu, fences", [("[0.3, 0.3]", None), ("0.2", "[15, 30, 45, 60, 75, 90]")])
 def test_orienting_with_friction_where_the_equilibria_are_isolated(tmp_path, mu, fences):
     """With the friction known exactly, or with a fence at 90° (φ* = 0 for every μ), the starts that may
@@ -179,6 +181,7 @@ def test_two_perpendicular_fences_pin_a_washer(tmp_path):
 
 @pytest.mark.parametrize("name", ["fence_orient_lbracket", "fence_orient_7gon", "washer_localize", "clear_lane",
                                   "box_align", "fence_align", "push_aside", "spiral_herding"])
+@pytest.mark.slow
 def test_shipped_scenario_plans(name):
     p = plan(load_scenario(SCEN / f"{name}.toml"))
     assert p.success, p.message

@@ -253,6 +253,7 @@ def test_no_plan_exhausted_reports_reason_and_best():
     assert math.isinf(res.cost) and res.steps == []
 
 
+@pytest.mark.slow
 def test_node_depth_and_time_limits():
     maps = random_maps(5)
     fam = make_family(maps)

@@ -255,6 +255,7 @@ def test_fast_margin_against_legacy(rect_pair):
     assert n_in >= 5
 
 
+@pytest.mark.slow
 def test_fast_extremes_cover_legacy(rect_pair):
     """The fast search (Newton on the margin, parabolic refinement in angle, per-mode disk caps) reports a padded
     extreme at least as far out as the legacy search's proven value: it errs only outward relative to it."""
@@ -292,6 +293,7 @@ def _legacy_proven(sk, e, w, maximize):
     ("tri", -0.2, 100.0, (0.05, 0.2), 0.30, True),    # attained on the sticking locus
     ("L", 0.4, 70.0, (0.0, 0.3), 0.30, False),
 ])
+@pytest.mark.slow
 def test_fast_extremes_cover_legacy_other_shapes(shape, theta, alpha, mu, t, maximize):
     hept = [(math.cos(s) * (1.0 + 0.25 * math.sin(3 * s)), math.sin(s) * (1.0 + 0.25 * math.sin(3 * s)))
             for s in np.linspace(0, 2 * math.pi, 7, endpoint=False)]

@@ -294,6 +294,7 @@ def test_non_monotone_in_mu_and_interval_bound_covers_both():
     (HEPTAGON, 0.4, 115, (0.1, 0.3)),     # the interval sketch's own search misses here (the ends catch it)
     (RECT, RECT_THETA, 60, (0.0, 0.25)),
 ])
+@pytest.mark.slow
 def test_interval_bounds_cover_every_known_friction_inside(part, theta, alpha_deg, mu):
     """The sketch of a friction interval is the union of the known-friction sketches over it, so the interval's
     maximum can be below no known-friction estimate inside it (the reported bound minus its padding), and
@@ -326,6 +327,7 @@ def _footprint_sketch_available() -> bool:
         return False
 
 
+@pytest.mark.slow
 def test_ordering_with_footprint():
     """(5) ≤ (4) ≤ (3): the footprint is inside the circumscribed disk."""
     if not _footprint_sketch_available():

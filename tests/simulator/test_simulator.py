@@ -361,6 +361,7 @@ def test_frictionless_push_aside_closed_form():
         assert np.allclose(r.final_cm[:, 1], y - a, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_point_push_tolerance_convergence():
     """Tightening the tolerance from 1e-7 to 1e-10 moves encounter lengths by < 5e-5 relative (global error)."""
     rng = np.random.default_rng(10)
@@ -374,6 +375,7 @@ def test_point_push_tolerance_convergence():
     assert np.allclose(r1.first_encounter_rotation, r2.first_encounter_rotation, atol=1e-4)
 
 
+@pytest.mark.slow
 def test_fence_stepping_agrees_with_quadrature():
     rng = np.random.default_rng(12)
     tri = np.array([(-1.0, -0.6), (1.2, -0.4), (-0.2, 1.0)])
@@ -442,6 +444,7 @@ def _same_rows(a, b, rows):
             assert np.array_equal(x, y, equal_nan=x.dtype.kind == "f"), name
 
 
+@pytest.mark.slow
 def test_point_push_of_a_world_does_not_depend_on_its_batch():
     """A world's trajectory is its own: simulated with others, alone or in another subset, bit for bit.
 
@@ -463,6 +466,7 @@ def test_point_push_of_a_world_does_not_depend_on_its_batch():
         _same_rows(full, part, rows)
 
 
+@pytest.mark.slow
 def test_fence_budgets_per_world_match_separate_runs():
     """``max_advance`` per world: the same as running each world with its own scalar budget."""
     rng = np.random.default_rng(22)

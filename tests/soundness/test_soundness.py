@@ -52,6 +52,7 @@ def sketch_attacks():
     return out
 
 
+@pytest.mark.slow
 def test_simulated_cors_lie_in_the_cor_sketch(sketch_attacks):
     """10^5 sampled worlds (8 sketches x 12 500, plus refinement rounds): zero CORs outside."""
     total = 0
@@ -126,6 +127,7 @@ TRI = TRI - TRI.mean(axis=0)
 FENCE_CASES = [("rect", RECT, 0.3, math.pi / 2, 0.2), ("triangle", TRI, 0.5, 1.9, (0.0, 0.4))]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name,part,theta,alpha,mu", FENCE_CASES, ids=[c[0] for c in FENCE_CASES])
 def test_fence_alignment_distances_within_bounds(name, part, theta, alpha, mu, record_property):
     fa = importlib.import_module("primitives.fence.alignment")
@@ -148,6 +150,7 @@ def test_fence_alignment_distances_within_bounds(name, part, theta, alpha, mu, r
         assert rep.tightness["max"] >= 0.95
 
 
+@pytest.mark.slow
 def test_footprint_alignment_distances_within_bounds(record_property):
     """(4) and (5) against simulations whose supports lie in the part's own footprint: every
     simulated alignment is within [exact_min, footprint_max] (the footprint bound is LP-based and
@@ -166,6 +169,7 @@ def test_footprint_alignment_distances_within_bounds(record_property):
 
 
 # ------------------------------------------------------------------------------------------- push-aside
+@pytest.mark.slow
 @pytest.mark.parametrize("beta,mu", [(0.3, 0.25), (0.8, (0.1, 0.5)), (1.3, 0.25)])
 def test_push_aside_encounters_within_bounds(beta, mu, record_property):
     pa = importlib.import_module("primitives.disk.push_aside")
@@ -180,6 +184,7 @@ def test_push_aside_encounters_within_bounds(beta, mu, record_property):
 
 
 # ------------------------------------------------------------------------------------------- herding
+@pytest.mark.slow
 def test_spiral_herding_never_loses_the_disk(record_property):
     herding = importlib.import_module("primitives.disk.herding")
     h = herding.SpiralHerd((0.0, 0.0), 4.0, 1.6, 0.25)
@@ -198,6 +203,7 @@ def _in(geom, pts, tol):
     return shapely.contains_xy(g, pts[:, 0], pts[:, 1])
 
 
+@pytest.mark.slow
 def test_push_aside_apply_outcome_contains_simulated_states():
     from primitives.contract import Belief
     from primitives.disk.push_aside import PushAside
@@ -220,6 +226,7 @@ def test_push_aside_apply_outcome_contains_simulated_states():
     assert _in(out.swept_region, X0, 1e-9).all()
 
 
+@pytest.mark.slow
 def test_spiral_herd_apply_outcome_contains_simulated_states():
     from primitives.contract import Belief
     from primitives.disk.herding import SpiralHerd

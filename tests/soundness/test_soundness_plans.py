@@ -67,6 +67,7 @@ def _strip(rep):
             for r in rep.detail["trial_results"]]
 
 
+@pytest.mark.slow
 def test_push_aside_plan_verifies_and_backends_agree():
     text = push_aside_plan_json()
     serial = verify_plan(text, trials=30, seed=4)
@@ -80,6 +81,7 @@ def test_push_aside_plan_verifies_and_backends_agree():
     assert _strip(other) != _strip(serial)
 
 
+@pytest.mark.slow
 def test_dask_backend_gives_identical_results():
     distributed = pytest.importorskip("dask.distributed")
     text = push_aside_plan_json()
@@ -117,6 +119,7 @@ def test_fence_plan_verifies():
 
 
 # ------------------------------------------------------------------------------------------- CLI
+@pytest.mark.slow
 def test_cli_verify_exit_codes(tmp_path, capsys):
     plan = tmp_path / "plan.json"
     plan.write_text(push_aside_plan_json())
@@ -139,6 +142,7 @@ def test_cli_verify_exit_codes(tmp_path, capsys):
     assert main(["verify", str(bad), "--seed", "3", "--replay", "0"]) == 1
 
 
+@pytest.mark.slow
 def test_cli_verify_animation(tmp_path, capsys):
     plan = tmp_path / "plan.json"
     plan.write_text(push_aside_plan_json())

@@ -838,9 +838,7 @@ class CORSketch:
 
     # ------------------------------------------------------------ drawing
     def plot(self, ax=None, path=None):
-        """Draw the sketch (matplotlib, Agg): edge loci outlined, slip loci shaded, sticking locus bold."""
-        import matplotlib
-        matplotlib.use("Agg")
+        """Draw the sketch (matplotlib): edge loci outlined, slip loci shaded, sticking locus bold."""
         import matplotlib.pyplot as plt
         own = ax is None
         if own:

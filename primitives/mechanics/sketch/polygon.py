@@ -778,10 +778,7 @@ class PolygonCORSketch:
         return self._slip_drawing(False)
 
     def plot(self, ax=None, path=None):
-        """Draw the sketch (matplotlib, Agg): support polygon, edge loci, slip regions, sticking locus."""
-        import matplotlib
-
-        matplotlib.use("Agg")
+        """Draw the sketch (matplotlib): support polygon, edge loci, slip regions, sticking locus."""
         import matplotlib.pyplot as plt
 
         own = ax is None
