@@ -88,25 +88,8 @@ to be the spiral centre (for a slowly shrinking spiral the two differ by a
 fraction of the step), and the disk is assumed to be left tangent inside the
 path (quasi-static, as in the paper).
 
-Measured (a = 1; see ``tests/primitives/test_herding.py``)
------------------------------------------------
-* ``b_∞`` from the sketch equals eq. 32 to 1e-6 for μ = 0.1, 0.25, 0.5, 1, 2.
-* ``r*(β)`` equals the distance to the exact lower sticking end (the maximum
-  over the whole sketch is there) and decreases strictly with β; its slope
-  kink (figure 6-4) is where that end crosses the support circle,
-  ``r* = 2a sin β``.
-* μ_c = 0.25, ``b_1 = 100a``: the first step is 0.980a ("almost a per
-  revolution"); to reach ``1.01 b_∞`` the too-slow spiral needs 382
-  revolutions and the too-fast one 372 (ratio 1.027: a tight bracket on the
-  optimum). To ``1.0001 b_∞``: 27675 revolutions.
-* Exponent ``p`` of ``b_n - b_∞ ~ n^p`` (least squares in log-log) depends on
-  the window: -1.76 over n in [30, 100], -1.25 over [300, 1000], -1.02 over
-  [1000, 27675]. The far tail is ``1/n`` (``r* - b_∞`` is linear in
-  ``π/2 - β``, so ``d* ∝ (r - b_∞)²`` and ``Δb ∝ (b - b_∞)²``); the paper's
-  ``n^-1.6`` is a fit over an intermediate window.
-* Cost (2 cores): ``r*(β)`` about 2-4 ms per fresh β (the sticking end from
-  ``cor_sketch``); the too-slow spiral 100a → 1.01 b_∞ 25-35 ms with a warm
-  ``d*`` table (building the table for a new friction interval: ~1 s).
+What the tests established about the paper's formulas here is in ``docs/findings.md``
+(section "Spiral herding").
 
 References
 ----------

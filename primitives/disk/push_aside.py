@@ -75,36 +75,9 @@ linearly with ``a`` (the sketch is scale-free), rotations do not scale.
 Results below ``BETA_MIN`` (an almost head-on collision) are reported as
 unbounded: the encounter length grows without bound as ``β → 0``.
 
-Measured (unit disk, friction ``[0, μ]``; from ``tests/primitives/test_push_aside.py``)
--------------------------------------------------------------------------
-* The extremes of ``dx/dβ`` over the whole sketch (``CORSketch.extreme``)
-  equal the values at the sticking-locus ends to 1e-7 at every β and μ
-  tried, the paper's claim (section 5.1); production uses the ends.
-* Signed error of eq. 23 against the exact maximum, ``eq23 - exact``:
-
-  ====  ========  ========  ========
-  μ     β = 0.2   β = π/4   β = 1.2
-  ====  ========  ========  ========
-  0.1   +1.2437   +0.6071   +0.2939
-  0.25  +0.4560   +0.3773   +0.2101
-  0.5   +0.0812   +0.1002   +0.0866
-  1.0   -0.0584   -0.0393   -0.0120
-  ====  ========  ========  ========
-
-  Eq. 23 is too high for ``μ ≤ 0.5`` and too low for ``μ = 1`` (the notes'
-  finding, confirmed at every β on the grid).
-* The two neglected effects, integrated over β (section 5.1.2): the tip dip
-  (kinds G, H) always makes eq. 23 too low (+0.0010, +0.0067, +0.0196,
-  +0.0392, +0.0553 for μ = 0.1, 0.25, 0.5, 1, 2). Sketch I makes it too high
-  for μ ≤ 0.5 (+1.242, +0.462, +0.101) but **not** for μ ≥ 1 (-0.018 at
-  μ = 1, -0.009 at μ = 2): there the lower sticking end in kind I stays on
-  or below the tip line (both are at ``-a`` at grazing). The paper's "the
-  latter is a smaller error" holds only for μ ≤ 0.5.
-* Kind I begins at ``tan β = 2μ`` to 1e-5 (eq. 24 is exact as the condition
-  that the tip of ``{COR}_{α+ν}`` lies left of the sticking line): 11.310°,
-  26.565°, 45.000°, 63.435°, 75.964° for μ = 0.1, 0.25, 0.5, 1, 2.
-* The maximum rotation is exactly ``π/2 - β`` (eq. 25 read in radians); the
-  minimum is 0 whenever ``μ_min = 0`` (frictionless translation).
+What the tests established about the paper's formulas here (eq. 23 is not a bound for
+μ ≤ 0.5, the neglected effects, the onset of kind I) is in ``docs/findings.md``
+(section "Push-aside").
 
 References
 ----------
