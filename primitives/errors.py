@@ -6,6 +6,8 @@ exit with status 2 instead of a traceback.
 """
 from __future__ import annotations
 
+__all__ = ["InputError"]
+
 
 class InputError(ValueError):
     """A value given by the user is unusable.

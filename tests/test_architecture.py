@@ -9,6 +9,7 @@ starting with ``_`` may be imported only within its group.
 from __future__ import annotations
 
 import ast
+import importlib
 from pathlib import Path
 
 import networkx as nx
@@ -148,3 +149,13 @@ def test_primitives_subpackages_are_layered():
         if ga in rank and gb in rank and ga != gb and rank[gb] > rank[ga]:
             bad.append(f"{a} -> {b}")
     assert not bad, "\n".join(bad)
+
+
+def test_planner_and_simulator_use_public_names_of_primitives():
+    """Every name the planner or the simulator imports from primitives is in its module's ``__all__``."""
+    bad = []
+    for a, b, names in EDGES:
+        if a.split(".")[0] in ("planner", "simulator") and b.split(".")[0] == "primitives" and names:
+            public = getattr(importlib.import_module(b), "__all__", ())
+            bad += [f"{a} imports {b}.{n}" for n in names if n not in public]
+    assert not bad, "\n".join(sorted(set(bad)))
