@@ -130,10 +130,13 @@ def main(argv=None) -> int:
     error: no/such/file.toml: (file): no such file
     2
     """
+    import os
     import warnings
 
     from primitives.errors import InputError
 
+    # the command line draws to files only: matplotlib's file backend unless the user chose one
+    os.environ.setdefault("MPLBACKEND", "Agg")
     argv, debug = _split_debug(list(sys.argv[1:] if argv is None else argv))
     click_exc = _classes("ClickException")
     aborts = _classes("Abort")
