@@ -49,10 +49,10 @@ from primitives.errors import InputError
 from primitives.geometry import Disk, as_polygon, check_mu, check_symmetry
 
 from .families import FAMILIES
-from .limits import MAX_STEPS, MAX_VERTICES, check_nesting, read_text_file
+from .limits import MAX_STEPS, MAX_TRIALS, MAX_VERTICES, check_nesting, read_text_file
 from .serialize import SCHEMA, VERSION
 
-__all__ = ["check_plan", "check_plan_text", "read_checked_plan", "StepCheck"]
+__all__ = ["check_plan", "check_plan_text", "read_checked_plan", "check_verify_request", "StepCheck"]
 
 _STATUSES = ("success", "no_plan", "node_limit", "time_limit", "depth_limit", "replan_limit")
 
@@ -425,3 +425,31 @@ def read_checked_plan(path, recompute: bool = True, with_checks: bool = False, p
     text = read_text_file(path, what="plan file")
     plan, checks = check_plan_text(text, str(path), recompute, progress)
     return (plan, checks) if with_checks else plan
+
+
+def check_verify_request(target, trials: int | None = None, replay: int | None = None):
+    """What ``sensorless verify`` is asked, checked before any work: the limits of ``--trials``
+    and ``--replay`` (:data:`~planner.limits.MAX_TRIALS`), the target a regular file within the
+    limits, and a plan file (``.json``) checked in full (:func:`check_plan`).
+
+    Returns the checked :class:`~planner.result.Plan` for a plan file, None for a scenario.
+
+    Examples
+    --------
+    >>> check_verify_request("plan.json", trials=10**12)
+    Traceback (most recent call last):
+    ...
+    primitives.errors.InputError: --trials: must be from 1 to 1000000, got 1000000000000
+    """
+    if trials is not None and not 1 <= int(trials) <= MAX_TRIALS:
+        raise InputError("--trials", f"must be from 1 to {MAX_TRIALS}, got {trials}")
+    if replay is not None and not 0 <= int(replay) < MAX_TRIALS:
+        raise InputError("--replay", f"must be a trial number from 0 to {MAX_TRIALS - 1}, got {replay}")
+    from pathlib import Path
+
+    p = Path(target)
+    text = read_text_file(p, what="plan or scenario file")
+    if p.suffix.lower() != ".json":
+        return None
+    plan, _ = check_plan_text(text, str(p))
+    return plan

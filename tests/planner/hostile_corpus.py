@@ -448,6 +448,35 @@ PLAN_MUTATIONS: list[tuple[str, Callable[[dict], object], str]] = [
 ]
 
 
+def _extra(cmd: str, tmp: Path) -> list[str]:
+    if cmd == "show":
+        return ["--plot", str(tmp / "out" / "plan.png")]
+    if cmd == "verify":
+        return ["--trials", "2", "--workers", "1"]
+    return []
+
+
+def verify_option_cases(make_plan_text: Callable[[], str]) -> list[Case]:
+    """``verify`` options past their limits, on a good plan file (nothing may run)."""
+    def with_plan(argv_fn):
+        def make(tmp):
+            p = tmp / "plan.json"
+            p.write_text(make_plan_text())
+            return ["verify", str(p)] + argv_fn(tmp)
+        return make
+    return [
+        Case("options:verify-trials-1e12", "limits", with_plan(lambda t: ["--trials", str(10**12)]), "--trials"),
+        Case("options:verify-trials-0", "options", with_plan(lambda t: ["--trials", "0"]), "--trials"),
+        Case("options:verify-replay-negative", "options", with_plan(lambda t: ["--replay", "-1"]), "--replay"),
+        Case("options:verify-workers-negative", "options", with_plan(lambda t: ["--workers", "-1"]), "--workers"),
+        Case("options:verify-animate-avi", "options", with_plan(lambda t: ["--animate", str(t / "x.avi")]),
+             "--animate"),
+        Case("options:verify-fifo", "file", lambda t: ["verify", str(_fifo(t)), "--trials", "2"], "not a regular file"),
+        Case("options:verify-directory", "file", lambda t: ["verify", str(_dir(t))], "is a directory"),
+        Case("options:verify-missing", "file", lambda t: ["verify", str(t / "none.json")], "no such file"),
+    ]
+
+
 def plan_cases(make_plan_text: Callable[[], str], commands=("show",)) -> list[Case]:
     """Tampered copies of a real plan (``make_plan_text()`` gives its JSON text)."""
     out = []
@@ -458,7 +487,7 @@ def plan_cases(make_plan_text: Callable[[], str], commands=("show",)) -> list[Ca
                 d = mutate(d)
                 p = tmp / "plan.json"
                 p.write_text(json.dumps(d))
-                return [cmd, str(p)] + (["--plot", str(tmp / "out" / "plan.png")] if cmd == "show" else [])
+                return [cmd, str(p)] + _extra(cmd, tmp)
             out.append(Case(f"plan:{name}:{cmd}", "plan-file", make, frag, commands=(cmd,)))
         raw = [
             ("truncated", lambda t: t[: len(t) // 2], "not JSON"),
@@ -472,12 +501,12 @@ def plan_cases(make_plan_text: Callable[[], str], commands=("show",)) -> list[Ca
             def make(tmp, fn=fn, cmd=cmd):
                 p = tmp / "plan.json"
                 p.write_text(fn(make_plan_text()))
-                return [cmd, str(p)]
+                return [cmd, str(p)] + _extra(cmd, tmp)
             out.append(Case(f"plan:{name}:{cmd}", "plan-file", make, frag, commands=(cmd,)))
         for name, writer, frag in (("directory", _dir, "is a directory"), ("fifo", _fifo, "not a regular file"),
                                    ("non-utf8", _bytes(b'{"schema": "\xff"}', ".json"), "not UTF-8")):
             def make(tmp, writer=writer, cmd=cmd):
-                return [cmd, str(writer(tmp))]
+                return [cmd, str(writer(tmp))] + _extra(cmd, tmp)
             out.append(Case(f"plan:{name}:{cmd}", "plan-file", make, frag, commands=(cmd,)))
     return out
 

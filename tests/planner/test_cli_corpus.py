@@ -10,7 +10,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
-from hostile_corpus import ROOT, plan_cases, scenario_corpus
+from hostile_corpus import ROOT, plan_cases, scenario_corpus, verify_option_cases
 
 from planner.cli import main
 
@@ -29,7 +29,7 @@ def _plan_text() -> str:
     return _PLAN_TEXT["text"]
 
 
-PLAN_CASES = plan_cases(_plan_text)
+PLAN_CASES = plan_cases(_plan_text, commands=("show", "verify")) + verify_option_cases(_plan_text)
 
 
 class _Hang(Exception):
