@@ -19,6 +19,7 @@ limit                   value       what it guards against
 ``MAX_STEPS``           64          steps in a plan file
 ``MAX_OBJECTS``         64          objects (``[[initial]]``) of a scenario
 ``MAX_SEARCH_TIME``     86400 s     ``[search] max_time`` (one day)
+``MAX_MAGNITUDE``       1e9         any number in a scenario (overflow in the geometry)
 ======================  ==========  =============================================
 
 Examples
@@ -39,7 +40,7 @@ from primitives.errors import InputError
 from primitives.geometry import MAX_SYMMETRY
 
 __all__ = ["MAX_FILE_BYTES", "MAX_NESTING", "MAX_VERTICES", "MAX_SYMMETRY", "MAX_TRIALS", "MAX_STEPS", "MAX_OBJECTS",
-           "MAX_SEARCH_TIME",
+           "MAX_SEARCH_TIME", "MAX_MAGNITUDE",
            "read_text_file", "nesting_depth", "check_nesting"]
 
 MAX_FILE_BYTES = 4 * 1024 * 1024
@@ -49,6 +50,7 @@ MAX_TRIALS = 1_000_000
 MAX_STEPS = 64
 MAX_OBJECTS = 64
 MAX_SEARCH_TIME = 86400.0
+MAX_MAGNITUDE = 1e9
 
 
 def read_text_file(path, field: str = "(file)", what: str = "file") -> str:

@@ -27,6 +27,7 @@ import math
 from typing import Annotated, Any, Literal
 
 from pydantic import (
+    AfterValidator,
     BaseModel,
     BeforeValidator,
     ConfigDict,
@@ -40,7 +41,7 @@ from pydantic.types import FiniteFloat as _LaxFinite
 
 from primitives.errors import InputError
 
-from .limits import MAX_VERTICES
+from .limits import MAX_MAGNITUDE, MAX_VERTICES
 
 __all__ = ["FAMILY_PARAMS", "REPORT_PARAMS", "check_family_table", "FencePushParams", "PushAsideParams",
            "SpiralHerdParams", "FenceAlignmentReport", "SpiralHerdingReport", "PushAsideReport"]
@@ -54,7 +55,13 @@ def _number(v):
     return v
 
 
-FiniteFloat = Annotated[_LaxFinite, BeforeValidator(_number)]
+def _bounded(v: float) -> float:
+    if abs(v) > MAX_MAGNITUDE:
+        raise ValueError(f"{v:g} is beyond the limit of {MAX_MAGNITUDE:g} in magnitude")
+    return v
+
+
+FiniteFloat = Annotated[_LaxFinite, BeforeValidator(_number), AfterValidator(_bounded)]
 
 Point2 = tuple[FiniteFloat, FiniteFloat]
 ConveyorAngle = Annotated[FiniteFloat, Field(gt=0, le=90, description="degrees to the belt, in (0, 90]")]

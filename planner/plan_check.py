@@ -54,6 +54,7 @@ from .serialize import SCHEMA, VERSION
 
 __all__ = ["check_plan", "check_plan_text", "read_checked_plan", "check_verify_request", "StepCheck"]
 
+_MAX_PLAN_NUMBER = 1e12  # a plan's numbers: the scenario's (planner.limits.MAX_MAGNITUDE) and what they make
 _STATUSES = ("success", "no_plan", "node_limit", "time_limit", "depth_limit", "replan_limit")
 
 
@@ -95,6 +96,8 @@ def _num(ctx, v, field, allow_inf: bool = False, lo: float | None = None) -> flo
     x = float(v)
     if not math.isfinite(x):
         ctx.fail(field, f"must be a finite number, got {v!r}")
+    if abs(x) > _MAX_PLAN_NUMBER:
+        ctx.fail(field, f"{x:g} is beyond the limit of {_MAX_PLAN_NUMBER:g} in magnitude")
     if lo is not None and x < lo:
         ctx.fail(field, f"must be at least {lo:g}, got {x:g}")
     return x
@@ -130,6 +133,8 @@ def _geom(ctx, v, field, kinds: tuple[str, ...] | None = None, nullable: bool = 
         ctx.fail(field, f"has {len(coords)} vertices; the limit is {50 * MAX_VERTICES}")
     if not all(math.isfinite(float(x)) for x in coords.ravel()):
         ctx.fail(field, "geometry has non-finite coordinates")
+    if coords.size and float(abs(coords).max()) > _MAX_PLAN_NUMBER:
+        ctx.fail(field, f"coordinates beyond the limit of {_MAX_PLAN_NUMBER:g} in magnitude")
     if not g.is_valid:
         ctx.fail(field, f"geometry is not valid ({shapely.is_valid_reason(g)})")
     return g

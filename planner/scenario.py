@@ -35,8 +35,8 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
-from pydantic.types import FiniteFloat
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic.types import FiniteFloat as _FiniteFloat
 
 try:
     import tomllib
@@ -46,7 +46,7 @@ except ModuleNotFoundError:  # Python 3.10
 from primitives.errors import InputError
 from primitives.geometry import MAX_SYMMETRY
 
-from .limits import MAX_OBJECTS, MAX_SEARCH_TIME, MAX_VERTICES, check_nesting, read_text_file
+from .limits import MAX_MAGNITUDE, MAX_OBJECTS, MAX_SEARCH_TIME, MAX_VERTICES, check_nesting, read_text_file
 from .params import FenceAlignmentReport, PushAsideReport, SpiralHerdingReport
 
 __all__ = [
@@ -60,6 +60,13 @@ __all__ = [
 
 SCHEMA_VERSION = 1
 
+def _bounded(v: float) -> float:
+    if abs(v) > MAX_MAGNITUDE:
+        raise ValueError(f"{v:g} is beyond the limit of {MAX_MAGNITUDE:g} in magnitude")
+    return v
+
+
+FiniteFloat = Annotated[_FiniteFloat, AfterValidator(_bounded)]  # finite and within planner.limits.MAX_MAGNITUDE
 Point2 = tuple[FiniteFloat, FiniteFloat]
 Vertices = Annotated[list[Point2], Field(max_length=MAX_VERTICES)]
 

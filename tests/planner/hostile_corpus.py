@@ -235,6 +235,8 @@ def part_cases() -> list[Case]:
     c += _scenario("vertex-inf", "geometry", _scn((POLY, "polygon = [[0, 0], [inf, 0], [3, 1]]")), "finite")
     c += _scenario("10k-vertices", "limits", _scn((POLY, "polygon = " + _polygon(10**4))), "the limit is 2000")
     c += _scenario("radius-negative", "geometry", _scn((POLY, "radius = -1.0")), "part.radius")
+    c += _scenario("radius-1e308", "limits", _scn((POLY, "radius = 1e308")), "part.radius")
+    c += _scenario("vertex-1e12", "limits", _scn((POLY, "polygon = [[0, 0], [1e12, 0], [0, 1]]")), "part.polygon")
     return c
 
 

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pytest
 from hostile_corpus import ROOT, plan_cases, scenario_corpus, verify_option_cases
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from planner.cli import main
 
@@ -91,3 +93,56 @@ def test_hostile_scenario_or_option(case, tmp_path, capsys):
 @pytest.mark.parametrize("case", PLAN_CASES, ids=[c.name for c in PLAN_CASES])
 def test_tampered_plan_file(case, tmp_path, capsys):
     _run(case, tmp_path, capsys)
+
+
+# ------------------------------------------------------------------ a fuzzed corpus on the parsed documents
+_HOSTILE = st.sampled_from([float("nan"), float("inf"), -1, 0, 1e308, -1e308, 10**30, "x", "", [], {}, True,
+                            [[0, 0]], [float("nan"), 0], {"a": 1}, [1, 2, 3], 2**70, "any", "unique", [[1, 0]],
+                            1e-300, 1e8, [[1e8, 1e8]], 1e10])
+
+
+def _leaves(d, prefix=()):
+    if isinstance(d, dict):
+        for k, v in d.items():
+            yield from _leaves(v, prefix + (k,))
+    elif isinstance(d, list) and d and not all(isinstance(x, (int, float)) for x in d):
+        for i, v in enumerate(d):
+            yield from _leaves(v, prefix + (i,))
+    yield prefix
+
+
+def _bases():
+    from hostile_corpus import ASIDE, DISK, RECT
+
+    from planner.scenario import tomllib
+
+    return [tomllib.loads(t) for t in (RECT, DISK, ASIDE)]
+
+
+@settings(max_examples=80, deadline=None)
+@given(data=st.data())
+def test_any_mutated_document_is_accepted_or_refused_with_an_input_error(data):
+    """Replace any leaf (or table) of a valid scenario with a hostile value: the scenario either builds or is
+    refused with an InputError naming the field; nothing else escapes."""
+    import copy
+
+    from planner.query import query_from_scenario
+    from planner.scenario import validate_dict
+    from primitives.errors import InputError
+
+    base = copy.deepcopy(data.draw(st.sampled_from(_bases())))
+    paths = [p for p in _leaves(base) if p]
+    for _ in range(data.draw(st.integers(1, 3))):
+        path = data.draw(st.sampled_from(paths))
+        x = base
+        try:
+            for k in path[:-1]:
+                x = x[k]
+            x[path[-1]] = data.draw(_HOSTILE)
+        except (KeyError, IndexError, TypeError):
+            continue
+    try:
+        query_from_scenario(validate_dict(base, source="fuzz.toml"), "fuzz.toml")
+    except InputError as exc:
+        assert str(exc).startswith("fuzz.toml: ") and exc.field and exc.reason
+        assert "\n" not in str(exc)
