@@ -42,6 +42,7 @@ from pydantic.types import FiniteFloat as _LaxFinite
 from primitives.errors import InputError
 
 from .limits import MAX_MAGNITUDE, MAX_VERTICES
+from .validation import pydantic_to_input_error
 
 __all__ = ["FAMILY_PARAMS", "REPORT_PARAMS", "check_family_table", "FencePushParams", "PushAsideParams",
            "SpiralHerdParams", "FenceAlignmentReport", "SpiralHerdingReport", "PushAsideReport"]
@@ -171,8 +172,6 @@ REPORT_PARAMS: dict[str, type[BaseModel]] = {
 
 def check_table(model: type[BaseModel], table: Any, field: str) -> dict[str, Any]:
     """Validate ``table`` against ``model``; the keys given, with their validated values."""
-    from .scenario import pydantic_to_input_error
-
     if not isinstance(table, dict):
         raise InputError(field, f"must be a table, got {table!r}")
     try:

@@ -224,6 +224,7 @@ def _primitive(ctx, fam: str, params, field):
         for name in fields_:
             if name not in params:
                 ctx.fail(f"{field}.params.{name}", "required parameter is missing (a plan records every parameter)")
+    _param_types(ctx, cls, params, field)
     kw = {k: (tuple(tuple(x) if isinstance(x, list) else x for x in v) if isinstance(v, list) else v)
           for k, v in params.items()}
     for k, v in params.items():
@@ -236,6 +237,55 @@ def _primitive(ctx, fam: str, params, field):
         ctx.fail(f"{field}.params.{exc.field}", exc.reason)
     except (TypeError, ValueError) as exc:
         ctx.fail(f"{field}.params", f"cannot rebuild the {fam} primitive ({' '.join(str(exc).split())[:160]})")
+
+
+def _accepts(tp, v) -> bool | None:
+    """Whether ``v`` (a JSON value) fits the annotation ``tp``; None where the annotation is not understood."""
+    import types
+    import typing
+
+    origin = typing.get_origin(tp)
+    if tp is typing.Any:
+        return True
+    if origin in (typing.Union, getattr(types, "UnionType", ())):
+        answers = [_accepts(a, v) for a in typing.get_args(tp)]
+        return True if any(a is True for a in answers) else (None if None in answers else False)
+    if tp is type(None):
+        return v is None
+    if tp is float:
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+    if tp is int:
+        return isinstance(v, int) and not isinstance(v, bool)
+    if tp is str:
+        return isinstance(v, str)
+    if tp is bool:
+        return isinstance(v, bool)
+    if origin in (tuple, list) or tp in (tuple, list):
+        if not isinstance(v, list):
+            return False
+        args = [a for a in typing.get_args(tp) if a is not Ellipsis]
+        if not args:
+            return True
+        if origin is tuple and Ellipsis not in typing.get_args(tp) and len(args) != len(v):
+            return False
+        checks = [_accepts(args[i] if origin is tuple and Ellipsis not in typing.get_args(tp) else args[0], x)
+                  for i, x in enumerate(v)]
+        return False if False in checks else (None if None in checks else True)
+    return None
+
+
+def _param_types(ctx, cls, params, field):
+    """Each parameter's JSON value against the primitive's field annotation (where it is a plain type)."""
+    import typing
+
+    try:
+        hints = typing.get_type_hints(cls)
+    except Exception:  # noqa: BLE001 - annotations that do not evaluate: the constructor still checks
+        return
+    for k, v in params.items():
+        if k in hints and _accepts(hints[k], v) is False:
+            ctx.fail(f"{field}.params.{k}", f"must be {getattr(hints[k], '__name__', None) or hints[k]}, "
+                                            f"got {_kind(v)}")
 
 
 def _tol(b: Belief) -> float:
@@ -360,13 +410,40 @@ def check_plan(d: Any, source: str | None = None, recompute: bool = True, progre
         current[obj] = belief
         sum_cost += c
         sum_travel += t + tl
+        _str(ctx, s.get("message", ""), f + ".message")
     if success:
         _check_success(ctx, d, current, final, cost, travel, sum_cost, sum_travel)
+    _extras(ctx, d)
     try:
         plan = Plan.from_dict(d, source)
     except InputError as exc:
         raise (exc if exc.source else exc.with_source(source)) from None
     return plan, checks
+
+
+def _extras(ctx, d):
+    """What the summary reads besides the plan proper: search statistics, report, notes, assumptions."""
+    st = d.get("stats", {})
+    _obj(ctx, st, "stats")
+    for k, v in st.items():
+        if k in ("expanded", "generated", "pruned", "duplicates", "applied", "previews", "replans", "verified_steps"):
+            _int(ctx, v, f"stats.{k}", 0, 2**62)
+        elif k == "time":
+            _num(ctx, v, "stats.time", lo=0.0)
+        elif k == "discarded":
+            _obj(ctx, v, "stats.discarded")
+            for kk, vv in v.items():
+                _int(ctx, vv, f"stats.discarded.{kk}", 0, 2**62)
+    _obj(ctx, d.get("report", {}), "report")
+    for k in ("notes", "assumptions"):
+        v = d.get(k, [])
+        if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
+            ctx.fail(k, "must be a list of strings")
+    bm = d.get("best_measure", [])
+    if not isinstance(bm, list):
+        ctx.fail("best_measure", "must be a list")
+    for i, x in enumerate(bm):
+        _num(ctx, x, f"best_measure[{i}]", allow_inf=True)
 
 
 def _goal_and_workspace(ctx, d):

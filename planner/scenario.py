@@ -32,7 +32,6 @@ primitives.errors.InputError: x.toml: colour: unknown key (extra inputs are not 
 """
 from __future__ import annotations
 
-import math
 from typing import Annotated, Any, Literal, Union
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
@@ -48,6 +47,7 @@ from primitives.geometry import MAX_SYMMETRY
 
 from .limits import MAX_MAGNITUDE, MAX_OBJECTS, MAX_SEARCH_TIME, MAX_VERTICES, check_nesting, read_text_file
 from .params import FenceAlignmentReport, PushAsideReport, SpiralHerdingReport
+from .validation import pydantic_to_input_error
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -241,63 +241,7 @@ class Scenario(_Model):
 
 
 # ------------------------------------------------------------------ errors
-def _loc(loc) -> str:
-    out = ""
-    for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        else:
-            s = str(part)
-            # union/validator tags that pydantic inserts into locations
-            if s.startswith(("function-", "tuple[", "list[", "literal[", "union[", "json-or-python")) or "[" in s or s in (
-                    "float", "int", "str", "bool", "Initial", "Region", "constrained-float", "finite_float"):
-                continue
-            out += ("." if out else "") + s
-    return out or "(top level)"
-
-
-def _reason(err: dict) -> str:
-    t = err.get("type", "")
-    msg = err.get("msg", "invalid value")
-    if t == "extra_forbidden":
-        return "unknown key (extra inputs are not permitted)"
-    if t == "missing":
-        return "required key is missing"
-    ctx = err.get("ctx") or {}
-    if t == "too_short" and ctx.get("min_length") == 1:
-        return "must not be empty"
-    if t in ("too_short", "too_long"):
-        n = ctx.get("actual_length")
-        lim = ctx.get("min_length") if t == "too_short" else ctx.get("max_length")
-        return f"has {n} item(s); {'at least' if t == 'too_short' else 'the limit is'} {lim}"
-    if msg.startswith("Value error, "):
-        msg = msg[len("Value error, "):]
-    inp = err.get("input")
-    if t in ("finite_number",) or (isinstance(inp, float) and not math.isfinite(inp)):
-        return f"must be a finite number, got {inp!r}"
-    if t not in ("value_error", "assertion_error") and inp is not None and not isinstance(inp, (dict, list)):
-        return f"{msg} (got {inp!r})"
-    return msg
-
-
-def pydantic_to_input_error(exc: ValidationError, source: str | None = None) -> InputError:
-    """One :class:`InputError` (field path + reason) from a pydantic ``ValidationError``.
-
-    With unions pydantic reports one error per alternative; the one with the
-    longest location (the deepest, most specific) is reported.
-    """
-    rank = {"extra_forbidden": 0, "value_error": 1, "finite_number": 1, "greater_than": 1,
-            "greater_than_equal": 1, "too_long": 1, "too_short": 1, "missing": 3,
-            # the wrong kind of value for one alternative of a union: the other alternative's error is better
-            "model_type": 5, "dict_type": 5, "list_type": 5, "tuple_type": 5, "model_attributes_type": 5}
-
-    def key(e):
-        loc = _loc(e["loc"])
-        depth = 0 if loc == "(top level)" else loc.count(".") + loc.count("[") + 1
-        return (-depth, rank.get(e.get("type"), 2))
-
-    e = min(exc.errors(), key=key)
-    return InputError(_loc(e["loc"]), _reason(e), source)
+# pydantic_to_input_error lives in planner.validation (shared with planner.params)
 
 
 # ------------------------------------------------------------------ reading

@@ -146,3 +146,39 @@ def test_any_mutated_document_is_accepted_or_refused_with_an_input_error(data):
     except InputError as exc:
         assert str(exc).startswith("fuzz.toml: ") and exc.field and exc.reason
         assert "\n" not in str(exc)
+
+
+_HOSTILE_PLAN = st.sampled_from([float("nan"), float("inf"), -1, 0, 1e308, 10**30, "x", "", [], {}, True, None,
+                                 [[0, 0]], [float("nan"), 0], {"a": 1}, [1, 2, 3], 2**70, [[1, 0]], 1e-300,
+                                 "POINT (0 0)", "LINESTRING (0 0, 1 1)", [[0.0, 0.1]], "1.5 rad"])
+
+
+@settings(max_examples=40, deadline=None)
+@given(data=st.data())
+def test_any_mutated_plan_document_is_checked_or_refused_with_an_input_error(data):
+    """Replace any part of a real plan document with a hostile value: check_plan refuses it with an InputError,
+    or accepts it and the summary can be written; nothing else escapes (the structure checks, without
+    re-applying the steps, which the corpus above covers)."""
+    import json
+
+    from planner.plan_check import check_plan
+    from planner.summary import format_plan
+    from primitives.errors import InputError
+
+    d = json.loads(_plan_text())
+    paths = [p for p in _leaves(d) if p]
+    for _ in range(data.draw(st.integers(1, 2))):
+        path = data.draw(st.sampled_from(paths))
+        x = d
+        try:
+            for k in path[:-1]:
+                x = x[k]
+            x[path[-1]] = data.draw(_HOSTILE_PLAN)
+        except (KeyError, IndexError, TypeError):
+            continue
+    try:
+        plan, checks = check_plan(d, "fuzz.json", recompute=False)
+    except InputError as exc:
+        assert str(exc).startswith("fuzz.json: ") and "\n" not in str(exc)
+        return
+    assert format_plan(plan, checks)

@@ -131,15 +131,20 @@ def test_cli_verify_exit_codes(tmp_path, capsys):
     assert main(["verify", str(plan), "--trials", "0"]) == 2
     assert "--trials" in capsys.readouterr().err
     assert main(["verify", str(plan), "--trials", "2", "--animate", str(tmp_path / "x.avi")]) == 2
-    # a violation: exit 1, and the reported trial replays
+    # a tampered plan (a step's belief moved away) is bad input for the CLI, not a verification result
+    # (issue 15): exit 2, one line naming the step
     data = json.loads(push_aside_plan_json())
     data["steps"][1]["belief"]["positions"] = shapely.Point(100, 100).buffer(0.1).wkt
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps(data))
-    assert main(["verify", str(bad), "--trials", "4", "--seed", "3", "--workers", "1"]) == 1
-    text = capsys.readouterr().out
-    assert "VIOLATION" in text and "--replay" in text
-    assert main(["verify", str(bad), "--seed", "3", "--replay", "0"]) == 1
+    capsys.readouterr()
+    assert main(["verify", str(bad), "--trials", "4", "--seed", "3", "--workers", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "steps[1].belief" in err[0]
+    # the simulator itself still finds the violation in that plan, and the reported trial replays
+    rep = verify_plan(json.dumps(data), trials=4, seed=3, workers=1)
+    assert not rep.success and rep.violations
+    assert replay_trial(json.dumps(data), 3, rep.violations[0]["world"]["trial"])["violations"]
 
 
 @pytest.mark.slow
