@@ -509,10 +509,10 @@ def read_checked_plan(path, recompute: bool = True, with_checks: bool = False, p
     return (plan, checks) if with_checks else plan
 
 
-def check_verify_request(target, trials: int | None = None, replay: int | None = None):
+def check_verify_request(target, trials: int | None = None, replay: int | None = None, seed: int | None = None):
     """What ``sensorless verify`` is asked, checked before any work: the limits of ``--trials``
     and ``--replay`` (:data:`~planner.limits.MAX_TRIALS`), the target a regular file within the
-    limits, and a plan file (``.json``) checked in full (:func:`check_plan`).
+    limits, a non-negative ``--seed``, and a plan file (``.json``) checked in full (:func:`check_plan`).
 
     Returns the checked :class:`~planner.result.Plan` for a plan file, None for a scenario.
 
@@ -525,6 +525,8 @@ def check_verify_request(target, trials: int | None = None, replay: int | None =
     """
     if trials is not None and not 1 <= int(trials) <= MAX_TRIALS:
         raise InputError("--trials", f"must be from 1 to {MAX_TRIALS}, got {trials}")
+    if seed is not None and not 0 <= int(seed) < 2**63:
+        raise InputError("--seed", f"must be a non-negative integer below 2**63, got {seed}")
     if replay is not None and not 0 <= int(replay) < MAX_TRIALS:
         raise InputError("--replay", f"must be a trial number from 0 to {MAX_TRIALS - 1}, got {replay}")
     from pathlib import Path

@@ -90,7 +90,7 @@ def verify_cmd(
         check_writer(animate)
     from planner.plan_check import check_verify_request
 
-    check_verify_request(target, trials=trials, replay=replay)  # limits, the file, a plan file in full: exit 2
+    check_verify_request(target, trials=trials, replay=replay, seed=seed)  # limits, the file, the plan: exit 2
     plan, text = _load(target, seed)
     from simulator.replay import replay_trial, verify_plan
 

@@ -469,6 +469,7 @@ def verify_option_cases(make_plan_text: Callable[[], str]) -> list[Case]:
     return [
         Case("options:verify-trials-1e12", "limits", with_plan(lambda t: ["--trials", str(10**12)]), "--trials"),
         Case("options:verify-trials-0", "options", with_plan(lambda t: ["--trials", "0"]), "--trials"),
+        Case("options:verify-seed-negative", "options", with_plan(lambda t: ["--seed", "-1"]), "--seed"),
         Case("options:verify-replay-negative", "options", with_plan(lambda t: ["--replay", "-1"]), "--replay"),
         Case("options:verify-workers-negative", "options", with_plan(lambda t: ["--workers", "-1"]), "--workers"),
         Case("options:verify-animate-avi", "options", with_plan(lambda t: ["--animate", str(t / "x.avi")]),
