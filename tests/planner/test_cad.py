@@ -1,0 +1,377 @@
+"""Parts from CAD files and fence layouts to the shop floor (``planner.cad``).
+
+The outlines are written here, with ezdxf and as plain SVG text; their true
+boundaries, areas and centroids are computed here independently (circular
+segments in closed form), not with the module under test.
+"""
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given
+from hypothesis import strategies as st
+from shapely.geometry import LineString, Point, Polygon
+
+from primitives.errors import InputError
+
+ezdxf = pytest.importorskip("ezdxf")
+pytest.importorskip("svgelements")
+
+from planner.cad.curves import Bezier, EllipticArc, Loop, Segment  # noqa: E402
+from planner.cad.outline import read_outline  # noqa: E402
+
+
+# --------------------------------------------------------------------------- independent geometry
+def arc_of_bulge(p0, p1, bulge):
+    """Centre, radius, signed included angle of a DXF bulge arc (inscribed-angle construction)."""
+    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
+    theta = 4 * math.atan(bulge)
+    L = float(np.hypot(*(p1 - p0)))
+    r = L / (2 * abs(math.sin(theta / 2)))
+    mid = 0.5 * (p0 + p1)
+    left = np.array([-(p1 - p0)[1], (p1 - p0)[0]]) / L
+    h = math.sqrt(max(r * r - L * L / 4, 0.0))
+    # a counter-clockwise arc of less than half a turn has its centre on the left of the chord
+    side = 1.0 if (theta > 0) == (abs(theta) < math.pi) else -1.0
+    return mid + side * h * left, r, theta
+
+
+def bulge_boundary(rows, n=400):
+    """Dense points on the true boundary of a closed polyline given as (x, y, bulge) rows."""
+    out = []
+    for i, (x0, y0, b) in enumerate(rows):
+        x1, y1, _ = rows[(i + 1) % len(rows)]
+        if b == 0:
+            s = np.linspace(0, 1, n, endpoint=False)[:, None]
+            out.append((1 - s) * [x0, y0] + s * [x1, y1])
+            continue
+        c, r, th = arc_of_bulge((x0, y0), (x1, y1), b)
+        a0 = math.atan2(y0 - c[1], x0 - c[0])
+        t = a0 + th * np.linspace(0, 1, n, endpoint=False)
+        out.append(np.column_stack([c[0] + r * np.cos(t), c[1] + r * np.sin(t)]))
+    return np.vstack(out)
+
+
+def bulge_area_centroid(rows, holes=()):
+    """Exact area and centroid: the vertex polygon plus signed circular segments, minus circular holes."""
+    xy = np.array([r[:2] for r in rows], float)
+    x, y = xy[:, 0], xy[:, 1]
+    cross = x * np.roll(y, -1) - np.roll(x, -1) * y
+    A = 0.5 * cross.sum()
+    Sx = ((x + np.roll(x, -1)) * cross).sum() / 6
+    Sy = ((y + np.roll(y, -1)) * cross).sum() / 6
+    for i, (x0, y0, b) in enumerate(rows):
+        if b == 0:
+            continue
+        x1, y1, _ = rows[(i + 1) % len(rows)]
+        c, r, th = arc_of_bulge((x0, y0), (x1, y1), b)
+        t = abs(th)
+        seg = 0.5 * r * r * (t - math.sin(t))
+        d = 4 * r * math.sin(t / 2) ** 3 / (3 * (t - math.sin(t)))      # segment centroid from the centre
+        mid = 0.5 * (np.array([x0, y0]) + np.array([x1, y1]))
+        u = (mid - c) / (np.hypot(*(mid - c)) or 1.0)
+        if t > math.pi:
+            u = -u
+        g = c + d * u
+        sgn = 1.0 if b > 0 else -1.0          # on a counter-clockwise outline a positive bulge adds area
+        A += sgn * seg
+        Sx += sgn * seg * g[0]
+        Sy += sgn * seg * g[1]
+    for (cx, cy), r in holes:
+        a = math.pi * r * r
+        A -= a
+        Sx -= a * cx
+        Sy -= a * cy
+    return A, (Sx / A, Sy / A)
+
+
+# a bracket: 60 x 40, legs 12 wide, a concave fillet R5 in the inner corner, a convex R4 corner, two holes
+Q = math.tan(math.radians(90) / 4)   # bulge of a quarter circle
+BRACKET = [(0, 0, 0), (56, 0, Q), (60, 4, 0), (60, 12, 0), (17, 12, -Q), (12, 17, 0), (12, 40, 0), (0, 40, 0)]
+HOLES = [((6.0, 34.0), 2.5), ((50.0, 6.0), 3.0)]
+
+
+def write_dxf(path, rows=BRACKET, holes=HOLES, insunits=4, scale=1.0, layer="PART"):
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = insunits
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(x * scale, y * scale, b) for x, y, b in rows], format="xyb", close=True,
+                       dxfattribs={"layer": layer})
+    for (cx, cy), r in holes:
+        msp.add_circle((cx * scale, cy * scale), r * scale, dxfattribs={"layer": layer})
+    doc.saveas(path)
+    return path
+
+
+def svg_path_d(rows, k=1.0, flip_h=None):
+    """SVG path data of a bulge polyline, scaled by k, with y mirrored about flip_h (SVG's y points down)."""
+    def P(x, y):
+        return k * x, (k * (flip_h - y) if flip_h is not None else k * y)
+
+    x0, y0 = P(*rows[0][:2])
+    d = [f"M {x0:.12g} {y0:.12g}"]
+    for i, (x, y, b) in enumerate(rows):
+        nx, ny, _ = rows[(i + 1) % len(rows)]
+        X, Y = P(nx, ny)
+        if b == 0:
+            d.append(f"L {X:.12g} {Y:.12g}")
+        else:
+            _, r, th = arc_of_bulge((x, y), (nx, ny), b)
+            large = 1 if abs(th) > math.pi else 0
+            sweep = 0 if th > 0 else 1          # mirrored: counter-clockwise becomes clockwise on screen
+            d.append(f"A {k * r:.12g} {k * r:.12g} 0 {large} {sweep} {X:.12g} {Y:.12g}")
+    d.append("Z")
+    return " ".join(d)
+
+
+def bracket_svg(k=10.0, width="60mm", height="40mm"):
+    """The bracket as an SVG laser-cut file: viewBox in tenths of a millimetre, size in mm."""
+    H = 40
+    holes = []
+    for (cx, cy), r in HOLES:
+        holes.append(f'<circle id="hole{len(holes)}" cx="{k * cx:.12g}" cy="{k * (H - cy):.12g}" r="{k * r:.12g}"/>')
+    size = (f'width="{width}" height="{height}" ' if width else "")
+    return (f'<svg xmlns="http://www.w3.org/2000/svg" {size}viewBox="0 0 {60 * k:g} {40 * k:g}">'
+            f'<g id="cut"><path id="bracket" d="{svg_path_d(BRACKET, k, H)}"/>{"".join(holes)}</g></svg>')
+
+
+def check_between(o, boundary, tol):
+    """The true boundary lies between the inner and the outer flattening, and both within tol of it."""
+    pts = shapely.points(boundary)
+    dist_out = shapely.distance(o.polygon.exterior, pts)
+    assert np.all(o.polygon.buffer(1e-9 * tol).covers(pts))
+    assert not np.any(o.inner.buffer(-1e-9 * tol).contains(pts))
+    true_line = LineString(np.vstack([boundary, boundary[:1]]))
+    assert float(dist_out.max()) <= tol * (1 + 1e-9)
+    assert o.polygon.exterior.hausdorff_distance(true_line) <= tol * (1 + 1e-6)
+    assert o.inner.exterior.hausdorff_distance(true_line) <= tol * (1 + 1e-6)
+
+
+# --------------------------------------------------------------------------- round trips
+def test_dxf_round_trip_within_tolerance_in_declared_units(tmp_path):
+    # drawn in inches (INSUNITS 1), read in millimetres
+    p = write_dxf(tmp_path / "bracket.dxf", insunits=1, scale=1 / 25.4)
+    tol = 0.02
+    o = read_outline(p, units="mm", tolerance=tol)
+    assert (o.units, o.file_units) == ("mm", "in") and o.scale == pytest.approx(25.4)
+    check_between(o, bulge_boundary(BRACKET), tol)
+    # straight vertices come back exactly (to rounding of the unit conversion)
+    for x, y in [(0, 0), (60, 12), (12, 40), (0, 40)]:
+        assert min(math.hypot(x - a, y - b) for a, b in o.polygon.exterior.coords) < 1e-9
+    A, c = bulge_area_centroid(BRACKET, HOLES)
+    assert o.area == pytest.approx(A, rel=1e-12)
+    assert o.centroid == pytest.approx(c, rel=1e-12, abs=1e-12)
+    assert len(o.holes) == 2 and o.n_curved == 2
+    # the convex R4 corner is on the hull: not exact, and said so
+    assert not o.hull_exact and 0 < o.hull_gap <= 2 * tol
+    assert o.assumptions() and "not exactly for the curved outline" in o.assumptions()[0]
+
+
+def test_svg_round_trip_within_tolerance_in_declared_units(tmp_path):
+    p = tmp_path / "bracket.svg"
+    p.write_text(bracket_svg())
+    tol = 0.01
+    o = read_outline(p, units="cm", tolerance=tol)
+    assert (o.units, o.file_units) == ("cm", "mm")
+    # SVG y points down: the file's y = 40 - y_part, read back as -y_svg, i.e. y_part - 40 (in cm: / 10)
+    true = bulge_boundary(BRACKET) / 10.0 - [0.0, 4.0]
+    check_between(o, true, tol)
+    A, c = bulge_area_centroid(BRACKET, HOLES)
+    assert o.area == pytest.approx(A / 100, rel=1e-12)
+    assert o.centroid == pytest.approx((c[0] / 10, c[1] / 10 - 4.0), rel=1e-12)
+    assert len(o.holes) == 2
+
+
+def test_svg_and_dxf_agree(tmp_path):
+    d = read_outline(write_dxf(tmp_path / "b.dxf"), tolerance=0.01)
+    (tmp_path / "b.svg").write_text(bracket_svg())
+    s = read_outline(tmp_path / "b.svg", tolerance=0.01)
+    moved = shapely.affinity.translate(s.polygon, 0, 40)
+    assert moved.symmetric_difference(d.polygon).area < 1e-9 * d.polygon.area
+    assert s.centroid[0] == pytest.approx(d.centroid[0], rel=1e-12)
+    assert s.centroid[1] + 40 == pytest.approx(d.centroid[1], rel=1e-12)
+
+
+def test_concave_curves_only_keep_the_hull_exact(tmp_path):
+    rows = [(0, 0, 0), (60, 0, 0), (60, 12, 0), (17, 12, -Q), (12, 17, 0), (12, 40, 0), (0, 40, 0)]
+    o = read_outline(write_dxf(tmp_path / "b.dxf", rows=rows), tolerance=0.05)
+    assert o.hull_exact and o.hull_gap == 0.0 and o.assumptions() == []
+    hull = Polygon([(0, 0), (60, 0), (60, 12), (12, 40), (0, 40)])
+    assert o.polygon.convex_hull.symmetric_difference(hull).area < 1e-9
+    assert o.polygon.contains(o.inner.buffer(-1e-9))
+    assert any("centroid of the true area with its holes" in n for n in o.notes())
+
+
+# --------------------------------------------------------------------------- flattening, any curve
+@given(cx=st.floats(-50, 50), cy=st.floats(-50, 50), r=st.floats(0.5, 200), a0=st.floats(-7, 7),
+       sweep=st.floats(0.05, 2 * math.pi), ccw=st.booleans(), ecc=st.floats(0.2, 1.0), rot=st.floats(0, 3.2),
+       rel_tol=st.floats(1e-4, 0.05))
+def test_arc_containers_hold_the_curve(cx, cy, r, a0, sweep, ccw, ecc, rot, rel_tol):
+    c, s = math.cos(rot), math.sin(rot)
+    u, v = (r * c, r * s), (-r * ecc * s, r * ecc * c)
+    arc = EllipticArc((cx, cy), u, v, a0, a0 + (sweep if ccw else -sweep))
+    tol = rel_tol * r
+    pts, conts = arc.flatten(tol)
+    t = np.linspace(arc.t0, arc.t1, 2001)
+    curve = np.column_stack([cx + u[0] * np.cos(t) + v[0] * np.sin(t), cy + u[1] * np.cos(t) + v[1] * np.sin(t)])
+    C = shapely.union_all([Polygon(q) for q in conts])
+    assert np.all(C.buffer(1e-9 * r).covers(shapely.points(curve)))
+    chord = LineString(np.vstack([arc.start, pts]))
+    sampling = r * (sweep / 2000) ** 2 / 8 + 1e-9 * r     # the sampled curve's own chord error
+    assert chord.hausdorff_distance(LineString(curve)) <= tol + sampling
+    assert C.boundary.hausdorff_distance(LineString(curve)) <= tol + sampling
+
+
+@given(ctrl=st.lists(st.tuples(st.floats(-10, 10), st.floats(-10, 10)), min_size=3, max_size=4),
+       rel_tol=st.floats(1e-3, 0.1))
+def test_bezier_containers_hold_the_curve(ctrl, rel_tol):
+    b = Bezier(tuple(ctrl))
+    tol = rel_tol * 10
+    pts, conts = b.flatten(tol)
+    curve = b.point(np.linspace(0, 1, 2001))
+    if conts:
+        C = shapely.union_all([shapely.convex_hull(shapely.multipoints(q)).buffer(1e-9) for q in conts])
+        chord = LineString(np.vstack([b.start, pts]))
+        assert np.all(C.union(chord.buffer(1e-9)).covers(shapely.points(curve)))
+    chord = LineString(np.vstack([b.start, pts]))
+    assert chord.hausdorff_distance(LineString(curve)) <= tol * (1 + 1e-6) + 1e-9
+
+
+def test_moments_are_exact_for_a_disk_a_sector_and_a_cubic():
+    disk = Loop((EllipticArc((3.0, -2.0), (2.0, 0.0), (0.0, 2.0), 0.0, 2 * math.pi),))
+    a, mx, my = disk.moments()
+    assert a == pytest.approx(4 * math.pi, rel=1e-14)
+    assert (mx / a, my / a) == pytest.approx((3.0, -2.0), rel=1e-13)
+    # an ellipse of semi-axes 3 and 1, rotated: area 3π
+    e = Loop((EllipticArc((0.0, 0.0), (3 * 0.6, 3 * 0.8), (-0.8, 0.6), 1.0, 1.0 + 2 * math.pi),))
+    assert e.moments()[0] == pytest.approx(3 * math.pi, rel=1e-14)
+    # a unit square's top edge replaced by a cubic through the same ends: area 1 + ∫ bump
+    sq = Loop((Segment((0.0, 0.0), (1.0, 0.0)), Segment((1.0, 0.0), (1.0, 1.0)),
+               Bezier(((1.0, 1.0), (2 / 3, 1.6), (1 / 3, 1.6), (0.0, 1.0))), Segment((0.0, 1.0), (0.0, 0.0))))
+    # y(t) - 1 = 1.8 t (1 - t) (Bernstein), x(t) = 1 - t: the bump's area is ∫0^1 1.8 t(1-t) dt = 0.3
+    assert sq.moments()[0] == pytest.approx(1.3, rel=1e-14)
+
+
+# --------------------------------------------------------------------------- DXF entities
+def test_line_arc_chain_in_any_order_and_direction(tmp_path):
+    doc = ezdxf.new()
+    doc.units = 4
+    msp = doc.modelspace()
+    # a 30 x 20 plate with R3 rounded corners, drawn as 4 LINEs and 4 ARCs, shuffled and some reversed
+    ents = [("L", (3, 0), (27, 0)), ("A", (27, 3), 270, 360), ("L", (30, 17), (30, 3)), ("A", (27, 17), 0, 90),
+            ("L", (3, 20), (27, 20)), ("A", (3, 17), 90, 180), ("L", (0, 3), (0, 17)), ("A", (3, 3), 180, 270)]
+    for i in (5, 2, 7, 0, 4, 1, 6, 3):
+        e = ents[i]
+        if e[0] == "L":
+            msp.add_line(e[1], e[2], dxfattribs={"layer": "CUT"})
+        else:
+            msp.add_arc(e[1], 3, e[2], e[3], dxfattribs={"layer": "CUT"})
+    msp.add_line((-5, -5), (40, -5), dxfattribs={"layer": "DIMS"})
+    doc.saveas(tmp_path / "plate.dxf")
+    o = read_outline(tmp_path / "plate.dxf", tolerance=0.01)
+    assert o.area == pytest.approx(30 * 20 - (4 - math.pi) * 9, rel=1e-12)
+    assert o.centroid == pytest.approx((15, 10), rel=1e-12)
+    assert o.n_curved == 4 and "1 open chain(s) ignored" in o.notes()[-1]
+    assert o.polygon.bounds == pytest.approx((0, 0, 30, 20), abs=0.011)
+
+
+def test_spline_ellipse_and_selection_by_layer_and_id(tmp_path):
+    doc = ezdxf.new()
+    doc.units = 6   # metres
+    msp = doc.modelspace()
+    el = msp.add_ellipse((0, 0), major_axis=(0.2, 0), ratio=0.5, dxfattribs={"layer": "A"})
+    sp = msp.add_spline([(1, 0), (1.2, 0.3), (1.4, 0), (1.2, -0.2), (1, 0)], dxfattribs={"layer": "B"})
+    sp.closed = False
+    doc.saveas(tmp_path / "two.dxf")
+    with pytest.raises(InputError, match="2 candidate outlines.*select one with part.layer or part.id"):
+        read_outline(tmp_path / "two.dxf")
+    o = read_outline(tmp_path / "two.dxf", layer="A", units="mm", tolerance=0.05)
+    assert o.area == pytest.approx(math.pi * 200 * 100, rel=1e-12)
+    assert o.polygon.contains(Polygon(o.inner.exterior).buffer(-1e-6))
+    o2 = read_outline(tmp_path / "two.dxf", id=el.dxf.handle, units="mm")
+    assert o2.area == pytest.approx(o.area, rel=1e-12)
+    o3 = read_outline(tmp_path / "two.dxf", layer="B", units="mm", tolerance=0.05)
+    assert o3.n_curved >= 1 and o3.polygon.covers(o3.inner)
+    with pytest.raises(InputError, match="no closed outline on layer 'C'"):
+        read_outline(tmp_path / "two.dxf", layer="C")
+
+
+# --------------------------------------------------------------------------- bad files
+def test_bad_files_one_line_errors(tmp_path):
+    doc = ezdxf.new()
+    doc.units = 4
+    doc.modelspace().add_line((0, 0), (1, 0))
+    doc.modelspace().add_line((1, 0), (1, 1))
+    doc.saveas(tmp_path / "open.dxf")
+    with pytest.raises(InputError, match=r"part.outline: no closed outline found \(1 open chain"):
+        read_outline(tmp_path / "open.dxf")
+    doc = ezdxf.new()
+    doc.units = 4
+    doc.modelspace().add_lwpolyline([(0, 0), (2, 2), (2, 0), (0, 2)], close=True)
+    doc.saveas(tmp_path / "bowtie.dxf")
+    with pytest.raises(InputError, match="self-intersecting"):
+        read_outline(tmp_path / "bowtie.dxf")
+    write_dxf(tmp_path / "nounits.dxf", insunits=0)
+    with pytest.raises(InputError, match=r"unknown units in nounits.dxf \(\$INSUNITS = 0 \(unitless\)\).*outline_units"):
+        read_outline(tmp_path / "nounits.dxf")
+    assert read_outline(tmp_path / "nounits.dxf", file_units="mm").file_units == "mm"
+    with pytest.raises(InputError, match="outline_units: the file states its unit"):
+        read_outline(write_dxf(tmp_path / "mm.dxf"), file_units="in")
+    (tmp_path / "px.svg").write_text(bracket_svg(width="600", height="400"))
+    with pytest.raises(InputError, match="unknown units in px.svg"):
+        read_outline(tmp_path / "px.svg")
+    # user units declared by the scenario: one per tenth of a millimetre here is not expressible; take mm
+    o = read_outline(tmp_path / "px.svg", file_units="mm")
+    assert o.polygon.bounds[2] == pytest.approx(600, abs=1)
+    (tmp_path / "bad.svg").write_text("<svg><path d='M 0 0 L")
+    with pytest.raises(InputError, match="bad.svg"):
+        read_outline(tmp_path / "bad.svg")
+    with pytest.raises(InputError, match="no such file"):
+        read_outline(tmp_path / "missing.dxf")
+    (tmp_path / "x.step").write_text("")
+    with pytest.raises(InputError, match="must be .dxf or .svg"):
+        read_outline(tmp_path / "x.step")
+    (tmp_path / "junk.dxf").write_text("not a dxf\n")
+    with pytest.raises(InputError, match="junk.dxf"):
+        read_outline(tmp_path / "junk.dxf")
+
+
+@pytest.mark.parametrize("module,suffix", [("ezdxf", "dxf"), ("svgelements", "svg")])
+def test_missing_extra_names_it(tmp_path, monkeypatch, module, suffix):
+    p = tmp_path / f"part.{suffix}"
+    if suffix == "dxf":
+        write_dxf(p)
+    else:
+        p.write_text(bracket_svg())
+    monkeypatch.setitem(sys.modules, module, None)    # import now raises ImportError
+    with pytest.raises(InputError) as err:
+        read_outline(p)
+    assert "pip install 'sensorless[cad]'" in str(err.value) and module in str(err.value)
+    assert "\n" not in str(err.value)
+
+
+def test_washer_cm_in_its_hole_and_the_pushed_disk_contains_it(tmp_path):
+    doc = ezdxf.new()
+    doc.units = 4
+    doc.modelspace().add_circle((10, 5), 8)
+    doc.modelspace().add_circle((10, 5), 3)
+    doc.saveas(tmp_path / "washer.dxf")
+    o = read_outline(tmp_path / "washer.dxf", tolerance=0.01)
+    assert o.area == pytest.approx(math.pi * (64 - 9), rel=1e-13)
+    assert o.centroid == pytest.approx((10, 5), rel=1e-13)
+    assert len(o.holes) == 1 and o.polygon.contains(Point(o.centroid))
+    assert o.polygon.covers(Point(10, 5).buffer(8, quad_segs=256))
+    assert not o.hull_exact and o.assumptions()
+
+
+def test_docstring_examples_run():
+    import doctest
+    import importlib
+
+    for name in ("planner.cad.curves", "planner.cad.units", "planner.cad.outline"):
+        res = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
+        assert res.attempted > 0 and res.failed == 0, name
