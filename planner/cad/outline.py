@@ -78,7 +78,8 @@ from primitives.errors import InputError
 from .curves import Bezier, EllipticArc, Loop, Segment, bulge_arc
 from .units import DXF_UNITS, MM_PER_UNIT, length_unit
 
-__all__ = ["Outline", "read_outline", "require_cad", "CAD_EXTRA_HINT", "DEFAULT_RELATIVE_TOLERANCE"]
+__all__ = ["Outline", "read_outline", "scenario_outline", "require_cad", "CAD_EXTRA_HINT",
+           "DEFAULT_RELATIVE_TOLERANCE"]
 
 CAD_EXTRA_HINT = "pip install 'sensorless[cad]'"
 #: default chord tolerance, relative to the diagonal of the part's bounding box
@@ -196,6 +197,7 @@ class Outline:
             "holes": [ring(h) for h in self.holes],
             "notes": self.notes(cm_given=cm is not None and (abs(cm[0] - self.centroid[0]) > 0
                                                               or abs(cm[1] - self.centroid[1]) > 0)),
+            "assumptions": self.assumptions(),
         }
 
 
@@ -205,7 +207,7 @@ class _Found:
     """What a reader found: closed loops (with layer names and ids), open-chain count, the coordinates' unit."""
 
     loops: list                  # list of (Loop, layers: frozenset[str], ids: frozenset[str])
-    open_chains: int
+    open_chains: list             # the layer names of each open chain
     unit: str | None             # the unit the file states, None when it does not
     unit_note: str               # how the unit was found (or why not)
     flip_y: bool = False
@@ -216,10 +218,10 @@ class _Found:
 def _chain(pieces: list, snap: float):
     """Join open pieces (each tagged ``(piece, layer, id)``) into closed loops by their end points.
 
-    Returns ``(loops, n_open)``; end points closer than ``snap`` are joined by a bridging segment
+    Returns ``(loops, layers of each open chain)``; end points closer than ``snap`` are joined by a bridging segment
     (the pieces themselves are not moved)."""
     if not pieces:
-        return [], 0
+        return [], []
     ends = np.array([[p.start, p.end] for p, _, _ in pieces]).reshape(-1, 2)
     node = -np.ones(len(ends), dtype=int)
     n_nodes = 0
@@ -238,7 +240,7 @@ def _chain(pieces: list, snap: float):
         adj.setdefault(a, []).append((k, 0))
         adj.setdefault(b, []).append((k, 1))
     used = [False] * len(pieces)
-    loops, n_open = [], 0
+    loops, n_open = [], []
     for k0 in range(len(pieces)):
         if used[k0]:
             continue
@@ -255,7 +257,7 @@ def _chain(pieces: list, snap: float):
             used[k] = True
         nodes = {node[2 * k] for k in comp} | {node[2 * k + 1] for k in comp}
         if any(len(adj[nd]) != 2 for nd in nodes):
-            n_open += 1
+            n_open.append(frozenset(pieces[k][1] for k in comp))
             continue
         # walk the cycle
         seq, k, at = [], k0, node[2 * k0 + 1]
@@ -568,12 +570,12 @@ def _read_svg(path: Path, field: str) -> _Found:
                 scale_mm = (k, k)
     else:
         note += ": no absolute unit (mm, cm, in, pt, pc, Q); px and unitless sizes are ambiguous"
-    loops, n_open = [], 0
+    loops, n_open = [], []
     layer_names = set()
     for shape, groups in _svg_walk(doc, se, frozenset()):
         layer_names |= set(groups)
         got, no = _svg_subpaths(shape, se)
-        n_open += no
+        n_open += [frozenset(groups)] * no
         sid = str(shape.id) if shape.id else ""
         for k, pieces in enumerate(got):
             lp = Loop(tuple(pieces), f"<{type(shape).__name__.lower()}"
@@ -601,13 +603,14 @@ def _check_simple(poly: Polygon, lp: Loop, field: str):
 def _select(found: _Found, layer, ident, tol, field):
     """``(exterior loop, hole loops, ignored notes)`` from the found loops and the selectors."""
     loops = found.loops
+    n_open = sum(1 for ly in found.open_chains if layer is None or layer in ly)
     if layer is not None:
         loops = [t for t in loops if layer in t[1]]
         if not loops:
             known = ", ".join(found.layers) or "none"
             raise InputError(field, f"no closed outline on layer {layer!r} (layers: {known})")
     if not loops:
-        extra = f" ({found.open_chains} open chain(s): check that their ends meet)" if found.open_chains else ""
+        extra = f" ({n_open} open chain(s): check that their ends meet)" if n_open else ""
         raise InputError(field, f"no closed outline found{extra}")
     polys = [_chord_polygon(lp, tol) for lp, _, _ in loops]
     areas = [abs(p.area) if p.is_valid else 0.0 for p in polys]
@@ -648,8 +651,8 @@ def _select(found: _Found, layer, ident, tol, field):
     others = sum(1 for i in range(len(loops)) if i != ext and not inside(i, ext) and not inside(ext, i))
     if others:
         ignored.append(f"{others} other closed outline(s) in the file ignored")
-    if found.open_chains:
-        ignored.append(f"{found.open_chains} open chain(s) ignored")
+    if n_open:
+        ignored.append(f"{n_open} open chain(s) ignored")
     for a in range(len(holes)):
         for b in range(a + 1, len(holes)):
             if polys[holes[a]].intersects(polys[holes[b]]) and polys[holes[a]].intersection(polys[holes[b]]).area > 0:
@@ -660,20 +663,23 @@ def _select(found: _Found, layer, ident, tol, field):
 
 def _flattenings(lp: Loop, tol: float, field: str):
     """Inner and outer polygons of one closed loop (see :mod:`planner.cad.curves`)."""
-    # the containers are grown by a hair (1e-9 of the part's size, outward: the outer polygon only grows and
-    # the inner one only shrinks) so that they merge with the chord polygon whatever the rounding of their
-    # shared edges; the flattening itself uses the tolerance less that hair
+    # Where rounding keeps a container from merging with the chord polygon along their shared chord (the
+    # union is not one simple polygon), the containers are grown by a hair (1e-9 of the part's size, outward:
+    # the outer polygon only grows and the inner one only shrinks); the flattening then uses the tolerance
+    # less that hair.
     eps = 1e-9 * _extent([lp])
-    pts, conts = lp.flatten(max(tol - 2 * eps, 0.5 * tol))
-    P = Polygon(pts)
-    _check_simple(P, lp, field)
-    P = shapely.orient_polygons(P) if hasattr(shapely, "orient_polygons") else shapely.geometry.polygon.orient(P)
-    if not conts:
-        return P, P
-    C = shapely.union_all([shapely.convex_hull(shapely.multipoints(c)).buffer(eps, join_style="mitre")
-                           for c in conts])
-    outer = P.union(C)
-    inner = P.difference(C)
+    for grow in (0.0, eps):
+        pts, conts = lp.flatten(tol if grow == 0.0 else max(tol - 6 * grow, 0.5 * tol))
+        P = Polygon(pts)
+        _check_simple(P, lp, field)
+        P = shapely.orient_polygons(P) if hasattr(shapely, "orient_polygons") else shapely.geometry.polygon.orient(P)
+        if not conts:
+            return P, P
+        hulls = [shapely.convex_hull(shapely.multipoints(c)) for c in conts]
+        C = shapely.union_all([h.buffer(grow, join_style="mitre") if grow else h for h in hulls])
+        outer, inner = P.union(C), P.difference(C)
+        if all(g.geom_type == "Polygon" and not len(g.interiors) and g.is_valid for g in (outer, inner)):
+            break
     for name, g in (("outer", outer), ("inner", inner)):
         if g.geom_type != "Polygon" or len(g.interiors) or not g.is_valid:
             raise InputError(field, f"the {name} flattening of {lp.origin} within the chord tolerance {tol:.3g} is "
@@ -786,3 +792,23 @@ def read_outline(path, *, layer: str | None = None, id: str | None = None, units
     return Outline(outer, inner, tuple(holes), float(area), (float(centroid[0]), float(centroid[1])), float(a),
                    float(tol), out_units, file_unit_name, float(MM_PER_UNIT[file_unit_name] / MM_PER_UNIT[out_units]),
                    str(path), selected, ext_loop.n_curved, bool(exact), 0.0 if exact else gap, tuple(ignored))
+
+
+def scenario_outline(spec, source: str | None = None, units: str | None = None) -> Outline:
+    """The outline of a scenario's ``[part]`` table (``outline``, ``layer``, ``id``, ``outline_units``,
+    ``chord_tolerance``), its path relative to the scenario file, converted to the scenario's ``units``
+    (the file's own unit when ``units`` is left at its default label ``"unit"``)."""
+    from .units import is_length_unit
+
+    base = Path(source).parent if source else Path(".")
+    p = Path(spec.outline).expanduser()
+    if not p.is_absolute():
+        p = base / p
+    target = None
+    if units not in (None, "", "unit"):
+        if not is_length_unit(units):
+            raise InputError("units", f"with part.outline, units must be a length unit (mm, cm, m, in, ft, ...), "
+                                      f"got {units!r}")
+        target = length_unit(units)
+    return read_outline(p, layer=spec.layer, id=spec.id, units=target, file_units=spec.outline_units,
+                        tolerance=spec.chord_tolerance)
