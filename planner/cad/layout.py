@@ -61,7 +61,7 @@ from shapely.geometry import Point
 
 from primitives.errors import InputError
 
-__all__ = ["FenceSegment", "PartPose", "Layout", "fence_segments", "plan_layout", "layout_dict",
+__all__ = ["FenceSegment", "PartPose", "Layout", "fence_segments", "plan_layout", "layout_dict", "layout_summary",
            "write_layout", "check_layout_path", "LAYOUT_FORMATS", "render_layout_png"]
 
 LAYOUT_FORMATS = (".dxf", ".svg", ".png")
@@ -203,7 +203,7 @@ class Layout:
         for g in self.arrivals:
             if not g.is_empty:
                 pts += [g.bounds[:2], g.bounds[2:]]
-        if self.table is not None:
+        if not pts and self.table is not None:   # the table is drawn, but the view is the fences' and the part's
             pts += [self.table[:2], self.table[2:]]
         if not pts:
             return (0.0, 0.0, 1.0, 1.0)
@@ -349,6 +349,41 @@ def _belt_edges(belt, x0: float, x1: float, notes: list):
     return (((x0, y0), (x1, y0)), ((x0, y1), (x1, y1))), 0.0
 
 
+def _conveyor_conflicts(plan, fences) -> list[str]:
+    """What a floor layout of conveyor fences must be checked for, beyond the plan.
+
+    The plan treats each conveyor fence as acting alone over its travel; on the floor every fence stands all
+    the time. Reported: fences that cross, and fences that the part may touch at the start or the end of
+    another fence's push (its possible positions grown by its circumradius, in the floor frame). Between those
+    moments the part's path is not checked here."""
+    out = []
+    segs = [shapely.LineString([f.start, f.end]) for f in fences]
+    for i in range(len(fences)):
+        for j in range(i + 1, len(fences)):
+            if fences[i].object == fences[j].object and segs[i].intersects(segs[j]):
+                x = segs[i].intersection(segs[j]).representative_point()
+                out.append(f"fences {fences[i].step} and {fences[j].step} cross at ({x.x:.4g}, {x.y:.4g}): "
+                           "not buildable as drawn")
+    by_step = {f.step: f for f in fences}
+    belief = {i: b for i, b in enumerate(plan.initial)}
+    for k, st in enumerate(plan.steps, start=1):
+        before = belief.get(st.object)
+        belief[st.object] = st.belief
+        f = by_step.get(k)
+        if f is None or before is None:
+            continue
+        at = [affinity.translate(before.occupancy(), f.belt_advance, 0.0),
+              affinity.translate(st.belief.occupancy(), f.belt_advance + f.travel, 0.0)]
+        for g, seg in zip(fences, segs):
+            if g.step != k and g.object == f.object and any(seg.intersects(a) for a in at):
+                out.append(f"at the start or end of push {k} the part may touch fence {g.step}")
+    if fences:
+        out.append("the plan treats each conveyor fence as acting alone over its travel and releasing the part at "
+                   "its end; on the floor every fence stands all the time: check that the part leaves each fence "
+                   "(sliding past its end) before it meets the next")
+    return out
+
+
 def plan_layout(plan, holes: list | None = None) -> Layout:
     """The layout of a plan: fences, final poses, belt or table.
 
@@ -357,7 +392,7 @@ def plan_layout(plan, holes: list | None = None) -> Layout:
     plan : planner.api.Plan
     holes : list of rings, optional
         The part's holes in its own frame (CM at the origin), for drawing; default
-        ``plan.part_outline["holes"]`` when the plan has one.
+        ``plan.query.part_outline["holes"]`` when the part came from an outline file.
 
     Returns
     -------
@@ -372,8 +407,8 @@ def plan_layout(plan, holes: list | None = None) -> Layout:
         if st.family != "fence_push":
             notes.append(f"step {k} ({st.family}) is not a fence: not drawn")
     if holes is None:
-        po = getattr(plan, "part_outline", None) or {}
-        holes = po.get("holes") or []
+        q = getattr(plan, "query", None)
+        holes = ((getattr(q, "part_outline", None) or {}).get("holes") or [])
     adv: dict[int, float] = {}
     if mode == "conveyor":
         for f in fences:
@@ -398,6 +433,7 @@ def plan_layout(plan, holes: list | None = None) -> Layout:
             for k, st in enumerate(plan.steps, start=1):
                 if st.family == "fence_push" and not ws.belt.buffer(1e-9).covers(st.belief.occupancy()):
                     notes.append(f"step {k}: the part may reach beyond the belt's edge")
+        notes.extend(_conveyor_conflicts(plan, fences))
     return Layout(plan.units, mode, tuple(fences), parts, edges, bdir,
                   None if ws.bounds is None else tuple(float(v) for v in ws.bounds),
                   tuple(tuple(map(tuple, np.asarray(o.exterior.coords)[:-1].tolist())) for o in ws.obstacles
@@ -410,6 +446,22 @@ def layout_dict(plan) -> dict | None:
     if not any(s.family == "fence_push" for s in plan.steps):
         return None
     return plan_layout(plan).to_dict()
+
+
+def layout_summary(plan) -> list[str]:
+    """Lines for the plan summary: each fence where it stands, its angle and its length, in the plan's units."""
+    lay = plan_layout(plan)
+    u = lay.units
+    frame = "floor frame, belt along +x" if lay.mode == "conveyor" else "table frame, fences at the end of their push"
+    out = [f"  fence layout ({frame}; {u}):"]
+    for f in lay.fences:
+        where = f"after a belt advance of {f.belt_advance:.4g}" if f.mode == "conveyor" else (
+            f"moving at {f.motion_deg:.1f}° by {f.travel:.4g}")
+        out.append(f"      fence {f.label}: length {f.length:.4g} ({f.length_source}; at least {f.required_length:.4g}) "
+                   f"from ({f.start[0]:.4g}, {f.start[1]:.4g}) to ({f.end[0]:.4g}, {f.end[1]:.4g}), at "
+                   f"{f.line_angle_deg:.1f}°, {where}")
+    out.extend(f"      note: {n}" for n in lay.notes)
+    return out
 
 
 # --------------------------------------------------------------------------- output
@@ -647,7 +699,7 @@ def render_layout_png(lay: Layout, path, dpi: int = 130):
         ang = math.radians(f.text_angle_deg)
         ax.text(mx - 0.6 * h * math.sin(ang), my + 0.6 * h * math.cos(ang), f"{f.label}, {f.length:.4g} {lay.units}",
                 rotation=f.text_angle_deg, rotation_mode="anchor", ha="center", va="bottom", fontsize=8,
-                color="darkred")
+                color="darkred", bbox=dict(fc="white", ec="none", alpha=0.75, pad=0.5))
     for j, p in enumerate(lay.parts):
         for k, ring in enumerate(p.outlines):
             r = np.asarray(ring + (ring[0],))
@@ -672,7 +724,38 @@ def render_layout_png(lay: Layout, path, dpi: int = 130):
                                                           else "fence layout"))
     ax.legend(loc="best", fontsize=7)
     ax.grid(True, lw=0.3, alpha=0.5)
+    _inset_part(ax, lay)
     return save_figure(fig, path, dpi=dpi, bbox_inches="tight")
+
+
+def _inset_part(ax, lay: Layout):
+    """A close-up of the part at its final pose (with its holes and the last fence), when it is small in the view."""
+    if not lay.parts or not lay.parts[0].outlines:
+        return
+    p = lay.parts[0]
+    ring = np.asarray(p.outlines[0])
+    size = float(np.ptp(ring, axis=0).max())
+    x0, y0, x1, y1 = _draw_extent(lay)
+    if size > 0.15 * max(x1 - x0, y1 - y0):
+        return
+    ins = ax.inset_axes([0.76, 0.04, 0.22, 0.34])
+    for ring in p.outlines:
+        r = np.asarray(ring + (ring[0],))
+        ins.fill(r[:, 0], r[:, 1], color="tab:blue", alpha=0.25, ec="tab:blue")
+    for ring in p.holes:
+        r = np.asarray(ring + (ring[0],))
+        ins.fill(r[:, 0], r[:, 1], color="white", ec="tab:blue", lw=0.8)
+    ins.plot([p.position[0]], [p.position[1]], "+", color="tab:green")
+    last = [f for f in lay.fences if f.object == p.object]
+    if last:
+        f = last[-1]
+        ins.plot([f.start[0], f.end[0]], [f.start[1], f.end[1]], color="tab:red", lw=3)
+    c = np.asarray(p.position)
+    ins.set_xlim(c[0] - 0.8 * size, c[0] + 0.8 * size)
+    ins.set_ylim(c[1] - 0.8 * size, c[1] + 0.8 * size)
+    ins.set_aspect("equal")
+    ins.tick_params(labelsize=6)
+    ins.set_title(f"final pose ({', '.join(f'{t:.0f}°' for t in p.orientations_deg)})", fontsize=7)
 
 
 def write_layout(lay: Layout, path) -> Path:
