@@ -115,7 +115,7 @@ def plan(query: PlanQuery, seed: int | None = None, progress: Callable[[dict], N
         cost += res.cost
         if res.steps:
             current[i] = res.steps[-1].outcome.belief
-    assumptions = []
+    assumptions = list((query.part_outline or {}).get("assumptions") or [])  # planner.cad.Outline.assumptions
     for k, st in enumerate(steps, start=1):
         for name, bd in st.bounds.items():
             if name.startswith("excluded") and not bd.guaranteed:

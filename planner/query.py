@@ -59,6 +59,9 @@ class PlanQuery:
         Extra analyses (``[report]`` of the scenario), parameters converted.
     name, description, units, source : str
         From the scenario file (``units`` labels the part's length unit).
+    part_outline : mapping or None
+        Where the part came from when it is an outline file (:meth:`planner.cad.Outline.to_dict`: file,
+        units, flattening, holes in the part frame, notes and assumptions).
     """
 
     objects: tuple[Belief, ...]
@@ -72,6 +75,7 @@ class PlanQuery:
     description: str = ""
     units: str = "unit"
     source: str | None = None
+    part_outline: Mapping[str, Any] | None = None
 
     @property
     def part(self):
@@ -179,7 +183,7 @@ def query_from_scenario(sc, source: str | None = None) -> PlanQuery:
 
 
 def _build(sc, source) -> PlanQuery:
-    shape, symmetry = _part(sc.part)
+    shape, symmetry, outline = _part(sc.part, source, sc.units)
     workspace = _workspace(sc.workspace)
     objects = _objects(sc, shape, symmetry, workspace)
     s = sc.search
@@ -195,19 +199,29 @@ def _build(sc, source) -> PlanQuery:
     return PlanQuery(
         objects=tuple(objects), goal=_goal(sc.goal, objects, workspace), families=_families(sc.primitives),
         settings=settings, pusher_start=tuple(sc.pusher.start) if sc.pusher.start is not None else None,
-        seed=int(sc.seed), report=report, name=sc.name, description=sc.description, units=sc.units, source=source)
+        seed=int(sc.seed), report=report, name=sc.name, description=sc.description,
+        units=outline["units"] if outline else sc.units, source=source, part_outline=outline)
 
 
-def _part(spec):
-    """``(shape, symmetry)``: a Disk, or the polygon moved so that its CM is the origin."""
+def _part(spec, source=None, units="unit"):
+    """``(shape, symmetry, outline record)``: a Disk, or the polygon moved so that its CM is the origin."""
     if spec.radius is not None:
-        return Disk(float(spec.radius)), 1
-    poly = as_polygon(spec.polygon, "part.polygon")
-    cm = Point(spec.cm) if spec.cm is not None else poly.centroid
+        return Disk(float(spec.radius)), 1, None
+    outline = None
+    if spec.outline is not None:  # the outer flattening, the true centroid (planner.cad.outline)
+        from .cad.outline import scenario_outline
+
+        outline = scenario_outline(spec, source, units)
+        poly, default_cm = as_polygon(outline.polygon, "part.outline"), Point(outline.centroid)
+    else:
+        poly = as_polygon(spec.polygon, "part.polygon")
+        default_cm = poly.centroid
+    cm = Point(spec.cm) if spec.cm is not None else default_cm
     if not poly.covers(cm):
         raise InputError("part.cm", f"the centre of mass {list(cm.coords[0])} lies outside the part")
     shape = affinity.translate(poly, -cm.x, -cm.y)
-    return shape, spec.symmetry if spec.symmetry is not None else detect_symmetry(shape)
+    record = None if outline is None else outline.to_dict((cm.x, cm.y))
+    return shape, spec.symmetry if spec.symmetry is not None else detect_symmetry(shape), record
 
 
 def _workspace(ws_spec) -> Workspace:

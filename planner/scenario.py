@@ -92,17 +92,28 @@ Arcs = Union[Literal["any"], list[tuple[FiniteFloat, FiniteFloat]]]  # noqa: UP0
 
 
 class Part(_Model):
-    """The part: a polygon (its own frame) or a disk radius."""
+    """The part: a polygon (its own frame), a disk radius, or an outline file (DXF or SVG)."""
 
     polygon: list[Point2] | None = Field(None, description="vertices in the part's own frame")
     radius: FiniteFloat | None = Field(None, gt=0, description="a disk (washer) of this radius")
-    cm: Point2 | None = Field(None, description="centre of mass; default the area centroid")
+    outline: str | None = Field(None, description="a DXF or SVG file (relative to the scenario) holding the outline")
+    layer: str | None = Field(None, description="outline: the DXF layer or SVG group (id or Inkscape label)")
+    id: str | None = Field(None, description="outline: the DXF entity handle or SVG element id")
+    outline_units: str | None = Field(None, description="outline: the file's unit, for files that do not state it")
+    chord_tolerance: FiniteFloat | None = Field(
+        None, gt=0, description="outline: chord tolerance of the flattening, in `units` (default 1e-3 x diagonal)")
+    cm: Point2 | None = Field(None, description="centre of mass; default the area centroid (with holes)")
     symmetry: int | None = Field(None, ge=1, description="rotational symmetry order; default detected")
 
     @model_validator(mode="after")
     def _one(self):
-        if (self.polygon is None) == (self.radius is None):
-            raise ValueError("give exactly one of polygon, radius")
+        given = [k for k in ("polygon", "radius", "outline") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"give exactly one of polygon, radius, outline (got {given or 'none'})")
+        if self.outline is None:
+            extra = [k for k in ("layer", "id", "outline_units", "chord_tolerance") if getattr(self, k) is not None]
+            if extra:
+                raise ValueError(f"{', '.join(extra)} only go with outline")
         if self.radius is not None and self.cm is not None and tuple(self.cm) != (0.0, 0.0):
             raise ValueError("a disk's centre of mass is its centre; leave cm out")
         return self
@@ -187,7 +198,8 @@ class Scenario(_Model):
     schema_version: Literal[1]
     name: str = ""
     description: str = ""
-    units: str = Field("unit", description="label of the length unit")
+    units: str = Field("unit", description="the length unit (mm, cm, in, ...): outline files are converted to it; "
+                                           "otherwise a label")
     seed: int = 0
     part: Part
     initial: Initial | list[Initial] = Field(description="one object, or [[initial]] for several")

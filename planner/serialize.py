@@ -18,7 +18,9 @@ Document layout (``schema = "sensorless-plan"``, ``version = 1``)::
                  "pusher_path": WKT | null, "transit": WKT | null,
                  "transit_length": x, "cost": x, "travel": x,
                  "belief": belief, "bounds": {name: Bound.to_dict()}, "message": str}],
-      "stats": {...}, "report": {...}
+      "stats": {...}, "report": {...}, "assumptions": [str, ...],
+      "part_outline": {...} | null,    # where an outline file's part came from (planner.cad.Outline.to_dict)
+      "layout": {...} | null           # the fence layout (planner.cad.layout.Layout.to_dict); null without fences
     }
 
 where a *belief* is ``{"positions": WKT, "orientations": [[a, b], ...]}``
@@ -40,6 +42,7 @@ from primitives.contract import Belief, Bound
 from primitives.errors import InputError
 from primitives.geometry import Disk
 
+from .cad.layout import layout_dict
 from .query import PlanQuery
 from .search.problem import Goal, SearchSettings
 from .search.result import SearchStatus
@@ -168,6 +171,8 @@ def plan_to_dict(plan) -> dict:
         "stats": _clean(plan.stats),
         "report": _clean(plan.report),
         "assumptions": list(plan.assumptions),
+        "part_outline": _clean(plan.query.part_outline),
+        "layout": _clean(layout_dict(plan)),
     }
 
 
@@ -212,7 +217,8 @@ def plan_from_dict(d: dict, source: str | None = None) -> dict:
         settings = SearchSettings(objective=d["objective"], workspace=workspace,
                                   pusher_radius=float(d.get("pusher_radius", 0.0)))
         query = PlanQuery(objects=initial, goal=goal, settings=settings, seed=int(d.get("seed", 0)),
-                          name=d.get("name", ""), units=d.get("units", "unit"), source=source)
+                          name=d.get("name", ""), units=d.get("units", "unit"), source=source,
+                          part_outline=d.get("part_outline"))
         return dict(
             success=bool(d["success"]), status=SearchStatus(d["status"]), message=d["message"], steps=steps,
             cost=_unnum(d["cost"]), travel=_unnum(d["travel"]), initial=initial,

@@ -62,6 +62,7 @@ def format_plan(plan) -> str:
     lines.append(f"{title}: {plan.message}")
     mu = plan.initial[0].mu_c
     lines.append(f"  friction mu_c in [{mu[0]:g}, {mu[1]:g}]; objective: {plan.objective}; units: {plan.units}")
+    lines.extend(f"  {n}" for n in ((plan.query.part_outline or {}).get("notes") or []))
     for i, b in enumerate(plan.initial):
         who = f"object {i} " if len(plan.initial) > 1 else ""
         lines.append(f"  initial {who}belief: {_fmt_belief(b)}")
@@ -78,6 +79,10 @@ def format_plan(plan) -> str:
         lines.append(f"  ASSUMPTION (not covered by the guarantee): {a}")
     if plan.success:
         lines.append(f"  total cost ({plan.objective}): {plan.cost:.6g}; total pusher travel: {plan.travel:.6g}")
+        if any(s.family == "fence_push" for s in plan.steps):
+            from .cad.layout import layout_summary
+
+            lines.extend(layout_summary(plan))
     else:
         for i, b in enumerate(plan.final):
             who = f"object {i} " if len(plan.final) > 1 else ""

@@ -60,12 +60,18 @@ def plan_cmd(
         None, "--workers", min=1,
         help="processes for costly report analyses (the footprint bound); default: the CPUs available; "
              "the results are the same for any value"),
+    layout: Path | None = typer.Option(
+        None, "--layout", help="draw the fence layout in the scenario's units (DXF, SVG or PNG)"),
 ):
     """Plan a guaranteed sequence of primitives for SCENARIO."""
     from planner.api import load_scenario, plan
     from primitives.numerics.parallel import available_workers
 
     _check_plot_path(plot)
+    if layout is not None:
+        from planner.cad.layout import check_layout_path
+
+        check_layout_path(layout)
     query = load_scenario(scenario)
     result = plan(query, seed=seed, progress=_progress_printer(),
                   workers=available_workers() if workers is None else workers)
@@ -88,6 +94,15 @@ def plan_cmd(
         print("wrote " + ", ".join(written), file=sys.stderr)
     if out is not None:
         print(f"wrote {out}", file=sys.stderr)
+    if layout is not None:
+        from planner.cad.layout import plan_layout, write_layout
+
+        if result.success and any(s.family == "fence_push" for s in result.steps):
+            write_layout(plan_layout(result), layout)
+            print(f"wrote {layout}", file=sys.stderr)
+        else:
+            print(f"no layout written to {layout}: " + ("no plan" if not result.success else "the plan has no fence"),
+                  file=sys.stderr)
     if not result.success:
         print(f"no plan: {result.message}", file=sys.stderr)
         _exit(1)
@@ -103,6 +118,8 @@ def validate_cmd(scenario: Path = typer.Argument(..., help="scenario file (TOML)
     shape = "disk" if q.objects[0].is_disk else f"{len(q.part.exterior.coords) - 1}-gon"
     typer.echo(f"{scenario}: valid ({shape} part, {len(q.objects)} object(s), mu_c in "
                f"[{q.mu_c[0]:g}, {q.mu_c[1]:g}], families: {fams}, objective: {q.settings.objective})")
+    for n in (q.part_outline or {}).get("notes") or []:
+        typer.echo(f"  {n}")
     _exit(0)
 
 

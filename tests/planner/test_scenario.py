@@ -165,8 +165,13 @@ def test_json_schema_is_json_and_forbids_extra():
 
 
 def test_shipped_scenarios_validate():
+    import importlib.util
+
     files = sorted(SCENARIOS.glob("*.toml"))
     assert files, "no scenarios shipped"
+    cad = importlib.util.find_spec("ezdxf") is not None
     for f in files:
-        read_scenario(f)          # schema level
+        sc = read_scenario(f)     # schema level
+        if sc.part.outline is not None and not cad:
+            continue              # an outline file needs the 'cad' extra (tests/planner/test_cad.py)
         load_scenario(f)          # geometry level
