@@ -6,8 +6,12 @@ segments in closed form), not with the module under test.
 """
 from __future__ import annotations
 
+import importlib.util
+import json
 import math
 import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,8 +25,13 @@ from primitives.errors import InputError
 ezdxf = pytest.importorskip("ezdxf")
 pytest.importorskip("svgelements")
 
+from planner.api import load_scenario, plan  # noqa: E402
 from planner.cad.curves import Bezier, EllipticArc, Loop, Segment  # noqa: E402
+from planner.cad.layout import check_layout_path, fence_segments, plan_layout, write_layout  # noqa: E402
 from planner.cad.outline import read_outline  # noqa: E402
+from planner.cli import main as cli  # noqa: E402
+from planner.families import get_family  # noqa: E402
+from planner.result import Plan  # noqa: E402
 
 
 # --------------------------------------------------------------------------- independent geometry
@@ -372,6 +381,242 @@ def test_docstring_examples_run():
     import doctest
     import importlib
 
-    for name in ("planner.cad.curves", "planner.cad.units", "planner.cad.outline"):
+    for name in ("planner.cad.curves", "planner.cad.units", "planner.cad.outline", "planner.cad.layout"):
         res = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
         assert res.attempted > 0 and res.failed == 0, name
+
+
+# --------------------------------------------------------------------------- layouts from real plans
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _script(name):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "scenarios" / "parts" / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="module")
+def readme_example(tmp_path_factory):
+    """The README's example, planned by the script that draws the README's picture."""
+    out = tmp_path_factory.mktemp("readme") / "bracket_layout.png"
+    result = _script("render_layout").main(out)
+    return result, out
+
+
+def _replay(plan_):
+    """Each fence step's primitive applied again to the belief before it: (step number, outcome, belief before)."""
+    cls = get_family("fence_push")
+    before = {i: b for i, b in enumerate(plan_.initial)}
+    out = []
+    for k, step in enumerate(plan_.steps, start=1):
+        b = before[step.object]
+        before[step.object] = step.belief
+        if step.family == "fence_push":
+            out.append((k, cls(**step.params).apply(b), b))
+    return out
+
+
+def test_readme_example_plans_and_draws(readme_example):
+    result, png = readme_example
+    assert result.success and png.read_bytes()[:4] == b"\x89PNG"
+    q = result.query
+    assert q.units == "mm" and q.part_outline["file"].endswith("bracket.dxf")
+    assert q.part_outline["hull_exact"] and len(q.part_outline["holes"]) == 3
+    # holes are ignored for pushing but the CM is the true centroid with them: the pushed polygon's own centroid
+    # is elsewhere (the holes are off-centre)
+    assert shapely.Point(0, 0).distance(q.part.centroid) > 0.1
+    assert not any("part outline" in a for a in result.assumptions)      # the hull is exact: nothing to assume
+    text = result.summary()
+    assert "3 hole(s) ignored for pushing" in text and "centroid of the true area with its holes" in text
+    assert "fence layout (table frame" in text
+
+
+def test_readme_commands_name_the_shipped_files():
+    readme = (ROOT / "README.md").read_text()
+    cmd = next(line for line in readme.splitlines() if "--layout out/fences.dxf" in line)
+    assert "pip install -e '.[cad]'" in cmd
+    scen = cmd.split("sensorless plan ", 1)[1].split()[0]
+    assert (ROOT / scen).is_file() and "docs/bracket_layout.png" in readme and (ROOT / "docs/bracket_layout.png").is_file()
+
+
+def test_the_shipped_bracket_is_what_its_script_draws(tmp_path):
+    mod = _script("make_bracket")
+    made = read_outline(mod.make(tmp_path / "b.dxf"), layer="BRACKET")
+    shipped = read_outline(ROOT / "scenarios" / "parts" / "bracket.dxf", layer="BRACKET")
+    assert made.polygon.equals_exact(shipped.polygon, 1e-12) and made.area == shipped.area
+    A, c = bulge_area_centroid(mod.bracket_rows(), [(cc, r) for cc, r in mod.HOLES])
+    slot = 16 * 6 + math.pi * 9                                           # the slot: a rectangle and two half disks
+    (sx0, sy), (sx1, _), _ = mod.SLOT
+    assert shipped.area == pytest.approx(A - slot, rel=1e-12)
+    cx = (A * c[0] - slot * 0.5 * (sx0 + sx1)) / (A - slot)
+    cy = (A * c[1] - slot * sy) / (A - slot)
+    assert shipped.centroid == pytest.approx((cx, cy), rel=1e-12)
+
+
+def test_table_fences_are_where_the_fence_push_put_them(readme_example):
+    result, _ = readme_example
+    segs = fence_segments(result)
+    replay = _replay(result)
+    assert len(segs) == len(replay) == len(result.steps) and all(s.mode == "table" for s in segs)
+    for s, (k, oc, _) in zip(segs, replay):
+        assert s.step == k
+        body0, body1 = (np.asarray(g.coords) for g in oc.pusher_body)
+        assert s.length == pytest.approx(oc.detail["fence_length"], rel=1e-9)
+        drawn = np.array([s.start, s.end])
+        assert min(np.abs(drawn - body1).max(), np.abs(drawn - body1[::-1]).max()) < 1e-7
+        start = np.array(s.start_of_push)
+        assert min(np.abs(start - body0).max(), np.abs(start - body0[::-1]).max()) < 1e-7
+        assert s.required_length <= s.length and s.length_source == "derived"
+        # the line angle is the fence's front edge in the world: direction + angle (mod 180°)
+        p = result.steps[k - 1].params
+        assert (s.line_angle_deg - math.degrees(p["direction"] + p["angle"])) % 180 == pytest.approx(0, abs=1e-9)
+
+
+def test_layout_dxf_reads_back_one_segment_per_fence_with_the_guaranteed_lengths(readme_example, tmp_path):
+    result, _ = readme_example
+    path = write_layout(plan_layout(result), tmp_path / "fences.dxf")
+    doc = ezdxf.readfile(path)
+    assert doc.header["$INSUNITS"] == 4                               # millimetres, the scenario's units
+    lines = list(doc.modelspace().query('LINE[layer=="FENCES"]'))
+    replay = _replay(result)
+    assert len(lines) == len(replay)
+    for e, (_, oc, _) in zip(lines, replay):
+        assert (e.dxf.end - e.dxf.start).magnitude == pytest.approx(oc.detail["fence_length"], rel=1e-9)
+    labels = [t.dxf.text for t in doc.modelspace().query('TEXT[layer=="FENCE_LABELS"]')]
+    assert labels[0].startswith("1: ") and labels[0].endswith("°") and len(labels) == len(replay)
+    parts = list(doc.modelspace().query('LWPOLYLINE[layer=="PART"]'))
+    holes = list(doc.modelspace().query('LWPOLYLINE[layer=="PART_HOLES"]'))
+    assert len(parts) == 1 and len(holes) == 3
+    # the outline at its final pose lies flush against the last fence
+    last = lines[-1]
+    seg = LineString([tuple(last.dxf.start)[:2], tuple(last.dxf.end)[:2]])
+    assert Polygon([p[:2] for p in parts[0].get_points("xy")]).distance(seg) < 1e-7
+
+
+def test_layout_svg_and_json(readme_example, tmp_path):
+    result, _ = readme_example
+    lay = plan_layout(result)
+    svg = ET.parse(write_layout(lay, tmp_path / "fences.svg")).getroot()
+    ns = "{http://www.w3.org/2000/svg}"
+    assert svg.get("width").endswith("mm")
+    fences = [e for e in svg.iter(f"{ns}line") if e.get("class") == "fence"]
+    assert len(fences) == len(lay.fences)
+    for e, f in zip(fences, lay.fences):   # SVG's y points down
+        x1, y1, x2, y2 = (float(e.get(a)) for a in ("x1", "y1", "x2", "y2"))
+        assert (x1, -y1, x2, -y2) == pytest.approx((*f.start, *f.end), rel=1e-8, abs=1e-6)
+    doc = json.loads(result.to_json())
+    assert [f["length"] for f in doc["layout"]["fences"]] == pytest.approx([f.length for f in lay.fences])
+    assert doc["layout"]["units"] == "mm" and doc["part_outline"]["units"] == "mm"
+    again = Plan.from_json(result.to_json())
+    assert again.query.part_outline == json.loads(json.dumps(doc["part_outline"]))
+    assert json.loads(again.to_json())["layout"] == doc["layout"]
+
+
+def test_conveyor_layout_floor_frame_belt_and_checks(tmp_path):
+    text = (ROOT / "scenarios" / "fence_orient_rectangle.toml").read_text()
+    text = text.replace("[primitives.fence_push]", "[workspace]\nbelt = { width = 80, y = -10 }\n\n"
+                                                   "[primitives.fence_push]")
+    s = tmp_path / "conveyor.toml"
+    s.write_text(text)
+    result = plan(load_scenario(s))
+    assert result.success
+    lay = plan_layout(result)
+    assert lay.mode == "conveyor" and lay.belt_direction_deg == 0.0 and len(lay.belt_edges) == 2
+    assert sorted({a[1] for a, _ in lay.belt_edges}) == pytest.approx([-50.0, 30.0])
+    advance = 0.0
+    for f, (k, oc, _) in zip(lay.fences, _replay(result)):
+        # fixed on the floor: the belt-frame segment where the push starts, moved by the belt's advance so far
+        body0 = np.asarray(oc.pusher_body[0].coords) + [advance, 0.0]
+        drawn = np.array([f.start, f.end])
+        assert min(np.abs(drawn - body0).max(), np.abs(drawn - body0[::-1]).max()) < 1e-7
+        assert f.belt_advance == pytest.approx(advance) and f.label.startswith(f"{k}: 15.0° ")
+        assert f.length == pytest.approx(oc.detail["fence_length"], rel=1e-9)
+        advance += oc.cost
+    # the final pose: the final belief moved by the whole advance
+    fin = affinity_translate(result.final[0].positions, advance)
+    assert lay.parts[0].positions.equals_exact(fin, 1e-9)
+    assert any("acting alone" in n for n in lay.notes)
+    doc = ezdxf.readfile(write_layout(lay, tmp_path / "c.dxf"))
+    assert doc.header["$INSUNITS"] == 5                               # the scenario says cm
+    assert len(list(doc.modelspace().query('LINE[layer=="FENCES"]'))) == len(lay.fences)
+    assert len(list(doc.modelspace().query('LINE[layer=="BELT"]'))) == 2
+
+
+def affinity_translate(g, dx):
+    return shapely.affinity.translate(g, dx, 0.0)
+
+
+# --------------------------------------------------------------------------- scenarios, CLI, the extra missing
+BRACKET_SCENARIO = (ROOT / "scenarios" / "bracket_table.toml").read_text()
+
+
+def _scenario(tmp_path, text, name="s.toml"):
+    (tmp_path / "parts").mkdir(exist_ok=True)
+    (tmp_path / "parts" / "bracket.dxf").write_bytes((ROOT / "scenarios" / "parts" / "bracket.dxf").read_bytes())
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_scenario_outline_fields_and_units(tmp_path):
+    q = load_scenario(_scenario(tmp_path, BRACKET_SCENARIO.replace('units = "mm"', 'units = "cm"')
+                                .replace("box = [0, 0, 40, 40]", "box = [0, 0, 4, 4]")
+                                .replace("[-1500, -1500, 2500, 1500]", "[-150, -150, 250, 150]")))
+    mm = load_scenario(_scenario(tmp_path, BRACKET_SCENARIO, "mm.toml"))
+    assert q.units == "cm" and q.part.area == pytest.approx(mm.part.area / 100, rel=1e-8)  # flattened anew
+    assert q.part_outline["scale"] == pytest.approx(0.1)
+    # the default label "unit": the file's own unit
+    d = load_scenario(_scenario(tmp_path, BRACKET_SCENARIO.replace('units = "mm"\n', ""), "d.toml"))
+    assert d.units == "mm"
+    bad = [("units = \"mm\"", 'units = "parts"', "units: with part.outline, units must be a length unit"),
+           ('layer = "BRACKET"', 'layer = "BRACKET"\npolygon = [[0, 0], [1, 0], [0, 1]]',
+            "give exactly one of polygon, radius, outline"),
+           ('outline = "parts/bracket.dxf"\nlayer = "BRACKET"', 'polygon = [[0, 0], [1, 0], [0, 1]]\nlayer = "X"',
+            "layer only go with outline"),
+           ('outline = "parts/bracket.dxf"', 'outline = "parts/nope.dxf"', "part.outline: no such file"),
+           ('layer = "BRACKET"', 'layer = "CENTER"', "no closed outline on layer 'CENTER'"),
+           ('layer = "BRACKET"', 'layer = "BRACKET"\noutline_units = "in"', "outline_units: the file states")]
+    for old, new, msg in bad:
+        s = _scenario(tmp_path, BRACKET_SCENARIO.replace(old, new), "bad.toml")
+        with pytest.raises(InputError, match=msg) as err:
+            load_scenario(s)
+        assert str(err.value).startswith(str(s))
+
+
+def test_cli_layout_checked_before_planning_and_written(tmp_path, capsys):
+    s = _scenario(tmp_path, BRACKET_SCENARIO)
+    assert cli(["plan", str(tmp_path / "missing.toml"), "--layout", str(tmp_path / "x.pdf")]) == 2
+    err = capsys.readouterr().err
+    assert "--layout" in err and "x.pdf" in err and "missing.toml" not in err and err.count("\n") == 1
+    (tmp_path / "adir.dxf").mkdir()
+    assert cli(["plan", str(s), "--layout", str(tmp_path / "adir.dxf")]) == 2
+    assert "is a directory" in capsys.readouterr().err
+    assert cli(["validate", str(s)]) == 0
+    assert "holes ignored for pushing" in capsys.readouterr().out.replace("hole(s)", "holes")
+    out = tmp_path / "sub" / "fences.dxf"
+    rect = ROOT / "scenarios" / "fence_orient_rectangle.toml"
+    assert cli(["plan", str(rect), "--layout", str(out), "--out", str(tmp_path / "p.json")]) == 0
+    assert f"wrote {out}" in capsys.readouterr().err
+    n = len(json.loads((tmp_path / "p.json").read_text())["steps"])
+    assert len(list(ezdxf.readfile(out).modelspace().query('LINE[layer=="FENCES"]'))) == n
+    assert not [f for f in out.parent.iterdir() if f.name.startswith(".")]      # no temporary file left
+
+
+def test_without_the_cad_extra(tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "ezdxf", None)
+    monkeypatch.setitem(sys.modules, "svgelements", None)
+    # polygon scenarios load, plan and carry a layout; SVG and PNG layouts need nothing more
+    q = load_scenario(ROOT / "scenarios" / "fence_orient_rectangle.toml")
+    p = plan(q)
+    assert p.success and json.loads(p.to_json())["layout"]["mode"] == "conveyor"
+    assert write_layout(plan_layout(p), tmp_path / "f.svg").read_text().startswith("<?xml")
+    with pytest.raises(InputError, match=r"--layout: writing a DXF layout needs the optional 'cad' extra"):
+        check_layout_path(tmp_path / "f.dxf")
+    s = _scenario(tmp_path, BRACKET_SCENARIO)
+    assert cli(["validate", str(s)]) == 2
+    err = capsys.readouterr().err
+    assert "pip install 'sensorless[cad]'" in err and "ezdxf" in err and err.count("\n") == 1
+    assert cli(["plan", str(s), "--layout", str(tmp_path / "f.dxf")]) == 2
+    assert "pip install 'sensorless[cad]'" in capsys.readouterr().err
