@@ -735,7 +735,16 @@ def read_outline(path, *, layer: str | None = None, id: str | None = None, units
     Peshkin & Sanderson (1986), Part 2, section 1.2 (a support region containing the part bounds its
     COR locus) and eq. 4 (the push distance, integrated over the support's CORs).
     """
-    p = Path(path)
+    try:
+        return _read_outline(Path(path), layer, id, units, file_units, tolerance, field)
+    except InputError as exc:
+        name = Path(path).name
+        if name in exc.reason or exc.field != field:
+            raise
+        raise InputError(exc.field, f"{name}: {exc.reason}", exc.source) from None
+
+
+def _read_outline(p: Path, layer, id, units, file_units, tolerance, field) -> Outline:
     suffix = p.suffix.lower()
     if suffix not in (".dxf", ".svg"):
         raise InputError(field, f"outline files must be .dxf or .svg, got {p.name!r}")
@@ -791,7 +800,7 @@ def read_outline(path, *, layer: str | None = None, id: str | None = None, units
     selected = ext_loop.origin + (f", {len(holes)} hole(s)" if holes else "")
     return Outline(outer, inner, tuple(holes), float(area), (float(centroid[0]), float(centroid[1])), float(a),
                    float(tol), out_units, file_unit_name, float(MM_PER_UNIT[file_unit_name] / MM_PER_UNIT[out_units]),
-                   str(path), selected, ext_loop.n_curved, bool(exact), 0.0 if exact else gap, tuple(ignored))
+                   str(p), selected, ext_loop.n_curved, bool(exact), 0.0 if exact else gap, tuple(ignored))
 
 
 def scenario_outline(spec, source: str | None = None, units: str | None = None) -> Outline:

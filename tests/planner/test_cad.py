@@ -265,6 +265,40 @@ def test_moments_are_exact_for_a_disk_a_sector_and_a_cubic():
     assert sq.moments()[0] == pytest.approx(1.3, rel=1e-14)
 
 
+def test_svg_shapes_transforms_and_selectors(tmp_path):
+    # in inches; a group rotated and scaled by 2 (areas x 4); rect with rounded corners, ellipse, a cubic path
+    k = 2.0
+    svg = f"""<svg xmlns="http://www.w3.org/2000/svg" xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape"
+      width="4in" height="3in" viewBox="0 0 400 300">
+      <g id="layer1" inkscape:label="Cut" transform="translate(50 20) rotate(30) scale({k})">
+        <rect id="plate" x="10" y="10" width="60" height="30" rx="5"/>
+        <ellipse id="oval" cx="100" cy="80" rx="12" ry="7"/>
+      </g>
+      <g id="other"><path id="blob" d="M 300 200 C 330 170 370 230 340 260 L 300 260 Z"/>
+        <polyline id="open" points="0,0 10,0 10,10"/></g>
+    </svg>"""
+    (tmp_path / "s.svg").write_text(svg)
+    mm = 25.4 / 100      # a user unit is 4 in / 400 = 0.01 in
+    with pytest.raises(InputError, match="3 candidate outlines"):
+        read_outline(tmp_path / "s.svg")
+    plate = read_outline(tmp_path / "s.svg", id="plate", units="mm", tolerance=0.005)
+    assert plate.area == pytest.approx((60 * 30 - (4 - math.pi) * 25) * (k * mm) ** 2, rel=1e-12)
+    assert plate.n_curved == 4 and plate.polygon.covers(plate.inner)
+    oval = read_outline(tmp_path / "s.svg", id="oval", units="mm")
+    assert oval.area == pytest.approx(math.pi * 12 * 7 * (k * mm) ** 2, rel=1e-12)
+    with pytest.raises(InputError, match="2 candidate outlines"):
+        read_outline(tmp_path / "s.svg", layer="Cut")
+    blob = read_outline(tmp_path / "s.svg", layer="other", units="in", tolerance=1e-3)
+    # the true area from a dense sampling of the cubic (chord error ~ 1e-9 of its size)
+    t = np.linspace(0, 1, 20001)[:, None]
+    P = np.array([[300, 200], [330, 170], [370, 230], [340, 260]], float)
+    curve = ((1 - t) ** 3 * P[0] + 3 * (1 - t) ** 2 * t * P[1] + 3 * (1 - t) * t ** 2 * P[2] + t ** 3 * P[3])
+    dense = Polygon(np.vstack([curve, [[300, 260]]]))
+    assert blob.area == pytest.approx(dense.area * 0.01 ** 2, rel=1e-6)
+    assert blob.polygon.buffer(1e-12).covers(shapely.affinity.scale(dense, 0.01, -0.01, origin=(0, 0)))
+    assert any("open chain" in n for n in blob.notes())
+
+
 # --------------------------------------------------------------------------- DXF entities
 def test_line_arc_chain_in_any_order_and_direction(tmp_path):
     doc = ezdxf.new()
@@ -316,7 +350,7 @@ def test_bad_files_one_line_errors(tmp_path):
     doc.modelspace().add_line((0, 0), (1, 0))
     doc.modelspace().add_line((1, 0), (1, 1))
     doc.saveas(tmp_path / "open.dxf")
-    with pytest.raises(InputError, match=r"part.outline: no closed outline found \(1 open chain"):
+    with pytest.raises(InputError, match=r"part.outline: open.dxf: no closed outline found \(1 open chain"):
         read_outline(tmp_path / "open.dxf")
     doc = ezdxf.new()
     doc.units = 4
