@@ -654,3 +654,19 @@ def test_without_the_cad_extra(tmp_path, monkeypatch, capsys):
     assert "pip install 'sensorless[cad]'" in err and "ezdxf" in err and err.count("\n") == 1
     assert cli(["plan", str(s), "--layout", str(tmp_path / "f.dxf")]) == 2
     assert "pip install 'sensorless[cad]'" in capsys.readouterr().err
+
+
+def test_curves_on_the_hull_become_a_stated_assumption_of_the_plan(tmp_path):
+    # legs 14 wide (the CM must lie in the part), a convex R4 corner on the hull
+    rows = [(0, 0, 0), (56, 0, Q), (60, 4, 0), (60, 14, 0), (20, 14, -Q), (14, 20, 0), (14, 40, 0), (0, 40, 0)]
+    write_dxf(tmp_path / "rounded.dxf", rows=rows, holes=())
+    s = tmp_path / "r.toml"
+    s.write_text('schema_version = 1\nunits = "mm"\nmu_c = 0.0\n[part]\noutline = "rounded.dxf"\n'
+                 '[initial]\npositions = { point = [0, 0] }\n[goal]\norientations = "any"\n'
+                 '[primitives.fence_push]\nangles = [45]\n')
+    q = load_scenario(s)
+    assert not q.part_outline["hull_exact"] and q.part_outline["assumptions"]
+    p = plan(q)                                              # the goal holds already: no step
+    assert p.success and not p.steps
+    assert p.assumptions[0].startswith("part outline: curved pieces lie on the convex hull")
+    assert "ASSUMPTION (not covered by the guarantee): part outline" in p.summary()
