@@ -655,10 +655,8 @@ def _svg_text(lay: Layout) -> str:
 
 
 def render_layout_png(lay: Layout, path, dpi: int = 130):
-    """Draw the layout with matplotlib (Agg) and write it (PNG or SVG by suffix) atomically."""
-    import matplotlib
-
-    matplotlib.use("Agg")
+    """Draw the layout with matplotlib and write it (PNG or SVG by suffix) atomically (the command line
+    defaults the backend to Agg)."""
     import matplotlib.pyplot as plt
 
     from planner.io import save_figure

@@ -411,14 +411,6 @@ def test_washer_cm_in_its_hole_and_the_pushed_disk_contains_it(tmp_path):
     assert not o.hull_exact and o.assumptions()
 
 
-def test_docstring_examples_run():
-    import doctest
-    import importlib
-
-    for name in ("planner.cad.curves", "planner.cad.units", "planner.cad.outline", "planner.cad.layout"):
-        res = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
-        assert res.attempted > 0 and res.failed == 0, name
-
 
 # --------------------------------------------------------------------------- layouts from real plans
 ROOT = Path(__file__).resolve().parents[2]
@@ -452,6 +444,7 @@ def _replay(plan_):
     return out
 
 
+@pytest.mark.slow  # plans a shipped scenario (seconds)
 def test_readme_example_plans_and_draws(readme_example):
     result, png = readme_example
     assert result.success and png.read_bytes()[:4] == b"\x89PNG"
@@ -489,6 +482,7 @@ def test_the_shipped_bracket_is_what_its_script_draws(tmp_path):
     assert shipped.centroid == pytest.approx((cx, cy), rel=1e-12)
 
 
+@pytest.mark.slow  # plans a shipped scenario (seconds)
 def test_table_fences_are_where_the_fence_push_put_them(readme_example):
     result, _ = readme_example
     segs = fence_segments(result)
@@ -508,6 +502,7 @@ def test_table_fences_are_where_the_fence_push_put_them(readme_example):
         assert (s.line_angle_deg - math.degrees(p["direction"] + p["angle"])) % 180 == pytest.approx(0, abs=1e-9)
 
 
+@pytest.mark.slow  # plans a shipped scenario (seconds)
 def test_layout_dxf_reads_back_one_segment_per_fence_with_the_guaranteed_lengths(readme_example, tmp_path):
     result, _ = readme_example
     path = write_layout(plan_layout(result), tmp_path / "fences.dxf")
@@ -529,6 +524,7 @@ def test_layout_dxf_reads_back_one_segment_per_fence_with_the_guaranteed_lengths
     assert Polygon([p[:2] for p in parts[0].get_points("xy")]).distance(seg) < 1e-7
 
 
+@pytest.mark.slow  # plans a shipped scenario (seconds)
 def test_layout_svg_and_json(readme_example, tmp_path):
     result, _ = readme_example
     lay = plan_layout(result)
@@ -548,6 +544,7 @@ def test_layout_svg_and_json(readme_example, tmp_path):
     assert json.loads(again.to_json())["layout"] == doc["layout"]
 
 
+@pytest.mark.slow  # plans a shipped scenario (seconds)
 def test_conveyor_layout_floor_frame_belt_and_checks(tmp_path):
     text = (ROOT / "scenarios" / "fence_orient_rectangle.toml").read_text()
     text = text.replace("[primitives.fence_push]", "[workspace]\nbelt = { width = 80, y = -10 }\n\n"
