@@ -435,6 +435,13 @@ def _extras(ctx, d):
             for kk, vv in v.items():
                 _int(ctx, vv, f"stats.discarded.{kk}", 0, 2**62)
     _obj(ctx, d.get("report", {}), "report")
+    for k in ("part_outline", "layout"):  # written by planner.cad (issue 16); read by the summary
+        v = d.get(k)
+        if v is not None:
+            _obj(ctx, v, k)
+    notes = (d.get("part_outline") or {}).get("notes", [])
+    if not isinstance(notes, list) or not all(isinstance(x, str) for x in notes):
+        ctx.fail("part_outline.notes", "must be a list of strings")
     for k in ("notes", "assumptions"):
         v = d.get(k, [])
         if not isinstance(v, list) or not all(isinstance(x, str) for x in v):

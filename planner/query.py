@@ -63,6 +63,9 @@ class PlanQuery:
     notes : tuple of str
         Facts found while checking the scenario that a reader should know (how the part's
         symmetry was established, a near symmetry that was not accepted).
+    part_outline : mapping or None
+        Where the part came from when it is an outline file (:meth:`planner.cad.Outline.to_dict`: file,
+        units, flattening, holes in the part frame, notes and assumptions).
     """
 
     objects: tuple[Belief, ...]
@@ -77,6 +80,7 @@ class PlanQuery:
     units: str = "unit"
     source: str | None = None
     notes: tuple[str, ...] = ()
+    part_outline: Mapping[str, Any] | None = None
 
     @property
     def part(self):
@@ -178,7 +182,7 @@ def query_from_scenario(sc, source: str | None = None) -> PlanQuery:
 
 
 def _build(sc, source) -> PlanQuery:
-    shape, symmetry, notes = _part(sc.part, sc.units)
+    shape, symmetry, outline, notes = _part(sc.part, source, sc.units)
     workspace = _workspace(sc.workspace)
     objects = _objects(sc, shape, symmetry, workspace)
     s = sc.search
@@ -195,36 +199,45 @@ def _build(sc, source) -> PlanQuery:
         objects=tuple(objects), goal=_goal(sc.goal, objects, workspace),
         families=_families(sc.primitives, workspace), settings=settings,
         pusher_start=tuple(sc.pusher.start) if sc.pusher.start is not None else None,
-        seed=int(sc.seed), report=report, name=sc.name, description=sc.description, units=sc.units, source=source,
-        notes=tuple(notes))
+        seed=int(sc.seed), report=report, name=sc.name, description=sc.description,
+        units=outline["units"] if outline else sc.units, source=source, part_outline=outline, notes=tuple(notes))
 
 
-def _part(spec, units: str = ""):
-    """``(shape, symmetry, notes)``: a Disk, or the polygon moved so that its CM is the origin.
+def _part(spec, source=None, units="unit"):
+    """``(shape, symmetry, outline record, notes)``: a Disk, or the polygon moved so that its CM is the origin.
 
     A declared symmetry is verified (:func:`primitives.geometry.check_symmetry`), never trusted;
     otherwise it is detected with the same tolerance, and a near miss is noted.
     """
     if spec.radius is not None:
-        return Disk(float(spec.radius)), 1, []
-    poly = as_polygon(spec.polygon, "part.polygon")
-    cm = Point(spec.cm) if spec.cm is not None else poly.centroid
+        return Disk(float(spec.radius)), 1, None, []
+    outline = None
+    if spec.outline is not None:  # the outer flattening, the true centroid (planner.cad.outline)
+        from .cad.outline import scenario_outline
+
+        outline = scenario_outline(spec, source, units)
+        poly, default_cm = as_polygon(outline.polygon, "part.outline"), Point(outline.centroid)
+    else:
+        poly = as_polygon(spec.polygon, "part.polygon")
+        default_cm = poly.centroid
+    cm = Point(spec.cm) if spec.cm is not None else default_cm
     if not poly.covers(cm):
         raise InputError("part.cm", f"the centre of mass {list(cm.coords[0])} lies outside the part")
     if spec.cm is not None and not poly.contains(cm):
         raise InputError("part.cm", f"the centre of mass {list(cm.coords[0])} lies on the part's outline; "
                                     "it must lie inside")
     shape = affinity.translate(poly, -cm.x, -cm.y)
+    record = None if outline is None else outline.to_dict((cm.x, cm.y))
     u = units if units and units != "unit" else ""
     if spec.symmetry is not None:
         check_symmetry(shape, spec.symmetry, "part.symmetry", units=u)
-        return shape, int(spec.symmetry), []
+        return shape, int(spec.symmetry), record, []
     order, miss = _detect_symmetry(shape)
     notes = []
     if miss is not None:
         as_ = f"{order}-fold symmetric" if order > 1 else "having no rotational symmetry"
         notes.append(f"the part is treated as {as_}, not {miss.order}-fold: {miss.describe(u)}")
-    return shape, order, notes
+    return shape, order, record, notes
 
 
 def _workspace(ws_spec) -> Workspace:

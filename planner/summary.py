@@ -277,13 +277,17 @@ def headline(plan) -> str:
 
 
 def _assumptions(plan) -> list[str]:
-    """The plan's assumptions in degrees: the steps' ``excluded_*`` bounds that are not guaranteed."""
-    out = []
+    """The plan's assumptions in degrees: its own (an outline's, say) and the steps' ``excluded_*`` bounds
+    that are not guaranteed."""
+    out = [degrees_in_text(a) for a in plan.assumptions if not _STEP_ASSUMPTION.match(a)]
     for k, st in enumerate(plan.steps, start=1):
         for name, bd in st.bounds.items():
             if name.startswith("excluded") and not bd.guaranteed:
                 out.append(f"step {k}: {fmt_deg(bd.value)} of starting orientations — {degrees_in_text(bd.note)}")
-    return out if out or not plan.assumptions else [degrees_in_text(a) for a in plan.assumptions]
+    return out
+
+
+_STEP_ASSUMPTION = re.compile(r"step \d+ \([a-z_]+\): excluded")
 
 
 def format_plan(plan, step_checks: Sequence | None = None) -> str:
@@ -303,6 +307,7 @@ def format_plan(plan, step_checks: Sequence | None = None) -> str:
         part = (f"a {len(b0.shape.exterior.coords) - 1}-gon of {fmt_num(x1 - x0)} × {fmt_num(y1 - y0)}"
                 f"{'' if u in ('', 'unit') else ' ' + u}, {format_symmetry(b0.symmetry)}")
     lines.append(f"  part: {part}; friction mu_c in [{fmt_num(mu[0])}, {fmt_num(mu[1])}]; objective: {plan.objective}")
+    lines.extend(f"  {n}" for n in ((getattr(plan.query, "part_outline", None) or {}).get("notes") or []))
     for note in getattr(plan.query, "notes", ()) or ():
         lines.append(f"  note: {note}")
     lines.append(f"  goal: {_fmt_goal(plan)}")
@@ -327,6 +332,10 @@ def format_plan(plan, step_checks: Sequence | None = None) -> str:
     if plan.success:
         lines.append(f"  total: {len(plan.steps)} step(s), {plan.objective} cost {fmt_num(plan.cost)}, "
                      f"pusher travel {_len(plan.travel, u)}")
+        if any(s.family == "fence_push" for s in plan.steps):
+            from .cad.layout import layout_summary
+
+            lines.extend(layout_summary(plan))
     else:
         for i, b in enumerate(plan.final):
             who = f"object {i} " if len(plan.final) > 1 else ""

@@ -132,11 +132,19 @@ def plan_cmd(
         help="processes for costly report analyses (the footprint bound); 0 or default: the CPUs available; "
              "the results are the same for any value"),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="no progress lines on stderr"),
+    layout: Path | None = typer.Option(
+        None, "--layout", help="draw the fence layout in the scenario's units (DXF, SVG or PNG)"),
 ):
     """Plan a guaranteed sequence of primitives for SCENARIO."""
     from planner.api import load_scenario
 
     _check_outputs(out, plot, inputs=(scenario,))
+    if layout is not None:
+        from planner.cad.layout import check_layout_path
+        from planner.io import check_output_path
+
+        check_layout_path(layout)
+        check_output_path(layout, "--layout", inputs=(scenario,))
     query = load_scenario(scenario)
     progress = _Progress(enabled=not quiet)
     result = _run_plan(query, seed, _workers(workers), progress)
@@ -160,6 +168,15 @@ def plan_cmd(
     typer.echo(text if json_out else format_plan(result, checks))
     if written:
         print("wrote " + ", ".join(written), file=sys.stderr)
+    if layout is not None:
+        from planner.cad.layout import plan_layout, write_layout
+
+        if result.success and any(s.family == "fence_push" for s in result.steps):
+            write_layout(plan_layout(result), layout)
+            print(f"wrote {layout}", file=sys.stderr)
+        else:
+            print(f"no layout written to {layout}: " + ("no plan" if not result.success else "the plan has no fence"),
+                  file=sys.stderr)
     if not result.success:
         print(f"no plan: {result.message}", file=sys.stderr)
         _exit(1)
@@ -178,6 +195,8 @@ def validate_cmd(scenario: Path = typer.Argument(..., help="scenario file (TOML)
     sym = "" if b.is_disk else f", {format_symmetry(b.symmetry)}"
     typer.echo(f"{scenario}: valid ({shape} part{sym}, {len(q.objects)} object(s), mu_c in "
                f"[{q.mu_c[0]:g}, {q.mu_c[1]:g}], families: {fams}, objective: {q.settings.objective})")
+    for n in (q.part_outline or {}).get("notes") or []:
+        typer.echo(f"  {n}")
     for note in q.notes:
         typer.echo(f"  note: {note}")
     _exit(0)
