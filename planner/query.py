@@ -14,6 +14,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
 import shapely
 from shapely import affinity
 from shapely.geometry import Point, Polygon, box
@@ -22,7 +23,7 @@ from shapely.geometry.base import BaseGeometry
 from primitives.arcs import ArcSet
 from primitives.contract import Belief
 from primitives.errors import InputError
-from primitives.geometry import Disk, as_polygon, check_symmetry
+from primitives.geometry import Disk, as_polygon, check_symmetry, symmetry_defect
 from primitives.geometry import detect_symmetry as _detect_symmetry
 
 from .families import FAMILIES, convert_params, get_family
@@ -230,14 +231,35 @@ def _part(spec, source=None, units="unit"):
     record = None if outline is None else outline.to_dict((cm.x, cm.y))
     u = units if units and units != "unit" else ""
     if spec.symmetry is not None:
-        check_symmetry(shape, spec.symmetry, "part.symmetry", units=u)
-        return shape, int(spec.symmetry), record, []
+        c = check_symmetry(shape, spec.symmetry, "part.symmetry", units=u)
+        return shape, int(spec.symmetry), record, _approximate(shape, c, u)
     order, miss = _detect_symmetry(shape)
-    notes = []
+    notes = _approximate(shape, symmetry_defect(shape, order), u) if order > 1 else []
     if miss is not None:
         as_ = f"{order}-fold symmetric" if order > 1 else "having no rotational symmetry"
         notes.append(f"the part is treated as {as_}, not {miss.order}-fold: {miss.describe(u)}")
     return shape, order, record, notes
+
+
+def _approximate(shape, c, units: str) -> list[str]:
+    """A note when an accepted symmetry is not exact (rounded vertices, say): the guarantee holds up to it.
+
+    The vertices rotated by 360°/k, measured exactly against the outline, give a lower bound on the
+    outline's displacement; the sampled check (``c``) gives the upper bound."""
+    if c.order <= 1:
+        return []
+    pts = np.asarray(shape.exterior.coords)[:-1]
+    low = 0.0
+    for th in (2 * math.pi / c.order, -2 * math.pi / c.order):
+        rot = shapely.points(pts @ np.array([[math.cos(th), math.sin(th)], [-math.sin(th), math.cos(th)]]))
+        low = max(low, float(np.max(shapely.distance(rot, shape.exterior))))
+    if low <= 1e-9 * c.size:
+        return []
+    u = f" {units}" if units else ""
+    return [f"the part is treated as {c.order}-fold symmetric within the tolerance: rotated by {360 / c.order:.4g}° "
+            f"about its centre of mass its outline moves by {low:.2g} to {c.defect:.2g}{u} (at most "
+            f"{100 * c.relative:.2g}% of its radius; accepted up to {100 * c.tolerance:.2g}%), so orientations "
+            f"{360 / c.order:.4g}° apart count as the same"]
 
 
 def _workspace(ws_spec) -> Workspace:

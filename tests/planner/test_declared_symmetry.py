@@ -154,3 +154,14 @@ def test_a_near_circle_is_symmetric_up_to_the_cap():
     # a 2000-gon lies within 1.3e-6 of its circle: every order is within the tolerance, and the
     # detection stops at MAX_SYMMETRY (orientation sets are repeated k times)
     assert detect_symmetry(_regular(2000))[0] == MAX_SYMMETRY
+
+
+def test_an_approximate_symmetry_is_stated(tmp_path):
+    hexagon = [list(c) for c in _regular(6, decimals=3).exterior.coords[:-1]]
+    p = tmp_path / "hex.toml"
+    p.write_text(RECT.replace("polygon = [[0, 0], [3, 0], [3, 1], [0, 1]]", f"polygon = {hexagon}"))
+    q = load_scenario(p)
+    assert q.objects[0].symmetry == 6
+    assert len(q.notes) == 1 and "6-fold symmetric within the tolerance" in q.notes[0]
+    # an exact symmetry needs no note
+    assert load_scenario(ROOT / "scenarios" / "fence_orient_rectangle.toml").notes == ()
