@@ -119,6 +119,7 @@ def _anchors(positions) -> list[tuple[float, float]]:
 
 
 def _draw_belief(ax, belief):
+    from matplotlib.patches import Circle
     from shapely import affinity
 
     _draw_geom(ax, belief.positions, facecolor=_CM, edgecolor=_CM, alpha=0.35, lw=2.0, zorder=5, ms=3)
@@ -135,8 +136,8 @@ def _draw_belief(ax, belief):
         if full:
             _draw_geom(ax, affinity.translate(belief.shape, *a).buffer(0), facecolor="none", edgecolor=_PART, lw=0.9,
                        zorder=2)
-            ax.add_patch(__import__("matplotlib.patches", fromlist=["Circle"]).Circle(
-                a, belief.radius, facecolor=_PART, edgecolor=_PART, alpha=0.08, lw=0.5, ls="--", zorder=1))
+            ax.add_patch(Circle(a, belief.radius, facecolor=_PART, edgecolor=_PART, alpha=0.08, lw=0.5, ls="--",
+                                zorder=1))
             continue
         for th in thetas:
             p = affinity.translate(affinity.rotate(belief.shape, th, origin=(0, 0), use_radians=True), *a)
