@@ -34,7 +34,16 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 from pydantic.types import FiniteFloat as _FiniteFloat
 
 try:
@@ -66,7 +75,14 @@ def _bounded(v: float) -> float:
     return v
 
 
-FiniteFloat = Annotated[_FiniteFloat, AfterValidator(_bounded)]  # finite and within planner.limits.MAX_MAGNITUDE
+def _number(v):
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ValueError(f"must be a number, got {v!r}")
+    return v
+
+
+# a TOML number (not a string or a boolean), finite and within planner.limits.MAX_MAGNITUDE
+FiniteFloat = Annotated[_FiniteFloat, BeforeValidator(_number), AfterValidator(_bounded)]
 Point2 = tuple[FiniteFloat, FiniteFloat]
 Vertices = Annotated[list[Point2], Field(max_length=MAX_VERTICES)]
 
@@ -191,9 +207,9 @@ class Pusher(_Model):
 
 class SearchSpec(_Model):
     objective: Literal["steps", "travel"] = "steps"
-    max_nodes: int = Field(20000, ge=1)
+    max_nodes: int = Field(20000, ge=1, strict=True)
     max_time: FiniteFloat = Field(30.0, gt=0, le=MAX_SEARCH_TIME, description="seconds (at most one day)")
-    max_depth: int = Field(12, ge=1)
+    max_depth: int = Field(12, ge=1, strict=True)
     transit_time: FiniteFloat = Field(0.5, gt=0, le=600, description="seconds per OMPL transit query")
 
 
@@ -213,7 +229,7 @@ class Scenario(_Model):
     description: str = ""
     units: str = Field("unit", description="the length unit (mm, cm, in, ...): outline files are converted to it; "
                                            "otherwise a label")
-    seed: int = Field(0, ge=0, le=2**62, description="seed of the transit planner (non-negative)")
+    seed: int = Field(0, ge=0, le=2**62, strict=True, description="seed of the transit planner (non-negative)")
     part: Part
     initial: Initial | Annotated[list[Initial], Field(min_length=1, max_length=MAX_OBJECTS)] = Field(
         description="one object, or [[initial]] for several")
