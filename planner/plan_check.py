@@ -63,6 +63,7 @@ class StepCheck:
     """What the recomputation of one step found (for the summary)."""
 
     fence_length: float | None = None
+    required_fence_length: float | None = None
 
 
 class _Ctx:
@@ -305,7 +306,12 @@ def _recompute(ctx, prim, before: Belief, stored: Belief, field) -> StepCheck:
         ctx.fail(f"{field}.belief", "does not contain the guaranteed outcome of the step applied to the belief "
                                     "before it (the plan was changed, or made by another version)")
     length = out.detail.get("fence_length") if isinstance(out.detail, dict) else None
-    return StepCheck(fence_length=float(length) if length is not None else None)
+    if length is None:
+        return StepCheck()
+    # a fence of unstated length is planned 0.5 R longer than it needs (primitives.fence.push)
+    given = getattr(prim, "fence_length", None)
+    need = float(length) if given is not None else max(float(length) - 0.5 * before.radius, 0.0)
+    return StepCheck(fence_length=float(length), required_fence_length=need)
 
 
 def _same_belief(a: Belief, b: Belief) -> bool:

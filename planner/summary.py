@@ -155,10 +155,14 @@ def degrees_in_text(text: str) -> str:
     return _RAD.sub(lambda m: fmt_deg(float(m.group(1))), text)
 
 
+_COUNT_BOUNDS = ("revolutions", "count", "number", "steps")
+
+
 def _fmt_bound(name: str, b: Bound, units: str = "") -> str:
     angular = any(w in name for w in _ANGLE_BOUNDS) and "deg" not in name
+    count = any(w in name for w in _COUNT_BOUNDS)
     v = fmt_deg(b.value) if angular and math.isfinite(b.value) else (
-        fmt_num(b.value) if angular else _len(b.value, units) if math.isfinite(b.value) else fmt_num(b.value))
+        fmt_num(b.value) if angular or count or not math.isfinite(b.value) else _len(b.value, units))
     kind = "GUARANTEED" if b.guaranteed else "not guaranteed"
     err = ""
     if b.error:
@@ -166,18 +170,26 @@ def _fmt_bound(name: str, b: Bound, units: str = "") -> str:
         err = f" ±{e} ({b.direction.value})"
     text = degrees_in_text(b.note).strip().rstrip(";").strip() if b.note else ""
     note = f" — {text}" if text else ""
-    return f"{_LABELS.get(name, name.replace('_', ' '))} {v}{err} [{b.guarantee.value}, {kind}]{note}"
+    label = _LABELS.get(name) or re.sub(r"_eq(\d+)$", r" (eq. \1)", name).replace("_", " ")
+    return f"{label} {v}{err} [{b.guarantee.value}, {kind}]{note}"
 
 
-def describe_step(step, units: str = "", fence_number: int | None = None, fence_length: float | None = None) -> str:
+def describe_step(step, units: str = "", fence_number: int | None = None, fence_length: float | None = None,
+                  required_length: float | None = None) -> str:
     """One step in the user's terms (degrees, lengths with units)."""
     p = dict(step.params)
     u = units
     if step.family == "fence_push":
         n = f"fence {fence_number}" if fence_number else "fence"
         given = p.get("fence_length")
-        length = (f"length {_len(given, u)}" if given is not None else
-                  f"length ≥ {_len(fence_length, u)}" if fence_length is not None else "length: long enough")
+        if given is not None:
+            length = f"length {_len(given, u)}"
+        elif required_length is not None and fence_length is not None:
+            length = f"length ≥ {_len(required_length, u)} ({fmt_num(fence_length)} as planned)"
+        elif fence_length is not None:
+            length = f"length ≥ {_len(fence_length, u)}"
+        else:
+            length = "length: long enough"
         if p.get("side") is not None and p.get("gamma") is not None:
             return (f"{n}: {p['side']} side of the belt, {fmt_deg(p['gamma'])} to the belt, {length}; "
                     f"the part travels {_len(step.travel, u)}")
@@ -320,7 +332,7 @@ def format_plan(plan, step_checks: Sequence | None = None) -> str:
         fences += s.family == "fence_push"
         check = step_checks[n - 1] if step_checks is not None and n - 1 < len(step_checks) else None
         desc = describe_step(s, u, fences if s.family == "fence_push" else None,
-                             getattr(check, "fence_length", None))
+                             getattr(check, "fence_length", None), getattr(check, "required_fence_length", None))
         lines.append(f"  step {n}{who}: {desc}")
         if s.transit is not None and s.transit_length > 0:
             lines.append(f"      the pusher first moves {_len(s.transit_length, u)} to the start (transit)")

@@ -37,8 +37,8 @@ def test_shipped_summaries_read_in_the_users_terms(capsys, tmp_path, name):
     assert "guaranteed" in out.splitlines()[0]
     assert (tmp_path / "p.png").read_bytes()[:4] == b"\x89PNG"
     if name.startswith("fence_orient"):
-        assert re.search(r"step 1: fence 1: (left|right) side of the belt, \d+° to the belt, length ≥ [\d.]+ cm; "
-                         r"the part travels [\d.]+ cm", out), out
+        assert re.search(r"step 1: fence 1: (left|right) side of the belt, \d+° to the belt, length ≥ [\d.]+ cm "
+                         r"\([\d.]+ as planned\); the part travels [\d.]+ cm", out), out
         # each orientation once modulo the symmetry
         for line in out.splitlines():
             m = re.search(r"orientation ([^;]*) \(mod (\d+)°\)", line)
