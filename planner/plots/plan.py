@@ -311,7 +311,8 @@ def _legend(fig, plan, conveyor: bool, polygonal: bool, ncol: int = 4) -> int:
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    h = [Patch(facecolor=_PART, edgecolor=_PART, alpha=0.35, label="the part, at its possible orientations"),
+    part = "the part, at its possible orientations" if polygonal else "the part"
+    h = [Patch(facecolor=_PART, edgecolor=_PART, alpha=0.35, label=part),
          Line2D([], [], color=_CM, lw=2.5, alpha=0.6, label="possible centres of mass")]
     if any(s.family == "fence_push" for s in plan.steps):
         h.append(Line2D([], [], color=_FENCE, lw=3, label="fence (front edge, at the end of its push)"))
@@ -324,7 +325,7 @@ def _legend(fig, plan, conveyor: bool, polygonal: bool, ncol: int = 4) -> int:
     if plan.goal.positions is not None:
         h.append(Patch(facecolor=_GOAL, alpha=0.3, label="goal region"))
     if plan.workspace.obstacles:
-        h.append(Patch(facecolor="0.55", label="obstacle"))
+        h.append(Patch(facecolor="0.55", label="obstacle (where in view)"))
     if polygonal:
         h.append(Line2D([], [], color=_ORIENT, lw=3, label="possible orientations (ring)"))
         if plan.goal.orientations is not None:
