@@ -32,12 +32,19 @@ primitives.errors.InputError: x.toml: colour: unknown key (extra inputs are not 
 """
 from __future__ import annotations
 
-import math
-from pathlib import Path
-from typing import Any, Literal, Union
+from typing import Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
-from pydantic.types import FiniteFloat
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+from pydantic.types import FiniteFloat as _FiniteFloat
 
 try:
     import tomllib
@@ -45,6 +52,11 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
 from primitives.errors import InputError
+from primitives.geometry import MAX_SYMMETRY
+
+from .limits import MAX_MAGNITUDE, MAX_OBJECTS, MAX_SEARCH_TIME, MAX_VERTICES, check_nesting, read_text_file
+from .params import FenceAlignmentReport, PushAsideReport, SpiralHerdingReport
+from .validation import pydantic_to_input_error
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -57,7 +69,22 @@ __all__ = [
 
 SCHEMA_VERSION = 1
 
+def _bounded(v: float) -> float:
+    if abs(v) > MAX_MAGNITUDE:
+        raise ValueError(f"{v:g} is beyond the limit of {MAX_MAGNITUDE:g} in magnitude")
+    return v
+
+
+def _number(v):
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ValueError(f"must be a number, got {v!r}")
+    return v
+
+
+# a TOML number (not a string or a boolean), finite and within planner.limits.MAX_MAGNITUDE
+FiniteFloat = Annotated[_FiniteFloat, BeforeValidator(_number), AfterValidator(_bounded)]
 Point2 = tuple[FiniteFloat, FiniteFloat]
+Vertices = Annotated[list[Point2], Field(max_length=MAX_VERTICES)]
 
 
 class _Model(BaseModel):
@@ -76,7 +103,7 @@ class Region(_Model):
 
     point: Point2 | None = Field(None, description="a known position [x, y]")
     circle: Circle | None = Field(None, description="{ center = [x, y], radius = r }")
-    polygon: list[Point2] | None = Field(None, description="vertices [[x, y], ...]")
+    polygon: Vertices | None = Field(None, description="vertices [[x, y], ...]")
     box: tuple[FiniteFloat, FiniteFloat, FiniteFloat, FiniteFloat] | None = Field(
         None, description="[xmin, ymin, xmax, ymax]")
 
@@ -94,7 +121,7 @@ Arcs = Union[Literal["any"], list[tuple[FiniteFloat, FiniteFloat]]]  # noqa: UP0
 class Part(_Model):
     """The part: a polygon (its own frame), a disk radius, or an outline file (DXF or SVG)."""
 
-    polygon: list[Point2] | None = Field(None, description="vertices in the part's own frame")
+    polygon: Vertices | None = Field(None, description="vertices in the part's own frame")
     radius: FiniteFloat | None = Field(None, gt=0, description="a disk (washer) of this radius")
     outline: str | None = Field(None, description="a DXF or SVG file (relative to the scenario) holding the outline")
     layer: str | None = Field(None, description="outline: the DXF layer or SVG group (id or Inkscape label)")
@@ -103,7 +130,9 @@ class Part(_Model):
     chord_tolerance: FiniteFloat | None = Field(
         None, gt=0, description="outline: chord tolerance of the flattening, in `units` (default 1e-3 x diagonal)")
     cm: Point2 | None = Field(None, description="centre of mass; default the area centroid (with holes)")
-    symmetry: int | None = Field(None, ge=1, description="rotational symmetry order; default detected")
+    symmetry: int | None = Field(
+        None, ge=1, le=MAX_SYMMETRY, strict=True,
+        description="rotational symmetry order about the CM; verified against the polygon; default detected")
 
     @model_validator(mode="after")
     def _one(self):
@@ -132,7 +161,7 @@ class Goal(_Model):
     positions: Region | None = None
     point: Point2 | None = Field(None, description="goal point, with tolerance")
     tolerance: FiniteFloat | None = Field(None, gt=0, description="radius around point")
-    outside: list[list[Point2]] | None = Field(
+    outside: list[Vertices] | None = Field(
         None, description="polygons (e.g. a lane) the whole part must end outside of")
     orientations: Literal["unique"] | Arcs | None = Field(
         None, description='"any", "unique" (one orientation, whichever; up to symmetry) or [[start_deg, end_deg], ...]')
@@ -160,7 +189,7 @@ class Belt(_Model):
 class WorkspaceSpec(_Model):
     bounds: tuple[FiniteFloat, FiniteFloat, FiniteFloat, FiniteFloat] | None = Field(
         None, description="[xmin, ymin, xmax, ymax]")
-    obstacles: list[list[Point2]] = Field(default_factory=list, description="obstacle polygons")
+    obstacles: list[Vertices] = Field(default_factory=list, description="obstacle polygons")
     belt: Belt | None = None
 
     @field_validator("bounds")
@@ -178,18 +207,18 @@ class Pusher(_Model):
 
 class SearchSpec(_Model):
     objective: Literal["steps", "travel"] = "steps"
-    max_nodes: int = Field(20000, ge=1)
-    max_time: FiniteFloat = Field(30.0, gt=0, description="seconds")
-    max_depth: int = Field(12, ge=1)
-    transit_time: FiniteFloat = Field(0.5, gt=0, description="seconds per OMPL transit query")
+    max_nodes: int = Field(20000, ge=1, strict=True)
+    max_time: FiniteFloat = Field(30.0, gt=0, le=MAX_SEARCH_TIME, description="seconds (at most one day)")
+    max_depth: int = Field(12, ge=1, strict=True)
+    transit_time: FiniteFloat = Field(0.5, gt=0, le=600, description="seconds per OMPL transit query")
 
 
 class Report(_Model):
     """Extra analyses printed (and plotted with --plot) beside the plan."""
 
-    fence_alignment: dict[str, Any] | None = None
-    push_aside: dict[str, Any] | None = None
-    spiral_herding: dict[str, Any] | None = None
+    fence_alignment: FenceAlignmentReport | None = None
+    push_aside: PushAsideReport | None = None
+    spiral_herding: SpiralHerdingReport | None = None
 
 
 class Scenario(_Model):
@@ -200,9 +229,10 @@ class Scenario(_Model):
     description: str = ""
     units: str = Field("unit", description="the length unit (mm, cm, in, ...): outline files are converted to it; "
                                            "otherwise a label")
-    seed: int = 0
+    seed: int = Field(0, ge=0, le=2**62, strict=True, description="seed of the transit planner (non-negative)")
     part: Part
-    initial: Initial | list[Initial] = Field(description="one object, or [[initial]] for several")
+    initial: Initial | Annotated[list[Initial], Field(min_length=1, max_length=MAX_OBJECTS)] = Field(
+        description="one object, or [[initial]] for several")
     goal: Goal
     mu_c: FiniteFloat | tuple[FiniteFloat, FiniteFloat] = Field(
         description="pusher-part friction: m (= [0, m]) or [min, max]")
@@ -239,54 +269,7 @@ class Scenario(_Model):
 
 
 # ------------------------------------------------------------------ errors
-def _loc(loc) -> str:
-    out = ""
-    for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        else:
-            s = str(part)
-            # union/validator tags that pydantic inserts into locations
-            if s.startswith(("function-", "tuple[", "list[", "literal[", "union[", "json-or-python")) or "[" in s or s in (
-                    "float", "int", "str", "bool", "Initial", "Region", "constrained-float", "finite_float"):
-                continue
-            out += ("." if out else "") + s
-    return out or "(top level)"
-
-
-def _reason(err: dict) -> str:
-    t = err.get("type", "")
-    msg = err.get("msg", "invalid value")
-    if t == "extra_forbidden":
-        return "unknown key (extra inputs are not permitted)"
-    if t == "missing":
-        return "required key is missing"
-    if msg.startswith("Value error, "):
-        msg = msg[len("Value error, "):]
-    inp = err.get("input")
-    if t in ("finite_number",) or (isinstance(inp, float) and not math.isfinite(inp)):
-        return f"must be a finite number, got {inp!r}"
-    if t not in ("value_error", "assertion_error") and inp is not None and not isinstance(inp, (dict, list)):
-        return f"{msg} (got {inp!r})"
-    return msg
-
-
-def pydantic_to_input_error(exc: ValidationError, source: str | None = None) -> InputError:
-    """One :class:`InputError` (field path + reason) from a pydantic ``ValidationError``.
-
-    With unions pydantic reports one error per alternative; the one with the
-    longest location (the deepest, most specific) is reported.
-    """
-    rank = {"extra_forbidden": 0, "value_error": 1, "finite_number": 1, "greater_than": 1,
-            "greater_than_equal": 1, "missing": 3}
-
-    def key(e):
-        loc = _loc(e["loc"])
-        depth = 0 if loc == "(top level)" else loc.count(".") + loc.count("[") + 1
-        return (-depth, rank.get(e.get("type"), 2))
-
-    e = min(exc.errors(), key=key)
-    return InputError(_loc(e["loc"]), _reason(e), source)
+# pydantic_to_input_error lives in planner.validation (shared with planner.params)
 
 
 # ------------------------------------------------------------------ reading
@@ -304,22 +287,16 @@ def validate_dict(data: dict[str, Any], source: str | None = None) -> Scenario:
 
 
 def read_scenario(path) -> Scenario:
-    """Read and validate a scenario file (schema level)."""
-
-    p = Path(path)
+    """Read and validate a scenario file (schema level), within the limits of :mod:`planner.limits`."""
     src = str(path)
+    text = read_text_file(path, what="scenario file")
+    check_nesting(text, "toml", src)
     try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise InputError("(file)", "no such file", src) from None
-    except OSError as exc:
-        raise InputError("(file)", f"cannot read: {exc.strerror}", src) from None
-    try:
-        data = tomllib.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError:
-        raise InputError("(file)", "not UTF-8 text", src) from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError("(file)", f"TOML syntax error: {exc}", src) from None
+    except RecursionError:
+        raise InputError("(file)", "nested too deeply", src) from None
     return validate_dict(data, source=src)
 
 

@@ -18,7 +18,7 @@ Document layout (``schema = "sensorless-plan"``, ``version = 1``)::
                  "pusher_path": WKT | null, "transit": WKT | null,
                  "transit_length": x, "cost": x, "travel": x,
                  "belief": belief, "bounds": {name: Bound.to_dict()}, "message": str}],
-      "stats": {...}, "report": {...}, "assumptions": [str, ...],
+      "stats": {...}, "report": {...}, "assumptions": [str, ...], "notes": [str, ...],
       "part_outline": {...} | null,    # where an outline file's part came from (planner.cad.Outline.to_dict)
       "layout": {...} | null           # the fence layout (planner.cad.layout.Layout.to_dict); null without fences
     }
@@ -171,6 +171,7 @@ def plan_to_dict(plan) -> dict:
         "stats": _clean(plan.stats),
         "report": _clean(plan.report),
         "assumptions": list(plan.assumptions),
+        "notes": list(getattr(plan.query, "notes", ()) or ()),
         "part_outline": _clean(plan.query.part_outline),
         "layout": _clean(layout_dict(plan)),
     }
@@ -218,6 +219,7 @@ def plan_from_dict(d: dict, source: str | None = None) -> dict:
                                   pusher_radius=float(d.get("pusher_radius", 0.0)))
         query = PlanQuery(objects=initial, goal=goal, settings=settings, seed=int(d.get("seed", 0)),
                           name=d.get("name", ""), units=d.get("units", "unit"), source=source,
+                          notes=tuple(str(n) for n in d.get("notes", []) if isinstance(n, str)),
                           part_outline=d.get("part_outline"))
         return dict(
             success=bool(d["success"]), status=SearchStatus(d["status"]), message=d["message"], steps=steps,
