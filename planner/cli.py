@@ -126,8 +126,10 @@ def main(argv=None) -> int:
 
     Examples
     --------
-    >>> main(["validate", "no/such/file.toml"])  # doctest: +SKIP
-    error: no/such/file.toml: (file): no such file
+    A missing file is bad input: one line on stderr
+    (``error: no/such/file.toml: (file): no such file``) and exit code 2.
+
+    >>> main(["validate", "no/such/file.toml"])
     2
     """
     import os
