@@ -30,6 +30,7 @@ def _families():
     FAMILIES.update(saved)
 
 
+@pytest.mark.slow
 def test_plan_exit_0_summary_json_out_and_plot(tmp_path, capsys):
     s = write(tmp_path, ORIENT12)
     assert main(["plan", str(s)]) == 0
@@ -100,6 +101,7 @@ def test_validate_and_schema(tmp_path, capsys):
     assert schema["title"] == "sensorless scenario" and "part" in schema["properties"]
 
 
+@pytest.mark.slow
 def test_real_process_validate_and_schema(tmp_path):
     env = dict(os.environ, MPLBACKEND="Agg")
     r = subprocess.run([sys.executable, "-m", "planner.cli", "schema"], capture_output=True, text=True, env=env,
@@ -116,5 +118,8 @@ def test_plan_workers_option(tmp_path, capsys):
     s = write(tmp_path, ORIENT12)
     assert main(["plan", str(s), "--workers", "2"]) == 0
     assert "plan found" in capsys.readouterr().out
-    assert main(["plan", str(s), "--workers", "0"]) == 2   # below the minimum: a usage error
-    assert "--workers" in capsys.readouterr().err
+    assert main(["plan", str(s), "--workers", "0"]) == 0   # 0: the CPUs available, as in verify
+    capsys.readouterr()
+    assert main(["plan", str(s), "--workers", "-1"]) == 2  # below the minimum: a usage error, one line
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--workers" in err[0]

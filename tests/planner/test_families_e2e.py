@@ -11,10 +11,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import shapely
-
-from planner.api import _resolve_families, load_scenario, plan
 from oracles.orienting import bfs_orienting, push_function
-from planner.search import SearchProblem, astar_beliefs, orientation_spread
+
+from planner.api import load_scenario, plan
+from planner.beliefs import orientation_spread
+from planner.search import SearchProblem, SearchSettings, astar_beliefs
 from primitives import ArcSet
 
 SCEN = Path(__file__).resolve().parents[2] / "scenarios"
@@ -34,16 +35,17 @@ def conveyor_actions(angles):
 
 
 def search_only(q):
-    prob = SearchProblem(q.objects[0], goal_unique_orientation=q.goal_unique_orientation,
-                         families=_resolve_families(q), replay=False, limits=q.limits)
+    prob = SearchProblem(q.objects[0], q.goal, q.families, replay=False,
+                         settings=SearchSettings(limits=q.settings.limits))
     return astar_beliefs(prob)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ORIENT)
 def test_conveyor_orienting_matches_bfs_oracle(name):
     q = load_scenario(SCEN / f"fence_orient_{name}.toml")
     res = search_only(q)
-    angles = dict(dict(q.families)["fence_push"])["angles"]
+    angles = {f.name: f.kwargs for f in q.families}["fence_push"]["angles"]
     expect = bfs_orienting(q.part, conveyor_actions(angles), symmetry=q.objects[0].symmetry, alternate=True)
     assert expect is not None
     assert res.success, res.message
@@ -96,6 +98,7 @@ def test_friction_makes_orienting_from_any_orientation_impossible(tmp_path):
     assert res.stats.discarded["unbounded"] == res.stats.generated + res.stats.discarded["unbounded"] > 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mu, fences", [("[0.3, 0.3]", None), ("0.2", "[15, 30, 45, 60, 75, 90]")])
 def test_orienting_with_friction_where_the_equilibria_are_isolated(tmp_path, mu, fences):
     """With the friction known exactly, or with a fence at 90° (φ* = 0 for every μ), the starts that may
@@ -138,7 +141,7 @@ def test_rectangle_orienting_full_plan_with_guarantees(tmp_path):
     assert orientation_spread(p.final[0].orientations, 2) <= 1e-6
     assert p.stats["verified_steps"] == 2
     j = p.to_json()
-    from planner.api import Plan
+    from planner.result import Plan
 
     assert Plan.from_json(j).to_json() == j
 
@@ -178,6 +181,7 @@ def test_two_perpendicular_fences_pin_a_washer(tmp_path):
 
 @pytest.mark.parametrize("name", ["fence_orient_lbracket", "fence_orient_7gon", "washer_localize", "clear_lane",
                                   "box_align", "fence_align", "push_aside", "spiral_herding"])
+@pytest.mark.slow
 def test_shipped_scenario_plans(name):
     p = plan(load_scenario(SCEN / f"{name}.toml"))
     assert p.success, p.message

@@ -21,7 +21,7 @@ from simulator.replay import replay_trial, verify_plan
 @cache
 def push_aside_plan_json() -> str:
     """Two push-aside strokes on a disk, built through the primitive contract (no search)."""
-    from planner.api import Plan, PlanStep
+    from planner.result import Plan, PlanStep
     from primitives.contract import Belief
     from primitives.disk.push_aside import PushAside
     from primitives.geometry import Disk
@@ -35,14 +35,14 @@ def push_aside_plan_json() -> str:
                               transit=None, transit_length=0.0, cost=1.0, belief=out.belief, bounds=out.bounds,
                               message=out.message, travel=out.cost))
         b = out.belief
-    plan = Plan(success=True, status="success", message="", steps=steps, cost=2.0, objective="steps",
+    plan = Plan(success=True, status="success", message="", steps=steps, cost=2.0,
                 travel=sum(s.travel for s in steps), initial=(b0,), final=(b,))
     return plan.to_json()
 
 
 @cache
 def fence_plan_json():
-    from planner.api import Plan, PlanStep
+    from planner.result import Plan, PlanStep
     from primitives.arcs import ArcSet
     from primitives.contract import Belief
     from primitives.fence.push import FencePush
@@ -57,7 +57,7 @@ def fence_plan_json():
     step = PlanStep(object=0, family=prim.family, params=prim.params(), pusher_path=out.pusher_path,
                     transit=None, transit_length=0.0, cost=1.0, belief=out.belief, bounds=out.bounds,
                     message=out.message, travel=out.cost)
-    plan = Plan(success=True, status="success", message="", steps=[step], cost=1.0, objective="steps",
+    plan = Plan(success=True, status="success", message="", steps=[step], cost=1.0,
                 travel=out.cost, initial=(b0,), final=(out.belief,))
     return plan.to_json()
 
@@ -67,6 +67,7 @@ def _strip(rep):
             for r in rep.detail["trial_results"]]
 
 
+@pytest.mark.slow
 def test_push_aside_plan_verifies_and_backends_agree():
     text = push_aside_plan_json()
     serial = verify_plan(text, trials=30, seed=4)
@@ -80,6 +81,7 @@ def test_push_aside_plan_verifies_and_backends_agree():
     assert _strip(other) != _strip(serial)
 
 
+@pytest.mark.slow
 def test_dask_backend_gives_identical_results():
     distributed = pytest.importorskip("dask.distributed")
     text = push_aside_plan_json()
@@ -117,6 +119,7 @@ def test_fence_plan_verifies():
 
 
 # ------------------------------------------------------------------------------------------- CLI
+@pytest.mark.slow
 def test_cli_verify_exit_codes(tmp_path, capsys):
     plan = tmp_path / "plan.json"
     plan.write_text(push_aside_plan_json())
@@ -128,17 +131,23 @@ def test_cli_verify_exit_codes(tmp_path, capsys):
     assert main(["verify", str(plan), "--trials", "0"]) == 2
     assert "--trials" in capsys.readouterr().err
     assert main(["verify", str(plan), "--trials", "2", "--animate", str(tmp_path / "x.avi")]) == 2
-    # a violation: exit 1, and the reported trial replays
+    # a tampered plan (a step's belief moved away) is bad input for the CLI, not a verification result
+    # (issue 15): exit 2, one line naming the step
     data = json.loads(push_aside_plan_json())
     data["steps"][1]["belief"]["positions"] = shapely.Point(100, 100).buffer(0.1).wkt
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps(data))
-    assert main(["verify", str(bad), "--trials", "4", "--seed", "3", "--workers", "1"]) == 1
-    text = capsys.readouterr().out
-    assert "VIOLATION" in text and "--replay" in text
-    assert main(["verify", str(bad), "--seed", "3", "--replay", "0"]) == 1
+    capsys.readouterr()
+    assert main(["verify", str(bad), "--trials", "4", "--seed", "3", "--workers", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "steps[1].belief" in err[0]
+    # the simulator itself still finds the violation in that plan, and the reported trial replays
+    rep = verify_plan(json.dumps(data), trials=4, seed=3, workers=1)
+    assert not rep.success and rep.violations
+    assert replay_trial(json.dumps(data), 3, rep.violations[0]["world"]["trial"])["violations"]
 
 
+@pytest.mark.slow
 def test_cli_verify_animation(tmp_path, capsys):
     plan = tmp_path / "plan.json"
     plan.write_text(push_aside_plan_json())
