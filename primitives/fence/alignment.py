@@ -608,6 +608,14 @@ class _Integrand:
         return 0.5 * (x0 + x1)
 
 
+def _dyadic(x0: float, x1: float, levels: int) -> list[float]:
+    """The midpoints that ``levels`` bisections of ``[x0, x1]`` may visit, computed as the bisection does."""
+    if levels <= 0:
+        return []
+    xm = 0.5 * (x0 + x1)
+    return [xm] + _dyadic(x0, xm, levels - 1) + _dyadic(xm, x1, levels - 1)
+
+
 def _rates_from_sketch(sk, c, alpha: float):
     """(max rate, min rate, (errors), flag, (modes)) of dx/dβ over one sketch; flag != "" means unusable."""
     sense = getattr(sk, "rotation_sense", "cw")
@@ -923,10 +931,12 @@ class _FootprintIntegrand(_Integrand):
     winner_bisections = 6
 
     def kink(self, x0: float, x1: float, m0: str, m1: str, which: int, xtol: float) -> float | None:
-        """:meth:`_Integrand.kink` to 1e-4 of the bracket: a kink misplaced by δ costs O(δ²) in the
-        quadrature (and shows in its error estimate), far below the footprint's tolerance here; where a
-        part appears or vanishes, 6 bisections on the winner (the footprint's rate is continuous there:
-        the bracket's charged jump is small)."""
+        """:meth:`_Integrand.kink` for the footprint: the branch gap's secant root from its values at the
+        bracket's ends, refined on a batch of nodes around it (their disk rows in one batch), then Illinois
+        to 1e-4 of the bracket where that batch does not bracket the root (a kink misplaced by δ costs
+        O(δ²) in the quadrature, and shows in its error estimate); where a part appears or vanishes,
+        6 bisections on the winner (the footprint's rate is continuous there: the bracket's charged jump
+        is small), the disk rows of three levels in one batch."""
         xtol = max(xtol, 1e-4 * abs(x1 - x0))
         parts = ("stick",) + _SLIP_MODES
         if m0.partition("|")[0] not in parts or m1.partition("|")[0] not in parts:
@@ -936,6 +946,12 @@ class _FootprintIntegrand(_Integrand):
             return self.branch(b, m0, which) - self.branch(b, m1, which)
 
         f0, f1 = d(x0), d(x1)
+        if math.isfinite(f0) and math.isfinite(f1) and f0 * f1 < 0:
+            got = self._near_secant(x0, x1, f0, f1, d)
+            if got is not None and not isinstance(got, tuple):
+                return got
+            if got is not None:
+                x0, f0, x1, f1 = got
         if math.isfinite(f0) and math.isfinite(f1) and f0 * f1 < 0:
             # Illinois on the branch gap while both branches exist
             a, fa, b, fb = x0, f0, x1, f1
@@ -964,7 +980,9 @@ class _FootprintIntegrand(_Integrand):
                     return 0.5 * (a + b)
             else:
                 return 0.5 * (a + b)
-        for _ in range(self.winner_bisections):
+        for i in range(self.winner_bisections):
+            if i % 3 == 0:
+                self._disk_rows(_dyadic(x0, x1, min(3, self.winner_bisections - i)))
             xm = 0.5 * (x0 + x1)
             if self.winner(xm, which) == m0:
                 x0 = xm
@@ -972,6 +990,43 @@ class _FootprintIntegrand(_Integrand):
                 x1 = xm
         self._charge_jump(x0, x1, which)
         return 0.5 * (x0 + x1)
+
+    def _near_secant(self, x0, x1, f0, f1, d, m: int = 5):
+        """The root of the branch gap ``d`` (values ``f0``, ``f1`` of opposite signs at the ends): ``m`` nodes
+        within an eighth of the bracket around the secant root, their disk rows in one batch, the gap
+        evaluated from the two around that root outward until it changes sign, and the secant there.
+        Returns the root, or ``(a, fa, b, fb)`` a narrower bracket where a step was too wide for the
+        secant, or None where the gap is not finite (a part vanishes)."""
+        xe = x0 - f0 * (x1 - x0) / (f1 - f0)
+        q = 0.125 * (x1 - x0)
+        lo, hi = max(x0, xe - q), min(x1, xe + q)
+        xs = [lo + (hi - lo) * (i + 1) / (m + 1) for i in range(m)]
+        self._disk_rows(xs)
+        pts = [x0] + xs + [x1]
+        vals = {0: f0, len(pts) - 1: f1}
+        i = min(max(bisect.bisect_right(pts, xe) - 1, 0), len(pts) - 2)
+        j = i + 1
+        while True:
+            for k in (i, j):
+                if k not in vals:
+                    vals[k] = d(pts[k])
+                    if not math.isfinite(vals[k]):
+                        return None
+            if vals[i] == 0.0:
+                return pts[i]
+            if vals[j] == 0.0:
+                return pts[j]
+            if vals[i] * vals[j] < 0:
+                break
+            # same sign: the change is on the side of the end of the other sign
+            if (vals[i] > 0) == (f0 > 0):
+                i, j = j, j + 1
+            else:
+                i, j = i - 1, i
+        a, b, fa, fb = pts[i], pts[j], vals[i], vals[j]
+        if b - a > 1.01 * (hi - lo) / (m + 1):
+            return (a, fa, b, fb)
+        return a - fa * (b - a) / (fb - fa)
 
     def branch(self, beta, mode, which: int) -> float:
         part, _, src = mode.partition("|")
