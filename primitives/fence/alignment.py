@@ -1029,24 +1029,25 @@ class _FootprintIntegrand(_Integrand):
         return a - fa * (b - a) / (fb - fa)
 
     def branch(self, beta, mode, which: int) -> float:
+        """The rate of one part at β, for the kink search (which only places a cut): from the tracked
+        sketch, else (a node, or a part, the tracker could not settle) the disk sketch's bound of that
+        part, as the node's value is; the single-sketch path where the disk batch does not apply."""
         part, _, src = mode.partition("|")
         self.many([beta])
         sk = self._sk.get(beta)
         row = self._disk.get(beta)
-        if sk is None and row is not None and part in PARTS:
-            # a node evaluated from the disk sketch: its parts' bounds
+        if row is None or part not in PARTS or src in ("lo", "hi"):
+            return _Integrand.branch(self, beta, mode, which)
+        v = None
+        if sk is not None:
+            try:
+                v, _, _ = sk.extreme(part, maximize=(which == 1))
+            except TrackFailure:
+                v = None
+        if v is None:
             j = PARTS.index(part)
             v = float(row["vmin"][j]) - float(row["emin"][j]) if which == 0 else \
                 float(row["vmax"][j]) + float(row["emax"][j])
-            if not math.isfinite(v):
-                return -math.inf if which == 0 else math.inf
-            return (float(self.contact(beta) @ self.ah) - v) / self.sa
-        if sk is None or (src or "int") != "int" or part not in PARTS:
-            return _Integrand.branch(self, beta, mode, which)
-        try:
-            v, _, _ = sk.extreme(part, maximize=(which == 1))
-        except TrackFailure:
-            return _Integrand.branch(self, beta, mode, which)
         if not math.isfinite(v):
             return -math.inf if which == 0 else math.inf
         return (float(self.contact(beta) @ self.ah) - v) / self.sa
