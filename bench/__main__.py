@@ -1,7 +1,12 @@
-"""Run every benchmark and print a table: ``python -m bench [substring]``."""
+"""Run every benchmark and print a table: ``python -m bench [substring]``.
+
+The columns: the best wall time (the worst case's, for a spread), the CPU time of that run in this
+process, the target (on wall time), whether it is met, and a note.
+"""
 from __future__ import annotations
 
 import importlib
+import os
 import pkgutil
 import sys
 from pathlib import Path
@@ -19,6 +24,7 @@ def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     pattern = argv[0] if argv else ""
     rows = []
+    load0 = os.getloadavg()
     here = Path(__file__).parent
     for info in sorted(pkgutil.iter_modules([str(here)]), key=lambda m: m.name):
         if not info.name.startswith("bench_"):
@@ -28,12 +34,18 @@ def main(argv=None) -> int:
             if pattern and pattern not in b.name:
                 continue
             t = measure(b)
-            ok = "" if b.target_s is None else ("yes" if t <= b.target_s else "NO")
-            rows.append((b.name, _fmt(t), _fmt(b.target_s), ok, b.note))
+            ok = "" if b.target_s is None else ("yes" if t.wall <= b.target_s else "NO")
+            note = b.note
+            if t.median_wall is not None:
+                note = f"worst of {len(b.cases)}: {t.worst}; median {_fmt(t.median_wall)}" + (f"; {note}" if note else "")
+            rows.append((b.name, _fmt(t.wall), _fmt(t.cpu), _fmt(b.target_s), ok, note))
             print(f"  measured {b.name}", file=sys.stderr)
-    head = ("benchmark", "measured", "target", "met", "note")
-    widths = [max(len(str(r[i])) for r in rows + [head]) for i in range(5)]
+    head = ("benchmark", "measured", "cpu", "target", "met", "note")
+    widths = [max(len(str(r[i])) for r in rows + [head]) for i in range(len(head))]
     line = "  ".join(h.ljust(w) for h, w in zip(head, widths))
+    load1 = os.getloadavg()
+    print(f"load average (1, 5, 15 min) at start {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f}, "
+          f"at end {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}; {os.cpu_count()} CPUs")
     print(line)
     print("-" * len(line))
     for r in rows:

@@ -37,7 +37,7 @@ def _certificate():
 
 def benchmarks():
     return [
-        Benchmark("polygon locus boundary, 128 pts (square)", _boundary_128, target_s=1.0, repeat=1,
+        Benchmark("polygon locus boundary, 128 pts (square)", _boundary_128, target_s=0.1, repeat=3,
                   note="radial Newton on the force-interval margin (five-row simplex, CG fallback); vertices proven, "
                        "error <= 1e-4 a (+ chord error)"),
         Benchmark("LP membership test (dense, 96+96 samples)", _membership_dense, target_s=None, repeat=20),
