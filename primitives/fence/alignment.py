@@ -775,7 +775,7 @@ def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: tupl
 _DISK_NODES = 15
 """G7-K15 for the disk bound."""
 _FOOTPRINT_NODES = 7
-"""G7-K15 for the footprint bound, as for the disk (a tracked node costs a few interval solves)."""
+"""G3-K7 for the footprint bound (a tracked node costs many interval solves; its tolerance is coarser)."""
 _FOOTPRINT_RTOL = 1e-4
 """Smallest relative tolerance of the footprint bound's quadrature."""
 _FOOTPRINT_MAX_NODES = 600
@@ -790,7 +790,8 @@ class _FootprintIntegrand(_Integrand):
     one batch) give the rotation sense, bound every part's extreme (the footprint lies inside the
     circumscribed disk, so its sketch inside the disk's) and decide which parts need a search: a
     slipping part whose disk extreme cannot beat a proven value of another part is skipped. A node
-    the tracker cannot settle (:class:`primitives.mechanics.sketch.footprint.TrackFailure`), and
+    the tracker cannot settle (:class:`primitives.mechanics.sketch.footprint.TrackFailure`) or finds
+    no COR in (every part empty where the disk sketch has some) takes the disk sketch's extremes, and
     every node where the disk batch does not apply (a translation), goes through the single-sketch
     path of the parent class (:class:`primitives.mechanics.sketch.polygon.PolygonCORSketch` over the
     interval and at its two ends).
@@ -883,15 +884,16 @@ class _FootprintIntegrand(_Integrand):
             self.n_lp += sk.lp_count
             return self._fallback(beta, row)
         self.n_lp += sk.lp_count
+        (v_lo, e_lo, p_lo), (v_hi, e_hi, p_hi) = lo, hi
+        if not (math.isfinite(v_lo) and math.isfinite(v_hi)):
+            # the tracker found no COR at this node (every part it searched empty, e.g. with a known
+            # friction of 0 next to a translation) where the disk sketch has some: the footprint's sketch
+            # lies inside the disk's, so the disk's extremes bound it (sound, only less tight)
+            return self._fallback(beta, row)
         self.count += 1
         self._sk[beta] = sk
         bisect.insort(self._tracked, beta)
         ca = float(self.contact(beta) @ self.ah)
-        (v_lo, e_lo, p_lo), (v_hi, e_hi, p_hi) = lo, hi
-        if not (math.isfinite(v_lo) and math.isfinite(v_hi)):
-            self.flags.add("sense:none")
-            self.modes[beta] = ("none", "none")
-            return (math.inf, 0.0, 0.0, 0.0)
         emax, emin = e_lo / self.sa, e_hi / self.sa
         self.ext_err = max(self.ext_err, emax, emin)
         self.modes[beta] = (p_lo + "|int", p_hi + "|int")

@@ -343,6 +343,25 @@ def test_ordering_with_footprint():
         assert r.max_push_distance == r.footprint_max
 
 
+LBRACKET = [(0, 0), (3, 0), (3, 0.8), (0.8, 0.8), (0.8, 2), (0, 2)]
+
+
+def test_footprint_nodes_the_tracker_finds_empty_take_the_disk_bound():
+    """Known friction 0, the L-bracket's vertex 3 on a 60° fence (a step of the shipped L-bracket plan): next
+    to the translation at β = -30° the tracker finds no footprint COR at some nodes where the disk sketch has
+    slipping ones. Those nodes take the disk's bound (the footprint lies inside the disk), so the footprint
+    bound stays finite and guaranteed (it was reported infinite, "sense:none"), between the exact minimum and
+    the disk maximum, and still tighter than the disk."""
+    if not _footprint_sketch_available():
+        pytest.skip("the COR sketch does not take polygon supports yet")
+    P = np.array(LBRACKET, dtype=float)
+    cm = (1.1857142857142857, 0.6857142857142857)       # the area centroid
+    r = fa.fence_alignment(P, 0.313184, 60 * DEG, 0.0, mu_min=0.0, cm=cm, contact_vertex=3, support="footprint")
+    assert r.guaranteed and math.isfinite(r.exact_max)
+    fpm = r.bounds["footprint_max"]
+    assert fpm.guaranteed and math.isfinite(fpm.value), fpm.note
+    assert r.exact_min <= r.footprint_min <= r.footprint_max <= r.exact_max
+    assert r.footprint_max < 0.9 * r.exact_max          # the tracked nodes still count
 @pytest.mark.parametrize("support", ["disk", "footprint"])
 def test_cells_are_reused_by_another_start_and_agree_with_one_integral(support, monkeypatch):
     """``cell``: the integrals split on a grid fixed by the vertex phase; a second start in the same
