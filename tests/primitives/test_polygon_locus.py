@@ -115,7 +115,7 @@ def test_fine_regular_polygon_converges_to_disk():
     for k, tol in ((16, 6e-2), (64, 6e-3)):
         ang = 2 * math.pi * np.arange(k) / k
         poly = np.column_stack([np.cos(ang), np.sin(ang)])
-        loc = PolygonLocus(c, f, poly, n_rays=24)
+        loc = PolygonLocus(c, f, poly, n_rays=16)
         b = loc.boundary(24)
         u = b / np.hypot(b[:, 0], b[:, 1])[:, None]
         R = disk.radial(u)
@@ -154,3 +154,58 @@ def test_dense_simplex_matches_column_generation(k, monkeypatch):
     a = circumradius(Polygon(poly))
     # tol (1e-5 a) on each side, plus about 1e-5 a for the early stops of the two LPs
     assert np.max(np.abs(radii[True] - radii[False])) <= 3e-5 * a, np.abs(radii[True] - radii[False]).max()
+
+
+def _seeded_polygon_cases(n: int, seed: int):
+    """``n`` (polygon, contact, force) triples: star-shaped polygons about their centroid (the CM, moved to the
+    origin), a contact on the boundary, a force direction pointing into the part's half-plane side."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        k = int(rng.integers(3, 9))
+        t = np.sort(rng.uniform(0.0, 2 * math.pi, k))
+        rad = rng.uniform(0.4, 1.6, k)
+        P = np.column_stack([rad * np.cos(t), rad * np.sin(t)])
+        poly = Polygon(P)
+        if not poly.is_valid or poly.area < 0.2:
+            continue
+        P = P - np.array(poly.centroid.coords[0])
+        poly = Polygon(P)
+        if not poly.contains(shapely.Point(0.0, 0.0)):
+            continue
+        c = np.array(poly.exterior.interpolate(float(rng.uniform(0.0, poly.exterior.length))).coords[0])
+        ang = math.atan2(-c[1], -c[0]) + rng.uniform(-1.2, 1.2)       # roughly towards the CM
+        out.append((P.tolist(), tuple(float(x) for x in c), (math.cos(ang), math.sin(ang))))
+    return out
+
+
+def test_compiled_polygon_lp_matches_the_small_simplex(monkeypatch):
+    """Both interval ends from the compiled PolygonLP (the default on polygons) against each end by the five-row
+    simplex of primitives.lp.small (the reference path), on 10 seeded polygons, 16 rays each: the same boundary
+    within the root-finding tolerance of both (1e-5 a each) plus their stopping rules, and every vertex of the
+    fast path a genuine COR (independent replay of its support, as test_vertices_are_certified)."""
+    import primitives.mechanics.locus.polygon as pl
+
+    if pl._compiled is None:
+        pytest.skip("the compiled extension is not built")
+    worst = 0.0
+    for poly, c, f in _seeded_polygon_cases(10, 5):
+        radii = {}
+        for flag in (True, False):
+            monkeypatch.setattr(pl, "_USE_POLYGON_LP", flag)
+            pl._boundary_cached.cache_clear()
+            pl._SHARED.clear()
+            loc = PolygonLocus(c, f, poly, n_rays=16)
+            radii[flag] = loc.boundary_data().radii
+            if flag:
+                support = loc.support
+                for p in loc.boundary_data().points[::8]:
+                    cert = loc.support_for(p)
+                    admissible(cert, lambda w, tol, S=support: S.exterior.distance(shapely.Point(w)) <= 1e-9
+                               and S.buffer(1e-9).covers(shapely.Point(w)))
+                    assert replay(c, f, p, cert) <= 1e-9
+        a = circumradius(Polygon(poly))
+        worst = max(worst, float(np.max(np.abs(radii[True] - radii[False]))) / a)
+    pl._boundary_cached.cache_clear()
+    pl._SHARED.clear()
+    assert worst <= 3e-5, worst

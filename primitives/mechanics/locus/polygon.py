@@ -21,7 +21,11 @@ is one LP over a dense pool of boundary samples (plus a fan of points around
 the previous solve's support) with the COR-mass friction priced exactly,
 solved by the five-row simplex of :mod:`primitives.lp.small` warm-started
 from the previous solve's basis (column generation through HiGHS,
-:func:`primitives.mechanics.locus.force_interval._interval_cg`, when it fails); its derivative along
+:func:`primitives.mechanics.locus.force_interval._interval_cg`, when it fails). On a
+polygon support both ends come at once from the simplex's compiled port
+:class:`primitives.lp._tableau.PolygonLP` (exact pricing along the edges, end
+to end in C), the per-end driver where it fails or is not built (the
+reference its test compares, ``_USE_POLYGON_LP``). The margin's derivative along
 the ray comes free from the LP duals
 (envelope theorem), so the root is found by a safeguarded **Newton** iteration
 (about five LP solves per ray; the Illinois/bisection iteration is the
@@ -50,9 +54,9 @@ Error statement
   points). For a locus that is not star-shaped the radial boundary would
   miss the shadowed parts.
 
-Cost: about 0.6-0.8 s of CPU for a 128-point boundary of a square support
-on the development machine (~680 interval-end solves; 1.2-1.5 s with column
-generation for every solve). The two solvers agree to the root-finding
+Cost: about 0.1 s of CPU for a 128-point boundary of a square support with
+the compiled PolygonLP (~650 interval solves; about 0.17 s with the per-end
+driver, 1.2-1.5 s with column generation for every solve). The two solvers agree to the root-finding
 tolerance plus their stopping rules (``tests/primitives/test_polygon_locus.py``).
 
 References
@@ -74,6 +78,7 @@ from ...errors import InputError
 from ...geometry import Disk, check_point, circumradius, cross, perp
 from ...lp import highs
 from ...lp.small import SmallLPFailure
+from ...lp.small import compiled as _compiled
 from ...lp.small import interval_end as _interval_end_small
 from ..support import _inside_support, _scale_of, _support_from_key, boundary_samples, support_key
 from .base import CORLocus as _Base
@@ -87,7 +92,13 @@ __all__ = ["PolygonLocus", "LocusBoundary", "LocusExtreme"]
 
 _USE_SMALL = True
 """Solve the interval ends with :mod:`primitives.lp.small` (the column-generation LP when it fails)."""
+_USE_POLYGON_LP = True
+"""On a polygon support, both interval ends of a COR from the compiled :class:`primitives.lp._tableau.PolygonLP`
+(the same five-row simplex with exact edge pricing, end to end in C, warm-started from its previous
+solve) when the extension is built; :func:`primitives.lp.small.interval_end` where it fails, and always
+when False (the reference path the tests compare)."""
 _SMALL_FAILED = object()
+_LPFailure = RuntimeError if _compiled is None else _compiled.LPFailure
 _FAN_KS = range(6, 14, 3)
 """Offsets 2^-6, 2^-9, 2^-12 of the perimeter around the previous support (the warm start's hints)."""
 
@@ -167,10 +178,16 @@ def _margin(c, f, phi_f, skey, r, settings, side=None, state=None, u=None):
     ders = {}
     w_pool = None
     inside = None
+    fast = _polygon_ends(c, r, sense, skey, support, state) if _USE_SMALL and _USE_POLYGON_LP else _SMALL_FAILED
+    if fast is None:
+        return -math.pi, side or -1, None
     for which in sides:
         der = None
         val = _SMALL_FAILED
-        if _USE_SMALL:
+        if fast is not _SMALL_FAILED:
+            val, g = fast[0 if which < 0 else 1], fast[2 if which < 0 else 3]
+            der = None if (g is None or u is None) else float(g[0] * u[0] + g[1] * u[1])
+        elif _USE_SMALL:
             # the five-row simplex (primitives.lp.small) pricing the polygon's boundary exactly along its
             # edges, warm-started from the last solve of this end
             key = ("small", sense, which)
@@ -225,6 +242,26 @@ def _margin(c, f, phi_f, skey, r, settings, side=None, state=None, u=None):
     if side == 1:
         return m_hi, 1, ders.get(1)
     return (m_lo, -1, ders.get(-1)) if m_lo <= m_hi else (m_hi, 1, ders.get(1))
+
+
+def _polygon_ends(c, r, sense, skey, support, state):
+    """Both ends ``(lo, hi, grad lo, grad hi)`` of the force interval at ``r`` on a polygon support from the
+    compiled :class:`primitives.lp._tableau.PolygonLP` of this sense (kept in ``state`` for its warm start);
+    None where no force makes ``r`` a COR of this sense; ``_SMALL_FAILED`` where it does not apply (not a
+    polygon, the extension not built) or fails (the caller then solves each end on its own)."""
+    if _compiled is None or skey[0] != "polygon":
+        return _SMALL_FAILED
+    key = ("polygon_lp", int(sense), float(c[0]), float(c[1]), skey)    # one LP per contact, sense and polygon
+    lp = None if state is None else state.get(key)
+    if lp is None:
+        lp = _compiled.PolygonLP(np.asarray(c, dtype=float), _vertices(skey), int(sense))
+        if state is not None:
+            state[key] = lp
+    try:
+        return lp.at(float(r[0]), float(r[1]), bool(_inside_support(support, r)))
+    except _LPFailure:
+        lp.warm = None
+        return _SMALL_FAILED
 
 
 def _ray_limit(c, f, u, t_max) -> float:
