@@ -150,15 +150,24 @@ def test_fence_alignment_distances_within_bounds(name, part, theta, alpha, mu, r
         assert rep.tightness["max"] >= 0.95
 
 
+SMALL_RECT = [(-0.1, -0.05), (0.1, -0.05), (0.1, 0.05), (-0.1, 0.05)]
+
+
 @pytest.mark.slow
-def test_footprint_alignment_distances_within_bounds(record_property):
+@pytest.mark.parametrize("part,theta,alpha,mu", [
+    (RECT, 0.3, math.pi / 2, 0.2),
+    # the issue's case: the 0.2 x 0.1 rectangle at 108.45 deg on a 60 deg fence, mu_c <= 0.25 (footprint bound
+    # 0.2331, disk 0.2667; MuJoCo observed 0.1865, this attack reaches about 0.207)
+    (SMALL_RECT, math.radians(108.45), math.radians(60), 0.25),
+], ids=["2x1-rect", "issue-rect-108.45"])
+def test_footprint_alignment_distances_within_bounds(part, theta, alpha, mu, record_property):
     """(4) and (5) against simulations whose supports lie in the part's own footprint: every
     simulated alignment is within [exact_min, footprint_max] (the footprint bound is LP-based and
     integrated with G3-K7, so it gets its own attack)."""
     fa = importlib.import_module("primitives.fence.alignment")
-    bound = fa.fence_alignment(RECT, 0.3, math.pi / 2, 0.2, support="footprint")
+    bound = fa.fence_alignment(part, theta, alpha, mu, support="footprint")
     assert bound.guaranteed and bound.footprint_max <= bound.exact_max
-    rep = attack_fence(RECT, 0.3, math.pi / 2, 0.2, n=150, seed=11, bound=bound, support="footprint",
+    rep = attack_fence(part, theta, alpha, mu, n=150, seed=11, bound=bound, support="footprint",
                        kind="adversarial", refine_rounds=2, refine_keep=10, refine_size=6)
     assert rep.success, rep.violations[:2]
     assert rep.observed["unaligned"] == 0
