@@ -79,28 +79,9 @@ Method and error direction
   support), and the disk's set of possible senses contains the polygon's
   (conservative: "either" may be reported where the polygon is "cw").
 
-Cost (legacy path): each membership test is two LPs (2-10 ms); a sketch
-with both linear extremes of the fence bound takes 200-700 of them, 1-5 s.
-The fence footprint bound for a 2x1 rectangle took about 100 s on the
-development machine: orientation 0.3, fence at pi/2, mu in [0, 0.2]: 101 s,
-0.7 % below the circumscribed-disk maximum and 11 % above its minimum;
-orientation -atan(1/3), 60 degree fence, mu in [0, 0.25]: 126 s, 13 % below
-the disk maximum. Fast path: 40-60 interval solves (0.5-3 ms each, more
-inside the support where the friction is priced) per sketch with its
-sticking ends and both linear extremes, 80-110 ms of CPU for the
-first-contact sketches of the two cases (legacy 2.2 s and 2.0 s); the
-fence bounds take about 4 s of CPU each (legacy 103 s and 150 s on the same
-loaded machine; target 2 s: not met), with maxima 2.351 and 0.7381620
-(legacy 2.343 and 0.7381619) and minima 0.06510002 and 0.05931306 (legacy
-0.06510015 and 0.05931307). With the compiled tableau (:mod:`primitives.lp._tableau`)
-an interval solve takes about 0.3 ms instead of 1.5-2 ms, a fence-bound node (the
-interval's sketch and the sketches at its two ends, about 200 solves) 0.15-0.2 s, and
-the footprint bound of the 60 degree case 0.74 s (``python -m bench footprint``).
-The gain on the maximum
-is small because the farthest sticking COR is set by loads at the support
-points farthest from the CM, and a rectangle's corners lie on the
-circumscribed circle (e.g. -13.543 against the disk's -13.554 at first contact,
-matched by brute-force corner loads).
+Cost: about 40-60 interval solves per sketch with its sticking ends and both linear
+extremes on the fast path (200-700 membership LPs on the legacy one); the measurements
+and the comparison of the two paths are in ``docs/findings.md`` ("Polygon-support sketch: cost and tightness").
 
 References
 ----------
