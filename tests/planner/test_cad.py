@@ -499,7 +499,9 @@ def test_table_fences_are_where_the_fence_push_put_them(readme_example):
         assert s.required_length <= s.length and s.length_source == "derived"
         # the line angle is the fence's front edge in the world: direction + angle (mod 180°)
         p = result.steps[k - 1].params
-        assert (s.line_angle_deg - math.degrees(p["direction"] + p["angle"])) % 180 == pytest.approx(0, abs=1e-9)
+        # (math.remainder: a difference of -1e-14 is 0, not 180 as with % 180)
+        assert math.remainder(s.line_angle_deg - math.degrees(p["direction"] + p["angle"]), 180) == \
+            pytest.approx(0, abs=1e-9)
 
 
 @pytest.mark.slow  # plans a shipped scenario (seconds)
