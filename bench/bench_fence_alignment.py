@@ -99,7 +99,7 @@ def benchmarks():
         if nw > 1:
             out.append(Benchmark(f"fence_alignment footprint, spread of {len(SPREAD)} cases, workers={nw}",
                                  target_s=1.0, repeat=1, warmup=False, cases=_spread("footprint", nw),
-                                 note="cold; nodes of a piece forked over the workers"))
+                                 note="cold; the tracked integrand runs its nodes in order in one process: no fork"))
         out.append(Benchmark("fence_alignment footprint: 2x1 rectangle, 60 deg fence, mu [0, 0.25]",
                              _cold(RECT, rect_theta, math.radians(60), 0.25, "footprint"), target_s=2.0, repeat=1,
                              note="LP-based polygon-support sketch at each quadrature node"))

@@ -1380,10 +1380,11 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         fence, for an ``orientation`` where two vertices touch it (an edge flush) and the
         part turns about the given one. Default: the vertex the fence meets first.
     workers : int
-        Processes for the footprint bound's quadrature nodes (forked on Linux, see
-        :func:`primitives.numerics.parallel.fork_map`; the caller counts as one; elsewhere the
-        nodes run in this process). The nodes of a piece are strided over the processes,
-        so the result is the same for any value. Default 1 (no process is started).
+        Processes for the quadrature nodes of a non-disk support searched one sketch at a time
+        (:class:`_Integrand`, forked on Linux by :func:`primitives.numerics.parallel.fork_map`).
+        The footprint bound's tracked integrand evaluates its nodes in this process, in order, each
+        warm-started from the nearest one before it, whatever the value; the result is the same
+        for any value. Default 1 (no process is started).
     cell : float, optional
         Split the integrals at a grid of collision angles ``β_final - k cell`` (radians) that depends
         only on the part, the contact vertex, the fence angle and the friction, not on the start: the
