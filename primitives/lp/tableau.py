@@ -153,8 +153,12 @@ class Tableau:
         return out
 
     def _refactor(self, clip=True):
-        """Recompute the inverse from the basis columns (limits the growth of rounding errors)."""
-        self.Binv = np.linalg.inv(self.A[:, self.basis])
+        """Recompute the inverse from the basis columns (limits the growth of rounding errors); a basis the
+        pivots made singular is a failure of this solve (:class:`SmallLPFailure`), as a singular final basis is."""
+        try:
+            self.Binv = np.linalg.inv(self.A[:, self.basis])
+        except np.linalg.LinAlgError:
+            raise SmallLPFailure("singular basis at refactorisation") from None
         xb = self.Binv @ self.beq
         self.rhs[:] = np.maximum(xb, 0.0) if clip else xb
 
