@@ -106,9 +106,9 @@ def _check(name, node, beta):
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_fast_nodes_against_the_reference(seed):
-    """60 seeded nodes (a quick tier of the 240 below)."""
-    got = [_check(*case) for case in seeded_cases(30, 100 + seed)]
-    assert sum(fb for _, fb in got) <= 3          # nodes left to the disk sketch are rare
+    """20 seeded nodes (a quick tier of the 240 below: the fast tier runs three times in CI)."""
+    got = [_check(*case) for case in seeded_cases(10, 100 + seed)]
+    assert sum(fb for _, fb in got) <= 1          # nodes left to the disk sketch are rare
 
 
 @pytest.mark.slow
