@@ -1,8 +1,8 @@
 """Build of the optional compiled kernels (metadata lives in pyproject.toml).
 
 ``primitives.mechanics._kernels`` (elementwise versions of the disk locus's inner
-loops) and ``primitives.lp._tableau`` (the five-row simplex of ``primitives.lp.small``)
-are Cython extensions; every caller falls back to the Python reference when they
+loops), ``primitives.lp._tableau`` (the five-row simplex of ``primitives.lp.small``) and
+``simulator._quasistatic`` (the simulator's per-world instantaneous solve) are Cython extensions; every caller falls back to the Python reference when they
 are not built (``SENSORLESS_NO_EXT=1`` skips the build, e.g. without a C compiler).
 """
 import os
@@ -14,7 +14,8 @@ if not os.environ.get("SENSORLESS_NO_EXT"):
     from Cython.Build import cythonize
 
     ext_modules = cythonize([Extension(name, [name.replace(".", "/") + ".pyx"], extra_compile_args=["-O3", "-fno-math-errno"])
-                             for name in ("primitives.mechanics._kernels", "primitives.lp._tableau")],
+                             for name in ("primitives.mechanics._kernels", "primitives.lp._tableau",
+                                          "simulator._quasistatic")],
                             compiler_directives={"language_level": 3}, quiet=True)
 
 setup(ext_modules=ext_modules)

@@ -71,7 +71,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import ode
-from .quasistatic import solve_motion
+from .quasistatic import check_world, solve_prepared
 from .shape import PartShape, part_shape
 
 __all__ = ["FenceSpec", "FencePushRun", "simulate_fence_push", "STATUS_OK", "STATUS_NOT_VERIFIED"]
@@ -325,7 +325,7 @@ class _Sim:
         else:
             Wr, Pk, mu = _rotate(self.W[idx], th), self.P[idx], self.mu[idx]
         n = len(idx)
-        m = solve_motion(Wr, Pk, c, nrm, np.broadcast_to(self.xh, (n, 2)), mu)
+        m = solve_prepared(Wr, Pk, c, nrm, np.broadcast_to(self.xh, (n, 2)), mu)
         np.bitwise_or.at(self.modes, idx, 1 << m.mode)
         return m
 
@@ -1128,7 +1128,9 @@ def simulate_fence_push(part, X0, theta0, fence: FenceSpec, supports, loads, mu,
         if W.shape[:2] != P.shape:
             raise InputError("supports", f"shape {W.shape} does not match loads {P.shape}")
     mu = np.broadcast_to(np.asarray(mu, dtype=float), (N,)).copy()
-    if np.any(mu < 0) or not np.all(np.isfinite(mu)):
+    if support_policy is None:
+        W, P, mu = check_world(W, P, mu)
+    elif np.any(mu < 0) or not np.all(np.isfinite(mu)):
         raise InputError("mu", "must be finite and non-negative")
     sim = _Sim(shape, X0, th0, fence, W, P, mu, float(tol), int(max_phases), record, support_policy)
     if N:

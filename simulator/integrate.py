@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .quasistatic import Mode, solve_motion
+from .quasistatic import Mode, check_world, solve_prepared
 
 __all__ = ["FenceRun", "PointRun", "simulate_fence", "simulate_point", "convex_hull_ccw", "rot", "dot2", "apply2"]
 
@@ -257,6 +257,8 @@ def _fence_inputs(polygon, orientation, fence_angle, supports, loads, mu, max_ad
         raise InputError("supports", f"shape {W.shape} does not match loads {P.shape}")
     theta0 = np.broadcast_to(np.asarray(orientation, dtype=float), (N,)).copy()
     mu = np.broadcast_to(np.asarray(mu, dtype=float), (N,)).copy()
+    W = np.broadcast_to(W, (N,) + W.shape[1:])
+    W, P, mu = check_world(W, P, mu)
     al = float(fence_angle)
     if not (0.0 < al < math.pi):
         raise InputError("fence_angle", f"must lie in (0, pi), got {al}")
@@ -278,7 +280,7 @@ def _fence_quadrature(polygon, orientation, fence_angle, supports, loads, mu, ma
 
     def motion(idx, th):
         _, c, _, _, _, _, _ = _fence_geometry(hull, th, nh, ah)
-        return solve_motion(_rotate(W[idx], th), P[idx], c, np.broadcast_to(nh, c.shape),
+        return solve_prepared(_rotate(W[idx], th), P[idx], c, np.broadcast_to(nh, c.shape),
                             np.broadcast_to(np.array([1.0, 0.0]), c.shape), mu_[idx])
 
     m0, c0, d0, rccw, rcw, nbccw, nbcw = _fence_geometry(hull, theta0, nh, ah)
@@ -389,7 +391,7 @@ def _fence_stepping(polygon, orientation, fence_angle, supports, loads, mu, max_
     def rhs(ii, th):
         _, c, _, _, _, _, _ = _fence_geometry(hull, th, nh, ah)
         Wr = _rotate(W[ii], th)
-        mo = solve_motion(Wr, P[ii], c, np.broadcast_to(nh, c.shape), np.broadcast_to(vp, c.shape), mu[ii])
+        mo = solve_prepared(Wr, P[ii], c, np.broadcast_to(nh, c.shape), np.broadcast_to(vp, c.shape), mu[ii])
         return mo
 
     for _ in range(max_steps):
@@ -511,44 +513,57 @@ class PointRun:
     trace: dict | None = None
 
 
-def _next_contact(path, cum, seg, s, X, a, eps):
-    """Next arc length >= s at which the pusher enters the disk (inf if none)."""
+def _next_contact(path, cum, seg, s, X, a, eps, chunk: int = 256):
+    """Next arc length >= s at which the pusher enters the disk (inf if none).
+
+    The segments ahead of each world are tested in vectorised chunks (256 segments, doubling up to
+    16384 while nothing is found); the test of one segment is elementwise, so a world's answer does
+    not depend on the other worlds or on the chunking.
+    """
     N = len(s)
     out = np.full(N, np.inf)
     segout = np.full(N, -1)
     nseg = len(path) - 1
-    todo = np.ones(N, dtype=bool)
-    cur = seg.copy()
+    start = seg.copy()
+    todo = start < nseg
+    C = int(chunk)
     while todo.any():
-        ii = np.nonzero(todo & (cur < nseg))[0]
-        if ii.size == 0:
-            break
-        j = cur[ii]
+        ii = np.nonzero(todo)[0]
+        js = start[ii][:, None] + np.arange(C)[None, :]
+        valid = js < nseg
+        j = np.minimum(js, nseg - 1)
         A = path[j]
         d = path[j + 1] - A
-        L = np.linalg.norm(d, axis=1)
-        u = d / L[:, None]
-        w = A - X[ii]
-        b = np.einsum("ni,ni->n", w, u)
-        cc = np.einsum("ni,ni->n", w, w) - a * a
+        L = np.hypot(d[..., 0], d[..., 1])
+        u = d / L[..., None]
+        w = A - X[ii][:, None, :]
+        b = w[..., 0] * u[..., 0] + w[..., 1] * u[..., 1]
+        cc = w[..., 0] * w[..., 0] + w[..., 1] * w[..., 1] - a * a
         disc = b * b - cc
-        t_in = -b - np.sqrt(np.maximum(disc, 0.0))
-        t_out = -b + np.sqrt(np.maximum(disc, 0.0))
-        t0 = np.maximum(s[ii] - cum[j], 0.0)
+        root = np.sqrt(np.maximum(disc, 0.0))
+        t_in = -b - root
+        t_out = -b + root
+        t0 = np.maximum(s[ii][:, None] - cum[j], 0.0)
         # entering root ahead of t0 (or already inside and moving inwards at t0)
         inside = (cc < 0) & (t0 < t_out - eps)
         tin = np.where(disc > 0, t_in, np.inf)
-        cand = np.where(tin >= t0 - eps, np.maximum(tin, t0), np.where(inside & (tin < t0) & (t0 - b * 0 < -b), t0, np.inf))
-        okc = (disc > 0) & (cand <= L) & np.isfinite(cand)
-        # approaching at the candidate: (X - P).u > 0
-        Pc = A + np.where(np.isfinite(cand), cand, 0.0)[:, None] * u
-        appr = np.einsum("ni,ni->n", X[ii] - Pc, u) > eps
-        okc &= appr
-        out[ii[okc]] = cum[j[okc]] + cand[okc]
-        segout[ii[okc]] = j[okc]
-        todo[ii[okc]] = False
-        cur[ii[~okc]] += 1
-        todo[ii[~okc]] &= cur[ii[~okc]] < nseg
+        cand = np.where(tin >= t0 - eps, np.maximum(tin, t0), np.where(inside & (tin < t0) & (t0 < -b), t0, np.inf))
+        okc = valid & (disc > 0) & (cand <= L) & np.isfinite(cand)
+        cf = np.where(np.isfinite(cand), cand, 0.0)
+        Pc = A + cf[..., None] * u
+        rel = X[ii][:, None, :] - Pc
+        okc &= (rel[..., 0] * u[..., 0] + rel[..., 1] * u[..., 1]) > eps
+        hit = okc.any(axis=1)
+        first = np.argmax(okc, axis=1)
+        r = np.nonzero(hit)[0]
+        jh = j[r, first[r]]
+        out[ii[r]] = cum[jh] + cand[r, first[r]]
+        segout[ii[r]] = jh
+        todo[ii[r]] = False
+        miss = ii[~hit]
+        start[miss] += C
+        todo[miss] &= start[miss] < nseg
+        C = min(2 * C, 16384)
     return out, segout
 
 
@@ -610,6 +625,7 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
     theta = np.broadcast_to(np.asarray(orientations, dtype=float), (N,)).copy()
     theta0 = theta.copy()
     mu = np.broadcast_to(np.asarray(mu, dtype=float), (N,)).copy()
+    W, P, mu = check_world(W, P, mu)
     origin = np.asarray(origin, dtype=float)
 
     s = np.zeros(N)
@@ -642,7 +658,7 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
         c = Pp - Xc
         nn = -c / np.linalg.norm(c, axis=1)[:, None]
         Wr = _rotate(W[ii], th)
-        return solve_motion(Wr, P[ii], c, nn, u, mu[ii]), nn, u
+        return solve_prepared(Wr, P[ii], c, nn, u, mu[ii]), nn, u
 
     # first-same-as-last: the motion at a world's current state, kept from its last step (the final
     # stage of an accepted step is evaluated at the accepted state; a rejected step keeps its state)

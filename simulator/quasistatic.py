@@ -62,7 +62,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Mode", "Motion", "solve_motion", "cor_of_twist"]
+__all__ = ["Mode", "Motion", "solve_motion", "solve_prepared", "check_world", "cor_of_twist", "use_compiled"]
+
+try:  # the compiled per-world port (built with the package; SENSORLESS_NO_EXT=1 skips it)
+    from . import _quasistatic as _compiled
+except ImportError:  # pragma: no cover - no compiler at install time
+    _compiled = None
+_kernel = _compiled
+
+
+def use_compiled(flag: bool) -> bool:
+    """Switch between the compiled solve and the numpy reference (returns the previous setting).
+
+    Both implement the same algorithm; the tests compare them. Without the compiled module the numpy
+    version is always used.
+    """
+    global _kernel
+    prev = _kernel is not None
+    _kernel = _compiled if flag else None
+    return prev
 
 
 class Mode(enum.IntEnum):
@@ -454,6 +472,68 @@ def _slip(W, P, c, f, iters_irls=6, iters_newton=40, tol=1e-12):
 
 
 # ---------------------------------------------------------------------------------- driver
+def check_world(W, P, mu):
+    """Validated support points (N,k,2), loads normalised to sum 1 (N,k) and frictions (N,) of N worlds.
+
+    Raises
+    ------
+    primitives.errors.InputError
+        On mismatched shapes, non-finite values, negative loads or friction, or a zero total load.
+    """
+    from primitives.errors import InputError
+
+    W = np.asarray(W, dtype=float)
+    P = np.asarray(P, dtype=float)
+    mu = np.asarray(mu, dtype=float)
+    if W.ndim != 3 or P.ndim != 2 or W.shape[:2] != P.shape or W.shape[2] != 2:
+        raise InputError("supports", f"shape {W.shape} does not match loads {P.shape}")
+    for name, arr in (("supports", W), ("loads", P), ("mu", mu)):
+        if not np.all(np.isfinite(arr)):
+            raise InputError(name, "must be finite")
+    if np.any(P < 0):
+        raise InputError("loads", "must be non-negative")
+    tot = P.sum(axis=1)
+    if np.any(tot <= 0):
+        raise InputError("loads", "total load must be positive")
+    if np.any(mu < 0):
+        raise InputError("mu", "must be non-negative")
+    return W, P / tot[:, None], mu
+
+
+def solve_prepared(W, P, c, n, vp, mu) -> Motion:
+    """:func:`solve_motion` without its checks, for the simulator's inner loops.
+
+    ``W`` (N,k,2), ``P`` (N,k) with rows summing to 1, ``c``, ``n`` (unit), ``vp`` (N,2) and ``mu`` (N,)
+    float arrays; ``mu_s = 1``. Used where the inputs were validated once (the integrators).
+    """
+    if _kernel is not None and len(P):
+        N = len(P)
+        vn = n[:, 0] * vp[:, 0] + n[:, 1] * vp[:, 1]
+        push = vn > 1e-14 * _norm(vp)
+        tw, vc, md, fo, cv, rs = _kernel.solve_batch(np.ascontiguousarray(W, dtype=float),
+                                                     np.ascontiguousarray(P, dtype=float),
+                                                     np.ascontiguousarray(c, dtype=float),
+                                                     np.ascontiguousarray(n, dtype=float),
+                                                     np.ascontiguousarray(vp, dtype=float),
+                                                     np.ascontiguousarray(mu, dtype=float), _ONES(N))
+        cor = cor_of_twist(tw)
+        cor[~push] = np.nan
+        return Motion(twist=tw, v_contact=vc, mode=md, cor=cor, force=fo, converged=cv, residual=rs)
+    return solve_motion(W, P, c, n, vp, mu)
+
+
+_ONES_CACHE: dict = {}
+
+
+def _ONES(N):
+    a = _ONES_CACHE.get(N)
+    if a is None:
+        if len(_ONES_CACHE) > 64:
+            _ONES_CACHE.clear()
+        a = _ONES_CACHE[N] = np.ones(N)
+    return a
+
+
 def solve_motion(support_points, loads, contact, normal, pusher_velocity, mu, mu_s=1.0) -> Motion:
     """Quasi-static instantaneous motion of N pushed parts (vectorised).
 
@@ -525,15 +605,20 @@ def solve_motion(support_points, loads, contact, normal, pusher_velocity, mu, mu
         raise InputError("normal", "must be non-zero")
     n = n / nn[:, None]
 
+    vn = np.einsum("ni,ni->n", n, vp)
+    push = vn > 1e-14 * _norm(vp)
+    if _kernel is not None and N:
+        tw, vc, md, fo, cv, rs = _kernel.solve_batch(np.ascontiguousarray(W), np.ascontiguousarray(P), c, n, vp,
+                                                     mu, np.ascontiguousarray(mu_s, dtype=float))
+        cor = cor_of_twist(tw)
+        cor[~push] = np.nan
+        return Motion(twist=tw, v_contact=vc, mode=md, cor=cor, force=fo, converged=cv, residual=rs)
     twist = np.zeros((N, 3))
     vc_out = np.zeros((N, 2))
     force = np.zeros((N, 2))
     mode = np.full(N, int(Mode.SEPARATE))
     conv = np.ones(N, dtype=bool)
     res = np.zeros(N)
-
-    vn = np.einsum("ni,ni->n", n, vp)
-    push = vn > 1e-14 * _norm(vp)
     if push.any():
         ii = np.nonzero(push)[0]
         Wi, Pi, ci, ni, vpi, mui = W[ii], P[ii], c[ii], n[ii], vp[ii], mu[ii]
