@@ -25,6 +25,7 @@ Everything here uses only :mod:`simulator.quasistatic`; nothing from
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -496,6 +497,7 @@ class PointRun:
     min_clearance : (N,) smallest ``|P - X| - a`` over the non-contact path samples (>= 0 if no penetration).
     max_dist : (N,) largest distance of the centre from ``origin`` seen (for herding).
     modes, steps, converged, trace : as in :class:`FenceRun`.
+    finished : (N,) bool -- the world reached the end of the path (False: the step limit stopped it).
     """
 
     final_cm: np.ndarray
@@ -510,6 +512,7 @@ class PointRun:
     modes: np.ndarray
     steps: np.ndarray
     converged: np.ndarray
+    finished: np.ndarray | None = None
     trace: dict | None = None
 
 
@@ -569,7 +572,7 @@ def _next_contact(path, cum, seg, s, X, a, eps, chunk: int = 256):
 
 def simulate_point(radius, path, centers, orientations, supports, loads, mu, origin=(0.0, 0.0),
                    tol: float = 1e-7, event_tol: float = 1e-11, record=None, max_steps: int = 200000,
-                   stop_after_first: bool = False) -> PointRun:
+                   stop_after_first: bool = False, progress=None) -> PointRun:
     """Push disks with a point moving along a polyline (vectorised over worlds).
 
     Parameters
@@ -590,6 +593,8 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
         Point from which ``max_dist`` is measured (the spiral centre).
     stop_after_first : bool
         Stop each world when its first encounter ends.
+    progress : callable, optional
+        Called about every 0.5 s with the fraction of the path's length the worlds have covered (their mean).
 
     Returns
     -------
@@ -671,7 +676,11 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
     k_nn = np.zeros((N, 2))
     k_u = np.zeros((N, 2))
 
+    t_last = time.monotonic()
     for _ in range(max_steps):
+        if progress is not None and time.monotonic() - t_last > 0.5:
+            t_last = time.monotonic()
+            progress(float(np.mean(np.where(active, s, Ltot))) / max(Ltot, 1e-300))
         # worlds out of contact: jump to the next contact
         free = active & ~contact
         if free.any():
@@ -814,4 +823,4 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
     return PointRun(final_cm=X, final_theta=theta, rotation=theta - theta0, encounters=enc, contact_length=clen,
                     first_encounter_length=first_len, first_encounter_rotation=first_rot,
                     first_encounter_done=first_done, max_dist=maxd, modes=modes, steps=steps,
-                    converged=conv, trace=tr)
+                    converged=conv, finished=~active, trace=tr)

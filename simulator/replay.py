@@ -1,327 +1,541 @@
-"""Replaying whole plans step by step in sampled concrete worlds.
+"""Replaying whole plans step by step in sampled concrete worlds, and checking every claim.
 
-A *trial* draws one concrete world for each object of a plan -- an initial
-pose inside the plan's initial belief, a support distribution and a
-pusher-part friction inside the belief's interval -- from its own seed
-(``SeedSequence(seed).spawn(trials)[i]``), then executes every step of the
-plan with the simulator and checks that the simulated state after the step
-lies in the step's guaranteed belief.
+Trials
+------
+Trial ``i`` draws its world from its own seed (``SeedSequence(seed,
+spawn_key=(i,))``, see :func:`trial_seed`), so it can be re-run alone
+(:func:`replay_trial`) with identical results:
 
-Trials are grouped in batches, each batch simulated vectorised; batches run
-serially, in a :class:`concurrent.futures.ProcessPoolExecutor`, or on a Dask
-cluster. Every world is integrated with its own step sizes, iteration counts
-and budgets, so a trial's result does not depend on which other trials share
-its batch: batches are as large as the workers allow (one per worker, at most
-:data:`MAX_BATCH` trials), and the results are identical for every backend,
-worker count and batch layout.
+* even trials (and every trial with ``adversarial=False``) are **random**: each
+  object's initial pose is uniform in the plan's initial belief (orientations
+  outside the neighbourhoods the plan excludes), its support distribution
+  ``k`` points inside the part's footprint (uniform, clustered or near the
+  extreme distributions, :mod:`simulator.sampling`), its pusher-part friction
+  an end of the interval (40%) or uniform in it; the plan is executed from
+  its first step;
+* odd trials are **adversarial** for step ``(i // 2) mod steps``: they start
+  there, from a state of the belief the plan guarantees before that step
+  chosen to approach the step's bounds (see :mod:`simulator.adversary`), with
+  a support and friction chosen for the same purpose, and go on through the
+  remaining steps.
 
-Only plain data crosses process boundaries: the plan (sent once per worker
-process) and integer trial ranges.
+Execution
+---------
+* ``fence_push`` -- the fence of the step's ``fence`` record (front edge at the
+  start, length, travel) pushing over its whole travel,
+  :func:`simulator.fence.simulate_fence_push`;
+* ``push_aside``, ``spiral_herd`` -- a point pusher along the step's pusher
+  path, :func:`simulator.integrate.simulate_point`.
 
-Commanded motions per family (all from the plan's parameters / paths):
+Where the simulation cannot follow a case (see the simulators' reasons) the
+trial stops at that step and is counted **not verified** with the reason; its
+state is not carried on. :attr:`VerifyReport.success` requires every trial to
+be simulated through every step it takes and no violation.
 
-* ``push_aside`` -- a point pusher on the step's straight stroke;
-* ``spiral_herd`` -- a point pusher on the step's spiral polyline;
-* ``fence_push`` -- a straight fence (``direction``, ``angle``) starting with
-  its front line at the offset ``h0`` just behind the belief's occupancy and
-  advancing ``travel`` (the step's ``required_travel`` when not given). The
-  part turns about its contact vertex until flush; a flush part then
-  translates with the fence (stick, or slip with the force on the cone edge)
-  if the force line through its CM meets the flush edge, which is checked.
+Checks after every step
+-----------------------
+* **position**: the CM lies in the step's guaranteed positions (distance at most
+  ``POS_TOL`` times the part's radius);
+* **orientation** (polygons): the orientation lies in the guaranteed arcs, up to
+  the rotational symmetry of the part *computed from its shape*
+  (:func:`simulator.shape.rotational_symmetry`), within ``ANG_TOL``;
+* **pair** (when the plan ties final orientations to position pieces): some piece
+  holds both;
+* the step's guaranteed numbers the simulation observes: a fence's push distance
+  (``max_push_distance``, ``min_push_distance``), tangential drift, rotation, the
+  contact staying on a fence whose length the plan states; a push-aside
+  encounter's length (``encounter_max_used``, ``encounter_min_used``); a herd's
+  final distance from its centre (``final_radius``). A number passes its bound
+  only by more than ``SIM_RTOL`` relative plus ``SIM_ATOL`` times the radius.
+
+Every violation carries all checks of its step (inside or not, distance and
+excess) and the full world, so it replays. Per step the report gives the
+tightness reached (observed extreme / bound for maxima, bound / observed for
+minima).
+
+Batches and backends
+--------------------
+Trials are simulated in batches, vectorised over the trials; batches run in
+this process, in a ``ProcessPoolExecutor`` or on a Dask cluster, with
+identical results (every world is integrated with its own steps). Progress
+is reported per step of every batch (and within long point-pusher steps).
 """
 from __future__ import annotations
 
-import json
 import math
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
-from .integrate import apply2, convex_hull_ccw, dot2, rot, simulate_fence, simulate_point
+from .plan_data import PlanSpec, load_plan_data, read_plan_data
 from .sampling import region, sample_supports
+from .shape import rotational_symmetry
 
-__all__ = ["MAX_BATCH", "TrialResult", "trial_seed", "VerifyReport", "load_plan_data", "run_batch", "verify_plan", "replay_trial",
-           "replay_world"]
+__all__ = ["MAX_BATCH", "POS_TOL", "ANG_TOL", "SIM_RTOL", "SIM_ATOL", "TrialResult", "trial_seed", "VerifyReport",
+           "load_plan_data", "run_batch", "verify_plan", "replay_trial", "replay_world", "angle_distance"]
 
-MAX_BATCH = 1000    # trials per batch at most (larger batches amortise the per-step overhead)
+MAX_BATCH = 200     # trials per batch at most
 POS_TOL = 1e-6      # relative to the part's radius: slack for membership of positions
 ANG_TOL = 1e-6      # radians
-
-
-@dataclass
-class VerifyReport:
-    """Result of :func:`verify_plan` (``success``: no violation)."""
-
-    trials: int
-    seed: int
-    steps: int
-    violations: list[dict]
-    tightness: dict[str, float]
-    per_step: list[dict]
-    backend: str
-    unsimulated: int = 0
-    detail: dict[str, Any] = field(default_factory=dict)
-
-    @property
-    def success(self) -> bool:
-        return not self.violations
-
-    def to_dict(self) -> dict:
-        return {"success": self.success, "trials": self.trials, "seed": self.seed, "steps": self.steps,
-                "violations": self.violations, "tightness": self.tightness, "per_step": self.per_step,
-                "backend": self.backend, "unsimulated": self.unsimulated, "detail": self.detail}
-
+SIM_RTOL = 1e-4     # relative slack on a guaranteed number
+SIM_ATOL = 1e-7     # absolute slack, times the part's radius
 
 TrialResult = dict
 
 
-# ------------------------------------------------------------------------------------ plan data
-def load_plan_data(plan) -> dict:
-    """Plain-data view of a plan: a :class:`planner.api.Plan`, its JSON text, or the parsed dict."""
-    if isinstance(plan, dict):
-        return plan
-    if isinstance(plan, str):
-        return json.loads(plan)
-    return json.loads(plan.to_json())
+@dataclass
+class VerifyReport:
+    """Result of :func:`verify_plan` (scipy style: ``success``, ``status``, ``message``).
+
+    Attributes
+    ----------
+    trials, seed, steps : int
+    violations : list of dict
+        One per (trial, step) whose simulated state or observed number breaks a claim of the plan.
+    not_verified : list of dict
+        Trials stopped where the simulation cannot follow the case: ``{trial, step, reason}``.
+    per_step : list of dict
+        Per step: trials simulated, verified, violations, and every checked bound with the observed
+        extreme and the tightness.
+    tightness : dict
+        ``"step<i>:<family>:<bound>" -> tightness``.
+    backend : str
+    symmetry : int
+        The part's rotational symmetry computed from its shape (the plan's declaration is in ``detail``).
+    detail : dict
+        ``trial_results`` (every trial's record), notes on how the file was read, tolerances.
+    """
+
+    trials: int
+    seed: int
+    steps: int
+    violations: list
+    not_verified: list
+    per_step: list
+    tightness: dict
+    backend: str
+    symmetry: int = 1
+    detail: dict = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        return self.trials > 0 and not self.violations and not self.not_verified
+
+    @property
+    def status(self) -> str:
+        if self.violations:
+            return "violation"
+        if self.not_verified:
+            return "not_verified"
+        return "verified"
+
+    @property
+    def message(self) -> str:
+        if self.success:
+            return f"{self.trials} trials verified through every step, no violation"
+        parts = []
+        if self.violations:
+            parts.append(f"{len(self.violations)} violation(s)")
+        if self.not_verified:
+            parts.append(f"{len(self.not_verified)} trial(s) not verified")
+        return ", ".join(parts)
+
+    @property
+    def unsimulated(self) -> int:
+        """Trials not verified (kept for old callers)."""
+        return len(self.not_verified)
+
+    def to_dict(self) -> dict:
+        return {"success": self.success, "status": self.status, "message": self.message, "trials": self.trials,
+                "seed": self.seed, "steps": self.steps, "symmetry": self.symmetry, "violations": self.violations,
+                "not_verified": self.not_verified, "per_step": self.per_step, "tightness": self.tightness,
+                "backend": self.backend, "detail": self.detail}
 
 
-def _plan_objects(data):
-    """Rebuild the plan (beliefs as objects) from plain data (inside a worker)."""
-    from planner.serialize import plan_from_dict
-
-    return plan_from_dict(data)
-
-
-def _sample_arcs(rng, arcs, n):
-    """Uniform orientations in an ArcSet."""
-    iv = arcs.intervals()
-    lens = np.array([e - s for s, e in iv])
-    if lens.sum() <= 0:
-        return np.array([iv[int(rng.integers(len(iv)))][0] for _ in range(n)])
-    j = rng.choice(len(iv), size=n, p=lens / lens.sum())
-    u = rng.uniform(0, 1, n)
-    return np.array([iv[jj][0] + uu * lens[jj] for jj, uu in zip(j, u)])
-
-
-def _sample_trial(rng, belief, k: int):
-    """(center, theta, supports, loads, mu) for one object."""
-    from .attack import sample_in_region
-
-    X = sample_in_region(rng, belief.positions, 1)[0]
-    th = 0.0 if belief.is_disk else float(_sample_arcs(rng, belief.orientations, 1)[0])
-    if belief.is_disk:
-        reg = region(belief.shape.radius)
-    else:
-        reg = region(np.asarray(belief.shape.exterior.coords)[:-1])
-    kind = ("uniform", "clustered", "adversarial")[int(rng.integers(3))]
-    W, P = sample_supports(rng, reg, 1, k, kind)
-    lo, hi = belief.mu_c
-    u = rng.uniform()
-    mu = lo if u < 0.2 else hi if u < 0.4 else float(rng.uniform(lo, hi))
-    return X, th, W[0], P[0], mu, kind
-
-
-# ------------------------------------------------------------------------------------ steps
-def _contains(belief, X, th, a, sym):
-    """Membership of simulated states (N,) in a guaranteed belief, with the stated tolerances."""
-    import shapely
-
-    reg = belief.positions.buffer(POS_TOL * a)
-    # inside or on the boundary (distance 0), vectorised over the trials
-    okp = shapely.intersects_xy(reg, X[:, 0], X[:, 1]) if len(X) else np.zeros(0, bool)
-    if belief.is_disk:
-        return okp, np.ones(len(X), bool)
-    arcs = belief.orientations
-    if sym > 1:
-        arcs = arcs.modulo(2 * math.pi / sym)
-    oko = np.asarray(arcs.contains(th, tol=ANG_TOL), dtype=bool)
-    return okp, oko
-
-
-def _point_step(path, a, X, th, W, P, mu):
-    r = simulate_point(a, path, X, th, W, P, mu)
-    return r.final_cm, r.final_theta, {"contact_length": r.contact_length, "encounters": r.encounters,
-                                       "converged": r.converged}
-
-
-def _fence_step(params, bounds, detail, shape, X, th, W, P, mu):
-    """Fence push in the world: returns final CM, orientation and per-trial info."""
-    d = float(params["direction"])
-    al = float(params.get("angle", math.pi / 2))
-    nh = np.array([math.sin(al), -math.cos(al)])
-    ah = np.array([math.cos(al), math.sin(al)])
-    Rd = rot(-d)
-    Xf = apply2(X, Rd.T)              # fence frame (per-row arithmetic throughout: see dot2)
-    thf = th - d
-    h0 = float(detail["fence_frame"]["h0"])
-    travel = params.get("travel")
-    T = float(travel) if travel is not None else float(bounds["required_travel"]["value"])
-    sa = math.sin(al)
-    N = len(X)
-    info = {"distance": np.full(N, np.nan), "aligned": np.zeros(N, bool), "stable": np.ones(N, bool),
-            "converged": np.ones(N, bool)}
-    if hasattr(shape, "radius"):       # disk against a fence: contact -a n, integrated in one go
-        a = shape.radius
-        c = np.tile(-a * nh, (N, 1))
-        s_c = (dot2(Xf, nh) - a - h0) / sa
-        remain = np.maximum(T - s_c, 0.0)
-        Xn, thn = Xf.copy(), thf.copy()
-        nsteps = 64
-        from .integrate import _rotate
-        from .quasistatic import solve_motion
-
-        def f(t_):
-            m = solve_motion(_rotate(W, t_), P, c, np.tile(nh, (N, 1)), np.tile([1.0, 0.0], (N, 1)), mu)
-            info["converged"] &= m.converged
-            return m.twist
-        h = remain / nsteps
-        for _ in range(nsteps):      # classical RK4 in the advance (smooth: fixed contact geometry)
-            k1 = f(thn); k2 = f(thn + 0.5 * h * k1[:, 2]); k3 = f(thn + 0.5 * h * k2[:, 2]); k4 = f(thn + h * k3[:, 2])
-            inc = h[:, None] * (k1 + 2 * k2 + 2 * k3 + k4) / 6
-            Xn = Xn + inc[:, :2]
-            thn = thn + inc[:, 2]
-        # exact normal coordinate
-        Xn = Xn + (h0 + np.maximum(T, s_c) * sa + a - dot2(Xn, nh))[:, None] * nh * (remain > 0)[:, None]
-        return apply2(Xn, Rd), thn + d, info
-    poly = np.asarray(shape.exterior.coords)[:-1]
-    hull = convex_hull_ccw(poly)
-    Vw = np.einsum("nij,mj->nmi", rot(thf), hull)
-    rmin = dot2(Vw, nh).min(axis=1)
-    s_c = (dot2(Xf, nh) + rmin - h0) / sa
-    remain = T - s_c
-    out_X = Xf.copy()
-    out_th = thf.copy()
-    touch = remain > 0
-    if touch.any():
-        ii = np.nonzero(touch)[0]
-        # each world with its own budget: the travel left after its first contact
-        r = simulate_fence(poly, thf[ii], al, W[ii], P[ii], mu[ii], max_advance=remain[ii])
-        dist = np.where(r.aligned, r.distance, np.inf)
-        fX = r.final_cm
-        fth = r.final_theta
-        info["distance"][ii] = dist
-        info["aligned"][ii] = np.isfinite(dist)
-        info["converged"][ii] = r.converged
-        # flush phase: translation for the rest of the travel
-        rest = np.where(np.isfinite(dist), remain[ii] - dist, 0.0)
-        nu = np.arctan(mu[ii])
-        phi = np.clip(math.pi / 2 - al, -nu, nu)
-        fang = al - math.pi / 2 + phi
-        F = np.stack([np.cos(fang), np.sin(fang)], 1)
-        v = F * (sa / np.cos(phi))[:, None]
-        # stability: the force line through the CM meets the flush edge
-        Vf = np.einsum("nij,mj->nmi", rot(fth), hull)
-        off = dot2(Vf, nh)
-        lowest = off.min(axis=1, keepdims=True)
-        on = off <= lowest + 1e-7 * np.abs(hull).max()
-        tpos = dot2(Vf, ah)
-        tmin = np.where(on, tpos, np.inf).min(axis=1)
-        tmax = np.where(on, tpos, -np.inf).max(axis=1)
-        # point where the line CM + t F meets the fence line n.(x) = lowest
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tt = lowest[:, 0] / dot2(F, nh)
-        hit = dot2(tt[:, None] * F, ah)
-        stable = (hit >= tmin - 1e-9) & (hit <= tmax + 1e-9)
-        info["stable"][ii] = stable | (rest <= 0)
-        # initial CM at X (fence frame), contact at s_c
-        out_X[ii] = Xf[ii] + fX + rest[:, None] * v
-        out_th[ii] = fth
-    return apply2(out_X, Rd), out_th + d, info
-
-
-# ------------------------------------------------------------------------------------ batches
 def trial_seed(seed: int, trial: int) -> np.random.SeedSequence:
     """The seed of trial ``trial``: ``SeedSequence(seed).spawn(n)[trial]`` for any ``n > trial``."""
     return np.random.SeedSequence(int(seed), spawn_key=(int(trial),))
 
 
-def run_batch(data: dict, trial_ids: Sequence[int], seed: int, k: int = 8) -> list[TrialResult]:
-    """Simulate the trials ``trial_ids`` of a plan (plain data in and out; runs in any process)."""
-    return _run_trials(data, _plan_objects(data), trial_ids, seed, k)
+# ------------------------------------------------------------------------------------------ geometry
+def _wrap(x):
+    return np.mod(x, 2 * math.pi)
 
 
-def _run_trials(data: dict, plan, trial_ids: Sequence[int], seed: int, k: int) -> list[TrialResult]:
-    nobj = len(plan.initial)
-    worlds = []
-    for t in trial_ids:
-        rng = np.random.default_rng(trial_seed(seed, t))
-        worlds.append([_sample_trial(rng, plan.initial[o], k) for o in range(nobj)])
-    N = len(trial_ids)
-    state_X = {o: np.array([worlds[i][o][0] for i in range(N)]) for o in range(nobj)}
-    state_th = {o: np.array([worlds[i][o][1] for i in range(N)], dtype=float) for o in range(nobj)}
-    Wk = {o: np.array([worlds[i][o][2] for i in range(N)]) for o in range(nobj)}
-    Pk = {o: np.array([worlds[i][o][3] for i in range(N)]) for o in range(nobj)}
-    muk = {o: np.array([worlds[i][o][4] for i in range(N)]) for o in range(nobj)}
-    results = [{"trial": int(t), "violations": [], "steps": [], "unsimulated": 0} for t in trial_ids]
-    for si, step in enumerate(plan.steps):
-        o = step.object
-        b0 = plan.initial[o]
-        shape = b0.shape
-        a = b0.radius
-        X, th = state_X[o], state_th[o]
-        fam = step.family
-        raw = data["steps"][si]
-        info = {}
-        if fam in ("push_aside", "spiral_herd"):
-            if step.pusher_path is None:
-                raise ValueError(f"step {si}: no pusher path")
-            path = np.asarray(step.pusher_path.coords)
-            Xn, thn, info = _point_step(path, a, X, th, Wk[o], Pk[o], muk[o])
-        elif fam == "fence_push":
-            Xn, thn, info = _fence_step(step.params, raw.get("bounds", {}), raw.get("detail") or
-                                        _fence_detail(step, b0_prev(plan, si)), shape, X, th, Wk[o], Pk[o], muk[o])
+def angle_distance(theta, arcs, symmetry: int = 1) -> np.ndarray:
+    """Angular distance (radians) from each ``theta`` to the nearest arc ``(start, end)``, modulo ``2π/symmetry``.
+
+    Examples
+    --------
+    >>> float(angle_distance(0.5, [(0.0, 0.4)])[0]).__round__(9)
+    0.1
+    >>> float(angle_distance(math.pi + 0.2, [(0.0, 0.4)], symmetry=2)[0])
+    0.0
+    """
+    th = np.atleast_1d(np.asarray(theta, dtype=float))
+    best = np.full(th.shape, np.inf)
+    period = 2 * math.pi / max(int(symmetry), 1)
+    for j in range(max(int(symmetry), 1)):
+        t = th + j * period
+        for s, e in arcs:
+            L = max(e - s, 0.0)
+            d = _wrap(t - s)
+            dist = np.where(d <= L, 0.0, np.minimum(d - L, 2 * math.pi - d))
+            best = np.minimum(best, dist)
+    return best
+
+
+def _distances(geom, X):
+    import shapely
+
+    return np.asarray(shapely.distance(geom, shapely.points(X)), dtype=float) if len(X) else np.zeros(0)
+
+
+def sample_geometry(rng, geom, n: int) -> np.ndarray:
+    """Uniform points in a shapely geometry (area: inside; lines: along them; points: one of them)."""
+    import shapely
+
+    if n <= 0:
+        return np.zeros((0, 2))
+    if geom.area > 0:
+        x0, y0, x1, y1 = geom.bounds
+        out = np.empty((0, 2))
+        while len(out) < n:
+            c = rng.uniform([x0, y0], [x1, y1], (max(64, 2 * (n - len(out))), 2))
+            out = np.vstack([out, c[shapely.contains_xy(geom, c[:, 0], c[:, 1])]])
+        return out[:n]
+    parts = list(getattr(geom, "geoms", [geom]))
+    lines = [p for p in parts if p.length > 0]
+    if lines:
+        L = np.array([p.length for p in lines])
+        j = rng.choice(len(lines), size=n, p=L / L.sum())
+        t = rng.uniform(0, 1, n)
+        return np.array([lines[jj].interpolate(tt, normalized=True).coords[0] for jj, tt in zip(j, t)])
+    pts = np.asarray(shapely.get_coordinates(geom))
+    return pts[rng.integers(len(pts), size=n)]
+
+
+def _sample_orientations(rng, arcs, n, excluded=()):
+    """Uniform orientations in the arcs, outside the excluded arcs (rejection, bounded)."""
+    lens = np.array([max(e - s, 0.0) for s, e in arcs])
+    out = np.empty(0)
+    for _ in range(64):
+        m = n - len(out)
+        if m <= 0:
+            break
+        if lens.sum() <= 0:
+            th = np.array([arcs[int(j)][0] for j in rng.integers(len(arcs), size=m)])
         else:
-            for r in results:
-                r["unsimulated"] += 1
-            continue
-        okp, oko = _contains(step.belief, Xn, thn, a, getattr(step.belief, "symmetry", 1))
-        stable = info.get("stable", np.ones(N, bool))
+            j = rng.choice(len(arcs), size=m, p=lens / lens.sum())
+            th = np.array([arcs[jj][0] for jj in j]) + rng.uniform(0, 1, m) * lens[j]
+        if excluded:
+            th = th[angle_distance(th, excluded) > 0]
+        out = np.concatenate([out, th])
+    return out[:n]
+
+
+# ------------------------------------------------------------------------------------------ worlds
+def _support_region(spec: PlanSpec):
+    return region(spec.radius) if spec.is_disk else region(spec.polygon)
+
+
+def _sample_world(rng, spec: PlanSpec, k: int, reg, kind=None):
+    """Support points, loads and friction of one object (random kind unless given)."""
+    kind = kind or ("uniform", "clustered", "adversarial")[int(rng.integers(3))]
+    W, P = sample_supports(rng, reg, 1, k, kind)
+    lo, hi = spec.mu_c
+    u = rng.uniform()
+    mu = lo if u < 0.2 else hi if u < 0.4 else float(rng.uniform(lo, hi))
+    return W[0], P[0], float(mu), kind
+
+
+def _beliefs_before(spec: PlanSpec):
+    """``before[i][o]``: the belief of object ``o`` just before step ``i``."""
+    cur = list(spec.initial)
+    out = []
+    for st in spec.steps:
+        out.append(tuple(cur))
+        cur[st.object] = st.belief
+    return out
+
+
+def _sample_state(rng, spec: PlanSpec, belief, excluded=()):
+    """A pose uniform in a belief (a position piece and its orientation together when the plan ties them)."""
+    if spec.is_disk:
+        return sample_geometry(rng, belief.positions, 1)[0], 0.0
+    if belief.pieces:
+        ok = [p for p in belief.pieces if not excluded or angle_distance(p[0], excluded)[0] > 0]
+        if ok:
+            th, g = ok[int(rng.integers(len(ok)))]
+            return sample_geometry(rng, g, 1)[0], float(th)
+    th = _sample_orientations(rng, belief.orientations, 1, excluded)
+    if len(th) == 0:
+        th = np.array([belief.orientations[0][0]])
+    return sample_geometry(rng, belief.positions, 1)[0], float(th[0])
+
+
+@dataclass
+class _Trial:
+    id: int
+    kind: str            # "random" or "adversarial"
+    start: int           # first step executed
+    objects: list        # per object: dict(X, theta, W, P, mu, support)
+    attack: dict | None = None
+
+
+def _make_trials(spec: PlanSpec, ids, seed: int, k: int, adversarial: bool, adv_cache=None) -> list:
+    from . import adversary
+
+    reg = _support_region(spec)
+    before = _beliefs_before(spec)
+    n_steps = len(spec.steps)
+    out = []
+    for t in ids:
+        rng = np.random.default_rng(trial_seed(seed, t))
+        adv = adversarial and (int(t) % 2 == 1)
+        start = (int(t) // 2) % n_steps if adv else 0
+        objs = []
+        beliefs = before[start]
+        first = spec.steps[start]
+        for o in range(len(spec.initial)):
+            excl = first.excluded if first.object == o else ()
+            X, th = _sample_state(rng, spec, beliefs[o], excl)
+            W, P, mu, kind = _sample_world(rng, spec, k, reg)
+            objs.append({"X": np.asarray(X, float), "theta": float(th), "W": W, "P": P, "mu": mu, "support": kind})
+        attack = None
+        if adv:
+            attack = adversary.choose(rng, spec, start, beliefs, objs, k, reg, adv_cache)
+        out.append(_Trial(int(t), "adversarial" if adv else "random", start, objs, attack))
+    return out
+
+
+# ------------------------------------------------------------------------------------------ steps
+def _rot(d):
+    c, s = math.cos(d), math.sin(d)
+    return np.array([[c, -s], [s, c]])
+
+
+def _fence_step(spec: PlanSpec, shape, step, X, th, W, P, mu, policy=None):
+    from .fence import FenceSpec, simulate_fence_push
+
+    rec = step.fence
+    h0, tlo, thi = rec.fence_frame()
+    fs = FenceSpec(rec.angle, h0, tlo, thi, rec.travel)
+    R = _rot(rec.direction)
+    Xf = X @ R                      # world -> fence frame (rotate by -direction)
+    run = simulate_fence_push(shape, Xf, th - rec.direction, fs, W, P, mu, support_policy=policy)
+    Xw = run.final_cm @ R.T
+    ah = fs.tangent
+    drift = (run.final_cm - Xf) @ ah
+    info = {"status": run.status, "reason": run.reason, "push_distance": run.push_distance,
+            "aligned": run.aligned, "slid_off": run.slid_off, "drift": drift,
+            "rotation": run.final_theta - (th - rec.direction),
+            "span_lo": run.contact_span[:, 0], "span_hi": run.contact_span[:, 1], "t_lo": tlo, "t_hi": thi,
+            "first_contact": run.first_contact}
+    return Xw, run.final_theta + rec.direction, info
+
+
+def _point_step(spec: PlanSpec, step, X, th, W, P, mu, progress=None):
+    from .integrate import simulate_point
+
+    origin = (0.0, 0.0)
+    if step.family == "spiral_herd" and "center" in step.params:
+        origin = tuple(float(v) for v in step.params["center"])
+    r = simulate_point(spec.radius, step.pusher_path, X, th, W, P, mu, origin=origin, progress=progress)
+    ok = r.converged & r.finished
+    reason = tuple("" if o else ("the instantaneous quasi-static motion did not converge" if not c else
+                                 "the integration step limit was reached")
+                   for o, c in zip(ok, r.converged))
+    info = {"status": np.where(ok, 0, 1), "reason": reason, "contact_length": r.contact_length,
+            "encounters": r.encounters, "first_encounter_length": r.first_encounter_length,
+            "first_encounter_done": r.first_encounter_done, "max_dist": r.max_dist,
+            "rotation": r.rotation}
+    if step.family == "spiral_herd":
+        C = np.asarray(origin, dtype=float)
+        info["final_dist"] = np.hypot(*(r.final_cm - C).T)
+    return r.final_cm, r.final_theta, info
+
+
+# bound checks: (name in the plan's bounds, observed key in the step info, "max" | "min", condition)
+_CHECKS = {
+    "fence_push": (("max_push_distance", "push_distance", "max"), ("min_push_distance", "push_distance", "min"),
+                   ("tangential_drift", "abs_drift", "max"), ("max_rotation", "abs_rotation", "max")),
+    "push_aside": (("encounter_max_used", "first_encounter_length", "max"),
+                   ("encounter_min_used", "met_encounter_length", "min")),
+    "spiral_herd": (("final_radius", "final_dist", "max"),),
+}
+
+
+def _observed(step, info):
+    if step.family == "fence_push":
+        info["abs_drift"] = np.abs(info["drift"])
+        info["abs_rotation"] = np.abs(info["rotation"])
+    if step.family == "push_aside":
+        met = (info["encounters"] >= 1) & info["first_encounter_done"]
+        info["met_encounter_length"] = np.where(met, info["first_encounter_length"], np.nan)
+        info["first_encounter_length"] = np.where(info["encounters"] >= 1, info["first_encounter_length"], np.nan)
+    return info
+
+
+def _check_step(spec: PlanSpec, sym: int, step, X, th, info, a: float):
+    """All checks of one step for N simulated states: (per-trial check dicts, per-trial ok flags)."""
+    N = len(X)
+    b = step.belief
+    dp = _distances(b.positions, X)
+    tolp = POS_TOL * a
+    checks = [{} for _ in range(N)]
+    ok = np.ones(N, dtype=bool)
+    pos_ok = dp <= tolp
+    for i in range(N):
+        checks[i]["position"] = {"ok": bool(pos_ok[i]), "distance": float(dp[i]),
+                                 "excess": float(max(dp[i] - tolp, 0.0))}
+    ok &= pos_ok
+    if not spec.is_disk and b.orientations is not None:
+        da = angle_distance(th, b.orientations, sym)
+        ori_ok = da <= ANG_TOL
         for i in range(N):
-            rec = {"step": si, "family": fam, "cm": Xn[i].tolist(), "theta": float(thn[i])}
-            if "distance" in info:
-                rec["distance"] = float(info["distance"][i])
-            if "contact_length" in info:
-                rec["contact_length"] = float(info["contact_length"][i])
-            results[i]["steps"].append(rec)
-            if not stable[i]:
-                results[i]["unsimulated"] += 1
+            checks[i]["orientation"] = {"ok": bool(ori_ok[i]), "distance": float(da[i]),
+                                        "excess": float(max(da[i] - ANG_TOL, 0.0))}
+        ok &= ori_ok
+        if b.pieces:
+            best = np.full(N, np.inf)
+            for thp, g in b.pieces:
+                match = angle_distance(th, [(thp, thp)], sym) <= ANG_TOL
+                if match.any():
+                    best = np.where(match, np.minimum(best, _distances(g, X)), best)
+            pair_ok = best <= tolp
+            for i in range(N):
+                checks[i]["pair"] = {"ok": bool(pair_ok[i]), "distance": float(best[i]),
+                                     "excess": float(max(best[i] - tolp, 0.0)) if math.isfinite(best[i]) else math.inf}
+            ok &= pair_ok
+    for name, key, kind in _CHECKS.get(step.family, ()):
+        bound = step.bounds.get(name)
+        if bound is None or not math.isfinite(bound) or key not in info:
+            continue
+        obs = np.asarray(info[key], dtype=float)
+        slack = SIM_RTOL * abs(bound) + SIM_ATOL * a
+        fin = np.isfinite(obs)
+        bad = fin & ((obs > bound + slack) if kind == "max" else (obs < bound - slack))
+        for i in range(N):
+            if fin[i]:
+                checks[i][name] = {"ok": not bool(bad[i]), "observed": float(obs[i]), "bound": float(bound),
+                                   "kind": kind, "excess": float(max((obs[i] - bound) if kind == "max"
+                                                                     else (bound - obs[i]), 0.0))}
+        ok &= ~bad
+    if step.family == "fence_push" and step.fence.stated and math.isfinite(step.fence.length):
+        slid = np.asarray(info["slid_off"], dtype=bool)
+        for i in range(N):
+            checks[i]["contact_on_fence"] = {"ok": not bool(slid[i]), "slid_off": bool(slid[i])}
+        ok &= ~slid
+    return checks, ok
+
+
+def _reason(checks):
+    bad = [k for k, v in checks.items() if not v.get("ok", True)]
+    good = [k for k, v in checks.items() if v.get("ok", True) and k in ("position", "orientation", "pair")]
+    txt = "; ".join(f"{k} outside the guarantee (excess {checks[k].get('excess', 0):.3g})" if k in
+                    ("position", "orientation", "pair") else f"{k} exceeded (observed {checks[k].get('observed')})"
+                    if k != "contact_on_fence" else "the contact left the fence" for k in bad)
+    if good:
+        txt += "; " + ", ".join(good) + " inside"
+    return txt
+
+
+# ------------------------------------------------------------------------------------------ batches
+def _run_trials(spec: PlanSpec, trial_ids: Sequence[int], seed: int, k: int, adversarial: bool = True,
+                report: Callable | None = None, adv_cache=None) -> list:
+    from .shape import part_shape
+
+    shape = spec.radius if spec.is_disk else part_shape(spec.polygon)
+    sym = 1 if spec.is_disk else shape.symmetry
+    a = spec.radius
+    trials = _make_trials(spec, trial_ids, seed, k, adversarial, adv_cache)
+    N = len(trials)
+    nobj = len(spec.initial)
+    results = [{"trial": t.id, "kind": t.kind, "start_step": t.start, "steps": [], "violations": [],
+                "not_verified": None, "attack": None if t.attack is None else t.attack.get("describe")}
+               for t in trials]
+    X = {o: np.array([t.objects[o]["X"] for t in trials]).reshape(N, 2) for o in range(nobj)}
+    TH = {o: np.array([t.objects[o]["theta"] for t in trials], dtype=float) for o in range(nobj)}
+    W = {o: np.array([t.objects[o]["W"] for t in trials]).reshape(N, k, 2) for o in range(nobj)}
+    P = {o: np.array([t.objects[o]["P"] for t in trials]).reshape(N, k) for o in range(nobj)}
+    MU = {o: np.array([t.objects[o]["mu"] for t in trials], dtype=float) for o in range(nobj)}
+    alive = np.ones(N, dtype=bool)
+    starts = np.array([t.start for t in trials])
+    for si, step in enumerate(spec.steps):
+        o = step.object
+        run = np.nonzero(alive & (starts <= si))[0]
+        if report:
+            report(si, 0.0)
+        if run.size == 0:
+            continue
+        # adversarial policies (state-dependent supports) of the trials attacking this step
+        pol = [trials[i].attack.get("policy") if trials[i].attack and trials[i].start == si else None for i in run]
+        groups = [(None, run[[p is None for p in pol]])]
+        for pid in sorted({id(p) for p in pol if p is not None}):
+            members = run[[p is not None and id(p) == pid for p in pol]]
+            groups.append((next(p for p in pol if p is not None and id(p) == pid), members))
+        for policy, idx in groups:
+            if idx.size == 0:
                 continue
-            if not (okp[i] and oko[i]):
-                wi = worlds[i][o]
-                results[i]["violations"].append({
-                    "step": si, "family": fam, "object": int(o),
-                    "reason": ("position outside the guaranteed belief" if not okp[i] else
-                               "orientation outside the guaranteed belief"),
-                    "cm": Xn[i].tolist(), "theta": float(thn[i]),
-                    "world": {"seed": int(seed), "trial": int(trial_ids[i]), "object": int(o),
-                              "center0": wi[0].tolist(), "theta0": float(wi[1]), "supports": wi[2].tolist(),
-                              "loads": wi[3].tolist(), "mu": float(wi[4]), "support_kind": wi[5]}})
-        state_X[o], state_th[o] = Xn, thn
+            Xs, ths = X[o][idx], TH[o][idx]
+            Ws, Ps, mus = W[o][idx], P[o][idx], MU[o][idx]
+            if policy is not None:
+                mus = policy.mu_array(len(idx))
+            if step.family == "fence_push":
+                Xn, thn, info = _fence_step(spec, shape, step, Xs, ths, Ws, Ps, mus,
+                                            policy=policy.bind() if policy is not None else None)
+            else:
+                frac = None
+                if report:
+                    def frac(f, si=si):
+                        report(si, f)
+                if policy is not None:
+                    Xn, thn, info = policy.run_point(spec, step, Xs, ths, frac)
+                else:
+                    Xn, thn, info = _point_step(spec, step, Xs, ths, Ws, Ps, mus, frac)
+            info = _observed(step, info)
+            status = np.asarray(info["status"])
+            checks, ok = _check_step(spec, sym, step, Xn, thn, info, a)
+            for q, i in enumerate(idx):
+                rec = {"step": si, "family": step.family, "object": int(o), "cm": Xn[q].tolist(), "theta": float(thn[q])}
+                for key in ("push_distance", "drift", "rotation", "contact_length", "first_encounter_length",
+                            "encounters", "final_dist", "slid_off", "span_lo", "span_hi"):
+                    if key in info and np.ndim(info[key]) > 0:
+                        v = info[key][q]
+                        rec[key] = bool(v) if isinstance(v, (bool, np.bool_)) else float(v)
+                res = results[i]
+                if status[q] != 0:
+                    res["not_verified"] = {"step": si, "family": step.family, "reason": info["reason"][q]}
+                    rec["not_verified"] = info["reason"][q]
+                    res["steps"].append(rec)
+                    alive[i] = False
+                    continue
+                rec["checks"] = checks[q]
+                res["steps"].append(rec)
+                if not ok[q]:
+                    t = trials[i]
+                    w = t.objects[o]
+                    res["violations"].append({
+                        "step": si, "family": step.family, "object": int(o), "trial": int(t.id), "kind": t.kind,
+                        "reason": _reason(checks[q]), "checks": checks[q], "cm": Xn[q].tolist(), "theta": float(thn[q]),
+                        "world": {"seed": int(seed), "trial": int(t.id), "object": int(o), "kind": t.kind,
+                                  "start_step": int(t.start), "center0": np.asarray(w["X"]).tolist(),
+                                  "theta0": float(w["theta"]), "supports": np.asarray(w["W"]).tolist(),
+                                  "loads": np.asarray(w["P"]).tolist(), "mu": float(w["mu"]),
+                                  "support_kind": w["support"],
+                                  "attack": results[i]["attack"]}})
+            X[o][idx], TH[o][idx] = Xn, thn
+        if report:
+            report(si, 1.0)
     return results
 
 
-def b0_prev(plan, si):
-    """Belief of the object before step ``si``."""
-    o = plan.steps[si].object
-    prev = plan.initial[o]
-    for s in plan.steps[:si]:
-        if s.object == o:
-            prev = s.belief
-    return prev
-
-
-def _fence_detail(step, belief_before):
-    """Recompute the fence frame offset ``h0`` of a step: the front line just behind the occupancy."""
-    d = float(step.params["direction"])
-    al = float(step.params.get("angle", math.pi / 2))
-    nh = np.array([math.sin(al), -math.cos(al)])
-    import shapely
-
-    coords = np.asarray(shapely.get_coordinates(belief_before.positions))
-    Xf = coords @ rot(-d).T
-    return {"fence_frame": {"h0": float((Xf @ nh).min() - belief_before.radius)}}
+def run_batch(data: dict, trial_ids: Sequence[int], seed: int, k: int = 8, adversarial: bool = True) -> list:
+    """Simulate the trials ``trial_ids`` of a plan (plain data in and out; runs in any process)."""
+    return _run_trials(read_plan_data(data), trial_ids, seed, k, adversarial)
 
 
 def _batches(trials: int, parts: int = 1):
@@ -337,36 +551,92 @@ def _batches(trials: int, parts: int = 1):
 _WORKER: dict = {}
 
 
-def _init_worker(data: dict):
-    """Process-pool initializer: the plan is received and rebuilt once per worker process."""
-    _WORKER["data"] = data
-    _WORKER["plan"] = _plan_objects(data)
+def _init_worker(data: dict, queue=None):
+    """Process-pool initializer: the plan is received and read once per worker process."""
+    _WORKER["spec"] = read_plan_data(data)
+    _WORKER["queue"] = queue
 
 
-def _worker_batch(start: int, stop: int, seed: int, k: int) -> list[TrialResult]:
-    return _run_trials(_WORKER["data"], _WORKER["plan"], range(start, stop), seed, k)
+def _worker_batch(b: int, start: int, stop: int, seed: int, k: int, adversarial: bool) -> list:
+    q = _WORKER.get("queue")
+    last = [0.0]
+
+    def report(step, frac):
+        now = time.monotonic()
+        if q is not None and (frac in (0.0, 1.0) or now - last[0] > 0.5):
+            last[0] = now
+            q.put((b, step, frac))
+
+    return _run_trials(_WORKER["spec"], range(start, stop), seed, k, adversarial, report)
+
+
+class _Progress:
+    """Per-batch progress (step index and fraction within it), folded into one callback."""
+
+    def __init__(self, callback, batches, n_steps, trials):
+        self.cb = callback
+        self.batches = batches
+        self.n_steps = n_steps
+        self.trials = trials
+        self.state = {b: (0, 0.0) for b in range(len(batches))}
+        self.done = set()
+
+    def update(self, b, step, frac):
+        self.state[b] = (step, frac)
+        self.emit()
+
+    def finish(self, b):
+        self.done.add(b)
+        self.state[b] = (self.n_steps, 1.0)
+        self.emit()
+
+    def emit(self):
+        if self.cb is None:
+            return
+        sizes = [e - s for s, e in self.batches]
+        work = sum(sz * (min(st, self.n_steps) + (fr if st < self.n_steps else 0.0))
+                   for sz, (st, fr) in zip(sizes, self.state.values()))
+        finished = sum(sizes[b] for b in self.done)
+        running = [(b, st) for b, (st, fr) in self.state.items() if b not in self.done]
+        step = min((st for _, st in running), default=self.n_steps)
+        info = {"trials_done": finished, "trials": self.trials, "fraction": work / max(self.trials * self.n_steps, 1),
+                "step": int(step), "steps": self.n_steps, "batches_done": len(self.done),
+                "batches": len(self.batches)}
+        try:
+            self.cb(info)
+        except TypeError:                      # an old-style callback(done, total)
+            self.cb(finished, self.trials)
 
 
 def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, scheduler: str | None = None,
-                progress: Callable[[int, int], None] | None = None, k: int = 8) -> VerifyReport:
-    """Run a plan's steps in ``trials`` sampled worlds and check every guaranteed belief.
+                progress: Callable | None = None, k: int = 8, adversarial: bool = True) -> VerifyReport:
+    """Run a plan's steps in ``trials`` sampled worlds and check every claim it makes.
 
     Parameters
     ----------
-    plan : planner.api.Plan, JSON text or dict
+    plan : plan object, JSON text or dict
     trials, seed : int
-        Trial ``i`` draws its world from ``SeedSequence(seed).spawn(trials)[i]``.
+        Trial ``i`` draws its world from :func:`trial_seed` ``(seed, i)``.
     workers : int
         Processes (``ProcessPoolExecutor``); 0 or 1 runs in this process.
     scheduler : str, optional
         Address of a Dask distributed scheduler (``tcp://host:port``); overrides ``workers``.
-    progress : callable(done, total), optional
+    progress : callable, optional
+        Called with a dict ``{trials_done, trials, fraction, step, steps, batches_done, batches}`` after
+        every step of every batch and during long point-pusher steps.
     k : int
         Support points per world.
+    adversarial : bool
+        Odd trials attack one step each (default); False makes every trial random.
 
     Returns
     -------
     VerifyReport
+
+    Raises
+    ------
+    primitives.errors.InputError
+        For a document that is not a valid plan (e.g. a step of an unknown family).
 
     Examples
     --------
@@ -376,12 +646,14 @@ def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, schedu
 
     if int(trials) < 1:
         raise InputError("trials", f"must be at least 1, got {trials}")
+    if int(k) < 2 or int(k) > 64:
+        raise InputError("k", f"support points must number 2 to 64, got {k}")
     data = load_plan_data(plan)
-    if not data.get("steps"):
-        raise InputError("plan", "the plan has no steps to verify")
+    spec = read_plan_data(data)
     trials = int(trials)
-    results: list[list[TrialResult]] = []
-    done = 0
+    n_steps = len(spec.steps)
+    t0 = time.perf_counter()
+    c0 = time.process_time()
     backend = "serial"
     if scheduler:
         try:
@@ -392,93 +664,113 @@ def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, schedu
         with Client(scheduler, set_as_default=False) as client:
             slots = sum(client.nthreads().values()) or 1
             batches = _batches(trials, slots)
-            results = [None] * len(batches)
+            prog = _Progress(progress, batches, n_steps, trials)
             shared = client.scatter(data, broadcast=True)
-            futs = [client.submit(run_batch, shared, list(range(*b)), seed, k, pure=False) for b in batches]
+            futs = [client.submit(run_batch, shared, list(range(*b)), seed, k, adversarial, pure=False)
+                    for b in batches]
+            results = [None] * len(batches)
             for i, f in enumerate(futs):
                 results[i] = f.result()
-                done += batches[i][1] - batches[i][0]
-                if progress:
-                    progress(done, trials)
+                prog.finish(i)
     elif workers and workers > 1:
         import concurrent.futures as cf
         import multiprocessing as mp
+        import queue as queue_mod
 
         backend = f"process-pool:{workers}"
         batches = _batches(trials, workers)
-        results = [None] * len(batches)
+        prog = _Progress(progress, batches, n_steps, trials)
         ctx = mp.get_context("spawn")
-        with cf.ProcessPoolExecutor(max_workers=min(workers, len(batches)), mp_context=ctx,
-                                    initializer=_init_worker, initargs=(data,)) as ex:
-            futs = {ex.submit(_worker_batch, b[0], b[1], seed, k): i for i, b in enumerate(batches)}
-            for f in cf.as_completed(futs):
-                i = futs[f]
-                results[i] = f.result()
-                done += batches[i][1] - batches[i][0]
-                if progress:
-                    progress(done, trials)
+        results = [None] * len(batches)
+        with ctx.Manager() as mgr:
+            q = mgr.Queue()
+            with cf.ProcessPoolExecutor(max_workers=min(workers, len(batches)), mp_context=ctx,
+                                        initializer=_init_worker, initargs=(data, q)) as ex:
+                futs = {ex.submit(_worker_batch, i, b[0], b[1], seed, k, adversarial): i for i, b in enumerate(batches)}
+                pending = set(futs)
+                while pending:
+                    done, pending = cf.wait(pending, timeout=0.25, return_when=cf.FIRST_COMPLETED)
+                    while True:
+                        try:
+                            bi, st, fr = q.get_nowait()
+                        except queue_mod.Empty:
+                            break
+                        prog.update(bi, st, fr)
+                    for f in done:
+                        i = futs[f]
+                        results[i] = f.result()
+                        prog.finish(i)
     else:
-        plan_obj = _plan_objects(data)
-        for b in _batches(trials):
-            results.append(_run_trials(data, plan_obj, range(*b), seed, k))
-            done += b[1] - b[0]
-            if progress:
-                progress(done, trials)
+        batches = _batches(trials)
+        prog = _Progress(progress, batches, n_steps, trials)
+        results = []
+        for i, b in enumerate(batches):
+            def report(step, frac, i=i):
+                prog.update(i, step, frac)
+            results.append(_run_trials(spec, range(*b), seed, k, adversarial, report))
+            prog.finish(i)
     flat = [r for batch in results for r in batch]
     violations = [v for r in flat for v in r["violations"]]
-    unsim = sum(r["unsimulated"] for r in flat)
-    per_step, tight = _tightness(data, flat)
-    return VerifyReport(trials=int(trials), seed=int(seed), steps=len(data["steps"]), violations=violations,
-                        tightness=tight, per_step=per_step, backend=backend, unsimulated=unsim,
-                        detail={"trial_results": flat})
+    not_verified = [{"trial": r["trial"], **r["not_verified"]} for r in flat if r["not_verified"]]
+    per_step, tight = _tightness(spec, flat)
+    sym = 1 if spec.is_disk else rotational_symmetry(spec.polygon)
+    detail = {"trial_results": flat, "notes": list(spec.notes), "declared_symmetry": spec.declared_symmetry,
+              "tolerances": {"position": POS_TOL, "orientation": ANG_TOL, "bound_rtol": SIM_RTOL,
+                             "bound_atol": SIM_ATOL},
+              "wall_time": time.perf_counter() - t0, "cpu_time_main": time.process_time() - c0,
+              "adversarial": bool(adversarial), "support_points": int(k)}
+    if not spec.is_disk and sym != spec.declared_symmetry:
+        detail["notes"].append(f"the plan declares symmetry {spec.declared_symmetry}; the shape's is {sym} "
+                               "(orientations were checked with the shape's)")
+    return VerifyReport(trials=trials, seed=int(seed), steps=n_steps, violations=violations,
+                        not_verified=not_verified, per_step=per_step, tightness=tight, backend=backend,
+                        symmetry=sym, detail=detail)
 
 
-def _tightness(data, flat):
-    """Per-step worst observed against the bounds the plan states (push distance, encounter length)."""
-    per_step = []
-    tight = {}
-    for si, st in enumerate(data["steps"]):
-        recs = [r["steps"][si] for r in flat if len(r["steps"]) > si]
-        row = {"step": si, "family": st["family"]}
-        b = st.get("bounds", {})
-        if st["family"] == "fence_push":
-            d = np.array([x.get("distance", np.nan) for x in recs], dtype=float)
-            d = d[np.isfinite(d)]
-            bm = b.get("max_push_distance", {}).get("value")
-            if d.size:
-                row["distance_max"] = float(d.max())
-            if bm not in (None, "inf") and d.size:
-                row["max_push_distance"] = float(bm)
-                row["tightness"] = float(d.max() / float(bm)) if float(bm) > 0 else float("nan")
-        if st["family"] in ("push_aside", "spiral_herd"):
-            cl = np.array([x.get("contact_length", np.nan) for x in recs], dtype=float)
-            if cl.size:
-                row["contact_length_max"] = float(np.nanmax(cl))
-            em = b.get("encounter_max_used", {}).get("value")
-            if st["family"] == "push_aside" and em not in (None, "inf") and cl.size and float(em) > 0:
-                row["encounter_max_used"] = float(em)
-                row["tightness"] = float(np.nanmax(cl) / float(em))
-            fr = b.get("final_radius", {}).get("value")
-            if st["family"] == "spiral_herd" and fr not in (None, "inf") and recs:
-                C = np.asarray(st["params"]["center"], dtype=float)
-                fd = np.array([np.linalg.norm(np.asarray(x["cm"]) - C) for x in recs])
-                row["final_dist_max"] = float(fd.max())
-                row["final_radius"] = float(fr)
-                row["tightness"] = float(fd.max() / float(fr)) if float(fr) > 0 else float("nan")
+def _tightness(spec: PlanSpec, flat):
+    """Per step: counts and, for every checked bound, the observed extreme and the tightness."""
+    per_step, tight = [], {}
+    for si, st in enumerate(spec.steps):
+        recs = [s for r in flat for s in r["steps"] if s["step"] == si]
+        ver = [s for s in recs if "checks" in s]
+        row = {"step": si, "family": st.family, "trials": len(recs), "verified": len(ver),
+               "not_verified": len(recs) - len(ver),
+               "violations": sum(1 for r in flat for v in r["violations"] if v["step"] == si),
+               "adversarial_trials": sum(1 for r in flat if r["kind"] == "adversarial" and r["start_step"] == si),
+               "bounds": {}}
+        for name, _key, kind in _CHECKS.get(st.family, ()):
+            vals = [s["checks"][name]["observed"] for s in ver if name in s["checks"]]
+            bound = st.bounds.get(name)
+            if not vals or bound is None or not math.isfinite(bound):
+                continue
+            obs = max(vals) if kind == "max" else min(vals)
+            if kind == "max":
+                t = obs / bound if bound > 0 else (1.0 if obs <= 0 else math.inf)
+            else:
+                t = bound / obs if obs > 0 else (1.0 if bound <= 0 else math.inf)
+            row["bounds"][name] = {"bound": bound, "observed": obs, "kind": kind, "tightness": t}
+            tight[f"step{si}:{st.family}:{name}"] = t
+        if st.family == "fence_push" and st.fence is not None and math.isfinite(st.fence.length):
+            lo = [s["span_lo"] for s in ver if "span_lo" in s and math.isfinite(s["span_lo"])]
+            hi = [s["span_hi"] for s in ver if "span_hi" in s and math.isfinite(s["span_hi"])]
+            if lo and hi:
+                used = max(hi) - min(lo)
+                row["fence"] = {"length": st.fence.length, "used": used, "used_fraction": used / st.fence.length,
+                                "stated": st.fence.stated}
         per_step.append(row)
-        if "tightness" in row:
-            tight[f"step{si}:{st['family']}"] = row["tightness"]
     return per_step, tight
 
 
-def replay_trial(plan, seed: int, trial: int, k: int = 8) -> TrialResult:
-    """Re-run one trial of :func:`verify_plan` (the world is rebuilt from ``seed`` and ``trial``)."""
+def replay_trial(plan, seed: int, trial: int, k: int = 8, adversarial: bool = True) -> TrialResult:
+    """Re-run one trial of :func:`verify_plan` (its world is rebuilt from ``seed`` and ``trial``)."""
     data = load_plan_data(plan)
-    return run_batch(data, [int(trial)], int(seed), k)[0]
+    return _run_trials(read_plan_data(data), [int(trial)], int(seed), k, adversarial)[0]
 
 
 def replay_world(world: dict) -> dict:
     """Re-simulate a violation world reported by :mod:`simulator.attack` (by its ``kind``)."""
+    from .integrate import simulate_fence, simulate_point
+
     kind = world.get("kind")
     W = np.asarray(world["supports"], dtype=float)[None]
     P = np.asarray(world["loads"], dtype=float)[None]

@@ -1,12 +1,17 @@
 """``sensorless verify``: run a plan (or a scenario, planned first) in many simulated worlds.
 
-Each trial samples a concrete world -- initial pose inside the plan's initial
+Each trial samples a concrete world -- initial pose inside the plan's
 belief, support distribution, pusher-part friction inside the stated
-interval -- executes every step with the independent quasi-static simulator
-(:mod:`simulator`) and checks that the state after each step lies in the
-step's guaranteed belief.
+interval -- executes the steps with the independent quasi-static simulator
+(:mod:`simulator`) and checks everything the plan claims after each step.
+Half the trials are adversarial: each attacks one step, starting from the
+belief the plan guarantees before it, with a world chosen to approach that
+step's bounds. See :mod:`simulator.replay`.
 
-Exit codes: 0 no violation, 1 at least one violation, 2 bad input.
+Exit codes: 0 every trial verified through every step and no violation;
+1 a violation or a trial that could not be verified (or no plan for a
+scenario); 2 bad input, including a plan file with a step the simulator
+does not execute.
 """
 from __future__ import annotations
 
@@ -19,7 +24,7 @@ import typer
 __all__ = ["register", "verify_cmd"]
 
 
-def _load(target: Path, seed: int):
+def _load(target: Path):
     """Plan JSON text from a plan file or a scenario (planned first)."""
     from primitives.errors import InputError
 
@@ -27,10 +32,13 @@ def _load(target: Path, seed: int):
         raise InputError("(file)", "no such file", str(target))
     text = target.read_text(encoding="utf-8")
     if target.suffix.lower() == ".json":
-        from planner.serialize import plan_from_json
+        from simulator.plan_data import load_plan_data, read_plan_data
 
-        plan = plan_from_json(text, str(target))
-        return plan, plan.to_json()
+        try:
+            read_plan_data(load_plan_data(text))
+        except InputError as exc:
+            raise exc.with_source(str(target)) from None
+        return text
     from planner.api import load_scenario
     from planner.api import plan as make_plan
 
@@ -39,41 +47,78 @@ def _load(target: Path, seed: int):
     if not result.success:
         typer.echo(f"error: {target}: no plan to verify ({result.status}: {result.message})", err=True)
         raise SystemExit(1)
-    return result, result.to_json()
+    return result.to_json()
 
 
-def _bar():
+def _bar(n_steps: int):
+    """A progress line on stderr: trials finished, the step the slowest batch is in, elapsed time."""
     import time
 
     state = {"t0": time.perf_counter(), "last": -1.0}
 
-    def progress(done: int, total: int):
+    def progress(info):
         now = time.perf_counter()
-        if done < total and now - state["last"] < 0.2:
+        done = info["trials_done"] >= info["trials"]
+        if not done and now - state["last"] < 0.25:
             return
         state["last"] = now
         w = 30
-        k = int(w * done / max(total, 1))
-        sys.stderr.write(f"\r  verifying [{'#' * k}{'.' * (w - k)}] {done}/{total} trials, "
-                         f"{now - state['t0']:.1f} s")
-        if done >= total:
+        k = int(w * info["fraction"])
+        step = min(info["step"] + 1, info["steps"])
+        sys.stderr.write(f"\r  verifying [{'#' * k}{'.' * (w - k)}] {100 * info['fraction']:5.1f}%  "
+                         f"{info['trials_done']}/{info['trials']} trials done, step {step}/{info['steps']}, "
+                         f"batches {info['batches_done']}/{info['batches']}, {now - state['t0']:.1f} s ")
+        if done:
             sys.stderr.write("\n")
         sys.stderr.flush()
 
     return progress
 
 
+def _fmt(v):
+    return f"{v:.6g}" if isinstance(v, float) else str(v)
+
+
+def _print_report(rep):
+    typer.echo(f"verified {rep.trials} trials x {rep.steps} steps (seed {rep.seed}, {rep.backend}, part symmetry "
+               f"{rep.symmetry} from its shape): {rep.message}")
+    for note in rep.detail.get("notes", []):
+        typer.echo(f"  note: {note}")
+    for row in rep.per_step:
+        typer.echo(f"  step {row['step']} {row['family']}: {row['verified']}/{row['trials']} trials verified "
+                   f"({row['adversarial_trials']} adversarial), {row['violations']} violation(s)")
+        for name, b in row["bounds"].items():
+            word = "worst" if b["kind"] == "max" else "least"
+            typer.echo(f"      {name}: {word} observed {_fmt(b['observed'])} vs bound {_fmt(b['bound'])} "
+                       f"(tightness {b['tightness']:.4f})")
+        if "fence" in row:
+            f = row["fence"]
+            typer.echo(f"      fence: contact used {_fmt(f['used'])} of its length {_fmt(f['length'])}")
+    for nv in rep.not_verified[:10]:
+        typer.echo(f"  NOT VERIFIED trial {nv['trial']} at step {nv['step']} ({nv['family']}): {nv['reason']}")
+    if len(rep.not_verified) > 10:
+        typer.echo(f"  ... and {len(rep.not_verified) - 10} more not verified")
+    for v in rep.violations[:10]:
+        w = v["world"]
+        typer.echo(f"  VIOLATION step {v['step']} ({v['family']}, {v['kind']} trial {v['trial']}): {v['reason']}; "
+                   f"replay with --seed {w['seed']} --replay {w['trial']}")
+    if len(rep.violations) > 10:
+        typer.echo(f"  ... and {len(rep.violations) - 10} more violations")
+
+
 def verify_cmd(
     target: Path = typer.Argument(..., help="plan JSON (from 'sensorless plan --out') or a scenario TOML"),
     trials: int = typer.Option(100, "--trials", help="number of simulated trials"),
-    seed: int = typer.Option(0, "--seed", help="seed of the trials (trial i uses SeedSequence(seed).spawn(...)[i])"),
+    seed: int = typer.Option(0, "--seed", help="seed of the trials (trial i uses SeedSequence(seed, spawn_key=(i,)))"),
     workers: int = typer.Option(0, "--workers", help="worker processes (0: one per CPU, 1: in this process)"),
     scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address (needs the [cluster] extra)"),
+    adversarial: bool = typer.Option(True, "--adversarial/--random-only",
+                                     help="odd trials attack one step each (default) or every trial is random"),
     json_out: bool = typer.Option(False, "--json", help="print the report as JSON"),
     animate: Path | None = typer.Option(None, "--animate", help="render one execution to a .gif or .mp4"),
     replay: int | None = typer.Option(None, "--replay", help="re-run only this trial (from a violation report)"),
 ):
-    """Verify a plan's guarantees against the quasi-static simulator; exit 1 on any violation."""
+    """Verify a plan's guarantees against the quasi-static simulator; exit 1 unless every trial is verified."""
     import os
 
     from primitives.errors import InputError
@@ -88,32 +133,25 @@ def verify_cmd(
         from simulator.animate import check_writer
 
         check_writer(animate)
-    plan, text = _load(target, seed)
+    text = _load(target)
     from simulator.replay import replay_trial, verify_plan
 
     if replay is not None:
-        res = replay_trial(text, seed, replay)
+        res = replay_trial(text, seed, replay, adversarial=adversarial)
         typer.echo(json.dumps(res, indent=2, default=float))
-        raise SystemExit(1 if res["violations"] else 0)
+        raise SystemExit(1 if (res["violations"] or res["not_verified"]) else 0)
     nw = workers if workers > 0 else (os.cpu_count() or 1)
-    rep = verify_plan(text, trials=trials, seed=seed, workers=nw if scheduler is None else 0,
-                      scheduler=scheduler, progress=_bar())
+    from simulator.plan_data import read_plan_data
+
+    n_steps = len(read_plan_data(text).steps)
+    rep = verify_plan(text, trials=trials, seed=seed, workers=nw if scheduler is None else 0, scheduler=scheduler,
+                      progress=_bar(n_steps), adversarial=adversarial)
     out = rep.to_dict()
-    out.pop("detail", None)
+    out["detail"] = {k: v for k, v in out["detail"].items() if k != "trial_results"}
     if json_out:
         typer.echo(json.dumps(out, indent=2, default=float))
     else:
-        typer.echo(f"verified {rep.trials} trials x {rep.steps} steps (seed {rep.seed}, {rep.backend}): "
-                   f"{'no violation' if rep.success else f'{len(rep.violations)} VIOLATION(S)'}")
-        for row in rep.per_step:
-            extra = ", ".join(f"{k}={v:.6g}" for k, v in row.items() if isinstance(v, float))
-            typer.echo(f"  step {row['step']} {row['family']}: {extra}")
-        if rep.unsimulated:
-            typer.echo(f"  not simulated (outside the simulator's model, not counted): {rep.unsimulated}")
-        for v in rep.violations[:10]:
-            w = v["world"]
-            typer.echo(f"  VIOLATION step {v['step']} ({v['family']}): {v['reason']}; replay with "
-                       f"--seed {w['seed']} --replay {w['trial']}")
+        _print_report(rep)
     if animate is not None:
         from simulator.animate import animate_plan
 

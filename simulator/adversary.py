@@ -1,0 +1,120 @@
+"""Adversarial trials: starts, supports and frictions chosen to approach a step's bounds.
+
+An adversarial trial of :func:`simulator.replay.verify_plan` attacks one step:
+it starts there, from a state of the belief the plan guarantees before that
+step, and its world is chosen, from the step's geometry alone (never from the
+plan's numbers or the primitives' code), where the step's guarantees are
+hardest to keep:
+
+* **starts** -- a fence step: next to the neighbourhoods of the unstable
+  equilibria the plan excludes (just outside them: the slowest covered starts),
+  at the ends of the orientation arcs, at the extreme points of the position
+  region; a push-aside stroke: the possible position nearest its line (the
+  longest encounter) or farthest from it (the shortest); a spiral: the possible
+  position farthest from its centre;
+* **supports** -- the extreme distributions of the COR locus (two boundary points
+  on a line through the CM, or a point mass with the boundary point opposite,
+  ``cor-locus-notes.md`` "Exact reduction"), or a state-dependent worst case
+  (:mod:`simulator.policy`) that picks, at every instant, the extreme support
+  maximising (or minimising) the step's rate;
+* **frictions** -- the ends of the interval, or the worst interior point the
+  policy found.
+
+The choice is drawn from the trial's own random generator, so a trial is
+reproducible from ``(seed, trial)`` alone.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .sampling import sample_supports
+
+__all__ = ["choose"]
+
+
+def _vertices(geom):
+    import shapely
+
+    return np.asarray(shapely.get_coordinates(geom), dtype=float)
+
+
+def _fence_start(rng, spec, step, belief, obj):
+    """Orientation next to an excluded equilibrium or at an arc end; position at an extreme point."""
+    desc = {}
+    if spec.is_disk:
+        obj["X"] = _vertices(belief.positions)[int(rng.integers(len(_vertices(belief.positions))))]
+        desc["start"] = "extreme position"
+        return desc
+    u = rng.uniform()
+    if step.excluded and u < 0.6:
+        s, e = step.excluded[int(rng.integers(len(step.excluded)))]
+        eps = float(10 ** rng.uniform(-9, -6))
+        th = e + eps if rng.uniform() < 0.5 else s - eps
+        desc["start"] = f"next to an excluded equilibrium (outside by {eps:.2g} rad)"
+        obj["theta"] = float(th)
+        geom = belief.positions
+    elif belief.pieces:
+        th, geom = belief.pieces[int(rng.integers(len(belief.pieces)))]
+        obj["theta"] = float(th)
+        desc["start"] = "a guaranteed final orientation of the previous step"
+    else:
+        arcs = [a for a in belief.orientations]
+        s, e = arcs[int(rng.integers(len(arcs)))]
+        if e - s >= 2 * math.pi - 1e-12:
+            obj["theta"] = float(rng.uniform(0, 2 * math.pi))
+            desc["start"] = "uniform orientation (full circle)"
+        else:
+            obj["theta"] = float(s if rng.uniform() < 0.5 else e)
+            desc["start"] = "an end of an orientation arc"
+        geom = belief.positions
+    V = _vertices(geom)
+    if rng.uniform() < 0.5:
+        obj["X"] = V[int(rng.integers(len(V)))]
+        desc["position"] = "extreme point"
+    return desc
+
+
+def _line_offsets(path, pts):
+    d = path[-1] - path[0]
+    L = float(np.hypot(*d))
+    u = d / L
+    rel = pts - path[0]
+    return rel[:, 0] * u[1] * -1 + rel[:, 1] * u[0]
+
+
+def _point_start(rng, spec, step, belief, obj):
+    V = _vertices(belief.positions)
+    if step.family == "push_aside":
+        h = np.abs(_line_offsets(step.pusher_path, V))
+        near = rng.uniform() < 0.7
+        j = int(np.argmin(h) if near else np.argmax(h))
+        obj["X"] = V[j]
+        return {"start": "the possible position nearest the stroke's line" if near else
+                "the possible position farthest from the stroke's line"}
+    C = np.asarray(step.params.get("center", (0.0, 0.0)), dtype=float)
+    j = int(np.argmax(np.hypot(*(V - C).T)))
+    obj["X"] = V[j]
+    obj["theta"] = float(rng.uniform(0, 2 * math.pi))
+    return {"start": "the possible position farthest from the spiral's centre"}
+
+
+def choose(rng, spec, si, beliefs, objs, k, reg, cache=None) -> dict:
+    """Make the trial's world adversarial for step ``si`` (modifies ``objs`` in place); returns its description."""
+    step = spec.steps[si]
+    o = step.object
+    obj = objs[o]
+    belief = beliefs[o]
+    if step.family == "fence_push":
+        desc = _fence_start(rng, spec, step, belief, obj)
+    else:
+        desc = _point_start(rng, spec, step, belief, obj)
+    W, P = sample_supports(rng, reg, 1, k, "adversarial")
+    obj["W"], obj["P"] = W[0], P[0]
+    obj["support"] = "extreme (certificate family)"
+    lo, hi = spec.mu_c
+    u = rng.uniform()
+    obj["mu"] = float(lo if u < 0.4 else hi if u < 0.8 else rng.uniform(lo, hi))
+    desc.update({"step": int(si), "family": step.family, "support": obj["support"], "mu": obj["mu"]})
+    return {"describe": desc, "policy": None}
