@@ -108,7 +108,7 @@ def plan(query: PlanQuery, seed: int | None = None, progress: Callable[[dict], N
             oc = st.outcome
             steps.append(PlanStep(i, st.family, dict(st.primitive.params()), oc.pusher_path, st.transit,
                                   float(st.transit_length), float(st.cost), oc.belief, dict(oc.bounds),
-                                  oc.message, float(oc.cost)))
+                                  oc.message, float(oc.cost), dict(oc.detail or {})))
             travel += float(oc.cost) + float(st.transit_length)
             if needs_transit(st.primitive, oc):
                 pusher = tuple(oc.pusher_path.coords[-1][:2])  # else (a conveyor fence) the pusher did not move

@@ -46,6 +46,9 @@ class PlanStep:
     message : str
     travel : float
         The primitive's own pusher travel (``Outcome.cost``).
+    detail : mapping
+        The primitive's ``Outcome.detail``; a plan file keeps its ``fence`` record, ``pieces`` (final
+        orientations tied to their positions) and ``excluded_orientations`` (``docs/plan-schema.md``).
     """
 
     object: int
@@ -59,6 +62,7 @@ class PlanStep:
     bounds: Mapping[str, Bound]
     message: str = ""
     travel: float = 0.0
+    detail: Mapping[str, Any] = field(default_factory=dict)
 
 
 @dataclass

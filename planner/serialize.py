@@ -17,14 +17,26 @@ Document layout (``schema = "sensorless-plan"``, ``version = 1``)::
       "steps": [{"object": i, "family": str, "params": {...},
                  "pusher_path": WKT | null, "transit": WKT | null,
                  "transit_length": x, "cost": x, "travel": x,
-                 "belief": belief, "bounds": {name: Bound.to_dict()}, "message": str}],
+                 "belief": belief, "bounds": {name: Bound.to_dict()}, "message": str,
+                 "fence": {...},                      # fence steps: the fence record (below)
+                 "excluded_orientations": [[a, b], ...]}],   # starts the step does not cover (world, radians)
       "stats": {...}, "report": {...}, "assumptions": [str, ...],
       "part_outline": {...} | null,    # where an outline file's part came from (planner.cad.Outline.to_dict)
       "layout": {...} | null           # the fence layout (planner.cad.layout.Layout.to_dict); null without fences
     }
 
 where a *belief* is ``{"positions": WKT, "orientations": [[a, b], ...]}``
-(radians; the shape, friction and symmetry are the document's). Geometry is
+(radians; the shape, friction and symmetry are the document's), after a
+fence step also ``"pieces": [{"orientation": a, "positions": WKT}, ...]``
+(each guaranteed final orientation with the positions possible with it).
+A fence step's ``fence`` record is
+:func:`primitives.fence.push.FencePush`'s ``Outcome.detail["fence"]``: the
+front segment at the start and the end of the push (world frame, low end
+first along ``tangent``), ``length``, ``required_length`` (the least length
+keeping every contact on the fence), ``travel`` (resolved), ``direction``,
+``angle``, ``normal``, ``tangent`` and the reference point the step's
+``pusher_path`` follows (the segment's midpoint). ``docs/plan-schema.md``
+documents every key with its frame. Geometry is
 WKT at full precision; arcs are ``[start, end]`` lists in radians.
 Non-finite numbers are written as the strings ``"inf"``, ``"-inf"``, ``"nan"``.
 """
@@ -97,13 +109,40 @@ def _clean(obj):
     return obj
 
 
-def _belief(b: Belief) -> dict:
-    return {"positions": _wkt(b.positions), "orientations": b.orientations.to_list()}
+def _belief(b: Belief, pieces=None) -> dict:
+    out = {"positions": _wkt(b.positions), "orientations": b.orientations.to_list()}
+    if pieces:
+        out["pieces"] = [{"orientation": _num(p["orientation"]), "positions": _wkt(p["positions"])} for p in pieces]
+    return out
 
 
 def _unbelief(d, shape, mu, sym) -> Belief:
     return Belief(shape, _unwkt(d["positions"]), ArcSet.from_list(d["orientations"]) if not isinstance(shape, Disk)
                   else ArcSet.full(), mu, sym)
+
+
+def _step_extras(s) -> dict:
+    """The records an independent replay needs beside a step's parameters (``docs/plan-schema.md``)."""
+    det = s.detail or {}
+    out = {}
+    if det.get("fence") is not None:
+        out["fence"] = _clean(det["fence"])
+    if det.get("excluded_orientations"):
+        out["excluded_orientations"] = _clean(det["excluded_orientations"])
+    return out
+
+
+def _undetail(s) -> dict:
+    """A step's ``detail`` from a plan file: the fence record, pieces and excluded orientations."""
+    det = {}
+    if s.get("fence") is not None:
+        det["fence"] = s["fence"]
+    if s.get("excluded_orientations"):
+        det["excluded_orientations"] = s["excluded_orientations"]
+    pieces = (s.get("belief") or {}).get("pieces")
+    if pieces:
+        det["pieces"] = [{"orientation": _unnum(p["orientation"]), "positions": _unwkt(p["positions"])} for p in pieces]
+    return det
 
 
 def _shape(shape) -> dict:
@@ -162,9 +201,10 @@ def plan_to_dict(plan) -> dict:
                 "transit_length": _num(s.transit_length),
                 "cost": _num(s.cost),
                 "travel": _num(s.travel),
-                "belief": _belief(s.belief),
+                "belief": _belief(s.belief, (s.detail or {}).get("pieces")),
                 "bounds": {k: v.to_dict() for k, v in s.bounds.items()},
                 "message": s.message,
+                **_step_extras(s),
             }
             for s in plan.steps
         ],
@@ -203,7 +243,7 @@ def plan_from_dict(d: dict, source: str | None = None) -> dict:
                  transit=_unwkt(s["transit"]), transit_length=_unnum(s["transit_length"]), cost=_unnum(s["cost"]),
                  belief=_unbelief(s["belief"], shape, mu, sym),
                  bounds={k: Bound.from_dict(v) for k, v in s["bounds"].items()}, message=s.get("message", ""),
-                 travel=_unnum(s.get("travel", 0.0)))
+                 travel=_unnum(s.get("travel", 0.0)), detail=_undetail(s))
             for s in d["steps"]
         ]
         ws = d["workspace"]

@@ -84,11 +84,11 @@ def _line_offsets(path, pts):
     return rel[:, 0] * u[1] * -1 + rel[:, 1] * u[0]
 
 
-def _point_start(rng, spec, step, belief, obj):
+def _point_start(rng, spec, step, belief, obj, objective=None):
     V = _vertices(belief.positions)
     if step.family == "push_aside":
         h = np.abs(_line_offsets(step.pusher_path, V))
-        near = rng.uniform() < 0.7
+        near = objective == "max" if objective is not None else rng.uniform() < 0.7
         j = int(np.argmin(h) if near else np.argmax(h))
         obj["X"] = V[j]
         return {"start": "the possible position nearest the stroke's line" if near else
@@ -100,21 +100,67 @@ def _point_start(rng, spec, step, belief, obj):
     return {"start": "the possible position farthest from the spiral's centre"}
 
 
+_POLICIES: dict = {}
+
+
+def policy_for(spec, step, objective):
+    """The (cached, per process) worst-case policy of a step for ``objective`` ("max" or "min")."""
+    from .policy import FencePolicy, PointPolicy
+    from .sampling import region
+    from .shape import part_shape
+
+    if step.family == "fence_push":
+        if spec.is_disk:
+            return None
+        disk = step.params.get("support", "disk") != "footprint"
+        key = ("fence", spec.polygon.tobytes(), float(step.fence.angle), disk, spec.mu_c, objective)
+        make = lambda: FencePolicy(part_shape(spec.polygon), step.fence.angle,  # noqa: E731
+                                   region(spec.radius) if disk else region(spec.polygon), spec.mu_c, objective)
+    else:
+        key = ("point", float(spec.radius), spec.mu_c, objective)
+        make = lambda: PointPolicy(spec.radius, spec.mu_c, objective)  # noqa: E731
+    pol = _POLICIES.get(key)
+    if pol is None:
+        if len(_POLICIES) > 64:
+            _POLICIES.clear()
+        pol = _POLICIES[key] = make()
+    return pol
+
+
 def choose(rng, spec, si, beliefs, objs, k, reg, cache=None) -> dict:
-    """Make the trial's world adversarial for step ``si`` (modifies ``objs`` in place); returns its description."""
+    """Make the trial's world adversarial for step ``si`` (modifies ``objs`` in place); returns its description.
+
+    Half the adversarial trials of a step get a worst-case policy for its largest number (push
+    distance, encounter length), a quarter one for its least, a quarter a fixed extreme support
+    (a spiral herd: always fixed extreme supports).
+    The fence's support region is the one its bound was computed for (``params["support"]``: the
+    circumscribed disk, a superset of the footprint, unless "footprint").
+    """
     step = spec.steps[si]
     o = step.object
     obj = objs[o]
     belief = beliefs[o]
+    u = rng.uniform()
+    objective = "max" if u < 0.5 else "min" if u < 0.75 else None
+    if step.family == "spiral_herd":
+        # a herd's claims along its path are attacked by simulator.attack.attack_herding (the critical
+        # condition per revolution); here its worst starts meet fixed extreme supports
+        objective = None
     if step.family == "fence_push":
         desc = _fence_start(rng, spec, step, belief, obj)
     else:
-        desc = _point_start(rng, spec, step, belief, obj)
+        desc = _point_start(rng, spec, step, belief, obj, objective)
+    policy = policy_for(spec, step, objective) if objective is not None else None
     W, P = sample_supports(rng, reg, 1, k, "adversarial")
     obj["W"], obj["P"] = W[0], P[0]
-    obj["support"] = "extreme (certificate family)"
     lo, hi = spec.mu_c
-    u = rng.uniform()
-    obj["mu"] = float(lo if u < 0.4 else hi if u < 0.8 else rng.uniform(lo, hi))
-    desc.update({"step": int(si), "family": step.family, "support": obj["support"], "mu": obj["mu"]})
-    return {"describe": desc, "policy": None}
+    v = rng.uniform()
+    obj["mu"] = float(lo if v < 0.4 else hi if v < 0.8 else rng.uniform(lo, hi))
+    if policy is not None:
+        obj["support"] = f"worst-case policy ({policy.name})"
+        desc["policy"] = policy.name
+    else:
+        obj["support"] = "extreme (certificate family)"
+        desc["mu"] = obj["mu"]
+    desc.update({"step": int(si), "family": step.family, "support": obj["support"]})
+    return {"describe": desc, "policy": policy}

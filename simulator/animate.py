@@ -29,57 +29,71 @@ def check_writer(path) -> str:
     raise InputError("--animate", f"must end in .gif or .mp4, got {Path(path).name!r}")
 
 
-def plan_frames(plan, seed: int, trial: int, max_frames: int = 240):
-    """Frames of one trial of a plan: per frame the part pose, the pusher, the COR (world frame)."""
-    from .integrate import convex_hull_ccw, rot, simulate_fence, simulate_point
-    from .replay import _fence_detail, _plan_objects, _sample_trial, b0_prev, load_plan_data
+class _Disk:
+    def __init__(self, radius):
+        self.radius = float(radius)
 
-    data = load_plan_data(plan)
-    P_ = _plan_objects(data)
-    children = np.random.SeedSequence(seed).spawn(int(trial) + 1)
-    rng = np.random.default_rng(children[int(trial)])
-    worlds = [_sample_trial(rng, P_.initial[o], 8) for o in range(len(P_.initial))]
-    state = {o: (np.asarray(w[0], float), float(w[1])) for o, w in enumerate(worlds)}
+
+def plan_frames(plan, seed: int, trial: int, max_frames: int = 240, adversarial: bool = True, k: int = 8):
+    """Frames of trial ``trial`` of a plan (as :func:`simulator.replay.verify_plan` runs it): per frame the
+    part pose, the pusher point or the fence's front segment, and the COR (world frame)."""
+    import shapely
+
+    from .fence import FenceSpec, simulate_fence_push
+    from .integrate import simulate_point
+    from .plan_data import load_plan_data, read_plan_data
+    from .replay import _make_trials
+    from .shape import part_shape
+
+    spec = read_plan_data(load_plan_data(plan))
+    t = _make_trials(spec, [int(trial)], int(seed), k, adversarial)[0]
+    shape = _Disk(spec.radius) if spec.is_disk else shapely.Polygon(spec.polygon)
+    sim_shape = spec.radius if spec.is_disk else part_shape(spec.polygon)
+    state = {o: (np.asarray(w["X"], float), float(w["theta"])) for o, w in enumerate(t.objects)}
     frames = []
-    shapes = {o: P_.initial[o].shape for o in range(len(P_.initial))}
-    for si, step in enumerate(P_.steps):
+    for si, step in enumerate(spec.steps):
+        if si < t.start:
+            continue
         o = step.object
         X, th = state[o]
-        w = worlds[o]
-        shape = shapes[o]
-        a = P_.initial[o].radius
-        if step.family in ("push_aside", "spiral_herd") and step.pusher_path is not None:
-            path = np.asarray(step.pusher_path.coords)
-            r = simulate_point(a, path, X[None], th, w[2][None], w[3][None], w[4], record=[0])
-            t = r.trace[0]
-            for k in range(len(t["s"])):
-                frames.append({"step": si, "cm": t["cm"][k], "theta": float(t["theta"][k]),
-                               "pusher": t["pusher"][k], "cor": t["cor"][k], "fence": None})
+        w = t.objects[o]
+        if step.family in ("push_aside", "spiral_herd"):
+            r = simulate_point(spec.radius, step.pusher_path, X[None], th, w["W"][None], w["P"][None], w["mu"],
+                               record=[0])
+            tr = r.trace[0]
+            for q in range(len(tr["s"])):
+                frames.append({"step": si, "cm": tr["cm"][q], "theta": float(tr["theta"][q]),
+                               "pusher": tr["pusher"][q], "cor": tr["cor"][q], "fence": None})
             state[o] = (r.final_cm[0], float(r.final_theta[0]))
-        elif step.family == "fence_push" and not hasattr(shape, "radius"):
-            d = float(step.params["direction"])
-            al = float(step.params.get("angle", math.pi / 2))
-            nh = np.array([math.sin(al), -math.cos(al)])
-            Rd = rot(-d)
-            Xf = Rd @ X
-            poly = np.asarray(shape.exterior.coords)[:-1]
-            hull = convex_hull_ccw(poly)
-            rmin = float((np.einsum("ij,mj->mi", rot(th - d), hull) @ nh).min())
-            h0 = _fence_detail(step, b0_prev(P_, si))["fence_frame"]["h0"]
-            s_c = (Xf @ nh + rmin - h0) / math.sin(al)
-            r = simulate_fence(poly, th - d, al, w[2][None], w[3][None], w[4], record=[0])
-            t = r.trace[0]
-            for k in range(len(t["s"])):
-                cmf = Xf + t["cm"][k]
-                cor = t["cor"][k - 1] if k > 0 else np.array([np.nan, np.nan])
-                frames.append({"step": si, "cm": Rd.T @ cmf, "theta": float(t["theta"][k]) + d,
-                               "pusher": None, "cor": Rd.T @ (cmf + cor),
-                               "fence": (d, al, h0 + (s_c + t["s"][k]) * math.sin(al))})
-            state[o] = (Rd.T @ (Xf + r.final_cm[0]), float(r.final_theta[0]) + d)
+            continue
+        rec = step.fence
+        h0, tlo, thi = rec.fence_frame()
+        fs = FenceSpec(rec.angle, h0, tlo, thi, rec.travel)
+        c, s_ = math.cos(rec.direction), math.sin(rec.direction)
+        Rw = np.array([[c, -s_], [s_, c]])
+        Xf = X @ Rw
+        r = simulate_fence_push(sim_shape, Xf[None], th - rec.direction, fs, w["W"][None], w["P"][None], w["mu"],
+                                record=[0])
+        tr = r.trace[0]
+        R = spec.radius
+        for q in range(len(tr["s"])):
+            sq = float(tr["s"][q])
+            foot = (h0 + sq * math.sin(rec.angle)) * fs.normal
+            cmf = np.asarray(tr["cm"][q])
+            tc = cmf @ fs.tangent
+            lo = tlo if math.isfinite(tlo) else tc - 3 * R
+            hi = thi if math.isfinite(thi) else tc + 3 * R
+            ends = np.array([foot + (lo + sq * math.cos(rec.angle)) * fs.tangent,
+                             foot + (hi + sq * math.cos(rec.angle)) * fs.tangent])
+            frames.append({"step": si, "cm": Rw @ cmf, "theta": float(tr["theta"][q]) + rec.direction,
+                           "pusher": None, "cor": np.array([np.nan, np.nan]), "fence": ends @ Rw.T})
+        state[o] = (Rw @ r.final_cm[0], float(r.final_theta[0]) + rec.direction)
+        if r.status[0] != 0:
+            break
     if len(frames) > max_frames:
         keep = np.linspace(0, len(frames) - 1, max_frames).round().astype(int)
         frames = [frames[i] for i in keep]
-    return frames, shapes[P_.steps[0].object] if P_.steps else shapes[0], P_
+    return frames, shape, spec
 
 
 def animate_frames(frames, shape, path, fps: int = 20, title: str = "") -> Path:
@@ -132,13 +146,7 @@ def animate_frames(frames, shape, path, fps: int = 20, title: str = "") -> Path:
         else:
             pusher.set_data([], [])
         if f["fence"] is not None:
-            d, al, h = f["fence"]
-            nh = np.array([math.sin(al), -math.cos(al)])
-            ah = np.array([math.cos(al), math.sin(al)])
-            Rt = np.array([[math.cos(d), -math.sin(d)], [math.sin(d), math.cos(d)]])
-            cf = Rt.T @ c
-            foot = cf - ((cf @ nh) - h) * nh
-            ends = np.array([foot - 3 * R * ah, foot + 3 * R * ah]) @ Rt.T
+            ends = np.asarray(f["fence"])
             fence.set_data(ends[:, 0], ends[:, 1])
         else:
             fence.set_data([], [])

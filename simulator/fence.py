@@ -331,7 +331,7 @@ class _Sim:
 
     def force_angle(self, idx):
         """Angle ``φ`` of a translating part's contact force from ``n̂`` (towards ``x̂``)."""
-        mu = self.mu[idx] if self.policy is None else self.policy.mu_flush(idx)
+        mu = self.mu[idx] if self.policy is None else self.policy.mu_at(self.th[idx])
         nu = np.arctan(mu)
         return np.clip(math.pi / 2 - float(self.f.angle), -nu, nu)
 
@@ -568,7 +568,7 @@ class _Sim:
         self.X[idx], self.th[idx], self.s[idx] = y[:, :2], y[:, 2], s
         self._after_vert(idx, ev)
 
-    def _vert_quadrature(self, idx, panels: int = 4, rounds: int = 24):
+    def _vert_quadrature(self, idx, panels: int = 4, rounds: int = 48):
         """Vertex phases that end flush within the travel, integrated in θ (returns which were done).
 
         The motion depends on θ alone, so the advance is ``s = ∫ dθ/|ω|`` and the CM displacement
@@ -1084,8 +1084,9 @@ def simulate_fence_push(part, X0, theta0, fence: FenceSpec, supports, loads, mu,
         Worlds whose trajectories are returned in ``trace``.
     support_policy : callable, optional
         ``policy(idx, X, theta, contact, normal) -> (supports (n,k,2) world-aligned, loads, mu)``: a support
-        distribution and friction that may change with the state (adversarial worlds); it must also
-        provide ``policy.mu_flush(idx)``, the friction used while an edge is flush.
+        distribution and friction that may change with the state (adversarial worlds,
+        :mod:`simulator.policy`); it must also provide ``policy.mu_at(theta)``, the friction while an edge is
+        flush at orientation ``theta``.
 
     Returns
     -------

@@ -572,7 +572,7 @@ def _next_contact(path, cum, seg, s, X, a, eps, chunk: int = 256):
 
 def simulate_point(radius, path, centers, orientations, supports, loads, mu, origin=(0.0, 0.0),
                    tol: float = 1e-7, event_tol: float = 1e-11, record=None, max_steps: int = 200000,
-                   stop_after_first: bool = False, progress=None) -> PointRun:
+                   stop_after_first: bool = False, progress=None, support_policy=None) -> PointRun:
     """Push disks with a point moving along a polyline (vectorised over worlds).
 
     Parameters
@@ -595,6 +595,10 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
         Stop each world when its first encounter ends.
     progress : callable, optional
         Called about every 0.5 s with the fraction of the path's length the worlds have covered (their mean).
+    support_policy : callable, optional
+        ``policy(idx, X, theta, contact, normal, pusher_direction) -> (supports, loads, mu)``: world-aligned
+        supports and a friction that may change with the state (adversarial worlds, :mod:`simulator.policy`);
+        ``supports``/``loads``/``mu`` are then ignored.
 
     Returns
     -------
@@ -662,6 +666,9 @@ def simulate_point(radius, path, centers, orientations, supports, loads, mu, ori
         Pp, u = pusher_at(ss, sg)
         c = Pp - Xc
         nn = -c / np.linalg.norm(c, axis=1)[:, None]
+        if support_policy is not None:
+            Wr, Pk, mk = support_policy(ii, Xc, th, c, nn, u)
+            return solve_prepared(Wr, Pk, c, nn, u, mk), nn, u
         Wr = _rotate(W[ii], th)
         return solve_prepared(Wr, P[ii], c, nn, u, mu[ii]), nn, u
 

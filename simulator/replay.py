@@ -337,13 +337,14 @@ def _fence_step(spec: PlanSpec, shape, step, X, th, W, P, mu, policy=None):
     return Xw, run.final_theta + rec.direction, info
 
 
-def _point_step(spec: PlanSpec, step, X, th, W, P, mu, progress=None):
+def _point_step(spec: PlanSpec, step, X, th, W, P, mu, progress=None, policy=None):
     from .integrate import simulate_point
 
     origin = (0.0, 0.0)
     if step.family == "spiral_herd" and "center" in step.params:
         origin = tuple(float(v) for v in step.params["center"])
-    r = simulate_point(spec.radius, step.pusher_path, X, th, W, P, mu, origin=origin, progress=progress)
+    r = simulate_point(spec.radius, step.pusher_path, X, th, W, P, mu, origin=origin, progress=progress,
+                       support_policy=policy)
     ok = r.converged & r.finished
     reason = tuple("" if o else ("the instantaneous quasi-static motion did not converge" if not c else
                                  "the integration step limit was reached")
@@ -482,20 +483,14 @@ def _run_trials(spec: PlanSpec, trial_ids: Sequence[int], seed: int, k: int, adv
                 continue
             Xs, ths = X[o][idx], TH[o][idx]
             Ws, Ps, mus = W[o][idx], P[o][idx], MU[o][idx]
-            if policy is not None:
-                mus = policy.mu_array(len(idx))
             if step.family == "fence_push":
-                Xn, thn, info = _fence_step(spec, shape, step, Xs, ths, Ws, Ps, mus,
-                                            policy=policy.bind() if policy is not None else None)
+                Xn, thn, info = _fence_step(spec, shape, step, Xs, ths, Ws, Ps, mus, policy=policy)
             else:
                 frac = None
                 if report:
                     def frac(f, si=si):
                         report(si, f)
-                if policy is not None:
-                    Xn, thn, info = policy.run_point(spec, step, Xs, ths, frac)
-                else:
-                    Xn, thn, info = _point_step(spec, step, Xs, ths, Ws, Ps, mus, frac)
+                Xn, thn, info = _point_step(spec, step, Xs, ths, Ws, Ps, mus, frac, policy=policy)
             info = _observed(step, info)
             status = np.asarray(info["status"])
             checks, ok = _check_step(spec, sym, step, Xn, thn, info, a)
@@ -525,7 +520,7 @@ def _run_trials(spec: PlanSpec, trial_ids: Sequence[int], seed: int, k: int, adv
                                   "start_step": int(t.start), "center0": np.asarray(w["X"]).tolist(),
                                   "theta0": float(w["theta"]), "supports": np.asarray(w["W"]).tolist(),
                                   "loads": np.asarray(w["P"]).tolist(), "mu": float(w["mu"]),
-                                  "support_kind": w["support"],
+                                  "support_kind": w["support"], "policy": None if policy is None else policy.name,
                                   "attack": results[i]["attack"]}})
             X[o][idx], TH[o][idx] = Xn, thn
         if report:
@@ -682,24 +677,23 @@ def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, schedu
         prog = _Progress(progress, batches, n_steps, trials)
         ctx = mp.get_context("spawn")
         results = [None] * len(batches)
-        with ctx.Manager() as mgr:
-            q = mgr.Queue()
-            with cf.ProcessPoolExecutor(max_workers=min(workers, len(batches)), mp_context=ctx,
-                                        initializer=_init_worker, initargs=(data, q)) as ex:
-                futs = {ex.submit(_worker_batch, i, b[0], b[1], seed, k, adversarial): i for i, b in enumerate(batches)}
-                pending = set(futs)
-                while pending:
-                    done, pending = cf.wait(pending, timeout=0.25, return_when=cf.FIRST_COMPLETED)
-                    while True:
-                        try:
-                            bi, st, fr = q.get_nowait()
-                        except queue_mod.Empty:
-                            break
-                        prog.update(bi, st, fr)
-                    for f in done:
-                        i = futs[f]
-                        results[i] = f.result()
-                        prog.finish(i)
+        q = ctx.Queue()
+        with cf.ProcessPoolExecutor(max_workers=min(workers, len(batches)), mp_context=ctx,
+                                    initializer=_init_worker, initargs=(data, q)) as ex:
+            futs = {ex.submit(_worker_batch, i, b[0], b[1], seed, k, adversarial): i for i, b in enumerate(batches)}
+            pending = set(futs)
+            while pending:
+                done, pending = cf.wait(pending, timeout=0.25, return_when=cf.FIRST_COMPLETED)
+                while True:
+                    try:
+                        bi, st, fr = q.get_nowait()
+                    except queue_mod.Empty:
+                        break
+                    prog.update(bi, st, fr)
+                for f in done:
+                    i = futs[f]
+                    results[i] = f.result()
+                    prog.finish(i)
     else:
         batches = _batches(trials)
         prog = _Progress(progress, batches, n_steps, trials)
@@ -744,12 +738,17 @@ def _tightness(spec: PlanSpec, flat):
             if not vals or bound is None or not math.isfinite(bound):
                 continue
             obs = max(vals) if kind == "max" else min(vals)
+            slack = SIM_RTOL * abs(bound) + SIM_ATOL * spec.radius
             if kind == "max":
-                t = obs / bound if bound > 0 else (1.0 if obs <= 0 else math.inf)
+                # a zero maximum met to within the slack is attained
+                t = obs / bound if bound > slack else (1.0 if obs <= bound + slack else math.inf)
+            elif bound <= 0:
+                t = math.nan          # a trivial lower bound: nothing to approach
             else:
-                t = bound / obs if obs > 0 else (1.0 if bound <= 0 else math.inf)
+                t = bound / obs if obs > 0 else math.inf
             row["bounds"][name] = {"bound": bound, "observed": obs, "kind": kind, "tightness": t}
-            tight[f"step{si}:{st.family}:{name}"] = t
+            if not math.isnan(t):
+                tight[f"step{si}:{st.family}:{name}"] = t
         if st.family == "fence_push" and st.fence is not None and math.isfinite(st.fence.length):
             lo = [s["span_lo"] for s in ver if "span_lo" in s and math.isfinite(s["span_lo"])]
             hi = [s["span_hi"] for s in ver if "span_hi" in s and math.isfinite(s["span_hi"])]

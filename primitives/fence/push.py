@@ -205,6 +205,39 @@ def clear_caches() -> None:
     _cached_map.cache_clear()
 
 
+def _fence_record(prim, L, need, T, h0, t_lo, t_hi, seg0, seg1, ref0, ref1, n, t_hat) -> dict:
+    """``Outcome.detail["fence"]``: the fence of a push in world coordinates (``docs/plan-schema.md``).
+
+    ``front_start``/``front_end`` are the front segment when the push starts and ends, each from its
+    low end to its high end along ``tangent``; the plan's ``pusher_path`` is the path of
+    ``reference_start`` -> ``reference_end``, the segment's midpoint.
+    """
+    d = float(prim.direction)
+    c, s = math.cos(d), math.sin(d)
+
+    def w(p):
+        p = np.asarray(p, dtype=float)
+        return [float(c * p[0] - s * p[1]), float(s * p[0] + c * p[1])]
+
+    return {
+        "frame": "world",
+        "direction": d,
+        "angle": float(prim.angle),
+        "length": float(L),
+        "length_source": "fence_length" if prim.fence_length is not None else "required_length + circumradius/2",
+        "required_length": float(need),
+        "travel": float(T),
+        "normal": w(n),
+        "tangent": w(t_hat),
+        "front_start": [w(seg0[0]), w(seg0[1])],
+        "front_end": [w(seg1[0]), w(seg1[1])],
+        "reference": "midpoint of the front segment",
+        "reference_start": w(ref0),
+        "reference_end": w(ref1),
+        "fence_frame": {"h0": float(h0), "contact_t_range": [float(t_lo), float(t_hi)]},
+    }
+
+
 @dataclass(frozen=True)
 class FencePush:
     """A straight fence pushed through a belief (paper section 4).
@@ -582,6 +615,16 @@ class FencePush:
         detail["fence_length"] = L
         if rot_note is not None:
             detail["max_rotation"] = rot_note
+        bounds["required_fence_length"] = Bound(
+            need_len, Guarantee.EXACT_NUMERIC, True, 0.0, ErrorDirection.CONSERVATIVE,
+            "least front-edge length keeping every contact on the fence: the CM's possible tangential span "
+            "during the push (the start span widened by the guaranteed drift) grown by the circumradius on "
+            "both sides, plus the fence's own motion T|cos α| along its line")
+        detail["fence"] = _fence_record(self, L, need_len, T, h0, t_need_lo, t_need_hi, seg0, seg1, ref0, ref1,
+                                        n, t_hat)
+        if finals_world is not None:
+            detail["pieces"] = [{"orientation": th, "edge": int(e), "positions": _to_world(g, self.direction)}
+                                for th, e, g in zip(finals_world, edges, geoms)]
         return Outcome(status=Status.OK, message=msg, belief=new_belief,
                        pusher_path=_to_world(path_f, self.direction), cost=float(T), bounds=bounds,
                        swept_region=_to_world(swept_f, self.direction),
