@@ -49,6 +49,7 @@ from .sampling import Region, boundary_distance
 
 __all__ = ["support_family", "search_best", "FencePolicy", "PointPolicy", "point_rate"]
 
+_HALF_DEGREE = math.pi / 360
 _N_PSI1, _N_R, _N_PSI2 = 96, 12, 48      # candidates: boundary pairs; point masses (radial x angular)
 
 
@@ -230,7 +231,7 @@ class FencePolicy:
         Grid spacing of the orientation table (radians).
     """
 
-    def __init__(self, shape, alpha, reg, mu_c, objective="max", step=math.radians(0.5)):
+    def __init__(self, shape, alpha, reg, mu_c, objective="max", step=_HALF_DEGREE):
         self.shape, self.alpha, self.reg, self.mu_c = shape, float(alpha), reg, tuple(mu_c)
         self.objective = objective
         self.nh = np.array([math.sin(alpha), -math.cos(alpha)])
@@ -296,7 +297,7 @@ class PointPolicy:
     frame of the current contact (mirrored when the contact lies right of the pusher's motion).
     """
 
-    def __init__(self, radius, mu_c, objective="max", step=math.radians(0.5)):
+    def __init__(self, radius, mu_c, objective="max", step=_HALF_DEGREE):
         from .sampling import region
 
         self.a = float(radius)
