@@ -160,6 +160,9 @@ class FencePushRun:
         Advance at the first contact (``nan``: never touched).
     push_distance : (N,) ndarray
         Advance from first contact to the start of the final stable flush (``nan`` if not aligned).
+    first_flush : (N,) ndarray
+        Advance from first contact until an edge first lies flush, stable or not (``nan`` if none):
+        the distance of one vertex phase, which :func:`simulator.integrate.simulate_fence` measures.
     aligned : (N,) bool ndarray
         The push ended in a stable flush translation.
     flush_edge : (N,) int ndarray
@@ -182,6 +185,7 @@ class FencePushRun:
     reason: tuple
     first_contact: np.ndarray
     push_distance: np.ndarray
+    first_flush: np.ndarray
     aligned: np.ndarray
     flush_edge: np.ndarray
     slid_off: np.ndarray
@@ -261,6 +265,7 @@ class _Sim:
         self.ek = np.zeros(N, dtype=np.int64)         # 0: the end at t_lo, 1: the end at t_hi
         self.first = np.full(N, np.nan)
         self.aligned_since = np.full(N, np.nan)
+        self.first_flush = np.full(N, np.nan)
         self.slid = np.zeros(N, dtype=bool)
         self.span = np.full((N, 2), np.nan)
         self.phases = np.zeros(N, dtype=np.int64)
@@ -312,6 +317,8 @@ class _Sim:
     def enter(self, idx, mode):
         idx = np.atleast_1d(idx)
         self.mode[idx] = mode
+        if mode == FLUSH:
+            self.first_flush[idx] = np.where(np.isnan(self.first_flush[idx]), self.s[idx], self.first_flush[idx])
         self.phases[idx] += 1
         over = idx[self.phases[idx] > self.max_phases]
         if over.size:
@@ -1144,5 +1151,6 @@ def simulate_fence_push(part, X0, theta0, fence: FenceSpec, supports, loads, mu,
     if sim.rec:
         tr = {i: {k: np.asarray(v) for k, v in t.items()} for i, t in sim.rec.items()}
     return FencePushRun(final_cm=sim.X, final_theta=sim.th, status=status, reason=tuple(sim.reason),
-                        first_contact=sim.first, push_distance=dist, aligned=aligned, flush_edge=flush_edge,
+                        first_contact=sim.first, push_distance=dist, first_flush=sim.first_flush - sim.first,
+                        aligned=aligned, flush_edge=flush_edge,
                         slid_off=sim.slid, contact_span=sim.span, phases=sim.phases, modes=sim.modes, trace=tr)

@@ -229,11 +229,14 @@ class FencePolicy:
         Maximise or minimise the advance per unit rotation.
     step : float
         Grid spacing of the orientation table (radians).
+    effort : int
+        Scales the search (candidates per parameter and refinement rounds).
     """
 
-    def __init__(self, shape, alpha, reg, mu_c, objective="max", step=_HALF_DEGREE):
+    def __init__(self, shape, alpha, reg, mu_c, objective="max", step=_HALF_DEGREE, effort: int = 1):
         self.shape, self.alpha, self.reg, self.mu_c = shape, float(alpha), reg, tuple(mu_c)
         self.objective = objective
+        self.effort = int(effort)
         self.nh = np.array([math.sin(alpha), -math.cos(alpha)])
         self.table = _LazyTable(step, self._solve)
         self.name = f"fence-{objective}"
@@ -262,7 +265,9 @@ class FencePolicy:
             v = 1.0 / np.abs(om) if self.objective == "max" else np.abs(om)
             return np.where(ok, v, -np.inf)
 
-        return search_best(rate, th_s, keys, self.mu_c, self.reg)
+        e = self.effort
+        return search_best(rate, th_s, keys, self.mu_c, self.reg, refine_rounds=3 * e, keep=4 * e,
+                           grid=(96 * e, 12 * e, 48 * e))
 
     def __call__(self, idx, X, th, c, nrm):
         th = np.asarray(th, dtype=float)
@@ -285,7 +290,8 @@ def point_rate(W, P, mu, beta, a, kind="max"):
         dxdb = -a * np.cos(beta) / vy
     ok = m.converged & (vy < 0) & (m.mode != Mode.SEPARATE)
     if kind == "rotation":
-        return np.where(ok, np.abs(m.twist[:, 2]) * dxdb, np.nan)
+        with np.errstate(invalid="ignore"):
+            return np.where(ok, np.abs(m.twist[:, 2]) * dxdb, np.nan)
     return np.where(ok, dxdb, np.nan)
 
 
@@ -297,9 +303,10 @@ class PointPolicy:
     frame of the current contact (mirrored when the contact lies right of the pusher's motion).
     """
 
-    def __init__(self, radius, mu_c, objective="max", step=_HALF_DEGREE):
+    def __init__(self, radius, mu_c, objective="max", step=_HALF_DEGREE, effort: int = 1):
         from .sampling import region
 
+        self.effort = int(effort)
         self.a = float(radius)
         self.reg = region(self.a)
         self.mu_c = tuple(mu_c)
@@ -318,7 +325,9 @@ class PointPolicy:
         def rate(si, W, P, mu):
             return sign * point_rate(W, P, mu, beta[si], self.a, kind)
 
-        fam, psi, r, mu, v = search_best(rate, beta, keys, self.mu_c, self.reg, refine_rounds=4, grid=(64, 8, 32))
+        e = self.effort
+        fam, psi, r, mu, v = search_best(rate, beta, keys, self.mu_c, self.reg, refine_rounds=4 * e, keep=4 * e,
+                                         grid=(64 * e, 8 * e, 32 * e))
         return fam, psi, r, mu, sign * v
 
     def beta_of(self, c, u):

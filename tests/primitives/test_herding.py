@@ -130,11 +130,26 @@ def test_paper_claims_spiral_performance():
     slow = herding_radii(mu, 1.0, 100.0, 1.01 * binf, kind="too_slow")
     fast = herding_radii(mu, 1.0, 100.0, 1.01 * binf, kind="too_fast")
     assert 0.97 < slow[0] - slow[1] < 1.0
-    gap = spiral_gap(mu, 1.0, 100.0, 1.01 * binf)
-    assert gap["too_slow"] == len(slow) and gap["too_fast"] == len(fast)
+    target = 1.01 * binf
+    # the schedules stop at the first radius at or below the target
+    assert slow[-1] <= target < slow[-2] and fast[-1] <= target < fast[-2]
     assert len(fast) <= len(slow)
-    assert gap["ratio"] < 1.05
     deep = herding_radii(mu, 1.0, 100.0, 1.0001 * binf, kind="too_slow")
+    # the recursion does not depend on where it stops: the deeper schedule starts with the shallower one,
+    # so the revolutions to the target can be read off it (independently of the calls being tested)
+    n_slow = int(np.argmax(deep <= target)) + 1
+    assert np.allclose(deep[: len(slow) - 1], slow[:-1], rtol=0, atol=1e-9)
+    gap = spiral_gap(mu, 1.0, 100.0, target)
+    assert gap["too_slow"] == n_slow and revolutions_to(target, mu, 1.0, 100.0) == n_slow
+    assert gap["too_fast"] == len(fast) < n_slow and gap["ratio"] == pytest.approx(n_slow / len(fast))
+    assert gap["ratio"] < 1.05
+    # each sampled too-slow step satisfies its defining equation g = d*(b_prev - 2 g) (lookahead 0), checked
+    # with the critical radius from the sketch rather than the schedule's interpolated d*
+    g = -np.diff(slow)
+    for k in (0, len(g) // 3, len(g) // 2, len(g) - 2):
+        rstar = critical_radius(math.asin(1.0 - g[k]), mu, 1.0)
+        assert rstar <= slow[k] - 2 * g[k] + 1e-6
+        assert rstar >= slow[k] - 2 * g[k] - 2e-3 * (slow[k] - binf)     # and the step is not needlessly small
     exps = {w: approach_exponent(deep, binf, w) for w in [(30, 100), (300, 1000), (1000, len(deep))]}
     print(f"\n revolutions to 1.01 b_inf: too-slow {len(slow)}, too-fast {len(fast)}, ratio {gap['ratio']:.4f}; "
           f"to 1.0001 b_inf: {len(deep)}")
@@ -142,7 +157,6 @@ def test_paper_claims_spiral_performance():
         print(f" exponent of (b_n - b_inf) over n in {w}: {e:+.3f}")
     assert -2.3 < exps[(30, 100)] < -1.3
     assert -1.1 < exps[(1000, len(deep))] < -0.9    # far tail ~ 1/n
-    assert revolutions_to(1.01 * binf, mu, 1.0, 100.0) == len(slow)
 
 
 def test_final_radius_at_or_below_binf_is_error():

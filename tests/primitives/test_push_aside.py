@@ -174,13 +174,20 @@ def test_rotation_bounds(mu):
 
 
 def test_interval_contains_endpoint_frictions():
-    # the bound over [0.1, 0.5] must contain the bounds at mu = 0.1 and 0.5 taken as [mu, mu]
+    # the bound over [0.1, 0.5] must contain the bounds at each friction of the interval taken as [mu, mu]:
+    # its two ends and interior points (the motion is not monotone in friction)
     b = np.array([0.3, 1.0])
-    wlo, whi = encounter_range(b, (0.1, 0.5))
-    for mu in (0.3,):
-        nlo, nhi = encounter_range(b, (mu, mu))
-        assert np.all(whi >= nhi - 1e-9)
-        assert np.all(wlo <= nlo + 1e-9)
+    wlo, whi, wrlo, wrhi = encounter_range(b, (0.1, 0.5), rotation=True)
+    for mu in (0.1, 0.5, 0.2, 0.3, 0.4):
+        nlo, nhi, nrlo, nrhi = encounter_range(b, (mu, mu), rotation=True)
+        assert np.all(whi >= nhi - 1e-9), mu
+        assert np.all(wlo <= nlo + 1e-9), mu
+        # rotations: both are padded quadratures of the same exact maximum pi/2 - beta; within their padding
+        assert np.all(wrhi >= nrhi - 1e-6) and np.all(wrhi >= HALF - b - 1e-12), mu
+        assert np.all(wrlo <= nrlo + 1e-6), mu
+    # and the interval is strictly wider than an interior friction alone (so the test can fail)
+    nlo, nhi = encounter_range(b, (0.3, 0.3))
+    assert np.any(whi > nhi + 1e-6) or np.any(wlo < nlo - 1e-6)
 
 
 def _sample_cor(sk, beta, rng, mode):
