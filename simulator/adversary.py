@@ -100,12 +100,9 @@ def _point_start(rng, spec, step, belief, obj, objective=None):
     return {"start": "the possible position farthest from the spiral's centre"}
 
 
-_POLICIES: dict = {}
-
-
 def policy_for(spec, step, objective):
-    """The (cached, per process) worst-case policy of a step for ``objective`` ("max" or "min")."""
-    from .policy import FencePolicy, PointPolicy
+    """The worst-case policy of a step for ``objective`` ("max" or "min"), shared per process."""
+    from .policy import FencePolicy, PointPolicy, cached_policy
     from .sampling import region
     from .shape import part_shape
 
@@ -113,18 +110,10 @@ def policy_for(spec, step, objective):
         if spec.is_disk:
             return None
         disk = step.params.get("support", "disk") != "footprint"
-        key = ("fence", spec.polygon.tobytes(), float(step.fence.angle), disk, spec.mu_c, objective)
-        make = lambda: FencePolicy(part_shape(spec.polygon), step.fence.angle,  # noqa: E731
-                                   region(spec.radius) if disk else region(spec.polygon), spec.mu_c, objective)
-    else:
-        key = ("point", float(spec.radius), spec.mu_c, objective)
-        make = lambda: PointPolicy(spec.radius, spec.mu_c, objective)  # noqa: E731
-    pol = _POLICIES.get(key)
-    if pol is None:
-        if len(_POLICIES) > 64:
-            _POLICIES.clear()
-        pol = _POLICIES[key] = make()
-    return pol
+        reg = region(spec.radius) if disk else region(spec.polygon)
+        return cached_policy(FencePolicy, part_shape(spec.polygon), float(step.fence.angle), reg,
+                             tuple(spec.mu_c), objective)
+    return cached_policy(PointPolicy, float(spec.radius), tuple(spec.mu_c), objective)
 
 
 def choose(rng, spec, si, beliefs, objs, k, reg, cache=None) -> dict:

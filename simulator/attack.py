@@ -239,7 +239,7 @@ def attack_fence(part, orientation: float, fence_angle: float, mu_c, n: int = 50
     """
     from primitives.errors import InputError
 
-    from .policy import FencePolicy
+    from .policy import FencePolicy, cached_policy
     from .shape import part_shape
 
     mu_c = _mu_interval(mu_c)
@@ -281,7 +281,7 @@ def attack_fence(part, orientation: float, fence_angle: float, mu_c, n: int = 50
     pol_obs = {}
     if policies:
         for obj in ("max", "min"):
-            pol = FencePolicy(shape, fence_angle, reg, mu_c, obj, effort=effort)
+            pol = cached_policy(FencePolicy, shape, float(fence_angle), reg, mu_c, obj, effort=effort)
             dp, rp = _fence_run(shape, orientation, fence_angle, np.zeros((1, 3, 2)), np.ones((1, 3)),
                                 np.zeros(1), a, policy=pol, travel=travel)
             pol_obs[obj] = float(dp[0])
@@ -369,7 +369,7 @@ def attack_push_aside(beta: float, mu_c, radius: float = 1.0, n: int = 500, seed
         ``observed``: ``encounter_max/min`` (pusher advance in contact) and
         ``rotation_max/min`` (magnitude of the disk's rotation, radians).
     """
-    from .policy import PointPolicy
+    from .policy import PointPolicy, cached_policy
 
     mu_c = _mu_interval(mu_c)
     a = float(radius)
@@ -405,7 +405,7 @@ def attack_push_aside(beta: float, mu_c, radius: float = 1.0, n: int = 500, seed
     if policies:
         objs = ("max", "min", "rotation_max", "rotation_min") if policies is True else tuple(policies)
         for obj in objs:
-            pol = PointPolicy(a, mu_c, obj, effort=effort)
+            pol = cached_policy(PointPolicy, a, mu_c, obj, effort=effort)
             run(np.zeros((1, 3, 2)), np.ones((1, 3)), np.zeros(1), policy=pol, src=f"policy-{obj}")
     kmax = max(x.shape[1] for x in rec["W"])
     Wa = np.concatenate([np.pad(x, ((0, 0), (0, kmax - x.shape[1]), (0, 0))) for x in rec["W"]])
@@ -448,8 +448,8 @@ def attack_push_aside_outcome(stroke_path, radius: float, positions, final_posit
                               effort: int = 1) -> AttackReport:
     """Attack a push-aside stroke's guaranteed final positions (the ``encounter_range`` path of ``PushAside``).
 
-    Worlds start in ``positions`` -- sampled, and at the possible positions nearest and farthest
-    from the stroke's line (the longest and shortest encounters) -- with sampled supports and with
+    Worlds start in ``positions`` -- sampled, and at every vertex of the possible positions (the
+    extremes of where along the stroke the first contact happens) -- with sampled supports and with
     the worst-case policies for the encounter's length; every final centre must lie in
     ``final_positions`` (within ``tol_pos`` times the radius).
 
@@ -462,7 +462,7 @@ def attack_push_aside_outcome(stroke_path, radius: float, positions, final_posit
     """
     import shapely
 
-    from .policy import PointPolicy
+    from .policy import PointPolicy, cached_policy
 
     mu_c = _mu_interval(mu_c)
     a = float(radius)
@@ -478,11 +478,15 @@ def attack_push_aside_outcome(stroke_path, radius: float, positions, final_posit
     r = simulate_point(a, path, X0, 0.0, W, P, mu)
     finals, starts, srcs = [r.final_cm], [X0], [np.full(n, "sampled", dtype=object)]
     if policies:
-        for obj, X in (("max", near), ("min", far)):
-            pol = PointPolicy(a, mu_c, obj, effort=effort)
-            rp = simulate_point(a, path, X[None], 0.0, np.zeros((1, 3, 2)), np.ones((1, 3)), np.zeros(1),
+        # every vertex of the possible positions (the extremes of the first contact's place along the
+        # stroke), with the longest and the shortest encounters
+        Vs = np.unique(np.round(np.vstack([V, near[None], far[None]]), 12), axis=0)
+        m = len(Vs)
+        for obj in ("max", "min"):
+            pol = cached_policy(PointPolicy, a, mu_c, obj, effort=effort)
+            rp = simulate_point(a, path, Vs, 0.0, np.zeros((m, 3, 2)), np.ones((m, 3)), np.zeros(m),
                                 support_policy=pol)
-            finals.append(rp.final_cm); starts.append(X[None]); srcs.append(np.array([f"policy-{obj}"], dtype=object))
+            finals.append(rp.final_cm); starts.append(Vs); srcs.append(np.full(m, f"policy-{obj}", dtype=object))
     F = np.concatenate(finals)
     S = np.concatenate(starts)
     src = np.concatenate(srcs)
@@ -580,7 +584,7 @@ def attack_herding(herd, radius: float, positions, mu_c=None, n: int = 40, seed:
     """
     import shapely
 
-    from .policy import PointPolicy
+    from .policy import PointPolicy, cached_policy
 
     a = float(radius)
     mu_c = _mu_interval(herd.mu_c if mu_c is None else mu_c)
@@ -590,7 +594,7 @@ def attack_herding(herd, radius: float, positions, mu_c=None, n: int = 40, seed:
     viol = []
     obs, bnds, tight, detail = {}, {}, {}, {"mu_c": list(mu_c), "path_points": int(len(path))}
     if claims:
-        pol = PointPolicy(a, mu_c, "max", effort=effort)
+        pol = cached_policy(PointPolicy, a, mu_c, "max", effort=effort)
         cl0 = herding_step_claims(path, C, a, 1)
         beta0 = np.arcsin(np.clip(1.0 - cl0["depth"] / a, 0.0, 1.0))
         # (at grazing, beta = pi/2, the rate is 0/0: the grid stops a hair before it; the rate falls

@@ -47,7 +47,32 @@ import numpy as np
 from .quasistatic import Mode, solve_prepared
 from .sampling import Region, boundary_distance
 
-__all__ = ["support_family", "search_best", "FencePolicy", "PointPolicy", "point_rate"]
+__all__ = ["support_family", "search_best", "FencePolicy", "PointPolicy", "point_rate", "cached_policy"]
+
+_CACHE: dict = {}
+
+
+def cached_policy(cls, *args, **kwargs):
+    """One policy per process for the same arguments (tables are deterministic, so sharing them is exact)."""
+    key = (cls.__name__,) + tuple(_key(a) for a in args) + tuple(sorted((k, _key(v)) for k, v in kwargs.items()))
+    pol = _CACHE.get(key)
+    if pol is None:
+        if len(_CACHE) > 64:
+            _CACHE.clear()
+        pol = _CACHE[key] = cls(*args, **kwargs)
+    return pol
+
+
+def _key(v):
+    if isinstance(v, np.ndarray):
+        return (v.shape, v.tobytes())
+    if hasattr(v, "hull"):
+        return ("shape", v.hull.tobytes())
+    if isinstance(v, Region):
+        return ("region", v.radius, None if v.vertices is None else v.vertices.tobytes())
+    if isinstance(v, (list, tuple)):
+        return tuple(_key(x) for x in v)
+    return v
 
 _HALF_DEGREE = math.pi / 360
 _N_PSI1, _N_R, _N_PSI2 = 96, 12, 48      # candidates: boundary pairs; point masses (radial x angular)

@@ -88,9 +88,9 @@ def test_adversarial_worlds_reach_the_sticking_ends(sketch_attacks, record_prope
     Two attackers: the sampled adversarial/refined worlds of the attack, and worlds built from the
     frictionless locus's support certificate for a point 0.1% inside the end (used as initial worlds
     only; the motion is the simulator's own). The closer of the two must be within 2%, and the
-    simulated certificate world must stick on the sticking line inside the sketch.
+    simulated certificate world must stick on the sticking line within the sketch's sticking intervals.
     """
-    from simulator.attack import _contains, sketch_worlds
+    from simulator.attack import sketch_worlds
 
     checked = 0
     for (c, al, mu), rep in zip(SKETCH_CASES, sketch_attacks):
@@ -106,9 +106,9 @@ def test_adversarial_worlds_reach_the_sticking_ends(sketch_attacks, record_prope
         if world is not None:
             m = sketch_worlds(c, al, np.array([mu_hi]), world[0][None], world[1][None])
             sk = cor_sketch_mod.cor_sketch(c, al, mu)
-            assert _contains(sk, m.cor, 1e-7)[0]          # soundness of the certificate world too
             # the force sits on the cone's edge there: stick, or slip with the COR a hair off the line
             if abs(m.cor[0, 0] - c[0]) <= 1e-6:
+                assert any(lo - 1e-7 <= m.cor[0, 1] <= hi + 1e-7 for lo, hi in sk.stick_intervals)
                 gap_cert = abs(m.cor[0, 1] - low) / abs(low)
         best = min(gap, gap_cert)
         record_property(f"stick_low_gap_{checked}", float(best))
@@ -145,9 +145,8 @@ def test_fence_alignment_distances_within_bounds(name, part, theta, alpha, mu, r
     print(f"fence {name}: worst distance {rep.observed['distance_max']:.6g} / exact_max {rep.bounds['max']:.6g} "
           f"= {rep.tightness['max']:.4f}; fastest {rep.observed['distance_min']:.6g} vs exact_min "
           f"{rep.bounds['min']:.6g} (ratio {rep.tightness['min']:.4f})")
-    if name == "rect":
-        # adversarial supports come within 5% of the bound
-        assert rep.tightness["max"] >= 0.95
+    # the worst-case policy worlds reach the exact maximum (the bound is attained, within 1%)
+    assert rep.tightness["max"] >= 0.99
 
 
 @pytest.mark.slow
@@ -165,7 +164,7 @@ def test_footprint_alignment_distances_within_bounds(record_property):
     record_property("tightness_footprint_max", float(rep.tightness["max"]))
     print(f"footprint: worst distance {rep.observed['distance_max']:.6g} / footprint_max {rep.bounds['max']:.6g} "
           f"= {rep.tightness['max']:.4f}")
-    assert rep.tightness["max"] >= 0.8            # the attack gets near the bound: it can fail
+    assert rep.tightness["max"] >= 0.98           # the attack gets near the bound: it can fail
 
 
 # ------------------------------------------------------------------------------------------- push-aside
@@ -179,6 +178,9 @@ def test_push_aside_encounters_within_bounds(beta, mu, record_property):
     assert rep.detail["unfinished"] == 0
     for k, v in rep.tightness.items():
         record_property(k, float(v))
+    # the policy worlds reach both encounter bounds and the rotation maximum (pi/2 - beta, sticking)
+    assert rep.tightness["encounter_max"] >= 0.98 and rep.tightness["encounter_min"] >= 0.98
+    assert rep.tightness["rotation_max"] >= 0.99
     print(f"push-aside beta={beta} mu={mu}: observed {rep.observed}, bounds {rep.bounds}, tightness "
           f"{ {k: round(v, 4) for k, v in rep.tightness.items()} }")
 
@@ -247,16 +249,25 @@ def test_spiral_herd_apply_outcome_contains_simulated_states():
 
 
 def test_fence_push_apply_outcome_contains_simulated_states():
+    """FencePush.apply's outcome against whole simulated pushes by the fence its detail["fence"] states."""
     from primitives.arcs import ArcSet
     from primitives.contract import Belief
     from primitives.fence.push import FencePush
-    from simulator.replay import _contains, _fence_detail, _fence_step
+    from simulator.fence import FenceSpec, simulate_fence_push
+    from simulator.replay import angle_distance
 
     belief = Belief.make(TRI, shapely.box(0, 0, 1, 0.5), ArcSet.from_arcs([(0.2, 0.5)]), mu_c=0.2)
     prim = FencePush(direction=0.3, angle=math.pi / 2)
     out = prim.apply(belief)
-    if not out.success:
-        pytest.skip(f"fence push not guaranteed here: {out.message}")
+    assert out.success, out.message
+    rec = out.detail["fence"]
+    d, al = rec["direction"], rec["angle"]
+    c, s_ = math.cos(d), math.sin(d)
+    R = np.array([[c, -s_], [s_, c]])
+    seg = np.asarray(rec["front_start"]) @ R           # world -> fence frame
+    nh, ah = np.array([math.sin(al), -math.cos(al)]), np.array([math.cos(al), math.sin(al)])
+    f = FenceSpec(al, float(seg[0] @ nh), float(seg[0] @ ah), float(seg[1] @ ah), rec["travel"])
+    assert f.length == pytest.approx(rec["length"]) and rec["length"] >= rec["required_length"]
     rng = np.random.default_rng(23)
     n = 40
     X0 = sample_in_region(rng, belief.positions, n)
@@ -264,16 +275,14 @@ def test_fence_push_apply_outcome_contains_simulated_states():
     W, P = sample_supports(rng, region(TRI), n, 8, "mixed")
     mu = rng.uniform(0, 0.2, n)
     mu[:2] = (0.0, 0.2)
-
-    class _Step:
-        params = prim.params()
-
-    bounds = {k: v.to_dict() for k, v in out.bounds.items()}
-    X, th, info = _fence_step(prim.params(), bounds, _fence_detail(_Step, belief), belief.shape, X0, th0, W, P, mu)
-    assert info["converged"].all() and info["aligned"].all()
-    okp, oko = _contains(out.belief, X, th, belief.radius, 1)
-    assert (okp | ~info["stable"]).all() and (oko | ~info["stable"]).all()
-    assert np.nanmax(info["distance"]) <= out.bounds["max_push_distance"].value * (1 + SIM_RTOL)
+    run = simulate_fence_push(TRI, X0 @ R, th0 - d, f, W, P, mu)
+    assert np.all(run.status == 0) and run.aligned.all() and not run.slid_off.any()
+    X = run.final_cm @ R.T
+    assert _in(out.belief.positions, X, 1e-6).all()
+    assert np.all(angle_distance(run.final_theta + d, out.belief.orientations.intervals()) <= 1e-6)
+    assert np.nanmax(run.push_distance) <= out.bounds["max_push_distance"].value * (1 + SIM_RTOL)
+    used = np.nanmax(run.contact_span[:, 1]) - np.nanmin(run.contact_span[:, 0])
+    assert used <= out.bounds["required_fence_length"].value
 
 
 # ------------------------------------------------------------------------------------------- slow sweep
