@@ -583,8 +583,9 @@ class _Sim:
         (G7-K15, panels bisected until ``|K15 - G7|`` of the advance and of the displacement is below
         their share of ``max(tol, 1e-8)`` times the radius, or below 1% of it). A world is left to the stepping
         integrator when the rotation sense changes or stalls (``|ω|`` below 1e-9 per unit advance) at a
-        node, the travel ends before flush, or the contact might reach an end of the fence (its
-        tangential excursion, bounded by the integral of its absolute rate, reaches an end).
+        node, the travel ends before flush, or the contact might reach an end of the fence (its position
+        at the panels' ends, widened within each panel by half the returning part of its absolute
+        motion, reaches an end).
         """
         H, M = self.shape.hull, len(self.shape.hull)
         th0, X0, s0 = self.th[idx], self.X[idx], self.s[idx]
@@ -607,8 +608,9 @@ class _Sim:
                           np.where(np.abs(pa + math.pi - span) <= np.abs(pb + math.pi - span), nb_a, nb_b))
         ok = m0.converged & (np.abs(m0.twist[:, 2]) > 1e-9) & np.isfinite(span) & (span > 0)
         uc0, _ = self.uw(X0 + c0, s0)
-        dist, disp, exc = np.zeros(n), np.zeros((n, 2)), np.zeros(n)
+        dist, disp = np.zeros(n), np.zeros((n, 2))
         du_net = np.zeros(n)
+        acc_w, acc_a, acc_u, acc_abs = [], [], [], []
         work = np.nonzero(ok)[0]
         pw = np.repeat(work, panels)
         width = np.repeat(span[work] / panels, panels)
@@ -652,16 +654,32 @@ class _Sim:
             np.add.at(dist, pw[okp], K[okp])
             np.add.at(disp, pw[okp], KX[okp])
             np.add.at(du_net, pw[okp], Ku[okp])
-            np.add.at(exc, pw[okp], Kabs[okp])
+            acc_w.append(pw[okp]); acc_a.append(pa_[okp]); acc_u.append(Ku[okp]); acc_abs.append(Kabs[okp])
             r_ = ~okp
             pw = np.repeat(pw[r_], 2)
             na, nb = pa_[r_], pb_[r_]
             nm = 0.5 * (na + nb)
             pa_ = np.stack([na, nm], 1).reshape(-1)
             pb_ = np.stack([nm, nb], 1).reshape(-1)
+        # the contact's tangential track: its position at every accepted panel's start (the panels in
+        # order), widened inside each panel by half the part of its absolute motion that returns
+        u_lo, u_hi = uc0.copy(), uc0.copy()
+        if acc_w:
+            w_, a_, du_, ab_ = (np.concatenate(x) for x in (acc_w, acc_a, acc_u, acc_abs))
+            order = np.lexsort((a_, w_))
+            w_, du_, ab_ = w_[order], du_[order], ab_[order]
+            csum = np.cumsum(du_)
+            first = np.r_[True, w_[1:] != w_[:-1]]
+            base = np.maximum.accumulate(np.where(first, np.arange(len(w_)), 0))
+            before = csum - du_ - np.where(base > 0, csum[base - 1], 0.0) * (base > 0)
+            u_s = uc0[w_] + before
+            u_e = u_s + du_
+            wig = 0.5 * np.maximum(ab_ - np.abs(du_), 0.0)
+            np.minimum.at(u_lo, w_, np.minimum(u_s, u_e) - wig)
+            np.maximum.at(u_hi, w_, np.maximum(u_s, u_e) + wig)
         good = ~bad & (s0 + dist <= self.T)
         margin = 1e-6 * self.a
-        good &= (uc0 + exc <= self.thi - margin) & (uc0 - exc >= self.tlo + margin)
+        good &= (u_hi <= self.thi - margin) & (u_lo >= self.tlo + margin)
         if not good.any():
             return good
         g = np.nonzero(good)[0]
@@ -673,11 +691,7 @@ class _Sim:
         gap = _d(X1 + c1, self.nh) - (self.h0 + s1 * self.sa)
         X1 = X1 - gap[:, None] * self.nh
         self.th[jj], self.X[jj], self.s[jj] = th1, X1, s1
-        self.widen(jj, np.minimum(uc0[g] - exc[g], uc0[g] + exc[g]), uc0[g] + exc[g])
-        # the exact excursion is not known, only bounded: record the net end positions instead
-        u_end = uc0[g] + du_net[g]
-        self.span[jj] = np.where(np.isnan(self.span[jj]), self.span[jj], self.span[jj])
-        self.widen(jj, np.minimum(uc0[g], u_end), np.maximum(uc0[g], u_end))
+        self.widen(jj, u_lo[g], u_hi[g])
         t = target[g]
         self.ej[jj] = np.where(t == nb_a[g], vi[g], t)
         self.enter(jj, FLUSH)

@@ -24,7 +24,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["FAMILIES", "BeliefSpec", "FenceRecord", "StepSpec", "PlanSpec", "read_plan_data", "load_plan_data"]
+__all__ = ["FAMILIES", "BeliefSpec", "FenceRecord", "StepSpec", "GoalSpec", "PlanSpec", "read_plan_data",
+           "load_plan_data"]
 
 FAMILIES = ("fence_push", "push_aside", "spiral_herd")
 SCHEMA = "sensorless-plan"
@@ -103,6 +104,16 @@ class StepSpec:
 
 
 @dataclass(frozen=True)
+class GoalSpec:
+    """The goal a successful plan claims to reach: positions (world), orientation arcs, or a unique
+    orientation (up to the part's symmetry) within ``unique`` radians."""
+
+    positions: Any = None
+    orientations: tuple | None = None
+    unique: float | None = None
+
+
+@dataclass(frozen=True)
 class PlanSpec:
     """A plan as the verifier reads it."""
 
@@ -114,6 +125,8 @@ class PlanSpec:
     initial: tuple
     steps: tuple
     notes: tuple = field(default_factory=tuple)
+    success: bool = True
+    goal: GoalSpec = field(default_factory=GoalSpec)
 
     @property
     def is_disk(self) -> bool:
@@ -291,6 +304,10 @@ def read_plan_data(data) -> PlanSpec:
                          "starts are not kept out of them")
         steps.append(StepSpec(i, obj, fam, params, path, belief, bounds, fence, excluded))
         before[obj] = belief
+    g = data.get("goal") or {}
+    goal = GoalSpec(positions=_geom(g["positions"], "goal.positions") if g.get("positions") else None,
+                    orientations=None if disk else _arcs(g.get("orientations"), "goal.orientations"),
+                    unique=None if disk or g.get("unique_orientation") is None else float(g["unique_orientation"]))
     return PlanSpec(name=str(data.get("name", "")), polygon=polygon, radius=radius, mu_c=(lo, hi),
                     declared_symmetry=int(data.get("symmetry", 1) or 1), initial=init, steps=tuple(steps),
-                    notes=tuple(notes))
+                    notes=tuple(notes), success=bool(data.get("success", True)), goal=goal)

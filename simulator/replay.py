@@ -48,6 +48,10 @@ Checks after every step
   final distance from its centre (``final_radius``). A number passes its bound
   only by more than ``SIM_RTOL`` relative plus ``SIM_ATOL`` times the radius.
 
+* the **goal** of a successful plan: every object's final position and orientation
+  inside it, and for a goal of one orientation, every trial's final orientation the
+  same up to the shape's symmetry.
+
 Every violation carries all checks of its step (inside or not, distance and
 excess) and the full world, so it replays. Per step the report gives the
 tightness reached (observed extreme / bound for maxima, bound / observed for
@@ -525,7 +529,65 @@ def _run_trials(spec: PlanSpec, trial_ids: Sequence[int], seed: int, k: int, adv
             X[o][idx], TH[o][idx] = Xn, thn
         if report:
             report(si, 1.0)
+    _check_goal(spec, sym, trials, results, X, TH, alive, seed)
     return results
+
+
+def _check_goal(spec: PlanSpec, sym: int, trials, results, X, TH, alive, seed):
+    """A successful plan claims its goal: every object's final position (and orientation) inside it."""
+    g = spec.goal
+    if not spec.success or (g.positions is None and g.orientations is None):
+        return
+    tolp = POS_TOL * spec.radius
+    for o in X:
+        run = np.nonzero(alive)[0]
+        if run.size == 0:
+            return
+        checks = {}
+        ok = np.ones(run.size, dtype=bool)
+        if g.positions is not None:
+            d = _distances(g.positions, X[o][run])
+            checks["goal_position"] = d
+            ok &= d <= tolp
+        if g.orientations is not None and not spec.is_disk:
+            da = angle_distance(TH[o][run], g.orientations, sym)
+            checks["goal_orientation"] = da
+            ok &= da <= ANG_TOL
+        for q in np.nonzero(~ok)[0]:
+            i = run[q]
+            c = {k: {"ok": bool(v[q] <= (tolp if k == "goal_position" else ANG_TOL)), "distance": float(v[q])}
+                 for k, v in checks.items()}
+            results[i]["violations"].append({
+                "step": len(spec.steps) - 1, "family": "goal", "object": int(o), "trial": int(trials[i].id),
+                "kind": trials[i].kind, "reason": "final state outside the plan's goal: " + ", ".join(
+                    f"{k} {'inside' if v['ok'] else 'outside'} (distance {v['distance']:.3g})" for k, v in c.items()),
+                "checks": c, "cm": X[o][i].tolist(), "theta": float(TH[o][i]),
+                "world": {"seed": int(seed), "trial": int(trials[i].id), "object": int(o), "kind": trials[i].kind}})
+
+
+def _unique_orientation(spec: PlanSpec, sym: int, flat) -> list:
+    """A goal of one orientation (up to the shape's symmetry): the final orientations of all trials agree."""
+    tol = spec.goal.unique
+    if not spec.success or tol is None or spec.is_disk:
+        return []
+    out = []
+    last = len(spec.steps) - 1
+    o = spec.steps[-1].object
+    finals = [(r["trial"], s["theta"]) for r in flat for s in r["steps"]
+              if s["step"] == last and s["object"] == o and "checks" in s]
+    if len(finals) < 2:
+        return out
+    t0, th0 = finals[0]
+    for t, th in finals[1:]:
+        d = float(angle_distance(th, [(th0, th0)], sym)[0])
+        if d > tol + ANG_TOL:
+            out.append({"step": last, "family": "goal", "object": int(o), "trial": int(t), "kind": "",
+                        "reason": f"the goal is one orientation up to the part's symmetry ({sym}), but trial {t} ends "
+                                  f"{d:.6g} rad from trial {t0}",
+                        "checks": {"goal_unique_orientation": {"ok": False, "distance": d, "tolerance": tol}},
+                        "cm": None, "theta": float(th), "world": {"trial": int(t), "other_trial": int(t0)}})
+            break
+    return out
 
 
 def run_batch(data: dict, trial_ids: Sequence[int], seed: int, k: int = 8, adversarial: bool = True) -> list:
@@ -708,6 +770,7 @@ def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, schedu
     not_verified = [{"trial": r["trial"], **r["not_verified"]} for r in flat if r["not_verified"]]
     per_step, tight = _tightness(spec, flat)
     sym = 1 if spec.is_disk else rotational_symmetry(spec.polygon)
+    violations += _unique_orientation(spec, sym, flat)
     detail = {"trial_results": flat, "notes": list(spec.notes), "declared_symmetry": spec.declared_symmetry,
               "tolerances": {"position": POS_TOL, "orientation": ANG_TOL, "bound_rtol": SIM_RTOL,
                              "bound_atol": SIM_ATOL},

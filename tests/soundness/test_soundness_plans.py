@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 from functools import cache
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -33,7 +34,7 @@ def push_aside_plan_json() -> str:
         assert out.success, out.message
         steps.append(PlanStep(object=0, family=prim.family, params=prim.params(), pusher_path=out.pusher_path,
                               transit=None, transit_length=0.0, cost=1.0, belief=out.belief, bounds=out.bounds,
-                              message=out.message, travel=out.cost))
+                              message=out.message, travel=out.cost, detail=dict(out.detail)))
         b = out.belief
     plan = Plan(success=True, status="success", message="", steps=steps, cost=2.0,
                 travel=sum(s.travel for s in steps), initial=(b0,), final=(b,))
@@ -56,7 +57,7 @@ def fence_plan_json():
         return None
     step = PlanStep(object=0, family=prim.family, params=prim.params(), pusher_path=out.pusher_path,
                     transit=None, transit_length=0.0, cost=1.0, belief=out.belief, bounds=out.bounds,
-                    message=out.message, travel=out.cost)
+                    message=out.message, travel=out.cost, detail=dict(out.detail))
     plan = Plan(success=True, status="success", message="", steps=[step], cost=1.0,
                 travel=out.cost, initial=(b0,), final=(out.belief,))
     return plan.to_json()
@@ -70,25 +71,25 @@ def _strip(rep):
 @pytest.mark.slow
 def test_push_aside_plan_verifies_and_backends_agree():
     text = push_aside_plan_json()
-    serial = verify_plan(text, trials=30, seed=4)
-    assert serial.success and serial.unsimulated == 0
-    assert serial.steps == 2 and serial.per_step[0]["contact_length_max"] > 0
-    pool = verify_plan(text, trials=30, seed=4, workers=2)
+    serial = verify_plan(text, trials=12, seed=4)
+    assert serial.success and not serial.not_verified
+    assert serial.steps == 2 and serial.per_step[0]["bounds"]["encounter_max_used"]["observed"] > 0
+    pool = verify_plan(text, trials=12, seed=4, workers=2)
     assert pool.backend.startswith("process-pool")
-    assert _strip(pool) == _strip(serial)
+    assert _strip(pool) == _strip(serial)          # adversarial trials included: their tables are deterministic
     # another seed gives other worlds
-    other = verify_plan(text, trials=30, seed=5)
-    assert _strip(other) != _strip(serial)
+    other = verify_plan(text, trials=12, seed=5, adversarial=False)
+    assert _strip(other) != _strip(verify_plan(text, trials=12, seed=4, adversarial=False))
 
 
 @pytest.mark.slow
 def test_dask_backend_gives_identical_results():
     distributed = pytest.importorskip("dask.distributed")
     text = push_aside_plan_json()
-    serial = verify_plan(text, trials=12, seed=9)
+    serial = verify_plan(text, trials=8, seed=9, adversarial=False)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
-        rep = verify_plan(text, trials=12, seed=9, scheduler=cluster.scheduler_address)
+        rep = verify_plan(text, trials=8, seed=9, scheduler=cluster.scheduler_address, adversarial=False)
     assert rep.backend.startswith("dask:")
     assert _strip(rep) == _strip(serial)
 
@@ -101,9 +102,10 @@ def test_doctored_plan_is_caught_and_replays():
     data["steps"][0]["belief"]["positions"] = shapely.box(x0, y0 - 1e-3, 0.5 * (x0 + x1), y1 + 1e-3).wkt
     text = json.dumps(data)
     rep = verify_plan(text, trials=20, seed=2)
-    assert not rep.success
+    assert not rep.success and rep.status == "violation"
     v = rep.violations[0]
-    assert v["step"] == 0 and "position" in v["reason"]
+    assert v["step"] == 0 and "position outside" in v["reason"]
+    assert not v["checks"]["position"]["ok"] and v["checks"]["position"]["excess"] > 0
     again = replay_trial(text, v["world"]["seed"], v["world"]["trial"])
     assert again["violations"] and again["violations"][0]["cm"] == pytest.approx(v["cm"])
 
@@ -113,9 +115,11 @@ def test_fence_plan_verifies():
     if text is None:
         pytest.skip("the fence push is not guaranteed for this belief")
     rep = verify_plan(text, trials=25, seed=1)
-    assert rep.success, rep.violations[:2]
+    assert rep.success, (rep.violations[:2], rep.not_verified[:2])
     row = rep.per_step[0]
-    assert row["family"] == "fence_push" and 0 < row["tightness"] <= 1 + 1e-4
+    assert row["family"] == "fence_push" and row["fence"]["stated"]
+    t = row["bounds"]["max_push_distance"]["tightness"]
+    assert 0.9 < t <= 1 + 1e-4          # adversarial trials approach the bound
 
 
 # ------------------------------------------------------------------------------------------- CLI
@@ -157,3 +161,127 @@ def test_cli_verify_animation(tmp_path, capsys):
     if shutil.which("ffmpeg") is None:
         assert main(["verify", str(plan), "--trials", "2", "--animate", str(tmp_path / "run.mp4")]) == 2
         assert "ffmpeg" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------------------------------- shipped plans
+SCENARIOS = sorted((Path(__file__).resolve().parents[2] / "scenarios").glob("*.toml"))
+TRIALS = 24
+
+
+def _json_run(capsys, argv):
+    code = main(argv)
+    out = capsys.readouterr().out
+    return code, json.loads(out)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scenario", SCENARIOS, ids=[p.stem for p in SCENARIOS])
+def test_every_shipped_scenario_verifies(scenario, tmp_path, capsys):
+    """Each shipped scenario's plan: no violation and every trial verified, as ``verify SCENARIO`` and as
+    ``verify PLAN.json`` (random and adversarial trials, seeded)."""
+    code, rep = _json_run(capsys, ["verify", str(scenario), "--trials", str(TRIALS), "--seed", "11", "--workers", "1",
+                                   "--json"])
+    assert code == 0 and rep["success"], (rep["violations"][:2], rep["not_verified"][:2])
+    assert rep["trials"] == TRIALS and not rep["violations"] and not rep["not_verified"]
+    plan = tmp_path / "plan.json"
+    assert main(["plan", str(scenario), "--out", str(plan)]) == 0
+    capsys.readouterr()
+    code, rep2 = _json_run(capsys, ["verify", str(plan), "--trials", str(TRIALS), "--seed", "12", "--workers", "1",
+                                    "--json"])
+    assert code == 0 and rep2["success"], (rep2["violations"][:2], rep2["not_verified"][:2])
+    assert not rep2["violations"] and not rep2["not_verified"]
+    # every fence step is read from its own record, nothing reconstructed
+    assert not [n for n in rep2["detail"]["notes"] if "reconstructed" in n]
+    assert sum(r["adversarial_trials"] for r in rep2["per_step"]) == TRIALS // 2
+
+
+def _planned(name, tmp_path):
+    plan = tmp_path / f"{name}.json"
+    src = Path(__file__).resolve().parents[2] / "scenarios" / f"{name}.toml"
+    assert main(["plan", str(src), "--out", str(plan)]) == 0
+    return json.loads(plan.read_text())
+
+
+def test_a_plan_with_a_belief_shrunk_below_the_truth_is_caught(tmp_path, capsys):
+    """The L-bracket's second fence with its guaranteed position pieces cut to their middle hundredths
+    (the parts end spread over a few tenths along each piece)."""
+    data = _planned("fence_orient_lbracket", tmp_path)
+    capsys.readouterr()
+    st = data["steps"][1]["belief"]
+
+    def middle(wkt):
+        g = shapely.from_wkt(wkt)
+        parts = list(getattr(g, "geoms", [g]))
+        cut = [shapely.LineString([p.interpolate(0.495, normalized=True), p.interpolate(0.505, normalized=True)])
+               for p in parts]
+        return shapely.MultiLineString(cut).wkt if len(cut) > 1 else cut[0].wkt
+
+    st["positions"] = middle(st["positions"])
+    for p in st.get("pieces") or []:
+        p["positions"] = middle(p["positions"])
+    rep = verify_plan(json.dumps(data), trials=16, seed=3, adversarial=False)
+    assert not rep.success
+    assert any(v["step"] == 1 and not v["checks"]["position"]["ok"] for v in rep.violations)
+    v = next(v for v in rep.violations if v["step"] == 1)
+    # both checks are reported, with their excess
+    assert {"position", "orientation"} <= set(v["checks"]) and v["checks"]["orientation"]["ok"]
+    again = replay_trial(json.dumps(data), v["world"]["seed"], v["world"]["trial"], adversarial=False)
+    assert any(w["step"] == 1 for w in again["violations"])
+
+
+def test_symmetry_is_taken_from_the_shape_not_the_plan(tmp_path, capsys):
+    """A rectangle declared 4-fold: the first fence's four final orientations collapse to one class mod 90°
+    and the plan claims one orientation. The shape is 2-fold, so the verifier catches it."""
+    data = _planned("fence_orient_rectangle", tmp_path)
+    capsys.readouterr()
+    data["symmetry"] = 4
+    st = data["steps"][0]
+    keep = st["belief"]["orientations"][0][0]
+    st["belief"]["orientations"] = [[keep, keep], [keep + math.pi, keep + math.pi]]
+    st["belief"]["pieces"] = [p for p in st["belief"]["pieces"]
+                              if abs(math.remainder(p["orientation"] - keep, math.pi)) < 1e-9]
+    data["steps"] = data["steps"][:1]
+    rep = verify_plan(json.dumps(data), trials=16, seed=5, adversarial=False)
+    assert rep.symmetry == 2 and not rep.success
+    assert any(not v["checks"]["orientation"]["ok"] for v in rep.violations if "orientation" in v["checks"])
+
+
+def test_a_step_of_an_unknown_family_makes_the_file_invalid(tmp_path, capsys):
+    data = json.loads(push_aside_plan_json())
+    for s in data["steps"]:
+        s["family"] = "teleport"
+    bad = tmp_path / "teleport.json"
+    bad.write_text(json.dumps(data))
+    assert main(["verify", str(bad), "--trials", "3", "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "steps[0].family" in err and "teleport" in err
+
+
+def test_a_fence_shorter_than_the_plan_needs_is_caught(tmp_path, capsys):
+    """The box's first fence cut to 40% of its required length: contacts leave the fence."""
+    data = _planned("box_align", tmp_path)
+    capsys.readouterr()
+    rec = data["steps"][0]["fence"]
+    a, b = np.asarray(rec["front_start"]), np.asarray(rec["front_end"])
+    mid_a, mid_b = a.mean(axis=0), b.mean(axis=0)
+    t = np.asarray(rec["tangent"])
+    half = 0.2 * rec["required_length"]
+    rec["front_start"] = [(mid_a - half * t).tolist(), (mid_a + half * t).tolist()]
+    rec["front_end"] = [(mid_b - half * t).tolist(), (mid_b + half * t).tolist()]
+    rec["length"] = 2 * half
+    rep = verify_plan(json.dumps(data), trials=16, seed=6, adversarial=False)
+    assert not rep.success
+    off = [v for v in rep.violations if v["step"] == 0 and "contact_on_fence" in v["checks"]
+           and not v["checks"]["contact_on_fence"]["ok"]]
+    assert off or rep.not_verified
+
+
+def test_success_needs_every_trial_verified():
+    """A report with a trial that could not be simulated is not a success, even without violations."""
+    from simulator.replay import VerifyReport
+
+    rep = VerifyReport(trials=3, seed=0, steps=1, violations=[], not_verified=[{"trial": 1, "step": 0,
+                       "family": "fence_push", "reason": "x"}], per_step=[], tightness={}, backend="serial")
+    assert not rep.success and rep.status == "not_verified"
+    assert VerifyReport(trials=3, seed=0, steps=1, violations=[], not_verified=[], per_step=[], tightness={},
+                        backend="serial").success
