@@ -133,6 +133,9 @@ def verify_cmd(
         from simulator.animate import check_writer
 
         check_writer(animate)
+    from planner.plan_check import check_verify_request
+
+    check_verify_request(target, trials=trials, replay=replay, seed=seed)  # limits, the file, the plan: exit 2
     text = _load(target)
     from simulator.replay import replay_trial, verify_plan
 
