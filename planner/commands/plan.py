@@ -202,10 +202,18 @@ def validate_cmd(scenario: Path = typer.Argument(..., help="scenario file (TOML)
     _exit(0)
 
 
-def schema_cmd():
-    """Print the scenario schema as JSON Schema."""
+def schema_cmd(
+    plan: bool = typer.Option(False, "--plan", help="the plan file's schema (frames and conventions in its "
+                                                    "description; docs/plan-schema.md) instead of the scenario's"),
+):
+    """Print the scenario schema (or with --plan the plan file's) as JSON Schema."""
     import json
 
+    if plan:
+        from planner.plan_schema import plan_json_schema
+
+        typer.echo(json.dumps(plan_json_schema(), indent=2))
+        _exit(0)
     from planner.scenario import json_schema
 
     typer.echo(json.dumps(json_schema(), indent=2))
