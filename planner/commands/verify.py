@@ -117,6 +117,8 @@ def verify_cmd(
     json_out: bool = typer.Option(False, "--json", help="print the report as JSON"),
     animate: Path | None = typer.Option(None, "--animate", help="render one execution to a .gif or .mp4"),
     replay: int | None = typer.Option(None, "--replay", help="re-run only this trial (from a violation report)"),
+    out: Path | None = typer.Option(None, "--out", help="write the plan verified (a scenario's: the plan made) to "
+                                                        "this JSON file, before the trials"),
 ):
     """Verify a plan's guarantees against the quasi-static simulator; exit 1 unless every trial is verified."""
     import os
@@ -136,7 +138,16 @@ def verify_cmd(
     from planner.plan_check import check_verify_request
 
     check_verify_request(target, trials=trials, replay=replay, seed=seed)  # limits, the file, the plan: exit 2
+    if out is not None:
+        from planner.io import check_output_path
+
+        check_output_path(out, "--out", (".json",), inputs=(target,))
     text = _load(target)
+    if out is not None:
+        from planner.io import atomic_write
+
+        atomic_write(out, text if text.endswith("\n") else text + "\n")
+        print(f"wrote {out}", file=sys.stderr)
     from simulator.replay import replay_trial, verify_plan
 
     if replay is not None:

@@ -170,7 +170,7 @@ def test_cli_verify_animation(tmp_path, capsys):
 
 # ------------------------------------------------------------------------------------------- shipped plans
 SCENARIOS = sorted((Path(__file__).resolve().parents[2] / "scenarios").glob("*.toml"))
-TRIALS = 24
+TRIALS = 12          # per form: 24 seeded trials per scenario, half of them adversarial
 
 
 def _json_run(capsys, argv):
@@ -179,25 +179,37 @@ def _json_run(capsys, argv):
     return code, json.loads(out)
 
 
+def _clean(rep, n):
+    """A report of ``n`` trials with no violation and every trial verified through every step."""
+    assert rep["success"] and rep["status"] == "verified", (rep["violations"][:2], rep["not_verified"][:2])
+    assert rep["trials"] == n and not rep["violations"] and not rep["not_verified"]
+    assert sum(r["adversarial_trials"] for r in rep["per_step"]) == n // 2
+    assert all(r["verified"] == r["trials"] for r in rep["per_step"])
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("scenario", SCENARIOS, ids=[p.stem for p in SCENARIOS])
 def test_every_shipped_scenario_verifies(scenario, tmp_path, capsys):
-    """Each shipped scenario's plan: no violation and every trial verified, as ``verify SCENARIO`` and as
-    ``verify PLAN.json`` (random and adversarial trials, seeded)."""
-    code, rep = _json_run(capsys, ["verify", str(scenario), "--trials", str(TRIALS), "--seed", "11", "--workers", "1",
-                                   "--json"])
-    assert code == 0 and rep["success"], (rep["violations"][:2], rep["not_verified"][:2])
-    assert rep["trials"] == TRIALS and not rep["violations"] and not rep["not_verified"]
+    """Each shipped scenario's plan: no violation and every trial verified, as ``verify SCENARIO`` (which
+    plans, and writes the plan it verified with ``--out``) and as ``verify PLAN.json`` of that file with
+    other seeds (random and adversarial trials). The plan file also validates against the plan schema."""
     plan = tmp_path / "plan.json"
-    assert main(["plan", str(scenario), "--out", str(plan)]) == 0
-    capsys.readouterr()
+    code, rep = _json_run(capsys, ["verify", str(scenario), "--trials", str(TRIALS), "--seed", "11", "--workers", "1",
+                                   "--json", "--out", str(plan)])
+    assert code == 0
+    _clean(rep, TRIALS)
+    doc = json.loads(plan.read_text())
+    jsonschema = pytest.importorskip("jsonschema")
+    from planner.plan_schema import plan_json_schema
+
+    jsonschema.validate(doc, plan_json_schema())
     code, rep2 = _json_run(capsys, ["verify", str(plan), "--trials", str(TRIALS), "--seed", "12", "--workers", "1",
                                     "--json"])
-    assert code == 0 and rep2["success"], (rep2["violations"][:2], rep2["not_verified"][:2])
-    assert not rep2["violations"] and not rep2["not_verified"]
+    assert code == 0
+    _clean(rep2, TRIALS)
+    assert rep2["steps"] == len(doc["steps"]) == rep["steps"]
     # every fence step is read from its own record, nothing reconstructed
     assert not [n for n in rep2["detail"]["notes"] if "reconstructed" in n]
-    assert sum(r["adversarial_trials"] for r in rep2["per_step"]) == TRIALS // 2
 
 
 def _planned(name, tmp_path):
@@ -205,6 +217,36 @@ def _planned(name, tmp_path):
     src = Path(__file__).resolve().parents[2] / "scenarios" / f"{name}.toml"
     assert main(["plan", str(src), "--out", str(plan)]) == 0
     return json.loads(plan.read_text())
+
+
+def _orientation_chains(text, trials, seed):
+    """Every trial's orientation after each step (degrees in [0, 360)), random trials only."""
+    rep = verify_plan(text, trials=trials, seed=seed, workers=1, adversarial=False)
+    assert rep.success, (rep.violations[:2], rep.not_verified[:2])
+    return [[math.degrees(s["theta"]) % 360.0 for s in r["steps"]] for r in rep.detail["trial_results"]]
+
+
+def _near(a, b, tol=0.5):
+    return abs(math.remainder(a - b, 360.0)) <= tol
+
+
+def test_the_lbracket_and_rectangle_plans_replay_to_the_independent_orientations(tmp_path, capsys):
+    """The L-bracket: an independent physics engine replaying the shipped plan took every world along the chain
+    268.6 -> 328.6 -> 30 -> 90 degrees from the starts that first settle at 268.6 (issue 12), and every world to
+    90 degrees. The rectangle (2-fold): every world ends at one orientation modulo 180 degrees (the goal is a
+    unique orientation) on an edge flush with the last fence."""
+    chains = _orientation_chains(json.dumps(_planned("fence_orient_lbracket", tmp_path)), 24, 3)
+    capsys.readouterr()
+    assert all(_near(c[-1], 90.0) for c in chains), chains
+    through = [c for c in chains if _near(c[0], 268.6)]
+    assert through, chains                 # the seed's starts include that basin
+    for c in through:
+        assert all(_near(a, b) for a, b in zip(c, (268.6, 328.6, 30.0, 90.0), strict=True)), c
+    rect = _planned("fence_orient_rectangle", tmp_path)
+    capsys.readouterr()
+    ends = [c[-1] % 180.0 for c in _orientation_chains(json.dumps(rect), 16, 3)]
+    final = [math.degrees(a) % 180.0 for a, _ in rect["final"][0]["orientations"]]
+    assert all(any(_near(e, f) for f in final) for e in ends) and max(ends) - min(ends) < 0.5, (ends, final)
 
 
 def test_a_plan_with_a_belief_shrunk_below_the_truth_is_caught(tmp_path, capsys):
