@@ -3,7 +3,10 @@
 Targets (2-core machine): >= 10^4 instantaneous solves per second for 8-point
 supports (vectorised); verifying a 5-step plan with 1000 trials <= 60 s
 (two worker processes); the same verification with 1 and 2 workers for the
-scaling.
+scaling; ``sensorless verify SCENARIO --trials 100`` of every shipped scenario
+<= 60 s (a fresh process, as the user runs it: planning, the adversarial
+policies and the trials; its CPU time, children included, and the load are in
+the note).
 
 A verification batch costs a fixed part (the integration runs as many steps as
 its slowest world needs, each a handful of vectorised solves whose overhead
@@ -14,8 +17,14 @@ trial of CPU time per worker).
 """
 from __future__ import annotations
 
+import json
 import math
+import os
+import resource
+import subprocess
+import sys
 from functools import cache
+from pathlib import Path
 
 import numpy as np
 
@@ -67,6 +76,41 @@ def five_step_plan() -> str:
     return plan.to_json()
 
 
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+
+
+class _VerifyCommand:
+    """``sensorless verify SCENARIO --trials N --json`` in a fresh process; fails unless every trial is verified.
+    After a run, ``bench.note`` holds its CPU time (user + system, children included) and the load."""
+
+    def __init__(self, scenario: Path, trials: int):
+        self.scenario, self.trials, self.bench = scenario, trials, None
+
+    def __call__(self):
+        r0, load = resource.getrusage(resource.RUSAGE_CHILDREN), os.getloadavg()[0]
+        p = subprocess.run([sys.executable, "-m", "planner.cli", "verify", str(self.scenario), "--trials",
+                            str(self.trials), "--seed", "0", "--json"], capture_output=True, text=True, check=False)
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+        rep = json.loads(p.stdout) if p.stdout.strip() else {}
+        if p.returncode != 0 or not rep.get("success"):
+            raise RuntimeError(f"{self.scenario.name}: exit {p.returncode}, {rep.get('message')}: {p.stderr[-300:]}")
+        if self.bench is not None:
+            self.bench.note = (f"target <= 60 s; CPU {cpu:.1f} s; load {load:.1f}; "
+                               f"{rep['trials']} trials verified, 0 violations")
+
+
+def verify_scenario_benchmarks(trials: int = 100) -> list:
+    """One row per shipped scenario: the whole ``verify`` command with ``trials`` trials."""
+    rows = []
+    for sc in sorted(SCENARIOS.glob("*.toml")):
+        fn = _VerifyCommand(sc, trials)
+        fn.bench = Benchmark(f"verify {sc.stem}: {trials} trials (command)", fn, target_s=60.0, repeat=1,
+                             warmup=False, note="target <= 60 s")
+        rows.append(fn.bench)
+    return rows
+
+
 def benchmarks():
     from simulator.integrate import simulate_fence, simulate_point
     from simulator.quasistatic import solve_motion
@@ -102,4 +146,5 @@ def benchmarks():
         Benchmark("verify: 5-step plan, 1000 trials, 1 worker",
                   lambda: verify_plan(five_step_plan(), trials=1000, seed=0, workers=1), repeat=1,
                   setup=five_step_plan, warmup=False, note="scaling: compare with 2 workers"),
+        *verify_scenario_benchmarks(),
     ]
