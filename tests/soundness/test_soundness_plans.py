@@ -127,9 +127,14 @@ def test_fence_plan_verifies():
 def test_cli_verify_exit_codes(tmp_path, capsys):
     plan = tmp_path / "plan.json"
     plan.write_text(push_aside_plan_json())
-    assert main(["verify", str(plan), "--trials", "6", "--seed", "1", "--workers", "1", "--json"]) == 0
+    copy = tmp_path / "verified.json"
+    assert main(["verify", str(plan), "--trials", "6", "--seed", "1", "--workers", "1", "--json",
+                 "--out", str(copy)]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["success"] and out["trials"] == 6
+    assert json.loads(copy.read_text()) == json.loads(plan.read_text())     # --out: the plan verified
+    assert main(["verify", str(plan), "--trials", "2", "--out", str(tmp_path / "x.txt")]) == 2
+    assert "--out" in capsys.readouterr().err
     # bad input: exit 2 with one line naming the field
     assert main(["verify", str(tmp_path / "missing.json"), "--trials", "3"]) == 2
     assert main(["verify", str(plan), "--trials", "0"]) == 2
