@@ -337,3 +337,26 @@ def test_success_needs_every_trial_verified():
     assert not rep.success and rep.status == "not_verified"
     assert VerifyReport(trials=3, seed=0, steps=1, violations=[], not_verified=[], per_step=[], tightness={},
                         backend="serial").success
+
+
+def test_a_successful_plan_is_held_to_its_goal(tmp_path, capsys):
+    """The goal is checked on the final states: the push-aside plan with its goal region moved away from the
+    washer's reachable positions, and the rectangle cut after its first fence (two orientations modulo 180
+    degrees remain, 90 degrees apart, against the goal's claim of one) are both caught."""
+    data = _planned("push_aside", tmp_path)
+    capsys.readouterr()
+    data["goal"]["positions"] = shapely.box(50, 50, 51, 51).wkt
+    rep = verify_plan(json.dumps(data), trials=6, seed=1, workers=1, adversarial=False)
+    goal = [v for v in rep.violations if v["family"] == "goal"]
+    assert not rep.success and len(goal) == 6 and all(not v["checks"]["goal_position"]["ok"] for v in goal)
+    assert all(v["checks"]["goal_position"]["distance"] > 40 for v in goal)
+    rect = _planned("fence_orient_rectangle", tmp_path)
+    capsys.readouterr()
+    assert rect["goal"]["unique_orientation"] is not None
+    rect["steps"] = rect["steps"][:1]
+    rect["final"] = [rect["steps"][0]["belief"]]
+    rep = verify_plan(json.dumps(rect), trials=16, seed=2, workers=1, adversarial=False)
+    assert not rep.success
+    assert [v for v in rep.violations if "goal_unique_orientation" in v["checks"]]
+    rect["success"] = False          # an unsuccessful plan claims no goal
+    assert verify_plan(json.dumps(rect), trials=16, seed=2, workers=1, adversarial=False).success
