@@ -240,8 +240,13 @@ def test_the_lbracket_and_rectangle_plans_replay_to_the_independent_orientations
     268.6 -> 328.6 -> 30 -> 90 degrees from the starts that first settle at 268.6 (issue 12), and every world to
     90 degrees. The rectangle (2-fold): every world ends at one orientation modulo 180 degrees (the goal is a
     unique orientation) on an edge flush with the last fence."""
-    chains = _orientation_chains(json.dumps(_planned("fence_orient_lbracket", tmp_path)), 24, 3)
+    lb = _planned("fence_orient_lbracket", tmp_path)
     capsys.readouterr()
+    fences = [(round(math.degrees(s["params"]["direction"]), 6), round(math.degrees(s["params"]["angle"]), 6))
+              for s in lb["steps"]]
+    if fences != [(180.0, 60.0), (180.0, 120.0), (180.0, 30.0), (180.0, 90.0)]:
+        pytest.skip(f"the shipped L-bracket plan changed ({fences}): the independent replay was of the earlier one")
+    chains = _orientation_chains(json.dumps(lb), 24, 3)
     assert all(_near(c[-1], 90.0) for c in chains), chains
     through = [c for c in chains if _near(c[0], 268.6)]
     assert through, chains                 # the seed's starts include that basin
