@@ -605,6 +605,30 @@ def _batches(trials: int, parts: int = 1):
     return [(cuts[i], cuts[i + 1]) for i in range(n)]
 
 
+def _step_batches(trials: int, workers: int, n_steps: int, adversarial: bool):
+    """Trial-id lists for ``workers`` processes that keep each step's adversarial trials together.
+
+    An adversarial trial ``t`` (odd) attacks step ``(t // 2) % n_steps``, and each worker process
+    builds the worst-case policies of the steps it attacks; with at least as many steps as workers,
+    the steps are dealt to the workers (step ``s`` to group ``s % workers``, a random trial ``t`` to
+    group ``(t // 2) % workers``) so that no policy is built twice. Otherwise (or with more trials
+    than fit a batch) the contiguous ranges of :func:`_batches` are returned as lists. The results do
+    not depend on the grouping: every trial is seeded by its id alone.
+    """
+    parts = _batches(trials, workers)
+    if not adversarial or workers < 2 or n_steps < workers or len(parts) != workers:
+        return [list(range(a, b)) for a, b in parts]
+    groups = [[] for _ in range(workers)]
+    for t in range(trials):
+        g = ((t // 2) % n_steps) % workers if t % 2 == 1 else (t // 2) % workers
+        groups[g].append(t)
+    return [g for g in groups if g]
+
+
+def _batch_size(b) -> int:
+    return len(b) if isinstance(b, list) else b[1] - b[0]
+
+
 _WORKER: dict = {}
 
 
@@ -614,7 +638,7 @@ def _init_worker(data: dict, queue=None):
     _WORKER["queue"] = queue
 
 
-def _worker_batch(b: int, start: int, stop: int, seed: int, k: int, adversarial: bool) -> list:
+def _worker_batch(b: int, ids: list, seed: int, k: int, adversarial: bool) -> list:
     q = _WORKER.get("queue")
     last = [0.0]
 
@@ -624,7 +648,7 @@ def _worker_batch(b: int, start: int, stop: int, seed: int, k: int, adversarial:
             last[0] = now
             q.put((b, step, frac))
 
-    return _run_trials(_WORKER["spec"], range(start, stop), seed, k, adversarial, report)
+    return _run_trials(_WORKER["spec"], ids, seed, k, adversarial, report)
 
 
 class _Progress:
@@ -650,7 +674,7 @@ class _Progress:
     def emit(self):
         if self.cb is None:
             return
-        sizes = [e - s for s, e in self.batches]
+        sizes = [_batch_size(b) for b in self.batches]
         work = sum(sz * (min(st, self.n_steps) + (fr if st < self.n_steps else 0.0))
                    for sz, (st, fr) in zip(sizes, self.state.values()))
         finished = sum(sizes[b] for b in self.done)
@@ -735,14 +759,14 @@ def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, schedu
         import queue as queue_mod
 
         backend = f"process-pool:{workers}"
-        batches = _batches(trials, workers)
+        batches = _step_batches(trials, workers, n_steps, adversarial)
         prog = _Progress(progress, batches, n_steps, trials)
         ctx = mp.get_context("spawn")
         results = [None] * len(batches)
         q = ctx.Queue()
         with cf.ProcessPoolExecutor(max_workers=min(workers, len(batches)), mp_context=ctx,
                                     initializer=_init_worker, initargs=(data, q)) as ex:
-            futs = {ex.submit(_worker_batch, i, b[0], b[1], seed, k, adversarial): i for i, b in enumerate(batches)}
+            futs = {ex.submit(_worker_batch, i, b, seed, k, adversarial): i for i, b in enumerate(batches)}
             pending = set(futs)
             while pending:
                 done, pending = cf.wait(pending, timeout=0.25, return_when=cf.FIRST_COMPLETED)
@@ -765,7 +789,7 @@ def verify_plan(plan, trials: int = 100, seed: int = 0, workers: int = 0, schedu
                 prog.update(i, step, frac)
             results.append(_run_trials(spec, range(*b), seed, k, adversarial, report))
             prog.finish(i)
-    flat = [r for batch in results for r in batch]
+    flat = sorted((r for batch in results for r in batch), key=lambda r: r["trial"])
     violations = [v for r in flat for v in r["violations"]]
     not_verified = [{"trial": r["trial"], **r["not_verified"]} for r in flat if r["not_verified"]]
     per_step, tight = _tightness(spec, flat)

@@ -39,11 +39,13 @@ def _load(target: Path):
         except InputError as exc:
             raise exc.with_source(str(target)) from None
         return text
+    from dataclasses import replace
+
     from planner.api import load_scenario
     from planner.api import plan as make_plan
 
     query = load_scenario(target)
-    result = make_plan(query)
+    result = make_plan(replace(query, report={}))       # the report analyses are not part of the plan verified
     if not result.success:
         typer.echo(f"error: {target}: no plan to verify ({result.status}: {result.message})", err=True)
         raise SystemExit(1)

@@ -501,3 +501,22 @@ def test_trial_seeds_and_batches():
             sizes = [y - x for x, y in b]
             assert min(sizes) >= 1 and max(sizes) <= MAX_BATCH and max(sizes) - min(sizes) <= 1
             assert len(b) == min(trials, parts) or len(b) % parts == 0
+
+
+def test_step_batches_keep_each_steps_attacks_in_one_process():
+    """Pool batches: a partition of the trials; with at least as many steps as workers every step's
+    adversarial trials (odd t, step (t // 2) % n_steps) fall in one batch; otherwise the plain ranges."""
+    from simulator.replay import _batches, _step_batches
+
+    for trials, workers, n_steps in [(100, 2, 4), (24, 2, 2), (7, 2, 3), (100, 3, 5), (100, 2, 1), (1000, 2, 4)]:
+        b = _step_batches(trials, workers, n_steps, True)
+        assert sorted(t for g in b for t in g) == list(range(trials))
+        if n_steps >= workers and len(_batches(trials, workers)) == workers:
+            assert len(b) <= workers
+            for s in range(n_steps):
+                owners = {i for i, g in enumerate(b) for t in g if t % 2 == 1 and (t // 2) % n_steps == s}
+                assert len(owners) <= 1, (trials, workers, n_steps, s, owners)
+            assert max(map(len, b)) - min(map(len, b)) <= trials // workers    # both workers get work
+        else:
+            assert b == [list(range(x, y)) for x, y in _batches(trials, workers)]
+    assert _step_batches(100, 2, 4, False) == [list(range(0, 50)), list(range(50, 100))]
