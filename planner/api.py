@@ -36,14 +36,55 @@ from collections.abc import Callable
 import shapely
 
 from primitives.contract import needs_transit
+from primitives.errors import InputError
 
 from .query import PlanQuery, load_scenario, query_from_scenario
 from .reports import run_reports
 from .result import Plan, PlanStatus, PlanStep
 from .search.astar import astar_beliefs
+from .search.orienting import orient_beliefs, orienting_applicable
 from .search.problem import SearchProblem
+from .search.result import SearchResult, SearchStatus
 
-__all__ = ["plan", "load_scenario", "query_from_scenario", "PlanQuery", "Plan", "PlanStep"]
+__all__ = ["plan", "solve", "load_scenario", "query_from_scenario", "PlanQuery", "Plan", "PlanStep"]
+
+
+def solve(problem: SearchProblem, progress: Callable[[dict], None] | None = None) -> SearchResult:
+    """Search one object's problem with the algorithm its settings choose (``SearchSettings.algorithm``).
+
+    ``"auto"``: the orientation-set search (:func:`~planner.search.orienting.orient_beliefs`) when
+    :func:`~planner.search.orienting.orienting_applicable` allows it; if its plans keep failing
+    their replay (a position-dependent check: the workspace, a transit) A* over full beliefs
+    (:func:`~planner.search.astar.astar_beliefs`) takes over, with the counters of both.
+    Else A*.
+
+    Raises
+    ------
+    InputError
+        For an unknown algorithm, or ``"orienting"`` on a problem it cannot solve.
+    """
+    algo = problem.settings.algorithm
+    if algo not in ("auto", "astar", "orienting"):
+        raise InputError("search.algorithm", f"must be 'auto', 'astar' or 'orienting', got {algo!r}")
+    why = orienting_applicable(problem) if algo != "astar" else "A* was asked for"
+    if algo == "orienting" and why is not None:
+        raise InputError("search.algorithm", f"the orientation search cannot solve this problem: {why}")
+    if why is None:
+        res = orient_beliefs(problem, progress=progress)
+        res.stats.algorithm = "orienting"
+        if res.success or algo == "orienting" or res.status is not SearchStatus.REPLAN_LIMIT:
+            return res
+        first = res.stats
+        res = astar_beliefs(problem, progress=progress)
+        res.stats.algorithm = "orienting, then astar"
+        res.stats.orienting = first.orienting
+        res.stats.replans += first.replans
+        res.stats.verified_steps += first.verified_steps
+        res.stats.applied += first.applied
+        res.stats.discarded.update(first.discarded)
+        res.stats.time += first.time
+        return res
+    return astar_beliefs(problem, progress=progress)
 
 
 def plan(query: PlanQuery, seed: int | None = None, progress: Callable[[dict], None] | None = None,
@@ -89,7 +130,7 @@ def plan(query: PlanQuery, seed: int | None = None, progress: Callable[[dict], N
         keep = shapely.union_all(others) if others else None
         prob = SearchProblem(start=start, goal=query.goal, families=query.families, settings=query.settings,
                              pusher_start=pusher, keep_out=keep, seed=seed * 1000 + i)
-        res = astar_beliefs(prob, progress=progress)
+        res = solve(prob, progress=progress)
         graphs.append(res.graph_log)
         sd = res.stats.to_dict()
         per_object.append(sd)

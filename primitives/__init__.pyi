@@ -1,5 +1,5 @@
 from .arcs import ArcSet
-from .contract import Belief, Bound, ErrorDirection, Guarantee, Outcome, Primitive, Status
+from .contract import Belief, Bound, ErrorDirection, Guarantee, OrientationMap, Outcome, Primitive, Status
 from .disk import PushAside, PushAsideBound, SpiralHerd, critical_radius, herding_radii, limiting_radius, push_aside_bounds
 from .errors import InputError
 from .fence import AlignmentBound, FencePush, FencePushMap, fence_alignment, fence_push_map

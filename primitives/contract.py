@@ -14,26 +14,51 @@ primitive family needs no change to the search. Besides the required
 members (:class:`Primitive`), a family may implement optional hooks; the
 planner reads them through the functions below, which supply the defaults:
 
-=========================  =================================  ==========================================
-hook                       read by                            default
-=========================  =================================  ==========================================
-``preview(belief)``        :func:`preview_of`                 None: no cheap preview, use ``apply``
-``retreat(belief)``        :func:`retreat_of`                 None: no declared safe back-out
-``needs_transit``          :func:`needs_transit`              True (False: the belt, not the pusher,
-                                                              carries the part to the next primitive)
-``context(previous)``      :func:`context_of`                 no context
-=========================  =================================  ==========================================
+===========================================  ==========================  ==========================================
+hook                                         read by                     default
+===========================================  ==========================  ==========================================
+``preview(belief)``                          :func:`preview_of`          None: no cheap preview, use ``apply``
+``retreat(belief)``                          :func:`retreat_of`          None: no declared safe back-out
+``needs_transit``                            :func:`needs_transit`       True (False: the belt, not the pusher,
+                                                                         carries the part to the next primitive)
+``context(previous)``                        :func:`context_of`          no context
+``orientation_map(belief)``                  :func:`orientation_map_of`  None: the orientation outcome is known
+                                                                         only through ``preview``/``apply``
+``goal_candidates(belief, goal, **params)``  :func:`goal_candidates_of`  no candidates solved for a goal
+``explain(failures)``                        :func:`explain_failures`    one line per status and message
+===========================================  ==========================  ==========================================
 
 * ``preview(belief)`` returns an ``Outcome`` whose orientations are exactly
   those of ``apply`` and which is cheap; it carries ``detail["preview"] =
   True`` and is never a guarantee: the planner replays every step of a plan
-  found on previews with ``apply``.
+  found on previews with ``apply``. Its positions are either the input's
+  (``detail["positions"] = "input"``: the family does not bound them
+  cheaply, e.g. a conveyor fence in the belt frame) or a region containing
+  the positions ``apply`` returns (``"superset"``).
 * ``retreat(belief)``: after the primitive, a straight motion
   ``(unit direction, length)`` along which the pusher body moves away from
   every possible part (the planner still checks it against everything else).
 * ``context(previous)`` (a classmethod): extra keyword arguments for
   ``candidates`` that depend on the previous primitive of the plan (of any
   family, or None at the start); conveyor fences alternate sides with it.
+* ``orientation_map(belief)``: the primitive's exact **set-valued orientation
+  map** for the belief's part and friction interval, as an
+  :class:`OrientationMap` (a direction-free map ``base`` and the angle
+  ``shift`` of the primitive's frame), or None. ``map.image(A)`` is exactly
+  the orientation set ``apply`` returns from orientations ``A`` (None where
+  ``apply`` would not be ``OK`` for every position: a push that may not end),
+  and it does not depend on the belief's positions. Searches over
+  orientation sets alone (:mod:`planner.search.orienting`) compose these
+  maps; primitives of one family that share ``base`` differ only by a
+  rotation, which lets the search compute a map once and shift it.
+* ``goal_candidates(belief, goal, **params)`` (a classmethod): extra
+  candidates whose continuous parameters (a travel, a stroke offset, a
+  spiral's centre and radius) are solved so that the outcome's positions
+  lie in, or move towards, the region ``goal`` (a shapely geometry). The
+  planner offers them beside ``candidates`` when the goal has a position part.
+* ``explain(failures)`` (a classmethod): given ``(primitive, outcome)`` pairs
+  of candidates that failed, lines saying per reason what happened and what
+  would help (for the planner's no-plan message).
 
 Frames and units
 ----------------
@@ -72,6 +97,10 @@ __all__ = [
     "retreat_of",
     "needs_transit",
     "context_of",
+    "OrientationMap",
+    "orientation_map_of",
+    "goal_candidates_of",
+    "explain_failures",
 ]
 
 
@@ -356,3 +385,74 @@ def context_of(cls, previous) -> dict[str, Any] | None:
     (None when the family keeps no context)."""
     hook = getattr(cls, "context", None)
     return None if hook is None else dict(hook(previous))
+
+
+@dataclass(frozen=True, eq=False)
+class OrientationMap:
+    """A primitive's exact set-valued orientation map (the ``orientation_map`` hook).
+
+    Attributes
+    ----------
+    base : object
+        The map in the primitive's own frame, independent of its direction: ``base.image(A)``
+        returns the orientation set reached from the orientations ``A`` (an :class:`ArcSet` in
+        that frame), or None when the primitive may not end for some start in ``A``. Primitives
+        that share ``base`` (one part, fence angle and friction interval; any direction) differ
+        only by ``shift``. A base may also offer ``pointwise()`` (see
+        :func:`primitives.fence.preview.FenceFrameMap.pointwise`) for vectorised evaluation on
+        finite orientation sets.
+    shift : float
+        Radians: world orientation θ is ``θ - shift`` in the base's frame.
+
+    Examples
+    --------
+    >>> class Halve:
+    ...     def image(self, a):
+    ...         return ArcSet(tuple((s, m / 2) for s, m in a.arcs))
+    >>> m = OrientationMap(Halve(), 1.0)
+    >>> [round(x, 9) for x in m.image(ArcSet(((1.0, 0.5),))).arcs[0]]
+    [1.0, 0.25]
+    """
+
+    base: Any
+    shift: float
+
+    def image(self, orientations: ArcSet) -> ArcSet | None:
+        """World orientations reached from ``orientations`` (world frame), or None."""
+        img = self.base.image(orientations.shift(-self.shift))
+        return None if img is None else img.shift(self.shift)
+
+
+def orientation_map_of(primitive, belief: Belief) -> OrientationMap | None:
+    """The primitive's :class:`OrientationMap` for ``belief``'s part and friction, or None (no hook,
+    or the family has none for this belief, e.g. a disk)."""
+    hook = getattr(primitive, "orientation_map", None)
+    return None if hook is None else hook(belief)
+
+
+def goal_candidates_of(cls, belief: Belief, goal: BaseGeometry, params: Mapping[str, Any]) -> list:
+    """Family ``cls``'s candidates solved for the goal region ``goal`` (empty without the hook)."""
+    hook = getattr(cls, "goal_candidates", None)
+    return [] if hook is None else list(hook(belief, goal, **dict(params)))
+
+
+def explain_failures(cls, failures) -> list[str]:
+    """Lines explaining why candidates of family ``cls`` failed: the family's ``explain`` hook, else
+    one line per status and message with its count.
+
+    Examples
+    --------
+    >>> explain_failures(object, [(None, Outcome.fail(Status.UNBOUNDED, "may not end"))] * 2)
+    ['2 unbounded: may not end']
+    """
+    failures = list(failures)
+    hook = getattr(cls, "explain", None)
+    if hook is not None:
+        lines = list(hook(failures))
+        if lines:
+            return lines
+    groups: dict[tuple[str, str], int] = {}
+    for _, out in failures:
+        k = (getattr(out.status, "value", str(out.status)), out.message)
+        groups[k] = groups.get(k, 0) + 1
+    return [f"{n} {st}: {msg}" if msg else f"{n} {st}" for (st, msg), n in groups.items()]

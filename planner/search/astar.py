@@ -81,6 +81,7 @@ from ..transit.bodies import TransitPlanner, path_endpoints
 from .graph import GraphLog
 from .keys import BeliefKeys, Reached
 from .problem import SearchProblem
+from .replay import edge_ok, replay_plan
 from .result import SearchResult, SearchStats, SearchStatus, Step
 
 __all__ = ["astar_beliefs"]
@@ -171,14 +172,16 @@ def astar_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | Non
         if not problem.replay:
             res.message += " (on previews; NOT replayed: the steps carry no guaranteed outcomes)"
             break
-        ok, steps, bad = _replay(problem, res.steps, stats, transit, apply_cache)
+        ok, steps, failed, _ = replay_plan(problem, [(st.family, st.primitive) for st in res.steps], stats, transit,
+                                           apply_cache)
         if ok:
             res.steps = steps
             res.best_belief = steps[-1].outcome.belief if steps else problem.start
             res.cost = sum(s.cost for s in steps)
             res.message += " (replayed with the full guaranteed outcomes)"
             break
-        banned.add(bad)
+        parent = res.steps[failed - 1].outcome.belief if failed > 0 else problem.start
+        banned.add((belief_key(parent), res.steps[failed].primitive))
         stats.replans += 1
         if stats.replans > max_replans:
             res = SearchResult(False, SearchStatus.REPLAN_LIMIT, f"every plan found on previews failed its replay "
@@ -188,61 +191,6 @@ def astar_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | Non
     stats.time = time.perf_counter() - t0
     res.stats = stats
     return res
-
-
-def _edge_ok(problem: SearchProblem, outcome: Outcome) -> str | None:
-    """Workspace checks of an outcome: ``None`` if fine, else the reason."""
-    return problem.workspace.admits(outcome.pusher_swept, problem.keep_out) or \
-        problem.workspace.admits(outcome.swept_region if outcome.swept_region is not None
-                                 else outcome.belief.occupancy(), problem.keep_out)
-
-
-def _replay(problem: SearchProblem, steps: list[Step], stats: SearchStats, transit: TransitPlanner, apply_cache):
-    """Re-apply a plan's primitives with their full outcomes; ``(ok, steps, banned_edge)``."""
-    b = problem.start
-    parent = problem.start
-    pos = problem.pusher_start
-    out_steps: list[Step] = []
-    for st in steps:
-        prim = st.primitive
-        key = (prim, belief_key(b))
-        try:
-            hash(key)
-        except TypeError:
-            key = None
-        outcome = apply_cache.get(key) if key is not None else None
-        if outcome is None:
-            stats.applied += 1
-            outcome = prim.apply(b)
-            if key is not None:
-                apply_cache[key] = outcome
-        bad = (belief_key(parent), prim)
-        if outcome.status is not Status.OK or outcome.belief is None:
-            stats.discarded["replay_" + getattr(outcome.status, "value", str(outcome.status))] += 1
-            return False, [], bad
-        if _edge_ok(problem, outcome):
-            stats.discarded["replay_collision"] += 1
-            return False, [], bad
-        path, tlen = None, 0.0
-        if needs_transit(prim, outcome):
-            s0, e0 = path_endpoints(outcome)
-            prev = out_steps[-1] if out_steps else None
-            path, tlen, _ = transit(pos, s0, b, transit.retreat(prev.primitive if prev else None, b),
-                                    prev.outcome if prev else None, outcome)
-            if path is None and pos is not None:
-                stats.discarded["replay_transit"] += 1
-                return False, [], bad
-            pos = e0
-        edge = 1.0 if problem.objective == "steps" else float(outcome.cost) + tlen
-        out_steps.append(Step(st.family, prim, outcome, path, tlen, edge, False))
-        stats.verified_steps += 1
-        b = outcome.belief
-        parent = st.outcome.belief
-    if not problem.is_goal(b):
-        stats.discarded["replay_goal"] += 1
-        last_parent = steps[-2].outcome.belief if len(steps) > 1 else problem.start
-        return False, [], (belief_key(last_parent), steps[-1].primitive)
-    return True, out_steps, None
 
 
 _SKIP, _STOP, _EXPAND = 0, 1, 2
@@ -429,7 +377,7 @@ class _Search:
         if outcome.status is not Status.OK or outcome.belief is None:
             stats.discarded[getattr(outcome.status, "value", str(outcome.status))] += 1
             return
-        why = None if is_preview else _edge_ok(self.problem, outcome)
+        why = None if is_preview else edge_ok(self.problem, outcome)
         if why:
             stats.discarded["collision"] += 1
             return

@@ -89,6 +89,12 @@ class SearchSettings:
     limits : SearchLimits
     transit_time_limit : float
         Seconds per OMPL transit query, when a straight transit is blocked.
+    algorithm : {"auto", "astar", "orienting"}
+        The search algorithm. ``"auto"`` (default): the breadth-first search over orientation
+        sets (:mod:`planner.search.orienting`) when the problem allows it (see
+        :func:`~planner.search.orienting.orienting_applicable`), falling back to A* over full
+        beliefs (:mod:`planner.search.astar`) when its plans keep failing their replay;
+        ``"astar"``: always A*; ``"orienting"``: the orientation search only.
     """
 
     objective: str = "steps"
@@ -96,6 +102,7 @@ class SearchSettings:
     pusher_radius: float = 0.0
     limits: SearchLimits = SearchLimits()
     transit_time_limit: float = 0.5
+    algorithm: str = "auto"
 
 
 @dataclass(frozen=True)

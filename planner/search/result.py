@@ -62,9 +62,14 @@ class SearchStats:
     previews: int = 0
     replans: int = 0
     verified_steps: int = 0
+    algorithm: str = "astar"
+    orienting: dict | None = None   # counters of the orientation search (planner.search.orienting)
 
     def to_dict(self) -> dict:
-        return {
+        extra = {"algorithm": self.algorithm}
+        if self.orienting is not None:
+            extra["orienting"] = dict(self.orienting)
+        return extra | {
             "expanded": self.expanded,
             "generated": self.generated,
             "pruned": self.pruned,

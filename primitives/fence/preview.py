@@ -18,14 +18,15 @@ from __future__ import annotations
 
 import bisect
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..arcs import ArcSet
+from ..arcs import TWO_PI, ArcSet
 from ..contract import Belief, Outcome, Status
 
-__all__ = ["fence_preview", "clear_caches"]
+__all__ = ["fence_preview", "clear_caches", "FenceFrameMap", "Pointwise", "frame_map"]
 
 
 def _split_equilibria(fmap, A_f, exclude: float):
@@ -42,13 +43,22 @@ def _split_equilibria(fmap, A_f, exclude: float):
     U = fmap.unbounded_set()
     if U.measure > 1e-12 or exclude <= 0.0:
         return None
-    eq = [float(s) for s, _ in U.arcs if bool(A_f.expand(exclude).contains(s, tol=1e-12))]
+    # only arcs of positive length lose a neighbourhood: an isolated orientation of the belief is a
+    # possible state of its own (e.g. a flush edge left by an earlier fence), and dropping it would
+    # remove a whole state while reporting an excluded measure of 0 -- it stays, and a push from an
+    # equilibrium stays unbounded
+    wide = ArcSet(tuple((s, m) for s, m in A_f.arcs if m > 0.0))
+    if wide.is_empty:
+        return None
+    eq = [float(s) for s, _ in U.arcs if bool(wide.expand(exclude).contains(s, tol=1e-12))]
     if not eq:
         return None
-    rem = []
-    for s, e in A_f.intervals():
-        cuts = sorted(((p - s + exclude) % (2 * np.pi)) + s - exclude for p in eq
-                      if ((p - s + exclude) % (2 * np.pi)) <= e - s + 2 * exclude)
+    rem = [(s, s) for s, m in A_f.arcs if m <= 0.0]
+    for s, e in wide.intervals():
+        # every copy p + 2πk of an equilibrium whose neighbourhood meets [s, e] (an arc may end at 2π,
+        # or be the full circle, so the copies at both ends count)
+        cuts = sorted(p + k * TWO_PI for p in eq for k in (-1, 0, 1, 2)
+                      if s - exclude < p + k * TWO_PI < e + exclude)
         lo = s
         for p in cuts:
             if p - exclude > lo:
@@ -56,6 +66,7 @@ def _split_equilibria(fmap, A_f, exclude: float):
             lo = max(lo, p + exclude)
         if e >= lo:
             rem.append((lo, e))
+    rem = [(a, b) for a, b in rem if b >= a]
     if not rem:
         return None
     return eq, ArcSet.from_arcs(rem)
@@ -64,7 +75,7 @@ def _split_equilibria(fmap, A_f, exclude: float):
 class _MapEntry:
     """A cached fence map with the memo tables of :func:`fence_preview`'s pointwise fast path."""
 
-    __slots__ = ("shape", "fmap", "points", "images", "general", "_tables")
+    __slots__ = ("shape", "fmap", "points", "images", "general", "frames", "_tables")
 
     def __init__(self, shape, fmap):
         self.shape = shape
@@ -72,6 +83,7 @@ class _MapEntry:
         self.points: dict[float, dict[float, Any]] = {}   # direction -> world θ -> (θ_f, finals) or False
         self.images: dict[tuple, Any] = {}                # (direction, ids of finals) -> (world ArcSet, outcomes)
         self.general: dict[tuple, Any] = {}               # (direction, exclude, arcs) -> general preview result
+        self.frames: dict[float, Any] = {}                # exclude -> FenceFrameMap
         self._tables = None
 
     def tables(self):
@@ -201,26 +213,145 @@ def _preview_outcome(belief, orientations, note: str = _PREVIEW_NOTE):
     return Outcome(ok, note, nb, None, 0.0, {}, None, None, {"preview": True})
 
 
+def _frame_image(fmap, A_f, exclude: float):
+    """``(image, equilibria excluded)`` of the fence-frame orientations ``A_f``, exactly the
+    orientations :meth:`~primitives.fence.push.FencePush.apply` returns (same map, same
+    exclusion), or ``None`` where ``apply`` is ``UNBOUNDED``."""
+    fast = _point_image(fmap, A_f)
+    if fast is not None:
+        return fast, 0
+    if fmap.bounded(A_f):
+        return fmap.image(A_f), 0
+    split = _split_equilibria(fmap, A_f, exclude)
+    if split is None:
+        return None
+    eq, rem = split
+    if not fmap.bounded(rem):
+        return None
+    return fmap.image(rem), len(eq)
+
+
 def _fence_preview_general(fmap, primitive, belief):
     """:func:`fence_preview` for any belief: shift to the fence frame, map, shift back."""
 
     A_f = belief.orientations.shift(-primitive.direction)
     note = _PREVIEW_NOTE
-    fast = _point_image(fmap, A_f)
-    if fast is not None:
-        img = fast
-    elif fmap.bounded(A_f):
-        img = fmap.image(A_f)
-    else:
-        split = _split_equilibria(fmap, A_f, getattr(primitive, "exclude", 0.0))
-        if split is None:
-            return Outcome.fail(Status.UNBOUNDED, "a pure translation along the fence is possible (preview)")
-        eq, rem = split
-        if not fmap.bounded(rem):
-            return Outcome.fail(Status.UNBOUNDED, "a pure translation along the fence is possible (preview)")
-        img = fmap.image(rem)
-        note += f"; {len(eq)} equilibrium neighbourhood(s) excluded"
+    got = _frame_image(fmap, A_f, getattr(primitive, "exclude", 0.0))
+    if got is None:
+        return Outcome.fail(Status.UNBOUNDED, "a pure translation along the fence is possible (preview)")
+    img, n_eq = got
+    if n_eq:
+        note += f"; {n_eq} equilibrium neighbourhood(s) excluded"
     return _preview_outcome(belief, img.shift(primitive.direction), note)
+
+
+class FenceFrameMap:
+    """The orientation map of a fence push in the fence frame: one part, fence angle, friction
+    interval, support and exclusion, any direction (the ``base`` of the
+    :class:`~primitives.contract.OrientationMap` that
+    :meth:`~primitives.fence.push.FencePush.orientation_map` returns).
+
+    :meth:`image` is exactly the orientation set ``apply`` returns from fence-frame orientations
+    (``None`` where ``apply`` is ``UNBOUNDED``); :meth:`pointwise` gives the map's pieces as
+    arrays (:class:`Pointwise`), for evaluating finite orientation sets under many directions
+    at once.
+
+    Examples
+    --------
+    >>> import math, shapely
+    >>> from primitives.contract import Belief
+    >>> from primitives.fence.push import FencePush
+    >>> b = Belief.make(shapely.box(-1.5, -0.5, 1.5, 0.5), shapely.Point(0, 0), ArcSet.full())
+    >>> m = FencePush(0.3, math.pi / 2, exclude=1e-6).orientation_map(b)
+    >>> sorted(round(math.degrees(s)) for s, _ in m.image(ArcSet.full()).arcs)   # every edge flush
+    [17, 107, 197, 287]
+    >>> m.image(ArcSet.point(0.3 + math.atan(1 / 3)))   # a corner on the fence normal through the CM
+    """
+
+    __slots__ = ("entry", "exclude", "_memo", "_pointwise", "__weakref__")
+
+    def __init__(self, entry: _MapEntry, exclude: float):
+        self.entry = entry
+        self.exclude = float(exclude)
+        self._memo: dict[tuple, Any] = {}
+        self._pointwise = None
+
+    @property
+    def fmap(self):
+        return self.entry.fmap
+
+    def image(self, arcs: ArcSet) -> ArcSet | None:
+        """Fence-frame orientations reached from ``arcs`` (fence frame), or None (unbounded)."""
+        hit = self._memo.get(arcs.arcs, _MISS)
+        if hit is _MISS:
+            got = _frame_image(self.entry.fmap, arcs, self.exclude)
+            hit = None if got is None else got[0]
+            if len(self._memo) > 8192:
+                self._memo.clear()
+            self._memo[arcs.arcs] = hit
+        return hit
+
+    def pointwise(self) -> Pointwise | None:
+        """The map's pieces and breakpoints as arrays (:class:`Pointwise`), for evaluating finite
+        orientation sets under many directions at once; None for parts with more than 62 hull
+        edges (the final edges are bitmasks)."""
+        if self._pointwise is None:
+            m = self.entry.fmap
+            eo = np.asarray(m.edge_orientations, dtype=float)
+            if len(eo) > 62:
+                self._pointwise = False
+            else:
+                def masks(finals):
+                    return np.array([sum(1 << int(e) for e in f) for f in finals], dtype=np.int64)
+                self._pointwise = Pointwise(np.asarray(m.breakpoints, dtype=float), masks(m.piece_finals),
+                                            np.asarray(m.piece_unbounded, dtype=bool), masks(m.point_finals),
+                                            np.asarray(m.point_unbounded, dtype=bool), eo)
+        return self._pointwise or None
+
+
+@dataclass(frozen=True, eq=False)
+class Pointwise:
+    """A fence map's pieces as arrays (:meth:`FenceFrameMap.pointwise`), fence frame.
+
+    A fence-frame orientation ``θ`` lies in piece ``i`` when ``breakpoints[i] ≤ θ <
+    breakpoints[i + 1]`` (cyclically). Its outcome, exactly as :meth:`FenceFrameMap.image`
+    (and ``apply``) gives it for a finite set of orientations, one orientation at a time:
+
+    * more than ``near`` from both ends of its piece: the final hull edges of the bitmask
+      ``piece_masks[i]`` (bit ``e`` for edge ``e``, flush at ``edge_orientations[e]``), or no
+      guaranteed end if ``piece_unbounded[i]``;
+    * within ``on`` of one end ``b`` and more than ``near`` from the other: the breakpoint's
+      values ``point_masks[b]``, ``point_unbounded[b]`` (``FencePushMap.image`` meets both
+      adjacent pieces and the breakpoint itself within its tolerance of 1e-9, and a
+      breakpoint's values include both pieces');
+    * otherwise (between ``on`` and ``near`` from an end, or within ``on`` of both): not
+      decided here; use :meth:`FenceFrameMap.image`.
+    """
+
+    breakpoints: np.ndarray
+    piece_masks: np.ndarray
+    piece_unbounded: np.ndarray
+    point_masks: np.ndarray
+    point_unbounded: np.ndarray
+    edge_orientations: np.ndarray
+    on: float = 1e-11
+    near: float = 1e-8
+
+
+_MISS = object()
+
+
+def frame_map(primitive, belief) -> FenceFrameMap | None:
+    """The :class:`FenceFrameMap` of ``primitive`` (a ``FencePush``) for ``belief``'s part and
+    friction (memoised with the fence map), or None for a disk."""
+    if belief.is_disk:
+        return None
+    entry = _map_entry(primitive, belief)
+    ex = float(getattr(primitive, "exclude", 0.0))
+    m = entry.frames.get(ex)
+    if m is None:
+        m = entry.frames[ex] = FenceFrameMap(entry, ex)
+    return m
 
 
 def _point_final(entry: _MapEntry, th_f: float):

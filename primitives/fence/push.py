@@ -101,7 +101,7 @@ from shapely import affinity
 from shapely.geometry import LineString, MultiLineString, MultiPoint, Point, Polygon
 
 from ..arcs import TWO_PI, ArcSet
-from ..contract import Belief, Bound, ErrorDirection, Guarantee, Outcome, Status
+from ..contract import Belief, Bound, ErrorDirection, Guarantee, OrientationMap, Outcome, Status
 from ..errors import InputError
 from ..geometry import check_finite, check_positive
 from . import preview as _preview
@@ -417,6 +417,15 @@ class FencePush:
         """The exact orientation outcome of a conveyor fence, cheaply (:func:`.preview.fence_preview`);
         None for table fences and disks."""
         return _preview.fence_preview(self, belief)
+
+    def orientation_map(self, belief: Belief) -> OrientationMap | None:
+        """The exact set-valued orientation map of this push for the belief's part and friction
+        (None for a disk): the fence-frame map (:class:`.preview.FenceFrameMap`, shared by every
+        direction) shifted by ``direction``. Its image of an orientation set is exactly the
+        orientations :meth:`apply` returns (with the same exclusion of unstable equilibria), and
+        None where ``apply`` is ``UNBOUNDED``."""
+        base = _preview.frame_map(self, belief)
+        return None if base is None else OrientationMap(base, float(self.direction))
 
     def retreat(self, belief: Belief) -> tuple[tuple[float, float], float] | None:
         """A straight back-out that moves the fence away from every part after the push.

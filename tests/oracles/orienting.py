@@ -130,8 +130,46 @@ def _key(theta: float, period: float) -> float:
     return 0.0 if abs(r - period) < 1e-9 else r
 
 
+class _Pushes:
+    """:func:`push_function` of one part, memoised on the fence-frame orientation (the push
+    depends on ``theta - fence_normal`` only)."""
+
+    def __init__(self, part):
+        self.part = part
+        self.memo: dict[float, float | None] = {}
+
+    def __call__(self, theta: float, normal: float) -> float | None:
+        t = round(_wrap(theta - normal), 12)
+        if t not in self.memo:
+            self.memo[t] = push_function(self.part, t, 0.0)
+        r = self.memo[t]
+        return None if r is None else _wrap(r + normal)
+
+
+def _canonical(state: frozenset, period: float, step: float | None):
+    """The state itself, or (``step``: the actions are invariant under rotation by ``step``) a name
+    of its class under rotations by multiples of ``step`` modulo ``period``: the smallest, over the
+    state's points ``p`` taken as the anchor, of ``(p mod step, the cyclic gaps from p on)`` (two
+    states are rotations of each other by a multiple of ``step`` iff they share a name)."""
+    if step is None:
+        return state
+    pts = sorted(state)
+    n = len(pts)
+    best = None
+    for i in range(n):
+        gaps = tuple(round(((pts[(i + j + 1) % n] - pts[(i + j) % n]) % period) or (period if n == 1 else 0.0), 7)
+                     for j in range(n))
+        off = round(pts[i] % step, 7)
+        if abs(off - round(step, 7)) < 1e-7:
+            off = 0.0
+        name = (off, gaps)
+        if best is None or name < best:
+            best = name
+    return ("rot", best)
+
+
 def bfs_orienting(part, actions: Sequence[tuple[float, Hashable]], symmetry: int = 1,
-                  alternate: bool = False, max_depth: int = 12) -> int | None:
+                  alternate: bool = False, max_depth: int = 12, rotation: float | None = None) -> int | None:
     """Fewest frictionless fence pushes leaving one orientation (up to symmetry), from any orientation.
 
     Parameters
@@ -146,6 +184,12 @@ def bfs_orienting(part, actions: Sequence[tuple[float, Hashable]], symmetry: int
         Consecutive fences must have different side labels (conveyor fences
         alternate sides of the belt).
     max_depth : int
+    rotation : float, optional
+        Radians: the fence normals are every ``rotation`` (a divisor of 2π) around the circle,
+        with no side labels. Then a set of orientations and its rotation by ``rotation`` need
+        the same number of pushes, and states are identified up to rotations by multiples of
+        the step ``g`` that divides both ``rotation`` and the symmetry period (checked by
+        brute force over all ``period / g`` rotations). Default: no identification.
 
     Returns
     -------
@@ -160,12 +204,22 @@ def bfs_orienting(part, actions: Sequence[tuple[float, Hashable]], symmetry: int
     set of orientations, mapped pointwise by :func:`push_function`.
     """
     period = TWO_PI / symmetry
+    push = _Pushes(part)
+    step = None
+    if rotation is not None:
+        if alternate or any(side is not None for _, side in actions):
+            raise ValueError("rotations apply to fences without sides")
+        k_dir = int(round(TWO_PI / rotation))
+        lcm = k_dir * symmetry // math.gcd(k_dir, symmetry)
+        step = TWO_PI / lcm
+        if step >= period - 1e-12:
+            step = None
 
     def done(st):
         return len(st) <= 1
 
     start = ("any", None)
-    seen = {start}
+    seen = {("any", None)}
     q = deque([(start, 0)])
     while q:
         (state, last), d = q.popleft()
@@ -179,13 +233,13 @@ def bfs_orienting(part, actions: Sequence[tuple[float, Hashable]], symmetry: int
             if state == "any":
                 img = frozenset(_key(t, period) for t in stable_flush_orientations(part, normal))
             else:
-                outs = [push_function(part, t, normal) for t in state]
+                outs = [push(t, normal) for t in state]
                 if any(o is None for o in outs):
                     continue
                 img = frozenset(_key(o, period) for o in outs)
             # re-expand representatives: the set of actual orientations is the classes' members
-            nxt = (frozenset(img), side if alternate else None)
-            if nxt not in seen:
-                seen.add(nxt)
-                q.append((nxt, d + 1))
+            name = (_canonical(frozenset(img), period, step), side if alternate else None)
+            if name not in seen:
+                seen.add(name)
+                q.append(((frozenset(img), side if alternate else None), d + 1))
     return None

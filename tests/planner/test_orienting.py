@@ -1,0 +1,228 @@
+"""The orientation-set search (planner.search.orienting) against the independent breadth-first oracle.
+
+The oracle (``tests/oracles/orienting.py``) composes a frictionless push function built from
+first principles; it shares no code with the fence mechanics or the search. Plan lengths must be
+equal on seeded random parts (convex and not) in table mode (free directions) and conveyor mode
+(alternating sides), and the planner's plans, replayed through the oracle's own push function,
+must leave one orientation.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+from oracles.orienting import bfs_orienting, push_function, stable_flush_orientations
+
+from planner.families import get_family
+from planner.query import detect_symmetry
+from planner.search import ActionFamily, Goal, SearchLimits, SearchProblem, SearchSettings
+from planner.search.orienting import OrientationHeuristic, OrientationSpace, orient_search, orienting_applicable
+from primitives import ArcSet, Belief
+
+TWO_PI = 2 * math.pi
+EXCLUDE = math.radians(1e-4)
+
+
+def random_part(seed: int, n_max: int = 8):
+    """A seeded random polygon with 3..n_max vertices, CM at the origin: convex (points on an ellipse)
+    or star-shaped and not convex (random radii)."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(3, n_max + 1))
+    convex = bool(rng.integers(0, 2)) or n == 3
+    for _ in range(200):
+        t = np.sort(rng.uniform(0, TWO_PI, n))
+        if np.diff(np.append(t, t[0] + TWO_PI)).min() < 0.2 * TWO_PI / n:
+            continue
+        r = np.ones(n) if convex else rng.uniform(0.4, 1.0, n)
+        sx = rng.uniform(0.5, 1.5) if convex else 1.0
+        p = shapely.Polygon(np.c_[sx * r * np.cos(t), r * np.sin(t)])
+        if not p.is_valid or p.area < 0.2:
+            continue
+        if not convex and p.convex_hull.area - p.area < 0.02:
+            continue
+        c = p.centroid
+        p = shapely.affinity.translate(p, -c.x, -c.y)
+        if p.covers(shapely.Point(0, 0)):
+            return p
+    raise AssertionError("no part")  # pragma: no cover
+
+
+def table_problem(part, n_dirs: int, mu=0.0, depth: int = 16):
+    dirs = [TWO_PI * i / n_dirs for i in range(n_dirs)]
+    fam = ActionFamily("fence_push", get_family("fence_push"),
+                       (("directions", dirs), ("fence_angles", [math.pi / 2]), ("exclude_equilibria", EXCLUDE)))
+    b = Belief.make(part, shapely.Point(0, 0), ArcSet.full(), mu_c=mu, symmetry=detect_symmetry(part))
+    return SearchProblem(b, Goal(unique_orientation=math.radians(1e-6)), (fam,),
+                         settings=SearchSettings(limits=SearchLimits(max_nodes=10 ** 6, max_time=120,
+                                                                     max_depth=depth)))
+
+
+def conveyor_problem(part, angles, mu=0.0, depth: int = 16):
+    fam = ActionFamily("fence_push", get_family("fence_push"),
+                       (("angles", list(angles)), ("alternate", True), ("exclude_equilibria", EXCLUDE)))
+    b = Belief.make(part, shapely.Point(0, 0), ArcSet.full(), mu_c=mu, symmetry=detect_symmetry(part))
+    return SearchProblem(b, Goal(unique_orientation=math.radians(1e-6)), (fam,),
+                         settings=SearchSettings(limits=SearchLimits(max_nodes=10 ** 6, max_time=120,
+                                                                     max_depth=depth)))
+
+
+def fence_normal(p) -> float:
+    """World angle of a fence's front normal (pointing into the part), from FencePush's documented
+    frame: the fence frame is the world rotated by ``direction``, ``n = (sin α, −cos α)`` there."""
+    a, d = p.angle, p.direction
+    return math.atan2(-math.cos(a), math.sin(a)) + d
+
+
+def conveyor_actions(angles):
+    acts = []
+    for g in angles:
+        for side, alpha in (("left", math.pi - g), ("right", g)):
+            acts.append((math.atan2(-math.cos(alpha), math.sin(alpha)) + math.pi, side))
+    return acts
+
+
+def oracle_replay(part, prims, symmetry) -> set:
+    """The orientation classes the plan leaves, by the oracle's own push function."""
+    period = TWO_PI / symmetry
+    state = None
+    for p in prims:
+        n = fence_normal(p)
+        if state is None:
+            state = set(stable_flush_orientations(part, n))
+        else:
+            state = {push_function(part, t, n) for t in state}
+            assert None not in state
+    return {round(t % period, 6) % round(period, 6) for t in state}
+
+
+SEEDS = list(range(8))
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_table_plan_lengths_equal_the_breadth_first_oracle(seed):
+    part = random_part(seed)
+    prob = table_problem(part, 24)
+    r = orient_search(prob)
+    sym = prob.start.symmetry
+    want = bfs_orienting(part, [(TWO_PI * i / 24, None) for i in range(24)], symmetry=sym, max_depth=16)
+    assert want is not None
+    assert r.success, r.message
+    assert len(r.actions) == want
+    assert len(oracle_replay(part, [p for _, p in r.actions], sym)) == 1
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_conveyor_plan_lengths_equal_the_breadth_first_oracle(seed):
+    part = random_part(seed)
+    angles = [math.radians(a) for a in (15, 30, 45, 60, 75, 90)]
+    prob = conveyor_problem(part, angles)
+    r = orient_search(prob)
+    sym = prob.start.symmetry
+    want = bfs_orienting(part, conveyor_actions(angles), symmetry=sym, alternate=True, max_depth=16)
+    assert r.success == (want is not None), r.message
+    if want is None:
+        return
+    assert len(r.actions) == want
+    sides = [p.side for _, p in r.actions]
+    assert all(a != b for a, b in zip(sides, sides[1:]))
+    assert len(oracle_replay(part, [p for _, p in r.actions], sym)) == 1
+
+
+@pytest.mark.parametrize("seed", [0, 3, 5])
+def test_rotation_keys_keep_the_optimum(seed):
+    """Identifying states up to rotation by the direction step (72 directions) gives the same plan
+    length as the plain search, and as the oracle with its own identification (gap sequences)."""
+    part = random_part(seed, n_max=6)
+    prob = table_problem(part, 72)
+    a = orient_search(prob)
+    sp = OrientationSpace(prob, reduce=False)
+    b = orient_search(prob, space=sp)
+    assert sp.delta is None and a.space.delta == pytest.approx(TWO_PI / 72)
+    assert a.success and b.success
+    assert len(a.actions) == len(b.actions)
+    sym = prob.start.symmetry
+    want = bfs_orienting(part, [(TWO_PI * i / 72, None) for i in range(72)], symmetry=sym, max_depth=16,
+                         rotation=TWO_PI / 72)
+    assert len(a.actions) == want
+    assert b.nodes > a.nodes   # the identification does save states
+
+
+def test_oracle_rotation_identification_equals_the_plain_oracle():
+    for seed in (1, 2, 4):
+        part = random_part(seed, n_max=6)
+        acts = [(TWO_PI * i / 12, None) for i in range(12)]
+        sym = detect_symmetry(part)
+        assert bfs_orienting(part, acts, sym, rotation=TWO_PI / 12) == bfs_orienting(part, acts, sym)
+
+
+def test_a_symmetric_part_needs_fewer_pushes_and_the_keys_fold_the_symmetry():
+    sq = shapely.box(-1, -1, 1, 1)
+    prob = table_problem(sq, 72)
+    assert prob.start.symmetry == 4
+    r = orient_search(prob)
+    assert r.success and len(r.actions) == 1   # every stable edge of a square is the same class
+
+
+def test_friction_interval_on_90_degree_fences_gives_the_frictionless_plan():
+    """At α = 90° the effective push angle φ* is 0 for every μ, so the orientation map is the
+    frictionless one: the same optimal plan length, and the unstable equilibria stay isolated."""
+    for seed in (1, 6):
+        part = random_part(seed)
+        a = orient_search(table_problem(part, 24, mu=0.0))
+        b = orient_search(table_problem(part, 24, mu=(0.0, 0.2)))
+        assert a.success and b.success
+        assert len(a.actions) == len(b.actions)
+
+
+def test_orienting_with_friction_on_slanted_fences_equals_astar():
+    """With a friction interval the maps are set-valued and slanted fences have starts that may
+    translate: the orientation search and A* over full beliefs (on previews) agree."""
+    from planner.search import astar_beliefs
+
+    part = random_part(2, n_max=6)
+    angles = [math.radians(a) for a in (30, 60, 90)]
+    prob = conveyor_problem(part, angles, mu=(0.0, 0.3), depth=10)
+    r = orient_search(prob)
+    prob2 = SearchProblem(prob.start, prob.goal, prob.families, replay=False, settings=prob.settings)
+    a = astar_beliefs(prob2)
+    assert r.success == a.success
+    if r.success:
+        assert len(r.actions) == len(a.steps)
+
+
+def test_applicability():
+    part = random_part(1)
+    prob = table_problem(part, 12)
+    assert orienting_applicable(prob) is None
+    from primitives.geometry import Disk
+
+    disk = SearchProblem(Belief.make(Disk(1.0), shapely.Point(0, 0)), prob.goal, prob.families)
+    assert "disk" in orienting_applicable(disk)
+    pos = SearchProblem(prob.start, Goal(positions=shapely.box(0, 0, 1, 1), unique_orientation=1e-8), prob.families)
+    assert "position" in orienting_applicable(pos)
+
+
+def test_banned_edges_are_avoided():
+    part = random_part(1)
+    prob = table_problem(part, 24)
+    r = orient_search(prob)
+    banned = {(r.keys[0], r.actions[0][1])}
+    r2 = orient_search(prob, banned=banned)
+    assert r2.success and r2.actions[0][1] != r.actions[0][1]
+    assert len(r2.actions) >= len(r.actions)
+
+
+def test_heuristic_is_the_exact_orientation_distance():
+    part = random_part(3)
+    prob = table_problem(part, 24)
+    h = OrientationHeuristic(prob)
+    assert h.ok
+    r = orient_search(prob)
+    ctx = h.space.ctx_values[h.space.root_ctx]
+    b = prob.start
+    # along the optimal plan the distance drops by one per step, to 0 at the end
+    assert h(b, ctx) == len(r.actions)
+    for i, arcs in enumerate(r.beliefs, start=1):
+        assert h(b.with_(orientations=arcs), ctx) == len(r.actions) - i
