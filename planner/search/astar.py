@@ -73,13 +73,15 @@ import math
 import time
 from collections.abc import Callable
 
-from primitives.contract import Belief, Outcome, Status, context_of, needs_transit, preview_of
+from primitives.contract import Belief, Outcome, Status, context_of, goal_candidates_of, needs_transit, preview_of
 from primitives.errors import InputError
 
 from ..beliefs import belief_key, belief_measure, round_key
 from ..transit.bodies import TransitPlanner, path_endpoints
+from .failures import FailureLog
 from .graph import GraphLog
 from .keys import BeliefKeys, Reached
+from .orienting import OrientationHeuristic
 from .problem import SearchProblem
 from .replay import edge_ok, replay_plan
 from .result import SearchResult, SearchStats, SearchStatus, Step
@@ -90,7 +92,7 @@ _MISS = object()
 
 
 def astar_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | None = None,
-                  max_replans: int = 8) -> SearchResult:
+                  max_replans: int = 32, heuristic=None) -> SearchResult:
     """Find a cheapest sequence of primitives taking ``problem.start`` into the goal.
 
     Parameters
@@ -101,6 +103,8 @@ def astar_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | Non
         Called with a dict of counters about every 0.5 s of search.
     max_replans : int
         How many times a plan found on previews may fail its replay before the search gives up.
+    heuristic : OrientationHeuristic or False, optional
+        The orientation heuristic to use (default: built when the problem allows it; False: none).
 
     Returns
     -------
@@ -165,15 +169,34 @@ def astar_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | Non
     st = problem.settings
     transit = TransitPlanner(st.workspace, st.pusher_radius, problem.keep_out, problem.seed, st.transit_time_limit)
     apply_cache: dict[tuple, Outcome] = {}
+    preview_cache: dict = {}
+    failures = FailureLog()
+    heuristic = _orientation_heuristic(problem) if heuristic is None else (heuristic or None)
+    previews = True
     while True:
-        res = _Search(problem, progress, banned, stats, transit, apply_cache, time.perf_counter()).run()
+        search = _Search(problem, progress, banned, stats, transit, apply_cache, time.perf_counter(), heuristic,
+                         previews)
+        search.preview_cache = preview_cache
+        search.failures = failures
+        try:
+            res = search.run()
+        except _Uncovered:
+            # a candidate the orientation heuristic does not know: its values might overestimate
+            heuristic = None
+            stats.heuristic = "off (a candidate outside the orientation problem)"
+            continue
+        if not res.success and search.coarse and previews and res.status is SearchStatus.NO_PLAN:
+            # previews with a superset of the positions may have hidden a plan: look again with apply
+            previews = False
+            stats.heuristic = (stats.heuristic or "") + "; searched again without coarse previews"
+            continue
         if not res.success or not any(s.preview for s in res.steps):
             break
         if not problem.replay:
             res.message += " (on previews; NOT replayed: the steps carry no guaranteed outcomes)"
             break
-        ok, steps, failed, _ = replay_plan(problem, [(st.family, st.primitive) for st in res.steps], stats, transit,
-                                           apply_cache)
+        ok, steps, failed, why = replay_plan(problem, [(st.family, st.primitive) for st in res.steps], stats,
+                                             transit, apply_cache)
         if ok:
             res.steps = steps
             res.best_belief = steps[-1].outcome.belief if steps else problem.start
@@ -182,15 +205,40 @@ def astar_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | Non
             break
         parent = res.steps[failed - 1].outcome.belief if failed > 0 else problem.start
         banned.add((belief_key(parent), res.steps[failed].primitive))
+        failures.add_replay(res.steps[failed].family, res.steps[failed].primitive, why)
         stats.replans += 1
         if stats.replans > max_replans:
             res = SearchResult(False, SearchStatus.REPLAN_LIMIT, f"every plan found on previews failed its replay "
                                f"({max_replans} re-plans)", [], math.inf, problem.start, res.best_measure, stats,
                                res.graph_log, [])
             break
+    if not res.success:
+        why = failures.explain(problem)
+        if why:
+            res.message += "; why: " + " ".join(why)
     stats.time = time.perf_counter() - t0
+    stats.heuristic = stats.heuristic or ("orientation distances" if heuristic is not None else "1 off the goal")
     res.stats = stats
     return res
+
+
+class _Uncovered(Exception):
+    pass
+
+
+def _orientation_heuristic(problem: SearchProblem):
+    """The orientation problem's exact distances (:class:`~planner.search.orienting.OrientationHeuristic`)
+    when the goal states orientations, the part is a polygon and every family has orientation
+    maps; else None."""
+    g = problem.goal
+    if problem.objective != "steps" or problem.start.is_disk or (g.orientations is None and
+                                                                  g.unique_orientation is None):
+        return None
+    try:
+        h = OrientationHeuristic(problem)
+    except InputError:
+        raise
+    return h if h.ok else None
 
 
 _SKIP, _STOP, _EXPAND = 0, 1, 2
@@ -200,7 +248,7 @@ class _Search:
     """One A* run over beliefs (see the module docstring); :meth:`run` returns the :class:`SearchResult`."""
 
     def __init__(self, problem: SearchProblem, progress, banned, stats: SearchStats, transit: TransitPlanner,
-                 apply_cache, t0: float):
+                 apply_cache, t0: float, heuristic=None, previews: bool = True):
         self.problem = problem
         self.progress = progress
         self.banned = banned
@@ -212,7 +260,10 @@ class _Search:
         self.travel = problem.objective == "travel"
         self.goal = problem.goal
         self.lazy = problem.lazy and not self.travel
+        self.use_previews = self.lazy and previews
+        self.lazy_transit = self.lazy     # transits only for the steps of a plan (planned in the replay)
         self.preview_cache: dict[tuple, dict] = {}
+        self.coarse = False               # a preview stood in with a superset of the positions
         self.G = GraphLog()
         # node records: id -> dict(belief, g, depth, parent, step, pos, key, goal, alive)
         self.nodes: list[dict] = []
@@ -226,6 +277,8 @@ class _Search:
         self.ctx_memo: dict[int, tuple] = {}  # id(primitive) -> (primitive, context, its number)
         self.with_context = [f for f in problem.families if hasattr(f.cls, "context")]
         self.incumbent: int | None = None
+        self.oh = heuristic
+        self.failures = FailureLog()
         self.counter = 0
         self.open_heap: list[tuple] = []
         self.status, self.message = None, ""
@@ -233,8 +286,17 @@ class _Search:
         self.best_id, self.best_meas = None, None
 
     # ----------------------------------------------------------------- helpers
-    def h(self, goal: bool) -> float:
-        return 0.0 if self.travel or goal else 1.0
+    def h(self, goal: bool, belief: Belief | None = None, ctx: tuple = ()) -> float:
+        """0 on goals and for the travel objective; else at least 1, and with the orientation
+        heuristic the exact number of steps the orientation problem still needs (a lower bound:
+        see :class:`~planner.search.orienting.OrientationHeuristic`)."""
+        if self.travel or goal:
+            return 0.0
+        if self.oh is not None and belief is not None:
+            d = self.oh(belief, ctx)
+            if d is not None:
+                return max(1.0, d)
+        return 1.0
 
     def pkey(self, pos):
         if not self.travel or pos is None:
@@ -276,7 +338,7 @@ class _Search:
         root = self.add_node(start, 0.0, 0, None, None, problem.pusher_start, start_goal, root_ctx)
         self.best_id, self.best_meas = root, belief_measure(start, self.goal.positions, self.goal.orientations)
         self.incumbent = root if start_goal else None
-        self.open_heap = [(self.h(start_goal), -0.0, self.counter, root)]
+        self.open_heap = [(self.h(start_goal, start, root_ctx), -0.0, self.counter, root)]
         while self.open_heap:
             f, _, _, nid = heapq.heappop(self.open_heap)
             rec = self.nodes[nid]
@@ -315,7 +377,10 @@ class _Search:
         if hasattr(fam.cls, "context"):
             kwargs.update(dict(ctx_in.get(fam.name, ())) if fam.name in ctx_in else context_of(fam.cls, None))
         try:
-            return list(fam.cls.candidates(belief, **kwargs))
+            out = list(fam.cls.candidates(belief, **kwargs))
+            if self.goal.positions is not None:
+                out += goal_candidates_of(fam.cls, belief, self.goal.positions, kwargs)
+            return out
         except InputError as exc:
             if exc.field.startswith("primitives."):
                 raise
@@ -335,7 +400,9 @@ class _Search:
             previews = self.preview_cache[bkey] = {}
         for fam in self.problem.families:
             cands = self._candidates(fam, belief, ctx_in)
-            use_preview = self.lazy and hasattr(fam.cls, "preview")
+            if self.oh is not None and not all(self.oh.covers(p, belief) for p in cands):
+                raise _Uncovered()
+            use_preview = self.use_previews and hasattr(fam.cls, "preview")
             for prim in cands:
                 self._try(fam, prim, nid, rec, bkey, previews, use_preview)
 
@@ -348,10 +415,15 @@ class _Search:
                 outcome = hit
             else:
                 outcome = preview_of(prim, belief)
+                if outcome is not None and self.goal.positions is not None and \
+                        outcome.detail.get("positions", "input") != "superset":
+                    outcome = None   # the preview does not say where the part is, and the goal does ask
                 if ck is not None:
                     previews[prim] = outcome
                 stats.previews += outcome is not None
             is_preview = outcome is not None
+            if is_preview and outcome.detail.get("positions") == "superset":
+                self.coarse = True
         if outcome is None:
             outcome = self.apply_cache.get(ck) if ck is not None else None
         if outcome is None:
@@ -376,14 +448,19 @@ class _Search:
         outcome, is_preview = self._outcome(prim, belief, ck, hit, previews, use_preview)
         if outcome.status is not Status.OK or outcome.belief is None:
             stats.discarded[getattr(outcome.status, "value", str(outcome.status))] += 1
+            self.failures.add(fam, prim, outcome, None, belief)
             return
-        why = None if is_preview else edge_ok(self.problem, outcome)
+        why = edge_ok(self.problem, outcome) if not is_preview or outcome.detail.get("swept") == "exact" else None
         if why:
             stats.discarded["collision"] += 1
+            self.failures.add(fam, prim, "collision", why)
             return
         path, tlen = None, 0.0
         pos = rec["pos"]
-        if needs_transit(prim, outcome):
+        deferred = False
+        if needs_transit(prim, outcome) and self.lazy_transit:
+            deferred = True      # planned with the full outcome when the step is replayed
+        elif needs_transit(prim, outcome):
             start_pt, end_pt = path_endpoints(outcome)
             step0 = rec["step"]
             prev = step0.outcome if step0 is not None else None
@@ -392,12 +469,13 @@ class _Search:
                                                                 belief), prev, outcome)
             if path is None and rec["pos"] is not None:
                 stats.discarded["transit"] += 1
+                self.failures.add(fam, prim, "transit", why)
                 return
             pos = end_pt
         edge = 1.0 if not self.travel else float(outcome.cost) + tlen
-        self._generate(fam, prim, nid, rec, outcome, is_preview, path, tlen, pos, edge)
+        self._generate(fam, prim, nid, rec, outcome, is_preview, path, tlen, pos, edge, deferred)
 
-    def _generate(self, fam, prim, nid, rec, outcome, is_preview, path, tlen, pos, edge) -> None:
+    def _generate(self, fam, prim, nid, rec, outcome, is_preview, path, tlen, pos, edge, deferred=False) -> None:
         stats = self.stats
         g = rec["g"] + edge
         nb = outcome.belief
@@ -416,7 +494,7 @@ class _Search:
             stats.pruned += 1
             return
         goal = self.problem.is_goal(nb)
-        step = Step(fam.name, prim, outcome, path, tlen, edge, is_preview)
+        step = Step(fam.name, prim, outcome, path, tlen, edge, is_preview or deferred)
         cid = self.add_node(nb, g, rec["depth"] + 1, nid, step, pos, goal, ctx)
         stats.max_depth_reached = max(stats.max_depth_reached, rec["depth"] + 1)
         meas = belief_measure(nb, self.goal.positions, self.goal.orientations)
@@ -427,7 +505,7 @@ class _Search:
             if self.incumbent is None or g < self.nodes[self.incumbent]["g"] - 1e-12:
                 self.incumbent = cid
         self.counter += 1
-        heapq.heappush(self.open_heap, (g + self.h(goal), -g, self.counter, cid))
+        heapq.heappush(self.open_heap, (g + self.h(goal, nb, ctx), -g, self.counter, cid))
 
     def _result(self) -> SearchResult:
         nodes, G, stats = self.nodes, self.G, self.stats

@@ -961,7 +961,7 @@ class OrientationHeuristic:
     def __init__(self, problem: SearchProblem, max_nodes: int = 20000, max_time: float = 2.0):
         self.ok = False
         self.dist: dict[tuple, int] = {}
-        self.prims: set = set()
+        self.acts: set = set()
         self.explored = 0
         t0 = time.perf_counter()
         lim = SearchLimitsLike(max_depth=10 ** 6, max_nodes=max_nodes, max_time=max_time)
@@ -997,18 +997,20 @@ class OrientationHeuristic:
                 d += 1
         self.dist = {ex.N.key[i]: int(dist[i]) for i in range(n) if dist[i] >= 0}
         for a in range(len(sp.act_items)):
-            try:
-                self.prims.add(sp.act_items[a][1])
-            except TypeError:
-                pass
+            self.acts.add((id(sp.bases[sp.act_base[a]]), round(sp.act_shift[a], 12), sp.act_ctx[a]))
         self.ok = True
 
-    def covers(self, prim) -> bool:
-        """Whether ``prim`` is one of the actions the heuristic accounts for."""
-        try:
-            return prim in self.prims
-        except TypeError:
+    def covers(self, prim, belief: Belief) -> bool:
+        """Whether ``prim`` acts on orientations as one of the actions the heuristic accounts for (the
+        same base map and shift, and the same context after it): then it adds no edge to the
+        orientation problem."""
+        om = orientation_map_of(prim, belief)
+        if om is None:
             return False
+        sp = self.space
+        ctx = tuple((f.name, tuple(sorted(context_of(f.cls, prim).items()))) for f in sp.with_context)
+        cid = sp.ctx_ids.get(ctx)
+        return cid is not None and (id(om.base), round(float(om.shift), 12), cid) in self.acts
 
     def __call__(self, belief: Belief, ctx: tuple) -> float | None:
         """Remaining steps of the orientation problem from ``belief``'s orientations in the family

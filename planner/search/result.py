@@ -64,9 +64,12 @@ class SearchStats:
     verified_steps: int = 0
     algorithm: str = "astar"
     orienting: dict | None = None   # counters of the orientation search (planner.search.orienting)
+    heuristic: str | None = None    # which A* heuristic ran
 
     def to_dict(self) -> dict:
         extra = {"algorithm": self.algorithm}
+        if self.heuristic is not None:
+            extra["heuristic"] = self.heuristic
         if self.orienting is not None:
             extra["orienting"] = dict(self.orienting)
         return extra | {

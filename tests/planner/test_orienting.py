@@ -226,3 +226,7 @@ def test_heuristic_is_the_exact_orientation_distance():
     assert h(b, ctx) == len(r.actions)
     for i, arcs in enumerate(r.beliefs, start=1):
         assert h(b.with_(orientations=arcs), ctx) == len(r.actions) - i
+    assert all(h.covers(p, b) for _, p in r.actions)
+    from primitives.fence.push import FencePush
+
+    assert not h.covers(FencePush(0.1234, math.pi / 2, exclude=EXCLUDE), b)   # a direction not in the set

@@ -362,7 +362,7 @@ def test_transit_blocked_by_belief_is_discarded_or_routed():
     b = Belief.make(Disk(0.2), Point(0, 0).buffer(1.0))
     prob = SearchProblem(b, goal=Goal(positions=Point(0.5, 0).buffer(0.5)), families=(ActionFamily("s", Shift, (("starts", ((0.0, 0.0),)),)),), pusher_start=(-2.5, 0.0), settings=SearchSettings(workspace=Workspace(bounds=(-3, -3, 3, 3))))
     res = astar_beliefs(prob)
-    assert not res.success and res.stats.discarded["transit"] >= 1
+    assert not res.success and res.stats.discarded["transit"] + res.stats.discarded["replay_transit"] >= 1
 
 
 # ------------------------------------------------------------------ determinism and graph
