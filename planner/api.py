@@ -75,7 +75,7 @@ def solve(problem: SearchProblem, progress: Callable[[dict], None] | None = None
         if res.success or algo == "orienting" or res.status is not SearchStatus.REPLAN_LIMIT:
             return res
         first = res.stats
-        res = astar_beliefs(problem, progress=progress)
+        res = astar_beliefs(problem, progress=progress, positions_matter=True)
         res.stats.algorithm = "orienting, then astar"
         res.stats.orienting = first.orienting
         res.stats.replans += first.replans

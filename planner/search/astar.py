@@ -92,7 +92,7 @@ _MISS = object()
 
 
 def astar_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | None = None,
-                  max_replans: int = 32, heuristic=None) -> SearchResult:
+                  max_replans: int = 32, heuristic=None, positions_matter: bool | None = None) -> SearchResult:
     """Find a cheapest sequence of primitives taking ``problem.start`` into the goal.
 
     Parameters
@@ -105,6 +105,10 @@ def astar_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | Non
         How many times a plan found on previews may fail its replay before the search gives up.
     heuristic : OrientationHeuristic or False, optional
         The orientation heuristic to use (default: built when the problem allows it; False: none).
+    positions_matter : bool, optional
+        Use no preview that keeps the input's positions (``detail["positions"] == "input"``).
+        Default: when the goal has a position part. The planner also sets it when a plan on
+        orientations alone failed its replay for a reason of positions (the workspace, a transit).
 
     Returns
     -------
@@ -175,7 +179,7 @@ def astar_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | Non
     previews = True
     while True:
         search = _Search(problem, progress, banned, stats, transit, apply_cache, time.perf_counter(), heuristic,
-                         previews)
+                         previews, problem.goal.positions is not None if positions_matter is None else positions_matter)
         search.preview_cache = preview_cache
         search.failures = failures
         try:
@@ -248,7 +252,7 @@ class _Search:
     """One A* run over beliefs (see the module docstring); :meth:`run` returns the :class:`SearchResult`."""
 
     def __init__(self, problem: SearchProblem, progress, banned, stats: SearchStats, transit: TransitPlanner,
-                 apply_cache, t0: float, heuristic=None, previews: bool = True):
+                 apply_cache, t0: float, heuristic=None, previews: bool = True, positions_matter: bool = False):
         self.problem = problem
         self.progress = progress
         self.banned = banned
@@ -261,6 +265,7 @@ class _Search:
         self.goal = problem.goal
         self.lazy = problem.lazy and not self.travel
         self.use_previews = self.lazy and previews
+        self.positions_matter = positions_matter
         self.lazy_transit = self.lazy     # transits only for the steps of a plan (planned in the replay)
         self.preview_cache: dict[tuple, dict] = {}
         self.coarse = False               # a preview stood in with a superset of the positions
@@ -415,7 +420,7 @@ class _Search:
                 outcome = hit
             else:
                 outcome = preview_of(prim, belief)
-                if outcome is not None and self.goal.positions is not None and \
+                if outcome is not None and self.positions_matter and \
                         outcome.detail.get("positions", "input") != "superset":
                     outcome = None   # the preview does not say where the part is, and the goal does ask
                 if ck is not None:

@@ -83,6 +83,7 @@ from primitives.errors import InputError
 
 from ..beliefs import belief_measure
 from ..transit.bodies import TransitPlanner
+from .failures import FailureLog
 from .graph import GraphLog
 from .problem import Goal, SearchProblem
 from .replay import replay_plan
@@ -551,6 +552,8 @@ class OrientingResult:
     time: float
     space: OrientationSpace
     keys: list | None = None        # search key of the state before each action
+    failed: list | None = None      # ((family, primitive), orientations) of actions that may not end
+    closest: int | None = None      # fewest orientation classes of a state reached (no plan)
 
 
 class _Explorer:
@@ -582,6 +585,8 @@ class _Explorer:
         self.edges: list[tuple[np.ndarray, np.ndarray]] = []
         self.goals: list[int] = []
         self.status = None
+        self.failed: dict[int, int] = {}       # action -> first state from which it may not end
+        self.n_failed = 0
 
     def is_goal(self, nid: int) -> bool:
         N = self.N
@@ -652,6 +657,7 @@ class _Explorer:
                     continue
                 got = sp.exact_child(a, N.arcs[nid])
                 if got is None:
+                    self._fail(a, nid)
                     continue
                 key, u, w = got
                 cid, new = self._new((key, sp.act_ctx[a]), u, w, sp.act_ctx[a], depth, nid, a)
@@ -695,6 +701,14 @@ class _Explorer:
                         if a in ban:
                             F[r, j] = _UNBOUNDED + 1
         out = []
+        rb, jb = np.nonzero(F == _UNBOUNDED)
+        if len(rb):
+            self.n_failed += len(rb)
+            _, first = np.unique(jb, return_index=True)
+            for q in first.tolist():
+                a = int(acts[jb[q]])
+                if a not in self.failed:
+                    self.failed[a] = nodes[int(rb[q])]
         # exact path for the states with an orientation near a breakpoint of an action's map
         for r, j in zip(*np.nonzero(F == _UNSURE)):
             n, a = nodes[r], int(acts[j])
@@ -702,6 +716,7 @@ class _Explorer:
                 N.arcs[n] = _points_to_arcs(sp.points_of(N.u[n]))
             got = sp.exact_child(a, N.arcs[n])
             if got is None:
+                self._fail(a, n)
                 continue
             key, u, w = got
             cid, new = self._new((key, sp.act_ctx[a]), u, w, sp.act_ctx[a], depth, n, a)
@@ -773,6 +788,17 @@ class _Explorer:
         o = np.argsort(allc, kind="stable")
         self._codes = (allc[o], alli[o])
 
+    def _fail(self, a: int, nid: int) -> None:
+        self.n_failed += 1
+        if a not in self.failed:
+            self.failed[a] = nid
+
+    def arcs_of(self, nid: int) -> ArcSet:
+        N = self.N
+        if N.arcs[nid] is None:
+            N.arcs[nid] = _points_to_arcs(self.sp.points_of(N.u[nid]))
+        return N.arcs[nid]
+
     def chain(self, nid: int) -> list[int]:
         out = []
         while nid is not None and self.N.parent[nid] is not None:
@@ -840,7 +866,10 @@ def _search(problem: SearchProblem, sp: OrientationSpace, banned: set, t0: float
                SearchStatus.NODE_LIMIT: f"node limit reached ({lim.max_nodes} expansions)",
                SearchStatus.TIME_LIMIT: f"time limit reached ({lim.max_time:g} s)"}.get(
             status, "no plan exists with the allowed primitives (every reachable orientation set was explored)")
-        return OrientingResult(False, status, msg, [], [], len(N.key), ex.expanded, time.perf_counter() - t0, sp)
+        failed = [(sp.act_items[a], ex.arcs_of(nid)) for a, nid in list(ex.failed.items())[:64]]
+        closest = min((len(k[0]) for k in N.key if k[0] and k[0][0] != "arcs"), default=None)
+        return OrientingResult(False, status, msg, [], [], len(N.key), ex.expanded, time.perf_counter() - t0, sp,
+                               failed=failed, closest=closest)
     chain = ex.chain(goal)
     acts, arcs, keys = [], [], []
     for c in chain:
@@ -894,7 +923,7 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
         stats.generated += max(r.nodes - 1, 0)
         stats.previews = space.images
         if not r.success:
-            res = _failure(problem, r.status, r.message, stats, G)
+            res = _failure(problem, r.status, r.message + _explain(problem, r), stats, G)
             break
         if not problem.replay:
             steps = [Step(fam, prim, _preview_outcome(problem.start, arcs), None, 0.0, 1.0, True)
@@ -916,6 +945,23 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
     stats.orienting = orienting
     res.stats = stats
     return res
+
+
+def _explain(problem: SearchProblem, r: OrientingResult) -> str:
+    """The reasons for no plan: the families' explanations of the actions that may not end (each
+    applied to the first orientation set it failed from), and how close the search came."""
+    fams = {f.name: f for f in problem.families}
+    log = FailureLog()
+    for (fam, prim), arcs in r.failed or []:
+        out = prim.apply(problem.start.with_(orientations=arcs))
+        if out.status is not Status.OK:
+            log.add(fams[fam], prim, out)
+    lines = log.explain()
+    if r.closest is not None and r.status is SearchStatus.NO_PLAN:
+        lines.append(f"{r.nodes} orientation sets are reachable and the closest to the goal still has {r.closest} "
+                     "orientation classes the allowed primitives cannot tell apart; more fence directions or "
+                     "angles would help.")
+    return ("; why: " + " ".join(lines)) if lines else ""
 
 
 def _preview_outcome(start: Belief, arcs: ArcSet) -> Outcome:

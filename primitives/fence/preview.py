@@ -1,13 +1,14 @@
-"""Cheap, exact orientation previews of conveyor fence pushes, for lazy search.
+"""Cheap, exact orientation previews of fence pushes, for lazy search.
 
 The orientation map of a fence (:func:`primitives.fence.push_map.fence_push_map`)
 is fast; the guaranteed travel (integrals over COR sketches) is not. A
 preview (:meth:`primitives.fence.push.FencePush.preview`) is the exact
-orientation outcome of a **conveyor** fence push, nothing else: its
+orientation outcome of a fence push (conveyor or table), nothing else: its
 orientations are those ``apply`` returns (same map, same exclusion of
 unstable equilibria), its positions are the input's (unknown until the
 planner replays the step with ``apply``). Previews carry
-``detail["preview"] = True`` and are never guarantees.
+``detail["preview"] = True`` and ``detail["positions"] = "input"`` and are
+never guarantees.
 
 A belief whose orientations are finitely many points (every belief after the
 first conveyor fence) is mapped point by point through per-fence memo tables
@@ -139,15 +140,13 @@ def _point_image(fmap, A_f):
 
 
 def fence_preview(primitive, belief):
-    """Cheap preview of a **conveyor** fence push: the exact orientation outcome, nothing else.
+    """Cheap preview of a fence push: the exact orientation outcome, nothing else.
 
     The orientation map (:func:`primitives.fence.push_map.fence_push_map`) is fast;
-    the guaranteed travel (integrals over COR sketches) is not. For a
-    conveyor fence under the ``"steps"`` objective only the orientations
-    matter to a search, so it can run on previews and then replay the plan's
-    steps with the full :meth:`~primitives.fence.push.FencePush.apply`.
-    Returns ``None`` (no preview: use ``apply``) for table fences and
-    disks. The preview's orientations are those ``apply`` returns (same map,
+    the guaranteed travel (integrals over COR sketches) is not. Where only
+    the orientations matter to a search it can run on previews and then replay
+    the plan's steps with the full :meth:`~primitives.fence.push.FencePush.apply`.
+    Returns ``None`` (no preview: use ``apply``) for disks. The preview's orientations are those ``apply`` returns (same map,
     same exclusion); its positions are the input's (unknown until replay).
 
     A belief whose orientations are finitely many points (every belief after
@@ -160,7 +159,7 @@ def fence_preview(primitive, belief):
     if hit is not None and hit[0] is primitive and hit[1] is shape and hit[2] == belief.mu_c:
         entry, table = hit[3], hit[4]  # what _map_entry would return (same part object, angle, friction, support)
     else:
-        if belief.is_disk or getattr(primitive, "side", None) is None:
+        if belief.is_disk:
             return None
         entry = _map_entry(primitive, belief)
         table = entry.points.setdefault(float(primitive.direction), {})
@@ -210,7 +209,7 @@ def _preview_outcome(belief, orientations, note: str = _PREVIEW_NOTE):
         nb = Belief(belief.shape, belief.positions, orientations, belief.mu_c, belief.symmetry)
     else:
         nb = belief.with_(orientations=orientations)
-    return Outcome(ok, note, nb, None, 0.0, {}, None, None, {"preview": True})
+    return Outcome(ok, note, nb, None, 0.0, {}, None, None, {"preview": True, "positions": "input"})
 
 
 def _frame_image(fmap, A_f, exclude: float):

@@ -198,8 +198,104 @@ def _candidates_key(cls, exclude, kwargs):
         return None
 
 
+def _friction_of_angles(phi_a: float, phi_b: float, g0: float, mu: tuple[float, float]) -> tuple[float, float] | None:
+    """The frictions μ in ``mu`` whose effective push angle φ*(μ) = clip(γ0, −atan μ, atan μ) lies in
+    ``[phi_a, phi_b]`` (an interval: φ* is monotone in μ), or None."""
+    lo, hi = mu
+    if abs(g0) <= 1e-15:
+        return (lo, hi) if phi_a <= 1e-12 and phi_b >= -1e-12 else None
+    sgn = 1.0 if g0 > 0 else -1.0
+    a, b = sorted((sgn * phi_a, sgn * phi_b))      # in terms of |φ*| = min(|γ0|, atan μ) ∈ [0, |γ0|]
+    G = abs(g0)
+    if b < 0.0 or a > G:
+        return None
+    m_lo = math.tan(max(a, 0.0)) if a < G else math.tan(G)
+    m_hi = math.inf if b >= G - 1e-15 else math.tan(b)
+    m_lo, m_hi = max(m_lo, lo), min(m_hi, hi)
+    if m_lo > m_hi + 1e-12:
+        return None
+    return (0.0 if m_lo < 1e-12 else m_lo, max(m_hi, m_lo))
+
+
+def _jam_friction(fmap: FencePushMap, arcs_f: ArcSet) -> dict:
+    """Why a push may not end, from the starts ``arcs_f`` (fence frame): the frictions for which a
+    pure translation along the fence is possible (``jam_mu``, the hull of them, or None), whether
+    those starts are isolated equilibria (``jam_isolated``: φ* is one angle, so
+    ``exclude_equilibria`` applies), and whether the part may instead roll without end
+    (``roll``: no stable edge for some μ)."""
+    pm, bm, lo, hi = fmap._overlap(arcs_f)
+    g = fmap.geometry
+    g0 = math.pi / 2 - float(fmap.fence_angle)
+    p_lo, p_hi = fmap.phi_range
+    eo = fmap.edge_orientations
+    mus, roll = [], False
+    for i in np.flatnonzero((pm & fmap.piece_unbounded) | (bm & fmap.point_unbounded)).tolist():
+        k = int(fmap.piece_contact[i])
+        on_piece = bool(pm[i] and fmap.piece_unbounded[i])
+        th0, th1 = (lo[i], hi[i]) if on_piece else (fmap.breakpoints[i], fmap.breakpoints[i])
+        psi0 = float(g.psi_a[k] + np.mod(th0 - eo[k] + 1e-15, TWO_PI))
+        psi1 = psi0 + float(th1 - th0)
+        a, b = max(min(psi0, psi1), p_lo), min(max(psi0, psi1), p_hi)
+        got = _friction_of_angles(a, b, g0, fmap.mu_c) if a <= b + 1e-12 else None
+        if got is not None:
+            mus.append(got)
+        if not (on_piece and fmap.piece_translation[i]) and got is None:
+            roll = True
+    out: dict = {"roll": bool(roll)}
+    if mus:
+        out["jam_mu"] = [min(m[0] for m in mus), max(m[1] for m in mus)]
+        out["jam_isolated"] = bool(p_hi - p_lo <= 1e-15)
+    else:
+        out["jam_mu"] = None
+        out["jam_isolated"] = False
+    return out
+
+
+def _degrees_text(values: Sequence[float]) -> str:
+    """Angles (radians) as a short degree text: "15°–75°" for an even run, else a list."""
+    d = sorted({round(math.degrees(v) % 360.0, 6) for v in values})
+    if not d:
+        return ""
+    if len(d) == 1:
+        return f"{d[0]:g}°"
+    steps = {round(b - a, 6) for a, b in zip(d, d[1:])}
+    if len(steps) == 1:
+        return f"{d[0]:g}°–{d[-1]:g}°" + (f" (every {steps.pop():g}°)" if len(d) > 2 else "")
+    return ", ".join(f"{x:g}°" for x in d)
+
+
+def _fences_text(prims) -> str:
+    """The fences of ``prims`` in a few words: conveyor angles to the belt, or table directions."""
+    gam = [p.gamma for p in prims if getattr(p, "gamma", None) is not None]
+    if gam and len(gam) == len(prims):
+        return f"{_degrees_text(gam)} to the belt"
+    dirs = [p.direction for p in prims]
+    angs = {round(math.degrees(p.angle), 6) for p in prims}
+    return f"directions {_degrees_text(dirs)} (front edge at {', '.join(f'{x:g}°' for x in sorted(angs))})"
+
+
+def _kind_of(out: Outcome) -> str:
+    d = out.detail or {}
+    if "required_fence_length" in d:
+        return "length"
+    if "required_travel" in d:
+        return "travel"
+    if "sketch" in out.message or "not available" in out.message:
+        return "distance"
+    return "other"
+
+
+def _rot(v, ang: float) -> np.ndarray:
+    c, s = math.cos(ang), math.sin(ang)
+    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+
+
+_APPLY_MEMO: dict[tuple, tuple] = {}
+
+
 def clear_caches() -> None:
     """Empty every cache of the fence primitives: memoised candidates, preview tables and orientation maps."""
+    _APPLY_MEMO.clear()
     _CANDIDATES.clear()
     _preview.clear_caches()
     _cached_map.cache_clear()
@@ -414,8 +510,9 @@ class FencePush:
 
     # ----------------------------------------------------- optional contract hooks
     def preview(self, belief: Belief) -> Outcome | None:
-        """The exact orientation outcome of a conveyor fence, cheaply (:func:`.preview.fence_preview`);
-        None for table fences and disks."""
+        """The exact orientation outcome, cheaply (:func:`.preview.fence_preview`), with the input's
+        positions (``detail["positions"] = "input"``: where the part ends needs the push distances);
+        None for disks (their ``apply`` is closed-form)."""
         return _preview.fence_preview(self, belief)
 
     def orientation_map(self, belief: Belief) -> OrientationMap | None:
@@ -426,6 +523,121 @@ class FencePush:
         None where ``apply`` is ``UNBOUNDED``."""
         base = _preview.frame_map(self, belief)
         return None if base is None else OrientationMap(base, float(self.direction))
+
+    @classmethod
+    def explain(cls, failures) -> list[str]:
+        """What went wrong with failed fence pushes (``(primitive, outcome)`` pairs), per reason, and
+        what would help (the contract's ``explain`` hook).
+
+        Examples
+        --------
+        >>> import math, shapely
+        >>> from primitives.contract import Belief
+        >>> b = Belief.make(shapely.box(-1, -0.5, 1, 0.5), shapely.Point(0, 0), mu_c=0.2)
+        >>> ps = FencePush.candidates(b, angles=[math.radians(a) for a in (15, 30, 45)], sides=["right"])
+        >>> print(FencePush.explain([(p, p.apply(b)) for p in ps])[0])   # doctest: +NORMALIZE_WHITESPACE
+        3 may jam: every fence at 15°–45° (every 15°) to the belt may jam (a translation along the fence
+        is possible for μ in [0, 0.2] from these orientations); a 90° fence (φ* = 0 for every μ, so its
+        unstable equilibria are isolated and exclude_equilibria applies) or a fence angle within
+        atan(μ_min) of 90° would help
+        """
+        jam, isolated, roll, other = [], [], [], {}
+        for prim, out in failures:
+            d = out.detail or {}
+            if out.status is Status.UNBOUNDED and d.get("jam_mu") is not None:
+                (isolated if d.get("jam_isolated") else jam).append((prim, d["jam_mu"]))
+            elif out.status is Status.UNBOUNDED and d.get("roll"):
+                roll.append(prim)
+            else:
+                key = (getattr(out.status, "value", str(out.status)), _kind_of(out))
+                other.setdefault(key, []).append((prim, out))
+        lines = []
+        if jam:
+            lo = min(m[0] for _, m in jam)
+            hi = max(m[1] for _, m in jam)
+            lines.append(f"{len(jam)} may jam: every fence at {_fences_text([p for p, _ in jam])} may jam (a "
+                         f"translation along the fence is possible for μ in [{lo:.3g}, {hi:.3g}] from these "
+                         "orientations); a 90° fence (φ* = 0 for every μ, so its unstable equilibria are isolated "
+                         "and exclude_equilibria applies)"
+                         + (f", a fence angle within atan(μ_min) of 90°, or μ_max below {lo:.3g}" if lo > 0 else
+                            " or a fence angle within atan(μ_min) of 90°") + " would help")
+        if isolated:
+            ex = [p for p, _ in isolated if getattr(p, "exclude", 0.0) > 0]
+            what = (f"{len(isolated)} start at an unstable equilibrium: the fences at "
+                    f"{_fences_text([p for p, _ in isolated])} can translate the part from isolated orientations "
+                    "(its CM on the line of force through a corner)")
+            if len(ex) < len(isolated):
+                what += "; exclude_equilibria > 0 (degrees) excludes their neighbourhoods as a stated assumption"
+            else:
+                what += ("; those orientations are whole states of the belief (left by an earlier step) and are "
+                         "never excluded: another fence direction or angle would help")
+            lines.append(what)
+        if roll:
+            lines.append(f"{len(roll)} may roll without end: no hull edge of the part is stable against the fences "
+                         f"at {_fences_text(roll)} for some μ in the interval; another fence angle would help")
+        for (status, kind), items in other.items():
+            msg = items[0][1].message
+            hint = {"travel": "a larger travel (or none: the least guaranteed travel) would help",
+                    "length": "a longer fence_length (or none: long enough for every contact) would help",
+                    "distance": "the push-distance machinery (COR sketches) is needed"}.get(kind, "")
+            lines.append(f"{len(items)} {status}: {msg}" + (f"; {hint}" if hint else ""))
+        return lines
+
+    @classmethod
+    def goal_candidates(cls, belief: Belief, goal, directions: Sequence[float] | None = None,
+                        fence_angles: Sequence[float] = (math.pi / 2,), support: str = "disk",
+                        travel: float | None = None, fence_length: float | None = None,
+                        exclude_equilibria: float = 0.0, **_ignored) -> list[FencePush]:
+        """Table fences whose travel is solved for the goal region ``goal`` (the contract's
+        ``goal_candidates`` hook).
+
+        Pushing further than the least guaranteed travel ``t_req`` moves every final position line
+        along the front normal ``n̂`` by ``sin α`` per unit of travel (the part is flush and
+        translates with the fence; at α = 90° exactly, the tangential extent does not grow). For
+        each direction and fence angle, the travel ``t_req + s`` puts the middle of the final normal
+        coordinates at the middle of the goal's extent along ``n̂``, when the belief's normal extent
+        fits in the goal's and ``s > 0`` (a goal behind the least travel is not reachable along that
+        normal). Conveyor fences (no ``directions``) and a user-fixed ``travel`` get none.
+        """
+        if directions is None or travel is not None:
+            return []
+        gc = np.asarray(shapely.get_coordinates(goal), dtype=float)
+        if not len(gc):
+            return []
+        ex = float(exclude_equilibria)
+        out = []
+        for d in directions:
+            for a in fence_angles:
+                p = cls(direction=float(d), angle=float(a), support=support, fence_length=fence_length, exclude=ex)
+                o = p._apply_memo(belief)
+                if o.status is not Status.OK or o.belief is None:
+                    continue
+                n_w = _rot(fence_normal(float(a)), float(d))
+                pc = np.asarray(shapely.get_coordinates(o.belief.positions), dtype=float)
+                pn, gn = pc @ n_w, gc @ n_w
+                if pn.max() - pn.min() > gn.max() - gn.min():
+                    continue
+                shift = 0.5 * (gn.max() + gn.min()) - 0.5 * (pn.max() + pn.min())
+                sa = math.sin(float(a))
+                s = shift / sa
+                if s <= 1e-9 * max(1.0, belief.radius):
+                    continue
+                T = float(o.bounds["required_travel"].value) + s
+                out.append(replace(p, travel=T))
+        return out
+
+    def _apply_memo(self, belief: Belief) -> Outcome:
+        """:meth:`apply`, remembered for the last few (primitive, belief object) pairs (goal solving asks
+        for the outcome the search then asks for again)."""
+        key = (self, id(belief))
+        hit = _APPLY_MEMO.get(key)
+        if hit is not None and hit[0] is belief:
+            return hit[1]
+        out = self.apply(belief)
+        if len(_APPLY_MEMO) > 512:
+            _APPLY_MEMO.clear()
+        _APPLY_MEMO[key] = (belief, out)
+        return out
 
     def retreat(self, belief: Belief) -> tuple[tuple[float, float], float] | None:
         """A straight back-out that moves the fence away from every part after the push.
@@ -497,9 +709,10 @@ class FencePush:
             if not fmap.bounded(arcs_f):
                 bad = fmap.unbounded_set()
                 bad_w = [[s + self.direction, e + self.direction] for s, e in bad.intervals()]
+                jam = _jam_friction(fmap, arcs_f)
                 return Outcome.fail(Status.UNBOUNDED, "a pure translation (or endless rolling) along the fence is "
                                     "possible for some start in the belief: alignment is not guaranteed",
-                                    unbounded_orientations=bad_w, phi_range=list(fmap.phi_range))
+                                    unbounded_orientations=bad_w, phi_range=list(fmap.phi_range), **jam)
             D = fmap.max_push_distance(arcs_f)
             if math.isnan(D):
                 return Outcome.fail(Status.UNBOUNDED, "the guaranteed push distance is not available "
