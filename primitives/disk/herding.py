@@ -582,7 +582,6 @@ class SpiralHerd:
         if self.start_radius <= a:
             return Outcome.fail(Status.INFEASIBLE, f"start_radius {self.start_radius} is not larger than the disk "
                                 f"radius {a}")
-        C = shapely.Point(self.center)
         inner = self.start_radius - a
         # farthest belief point from the centre
         coords = np.asarray(shapely.get_coordinates(belief.positions))
@@ -594,10 +593,7 @@ class SpiralHerd:
                                 farthest=far, allowed=inner)
         b = self.schedule(a)
         path = LineString(_spiral_points(self.center, b, 2 * math.pi + self.final_turn(a), self._sags(a)))
-        nseg = 256
-        rf = (self.final_radius - a) / math.cos(math.pi / nseg)   # circumscribed polygon: a superset
-        final = C.buffer(rf * (1 + 1e-12), quad_segs=nseg // 4)
-        swept = C.buffer(self.start_radius / math.cos(math.pi / nseg) * (1 + 1e-12), quad_segs=nseg // 4)
+        final, swept = self._regions(a)
         steps = -np.diff(b)
         ds = critical_distance(b[1:], self.mu_c, a)
         bounds = {
@@ -616,6 +612,58 @@ class SpiralHerd:
                        pusher_swept=path,
                        detail={"radii_head": [float(x) for x in b[:5]], "revolutions": int(len(b)),
                                "max_step_over_dstar": float(np.max(steps / np.maximum(ds, 1e-300))) if len(ds) else 0.0})
+
+    _NSEG: ClassVar[int] = 256
+
+    def _regions(self, a: float):
+        """The guaranteed final region (the disk of radius ``final_radius - a`` about the centre, as a
+        circumscribed polygon: a superset) and the swept region (the start circle, likewise)."""
+        C = shapely.Point(self.center)
+        nseg = self._NSEG
+        rf = (self.final_radius - a) / math.cos(math.pi / nseg)
+        final = C.buffer(rf * (1 + 1e-12), quad_segs=nseg // 4)
+        swept = C.buffer(self.start_radius / math.cos(math.pi / nseg) * (1 + 1e-12), quad_segs=nseg // 4)
+        return final, swept
+
+    def preview(self, belief: Belief) -> Outcome | None:
+        """The outcome without the pusher's path (the contract's ``preview`` hook): the same checks,
+        final region and swept region as :meth:`apply` (``detail["positions"] = "superset"``, and the
+        swept region is exact), without the revolution schedule and the polyline; cost 0."""
+        if not belief.is_disk:
+            return None
+        a = belief.radius
+        lo, hi = belief.mu_c
+        if lo < self.mu_c[0] - 1e-15 or hi > self.mu_c[1] + 1e-15 or self.start_radius <= a:
+            return None       # apply says why
+        coords = np.asarray(shapely.get_coordinates(belief.positions))
+        far = float(np.max(np.hypot(coords[:, 0] - self.center[0], coords[:, 1] - self.center[1])))
+        if far > (self.start_radius - a) * (1 + 1e-12) or self.final_radius <= limiting_radius(self.mu_c, a):
+            return None
+        final, swept = self._regions(a)
+        return Outcome(status=Status.OK, message="herding (preview: no path)", belief=belief.with_(positions=final),
+                       swept_region=swept, detail={"preview": True, "positions": "superset", "swept": "exact"})
+
+    @classmethod
+    def goal_candidates(cls, belief: Belief, goal, margin: float = 1e-6, **_ignored) -> list[SpiralHerd]:
+        """A spiral solved for the goal region (the contract's ``goal_candidates`` hook): centred at the
+        centre of the largest disk inside the goal, with the largest final radius whose guaranteed
+        final region (the circumscribed polygon of the disk of radius ``final_radius - a``) lies inside
+        that disk, if it exceeds the limiting radius ``b_∞``; else none."""
+        if not belief.is_disk or goal is None or goal.is_empty or goal.area <= 0:
+            return []
+        a = belief.radius
+        line = shapely.maximum_inscribed_circle(goal, tolerance=1e-9 * max(1.0, math.sqrt(goal.area)))
+        cx, cy = line.coords[0][:2]
+        rho = float(line.length)
+        f = a + rho * math.cos(math.pi / cls._NSEG) * (1 - 1e-9)
+        if f <= limiting_radius(belief.mu_c, a) * (1 + 1e-9):
+            return []
+        coords = np.asarray(shapely.get_coordinates(belief.positions))
+        far = float(np.max(np.hypot(coords[:, 0] - cx, coords[:, 1] - cy)))
+        start = far + a + margin * max(1.0, far)
+        if start <= f:
+            return []
+        return [cls((float(cx), float(cy)), start, float(f), belief.mu_c)]
 
     @classmethod
     def candidates(cls, belief: Belief, center=None, centers=None, goal=None, final_radii=None,

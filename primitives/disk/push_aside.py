@@ -438,6 +438,43 @@ class PushAside:
     def apply(self, belief: Belief) -> Outcome:
         if not belief.is_disk:
             raise InputError("belief.shape", "push-aside acts on a disk (section 5); got a polygonal part")
+        return self._run(belief, self._edges(belief.radius, False))
+
+    def preview(self, belief: Belief) -> Outcome | None:
+        """A cheaper outcome with coarser strips (the contract's ``preview`` hook), or None where it
+        is not ``OK`` (then only ``apply`` decides).
+
+        The strips of ``apply`` are kept within ``0.15 a`` of the stroke line (where the encounter
+        lengths change fastest with ``h``) and merged eight by eight farther out. A merged strip is
+        the union of fine ones and every per-strip bound is looser than each of theirs: the strip's
+        extreme ``s`` are at least as extreme, ``sqrt(a² - h²)`` is larger at the nearer and smaller
+        at the farther ``|h|``, and the guaranteed encounter lengths decrease with ``|h|``. So the
+        final segments and the swept region contain ``apply``'s (``detail["positions"] =
+        "superset"``); a merged strip may however report an encounter that does not finish where
+        ``apply`` finds it does (then there is no preview).
+        """
+        if not belief.is_disk:
+            return None
+        out = self._run(belief, self._edges(belief.radius, True))
+        if out.status is not Status.OK:
+            return None
+        detail = dict(out.detail)
+        detail.update(preview=True, positions="superset", swept="superset")
+        return Outcome(Status.OK, out.message + " (preview: coarse strips)", out.belief, out.pusher_path, out.cost,
+                       out.bounds, out.swept_region, out.pusher_swept, detail)
+
+    def _edges(self, a: float, coarse: bool) -> np.ndarray:
+        """Strip edges in ``h`` over ``[-a, a]``: ``2 strips`` equal strips, or (``coarse``) their edges
+        within ``0.15 a`` of the line and every eighth edge beyond (each coarse strip a union of fine ones)."""
+        k = self.strips
+        edges = np.linspace(-a, a, 2 * k + 1)
+        if not coarse:
+            return edges
+        i = np.arange(2 * k + 1) - k
+        keep = (np.abs(edges) <= 0.15 * a) | (i % 8 == 0) | (np.abs(i) == k)
+        return edges[keep]
+
+    def _run(self, belief: Belief, edges: np.ndarray) -> Outcome:
         a = belief.radius
         S = np.array(self.start)
         u, n = _frame(S, self.direction)
@@ -447,11 +484,8 @@ class PushAside:
         if P.distance(shapely.Point(S)) < a * (1 - 1e-12):
             return Outcome.fail(Status.INFEASIBLE, "the stroke starts inside a possible disk position",
                                 start=list(self.start))
-        # stroke-frame coordinates of the belief's bounding box
         # strips in h over (-a, a)
-        k = self.strips
-        edges = np.linspace(-a, a, 2 * k + 1)
-        strips = [_box_world(S, u, n, -a, L + a, edges[i], edges[i + 1]) for i in range(2 * k)]
+        strips = [_box_world(S, u, n, -a, L + a, edges[i], edges[i + 1]) for i in range(len(edges) - 1)]
         parts = shapely.intersection(P, np.array(strips, dtype=object))
         # express each part's extent in s (its bounds in the stroke frame)
         images_pos, images_neg, swept = [], [], []
@@ -543,9 +577,59 @@ class PushAside:
         }
         return Outcome(status=Status.OK, message="pushed aside", belief=new_belief, pusher_path=path,
                        cost=L, bounds=bounds, swept_region=swept_region, pusher_swept=path,
-                       detail={"strips": 2 * k})
+                       detail={"strips": len(edges) - 1})
 
     # ------------------------------------------------------------------ candidates
+    @classmethod
+    def goal_candidates(cls, belief: Belief, goal, corridor: BaseGeometry | None = None, clearance: float = None,
+                        directions: Iterable[float] | None = None, direction=None, n_directions: int = 8,
+                        **_ignored) -> list[PushAside]:
+        """Strokes whose offset is solved for the goal region (the contract's ``goal_candidates`` hook).
+
+        A disk met by the stroke ends tangent to its line, its centre at the offset ``h_line ± a``
+        on its own side (:meth:`apply`), so the line's offset sets the final lateral coordinate.
+        For each direction and side, the line is put where that coordinate is the middle of the
+        goal's lateral extent, provided every possible centre is met on that side (``|h - h_line|
+        < a``, more than ``clearance`` off the line, and not too head-on: β ≥ ``BETA_MIN``). The
+        coordinate along the stroke is not chosen (the disk stops where contact is lost)."""
+        if not belief.is_disk or goal is None or goal.is_empty:
+            return []
+        a = belief.radius
+        clearance = 0.05 * a if clearance is None else check_positive(clearance, "clearance")
+        if direction is not None:
+            directions = [direction]
+        if directions is None:
+            directions = [2 * math.pi * i / n_directions for i in range(n_directions)]
+        elif np.ndim(directions) == 0:
+            directions = [directions]
+        c = np.asarray(shapely.get_coordinates(belief.positions.convex_hull))
+        gc = np.asarray(shapely.get_coordinates(goal))
+        out = []
+        for d in directions:
+            d = check_finite(d, "directions")
+            u, n = _frame(None, d)
+            s, h = c @ u, c @ n
+            gh = gc @ n
+            gmid = 0.5 * (gh.min() + gh.max())
+            for side in (+1, -1):
+                h_line = gmid - side * a
+                gap = (h.min() - h_line) if side > 0 else (h_line - h.max())   # nearest centre's offset
+                far = (h.max() - h_line) if side > 0 else (h_line - h.min())
+                if gap < clearance or far >= a * (1 - 1e-9):
+                    continue
+                beta0 = math.asin(min(gap / a, 1.0))
+                if beta0 < BETA_MIN:
+                    continue
+                xmax = float(encounter_range(beta0, belief.mu_c, a)[1])
+                s0 = s.min() - a * 1.05 - clearance
+                length = (s.max() - s0) + xmax + 0.05 * a
+                S = s0 * u + h_line * n
+                p = cls((float(S[0]), float(S[1])), float(d), float(length))
+                if corridor is not None and not corridor.buffer(1e-9).covers(p.pusher_path):
+                    continue
+                out.append(p)
+        return out
+
     @classmethod
     def candidates(cls, belief: Belief, corridor: BaseGeometry | None = None, clearance: float = None,
                    directions: Iterable[float] | None = None, starts=None, direction=None, start=None,

@@ -178,7 +178,8 @@ def test_two_perpendicular_fences_pin_a_washer(tmp_path):
 
 
 @pytest.mark.parametrize("name", ["fence_orient_lbracket", "fence_orient_7gon", "washer_localize", "clear_lane",
-                                  "box_align", "fence_align", "push_aside", "spiral_herding"])
+                                  "box_align", "fence_align", "push_aside", "spiral_herding",
+                                  "washer_boxes"])
 def test_shipped_scenario_plans(name):
     p = plan(load_scenario(SCEN / f"{name}.toml"))
     assert p.success, p.message
