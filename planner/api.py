@@ -22,9 +22,9 @@ optimal across objects (the order is the file's order).
 Examples
 --------
 >>> from planner import load_scenario, plan
->>> q = load_scenario("scenarios/fence_orient_rectangle.toml")  # doctest: +SKIP
->>> p = plan(q)                                                   # doctest: +SKIP
->>> p.success, len(p.steps)                                       # doctest: +SKIP
+>>> q = load_scenario("scenarios/fence_orient_rectangle.toml")
+>>> p = plan(q)
+>>> p.success, len(p.steps)
 (True, 2)
 """
 from __future__ import annotations
@@ -156,7 +156,7 @@ def plan(query: PlanQuery, seed: int | None = None, progress: Callable[[dict], N
         cost += res.cost
         if res.steps:
             current[i] = res.steps[-1].outcome.belief
-    assumptions = []
+    assumptions = list((query.part_outline or {}).get("assumptions") or [])  # planner.cad.Outline.assumptions
     for k, st in enumerate(steps, start=1):
         for name, bd in st.bounds.items():
             if name.startswith("excluded") and not bd.guaranteed:
