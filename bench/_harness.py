@@ -3,6 +3,8 @@
 ``benchmarks()`` returns a list of :class:`Benchmark`. ``python -m bench``
 imports every module, times each case (best of ``repeat`` runs after a warm-up
 call, unless ``warmup=False``) and prints one table with the target beside the measurement.
+A benchmark with ``rows=True`` runs once and reports its own rows (:class:`Row`: e.g. the
+median and the maximum over a family of cases), which the table prints instead.
 """
 from __future__ import annotations
 
@@ -20,9 +22,26 @@ class Benchmark:
     note: str = ""
     setup: Callable[[], object] | None = None
     warmup: bool = True   # False for long rows whose cost is not caches or imports
+    rows: bool = False    # fn runs once and returns a list of Row
 
 
-def measure(b: Benchmark) -> float:
+@dataclass
+class Row:
+    """One line of a benchmark that reports its own measurements (seconds, or a text such as "20/20")."""
+
+    name: str
+    measured: float | str
+    target: float | str | None = None
+    note: str = ""
+    met: bool | None = None
+
+
+def measure(b: Benchmark):
+    """Best wall time of ``b`` (seconds), or its own rows (``b.rows``)."""
+    if b.rows:
+        if b.setup is not None:
+            b.setup()
+        return b.fn()
     if b.setup is not None:
         b.setup()
     if b.warmup:

@@ -1,22 +1,33 @@
-"""Planner benchmarks: conveyor orienting search, washer localization, scaling, one CLI process.
+"""Planner benchmarks: what a user waits for (a whole ``plan()`` or a ``sensorless plan`` process).
 
-The orienting benchmarks time the belief-space search on the fence family's
-previews (the exact orientation map); the replay of the found plan with the
-full guaranteed outcomes (sketch-integrated push distances) is timed
-separately ("orient rectangle, full plan").
+* *Orient random polygons* (Goldberg's classic sensorless orienting setting): 20 seeded polygons
+  with 3-16 vertices, convex and not, from any orientation to one orientation up to symmetry;
+  table fences at 90° every 5° (72 directions) or conveyor fences at 5°, ..., 90° (18 angles,
+  alternating sides); μ_c = 0 and μ_c = [0, 0.2]. Per mode: the orientation search alone and the
+  whole ``plan()`` (the search, the replay with the full guaranteed outcomes and the transits), the
+  median and the maximum per part, each from empty fence caches; the plan lengths against the
+  independent breadth-first oracle of the tests (``BENCH_ORACLE=0`` skips it: it takes minutes).
+* Processes: ``sensorless plan`` on a random polygon, and the README's main job.
+* Scenarios: whole plans of shipped scenarios.
+* Search-only rows (replay excluded), kept for comparison with earlier measurements: they time
+  A* on the conveyor previews alone.
 """
 from __future__ import annotations
 
+import importlib.util
 import math
 import os
+import statistics
 import subprocess
 import sys
+import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
 import shapely
 
-from bench._harness import Benchmark
+from bench._harness import Benchmark, Row
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -92,23 +103,229 @@ def _cli_fence_align(*extra):
     return run
 
 
+# ---------------------------------------------------------------------- orient random polygons
+N_PARTS = 20
+_TABLE_DIRS = 72
+_CONVEYOR_ANGLES = 18
+_EXCLUDE_DEG = 1e-4
+
+
+def random_polygon(seed: int):
+    """A seeded random polygon, CM at the origin: 3-16 vertices at sorted random angles (no two within
+    15% of the mean spacing), convex (on an ellipse with a random aspect) or star-shaped and not convex
+    (random radii in [0.4, 1], at least 0.02 of hull area missing). Returns ``(polygon, convex)``."""
+    rng = np.random.default_rng(1000 + seed)
+    n = int(rng.integers(3, 17))
+    convex = bool(rng.integers(0, 2)) or n == 3
+    for _ in range(1000):
+        t = np.sort(rng.uniform(0, 2 * math.pi, n))
+        if np.diff(np.append(t, t[0] + 2 * math.pi)).min() < 0.15 * 2 * math.pi / n:
+            continue
+        r = np.ones(n) if convex else rng.uniform(0.4, 1.0, n)
+        sx = rng.uniform(0.5, 1.5) if convex else 1.0
+        p = shapely.Polygon(np.c_[sx * r * np.cos(t), r * np.sin(t)])
+        if not p.is_valid or p.area < 0.2 or (not convex and p.convex_hull.area - p.area < 0.02):
+            continue
+        c = p.centroid
+        p = shapely.affinity.translate(p, -c.x, -c.y)
+        if p.covers(shapely.Point(0, 0)):
+            return p, convex
+    raise RuntimeError("no polygon")  # pragma: no cover
+
+
+def _orient_query(part, mode: str, mu):
+    """The classic sensorless orienting query: any start orientation, one orientation (up to symmetry)
+    at the end; table fences at 90° every 5° on a 2000 x 2000 table, or conveyor fences at 5°, 10°, ...,
+    90° on alternating sides; unstable equilibria of the first fence excluded (1e-4°)."""
+    from planner.api import PlanQuery
+    from planner.families import get_family
+    from planner.query import detect_symmetry
+    from planner.search import ActionFamily, Goal, SearchLimits, SearchSettings
+    from planner.workspace import Workspace
+    from primitives import ArcSet, Belief
+
+    ex = math.radians(_EXCLUDE_DEG)
+    if mode == "table":
+        params = (("directions", [2 * math.pi * i / _TABLE_DIRS for i in range(_TABLE_DIRS)]),
+                  ("fence_angles", [math.pi / 2]), ("exclude_equilibria", ex))
+        ws = Workspace(bounds=(-1000.0, -1000.0, 1000.0, 1000.0))
+    else:
+        params = (("angles", [math.radians(5.0 * (i + 1)) for i in range(_CONVEYOR_ANGLES)]), ("alternate", True),
+                  ("exclude_equilibria", ex))
+        ws = Workspace()
+    b = Belief.make(part, shapely.Point(0, 0), ArcSet.full(), mu_c=mu, symmetry=detect_symmetry(part))
+    fam = ActionFamily("fence_push", get_family("fence_push"), params)
+    settings = SearchSettings(workspace=ws, limits=SearchLimits(max_nodes=10 ** 6, max_time=120.0, max_depth=20))
+    return PlanQuery(objects=(b,), goal=Goal(unique_orientation=math.radians(1e-6)), families=(fam,),
+                     settings=settings, name=f"random polygon, {mode}")
+
+
+def _oracle():
+    """The independent breadth-first oracle of the tests (``tests/oracles/orienting.py``)."""
+    path = ROOT / "tests" / "oracles" / "orienting.py"
+    spec = importlib.util.spec_from_file_location("_bench_orienting_oracle", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _oracle_length(oracle, part, mode: str, symmetry: int):
+    if mode == "table":
+        acts = [(2 * math.pi * i / _TABLE_DIRS, None) for i in range(_TABLE_DIRS)]
+        return oracle.bfs_orienting(part, acts, symmetry=symmetry, max_depth=20, rotation=2 * math.pi / _TABLE_DIRS)
+    acts = []
+    for i in range(_CONVEYOR_ANGLES):
+        g = math.radians(5.0 * (i + 1))
+        for side, a in (("left", math.pi - g), ("right", g)):
+            acts.append((math.atan2(-math.cos(a), math.sin(a)) + math.pi, side))
+    return oracle.bfs_orienting(part, acts, symmetry=symmetry, alternate=True, max_depth=20)
+
+
+def _timed(fn):
+    t0, c0 = time.perf_counter(), time.process_time()
+    out = fn()
+    return out, time.perf_counter() - t0, time.process_time() - c0
+
+
+def _orient_family(mode: str, mu):
+    """Rows for one mode and friction: per part the orientation search alone (``orient_search``) and
+    the whole ``plan()`` (search, replay with the full guaranteed outcomes, transits), each from
+    empty fence caches (as in a fresh process); and the plan lengths against the oracle (μ = 0)."""
+
+    def run():
+        from planner.api import plan
+        from planner.search import SearchProblem
+        from planner.search.orienting import orient_search
+        from primitives.fence import clear_caches
+
+        # warm-up on a part outside the family: imports, rate tables, first-call costs
+        wq = _orient_query(random_polygon(N_PARTS + 7)[0], mode, mu)
+        plan(wq)
+        check = os.environ.get("BENCH_ORACLE", "1") != "0" and mu == 0.0
+        oracle = _oracle() if check else None
+        ts, tsc, tp, tpc, lengths, found, equal = [], [], [], [], [], 0, 0
+        for i in range(N_PARTS):
+            part, _ = random_polygon(i)
+            q = _orient_query(part, mode, mu)
+            prob = SearchProblem(q.objects[0], q.goal, q.families, q.settings)
+            clear_caches()
+            r, w, c = _timed(lambda prob=prob: orient_search(prob))
+            ts.append(w)
+            tsc.append(c)
+            clear_caches()
+            p, w, c = _timed(lambda q=q: plan(q))
+            tp.append(w)
+            tpc.append(c)
+            found += bool(p.success)
+            lengths.append(len(p.steps) if p.success else None)
+            if check:
+                want = _oracle_length(oracle, part, mode, q.objects[0].symmetry)
+                equal += (want is None and not p.success) or (p.success and len(p.steps) == want)
+        label = f"orient random polygons, {mode} " + (f"{_TABLE_DIRS} directions" if mode == "table" else
+                                                      f"{_CONVEYOR_ANGLES} angles") + f", mu={_mu_text(mu)}"
+        med = statistics.median
+        rows = [
+            Row(f"planner: {label}: orientation search per part, median", med(ts), 0.025,
+                f"CPU median {med(tsc) * 1e3:.3g} ms; maps built inside the timing"),
+            Row(f"planner: {label}: orientation search per part, max", max(ts), None,
+                f"CPU max {max(tsc) * 1e3:.3g} ms"),
+            Row(f"planner: {label}: whole plan() per part, median", med(tp), 0.5,
+                f"CPU median {med(tpc):.3g} s; search + replay with guaranteed outcomes + transits"),
+            Row(f"planner: {label}: whole plan() per part, max", max(tp), 2.0, f"CPU max {max(tpc):.3g} s"),
+            Row(f"planner: {label}: parts planned", f"{found}/{N_PARTS}", f"{N_PARTS}/{N_PARTS}" if mu == 0 else None,
+                "plan lengths " + " ".join("-" if x is None else str(x) for x in lengths), met=found == N_PARTS
+                if mu == 0 else None),
+        ]
+        if check:
+            rows.append(Row(f"planner: {label}: plan length = breadth-first oracle", f"{equal}/{N_PARTS}",
+                            f"{N_PARTS}/{N_PARTS}", "tests/oracles/orienting.py (independent of the mechanics)",
+                            met=equal == N_PARTS))
+        return rows
+
+    return run
+
+
+def _mu_text(mu) -> str:
+    return f"[{mu[0]:g}, {mu[1]:g}]" if isinstance(mu, tuple) else f"{mu:g}"
+
+
+def _process_random_polygon():
+    """``sensorless plan`` on a scenario file of one random polygon (table mode, 72 directions)."""
+    tmp = Path(tempfile.mkdtemp(prefix="bench_orient_"))
+    part, _ = random_polygon(3)
+    coords = [[round(x, 12), round(y, 12)] for x, y in part.exterior.coords[:-1]]
+    dirs = ", ".join(str(5 * i) for i in range(_TABLE_DIRS))
+    f = tmp / "orient.toml"
+    f.write_text(f"""schema_version = 1
+name = "random polygon, table fences"
+mu_c = 0.0
+[part]
+polygon = {coords}
+[initial]
+positions = {{ point = [0, 0] }}
+orientations = "any"
+[goal]
+orientations = "unique"
+[workspace]
+bounds = [-1000, -1000, 1000, 1000]
+[primitives.fence_push]
+directions = [{dirs}]
+fence_angles = [90]
+exclude_equilibria = {_EXCLUDE_DEG}
+[search]
+max_depth = 20
+""")
+
+    def run():
+        env = dict(os.environ, MPLBACKEND="Agg")
+        subprocess.run([sys.executable, "-m", "planner.cli", "plan", str(f)], check=True, capture_output=True, env=env,
+                       cwd=ROOT)
+    return run
+
+
+def _readme_main_job():
+    """The README's main job: ``sensorless plan scenarios/fence_orient_lbracket.toml --plot out/plan.png``."""
+    out = Path(tempfile.mkdtemp(prefix="bench_readme_")) / "plan.png"
+
+    def run():
+        env = dict(os.environ, MPLBACKEND="Agg")
+        subprocess.run([sys.executable, "-m", "planner.cli", "plan", "scenarios/fence_orient_lbracket.toml", "--plot",
+                        str(out)], check=True, capture_output=True, env=env, cwd=ROOT)
+    return run
+
+
 def benchmarks():
-    out = [
-        Benchmark("planner: orient 12-gon, 72 fence angles (search)", _search(12, 72), target_s=0.5, repeat=3,
-                  note="A* on the fence previews, mu=0, 144 candidates per node; replay excluded"),
-        Benchmark("planner: orient 12-gon, 72 fence angles (search, cold caches)", _search_cold(12, 72), target_s=0.5,
-                  repeat=3, note="the same as one query in a fresh process: fence maps and preview memo tables "
-                                 "built inside the timing (144 maps)"),
+    out = []
+    for mode in ("table", "conveyor"):
+        for mu in (0.0, (0.0, 0.2)):
+            out.append(Benchmark(f"planner: orient random polygons, {mode}, mu={_mu_text(mu)}",
+                                 _orient_family(mode, mu), rows=True))
+    out += [
+        Benchmark("planner: sensorless plan, random polygon, table 72 directions (process)", _process_random_polygon(),
+                  target_s=1.5, repeat=2, note="whole process, import included"),
+        Benchmark("planner: README main job, sensorless plan fence_orient_lbracket.toml --plot (process)",
+                  _readme_main_job(), target_s=3.0, repeat=2, note="whole process with the figure"),
+        Benchmark("planner: box_align, whole plan (goal point solved)", _scenario("box_align"), repeat=2,
+                  note="table fences, travels solved for the goal point"),
+        Benchmark("planner: washer among four boxes, whole plan", _scenario("washer_boxes"), repeat=2,
+                  note="spiral herd + two goal-solved fences, transits around the boxes"),
+    ]
+    out += [
+        Benchmark("planner: orient 12-gon, 72 fence angles (A* on previews only)", _search(12, 72), target_s=0.5,
+                  repeat=3, note="A* on the fence previews, mu=0, 144 candidates per node; replay excluded"),
+        Benchmark("planner: orient 12-gon, 72 fence angles (A* on previews only, cold caches)", _search_cold(12, 72),
+                  target_s=0.5, repeat=3, note="the same as one query in a fresh process: fence maps and preview "
+                                               "memo tables built inside the timing (144 maps)"),
         Benchmark("planner: orient rectangle, full plan", _scenario("fence_orient_rectangle"), repeat=1,
                   note="search + replay with sketch-integrated push distances (disk support)"),
         Benchmark("planner: washer localization with obstacles", _scenario("washer_localize"), target_s=3.0,
                   repeat=1, note="spiral herd + 2 fence pushes, transits among 2 obstacles"),
     ]
     for n in (4, 8, 16, 32, 64):
-        out.append(Benchmark(f"planner: orient {n}-gon, 12 angles (search)", _search(n, 12, False), repeat=3,
+        out.append(Benchmark(f"planner: orient {n}-gon, 12 angles (A* search only)", _search(n, 12, False), repeat=3,
                              note="scaling with part complexity (plan or exhausted search)"))
     for k in (6, 12, 24, 48, 72):
-        out.append(Benchmark(f"planner: orient 12-gon, {k} angles (search)", _search(12, k, False), repeat=3,
+        out.append(Benchmark(f"planner: orient 12-gon, {k} angles (A* search only)", _search(12, k, False), repeat=3,
                              note="scaling with the number of candidate angles (plan or exhausted search)"))
     out.append(Benchmark("planner: sensorless plan fence_align.toml (process)", _cli_fence_align(), target_s=1.5,
                          repeat=2, note="whole process, import included; five alignment numbers, "

@@ -113,10 +113,13 @@ def orienting_applicable(problem: SearchProblem) -> str | None:
         return "the objective is not 'steps'"
     try:
         space = OrientationSpace(problem)
-        space.actions(space.root_ctx)
     except _NoMap as exc:
         return str(exc)
+    _LAST_SPACE[:] = [problem, space]   # orient_beliefs(problem) starts from it
     return None
+
+
+_LAST_SPACE: list = []
 
 
 class _NoMap(Exception):
@@ -908,7 +911,8 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
     st = problem.settings
     transit = TransitPlanner(st.workspace, st.pusher_radius, problem.keep_out, problem.seed, st.transit_time_limit)
     apply_cache: dict = {}
-    space = None
+    space = _LAST_SPACE[1] if _LAST_SPACE and _LAST_SPACE[0] is problem else None
+    _LAST_SPACE.clear()
     G = GraphLog()
     orienting = {"expanded": 0, "nodes": 0, "images": 0, "time": 0.0, "runs": 0}
     while True:

@@ -520,9 +520,19 @@ class FencePush:
         (None for a disk): the fence-frame map (:class:`.preview.FenceFrameMap`, shared by every
         direction) shifted by ``direction``. Its image of an orientation set is exactly the
         orientations :meth:`apply` returns (with the same exclusion of unstable equilibria), and
-        None where ``apply`` is ``UNBOUNDED``."""
-        base = _preview.frame_map(self, belief)
-        return None if base is None else OrientationMap(base, float(self.direction))
+        None where ``apply`` is ``UNBOUNDED``. At μ = 0 every fence angle shares the map of the
+        90° fence, shifted by ``direction + angle − π/2`` (the force is along the front normal)."""
+        if belief.is_disk:
+            return None
+        alpha = float(self.angle)
+        if belief.mu_c[1] == 0.0 and alpha != math.pi / 2:
+            # frictionless: the contact force is along the front normal whatever the fence's motion, so
+            # the map of a fence at α is the map of a fence at 90° turned by α − 90° (the same breakpoints
+            # and final edges up to rounding, 2e-15 measured; the replay applies the fence itself): every
+            # fence angle shares one base map
+            proxy = FencePush(0.0, math.pi / 2, support=self.support, exclude=self.exclude)
+            return OrientationMap(_preview.frame_map(proxy, belief), float(self.direction) + alpha - math.pi / 2)
+        return OrientationMap(_preview.frame_map(self, belief), float(self.direction))
 
     @classmethod
     def explain(cls, failures) -> list[str]:
