@@ -80,7 +80,7 @@ from ..beliefs import belief_key, belief_measure, round_key
 from ..transit.bodies import TransitPlanner, path_endpoints
 from .failures import FailureLog
 from .graph import GraphLog
-from .keys import BeliefKeys, Reached
+from .keys import BeliefKeys, Reached, translated
 from .orienting import OrientationHeuristic
 from .problem import SearchProblem
 from .replay import edge_ok, replay_plan
@@ -273,11 +273,16 @@ class _Search:
         # node records: id -> dict(belief, g, depth, parent, step, pos, key, goal, alive)
         self.nodes: list[dict] = []
         # dominance index: (pusher key, context) -> node ids reached
-        self.reached = Reached(self.nodes)
+        # translations no bound, obstacle, other object or goal region can see: beliefs that differ by one
+        # are one node (and dominance compares positions up to translation)
+        ws = problem.workspace
+        self.translate = (problem.goal.positions is None and ws.bounds is None and not ws.obstacles
+                          and problem.keep_out is None and not self.travel)
+        self.reached = Reached(self.nodes, self.translate)
         # (belief key, (pusher key, context)) -> latest node, with the belief key and the context
         # numbered (equal numbers iff equal values), so that the lookup hashes two ints and a pusher key
         self.by_key: dict[tuple, int] = {}
-        self.keyof = BeliefKeys()
+        self.keyof = BeliefKeys(self.translate)
         self.ctx_ids: dict[tuple, int] = {}
         self.ctx_memo: dict[int, tuple] = {}  # id(primitive) -> (primitive, context, its number)
         self.with_context = [f for f in problem.families if hasattr(f.cls, "context")]
@@ -321,7 +326,9 @@ class _Search:
         k0, kid = self.keyof.ident(belief)
         k = (k0, (self.pkey(pos), ctx))
         self.nodes.append(dict(belief=belief, g=g, depth=depth, parent=parent, step=step, pos=pos, ctx=ctx,
-                               key=k, goal=goal, alive=True, bounds=belief.positions.bounds,
+                               key=k, goal=goal, alive=True, bounds=(translated(belief.positions).bounds
+                                                                     if self.translate else belief.positions.bounds),
+                               tpos=translated(belief.positions) if self.translate else None,
                                omeasure=0.0 if belief.is_disk else belief.orientations.measure))
         self.G.add_node(nid, belief, g=float(g), depth=int(depth), goal=bool(goal), state="open")
         if parent is not None:

@@ -24,9 +24,10 @@ class BeliefKeys:
     The keys are those of :func:`belief_key`.
     """
 
-    __slots__ = ("pos", "arcs", "beliefs", "ids")
+    __slots__ = ("pos", "arcs", "beliefs", "ids", "translate")
 
-    def __init__(self):
+    def __init__(self, translate: bool = False):
+        self.translate = translate   # key positions up to a translation (see planner.search.astar)
         self.pos: dict[int, tuple[BaseGeometry, bytes]] = {}
         self.arcs: dict[tuple, tuple] = {}
         self.beliefs: dict[int, tuple] = {}  # families may return the same belief object again
@@ -49,7 +50,8 @@ class BeliefKeys:
         g = b.positions
         hit = self.pos.get(id(g))
         if hit is None or hit[0] is not g:
-            hit = (g, shapely.to_wkb(shapely.normalize(shapely.set_precision(g, 1e-9))))
+            gg = translated(g) if self.translate else g
+            hit = (g, shapely.to_wkb(shapely.normalize(shapely.set_precision(gg, 1e-9))))
             self.pos[id(g)] = hit
         if b.is_disk:
             arcs = ()
@@ -59,6 +61,12 @@ class BeliefKeys:
             if arcs is None:
                 arcs = self.arcs[raw] = tuple((round_key(s), round_key(m)) for s, m in raw)
         return (hit[1], arcs, b.mu_c, b.symmetry)
+
+
+def translated(g: BaseGeometry) -> BaseGeometry:
+    """``g`` moved so that its bounding box starts at the origin (a name of it up to translation)."""
+    x0, y0 = g.bounds[:2]
+    return shapely.transform(g, lambda c: c - (x0, y0)) if (x0, y0) != (0.0, 0.0) else g
 
 
 class Reached:
@@ -85,8 +93,9 @@ class Reached:
     NB = int(TWO_PI / H) + 1
     SCAN_ALL = False
 
-    def __init__(self, nodes: list[dict]):
+    def __init__(self, nodes: list[dict], translate: bool = False):
         self.nodes = nodes
+        self.translate = translate   # compare positions up to translation (node records hold "tpos")
         self.groups: dict[Any, tuple] = {}   # pk -> (all ids, {bucket: ids}, loose ids)
 
     def add(self, pk, nid: int, belief: Belief) -> None:
@@ -127,7 +136,8 @@ class Reached:
         if grp is None:
             return False
         nodes = self.nodes
-        bx = belief.positions.bounds
+        pos = translated(belief.positions) if self.translate else belief.positions
+        bx = pos.bounds
         buffered = None
         om = 0.0 if belief.is_disk else belief.orientations.measure
         for nid in self._candidates(grp, belief):
@@ -146,8 +156,8 @@ class Reached:
             if rec["key"][0][0] == k0[0]:
                 return True
             if buffered is None:
-                buffered = belief.positions.buffer(1e-9)
+                buffered = pos.buffer(1e-9)
                 shapely.prepare(buffered)
-            if buffered.covers(other.positions):
+            if buffered.covers(rec["tpos"] if self.translate else other.positions):
                 return True
         return False

@@ -230,3 +230,44 @@ def test_heuristic_is_the_exact_orientation_distance():
     from primitives.fence.push import FencePush
 
     assert not h.covers(FencePush(0.1234, math.pi / 2, exclude=EXCLUDE), b)   # a direction not in the set
+
+
+# ------------------------------------------------------------------ A* over full beliefs, for comparison
+def test_astar_in_table_mode_prunes_and_agrees_with_the_orientation_search():
+    """Table-fence previews keep the input's positions, so beliefs reached by different directions
+    are compared by their orientations and dominance prunes, as on the conveyor; the orientation
+    heuristic only cuts the work, never the optimum."""
+    from planner.search import astar_beliefs
+
+    part = random_part(4)
+    prob = table_problem(part, 12)
+    flat = SearchProblem(prob.start, prob.goal, prob.families, replay=False, settings=prob.settings)
+    with_h = astar_beliefs(flat)
+    without = astar_beliefs(flat, heuristic=False)
+    r = orient_search(prob)
+    assert with_h.success and without.success
+    assert len(with_h.steps) == len(without.steps) == len(r.actions)
+    assert without.stats.pruned > 0
+    assert with_h.stats.heuristic == "orientation distances" and without.stats.heuristic == "1 off the goal"
+    assert with_h.stats.expanded <= without.stats.expanded
+
+
+def test_translations_nothing_can_see_make_one_node():
+    """Without bounds, obstacles or a position goal, beliefs that differ by a translation are one node:
+    the full outcomes of fences pushed in different directions leave the part at different places,
+    yet the search prunes them."""
+    from planner.search import astar_beliefs
+    from planner.workspace import Workspace
+
+    rect = shapely.box(-1.5, -0.5, 1.5, 0.5)
+    fam = ActionFamily("fence_push", get_family("fence_push"),
+                       (("directions", [0.0, math.pi / 2, math.pi, 1.5 * math.pi]), ("exclude_equilibria", EXCLUDE)))
+    b = Belief.make(rect, shapely.Point(0, 0), ArcSet.full(), symmetry=2)
+
+    def run(bounds):
+        st = SearchSettings(workspace=Workspace(bounds=bounds), limits=SearchLimits(max_depth=2, max_time=120))
+        return astar_beliefs(SearchProblem(b, Goal(unique_orientation=1e-8), (fam,), st, lazy=False), heuristic=False)
+
+    free, boxed = run(None), run((-1e4, -1e4, 1e4, 1e4))
+    assert free.stats.duplicates + free.stats.pruned > boxed.stats.duplicates + boxed.stats.pruned
+    assert free.success == boxed.success
