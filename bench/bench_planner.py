@@ -107,7 +107,9 @@ def _cli_fence_align(*extra):
 N_PARTS = 20
 _TABLE_DIRS = 72
 _CONVEYOR_ANGLES = 18
-_EXCLUDE_DEG = 1e-4
+_EXCLUDE_DEG = 1e-4            # degrees, at mu = 0 (the setting of issue 13)
+_EXCLUDE_DEG_FRICTION = 1e-3   # with a friction interval (the hex nut's setting): nearer the equilibria the
+                               # push-distance integral over the interval's sketch does not converge
 
 
 def random_polygon(seed: int):
@@ -136,7 +138,8 @@ def random_polygon(seed: int):
 def _orient_query(part, mode: str, mu):
     """The classic sensorless orienting query: any start orientation, one orientation (up to symmetry)
     at the end; table fences at 90° every 5° on a 2000 x 2000 table, or conveyor fences at 5°, 10°, ...,
-    90° on alternating sides; unstable equilibria of the first fence excluded (1e-4°)."""
+    90° on alternating sides; unstable equilibria of the first fence excluded (1e-4°; 1e-3° with a
+    friction interval)."""
     from planner.api import PlanQuery
     from planner.families import get_family
     from planner.query import detect_symmetry
@@ -144,7 +147,7 @@ def _orient_query(part, mode: str, mu):
     from planner.workspace import Workspace
     from primitives import ArcSet, Belief
 
-    ex = math.radians(_EXCLUDE_DEG)
+    ex = math.radians(_EXCLUDE_DEG if mu == 0.0 else _EXCLUDE_DEG_FRICTION)
     if mode == "table":
         params = (("directions", [2 * math.pi * i / _TABLE_DIRS for i in range(_TABLE_DIRS)]),
                   ("fence_angles", [math.pi / 2]), ("exclude_equilibria", ex))
@@ -223,6 +226,8 @@ def _orient_family(mode: str, mu):
                 equal += (want is None and not p.success) or (p.success and len(p.steps) == want)
         label = f"orient random polygons, {mode} " + (f"{_TABLE_DIRS} directions" if mode == "table" else
                                                       f"{_CONVEYOR_ANGLES} angles") + f", mu={_mu_text(mu)}"
+        if mu != 0.0:
+            label += f" (exclude {_EXCLUDE_DEG_FRICTION:g}°)"
         med = statistics.median
         rows = [
             Row(f"planner: {label}: orientation search per part, median", med(ts), 0.025,

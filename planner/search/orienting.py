@@ -446,6 +446,24 @@ class OrientationSpace:
         key, u = self.state(w)
         return key, u, w
 
+    def same_input(self, prim, arcs: ArcSet) -> list:
+        """The primitives of the actions that share ``prim``'s base map and see ``arcs`` (world frame) as
+        the same orientations in their own frame (for ``prim`` itself: at least it)."""
+        om = orientation_map_of(prim, self.belief)
+        if om is None:
+            return [prim]
+        ref = arcs.shift(-float(om.shift)).arcs
+        bi = self._base_idx.get(id(om.base))
+        out = [prim]
+        for a, (_, p) in enumerate(self.act_items):
+            if p is prim or self.act_base[a] != bi:
+                continue
+            rel = arcs.shift(-self.act_shift[a]).arcs
+            if len(rel) == len(ref) and all(abs(x - y) <= 1e-12 and abs(m - n) <= 1e-12
+                                            for (x, m), (y, n) in zip(rel, ref)):
+                out.append(p)
+        return out
+
     def child_key(self, a: int, m: int) -> tuple:
         """Orientation key of the state of final-edge mask ``m`` of action ``a``'s base (with rotation
         keys a function of the base and the mask only)."""
@@ -911,6 +929,7 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
     st = problem.settings
     transit = TransitPlanner(st.workspace, st.pusher_radius, problem.keep_out, problem.seed, st.transit_time_limit)
     apply_cache: dict = {}
+    replay_log = FailureLog()
     space = _LAST_SPACE[1] if _LAST_SPACE and _LAST_SPACE[0] is problem else None
     _LAST_SPACE.clear()
     G = GraphLog()
@@ -927,7 +946,7 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
         stats.generated += max(r.nodes - 1, 0)
         stats.previews = space.images
         if not r.success:
-            res = _failure(problem, r.status, r.message + _explain(problem, r), stats, G)
+            res = _failure(problem, r.status, r.message + _explain(problem, r, replay_log), stats, G)
             break
         if not problem.replay:
             steps = [Step(fam, prim, _preview_outcome(problem.start, arcs), None, 0.0, 1.0, True)
@@ -935,11 +954,18 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
             res = _success(problem, steps, r.message + " (NOT replayed: the steps carry no guaranteed outcomes)",
                            stats, G)
             break
-        ok, steps, failed, _ = replay_plan(problem, r.actions, stats, transit, apply_cache)
+        ok, steps, failed, why = replay_plan(problem, r.actions, stats, transit, apply_cache, replay_log)
         if ok:
             res = _success(problem, steps, r.message + " (replayed with the full guaranteed outcomes)", stats, G)
             break
-        banned.add((r.keys[failed], r.actions[failed][1]))
+        parent = problem.start.orientations if failed == 0 else r.beliefs[failed - 1]
+        prims = [r.actions[failed][1]]
+        if why in ("replay_unbounded", "replay_infeasible") and all(m > 0 for _, m in parent.arcs):
+            # a push's failure that does not depend on where the part is: every action of the same base map
+            # sees the same orientations in its own frame (the full circle, for every direction) and fails alike
+            prims = space.same_input(r.actions[failed][1], parent)
+        for prim in prims:
+            banned.add((r.keys[failed], prim))
         stats.replans += 1
         if stats.replans > max_replans:
             res = _failure(problem, SearchStatus.REPLAN_LIMIT, f"every plan found on orientation sets failed its "
@@ -951,11 +977,12 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
     return res
 
 
-def _explain(problem: SearchProblem, r: OrientingResult) -> str:
+def _explain(problem: SearchProblem, r: OrientingResult, log: FailureLog | None = None) -> str:
     """The reasons for no plan: the families' explanations of the actions that may not end (each
-    applied to the first orientation set it failed from), and how close the search came."""
+    applied to the first orientation set it failed from) and of the steps that failed their replay,
+    and how close the search came."""
     fams = {f.name: f for f in problem.families}
-    log = FailureLog()
+    log = log if log is not None else FailureLog()
     for (fam, prim), arcs in r.failed or []:
         out = prim.apply(problem.start.with_(orientations=arcs))
         if out.status is not Status.OK:

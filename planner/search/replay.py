@@ -46,7 +46,7 @@ def _apply(prim, b, stats: SearchStats, apply_cache: dict) -> Outcome:
 
 
 def replay_plan(problem: SearchProblem, plan: Sequence[tuple[str, object]], stats: SearchStats,
-                transit: TransitPlanner, apply_cache: dict) -> tuple[bool, list[Step], int | None, str]:
+                transit: TransitPlanner, apply_cache: dict, log=None) -> tuple[bool, list[Step], int | None, str]:
     """Apply ``plan`` (``(family name, primitive)`` pairs) from ``problem.start`` with the full outcomes.
 
     Returns
@@ -60,7 +60,11 @@ def replay_plan(problem: SearchProblem, plan: Sequence[tuple[str, object]], stat
     reason : str
         Why, for the counters (``"replay_<status>"``, ``"replay_collision"``,
         ``"replay_transit"``, ``"replay_goal"``); empty if ``ok``.
+
+    A :class:`~planner.search.failures.FailureLog` ``log`` receives the failed outcome of a step
+    that is not ``OK`` (for the no-plan message).
     """
+    fams = {f.name: f for f in problem.families}
     b = problem.start
     pos = problem.pusher_start
     out_steps: list[Step] = []
@@ -69,6 +73,8 @@ def replay_plan(problem: SearchProblem, plan: Sequence[tuple[str, object]], stat
         if outcome.status is not Status.OK or outcome.belief is None:
             why = "replay_" + getattr(outcome.status, "value", str(outcome.status))
             stats.discarded[why] += 1
+            if log is not None and family in fams:
+                log.add(fams[family], prim, outcome)
             return False, [], i, why
         if edge_ok(problem, outcome):
             stats.discarded["replay_collision"] += 1

@@ -276,6 +276,8 @@ def _fences_text(prims) -> str:
 
 def _kind_of(out: Outcome) -> str:
     d = out.detail or {}
+    if d.get("infinite_distance"):
+        return "infinite"
     if "required_fence_length" in d:
         return "length"
     if "required_travel" in d:
@@ -589,7 +591,10 @@ class FencePush:
             msg = items[0][1].message
             hint = {"travel": "a larger travel (or none: the least guaranteed travel) would help",
                     "length": "a longer fence_length (or none: long enough for every contact) would help",
-                    "distance": "the push-distance machinery (COR sketches) is needed"}.get(kind, "")
+                    "distance": "the push-distance machinery (COR sketches) is needed",
+                    "infinite": "the bound (an integral over the COR sketch of the friction interval) diverges "
+                                "for a start too near an unstable equilibrium: a larger exclude_equilibria, or a "
+                                "narrower friction interval, would help"}.get(kind, "")
             lines.append(f"{len(items)} {status}: {msg}" + (f"; {hint}" if hint else ""))
         return lines
 
@@ -728,7 +733,8 @@ class FencePush:
                 return Outcome.fail(Status.UNBOUNDED, "the guaranteed push distance is not available "
                                     "(COR sketch machinery missing)")
             if not math.isfinite(D):
-                return Outcome.fail(Status.UNBOUNDED, "the guaranteed push distance is infinite for some start")
+                return Outcome.fail(Status.UNBOUNDED, "the guaranteed push distance is infinite for some start",
+                                    infinite_distance=True, exclude=float(self.exclude))
             r_min = _radius_function_min(fmap, arcs_f)
             t_req = (pn_hi - r_min - h0) / sa + D
             T = t_req if self.travel is None else float(self.travel)
