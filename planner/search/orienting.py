@@ -85,11 +85,12 @@ from ..beliefs import belief_measure
 from ..transit.bodies import TransitPlanner
 from .failures import FailureLog
 from .graph import GraphLog
-from .problem import Goal, SearchProblem
+from .problem import Goal, SearchLimits, SearchProblem
 from .replay import replay_plan
 from .result import SearchResult, SearchStats, SearchStatus, Step
 
-__all__ = ["OrientationSpace", "OrientationHeuristic", "orienting_applicable", "orient_beliefs"]
+__all__ = ["OrientationSpace", "OrientationHeuristic", "OrientingResult", "orienting_applicable", "orient_search",
+           "orient_beliefs"]
 
 _Q = 1e-8          # key quantum (radians)
 _LOOSE = 1e-6      # cell boundaries of the rotation key sit 1e-6 g past multiples of g
@@ -1041,7 +1042,7 @@ class OrientationHeuristic:
         self.acts: set = set()
         self.explored = 0
         t0 = time.perf_counter()
-        lim = SearchLimitsLike(max_depth=10 ** 6, max_nodes=max_nodes, max_time=max_time)
+        lim = SearchLimits(max_nodes=max_nodes, max_time=max_time, max_depth=10 ** 6)
         try:
             try:
                 self._build(problem, OrientationSpace(problem), lim, t0)
@@ -1105,10 +1106,3 @@ class OrientationHeuristic:
             k = sp.key_arcs(arcs)
         d = self.dist.get((k, cid))
         return None if d is None else float(d)
-
-
-@dataclass(frozen=True)
-class SearchLimitsLike:
-    max_depth: int
-    max_nodes: int
-    max_time: float | None
