@@ -20,8 +20,15 @@ Objective
 ---------
 ``"steps"``
     The number of primitives. The heuristic is ``h = 0`` on goal beliefs and
-    ``h = 1`` elsewhere: at least one more primitive is needed, so it is
-    admissible and consistent, and A* returns a plan with the fewest steps.
+    elsewhere at least 1 (one more primitive is needed); when the goal states
+    orientations and every family has orientation maps, it is the exact number
+    of steps the orientation problem alone still needs from the belief's
+    orientations (:class:`~planner.search.orienting.OrientationHeuristic`):
+    every plan maps orientation sets as that problem does, so this is a lower
+    bound, and it is consistent (one step lowers it by at most one). It is
+    switched off (the search restarts with ``h = 1``) if a candidate turns up
+    whose orientation map the orientation problem does not have. A* returns a
+    plan with the fewest steps.
 ``"travel"``
     Pusher travel: every primitive's own ``Outcome.cost`` plus the transit
     from the previous pusher position to the primitive's start. The heuristic
@@ -125,17 +132,30 @@ def astar_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | Non
     Notes
     -----
     *Lazy evaluation.* With the ``"steps"`` objective and ``problem.lazy``,
-    a family with a ``preview`` hook (conveyor fences: the orientation map
-    without the costly push-distance integrals) is expanded with previews. A
-    plan found that way is then **replayed** with every primitive's full
-    ``apply`` from the start belief: each step must be ``OK`` and pass the
-    workspace checks, and the replayed final belief must pass the goal test.
-    If a replayed step fails, that edge (parent belief, primitive) is banned
-    and the search runs again (at most ``max_replans`` times). The returned
-    steps always carry the full guaranteed outcomes. Optimality is with
-    respect to the previews, which for conveyor fences give exactly the
-    orientations ``apply`` gives; a replay failure (a fence too short, an
-    unbounded push distance) only removes edges.
+    a family with a ``preview`` hook is expanded with previews (fences: the
+    exact orientation map without the costly push-distance integrals, the
+    positions left as they were; push-aside: coarser strips, a superset of the
+    positions; spiral herding: the exact regions without the path), and no
+    transit is planned during the search. Previews that keep the input's
+    positions are not used where positions matter (a position goal, or
+    ``positions_matter``). A plan found that way is then **replayed** with
+    every primitive's full ``apply`` from the start belief: each step must be
+    ``OK`` and pass the workspace checks, each transit must exist, and the
+    replayed final belief must pass the goal test. If a replayed step fails,
+    that edge (parent belief, primitive) is banned and the search runs again
+    (at most ``max_replans`` times). The returned steps always carry the full
+    guaranteed outcomes. Optimality is with respect to the previews, which for
+    fences give exactly the orientations ``apply`` gives; a replay failure (a
+    fence too short, an unbounded push distance, no transit) only removes
+    edges. A search on previews with a superset of the positions that ends
+    without a plan looks again with ``apply`` (a superset may hide a goal).
+
+    *Goal solving.* With a position goal, the families' ``goal_candidates``
+    (:func:`primitives.contract.goal_candidates_of`) are offered beside their
+    candidates: travels, stroke offsets and spirals solved for the goal region.
+
+    *No plan.* The message says, per family and reason, why candidates were
+    discarded and what would help (:class:`~planner.search.failures.FailureLog`).
 
     Examples
     --------

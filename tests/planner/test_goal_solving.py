@@ -181,3 +181,28 @@ def test_orienting_no_plan_says_how_close_it_came():
     res = solve(SearchProblem(b, Goal(unique_orientation=1e-8), (fam,)))
     assert not res.success
     assert "cannot tell apart" in res.message and "2 orientation classes" in res.message
+
+
+@settings(max_examples=60, deadline=None)
+@given(alpha=st.floats(0.1, math.pi - 0.1), a=st.floats(-1.5, 1.5), w=st.floats(0.0, 0.8),
+       lo=st.floats(0.0, 0.5), span=st.floats(0.0, 1.0))
+def test_frictions_that_may_jam_equal_a_brute_force_scan(alpha, a, w, lo, span):
+    """The frictions whose effective push angle φ*(μ) = clip(π/2 − α, −atan μ, atan μ) falls in an
+    interval of angles, against a dense scan of μ (the explanation's "μ in [..]")."""
+    from primitives.fence.push import _friction_of_angles
+
+    mu = (lo, lo + span)
+    g0 = math.pi / 2 - alpha
+    got = _friction_of_angles(a, a + w, g0, mu)
+    ms = np.linspace(mu[0], mu[1], 2001)
+    phi = np.clip(g0, -np.arctan(ms), np.arctan(ms))
+    inside = ms[(phi >= a - 1e-12) & (phi <= a + w + 1e-12)]
+    if got is None:
+        assert len(inside) == 0 or (inside.max() - inside.min()) < 2 * span / 2000 + 1e-9
+    else:
+        step = span / 2000 + 1e-9
+        assert len(inside) == 0 or (got[0] <= inside.min() + step and got[1] >= inside.max() - step)
+        # and nothing outside the scan's range: the ends are frictions that do reach the interval
+        for m in got:
+            p = float(np.clip(g0, -math.atan(m), math.atan(m)))
+            assert a - 1e-9 <= p <= a + w + 1e-9

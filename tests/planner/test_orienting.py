@@ -271,3 +271,63 @@ def test_translations_nothing_can_see_make_one_node():
     free, boxed = run(None), run((-1e4, -1e4, 1e4, 1e4))
     assert free.stats.duplicates + free.stats.pruned > boxed.stats.duplicates + boxed.stats.pruned
     assert free.success == boxed.success
+
+
+def test_rotation_keys_name_exactly_the_rotations_by_the_direction_step():
+    part = shapely.box(-1.5, -0.5, 1.5, 0.5)          # symmetry 2: period π, keys modulo 5° and π
+    sp = OrientationSpace(table_problem(part, 72))
+    assert sp.delta == pytest.approx(TWO_PI / 72) and sp.g == pytest.approx(TWO_PI / 72)
+    rng = np.random.default_rng(2)
+    step = TWO_PI / 72
+    for _ in range(50):
+        pts = rng.uniform(0, TWO_PI, int(rng.integers(1, 6)))
+        k0 = sp.key_points(pts)
+        for k in rng.integers(-80, 80, 5):
+            assert sp.key_points(pts + k * step) == k0
+        assert sp.key_points(pts + math.pi) == k0        # the part's symmetry
+        assert sp.key_points(pts + step / 2) != k0        # half a step is not a symmetry of the actions
+        if len(pts) > 1:
+            moved = pts.copy()
+            moved[0] += 0.01
+            assert sp.key_points(moved) != k0
+
+
+@pytest.mark.parametrize("seed", [0, 5])
+def test_outcome_tables_equal_the_exact_image(seed):
+    """The orientation search's per-orientation tables (pieces located by searchsorted, breakpoint
+    values within 1e-11, undecided between 1e-11 and 1e-8) against the map's exact ``image`` (the
+    orientations ``apply`` returns), at random orientations and at, and next to, every breakpoint."""
+    from primitives.fence.push import FencePush
+
+    part = random_part(seed)
+    checked = {0: 0, 1: 0, 2: 0}
+    for mu in (0.0, (0.0, 0.3)):
+        prob = conveyor_problem(part, [math.radians(a) for a in (20, 55, 90)], mu=mu)
+        sp = OrientationSpace(prob)
+        rng = np.random.default_rng(seed)
+        pts = list(rng.uniform(0, TWO_PI, 60))
+        for a in range(len(sp.act_items)):
+            bp = sp.bases[sp.act_base[a]].pointwise().breakpoints
+            for b in bp[:12]:
+                for off in (0.0, 1e-13, -1e-13, 3e-10, 2e-8, -5e-7):
+                    pts.append((b + off + sp.act_shift[a]) % TWO_PI)
+        u = sp.u_ids(np.array(pts))
+        mask, flag = sp._tables()
+        for a, (_, prim) in enumerate(sp.act_items):
+            assert isinstance(prim, FencePush)
+            base, d = sp.bases[sp.act_base[a]], sp.act_shift[a]
+            for j, x in zip(u.tolist(), pts):
+                f = int(flag[a, j])
+                checked[f] += 1
+                if f == 1:
+                    continue
+                img = base.image(ArcSet(((float(x), 0.0),)).shift(-d))
+                if f == 2:
+                    assert img is None
+                else:
+                    assert img is not None
+                    eo = base.pointwise().edge_orientations
+                    want = sorted(round(float(t) % TWO_PI, 9) for t, _ in img.arcs)
+                    got = sorted(round(float(eo[e]) % TWO_PI, 9) for e in range(len(eo)) if int(mask[a, j]) >> e & 1)
+                    assert got == want
+    assert checked[0] > 100 and checked[1] > 0 and checked[2] > 0
