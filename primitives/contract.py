@@ -403,6 +403,9 @@ class OrientationMap:
         finite orientation sets.
     shift : float
         Radians: world orientation θ is ``θ - shift`` in the base's frame.
+    weight : float
+        Relative cost of the primitive, for choosing between equally short plans (smaller first;
+        default 0): a fence says how far it travels per unit advance of its front, ``1/sin α``.
 
     Examples
     --------
@@ -416,6 +419,7 @@ class OrientationMap:
 
     base: Any
     shift: float
+    weight: float = 0.0
 
     def image(self, orientations: ArcSet) -> ArcSet | None:
         """World orientations reached from ``orientations`` (world frame), or None."""

@@ -17,7 +17,10 @@ period ``P = 2π/symmetry``, together with the families' context (the side of th
 last conveyor fence). Breadth-first search from the start set, testing goals
 when states are generated, returns a plan with the fewest steps over the given
 finite set of actions: BFS expands every state of depth ``d`` before any of
-depth ``d + 1``, and every edge costs one step. The map of every action is
+depth ``d + 1``, and every edge costs one step. Of several shortest plans it
+returns the first it meets, trying actions by their ``OrientationMap.weight``
+(fences: ``1/sin α``, their travel per unit advance, so steeper fences first)
+and then in candidate order. The map of every action is
 exact (the orientations ``apply`` returns, with the same exclusion of unstable
 equilibria), so a plan found here is a plan of the real problem unless a
 position-dependent check fails on replay (the workspace, a transit, a fence
@@ -179,6 +182,7 @@ class OrientationSpace:
         self.act_base: list[int] = []
         self.act_shift: list[float] = []
         self.act_ctx: list[int] = []            # context after the action
+        self.act_weight: list[float] = []       # OrientationMap.weight (ties between equally short plans)
         self.bases: list = []
         self._base_idx: dict[int, int] = {}
         self._ctx_acts: dict[int, np.ndarray] = {}
@@ -226,12 +230,12 @@ class OrientationSpace:
             raise InputError(f"primitives.{fam.name}", f"bad parameters for this family: {exc}") from None
 
     def actions(self, ctx_id: int) -> np.ndarray:
-        """Ids of the actions available in context ``ctx_id``, in candidate order."""
+        """Ids of the actions available in context ``ctx_id``: by ``OrientationMap.weight``, then in candidate order."""
         hit = self._ctx_acts.get(ctx_id)
         if hit is not None:
             return hit
         ctx = dict(self.ctx_values[ctx_id])
-        ids = []
+        ids, weights = [], []
         for fam in self.problem.families:
             for prim in self._candidates(fam, ctx):
                 try:
@@ -253,8 +257,13 @@ class OrientationSpace:
                     self.act_base.append(bi)
                     self.act_shift.append(float(om.shift))
                     self.act_ctx.append(self._ctx_after(prim))
+                    self.act_weight.append(float(getattr(om, "weight", 0.0)))
                 ids.append(a)
-        arr = np.array(ids, dtype=np.int64)
+                weights.append(self.act_weight[a])
+        # cheaper actions first (OrientationMap.weight), else in candidate order: of several shortest
+        # plans the search returns the first it meets
+        order = sorted(range(len(ids)), key=lambda i: (weights[i], i))
+        arr = np.array([ids[i] for i in order], dtype=np.int64)
         self._ctx_acts[ctx_id] = arr
         self._check_rotation(ctx_id, arr)
         return arr

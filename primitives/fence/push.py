@@ -523,7 +523,9 @@ class FencePush:
         direction) shifted by ``direction``. Its image of an orientation set is exactly the
         orientations :meth:`apply` returns (with the same exclusion of unstable equilibria), and
         None where ``apply`` is ``UNBOUNDED``. At μ = 0 every fence angle shares the map of the
-        90° fence, shifted by ``direction + angle − π/2`` (the force is along the front normal)."""
+        90° fence, shifted by ``direction + angle − π/2`` (the force is along the front normal).
+        Its ``weight``, ``1/sin α``, is the fence's travel per unit advance of its front: between
+        equally short plans, steeper fences push less far (and their bounds are cheaper to compute)."""
         if belief.is_disk:
             return None
         alpha = float(self.angle)
@@ -533,8 +535,9 @@ class FencePush:
             # and final edges up to rounding, 2e-15 measured; the replay applies the fence itself): every
             # fence angle shares one base map
             proxy = FencePush(0.0, math.pi / 2, support=self.support, exclude=self.exclude)
-            return OrientationMap(_preview.frame_map(proxy, belief), float(self.direction) + alpha - math.pi / 2)
-        return OrientationMap(_preview.frame_map(self, belief), float(self.direction))
+            return OrientationMap(_preview.frame_map(proxy, belief), float(self.direction) + alpha - math.pi / 2,
+                                  1.0 / math.sin(alpha))
+        return OrientationMap(_preview.frame_map(self, belief), float(self.direction), 1.0 / math.sin(alpha))
 
     @classmethod
     def explain(cls, failures) -> list[str]:

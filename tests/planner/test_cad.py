@@ -562,7 +562,8 @@ def test_conveyor_layout_floor_frame_belt_and_checks(tmp_path):
         body0 = np.asarray(oc.pusher_body[0].coords) + [advance, 0.0]
         drawn = np.array([f.start, f.end])
         assert min(np.abs(drawn - body0).max(), np.abs(drawn - body0[::-1]).max()) < 1e-7
-        assert f.belt_advance == pytest.approx(advance) and f.label.startswith(f"{k}: 15.0° ")
+        gamma = math.degrees(result.steps[k - 1].params["gamma"])
+        assert f.belt_advance == pytest.approx(advance) and f.label.startswith(f"{k}: {gamma:.1f}° ")
         assert f.length == pytest.approx(oc.detail["fence_length"], rel=1e-9)
         advance += oc.cost
     # the final pose: the final belief moved by the whole advance
