@@ -2,11 +2,23 @@
 
 A :class:`~planner.query.PlanQuery` is everything the planner needs, already validated and
 in internal units (radians, shapely geometry, :class:`~primitives.contract.Belief`).
-:func:`plan` runs the belief-space search (:mod:`planner.search`) for every
+:func:`plan` runs a search (:mod:`planner.search`, chosen by :func:`solve`) for every
 object of the query and returns a :class:`~planner.result.Plan`, whose steps' composed
 guaranteed outcome lies in the goal for every support distribution and every
 friction in ``mu_c`` — or, when there is none within the limits, the reason
 and the best belief reached.
+
+Which search
+------------
+When the goal has no position part (orienting: one orientation, or given arcs),
+the search is over orientation sets alone (:mod:`planner.search.orienting`):
+breadth-first under the families' exact set-valued orientation maps, the
+fewest steps in milliseconds; its plan is replayed with the full guaranteed
+outcomes (push distances, positions, transits). If replays keep failing for
+reasons of position (the workspace, obstacles, a transit), A* over full beliefs
+(:mod:`planner.search.astar`) takes over; it is also the search for goals with a
+position part, with the orientation problem's exact distances as its heuristic
+and continuous parameters solved for the goal.
 
 Several objects
 ---------------

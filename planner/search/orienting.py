@@ -506,6 +506,8 @@ class OrientationSpace:
                                                                .astype(np.int64) % qp).tolist())
             edges = _EDGES.get(m)
             if edges is None:
+                if len(_EDGES) > 65536:
+                    _EDGES.clear()
                 edges = _EDGES[m] = _edges_of(m)
             q = tab[1]
             hit = self._amc[(a, m)] = (tuple(sorted({q[e] for e in edges})), tab[0][edges])
