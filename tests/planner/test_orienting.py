@@ -331,3 +331,37 @@ def test_outcome_tables_equal_the_exact_image(seed):
                     got = sorted(round(float(eo[e]) % TWO_PI, 9) for e in range(len(eo)) if int(mask[a, j]) >> e & 1)
                     assert got == want
     assert checked[0] > 100 and checked[1] > 0 and checked[2] > 0
+
+
+def test_every_step_of_an_orienting_plan_carries_its_guaranteed_outcome():
+    """``solve`` takes the orientation search for a goal without positions; the plan it returns is the
+    replay's: each step's outcome is its primitive's ``apply`` of the step before (no preview), with a
+    finite guaranteed push distance, a pusher path, a transit between table pushes, and orientations
+    equal to the orientation search's (the map is exact), ending in the goal."""
+    from planner.api import solve
+    from planner.beliefs import orientation_spread
+    from planner.workspace import Workspace
+
+    part = random_part(0)
+    prob = table_problem(part, 24)
+    prob = SearchProblem(prob.start, prob.goal, prob.families,
+                         settings=SearchSettings(workspace=Workspace(bounds=(-100.0, -100.0, 100.0, 100.0)),
+                                                 limits=prob.settings.limits))
+    r = orient_search(prob)
+    res = solve(prob)
+    assert r.success and res.success, res.message
+    assert res.stats.algorithm == "orienting"
+    assert len(res.steps) == len(r.actions)
+    b = prob.start
+    for i, (s, arcs) in enumerate(zip(res.steps, r.beliefs)):
+        assert not s.preview and not s.outcome.detail.get("preview")
+        want = s.primitive.apply(b)
+        assert want.belief.orientations == s.outcome.belief.orientations
+        assert want.belief.positions.equals(s.outcome.belief.positions)
+        assert s.outcome.belief.orientations.modulo(TWO_PI / b.symmetry) == arcs.modulo(TWO_PI / b.symmetry)
+        d = s.outcome.bounds["max_push_distance"]
+        assert d.guaranteed and math.isfinite(d.value) and d.value >= 0
+        assert s.outcome.pusher_path is not None
+        assert (s.transit is not None) == (i > 0)
+        b = s.outcome.belief
+    assert orientation_spread(b.orientations, b.symmetry) <= math.radians(1e-6) + 1e-9
