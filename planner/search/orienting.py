@@ -199,6 +199,7 @@ class OrientationSpace:
         self._children: dict[tuple, tuple] = {}  # (action, mask) -> (universe ids, key)
         self._goal_memo: dict[tuple, bool] = {}
         self._goal_arcs = None
+        self._images: dict[tuple, ArcSet | None] = {}   # (base, arcs in its frame) -> exact image
         self.actions(self.root_ctx)
 
     # ------------------------------------------------------------------ contexts and actions
@@ -446,8 +447,13 @@ class OrientationSpace:
         """``(key, universe ids or None, world arcs)`` of action ``a`` on ``arcs``, by the base's exact
         ``image``; None where the action may not end."""
         bi, d = self.act_base[a], self.act_shift[a]
-        self.images += 1
-        img = self.bases[bi].image(arcs.shift(-d))
+        rel = arcs.shift(-d)
+        mk = (bi, rel.arcs)   # the same input in the base's frame has the same image (the full circle: every action)
+        if mk in self._images:
+            img = self._images[mk]
+        else:
+            self.images += 1
+            img = self._images[mk] = self.bases[bi].image(rel)
         if img is None:
             return None
         w = img.shift(d)
