@@ -921,8 +921,11 @@ def _search(problem: SearchProblem, sp: OrientationSpace, banned: set, t0: float
                            len(N.key), ex.expanded, time.perf_counter() - t0, sp, keys)
 
 
+_POSITION_FREE = ("replay_unbounded", "replay_infeasible")   # replay failures no position can change
+
+
 def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | None = None,
-                   max_replans: int = 8) -> SearchResult:
+                   max_replans: int = 8, max_free_replans: int = 64) -> SearchResult:
     """Plan orienting by :func:`orient_search`, then replay the plan with the full guaranteed outcomes.
 
     Parameters
@@ -932,8 +935,13 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
     progress : callable, optional
         Unused (the search reports nothing in between; it takes milliseconds).
     max_replans : int
-        How many plans may fail their replay before giving up (status ``REPLAN_LIMIT``: the
-        planner then falls back to the search over full beliefs).
+        How many plans may fail their replay for a reason of position (the workspace, a transit,
+        the goal) before giving up (status ``REPLAN_LIMIT``: the planner then falls back to the
+        search over full beliefs).
+    max_free_replans : int
+        How many plans may fail for a reason that does not depend on positions (an unbounded or
+        infeasible push: the search over full beliefs would meet the same outcomes, so the
+        orientation search goes on without the failed edges) before giving up (``REPLAN_LIMIT``).
 
     Returns
     -------
@@ -952,6 +960,7 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
     _LAST_SPACE.clear()
     G = GraphLog()
     orienting = {"expanded": 0, "nodes": 0, "images": 0, "time": 0.0, "runs": 0}
+    placed = free = 0     # replay failures for a reason of position, and for none
     while True:
         r = orient_search(problem, banned, space, time.perf_counter())
         space = r.space
@@ -985,9 +994,13 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
         for prim in prims:
             banned.add((r.keys[failed], prim))
         stats.replans += 1
-        if stats.replans > max_replans:
+        if why in _POSITION_FREE:
+            free += 1
+        else:
+            placed += 1
+        if placed > max_replans or free > max_free_replans:
             res = _failure(problem, SearchStatus.REPLAN_LIMIT, f"every plan found on orientation sets failed its "
-                           f"replay ({max_replans} re-plans)", stats, G)
+                           f"replay ({stats.replans} re-plans)" + _explain(problem, r, replay_log), stats, G)
             break
     stats.time = time.perf_counter() - t0
     stats.orienting = orienting

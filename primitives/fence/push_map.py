@@ -408,8 +408,8 @@ class FencePushMap:
         best = 0.0
         for i in np.flatnonzero(pm):
             d = self._piece_distance(i, lo[i], hi[i])
-            if math.isnan(d):
-                return math.nan
+            if math.isnan(d) or d == math.inf:   # no number, or the maximum already: the other pieces change nothing
+                return d
             best = max(best, d)
         for i in np.flatnonzero(bm & ~pm):
             # an isolated breakpoint: bounded by the adjacent pieces' worst starts nearest it
