@@ -23,10 +23,13 @@ returns the first it meets, trying actions by their ``OrientationMap.weight``
 and then in candidate order. The map of every action is
 exact (the orientations ``apply`` returns, with the same exclusion of unstable
 equilibria), so a plan found here is a plan of the real problem unless a
-position-dependent check fails on replay (the workspace, a transit, a fence
-too short): then that edge is banned and the search runs again
-(:func:`orient_beliefs`), and when replays keep failing the planner falls back to
-the search over full beliefs (:mod:`planner.search.astar`).
+check the map does not make fails on replay: one of position (the workspace,
+a transit, a fence too short), or a push distance that is not finite (its
+bound diverges for a start near an unstable equilibrium). Then that edge is
+banned and the search runs again (:func:`orient_beliefs`); when replays keep
+failing for reasons of position the planner falls back to the search over
+full beliefs (:mod:`planner.search.astar`), which would meet the other
+failures alike.
 
 Speed
 -----
