@@ -66,9 +66,8 @@ def solve(problem: SearchProblem, progress: Callable[[dict], None] | None = None
 
     ``"auto"``: the orientation-set search (:func:`~planner.search.orienting.orient_beliefs`) when
     :func:`~planner.search.orienting.orienting_applicable` allows it; if its plans keep failing
-    their replay for a reason of position (the workspace, a transit, the goal) A* over full beliefs
-    (:func:`~planner.search.astar.astar_beliefs`) takes over, with the counters of both (a push
-    that is unbounded or infeasible whatever the positions fails alike there: no hand-over).
+    their replay (a position-dependent check: the workspace, a transit) A* over full beliefs
+    (:func:`~planner.search.astar.astar_beliefs`) takes over, with the counters of both.
     Else A*.
 
     Raises
@@ -85,9 +84,8 @@ def solve(problem: SearchProblem, progress: Callable[[dict], None] | None = None
     if why is None:
         res = orient_beliefs(problem, progress=progress)
         res.stats.algorithm = "orienting"
-        if res.success or algo == "orienting" or res.status is not SearchStatus.REPLAN_LIMIT or \
-                not any(res.stats.discarded.get(k) for k in ("replay_collision", "replay_transit", "replay_goal")):
-            return res   # A* over full beliefs helps only where a replay failed for a reason of position
+        if res.success or algo == "orienting" or res.status is not SearchStatus.REPLAN_LIMIT:
+            return res
         first = res.stats
         res = astar_beliefs(problem, progress=progress, positions_matter=True)
         res.stats.algorithm = "orienting, then astar"

@@ -26,10 +26,9 @@ equilibria), so a plan found here is a plan of the real problem unless a
 check the map does not make fails on replay: one of position (the workspace,
 a transit, a fence too short), or a push distance that is not finite (its
 bound diverges for a start near an unstable equilibrium). Then that edge is
-banned and the search runs again (:func:`orient_beliefs`); when replays keep
-failing for reasons of position the planner falls back to the search over
-full beliefs (:mod:`planner.search.astar`), which would meet the other
-failures alike.
+banned and the search runs again (:func:`orient_beliefs`), and when replays
+keep failing the planner falls back to the search over full beliefs
+(:mod:`planner.search.astar`), which applies every candidate it meets.
 
 Speed
 -----
@@ -924,11 +923,8 @@ def _search(problem: SearchProblem, sp: OrientationSpace, banned: set, t0: float
                            len(N.key), ex.expanded, time.perf_counter() - t0, sp, keys)
 
 
-_POSITION_FREE = ("replay_unbounded", "replay_infeasible")   # replay failures no position can change
-
-
 def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | None = None,
-                   max_replans: int = 8, max_free_replans: int = 64) -> SearchResult:
+                   max_replans: int = 8) -> SearchResult:
     """Plan orienting by :func:`orient_search`, then replay the plan with the full guaranteed outcomes.
 
     Parameters
@@ -938,13 +934,8 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
     progress : callable, optional
         Unused (the search reports nothing in between; it takes milliseconds).
     max_replans : int
-        How many plans may fail their replay for a reason of position (the workspace, a transit,
-        the goal) before giving up (status ``REPLAN_LIMIT``: the planner then falls back to the
-        search over full beliefs).
-    max_free_replans : int
-        How many plans may fail for a reason that does not depend on positions (an unbounded or
-        infeasible push: the search over full beliefs would meet the same outcomes, so the
-        orientation search goes on without the failed edges) before giving up (``REPLAN_LIMIT``).
+        How many plans may fail their replay before giving up (status ``REPLAN_LIMIT``: the
+        planner then falls back to the search over full beliefs).
 
     Returns
     -------
@@ -963,7 +954,6 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
     _LAST_SPACE.clear()
     G = GraphLog()
     orienting = {"expanded": 0, "nodes": 0, "images": 0, "time": 0.0, "runs": 0}
-    placed = free = 0     # replay failures for a reason of position, and for none
     while True:
         r = orient_search(problem, banned, space, time.perf_counter())
         space = r.space
@@ -997,13 +987,9 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
         for prim in prims:
             banned.add((r.keys[failed], prim))
         stats.replans += 1
-        if why in _POSITION_FREE:
-            free += 1
-        else:
-            placed += 1
-        if placed > max_replans or free > max_free_replans:
+        if stats.replans > max_replans:
             res = _failure(problem, SearchStatus.REPLAN_LIMIT, f"every plan found on orientation sets failed its "
-                           f"replay ({stats.replans} re-plans)" + _explain(problem, r, replay_log), stats, G)
+                           f"replay ({max_replans} re-plans)", stats, G)
             break
     stats.time = time.perf_counter() - t0
     stats.orienting = orienting

@@ -365,32 +365,3 @@ def test_every_step_of_an_orienting_plan_carries_its_guaranteed_outcome():
         assert (s.transit is not None) == (i > 0)
         b = s.outcome.belief
     assert orientation_spread(b.orientations, b.symmetry) <= math.radians(1e-6) + 1e-9
-
-
-def test_replay_failures_that_no_position_can_change_do_not_hand_over_to_astar():
-    """A push that is unbounded whatever the positions fails alike in the search over full beliefs,
-    so the orientation search goes on without the failed edges (more re-plans than the limit for
-    position failures) and reports why; it does not hand the problem to A*."""
-    import dataclasses
-
-    from planner.api import solve
-    from primitives.contract import Outcome, Status
-    from primitives.fence.push import FencePush
-
-    @dataclasses.dataclass(frozen=True)
-    class JamsAfterTheFirstPush(FencePush):
-        def apply(self, belief):
-            if all(m == 0.0 for _, m in belief.orientations.arcs):   # a second push: never guaranteed to end
-                return Outcome(Status.UNBOUNDED, "may jam (test)", None, detail={"jam_mu": None, "roll": False})
-            return super().apply(belief)
-
-    rect = shapely.box(-1.5, -0.5, 1.5, 0.5)
-    b = Belief.make(rect, shapely.Point(0, 0), ArcSet.full(), symmetry=2)
-    fam = ActionFamily("fence_push", JamsAfterTheFirstPush,
-                       (("directions", [TWO_PI * i / 36 for i in range(36)]), ("exclude_equilibria", EXCLUDE)))
-    assert all(type(p) is JamsAfterTheFirstPush for p in JamsAfterTheFirstPush.candidates(b, **fam.kwargs))
-    res = solve(SearchProblem(b, Goal(unique_orientation=1e-8), (fam,)))
-    assert not res.success
-    assert res.stats.algorithm == "orienting"
-    assert res.stats.replans > 8 and res.stats.discarded["replay_unbounded"] == res.stats.replans
-    assert "why:" in res.message and "unbounded" in res.message
