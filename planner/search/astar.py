@@ -20,8 +20,15 @@ Objective
 ---------
 ``"steps"``
     The number of primitives. The heuristic is ``h = 0`` on goal beliefs and
-    ``h = 1`` elsewhere: at least one more primitive is needed, so it is
-    admissible and consistent, and A* returns a plan with the fewest steps.
+    elsewhere at least 1 (one more primitive is needed); when the goal states
+    orientations and every family has orientation maps, it is the exact number
+    of steps the orientation problem alone still needs from the belief's
+    orientations (:class:`~planner.search.orienting.OrientationHeuristic`):
+    every plan maps orientation sets as that problem does, so this is a lower
+    bound, and it is consistent (one step lowers it by at most one). It is
+    switched off (the search restarts with ``h = 1``) if a candidate turns up
+    whose orientation map the orientation problem does not have. A* returns a
+    plan with the fewest steps.
 ``"travel"``
     Pusher travel: every primitive's own ``Outcome.cost`` plus the transit
     from the previous pusher position to the primitive's start. The heuristic
@@ -73,14 +80,17 @@ import math
 import time
 from collections.abc import Callable
 
-from primitives.contract import Belief, Outcome, Status, context_of, needs_transit, preview_of
+from primitives.contract import Belief, Outcome, Status, context_of, goal_candidates_of, needs_transit, preview_of
 from primitives.errors import InputError
 
 from ..beliefs import belief_key, belief_measure, round_key
 from ..transit.bodies import TransitPlanner, path_endpoints
+from .failures import FailureLog
 from .graph import GraphLog
-from .keys import BeliefKeys, Reached
+from .keys import BeliefKeys, Reached, translated
+from .orienting import OrientationHeuristic
 from .problem import SearchProblem
+from .replay import edge_ok, replay_plan
 from .result import SearchResult, SearchStats, SearchStatus, Step
 
 __all__ = ["astar_beliefs"]
@@ -89,7 +99,7 @@ _MISS = object()
 
 
 def astar_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | None = None,
-                  max_replans: int = 8) -> SearchResult:
+                  max_replans: int = 32, heuristic=None, positions_matter: bool | None = None) -> SearchResult:
     """Find a cheapest sequence of primitives taking ``problem.start`` into the goal.
 
     Parameters
@@ -100,6 +110,12 @@ def astar_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | Non
         Called with a dict of counters about every 0.5 s of search.
     max_replans : int
         How many times a plan found on previews may fail its replay before the search gives up.
+    heuristic : OrientationHeuristic or False, optional
+        The orientation heuristic to use (default: built when the problem allows it; False: none).
+    positions_matter : bool, optional
+        Use no preview that keeps the input's positions (``detail["positions"] == "input"``).
+        Default: when the goal has a position part. The planner also sets it when a plan on
+        orientations alone failed its replay for a reason of positions (the workspace, a transit).
 
     Returns
     -------
@@ -116,17 +132,30 @@ def astar_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | Non
     Notes
     -----
     *Lazy evaluation.* With the ``"steps"`` objective and ``problem.lazy``,
-    a family with a ``preview`` hook (conveyor fences: the orientation map
-    without the costly push-distance integrals) is expanded with previews. A
-    plan found that way is then **replayed** with every primitive's full
-    ``apply`` from the start belief: each step must be ``OK`` and pass the
-    workspace checks, and the replayed final belief must pass the goal test.
-    If a replayed step fails, that edge (parent belief, primitive) is banned
-    and the search runs again (at most ``max_replans`` times). The returned
-    steps always carry the full guaranteed outcomes. Optimality is with
-    respect to the previews, which for conveyor fences give exactly the
-    orientations ``apply`` gives; a replay failure (a fence too short, an
-    unbounded push distance) only removes edges.
+    a family with a ``preview`` hook is expanded with previews (fences: the
+    exact orientation map without the costly push-distance integrals, the
+    positions left as they were; push-aside: coarser strips, a superset of the
+    positions; spiral herding: the exact regions without the path), and no
+    transit is planned during the search. Previews that keep the input's
+    positions are not used where positions matter (a position goal, or
+    ``positions_matter``). A plan found that way is then **replayed** with
+    every primitive's full ``apply`` from the start belief: each step must be
+    ``OK`` and pass the workspace checks, each transit must exist, and the
+    replayed final belief must pass the goal test. If a replayed step fails,
+    that edge (parent belief, primitive) is banned and the search runs again
+    (at most ``max_replans`` times). The returned steps always carry the full
+    guaranteed outcomes. Optimality is with respect to the previews, which for
+    fences give exactly the orientations ``apply`` gives; a replay failure (a
+    fence too short, an unbounded push distance, no transit) only removes
+    edges. A search on previews with a superset of the positions that ends
+    without a plan looks again with ``apply`` (a superset may hide a goal).
+
+    *Goal solving.* With a position goal, the families' ``goal_candidates``
+    (:func:`primitives.contract.goal_candidates_of`) are offered beside their
+    candidates: travels, stroke offsets and spirals solved for the goal region.
+
+    *No plan.* The message says, per family and reason, why candidates were
+    discarded and what would help (:class:`~planner.search.failures.FailureLog`).
 
     Examples
     --------
@@ -164,85 +193,76 @@ def astar_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | Non
     st = problem.settings
     transit = TransitPlanner(st.workspace, st.pusher_radius, problem.keep_out, problem.seed, st.transit_time_limit)
     apply_cache: dict[tuple, Outcome] = {}
+    preview_cache: dict = {}
+    failures = FailureLog()
+    heuristic = _orientation_heuristic(problem) if heuristic is None else (heuristic or None)
+    previews = True
     while True:
-        res = _Search(problem, progress, banned, stats, transit, apply_cache, time.perf_counter()).run()
+        search = _Search(problem, progress, banned, stats, transit, apply_cache, time.perf_counter(), heuristic,
+                         previews, problem.goal.positions is not None if positions_matter is None else positions_matter)
+        search.preview_cache = preview_cache
+        search.failures = failures
+        try:
+            res = search.run()
+        except _Uncovered:
+            # a candidate the orientation heuristic does not know: its values might overestimate
+            heuristic = None
+            stats.heuristic = "off (a candidate outside the orientation problem)"
+            continue
+        if not res.success and search.coarse and previews and res.status is SearchStatus.NO_PLAN:
+            # previews with a superset of the positions may have hidden a plan: look again with apply
+            previews = False
+            stats.heuristic = (stats.heuristic or "") + "; searched again without coarse previews"
+            continue
         if not res.success or not any(s.preview for s in res.steps):
             break
         if not problem.replay:
             res.message += " (on previews; NOT replayed: the steps carry no guaranteed outcomes)"
             break
-        ok, steps, bad = _replay(problem, res.steps, stats, transit, apply_cache)
+        ok, steps, failed, why = replay_plan(problem, [(st.family, st.primitive) for st in res.steps], stats,
+                                             transit, apply_cache)
         if ok:
             res.steps = steps
             res.best_belief = steps[-1].outcome.belief if steps else problem.start
             res.cost = sum(s.cost for s in steps)
             res.message += " (replayed with the full guaranteed outcomes)"
             break
-        banned.add(bad)
+        parent = res.steps[failed - 1].outcome.belief if failed > 0 else problem.start
+        banned.add((belief_key(parent), res.steps[failed].primitive))
+        failures.add_replay(res.steps[failed].family, res.steps[failed].primitive, why)
         stats.replans += 1
         if stats.replans > max_replans:
             res = SearchResult(False, SearchStatus.REPLAN_LIMIT, f"every plan found on previews failed its replay "
                                f"({max_replans} re-plans)", [], math.inf, problem.start, res.best_measure, stats,
                                res.graph_log, [])
             break
+    if not res.success:
+        why = failures.explain(problem)
+        if why:
+            res.message += "; why: " + " ".join(why)
     stats.time = time.perf_counter() - t0
+    stats.heuristic = stats.heuristic or ("orientation distances" if heuristic is not None else "1 off the goal")
     res.stats = stats
     return res
 
 
-def _edge_ok(problem: SearchProblem, outcome: Outcome) -> str | None:
-    """Workspace checks of an outcome: ``None`` if fine, else the reason."""
-    return problem.workspace.admits(outcome.pusher_swept, problem.keep_out) or \
-        problem.workspace.admits(outcome.swept_region if outcome.swept_region is not None
-                                 else outcome.belief.occupancy(), problem.keep_out)
+class _Uncovered(Exception):
+    pass
 
 
-def _replay(problem: SearchProblem, steps: list[Step], stats: SearchStats, transit: TransitPlanner, apply_cache):
-    """Re-apply a plan's primitives with their full outcomes; ``(ok, steps, banned_edge)``."""
-    b = problem.start
-    parent = problem.start
-    pos = problem.pusher_start
-    out_steps: list[Step] = []
-    for st in steps:
-        prim = st.primitive
-        key = (prim, belief_key(b))
-        try:
-            hash(key)
-        except TypeError:
-            key = None
-        outcome = apply_cache.get(key) if key is not None else None
-        if outcome is None:
-            stats.applied += 1
-            outcome = prim.apply(b)
-            if key is not None:
-                apply_cache[key] = outcome
-        bad = (belief_key(parent), prim)
-        if outcome.status is not Status.OK or outcome.belief is None:
-            stats.discarded["replay_" + getattr(outcome.status, "value", str(outcome.status))] += 1
-            return False, [], bad
-        if _edge_ok(problem, outcome):
-            stats.discarded["replay_collision"] += 1
-            return False, [], bad
-        path, tlen = None, 0.0
-        if needs_transit(prim, outcome):
-            s0, e0 = path_endpoints(outcome)
-            prev = out_steps[-1] if out_steps else None
-            path, tlen, _ = transit(pos, s0, b, transit.retreat(prev.primitive if prev else None, b),
-                                    prev.outcome if prev else None, outcome)
-            if path is None and pos is not None:
-                stats.discarded["replay_transit"] += 1
-                return False, [], bad
-            pos = e0
-        edge = 1.0 if problem.objective == "steps" else float(outcome.cost) + tlen
-        out_steps.append(Step(st.family, prim, outcome, path, tlen, edge, False))
-        stats.verified_steps += 1
-        b = outcome.belief
-        parent = st.outcome.belief
-    if not problem.is_goal(b):
-        stats.discarded["replay_goal"] += 1
-        last_parent = steps[-2].outcome.belief if len(steps) > 1 else problem.start
-        return False, [], (belief_key(last_parent), steps[-1].primitive)
-    return True, out_steps, None
+def _orientation_heuristic(problem: SearchProblem):
+    """The orientation problem's exact distances (:class:`~planner.search.orienting.OrientationHeuristic`)
+    when the goal states orientations, the part is a polygon and every family has orientation
+    maps; else None."""
+    g = problem.goal
+    if problem.objective != "steps" or problem.start.is_disk or (g.orientations is None and
+                                                                  g.unique_orientation is None):
+        return None
+    try:
+        h = OrientationHeuristic(problem)
+    except InputError:
+        raise
+    return h if h.ok else None
 
 
 _SKIP, _STOP, _EXPAND = 0, 1, 2
@@ -252,7 +272,7 @@ class _Search:
     """One A* run over beliefs (see the module docstring); :meth:`run` returns the :class:`SearchResult`."""
 
     def __init__(self, problem: SearchProblem, progress, banned, stats: SearchStats, transit: TransitPlanner,
-                 apply_cache, t0: float):
+                 apply_cache, t0: float, heuristic=None, previews: bool = True, positions_matter: bool = False):
         self.problem = problem
         self.progress = progress
         self.banned = banned
@@ -264,20 +284,31 @@ class _Search:
         self.travel = problem.objective == "travel"
         self.goal = problem.goal
         self.lazy = problem.lazy and not self.travel
+        self.use_previews = self.lazy and previews
+        self.positions_matter = positions_matter
+        self.lazy_transit = self.lazy     # transits only for the steps of a plan (planned in the replay)
         self.preview_cache: dict[tuple, dict] = {}
+        self.coarse = False               # a preview stood in with a superset of the positions
         self.G = GraphLog()
         # node records: id -> dict(belief, g, depth, parent, step, pos, key, goal, alive)
         self.nodes: list[dict] = []
         # dominance index: (pusher key, context) -> node ids reached
-        self.reached = Reached(self.nodes)
+        # translations no bound, obstacle, other object or goal region can see: beliefs that differ by one
+        # are one node (and dominance compares positions up to translation)
+        ws = problem.workspace
+        self.translate = (problem.goal.positions is None and ws.bounds is None and not ws.obstacles
+                          and problem.keep_out is None and not self.travel)
+        self.reached = Reached(self.nodes, self.translate)
         # (belief key, (pusher key, context)) -> latest node, with the belief key and the context
         # numbered (equal numbers iff equal values), so that the lookup hashes two ints and a pusher key
         self.by_key: dict[tuple, int] = {}
-        self.keyof = BeliefKeys()
+        self.keyof = BeliefKeys(self.translate)
         self.ctx_ids: dict[tuple, int] = {}
         self.ctx_memo: dict[int, tuple] = {}  # id(primitive) -> (primitive, context, its number)
         self.with_context = [f for f in problem.families if hasattr(f.cls, "context")]
         self.incumbent: int | None = None
+        self.oh = heuristic
+        self.failures = FailureLog()
         self.counter = 0
         self.open_heap: list[tuple] = []
         self.status, self.message = None, ""
@@ -285,8 +316,17 @@ class _Search:
         self.best_id, self.best_meas = None, None
 
     # ----------------------------------------------------------------- helpers
-    def h(self, goal: bool) -> float:
-        return 0.0 if self.travel or goal else 1.0
+    def h(self, goal: bool, belief: Belief | None = None, ctx: tuple = ()) -> float:
+        """0 on goals and for the travel objective; else at least 1, and with the orientation
+        heuristic the exact number of steps the orientation problem still needs (a lower bound:
+        see :class:`~planner.search.orienting.OrientationHeuristic`)."""
+        if self.travel or goal:
+            return 0.0
+        if self.oh is not None and belief is not None:
+            d = self.oh(belief, ctx)
+            if d is not None:
+                return max(1.0, d)
+        return 1.0
 
     def pkey(self, pos):
         if not self.travel or pos is None:
@@ -306,7 +346,9 @@ class _Search:
         k0, kid = self.keyof.ident(belief)
         k = (k0, (self.pkey(pos), ctx))
         self.nodes.append(dict(belief=belief, g=g, depth=depth, parent=parent, step=step, pos=pos, ctx=ctx,
-                               key=k, goal=goal, alive=True, bounds=belief.positions.bounds,
+                               key=k, goal=goal, alive=True, bounds=(translated(belief.positions).bounds
+                                                                     if self.translate else belief.positions.bounds),
+                               tpos=translated(belief.positions) if self.translate else None,
                                omeasure=0.0 if belief.is_disk else belief.orientations.measure))
         self.G.add_node(nid, belief, g=float(g), depth=int(depth), goal=bool(goal), state="open")
         if parent is not None:
@@ -328,7 +370,7 @@ class _Search:
         root = self.add_node(start, 0.0, 0, None, None, problem.pusher_start, start_goal, root_ctx)
         self.best_id, self.best_meas = root, belief_measure(start, self.goal.positions, self.goal.orientations)
         self.incumbent = root if start_goal else None
-        self.open_heap = [(self.h(start_goal), -0.0, self.counter, root)]
+        self.open_heap = [(self.h(start_goal, start, root_ctx), -0.0, self.counter, root)]
         while self.open_heap:
             f, _, _, nid = heapq.heappop(self.open_heap)
             rec = self.nodes[nid]
@@ -367,7 +409,10 @@ class _Search:
         if hasattr(fam.cls, "context"):
             kwargs.update(dict(ctx_in.get(fam.name, ())) if fam.name in ctx_in else context_of(fam.cls, None))
         try:
-            return list(fam.cls.candidates(belief, **kwargs))
+            out = list(fam.cls.candidates(belief, **kwargs))
+            if self.goal.positions is not None:
+                out += goal_candidates_of(fam.cls, belief, self.goal.positions, kwargs)
+            return out
         except InputError as exc:
             if exc.field.startswith("primitives."):
                 raise
@@ -387,7 +432,9 @@ class _Search:
             previews = self.preview_cache[bkey] = {}
         for fam in self.problem.families:
             cands = self._candidates(fam, belief, ctx_in)
-            use_preview = self.lazy and hasattr(fam.cls, "preview")
+            if self.oh is not None and not all(self.oh.covers(p, belief) for p in cands):
+                raise _Uncovered()
+            use_preview = self.use_previews and hasattr(fam.cls, "preview")
             for prim in cands:
                 self._try(fam, prim, nid, rec, bkey, previews, use_preview)
 
@@ -400,10 +447,15 @@ class _Search:
                 outcome = hit
             else:
                 outcome = preview_of(prim, belief)
+                if outcome is not None and self.positions_matter and \
+                        outcome.detail.get("positions", "input") != "superset":
+                    outcome = None   # the preview does not say where the part is, and the goal does ask
                 if ck is not None:
                     previews[prim] = outcome
                 stats.previews += outcome is not None
             is_preview = outcome is not None
+            if is_preview and outcome.detail.get("positions") == "superset":
+                self.coarse = True
         if outcome is None:
             outcome = self.apply_cache.get(ck) if ck is not None else None
         if outcome is None:
@@ -428,14 +480,19 @@ class _Search:
         outcome, is_preview = self._outcome(prim, belief, ck, hit, previews, use_preview)
         if outcome.status is not Status.OK or outcome.belief is None:
             stats.discarded[getattr(outcome.status, "value", str(outcome.status))] += 1
+            self.failures.add(fam, prim, outcome, None, belief)
             return
-        why = None if is_preview else _edge_ok(self.problem, outcome)
+        why = edge_ok(self.problem, outcome) if not is_preview or outcome.detail.get("swept") == "exact" else None
         if why:
             stats.discarded["collision"] += 1
+            self.failures.add(fam, prim, "collision", why)
             return
         path, tlen = None, 0.0
         pos = rec["pos"]
-        if needs_transit(prim, outcome):
+        deferred = False
+        if needs_transit(prim, outcome) and self.lazy_transit:
+            deferred = True      # planned with the full outcome when the step is replayed
+        elif needs_transit(prim, outcome):
             start_pt, end_pt = path_endpoints(outcome)
             step0 = rec["step"]
             prev = step0.outcome if step0 is not None else None
@@ -444,12 +501,13 @@ class _Search:
                                                                 belief), prev, outcome)
             if path is None and rec["pos"] is not None:
                 stats.discarded["transit"] += 1
+                self.failures.add(fam, prim, "transit", why)
                 return
             pos = end_pt
         edge = 1.0 if not self.travel else float(outcome.cost) + tlen
-        self._generate(fam, prim, nid, rec, outcome, is_preview, path, tlen, pos, edge)
+        self._generate(fam, prim, nid, rec, outcome, is_preview, path, tlen, pos, edge, deferred)
 
-    def _generate(self, fam, prim, nid, rec, outcome, is_preview, path, tlen, pos, edge) -> None:
+    def _generate(self, fam, prim, nid, rec, outcome, is_preview, path, tlen, pos, edge, deferred=False) -> None:
         stats = self.stats
         g = rec["g"] + edge
         nb = outcome.belief
@@ -468,7 +526,7 @@ class _Search:
             stats.pruned += 1
             return
         goal = self.problem.is_goal(nb)
-        step = Step(fam.name, prim, outcome, path, tlen, edge, is_preview)
+        step = Step(fam.name, prim, outcome, path, tlen, edge, is_preview or deferred)
         cid = self.add_node(nb, g, rec["depth"] + 1, nid, step, pos, goal, ctx)
         stats.max_depth_reached = max(stats.max_depth_reached, rec["depth"] + 1)
         meas = belief_measure(nb, self.goal.positions, self.goal.orientations)
@@ -479,7 +537,7 @@ class _Search:
             if self.incumbent is None or g < self.nodes[self.incumbent]["g"] - 1e-12:
                 self.incumbent = cid
         self.counter += 1
-        heapq.heappush(self.open_heap, (g + self.h(goal), -g, self.counter, cid))
+        heapq.heappush(self.open_heap, (g + self.h(goal, nb, ctx), -g, self.counter, cid))
 
     def _result(self) -> SearchResult:
         nodes, G, stats = self.nodes, self.G, self.stats
