@@ -17,12 +17,15 @@ advance.
 
 Where the geometry comes from
 -----------------------------
-:func:`fence_segments` derives every fence from what a plan step holds
-today: ``params`` (``direction``, ``angle``, ``side``, ``gamma``,
-``fence_length``), ``pusher_path`` (the path of the fence's reference point,
-the middle of its front segment), ``travel`` (the fence's advance) and the
-beliefs before and after the step. It is the one place to switch to a step's
-own fence record once plans carry one.
+:func:`fence_segments` reads every fence from the step's own fence record
+(``detail["fence"]``, ``docs/plan-schema.md``): its front segment at the
+start and the end of the push, its length and the length it requires. The
+layout adds only its display order and, on a conveyor, the belt's advance.
+A plan file without that record (written before plans carried one) has its
+fences recomputed from ``params`` (``direction``, ``angle``, ``side``,
+``gamma``, ``fence_length``), ``pusher_path`` (the path of the middle of the
+front segment), ``travel`` and the beliefs before and after the step, as
+below.
 
 Length. Where the plan fixes ``fence_length`` that is the length drawn.
 Otherwise the length is derived as :meth:`FencePush.apply` sizes it:
@@ -266,19 +269,28 @@ def fence_segments(plan) -> list[FenceSegment]:
         t_hat = np.array([math.cos(d + alpha), math.sin(d + alpha)])
         coords = np.asarray(st.pusher_path.coords, dtype=float)[:, :2]
         ref0, ref1 = coords[0], coords[-1]
-        need = _required_length(before, st.belief, d, alpha, T)
-        if p.get("fence_length") is not None:
-            L, src = float(p["fence_length"]), "plan"
-        else:
-            L, src = need + 0.5 * float(before.radius), "derived"
+        rec = (getattr(st, "detail", None) or {}).get("fence")
+        if rec is not None:                               # the fence the plan file states
+            need, L = float(rec["required_length"]), float(rec["length"])
+            src = "plan" if p.get("fence_length") is not None else "derived"
+            front0 = np.asarray(rec["front_start"], dtype=float)
+            front1 = np.asarray(rec["front_end"], dtype=float)
+        else:                                             # an older plan file: recomputed
+            need = _required_length(before, st.belief, d, alpha, T)
+            if p.get("fence_length") is not None:
+                L, src = float(p["fence_length"]), "plan"
+            else:
+                L, src = need + 0.5 * float(before.radius), "derived"
+            front0 = np.array([ref0 - 0.5 * L * t_hat, ref0 + 0.5 * L * t_hat])
+            front1 = np.array([ref1 - 0.5 * L * t_hat, ref1 + 0.5 * L * t_hat])
         s0 = advance.get(st.object, 0.0) if conveyor else 0.0
         shift = np.array([s0, 0.0])
-        seg0 = (ref0 - 0.5 * L * t_hat + shift, ref0 + 0.5 * L * t_hat + shift)
+        seg0 = (front0[0] + shift, front0[1] + shift)
         if conveyor:
             ref, seg = ref0 + shift, seg0                 # fixed on the floor
             advance[st.object] = s0 + T
         else:
-            ref, seg = ref1, (ref1 - 0.5 * L * t_hat, ref1 + 0.5 * L * t_hat)
+            ref, seg = ref1, (front1[0], front1[1])
         a, b = seg
         ang = _deg(math.atan2(b[1] - a[1], b[0] - a[0])) % 360.0
         if ang >= 180.0 - 1e-12:

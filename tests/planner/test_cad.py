@@ -6,6 +6,7 @@ segments in closed form), not with the module under test.
 """
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import json
 import math
@@ -500,6 +501,19 @@ def test_table_fences_are_where_the_fence_push_put_them(readme_example):
         # the line angle is the fence's front edge in the world: direction + angle (mod 180°)
         p = result.steps[k - 1].params
         assert (s.line_angle_deg - math.degrees(p["direction"] + p["angle"])) % 180 == pytest.approx(0, abs=1e-9)
+
+
+@pytest.mark.slow  # plans a shipped scenario (seconds)
+def test_fences_read_from_the_plan_file_equal_the_recomputed_ones(readme_example):
+    """The step's fence record and the recomputation for older plan files are two computations: they agree."""
+    result, _ = readme_example
+    assert all("fence" in st.detail for st in result.steps if st.family == "fence_push")
+    old = dataclasses.replace(result, steps=[dataclasses.replace(st, detail={}) for st in result.steps])
+    for a, b in zip(fence_segments(result), fence_segments(old), strict=True):
+        assert a.length_source == b.length_source and a.required_length == pytest.approx(b.required_length, abs=1e-6)
+        assert a.length == pytest.approx(b.length, abs=1e-6)
+        for pa, pb in ((a.start, b.start), (a.end, b.end), *zip(a.start_of_push, b.start_of_push)):
+            assert pa == pytest.approx(pb, abs=1e-6)
 
 
 @pytest.mark.slow  # plans a shipped scenario (seconds)
