@@ -30,8 +30,8 @@ def _load(target: Path):
 
     if not target.exists():
         raise InputError("(file)", "no such file", str(target))
-    text = target.read_text(encoding="utf-8")
     if target.suffix.lower() == ".json":
+        text = target.read_text(encoding="utf-8")
         from simulator.plan_data import load_plan_data, read_plan_data
 
         try:
