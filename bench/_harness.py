@@ -6,6 +6,8 @@ call, unless ``warmup=False``) and prints one table with the target beside the m
 the wall time and the CPU time of this process (``time.process_time``; forked workers
 are not counted). A row with ``cases`` (a spread: one callable per case) times every case
 that way and reports the worst case against the target, the median in the note.
+A benchmark with ``rows=True`` runs once and reports its own rows (:class:`Row`: e.g. the
+median and the maximum over a family of cases), which the table prints instead.
 """
 from __future__ import annotations
 
@@ -24,7 +26,19 @@ class Benchmark:
     note: str = ""
     setup: Callable[[], object] | None = None
     warmup: bool = True   # False for long rows whose cost is not caches or imports
+    rows: bool = False    # fn runs once and returns a list of Row
     cases: dict[str, Callable[[], object]] = field(default_factory=dict)  # a spread: label -> callable
+
+
+@dataclass
+class Row:
+    """One line of a benchmark that reports its own measurements (seconds, or a text such as "20/20")."""
+
+    name: str
+    measured: float | str
+    target: float | str | None = None
+    note: str = ""
+    met: bool | None = None
 
 
 @dataclass(frozen=True)
@@ -50,9 +64,12 @@ def _best(fn, repeat: int, warmup: bool) -> tuple[float, float]:
     return best, cpu
 
 
-def measure(b: Benchmark) -> Timing:
+def measure(b: Benchmark):
+    """:class:`Timing` of ``b`` (the worst case of its ``cases``), or its own rows (``b.rows``)."""
     if b.setup is not None:
         b.setup()
+    if b.rows:
+        return b.fn()
     if not b.cases:
         return Timing(*_best(b.fn, b.repeat, b.warmup))
     got = {label: _best(fn, b.repeat, b.warmup) for label, fn in b.cases.items()}

@@ -1,5 +1,5 @@
 from .arcs import ArcSet
-from .contract import Belief, Bound, ErrorDirection, Guarantee, Outcome, Primitive, Status
+from .contract import Belief, Bound, ErrorDirection, Guarantee, OrientationMap, Outcome, Primitive, Status
 from .disk import (
     PushAside,
     PushAsideBound,

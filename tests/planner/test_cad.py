@@ -6,6 +6,7 @@ segments in closed form), not with the module under test.
 """
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import json
 import math
@@ -505,6 +506,19 @@ def test_table_fences_are_where_the_fence_push_put_them(readme_example):
 
 
 @pytest.mark.slow  # plans a shipped scenario (seconds)
+def test_fences_read_from_the_plan_file_equal_the_recomputed_ones(readme_example):
+    """The step's fence record and the recomputation for older plan files are two computations: they agree."""
+    result, _ = readme_example
+    assert all("fence" in st.detail for st in result.steps if st.family == "fence_push")
+    old = dataclasses.replace(result, steps=[dataclasses.replace(st, detail={}) for st in result.steps])
+    for a, b in zip(fence_segments(result), fence_segments(old), strict=True):
+        assert a.length_source == b.length_source and a.required_length == pytest.approx(b.required_length, abs=1e-6)
+        assert a.length == pytest.approx(b.length, abs=1e-6)
+        for pa, pb in ((a.start, b.start), (a.end, b.end), *zip(a.start_of_push, b.start_of_push)):
+            assert pa == pytest.approx(pb, abs=1e-6)
+
+
+@pytest.mark.slow  # plans a shipped scenario (seconds)
 def test_layout_dxf_reads_back_one_segment_per_fence_with_the_guaranteed_lengths(readme_example, tmp_path):
     result, _ = readme_example
     path = write_layout(plan_layout(result), tmp_path / "fences.dxf")
@@ -564,7 +578,8 @@ def test_conveyor_layout_floor_frame_belt_and_checks(tmp_path):
         body0 = np.asarray(oc.pusher_body[0].coords) + [advance, 0.0]
         drawn = np.array([f.start, f.end])
         assert min(np.abs(drawn - body0).max(), np.abs(drawn - body0[::-1]).max()) < 1e-7
-        assert f.belt_advance == pytest.approx(advance) and f.label.startswith(f"{k}: 15.0° ")
+        gamma = math.degrees(result.steps[k - 1].params["gamma"])
+        assert f.belt_advance == pytest.approx(advance) and f.label.startswith(f"{k}: {gamma:.1f}° ")
         assert f.length == pytest.approx(oc.detail["fence_length"], rel=1e-9)
         advance += oc.cost
     # the final pose: the final belief moved by the whole advance
