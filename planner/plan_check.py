@@ -410,6 +410,7 @@ def check_plan(d: Any, source: str | None = None, recompute: bool = True, progre
         tl = _num(ctx, s.get("transit_length", 0.0), f + ".transit_length", lo=0.0)
         _geom(ctx, s.get("pusher_path"), f + ".pusher_path", ("LineString",), nullable=True)
         _geom(ctx, s.get("transit"), f + ".transit", ("LineString",), nullable=True)
+        _fence_record(ctx, s.get("fence"), f + ".fence")
         if progress is not None and recompute:
             progress(i, len(steps_raw))
         checks.append(_recompute(ctx, prim, current[obj], belief, f) if recompute else StepCheck())
@@ -425,6 +426,16 @@ def check_plan(d: Any, source: str | None = None, recompute: bool = True, progre
     except InputError as exc:
         raise (exc if exc.source else exc.with_source(source)) from None
     return plan, checks
+
+
+def _fence_record(ctx, rec, field):
+    """A fence step's fence record (read by the layout and the summary): its scalars are numbers."""
+    if rec is None:
+        return
+    _obj(ctx, rec, field)
+    for k in ("direction", "angle", "length", "required_length", "travel"):
+        if k in rec:
+            _num(ctx, rec[k], f"{field}.{k}")
 
 
 def _extras(ctx, d):
