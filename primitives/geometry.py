@@ -11,6 +11,7 @@ Conventions used throughout :mod:`primitives`:
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -216,6 +217,7 @@ MAX_SYMMETRY = 64
 """Largest symmetry order accepted or detected (orientation sets are repeated k times)."""
 
 _MAX_SAMPLES = 50_000
+_EXACT_VERTICES = 64      # up to this many vertices, the vertex screen uses exact distances
 
 
 @dataclass(frozen=True)
@@ -274,9 +276,8 @@ class _Outline:
     """Dense samples of a polygon's outline, with a KD-tree, for the symmetry bounds."""
 
     def __init__(self, poly: Polygon, tol: float, coarse: bool = False):
-        from scipy.spatial import cKDTree
-
         ring = np.asarray(poly.exterior.coords, dtype=float)
+        self.ring = shapely.LineString(ring)
         self.vertices = ring[:-1]
         self.size = float(np.max(np.hypot(self.vertices[:, 0], self.vertices[:, 1])))
         seg = np.diff(ring, axis=0)
@@ -290,12 +291,23 @@ class _Outline:
         frac = (np.arange(int(np.sum(counts))) - start) / counts[idx]
         self.samples = ring[:-1][idx] + seg[idx] * frac[:, None]
         self.spacing = float(np.max(lengths / counts))  # every outline point is within spacing/2 of a sample
-        self.tree = cKDTree(self.samples, balanced_tree=False, compact_nodes=False)
+
+    @functools.cached_property
+    def tree(self):
+        """A KD-tree of the samples, built on first use (an asymmetric part is rejected on its
+        vertices alone and never needs it)."""
+        from scipy.spatial import cKDTree
+
+        return cKDTree(self.samples, balanced_tree=False, compact_nodes=False)
 
     def directed(self, points: np.ndarray, theta: float, bound: float = math.inf) -> float:
         """Largest distance from the rotated ``points`` to the nearest outline sample (inf: beyond ``bound``)."""
         d, _ = self.tree.query(rotate(points, theta), distance_upper_bound=bound)
         return float(np.max(d))
+
+    def vertex_distance(self, theta: float) -> float:
+        """Largest exact distance from the vertices rotated by ``theta`` to the outline."""
+        return float(np.max(shapely.distance(self.ring, shapely.points(rotate(self.vertices, theta)))))
 
 
 def _check(outline: _Outline, k: int, tol: float, vertices_only: bool = False, bound: float = math.inf,
@@ -303,6 +315,10 @@ def _check(outline: _Outline, k: int, tol: float, vertices_only: bool = False, b
     """The check of order ``k`` on ``outline``; distances beyond ``bound`` are measured on a coarse
     outline of ``poly`` (or, without it, reported as ``lower = bound, defect = inf``)."""
     th = 2 * math.pi / k
+    if vertices_only and len(outline.vertices) <= _EXACT_VERTICES:
+        # exact distances of the vertices (a lower bound on the outline's), without the samples' tree
+        d = max(outline.vertex_distance(th), outline.vertex_distance(-th))
+        return SymmetryCheck(k, math.inf, d, outline.size, tol)
     pts = outline.vertices if vertices_only else outline.samples
     half = outline.spacing / 2
     reach = bound + half
