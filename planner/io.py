@@ -133,7 +133,7 @@ def save_figure(fig, path, *, close: bool = True, **savefig_kw) -> Path:
     try:
         fig.savefig(buf, format=fmt, **savefig_kw)
     finally:
-        if close:
+        if close and fig.canvas.manager is not None:    # a figure pyplot manages (a bare Figure has none)
             import matplotlib.pyplot as plt
 
             plt.close(fig)

@@ -359,7 +359,7 @@ def plot_plan(plan, path, step_checks=None) -> Path:
     >>> out.suffix, out.stat().st_size > 0
     ('.png', True)
     """
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     from planner.io import figure_format, save_figure
 
@@ -375,7 +375,7 @@ def plot_plan(plan, path, step_checks=None) -> Path:
     width = max(3.3 * ncols, 7.5)
     legend_cols = 4 if width >= 12 else 2
     height = sum(rows) * 0.95 + 1.6
-    fig = plt.figure(figsize=(width, height))
+    fig = Figure(figsize=(width, height))            # no pyplot: no backend, no global figure state
     gs = fig.add_gridspec(len(rows), ncols, height_ratios=rows, hspace=0.55, wspace=0.3)
     current = list(plan.initial)
     before = {i: b for i, b in enumerate(plan.initial)}
