@@ -235,6 +235,29 @@ def _near(a, b, tol=0.5):
     return abs(math.remainder(a - b, 360.0)) <= tol
 
 
+def _with_fences(data, angles):
+    """The plan ``data`` with its fence steps' angles replaced, every step re-applied through the primitive
+    contract from the plan's initial belief (its guaranteed outcomes, not the file's)."""
+    import dataclasses
+
+    from planner.result import Plan
+    from primitives.fence.push import FencePush
+
+    plan = Plan.from_json(json.dumps(data))
+    belief, steps = plan.initial[0], []
+    for st, angle in zip(plan.steps, angles, strict=True):
+        prim = FencePush(**dict(st.params, angle=angle))
+        out = prim.apply(belief)
+        assert out.success, out.message
+        steps.append(dataclasses.replace(st, params=prim.params(), pusher_path=out.pusher_path, belief=out.belief,
+                                         bounds=out.bounds, message=out.message, travel=out.cost,
+                                         detail=dict(out.detail)))
+        belief = out.belief
+    assert len(belief.orientations.arcs) == 1      # the replayed plan orients the part
+    plan = dataclasses.replace(plan, steps=steps, final=(belief,), travel=sum(s.travel for s in steps))
+    return json.loads(plan.to_json())
+
+
 def test_the_lbracket_and_rectangle_plans_replay_to_the_independent_orientations(tmp_path, capsys):
     """The L-bracket: an independent physics engine replaying the shipped plan took every world along the chain
     268.6 -> 328.6 -> 30 -> 90 degrees from the starts that first settle at 268.6 (issue 12), and every world to
@@ -244,8 +267,9 @@ def test_the_lbracket_and_rectangle_plans_replay_to_the_independent_orientations
     capsys.readouterr()
     fences = [(round(math.degrees(s["params"]["direction"]), 6), round(math.degrees(s["params"]["angle"]), 6))
               for s in lb["steps"]]
-    if fences != [(180.0, 60.0), (180.0, 120.0), (180.0, 30.0), (180.0, 90.0)]:
-        pytest.skip(f"the shipped L-bracket plan changed ({fences}): the independent replay was of the earlier one")
+    replayed = [(180.0, 60.0), (180.0, 120.0), (180.0, 30.0), (180.0, 90.0)]
+    if fences != replayed:                 # the search now prefers another plan: the replayed one, step by step
+        lb = _with_fences(lb, [math.radians(a) for _, a in replayed])
     chains = _orientation_chains(json.dumps(lb), 24, 3)
     assert all(_near(c[-1], 90.0) for c in chains), chains
     through = [c for c in chains if _near(c[0], 268.6)]
