@@ -429,13 +429,29 @@ def check_plan(d: Any, source: str | None = None, recompute: bool = True, progre
 
 
 def _fence_record(ctx, rec, field):
-    """A fence step's fence record (read by the layout and the summary): its scalars are numbers."""
+    """A fence step's fence record (read by the layout and the summary): its numbers, points and segments."""
     if rec is None:
         return
     _obj(ctx, rec, field)
     for k in ("direction", "angle", "length", "required_length", "travel"):
         if k in rec:
             _num(ctx, rec[k], f"{field}.{k}")
+
+    def point(v, f):
+        if not isinstance(v, list) or len(v) != 2:
+            ctx.fail(f, f"must be a point [x, y], got {_kind(v)}")
+        for j, x in enumerate(v):
+            _num(ctx, x, f"{f}[{j}]")
+
+    for k in ("normal", "tangent", "reference_start", "reference_end"):
+        if k in rec:
+            point(rec[k], f"{field}.{k}")
+    for k in ("front_start", "front_end"):           # the front edge's segment at the start and the end
+        if k in rec:
+            if not isinstance(rec[k], list) or len(rec[k]) != 2:
+                ctx.fail(f"{field}.{k}", f"must be a segment [[x, y], [x, y]], got {_kind(rec[k])}")
+            for j, v in enumerate(rec[k]):
+                point(v, f"{field}.{k}[{j}]")
 
 
 def _extras(ctx, d):
