@@ -118,28 +118,35 @@ def test_gradient_matches_finite_differences(setup):
     assert checked >= 12
 
 
-def test_compiled_equals_reference(setup):
-    if lp_small.compiled is None:  # pragma: no cover
-        pytest.skip("not built")
-    c, V, P = setup
-    rng = np.random.default_rng(11)
-    n = 0
-    for r in _points(rng, 16):
-        if np.hypot(*(c - r)) < 1e-3:
-            continue
-        inside = _inside_support(P, r)
-        for s in (1, -1):
-            try:
-                ref, _ = lp_small.interval_reference(c, r, s, V, inside, edges=V)
-                got, _ = lp_small.interval(c, r, s, V, inside, edges=V)
-            except SmallLPFailure:  # pragma: no cover
+class TestCompiledPort:
+    """The compiled port against the Python reference: once, not under both implementations."""
+
+    @pytest.fixture(autouse=True)
+    def impl(self):
+        if lp_small.compiled is None:  # pragma: no cover - built without the extension
+            pytest.skip("primitives.lp._tableau is not built")
+        return "compiled"
+
+    def test_compiled_equals_reference(self, setup):
+        c, V, P = setup
+        rng = np.random.default_rng(11)
+        n = 0
+        for r in _points(rng, 16):
+            if np.hypot(*(c - r)) < 1e-3:
                 continue
-            for k in (-1, 1):
-                assert (ref[k] is None) == (got[k] is None)
-                if ref[k] is not None:
-                    assert abs(ref[k] - got[k]) <= 10 * STALL_RAD, (r, s, k)
-                    n += 1
-    assert n >= 24
+            inside = _inside_support(P, r)
+            for s in (1, -1):
+                try:
+                    ref, _ = lp_small.interval_reference(c, r, s, V, inside, edges=V)
+                    got, _ = lp_small.interval(c, r, s, V, inside, edges=V)
+                except SmallLPFailure:  # pragma: no cover
+                    continue
+                for k in (-1, 1):
+                    assert (ref[k] is None) == (got[k] is None)
+                    if ref[k] is not None:
+                        assert abs(ref[k] - got[k]) <= 10 * STALL_RAD, (r, s, k)
+                        n += 1
+        assert n >= 24
 
 
 def test_pricing_finds_the_least_reduced_cost():
