@@ -71,6 +71,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import ode
+from .ode import _GW, _KW, _KX
 from .quasistatic import check_world, solve_prepared
 from .shape import PartShape, part_shape
 
@@ -195,18 +196,6 @@ class FencePushRun:
     trace: dict | None = field(default=None)
 
 
-# Gauss-Kronrod G7-K15 on [-1, 1]: the 15 Kronrod nodes and the weights of both rules
-_XK = np.array([0.991455371120812639, 0.949107912342758525, 0.864864423359769073, 0.741531185599394440,
-                0.586087235467691130, 0.405845151377397167, 0.207784955007898468, 0.0])
-_WK = np.array([0.022935322010529225, 0.063092092629978553, 0.104790010322250184, 0.140653259715525919,
-                0.169004726639267903, 0.190350578064785410, 0.204432940075298892, 0.209482141084727828])
-_WG = np.array([0.129484966168869693, 0.279705391489276668, 0.381830050505118945, 0.417959183673469388])
-_KX = np.concatenate([-_XK[:-1], [0.0], _XK[:-1][::-1]])
-_KW = np.concatenate([_WK[:-1], [_WK[-1]], _WK[:-1][::-1]])
-_GW = np.zeros(15)
-_GW[[1, 3, 5]] = _WG[:3]
-_GW[7] = _WG[3]
-_GW[[9, 11, 13]] = _WG[:3][::-1]
 
 
 def _d(x, v):

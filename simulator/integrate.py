@@ -30,21 +30,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .ode import _A, _B5, _C, _E5, _GW, _KW, _KX
 from .quasistatic import Mode, check_world, solve_prepared
 
 __all__ = ["FenceRun", "PointRun", "simulate_fence", "simulate_point", "convex_hull_ccw", "rot", "dot2", "apply2"]
 
-# Dormand-Prince 5(4): nodes, stage matrix, 5th-order weights and (5th - 4th) error weights
-_C = (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0)
-_A = ((),
-      (1 / 5,),
-      (3 / 40, 9 / 40),
-      (44 / 45, -56 / 15, 32 / 9),
-      (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
-      (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656))
-_B5 = (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84)
-_E5 = (35 / 384 - 5179 / 57600, 0.0, 500 / 1113 - 7571 / 16695, 125 / 192 - 393 / 640,
-       -2187 / 6784 + 92097 / 339200, 11 / 84 - 187 / 2100, -1 / 40)
 
 
 def rot(theta):
@@ -224,18 +214,6 @@ def simulate_fence(polygon, orientation, fence_angle, supports, loads, mu, max_a
                              event_tol, max_steps)
 
 
-_XK = np.array([0.991455371120812639, 0.949107912342758525, 0.864864423359769073, 0.741531185599394440,
-                0.586087235467691130, 0.405845151377397167, 0.207784955007898468, 0.0])
-_WK = np.array([0.022935322010529225, 0.063092092629978553, 0.104790010322250184, 0.140653259715525919,
-                0.169004726639267903, 0.190350578064785410, 0.204432940075298892, 0.209482141084727828])
-_WG = np.array([0.129484966168869693, 0.279705391489276668, 0.381830050505118945, 0.417959183673469388])
-# 15 Kronrod nodes on [-1, 1] and the weights of both rules (the Gauss nodes are the odd-indexed ones)
-_KX = np.concatenate([-_XK[:-1], [0.0], _XK[:-1][::-1]])
-_KW = np.concatenate([_WK[:-1], [_WK[-1]], _WK[:-1][::-1]])
-_GW = np.zeros(15)
-_GW[[1, 3, 5]] = _WG[:3]
-_GW[7] = _WG[3]
-_GW[[9, 11, 13]] = _WG[:3][::-1]
 
 
 def _fence_inputs(polygon, orientation, fence_angle, supports, loads, mu, max_advance):
