@@ -595,6 +595,7 @@ class OrientingResult:
     keys: list | None = None        # search key of the state before each action
     failed: list | None = None      # ((family, primitive), orientations) of actions that may not end
     closest: int | None = None      # fewest orientation classes of a state reached (no plan)
+    pruned: int = 0                 # states not expanded because they contain one that was (dominance)
 
 
 class _Explorer:
@@ -606,8 +607,10 @@ class _Explorer:
 
     CHUNK = 4096   # states of one level evaluated at once
 
-    def __init__(self, space: OrientationSpace, start: ArcSet, limits, banned: set, t0: float):
+    def __init__(self, space: OrientationSpace, start: ArcSet, limits, banned: set, t0: float,
+                 dominance: bool = True):
         self.sp = space
+        self.use_dominance = dominance
         self.limits = limits
         self.t0 = t0
         self.banned: dict[tuple, set] = {}
@@ -628,6 +631,10 @@ class _Explorer:
         self.status = None
         self.failed: dict[int, int] = {}       # action -> first state from which it may not end
         self.n_failed = 0
+        self.dominance = False                  # prune states that contain an expanded one (run(True))
+        self.pruned = 0
+        self._bit: dict[int, int] = {}          # quantised folded orientation -> bit of the dominance sets
+        self._dom: dict[int, dict[int, list[int]]] = {}   # ctx -> lowest bit -> bit sets of kept states
 
     def is_goal(self, nid: int) -> bool:
         N = self.N
@@ -657,7 +664,9 @@ class _Explorer:
             if stop_at_goal:
                 return 0
             return None
-        level = [0]
+        # dominance needs every edge of the smaller state to be allowed: off with banned edges
+        self.dominance = self.use_dominance and stop_at_goal and not self.banned
+        level = self._undominated([0])
         depth = 0
         while level:
             if depth >= lim.max_depth:
@@ -673,7 +682,7 @@ class _Explorer:
             new = self._level(level, depth + 1, stop_at_goal)
             if isinstance(new, int):
                 return new
-            level = new
+            level = self._undominated(new)
             depth += 1
         return None
 
@@ -779,8 +788,13 @@ class _Explorer:
         uc, first, inv = np.unique(code, return_index=True, return_inverse=True)
         ids = self._code_lookup(uc)
         unknown = np.flatnonzero(ids < 0)
+        cut = self._goal_cut(mm, ids[inv.reshape(-1)]) if not edges else None
         if len(unknown):
-            for q in unknown[np.argsort(first[unknown], kind="stable")].tolist():
+            order = unknown[np.argsort(first[unknown], kind="stable")]
+            if cut is not None:   # the entries after the first sure goal are never needed
+                order = order[first[order] <= cut]
+                unknown = order
+            for q in order.tolist():
                 i0 = int(first[q])
                 a, m, c = int(act_arr[i0]), int(mm[i0]), int(kc[i0])
                 key = (sp.child_key(a, m), c)
@@ -794,6 +808,88 @@ class _Explorer:
         if edges:
             self.edges.append((np.asarray(nodes, dtype=np.int64)[rr], ids[inv.reshape(-1)]))
         return out
+
+    def _undominated(self, level: list[int]) -> list[int]:
+        """``level`` without the states that contain a kept state of the same context (subset dominance).
+
+        A kept state ``A`` (expanded at this or an earlier depth) and a state ``B ⊇ A`` of the same
+        context: every action available from ``B`` is available from ``A`` (candidates depend on
+        the context only), each map is monotone (``f(A) ⊆ f(B)``: images are unions of pointwise
+        outcomes, and "may not end" is a union over the points too), the context after an action
+        depends on the action only, and the goal is inherited by subsets (the spread of a subset is
+        no larger, and a subset of a set within the goal arcs is within them). So a plan of ``k``
+        steps from ``B`` is one of ``k`` steps from ``A``, reached at no greater depth: ``B`` is
+        never needed for a shortest plan, and is not expanded (it stays ``seen``, so a later path
+        to it is dropped too). Sets are compared by their key values (quantised, folded, and with
+        rotation keys in their canonical rotation: ``A' ⊆ B'`` of two rotations still proves
+        dominance, as rotations by multiples of ``g`` are symmetries of the problem). States with
+        arcs of positive length are neither pruned nor used to prune.
+        """
+        if not self.dominance:
+            return level
+        N = self.N
+        sets = []
+        for i, nid in enumerate(level):
+            b = self._bits(nid) if N.u[nid] is not None else None
+            sets.append((-1 if b is None else b.bit_count(), i, nid, b))
+        keep = []
+        for _, i, nid, b in sorted(sets):   # smaller sets first: they prune larger ones
+            if b is None:
+                keep.append((i, nid))
+                continue
+            c = N.ctx[nid]
+            if self._dominated(c, b):
+                self.pruned += 1
+                continue
+            self._dom.setdefault(c, {}).setdefault((b & -b).bit_length() - 1, []).append(b)
+            keep.append((i, nid))
+        keep.sort()
+        return [nid for _, nid in keep]
+
+    def _bits(self, nid: int) -> int | None:
+        """The state's set of quantised folded orientations as a bit set (None: it has arcs)."""
+        key = self.N.key[nid][0]
+        if not key or key[0] == "arcs":
+            return None
+        b = 0
+        bit = self._bit
+        for v in key:
+            i = bit.get(v)
+            if i is None:
+                i = bit[v] = len(bit)
+            b |= 1 << i
+        return b
+
+    def _dominated(self, ctx: int, b: int | None) -> bool:
+        """Whether a kept state of context ``ctx`` is a subset of the bit set ``b``."""
+        if b is None:
+            return False
+        dom = self._dom.get(ctx)
+        if not dom:
+            return False
+        x = b
+        while x:
+            low = x & -x
+            for a in dom.get(low.bit_length() - 1, ()):
+                if not a & ~b:
+                    return True
+            x ^= low
+        return False
+
+    def _goal_cut(self, mm: np.ndarray, ids: np.ndarray) -> int | None:
+        """Index of the first entry (in level order) that is surely a new goal state, or None.
+
+        With a "one orientation" goal and no goal arcs, a child of one final edge is one
+        orientation, a goal; it is new when its code names no node yet (a node met before is no
+        goal: the search would have stopped there). Entries after it cannot hold an earlier goal,
+        so their children need not be built (``run(True)`` only)."""
+        g = self.sp.goal
+        if g.orientations is not None or g.unique_orientation is None:
+            return None
+        sure = (mm > 0) & ((mm & (mm - 1)) == 0) & (ids < 0)
+        if not sure.any():
+            return None
+        return int(np.argmax(sure))
 
     def _mask_ids(self, masks: np.ndarray) -> np.ndarray:
         """Small global numbers of final-edge masks (sorted unique ``masks`` in, numbers out)."""
@@ -858,7 +954,7 @@ def _hashable(x) -> bool:
 
 
 def orient_search(problem: SearchProblem, banned: set | None = None, space: OrientationSpace | None = None,
-                  t0: float | None = None) -> OrientingResult:
+                  t0: float | None = None, dominance: bool = True) -> OrientingResult:
     """Breadth-first search over orientation sets for the fewest steps into the goal's orientations.
 
     Parameters
@@ -869,6 +965,10 @@ def orient_search(problem: SearchProblem, banned: set | None = None, space: Orie
         Edges ``(state key, primitive)`` not to take (failed replays).
     space : OrientationSpace, optional
         Reused between runs (its maps, tables and keys are memoised).
+    dominance : bool
+        Do not expand a state that contains a state of the same context expanded at the same or a
+        lower depth (subset dominance, see ``_Explorer._undominated``; the plan length stays the
+        breadth-first optimum). Off when edges are banned.
 
     Returns
     -------
@@ -890,14 +990,15 @@ def orient_search(problem: SearchProblem, banned: set | None = None, space: Orie
     t0 = time.perf_counter() if t0 is None else t0
     try:
         sp = space if space is not None else OrientationSpace(problem)
-        return _search(problem, sp, banned or set(), t0)
+        return _search(problem, sp, banned or set(), t0, dominance)
     except _Restart:   # a later context is not rotation-invariant: no rotation keys
         sp = OrientationSpace(problem, reduce=False)
-        return _search(problem, sp, banned or set(), t0)
+        return _search(problem, sp, banned or set(), t0, dominance)
 
 
-def _search(problem: SearchProblem, sp: OrientationSpace, banned: set, t0: float) -> OrientingResult:
-    ex = _Explorer(sp, problem.start.orientations, problem.limits, banned, t0)
+def _search(problem: SearchProblem, sp: OrientationSpace, banned: set, t0: float,
+            dominance: bool = True) -> OrientingResult:
+    ex = _Explorer(sp, problem.start.orientations, problem.limits, banned, t0, dominance)
     goal = ex.run(stop_at_goal=True)
     N = ex.N
     if goal is None:
@@ -910,7 +1011,7 @@ def _search(problem: SearchProblem, sp: OrientationSpace, banned: set, t0: float
         failed = [(sp.act_items[a], ex.arcs_of(nid)) for a, nid in list(ex.failed.items())[:64]]
         closest = min((len(k[0]) for k in N.key if k[0] and k[0][0] != "arcs"), default=None)
         return OrientingResult(False, status, msg, [], [], len(N.key), ex.expanded, time.perf_counter() - t0, sp,
-                               failed=failed, closest=closest)
+                               failed=failed, closest=closest, pruned=ex.pruned)
     chain = ex.chain(goal)
     acts, arcs, keys = [], [], []
     for c in chain:
@@ -920,7 +1021,7 @@ def _search(problem: SearchProblem, sp: OrientationSpace, banned: set, t0: float
             N.arcs[c] = _points_to_arcs(sp.points_of(N.u[c]))
         arcs.append(N.arcs[c])
     return OrientingResult(True, SearchStatus.SUCCESS, f"orientation plan: {len(acts)} step(s)", acts, arcs,
-                           len(N.key), ex.expanded, time.perf_counter() - t0, sp, keys)
+                           len(N.key), ex.expanded, time.perf_counter() - t0, sp, keys, pruned=ex.pruned)
 
 
 def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | None = None,

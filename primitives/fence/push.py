@@ -407,7 +407,11 @@ class FencePush:
         # hashes each memoised candidate many times. Not pickled (string hashes are salted per process).
         h = self.__dict__.get("_hash")
         if h is None:
-            h = hash(tuple(getattr(self, f.name) for f in fields(self)))
+            names = type(self).__dict__.get("_field_names")
+            if names is None:   # dataclasses.fields() costs 30 µs a call: once per class
+                names = tuple(f.name for f in fields(self))
+                type(self)._field_names = names
+            h = hash(tuple(getattr(self, n) for n in names))
             object.__setattr__(self, "_hash", h)
         return h
 

@@ -365,3 +365,27 @@ def test_every_step_of_an_orienting_plan_carries_its_guaranteed_outcome():
         assert (s.transit is not None) == (i > 0)
         b = s.outcome.belief
     assert orientation_spread(b.orientations, b.symmetry) <= math.radians(1e-6) + 1e-9
+
+
+@pytest.mark.parametrize("mode", ["table", "conveyor"])
+def test_subset_dominance_keeps_the_optimum_and_prunes(mode):
+    """Not expanding a state that contains one already expanded (the maps are monotone, the goal
+    is inherited by subsets) keeps every plan length equal to the plain breadth-first search (the
+    oracle tests above run with it on), and does prune: fewer states expanded in total."""
+    angles = [math.radians(a) for a in (15, 30, 45, 60, 75, 90)]
+    pruned, exp_on, exp_off = 0, 0, 0
+    for seed in (1, 2, 6, 7):
+        part = random_part(seed)
+        prob = table_problem(part, 24) if mode == "table" else conveyor_problem(part, angles)
+        a = orient_search(prob)
+        b = orient_search(prob, dominance=False)
+        assert a.success == b.success, (a.message, b.message)
+        assert b.pruned == 0
+        if not a.success:
+            continue
+        assert len(a.actions) == len(b.actions)
+        assert len(oracle_replay(part, [p for _, p in a.actions], prob.start.symmetry)) == 1
+        pruned += a.pruned
+        exp_on += a.expanded
+        exp_off += b.expanded
+    assert pruned > 0 and exp_on < exp_off
