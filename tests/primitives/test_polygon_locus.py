@@ -209,3 +209,25 @@ def test_compiled_polygon_lp_matches_the_small_simplex(monkeypatch):
     pl._boundary_cached.cache_clear()
     pl._SHARED.clear()
     assert worst <= 3e-5, worst
+
+
+@pytest.mark.parametrize("case", [0, 2], ids=["square", "L-shape"])
+def test_stated_error_holds_against_the_lp_membership_oracle(case):
+    """The bench's 128-ray boundary (Newton steps from interpolated guesses, both force-interval
+    ends from one polygon LP) against the independent dense LP oracle: just inside every 8th vertex
+    is a member, and beyond the vertex by the stated ``error`` (plus 1e-3 a) is not. A boundary 5%
+    short of the true one (radii × 0.95) would be a member there: the check can fail."""
+    poly, c, f = CASES[case]
+    loc = PolygonLocus(c, f, poly, n_rays=128)
+    b = loc.boundary_data()
+    a = circumradius(loc.support)
+    idx = np.arange(0, 128, 8)
+    idx = idx[~b.clipped[idx]]
+    assert len(idx) >= 12
+    u = b.points[idx] / b.radii[idx, None]
+    inside = lp_contains_many(c, f, poly, b.points[idx] * (1 - 1e-3), n_boundary=256, n_friction=256)
+    beyond = lp_contains_many(c, f, poly, (b.radii[idx, None] + loc.error + 1e-3 * a) * u,
+                              n_boundary=256, n_friction=256)
+    assert inside.all()
+    assert not beyond.any()
+    assert 0.0 < loc.error < 0.05 * a

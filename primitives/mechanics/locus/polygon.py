@@ -178,7 +178,8 @@ def _margin(c, f, phi_f, skey, r, settings, side=None, state=None, u=None):
     ders = {}
     w_pool = None
     inside = None
-    fast = _polygon_ends(c, r, sense, skey, support, state) if _USE_SMALL and _USE_POLYGON_LP else _SMALL_FAILED
+    fast = _polygon_ends_memo(c, r, sense, skey, support, state) if _USE_SMALL and _USE_POLYGON_LP \
+        else _SMALL_FAILED
     if fast is None:
         return -math.pi, side or -1, None
     for which in sides:
@@ -242,6 +243,24 @@ def _margin(c, f, phi_f, skey, r, settings, side=None, state=None, u=None):
     if side == 1:
         return m_hi, 1, ders.get(1)
     return (m_lo, -1, ders.get(-1)) if m_lo <= m_hi else (m_hi, 1, ders.get(1))
+
+
+def _polygon_ends_memo(c, r, sense, skey, support, state):
+    """:func:`_polygon_ends`, remembered in ``state`` for the last points asked: the ray solver asks
+    again at a point it has solved (the other end's check at the accepted radius, a bracket's end),
+    and one solve gives both ends and their gradients. A failure is not remembered."""
+    if state is None:
+        return _polygon_ends(c, r, sense, skey, support, state)
+    memo = state.get("ends_memo")
+    if memo is None or len(memo) > 256:
+        memo = state["ends_memo"] = {}
+    k = (float(r[0]), float(r[1]), int(sense), float(c[0]), float(c[1]), skey)
+    hit = memo.get(k, memo)   # (None is an answer: no force makes r a COR of this sense)
+    if hit is memo:
+        hit = _polygon_ends(c, r, sense, skey, support, state)
+        if hit is not _SMALL_FAILED:
+            memo[k] = hit
+    return hit
 
 
 def _polygon_ends(c, r, sense, skey, support, state):
@@ -311,36 +330,40 @@ def _illinois(fun, t_in, h_in, t_out, h_out, tol):
     return t_in, t_out
 
 
-def _newton_ray(c, f, phi_f, skey, u, t_hi, settings, tol, guess, h0, state, side, t_in=0.0, t_out=None):
+def _newton_ray(c, f, phi_f, skey, u, t_hi, settings, tol, guess, h0, state, side, t_in=0.0, t_out=None,
+                both=False):
     """Newton's method on one end's margin along ``t u``, safeguarded by a bracket.
 
     Returns (t_in, t_out, side, ok): ``t_in`` a proven COR whose margin's
     linear model puts the LP boundary within ``tol`` beyond it. (``h0``, the margin at the CM,
-    is not needed here: the bracket starts at ``t_in``.)
+    is not needed here: the bracket starts at ``t_in``.) With ``both`` (and ``side`` None) every
+    step measures both ends (one polygon LP gives both) and follows the binding one: ``t_in`` is
+    then inside both ends, and a change of the binding end along the ray costs no restart.
     """
     t_out = t_hi if t_out is None else t_out
     t = guess
+    side_in = side
     for _ in range(30):
         if not (t_in < t < t_out):
             t = 0.5 * (t_in + t_out)
-        m, sd, dm = _margin(c, f, phi_f, skey, t * u, settings, side, state, u)
-        if side is None:
+        m, sd, dm = _margin(c, f, phi_f, skey, t * u, settings, None if both else side, state, u)
+        if side is None and not both:
             side = sd
         if m >= 0:
             t_in = t
+            side_in = sd
             if dm is not None and dm < 0 and m / -dm <= tol:
-                return t_in, min(t_out, t_in + tol), side, True
+                return t_in, min(t_out, t_in + tol), side_in if both else side, True
         else:
             t_out = t
         if t_out - t_in <= tol:
-            return t_in, t_out, side, True
+            return t_in, t_out, (side_in if both else side), True
         if m <= -math.pi or dm is None or dm >= 0:
             t = 0.5 * (t_in + t_out)
             continue
-        t_new = t - m / dm
-        if m < 0:
-            t_new -= 0.5 * tol  # aim just inside, where the proof is
-        t = t_new
+        # aim just inside, where the proof is (from inside too: the next point is then accepted, not
+        # an overshoot to be stepped back from)
+        t = t - m / dm - 0.5 * tol
     return t_in, t_out, side, False
 
 
@@ -356,8 +379,12 @@ def _solve_ray(c, f, phi_f, skey, u, t_hi, settings, tol, guess=None, h0=None, s
         if guess is None or not (0 < guess < t_hi):
             guess = 0.5 * t_hi
         h0v = h0 if h0 is not None else _margin(c, f, phi_f, skey, np.zeros(2), settings)[0]
-        ti, to, sd, ok = _newton_ray(c, f, phi_f, skey, u, t_hi, settings, tol, guess, h0v, state, side0)
-        if ok:
+        both = _compiled is not None and skey[0] == "polygon" and _USE_SMALL and _USE_POLYGON_LP
+        ti, to, sd, ok = _newton_ray(c, f, phi_f, skey, u, t_hi, settings, tol, guess, h0v, state,
+                                     None if both else side0, both=both)
+        if ok and both and sd is None:   # no proven point but the CM (t_in = 0): the bracket's ends decide
+            sd = side0 if side0 is not None else -1
+        if ok and not both:   # one end was measured: the other must hold at the accepted point
             other = _margin(c, f, phi_f, skey, ti * u, settings, -sd, state)[0] if ti > 0 else 1.0
             if other < 0:  # the other end binds: solve for it inside [0, ti]
                 ti, to, sd, ok = _newton_ray(c, f, phi_f, skey, u, t_hi, settings, tol, 0.5 * ti, h0v, state, -sd,
@@ -430,6 +457,20 @@ def _t_max(c, f, a):
     return (max(a, a * a / d) * 1.01 + 1e-9 * a) if d > a / 20 else 20.0 * a
 
 
+def _ring_guess(ang, theta0, radii):
+    """Radii at angles ``ang`` from a ring of ``radii`` at uniform angles ``theta0 + 2πi/m``: periodic
+    Catmull-Rom interpolation (cubic, exact for quadratics in the angle, where linear
+    interpolation is exact for lines only), so the Newton solve of each ray starts within its
+    quadratic convergence; where the ring is not smooth (a corner of the locus) it is a guess the
+    safeguarded solve corrects like any other."""
+    m = len(radii)
+    x = np.mod(np.asarray(ang) - theta0, 2 * math.pi) * (m / (2 * math.pi))
+    i = np.floor(x).astype(np.int64) % m
+    s = x - np.floor(x)
+    p0, p1, p2, p3 = radii[(i - 1) % m], radii[i], radii[(i + 1) % m], radii[(i + 2) % m]
+    return p1 + 0.5 * s * (p2 - p0 + s * (2 * p0 - 5 * p1 + 4 * p2 - p3 + s * (3 * (p1 - p2) + p3 - p0)))
+
+
 @lru_cache(maxsize=256)
 def _boundary_cached(c, f, skey, n, settings, tol) -> LocusBoundary:
     c = np.array(c)
@@ -486,7 +527,7 @@ def _boundary_cached(c, f, skey, n, settings, tol) -> LocusBoundary:
         cum = np.concatenate([[0.0], np.cumsum(w)])
         ang_closed = np.append(ang_c, ang_c[0] + 2 * math.pi)
         ang_a = np.interp((np.arange(n - m) + 0.5) / (n - m), cum, ang_closed)
-        guesses = np.interp(ang_a, ang_closed, np.append(rad_c, rad_c[0]))
+        guesses = _ring_guess(ang_a, theta0, rad_c)
         rad_a, clip_a = sweep(ang_a, tol, guesses)
         ang = np.concatenate([ang_c, ang_a])
         radii = np.concatenate([rad_c, rad_a])
