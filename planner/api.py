@@ -67,7 +67,9 @@ def solve(problem: SearchProblem, progress: Callable[[dict], None] | None = None
     ``"auto"``: the orientation-set search (:func:`~planner.search.orienting.orient_beliefs`) when
     :func:`~planner.search.orienting.orienting_applicable` allows it; if its plans keep failing
     their replay (a position-dependent check: the workspace, a transit) A* over full beliefs
-    (:func:`~planner.search.astar.astar_beliefs`) takes over, with the counters of both.
+    (:func:`~planner.search.astar.astar_beliefs`) takes over, with the counters of both; not when
+    every failure was a push that may not end (A*, which applies every candidate, would meet
+    the same ones).
     Else A*.
 
     Raises
@@ -84,7 +86,8 @@ def solve(problem: SearchProblem, progress: Callable[[dict], None] | None = None
     if why is None:
         res = orient_beliefs(problem, progress=progress)
         res.stats.algorithm = "orienting"
-        if res.success or algo == "orienting" or res.status is not SearchStatus.REPLAN_LIMIT:
+        if res.success or algo == "orienting" or res.status is not SearchStatus.REPLAN_LIMIT or \
+                not (res.stats.orienting or {}).get("fallback", True):
             return res
         first = res.stats
         res = astar_beliefs(problem, progress=progress, positions_matter=True)

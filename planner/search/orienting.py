@@ -608,16 +608,30 @@ class _Explorer:
     CHUNK = 4096   # states of one level evaluated at once
 
     def __init__(self, space: OrientationSpace, start: ArcSet, limits, banned: set, t0: float,
-                 dominance: bool = True):
+                 dominance: bool = True, unbounded: set | None = None):
         self.sp = space
         self.use_dominance = dominance
         self.limits = limits
         self.t0 = t0
+        self._bit: dict[int, int] = {}          # quantised folded orientation -> bit of the state sets
+        self._nbits: dict[int, int | None] = {}  # node -> its bit set
         self.banned: dict[tuple, set] = {}
         for key, prim in banned:
             a = space._aid.get(("h", prim)) if _hashable(prim) else space._aid.get(("id", id(prim)))
             if a is not None:
                 self.banned.setdefault(key, set()).add(a)
+        # actions that may not end from an orientation set, and so from every set that contains it
+        self.sup_bans: dict[int, list[int]] = {}   # action -> bit sets (finite states)
+        self.arc_bans: dict[tuple, set] = {}       # orientation key of a state with arcs -> actions
+        for okey, prim in unbounded or ():
+            a = space._aid.get(("h", prim)) if _hashable(prim) else space._aid.get(("id", id(prim)))
+            if a is None:
+                continue
+            b = self._bits_of(okey)
+            if b is None:
+                self.arc_bans.setdefault(okey, set()).add(a)
+            else:
+                self.sup_bans.setdefault(a, []).append(b)
         k0, u0 = space.state(start)
         key0 = (k0, space.root_ctx)
         self.N = _Nodes([key0], [u0], [start], [space.root_ctx], [0], [None], [-1])
@@ -633,7 +647,6 @@ class _Explorer:
         self.n_failed = 0
         self.dominance = False                  # prune states that contain an expanded one (run(True))
         self.pruned = 0
-        self._bit: dict[int, int] = {}          # quantised folded orientation -> bit of the dominance sets
         self._dom: dict[int, dict[int, list[int]]] = {}   # ctx -> lowest bit -> bit sets of kept states
 
     def is_goal(self, nid: int) -> bool:
@@ -664,7 +677,9 @@ class _Explorer:
             if stop_at_goal:
                 return 0
             return None
-        # dominance needs every edge of the smaller state to be allowed: off with banned edges
+        # dominance needs every edge of the larger state to be allowed from the smaller one: off with
+        # banned edges (a failed replay's position), not with the bans of unbounded pushes (a superset
+        # of a set a push may not end from is banned too)
         self.dominance = self.use_dominance and stop_at_goal and not self.banned
         level = self._undominated([0])
         depth = 0
@@ -701,7 +716,7 @@ class _Explorer:
         edges = not stop_at_goal
         for nid in arc_nodes:
             acts = sp.actions(N.ctx[nid])
-            ban = self.banned.get(N.key[nid], ())
+            ban = self.banned.get(N.key[nid], set()) | self.arc_bans.get(N.key[nid][0], set())
             for j, a in enumerate(acts.tolist()):
                 if a in ban:
                     continue
@@ -743,13 +758,8 @@ class _Explorer:
         M = np.bitwise_or.reduce(Ma[:, S], axis=2).T       # (L, A)
         F = Fa[:, S].max(axis=2).T                          # (L, A)
         sp.images += M.size
-        if self.banned:
-            for r, n in enumerate(nodes):
-                ban = self.banned.get(N.key[n])
-                if ban:
-                    for j, a in enumerate(acts.tolist()):
-                        if a in ban:
-                            F[r, j] = _UNBOUNDED + 1
+        if self.banned or self.sup_bans:
+            self._ban(nodes, acts, F)
         out = []
         rb, jb = np.nonzero(F == _UNBOUNDED)
         if len(rb):
@@ -809,6 +819,26 @@ class _Explorer:
             self.edges.append((np.asarray(nodes, dtype=np.int64)[rr], ids[inv.reshape(-1)]))
         return out
 
+    def _ban(self, nodes: list[int], acts: np.ndarray, F: np.ndarray) -> None:
+        """Mark the banned (state, action) entries of the flags ``F`` (in place): edges of failed
+        replays, and actions that may not end from a subset of the state."""
+        N = self.N
+        al = acts.tolist()
+        for r, n in enumerate(nodes):
+            ban = self.banned.get(N.key[n])
+            if ban:
+                for j, a in enumerate(al):
+                    if a in ban:
+                        F[r, j] = _UNBOUNDED + 1
+        for j, a in enumerate(al):
+            fs = self.sup_bans.get(a)
+            if not fs:
+                continue
+            for r, n in enumerate(nodes):
+                b = self._bits(n)
+                if b is not None and any(not f & ~b for f in fs):
+                    F[r, j] = _UNBOUNDED + 1
+
     def _undominated(self, level: list[int]) -> list[int]:
         """``level`` without the states that contain a kept state of the same context (subset dominance).
 
@@ -848,7 +878,12 @@ class _Explorer:
 
     def _bits(self, nid: int) -> int | None:
         """The state's set of quantised folded orientations as a bit set (None: it has arcs)."""
-        key = self.N.key[nid][0]
+        hit = self._nbits.get(nid, self._nbits)
+        if hit is self._nbits:
+            hit = self._nbits[nid] = self._bits_of(self.N.key[nid][0])
+        return hit
+
+    def _bits_of(self, key: tuple) -> int | None:
         if not key or key[0] == "arcs":
             return None
         b = 0
@@ -954,7 +989,7 @@ def _hashable(x) -> bool:
 
 
 def orient_search(problem: SearchProblem, banned: set | None = None, space: OrientationSpace | None = None,
-                  t0: float | None = None, dominance: bool = True) -> OrientingResult:
+                  t0: float | None = None, dominance: bool = True, unbounded: set | None = None) -> OrientingResult:
     """Breadth-first search over orientation sets for the fewest steps into the goal's orientations.
 
     Parameters
@@ -963,6 +998,11 @@ def orient_search(problem: SearchProblem, banned: set | None = None, space: Orie
         With an orientation goal and families that have orientation maps.
     banned : set, optional
         Edges ``(state key, primitive)`` not to take (failed replays).
+    unbounded : set, optional
+        ``(orientation key, primitive)``: the primitive may not end (``UNBOUNDED``) from that
+        orientation set, so from no set that contains it (its guaranteed push distance is a maximum
+        over the starts, and "may jam" is a union over them): it is not taken from any state whose
+        orientations contain those (in any context).
     space : OrientationSpace, optional
         Reused between runs (its maps, tables and keys are memoised).
     dominance : bool
@@ -990,15 +1030,15 @@ def orient_search(problem: SearchProblem, banned: set | None = None, space: Orie
     t0 = time.perf_counter() if t0 is None else t0
     try:
         sp = space if space is not None else OrientationSpace(problem)
-        return _search(problem, sp, banned or set(), t0, dominance)
+        return _search(problem, sp, banned or set(), t0, dominance, unbounded)
     except _Restart:   # a later context is not rotation-invariant: no rotation keys
         sp = OrientationSpace(problem, reduce=False)
-        return _search(problem, sp, banned or set(), t0, dominance)
+        return _search(problem, sp, banned or set(), t0, dominance, unbounded)
 
 
 def _search(problem: SearchProblem, sp: OrientationSpace, banned: set, t0: float,
-            dominance: bool = True) -> OrientingResult:
-    ex = _Explorer(sp, problem.start.orientations, problem.limits, banned, t0, dominance)
+            dominance: bool = True, unbounded: set | None = None) -> OrientingResult:
+    ex = _Explorer(sp, problem.start.orientations, problem.limits, banned, t0, dominance, unbounded)
     goal = ex.run(stop_at_goal=True)
     N = ex.N
     if goal is None:
@@ -1025,7 +1065,7 @@ def _search(problem: SearchProblem, sp: OrientationSpace, banned: set, t0: float
 
 
 def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | None = None,
-                   max_replans: int = 8) -> SearchResult:
+                   max_replans: int = 8, max_unbounded: int = 64) -> SearchResult:
     """Plan orienting by :func:`orient_search`, then replay the plan with the full guaranteed outcomes.
 
     Parameters
@@ -1035,8 +1075,16 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
     progress : callable, optional
         Unused (the search reports nothing in between; it takes milliseconds).
     max_replans : int
-        How many plans may fail their replay before giving up (status ``REPLAN_LIMIT``: the
-        planner then falls back to the search over full beliefs).
+        How many plans may fail their replay for a reason that may depend on positions (a
+        collision, a transit, ...) before giving up (status ``REPLAN_LIMIT``: the planner then
+        falls back to the search over full beliefs).
+    max_unbounded : int
+        How many plans may fail because a push may not end (``UNBOUNDED``: a jam, or a push
+        distance that is infinite for some start). That depends on the orientations alone and
+        holds for every superset, so it is banned from every state that contains them and the
+        search stays exact: when it then finds no plan, none exists (no fallback to the search
+        over full beliefs, which would meet the same failures). Beyond this count, or the time
+        limit, the status is ``REPLAN_LIMIT`` too.
 
     Returns
     -------
@@ -1054,9 +1102,12 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
     space = _LAST_SPACE[1] if _LAST_SPACE and _LAST_SPACE[0] is problem else None
     _LAST_SPACE.clear()
     G = GraphLog()
-    orienting = {"expanded": 0, "nodes": 0, "images": 0, "time": 0.0, "runs": 0}
+    orienting = {"expanded": 0, "nodes": 0, "images": 0, "time": 0.0, "runs": 0, "unbounded": 0}
+    unbounded: set = set()
+    n_positional = 0
+    lim = problem.limits
     while True:
-        r = orient_search(problem, banned, space, time.perf_counter())
+        r = orient_search(problem, banned, space, time.perf_counter(), unbounded=unbounded)
         space = r.space
         orienting["runs"] += 1
         orienting["expanded"] += r.expanded
@@ -1081,16 +1132,33 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
             break
         parent = problem.start.orientations if failed == 0 else r.beliefs[failed - 1]
         prims = [r.actions[failed][1]]
-        if why in ("replay_unbounded", "replay_infeasible") and all(m > 0 for _, m in parent.arcs):
-            # a push's failure that does not depend on where the part is: every action of the same base map
-            # sees the same orientations in its own frame (the full circle, for every direction) and fails alike
-            prims = space.same_input(r.actions[failed][1], parent)
-        for prim in prims:
-            banned.add((r.keys[failed], prim))
         stats.replans += 1
-        if stats.replans > max_replans:
-            res = _failure(problem, SearchStatus.REPLAN_LIMIT, f"every plan found on orientation sets failed its "
-                           f"replay ({max_replans} re-plans)", stats, G)
+        if why == "replay_unbounded":
+            # a push that may not end: its failure depends on the orientations alone (not on where the part
+            # is), so every action of the same base map that sees the same orientations in its own frame fails
+            # alike, and so does each of them from every orientation set that contains these
+            for prim in space.same_input(r.actions[failed][1], parent):
+                unbounded.add((r.keys[failed][0], prim))
+            orienting["unbounded"] += 1
+            over = orienting["unbounded"] > max_unbounded
+        else:
+            if why == "replay_infeasible" and all(m > 0 for _, m in parent.arcs):
+                # likewise for an infeasible push from arcs (the full circle, for every direction)
+                prims = space.same_input(r.actions[failed][1], parent)
+            for prim in prims:
+                banned.add((r.keys[failed], prim))
+            n_positional += 1
+            over = n_positional > max_replans
+        timed_out = lim.max_time is not None and time.perf_counter() - t0 > lim.max_time
+        if over or timed_out:
+            # the search over full beliefs meets the same pushes that may not end (it applies every candidate):
+            # it can help only where a failure may depend on positions
+            orienting["fallback"] = n_positional > 0
+            status = SearchStatus.TIME_LIMIT if timed_out and not n_positional else SearchStatus.REPLAN_LIMIT
+            res = _failure(problem, status, f"every plan found on orientation sets failed its replay "
+                           f"({stats.replans} re-plans: {orienting['unbounded']} pushes that may not end, "
+                           f"{n_positional} other failures" + (f"; time limit {lim.max_time:g} s" if timed_out else "")
+                           + ")" + _explain(problem, r, replay_log), stats, G)
             break
     stats.time = time.perf_counter() - t0
     stats.orienting = orienting

@@ -389,3 +389,27 @@ def test_subset_dominance_keeps_the_optimum_and_prunes(mode):
         exp_on += a.expanded
         exp_off += b.expanded
     assert pruned > 0 and exp_on < exp_off
+
+
+def test_a_push_that_may_not_end_is_banned_from_every_superset():
+    """An ``unbounded`` ban (the push may not end from these orientations: a jam or an infinite push
+    distance, which hold for every set containing them) keeps the primitive off every state whose
+    orientations contain the banned set, in any context, and the search with dominance still finds
+    the shortest plan of the banned problem (the same length as without dominance)."""
+    part = random_part(3)
+    angles = [math.radians(a) for a in (15, 30, 45, 60, 75, 90)]
+    prob = conveyor_problem(part, angles)
+    r = orient_search(prob)
+    assert r.success and len(r.actions) >= 2
+    okey, prim = r.keys[1][0], r.actions[1][1]
+    assert okey and okey[0] != "arcs"
+    ban = {(okey, prim)}
+    a = orient_search(prob, unbounded=ban)
+    b = orient_search(prob, unbounded=ban, dominance=False)
+    assert a.success == b.success
+    if a.success:
+        assert len(a.actions) == len(b.actions) >= len(r.actions)
+        for k, (_, p) in zip(a.keys, a.actions):
+            if k[0] and k[0][0] != "arcs" and set(okey) <= set(k[0]):
+                assert p != prim
+    assert [p for _, p in a.actions] != [p for _, p in r.actions]
