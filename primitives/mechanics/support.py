@@ -16,7 +16,7 @@ import numpy as np
 
 from ..geometry import Disk
 
-__all__ = ["SupportCertificate", "support_key", "boundary_samples"]
+__all__ = ["SupportCertificate", "support_key", "boundary_samples", "inside_support"]
 
 
 def support_key(support) -> tuple:
@@ -36,12 +36,24 @@ def _support_from_key(key):
     return Polygon(key[1:])
 
 
-def _inside_support(support, r: np.ndarray) -> bool:
+def inside_support(support, r: np.ndarray) -> bool:
+    """Whether the point ``r`` (part frame) lies in the support region (a :class:`~primitives.geometry.Disk`
+    about the CM, or a shapely polygon; its boundary included).
+
+    Examples
+    --------
+    >>> import numpy as np, shapely
+    >>> inside_support(shapely.box(-1, -1, 1, 1), np.array([0.5, 1.0])), inside_support(shapely.box(-1, -1, 1, 1), np.array([2.0, 0.0]))
+    (True, False)
+    """
     if isinstance(support, Disk):
         return float(np.hypot(*r)) <= support.radius
     import shapely
 
     return bool(shapely.intersects_xy(support, float(r[0]), float(r[1])))
+
+
+_inside_support = inside_support   # the name the modules of primitives.mechanics use
 
 
 def _disk_samples(a: float, r: np.ndarray, n: int) -> np.ndarray:

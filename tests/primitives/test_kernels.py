@@ -21,7 +21,7 @@ from primitives.lp.small import SmallLPFailure
 from primitives.mechanics import kernels as mechanics_kernels
 from primitives.mechanics.locus import disk as locus
 from primitives.mechanics.sketch import batch as sketch_batch
-from primitives.mechanics.support import _inside_support, boundary_samples
+from primitives.mechanics.support import boundary_samples, inside_support
 
 kernels = mechanics_kernels.compiled
 needs_ext = pytest.mark.skipif(kernels is None, reason="primitives.mechanics._kernels is not built (SENSORLESS_NO_EXT)")
@@ -144,7 +144,7 @@ def test_compiled_tableau_matches_the_python_reference():
             if np.hypot(*(c - r)) < 1e-3:
                 continue
             w = boundary_samples(P, r, POOL)
-            inside = _inside_support(P, r)
+            inside = inside_support(P, r)
             dr = rng.normal(size=2)
             for s in (1, -1):
                 try:
@@ -215,7 +215,7 @@ def test_compiled_tableau_growth_changes_nothing():
     c = pv[np.argmin(pv[:, 0])]
     n_cmp = n_realloc = 0
     for r in rng.uniform(-0.6, 0.6, (40, 2)):
-        if not _inside_support(P, r):
+        if not inside_support(P, r):
             continue
         w = boundary_samples(P, r, POOL)
         for s in (1, -1):

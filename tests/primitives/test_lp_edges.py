@@ -20,7 +20,7 @@ from primitives.lp import columns as lp_columns
 from primitives.lp import small as lp_small
 from primitives.lp.small import SmallLPFailure, interval
 from primitives.mechanics.locus.certificate import support_for_lp
-from primitives.mechanics.support import _inside_support, boundary_samples
+from primitives.mechanics.support import boundary_samples, inside_support
 
 RECT = [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)]
 HEPT = [(math.cos(t) * (1.0 + 0.25 * math.sin(3 * t)), math.sin(t) * (1.0 + 0.25 * math.sin(3 * t)))
@@ -63,7 +63,7 @@ def test_never_narrower_than_the_dense_pool_and_certified(setup):
     for r in _points(rng, 16):
         if np.hypot(*(c - r)) < 1e-3:
             continue
-        inside = _inside_support(P, r)
+        inside = inside_support(P, r)
         for s in (1, -1):
             try:
                 v, _ = interval(c, r, s, V, inside, edges=V)
@@ -93,7 +93,7 @@ def test_gradient_matches_finite_differences(setup):
     rng = np.random.default_rng(3)
     checked = 0
     for r in _points(rng, 60):
-        if np.hypot(*(c - r)) < 0.05 or _inside_support(P, r):
+        if np.hypot(*(c - r)) < 0.05 or inside_support(P, r):
             continue
         s = 1 if rng.uniform() < 0.5 else -1
         v0, i0 = interval(c, r, s, V, False, dr="grad", edges=V)
@@ -134,7 +134,7 @@ class TestCompiledPort:
         for r in _points(rng, 16):
             if np.hypot(*(c - r)) < 1e-3:
                 continue
-            inside = _inside_support(P, r)
+            inside = inside_support(P, r)
             for s in (1, -1):
                 try:
                     ref, _ = lp_small.interval_reference(c, r, s, V, inside, edges=V)

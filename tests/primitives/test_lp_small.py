@@ -19,8 +19,8 @@ from shapely.geometry import Polygon
 from primitives.lp import small as lp_small
 from primitives.lp.small import SmallLPFailure, interval, interval_end
 from primitives.mechanics.locus.certificate import support_for_lp
-from primitives.mechanics.locus.force_interval import _CGFailure, _interval_cg
-from primitives.mechanics.support import _inside_support, boundary_samples
+from primitives.mechanics.locus.force_interval import CGFailure, interval_end_cg
+from primitives.mechanics.support import boundary_samples, inside_support
 
 RECT = [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)]
 HEPT = [(math.cos(t) * (1.0 + 0.25 * math.sin(3 * t)), math.sin(t) * (1.0 + 0.25 * math.sin(3 * t)))
@@ -73,12 +73,12 @@ def test_ends_are_certified_and_not_narrower_than_column_generation(setup):
         if np.hypot(*(c - r)) < 1e-3:
             continue
         w = boundary_samples(P, r, POOL)
-        inside = _inside_support(P, r)
+        inside = inside_support(P, r)
         for s in (1, -1):
             vals, _ = interval(c, r, s, w, inside)
             try:
-                ref = {k: _interval_cg(c, P, r, s, k, POOL) for k in (-1, 1)}
-            except _CGFailure:  # pragma: no cover - the reference could not decide
+                ref = {k: interval_end_cg(c, P, r, s, k, POOL) for k in (-1, 1)}
+            except CGFailure:  # pragma: no cover - the reference could not decide
                 continue
             if vals[-1] is None:
                 # infeasible for the simplex: the column generation finds at most a sliver
@@ -111,8 +111,8 @@ def test_infeasible_and_open_ends_agree(setup):
             continue
         w = boundary_samples(P, r, POOL)
         for s in (1, -1):
-            v, _ = interval(c, r, s, w, _inside_support(P, r))
-            ref = {k: _interval_cg(c, P, r, s, k, POOL) for k in (-1, 1)}
+            v, _ = interval(c, r, s, w, inside_support(P, r))
+            ref = {k: interval_end_cg(c, P, r, s, k, POOL) for k in (-1, 1)}
             for k in (-1, 1):
                 if v[k] is None or ref[k] is None:
                     continue
@@ -140,7 +140,7 @@ def test_derivative_matches_finite_differences(setup):
         def at(t):
             rr = r + t * dr
             # a fine pool so that the discrete optimum follows r smoothly
-            return interval(c, rr, s, boundary_samples(P, rr, 8192), _inside_support(P, rr), dr=dr)
+            return interval(c, rr, s, boundary_samples(P, rr, 8192), inside_support(P, rr), dr=dr)
 
         v0, i0 = at(0.0)
         if v0[-1] is None:
@@ -153,7 +153,7 @@ def test_derivative_matches_finite_differences(setup):
             fd = (vp[k] - vm[k]) / (2 * h)
             # exact at the optimum; inside the support the friction tail is cut by the stall rule, so
             # the basis (and its envelope derivative) is only near-optimal there: a Newton step, not a bound
-            rel = 0.25 if _inside_support(P, r) else 0.02
+            rel = 0.25 if inside_support(P, r) else 0.02
             assert abs(i0[k]["deriv"] - fd) <= rel * max(1.0, abs(fd)), (r, k, i0[k]["deriv"], fd)
             checked += 1
     assert checked >= 6
@@ -170,7 +170,7 @@ def test_warm_start_same_answer(setup):
         r = t * u
         s = 1 if (c - r)[0] * u[1] - (c - r)[1] * u[0] > 0 else -1
         w = boundary_samples(P, r, POOL)
-        inside = _inside_support(P, r)
+        inside = inside_support(P, r)
         cold, _ = interval(c, r, s, w, inside)
         hot, info = interval(c, r, s, w, inside, warm=warm.get(s))
         if cold[-1] is None:

@@ -22,7 +22,7 @@ from ...lp import highs
 from ..support import _inside_support, _scale_of, boundary_samples
 from .membership import DEFAULT_N_BOUNDARY, DEFAULT_N_FRICTION, LPSettings, _friction_dirs, _validate, lp_columns
 
-__all__ = ["ForceInterval", "force_interval_lp", "DEFAULT_N_POOL"]
+__all__ = ["ForceInterval", "force_interval_lp", "DEFAULT_N_POOL", "interval_end_cg", "CGFailure"]
 
 
 DEFAULT_N_POOL = 512
@@ -93,11 +93,14 @@ def _boundary_fan(support, pts, ks=range(5, 14)) -> np.ndarray:
     return V[k] + ((sq - cum[k]) / L[k])[:, None] * E[k]
 
 
-class _CGFailure(RuntimeError):
+class CGFailure(RuntimeError):
     """The warm-started solver returned a non-definitive status (the caller falls back to the dense LP)."""
 
 
-def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, hint=None, out=None,
+_CGFailure = CGFailure
+
+
+def interval_end_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, hint=None, out=None,
                  fix_b=None, solution=None, dr=None, deriv=None):
     """One end of the force interval by column generation over a dense candidate pool.
 
@@ -245,6 +248,9 @@ def _interval_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, 
     if out is not None:
         out.extend(_support_of(x, colmap, w, allcols))
     return math.atan(x[0])
+
+
+_interval_cg = interval_end_cg   # the name the locus modules use
 
 
 def _candidate_pool(support, r, n_pool, hint):
