@@ -804,16 +804,24 @@ class _Explorer:
             if cut is not None:   # the entries after the first sure goal are never needed
                 order = order[first[order] <= cut]
                 unknown = order
-            for q in order.tolist():
-                i0 = int(first[q])
-                a, m, c = int(act_arr[i0]), int(mm[i0]), int(kc[i0])
-                key = (sp.child_key(a, m), c)
-                cid = self.seen.get(key)
+            i0s = first[order]
+            got = []
+            seen = self.seen
+            plain = sp.delta is None   # no rotation keys: key and universe ids from one memo entry
+            for a, m, c, r0, j0 in zip(act_arr[i0s].tolist(), mm[i0s].tolist(), kc[i0s].tolist(),
+                                       rr[i0s].tolist(), jj[i0s].tolist()):
+                if plain:
+                    k, u = sp._child_am(a, m)
+                    key = (k, c)
+                else:
+                    key, u = (sp.child_key(a, m), c), None
+                cid = seen.get(key)
                 if cid is None:
-                    n = nodes[int(rr[i0])]
-                    cid, _ = self._new(key, sp.child_u(a, m), None, c, depth, n, a)
-                    out.append((pos[n], int(jj[i0]), cid))
-                ids[q] = cid
+                    n = nodes[r0]
+                    cid, _ = self._new(key, u if plain else sp.child_u(a, m), None, c, depth, n, a)
+                    out.append((pos[n], j0, cid))
+                got.append(cid)
+            ids[order] = got
             self._code_add(uc[unknown], ids[unknown])
         if edges:
             self.edges.append((np.asarray(nodes, dtype=np.int64)[rr], ids[inv.reshape(-1)]))
