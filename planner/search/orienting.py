@@ -26,8 +26,11 @@ equilibria), so a plan found here is a plan of the real problem unless a
 check the map does not make fails on replay: one of position (the workspace,
 a transit, a fence too short), or a push distance that is not finite (its
 bound diverges for a start near an unstable equilibrium). Then that edge is
-banned and the search runs again (:func:`orient_beliefs`), and when replays
-keep failing the planner falls back to the search over full beliefs
+banned and the search runs again (:func:`orient_beliefs`). A push that may not
+end (a jam, an infinite push distance) fails from every orientation set that
+contains the one it failed from, so it is banned from all of them and the
+search stays exact; when replays keep failing for a reason that may depend on
+positions, the planner falls back to the search over full beliefs
 (:mod:`planner.search.astar`), which applies every candidate it meets.
 
 Speed
@@ -45,6 +48,11 @@ Speed
   state of a level under every action are an OR of table entries over the
   state's orientations (one numpy expression), and the children are
   deduplicated by (action's base, final-edge mask) before any key is formed.
+* *Subset dominance.* The maps are monotone (the image of a subset is a
+  subset of the image) and the goal is inherited by subsets, so a state that
+  contains a state of the same context expanded at the same or a lower depth
+  is not expanded: it is never needed for a shortest plan (bit sets of the
+  quantised orientations, smaller sets first within a level).
 * *Rotations.* When every context's actions are invariant under rotation by
   ``Δ`` (table fences at directions every ``Δ``: a direction ``d`` and its
   base map ``M`` act as ``θ ↦ d + M(θ − d)``) and the goal is too (one
