@@ -9,6 +9,9 @@ Each function here has a numpy reference that stays the definition:
 * :func:`slip_points` -- :meth:`primitives.mechanics.sketch.batch.SlipFamily.points_reference`
   (boundary points of the cone-edge loci by (nu, polar angle) and their
   kinematic consistency);
+* :func:`slip_zoom` -- :func:`primitives.mechanics.sketch.batch._zoom_reference` (the zoom search
+  for the extremes of a linear function on the slipping loci, seed by seed: each seed stops on its
+  own quiet steps, the reference when all seeds of the batch are quiet);
 * :func:`arc_feasible` -- :func:`primitives.mechanics.sketch.arc_feasible_reference` (exact
   membership of a COR in the disk locus of some force in an arc: a cubic's
   minimum over an interval, in closed form).
@@ -89,45 +92,121 @@ cdef inline double _sign(double x) noexcept nogil:
     return NAN
 
 
+cdef inline bint _slip_point(double nu, double off, Py_ssize_t bi, const double[:, ::1] C, const double[::1] want,
+                             const double[::1] scale, double phi0, double ahx, double ahy, double a,
+                             double* X, double* Y) noexcept nogil:
+    """One boundary point of the cone-edge locus of row ``bi`` at ``nu``, polar angle ``off`` from its tip;
+    returns its kinematic consistency (see :func:`slip_points`)."""
+    cdef double phi, fx, fy, cx, cy, mm, sg, nx, ny, d, sense, co, so, ux, uy, R, x, y, pr, s, mode, w
+    w = want[bi]
+    phi = phi0 - w * nu
+    fx = cos(phi)
+    fy = sin(phi)
+    cx = C[bi, 0]
+    cy = C[bi, 1]
+    mm = fx * cy - fy * cx
+    sg = 1.0 if mm >= 0.0 else -1.0
+    nx = -fy * sg
+    ny = fx * sg
+    d = fabs(mm)
+    sense = -sg
+    co = cos(off)
+    so = sin(off)
+    # unit ray direction: the tip direction -n turned by off
+    ux = -nx * co + ny * so
+    uy = -ny * co - nx * so
+    R = _radial(nx * ux + ny * uy, d, a)
+    x = R * ux
+    y = R * uy
+    X[0] = x
+    Y[0] = y
+    pr = (cx - x) * ahx + (cy - y) * ahy
+    s = -_sign(pr)
+    if fabs(pr) <= 1e-14 * scale[bi]:
+        s = 0.0
+    mode = -s * _sign(x - cx)
+    return (d > 1e-13 * scale[bi]) and s == sense and s != 0.0 and mode == w
+
+
 def slip_points(const double[::1] nu, const double[::1] off, const Py_ssize_t[::1] b, const double[:, ::1] C,
                 const double[::1] want, const double[::1] scale, double phi0, double ahx, double ahy, double a,
                 double[::1] X, double[::1] Y, unsigned char[::1] V):
     """Boundary points ``(X, Y)`` of the cone-edge loci at ``nu`` along polar angles ``off`` from each
     locus's tip, for rows ``b``, and their kinematic consistency ``V`` (see module)."""
     cdef Py_ssize_t i, n = nu.shape[0]
-    cdef Py_ssize_t bi
-    cdef double phi, fx, fy, cx, cy, mm, sg, nx, ny, d, sense, co, so, ux, uy, R, x, y, pr, s, mode, w
+    cdef double x, y
     with nogil:
         for i in range(n):
-            bi = b[i]
-            w = want[bi]
-            phi = phi0 - w * nu[i]
-            fx = cos(phi)
-            fy = sin(phi)
-            cx = C[bi, 0]
-            cy = C[bi, 1]
-            mm = fx * cy - fy * cx
-            sg = 1.0 if mm >= 0.0 else -1.0
-            nx = -fy * sg
-            ny = fx * sg
-            d = fabs(mm)
-            sense = -sg
-            co = cos(off[i])
-            so = sin(off[i])
-            # unit ray direction: the tip direction -n turned by off
-            ux = -nx * co + ny * so
-            uy = -ny * co - nx * so
-            R = _radial(nx * ux + ny * uy, d, a)
-            x = R * ux
-            y = R * uy
+            V[i] = _slip_point(nu[i], off[i], b[i], C, want, scale, phi0, ahx, ahy, a, &x, &y)
             X[i] = x
             Y[i] = y
-            pr = (cx - x) * ahx + (cy - y) * ahy
-            s = -_sign(pr)
-            if fabs(pr) <= 1e-14 * scale[bi]:
-                s = 0.0
-            mode = -s * _sign(x - cx)
-            V[i] = (d > 1e-13 * scale[bi]) and s == sense and s != 0.0 and mode == w
+
+
+def slip_zoom(double[:, ::1] inc, double[:, ::1] x_nu, double[:, ::1] x_ang, double[:, ::1] px,
+              double[:, ::1] py, const double[:, ::1] h_nu0, const double[:, ::1] h_ang0,
+              const double[:, ::1] slope, const double[:, ::1] sg, double[:, ::1] gain,
+              const double[:, ::1] C, const double[::1] want, const double[::1] scale, double phi0,
+              double ahx, double ahy, double a, double w0, double w1, double nu_lo, double nu_hi,
+              int iters, double shrink, int m_nu, int m_ang):
+    """The zoom search of :func:`primitives.mechanics.sketch.batch._zoom_reference`, seed by seed, in place.
+
+    Row ``b`` of the (B, S) arrays holds S seeds of the slipping loci of row ``b`` of the family
+    (``C``, ``want``, ``scale``); each seed's iteration stops on its own quiet steps (the reference
+    stops when every seed of the batch is quiet: a seed there may take a few more, gainless, steps).
+    """
+    cdef Py_ssize_t B = inc.shape[0], S = inc.shape[1], bi, si
+    cdef int it, i, j, quiet, jb
+    cdef double hn, ha, cur, best, bnu, bang, bx, by, nu, ang, x, y, v, g, sn, sa, sl, xn, xa, rel
+    with nogil:
+        for bi in range(B):
+            for si in range(S):
+                gain[bi, si] = 0.0
+                cur = inc[bi, si]
+                if not isfinite(cur):
+                    continue
+                hn = h_nu0[bi, si]
+                ha = h_ang0[bi, si]
+                sl = slope[bi, si]
+                xn = x_nu[bi, si]
+                xa = x_ang[bi, si]
+                quiet = 0
+                for it in range(iters):
+                    best = -INFINITY
+                    bnu = bang = bx = by = 0.0
+                    for i in range(m_nu):
+                        sn = (-1.0 + i * (2.0 / (m_nu - 1))) if m_nu > 1 else 0.0
+                        nu = xn + hn * sn
+                        if nu < nu_lo:
+                            nu = nu_lo
+                        elif nu > nu_hi:
+                            nu = nu_hi
+                        for j in range(m_ang):
+                            sa = -1.0 + j * (2.0 / (m_ang - 1))
+                            ang = xa + ha * sa + sl * (nu - xn)
+                            if _slip_point(nu, ang, bi, C, want, scale, phi0, ahx, ahy, a, &x, &y):
+                                v = sg[bi, si] * (x * w0 + y * w1)
+                                if v > best:
+                                    best, bnu, bang, bx, by = v, nu, ang, x, y
+                    g = 0.0
+                    if best > cur:
+                        g = best - cur
+                        cur = best
+                        xn, xa = bnu, bang
+                        px[bi, si] = bx
+                        py[bi, si] = by
+                    gain[bi, si] = g
+                    hn = hn / shrink
+                    ha = ha / shrink
+                    rel = g / (fabs(cur) if fabs(cur) > 1.0 else 1.0)
+                    if rel <= 1e-14 and ha <= 1e-7:
+                        quiet += 1
+                    else:
+                        quiet = 0
+                    if quiet >= 2:
+                        break
+                inc[bi, si] = cur
+                x_nu[bi, si] = xn
+                x_ang[bi, si] = xa
 
 
 cdef double _HALF_PI = 1.5707963267948966

@@ -260,6 +260,32 @@ class SlipFamily:
 
 
 def _zoom(fam, sg, inc, x_nu, x_ang, px, py, h_nu, h_ang, w, nu_lo, nu_hi, iters, shrink, m_nu, m_ang, slope=None):
+    """:func:`_zoom_reference` as one compiled loop (:func:`primitives.mechanics._kernels.slip_zoom`), if built.
+
+    Same stencils, same moves, same widths; each seed stops on its own quiet steps, where the reference
+    stops when all seeds of the batch are quiet (one numpy pass per step for the whole batch: its cost
+    is the number of steps, about 15 numpy calls each, not the points). The compiled loop evaluates
+    each seed's stencil point by point with the compiled ``slip_points`` arithmetic.
+    """
+    if _kernels is None or not hasattr(_kernels, "slip_zoom"):
+        return _zoom_reference(fam, sg, inc, x_nu, x_ang, px, py, h_nu, h_ang, w, nu_lo, nu_hi, iters, shrink,
+                               m_nu, m_ang, slope)
+    B, S = inc.shape
+
+    def f64(v):
+        return np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), (B, S))).copy()
+
+    inc, x_nu, x_ang, px, py = f64(inc), f64(x_nu), f64(x_ang), f64(px), f64(py)
+    gain = np.zeros((B, S))
+    _kernels.slip_zoom(inc, x_nu, x_ang, px, py, f64(h_nu), f64(h_ang), f64(0.0 if slope is None else slope),
+                       f64(sg), gain, fam._C, fam.want, fam._scale, fam.phi0, float(fam.ah[0]), float(fam.ah[1]),
+                       float(fam.a), float(w[0]), float(w[1]), float(nu_lo), float(nu_hi), int(iters),
+                       float(shrink), int(m_nu), int(m_ang))
+    return inc, x_nu, x_ang, px, py, gain
+
+
+def _zoom_reference(fam, sg, inc, x_nu, x_ang, px, py, h_nu, h_ang, w, nu_lo, nu_hi, iters, shrink, m_nu, m_ang,
+                    slope=None):
     """Vectorised zoom search for the largest ``sg * (w . r)`` on the slipping loci, from (B, S) seeds.
 
     Each step evaluates an ``m_nu x m_ang`` stencil of half-widths ``(h_nu, h_ang)`` around every

@@ -1,0 +1,94 @@
+"""The fast paths of the exact disk bound against today's reference paths, on seeded cases.
+
+Each fast path of ``primitives.mechanics.sketch.batch`` and ``primitives.fence.alignment`` keeps its
+reference callable (the numpy zoom ``_zoom_reference``); here both run on the same inputs and the
+fast one must agree within its stated error and never be less sound: a maximum at least the
+reference's minus the stated error, a minimum at most the reference's plus it (a bound 5% unsound
+falls outside these errors, which are below 1e-2 of the values).
+"""
+import math
+
+import numpy as np
+import pytest
+
+from primitives.mechanics import kernels
+from primitives.mechanics.sketch import batch as sketch_batch
+
+needs_zoom_kernel = pytest.mark.skipif(kernels.compiled is None or not hasattr(kernels.compiled, "slip_zoom"),
+                                       reason="compiled kernels not built")
+
+_FRICTION = [(0.0, 0.0), (0.3, 0.3), (0.1, 0.1), (0.0, 0.25), (0.1, 0.4), (0.0, 0.6)]
+
+
+def _cases(n_batches: int, seed: int):
+    """Seeded batches of sketches: fence angles in (0.3, π − 0.3), known friction (μ = 0 included) and
+    intervals, contacts at 0.2-1 of the radius in any direction."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(n_batches):
+        al = float(rng.uniform(0.3, math.pi - 0.3))
+        a = float(rng.uniform(0.5, 2.0))
+        r = rng.uniform(0.2, 1.0, 8) * a
+        th = rng.uniform(0.0, 2 * math.pi, 8)
+        out.append((np.stack([r * np.cos(th), r * np.sin(th)], 1), al, _FRICTION[i % len(_FRICTION)], a,
+                    np.array([math.cos(al), math.sin(al)])))
+    return out
+
+
+def _assert_as_sound(new, ref):
+    """``new`` (fast) against ``ref`` (reference) extremes of one batch; returns the rows compared."""
+    assert np.array_equal(new.ok, ref.ok)
+    assert np.array_equal(new.rotation_sense, ref.rotation_sense)
+    ok = new.ok
+    for v_new, v_ref, e_new, sign in ((new.vmax, ref.vmax, new.emax, 1.0), (new.vmin, ref.vmin, new.emin, -1.0)):
+        vn, vr, en = v_new[ok], v_ref[ok], e_new[ok]
+        assert np.array_equal(np.isfinite(vn), np.isfinite(vr))
+        fin = np.isfinite(vr)
+        # sign * (ref - new) is how much the fast path is less sound: within its stated error
+        short = sign * (vr[fin] - vn[fin])
+        assert np.all(short <= en[fin] + 1e-12 * np.maximum(1.0, np.abs(vr[fin]))), float(np.max(short - en[fin]))
+        assert np.all(en[fin] >= 0)
+    return int(ok.sum())
+
+
+@needs_zoom_kernel
+def test_compiled_zoom_is_as_sound_as_the_reference(monkeypatch):
+    """The compiled zoom (each seed stopping on its own) against the numpy zoom, on 40 batches of 8
+    sketches (320 sketches, 2 slip modes each): every part's extremes agree within the stated error,
+    never less sound, with the same applicability and rotation senses."""
+    cases = _cases(40, 2024)
+    fast = [sketch_batch.linear_extremes(*c) for c in cases]
+    monkeypatch.setattr(sketch_batch, "_zoom", sketch_batch._zoom_reference)
+    ref = [sketch_batch.linear_extremes(*c) for c in cases]
+    rows = sum(_assert_as_sound(n, r) for n, r in zip(fast, ref))
+    assert rows >= 200
+
+
+@needs_zoom_kernel
+def test_compiled_zoom_moves_like_the_reference():
+    """One seed alone (where the reference's batch-wide stop is the seed's own): the same incumbent, COR
+    and (ν, angle) to rounding, for both slip modes, with a sheared (ν, angle) stencil."""
+    al, a = math.radians(70), 1.2
+    w = np.array([math.cos(al), math.sin(al)])
+    rng = np.random.default_rng(7)
+    ang = np.linspace(-math.pi, math.pi, 64)
+    checked = 0
+    for _ in range(40):
+        c = a * rng.uniform(0.3, 1.0) * np.array([-abs(math.cos(t := rng.uniform(-1.4, 1.4))), math.sin(t)])
+        for up in (True, False):
+            fam = sketch_batch.SlipFamily(c[None, :], al, np.array([up]), a, np.array([max(a, float(np.hypot(*c)))]))
+            X, Y, V = fam.points(np.full(64, 0.1), ang, np.zeros(64, dtype=np.intp))
+            if not V.any():
+                continue
+            j = int(np.argmax(np.where(V, X * w[0] + Y * w[1], -np.inf)))
+            for sg in (1.0, -1.0):
+                start = (np.array([[sg * (X[j] * w[0] + Y[j] * w[1])]]),
+                         np.array([[0.1]]), np.array([[ang[j]]]), np.array([[X[j]]]), np.array([[Y[j]]]),
+                         np.array([[0.05]]), np.array([[0.1]]), w, 0.0, 0.4)
+                kw = dict(iters=10, shrink=3.0, m_nu=3, m_ang=5, slope=np.array([[0.5]]))
+                got = sketch_batch._zoom(fam, np.array([sg]), *start, **kw)
+                ref = sketch_batch._zoom_reference(fam, np.array([sg]), *start, **kw)
+                for g, r in zip(got, ref):
+                    assert np.allclose(g, r, rtol=1e-12, atol=1e-14)
+                checked += 1
+    assert checked >= 20
