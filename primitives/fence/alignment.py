@@ -763,6 +763,17 @@ def _nearby_pole(beta0: float, beta1: float, alpha: float, mu) -> float | None:
     return None
 
 
+def _disk_sense(c, alpha: float, mu, a: float) -> str:
+    """Rotation sense of the disk-support sketch at contact ``c``: from the batched sketch
+    (:func:`primitives.mechanics.sketch.batch.linear_extremes`, whose senses equal the single sketch's,
+    ``tests/primitives/test_sketch_batch.py``), or from the single sketch where the batch does not apply
+    (a consistent translation)."""
+    ext = linear_extremes(np.asarray(c, dtype=float).reshape(1, 2), alpha, mu, a, (math.cos(alpha), math.sin(alpha)))
+    if ext.ok[0]:
+        return str(ext.rotation_sense[0])
+    return getattr(_sketch(np.array(c), alpha, mu, Disk(a)), "rotation_sense", "cw")
+
+
 @functools.lru_cache(maxsize=4096)
 def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: tuple[float, float],
                 a: float, rtol: float, only_min: bool = False):
@@ -1476,7 +1487,7 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     # CM (voting theorem), else from the sketch
     sense = unanimous_sense(c, alpha, mu)
     if sense is None:
-        sense = getattr(_sketch(np.array(c), alpha, mu, Disk(a)), "rotation_sense", "cw")
+        sense = _disk_sense(c, alpha, mu, a)
     if (sense == "cw" and flush_cw) or (sense == "ccw" and flush_ccw):
         return aligned(int(fe.cw_edge) if sense == "cw" else int(fe.ccw_edge))
     if sense not in ("cw", "ccw"):
