@@ -12,6 +12,8 @@ Each function here has a numpy reference that stays the definition:
 * :func:`slip_zoom` -- :func:`primitives.mechanics.sketch.batch._zoom_reference` (the zoom search
   for the extremes of a linear function on the slipping loci, seed by seed: each seed stops on its
   own quiet steps, the reference when all seeds of the batch are quiet);
+* :func:`stick_refine` -- the multisection of :func:`primitives.mechanics.sketch.batch._stick_ends`
+  with ``reference=True`` (the sticking locus's ends, bracket by bracket);
 * :func:`arc_feasible` -- :func:`primitives.mechanics.sketch.arc_feasible_reference` (exact
   membership of a COR in the disk locus of some force in an arc: a cubic's
   minimum over an interval, in closed form).
@@ -342,3 +344,48 @@ def arc_feasible(const double[:, ::1] r, const double[::1] s, const double[::1] 
         for i in range(n):
             out[i] = _arc_feasible(r[i, 0], r[i, 1], s[i], lo[i], hi[i], c[0 if one else i, 0],
                                    c[0 if one else i, 1], a)
+
+
+cdef inline bint _stick_inside(double cx, double cy, double y, double sin_al, double scale, double lo, double hi,
+                               double a) noexcept nogil:
+    """Exact sticking membership of ``(cx, y)`` (as ``inside`` in :func:`primitives.mechanics.sketch.batch._stick_ends`)."""
+    cdef double dy = y - cy, s
+    if fabs(dy) * sin_al <= 1e-14 * scale:
+        return False
+    s = 1.0 if dy > 0.0 else (-1.0 if dy < 0.0 else NAN)
+    return _arc_feasible(cx, y, s, lo, hi, cx, cy, a)
+
+
+def stick_refine(const double[::1] cx, const double[::1] cy, const double[::1] scale, const double[::1] lo,
+                 const double[::1] hi, double sin_al, double a, double[::1] y_in, double[::1] y_out,
+                 const unsigned char[::1] active, int m, int rounds, double rtol):
+    """The multisection of :func:`primitives.mechanics.sketch.batch._stick_ends` (``reference=True``), bracket by bracket,
+    in place: each bracket (``y_in`` inside the sticking locus of row ``i``, ``y_out`` outside) is cut into
+    ``m + 1`` parts per round, from the outside towards the inside, until it is below ``rtol``."""
+    cdef Py_ssize_t i, n = cx.shape[0]
+    cdef int r, j, first
+    cdef double yi, yo, y, prev
+    with nogil:
+        for i in range(n):
+            if not active[i]:
+                continue
+            yi = y_in[i]
+            yo = y_out[i]
+            for r in range(rounds):
+                if not (fabs(yi - yo) > rtol * (scale[i] if scale[i] > fabs(yi) else fabs(yi))):
+                    break
+                first = -1
+                prev = yo
+                for j in range(m):
+                    y = yo + (yi - yo) * ((j + 1.0) / (m + 1.0))
+                    if _stick_inside(cx[i], cy[i], y, sin_al, scale[i], lo[i], hi[i], a):
+                        first = j
+                        break
+                    prev = y
+                if first >= 0:
+                    yi = y
+                    yo = prev
+                else:
+                    yo = prev
+            y_in[i] = yi
+            y_out[i] = yo

@@ -1,7 +1,7 @@
 """The compiled kernels of the mechanics, if they were built.
 
 :mod:`primitives.mechanics._kernels` (Cython, built by ``setup.py``) holds
-elementwise versions of four inner loops. Each has exactly one Python
+elementwise versions of five inner loops. Each has exactly one Python
 reference, which is also the fallback when the extension is not built
 (``SENSORLESS_NO_EXT=1``), and ``tests/primitives/test_kernels.py`` compares
 the two:
@@ -13,6 +13,7 @@ compiled               Python reference
 ``arc_feasible``       :func:`primitives.mechanics.sketch.disk.arc_feasible_reference`
 ``slip_points``        :meth:`primitives.mechanics.sketch.batch.SlipFamily.points_reference`
 ``slip_zoom``          :func:`primitives.mechanics.sketch.batch._zoom_reference`
+``stick_refine``       :func:`primitives.mechanics.sketch.batch._stick_ends` (``reference=True``)
 =====================  =====================================================================
 """
 from __future__ import annotations

@@ -14,6 +14,8 @@ import pytest
 from primitives.mechanics import kernels
 from primitives.mechanics.sketch import batch as sketch_batch
 
+needs_stick_kernel = pytest.mark.skipif(kernels.compiled is None or not hasattr(kernels.compiled, "stick_refine"),
+                                        reason="compiled kernels not built")
 needs_zoom_kernel = pytest.mark.skipif(kernels.compiled is None or not hasattr(kernels.compiled, "slip_zoom"),
                                        reason="compiled kernels not built")
 
@@ -92,3 +94,27 @@ def test_compiled_zoom_moves_like_the_reference():
                     assert np.allclose(g, r, rtol=1e-12, atol=1e-14)
                 checked += 1
     assert checked >= 20
+
+
+@needs_stick_kernel
+def test_compiled_sticking_ends_equal_the_reference():
+    """The compiled multisection of the sticking ends makes the reference's cuts: on 60 batches of 8
+    sketches (known friction, μ = 0 and intervals) the same empty ends and the same ends to 1e-12 of
+    the part's scale (the cut points are computed in C instead of numpy: an ulp apart)."""
+    rng = np.random.default_rng(31)
+    compared = 0
+    for i in range(60):
+        al, a = float(rng.uniform(0.3, math.pi - 0.3)), float(rng.uniform(0.5, 2.0))
+        mu = _FRICTION[i % len(_FRICTION)]
+        r, th = rng.uniform(0.2, 1.0, 8) * a, rng.uniform(0.0, 2 * math.pi, 8)
+        cx, cy = r * np.cos(th), r * np.sin(th)
+        scale = np.maximum(a, np.hypot(cx, cy))
+        phi0, nhi = al - math.pi / 2, math.atan(mu[1])
+        args = (cx, cy, scale, np.full(8, 30.0 * a), math.sin(al), (np.full(8, phi0 - nhi), np.full(8, phi0 + nhi)), a)
+        got = sketch_batch._stick_ends(*args)
+        ref = sketch_batch._stick_ends(*args, reference=True)
+        assert np.array_equal(np.isnan(got), np.isnan(ref))
+        fin = np.isfinite(ref)
+        assert np.all(np.abs(got[fin] - ref[fin]) <= 1e-12 * np.broadcast_to(scale[:, None], ref.shape)[fin])
+        compared += int(fin.sum())
+    assert compared >= 200

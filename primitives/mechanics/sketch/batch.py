@@ -130,8 +130,14 @@ def _row_interp(x, xp, fp):
 
 # --------------------------------------------------------------------------- sticking locus
 def _stick_ends(cx, cy, scale, rm, sin_al, cone, a, n_grid: int = 241, n_geo: int = 120, m: int = 48,
-                rtol: float = 1e-12):
-    """Outermost ends of the sticking locus of each sketch (outward-rounded; NaN where empty)."""
+                rtol: float = 1e-12, reference: bool = False):
+    """Outermost ends of the sticking locus of each sketch (outward-rounded; NaN where empty).
+
+    The grid's membership is one vectorised pass; the multisection of the two end brackets runs as one
+    compiled loop (:func:`primitives.mechanics._kernels.stick_refine`, each bracket on its own) when it
+    is built, else (and with ``reference``) as numpy rounds over the whole batch: the same cuts, the
+    same ends.
+    """
     K = len(cx)
     u = np.linspace(-1.0, 1.0, n_grid)[None, :]
     lg = np.linspace(0.0, 1.0, n_geo)[None, :]
@@ -176,6 +182,13 @@ def _stick_ends(cx, cy, scale, rm, sin_al, cone, a, n_grid: int = 241, n_geo: in
     at_edge = idx == np.where(step < 0, 0, n_y - 1)
     y_out = np.where(at_edge, y_in, ys[kk, np.clip(idx + step, 0, n_y - 1)])
     active = np.concatenate([any_in, any_in]) & ~at_edge
+    if not reference and _kernels is not None and hasattr(_kernels, "stick_refine"):
+        lo2, hi2 = np.ascontiguousarray(lo[kk], dtype=float), np.ascontiguousarray(hi[kk], dtype=float)
+        y_in, y_out = np.ascontiguousarray(y_in, dtype=float), np.ascontiguousarray(y_out, dtype=float)
+        _kernels.stick_refine(np.ascontiguousarray(cx[kk], dtype=float), np.ascontiguousarray(cy[kk], dtype=float),
+                              np.ascontiguousarray(scale[kk], dtype=float), lo2, hi2, float(sin_al), float(a),
+                              y_in, y_out, np.ascontiguousarray(active, dtype=np.uint8), int(m), 12, float(rtol))
+        active[:] = False
     for _ in range(12):
         active &= np.abs(y_in - y_out) > rtol * np.maximum(scale[kk], np.abs(y_in))
         if not np.any(active):
