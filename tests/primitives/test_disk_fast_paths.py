@@ -118,3 +118,63 @@ def test_compiled_sticking_ends_equal_the_reference():
         assert np.all(np.abs(got[fin] - ref[fin]) <= 1e-12 * np.broadcast_to(scale[:, None], ref.shape)[fin])
         compared += int(fin.sum())
     assert compared >= 200
+
+
+def _reference_kernels(monkeypatch):
+    """Today's path: the compiled point kernels, the numpy zoom and sticking rounds, the single sketch's
+    rotation sense at first contact."""
+    from types import SimpleNamespace
+
+    from primitives.fence import alignment as fa
+
+    k = kernels.compiled
+    if k is not None:
+        monkeypatch.setattr(sketch_batch, "_kernels", SimpleNamespace(
+            radial_distance=k.radial_distance, slip_points=k.slip_points, arc_feasible=k.arc_feasible))
+    monkeypatch.setattr(fa, "_disk_sense", lambda c, alpha, mu, a: getattr(
+        fa._sketch(np.array(c), alpha, mu, fa.Disk(a)), "rotation_sense", "cw"))
+
+
+_PARTS = {
+    "2x1 rectangle": [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)],
+    "triangle": [(0.0, 0.0), (1.0, 0.0), (0.2, 0.7)],
+    "L-bracket": [(0, 0), (3, 0), (3, 0.8), (0.8, 0.8), (0.8, 2), (0, 2)],
+}
+
+
+@needs_zoom_kernel
+@pytest.mark.parametrize("part", sorted(_PARTS))
+def test_exact_disk_bound_as_sound_as_the_reference(monkeypatch, part):
+    """``fence_alignment(..., support="disk")`` with the fast paths against today's reference path on 8
+    seeded starts per part (orientations, fence angles 45°-135°, known μ incl. 0, intervals): the same
+    guarantee and aligned edge; the maximum never below the reference's minus the stated error, the
+    minimum never above the reference's plus it, and the two within both stated errors."""
+    from primitives.fence import alignment as fa
+
+    rng = np.random.default_rng(sorted(_PARTS).index(part))
+    cases = [(float(rng.uniform(0, 2 * math.pi)), math.radians(float(rng.choice([45, 60, 75, 90, 110, 135]))),
+              _FRICTION[i % len(_FRICTION)]) for i in range(8)]
+
+    def run():
+        out = []
+        for th, al, mu in cases:
+            fa._exact_disk.cache_clear()
+            out.append(fa.fence_alignment(_PARTS[part], th, al, mu[1], mu_min=mu[0]))
+        return out
+
+    fast = run()
+    with monkeypatch.context() as m:
+        _reference_kernels(m)
+        ref = run()
+    finite = 0
+    for f, r in zip(fast, ref):
+        assert f.guaranteed == r.guaranteed and f.aligned_edge == r.aligned_edge
+        for key, sign in (("exact_max", 1.0), ("exact_min", -1.0)):
+            bf, br = f.bounds[key], r.bounds[key]
+            if not (math.isfinite(bf.value) and math.isfinite(br.value)):
+                assert math.isfinite(bf.value) == math.isfinite(br.value)
+                continue
+            finite += 1
+            assert sign * (br.value - bf.value) <= bf.error + 1e-12 * abs(br.value)
+            assert abs(br.value - bf.value) <= bf.error + br.error + 1e-12 * abs(br.value)
+    assert finite >= 8
