@@ -39,7 +39,11 @@ Method (same frame and consistency rule as :mod:`primitives.mechanics.sketch`)
 The boundary points of the slipping loci (:meth:`SlipFamily.points`), the
 sticking membership (:func:`primitives.mechanics.sketch.disk.arc_feasible`) and the locus
 distances run as compiled elementwise loops (:mod:`primitives.mechanics._kernels`) when
-they are built; a batch of 15 sketches then takes 10-15 ms (numpy alone: 25-35 ms).
+they are built, and so do the zoom searches (:func:`_zoom`, seed by seed) and the multisection of
+the sticking ends (bracket by bracket), whose numpy versions cost about 15 array operations per
+step for the whole batch: a batch of 15 sketches then takes 4-6 ms at a known friction (μ = 0
+included) and 9-14 ms for a friction interval (points compiled, the searches in numpy: 11 and
+20-24 ms; numpy alone: 25-35 ms), measured on a loaded 2-core machine.
 
 References
 ----------
