@@ -183,7 +183,7 @@ def slip_zoom(double[:, ::1] inc, double[:, ::1] x_nu, double[:, ::1] x_ang, dou
                         elif nu > nu_hi:
                             nu = nu_hi
                         for j in range(m_ang):
-                            sa = -1.0 + j * (2.0 / (m_ang - 1))
+                            sa = (-1.0 + j * (2.0 / (m_ang - 1))) if m_ang > 1 else -1.0   # np.linspace(-1, 1, m)
                             ang = xa + ha * sa + sl * (nu - xn)
                             if _slip_point(nu, ang, bi, C, want, scale, phi0, ahx, ahy, a, &x, &y):
                                 v = sg[bi, si] * (x * w0 + y * w1)
