@@ -1362,7 +1362,7 @@ def _footprint_bounds(poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guara
 
 def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk", mu_min=None, cm=None,
                     rtol: float = 1e-6, contact_vertex: int | None = None, workers: int = 1,
-                    cell: float | None = None) -> AlignmentBound:
+                    cell: float | None = None, need_min: bool = True) -> AlignmentBound:
     """Guaranteed fence advance to align a polygonal part pushed at one corner (section 4).
 
     Parameters
@@ -1403,6 +1403,11 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         push directions, the steps of a plan) computes only its head ``[β_initial, first grid point]``.
         The bound is the sum, each piece with its own error (no less sound, a little more padding).
         Default None: one integral.
+    need_min : bool
+        False when only the maximum is wanted: where a pure translation is possible from the start range
+        (the maximum is infinite, decided in closed form by :func:`translation_betas` before any
+        quadrature) the disk bound then returns at once, ``exact_min`` the trivial lower bound 0 instead
+        of its integral. Default True.
 
     Returns
     -------
@@ -1517,7 +1522,13 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
 
     # (3) and (5): exact, disk support
     # with a translation possible the maximum is infinite: only the minimum's integral is controlled
-    q, flags, ext_err, count = _exact_disk_cells(cnorm, b0, b1, alpha_c, mu, a, float(rtol), bool(trans), cell)
+    if trans and not need_min and support == "disk":
+        # the maximum is infinite (a translation is possible) and the minimum is not wanted: no quadrature
+        q, flags, ext_err, count = _Quad((math.inf, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0), 0, True, ()), \
+            frozenset(), 0.0, 0
+    else:
+        q, flags, ext_err, count = _exact_disk_cells(cnorm, b0, b1, alpha_c, mu, a, float(rtol), bool(trans),
+                                                     cell)
     n_sk = 1 + count
     notes = []
     if trans or flags or not q.converged or not math.isfinite(q.values[0]):
@@ -1566,7 +1577,9 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
                            f"interval, G7-K15 quadrature ({q.n_eval} sketches), padded up"
                            + (f"; {'; '.join(notes)}" if notes else "")),
         "exact_min": Bound(exact_min, Guarantee.EXACT_NUMERIC, True, err_min, ErrorDirection.CONSERVATIVE,
-                           "disk support; min advance rate over the sketch, padded down"),
+                           "disk support; min advance rate over the sketch, padded down" if count or not trans
+                           or need_min else "trivial lower bound: a translation is possible and the minimum "
+                           "was not asked for (need_min=False)"),
         "paper_approx": Bound(pa, Guarantee.APPROXIMATION, False, 0.0, ErrorDirection.UNKNOWN,
                               f"eqs. 5-10 at mu_c={mu[1]:g} (tip line, eq. 4); regimes: {regimes}; "
                               f"signed error vs exact_max {e_pa:+.4f}; at mu_c={mu[0]:g}: {pa_lo:.6g}"),

@@ -538,7 +538,7 @@ class FencePushMap:
                     theta = float(self.edge_orientations[vk])              # edge vk flush: turn about vk
             mu = self._mu_range(p_a, p_b)
             r = fence_alignment(g.vertices + np.array(g.cm), theta, self.fence_angle, mu[1], support=self.support,
-                                mu_min=mu[0], cm=g.cm, contact_vertex=vk)
+                                mu_min=mu[0], cm=g.cm, contact_vertex=vk, need_min=False)
             val = r.footprint_max if self.support == "footprint" else r.exact_max
             if val is None or not getattr(r, "guaranteed", True):
                 return math.inf

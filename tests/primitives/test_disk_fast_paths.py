@@ -178,3 +178,28 @@ def test_exact_disk_bound_as_sound_as_the_reference(monkeypatch, part):
             assert sign * (br.value - bf.value) <= bf.error + 1e-12 * abs(br.value)
             assert abs(br.value - bf.value) <= bf.error + br.error + 1e-12 * abs(br.value)
     assert finite >= 8
+
+
+def test_a_possible_translation_without_the_minimum_needs_no_quadrature():
+    """A chain phase of a push map on a conveyor fence (polygon 0 of the random-polygon bench, edge 4
+    flush, 155° fence, μ in [0.0966, 0.2]): its collision range starts at the end of the translation
+    band (:func:`translation_betas`), so the maximum is infinite. With ``need_min=False`` that is
+    decided before any quadrature (one sketch: the first contact's sense), with the same maximum and
+    guarantee, and the trivial minimum 0 (a lower bound of the computed one)."""
+    from primitives.fence import alignment as fa
+
+    part = [(-0.04185110533193327, 1.164157332429571), (-0.6037641529829562, -0.13525365467277822),
+            (0.12282187052328193, -0.8159963851989238), (0.3606604271204721, -0.7563498940768911),
+            (0.595896543527321, -0.5716607079938977)]
+    args = (part, 5.601135055856966, 2.705260340591211, 0.2)
+    kw = dict(mu_min=0.09662075231301838, cm=(0.0, 0.0), contact_vertex=3)
+    fa._exact_disk.cache_clear()
+    full = fa.fence_alignment(*args, **kw)
+    fa._exact_disk.cache_clear()
+    fast = fa.fence_alignment(*args, **kw, need_min=False)
+    assert "translation" in full.bounds["exact_max"].note
+    assert full.exact_max == fast.exact_max == math.inf
+    assert not full.guaranteed and not fast.guaranteed
+    assert fast.aligned_edge == full.aligned_edge
+    assert fast.exact_min == 0.0 <= full.exact_min
+    assert fast.n_sketches <= 1 < 50 < full.n_sketches
