@@ -203,3 +203,22 @@ def test_a_possible_translation_without_the_minimum_needs_no_quadrature():
     assert fast.aligned_edge == full.aligned_edge
     assert fast.exact_min == 0.0 <= full.exact_min
     assert fast.n_sketches <= 1 < 50 < full.n_sketches
+
+
+def test_frictionless_twin_loci_sampled_once_change_nothing(monkeypatch):
+    """At μ = 0 slip up and slip down share one locus, sampled once (``twins``): on 30 seeded batches
+    of 12 sketches every extreme, error, sticking end and sense equals the separate sampling's."""
+    rng = np.random.default_rng(55)
+    cases = []
+    for _ in range(30):
+        al, a = float(rng.uniform(0.3, math.pi - 0.3)), float(rng.uniform(0.5, 2.0))
+        r, th = rng.uniform(0.2, 1.0, 12) * a, rng.uniform(0.0, 2 * math.pi, 12)
+        cases.append((np.stack([r * np.cos(th), r * np.sin(th)], 1), al, 0.0, a, (math.cos(al), math.sin(al))))
+    once = [sketch_batch.linear_extremes(*c) for c in cases]
+    slip = sketch_batch._slip_extremes
+    monkeypatch.setattr(sketch_batch, "_slip_extremes", lambda *x, twins=False, **k: slip(*x, **k))
+    apart = [sketch_batch.linear_extremes(*c) for c in cases]
+    for p, q in zip(once, apart):
+        assert np.array_equal(p.rotation_sense, q.rotation_sense)
+        for name in ("vmax", "vmin", "emax", "emin", "stick", "pmax", "pmin"):
+            assert np.array_equal(getattr(p, name), getattr(q, name), equal_nan=True), name

@@ -350,8 +350,11 @@ def _zoom_reference(fam, sg, inc, x_nu, x_ang, px, py, h_nu, h_ang, w, nu_lo, nu
 
 
 def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: int = 6, n_zone: int = 16,
-                   iters: int = 10, shrink: float = 3.0, n_st: int = 5):
+                   iters: int = 10, shrink: float = 3.0, n_st: int = 5, twins: bool = False):
     """(vmax, vmin, emax, emin, pmax, pmin, cw, ccw) of ``w . r`` over the slipping part of every row.
+
+    ``twins``: rows ``b`` and ``b + B/2`` have the same contact (slip up, slip down); at ν = 0 their
+    loci coincide and are sampled once.
 
     ``vmax``/``vmin`` are -inf/+inf where the part is empty, ``pmax``/``pmin`` (B, 2) the CORs attaining
     them (NaN where empty); ``cw``/``ccw`` tell whether a sampled possible COR of that sense was found.
@@ -386,8 +389,17 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
     off = math.pi * t                                   # uniform in angle, t = 0 at the tip
     h_off = np.gradient(off)
     ANG = np.broadcast_to(off[None, None, :], (B, J, n_ang))          # offsets from each tip direction
-    X, Y, V = fam.points(np.broadcast_to(NU[:, :, None], ANG.shape), ANG,
-                         np.broadcast_to(bs[:, None, None], ANG.shape))
+    if twins and nu_lo == nu_hi == 0.0 and B % 2 == 0:
+        # frictionless: the loci of slip up and slip down are the same ({COR}_{α-0} = {COR}_{α+0}, the same
+        # contact in rows b and b + B/2): one boundary sample, each half's kinematic consistency
+        h = B // 2
+        Xh, Yh, _ = fam.points(np.broadcast_to(NU[:h, :, None], (h, J, n_ang)), ANG[:h],
+                               np.broadcast_to(bs[:h, None, None], (h, J, n_ang)))
+        X, Y = np.concatenate([Xh, Xh]), np.concatenate([Yh, Yh])
+        V = fam.valid(X, Y, np.broadcast_to(bs[:, None, None], ANG.shape), sense[:, :, None], d[:, :, None])
+    else:
+        X, Y, V = fam.points(np.broadcast_to(NU[:, :, None], ANG.shape), ANG,
+                             np.broadcast_to(bs[:, None, None], ANG.shape))
     # each locus's tip in closed form (eq. 1: a^2/d, or a when d >= a): along its axis the witch is
     # so sharp (radius of curvature d^3/(2a^2)) that the ray solution loses digits there
     tipd = np.where(d < a, a * a / np.where(d > 0, d, 1.0), a)
@@ -634,7 +646,7 @@ def linear_extremes(contacts, edge_angle: float, mu_c, radius: float, w) -> Sket
         n = len(k)
         up = np.repeat([True, False], n)
         fam = SlipFamily(np.concatenate([Ck, Ck]), al, up, a, np.concatenate([scale[k], scale[k]]))
-        v1, v2, e1, e2, p1, p2, s1, s2 = _slip_extremes(fam, 2 * n, nlo, nhi, w)
+        v1, v2, e1, e2, p1, p2, s1, s2 = _slip_extremes(fam, 2 * n, nlo, nhi, w, twins=True)
         for col, rows in ((1, slice(0, n)), (2, slice(n, 2 * n))):
             vmax[k, col], vmin[k, col], emax[k, col], emin[k, col] = v1[rows], v2[rows], e1[rows], e2[rows]
             pmax[k, col], pmin[k, col] = p1[rows], p2[rows]
