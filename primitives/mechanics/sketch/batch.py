@@ -39,7 +39,11 @@ Method (same frame and consistency rule as :mod:`primitives.mechanics.sketch`)
 The boundary points of the slipping loci (:meth:`SlipFamily.points`), the
 sticking membership (:func:`primitives.mechanics.sketch.disk.arc_feasible`) and the locus
 distances run as compiled elementwise loops (:mod:`primitives.mechanics._kernels`) when
-they are built; a batch of 15 sketches then takes 10-15 ms (numpy alone: 25-35 ms).
+they are built, and so do the zoom searches (:func:`_zoom`, seed by seed) and the multisection of
+the sticking ends (bracket by bracket), whose numpy versions cost about 15 array operations per
+step for the whole batch: a batch of 15 sketches then takes 4-6 ms at a known friction (μ = 0
+included) and 9-14 ms for a friction interval (points compiled, the searches in numpy: 11 and
+20-24 ms; numpy alone: 25-35 ms), measured on a loaded 2-core machine.
 
 References
 ----------
@@ -130,8 +134,14 @@ def _row_interp(x, xp, fp):
 
 # --------------------------------------------------------------------------- sticking locus
 def _stick_ends(cx, cy, scale, rm, sin_al, cone, a, n_grid: int = 241, n_geo: int = 120, m: int = 48,
-                rtol: float = 1e-12):
-    """Outermost ends of the sticking locus of each sketch (outward-rounded; NaN where empty)."""
+                rtol: float = 1e-12, reference: bool = False):
+    """Outermost ends of the sticking locus of each sketch (outward-rounded; NaN where empty).
+
+    The grid's membership is one vectorised pass; the multisection of the two end brackets runs as one
+    compiled loop (:func:`primitives.mechanics._kernels.stick_refine`, each bracket on its own) when it
+    is built, else (and with ``reference``) as numpy rounds over the whole batch: the same cuts, the
+    same ends.
+    """
     K = len(cx)
     u = np.linspace(-1.0, 1.0, n_grid)[None, :]
     lg = np.linspace(0.0, 1.0, n_geo)[None, :]
@@ -176,6 +186,13 @@ def _stick_ends(cx, cy, scale, rm, sin_al, cone, a, n_grid: int = 241, n_geo: in
     at_edge = idx == np.where(step < 0, 0, n_y - 1)
     y_out = np.where(at_edge, y_in, ys[kk, np.clip(idx + step, 0, n_y - 1)])
     active = np.concatenate([any_in, any_in]) & ~at_edge
+    if not reference and _kernels is not None and hasattr(_kernels, "stick_refine"):
+        lo2, hi2 = np.ascontiguousarray(lo[kk], dtype=float), np.ascontiguousarray(hi[kk], dtype=float)
+        y_in, y_out = np.ascontiguousarray(y_in, dtype=float), np.ascontiguousarray(y_out, dtype=float)
+        _kernels.stick_refine(np.ascontiguousarray(cx[kk], dtype=float), np.ascontiguousarray(cy[kk], dtype=float),
+                              np.ascontiguousarray(scale[kk], dtype=float), lo2, hi2, float(sin_al), float(a),
+                              y_in, y_out, np.ascontiguousarray(active, dtype=np.uint8), int(m), 12, float(rtol))
+        active[:] = False
     for _ in range(12):
         active &= np.abs(y_in - y_out) > rtol * np.maximum(scale[kk], np.abs(y_in))
         if not np.any(active):
@@ -260,6 +277,32 @@ class SlipFamily:
 
 
 def _zoom(fam, sg, inc, x_nu, x_ang, px, py, h_nu, h_ang, w, nu_lo, nu_hi, iters, shrink, m_nu, m_ang, slope=None):
+    """:func:`_zoom_reference` as one compiled loop (:func:`primitives.mechanics._kernels.slip_zoom`), if built.
+
+    Same stencils, same moves, same widths; each seed stops on its own quiet steps, where the reference
+    stops when all seeds of the batch are quiet (one numpy pass per step for the whole batch: its cost
+    is the number of steps, about 15 numpy calls each, not the points). The compiled loop evaluates
+    each seed's stencil point by point with the compiled ``slip_points`` arithmetic.
+    """
+    if _kernels is None or not hasattr(_kernels, "slip_zoom"):
+        return _zoom_reference(fam, sg, inc, x_nu, x_ang, px, py, h_nu, h_ang, w, nu_lo, nu_hi, iters, shrink,
+                               m_nu, m_ang, slope)
+    B, S = inc.shape
+
+    def f64(v):
+        return np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), (B, S))).copy()
+
+    inc, x_nu, x_ang, px, py = f64(inc), f64(x_nu), f64(x_ang), f64(px), f64(py)
+    gain = np.zeros((B, S))
+    _kernels.slip_zoom(inc, x_nu, x_ang, px, py, f64(h_nu), f64(h_ang), f64(0.0 if slope is None else slope),
+                       f64(sg), gain, fam._C, fam.want, fam._scale, fam.phi0, float(fam.ah[0]), float(fam.ah[1]),
+                       float(fam.a), float(w[0]), float(w[1]), float(nu_lo), float(nu_hi), int(iters),
+                       float(shrink), int(m_nu), int(m_ang))
+    return inc, x_nu, x_ang, px, py, gain
+
+
+def _zoom_reference(fam, sg, inc, x_nu, x_ang, px, py, h_nu, h_ang, w, nu_lo, nu_hi, iters, shrink, m_nu, m_ang,
+                    slope=None):
     """Vectorised zoom search for the largest ``sg * (w . r)`` on the slipping loci, from (B, S) seeds.
 
     Each step evaluates an ``m_nu x m_ang`` stencil of half-widths ``(h_nu, h_ang)`` around every
@@ -307,8 +350,11 @@ def _zoom(fam, sg, inc, x_nu, x_ang, px, py, h_nu, h_ang, w, nu_lo, nu_hi, iters
 
 
 def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: int = 6, n_zone: int = 16,
-                   iters: int = 10, shrink: float = 3.0, n_st: int = 5):
+                   iters: int = 10, shrink: float = 3.0, n_st: int = 5, twins: bool = False):
     """(vmax, vmin, emax, emin, pmax, pmin, cw, ccw) of ``w . r`` over the slipping part of every row.
+
+    ``twins``: rows ``b`` and ``b + B/2`` have the same contact (slip up, slip down); at ν = 0 their
+    loci coincide and are sampled once.
 
     ``vmax``/``vmin`` are -inf/+inf where the part is empty, ``pmax``/``pmin`` (B, 2) the CORs attaining
     them (NaN where empty); ``cw``/``ccw`` tell whether a sampled possible COR of that sense was found.
@@ -343,8 +389,17 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
     off = math.pi * t                                   # uniform in angle, t = 0 at the tip
     h_off = np.gradient(off)
     ANG = np.broadcast_to(off[None, None, :], (B, J, n_ang))          # offsets from each tip direction
-    X, Y, V = fam.points(np.broadcast_to(NU[:, :, None], ANG.shape), ANG,
-                         np.broadcast_to(bs[:, None, None], ANG.shape))
+    if twins and nu_lo == nu_hi == 0.0 and B % 2 == 0:
+        # frictionless: the loci of slip up and slip down are the same ({COR}_{α-0} = {COR}_{α+0}, the same
+        # contact in rows b and b + B/2): one boundary sample, each half's kinematic consistency
+        h = B // 2
+        Xh, Yh, _ = fam.points(np.broadcast_to(NU[:h, :, None], (h, J, n_ang)), ANG[:h],
+                               np.broadcast_to(bs[:h, None, None], (h, J, n_ang)))
+        X, Y = np.concatenate([Xh, Xh]), np.concatenate([Yh, Yh])
+        V = fam.valid(X, Y, np.broadcast_to(bs[:, None, None], ANG.shape), sense[:, :, None], d[:, :, None])
+    else:
+        X, Y, V = fam.points(np.broadcast_to(NU[:, :, None], ANG.shape), ANG,
+                             np.broadcast_to(bs[:, None, None], ANG.shape))
     # each locus's tip in closed form (eq. 1: a^2/d, or a when d >= a): along its axis the witch is
     # so sharp (radius of curvature d^3/(2a^2)) that the ray solution loses digits there
     tipd = np.where(d < a, a * a / np.where(d > 0, d, 1.0), a)
@@ -591,7 +646,7 @@ def linear_extremes(contacts, edge_angle: float, mu_c, radius: float, w) -> Sket
         n = len(k)
         up = np.repeat([True, False], n)
         fam = SlipFamily(np.concatenate([Ck, Ck]), al, up, a, np.concatenate([scale[k], scale[k]]))
-        v1, v2, e1, e2, p1, p2, s1, s2 = _slip_extremes(fam, 2 * n, nlo, nhi, w)
+        v1, v2, e1, e2, p1, p2, s1, s2 = _slip_extremes(fam, 2 * n, nlo, nhi, w, twins=True)
         for col, rows in ((1, slice(0, n)), (2, slice(n, 2 * n))):
             vmax[k, col], vmin[k, col], emax[k, col], emin[k, col] = v1[rows], v2[rows], e1[rows], e2[rows]
             pmax[k, col], pmin[k, col] = p1[rows], p2[rows]
