@@ -373,7 +373,9 @@ class PushAside:
     to the path on its own side (offset ``±a``) with its centre at
     ``s_final ∈ [x_touch + x_min(β), x_touch + x_max(β)]``
     (:func:`encounter_range`). The region is cut into thin strips of ``h``; in
-    each strip the extreme ``s`` of the belief and the monotonicity of
+    each strip the extreme ``s`` and ``|h|`` of the belief's part in it (its
+    vertices' extremes, exact for a polygon, not the strip's edges) and the
+    monotonicity of
     ``x_max(β)`` (decreasing in ``|h|``) and ``sqrt(a² - h²)`` give rigorous
     per-strip bounds, so the final region is a guaranteed superset. Centres the
     stroke cannot meet stay where they are. The output region is padded by the
@@ -466,10 +468,8 @@ class PushAside:
         bad = []
         mu = belief.mu_c
         h0s, h1s = edges[:-1], edges[1:]
-        hnear = np.where(h0s >= 0, h0s, -h1s)   # smaller |h| in the strip (>= 0)
-        hfar = np.where(h0s >= 0, h1s, -h0s)    # larger |h| in the strip
-        beta_near = np.arcsin(np.clip(hnear / a, 0.0, 1.0))
-        beta_far = np.arcsin(np.clip(hfar / a, 0.0, 1.0))
+        hnear = np.where(h0s >= 0, h0s, -h1s)   # smaller |h| in the strip (>= 0), then the part's own
+        hfar = np.where(h0s >= 0, h1s, -h0s)    # larger |h| in the strip, then the part's own
         pad = 1e-9 * a + 1e-12 * (L + a)
         # first pass: which strips can be met (no mechanics needed)
         met = []
@@ -481,6 +481,11 @@ class PushAside:
                 continue
             s = (c - S) @ u
             s_lo, s_hi = float(s.min()), float(s.max())
+            # the part's own extreme |h| (attained at vertices: |h| is linear on one side of the line),
+            # kept inside the strip's edges
+            habs = ((c - S) @ n) * (1.0 if h0s[i] >= 0 else -1.0)
+            hnear[i] = min(max(float(habs.min()), hnear[i]), hfar[i])
+            hfar[i] = max(min(float(habs.max()), hfar[i]), hnear[i])
             root_near = math.sqrt(max(a * a - hnear[i] ** 2, 0.0))
             root_far = math.sqrt(max(a * a - hfar[i] ** 2, 0.0))
             if s_lo - root_near >= L:          # nothing in this strip can be reached
@@ -492,6 +497,8 @@ class PushAside:
         if not met_any:
             return Outcome.fail(Status.INFEASIBLE, "the pusher path does not meet the belief region")
         idx = np.array([m[0] for m in met])
+        beta_near = np.arcsin(np.clip(hnear / a, 0.0, 1.0))
+        beta_far = np.arcsin(np.clip(hfar / a, 0.0, 1.0))
         xmin_far, _ = encounter_range(np.maximum(beta_far[idx], 1e-300), mu, a)
         _, xmax_near = encounter_range(np.maximum(beta_near[idx], 1e-300), mu, a)
         xmax_near = np.where(beta_near[idx] <= 0.0, np.inf, xmax_near)

@@ -339,3 +339,20 @@ def test_tabulated_integral_against_adaptive_quadrature():
     q2, e2 = quad(f, bI, HALF - 1e-7, epsabs=1e-8, limit=60)
     q = q1 + q2 + 1e-7 * f(HALF - 1e-7)
     assert abs(q - float(exact)) <= float(err) + e1 + e2, (q, float(exact), float(err))
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_used_encounters_are_those_of_the_beliefs_own_extreme_offsets(side):
+    # A box of centres at |h| in [0.317, 0.583] (not on a strip edge: strips are 1/96 wide). Every met centre
+    # has |h| in that range, so the largest guaranteed encounter is encounter_range's max at the nearest
+    # offset (x_max decreases with |h|) and the smallest is its min at the farthest: the stroke's bounds must
+    # be exactly those, not the ones at the enclosing strips' edges (looser by up to a strip's width).
+    a, mu = 1.0, (0.1, 0.5)
+    h_near, h_far = 0.317, 0.583
+    lo, hi = sorted((side * h_near, side * h_far))
+    out = PushAside((-4.0, 0.0), 0.0, 14.0).apply(_belief(shapely.box(-0.3, lo, 0.3, hi), mu, a))
+    assert out.status is Status.OK, out.message
+    _, x_max = encounter_range(math.asin(h_near / a), mu, a)
+    x_min, _ = encounter_range(math.asin(h_far / a), mu, a)
+    assert out.bounds["encounter_max_used"].value == pytest.approx(float(x_max), rel=1e-12)
+    assert out.bounds["encounter_min_used"].value == pytest.approx(float(x_min), rel=1e-12)
