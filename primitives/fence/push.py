@@ -104,6 +104,7 @@ from ..arcs import TWO_PI, ArcSet
 from ..contract import Belief, Bound, ErrorDirection, Guarantee, OrientationMap, Outcome, Status
 from ..errors import InputError
 from ..geometry import check_finite, check_positive
+from . import drift as _drift
 from . import preview as _preview
 from .geometry import check_fence_angle, fence_normal, fence_tangent
 from .push_map import SUPPORTS, FencePushMap, _cached_map, fence_push_map
@@ -783,8 +784,8 @@ class FencePush:
             phi_lo, phi_hi = fmap.phi_range
             dbeta = _max_rotation(fmap, arcs_f)
             rot = min(D, R * (1.0 / math.cos(nu_max) + math.tan(nu_max)) * dbeta + math.tan(nu_max) * sa * D)
-            d_lo = min(0.0, T * sa * math.tan(phi_lo)) - rot
-            d_hi = max(0.0, T * sa * math.tan(phi_hi)) + rot
+            d_min = fmap.min_push_distance(arcs_f)
+            d_lo, d_hi, drift_note = _drift.fence_drift(fmap, arcs_f, T, rot, d_min)
             d_lo, d_hi = max(d_lo, -T), min(d_hi, T)
             lines = [(h_final + float(g.heights[e]), pt_lo + d_lo, pt_hi + d_hi) for e in edges]
             finals_world = [float(fmap.edge_orientations[e] + self.direction) for e in edges]
@@ -792,14 +793,13 @@ class FencePush:
             bounds["max_push_distance"] = Bound(D, guar, True, 0.0, ErrorDirection.CONSERVATIVE,
                                                 f"fence_alignment exact bound ({self.support} support), summed over "
                                                 "the vertex phases of the worst start")
-            d_min = fmap.min_push_distance(arcs_f)
             bounds["min_push_distance"] = Bound(d_min, guar, True, 0.0, ErrorDirection.CONSERVATIVE,
                                                 "exact minimum (disk support) from the covered start nearest its "
                                                 "final edge" if d_min > 0 else
                                                 "trivial lower bound (a covered start may already be flush)")
             bounds["tangential_drift"] = Bound(max(-d_lo, d_hi), guar, True, 0.0, ErrorDirection.CONSERVATIVE,
-                                               "flush phase sin α·tan φ* per unit travel; rotation phase "
-                                               "a(1/cos ν + tan ν)Δβ + tan ν sin α D, capped by |v_cm| ≤ |v_fence|")
+                                               "vertex phases and flush phase (sin α·tan φ* per unit "
+                                               "travel); " + drift_note + "; capped by |v_cm| ≤ |v_fence|")
             bounds["max_rotation"] = Bound(dbeta, Guarantee.EXACT_NUMERIC, True, 0.0, ErrorDirection.CONSERVATIVE,
                                            "largest rotation from a start to its final edge")
             detail["final_edges"] = list(edges)
