@@ -30,7 +30,8 @@ Rates
 -----
 * fence (vertex phase, fence frame): advance per unit rotation ``1/|ω|`` at
   the lowest hull vertex, the rotation sense fixed (``max``: the push distance;
-  ``min``: the least push distance);
+  ``min``: the least push distance); ``drift_max``/``drift_min``: the CM's velocity along the
+  fence direction per unit rotation (the tangential drift);
 * point pusher on a disk (sketch frame: CM at the origin, pusher along +x on
   the line ``y = a sin β``): ``dx/dβ = -a cos β / v_y`` (``sin β = (y_pusher -
   y_cm)/a``), the pusher's advance per unit collision parameter -- the
@@ -250,8 +251,11 @@ class FencePolicy:
     reg : Region
         Support region in the part frame (the circumscribed disk or the footprint).
     mu_c : (float, float)
-    objective : {"max", "min"}
-        Maximise or minimise the advance per unit rotation.
+    objective : {"max", "min", "drift_max", "drift_min"}
+        Maximise or minimise the advance per unit rotation, or the CM's motion along the fence
+        direction ``(cos α, sin α)`` per unit rotation less the flush phase's motion over the same
+        advance (the tangential drift of the whole push; the flush phases get the friction interval's
+        end that makes their drift largest or smallest).
     step : float
         Grid spacing of the orientation table (radians).
     effort : int
@@ -263,6 +267,13 @@ class FencePolicy:
         self.objective = objective
         self.effort = int(effort)
         self.nh = np.array([math.sin(alpha), -math.cos(alpha)])
+        self.ah = np.array([math.cos(alpha), math.sin(alpha)])
+        # flush phase: the part moves at φ = clip(π/2 − α, ±atan μ) from n̂, sin α tan φ along α̂ per unit
+        # travel; the drift objectives take the friction end that makes it largest (smallest)
+        up = (math.pi / 2 - self.alpha >= 0) == (objective == "drift_max")
+        self.flush_mu = self.mu_c[1] if up else self.mu_c[0]
+        nu = math.atan(self.flush_mu)
+        self.flush_rate = math.sin(alpha) * math.tan(min(max(math.pi / 2 - self.alpha, -nu), nu))
         self.table = _LazyTable(step, self._solve)
         self.name = f"fence-{objective}"
 
@@ -287,7 +298,16 @@ class FencePolicy:
                                np.tile([1.0, 0.0], (len(si), 1)), mu)
             om = m.twist[:, 2]
             ok = m.converged & (np.sign(om) == sense[si]) & (np.abs(om) > 1e-12)
-            v = 1.0 / np.abs(om) if self.objective == "max" else np.abs(om)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                if self.objective in ("drift_max", "drift_min"):
+                    # the CM's motion along the fence direction per unit rotation (its integral over the
+                    # rotation, fixed by the geometry, is the drift of the vertex phases), less the flush
+                    # phase's drift over the same advance (the flush phase gets what the vertex phases
+                    # leave of the travel)
+                    v = (m.twist[:, :2] @ self.ah - self.flush_rate) / np.abs(om)
+                    v = v if self.objective == "drift_max" else -v
+                else:
+                    v = 1.0 / np.abs(om) if self.objective == "max" else np.abs(om)
             return np.where(ok, v, -np.inf)
 
         e = self.effort
@@ -301,6 +321,9 @@ class FencePolicy:
         return _rotate(W, th), P, mu
 
     def mu_at(self, th):
+        if self.objective in ("drift_max", "drift_min"):
+            # flush: the part slides along the fence at tan φ per unit normal advance: an interval end
+            return np.full(np.shape(th), self.flush_mu)
         return self.table.params(np.mod(np.asarray(th, dtype=float), 2 * math.pi))[3]
 
 
