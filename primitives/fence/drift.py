@@ -52,9 +52,11 @@ covered starts ``β_s ∈ [β₀, β₀ + Δ]`` of a piece, ``C`` is bounded by 
 ``∫_{β₀}^{β_s} n·(r − c)``, whose extremes are at least those of a sticking COR, ``cos α`` times a
 non-negative advance rate (a sticking COR lies below the contact in the clockwise problem); the
 advance over ``[β₀, β_s]`` is at most the phase's guaranteed push distance ``D``. So the upper
-bound gains ``max(0, −cos α)·D`` and the lower bound loses ``max(0, cos α)·D`` when ``Δ > 0``
-(nothing for a single start). This needs a sticking locus at every ``β``: it is checked at every
-node, and a sketch without one (μ = 0) makes the bound unavailable. Later vertex phases of a chain
+bound gains ``max(0, κ − cos α)·D`` and the lower bound loses ``max(0, cos α − κ)·D`` when
+``Δ > 0`` (nothing for a single start; ``κ`` is the flush phase's share, see :func:`phase_drift`
+and :func:`fence_drift`). This needs a sticking locus at every ``β``: it is checked at every node,
+and a sketch without one (μ = 0, or some contacts nearly level with the CM) makes the bound for a
+range of starts unavailable. Later vertex phases of a chain
 (the part rolls over an edge onto the next vertex, as in
 :meth:`~primitives.fence.push_map.FencePushMap.max_push_distance`) start at a flush orientation and
 add their own intervals. The flush phase (translation at ``tan φ*`` per unit normal advance) is
@@ -153,11 +155,13 @@ def _cos_range(x0: float, x1: float) -> tuple[float, float]:
 @functools.lru_cache(maxsize=4096)
 def _contact_integral(cnorm: float, b0: float, b1: float, alpha: float, mu: tuple[float, float], a: float,
                       rtol: float, kappa: float):
-    """``(upper, lower)`` guaranteed bounds on ``∫ [n·(r − c) − κ·α̂·(c − r)/sin α] dβ`` over ``[b0, b1]``
-    (every COR path in the sketches), or None where the quadrature gives none."""
+    """``(upper, lower, nostick)``: guaranteed bounds on ``∫ [n·(r − c) − κ·α̂·(c − r)/sin α] dβ`` over
+    ``[b0, b1]`` (every COR path in the sketches) and whether a node's sketch had no sticking locus, or
+    None where the quadrature gives none."""
     f = _DriftIntegrand(cnorm, alpha, mu, a, kappa)
     q = _integrate(f, b0, b1, rtol, 1e-12 * a, 2000, _nearby_pole(b0, b1, alpha, mu), comps=(0, 1), nodes=15)
-    if f.flags or not q.converged or not (math.isfinite(q.values[0]) and math.isfinite(q.values[1])):
+    nostick = "nostick" in f.flags
+    if (f.flags - {"nostick"}) or not q.converged or not (math.isfinite(q.values[0]) and math.isfinite(q.values[1])):
         return None
     eps = 4 * np.finfo(float).eps
     # component 0 integrates -min(...)/sin a (its error pads it up), component 1 -max(...)/sin a
@@ -166,7 +170,7 @@ def _contact_integral(cnorm: float, b0: float, b1: float, alpha: float, mu: tupl
     if not (math.isfinite(e0) and math.isfinite(e1)):
         return None
     sa = math.sin(alpha)
-    return float(-sa * (q.values[1] - e1)), float(-sa * (q.values[0] + e0))
+    return float(-sa * (q.values[1] - e1)), float(-sa * (q.values[0] + e0)), nostick
 
 
 def phase_drift(r, spread: float = 0.0, kappa: float = 0.0, rtol: float = 1e-6) -> tuple[float, float] | None:
@@ -221,7 +225,7 @@ def phase_drift(r, spread: float = 0.0, kappa: float = 0.0, rtol: float = 1e-6) 
     b0, b1 = float(r.beta_initial), float(r.beta_final)
     if b1 - b0 <= 0.0:
         return (0.0, 0.0)
-    if r.mu[1] <= 0.0:
+    if r.mu[1] <= 0.0 and spread > 0.0:
         return None                        # no sticking locus at μ = 0: the start-range argument needs one
     cnorm, al = r.contact_norm, r.alpha_canonical
     k = -kappa if r.mirrored else kappa   # the mirror reverses the drift, not the advance
@@ -229,7 +233,9 @@ def phase_drift(r, spread: float = 0.0, kappa: float = 0.0, rtol: float = 1e-6) 
                            float(k))
     if ci is None:
         return None
-    s_hi, s_lo = ci
+    s_hi, s_lo, nostick = ci
+    if nostick and spread > 0.0:
+        return None
     spread = min(spread, b1 - b0)
     c_lo, c_hi = _cos_range(al + b0, al + b0 + spread)
     hi = cnorm * (math.cos(al + b1) - c_lo) + s_hi
