@@ -2,9 +2,9 @@
 
 * Against the analytic bound it replaces (kept as a cross-check): the exact vertex-phase interval is
   inside ``[-analytic, analytic]`` on every case (if not, one of the two derivations is wrong).
-* Against the independent simulator (``simulator.fence``): random worlds and the worst-case drift
-  policies (state-dependent supports and the friction interval's ends) never leave the interval, and
-  the policies come within 5% of it on the figure 4-1 setting, so a bound 5% too small is caught.
+* Against the independent simulator (``simulator.fence``): random worlds never leave the interval
+  (the worst-case drift policies, which come within 5% of it on the figure 4-1 setting, are the
+  soundness-mutation test's, ``tests/soundness/test_mutation.py``).
 * Closed forms: a sticking COR's drift is the rigid rotation about the contact.
 """
 import math
@@ -95,28 +95,14 @@ def _bound(part, theta, alpha, mu):
     return T, lo, hi
 
 
-@pytest.mark.slow
 def test_simulated_drift_never_exceeds_the_bound_and_the_policies_reach_it():
-    from simulator.policy import FencePolicy
-    from simulator.sampling import region
-    from simulator.shape import part_shape
-
+    # random extreme-family worlds, and the worst-case drift policies of the verifier (which reach
+    # 0.553 of 0.578 and -0.4194 of -0.4201; the mutation test in tests/soundness checks that a 5%
+    # smaller bound is left by them)
     theta, alpha, mu = math.radians(15), math.radians(70), (0.0, 0.25)
     T, lo, hi = _bound(RECT_41, theta, alpha, mu)
-    tol = 1e-6
     d = _simulate(RECT_41, theta, alpha, mu, T, 60, 1)
-    assert len(d) >= 50 and np.all(d <= hi + tol) and np.all(d >= lo - tol), (d.min(), d.max(), lo, hi)
-    reg = region(float(np.max(np.hypot(*RECT_41.T))))
-    reach = {}
-    for objective in ("drift_max", "drift_min"):
-        pol = FencePolicy(part_shape(RECT_41), alpha, reg, mu, objective)
-        dp = _simulate(RECT_41, theta, alpha, mu, T, 2, 2, policy=pol)
-        assert len(dp) and np.all(dp <= hi + tol) and np.all(dp >= lo - tol), (objective, dp, lo, hi)
-        reach[objective] = dp.max() if objective == "drift_max" else dp.min()
-    # the attack catches either side of the bound made 5% too small (measured: 0.553 of 0.578 and
-    # -0.4194 of -0.4201; random worlds stay within [-0.36, 0.30])
-    assert reach["drift_max"] > 0.95 * hi, (reach, lo, hi)
-    assert reach["drift_min"] < 0.95 * lo, (reach, lo, hi)
+    assert len(d) >= 50 and np.all(d <= hi + 1e-6) and np.all(d >= lo - 1e-6), (d.min(), d.max(), lo, hi)
 
 
 @pytest.mark.parametrize("case", [0, 4])

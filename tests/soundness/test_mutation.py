@@ -203,3 +203,53 @@ def test_herding_final_radius_mutation_is_caught(monkeypatch):
     monkeypatch.setattr(herding.SpiralHerd, "apply", smaller)
     rep = attack_herding(h, 1.0, belief.positions, n=6, seed=2, claims=False, bound_final=final_bound())
     assert not rep.success and any(v.quantity == "final_radius" for v in rep.violations)
+
+
+# ------------------------------------------------------------------------------------------------ fence drift
+def test_fence_drift_mutation_is_caught(monkeypatch):
+    """FencePush's tangential drift (primitives.fence.drift) made 5% small on both sides: the worst-case
+    drift policies of the verifier (simulator.policy, drift_max / drift_min) leave it, and not the true one.
+
+    Figure 4-1's setting (1 x sqrt(3) rectangle, 15 deg, 70 deg fence, mu in [0, 0.25]), as fence_align.toml.
+    """
+    import math
+
+    import primitives.fence.drift as fd
+    from primitives.arcs import ArcSet
+    from primitives.contract import Belief
+    from primitives.fence.push import FencePush, clear_caches
+    from primitives.geometry import Polygon
+    from simulator.fence import FenceSpec, simulate_fence_push
+    from simulator.policy import FencePolicy, cached_policy
+    from simulator.sampling import region
+    from simulator.shape import part_shape
+
+    rect = np.array([(0, 0), (1, 0), (1, math.sqrt(3)), (0, math.sqrt(3))]) - np.array([0.5, math.sqrt(3) / 2])
+    theta, alpha, mu = math.radians(15), math.radians(70), (0.0, 0.25)
+
+    def outcome():
+        clear_caches()
+        b = Belief.make(Polygon(rect), shapely.Point(0, 0), orientations=ArcSet([(theta, 0.0)]), mu_c=mu)
+        out = FencePush(direction=0.0, angle=alpha).apply(b)
+        assert out.success, out.message
+        return out
+
+    out = outcome()
+    T = out.bounds["required_travel"].value
+    a = float(np.max(np.hypot(*rect.T)))
+    drifts = []
+    for objective in ("drift_max", "drift_min"):
+        pol = cached_policy(FencePolicy, part_shape(rect), alpha, region(a), mu, objective)
+        run = simulate_fence_push(rect, np.zeros((1, 2)), np.array([theta]), FenceSpec(alpha, -a, -50.0, 50.0, T),
+                                  np.zeros((1, 3, 2)), np.full((1, 3), 1 / 3), np.array([mu[1]]), support_policy=pol)
+        assert run.status[0] == 0, run.reason
+        drifts.append(float(run.final_cm[0] @ np.array([math.cos(alpha), math.sin(alpha)])))
+    observed = max(abs(d) for d in drifts)
+    tol = 1e-6
+    assert observed <= out.bounds["tangential_drift"].value + tol
+    real = fd.fence_drift
+    monkeypatch.setattr(fd, "fence_drift", lambda *a, **k: (lambda r: ((1 - UNSOUND) * r[0], (1 - UNSOUND) * r[1],
+                                                                       r[2]))(real(*a, **k)))
+    bad = outcome()
+    assert observed > bad.bounds["tangential_drift"].value + tol, (drifts, bad.bounds["tangential_drift"].value)
+    clear_caches()
