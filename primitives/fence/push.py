@@ -53,6 +53,12 @@ grows by ``sin α`` per unit of travel.
      ``|n̂·r| ≤ a/cos ν + tan ν·(a + A sin α)``. Integrating,
      ``|Δt_rot| ≤ a(1/cos ν + tan ν)·Δβ + tan ν·sin α·D`` with Δβ the total
      rotation and D the advance during it, and never more than ``D`` (fact 1).
+     This analytic bound is kept as a cross-check; the reported drift is the
+     exact one of :mod:`primitives.fence.drift` where it is available (the
+     integral over β of the extremes of ``n̂·r`` over the COR sketch, phase by
+     phase along the push map's chains, with the flush phase's share
+     ``sin α tan φ*`` of the travel the vertex phases leave), intersected with
+     the analytic one (both are sound).
 
   At μ = 0 (and for every μ when α = 90°) the flush drift vanishes; at μ = 0
   the rotation term is ``a·Δβ``.
