@@ -121,8 +121,8 @@ def choose(rng, spec, si, beliefs, objs, k, reg, cache=None) -> dict:
 
     Half the adversarial trials of a step get a worst-case policy for its largest number (push
     distance, encounter length), a quarter one for its least, a quarter a fixed extreme support
-    (a spiral herd: always fixed extreme supports). A polygon's fence step: 35 % the largest push
-    distance, 20 % the least, 15 % each the largest drift along the fence in either direction, 15 %
+    (a spiral herd: always fixed extreme supports). A polygon's fence step: 42 % the largest push
+    distance, 22 % the least, 6 % each the largest drift along the fence in either direction, 24 %
     a fixed extreme support.
     The fence's support region is the one its bound was computed for (``params["support"]``: the
     circumscribed disk, a superset of the footprint, unless "footprint").
@@ -135,8 +135,9 @@ def choose(rng, spec, si, beliefs, objs, k, reg, cache=None) -> dict:
     objective = "max" if u < 0.5 else "min" if u < 0.75 else None
     if step.family == "fence_push" and not spec.is_disk:
         # a polygon's fence step: its tangential drift is attacked too (either sign)
-        objective = ("max" if u < 0.35 else "min" if u < 0.55 else "drift_max" if u < 0.7 else
-                     "drift_min" if u < 0.85 else None)
+        # (a drift policy's world costs several times a push-distance one to simulate: few of them)
+        objective = ("max" if u < 0.42 else "min" if u < 0.64 else "drift_max" if u < 0.7 else
+                     "drift_min" if u < 0.76 else None)
     if step.family == "spiral_herd":
         # a herd's claims along its path are attacked by simulator.attack.attack_herding (the critical
         # condition per revolution); here its worst starts meet fixed extreme supports
