@@ -377,7 +377,7 @@ def fence_drift(fmap: FencePushMap, arcs: ArcSet, travel: float, analytic: float
     k_hi, k_lo = max(0.0, sa * math.tan(phi_hi)), min(0.0, sa * math.tan(phi_lo))
     t_fl = max(travel - min_push, 0.0)
     old_lo, old_hi = k_lo * t_fl - analytic, k_hi * t_fl + analytic
-    old = f"analytic a(1/cos ν + tan ν)Δβ + tan ν sin α D = {analytic:.6g} (total [{old_lo:.6g}, {old_hi:.6g}])"
+    old = f"analytic a(1/cos ν + tan ν)Δβ + tan ν sin α D = {analytic:.4g} (total [{old_lo:.4g}, {old_hi:.4g}])"
     try:
         up = rotation_drift(fmap, arcs, k_hi)
         dn = up if k_lo == k_hi else rotation_drift(fmap, arcs, k_lo)
@@ -387,5 +387,5 @@ def fence_drift(fmap: FencePushMap, arcs: ArcSet, travel: float, analytic: float
         return old_lo, old_hi, old + "; the exact bound is not available here"
     ex_lo, ex_hi = k_lo * travel + dn[0], k_hi * travel + up[1]
     note = (f"exact: the CM's motion along the fence over the vertex phases, with the flush phase's share "
-            f"(primitives.fence.drift), total [{ex_lo:.6g}, {ex_hi:.6g}]; cross-check: {old}")
+            f"(primitives.fence.drift), total [{ex_lo:.4g}, {ex_hi:.4g}]; cross-check: {old}")
     return max(ex_lo, old_lo), min(ex_hi, old_hi), note
