@@ -867,6 +867,22 @@ class _FootprintIntegrand(_Integrand):
         self.modes[beta] = (PARTS[jmax] + "|disk", PARTS[jmin] + "|disk")
         return ((ca - lo) / self.sa, (ca - hi) / self.sa, 0.0, 0.0)
 
+    def _track(self, beta, row, warm):
+        """The tracked sketch at β and its two extremes ``(sk, lo, hi)``, or None where the tracker fails
+        or finds every part empty."""
+        sk = FootprintSketch(self.contact(beta), self.alpha, self.nu, self.polygon(beta), self.ah, -1, row,
+                             warm=warm, beta=beta)
+        try:
+            lo = self._extreme(sk, row, False)
+            hi = self._extreme(sk, row, True)
+        except TrackFailure:
+            return None
+        finally:
+            self.n_lp += sk.lp_count
+        if not (math.isfinite(lo[0]) and math.isfinite(hi[0])):
+            return None
+        return sk, lo, hi
+
     def _node(self, beta):
         row = self._disk[beta]
         if row is None:
@@ -875,21 +891,19 @@ class _FootprintIntegrand(_Integrand):
             self.flags.add(f"sense:{row['sense']}")
             self.modes[beta] = ("none", "none")
             return (math.inf, 0.0, 0.0, 0.0)
-        sk = FootprintSketch(self.contact(beta), self.alpha, self.nu, self.polygon(beta), self.ah, -1, row,
-                             warm=self._nearest(beta), beta=beta)
-        try:
-            lo = self._extreme(sk, row, False)
-            hi = self._extreme(sk, row, True)
-        except TrackFailure:
-            self.n_lp += sk.lp_count
+        warm = self._nearest(beta)
+        got = self._track(beta, row, warm)
+        if got is None and warm is not None:
+            # a warm start from a node far behind (the nodes between failed) can mislead the search
+            # (a stale prediction, a part "vanished"): once more from the disk sketch alone
+            got = self._track(beta, row, None)
+        if got is None:
+            # the tracker could not settle this node, or found no COR at it (every part it searched
+            # empty, e.g. with a known friction of 0 next to a translation) where the disk sketch has
+            # some: the footprint's sketch lies inside the disk's, so the disk's extremes bound it
+            # (sound, only less tight)
             return self._fallback(beta, row)
-        self.n_lp += sk.lp_count
-        (v_lo, e_lo, p_lo), (v_hi, e_hi, p_hi) = lo, hi
-        if not (math.isfinite(v_lo) and math.isfinite(v_hi)):
-            # the tracker found no COR at this node (every part it searched empty, e.g. with a known
-            # friction of 0 next to a translation) where the disk sketch has some: the footprint's sketch
-            # lies inside the disk's, so the disk's extremes bound it (sound, only less tight)
-            return self._fallback(beta, row)
+        sk, (v_lo, e_lo, p_lo), (v_hi, e_hi, p_hi) = got
         self.count += 1
         self._sk[beta] = sk
         bisect.insort(self._tracked, beta)
@@ -1162,9 +1176,56 @@ def _exact_footprint(poly0: tuple[tuple[float, float], ...], cnorm: float, beta0
 
 
 def _exact_footprint_compute(poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes, workers):
+    """The footprint integrals over ``[beta0, beta1]``; next to a translation (a pole of the rate) the head
+    ``[beta0, h]`` where the tracker cannot follow the sketch (:func:`_pole_head`) is the disk support's
+    integral (sound: the footprint's sketch lies inside the disk's), the rest the footprint's."""
     f = _FootprintIntegrand(cnorm, alpha, mu, poly0, beta0, a)
-    q = _integrate(f, beta0, beta1, rtol, 1e-9 * a, max_eval, _nearby_pole(beta0, beta1, alpha, mu), nodes=nodes)
-    return q, frozenset(f.flags), f.ext_err, f.count
+    pole = _nearby_pole(beta0, beta1, alpha, mu)
+    head = beta0 if pole is None else _pole_head(f, beta0, beta1, pole)
+    qs, flags, ext_err, count = [], set(), 0.0, 0
+    if head > beta0:
+        qd, fd, ed, cd = _exact_disk(cnorm, beta0, head, alpha, mu, a, rtol, False)
+        qs.append(qd)
+        flags |= fd
+        ext_err = max(ext_err, ed)
+        count += cd
+    if head < beta1:
+        qs.append(_integrate(f, head, beta1, rtol, 1e-9 * a, max_eval, pole, nodes=nodes))
+    flags |= f.flags
+    return _sum_quads(qs), frozenset(flags), max(ext_err, f.ext_err), count + f.count
+
+
+_POLE_RATIO = 3.0
+"""Probes of :func:`_pole_head` approach the pole by this factor in ``β - pole``."""
+
+
+def _pole_head(f: _FootprintIntegrand, b0: float, b1: float, pole: float) -> float:
+    """Where the footprint tracker stops following the sketch towards a pole below ``b0``.
+
+    Next to a β where a pure translation is possible the extremal CORs go to infinity (like
+    ``1/(β - pole)``) and the footprint's sketch becomes a far, thin sliver of the disk's that the
+    tracker's rays miss: nodes there fall back to the disk's extremes one by one, tracked and
+    disk-bounded nodes alternate, and the quadrature spends its budget on the jumps between them. The
+    probes ``pole + (b1 - pole) / 3^k`` (tracked, each warm-started from the one above it, and kept as
+    nodes of the integrand) walk down towards the pole until two consecutive ones fail; the head ends
+    one probe above the last tracked one (tracked and failing nodes mix just above the failures):
+    ``b0`` when every probe is tracked, ``b1`` at most.
+    """
+    last_ok, fails = b1, 0
+    d = b1 - pole
+    while True:
+        d /= _POLE_RATIO
+        x = pole + d
+        if x <= b0:
+            return b0
+        f.many([x])
+        if f.modes[x][0].endswith("|int") and f.modes[x][1].endswith("|int"):
+            last_ok, fails = x, 0
+        else:
+            fails += 1
+            if fails >= 2:
+                # tracked and failing nodes mix just above the failures: a margin of one more probe
+                return min(pole + _POLE_RATIO * (last_ok - pole), b1)
 
 
 # --------------------------------------------------------------------------- result
