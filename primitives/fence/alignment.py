@@ -810,6 +810,7 @@ class _FootprintIntegrand(_Integrand):
         self._tracked = []       # sorted β of the tracked nodes
         self._rows = {}
         self.fallbacks = 0
+        self.failed = []         # β of the nodes left to the disk sketch, in evaluation order
         self.n_lp = 0
 
     def polygon(self, beta):
@@ -854,6 +855,7 @@ class _FootprintIntegrand(_Integrand):
         the disk's, so they bound it; sound, only less tight), or where the disk batch does not apply
         (a translation is consistent) the single-sketch path, which reports it."""
         self.fallbacks += 1
+        self.failed.append(beta)
         if row is None:
             return _Integrand.__call__(self, beta)
         ca = float(self.contact(beta) @ self.ah)
@@ -1183,20 +1185,36 @@ def _exact_footprint_compute(poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max
     pole = _nearby_pole(beta0, beta1, alpha, mu)
     head = beta0 if pole is None else _pole_head(f, beta0, beta1, pole)
     qs, flags, ext_err, count = [], set(), 0.0, 0
+    while head < beta1:
+        # where the quadrature does not converge for nodes the tracker leaves to the disk sketch next to
+        # the head, the head moves past the highest of them (by the probes' ratio) and the integral is
+        # taken again (the nodes evaluated so far are kept)
+        n0 = len(f.failed)
+        budget = max_eval if pole is None else min(max_eval, f.count + _POLE_BUDGET)
+        q = _integrate(f, head, beta1, rtol, 1e-9 * a, budget, pole, nodes=nodes)
+        failed = [b for b in f.failed[n0:] if b >= head]
+        if q.converged or not failed or budget >= max_eval:
+            qs.append(q)
+            break
+        head = min(pole + _POLE_RATIO * (max(failed) - pole), beta1)
+        if head >= beta1:
+            qd, fd, ed, cd = _exact_disk(cnorm, beta0, beta1, alpha, mu, a, rtol, False)
+            return qd, frozenset(fd | f.flags), max(ed, f.ext_err), cd + f.count
     if head > beta0:
         qd, fd, ed, cd = _exact_disk(cnorm, beta0, head, alpha, mu, a, rtol, False)
-        qs.append(qd)
+        qs.insert(0, qd)
         flags |= fd
         ext_err = max(ext_err, ed)
         count += cd
-    if head < beta1:
-        qs.append(_integrate(f, head, beta1, rtol, 1e-9 * a, max_eval, pole, nodes=nodes))
     flags |= f.flags
     return _sum_quads(qs), frozenset(flags), max(ext_err, f.ext_err), count + f.count
 
 
 _POLE_RATIO = 3.0
 """Probes of :func:`_pole_head` approach the pole by this factor in ``β - pole``."""
+_POLE_BUDGET = 150
+"""Sketches of one footprint quadrature next to a pole before its head is moved (see
+:func:`_exact_footprint_compute`)."""
 
 
 def _pole_head(f: _FootprintIntegrand, b0: float, b1: float, pole: float) -> float:
@@ -1207,25 +1225,25 @@ def _pole_head(f: _FootprintIntegrand, b0: float, b1: float, pole: float) -> flo
     tracker's rays miss: nodes there fall back to the disk's extremes one by one, tracked and
     disk-bounded nodes alternate, and the quadrature spends its budget on the jumps between them. The
     probes ``pole + (b1 - pole) / 3^k`` (tracked, each warm-started from the one above it, and kept as
-    nodes of the integrand) walk down towards the pole until two consecutive ones fail; the head ends
-    one probe above the last tracked one (tracked and failing nodes mix just above the failures):
-    ``b0`` when every probe is tracked, ``b1`` at most.
+    nodes of the integrand) walk down towards the pole to ``b0``; the head ends two probes above the
+    highest failing probe that has another failing one below it (tracked and failing nodes mix just
+    above the failures): ``b0`` when fewer than two probes fail, ``b1`` at most. Where that is too
+    low, :func:`_exact_footprint_compute` moves it up.
     """
-    last_ok, fails = b1, 0
+    bad = []
     d = b1 - pole
     while True:
         d /= _POLE_RATIO
         x = pole + d
         if x <= b0:
-            return b0
+            break
         f.many([x])
-        if f.modes[x][0].endswith("|int") and f.modes[x][1].endswith("|int"):
-            last_ok, fails = x, 0
-        else:
-            fails += 1
-            if fails >= 2:
-                # tracked and failing nodes mix just above the failures: a margin of one more probe
-                return min(pole + _POLE_RATIO * (last_ok - pole), b1)
+        if not (f.modes[x][0].endswith("|int") and f.modes[x][1].endswith("|int")):
+            bad.append(x)
+    if len(bad) < 2:
+        return b0
+    # tracked and failing nodes mix just above the failures: a margin of two more probes
+    return min(pole + _POLE_RATIO ** 2 * (bad[0] - pole), b1)
 
 
 # --------------------------------------------------------------------------- result
