@@ -779,6 +779,10 @@ _FOOTPRINT_NODES = 7
 _FOOTPRINT_RTOL = 1e-4
 """Smallest relative tolerance of the footprint bound's quadrature."""
 _FOOTPRINT_MAX_NODES = 600
+_FAR = 1e3
+"""Circumradii from the CM beyond which a node's extremal COR (of the disk sketch) is left to the disk sketch:
+the tracked rays agree with the reference out to 10⁴ circumradii on the seeded nodes next to a translation
+(``tests/primitives/test_footprint_sketch.py``) and stopped short once at 1.8·10⁴."""
 
 
 class _FootprintIntegrand(_Integrand):
@@ -885,6 +889,19 @@ class _FootprintIntegrand(_Integrand):
             return None
         return sk, lo, hi
 
+    def far(self, beta) -> bool:
+        """Does an extremal COR of the disk sketch at β lie beyond ``_FAR`` circumradii from the CM (next to a
+        translation)? Such nodes are left to the disk sketch."""
+        self._disk_rows([beta])
+        row = self._disk[beta]
+        if row is None:
+            return False
+        with np.errstate(invalid="ignore"):
+            r = np.hypot(np.concatenate([row["pmin"][:, 0], row["pmax"][:, 0]]),
+                         np.concatenate([row["pmin"][:, 1], row["pmax"][:, 1]]))
+        r = r[np.isfinite(r)]
+        return bool(r.size and float(np.max(r)) > _FAR * self.a)
+
     def _node(self, beta):
         row = self._disk[beta]
         if row is None:
@@ -893,6 +910,8 @@ class _FootprintIntegrand(_Integrand):
             self.flags.add(f"sense:{row['sense']}")
             self.modes[beta] = ("none", "none")
             return (math.inf, 0.0, 0.0, 0.0)
+        if self.far(beta):
+            return self._fallback(beta, row)
         warm = self._nearest(beta)
         got = self._track(beta, row, warm)
         if got is None and warm is not None:
@@ -1229,21 +1248,38 @@ def _pole_head(f: _FootprintIntegrand, b0: float, b1: float, pole: float) -> flo
     highest failing probe that has another failing one below it (tracked and failing nodes mix just
     above the failures): ``b0`` when fewer than two probes fail, ``b1`` at most. Where that is too
     low, :func:`_exact_footprint_compute` moves it up.
+
+    The head also covers the far field (:meth:`_FootprintIntegrand.far`, located by bisection in
+    ``log(β - pole)`` on the disk sketch alone), where every node is left to the disk sketch: there the
+    tracker's rays were seen to stop short of the extreme (by 0.4 % of the rate, 2·10⁴ circumradii out).
     """
+    # the far field: a bisection in log(β - pole) on the disk rows alone (no tracking)
+    floor = b0
+    if f.far(b0):
+        lo, hi = math.log(b0 - pole), math.log(b1 - pole)
+        if f.far(b1):
+            return b1
+        for _ in range(30):
+            mid = 0.5 * (lo + hi)
+            if f.far(pole + math.exp(mid)):
+                lo = mid
+            else:
+                hi = mid
+        floor = min(pole + math.exp(hi), b1)
     bad = []
     d = b1 - pole
     while True:
         d /= _POLE_RATIO
         x = pole + d
-        if x <= b0:
+        if x <= floor:
             break
         f.many([x])
         if not (f.modes[x][0].endswith("|int") and f.modes[x][1].endswith("|int")):
             bad.append(x)
     if len(bad) < 2:
-        return b0
+        return floor
     # tracked and failing nodes mix just above the failures: a margin of two more probes
-    return min(pole + _POLE_RATIO ** 2 * (bad[0] - pole), b1)
+    return min(max(pole + _POLE_RATIO ** 2 * (bad[0] - pole), floor), b1)
 
 
 # --------------------------------------------------------------------------- result

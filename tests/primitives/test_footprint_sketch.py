@@ -53,6 +53,31 @@ def seeded_cases(n: int, seed: int):
     return out
 
 
+def seeded_pole_cases(n: int, seed: int):
+    """``n`` random fence pushes at a known friction of 0 whose vertex phase has a translation angle (a pole of
+    the rate, :func:`primitives.fence.alignment._nearby_pole`) below it, and a node of each at
+    ``β = pole + (β_final - pole) 10^-U(0, 4)``: from the phase's end down to 10⁻⁴ of it from the pole, where
+    the extremal CORs lie up to 10⁴ circumradii out (the node may precede the phase's start: the sketch at
+    it is as well defined)."""
+    rng = np.random.default_rng(seed)
+    names = sorted(PARTS)
+    out = []
+    while len(out) < n:
+        name = names[int(rng.integers(len(names)))]
+        al = math.radians(float(rng.uniform(40.0, 140.0)))
+        th = float(rng.uniform(0.0, 2 * math.pi))
+        node = node_setup(PARTS[name], th, al, (0.0, 0.0))
+        if node is None:
+            continue
+        pole = fa._nearby_pole(node.beta0, node.beta1, node.alpha, node.mu)
+        if pole is None:
+            continue
+        beta = pole + (node.beta1 - pole) * 10.0 ** -float(rng.uniform(0.0, 4.0))
+        if beta < node.beta1:
+            out.append((name, node, beta))
+    return out
+
+
 def _member(node, beta, point, part) -> bool:
     """Independent membership of a COR in a part of the sketch, 1e-5 (else 1e-4) of its distance inside it
     (towards the CM: the LPs stop short of the optimum by about 1e-6 rad): the interval of force directions
@@ -119,6 +144,32 @@ def test_fast_nodes_against_the_reference_many(seed):
     assert sum(fb for _, fb in got) <= 3
 
 
+def test_fast_nodes_next_to_a_translation():
+    """8 seeded nodes at a known friction of 0 next to a translation (the shipped conveyor scenarios' case)."""
+    got = [_check(*case) for case in seeded_pole_cases(8, 11)]
+    assert len(got) == 8
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(1, 5))
+def test_fast_nodes_next_to_a_translation_many(seed):
+    """80 seeded nodes at a known friction of 0 next to a translation, down to 10⁻⁴ of the phase from the
+    pole (seed 0 holds the node of the test below)."""
+    got = [_check(*case) for case in seeded_pole_cases(20, seed)]
+    assert len(got) == 20
+
+
+@pytest.mark.xfail(strict=True, reason="known gap: at a known friction of 0 the tracker ends a slipping part "
+                                       "at the sticking line where it reaches a little past it (1e-4 of the rate)")
+def test_slipping_part_past_the_sticking_end_at_zero_friction():
+    """Seed 0's first node next to a translation: the square on a 67 deg fence at mu = 0. The reference's
+    slipping COR beats the tracked sticking end by 3e-4 in the rate (1e-4 relative), beyond both stated
+    errors, and the independent LP says it is a member: the tracked maximum is short there."""
+    name, node, beta = seeded_pole_cases(1, 0)[0]
+    assert name == "square"
+    _check(name, node, beta)
+
+
 def test_warm_starts_agree_with_cold_ones():
     """Nodes evaluated in sequence (each warm-started from the last) agree with the same nodes evaluated
     alone, within their stated errors, where both are tracked; a node the tracker leaves to the disk
@@ -153,6 +204,23 @@ def test_spike_tip_beyond_the_reference():
     assert fast[0] > ref[0] + ref[2]              # beyond the reference's stated error
     v, e, p = f._sk[beta].results[("slip_down", False)]
     assert _member(node, beta, p, "slip_down")
+
+
+@pytest.mark.slow
+def test_footprint_bound_next_to_a_translation_against_the_reference():
+    """The shipped L-bracket scenario's slowest push (a known friction of 0, a 90 deg fence, the start 1e-4 deg
+    past an unstable equilibrium, a translation at the phase's start): the footprint maximum is at least
+    the reference's integral and at most the disk bound, and tighter than it by more than 10 % (18.13
+    against 21.72 when recorded); the minimum at most the reference's."""
+    th, al = math.radians(176.39567946082425), math.pi / 2
+    node = node_setup(PARTS["L"], th, al, (0.0, 0.0))
+    assert fa._nearby_pole(node.beta0, node.beta1, node.alpha, node.mu) is not None
+    r = fa.fence_alignment(PARTS["L"], th, al, 0.0, support="footprint")
+    vmax, vmin, emax, emin, _ = reference_footprint(node)
+    assert r.footprint_max >= vmax - 1e-4 * vmax
+    assert r.footprint_min <= vmin + emin + 1e-4 * vmin
+    assert r.exact_min <= r.footprint_min and r.footprint_max <= 0.9 * r.exact_max
+    assert r.bounds["footprint_max"].guaranteed
 
 
 @pytest.mark.slow
