@@ -158,7 +158,11 @@ SMALL_RECT = [(-0.1, -0.05), (0.1, -0.05), (0.1, 0.05), (-0.1, 0.05)]
     # the issue's case: the 0.2 x 0.1 rectangle at 108.45 deg on a 60 deg fence, mu_c <= 0.25 (footprint bound
     # 0.2331, disk 0.2667; MuJoCo observed 0.1865, this attack reaches about 0.207)
     (SMALL_RECT, math.radians(108.45), math.radians(60), 0.25),
-], ids=["2x1-rect", "issue-rect-108.45"])
+    # a known friction of 0 on a 90 deg fence, the start 1e-4 deg past the unstable equilibrium where the
+    # contact corner is level with the CM: a translation at the phase's start (footprint 13.993, disk 14.102;
+    # the attack reaches 13.977)
+    (RECT, -math.atan(0.5) + math.radians(1e-4), math.pi / 2, 0.0),
+], ids=["2x1-rect", "issue-rect-108.45", "2x1-rect-mu0-next-to-translation"])
 def test_footprint_alignment_distances_within_bounds(part, theta, alpha, mu, record_property):
     """(4) and (5) against simulations whose supports lie in the part's own footprint: every
     simulated alignment is within [exact_min, footprint_max] (the footprint bound is LP-based and
