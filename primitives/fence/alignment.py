@@ -116,7 +116,11 @@ Evaluation
 For the disk support all nodes of a quadrature piece are evaluated in one
 vectorised pass (:func:`primitives.mechanics.sketch.batch.linear_extremes`); sketches
 with a consistent translation, and the footprint support, go one at a time
-through :class:`primitives.mechanics.sketch.disk.CORSketch` / the polygon sketch. The sense
+through :class:`primitives.mechanics.sketch.disk.CORSketch` / the polygon sketch.
+Next to a translation the footprint's extremal CORs go to infinity and its
+tracker cannot follow them: the head of the range there is the disk
+support's integral (:func:`_pole_head`; the disk's sketch contains the
+footprint's), the rest the footprint's. The sense
 at first contact comes from the friction cone when it decides it
 (:func:`primitives.mechanics.sketch.batch.unanimous_sense`).
 
