@@ -159,15 +159,17 @@ def test_fast_nodes_next_to_a_translation_many(seed):
     assert len(got) == 20
 
 
-@pytest.mark.xfail(strict=True, reason="known gap: at a known friction of 0 the tracker ends a slipping part "
-                                       "at the sticking line where it reaches a little past it (1e-4 of the rate)")
 def test_slipping_part_past_the_sticking_end_at_zero_friction():
-    """Seed 0's first node next to a translation: the square on a 67 deg fence at mu = 0. The reference's
-    slipping COR beats the tracked sticking end by 3e-4 in the rate (1e-4 relative), beyond both stated
-    errors, and the independent LP says it is a member: the tracked maximum is short there."""
+    """Seed 0's first node next to a translation: the square on a 67 deg fence at mu = 0. The tracker's search
+    ended the slipping part's minimum at its corner with the sticking line (rate 2.96165), while the
+    reference's slipping COR, a member by the independent LP, reaches 2.96196 (1e-4 of the rate more, beyond
+    both stated errors). Without friction such a node is now left to the disk sketch: sound."""
     name, node, beta = seeded_pole_cases(1, 0)[0]
     assert name == "square"
     _check(name, node, beta)
+    (row,), f = fast_rates(node, [beta])
+    assert row[4][0].endswith("|disk")
+    assert row[0] >= reference_rates(node, beta)[0]
 
 
 def test_warm_starts_agree_with_cold_ones():

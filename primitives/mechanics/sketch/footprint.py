@@ -559,6 +559,10 @@ class FootprintSketch:
                 continue
             v, err, p, dominated = got
             if dominated:
+                if self.nu[1] == 0.0:
+                    # without friction the slipping part was seen to reach past its corner with the
+                    # sticking line (the 2 x 2 square on a 67 deg fence at mu = 0, docs/findings.md)
+                    raise TrackFailure("a slipping extreme at the sticking line, friction 0")
                 vs, es, ps = self.extreme("stick", maximize)
                 if not math.isfinite(vs):
                     raise TrackFailure("a slipping part meets an empty sticking locus")
