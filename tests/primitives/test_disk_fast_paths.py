@@ -1,0 +1,224 @@
+"""The fast paths of the exact disk bound against today's reference paths, on seeded cases.
+
+Each fast path of ``primitives.mechanics.sketch.batch`` and ``primitives.fence.alignment`` keeps its
+reference callable (the numpy zoom ``_zoom_reference``); here both run on the same inputs and the
+fast one must agree within its stated error and never be less sound: a maximum at least the
+reference's minus the stated error, a minimum at most the reference's plus it (a bound 5% unsound
+falls outside these errors, which are below 1e-2 of the values).
+"""
+import math
+
+import numpy as np
+import pytest
+
+from primitives.mechanics import kernels
+from primitives.mechanics.sketch import batch as sketch_batch
+
+needs_stick_kernel = pytest.mark.skipif(kernels.compiled is None or not hasattr(kernels.compiled, "stick_refine"),
+                                        reason="compiled kernels not built")
+needs_zoom_kernel = pytest.mark.skipif(kernels.compiled is None or not hasattr(kernels.compiled, "slip_zoom"),
+                                       reason="compiled kernels not built")
+
+_FRICTION = [(0.0, 0.0), (0.3, 0.3), (0.1, 0.1), (0.0, 0.25), (0.1, 0.4), (0.0, 0.6)]
+
+
+def _cases(n_batches: int, seed: int):
+    """Seeded batches of sketches: fence angles in (0.3, π − 0.3), known friction (μ = 0 included) and
+    intervals, contacts at 0.2-1 of the radius in any direction."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(n_batches):
+        al = float(rng.uniform(0.3, math.pi - 0.3))
+        a = float(rng.uniform(0.5, 2.0))
+        r = rng.uniform(0.2, 1.0, 8) * a
+        th = rng.uniform(0.0, 2 * math.pi, 8)
+        out.append((np.stack([r * np.cos(th), r * np.sin(th)], 1), al, _FRICTION[i % len(_FRICTION)], a,
+                    np.array([math.cos(al), math.sin(al)])))
+    return out
+
+
+def _assert_as_sound(new, ref):
+    """``new`` (fast) against ``ref`` (reference) extremes of one batch; returns the rows compared."""
+    assert np.array_equal(new.ok, ref.ok)
+    assert np.array_equal(new.rotation_sense, ref.rotation_sense)
+    ok = new.ok
+    for v_new, v_ref, e_new, sign in ((new.vmax, ref.vmax, new.emax, 1.0), (new.vmin, ref.vmin, new.emin, -1.0)):
+        vn, vr, en = v_new[ok], v_ref[ok], e_new[ok]
+        assert np.array_equal(np.isfinite(vn), np.isfinite(vr))
+        fin = np.isfinite(vr)
+        # sign * (ref - new) is how much the fast path is less sound: within its stated error
+        short = sign * (vr[fin] - vn[fin])
+        assert np.all(short <= en[fin] + 1e-12 * np.maximum(1.0, np.abs(vr[fin]))), float(np.max(short - en[fin]))
+        assert np.all(en[fin] >= 0)
+    return int(ok.sum())
+
+
+@needs_zoom_kernel
+def test_compiled_zoom_is_as_sound_as_the_reference(monkeypatch):
+    """The compiled zoom (each seed stopping on its own) against the numpy zoom, on 40 batches of 8
+    sketches (320 sketches, 2 slip modes each): every part's extremes agree within the stated error,
+    never less sound, with the same applicability and rotation senses."""
+    cases = _cases(40, 2024)
+    fast = [sketch_batch.linear_extremes(*c) for c in cases]
+    monkeypatch.setattr(sketch_batch, "_zoom", sketch_batch._zoom_reference)
+    ref = [sketch_batch.linear_extremes(*c) for c in cases]
+    rows = sum(_assert_as_sound(n, r) for n, r in zip(fast, ref))
+    assert rows >= 200
+
+
+@needs_zoom_kernel
+def test_compiled_zoom_moves_like_the_reference():
+    """One seed alone (where the reference's batch-wide stop is the seed's own): the same incumbent, COR
+    and (ν, angle) to rounding, for both slip modes, with a sheared (ν, angle) stencil."""
+    al, a = math.radians(70), 1.2
+    w = np.array([math.cos(al), math.sin(al)])
+    rng = np.random.default_rng(7)
+    ang = np.linspace(-math.pi, math.pi, 64)
+    checked = 0
+    for _ in range(40):
+        c = a * rng.uniform(0.3, 1.0) * np.array([-abs(math.cos(t := rng.uniform(-1.4, 1.4))), math.sin(t)])
+        for up in (True, False):
+            fam = sketch_batch.SlipFamily(c[None, :], al, np.array([up]), a, np.array([max(a, float(np.hypot(*c)))]))
+            X, Y, V = fam.points(np.full(64, 0.1), ang, np.zeros(64, dtype=np.intp))
+            if not V.any():
+                continue
+            j = int(np.argmax(np.where(V, X * w[0] + Y * w[1], -np.inf)))
+            for sg in (1.0, -1.0):
+                start = (np.array([[sg * (X[j] * w[0] + Y[j] * w[1])]]),
+                         np.array([[0.1]]), np.array([[ang[j]]]), np.array([[X[j]]]), np.array([[Y[j]]]),
+                         np.array([[0.05]]), np.array([[0.1]]), w, 0.0, 0.4)
+                kw = dict(iters=10, shrink=3.0, m_nu=3, m_ang=5, slope=np.array([[0.5]]))
+                got = sketch_batch._zoom(fam, np.array([sg]), *start, **kw)
+                ref = sketch_batch._zoom_reference(fam, np.array([sg]), *start, **kw)
+                for g, r in zip(got, ref):
+                    assert np.allclose(g, r, rtol=1e-12, atol=1e-14)
+                checked += 1
+    assert checked >= 20
+
+
+@needs_stick_kernel
+def test_compiled_sticking_ends_equal_the_reference():
+    """The compiled multisection of the sticking ends makes the reference's cuts: on 60 batches of 8
+    sketches (known friction, μ = 0 and intervals) the same empty ends and the same ends to 1e-12 of
+    the part's scale (the cut points are computed in C instead of numpy: an ulp apart)."""
+    rng = np.random.default_rng(31)
+    compared = 0
+    for i in range(60):
+        al, a = float(rng.uniform(0.3, math.pi - 0.3)), float(rng.uniform(0.5, 2.0))
+        mu = _FRICTION[i % len(_FRICTION)]
+        r, th = rng.uniform(0.2, 1.0, 8) * a, rng.uniform(0.0, 2 * math.pi, 8)
+        cx, cy = r * np.cos(th), r * np.sin(th)
+        scale = np.maximum(a, np.hypot(cx, cy))
+        phi0, nhi = al - math.pi / 2, math.atan(mu[1])
+        args = (cx, cy, scale, np.full(8, 30.0 * a), math.sin(al), (np.full(8, phi0 - nhi), np.full(8, phi0 + nhi)), a)
+        got = sketch_batch._stick_ends(*args)
+        ref = sketch_batch._stick_ends(*args, reference=True)
+        assert np.array_equal(np.isnan(got), np.isnan(ref))
+        fin = np.isfinite(ref)
+        assert np.all(np.abs(got[fin] - ref[fin]) <= 1e-12 * np.broadcast_to(scale[:, None], ref.shape)[fin])
+        compared += int(fin.sum())
+    assert compared >= 200
+
+
+def _reference_kernels(monkeypatch):
+    """Today's path: the compiled point kernels, the numpy zoom and sticking rounds, the single sketch's
+    rotation sense at first contact."""
+    from types import SimpleNamespace
+
+    from primitives.fence import alignment as fa
+
+    k = kernels.compiled
+    if k is not None:
+        monkeypatch.setattr(sketch_batch, "_kernels", SimpleNamespace(
+            radial_distance=k.radial_distance, slip_points=k.slip_points, arc_feasible=k.arc_feasible))
+    monkeypatch.setattr(fa, "_disk_sense", lambda c, alpha, mu, a: getattr(
+        fa._sketch(np.array(c), alpha, mu, fa.Disk(a)), "rotation_sense", "cw"))
+
+
+_PARTS = {
+    "2x1 rectangle": [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)],
+    "triangle": [(0.0, 0.0), (1.0, 0.0), (0.2, 0.7)],
+    "L-bracket": [(0, 0), (3, 0), (3, 0.8), (0.8, 0.8), (0.8, 2), (0, 2)],
+}
+
+
+@needs_zoom_kernel
+@pytest.mark.parametrize("part", sorted(_PARTS))
+def test_exact_disk_bound_as_sound_as_the_reference(monkeypatch, part):
+    """``fence_alignment(..., support="disk")`` with the fast paths against today's reference path on 8
+    seeded starts per part (orientations, fence angles 45°-135°, known μ incl. 0, intervals): the same
+    guarantee and aligned edge; the maximum never below the reference's minus the stated error, the
+    minimum never above the reference's plus it, and the two within both stated errors."""
+    from primitives.fence import alignment as fa
+
+    rng = np.random.default_rng(sorted(_PARTS).index(part))
+    cases = [(float(rng.uniform(0, 2 * math.pi)), math.radians(float(rng.choice([45, 60, 75, 90, 110, 135]))),
+              _FRICTION[i % len(_FRICTION)]) for i in range(8)]
+
+    def run():
+        out = []
+        for th, al, mu in cases:
+            fa._exact_disk.cache_clear()
+            out.append(fa.fence_alignment(_PARTS[part], th, al, mu[1], mu_min=mu[0]))
+        return out
+
+    fast = run()
+    with monkeypatch.context() as m:
+        _reference_kernels(m)
+        ref = run()
+    finite = 0
+    for f, r in zip(fast, ref):
+        assert f.guaranteed == r.guaranteed and f.aligned_edge == r.aligned_edge
+        for key, sign in (("exact_max", 1.0), ("exact_min", -1.0)):
+            bf, br = f.bounds[key], r.bounds[key]
+            if not (math.isfinite(bf.value) and math.isfinite(br.value)):
+                assert math.isfinite(bf.value) == math.isfinite(br.value)
+                continue
+            finite += 1
+            assert sign * (br.value - bf.value) <= bf.error + 1e-12 * abs(br.value)
+            assert abs(br.value - bf.value) <= bf.error + br.error + 1e-12 * abs(br.value)
+    assert finite >= 8
+
+
+def test_a_possible_translation_without_the_minimum_needs_no_quadrature():
+    """A chain phase of a push map on a conveyor fence (polygon 0 of the random-polygon bench, edge 4
+    flush, 155° fence, μ in [0.0966, 0.2]): its collision range starts at the end of the translation
+    band (:func:`translation_betas`), so the maximum is infinite. With ``need_min=False`` that is
+    decided before any quadrature (one sketch: the first contact's sense), with the same maximum and
+    guarantee, and the trivial minimum 0 (a lower bound of the computed one)."""
+    from primitives.fence import alignment as fa
+
+    part = [(-0.04185110533193327, 1.164157332429571), (-0.6037641529829562, -0.13525365467277822),
+            (0.12282187052328193, -0.8159963851989238), (0.3606604271204721, -0.7563498940768911),
+            (0.595896543527321, -0.5716607079938977)]
+    args = (part, 5.601135055856966, 2.705260340591211, 0.2)
+    kw = dict(mu_min=0.09662075231301838, cm=(0.0, 0.0), contact_vertex=3)
+    fa._exact_disk.cache_clear()
+    full = fa.fence_alignment(*args, **kw)
+    fa._exact_disk.cache_clear()
+    fast = fa.fence_alignment(*args, **kw, need_min=False)
+    assert "translation" in full.bounds["exact_max"].note
+    assert full.exact_max == fast.exact_max == math.inf
+    assert not full.guaranteed and not fast.guaranteed
+    assert fast.aligned_edge == full.aligned_edge
+    assert fast.exact_min == 0.0 <= full.exact_min
+    assert fast.n_sketches <= 1 < 50 < full.n_sketches
+
+
+def test_frictionless_twin_loci_sampled_once_change_nothing(monkeypatch):
+    """At μ = 0 slip up and slip down share one locus, sampled once (``twins``): on 30 seeded batches
+    of 12 sketches every extreme, error, sticking end and sense equals the separate sampling's."""
+    rng = np.random.default_rng(55)
+    cases = []
+    for _ in range(30):
+        al, a = float(rng.uniform(0.3, math.pi - 0.3)), float(rng.uniform(0.5, 2.0))
+        r, th = rng.uniform(0.2, 1.0, 12) * a, rng.uniform(0.0, 2 * math.pi, 12)
+        cases.append((np.stack([r * np.cos(th), r * np.sin(th)], 1), al, 0.0, a, (math.cos(al), math.sin(al))))
+    once = [sketch_batch.linear_extremes(*c) for c in cases]
+    slip = sketch_batch._slip_extremes
+    monkeypatch.setattr(sketch_batch, "_slip_extremes", lambda *x, twins=False, **k: slip(*x, **k))
+    apart = [sketch_batch.linear_extremes(*c) for c in cases]
+    for p, q in zip(once, apart):
+        assert np.array_equal(p.rotation_sense, q.rotation_sense)
+        for name in ("vmax", "vmin", "emax", "emin", "stick", "pmax", "pmin"):
+            assert np.array_equal(getattr(p, name), getattr(q, name), equal_nan=True), name
