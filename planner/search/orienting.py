@@ -26,8 +26,11 @@ equilibria), so a plan found here is a plan of the real problem unless a
 check the map does not make fails on replay: one of position (the workspace,
 a transit, a fence too short), or a push distance that is not finite (its
 bound diverges for a start near an unstable equilibrium). Then that edge is
-banned and the search runs again (:func:`orient_beliefs`), and when replays
-keep failing the planner falls back to the search over full beliefs
+banned and the search runs again (:func:`orient_beliefs`). A push that may not
+end (a jam, an infinite push distance) fails from every orientation set that
+contains the one it failed from, so it is banned from all of them and the
+search stays exact; when replays keep failing for a reason that may depend on
+positions, the planner falls back to the search over full beliefs
 (:mod:`planner.search.astar`), which applies every candidate it meets.
 
 Speed
@@ -45,6 +48,11 @@ Speed
   state of a level under every action are an OR of table entries over the
   state's orientations (one numpy expression), and the children are
   deduplicated by (action's base, final-edge mask) before any key is formed.
+* *Subset dominance.* The maps are monotone (the image of a subset is a
+  subset of the image) and the goal is inherited by subsets, so a state that
+  contains a state of the same context expanded at the same or a lower depth
+  is not expanded: it is never needed for a shortest plan (bit sets of the
+  quantised orientations, smaller sets first within a level).
 * *Rotations.* When every context's actions are invariant under rotation by
   ``Δ`` (table fences at directions every ``Δ``: a direction ``d`` and its
   base map ``M`` act as ``θ ↦ d + M(θ − d)``) and the goal is too (one
@@ -595,6 +603,7 @@ class OrientingResult:
     keys: list | None = None        # search key of the state before each action
     failed: list | None = None      # ((family, primitive), orientations) of actions that may not end
     closest: int | None = None      # fewest orientation classes of a state reached (no plan)
+    pruned: int = 0                 # states not expanded because they contain one that was (dominance)
 
 
 class _Explorer:
@@ -606,15 +615,31 @@ class _Explorer:
 
     CHUNK = 4096   # states of one level evaluated at once
 
-    def __init__(self, space: OrientationSpace, start: ArcSet, limits, banned: set, t0: float):
+    def __init__(self, space: OrientationSpace, start: ArcSet, limits, banned: set, t0: float,
+                 dominance: bool = True, unbounded: set | None = None):
         self.sp = space
+        self.use_dominance = dominance
         self.limits = limits
         self.t0 = t0
+        self._bit: dict[int, int] = {}          # quantised folded orientation -> bit of the state sets
+        self._nbits: dict[int, int | None] = {}  # node -> its bit set
         self.banned: dict[tuple, set] = {}
         for key, prim in banned:
             a = space._aid.get(("h", prim)) if _hashable(prim) else space._aid.get(("id", id(prim)))
             if a is not None:
                 self.banned.setdefault(key, set()).add(a)
+        # actions that may not end from an orientation set, and so from every set that contains it
+        self.sup_bans: dict[int, list[int]] = {}   # action -> bit sets (finite states)
+        self.arc_bans: dict[tuple, set] = {}       # orientation key of a state with arcs -> actions
+        for okey, prim in unbounded or ():
+            a = space._aid.get(("h", prim)) if _hashable(prim) else space._aid.get(("id", id(prim)))
+            if a is None:
+                continue
+            b = self._bits_of(okey)
+            if b is None:
+                self.arc_bans.setdefault(okey, set()).add(a)
+            else:
+                self.sup_bans.setdefault(a, []).append(b)
         k0, u0 = space.state(start)
         key0 = (k0, space.root_ctx)
         self.N = _Nodes([key0], [u0], [start], [space.root_ctx], [0], [None], [-1])
@@ -628,6 +653,9 @@ class _Explorer:
         self.status = None
         self.failed: dict[int, int] = {}       # action -> first state from which it may not end
         self.n_failed = 0
+        self.dominance = False                  # prune states that contain an expanded one (run(True))
+        self.pruned = 0
+        self._dom: dict[int, dict[int, list[int]]] = {}   # ctx -> lowest bit -> bit sets of kept states
 
     def is_goal(self, nid: int) -> bool:
         N = self.N
@@ -657,7 +685,11 @@ class _Explorer:
             if stop_at_goal:
                 return 0
             return None
-        level = [0]
+        # dominance needs every edge of the larger state to be allowed from the smaller one: off with
+        # banned edges (a failed replay's position), not with the bans of unbounded pushes (a superset
+        # of a set a push may not end from is banned too)
+        self.dominance = self.use_dominance and stop_at_goal and not self.banned
+        level = self._undominated([0])
         depth = 0
         while level:
             if depth >= lim.max_depth:
@@ -673,7 +705,7 @@ class _Explorer:
             new = self._level(level, depth + 1, stop_at_goal)
             if isinstance(new, int):
                 return new
-            level = new
+            level = self._undominated(new)
             depth += 1
         return None
 
@@ -692,7 +724,7 @@ class _Explorer:
         edges = not stop_at_goal
         for nid in arc_nodes:
             acts = sp.actions(N.ctx[nid])
-            ban = self.banned.get(N.key[nid], ())
+            ban = self.banned.get(N.key[nid], set()) | self.arc_bans.get(N.key[nid][0], set())
             for j, a in enumerate(acts.tolist()):
                 if a in ban:
                     continue
@@ -734,13 +766,8 @@ class _Explorer:
         M = np.bitwise_or.reduce(Ma[:, S], axis=2).T       # (L, A)
         F = Fa[:, S].max(axis=2).T                          # (L, A)
         sp.images += M.size
-        if self.banned:
-            for r, n in enumerate(nodes):
-                ban = self.banned.get(N.key[n])
-                if ban:
-                    for j, a in enumerate(acts.tolist()):
-                        if a in ban:
-                            F[r, j] = _UNBOUNDED + 1
+        if self.banned or self.sup_bans:
+            self._ban(nodes, acts, F)
         out = []
         rb, jb = np.nonzero(F == _UNBOUNDED)
         if len(rb):
@@ -779,21 +806,141 @@ class _Explorer:
         uc, first, inv = np.unique(code, return_index=True, return_inverse=True)
         ids = self._code_lookup(uc)
         unknown = np.flatnonzero(ids < 0)
+        cut = self._goal_cut(mm, ids[inv.reshape(-1)]) if not edges else None
         if len(unknown):
-            for q in unknown[np.argsort(first[unknown], kind="stable")].tolist():
-                i0 = int(first[q])
-                a, m, c = int(act_arr[i0]), int(mm[i0]), int(kc[i0])
-                key = (sp.child_key(a, m), c)
-                cid = self.seen.get(key)
+            order = unknown[np.argsort(first[unknown], kind="stable")]
+            if cut is not None:   # the entries after the first sure goal are never needed
+                order = order[first[order] <= cut]
+                unknown = order
+            i0s = first[order]
+            got = []
+            seen = self.seen
+            plain = sp.delta is None   # no rotation keys: key and universe ids from one memo entry
+            for a, m, c, r0, j0 in zip(act_arr[i0s].tolist(), mm[i0s].tolist(), kc[i0s].tolist(),
+                                       rr[i0s].tolist(), jj[i0s].tolist()):
+                if plain:
+                    k, u = sp._child_am(a, m)
+                    key = (k, c)
+                else:
+                    key, u = (sp.child_key(a, m), c), None
+                cid = seen.get(key)
                 if cid is None:
-                    n = nodes[int(rr[i0])]
-                    cid, _ = self._new(key, sp.child_u(a, m), None, c, depth, n, a)
-                    out.append((pos[n], int(jj[i0]), cid))
-                ids[q] = cid
+                    n = nodes[r0]
+                    cid, _ = self._new(key, u if plain else sp.child_u(a, m), None, c, depth, n, a)
+                    out.append((pos[n], j0, cid))
+                got.append(cid)
+            ids[order] = got
             self._code_add(uc[unknown], ids[unknown])
         if edges:
             self.edges.append((np.asarray(nodes, dtype=np.int64)[rr], ids[inv.reshape(-1)]))
         return out
+
+    def _ban(self, nodes: list[int], acts: np.ndarray, F: np.ndarray) -> None:
+        """Mark the banned (state, action) entries of the flags ``F`` (in place): edges of failed
+        replays, and actions that may not end from a subset of the state."""
+        N = self.N
+        al = acts.tolist()
+        for r, n in enumerate(nodes):
+            ban = self.banned.get(N.key[n])
+            if ban:
+                for j, a in enumerate(al):
+                    if a in ban:
+                        F[r, j] = _UNBOUNDED + 1
+        for j, a in enumerate(al):
+            fs = self.sup_bans.get(a)
+            if not fs:
+                continue
+            for r, n in enumerate(nodes):
+                b = self._bits(n)
+                if b is not None and any(not f & ~b for f in fs):
+                    F[r, j] = _UNBOUNDED + 1
+
+    def _undominated(self, level: list[int]) -> list[int]:
+        """``level`` without the states that contain a kept state of the same context (subset dominance).
+
+        A kept state ``A`` (expanded at this or an earlier depth) and a state ``B ⊇ A`` of the same
+        context: every action available from ``B`` is available from ``A`` (candidates depend on
+        the context only), each map is monotone (``f(A) ⊆ f(B)``: images are unions of pointwise
+        outcomes, and "may not end" is a union over the points too), the context after an action
+        depends on the action only, and the goal is inherited by subsets (the spread of a subset is
+        no larger, and a subset of a set within the goal arcs is within them). So a plan of ``k``
+        steps from ``B`` is one of ``k`` steps from ``A``, reached at no greater depth: ``B`` is
+        never needed for a shortest plan, and is not expanded (it stays ``seen``, so a later path
+        to it is dropped too). Sets are compared by their key values (quantised, folded, and with
+        rotation keys in their canonical rotation: ``A' ⊆ B'`` of two rotations still proves
+        dominance, as rotations by multiples of ``g`` are symmetries of the problem). States with
+        arcs of positive length are neither pruned nor used to prune.
+        """
+        if not self.dominance:
+            return level
+        N = self.N
+        sets = []
+        for i, nid in enumerate(level):
+            b = self._bits(nid) if N.u[nid] is not None else None
+            sets.append((-1 if b is None else b.bit_count(), i, nid, b))
+        keep = []
+        for _, i, nid, b in sorted(sets):   # smaller sets first: they prune larger ones
+            if b is None:
+                keep.append((i, nid))
+                continue
+            c = N.ctx[nid]
+            if self._dominated(c, b):
+                self.pruned += 1
+                continue
+            self._dom.setdefault(c, {}).setdefault((b & -b).bit_length() - 1, []).append(b)
+            keep.append((i, nid))
+        keep.sort()
+        return [nid for _, nid in keep]
+
+    def _bits(self, nid: int) -> int | None:
+        """The state's set of quantised folded orientations as a bit set (None: it has arcs)."""
+        hit = self._nbits.get(nid, self._nbits)
+        if hit is self._nbits:
+            hit = self._nbits[nid] = self._bits_of(self.N.key[nid][0])
+        return hit
+
+    def _bits_of(self, key: tuple) -> int | None:
+        if not key or key[0] == "arcs":
+            return None
+        b = 0
+        bit = self._bit
+        for v in key:
+            i = bit.get(v)
+            if i is None:
+                i = bit[v] = len(bit)
+            b |= 1 << i
+        return b
+
+    def _dominated(self, ctx: int, b: int | None) -> bool:
+        """Whether a kept state of context ``ctx`` is a subset of the bit set ``b``."""
+        if b is None:
+            return False
+        dom = self._dom.get(ctx)
+        if not dom:
+            return False
+        x = b
+        while x:
+            low = x & -x
+            for a in dom.get(low.bit_length() - 1, ()):
+                if not a & ~b:
+                    return True
+            x ^= low
+        return False
+
+    def _goal_cut(self, mm: np.ndarray, ids: np.ndarray) -> int | None:
+        """Index of the first entry (in level order) that is surely a new goal state, or None.
+
+        With a "one orientation" goal and no goal arcs, a child of one final edge is one
+        orientation, a goal; it is new when its code names no node yet (a node met before is no
+        goal: the search would have stopped there). Entries after it cannot hold an earlier goal,
+        so their children need not be built (``run(True)`` only)."""
+        g = self.sp.goal
+        if g.orientations is not None or g.unique_orientation is None:
+            return None
+        sure = (mm > 0) & ((mm & (mm - 1)) == 0) & (ids < 0)
+        if not sure.any():
+            return None
+        return int(np.argmax(sure))
 
     def _mask_ids(self, masks: np.ndarray) -> np.ndarray:
         """Small global numbers of final-edge masks (sorted unique ``masks`` in, numbers out)."""
@@ -858,7 +1005,7 @@ def _hashable(x) -> bool:
 
 
 def orient_search(problem: SearchProblem, banned: set | None = None, space: OrientationSpace | None = None,
-                  t0: float | None = None) -> OrientingResult:
+                  t0: float | None = None, dominance: bool = True, unbounded: set | None = None) -> OrientingResult:
     """Breadth-first search over orientation sets for the fewest steps into the goal's orientations.
 
     Parameters
@@ -867,8 +1014,17 @@ def orient_search(problem: SearchProblem, banned: set | None = None, space: Orie
         With an orientation goal and families that have orientation maps.
     banned : set, optional
         Edges ``(state key, primitive)`` not to take (failed replays).
+    unbounded : set, optional
+        ``(orientation key, primitive)``: the primitive may not end (``UNBOUNDED``) from that
+        orientation set, so from no set that contains it (its guaranteed push distance is a maximum
+        over the starts, and "may jam" is a union over them): it is not taken from any state whose
+        orientations contain those (in any context).
     space : OrientationSpace, optional
         Reused between runs (its maps, tables and keys are memoised).
+    dominance : bool
+        Do not expand a state that contains a state of the same context expanded at the same or a
+        lower depth (subset dominance, see ``_Explorer._undominated``; the plan length stays the
+        breadth-first optimum). Off when edges are banned.
 
     Returns
     -------
@@ -890,14 +1046,15 @@ def orient_search(problem: SearchProblem, banned: set | None = None, space: Orie
     t0 = time.perf_counter() if t0 is None else t0
     try:
         sp = space if space is not None else OrientationSpace(problem)
-        return _search(problem, sp, banned or set(), t0)
+        return _search(problem, sp, banned or set(), t0, dominance, unbounded)
     except _Restart:   # a later context is not rotation-invariant: no rotation keys
         sp = OrientationSpace(problem, reduce=False)
-        return _search(problem, sp, banned or set(), t0)
+        return _search(problem, sp, banned or set(), t0, dominance, unbounded)
 
 
-def _search(problem: SearchProblem, sp: OrientationSpace, banned: set, t0: float) -> OrientingResult:
-    ex = _Explorer(sp, problem.start.orientations, problem.limits, banned, t0)
+def _search(problem: SearchProblem, sp: OrientationSpace, banned: set, t0: float,
+            dominance: bool = True, unbounded: set | None = None) -> OrientingResult:
+    ex = _Explorer(sp, problem.start.orientations, problem.limits, banned, t0, dominance, unbounded)
     goal = ex.run(stop_at_goal=True)
     N = ex.N
     if goal is None:
@@ -910,7 +1067,7 @@ def _search(problem: SearchProblem, sp: OrientationSpace, banned: set, t0: float
         failed = [(sp.act_items[a], ex.arcs_of(nid)) for a, nid in list(ex.failed.items())[:64]]
         closest = min((len(k[0]) for k in N.key if k[0] and k[0][0] != "arcs"), default=None)
         return OrientingResult(False, status, msg, [], [], len(N.key), ex.expanded, time.perf_counter() - t0, sp,
-                               failed=failed, closest=closest)
+                               failed=failed, closest=closest, pruned=ex.pruned)
     chain = ex.chain(goal)
     acts, arcs, keys = [], [], []
     for c in chain:
@@ -920,11 +1077,11 @@ def _search(problem: SearchProblem, sp: OrientationSpace, banned: set, t0: float
             N.arcs[c] = _points_to_arcs(sp.points_of(N.u[c]))
         arcs.append(N.arcs[c])
     return OrientingResult(True, SearchStatus.SUCCESS, f"orientation plan: {len(acts)} step(s)", acts, arcs,
-                           len(N.key), ex.expanded, time.perf_counter() - t0, sp, keys)
+                           len(N.key), ex.expanded, time.perf_counter() - t0, sp, keys, pruned=ex.pruned)
 
 
 def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | None = None,
-                   max_replans: int = 8) -> SearchResult:
+                   max_replans: int = 8, max_unbounded: int = 64) -> SearchResult:
     """Plan orienting by :func:`orient_search`, then replay the plan with the full guaranteed outcomes.
 
     Parameters
@@ -934,8 +1091,16 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
     progress : callable, optional
         Unused (the search reports nothing in between; it takes milliseconds).
     max_replans : int
-        How many plans may fail their replay before giving up (status ``REPLAN_LIMIT``: the
-        planner then falls back to the search over full beliefs).
+        How many plans may fail their replay for a reason that may depend on positions (a
+        collision, a transit, ...) before giving up (status ``REPLAN_LIMIT``: the planner then
+        falls back to the search over full beliefs).
+    max_unbounded : int
+        How many plans may fail because a push may not end (``UNBOUNDED``: a jam, or a push
+        distance that is infinite for some start). That depends on the orientations alone and
+        holds for every superset, so it is banned from every state that contains them and the
+        search stays exact: when it then finds no plan, none exists (no fallback to the search
+        over full beliefs, which would meet the same failures). Beyond this count, or the time
+        limit, the status is ``REPLAN_LIMIT`` too.
 
     Returns
     -------
@@ -953,9 +1118,12 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
     space = _LAST_SPACE[1] if _LAST_SPACE and _LAST_SPACE[0] is problem else None
     _LAST_SPACE.clear()
     G = GraphLog()
-    orienting = {"expanded": 0, "nodes": 0, "images": 0, "time": 0.0, "runs": 0}
+    orienting = {"expanded": 0, "nodes": 0, "images": 0, "time": 0.0, "runs": 0, "unbounded": 0}
+    unbounded: set = set()
+    n_positional = 0
+    lim = problem.limits
     while True:
-        r = orient_search(problem, banned, space, time.perf_counter())
+        r = orient_search(problem, banned, space, time.perf_counter(), unbounded=unbounded)
         space = r.space
         orienting["runs"] += 1
         orienting["expanded"] += r.expanded
@@ -980,16 +1148,33 @@ def orient_beliefs(problem: SearchProblem, progress: Callable[[dict], None] | No
             break
         parent = problem.start.orientations if failed == 0 else r.beliefs[failed - 1]
         prims = [r.actions[failed][1]]
-        if why in ("replay_unbounded", "replay_infeasible") and all(m > 0 for _, m in parent.arcs):
-            # a push's failure that does not depend on where the part is: every action of the same base map
-            # sees the same orientations in its own frame (the full circle, for every direction) and fails alike
-            prims = space.same_input(r.actions[failed][1], parent)
-        for prim in prims:
-            banned.add((r.keys[failed], prim))
         stats.replans += 1
-        if stats.replans > max_replans:
-            res = _failure(problem, SearchStatus.REPLAN_LIMIT, f"every plan found on orientation sets failed its "
-                           f"replay ({max_replans} re-plans)", stats, G)
+        if why == "replay_unbounded":
+            # a push that may not end: its failure depends on the orientations alone (not on where the part
+            # is), so every action of the same base map that sees the same orientations in its own frame fails
+            # alike, and so does each of them from every orientation set that contains these
+            for prim in space.same_input(r.actions[failed][1], parent):
+                unbounded.add((r.keys[failed][0], prim))
+            orienting["unbounded"] += 1
+            over = orienting["unbounded"] > max_unbounded
+        else:
+            if why == "replay_infeasible" and all(m > 0 for _, m in parent.arcs):
+                # likewise for an infeasible push from arcs (the full circle, for every direction)
+                prims = space.same_input(r.actions[failed][1], parent)
+            for prim in prims:
+                banned.add((r.keys[failed], prim))
+            n_positional += 1
+            over = n_positional > max_replans
+        timed_out = lim.max_time is not None and time.perf_counter() - t0 > lim.max_time
+        if over or timed_out:
+            # the search over full beliefs meets the same pushes that may not end (it applies every candidate):
+            # it can help only where a failure may depend on positions
+            orienting["fallback"] = n_positional > 0
+            status = SearchStatus.TIME_LIMIT if timed_out and not n_positional else SearchStatus.REPLAN_LIMIT
+            res = _failure(problem, status, f"every plan found on orientation sets failed its replay "
+                           f"({stats.replans} re-plans: {orienting['unbounded']} pushes that may not end, "
+                           f"{n_positional} other failures" + (f"; time limit {lim.max_time:g} s" if timed_out else "")
+                           + ")" + _explain(problem, r, replay_log), stats, G)
             break
     stats.time = time.perf_counter() - t0
     stats.orienting = orienting

@@ -365,3 +365,51 @@ def test_every_step_of_an_orienting_plan_carries_its_guaranteed_outcome():
         assert (s.transit is not None) == (i > 0)
         b = s.outcome.belief
     assert orientation_spread(b.orientations, b.symmetry) <= math.radians(1e-6) + 1e-9
+
+
+@pytest.mark.parametrize("mode", ["table", "conveyor"])
+def test_subset_dominance_keeps_the_optimum_and_prunes(mode):
+    """Not expanding a state that contains one already expanded (the maps are monotone, the goal
+    is inherited by subsets) keeps every plan length equal to the plain breadth-first search (the
+    oracle tests above run with it on), and does prune: fewer states expanded in total."""
+    angles = [math.radians(a) for a in (15, 30, 45, 60, 75, 90)]
+    pruned, exp_on, exp_off = 0, 0, 0
+    for seed in (1, 2, 6, 7):
+        part = random_part(seed)
+        prob = table_problem(part, 24) if mode == "table" else conveyor_problem(part, angles)
+        a = orient_search(prob)
+        b = orient_search(prob, dominance=False)
+        assert a.success == b.success, (a.message, b.message)
+        assert b.pruned == 0
+        if not a.success:
+            continue
+        assert len(a.actions) == len(b.actions)
+        assert len(oracle_replay(part, [p for _, p in a.actions], prob.start.symmetry)) == 1
+        pruned += a.pruned
+        exp_on += a.expanded
+        exp_off += b.expanded
+    assert pruned > 0 and exp_on < exp_off
+
+
+def test_a_push_that_may_not_end_is_banned_from_every_superset():
+    """An ``unbounded`` ban (the push may not end from these orientations: a jam or an infinite push
+    distance, which hold for every set containing them) keeps the primitive off every state whose
+    orientations contain the banned set, in any context, and the search with dominance still finds
+    the shortest plan of the banned problem (the same length as without dominance)."""
+    part = random_part(3)
+    angles = [math.radians(a) for a in (15, 30, 45, 60, 75, 90)]
+    prob = conveyor_problem(part, angles)
+    r = orient_search(prob)
+    assert r.success and len(r.actions) >= 2
+    okey, prim = r.keys[1][0], r.actions[1][1]
+    assert okey and okey[0] != "arcs"
+    ban = {(okey, prim)}
+    a = orient_search(prob, unbounded=ban)
+    b = orient_search(prob, unbounded=ban, dominance=False)
+    assert a.success == b.success
+    if a.success:
+        assert len(a.actions) == len(b.actions) >= len(r.actions)
+        for k, (_, p) in zip(a.keys, a.actions):
+            if k[0] and k[0][0] != "arcs" and set(okey) <= set(k[0]):
+                assert p != prim
+    assert [p for _, p in a.actions] != [p for _, p in r.actions]
