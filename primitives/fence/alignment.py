@@ -116,7 +116,11 @@ Evaluation
 For the disk support all nodes of a quadrature piece are evaluated in one
 vectorised pass (:func:`primitives.mechanics.sketch.batch.linear_extremes`); sketches
 with a consistent translation, and the footprint support, go one at a time
-through :class:`primitives.mechanics.sketch.disk.CORSketch` / the polygon sketch. The sense
+through :class:`primitives.mechanics.sketch.disk.CORSketch` / the polygon sketch.
+Next to a translation the footprint's extremal CORs go to infinity and its
+tracker cannot follow them: the head of the range there is the disk
+support's integral (:func:`_pole_head`; the disk's sketch contains the
+footprint's), the rest the footprint's. The sense
 at first contact comes from the friction cone when it decides it
 (:func:`primitives.mechanics.sketch.batch.unanimous_sense`).
 
@@ -790,6 +794,10 @@ _FOOTPRINT_NODES = 7
 _FOOTPRINT_RTOL = 1e-4
 """Smallest relative tolerance of the footprint bound's quadrature."""
 _FOOTPRINT_MAX_NODES = 600
+_FAR = 1e3
+"""Circumradii from the CM beyond which a node's extremal COR (of the disk sketch) is left to the disk sketch:
+the tracked rays agree with the reference out to 10⁴ circumradii on the seeded nodes next to a translation
+(``tests/primitives/test_footprint_sketch.py``) and stopped short once at 1.8·10⁴."""
 
 
 class _FootprintIntegrand(_Integrand):
@@ -821,6 +829,7 @@ class _FootprintIntegrand(_Integrand):
         self._tracked = []       # sorted β of the tracked nodes
         self._rows = {}
         self.fallbacks = 0
+        self.failed = []         # β of the nodes left to the disk sketch, in evaluation order
         self.n_lp = 0
 
     def polygon(self, beta):
@@ -865,6 +874,7 @@ class _FootprintIntegrand(_Integrand):
         the disk's, so they bound it; sound, only less tight), or where the disk batch does not apply
         (a translation is consistent) the single-sketch path, which reports it."""
         self.fallbacks += 1
+        self.failed.append(beta)
         if row is None:
             return _Integrand.__call__(self, beta)
         ca = float(self.contact(beta) @ self.ah)
@@ -878,6 +888,35 @@ class _FootprintIntegrand(_Integrand):
         self.modes[beta] = (PARTS[jmax] + "|disk", PARTS[jmin] + "|disk")
         return ((ca - lo) / self.sa, (ca - hi) / self.sa, 0.0, 0.0)
 
+    def _track(self, beta, row, warm):
+        """The tracked sketch at β and its two extremes ``(sk, lo, hi)``, or None where the tracker fails
+        or finds every part empty."""
+        sk = FootprintSketch(self.contact(beta), self.alpha, self.nu, self.polygon(beta), self.ah, -1, row,
+                             warm=warm, beta=beta)
+        try:
+            lo = self._extreme(sk, row, False)
+            hi = self._extreme(sk, row, True)
+        except TrackFailure:
+            return None
+        finally:
+            self.n_lp += sk.lp_count
+        if not (math.isfinite(lo[0]) and math.isfinite(hi[0])):
+            return None
+        return sk, lo, hi
+
+    def far(self, beta) -> bool:
+        """Does an extremal COR of the disk sketch at β lie beyond ``_FAR`` circumradii from the CM (next to a
+        translation)? Such nodes are left to the disk sketch."""
+        self._disk_rows([beta])
+        row = self._disk[beta]
+        if row is None:
+            return False
+        with np.errstate(invalid="ignore"):
+            r = np.hypot(np.concatenate([row["pmin"][:, 0], row["pmax"][:, 0]]),
+                         np.concatenate([row["pmin"][:, 1], row["pmax"][:, 1]]))
+        r = r[np.isfinite(r)]
+        return bool(r.size and float(np.max(r)) > _FAR * self.a)
+
     def _node(self, beta):
         row = self._disk[beta]
         if row is None:
@@ -886,21 +925,21 @@ class _FootprintIntegrand(_Integrand):
             self.flags.add(f"sense:{row['sense']}")
             self.modes[beta] = ("none", "none")
             return (math.inf, 0.0, 0.0, 0.0)
-        sk = FootprintSketch(self.contact(beta), self.alpha, self.nu, self.polygon(beta), self.ah, -1, row,
-                             warm=self._nearest(beta), beta=beta)
-        try:
-            lo = self._extreme(sk, row, False)
-            hi = self._extreme(sk, row, True)
-        except TrackFailure:
-            self.n_lp += sk.lp_count
+        if self.far(beta):
             return self._fallback(beta, row)
-        self.n_lp += sk.lp_count
-        (v_lo, e_lo, p_lo), (v_hi, e_hi, p_hi) = lo, hi
-        if not (math.isfinite(v_lo) and math.isfinite(v_hi)):
-            # the tracker found no COR at this node (every part it searched empty, e.g. with a known
-            # friction of 0 next to a translation) where the disk sketch has some: the footprint's sketch
-            # lies inside the disk's, so the disk's extremes bound it (sound, only less tight)
+        warm = self._nearest(beta)
+        got = self._track(beta, row, warm)
+        if got is None and warm is not None:
+            # a warm start from a node far behind (the nodes between failed) can mislead the search
+            # (a stale prediction, a part "vanished"): once more from the disk sketch alone
+            got = self._track(beta, row, None)
+        if got is None:
+            # the tracker could not settle this node, or found no COR at it (every part it searched
+            # empty, e.g. with a known friction of 0 next to a translation) where the disk sketch has
+            # some: the footprint's sketch lies inside the disk's, so the disk's extremes bound it
+            # (sound, only less tight)
             return self._fallback(beta, row)
+        sk, (v_lo, e_lo, p_lo), (v_hi, e_hi, p_hi) = got
         self.count += 1
         self._sk[beta] = sk
         bisect.insort(self._tracked, beta)
@@ -1173,9 +1212,89 @@ def _exact_footprint(poly0: tuple[tuple[float, float], ...], cnorm: float, beta0
 
 
 def _exact_footprint_compute(poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes, workers):
+    """The footprint integrals over ``[beta0, beta1]``; next to a translation (a pole of the rate) the head
+    ``[beta0, h]`` where the tracker cannot follow the sketch (:func:`_pole_head`) is the disk support's
+    integral (sound: the footprint's sketch lies inside the disk's), the rest the footprint's."""
     f = _FootprintIntegrand(cnorm, alpha, mu, poly0, beta0, a)
-    q = _integrate(f, beta0, beta1, rtol, 1e-9 * a, max_eval, _nearby_pole(beta0, beta1, alpha, mu), nodes=nodes)
-    return q, frozenset(f.flags), f.ext_err, f.count
+    pole = _nearby_pole(beta0, beta1, alpha, mu)
+    head = beta0 if pole is None else _pole_head(f, beta0, beta1, pole)
+    qs, flags, ext_err, count = [], set(), 0.0, 0
+    while head < beta1:
+        # where the quadrature does not converge for nodes the tracker leaves to the disk sketch next to
+        # the head, the head moves past the highest of them (by the probes' ratio) and the integral is
+        # taken again (the nodes evaluated so far are kept)
+        n0 = len(f.failed)
+        budget = max_eval if pole is None else min(max_eval, f.count + _POLE_BUDGET)
+        q = _integrate(f, head, beta1, rtol, 1e-9 * a, budget, pole, nodes=nodes)
+        failed = [b for b in f.failed[n0:] if b >= head]
+        if q.converged or not failed or budget >= max_eval:
+            qs.append(q)
+            break
+        head = min(pole + _POLE_RATIO * (max(failed) - pole), beta1)
+        if head >= beta1:
+            qd, fd, ed, cd = _exact_disk(cnorm, beta0, beta1, alpha, mu, a, rtol, False)
+            return qd, frozenset(fd | f.flags), max(ed, f.ext_err), cd + f.count
+    if head > beta0:
+        qd, fd, ed, cd = _exact_disk(cnorm, beta0, head, alpha, mu, a, rtol, False)
+        qs.insert(0, qd)
+        flags |= fd
+        ext_err = max(ext_err, ed)
+        count += cd
+    flags |= f.flags
+    return _sum_quads(qs), frozenset(flags), max(ext_err, f.ext_err), count + f.count
+
+
+_POLE_RATIO = 3.0
+"""Probes of :func:`_pole_head` approach the pole by this factor in ``β - pole``."""
+_POLE_BUDGET = 150
+"""Sketches of one footprint quadrature next to a pole before its head is moved (see
+:func:`_exact_footprint_compute`)."""
+
+
+def _pole_head(f: _FootprintIntegrand, b0: float, b1: float, pole: float) -> float:
+    """Where the footprint tracker stops following the sketch towards a pole below ``b0``.
+
+    Next to a β where a pure translation is possible the extremal CORs go to infinity (like
+    ``1/(β - pole)``) and the footprint's sketch becomes a far, thin sliver of the disk's that the
+    tracker's rays miss: nodes there fall back to the disk's extremes one by one, tracked and
+    disk-bounded nodes alternate, and the quadrature spends its budget on the jumps between them. The
+    probes ``pole + (b1 - pole) / 3^k`` (tracked, each warm-started from the one above it, and kept as
+    nodes of the integrand) walk down towards the pole to ``b0``; the head ends two probes above the
+    highest failing probe that has another failing one below it (tracked and failing nodes mix just
+    above the failures): ``b0`` when fewer than two probes fail, ``b1`` at most. Where that is too
+    low, :func:`_exact_footprint_compute` moves it up.
+
+    The head also covers the far field (:meth:`_FootprintIntegrand.far`, located by bisection in
+    ``log(β - pole)`` on the disk sketch alone), where every node is left to the disk sketch: there the
+    tracker's rays were seen to stop short of the extreme (by 0.4 % of the rate, 2·10⁴ circumradii out).
+    """
+    # the far field: a bisection in log(β - pole) on the disk rows alone (no tracking)
+    floor = b0
+    if f.far(b0):
+        lo, hi = math.log(b0 - pole), math.log(b1 - pole)
+        if f.far(b1):
+            return b1
+        for _ in range(30):
+            mid = 0.5 * (lo + hi)
+            if f.far(pole + math.exp(mid)):
+                lo = mid
+            else:
+                hi = mid
+        floor = min(pole + math.exp(hi), b1)
+    bad = []
+    d = b1 - pole
+    while True:
+        d /= _POLE_RATIO
+        x = pole + d
+        if x <= floor:
+            break
+        f.many([x])
+        if not (f.modes[x][0].endswith("|int") and f.modes[x][1].endswith("|int")):
+            bad.append(x)
+    if len(bad) < 2:
+        return floor
+    # tracked and failing nodes mix just above the failures: a margin of two more probes
+    return min(max(pole + _POLE_RATIO ** 2 * (bad[0] - pole), floor), b1)
 
 
 # --------------------------------------------------------------------------- result
