@@ -76,7 +76,7 @@ import math
 
 import numpy as np
 
-from ..arcs import TWO_PI, ArcSet
+from ..arcs import ArcSet
 from ..errors import InputError
 from ..geometry import Disk
 from .alignment import _ext_value, _Integrand, _integrate, _nearby_pole, fence_alignment
@@ -253,36 +253,13 @@ def phase_drift(r, spread: float = 0.0, kappa: float = 0.0, rtol: float = 1e-6) 
 
 def _chain_drift(fmap: FencePushMap, i: int, start: float, sense: int, spread: float, kappa: float):
     """Sum of the vertex-phase intervals (:func:`phase_drift`) along the chain of
-    :meth:`FencePushMap._chain_distance`."""
+    :meth:`FencePushMap.chain_phases` (the chain of the push distance)."""
     g = fmap.geometry
-    n = g.n
-    k = int(fmap.piece_contact[i])
-    phases = int(fmap.piece_cw_phases[i] if sense < 0 else fmap.piece_ccw_phases[i])
-    lo, hi = fmap.phi_range
-    b, e = fmap.breakpoints[i], fmap.piece_ends[i]
-    th_k = fmap.edge_orientations[k]
-    psi_lo = g.psi_a[k] + np.mod(b - th_k, TWO_PI)
-    psi_hi = psi_lo + (e - b)
     tot_lo = tot_hi = 0.0
-    theta = float(start)
-    for step in range(phases):
-        if sense < 0:
-            vk = (k + step) % n
-            p_a = lo if step == 0 and psi_lo < lo else (
-                psi_lo if step == 0 else max(lo, float(np.max(g.psi_b[[(k + s) % n for s in range(step)]]))))
-            p_b = hi
-            if step > 0:
-                theta = float(fmap.edge_orientations[(vk - 1) % n])
-        else:
-            vk = (k - step) % n
-            p_b = hi if step == 0 and psi_hi > hi else (
-                psi_hi if step == 0 else min(hi, float(np.min(g.psi_a[[(k - 1 - s) % n for s in range(step)]]))))
-            p_a = lo
-            if step > 0:
-                theta = float(fmap.edge_orientations[vk])
-        mu = fmap._mu_range(p_a, p_b)
+    for step, vk, theta, mu in fmap.chain_phases(i, start, sense):
+        # need_min=False: the drift reads the maximum only, and the push map's own call is reused
         r = fence_alignment(g.vertices + np.array(g.cm), theta, fmap.fence_angle, mu[1], mu_min=mu[0], cm=g.cm,
-                            contact_vertex=vk)
+                            contact_vertex=vk, need_min=False)
         d = phase_drift(r, spread if step == 0 else 0.0, kappa)
         if d is None:
             return None

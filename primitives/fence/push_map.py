@@ -509,19 +509,36 @@ class FencePushMap:
             lo = hi = min(max(lo, mlo), mhi)
         return (lo, hi)
 
-    def _chain_distance(self, i: int, start: float, sense: int) -> float:
-        """Sum of vertex-phase bounds from ``start`` along the longest chain in ``sense``."""
+    def chain_phases(self, i: int, start: float, sense: int):
+        """The vertex phases of the longest chain of piece ``i`` from ``start`` in ``sense``.
+
+        Parameters
+        ----------
+        i : int
+            Piece index.
+        start : float
+            Orientation at first contact (fence frame, radians).
+        sense : int
+            -1 for clockwise rotation (the contact vertex advances ``k, k+1, ...``), +1 for
+            counter-clockwise (``k, k-1, ...``).
+
+        Yields
+        ------
+        step, vertex, theta, mu : int, int, float, (float, float)
+            The phase's index in the chain, its contact vertex, the orientation at which it starts
+            (``start`` for the first phase, the flush orientation of the edge just passed after that)
+            and the friction sub-interval ``(mu_min, mu_max)`` of the force angles φ* it can see
+            (the φ* range of the whole piece for the first phase: a superset for every start in it).
+        """
         g = self.geometry
         n = g.n
         k = int(self.piece_contact[i])
         phases = int(self.piece_cw_phases[i] if sense < 0 else self.piece_ccw_phases[i])
         lo, hi = self.phi_range
-        # φ* range of the whole piece (superset for every start in it)
         b, e = self.breakpoints[i], self.piece_ends[i]
         th_k = self.edge_orientations[k]
         psi_lo = g.psi_a[k] + np.mod(b - th_k, TWO_PI)
         psi_hi = psi_lo + (e - b)
-        total = 0.0
         theta = float(start)
         for step in range(phases):
             if sense < 0:
@@ -536,7 +553,14 @@ class FencePushMap:
                 p_a = lo
                 if step > 0:
                     theta = float(self.edge_orientations[vk])              # edge vk flush: turn about vk
-            mu = self._mu_range(p_a, p_b)
+            yield step, vk, theta, self._mu_range(p_a, p_b)
+
+    def _chain_distance(self, i: int, start: float, sense: int) -> float:
+        """Sum of vertex-phase bounds from ``start`` along the longest chain in ``sense``
+        (:meth:`chain_phases`)."""
+        g = self.geometry
+        total = 0.0
+        for _, vk, theta, mu in self.chain_phases(i, start, sense):
             r = fence_alignment(g.vertices + np.array(g.cm), theta, self.fence_angle, mu[1], support=self.support,
                                 mu_min=mu[0], cm=g.cm, contact_vertex=vk, need_min=False)
             val = r.footprint_max if self.support == "footprint" else r.exact_max
