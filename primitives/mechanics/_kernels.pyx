@@ -94,40 +94,60 @@ cdef inline double _sign(double x) noexcept nogil:
     return NAN
 
 
+cdef struct _Frame:
+    double nx, ny, d, sense, cx, cy, w, scale
+
+
+cdef inline void _slip_frame(double nu, Py_ssize_t bi, const double[:, ::1] C, const double[::1] want,
+                             const double[::1] scale, double phi0, _Frame* F) noexcept nogil:
+    """The force-line frame of the cone-edge locus of row ``bi`` at ``nu`` (``SlipFamily.frame``)."""
+    cdef double phi, fx, fy, mm, sg
+    F.w = want[bi]
+    phi = phi0 - F.w * nu
+    fx = cos(phi)
+    fy = sin(phi)
+    F.cx = C[bi, 0]
+    F.cy = C[bi, 1]
+    mm = fx * F.cy - fy * F.cx
+    sg = 1.0 if mm >= 0.0 else -1.0
+    F.nx = -fy * sg
+    F.ny = fx * sg
+    F.d = fabs(mm)
+    F.sense = -sg
+    F.scale = scale[bi]
+
+
+cdef inline bint _slip_at(const _Frame* F, double off, double ahx, double ahy, double a,
+                          double* X, double* Y) noexcept nogil:
+    """The boundary point of the locus of frame ``F`` at polar angle ``off`` from its tip, and its
+    kinematic consistency (see :func:`slip_points`)."""
+    cdef double co, so, ux, uy, R, x, y, pr, s, mode
+    co = cos(off)
+    so = sin(off)
+    # unit ray direction: the tip direction -n turned by off
+    ux = -F.nx * co + F.ny * so
+    uy = -F.ny * co - F.nx * so
+    R = _radial(F.nx * ux + F.ny * uy, F.d, a)
+    x = R * ux
+    y = R * uy
+    X[0] = x
+    Y[0] = y
+    pr = (F.cx - x) * ahx + (F.cy - y) * ahy
+    s = -_sign(pr)
+    if fabs(pr) <= 1e-14 * F.scale:
+        s = 0.0
+    mode = -s * _sign(x - F.cx)
+    return (F.d > 1e-13 * F.scale) and s == F.sense and s != 0.0 and mode == F.w
+
+
 cdef inline bint _slip_point(double nu, double off, Py_ssize_t bi, const double[:, ::1] C, const double[::1] want,
                              const double[::1] scale, double phi0, double ahx, double ahy, double a,
                              double* X, double* Y) noexcept nogil:
     """One boundary point of the cone-edge locus of row ``bi`` at ``nu``, polar angle ``off`` from its tip;
     returns its kinematic consistency (see :func:`slip_points`)."""
-    cdef double phi, fx, fy, cx, cy, mm, sg, nx, ny, d, sense, co, so, ux, uy, R, x, y, pr, s, mode, w
-    w = want[bi]
-    phi = phi0 - w * nu
-    fx = cos(phi)
-    fy = sin(phi)
-    cx = C[bi, 0]
-    cy = C[bi, 1]
-    mm = fx * cy - fy * cx
-    sg = 1.0 if mm >= 0.0 else -1.0
-    nx = -fy * sg
-    ny = fx * sg
-    d = fabs(mm)
-    sense = -sg
-    co = cos(off)
-    so = sin(off)
-    # unit ray direction: the tip direction -n turned by off
-    ux = -nx * co + ny * so
-    uy = -ny * co - nx * so
-    R = _radial(nx * ux + ny * uy, d, a)
-    x = R * ux
-    y = R * uy
-    X[0] = x
-    Y[0] = y
-    pr = (cx - x) * ahx + (cy - y) * ahy
-    s = -_sign(pr)
-    if fabs(pr) <= 1e-14 * scale[bi]:
-        s = 0.0
-    mode = -s * _sign(x - cx)
-    return (d > 1e-13 * scale[bi]) and s == sense and s != 0.0 and mode == w
+    cdef _Frame F
+    _slip_frame(nu, bi, C, want, scale, phi0, &F)
+    return _slip_at(&F, off, ahx, ahy, a, X, Y)
 
 
 def slip_points(const double[::1] nu, const double[::1] off, const Py_ssize_t[::1] b, const double[:, ::1] C,
@@ -137,9 +157,13 @@ def slip_points(const double[::1] nu, const double[::1] off, const Py_ssize_t[::
     locus's tip, for rows ``b``, and their kinematic consistency ``V`` (see module)."""
     cdef Py_ssize_t i, n = nu.shape[0]
     cdef double x, y
+    cdef _Frame F
     with nogil:
         for i in range(n):
-            V[i] = _slip_point(nu[i], off[i], b[i], C, want, scale, phi0, ahx, ahy, a, &x, &y)
+            # consecutive points of one locus (same row and nu) share its frame: the same numbers
+            if i == 0 or nu[i] != nu[i - 1] or b[i] != b[i - 1]:
+                _slip_frame(nu[i], b[i], C, want, scale, phi0, &F)
+            V[i] = _slip_at(&F, off[i], ahx, ahy, a, &x, &y)
             X[i] = x
             Y[i] = y
 
@@ -159,6 +183,7 @@ def slip_zoom(double[:, ::1] inc, double[:, ::1] x_nu, double[:, ::1] x_ang, dou
     cdef Py_ssize_t B = inc.shape[0], S = inc.shape[1], bi, si
     cdef int it, i, j, quiet, jb
     cdef double hn, ha, cur, best, bnu, bang, bx, by, nu, ang, x, y, v, g, sn, sa, sl, xn, xa, rel
+    cdef _Frame F
     with nogil:
         for bi in range(B):
             for si in range(S):
@@ -182,10 +207,11 @@ def slip_zoom(double[:, ::1] inc, double[:, ::1] x_nu, double[:, ::1] x_ang, dou
                             nu = nu_lo
                         elif nu > nu_hi:
                             nu = nu_hi
+                        _slip_frame(nu, bi, C, want, scale, phi0, &F)   # one frame per row of the stencil
                         for j in range(m_ang):
                             sa = (-1.0 + j * (2.0 / (m_ang - 1))) if m_ang > 1 else -1.0   # np.linspace(-1, 1, m)
                             ang = xa + ha * sa + sl * (nu - xn)
-                            if _slip_point(nu, ang, bi, C, want, scale, phi0, ahx, ahy, a, &x, &y):
+                            if _slip_at(&F, ang, ahx, ahy, a, &x, &y):
                                 v = sg[bi, si] * (x * w0 + y * w1)
                                 if v > best:
                                     best, bnu, bang, bx, by = v, nu, ang, x, y
