@@ -303,19 +303,21 @@ cdef inline double _wrap(double x) noexcept nogil:
     return m - _PI
 
 
-cdef bint _arc_feasible(double rx, double ry, double s, double lo, double hi, double cx, double cy,
-                        double a) noexcept nogil:
-    cdef double cn, thc, ux, uy, p, q, rho, psa, ln, lo1, hi1, lo2, hi2, plo, phi, T1, T2
-    cdef double k, i0, i1, i2, e0, e1, e2, a2c, o0, o1, o2, o3, tl, t1o, t2o
-    if not (rx == rx and ry == ry and s == s and lo == lo and hi == hi and cx == cx and cy == cy):
-        return False
-    cn = hypot(cx, cy)
+cdef struct _Arc:
+    double cn, ux, uy, T1, T2
+    bint nan
+
+
+cdef inline void _arc_pre(double s, double lo, double hi, double cx, double cy, _Arc* A) noexcept nogil:
+    """What :func:`_arc_feasible` computes from the contact, the sense and the arc alone (not the COR)."""
+    cdef double thc, psa, ln, lo1, hi1, lo2, hi2, plo, phi
+    A.nan = not (s == s and lo == lo and hi == hi and cx == cx and cy == cy)
+    if A.nan:
+        return
+    A.cn = hypot(cx, cy)
     thc = atan2(cy, cx)
-    ux = cx / cn
-    uy = cy / cn
-    p = rx * ux + ry * uy
-    q = ry * ux - rx * uy
-    rho = hypot(rx, ry)
+    A.ux = cx / A.cn
+    A.uy = cy / A.cn
     # psi interval
     psa = _wrap(lo - s * _HALF_PI - thc)
     ln = hi - lo
@@ -327,10 +329,24 @@ cdef bint _arc_feasible(double rx, double ry, double s, double lo, double hi, do
         plo, phi = lo2, hi2
     else:
         plo, phi = lo1, hi1
-    T1 = -INFINITY if plo <= -_HALF_PI else tan(plo)
-    T2 = INFINITY if phi >= _HALF_PI else tan(phi)
+    A.T1 = -INFINITY if plo <= -_HALF_PI else tan(plo)
+    A.T2 = INFINITY if phi >= _HALF_PI else tan(phi)
     if plo > phi:
-        T1, T2 = INFINITY, -INFINITY
+        A.T1, A.T2 = INFINITY, -INFINITY
+
+
+cdef bint _arc_test(double rx, double ry, const _Arc* A, double a) noexcept nogil:
+    """:func:`_arc_feasible` of the COR ``(rx, ry)`` from the precomputed part ``A`` (:func:`_arc_pre`)."""
+    cdef double p, q, rho, cn, T1, T2
+    cdef double k, i0, i1, i2, e0, e1, e2, a2c, o0, o1, o2, o3, tl, t1o, t2o
+    if A.nan or not (rx == rx and ry == ry):
+        return False
+    cn = A.cn
+    T1 = A.T1
+    T2 = A.T2
+    p = rx * A.ux + ry * A.uy
+    q = ry * A.ux - rx * A.uy
+    rho = hypot(rx, ry)
     if rho <= a:
         # inside the disk: quadratic in T
         k = a + rho
@@ -359,6 +375,13 @@ cdef bint _arc_feasible(double rx, double ry, double s, double lo, double hi, do
     return _poly_min_le0(o0, o1, o2, o3, t1o, t2o)
 
 
+cdef bint _arc_feasible(double rx, double ry, double s, double lo, double hi, double cx, double cy,
+                        double a) noexcept nogil:
+    cdef _Arc A
+    _arc_pre(s, lo, hi, cx, cy, &A)
+    return _arc_test(rx, ry, &A, a)
+
+
 def arc_feasible(const double[:, ::1] r, const double[::1] s, const double[::1] lo, const double[::1] hi,
                  const double[:, ::1] c, double a, unsigned char[::1] out):
     """``out[i]``: is ``r[i]`` in {COR}_f of the disk for some force angle in ``[lo[i], hi[i]]`` whose
@@ -372,14 +395,19 @@ def arc_feasible(const double[:, ::1] r, const double[::1] s, const double[::1] 
                                    c[0 if one else i, 1], a)
 
 
-cdef inline bint _stick_inside(double cx, double cy, double y, double sin_al, double scale, double lo, double hi,
-                               double a) noexcept nogil:
-    """Exact sticking membership of ``(cx, y)`` (as ``inside`` in :func:`primitives.mechanics.sketch.batch._stick_ends`)."""
-    cdef double dy = y - cy, s
+cdef inline bint _stick_in(double cx, double cy, double y, double sin_al, double scale, const _Arc* up,
+                           const _Arc* down, double a) noexcept nogil:
+    """Exact sticking membership of ``(cx, y)`` (as ``inside`` in :func:`primitives.mechanics.sketch.batch._stick_ends`:
+    :func:`_arc_feasible` with sense ``sign(y - c_y)``), the arcs of both senses precomputed (``up``: s = +1,
+    ``down``: s = -1)."""
+    cdef double dy = y - cy
     if fabs(dy) * sin_al <= 1e-14 * scale:
         return False
-    s = 1.0 if dy > 0.0 else (-1.0 if dy < 0.0 else NAN)
-    return _arc_feasible(cx, y, s, lo, hi, cx, cy, a)
+    if dy > 0.0:
+        return _arc_test(cx, y, up, a)
+    if dy < 0.0:
+        return _arc_test(cx, y, down, a)
+    return False
 
 
 def stick_refine(const double[::1] cx, const double[::1] cy, const double[::1] scale, const double[::1] lo,
@@ -391,10 +419,13 @@ def stick_refine(const double[::1] cx, const double[::1] cy, const double[::1] s
     cdef Py_ssize_t i, n = cx.shape[0]
     cdef int r, j, first
     cdef double yi, yo, y, prev
+    cdef _Arc up, down
     with nogil:
         for i in range(n):
             if not active[i]:
                 continue
+            _arc_pre(1.0, lo[i], hi[i], cx[i], cy[i], &up)
+            _arc_pre(-1.0, lo[i], hi[i], cx[i], cy[i], &down)
             yi = y_in[i]
             yo = y_out[i]
             for r in range(rounds):
@@ -404,7 +435,7 @@ def stick_refine(const double[::1] cx, const double[::1] cy, const double[::1] s
                 prev = yo
                 for j in range(m):
                     y = yo + (yi - yo) * ((j + 1.0) / (m + 1.0))
-                    if _stick_inside(cx[i], cy[i], y, sin_al, scale[i], lo[i], hi[i], a):
+                    if _stick_in(cx[i], cy[i], y, sin_al, scale[i], &up, &down, a):
                         first = j
                         break
                     prev = y
@@ -415,3 +446,96 @@ def stick_refine(const double[::1] cx, const double[::1] cy, const double[::1] s
                     yo = prev
             y_in[i] = yi
             y_out[i] = yo
+
+
+cdef inline bint _slip_valid(const _Frame* F, double w, double x, double y, double ahx, double ahy) noexcept nogil:
+    """Kinematic consistency of the COR ``(x, y)`` on the locus of frame ``F`` for slip mode ``w``
+    (``SlipFamily.valid``; :func:`_slip_at` with ``w = F.w``)."""
+    cdef double pr, s, mode
+    pr = (F.cx - x) * ahx + (F.cy - y) * ahy
+    s = -_sign(pr)
+    if fabs(pr) <= 1e-14 * F.scale:
+        s = 0.0
+    mode = -s * _sign(x - F.cx)
+    return (F.d > 1e-13 * F.scale) and s == F.sense and s != 0.0 and mode == w
+
+
+def slip_grid(const double[:, ::1] NU, const double[::1] off, const double[:, ::1] C, const double[::1] want,
+              const double[::1] scale, double phi0, double ahx, double ahy, double a, double w0, double w1,
+              Py_ssize_t half, double[:, ::1] inc, double[:, ::1] ang, double[:, ::1] px, double[:, ::1] py,
+              Py_ssize_t[:, ::1] idx, unsigned char[::1] cw, unsigned char[::1] ccw):
+    """The first samples of the slipping loci in :func:`primitives.mechanics.sketch.batch._slip_extremes`:
+    for every row ``b`` and column ``j`` (the locus at ``NU[b, j]``) the boundary points at the polar
+    angles ``off`` from its tip and the tip itself (eq. 1: ``a^2/d``, or ``a`` when ``d >= a``), and of
+    the consistent ones the largest ``w . r`` (column ``j`` of the (B, 2J) outputs) and the largest
+    ``-w . r`` (column ``J + j``): value (``-inf`` if none), polar angle (0 for the tip), COR and sample
+    index (the first of equal values, as ``np.argmax``); ``cw``/``ccw``: a consistent sample of that sense.
+
+    ``half > 0``: rows ``b`` and ``b + half`` have the same contact and ``NU = 0`` (slip up and slip down
+    without friction share one locus): its points are computed once and checked for both modes.
+    """
+    cdef Py_ssize_t B = NU.shape[0], J = NU.shape[1], n = off.shape[0], b, j, i, r, nr, rows[2]
+    cdef double x, y, v, tipd
+    cdef bint ok
+    cdef _Frame F
+    nr = half if half > 0 else B
+    with nogil:
+        for b in range(B):
+            cw[b] = 0
+            ccw[b] = 0
+        for b in range(nr):
+            rows[0] = b
+            rows[1] = b + half
+            for j in range(J):
+                _slip_frame(NU[b, j], b, C, want, scale, phi0, &F)
+                for r in range(2 if half > 0 else 1):
+                    inc[rows[r], j] = -INFINITY
+                    inc[rows[r], J + j] = -INFINITY
+                for i in range(n + 1):
+                    if i < n:
+                        _slip_at(&F, off[i], ahx, ahy, a, &x, &y)
+                    else:
+                        tipd = a * a / (F.d if F.d > 0.0 else 1.0) if F.d < a else a
+                        x = -F.nx * tipd
+                        y = -F.ny * tipd
+                    for r in range(2 if half > 0 else 1):
+                        if i == 0:
+                            ang[rows[r], j] = ang[rows[r], J + j] = off[0]
+                            px[rows[r], j] = px[rows[r], J + j] = x
+                            py[rows[r], j] = py[rows[r], J + j] = y
+                            idx[rows[r], j] = idx[rows[r], J + j] = 0
+                        ok = _slip_valid(&F, want[rows[r]], x, y, ahx, ahy)
+                        if not ok:
+                            continue
+                        if F.sense < 0.0:
+                            cw[rows[r]] = 1
+                        elif F.sense > 0.0:
+                            ccw[rows[r]] = 1
+                        v = x * w0 + y * w1
+                        if v > inc[rows[r], j]:
+                            inc[rows[r], j] = v
+                            ang[rows[r], j] = off[i] if i < n else 0.0
+                            px[rows[r], j] = x
+                            py[rows[r], j] = y
+                            idx[rows[r], j] = i
+                        if -v > inc[rows[r], J + j]:
+                            inc[rows[r], J + j] = -v
+                            ang[rows[r], J + j] = off[i] if i < n else 0.0
+                            px[rows[r], J + j] = x
+                            py[rows[r], J + j] = y
+                            idx[rows[r], J + j] = i
+
+
+def stick_grid(const double[::1] cx, const double[::1] cy, const double[::1] scale, const double[::1] lo,
+               const double[::1] hi, double sin_al, double a, const double[:, ::1] ys, unsigned char[:, ::1] out):
+    """``out[i, j]``: exact sticking membership of ``(cx[i], ys[i, j])`` (``inside`` in
+    :func:`primitives.mechanics.sketch.batch._stick_ends`: :func:`arc_feasible` on the sticking line,
+    rotation sense ``sign(y - c_y)``, nothing within rounding of the contact)."""
+    cdef Py_ssize_t i, j, K = ys.shape[0], n = ys.shape[1]
+    cdef _Arc up, down
+    with nogil:
+        for i in range(K):
+            _arc_pre(1.0, lo[i], hi[i], cx[i], cy[i], &up)
+            _arc_pre(-1.0, lo[i], hi[i], cx[i], cy[i], &down)
+            for j in range(n):
+                out[i, j] = _stick_in(cx[i], cy[i], ys[i, j], sin_al, scale[i], &up, &down, a)

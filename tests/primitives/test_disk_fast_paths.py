@@ -222,3 +222,37 @@ def test_frictionless_twin_loci_sampled_once_change_nothing(monkeypatch):
         assert np.array_equal(p.rotation_sense, q.rotation_sense)
         for name in ("vmax", "vmin", "emax", "emin", "stick", "pmax", "pmin"):
             assert np.array_equal(getattr(p, name), getattr(q, name), equal_nan=True), name
+
+
+needs_grid_kernel = pytest.mark.skipif(kernels.compiled is None or not hasattr(kernels.compiled, "slip_grid"),
+                                       reason="compiled kernels not built")
+
+
+@needs_grid_kernel
+def test_compiled_first_samples_equal_the_reference(monkeypatch):
+    """The compiled first samples of the slipping loci (``kernels.slip_grid``: boundary points, tips, best
+    sample per locus and objective, senses) and the compiled sticking grid (``kernels.stick_grid``) make
+    the numpy reference's choices: on 40 seeded batches of 8 sketches (known friction, μ = 0, intervals)
+    every extreme, error, COR, sticking end and sense is the same number."""
+    cases = _cases(40, 77)
+    fast = [sketch_batch.linear_extremes(*c) for c in cases]
+    slip, stick = sketch_batch._slip_extremes, sketch_batch._stick_ends
+    monkeypatch.setattr(sketch_batch, "_slip_extremes", lambda *x, **k: slip(*x, **k, grid="reference"))
+    monkeypatch.setattr(sketch_batch, "_stick_ends", lambda *x, **k: stick(*x, **k, reference=True))
+    ref = [sketch_batch.linear_extremes(*c) for c in cases]
+    rows = 0
+    for p, q in zip(fast, ref):
+        assert np.array_equal(p.ok, q.ok)
+        assert np.array_equal(p.rotation_sense, q.rotation_sense)
+        for name in ("vmax", "vmin", "emax", "emin", "pmax", "pmin"):
+            # the slipping parts (columns 1, 2): the same numbers
+            assert np.array_equal(getattr(p, name)[:, 1:], getattr(q, name)[:, 1:], equal_nan=True), name
+        # the sticking part: the multisection's cut points are computed in C (an ulp from numpy's)
+        for name in ("stick", "vmax", "vmin", "pmax", "pmin"):
+            g, r = getattr(p, name), getattr(q, name)
+            g, r = (g, r) if name == "stick" else (g[:, 0], r[:, 0])
+            fin = np.isfinite(r)
+            assert np.array_equal(fin, np.isfinite(g)), name
+            assert np.allclose(g[fin], r[fin], rtol=1e-12, atol=1e-12), name
+        rows += int(p.ok.sum())
+    assert rows >= 200

@@ -137,10 +137,10 @@ def _stick_ends(cx, cy, scale, rm, sin_al, cone, a, n_grid: int = 241, n_geo: in
                 rtol: float = 1e-12, reference: bool = False):
     """Outermost ends of the sticking locus of each sketch (outward-rounded; NaN where empty).
 
-    The grid's membership is one vectorised pass; the multisection of the two end brackets runs as one
-    compiled loop (:func:`primitives.mechanics._kernels.stick_refine`, each bracket on its own) when it
-    is built, else (and with ``reference``) as numpy rounds over the whole batch: the same cuts, the
-    same ends.
+    The grid's membership is one compiled loop (:func:`primitives.mechanics._kernels.stick_grid`) and the
+    multisection of the two end brackets another (:func:`primitives.mechanics._kernels.stick_refine`, each
+    bracket on its own) when they are built, else (and with ``reference``) one vectorised pass and numpy
+    rounds over the whole batch: the same memberships, the same cuts, the same ends.
     """
     K = len(cx)
     u = np.linspace(-1.0, 1.0, n_grid)[None, :]
@@ -171,7 +171,15 @@ def _stick_ends(cx, cy, scale, rm, sin_al, cone, a, n_grid: int = 241, n_geo: in
                                     np.broadcast_to(hi[k][:, None], sh)[okm], C, a)
         return res
 
-    ins = inside(ys, np.arange(K))
+    if not reference and _kernels is not None and hasattr(_kernels, "stick_grid"):
+        ins = np.empty(ys.shape, dtype=np.uint8)
+        _kernels.stick_grid(np.ascontiguousarray(cx, dtype=float), np.ascontiguousarray(cy, dtype=float),
+                            np.ascontiguousarray(scale, dtype=float), np.ascontiguousarray(lo, dtype=float),
+                            np.ascontiguousarray(hi, dtype=float), float(sin_al), float(a),
+                            np.ascontiguousarray(ys, dtype=float), ins)
+        ins = ins.view(bool)
+    else:
+        ins = inside(ys, np.arange(K))
     any_in = ins.any(axis=1)
     rows = np.arange(K)
     i0 = np.argmax(ins, axis=1)                                   # first inside
@@ -349,8 +357,58 @@ def _zoom_reference(fam, sg, inc, x_nu, x_ang, px, py, h_nu, h_ang, w, nu_lo, nu
     return inc, x_nu, x_ang, px, py, gain
 
 
+def _slip_grid_reference(fam: SlipFamily, NU, off, w, twin: bool, sense, d, nx, ny):
+    """The first samples of :func:`_slip_extremes` in numpy (the reference of the compiled
+    :func:`primitives.mechanics._kernels.slip_grid`).
+
+    Per row ``b`` and column ``j`` (the locus at ``NU[b, j]``, frame ``sense, d, nx, ny``): the best
+    consistent sample of ``w . r`` (columns ``:J``) and of ``-w . r`` (columns ``J:``) among the boundary
+    points at the polar angles ``off`` from the locus's tip and the tip itself. Returns
+    ``(inc, x_ang, px, py, index, cw, ccw)``: values (``-inf`` if none), polar angles, CORs, sample
+    indices (the tip is ``len(off)``) and whether a consistent sample of each sense was found per row.
+    """
+    a = fam.a
+    B, J = NU.shape
+    n_ang = len(off)
+    bs = np.arange(B)
+    ANG = np.broadcast_to(off[None, None, :], (B, J, n_ang))          # offsets from each tip direction
+    if twin:
+        # frictionless: the loci of slip up and slip down are the same ({COR}_{α-0} = {COR}_{α+0}, the same
+        # contact in rows b and b + B/2): one boundary sample, each half's kinematic consistency
+        h = B // 2
+        Xh, Yh, _ = fam.points(np.broadcast_to(NU[:h, :, None], (h, J, n_ang)), ANG[:h],
+                               np.broadcast_to(bs[:h, None, None], (h, J, n_ang)))
+        X, Y = np.concatenate([Xh, Xh]), np.concatenate([Yh, Yh])
+        V = fam.valid(X, Y, np.broadcast_to(bs[:, None, None], ANG.shape), sense[:, :, None], d[:, :, None])
+    else:
+        X, Y, V = fam.points(np.broadcast_to(NU[:, :, None], ANG.shape), ANG,
+                             np.broadcast_to(bs[:, None, None], ANG.shape))
+    # each locus's tip in closed form (eq. 1: a^2/d, or a when d >= a): along its axis the witch is
+    # so sharp (radius of curvature d^3/(2a^2)) that the ray solution loses digits there
+    tipd = np.where(d < a, a * a / np.where(d > 0, d, 1.0), a)
+    tx, ty = -nx * tipd, -ny * tipd
+    tv = fam.valid(tx, ty, np.broadcast_to(bs[:, None], NU.shape), sense, d)
+    X = np.concatenate([X, tx[:, :, None]], axis=2)
+    Y = np.concatenate([Y, ty[:, :, None]], axis=2)
+    V = np.concatenate([V, tv[:, :, None]], axis=2)
+    ANG = np.concatenate([ANG, np.zeros((B, J, 1))], axis=2)
+    n_a = n_ang + 1
+    sv = np.broadcast_to(sense[:, :, None], (B, J, n_a)).reshape(B, -1)
+    val = (X * w[0] + Y * w[1]).reshape(B, -1)
+    V = V.reshape(B, -1)
+    g = np.where(V, val, np.nan).reshape(B, J, n_a)
+    gg = np.concatenate([np.where(np.isnan(g), -np.inf, g), np.where(np.isnan(g), -np.inf, -g)], axis=1)
+    aa = np.argmax(gg, axis=2)                                           # (B, 2J)
+    col = np.tile(np.arange(J), 2)
+    inc = np.take_along_axis(gg, aa[:, :, None], 2)[:, :, 0]
+    x_ang = np.take_along_axis(ANG[:, col, :], aa[:, :, None], 2)[:, :, 0]
+    px = np.take_along_axis(X[:, col, :], aa[:, :, None], 2)[:, :, 0]
+    py = np.take_along_axis(Y[:, col, :], aa[:, :, None], 2)[:, :, 0]
+    return inc, x_ang, px, py, aa, np.any(V & (sv < 0), axis=1), np.any(V & (sv > 0), axis=1)
+
+
 def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: int = 6, n_zone: int = 16,
-                   iters: int = 10, shrink: float = 3.0, n_st: int = 5, twins: bool = False):
+                   iters: int = 10, shrink: float = 3.0, n_st: int = 5, twins: bool = False, grid: str | None = None):
     """(vmax, vmin, emax, emin, pmax, pmin, cw, ccw) of ``w . r`` over the slipping part of every row.
 
     ``twins``: rows ``b`` and ``b + B/2`` have the same contact (slip up, slip down); at ν = 0 their
@@ -388,43 +446,23 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
     t = np.linspace(-1.0, 1.0, n_ang)
     off = math.pi * t                                   # uniform in angle, t = 0 at the tip
     h_off = np.gradient(off)
-    ANG = np.broadcast_to(off[None, None, :], (B, J, n_ang))          # offsets from each tip direction
-    if twins and nu_lo == nu_hi == 0.0 and B % 2 == 0:
-        # frictionless: the loci of slip up and slip down are the same ({COR}_{α-0} = {COR}_{α+0}, the same
-        # contact in rows b and b + B/2): one boundary sample, each half's kinematic consistency
-        h = B // 2
-        Xh, Yh, _ = fam.points(np.broadcast_to(NU[:h, :, None], (h, J, n_ang)), ANG[:h],
-                               np.broadcast_to(bs[:h, None, None], (h, J, n_ang)))
-        X, Y = np.concatenate([Xh, Xh]), np.concatenate([Yh, Yh])
-        V = fam.valid(X, Y, np.broadcast_to(bs[:, None, None], ANG.shape), sense[:, :, None], d[:, :, None])
-    else:
-        X, Y, V = fam.points(np.broadcast_to(NU[:, :, None], ANG.shape), ANG,
-                             np.broadcast_to(bs[:, None, None], ANG.shape))
-    # each locus's tip in closed form (eq. 1: a^2/d, or a when d >= a): along its axis the witch is
-    # so sharp (radius of curvature d^3/(2a^2)) that the ray solution loses digits there
-    tipd = np.where(d < a, a * a / np.where(d > 0, d, 1.0), a)
-    tx, ty = -nx * tipd, -ny * tipd
-    tv = fam.valid(tx, ty, np.broadcast_to(bs[:, None], NU.shape), sense, d)
-    X = np.concatenate([X, tx[:, :, None]], axis=2)
-    Y = np.concatenate([Y, ty[:, :, None]], axis=2)
-    V = np.concatenate([V, tv[:, :, None]], axis=2)
-    ANG = np.concatenate([ANG, np.zeros((B, J, 1))], axis=2)
     h_off = np.append(h_off, np.min(h_off))
-    n_a = n_ang + 1
-    val = (X * w[0] + Y * w[1]).reshape(B, -1)
-    V = V.reshape(B, -1)
+    SG = np.repeat([1.0, -1.0], J)                                       # (2J,) objective of each seed
+    col = np.tile(np.arange(J), 2)
+    x_nu = NU[:, col]
+    twin = twins and nu_lo == nu_hi == 0.0 and B % 2 == 0
+    if grid == "compiled" or (grid is None and _kernels is not None and hasattr(_kernels, "slip_grid")):
+        inc, x_ang, px, py = (np.empty((B, 2 * J)) for _ in range(4))
+        aa = np.empty((B, 2 * J), dtype=np.intp)
+        cw8, ccw8 = np.empty(B, dtype=np.uint8), np.empty(B, dtype=np.uint8)
+        _kernels.slip_grid(np.ascontiguousarray(NU, dtype=float), np.ascontiguousarray(off), fam._C, fam.want,
+                           fam._scale, fam.phi0, float(fam.ah[0]), float(fam.ah[1]), float(a), float(w[0]),
+                           float(w[1]), B // 2 if twin else 0, inc, x_ang, px, py, aa, cw8, ccw8)
+        cw_grid, ccw_grid = cw8.view(bool), ccw8.view(bool)
+    else:
+        inc, x_ang, px, py, aa, cw_grid, ccw_grid = _slip_grid_reference(fam, NU, off, w, twin, sense, d, nx, ny)
     # 1. polish the best sample of every value of nu (both objectives) by a zoom in the polar angle alone,
     #    so that the values of the columns can be compared
-    SG = np.repeat([1.0, -1.0], J)                                       # (2J,) objective of each seed
-    g = np.where(V, val, np.nan).reshape(B, J, n_a)
-    gg = np.concatenate([np.where(np.isnan(g), -np.inf, g), np.where(np.isnan(g), -np.inf, -g)], axis=1)
-    aa = np.argmax(gg, axis=2)                                           # (B, 2J)
-    col = np.tile(np.arange(J), 2)
-    inc = np.take_along_axis(gg, aa[:, :, None], 2)[:, :, 0]
-    x_nu = NU[:, col]
-    x_ang = np.take_along_axis(ANG[:, col, :], aa[:, :, None], 2)[:, :, 0]
-    px = np.take_along_axis(X[:, col, :], aa[:, :, None], 2)[:, :, 0]
-    py = np.take_along_axis(Y[:, col, :], aa[:, :, None], 2)[:, :, 0]
     h_ang0 = np.maximum(h_off[aa], 1e-6)
     inc, x_nu, x_ang, px, py, _ = _zoom(fam, SG, inc, x_nu, x_ang, px, py, np.zeros_like(x_nu), h_ang0, w,
                                         nu_lo, nu_hi, iters=4, shrink=shrink, m_nu=1, m_ang=n_st)
@@ -500,10 +538,9 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
                                        _ERR_FLOOR * np.maximum(1.0, np.abs(np.where(fin, best, 0.0)))), 0.0)
         out.append((sgn * best, err, np.where(fin[:, None], pt, np.nan)))
     (vmax, emax, pmax), (vmin, emin, pmin) = out
-    sv = np.broadcast_to(sense[:, :, None], (B, J, n_a)).reshape(B, -1)
     sz = np.broadcast_to(sense[:, :, None], inL.reshape(B, J, -1).shape).reshape(B, -1)
-    cw = np.any(V & (sv < 0), axis=1) | np.any(inL & (sz < 0), axis=1)
-    ccw = np.any(V & (sv > 0), axis=1) | np.any(inL & (sz > 0), axis=1)
+    cw = cw_grid | np.any(inL & (sz < 0), axis=1)
+    ccw = ccw_grid | np.any(inL & (sz > 0), axis=1)
     return vmax, vmin, emax, emin, pmax, pmin, cw, ccw
 
 
