@@ -347,6 +347,9 @@ class _Integrand:
 
     winner_bisections = 12
     """Bisections on the winning part where the branch gap gives no root (the bracket left is charged)."""
+    kink_rounds = 4
+    """Batches of the batched kink search (:meth:`_kink_batched`): the first around the secant root, the
+    others multisections of the bracket left, until it is a quarter of the first stencil's spacing."""
 
     def contact(self, beta):
         return np.array([-self.cnorm * math.cos(beta), self.cnorm * math.sin(beta)])
@@ -527,26 +530,48 @@ class _Integrand:
 
         Every batched node carries the extremes of all three parts, so the branch gap is known at both
         ends of the bracket: its secant root, refined by one batch of ``m`` nodes within an eighth of the
-        bracket around it and a last secant step. A kink misplaced by δ costs O(δ²) in the quadrature
-        and shows in its error estimate.
+        bracket around it and a last secant step. Where the gap is far from linear (the sign change falls
+        outside that stencil: e.g. a slipping extreme that leaves the end of the sticking locus, the two
+        parts equal to the search's error on one side) the bracket left is cut by further batches of ``m``
+        nodes (at most :attr:`kink_rounds` in all) until it is as narrow as the first stencil's spacing.
+        A kink misplaced by δ costs O(δ²) in the quadrature and shows in its error estimate; a piece whose
+        nodes still change part is split again by :func:`_integrate`, at the cost of two pieces.
         """
         def gap(x):
             return self.branch(x, m0, which) - self.branch(x, m1, which)
 
         g0, g1 = gap(x0), gap(x1)
         if math.isfinite(g0) and math.isfinite(g1) and g0 * g1 < 0:
-            xe = x0 - g0 * (x1 - x0) / (g1 - g0)
-            q = 0.125 * (x1 - x0)
-            lo, hi = max(x0, xe - q), min(x1, xe + q)
-            xs = [lo + (hi - lo) * (i + 1) / (m + 1) for i in range(m)]
-            self.many(xs)
-            pts, vals = [x0] + xs + [x1], [g0] + [gap(x) for x in xs] + [g1]
-            if all(math.isfinite(v) for v in vals):
-                for i in range(len(pts) - 1):
-                    if vals[i] == 0.0:
-                        return pts[i]
-                    if vals[i] * vals[i + 1] < 0:
-                        return pts[i] - vals[i] * (pts[i + 1] - pts[i]) / (vals[i + 1] - vals[i])
+            a, b, ga, gb = x0, x1, g0, g1
+            fine = (x1 - x0) / (4.0 * (m + 1))     # a bracket this narrow ends the search (its secant root)
+            secant = True
+            for _ in range(self.kink_rounds):
+                if secant:
+                    xe = a - ga * (b - a) / (gb - ga)
+                    q = 0.125 * (b - a)
+                    lo, hi = max(a, xe - q), min(b, xe + q)
+                else:
+                    lo, hi = a, b
+                xs = [lo + (hi - lo) * (i + 1) / (m + 1) for i in range(m)]
+                self.many(xs)
+                pts, vals = [a] + xs + [b], [ga] + [gap(x) for x in xs] + [gb]
+                if not all(math.isfinite(v) for v in vals):
+                    x0, x1 = a, b                  # a part vanishes in the bracket: the fallback below
+                    break
+                i = next(i for i in range(len(pts) - 1) if vals[i] == 0.0 or vals[i] * vals[i + 1] < 0)
+                if vals[i] == 0.0:
+                    return pts[i]
+                a, b, ga, gb = pts[i], pts[i + 1], vals[i], vals[i + 1]
+                if b - a <= fine:
+                    break
+                # the secant root was off by more than the stencil: the gap is far from linear over the
+                # bracket (e.g. a slipping extreme leaving the sticking locus's end, where the two parts
+                # agree on one side to the search's error): multisection of the bracket left
+                secant = False
+            else:
+                return a - ga * (b - a) / (gb - ga)
+            if b - a <= fine:
+                return a - ga * (b - a) / (gb - ga)
         # no usable branch gap (a part appears or vanishes: the rate may jump): locate the change of the
         # winning part by multisection and charge the bracket's possible jump to the error
         for _ in range(6):
