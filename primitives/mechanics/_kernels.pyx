@@ -539,3 +539,73 @@ def stick_grid(const double[::1] cx, const double[::1] cy, const double[::1] sca
             _arc_pre(-1.0, lo[i], hi[i], cx[i], cy[i], &down)
             for j in range(n):
                 out[i, j] = _stick_in(cx[i], cy[i], ys[i, j], sin_al, scale[i], &up, &down, a)
+
+
+cdef inline double _nmax(double x, double y) noexcept nogil:
+    """``np.maximum``: NaN if either is NaN."""
+    if x != x or y != y:
+        return NAN
+    return x if x >= y else y
+
+
+cdef inline double _nmin(double x, double y) noexcept nogil:
+    """``np.minimum``: NaN if either is NaN."""
+    if x != x or y != y:
+        return NAN
+    return x if x <= y else y
+
+
+def slip_zone(const double[::1] lam, const double[:, ::1] C, const double[::1] want, const double[::1] scale,
+              const double[:, ::1] fx, const double[:, ::1] fy, const double[:, ::1] nx, const double[:, ::1] ny,
+              const double[:, ::1] d, const double[:, ::1] sense, double ahx, double ahy, double a, double w0,
+              double w1, double[:, ::1] best, double[:, ::1] qx, double[:, ::1] qy, unsigned char[::1] cw,
+              unsigned char[::1] ccw):
+    """The CORs next to the zone edge where ``omega -> inf`` in :func:`primitives.mechanics.sketch.batch._slip_extremes`
+    (its numpy reference ``_slip_zone_reference``): for every row ``b`` and locus ``j`` (frame ``fx .. sense``),
+    the points ``c + lam * (ah_y, -ah_x) + 1e-9 scale sense ah`` inside the locus (the disk closed form's
+    margin, :func:`primitives.mechanics.locus.disk.disk_locus_margin`) and kinematically consistent; per row
+    the largest ``w . r`` (``best[b, 0]``) and ``-w . r`` (``best[b, 1]``) among them (``-inf`` if none, the
+    first of equal values in the order (j, lam)), their CORs, and whether one of each sense was found."""
+    cdef Py_ssize_t B = fx.shape[0], J = fx.shape[1], L = lam.shape[0], b, j, l, k
+    cdef double eps, nh0 = ahy, nh1 = -ahx, X, Y, x, y, dd, rho, x2d2, g_in, m_in, t, m_out, v, pr, s, mode
+    with nogil:
+        for b in range(B):
+            best[b, 0] = best[b, 1] = -INFINITY
+            qx[b, 0] = qx[b, 1] = C[b, 0] + lam[0] * nh0 + (1e-9 * scale[b] * sense[b, 0]) * ahx
+            qy[b, 0] = qy[b, 1] = C[b, 1] + lam[0] * nh1 + (1e-9 * scale[b] * sense[b, 0]) * ahy
+            cw[b] = 0
+            ccw[b] = 0
+            for j in range(J):
+                eps = 1e-9 * scale[b] * sense[b, j]
+                dd = d[b, j]
+                for l in range(L):
+                    X = C[b, 0] + lam[l] * nh0 + eps * ahx
+                    Y = C[b, 1] + lam[l] * nh1 + eps * ahy
+                    x = X * fx[b, j] + Y * fy[b, j]
+                    y = X * nx[b, j] + Y * ny[b, j]
+                    rho = hypot(x, y)
+                    x2d2 = x * x + dd * dd
+                    g_in = x2d2 * (a + rho) - 2.0 * a * dd * (dd - y)
+                    m_in = _nmax(g_in, a * a * (rho - a))
+                    t = -y
+                    m_out = _nmax(_nmax(a * a * (a - rho), a * a * (dd - t)), t * x2d2 - a * a * dd)
+                    if not (_nmin(m_in, m_out) <= 0.0):
+                        continue
+                    # kinematic consistency (SlipFamily.valid)
+                    pr = (C[b, 0] - X) * ahx + (C[b, 1] - Y) * ahy
+                    s = -_sign(pr)
+                    if fabs(pr) <= 1e-14 * scale[b]:
+                        s = 0.0
+                    mode = -s * _sign(X - C[b, 0])
+                    if not ((dd > 1e-13 * scale[b]) and s == sense[b, j] and s != 0.0 and mode == want[b]):
+                        continue
+                    if sense[b, j] < 0.0:
+                        cw[b] = 1
+                    elif sense[b, j] > 0.0:
+                        ccw[b] = 1
+                    v = X * w0 + Y * w1
+                    for k in range(2):
+                        if (v if k == 0 else -v) > best[b, k]:
+                            best[b, k] = v if k == 0 else -v
+                            qx[b, k] = X
+                            qy[b, k] = Y

@@ -231,8 +231,8 @@ needs_grid_kernel = pytest.mark.skipif(kernels.compiled is None or not hasattr(k
 @needs_grid_kernel
 def test_compiled_first_samples_equal_the_reference(monkeypatch):
     """The compiled first samples of the slipping loci (``kernels.slip_grid``: boundary points, tips, best
-    sample per locus and objective, senses) and the compiled sticking grid (``kernels.stick_grid``) make
-    the numpy reference's choices: on 40 seeded batches of 8 sketches (known friction, μ = 0, intervals)
+    sample per locus and objective, senses), the CORs next to the zone edge (``kernels.slip_zone``) and
+    the compiled sticking grid (``kernels.stick_grid``) make the numpy reference's choices: on 40 seeded batches of 8 sketches (known friction, μ = 0, intervals)
     every extreme, error, COR, sticking end and sense is the same number."""
     cases = _cases(40, 77)
     fast = [sketch_batch.linear_extremes(*c) for c in cases]

@@ -407,6 +407,39 @@ def _slip_grid_reference(fam: SlipFamily, NU, off, w, twin: bool, sense, d, nx, 
     return inc, x_ang, px, py, aa, np.any(V & (sv < 0), axis=1), np.any(V & (sv > 0), axis=1)
 
 
+def _slip_zone_reference(fam: SlipFamily, lam, w, fx, fy, nx, ny, d, sense):
+    """The CORs next to the zone edge in :func:`_slip_extremes`, in numpy (the reference of the compiled
+    :func:`primitives.mechanics._kernels.slip_zone`).
+
+    For every row ``b`` and locus ``j`` (frame ``fx .. sense``, (B, J) arrays) the points
+    ``c + lam (α̂_y, −α̂_x) + 1e-9 scale sense α̂`` (next to the edge normal through the contact, where
+    ``ω → ∞``, nudged into the zone) that are in the locus and kinematically consistent. Returns
+    ``(best, qx, qy, cw, ccw)``: per row the largest ``w · r`` (``best[:, 0]``) and ``−w · r``
+    (``best[:, 1]``) among them (``-inf`` if none), their CORs, and whether one of each sense was found.
+    """
+    C, a = fam.C, fam.a
+    B, J = fx.shape
+    bs = np.arange(B)
+    eps = 1e-9 * fam.scale[:, None, None]
+    nh = np.array([fam.ah[1], -fam.ah[0]])
+    Qx = C[:, None, None, 0] + lam[None, None, :] * nh[0] + eps * sense[:, :, None] * fam.ah[0]
+    Qy = C[:, None, None, 1] + lam[None, None, :] * nh[1] + eps * sense[:, :, None] * fam.ah[1]
+    inL = disk_locus_margin(Qx * fx[:, :, None] + Qy * fy[:, :, None], Qx * nx[:, :, None] + Qy * ny[:, :, None],
+                            d[:, :, None], a) <= 0
+    inL &= fam.valid(Qx, Qy, np.broadcast_to(bs[:, None, None], Qx.shape),
+                     np.broadcast_to(sense[:, :, None], Qx.shape), np.broadcast_to(d[:, :, None], Qx.shape))
+    qv = (Qx * w[0] + Qy * w[1]).reshape(B, -1)
+    inL = inL.reshape(B, -1)
+    qx, qy = Qx.reshape(B, -1), Qy.reshape(B, -1)
+    best, px, py = np.empty((B, 2)), np.empty((B, 2)), np.empty((B, 2))
+    for k, sgn in enumerate((1.0, -1.0)):
+        zq = np.where(inL, sgn * qv, -np.inf)
+        jq = np.argmax(zq, axis=1)
+        best[:, k], px[:, k], py[:, k] = zq[bs, jq], qx[bs, jq], qy[bs, jq]
+    sz = np.broadcast_to(sense[:, :, None], (B, J, len(lam))).reshape(B, -1)
+    return best, px, py, np.any(inL & (sz < 0), axis=1), np.any(inL & (sz > 0), axis=1)
+
+
 def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: int = 6, n_zone: int = 16,
                    iters: int = 10, shrink: float = 3.0, n_st: int = 5, twins: bool = False, grid: str | None = None):
     """(vmax, vmin, emax, emin, pmax, pmin, cw, ccw) of ``w . r`` over the slipping part of every row.
@@ -414,11 +447,15 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
     ``twins``: rows ``b`` and ``b + B/2`` have the same contact (slip up, slip down); at ν = 0 their
     loci coincide and are sampled once.
 
+    ``grid``: ``"compiled"`` or ``"reference"`` for the first samples and the zone-edge CORs
+    (:func:`primitives.mechanics._kernels.slip_grid` and ``slip_zone``, or their numpy references
+    :func:`_slip_grid_reference` and :func:`_slip_zone_reference`: the same numbers); by default the
+    compiled loops where they are built.
+
     ``vmax``/``vmin`` are -inf/+inf where the part is empty, ``pmax``/``pmin`` (B, 2) the CORs attaining
     them (NaN where empty); ``cw``/``ccw`` tell whether a sampled possible COR of that sense was found.
     """
     a = fam.a
-    C = fam.C
     bs = np.arange(B)
     # values of nu: uniform, plus uniform in the tip distance a^2/d (as for one sketch)
     if nu_hi > nu_lo:
@@ -508,29 +545,27 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
     has = np.isfinite(inc)
     # the zone edge where omega -> inf (CORs next to the edge normal through c, nudged into the zone)
     lam = np.concatenate([-np.geomspace(1e-6, 1e3, n_zone)[::-1], np.geomspace(1e-6, 1e3, n_zone)]) * max(a, 1.0)
-    eps = 1e-9 * fam.scale[:, None, None]
-    nh = np.array([fam.ah[1], -fam.ah[0]])
-    Qx = C[:, None, None, 0] + lam[None, None, :] * nh[0] + eps * sense[:, :, None] * fam.ah[0]
-    Qy = C[:, None, None, 1] + lam[None, None, :] * nh[1] + eps * sense[:, :, None] * fam.ah[1]
-    inL = disk_locus_margin(Qx * fx[:, :, None] + Qy * fy[:, :, None], Qx * nx[:, :, None] + Qy * ny[:, :, None],
-                            d[:, :, None], a) <= 0
-    inL &= fam.valid(Qx, Qy, np.broadcast_to(bs[:, None, None], Qx.shape),
-                     np.broadcast_to(sense[:, :, None], Qx.shape), np.broadcast_to(d[:, :, None], Qx.shape))
-    qv = (Qx * w[0] + Qy * w[1]).reshape(B, -1)
-    inL = inL.reshape(B, -1)
+    if grid == "compiled" or (grid is None and _kernels is not None and hasattr(_kernels, "slip_zone")):
+        zbest, zx, zy = np.empty((B, 2)), np.empty((B, 2)), np.empty((B, 2))
+        cw8, ccw8 = np.empty(B, dtype=np.uint8), np.empty(B, dtype=np.uint8)
+        f64 = lambda v: np.ascontiguousarray(v, dtype=float)  # noqa: E731
+        _kernels.slip_zone(lam, fam._C, fam.want, fam._scale, f64(fx), f64(fy), f64(nx), f64(ny), f64(d), f64(sense),
+                           float(fam.ah[0]), float(fam.ah[1]), float(a), float(w[0]), float(w[1]), zbest, zx, zy,
+                           cw8, ccw8)
+        cw_zone, ccw_zone = cw8.view(bool), ccw8.view(bool)
+    else:
+        zbest, zx, zy, cw_zone, ccw_zone = _slip_zone_reference(fam, lam, w, fx, fy, nx, ny, d, sense)
     out = []
-    qx, qy = Qx.reshape(B, -1), Qy.reshape(B, -1)
     for sgn in (1.0, -1.0):
         mine = has & (sg == sgn)
         zi = np.where(mine, inc, -np.inf)
         j = np.argmax(zi, axis=1)
         best = zi[bs, j]
         pt = np.stack([px[bs, j], py[bs, j]], axis=1)
-        zq = np.where(inL, sgn * qv, -np.inf)
-        jq = np.argmax(zq, axis=1)
-        use_q = zq[bs, jq] > best
-        best = np.where(use_q, zq[bs, jq], best)
-        pt = np.where(use_q[:, None], np.stack([qx[bs, jq], qy[bs, jq]], axis=1), pt)
+        k = 0 if sgn > 0 else 1
+        use_q = zbest[:, k] > best
+        best = np.where(use_q, zbest[:, k], best)
+        pt = np.where(use_q[:, None], np.stack([zx[:, k], zy[:, k]], axis=1), pt)
         # a seed still gaining could end above the best value: by up to 10x its last gain
         pot = np.where(mine, inc + 10.0 * gain, -np.inf)
         fin = np.isfinite(best)
@@ -538,9 +573,8 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
                                        _ERR_FLOOR * np.maximum(1.0, np.abs(np.where(fin, best, 0.0)))), 0.0)
         out.append((sgn * best, err, np.where(fin[:, None], pt, np.nan)))
     (vmax, emax, pmax), (vmin, emin, pmin) = out
-    sz = np.broadcast_to(sense[:, :, None], inL.reshape(B, J, -1).shape).reshape(B, -1)
-    cw = cw_grid | np.any(inL & (sz < 0), axis=1)
-    ccw = ccw_grid | np.any(inL & (sz > 0), axis=1)
+    cw = cw_grid | cw_zone
+    ccw = ccw_grid | ccw_zone
     return vmax, vmin, emax, emin, pmax, pmin, cw, ccw
 
 
