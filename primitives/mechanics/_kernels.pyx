@@ -48,7 +48,24 @@ cdef inline double _newton_desc(double c3, double c2, double c1, double c0, doub
     return x
 
 
-cdef inline double _radial(double S, double d, double a) noexcept nogil:
+cdef inline double _start(double c3, double c2, double c1, double c0, double ub, double hint) noexcept nogil:
+    """Newton's start for the convex cubic of :func:`_radial` (negative at 0, one positive root): ``ub``, or
+    the first of ``hint * (1 + 1e-7, 1 + 1e-3, 1 + 3e-2)`` below it where the cubic is >= 0 (so above the
+    root too: from there the iterates decrease to the same root). ``hint`` NaN: ``ub``."""
+    cdef double x
+    cdef int k
+    if not (hint > 0.0):
+        return ub
+    for k in range(3):
+        x = hint * (1.0 + 1e-7 if k == 0 else (1.0 + 1e-3 if k == 1 else 1.0 + 3e-2))
+        if x < ub and ((c3 * x + c2) * x + c1) * x + c0 >= 0.0:
+            return x
+    return ub
+
+
+cdef inline double _radial_h(double S, double d, double a, double hint) noexcept nogil:
+    """:func:`_radial` with Newton started next to ``hint`` (a nearby ray's distance) where that is above the
+    root (see :func:`_start`): the same root, to the iteration's 4 ulp."""
     cdef double C2, k1, h_a, ub, ss, h_at_a, ub1, ub2, rw
     if not (S == S and d == d):
         return a
@@ -63,17 +80,23 @@ cdef inline double _radial(double S, double d, double a) noexcept nogil:
     h_a = 2.0 * C2 * a * a * a + k1 * a - a * d * d
     if h_a > 0.0:
         ub = a * d * d / k1 if k1 > 0.0 else a
-        return _newton_desc(C2, a * C2, k1, -a * d * d, ub if ub < a else a)
+        ub = ub if ub < a else a
+        return _newton_desc(C2, a * C2, k1, -a * d * d, _start(C2, a * C2, k1, -a * d * d, ub, hint))
     if -S * a >= d and d > 0.0:
         ss = -S
         h_at_a = ss * C2 * a * a * a + ss * d * d * a - a * a * d
         ub1 = a * a / (d * ss)
         ub2 = cbrt(a * a * d / (ss * C2)) if C2 > 0.0 else INFINITY
-        rw = _newton_desc(ss * C2, 0.0, ss * d * d, -a * a * d, ub1 if ub1 < ub2 else ub2)
+        ub = ub1 if ub1 < ub2 else ub2
+        rw = _newton_desc(ss * C2, 0.0, ss * d * d, -a * a * d, _start(ss * C2, 0.0, ss * d * d, -a * a * d, ub, hint))
         if h_at_a <= 0.0:
             return rw if rw > a else a
         return a
     return a
+
+
+cdef inline double _radial(double S, double d, double a) noexcept nogil:
+    return _radial_h(S, d, a, NAN)
 
 
 def radial_distance(const double[::1] S, const double[::1] d, double a, double[::1] out):
@@ -118,16 +141,21 @@ cdef inline void _slip_frame(double nu, Py_ssize_t bi, const double[:, ::1] C, c
 
 
 cdef inline bint _slip_at(const _Frame* F, double off, double ahx, double ahy, double a,
-                          double* X, double* Y) noexcept nogil:
+                          double* X, double* Y, double* hint=NULL) noexcept nogil:
     """The boundary point of the locus of frame ``F`` at polar angle ``off`` from its tip, and its
-    kinematic consistency (see :func:`slip_points`)."""
+    kinematic consistency (see :func:`slip_points`). ``hint``: a nearby ray's distance, to start the
+    radial Newton iteration from (:func:`_radial_h`), replaced by this ray's."""
     cdef double co, so, ux, uy, R, x, y, pr, s, mode
     co = cos(off)
     so = sin(off)
     # unit ray direction: the tip direction -n turned by off
     ux = -F.nx * co + F.ny * so
     uy = -F.ny * co - F.nx * so
-    R = _radial(F.nx * ux + F.ny * uy, F.d, a)
+    if hint == NULL:
+        R = _radial(F.nx * ux + F.ny * uy, F.d, a)
+    else:
+        R = _radial_h(F.nx * ux + F.ny * uy, F.d, a, hint[0])
+        hint[0] = R
     x = R * ux
     y = R * uy
     X[0] = x
@@ -182,7 +210,7 @@ def slip_zoom(double[:, ::1] inc, double[:, ::1] x_nu, double[:, ::1] x_ang, dou
     """
     cdef Py_ssize_t B = inc.shape[0], S = inc.shape[1], bi, si
     cdef int it, i, j, quiet, jb
-    cdef double hn, ha, cur, best, bnu, bang, bx, by, nu, ang, x, y, v, g, sn, sa, sl, xn, xa, rel
+    cdef double hn, ha, cur, best, bnu, bang, bx, by, nu, ang, x, y, v, g, sn, sa, sl, xn, xa, rel, rh
     cdef _Frame F
     with nogil:
         for bi in range(B):
@@ -208,10 +236,11 @@ def slip_zoom(double[:, ::1] inc, double[:, ::1] x_nu, double[:, ::1] x_ang, dou
                         elif nu > nu_hi:
                             nu = nu_hi
                         _slip_frame(nu, bi, C, want, scale, phi0, &F)   # one frame per row of the stencil
+                        rh = hypot(px[bi, si], py[bi, si])               # the incumbent's distance, then the row's
                         for j in range(m_ang):
                             sa = (-1.0 + j * (2.0 / (m_ang - 1))) if m_ang > 1 else -1.0   # np.linspace(-1, 1, m)
                             ang = xa + ha * sa + sl * (nu - xn)
-                            if _slip_at(&F, ang, ahx, ahy, a, &x, &y):
+                            if _slip_at(&F, ang, ahx, ahy, a, &x, &y, &rh):
                                 v = sg[bi, si] * (x * w0 + y * w1)
                                 if v > best:
                                     best, bnu, bang, bx, by = v, nu, ang, x, y
