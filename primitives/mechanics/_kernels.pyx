@@ -14,19 +14,32 @@ Each function here has a numpy reference that stays the definition:
   own quiet steps, the reference when all seeds of the batch are quiet);
 * :func:`stick_refine` -- the multisection of :func:`primitives.mechanics.sketch.batch._stick_ends`
   with ``reference=True`` (the sticking locus's ends, bracket by bracket);
+* :func:`stick_grid` -- the grid membership of the same function with ``reference=True``;
+* :func:`slip_grid` -- :func:`primitives.mechanics.sketch.batch._slip_grid_reference` (the first
+  samples of the slipping loci: points, tips, the best sample of each locus and objective, senses);
+* :func:`slip_zone` -- :func:`primitives.mechanics.sketch.batch._slip_zone_reference` (the CORs
+  next to the zone edge where the angular velocity goes to infinity);
 * :func:`arc_feasible` -- :func:`primitives.mechanics.sketch.arc_feasible_reference` (exact
   membership of a COR in the disk locus of some force in an arc: a cubic's
   minimum over an interval, in closed form).
 
-The loops do per element what the vectorised code does per array; the only
+The loops do per element what the vectorised code does per array, with what
+depends on a row alone (a locus's force-line frame, the arc part of a membership
+test, the cosines of a shared grid of angles) computed once per row; the only
 differences are that an element's Newton iteration stops when its own step is
-below 4 ulp instead of when every element's is (a few ulp), and the C
+below 4 ulp instead of when every element's is (a few ulp), the C
 library's ``tan`` against numpy's (an ulp, which can flip a membership test
-only for a COR within rounding of the locus boundary).
+only for a COR within rounding of the locus boundary), and two in the zoom
+search: its radial Newton iterations start next to the previous ray's distance
+where the cubic is already above its root (the same root to 4 ulp), and the
+directions of a (ν, angle) stencil's rows come from the addition formulas
+(a few ulp: near a sharp locus tip ~1e-13 of the COR's distance).
 ``tests/primitives/test_kernels.py`` compares each with its reference on random and edge
 inputs. The modules fall back to the references when this extension is not
 built.
 """
+import numpy as np
+
 from libc.math cimport cos, sin, tan, fabs, cbrt, sqrt, hypot, atan2, fmod, copysign, isfinite, NAN, INFINITY
 
 cdef double _EPS4 = 4.0 * 2.220446049250313e-16
@@ -145,9 +158,13 @@ cdef inline bint _slip_at(const _Frame* F, double off, double ahx, double ahy, d
     """The boundary point of the locus of frame ``F`` at polar angle ``off`` from its tip, and its
     kinematic consistency (see :func:`slip_points`). ``hint``: a nearby ray's distance, to start the
     radial Newton iteration from (:func:`_radial_h`), replaced by this ray's."""
-    cdef double co, so, ux, uy, R, x, y, pr, s, mode
-    co = cos(off)
-    so = sin(off)
+    return _slip_cs(F, cos(off), sin(off), ahx, ahy, a, X, Y, hint)
+
+
+cdef inline bint _slip_cs(const _Frame* F, double co, double so, double ahx, double ahy, double a,
+                          double* X, double* Y, double* hint=NULL) noexcept nogil:
+    """:func:`_slip_at` from the cosine and sine of the polar angle."""
+    cdef double ux, uy, R, x, y, pr, s, mode
     # unit ray direction: the tip direction -n turned by off
     ux = -F.nx * co + F.ny * so
     uy = -F.ny * co - F.nx * so
@@ -210,7 +227,10 @@ def slip_zoom(double[:, ::1] inc, double[:, ::1] x_nu, double[:, ::1] x_ang, dou
     """
     cdef Py_ssize_t B = inc.shape[0], S = inc.shape[1], bi, si
     cdef int it, i, j, quiet, jb
-    cdef double hn, ha, cur, best, bnu, bang, bx, by, nu, ang, x, y, v, g, sn, sa, sl, xn, xa, rel, rh
+    cdef double hn, ha, cur, best, bnu, bang, bx, by, nu, ang, x, y, v, g, sn, sa, sl, xn, xa, rel, rh, base, cb, sb
+    cdef double cd[16]
+    cdef double sd[16]
+    cdef bint ok, rot = m_nu > 1 and m_ang <= 16     # several stencil rows share the offsets ha sa_j
     cdef _Frame F
     with nogil:
         for bi in range(B):
@@ -228,6 +248,12 @@ def slip_zoom(double[:, ::1] inc, double[:, ::1] x_nu, double[:, ::1] x_ang, dou
                 for it in range(iters):
                     best = -INFINITY
                     bnu = bang = bx = by = 0.0
+                    if rot:
+                        # the angles of a stencil row are base + ha sa_j: cos and sin by the addition formulas
+                        for j in range(m_ang):
+                            sa = (-1.0 + j * (2.0 / (m_ang - 1))) if m_ang > 1 else -1.0
+                            cd[j] = cos(ha * sa)
+                            sd[j] = sin(ha * sa)
                     for i in range(m_nu):
                         sn = (-1.0 + i * (2.0 / (m_nu - 1))) if m_nu > 1 else 0.0
                         nu = xn + hn * sn
@@ -237,10 +263,19 @@ def slip_zoom(double[:, ::1] inc, double[:, ::1] x_nu, double[:, ::1] x_ang, dou
                             nu = nu_hi
                         _slip_frame(nu, bi, C, want, scale, phi0, &F)   # one frame per row of the stencil
                         rh = hypot(px[bi, si], py[bi, si])               # the incumbent's distance, then the row's
+                        if rot:
+                            base = xa + sl * (nu - xn)
+                            cb = cos(base)
+                            sb = sin(base)
                         for j in range(m_ang):
                             sa = (-1.0 + j * (2.0 / (m_ang - 1))) if m_ang > 1 else -1.0   # np.linspace(-1, 1, m)
                             ang = xa + ha * sa + sl * (nu - xn)
-                            if _slip_at(&F, ang, ahx, ahy, a, &x, &y, &rh):
+                            if rot:
+                                ok = _slip_cs(&F, cb * cd[j] - sb * sd[j], sb * cd[j] + cb * sd[j], ahx, ahy, a,
+                                              &x, &y, &rh)
+                            else:
+                                ok = _slip_at(&F, ang, ahx, ahy, a, &x, &y, &rh)
+                            if ok:
                                 v = sg[bi, si] * (x * w0 + y * w1)
                                 if v > best:
                                     best, bnu, bang, bx, by = v, nu, ang, x, y
@@ -507,8 +542,12 @@ def slip_grid(const double[:, ::1] NU, const double[::1] off, const double[:, ::
     cdef double x, y, v, tipd
     cdef bint ok
     cdef _Frame F
+    cdef double[::1] co = np.empty(n), so = np.empty(n)     # the angles are the same for every locus
     nr = half if half > 0 else B
     with nogil:
+        for i in range(n):
+            co[i] = cos(off[i])
+            so[i] = sin(off[i])
         for b in range(B):
             cw[b] = 0
             ccw[b] = 0
@@ -522,7 +561,7 @@ def slip_grid(const double[:, ::1] NU, const double[::1] off, const double[:, ::
                     inc[rows[r], J + j] = -INFINITY
                 for i in range(n + 1):
                     if i < n:
-                        _slip_at(&F, off[i], ahx, ahy, a, &x, &y)
+                        _slip_cs(&F, co[i], so[i], ahx, ahy, a, &x, &y)
                     else:
                         tipd = a * a / (F.d if F.d > 0.0 else 1.0) if F.d < a else a
                         x = -F.nx * tipd

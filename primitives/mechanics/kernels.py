@@ -1,7 +1,7 @@
 """The compiled kernels of the mechanics, if they were built.
 
 :mod:`primitives.mechanics._kernels` (Cython, built by ``setup.py``) holds
-elementwise versions of five inner loops. Each has exactly one Python
+elementwise versions of eight inner loops. Each has exactly one Python
 reference, which is also the fallback when the extension is not built
 (``SENSORLESS_NO_EXT=1``), and ``tests/primitives/test_kernels.py`` compares
 the two:
@@ -14,6 +14,9 @@ compiled               Python reference
 ``slip_points``        :meth:`primitives.mechanics.sketch.batch.SlipFamily.points_reference`
 ``slip_zoom``          :func:`primitives.mechanics.sketch.batch._zoom_reference`
 ``stick_refine``       :func:`primitives.mechanics.sketch.batch._stick_ends` (``reference=True``)
+``stick_grid``         :func:`primitives.mechanics.sketch.batch._stick_ends` (``reference=True``)
+``slip_grid``          :func:`primitives.mechanics.sketch.batch._slip_grid_reference`
+``slip_zone``          :func:`primitives.mechanics.sketch.batch._slip_zone_reference`
 =====================  =====================================================================
 """
 from __future__ import annotations

@@ -68,8 +68,8 @@ def test_compiled_zoom_is_as_sound_as_the_reference(monkeypatch):
 
 @needs_zoom_kernel
 def test_compiled_zoom_moves_like_the_reference():
-    """One seed alone (where the reference's batch-wide stop is the seed's own): the same incumbent, COR
-    and (ν, angle) to rounding, for both slip modes, with a sheared (ν, angle) stencil."""
+    """One seed alone (where the reference's batch-wide stop is the seed's own): the same incumbent, COR,
+    (ν, angle) and last gain to rounding, for both slip modes, with a sheared (ν, angle) stencil."""
     al, a = math.radians(70), 1.2
     w = np.array([math.cos(al), math.sin(al)])
     rng = np.random.default_rng(7)
@@ -90,8 +90,11 @@ def test_compiled_zoom_moves_like_the_reference():
                 kw = dict(iters=10, shrink=3.0, m_nu=3, m_ang=5, slope=np.array([[0.5]]))
                 got = sketch_batch._zoom(fam, np.array([sg]), *start, **kw)
                 ref = sketch_batch._zoom_reference(fam, np.array([sg]), *start, **kw)
-                for g, r in zip(got, ref):
+                for g, r in zip(got[:5], ref[:5]):
                     assert np.allclose(g, r, rtol=1e-12, atol=1e-14)
+                # the last gain is a difference of two incumbents: equal to their rounding (the compiled
+                # stencil rows take their directions' cosines by the addition formulas, a few ulp apart)
+                assert np.allclose(got[5], ref[5], rtol=0.0, atol=1e-12 * max(1.0, float(np.max(np.abs(ref[0])))))
                 checked += 1
     assert checked >= 20
 
