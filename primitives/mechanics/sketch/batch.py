@@ -53,6 +53,7 @@ and section 4 (eq. 4).
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -118,6 +119,23 @@ class SketchBatchExtremes:
         return v[rows, j], e[rows, j], j
 
 
+@functools.lru_cache(maxsize=64)
+def _grid(kind: str, n: int) -> np.ndarray:
+    """Constant sample grids of the batch, built once (read-only): ``lin`` (``np.linspace(-1, 1, n)``),
+    ``unit`` (``np.linspace(0, 1, n)``), ``inner`` (the ``n`` inner points of ``np.linspace(0, 1, n + 2)``)
+    and ``zone`` (the ``2 n`` zone-edge offsets ``±geomspace(1e-6, 1e3, n)`` of :func:`_slip_extremes`)."""
+    if kind == "lin":
+        g = np.linspace(-1.0, 1.0, n)
+    elif kind == "unit":
+        g = np.linspace(0.0, 1.0, n)
+    elif kind == "inner":
+        g = np.linspace(0.0, 1.0, n + 2)[1:-1]
+    else:
+        g = np.concatenate([-np.geomspace(1e-6, 1e3, n)[::-1], np.geomspace(1e-6, 1e3, n)])
+    g.flags.writeable = False
+    return g
+
+
 def _wrap(x):
     return (x + math.pi) % _TWO_PI - math.pi
 
@@ -143,8 +161,8 @@ def _stick_ends(cx, cy, scale, rm, sin_al, cone, a, n_grid: int = 241, n_geo: in
     rounds over the whole batch: the same memberships, the same cuts, the same ends.
     """
     K = len(cx)
-    u = np.linspace(-1.0, 1.0, n_grid)[None, :]
-    lg = np.linspace(0.0, 1.0, n_geo)[None, :]
+    u = _grid("lin", n_grid)[None, :]
+    lg = _grid("unit", n_geo)[None, :]
     g = (1e-9 * scale)[:, None] * (rm / (1e-9 * scale))[:, None] ** lg
     cn = np.hypot(cx, cy)
     ux, uy = cx / cn, cy / cn
@@ -184,7 +202,7 @@ def _stick_ends(cx, cy, scale, rm, sin_al, cone, a, n_grid: int = 241, n_geo: in
     rows = np.arange(K)
     i0 = np.argmax(ins, axis=1)                                   # first inside
     i1 = ys.shape[1] - 1 - np.argmax(ins[:, ::-1], axis=1)        # last inside
-    frac = np.linspace(0.0, 1.0, m + 2)[1:-1][None, :]
+    frac = _grid("inner", m)[None, :]
     n_y = ys.shape[1]
     # both ends of every sketch as one batch of brackets (inside point, outside neighbour)
     kk = np.concatenate([rows, rows])
@@ -468,7 +486,7 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
         order = np.argsort(inv, axis=1)
         inv_s = np.take_along_axis(inv, order, 1)
         nu_s = np.take_along_axis(fine, order, 1)
-        tgt = inv_s[:, :1] + (inv_s[:, -1:] - inv_s[:, :1]) * np.linspace(0, 1, n_nu)[None, :]
+        tgt = inv_s[:, :1] + (inv_s[:, -1:] - inv_s[:, :1]) * _grid("unit", n_nu)[None, :]
         extra = np.where(mono[:, None], _row_interp(tgt, inv_s, nu_s), uni[None, :])
         NU = np.concatenate([np.broadcast_to(uni, (B, n_nu)), extra], axis=1)
         h_nu0 = (nu_hi - nu_lo) / (n_nu - 1)
@@ -480,7 +498,7 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
         n_ang = 4 * n_ang - 3          # one locus per row: sample it as densely as the single sketch does
     # polar angles about the CM, starting at each locus's tip (the direction -n)
     fx, fy, nx, ny, d, sense = fam.frame(NU, np.broadcast_to(bs[:, None], NU.shape))
-    t = np.linspace(-1.0, 1.0, n_ang)
+    t = _grid("lin", n_ang)
     off = math.pi * t                                   # uniform in angle, t = 0 at the tip
     h_off = np.gradient(off)
     h_off = np.append(h_off, np.min(h_off))
@@ -544,7 +562,7 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
     inc, gain, sg, px, py = (np.concatenate(x, axis=1) for x in (incs, gains, sgs, pxs, pys))
     has = np.isfinite(inc)
     # the zone edge where omega -> inf (CORs next to the edge normal through c, nudged into the zone)
-    lam = np.concatenate([-np.geomspace(1e-6, 1e3, n_zone)[::-1], np.geomspace(1e-6, 1e3, n_zone)]) * max(a, 1.0)
+    lam = _grid("zone", n_zone) * max(a, 1.0)
     if grid == "compiled" or (grid is None and _kernels is not None and hasattr(_kernels, "slip_zone")):
         zbest, zx, zy = np.empty((B, 2)), np.empty((B, 2)), np.empty((B, 2))
         cw8, ccw8 = np.empty(B, dtype=np.uint8), np.empty(B, dtype=np.uint8)
