@@ -114,7 +114,10 @@ Findings recorded by the tests (``tests/primitives/test_fence_alignment.py``)
 Evaluation
 ----------
 For the disk support all nodes of a quadrature piece are evaluated in one
-vectorised pass (:func:`primitives.mechanics.sketch.batch.linear_extremes`); sketches
+vectorised pass (:func:`primitives.mechanics.sketch.batch.linear_extremes`), a narrow piece
+cut at a change of part (at most an eighth of its parent) by G3-K7 instead of G7-K15, and a
+change of part is located by batches of nodes around the branch gap's secant root, then by
+multisection where the gap is far from linear (:meth:`_Integrand._kink_batched`); sketches
 with a consistent translation, and the footprint support, go one at a time
 through :class:`primitives.mechanics.sketch.disk.CORSketch` / the polygon sketch.
 Next to a translation the footprint's extremal CORs go to infinity and its
@@ -664,7 +667,8 @@ def _rates_from_sketch(sk, c, alpha: float):
 
 
 def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, max_sketches: int,
-               pole: float | None = None, comps: tuple[int, ...] = (0, 1), nodes: int = 15) -> _Quad:
+               pole: float | None = None, comps: tuple[int, ...] = (0, 1), nodes: int = 15,
+               small_nodes: int | None = None) -> _Quad:
     """Adaptive G7-K15 over [b0, b1] that splits at kinks of the integrand.
 
     ``pole`` (< b0) is a nearby β where a pure translation is possible: there
@@ -687,7 +691,9 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
     ``comps`` names the components (0: max rate, 1: min rate) whose error is
     controlled: (1,) when the maximum is known to be infinite (a translation).
     ``nodes`` picks the rule: 15 (G7-K15) or 7 (G3-K7, for costly nodes at a
-    coarse tolerance).
+    coarse tolerance). ``small_nodes`` (default: ``nodes``) is the rule of a piece cut at a kink that
+    is at most an eighth of the piece it was cut from (a narrow piece between a kink and an end or another
+    kink: its share of the integral and of the error is small), and of the halves of such a piece.
     """
     samples = []
     if pole is not None:
@@ -703,7 +709,8 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
     # a piece narrower than this (in u) is no longer split for a change of part alone
     floor = 1e-9 * abs(to_u(b1) - to_u(b0))
 
-    def piece(a, b, ends):
+    def piece(a, b, ends, rule=nodes):
+        X, WK, G_IDX, WG = RULES[rule]
         xs = 0.5 * (a + b) + 0.5 * (b - a) * X
         rows = []
         bxs = [to_b(float(x)) for x in xs]
@@ -722,7 +729,7 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
             k = np.where(okc, k, np.inf)
             e = np.where(okc, e, np.inf)
         # ends: the β of the ends whose part is compared with the nodes' (None: a cut at a kink)
-        return [a, b, k, e, [float(x) for x in xs], ends]
+        return [a, b, k, e, [float(x) for x in xs], ends, rule]
 
     def changes(p, which):
         """Consecutive points of a piece (its checked ends, its nodes) where the winning part changes."""
@@ -757,7 +764,7 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
             j = max(kinked, key=lambda i: pieces[i][1] - pieces[i][0])
         else:
             j = int(np.argmax([np.max(p[3][cs] / tol[cs]) for p in pieces]))
-        a, b, _, _, xs, (end_a, end_b) = pieces[j]
+        a, b, _, _, xs, (end_a, end_b), rule = pieces[j]
         cuts = set()
         for which in cs:
             for y0, y1, m0, m1 in changes(pieces[j], which):
@@ -767,15 +774,18 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
                     cuts.add(k)
         # the ends of the new pieces: those of the piece, a kink unchecked, the centre (a node) checked
         ends = {a: end_a, b: end_b}
+        at_kink = bool(cuts)
         if not cuts:
             mid = 0.5 * (a + b)
             cuts, ends[mid] = {mid}, node_b.get(mid, to_b(mid))
         edges = [a] + sorted(cuts) + [b]
         spans = [(x0, x1) for x0, x1 in zip(edges[:-1], edges[1:]) if x1 > x0]
+        rules = [small_nodes if small_nodes is not None and (rule == small_nodes or (
+            at_kink and x1 - x0 <= 0.125 * (b - a))) else nodes for x0, x1 in spans]
         # the nodes of all the new pieces in one batch (one pass of the batched sketches, or one
         # round of the worker processes), then the pieces from them
-        f.many([to_b(float(x)) for x0, x1 in spans for x in 0.5 * (x0 + x1) + 0.5 * (x1 - x0) * X])
-        pieces[j:j + 1] = [piece(x0, x1, (ends.get(x0), ends.get(x1))) for x0, x1 in spans]
+        f.many([to_b(float(x)) for (x0, x1), r in zip(spans, rules) for x in 0.5 * (x0 + x1) + 0.5 * (x1 - x0) * RULES[r][0]])
+        pieces[j:j + 1] = [piece(x0, x1, (ends.get(x0), ends.get(x1)), r) for (x0, x1), r in zip(spans, rules)]
 
 
 def _nearby_pole(beta0: float, beta1: float, alpha: float, mu) -> float | None:
@@ -808,12 +818,14 @@ def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: tupl
                 a: float, rtol: float, only_min: bool = False):
     f = _Integrand(cnorm, alpha, mu, lambda b: Disk(a), disk_radius=a)
     q = _integrate(f, beta0, beta1, rtol, 1e-12 * a, 2000, _nearby_pole(beta0, beta1, alpha, mu),
-                   comps=(1,) if only_min else (0, 1), nodes=_DISK_NODES)
+                   comps=(1,) if only_min else (0, 1), nodes=_DISK_NODES, small_nodes=_DISK_SMALL_NODES)
     return q, frozenset(f.flags), f.ext_err, f.count
 
 
 _DISK_NODES = 15
 """G7-K15 for the disk bound."""
+_DISK_SMALL_NODES = 7
+"""G3-K7 for a narrow piece of the disk bound cut at a kink (see :func:`_integrate`)."""
 _FOOTPRINT_NODES = 7
 """G3-K7 for the footprint bound (a tracked node costs many interval solves; its tolerance is coarser)."""
 _FOOTPRINT_RTOL = 1e-4

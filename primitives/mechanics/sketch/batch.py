@@ -39,11 +39,14 @@ Method (same frame and consistency rule as :mod:`primitives.mechanics.sketch`)
 The boundary points of the slipping loci (:meth:`SlipFamily.points`), the
 sticking membership (:func:`primitives.mechanics.sketch.disk.arc_feasible`) and the locus
 distances run as compiled elementwise loops (:mod:`primitives.mechanics._kernels`) when
-they are built, and so do the zoom searches (:func:`_zoom`, seed by seed) and the multisection of
-the sticking ends (bracket by bracket), whose numpy versions cost about 15 array operations per
-step for the whole batch: a batch of 15 sketches then takes 4-6 ms at a known friction (μ = 0
-included) and 9-14 ms for a friction interval (points compiled, the searches in numpy: 11 and
-20-24 ms; numpy alone: 25-35 ms), measured on a loaded 2-core machine.
+they are built, and so do the zoom searches (:func:`_zoom`, seed by seed), the multisection of
+the sticking ends (bracket by bracket), the sticking grid, the first samples of the slipping loci
+(:func:`_slip_grid_reference` is their numpy version) and the CORs next to the zone edge
+(:func:`_slip_zone_reference`), whose numpy versions cost about 15 array operations per step for
+the whole batch. A batch of 17 sketches then takes about 3 ms at a known friction and 8-9 ms for a
+friction interval (of which a fixed 1-2 ms per batch), measured with a load of 8 on a 2-core
+machine (before the grid, zone and sticking loops: 5-6 and 13-15 ms). Nearly all of what is left
+is the boundary points themselves (about 5000 per sketch for an interval, 0.1 µs each).
 
 References
 ----------
