@@ -534,9 +534,10 @@ class _Integrand:
         Every batched node carries the extremes of all three parts, so the branch gap is known at both
         ends of the bracket: its secant root, refined by one batch of ``m`` nodes within an eighth of the
         bracket around it and a last secant step. Where the gap is far from linear (the sign change falls
-        outside that stencil: e.g. a slipping extreme that leaves the end of the sticking locus, the two
-        parts equal to the search's error on one side) the bracket left is cut by further batches of ``m``
-        nodes (at most :attr:`kink_rounds` in all) until it is as narrow as the first stencil's spacing.
+        outside that stencil, or the gap at one end is below 1e-3 of the other's: e.g. a slipping extreme
+        that leaves the end of the sticking locus, the two parts equal to the search's error on one side)
+        the bracket left is cut by batches of ``m`` nodes (at most :attr:`kink_rounds` in all) until it is
+        as narrow as the first stencil's spacing.
         A kink misplaced by δ costs O(δ²) in the quadrature and shows in its error estimate; a piece whose
         nodes still change part is split again by :func:`_integrate`, at the cost of two pieces.
         """
@@ -547,7 +548,10 @@ class _Integrand:
         if math.isfinite(g0) and math.isfinite(g1) and g0 * g1 < 0:
             a, b, ga, gb = x0, x1, g0, g1
             fine = (x1 - x0) / (4.0 * (m + 1))     # a bracket this narrow ends the search (its secant root)
-            secant = True
+            # a gap a thousand times smaller at one end than at the other: the two parts meet there to
+            # the search's error (a slipping extreme leaving the sticking locus's end), the secant root
+            # would sit next to that end whatever the kink's place: multisection from the start
+            secant = min(abs(g0), abs(g1)) >= 1e-3 * max(abs(g0), abs(g1))
             for _ in range(self.kink_rounds):
                 if secant:
                     xe = a - ga * (b - a) / (gb - ga)
