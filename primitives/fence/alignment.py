@@ -814,9 +814,15 @@ class _FootprintIntegrand(_Integrand):
     every node where the disk batch does not apply (a translation), goes through the single-sketch
     path of the parent class (:class:`primitives.mechanics.sketch.polygon.PolygonCORSketch` over the
     interval and at its two ends).
+
+    With ``need_min=False`` only the largest advance rate (the smallest ``w · r``) is searched at a
+    node: the smallest rate (component 1) is reported as the trivial 0 with no error and no part
+    ("none"), and only component 0 may be integrated (``comps=(0,)``). The push map asks for the
+    maximum only, and the other extreme cost about four fifths of a node's LP solves on the
+    L-bracket plan.
     """
 
-    def __init__(self, cnorm, alpha, mu, poly0, beta0, a):
+    def __init__(self, cnorm, alpha, mu, poly0, beta0, a, need_min: bool = True):
         self.poly0 = np.asarray(poly0, dtype=float)
         if _signed_area(self.poly0) < 0:
             self.poly0 = self.poly0[::-1].copy()
@@ -831,6 +837,7 @@ class _FootprintIntegrand(_Integrand):
         self.fallbacks = 0
         self.failed = []         # β of the nodes left to the disk sketch, in evaluation order
         self.n_lp = 0
+        self.need_min = bool(need_min)
 
     def polygon(self, beta):
         d = -(beta - self.beta0)
@@ -885,6 +892,9 @@ class _FootprintIntegrand(_Integrand):
             self.flags.add("sense:none")
             self.modes[beta] = ("none", "none")
             return (math.inf, 0.0, 0.0, 0.0)
+        if not self.need_min:
+            self.modes[beta] = (PARTS[jmax] + "|disk", "none")
+            return ((ca - lo) / self.sa, 0.0, 0.0, 0.0)
         self.modes[beta] = (PARTS[jmax] + "|disk", PARTS[jmin] + "|disk")
         return ((ca - lo) / self.sa, (ca - hi) / self.sa, 0.0, 0.0)
 
@@ -895,7 +905,7 @@ class _FootprintIntegrand(_Integrand):
                              warm=warm, beta=beta)
         try:
             lo = self._extreme(sk, row, False)
-            hi = self._extreme(sk, row, True)
+            hi = self._extreme(sk, row, True) if self.need_min else (0.0, 0.0, "none")
         except TrackFailure:
             return None
         finally:
@@ -946,6 +956,9 @@ class _FootprintIntegrand(_Integrand):
         ca = float(self.contact(beta) @ self.ah)
         emax, emin = e_lo / self.sa, e_hi / self.sa
         self.ext_err = max(self.ext_err, emax, emin)
+        if not self.need_min:
+            self.modes[beta] = (p_lo + "|int", "none")
+            return ((ca - v_lo) / self.sa, 0.0, emax, 0.0)
         self.modes[beta] = (p_lo + "|int", p_hi + "|int")
         return ((ca - v_lo) / self.sa, (ca - v_hi) / self.sa, emax, emin)
 
@@ -1157,11 +1170,12 @@ def _exact_disk_cells(cnorm, b0, b1, alpha, mu, a, rtol, only_min, cell):
             max(g[2] for g in got), sum(g[3] for g in got))
 
 
-def _exact_footprint_cells(poly0, cnorm, b0, b1, alpha, mu, a, rtol, max_eval, cell, workers=1):
+def _exact_footprint_cells(poly0, cnorm, b0, b1, alpha, mu, a, rtol, max_eval, cell, workers=1, need_min=True):
     """:func:`_exact_footprint` over :func:`_cells`, the part turned to each cell's start (coordinates rounded
     to 1e-13 so that the cache finds a cell again from another start)."""
     if cell is None:
-        return _exact_footprint(poly0, cnorm, b0, b1, alpha, mu, a, rtol, max_eval, workers=workers)
+        return _exact_footprint(poly0, cnorm, b0, b1, alpha, mu, a, rtol, max_eval, workers=workers,
+                                need_min=need_min)
     p0 = np.asarray(poly0, dtype=float)
     got = []
     pieces = _cells(b0, b1, cell)
@@ -1170,7 +1184,7 @@ def _exact_footprint_cells(poly0, cnorm, b0, b1, alpha, mu, a, rtol, max_eval, c
         cs, sn = math.cos(d), math.sin(d)
         pl = tuple((_key(float(x)), _key(float(y))) for x, y in p0 @ np.array([[cs, -sn], [sn, cs]]).T)
         got.append(_exact_footprint(pl, _key(cnorm), lo, hi, _key(alpha), mu, _key(a), rtol, max_eval,
-                                    workers=workers))
+                                    workers=workers, need_min=need_min))
     return (_overhang(_sum_quads([g[0] for g in got]), b1, pieces), frozenset().union(*(g[1] for g in got)),
             max(g[2] for g in got), sum(g[3] for g in got))
 
@@ -1206,16 +1220,23 @@ _FOOTPRINT_CACHE = _Memo(512)
 
 def _exact_footprint(poly0: tuple[tuple[float, float], ...], cnorm: float, beta0: float, beta1: float,
                      alpha: float, mu: tuple[float, float], a: float, rtol: float, max_eval: int,
-                     nodes: int = _FOOTPRINT_NODES, workers: int = 1):
-    key = (poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes)
+                     nodes: int = _FOOTPRINT_NODES, workers: int = 1, need_min: bool = True):
+    key = (poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes, bool(need_min))
+    if not need_min:
+        # a result with both integrals serves a call for the maximum alone
+        full = _FOOTPRINT_CACHE.get(key[:-1] + (True,))
+        if full is not None:
+            return full
     return _FOOTPRINT_CACHE.get_or(key, lambda: _exact_footprint_compute(*key, workers=workers))
 
 
-def _exact_footprint_compute(poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes, workers):
+def _exact_footprint_compute(poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes, need_min, workers):
     """The footprint integrals over ``[beta0, beta1]``; next to a translation (a pole of the rate) the head
     ``[beta0, h]`` where the tracker cannot follow the sketch (:func:`_pole_head`) is the disk support's
-    integral (sound: the footprint's sketch lies inside the disk's), the rest the footprint's."""
-    f = _FootprintIntegrand(cnorm, alpha, mu, poly0, beta0, a)
+    integral (sound: the footprint's sketch lies inside the disk's), the rest the footprint's. With
+    ``need_min=False`` only the maximum's integral (component 0) is controlled; component 1 is 0."""
+    f = _FootprintIntegrand(cnorm, alpha, mu, poly0, beta0, a, need_min=need_min)
+    comps = (0, 1) if need_min else (0,)
     pole = _nearby_pole(beta0, beta1, alpha, mu)
     head = beta0 if pole is None else _pole_head(f, beta0, beta1, pole)
     qs, flags, ext_err, count = [], set(), 0.0, 0
@@ -1225,7 +1246,7 @@ def _exact_footprint_compute(poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max
         # taken again (the nodes evaluated so far are kept)
         n0 = len(f.failed)
         budget = max_eval if pole is None else min(max_eval, f.count + _POLE_BUDGET)
-        q = _integrate(f, head, beta1, rtol, 1e-9 * a, budget, pole, nodes=nodes)
+        q = _integrate(f, head, beta1, rtol, 1e-9 * a, budget, pole, comps=comps, nodes=nodes)
         failed = [b for b in f.failed[n0:] if b >= head]
         if q.converged or not failed or budget >= max_eval:
             qs.append(q)
@@ -1289,7 +1310,7 @@ def _pole_head(f: _FootprintIntegrand, b0: float, b1: float, pole: float) -> flo
         if x <= floor:
             break
         f.many([x])
-        if not (f.modes[x][0].endswith("|int") and f.modes[x][1].endswith("|int")):
+        if not (f.modes[x][0].endswith("|int") and (not f.need_min or f.modes[x][1].endswith("|int"))):
             bad.append(x)
     if len(bad) < 2:
         return floor
@@ -1442,17 +1463,20 @@ def _friction_interval(mu_c, mu_min) -> tuple[float, float]:
     return (lo, hi)
 
 
-def _footprint_bounds(poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guaranteed, disk, cell=None):
+def _footprint_bounds(poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guaranteed, disk, cell=None,
+                      need_min=True):
     """The footprint-support bounds of :func:`fence_alignment` in the canonical problem.
 
     ``poly0`` is the part in the clockwise sketch frame and ``disk`` the disk-support
     ``(exact_max, exact_min, err_max, err_min)``, which also hold for the footprint (it lies
     inside the circumscribed disk). Returns ``(fp_max, fp_min, (err_max, err_min), note, n_sketches)``.
+    With ``need_min=False`` the footprint's minimum is not integrated: ``fp_min`` is the disk's
+    ``exact_min`` (a lower bound for the footprint too) with its error.
     """
     exact_max, exact_min, err_max, err_min = disk
     try:
         fp = _exact_footprint_cells(poly0, cnorm, b0, b1, alpha_c, mu, a, max(float(rtol), _FOOTPRINT_RTOL),
-                                    _FOOTPRINT_MAX_NODES, cell, workers=workers) \
+                                    _FOOTPRINT_MAX_NODES, cell, workers=workers, need_min=need_min) \
             if guaranteed else None
     except InputError as exc:
         if exc.field != "support":
@@ -1476,6 +1500,9 @@ def _footprint_bounds(poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guara
     if fp_max > exact_max:
         fp_note += f"; capped by the disk bound (raw {fp_max:.6g})"
         fp_max = exact_max
+    if not need_min:
+        fp_note = "; ".join(x for x in (fp_note.strip("; "), "minimum: the disk support's (need_min=False)") if x)
+        return fp_max, exact_min, (e1, err_min), fp_note, cf
     return fp_max, max(fp_min, exact_min), (e1, e2), fp_note, cf
 
 
@@ -1526,7 +1553,8 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         False when only the maximum is wanted: where a pure translation is possible from the start range
         (the maximum is infinite, decided in closed form by :func:`translation_betas` before any
         quadrature) the disk bound then returns at once, ``exact_min`` the trivial lower bound 0 instead
-        of its integral. Default True.
+        of its integral; the footprint bound (``support="footprint"``) searches only the largest advance
+        rate at each node and reports the disk's minimum as ``footprint_min``. Default True.
 
     Returns
     -------
@@ -1677,7 +1705,7 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         poly0 = tuple((float(x), float(y)) for x, y in pv)
         fp_max, fp_min, fp_err, fp_note, cf = _footprint_bounds(
             poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guaranteed, (exact_max, exact_min, err_max, err_min),
-            cell)
+            cell, need_min=need_min)
         n_sk += cf
 
     # (1) and (2): the paper's numbers at μ_c = μ_max
@@ -1711,7 +1739,9 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
                                         fp_err[0], ErrorDirection.CONSERVATIVE,
                                         "footprint support (LP-based loci); " + fp_note)
         bounds["footprint_min"] = Bound(fp_min, Guarantee.EXACT_NUMERIC, True, fp_err[1],
-                                        ErrorDirection.CONSERVATIVE, "footprint support, padded down")
+                                        ErrorDirection.CONSERVATIVE, "footprint support, padded down" if need_min
+                                        else "the disk support's minimum (need_min=False), a lower bound for "
+                                        "the footprint too")
     bounds["max_push_distance"] = bounds["footprint_max" if support == "footprint" else "exact_max"]
     bounds["min_push_distance"] = bounds["footprint_min" if support == "footprint" else "exact_min"]
     msg = "; ".join(notes) if notes else "ok"
