@@ -112,6 +112,7 @@ from ..errors import InputError
 from ..geometry import check_finite, check_positive
 from . import drift as _drift
 from . import preview as _preview
+from . import refine as _refine
 from .geometry import check_fence_angle, fence_normal, fence_tangent
 from .push_map import SUPPORTS, FencePushMap, _cached_map, fence_push_map
 
@@ -775,7 +776,8 @@ class FencePush:
                 return Outcome.fail(Status.UNBOUNDED, "a pure translation (or endless rolling) along the fence is "
                                     "possible for some start in the belief: alignment is not guaranteed",
                                     unbounded_orientations=bad_w, phi_range=list(fmap.phi_range), **jam)
-            D = fmap.max_push_distance(arcs_f)
+            # the footprint refined only where it decides the maximum (the disk's bound covers the rest)
+            D = _refine.max_push_distance(fmap, arcs_f)
             if math.isnan(D):
                 return Outcome.fail(Status.UNBOUNDED, "the guaranteed push distance is not available "
                                     "(COR sketch machinery missing)")
@@ -802,7 +804,9 @@ class FencePush:
             guar = Guarantee.EXACT_NUMERIC
             bounds["max_push_distance"] = Bound(D, guar, True, 0.0, ErrorDirection.CONSERVATIVE,
                                                 f"fence_alignment exact bound ({self.support} support), summed over "
-                                                "the vertex phases of the worst start")
+                                                "the vertex phases of the worst start"
+                                                + ("; starts whose disk-support bound is below it are covered by "
+                                                   "that bound" if self.support == "footprint" else ""))
             bounds["min_push_distance"] = Bound(d_min, guar, True, 0.0, ErrorDirection.CONSERVATIVE,
                                                 "exact minimum (disk support) from the covered start nearest its "
                                                 "final edge" if d_min > 0 else
