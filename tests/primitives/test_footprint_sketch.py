@@ -244,3 +244,56 @@ def test_footprint_bound_against_the_reference(name, th, al, mu):
     assert r.footprint_max <= r.exact_max and r.footprint_min >= r.exact_min
     # agreement: within the reference's padding
     assert r.footprint_max <= vmax + emax + 1e-4 * vmax
+
+
+def _canonical(part, theta, alpha, mu, vertex):
+    """The canonical problem of a vertex phase with a named contact vertex (an edge flush at ``theta``)."""
+    from oracles.footprint_reference import Node
+
+    from primitives.fence.geometry import fence_geometry
+
+    r = fa.fence_alignment(part, theta, alpha, mu, contact_vertex=vertex)
+    g = fence_geometry(part, None)
+    ct, st = math.cos(theta), math.sin(theta)
+    pv = g.vertices @ np.array([[ct, -st], [st, ct]]).T
+    if r.mirrored:
+        pv = pv * np.array([1.0, -1.0])
+    return Node(r.contact_norm, r.alpha_canonical, r.mu, pv, r.beta_initial, r.beta_final, r.radius), r
+
+
+def test_maximum_only_nodes_against_the_reference():
+    """need_min=False searches the largest rate alone. On the L-bracket plan's 135 deg fence (vertex 0 from
+    the flush orientation 3 pi / 2, a known friction of 0, a translation below the phase) the full tracker
+    left these nodes to the disk sketch (its search of the smallest rate failed there); the maximum alone is
+    tracked, contains the reference's rate, and is more than 10 % below the disk's."""
+    node, r = _canonical(PARTS["L"], 3 * math.pi / 2, 3 * math.pi / 4, (0.0, 0.0), 0)
+    pole = fa._nearby_pole(node.beta0, node.beta1, node.alpha, node.mu)
+    assert pole is not None
+    f = fa._FootprintIntegrand(node.cnorm, node.alpha, node.mu, node.poly0, node.beta0, node.radius,
+                               need_min=False)
+    for beta in (pole + 0.8528, pole + 0.9307):
+        fast = f.many([beta])[0]
+        ref = reference_rates(node, beta)
+        assert f.modes[beta][0].endswith("|int") and f.modes[beta][1] == "none"
+        assert fast[1] == 0.0 and fast[3] == 0.0
+        assert fast[0] + fast[2] >= ref[0] - ref[2] - 1e-9 * ref[0], (beta, fast, ref)
+        f._disk_rows([beta])
+        disk_rate = (float(f.contact(beta) @ f.ah) - float(np.min(f._disk[beta]["vmin"]))) / f.sa
+        assert fast[0] < 0.9 * disk_rate
+
+
+def test_maximum_only_bound_agrees_with_the_full_one():
+    """fence_alignment(..., need_min=False) with the footprint: the same maximum within both stated errors,
+    the disk's minimum as the footprint's, never above the disk bound."""
+    args = (PARTS["rect"], 0.3, math.pi / 2, 0.2)
+    full = fa.fence_alignment(*args, support="footprint")
+    fa._FOOTPRINT_CACHE.cache_clear()
+    only = fa.fence_alignment(*args, support="footprint", need_min=False)
+    e_full, e_only = full.bounds["footprint_max"].error, only.bounds["footprint_max"].error
+    assert abs(only.footprint_max - full.footprint_max) <= e_full + e_only + 1e-12
+    assert only.footprint_max <= only.exact_max
+    assert only.footprint_min == only.exact_min <= full.footprint_min
+    assert "need_min=False" in only.bounds["footprint_min"].note
+    # a full result in the cache serves a later call for the maximum alone
+    again = fa.fence_alignment(*args, support="footprint")
+    assert fa.fence_alignment(*args, support="footprint", need_min=False).footprint_max == again.footprint_max
