@@ -815,14 +815,14 @@ class _FootprintIntegrand(_Integrand):
     path of the parent class (:class:`primitives.mechanics.sketch.polygon.PolygonCORSketch` over the
     interval and at its two ends).
 
-    With ``need_min=False`` only the largest advance rate (the smallest ``w · r``) is searched at a
-    node: the smallest rate (component 1) is reported as the trivial 0 with no error and no part
-    ("none"), and only component 0 may be integrated (``comps=(0,)``). The push map asks for the
-    maximum only, and the other extreme cost about four fifths of a node's LP solves on the
-    L-bracket plan.
+    ``comps`` names the rates searched at a node: 0 the largest advance rate (the smallest ``w · r``),
+    1 the smallest. A rate not searched is reported as the trivial 0 with no error and no part ("none"),
+    and only the searched ones may be integrated (``_integrate``'s ``comps``). The push map asks for the
+    maximum only (``comps=(0,)``: the other extreme cost about four fifths of a node's LP solves on the
+    L-bracket plan); with ``workers > 1`` the two are integrated in two processes.
     """
 
-    def __init__(self, cnorm, alpha, mu, poly0, beta0, a, need_min: bool = True):
+    def __init__(self, cnorm, alpha, mu, poly0, beta0, a, comps: tuple[int, ...] = (0, 1)):
         self.poly0 = np.asarray(poly0, dtype=float)
         if _signed_area(self.poly0) < 0:
             self.poly0 = self.poly0[::-1].copy()
@@ -837,7 +837,9 @@ class _FootprintIntegrand(_Integrand):
         self.fallbacks = 0
         self.failed = []         # β of the nodes left to the disk sketch, in evaluation order
         self.n_lp = 0
-        self.need_min = bool(need_min)
+        self.comps = tuple(sorted(set(int(c) for c in comps)))
+        if not self.comps or not set(self.comps) <= {0, 1}:
+            raise ValueError(f"comps must name rates 0 and/or 1, got {comps!r}")
 
     def polygon(self, beta):
         d = -(beta - self.beta0)
@@ -892,11 +894,10 @@ class _FootprintIntegrand(_Integrand):
             self.flags.add("sense:none")
             self.modes[beta] = ("none", "none")
             return (math.inf, 0.0, 0.0, 0.0)
-        if not self.need_min:
-            self.modes[beta] = (PARTS[jmax] + "|disk", "none")
-            return ((ca - lo) / self.sa, 0.0, 0.0, 0.0)
-        self.modes[beta] = (PARTS[jmax] + "|disk", PARTS[jmin] + "|disk")
-        return ((ca - lo) / self.sa, (ca - hi) / self.sa, 0.0, 0.0)
+        self.modes[beta] = (PARTS[jmax] + "|disk" if 0 in self.comps else "none",
+                            PARTS[jmin] + "|disk" if 1 in self.comps else "none")
+        return ((ca - lo) / self.sa if 0 in self.comps else 0.0, (ca - hi) / self.sa if 1 in self.comps else 0.0,
+                0.0, 0.0)
 
     def _track(self, beta, row, warm):
         """The tracked sketch at β and its two extremes ``(sk, lo, hi)``, or None where the tracker fails
@@ -904,8 +905,9 @@ class _FootprintIntegrand(_Integrand):
         sk = FootprintSketch(self.contact(beta), self.alpha, self.nu, self.polygon(beta), self.ah, -1, row,
                              warm=warm, beta=beta)
         try:
-            lo = self._extreme(sk, row, False)
-            hi = self._extreme(sk, row, True) if self.need_min else (0.0, 0.0, "none")
+            none = (float(self.contact(beta) @ self.ah), 0.0, "none")      # a rate of 0, not searched
+            lo = self._extreme(sk, row, False) if 0 in self.comps else none
+            hi = self._extreme(sk, row, True) if 1 in self.comps else none
         except TrackFailure:
             return None
         finally:
@@ -956,10 +958,7 @@ class _FootprintIntegrand(_Integrand):
         ca = float(self.contact(beta) @ self.ah)
         emax, emin = e_lo / self.sa, e_hi / self.sa
         self.ext_err = max(self.ext_err, emax, emin)
-        if not self.need_min:
-            self.modes[beta] = (p_lo + "|int", "none")
-            return ((ca - v_lo) / self.sa, 0.0, emax, 0.0)
-        self.modes[beta] = (p_lo + "|int", p_hi + "|int")
+        self.modes[beta] = (p_lo + "|int" if 0 in self.comps else "none", p_hi + "|int" if 1 in self.comps else "none")
         return ((ca - v_lo) / self.sa, (ca - v_hi) / self.sa, emax, emin)
 
     @staticmethod
@@ -1222,21 +1221,44 @@ def _exact_footprint(poly0: tuple[tuple[float, float], ...], cnorm: float, beta0
                      alpha: float, mu: tuple[float, float], a: float, rtol: float, max_eval: int,
                      nodes: int = _FOOTPRINT_NODES, workers: int = 1, need_min: bool = True):
     key = (poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes, bool(need_min))
-    if not need_min:
-        # a result with both integrals serves a call for the maximum alone
-        full = _FOOTPRINT_CACHE.get(key[:-1] + (True,))
-        if full is not None:
-            return full
-    return _FOOTPRINT_CACHE.get_or(key, lambda: _exact_footprint_compute(*key, workers=workers))
+    other = _FOOTPRINT_CACHE.get(key[:-1] + (not need_min,))
+    if not need_min and other is not None:
+        return other            # a result with both integrals serves a call for the maximum alone
+    return _FOOTPRINT_CACHE.get_or(key, lambda: _exact_footprint_compute(*key, workers=workers, max_part=other))
 
 
-def _exact_footprint_compute(poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes, need_min, workers):
+def _exact_footprint_compute(poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes, need_min, workers,
+                             max_part=None):
     """The footprint integrals over ``[beta0, beta1]``; next to a translation (a pole of the rate) the head
     ``[beta0, h]`` where the tracker cannot follow the sketch (:func:`_pole_head`) is the disk support's
     integral (sound: the footprint's sketch lies inside the disk's), the rest the footprint's. With
-    ``need_min=False`` only the maximum's integral (component 0) is controlled; component 1 is 0."""
-    f = _FootprintIntegrand(cnorm, alpha, mu, poly0, beta0, a, need_min=need_min)
-    comps = (0, 1) if need_min else (0,)
+    ``need_min=False`` only the maximum's integral (component 0) is controlled; component 1 is 0. With
+    both, the maximum and the minimum are integrated apart, each searching its own extreme at its own
+    nodes (in two processes with ``workers > 1``, :func:`primitives.numerics.parallel.fork_map`; the same
+    numbers for any ``workers``), and joined (:func:`_join_parts`): each integral is sound by itself. On
+    the benchmark's nine cases the two apart cost 5.4 s of CPU against 5.7 s together (the quadrature of
+    one rate no longer refines where only the other needs it). ``max_part``: the maximum's result already
+    computed (a call with ``need_min=False``), reused."""
+    args = (poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes)
+    if not need_min:
+        return _footprint_part(*args, (0,))
+    if max_part is not None:
+        return _join_parts([max_part, _footprint_part(*args, (1,))])
+    return _join_parts(fork_map(lambda comps: _footprint_part(*args, comps), [(0,), (1,)], min(int(workers), 2)))
+
+
+def _join_parts(parts):
+    """One result from :func:`_footprint_part` of the maximum (``comps=(0,)``) and of the minimum (``(1,)``)."""
+    (q0, f0, e0, c0), (q1, f1, e1, c1) = parts
+    vals = (q0.values[0], q1.values[1], q0.values[2], q1.values[3])
+    errs = (q0.errors[0], q1.errors[1], q0.errors[2], q1.errors[3])
+    return (_Quad(vals, errs, q0.n_eval + q1.n_eval, q0.converged and q1.converged, q0.samples + q1.samples),
+            frozenset(f0 | f1), max(e0, e1), c0 + c1)
+
+
+def _footprint_part(poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes, comps):
+    """:func:`_exact_footprint_compute` of the rates ``comps`` (see :class:`_FootprintIntegrand`)."""
+    f = _FootprintIntegrand(cnorm, alpha, mu, poly0, beta0, a, comps=comps)
     pole = _nearby_pole(beta0, beta1, alpha, mu)
     head = beta0 if pole is None else _pole_head(f, beta0, beta1, pole)
     qs, flags, ext_err, count = [], set(), 0.0, 0
@@ -1310,7 +1332,7 @@ def _pole_head(f: _FootprintIntegrand, b0: float, b1: float, pole: float) -> flo
         if x <= floor:
             break
         f.many([x])
-        if not (f.modes[x][0].endswith("|int") and (not f.need_min or f.modes[x][1].endswith("|int"))):
+        if not all(f.modes[x][c].endswith("|int") for c in f.comps):
             bad.append(x)
     if len(bad) < 2:
         return floor
@@ -1539,9 +1561,9 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     workers : int
         Processes for the quadrature nodes of a non-disk support searched one sketch at a time
         (:class:`_Integrand`, forked on Linux by :func:`primitives.numerics.parallel.fork_map`).
-        The footprint bound's tracked integrand evaluates its nodes in this process, in order, each
-        warm-started from the nearest one before it, whatever the value; the result is the same
-        for any value. Default 1 (no process is started).
+        The footprint bound's tracked integrand evaluates its nodes in order, each warm-started from
+        the nearest one before it; its maximum and minimum are integrated apart, in two processes
+        when ``workers > 1``. The result is the same for any value. Default 1 (no process is started).
     cell : float, optional
         Split the integrals at a grid of collision angles ``β_final - k cell`` (radians) that depends
         only on the part, the contact vertex, the fence angle and the friction, not on the start: the

@@ -270,7 +270,7 @@ def test_maximum_only_nodes_against_the_reference():
     pole = fa._nearby_pole(node.beta0, node.beta1, node.alpha, node.mu)
     assert pole is not None
     f = fa._FootprintIntegrand(node.cnorm, node.alpha, node.mu, node.poly0, node.beta0, node.radius,
-                               need_min=False)
+                               comps=(0,))
     for beta in (pole + 0.8528, pole + 0.9307):
         fast = f.many([beta])[0]
         ref = reference_rates(node, beta)
@@ -294,6 +294,8 @@ def test_maximum_only_bound_agrees_with_the_full_one():
     assert only.footprint_max <= only.exact_max
     assert only.footprint_min == only.exact_min <= full.footprint_min
     assert "need_min=False" in only.bounds["footprint_min"].note
-    # a full result in the cache serves a later call for the maximum alone
+    # the maximum and the minimum are integrated apart: a full result reuses the maximum alone, and the
+    # other way round
     again = fa.fence_alignment(*args, support="footprint")
-    assert fa.fence_alignment(*args, support="footprint", need_min=False).footprint_max == again.footprint_max
+    assert again.footprint_max == only.footprint_max and again.footprint_min == full.footprint_min
+    assert fa.fence_alignment(*args, support="footprint", need_min=False).footprint_max == full.footprint_max
