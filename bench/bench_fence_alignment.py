@@ -21,7 +21,7 @@ def _fa():
     return importlib.import_module("primitives.fence.alignment")
 
 
-def _cold(part, orientation, alpha, mu, support="disk", workers=1):
+def _cold(part, orientation, alpha, mu, support="disk", workers=1, need_min=True):
     def run():
         fa = _fa()
         for name in ("primitives.fence.alignment", "primitives.mechanics.sketch", "primitives.mechanics.locus", "primitives.mechanics.sketch.polygon"):
@@ -29,7 +29,7 @@ def _cold(part, orientation, alpha, mu, support="disk", workers=1):
             for obj in list(vars(mod).values()):
                 if not isinstance(obj, type) and callable(getattr(obj, "cache_clear", None)):
                     obj.cache_clear()
-        return fa.fence_alignment(part, orientation, alpha, mu, support=support, workers=workers)
+        return fa.fence_alignment(part, orientation, alpha, mu, support=support, workers=workers, need_min=need_min)
     return run
 
 
@@ -56,8 +56,8 @@ def _warm_imports():
     _cold(HEPTAGON, 0.4, math.radians(80), 0.15, "disk")()
 
 
-def _spread(support, workers=1):
-    return {label: _cold(part, math.radians(th), math.radians(al), mu, support, workers)
+def _spread(support, workers=1, need_min=True):
+    return {label: _cold(part, math.radians(th), math.radians(al), mu, support, workers, need_min)
             for label, part, th, al, mu in SPREAD}
 
 
@@ -99,7 +99,10 @@ def benchmarks():
         if nw > 1:
             out.append(Benchmark(f"fence_alignment footprint, spread of {len(SPREAD)} cases, workers={nw}",
                                  target_s=1.0, repeat=1, warmup=False, cases=_spread("footprint", nw),
-                                 note="cold; the tracked integrand runs its nodes in order in one process: no fork"))
+                                 note="cold; the maximum and the minimum integrated in two processes"))
+        out.append(Benchmark(f"fence_alignment footprint maximum alone, spread of {len(SPREAD)} cases, 1 core",
+                             target_s=1.0, repeat=1, warmup=False, cases=_spread("footprint", 1, False),
+                             setup=_warm_imports, note="cold; need_min=False, what a plan's push distance asks for"))
         out.append(Benchmark("fence_alignment footprint: 2x1 rectangle, 60 deg fence, mu [0, 0.25]",
                              _cold(RECT, rect_theta, math.radians(60), 0.25, "footprint"), target_s=2.0, repeat=1,
                              note="LP-based polygon-support sketch at each quadrature node"))
