@@ -1307,30 +1307,37 @@ def _pole_head(f: _FootprintIntegrand, b0: float, b1: float, pole: float) -> flo
     above the failures): ``b0`` when fewer than two probes fail, ``b1`` at most. Where that is too
     low, :func:`_exact_footprint_compute` moves it up.
 
-    The head also covers the far field (:meth:`_FootprintIntegrand.far`, located by bisection in
-    ``log(β - pole)`` on the disk sketch alone), where every node is left to the disk sketch: there the
+    The head also covers the far field (:meth:`_FootprintIntegrand.far`, located by a batched search
+    in ``log(β - pole)`` on the disk sketch alone), where every node is left to the disk sketch: there the
     tracker's rays were seen to stop short of the extreme (by 0.4 % of the rate, 2·10⁴ circumradii out).
     """
-    # the far field: a bisection in log(β - pole) on the disk rows alone (no tracking)
+    # the far field: located in log(β - pole) on the disk rows alone (no tracking), by three rounds of
+    # 63 points each, every round's disk rows in one batch (the bracket shrinks 64-fold a round: 2^-18
+    # of the log range; a floor a little high only leaves a little more to the disk sketch, which is
+    # sound, and every node beyond 10^3 circumradii above it is left to the disk sketch anyway)
     floor = b0
     if f.far(b0):
         lo, hi = math.log(b0 - pole), math.log(b1 - pole)
         if f.far(b1):
             return b1
-        for _ in range(30):
-            mid = 0.5 * (lo + hi)
-            if f.far(pole + math.exp(mid)):
-                lo = mid
-            else:
-                hi = mid
+        for _ in range(3):
+            us = [lo + (hi - lo) * k / 64 for k in range(1, 64)]
+            xs = [pole + math.exp(u) for u in us]
+            f._disk_rows(xs)
+            j = next((k for k, x in enumerate(xs) if not f.far(x)), len(xs))
+            lo, hi = (us[j - 1] if j > 0 else lo), (us[j] if j < len(us) else hi)
         floor = min(pole + math.exp(hi), b1)
     bad = []
+    probes = []
     d = b1 - pole
     while True:
         d /= _POLE_RATIO
         x = pole + d
         if x <= floor:
             break
+        probes.append(x)
+    f._disk_rows(probes)                   # the probes' disk rows in one batch, then tracked in order
+    for x in probes:
         f.many([x])
         if not all(f.modes[x][c].endswith("|int") for c in f.comps):
             bad.append(x)
