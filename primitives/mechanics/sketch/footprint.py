@@ -141,6 +141,12 @@ class _LP:
         self.failures = 0
         self.fast = None if _compiled is None else _compiled.PolygonLP(c, V, self.s, warm)
 
+    def _pool(self, r):
+        """The support's vertices that are not at ``r`` (the reference path's boundary points)."""
+        V = self.V
+        keep = np.hypot(V[:, 0] - r[0], V[:, 1] - r[1]) > self.tiny
+        return V if keep.all() else V[keep]
+
     @property
     def warm(self):
         return self._warm if self.fast is None else self.fast.warm
@@ -170,13 +176,18 @@ class _LP:
             return None
         mid = math.atan2(s * d0, -s * d1)
         V = self.V
-        keep = np.hypot(V[:, 0] - r[0], V[:, 1] - r[1]) > self.tiny
-        w = V if keep.all() else V[keep]
         inside = _inside(V, float(r[0]), float(r[1]))
         self.n += 1
+        w = None
         try:
-            got = self._solve_fast(r, inside) if self.fast is not None else self._solve(c, r, s, w, inside, self._warm)
+            if self.fast is not None:
+                got = self._solve_fast(r, inside)
+            else:
+                w = self._pool(r)
+                got = self._solve(c, r, s, w, inside, self._warm)
         except (SmallLPFailure, _LPFailure):
+            if w is None:
+                w = self._pool(r)
             # degenerate and ill-conditioned next to a fold: a cold start, then the boundary pool alone
             # (its own inward error); a point no solver settles counts as outside
             self.failures += 1
