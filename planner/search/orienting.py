@@ -360,6 +360,19 @@ class OrientationSpace:
             mask = np.where(at_l, pw.point_masks[i], np.where(at_r, pw.point_masks[ip], pw.piece_masks[i]))
             unb = np.where(at_l, pw.point_unbounded[i], np.where(at_r, pw.point_unbounded[ip],
                                                                   pw.piece_unbounded[i]))
+            if pw.piece_diverges is not None:
+                # a push distance that diverges in closed form from every start of the piece (or at the
+                # breakpoint): "may not end", decided here instead of on replay; asked only for the
+                # pieces and breakpoints these orientations meet
+                ii = np.where(at_l, i, np.where(at_r, ip, i))
+                pt = (at_l | at_r) & ~unsure
+                pc = ~(at_l | at_r) & ~unsure
+                div = np.zeros(ii.shape, dtype=bool)
+                if pc.any():
+                    div[pc] = pw.piece_diverges(ii[pc])
+                if pt.any():
+                    div[pt] = pw.point_diverges(ii[pt])
+                unb = unb | div
             self._mask[np.ix_(rows, us)] = np.where(unsure, 0, mask)
             self._flag[np.ix_(rows, us)] = np.where(unsure, _UNSURE, np.where(unb, _UNBOUNDED, _OK))
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import bisect
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -132,7 +133,7 @@ def _point_image(fmap, A_f):
     d = np.abs(np.mod(th[:, None] - b[None, :] + np.pi, 2 * np.pi) - np.pi)
     if d.size and float(d.min()) <= 1e-8:
         return None
-    if np.any(fmap.is_unbounded(th)):
+    if np.any(fmap.is_unbounded(th)) or fmap.diverges(A_f):
         return None
     finals = fmap(th)
     pts = sorted({float(t) for tup in finals for t in tup})
@@ -219,13 +220,15 @@ def _frame_image(fmap, A_f, exclude: float):
     fast = _point_image(fmap, A_f)
     if fast is not None:
         return fast, 0
-    if fmap.bounded(A_f):
+    if fmap.bounded(A_f) and not fmap.diverges(A_f):
         return fmap.image(A_f), 0
+    # apply is UNBOUNDED here (no guaranteed end, or a push distance that diverges in closed form):
+    # it retries without the equilibrium neighbourhoods, and so does the preview
     split = _split_equilibria(fmap, A_f, exclude)
     if split is None:
         return None
     eq, rem = split
-    if not fmap.bounded(rem):
+    if not fmap.bounded(rem) or fmap.diverges(rem):
         return None
     return fmap.image(rem), len(eq)
 
@@ -304,7 +307,8 @@ class FenceFrameMap:
                     return np.array([sum(1 << int(e) for e in f) for f in finals], dtype=np.int64)
                 self._pointwise = Pointwise(np.asarray(m.breakpoints, dtype=float), masks(m.piece_finals),
                                             np.asarray(m.piece_unbounded, dtype=bool), masks(m.point_finals),
-                                            np.asarray(m.point_unbounded, dtype=bool), eo)
+                                            np.asarray(m.point_unbounded, dtype=bool), eo,
+                                            m.piece_diverges_at, m.point_diverges_at)
         return self._pointwise or None
 
 
@@ -325,6 +329,12 @@ class Pointwise:
       breakpoint's values include both pieces');
     * otherwise (between ``on`` and ``near`` from an end, or within ``on`` of both): not
       decided here; use :meth:`FenceFrameMap.image`.
+
+    Besides the map's "no guaranteed end", ``apply`` fails (``UNBOUNDED``, an infinite push
+    distance) from every start of a piece where ``piece_diverges(i)`` (and at a breakpoint where
+    ``point_diverges(i)``): :meth:`~primitives.fence.push_map.FencePushMap.piece_diverges_at`, a
+    closed-form test evaluated lazily for the pieces asked about (it costs about a millisecond a
+    piece with a friction interval).
     """
 
     breakpoints: np.ndarray
@@ -333,6 +343,8 @@ class Pointwise:
     point_masks: np.ndarray
     point_unbounded: np.ndarray
     edge_orientations: np.ndarray
+    piece_diverges: Callable[[np.ndarray], np.ndarray] | None = None   # None: never
+    point_diverges: Callable[[np.ndarray], np.ndarray] | None = None
     on: float = 1e-11
     near: float = 1e-8
 
@@ -375,7 +387,7 @@ def _point_final(entry: _MapEntry, th_f: float):
     if min(d_left, d_right) <= 1e-6:
         return _point_final_numpy(entry.fmap, th_f)
     # more than 1e-6 from every breakpoint: not on one (``_locate``'s 1e-12), not within 1e-8
-    if piece_u[i]:
+    if piece_u[i] or entry.fmap.piece_diverges_at([i])[0]:
         return False
     return th_f, piece_f[i]
 
@@ -392,7 +404,7 @@ def _point_final_numpy(fmap, th_f: float):
     d = np.abs(np.mod(th[:, None] - b[None, :] + np.pi, 2 * np.pi) - np.pi)
     if d.size and float(d.min()) <= 1e-8:
         return False
-    if np.any(fmap.is_unbounded(th)):
+    if np.any(fmap.is_unbounded(th)) or fmap.diverges(ArcSet.point(th_f)):
         return False
     return th_f, tuple(fmap(th)[0])
 

@@ -98,6 +98,7 @@ from ..arcs import TWO_PI, ArcSet
 from ..errors import InputError
 from ..geometry import check_mu
 from .alignment import fence_alignment
+from .divergence import chain_divergence
 from .geometry import FenceGeometry, check_fence_angle, fence_geometry, flush_orientation, force_angle_range
 
 __all__ = ["FencePushMap", "fence_push_map", "SUPPORTS"]
@@ -396,6 +397,63 @@ class FencePushMap:
             self._cache["piece_d"] = np.array([self._piece_distance(i, b[i], e[i]) for i in range(self.n_pieces)])
         return self._cache["piece_d"]
 
+    @property
+    def piece_diverges(self) -> np.ndarray:
+        """Per piece: the guaranteed maximum push distance is infinite from **every** start in it,
+        decided in closed form (every piece; :meth:`piece_diverges_at` for some).
+
+        A phase after the first of a piece's longest chain (either sense the piece allows) in which
+        a pure translation is possible for some friction of the phase's interval, or whose rotation
+        sense is not determined (:func:`primitives.fence.divergence.chain_divergence` with
+        ``first=False``): those phases start at the flush orientation of the edge just passed, the
+        same for every start of the piece, and the distance is a sum over the phases. Exactly the
+        phases :meth:`max_push_distance`'s quadrature would call infinite for these reasons, found
+        without integrating. False on unbounded pieces (they are ``piece_unbounded``).
+        """
+        return self.piece_diverges_at(np.arange(self.n_pieces))
+
+    def piece_diverges_at(self, idx) -> np.ndarray:
+        """:attr:`piece_diverges` of the pieces ``idx`` (an integer array), each tested once (lazy)."""
+        idx = np.asarray(idx, dtype=np.int64).reshape(-1)
+        known = self._cache.get("piece_div")
+        if known is None:
+            known = self._cache["piece_div"] = np.full(self.n_pieces, -1, dtype=np.int8)
+        todo = np.unique(idx[known[idx] < 0])
+        for i in todo.tolist():
+            known[i] = self._diverges_piece(i)
+        return known[idx] > 0
+
+    def _diverges_piece(self, i: int) -> bool:
+        if self.piece_unbounded[i]:
+            return False
+        b = float(self.breakpoints[i])
+        try:
+            return any(chain_divergence(self, i, b, sense, first=False) is not None
+                       for ok, sense in ((self.piece_cw[i], -1), (self.piece_ccw[i], +1)) if ok)
+        except InputError:   # a phase the geometry rejects: no claim (the quadrature reports it)
+            return False
+
+    @property
+    def point_diverges(self) -> np.ndarray:
+        """Per breakpoint: :attr:`piece_diverges` of either adjacent piece (a start at a breakpoint is
+        bounded by both pieces' starts nearest it, :meth:`max_push_distance`)."""
+        return self.point_diverges_at(np.arange(self.n_pieces))
+
+    def point_diverges_at(self, idx) -> np.ndarray:
+        """:attr:`point_diverges` of the breakpoints ``idx`` (breakpoint ``i`` starts piece ``i``)."""
+        idx = np.asarray(idx, dtype=np.int64).reshape(-1)
+        return self.piece_diverges_at(idx) | self.piece_diverges_at((idx - 1) % self.n_pieces)
+
+    def diverges(self, arcset: ArcSet) -> bool:
+        """True if some start in ``arcset`` meets a piece (or breakpoint) of :attr:`piece_diverges`:
+        the guaranteed maximum push distance is then infinite (closed form, no quadrature)."""
+        pm, bm, _, _ = self._overlap(arcset)
+        return self._diverges_met(pm, bm)
+
+    def _diverges_met(self, pm: np.ndarray, bm: np.ndarray) -> bool:
+        return bool(np.any(self.piece_diverges_at(np.flatnonzero(pm)))
+                    or np.any(self.point_diverges_at(np.flatnonzero(bm))))
+
     def max_push_distance(self, arcset: ArcSet) -> float:
         """Guaranteed maximum fence travel (after first contact) over the given starts.
 
@@ -404,6 +462,10 @@ class FencePushMap:
         """
         pm, bm, lo, hi = self._overlap(arcset)
         if np.any(self.piece_unbounded[pm]) or np.any(self.point_unbounded[bm]):
+            return math.inf
+        # a later vertex phase of a met piece diverges (closed form): infinite whatever the start,
+        # before any quadrature of the other pieces
+        if self._diverges_met(pm, bm):
             return math.inf
         best = 0.0
         for i in np.flatnonzero(pm):
@@ -479,7 +541,16 @@ class FencePushMap:
         if self.piece_ccw[i] and max(lo, b) <= b + 1e-12 and p_lo - 1e-12 <= psi_of(b) <= p_hi + 1e-12:
             self._cache[key] = math.inf
             return math.inf
+        # the closed-form divergence test of every phase of both chains before any quadrature: a
+        # translation or an undetermined sense in a later phase makes the whole bound infinite, and
+        # the quadratures of the phases before it would be wasted
         try:
+            if self.piece_diverges_at([i])[0] or any(
+                    chain_divergence(self, i, st, sense) is not None
+                    for ok, st, sense in ((self.piece_cw[i], min(hi, e), -1), (self.piece_ccw[i], max(lo, b), +1))
+                    if ok):
+                self._cache[key] = math.inf
+                return math.inf
             if self.piece_cw[i]:
                 total = max(total, self._chain_distance(i, min(hi, e), -1))
             if self.piece_ccw[i]:
