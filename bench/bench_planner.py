@@ -7,6 +7,13 @@
   whole ``plan()`` (the search, the replay with the full guaranteed outcomes and the transits), the
   median and the maximum per part, each from empty fence caches; the plan lengths against the
   independent breadth-first oracle of the tests (``BENCH_ORACLE=0`` skips it: it takes minutes).
+  Measured (2 cores, load 6-8, so CPU times are the figures to compare): conveyor μ_c = 0,
+  search CPU median 24 ms, ``plan()`` CPU median 0.66 s and max 2.1 s (targets 0.5 s and 2 s: not
+  met; the replay's push-distance quadratures and drift bound dominate, and part 15's first plan
+  fails its replay on a quadrature that does not converge, see docs/findings.md); conveyor
+  μ_c = [0, 0.2], every part decided within the 120 s limit (15 plans, 5 proven without one), plan()
+  CPU median 8.2 s, max 27.9 s (before the closed-form divergence test of the push distances:
+  18/20 decided, median 9.0 s, max 41.4 s).
 * Processes: ``sensorless plan`` on a random polygon, and the README's main job.
 * Scenarios: whole plans of shipped scenarios.
 * Search-only rows (replay excluded), kept for comparison with earlier measurements: they time

@@ -41,7 +41,11 @@ Speed
   a finite set, numbered as it is met. For every action and every such
   orientation the outcome is computed once, from the map's pieces
   (``FenceFrameMap.pointwise``): the bitmask of final edges, or "may not
-  end", or "decide exactly" for an orientation within ``1e-8`` of a
+  end" (no guaranteed end, or a push distance that diverges in closed form
+  from every start of the piece: a translation possible, or the sense not
+  determined, in a vertex phase after the first,
+  :mod:`primitives.fence.divergence`; asked only for the pieces the
+  orientations meet), or "decide exactly" for an orientation within ``1e-8`` of a
   breakpoint (those, and sets with arcs of positive length, go through the
   map's exact ``image``).
 * *Whole levels at once.* The search is level by level; the images of every
