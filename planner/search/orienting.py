@@ -41,7 +41,11 @@ Speed
   a finite set, numbered as it is met. For every action and every such
   orientation the outcome is computed once, from the map's pieces
   (``FenceFrameMap.pointwise``): the bitmask of final edges, or "may not
-  end", or "decide exactly" for an orientation within ``1e-8`` of a
+  end" (no guaranteed end, or a push distance that diverges in closed form
+  from every start of the piece: a translation possible, or the sense not
+  determined, in a vertex phase after the first,
+  :mod:`primitives.fence.divergence`; asked only for the pieces the
+  orientations meet), or "decide exactly" for an orientation within ``1e-8`` of a
   breakpoint (those, and sets with arcs of positive length, go through the
   map's exact ``image``).
 * *Whole levels at once.* The search is level by level; the images of every
@@ -360,6 +364,19 @@ class OrientationSpace:
             mask = np.where(at_l, pw.point_masks[i], np.where(at_r, pw.point_masks[ip], pw.piece_masks[i]))
             unb = np.where(at_l, pw.point_unbounded[i], np.where(at_r, pw.point_unbounded[ip],
                                                                   pw.piece_unbounded[i]))
+            if pw.piece_diverges is not None:
+                # a push distance that diverges in closed form from every start of the piece (or at the
+                # breakpoint): "may not end", decided here instead of on replay; asked only for the
+                # pieces and breakpoints these orientations meet
+                ii = np.where(at_l, i, np.where(at_r, ip, i))
+                pt = (at_l | at_r) & ~unsure
+                pc = ~(at_l | at_r) & ~unsure
+                div = np.zeros(ii.shape, dtype=bool)
+                if pc.any():
+                    div[pc] = pw.piece_diverges(ii[pc])
+                if pt.any():
+                    div[pt] = pw.point_diverges(ii[pt])
+                unb = unb | div
             self._mask[np.ix_(rows, us)] = np.where(unsure, 0, mask)
             self._flag[np.ix_(rows, us)] = np.where(unsure, _UNSURE, np.where(unb, _UNBOUNDED, _OK))
 
