@@ -58,6 +58,7 @@ from .cad.layout import layout_dict
 from .query import PlanQuery
 from .search.problem import Goal, SearchSettings
 from .search.result import SearchStatus
+from .wkt import exact_wkt
 from .workspace import Workspace
 
 __all__ = ["SCHEMA", "VERSION", "plan_to_dict", "plan_from_dict", "plan_to_json", "plan_from_json",
@@ -79,9 +80,7 @@ def _unnum(x) -> float:
 
 
 def _wkt(g) -> str | None:
-    if g is None:
-        return None
-    return shapely.to_wkt(g, rounding_precision=-1, trim=True)
+    return exact_wkt(g)
 
 
 def _unwkt(s):

@@ -64,6 +64,8 @@ from shapely.geometry import Point
 
 from primitives.errors import InputError
 
+from ..wkt import exact_wkt
+
 __all__ = ["FenceSegment", "PartPose", "Layout", "fence_segments", "plan_layout", "layout_dict", "layout_summary",
            "write_layout", "check_layout_path", "LAYOUT_FORMATS", "render_layout_png"]
 
@@ -160,7 +162,7 @@ class PartPose:
                 "orientations_deg": list(self.orientations_deg),
                 "outlines": [[list(p) for p in ring] for ring in self.outlines],
                 "holes": [[list(p) for p in ring] for ring in self.holes],
-                "positions": shapely.to_wkt(self.positions, rounding_precision=-1, trim=True)}
+                "positions": exact_wkt(self.positions)}
 
 
 @dataclass(frozen=True)
@@ -190,7 +192,7 @@ class Layout:
                 "edges": [[list(a), list(b)] for a, b in self.belt_edges], "direction_deg": self.belt_direction_deg},
             "table": None if self.table is None else list(self.table),
             "obstacles": [[list(p) for p in ring] for ring in self.obstacles],
-            "arrivals": [shapely.to_wkt(g, rounding_precision=-1, trim=True) for g in self.arrivals],
+            "arrivals": [exact_wkt(g) for g in self.arrivals],
             "notes": list(self.notes),
         }
 

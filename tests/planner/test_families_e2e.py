@@ -4,7 +4,6 @@ shipped scenario planned end to end (about 10 s in all on two cores).
 """
 from __future__ import annotations
 
-import json
 import math
 import textwrap
 from pathlib import Path
@@ -144,24 +143,9 @@ def test_rectangle_orienting_full_plan_with_guarantees(tmp_path):
     j = p.to_json()
     from planner.result import Plan
 
-    # the layout is recomputed on reading: equal to the last bits (a fence reference may differ by an ulp)
-    _close(json.loads(Plan.from_json(j).to_json()), json.loads(j))
-
-
-def _close(x, y, path=""):
-    assert type(x) is type(y), path
-    if isinstance(x, dict):
-        assert x.keys() == y.keys(), path
-        for k in x:
-            _close(x[k], y[k], f"{path}/{k}")
-    elif isinstance(x, list):
-        assert len(x) == len(y), path
-        for i, (u, v) in enumerate(zip(x, y)):
-            _close(u, v, f"{path}[{i}]")
-    elif isinstance(x, float):
-        assert math.isclose(x, y, rel_tol=1e-14, abs_tol=1e-14), (path, x, y)
-    else:
-        assert x == y, path
+    # exact: the geometry is written with every digit (planner.wkt), and the layout recomputed on reading
+    # from the read geometry is the written one, bit for bit
+    assert Plan.from_json(j).to_json() == j
 
 
 WASHER_PUSHES = """
