@@ -18,7 +18,7 @@ previous nearby solution's basis makes a warm start.
 * COR-mass friction: a 64-gon of unit directions is in the pool, and the
   exact best direction over the unit disk (the reduced cost is linear in
   ``u``) is added with a fan of directions around it, in rounds: when no
-  column of the pool prices out (as :func:`primitives.mechanics.locus.force_interval._interval_cg`).
+  column of the pool prices out (as :func:`primitives.mechanics.locus.force_interval.interval_end_cg`).
 * Two phases (artificial variables, then the objective). A warm basis from
   the previous nearby solve skips phase 1: used directly when primal
   feasible, else repaired by a few dual simplex pivots, else discarded.

@@ -53,9 +53,6 @@ def inside_support(support, r: np.ndarray) -> bool:
     return bool(shapely.intersects_xy(support, float(r[0]), float(r[1])))
 
 
-_inside_support = inside_support   # the name the modules of primitives.mechanics use
-
-
 def _disk_samples(a: float, r: np.ndarray, n: int) -> np.ndarray:
     psi = (np.arange(n) + 0.5) * (2 * math.pi / n)
     pts = [a * np.column_stack([np.cos(psi), np.sin(psi)])]

@@ -15,7 +15,7 @@ from ...errors import InputError
 from ...geometry import check_point, cross, perp
 from ...lp import highs
 from ..support import SupportCertificate
-from .force_interval import DEFAULT_N_POOL, _CGFailure, _interval_cg
+from .force_interval import DEFAULT_N_POOL, CGFailure, interval_end_cg
 from .membership import DEFAULT_N_BOUNDARY, DEFAULT_N_FRICTION, LPSettings, _solve_membership, _validate
 
 __all__ = ["support_for_lp"]
@@ -62,8 +62,8 @@ def _membership_cg(c, f, support, r, s, n_pool=None):
         sol = {}
         out = []
         try:
-            val = _interval_cg(c, support, r, s, 1, n_pool, fix_b=bf, solution=sol, hint=hint, out=out)
-        except _CGFailure:
+            val = interval_end_cg(c, support, r, s, 1, n_pool, fix_b=bf, solution=sol, hint=hint, out=out)
+        except CGFailure:
             return None, None
         if val is not None and sol:
             break

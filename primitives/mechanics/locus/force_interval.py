@@ -19,7 +19,7 @@ import numpy as np
 from ...errors import InputError
 from ...geometry import Disk, check_point, circumradius, cross, perp
 from ...lp import highs
-from ..support import _inside_support, _scale_of, boundary_samples
+from ..support import _scale_of, boundary_samples, inside_support
 from .membership import DEFAULT_N_BOUNDARY, DEFAULT_N_FRICTION, LPSettings, _friction_dirs, _validate, lp_columns
 
 __all__ = ["ForceInterval", "force_interval_lp", "DEFAULT_N_POOL", "interval_end_cg", "CGFailure"]
@@ -40,7 +40,7 @@ def _dunit_perp(d, dd):
 
 
 def _envelope(c, r, s, dr, A, colmap, w, x, y, which):
-    """d atan(b*) / dt for ``r(t) = r + t dr`` (see :func:`_interval_cg`)."""
+    """d atan(b*) / dt for ``r(t) = r + t dr`` (see :func:`interval_end_cg`)."""
     d = c - r
     de1 = s * _dunit_perp(d, -dr)
     de2 = perp(de1)
@@ -97,9 +97,6 @@ class CGFailure(RuntimeError):
     """The warm-started solver returned a non-definitive status (the caller falls back to the dense LP)."""
 
 
-_CGFailure = CGFailure
-
-
 def interval_end_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=40, hint=None, out=None,
                  fix_b=None, solution=None, dr=None, deriv=None):
     """One end of the force interval by column generation over a dense candidate pool.
@@ -132,7 +129,7 @@ def interval_end_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=4
     dw = w - r
     v = s * perp(dw) / np.hypot(dw[:, 0], dw[:, 1])[:, None]
     pool = np.column_stack([w, v, cross(w, v)]).T  # (5, M)
-    inside = _inside_support(support, r)
+    inside = inside_support(support, r)
     beq = np.array([0.0, 0.0, e1[0], e1[1], float(cross(c, e1))])
     colb = -np.array([0.0, 0.0, e2[0], e2[1], float(cross(c, e2))])
     pr = perp(r)
@@ -212,7 +209,7 @@ def interval_end_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=4
             if ms == S.kInfeasible:
                 return None
             if ms != S.kOptimal:
-                raise _CGFailure(h.modelStatusToString(ms))
+                raise CGFailure(h.modelStatusToString(ms))
             y = np.array(h.getSolution().row_dual)
             red = -(y @ pool)
             red[chosen] = 0.0
@@ -250,11 +247,8 @@ def interval_end_cg(c, support, r, s, which, n_pool=DEFAULT_N_POOL, max_rounds=4
     return math.atan(x[0])
 
 
-_interval_cg = interval_end_cg   # the name the locus modules use
-
-
 def _candidate_pool(support, r, n_pool, hint):
-    """Boundary candidates of :func:`_interval_cg`: the hint's points and a fan around each, then the
+    """Boundary candidates of :func:`interval_end_cg`: the hint's points and a fan around each, then the
     pool samples. Returns ``(w, number of hint points first)``."""
     w = boundary_samples(support, r, n_pool)
     if hint is None or not len(hint):
@@ -266,7 +260,7 @@ def _candidate_pool(support, r, n_pool, hint):
 
 
 def _initial_friction(hint_u):
-    """COR-mass friction directions of :func:`_interval_cg`'s first working set (16 regular ones, and a
+    """COR-mass friction directions of :func:`interval_end_cg`'s first working set (16 regular ones, and a
     fan around each hinted direction first). Returns ``(directions, fan_done)``."""
     u = _friction_dirs(16)
     if hint_u is None or not len(hint_u):
@@ -279,7 +273,7 @@ def _initial_friction(hint_u):
 
 
 def _price_boundary(red, thr, pool, chosen, colmap) -> list:
-    """New boundary columns of :func:`_interval_cg`: the most negative reduced cost of each of 12
+    """New boundary columns of :func:`interval_end_cg`: the most negative reduced cost of each of 12
     stretches of the pool (spreading the new columns), at most 12; marks them ``chosen``."""
     new = []
     bad = np.nonzero(red < thr)[0]
@@ -322,7 +316,7 @@ def _price_friction(y, thr, r, pr, fan_done, new, colmap) -> bool:
 
 
 def _support_of(x, colmap, w, allcols):
-    """The support of a solution of :func:`_interval_cg`: its boundary points and COR-mass friction vectors."""
+    """The support of a solution of :func:`interval_end_cg`: its boundary points and COR-mass friction vectors."""
     cm = np.asarray(colmap)
     act = (cm >= 0) & (x > 0)
     fr = (cm < 0) & (x > 0)
@@ -476,8 +470,8 @@ def _force_interval(c, support, r, s, settings, sides, use_cg, n_pool) -> ForceI
             continue
         if use_cg:
             try:
-                val = _interval_cg(c, support, r, s, which, n_pool)
-            except _CGFailure:
+                val = interval_end_cg(c, support, r, s, which, n_pool)
+            except CGFailure:
                 val, _ = _interval_lp(c, support, r, s, settings.doubled().doubled(), which)
         else:
             val, _ = _interval_lp(c, support, r, s, settings, which)

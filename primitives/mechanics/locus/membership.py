@@ -72,7 +72,7 @@ import numpy as np
 from ...errors import InputError
 from ...geometry import as_support, check_point, circumradius, cross, perp
 from ...lp import highs
-from ..support import _inside_support, _support_from_key, boundary_samples, support_key
+from ..support import _support_from_key, boundary_samples, inside_support, support_key
 
 __all__ = ["LPSettings", "lp_columns", "lp_contains", "lp_contains_many", "DEFAULT_N_BOUNDARY", "DEFAULT_N_FRICTION"]
 
@@ -138,7 +138,7 @@ def lp_columns(support, r, sense: int, settings: LPSettings = LPSettings()):
     cols = [np.column_stack([w, v, mom])]
     pts = [w]
     fric = [np.full_like(w, np.nan)]
-    if _inside_support(support, r):
+    if inside_support(support, r):
         u = _friction_dirs(settings.n_friction)
         cols.append(np.column_stack([np.tile(r, (len(u), 1)), u, cross(np.tile(r, (len(u), 1)), u)]))
         pts.append(np.tile(r, (len(u), 1)))

@@ -21,7 +21,7 @@ is one LP over a dense pool of boundary samples (plus a fan of points around
 the previous solve's support) with the COR-mass friction priced exactly,
 solved by the five-row simplex of :mod:`primitives.lp.small` warm-started
 from the previous solve's basis (column generation through HiGHS,
-:func:`primitives.mechanics.locus.force_interval._interval_cg`, when it fails). On a
+:func:`primitives.mechanics.locus.force_interval.interval_end_cg`, when it fails). On a
 polygon support both ends come at once from the simplex's compiled port
 :class:`primitives.lp._tableau.PolygonLP` (exact pricing along the edges, end
 to end in C), the per-end driver where it fails or is not built (the
@@ -80,12 +80,12 @@ from ...lp import highs
 from ...lp.small import SmallLPFailure
 from ...lp.small import compiled as _compiled
 from ...lp.small import interval_end as _interval_end_small
-from ..support import _inside_support, _scale_of, _support_from_key, boundary_samples, support_key
+from ..support import _scale_of, _support_from_key, boundary_samples, inside_support, support_key
 from .base import CORLocus as _Base
 from .base import LocusExtreme as _LocusExtreme
 from .base import _apply
 from .certificate import support_for_lp
-from .force_interval import _boundary_fan, _CGFailure, _interval_cg, _interval_lp
+from .force_interval import CGFailure, _boundary_fan, _interval_lp, interval_end_cg
 from .membership import LPSettings, _validate, lp_contains_many
 
 __all__ = ["PolygonLocus", "LocusBoundary", "LocusExtreme"]
@@ -195,7 +195,7 @@ def _margin(c, f, phi_f, skey, r, settings, side=None, state=None, u=None):
             warm = None if state is None else state.get(key)
             polygon = skey[0] == "polygon"
             if w_pool is None:
-                inside = _inside_support(support, r)
+                inside = inside_support(support, r)
                 if polygon:
                     V = _vertices(skey)
                     w_pool = V[np.hypot(V[:, 0] - r[0], V[:, 1] - r[1]) > 1e-12 * _scale_of(support)]
@@ -222,8 +222,8 @@ def _margin(c, f, phi_f, skey, r, settings, side=None, state=None, u=None):
             dl = [] if u is not None else None
             hint = None if state is None else state.get((sense, which))
             try:
-                val = _interval_cg(c, support, r, sense, which, settings.n_pool, hint=hint, out=out, dr=u, deriv=dl)
-            except _CGFailure:
+                val = interval_end_cg(c, support, r, sense, which, settings.n_pool, hint=hint, out=out, dr=u, deriv=dl)
+            except CGFailure:
                 val, _ = _interval_lp(c, support, r, sense, settings.doubled().doubled(), which)
             if state is not None and out:
                 state[(sense, which)] = (out[0], out[1])
@@ -277,7 +277,7 @@ def _polygon_ends(c, r, sense, skey, support, state):
         if state is not None:
             state[key] = lp
     try:
-        return lp.at(float(r[0]), float(r[1]), bool(_inside_support(support, r)))
+        return lp.at(float(r[0]), float(r[1]), bool(inside_support(support, r)))
     except _LPFailure:
         lp.warm = None
         return _SMALL_FAILED

@@ -106,7 +106,7 @@ from ...lp.small import interval as _small_interval
 from ..locus.force_interval import DEFAULT_N_POOL, ForceInterval, _force_interval, force_interval_lp
 from ..locus.membership import LPSettings
 from ..locus.polygon import PolygonLocus
-from ..support import _inside_support, _polygon_samples
+from ..support import _polygon_samples, inside_support
 from .base import SketchExtreme
 from .disk import CORSketch
 
@@ -402,7 +402,7 @@ class PolygonCORSketch:
                 w = np.vstack([w, self._fan(np.vstack(hw))])
         w = w[np.hypot(w[:, 0] - r[0], w[:, 1] - r[1]) > 1e-12 * self.radius]
         try:
-            vals, infos = _small_interval(c, r, s, w, _inside_support(self.support, r), warm=warm, dr=dr)
+            vals, infos = _small_interval(c, r, s, w, inside_support(self.support, r), warm=warm, dr=dr)
         except SmallLPFailure:
             fi = _force_interval(c, self.support, r, s, LPSettings(), (-1, 1), highs.available(), n_pool)
             return fi if dr is None else (fi, None)
