@@ -3,6 +3,7 @@ import math
 
 import numpy as np
 import pytest
+from oracles.polygon_sketch_reference import LegacyPolygonCORSketch
 from scipy.optimize import fsolve, nnls
 from shapely.geometry import Point, Polygon
 
@@ -231,7 +232,7 @@ def test_fence_footprint_tighter_than_disk():
 @pytest.fixture(scope="module")
 def rect_pair():
     c, al, mu, P = _rect_case()
-    return PolygonCORSketch(c, al, mu, P), PolygonCORSketch(c, al, mu, P, fast=False)
+    return PolygonCORSketch(c, al, mu, P), LegacyPolygonCORSketch(c, al, mu, P)
 
 
 # both LPs stop early by at most this much in angle (cor_lp._CG_STALL, lp_small._STALL_REL: 1e-6 relative in b)
@@ -304,7 +305,7 @@ def test_fast_extremes_cover_legacy_other_shapes(shape, theta, alpha, mu, t, max
     P = poly @ np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]]).T
     c = P[np.argmin(P[:, 0])]
     fast = PolygonCORSketch(c, math.radians(alpha), mu, Polygon(P))
-    old = PolygonCORSketch(c, math.radians(alpha), mu, Polygon(P), fast=False)
+    old = LegacyPolygonCORSketch(c, math.radians(alpha), mu, Polygon(P))
     w = (math.cos(t), math.sin(t))
     e, d = fast.extreme_linear(w, maximize=maximize), old.extreme_linear(w, maximize=maximize)
     ref = _legacy_proven(old, d, w, maximize)

@@ -30,8 +30,11 @@ maximum, and a minimum never below its minimum.
 
 Method and error direction
 --------------------------
+The search below was the first method; it now lives in the tests as the
+reference of the shipped path (``tests/oracles/polygon_sketch_reference.py``):
+
 * Sticking endpoints: exact LP membership on the sticking line, scanned from
-  the disk sketch's endpoint inward (``n_stick`` points), the outermost
+  the disk sketch's endpoint inward (12 points), the outermost
   transition bisected to ``tol * a`` and the reported end rounded **outward**
   to the outside end of the bracket; then pushed outward further while a 4x
   larger LP column pool still proves membership (the LP errs inward). A
@@ -47,8 +50,7 @@ Method and error direction
   polygon sketch between rays could be missed, so ``direction`` is
   ``UNKNOWN`` like the disk sketch's, with the cap making the result never
   worse than the disk bound.
-* Fast path (``fast=True``, the default; ``fast=False`` is the method above,
-  kept as the test oracle): the force intervals come from the five-row
+* The shipped path (the fast one): the force intervals come from the five-row
   simplex of :mod:`primitives.lp.small` on the same pool (plus a fan around
   the previous support), warm-started from the previous solve (column
   generation if it fails; same inward error direction). Lines are searched
@@ -72,15 +74,15 @@ Method and error direction
   ``nu_max``; sketches that share it (the quadrature's interval sketch and
   the sketch at its upper end) share one computation (module cache).
   ``tests/primitives/test_cor_sketch_polygon.py`` checks that the fast padded extremes
-  reach every legacy proven value and that its sticking ends contain the
-  legacy proven ends.
+  reach every proven value of the reference search and that its sticking ends contain the
+  reference's proven ends.
 * :attr:`rotation_sense` and :attr:`translation_mode` are the disk sketch's:
   translation depends only on the force line through the CM (not on the
   support), and the disk's set of possible senses contains the polygon's
   (conservative: "either" may be reported where the polygon is "cw").
 
 Cost: about 40-60 interval solves per sketch with its sticking ends and both linear
-extremes on the fast path (200-700 membership LPs on the legacy one); the measurements
+extremes on the fast path (200-700 membership LPs on the reference search); the measurements
 and the comparison of the two paths are in ``docs/findings.md`` ("Polygon-support sketch: cost and tightness").
 
 References
@@ -103,7 +105,7 @@ from ...geometry import Disk, as_support, check_finite, check_mu, check_point, c
 from ...lp import highs
 from ...lp.small import SmallLPFailure
 from ...lp.small import interval as _small_interval
-from ..locus.force_interval import DEFAULT_N_POOL, ForceInterval, _force_interval, force_interval_lp
+from ..locus.force_interval import DEFAULT_N_POOL, ForceInterval, _force_interval
 from ..locus.membership import LPSettings
 from ..locus.polygon import PolygonLocus
 from ..support import _polygon_samples, inside_support
@@ -191,19 +193,14 @@ class PolygonCORSketch:
     support : shapely Polygon or (n, 2) array_like
         The support region, containing the CM (origin).
     n_rays : int
-        Rays searched per slipping extreme.
-    n_stick : int
-        Scan points per sticking endpoint.
+        Rays searched per slipping extreme (at most 3 are used: the best bins of the disk sketch).
     tol : float
         Bisection tolerance relative to the circumradius.
     n_pool : int
         LP column pool (:func:`primitives.mechanics.locus.force_interval.force_interval_lp`).
     n_refine : int
-        Rounds of angular refinement around the best ray (legacy: two rays each, the step
-        halved; fast: ``n_refine + 2`` single rays by Brent's rule).
-    fast : bool
-        The fast path of the module docstring (default); False: the legacy search with
-        column-generation LPs (the test oracle).
+        Rounds of angular refinement around the best ray (``n_refine + 2`` single rays by
+        Brent's rule).
 
     Raises
     ------
@@ -225,8 +222,8 @@ class PolygonCORSketch:
     True
     """
 
-    def __init__(self, contact, edge_angle, mu_c, support, n_rays: int = 10, n_stick: int = 12,
-                 tol: float = 1e-6, n_pool: int = DEFAULT_N_POOL, n_refine: int = 6, fast: bool = True):
+    def __init__(self, contact, edge_angle, mu_c, support, n_rays: int = 10,
+                 tol: float = 1e-6, n_pool: int = DEFAULT_N_POOL, n_refine: int = 6):
         c = check_point(contact, "contact")
         al = check_finite(edge_angle, "edge_angle")
         if not (0.0 < al < math.pi):
@@ -247,7 +244,6 @@ class PolygonCORSketch:
         st(self, "n_hat", self.disk.n_hat)
         st(self, "phi0", self.disk.phi0)
         st(self, "n_rays", int(n_rays))
-        st(self, "n_stick", int(n_stick))
         st(self, "tol", float(tol))
         st(self, "n_pool", int(n_pool))
         st(self, "n_refine", int(n_refine))
@@ -256,7 +252,6 @@ class PolygonCORSketch:
         st(self, "_memo", {})
         st(self, "_ext_memo", {})
         st(self, "n_lp", 0)
-        st(self, "fast", bool(fast))
         st(self, "_warm", {})
         st(self, "_disk_best", {})
         st(self, "_coords", np.asarray(poly.exterior.coords, dtype=float)[:-1].copy())
@@ -311,11 +306,7 @@ class PolygonCORSketch:
         lo_a, hi_a = self.disk._arcs(np.array([mode]))
         lo_a, hi_a = float(lo_a[0]), float(hi_a[0])
         try:
-            if self.fast:
-                fi = self._interval(r, s, self.n_pool * int(pool_factor))
-            else:
-                fi = force_interval_lp(self.contact, self.support, r, sense=s,
-                                       n_pool=self.n_pool * int(pool_factor))
+            fi = self._margin_interval(r, s, self.n_pool * int(pool_factor))
         except InputError:
             memo[key] = -math.pi
             return -math.pi
@@ -381,6 +372,10 @@ class PolygonCORSketch:
         else:
             dm = dhi
         return m, dm
+
+    def _margin_interval(self, r: np.ndarray, s: int, n_pool: int):
+        """The force interval :meth:`margin` tests (:meth:`_interval`; the test reference overrides it)."""
+        return self._interval(r, s, n_pool)
 
     def _interval(self, r: np.ndarray, s: int, n_pool: int, dr=None):
         """The force interval at ``r`` (sense ``s``) by the dense five-row simplex
@@ -449,34 +444,10 @@ class PolygonCORSketch:
         res = np.array([self.margin(q) >= 0 for q in p.reshape(-1, 2)], dtype=bool)
         return bool(res[0]) if single else res
 
-    def _outermost(self, point_at, t_top: float, n_scan: int, want: int | None = None):
-        """Largest ``t`` in ``(0, t_top]`` with ``point_at(t)`` in the sketch (scan from outside, then bisect).
-
-        Returns ``(t_in, t_out)`` with ``t_in`` proven inside and the outward-rounded
-        ``t_out`` (``t_out >= t_in``; ``t_out`` not proven outside by the 4x pool), or None.
-        """
-        ts = t_top * np.linspace(1.0, 1.0 / n_scan, n_scan)
-        t_in = None
-        t_prev = None
-        m_in = m_prev = -math.pi
-        for t in ts:
-            m = self.margin(point_at(t), want=want)
-            if m >= 0:
-                t_in, m_in = float(t), m
-                break
-            t_prev, m_prev = float(t), m
-        if t_in is None:
-            return None
-        if t_prev is None:
-            return t_in, t_in
-        t_out, m_out = t_prev, m_prev
-        t_in, t_out = self._illinois(point_at, want, t_in, m_in, t_out, m_out)
-        # the LP errs inward: step outward while a 4x column pool still proves membership
-        return self._push_out(point_at, t_in, t_out, t_top, want=want, beyond=False)
-
     def _outermost_fast(self, point_at, t_top: float, want: int | None = None, guess: float | None = None):
-        """As :meth:`_outermost` (same return, same outward rounding except the 4x-pool step, see
-        :meth:`_push_out`), with fewer LP solves: ``t_top`` first, then inward from ``guess`` (default
+        """Largest ``t`` in ``(0, t_top]`` with ``point_at(t)`` in the sketch: ``(t_in, t_out)`` with
+        ``t_in`` proven inside and ``t_out >= t_in`` outward-rounded, or None (the reference search's
+        scan and bisection, except the 4x-pool step, see :meth:`_push_out`, with fewer LP solves): ``t_top`` first, then inward from ``guess`` (default
         ``0.98 t_top``) by doubling steps down to ``t_top / 8``, then Illinois on the margin."""
         m_top = self.margin(point_at(t_top), want=want)
         if m_top >= 0:
@@ -599,7 +570,7 @@ class PolygonCORSketch:
         """The LP errs inward: step outward from ``t_out`` while a 4x column pool still proves membership;
         returns the new ``(t_in, t_out)``. With ``beyond`` (the fast path) the rounded end is at least
         ``tol * radius`` beyond the last proven point (the widest final bracket of the legacy search),
-        within ``t_top``; the legacy search (:meth:`_outermost`) rounds to the first unproven step."""
+        within ``t_top``; without (the test reference's search) it rounds to the first unproven step."""
         step = max(t_out - t_in, 1e-6 * t_top)
         t = t_out
         for _ in range(4):
@@ -626,8 +597,8 @@ class PolygonCORSketch:
         div = self.disk.stick_intervals
         if not div:
             return None
-        key = (self.fast, tuple(self.contact.tolist()), self.edge_angle, float(self.nu[1]), tuple(div),
-               self._coords.tobytes(), self.n_pool, self.tol, self.n_stick)
+        key = (type(self), tuple(self.contact.tolist()), self.edge_angle, float(self.nu[1]), tuple(div),
+               self._coords.tobytes(), self.n_pool, self.tol, getattr(self, "n_stick", None))
         hit = _STICK_CACHE.get(key)
         if hit is None:
             hit = self._stick_ends_compute(div)
@@ -648,12 +619,7 @@ class PolygonCORSketch:
             def at(t):
                 return np.array([cx, y_from + t * span])
 
-            if self.fast:
-                res = self._newton_line(np.array([cx, y_from]), np.array([0.0, span]), 1.0, want=0)
-                if res is not None and res[0] < 1.0:
-                    res = self._push_out(at, res[0], res[1], 1.0, want=0)
-            else:
-                res = self._outermost(at, 1.0, self.n_stick, want=0)
+            res = self._stick_end(at, np.array([cx, y_from]), np.array([0.0, span]))
             if res is None:
                 return None
             return (y_from + res[0] * span, y_from + res[1] * span)
@@ -670,6 +636,14 @@ class PolygonCORSketch:
         if not math.isfinite(div[-1][1]) and high[0] >= cy + 0.999 * big:
             high = (high[0], math.inf)
         return low, high
+
+    def _stick_end(self, at, p0: np.ndarray, d: np.ndarray):
+        """Outermost proven point of the sticking line ``at(t) = p0 + t d``, ``t`` in ``(0, 1]``:
+        ``(t_in, t_out)`` as :meth:`_outermost_fast`, or None."""
+        res = self._newton_line(p0, d, 1.0, want=0)
+        if res is not None and res[0] < 1.0:
+            res = self._push_out(at, res[0], res[1], 1.0, want=0)
+        return res
 
     @property
     def stick(self) -> tuple[float, float] | None:
@@ -942,78 +916,6 @@ class PolygonCORSketch:
             return None
         return pts, v
 
-    def _slip_extreme(self, g: Callable, up: bool, linear: bool = False):
-        """(value, point, pad) of the max of ``g`` over the polygon's slipping locus, or None."""
-        if self.fast:
-            return self._slip_extreme_fast(g, up, linear)
-        got = self._disk_slip_values(g, up)
-        if got is None:
-            return None
-        pts, v = got
-        ang = np.arctan2(pts[:, 1], pts[:, 0])
-        nb = 48
-        b = np.floor((ang + math.pi) / _TWO_PI * nb).astype(int) % nb
-        best = {}
-        for i in np.nonzero(np.isfinite(v))[0]:
-            k = int(b[i])
-            if k not in best or v[i] > v[best[k]]:
-                best[k] = i
-        order = sorted(best.values(), key=lambda i: -v[i])[: self.n_rays]
-        found = []
-        for i in order:
-            p = pts[i]
-            # for g linear along the ray (g(t p) = t g(p)) the ray cannot beat the incumbent: skip it
-            if linear and found and max(v[i], 0.0) <= max(t[0] for t in found):
-                continue
-            res = self._outermost(lambda t, p=p: t * p, 1.0, 8, want=1 if up else -1)
-            if res is None:
-                continue
-            q_in, q_out = res[0] * p, res[1] * p
-            gi = float(g(q_in[None, :])[0])
-            go = float(g(q_out[None, :])[0])
-            if not math.isfinite(gi):
-                continue
-            found.append((gi, q_in, abs(go - gi) if math.isfinite(go) else 0.0, float(ang[i])))
-        if not found:
-            return None
-        found.sort(key=lambda t: -t[0])
-        # refinement rounds: rays half-way between the best ray and its nearest evaluated neighbours
-        th = found[0][3]
-        h = min([abs(_wrap(t[3] - th)) for t in found[1:]] + [_TWO_PI / nb])
-        rmax = 1.05 * float(np.max(np.hypot(pts[:, 0], pts[:, 1])))
-        for _ in range(self.n_refine):
-            h *= 0.5
-            for dth in (-h, h):
-                r = self._ray(th + dth, up, rmax, g)
-                if r is not None:
-                    found.append(r)
-            found.sort(key=lambda t: -t[0])
-            th = found[0][3]
-        val, q, pad_b, th = found[0]
-        return val, q, pad_b + _angular_drop(found, th, val, ang, v, nb)
-
-    def _ray(self, theta: float, up: bool, rmax: float, g: Callable):
-        """Outermost polygon-sketch COR of the wanted slip mode on the ray at ``theta`` from the CM:
-        ``(g value, point, bracket pad, theta)`` or None. The scan starts just beyond the disk
-        sketch's outermost point on the ray (the polygon's sketch is inside the disk's)."""
-        u = np.array([math.cos(theta), math.sin(theta)])
-        want = 1 if up else -1
-        ts = np.linspace(rmax / 400, rmax, 400)
-        P = ts[:, None] * u[None, :]
-        _, km = self.kinematics(P)
-        ind = np.nonzero(self.disk.contains(P) & (km == want))[0]
-        if len(ind) == 0:
-            return None
-        t_top = float(ts[min(ind[-1] + 1, len(ts) - 1)])
-        res = self._outermost(lambda t: t * u, t_top, 8, want=want)
-        if res is None:
-            return None
-        gi = float(g((res[0] * u)[None, :])[0])
-        go = float(g((res[1] * u)[None, :])[0])
-        if not math.isfinite(gi):
-            return None
-        return gi, res[0] * u, abs(go - gi) if math.isfinite(go) else 0.0, float(theta)
-
     accepts_slip_beyond = True
     """:meth:`extreme` and :meth:`extreme_linear` take ``slip_beyond``."""
 
@@ -1053,22 +955,8 @@ class PolygonCORSketch:
             i = int(np.argmax(v))
             if np.isfinite(v[i]):
                 cands.append((float(v[i]), P[i], "stick", 1e-12 * max(1.0, abs(float(v[i])))))
-        if self.fast:
-            self._disk_best.clear()
-            # modes by decreasing disk cap; a mode whose cap is below a proven value cannot win
-            caps = sorted(((self._disk_slip_cap(g, up), up) for up in (True, False)), key=lambda t: -t[0])
-            for cap, up in caps:
-                inc = max([t[0] for t in cands] + [floor0])
-                if not math.isfinite(cap) or cap <= inc:
-                    continue
-                r = self._slip_extreme_fast(g, up, linear, floor=inc, cap=cap)
-                if r is not None:
-                    cands.append((r[0], r[1], "slip_up" if up else "slip_down", r[2]))
-        else:
-            for up in (True, False):
-                r = self._slip_extreme(g, up, linear)
-                if r is not None:
-                    cands.append((r[0], r[1], "slip_up" if up else "slip_down", r[2]))
+        self._disk_best.clear()
+        self._slip_candidates(g, linear, cands, floor0)
         if self.translation_possible:
             V = self.translation_direction
             perp = np.array([-V[1], V[0]])
@@ -1085,7 +973,7 @@ class PolygonCORSketch:
         # cap by the disk sketch (a superset): its padded extreme bounds ours. The cap only lowers the
         # result; it cannot bind when the result is below a value the disk's extreme attains (its refined
         # slipping candidates, computed above on the fast path): then it is not computed.
-        floor_d = max(self._disk_best.values(), default=-math.inf) if self.fast else -math.inf
+        floor_d = max(self._disk_best.values(), default=-math.inf)
         self._disk_best.clear()
         de = None if val + err <= floor_d else self.disk.extreme(fn, maximize=maximize)
         if de is not None and math.isfinite(de.value):
@@ -1094,6 +982,18 @@ class PolygonCORSketch:
                 err = max(cap - val, 0.0)
                 val = min(val, cap)
         return SketchExtreme(sgn * val, np.asarray(pt, dtype=float), mode, err, ErrorDirection.UNKNOWN)
+
+    def _slip_candidates(self, g: Callable, linear: bool, cands: list, floor0: float) -> None:
+        """Append the slipping modes' ``(value, point, mode, pad)`` to ``cands``: the modes by decreasing
+        disk cap, skipping a mode whose cap is not above a proven value (it cannot win)."""
+        caps = sorted(((self._disk_slip_cap(g, up), up) for up in (True, False)), key=lambda t: -t[0])
+        for cap, up in caps:
+            inc = max([t[0] for t in cands] + [floor0])
+            if not math.isfinite(cap) or cap <= inc:
+                continue
+            r = self._slip_extreme_fast(g, up, linear, floor=inc, cap=cap)
+            if r is not None:
+                cands.append((r[0], r[1], "slip_up" if up else "slip_down", r[2]))
 
     def extreme_linear(self, w, maximize: bool = True, slip_beyond: float | None = None) -> SketchExtreme:
         """Extreme of ``w . r`` over the sketch (``+-inf`` when unbounded in that direction; cached).
