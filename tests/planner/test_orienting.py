@@ -98,9 +98,11 @@ def oracle_replay(part, prims, symmetry) -> set:
 
 
 SEEDS = list(range(8))
+# the fast tier plans four random parts against the oracle; the slow tier all eight
+TABLE_SEEDS = [s if s < 4 else pytest.param(s, marks=pytest.mark.slow) for s in SEEDS]
 
 
-@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("seed", TABLE_SEEDS)
 def test_table_plan_lengths_equal_the_breadth_first_oracle(seed):
     part = random_part(seed)
     prob = table_problem(part, 24)

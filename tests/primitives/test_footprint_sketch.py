@@ -129,9 +129,9 @@ def _check(name, node, beta):
     return wider, f.fallbacks
 
 
-@pytest.mark.parametrize("seed", [0, 1])
+@pytest.mark.parametrize("seed", [0, pytest.param(1, marks=pytest.mark.slow)])
 def test_fast_nodes_against_the_reference(seed):
-    """20 seeded nodes (a quick tier of the 240 below: the fast tier runs three times in CI)."""
+    """10 seeded nodes a seed (a quick tier of the 240 below: the fast tier runs three times in CI, with seed 0)."""
     got = [_check(*case) for case in seeded_cases(10, 100 + seed)]
     assert sum(fb for _, fb in got) <= 1          # nodes left to the disk sketch are rare
 
@@ -172,26 +172,28 @@ def test_slipping_part_past_the_sticking_end_at_zero_friction():
     assert row[0] >= reference_rates(node, beta)[0]
 
 
-def test_warm_starts_agree_with_cold_ones():
+@pytest.mark.parametrize("name,th,al,mu", [
+    ("bench", math.radians(108.45), math.radians(60), (0.0, 0.25)),
+    pytest.param("hept", 1.3, math.radians(75), (0.1, 0.4), marks=pytest.mark.slow),   # an interval from 0: bench
+    ("L", 0.7, math.radians(100), (0.0, 0.0)),
+], ids=["bench", "hept", "L"])
+def test_warm_starts_agree_with_cold_ones(name, th, al, mu):
     """Nodes evaluated in sequence (each warm-started from the last) agree with the same nodes evaluated
     alone, within their stated errors, where both are tracked; a node the tracker leaves to the disk
     sketch is only less tight, never less sound."""
-    for name, th, al, mu in (("bench", math.radians(108.45), math.radians(60), (0.0, 0.25)),
-                             ("hept", 1.3, math.radians(75), (0.1, 0.4)),
-                             ("L", 0.7, math.radians(100), (0.0, 0.0))):
-        node = node_setup(PARTS[name], th, al, mu)
-        betas = np.linspace(node.beta0, node.beta1, 14)[1:-1]
-        seq, fw = fast_rates(node, betas)
-        for b, row in zip(betas, seq):
-            (cold,), fc = fast_rates(node, [b])
-            for which, sg in ((0, 1.0), (1, -1.0)):
-                tol = row[2 + which] + cold[2 + which] + 1e-9 * abs(cold[which])
-                if b in fw._sk and b in fc._sk:
-                    assert abs(row[which] - cold[which]) <= tol, (name, b, which, row, cold)
-                elif b in fw._sk:        # cold went to the disk sketch, whose bound contains the footprint's
-                    assert sg * (cold[which] - row[which]) >= -tol, (name, b, which, row, cold)
-                elif b in fc._sk:
-                    assert sg * (row[which] - cold[which]) >= -tol, (name, b, which, row, cold)
+    node = node_setup(PARTS[name], th, al, mu)
+    betas = np.linspace(node.beta0, node.beta1, 14)[1:-1]
+    seq, fw = fast_rates(node, betas)
+    for b, row in zip(betas, seq):
+        (cold,), fc = fast_rates(node, [b])
+        for which, sg in ((0, 1.0), (1, -1.0)):
+            tol = row[2 + which] + cold[2 + which] + 1e-9 * abs(cold[which])
+            if b in fw._sk and b in fc._sk:
+                assert abs(row[which] - cold[which]) <= tol, (name, b, which, row, cold)
+            elif b in fw._sk:        # cold went to the disk sketch, whose bound contains the footprint's
+                assert sg * (cold[which] - row[which]) >= -tol, (name, b, which, row, cold)
+            elif b in fc._sk:
+                assert sg * (row[which] - cold[which]) >= -tol, (name, b, which, row, cold)
 
 
 def test_spike_tip_beyond_the_reference():

@@ -28,7 +28,12 @@ HEPT = [(math.cos(t) * (1.0 + 0.25 * math.sin(3 * t)), math.sin(t) * (1.0 + 0.25
 STALL_RAD = 2e-6    # the stall rule (1e-6 relative in b over three pivots) leaves up to ~1.1e-6 rad here
 
 
-@pytest.fixture(autouse=True, params=["compiled", "python"])
+# The Python reference runs in the fast tier where it is the only tableau (CI's tier built without the
+# extension, SENSORLESS_NO_EXT=1); beside the compiled one it runs with the slow tests (the full suite).
+_PYTHON = "python" if lp_small.compiled is None else pytest.param("python", marks=pytest.mark.slow)
+
+
+@pytest.fixture(autouse=True, params=["compiled", _PYTHON])
 def impl(request, monkeypatch):
     if request.param == "python":
         monkeypatch.setattr(lp_small, "compiled", None)

@@ -32,7 +32,12 @@ POOL = 512
 STALL_RAD = 1e-5
 
 
-@pytest.fixture(autouse=True, params=["compiled", "python"])
+# The Python reference runs in the fast tier where it is the only tableau (CI's tier built without the
+# extension, SENSORLESS_NO_EXT=1); beside the compiled one it runs with the slow tests (the full suite).
+_PYTHON = "python" if lp_small.compiled is None else pytest.param("python", marks=pytest.mark.slow)
+
+
+@pytest.fixture(autouse=True, params=["compiled", _PYTHON])
 def impl(request, monkeypatch):
     """Every check runs on the compiled tableau (primitives.lp._tableau) and on the Python reference."""
     if request.param == "python":

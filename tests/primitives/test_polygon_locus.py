@@ -136,7 +136,8 @@ def test_bad_polygons():
         PolygonLocus((1.0, 0.0), (0.0, 1.0), Disk(1.0))
 
 
-@pytest.mark.parametrize("k", range(len(CASES)), ids=["square", "square-side", "L-shape"])
+@pytest.mark.parametrize("k", [0, pytest.param(1, marks=pytest.mark.slow), 2],
+                         ids=["square", "square-side", "L-shape"])   # the square's other side: slow tier
 def test_dense_simplex_matches_column_generation(k, monkeypatch):
     """The interval ends by the dense simplex (primitives.lp.small, the default) and by column generation
     (HiGHS) give the same boundary within the root-finding tolerance plus the stopping rules of both LPs."""

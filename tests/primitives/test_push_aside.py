@@ -173,21 +173,23 @@ def test_rotation_bounds(mu):
     assert z.rotation_max == 0 and z.rotation_min == 0
 
 
-def test_interval_contains_endpoint_frictions():
+@pytest.mark.parametrize("mu", [0.1, 0.5, 0.3, pytest.param(0.2, marks=pytest.mark.slow),
+                                pytest.param(0.4, marks=pytest.mark.slow)])
+def test_interval_contains_endpoint_frictions(mu):
     # the bound over [0.1, 0.5] must contain the bounds at each friction of the interval taken as [mu, mu]:
-    # its two ends and interior points (the motion is not monotone in friction)
+    # its two ends and interior points (the motion is not monotone in friction; the fast tier takes the ends
+    # and the middle)
     b = np.array([0.3, 1.0])
     wlo, whi, wrlo, wrhi = encounter_range(b, (0.1, 0.5), rotation=True)
-    for mu in (0.1, 0.5, 0.2, 0.3, 0.4):
-        nlo, nhi, nrlo, nrhi = encounter_range(b, (mu, mu), rotation=True)
-        assert np.all(whi >= nhi - 1e-9), mu
-        assert np.all(wlo <= nlo + 1e-9), mu
-        # rotations: both are padded quadratures of the same exact maximum pi/2 - beta; within their padding
-        assert np.all(wrhi >= nrhi - 1e-6) and np.all(wrhi >= HALF - b - 1e-12), mu
-        assert np.all(wrlo <= nrlo + 1e-6), mu
-    # and the interval is strictly wider than an interior friction alone (so the test can fail)
-    nlo, nhi = encounter_range(b, (0.3, 0.3))
-    assert np.any(whi > nhi + 1e-6) or np.any(wlo < nlo - 1e-6)
+    nlo, nhi, nrlo, nrhi = encounter_range(b, (mu, mu), rotation=True)
+    assert np.all(whi >= nhi - 1e-9), mu
+    assert np.all(wlo <= nlo + 1e-9), mu
+    # rotations: both are padded quadratures of the same exact maximum pi/2 - beta; within their padding
+    assert np.all(wrhi >= nrhi - 1e-6) and np.all(wrhi >= HALF - b - 1e-12), mu
+    assert np.all(wrlo <= nrlo + 1e-6), mu
+    if mu == 0.3:
+        # and the interval is strictly wider than an interior friction alone (so the test can fail)
+        assert np.any(whi > nhi + 1e-6) or np.any(wlo < nlo - 1e-6)
 
 
 def _sample_cor(sk, beta, rng, mode):

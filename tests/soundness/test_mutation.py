@@ -72,9 +72,30 @@ def _pa_attack(bound, objectives):
                              bound=bound, policies=objectives)
 
 
-def test_push_aside_control_passes_on_both_paths():
-    assert _pa_attack(pa.push_aside_bounds(BETA, MU_PA, 1.0), True).success
-    assert _pa_attack(pa.encounter_range(BETA, MU_PA, 1.0, rotation=True), True).success
+def _pa_path(path):
+    if path == "bounds":
+        return pa.push_aside_bounds(BETA, MU_PA, 1.0)
+    return pa.encounter_range(BETA, MU_PA, 1.0, rotation=True)
+
+
+@pytest.mark.parametrize("path", ["bounds", pytest.param("range", marks=pytest.mark.slow)])
+def test_push_aside_control_passes_on_both_paths(path):
+    assert _pa_attack(_pa_path(path), True).success
+
+
+def test_push_aside_paths_state_the_same_numbers():
+    """The fast tier's control of the ``encounter_range`` path: its four numbers are those of
+    ``push_aside_bounds`` or looser (so the attack that passes on the one passes on the other: the stroke's
+    length follows the encounter maximum, which is the same), and a 5% unsound mutation of either is not."""
+    from simulator.attack import _pa_bounds
+
+    b, r = _pa_bounds(_pa_path("bounds")), _pa_bounds(_pa_path("range"))
+    assert r["encounter_max"] == b["encounter_max"]
+    assert r["encounter_min"] <= b["encounter_min"] and r["rotation_min"] <= b["rotation_min"]
+    assert r["rotation_max"] >= b["rotation_max"]
+    for name, (factors, _) in PA_CASES.items():
+        bad = r[name] * next(iter(factors.values()))
+        assert (bad < b[name]) if name.endswith("max") else (bad > b[name]), name
 
 
 @pytest.mark.parametrize("name", list(PA_CASES))
