@@ -18,7 +18,11 @@ the ray from the CM opposite to ``g``, at a random fraction of the distance to
 the region's boundary, with the load that cancels ``g``.
 
 Regions are a disk ``("disk", a)`` or a convex/simple polygon given by its
-vertices (CM at the origin, inside the polygon).
+vertices (CM at the origin, strictly inside the polygon: with the CM on the
+boundary, as for a part given in a frame with a corner at the origin, the
+boundary distances from the CM vanish and the adversarial families' loads are
+0/0; :func:`region` refuses such a polygon). A sample that is not finite
+raises :class:`SamplingError` instead of reaching the simulator.
 """
 from __future__ import annotations
 
@@ -27,9 +31,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Region", "region", "sample_supports", "boundary_distance", "balance", "KINDS"]
+__all__ = ["Region", "region", "sample_supports", "boundary_distance", "balance", "KINDS", "SamplingError"]
 
 KINDS = ("uniform", "clustered", "adversarial", "mixed")
+
+
+class SamplingError(RuntimeError):
+    """The sampler produced support points or loads that are not finite (a degenerate region)."""
 
 
 @dataclass(frozen=True)
@@ -58,7 +66,11 @@ def region(value) -> Region:
         raise InputError("region", "must be a disk radius or an (n, 2) array of polygon vertices")
     if not _inside_poly(v, np.zeros((1, 2)))[0]:
         raise InputError("region", "the CM (origin) lies outside the support polygon")
-    return Region(float(np.max(np.hypot(v[:, 0], v[:, 1]))), v)
+    a = float(np.max(np.hypot(v[:, 0], v[:, 1])))
+    if _edge_distance(v, np.zeros((1, 2)))[0] <= 1e-9 * a:
+        raise InputError("region", "the CM (origin) lies on the boundary of the support polygon; give the "
+                                   "polygon in its CM frame (only a point mass there has its centroid at the CM)")
+    return Region(a, v)
 
 
 def _inside_poly(v, pts):
@@ -71,12 +83,27 @@ def _inside_poly(v, pts):
         xi = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
     crossing = cond & (x < xi)
     inside = (np.sum(crossing, axis=1) % 2) == 1
-    # on an edge
-    ex, ey = x1 - x0, y1 - y0
+    return inside | (_edge_distance(v, pts) <= 1e-12 * (1 + np.abs(v).max()))   # on an edge
+
+
+def _edge_distance(v, pts):
+    """Distance from each point to the polygon's boundary (vectorised over points)."""
+    x, y = pts[:, 0:1], pts[:, 1:2]
+    x0, y0 = v[:, 0][None], v[:, 1][None]
+    ex, ey = np.roll(v[:, 0], -1)[None] - x0, np.roll(v[:, 1], -1)[None] - y0
     t = ((x - x0) * ex + (y - y0) * ey) / np.maximum(ex * ex + ey * ey, 1e-300)
     t = np.clip(t, 0, 1)
-    d = np.hypot(x0 + t * ex - x, y0 + t * ey - y)
-    return inside | (d.min(axis=1) <= 1e-12 * (1 + np.abs(v).max()))
+    return np.hypot(x0 + t * ex - x, y0 + t * ey - y).min(axis=1)
+
+
+def _finite(W, P, what: str):
+    """``(W, P)``, or :class:`SamplingError` naming the first world with a non-finite point or load."""
+    bad = ~(np.isfinite(W).all(axis=(1, 2)) & np.isfinite(P).all(axis=1))
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise SamplingError(f"{what}: {int(bad.sum())} of {len(bad)} sampled supports are not finite (first: "
+                            f"world {i}, points {W[i].tolist()}, loads {P[i].tolist()})")
+    return W, P
 
 
 def boundary_distance(reg: Region, directions) -> np.ndarray:
@@ -130,7 +157,7 @@ def balance(rng, reg: Region, W, q, frac_lo: float = 0.3, frac_hi: float = 0.999
     wb = np.where((gn > 0)[:, None], wb, 0.0)
     W2 = np.concatenate([W, wb[:, None, :]], axis=1)
     P2 = np.concatenate([q * (1 - e)[:, None], e[:, None]], axis=1)
-    return W2, P2
+    return _finite(W2, P2, "balance")
 
 
 def sample_supports(rng, reg, n: int, k: int = 8, kind: str = "uniform"):
@@ -153,6 +180,14 @@ def sample_supports(rng, reg, n: int, k: int = 8, kind: str = "uniform"):
         Support points (part frame).
     P : (n, k) ndarray
         Loads (sum 1, centroid exactly the CM up to round-off).
+
+    Raises
+    ------
+    InputError
+        Bad ``k`` or ``kind``, or a region refused by :func:`region` (the CM outside the polygon or
+        on its boundary).
+    SamplingError
+        If a sampled support is not finite (never reaches the caller as NaN).
 
     Examples
     --------
@@ -256,6 +291,7 @@ def sample_supports(rng, reg, n: int, k: int = 8, kind: str = "uniform"):
             W[j, 1] = -u[j] * Rb[j, None]
             P[j, 0] = qm[j]
             P[j, 1] = 1 - qm[j]
+    _finite(W, P, "adversarial supports")
     if k > 3:
         # a little load on extra points, then re-balance with the last point
         extra = _uniform_points(rng, reg, (n, k - 4))

@@ -520,3 +520,35 @@ def test_step_batches_keep_each_steps_attacks_in_one_process():
         else:
             assert b == [list(range(x, y)) for x, y in _batches(trials, workers)]
     assert _step_batches(100, 2, 4, False) == [list(range(0, 50)), list(range(50, 100))]
+
+
+def test_a_polygon_with_the_cm_on_its_boundary_is_refused():
+    """The L-bracket in its scenario frame has a corner at the origin: the boundary distances from the "CM"
+    vanish along half the directions and the adversarial families' loads were 0/0 (NaN reached attack_fence
+    with support="footprint"). The region is refused; in its CM frame every kind samples finite supports."""
+    from shapely.geometry import Polygon
+
+    lb = np.array([(0, 0), (3, 0), (3, 0.8), (0.8, 0.8), (0.8, 2), (0, 2)], float)
+    with pytest.raises(InputError, match="boundary") as e:
+        region(lb)
+    assert e.value.field == "region"
+    with pytest.raises(InputError, match="boundary"):
+        sample_supports(np.random.default_rng(0), lb, 20, 8, "adversarial")
+    with pytest.raises(InputError, match="boundary"):     # the origin on an edge
+        region([(-1, 0), (1, 0), (1, 1), (-1, 1)])
+    centred = lb - np.asarray(Polygon(lb).centroid.coords[0])
+    for kind in ("adversarial", "mixed", "uniform", "clustered"):
+        for k in (2, 3, 4, 8):
+            W, P = sample_supports(np.random.default_rng(1), centred, 300, k, kind)
+            assert np.isfinite(W).all() and np.isfinite(P).all(), (kind, k)
+            assert np.allclose(np.einsum("nk,nki->ni", P, W), 0, atol=1e-12)
+
+
+def test_a_non_finite_sample_raises_a_clear_error(monkeypatch):
+    """The guard: a boundary distance that is not finite (a degenerate region) raises SamplingError naming
+    the world, instead of handing NaN loads to the simulator."""
+    import simulator.sampling as sampling
+
+    monkeypatch.setattr(sampling, "boundary_distance", lambda reg, d: np.zeros(np.shape(d)[:-1]))
+    with pytest.raises(sampling.SamplingError, match="not finite"), np.errstate(invalid="ignore", divide="ignore"):
+        sampling.sample_supports(np.random.default_rng(0), 1.0, 10, 8, "adversarial")
