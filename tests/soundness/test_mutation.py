@@ -59,6 +59,38 @@ def test_fence_mutation_is_caught(name, monkeypatch):
 
 # ------------------------------------------------------------------------------------------------ push-aside
 BETA, MU_PA = 0.8, (0.1, 0.5)          # mu_min > 0: the minimum rotation is not trivially 0
+
+# The push-aside attacks of a control and of its mutations simulate the same worlds (the same seed, the
+# same stroke: its length follows the encounter maximum only beyond 8 radii, and the policies' tables are
+# shared): the bound decides the verdict, not the motion. The simulations are deterministic, so each is
+# run once per process and handed again to the attacks that ask for it with the same arguments.
+_SIMULATED: dict = {}
+
+
+def _frozen(v):
+    if isinstance(v, np.ndarray):
+        return ("array", v.shape, v.dtype.str, v.tobytes())
+    if isinstance(v, (list, tuple)):
+        return tuple(_frozen(x) for x in v)
+    if isinstance(v, (int, float, str, bool, type(None))):
+        return v
+    return ("object", id(v))             # a policy: cached_policy hands the same object for the same tables
+
+
+@pytest.fixture
+def same_simulations(monkeypatch):
+    import simulator.attack as attack
+
+    real = attack.simulate_point
+
+    def simulate_point(*args, **kwargs):
+        key = (_frozen(args), tuple(sorted((k, _frozen(v)) for k, v in kwargs.items())))
+        hit = _SIMULATED.get(key)
+        if hit is None:
+            hit = _SIMULATED[key] = (real(*args, **kwargs), args, kwargs)   # the arguments keep the ids alive
+        return hit[0]
+
+    monkeypatch.setattr(attack, "simulate_point", simulate_point)
 PA_CASES = {
     "encounter_max": ({"encounter_max": 1 - UNSOUND}, ("max",)),
     "encounter_min": ({"encounter_min": 1 + UNSOUND}, ("min",)),
@@ -79,7 +111,7 @@ def _pa_path(path):
 
 
 @pytest.mark.parametrize("path", ["bounds", pytest.param("range", marks=pytest.mark.slow)])
-def test_push_aside_control_passes_on_both_paths(path):
+def test_push_aside_control_passes_on_both_paths(path, same_simulations):
     assert _pa_attack(_pa_path(path), True).success
 
 
@@ -99,7 +131,7 @@ def test_push_aside_paths_state_the_same_numbers():
 
 
 @pytest.mark.parametrize("name", list(PA_CASES))
-def test_push_aside_bounds_mutation_is_caught(name, monkeypatch):
+def test_push_aside_bounds_mutation_is_caught(name, monkeypatch, same_simulations):
     factors, objectives = PA_CASES[name]
     real = pa.push_aside_bounds
     monkeypatch.setattr(pa, "push_aside_bounds", lambda *a, **k: _scaled(real(*a, **k), **factors))
@@ -119,7 +151,7 @@ def _mutated_range(real, index, factor):
 
 
 @pytest.mark.parametrize("name", list(PA_CASES))
-def test_encounter_range_mutation_is_caught(name, monkeypatch):
+def test_encounter_range_mutation_is_caught(name, monkeypatch, same_simulations):
     """The path PushAside uses: ``encounter_range`` made 5% unsound, attacked directly."""
     factors, objectives = PA_CASES[name]
     monkeypatch.setattr(pa, "encounter_range", _mutated_range(pa.encounter_range, _RANGE_INDEX[name],
@@ -142,7 +174,7 @@ def _stroke_outcome():
 
 
 @pytest.mark.parametrize("name,factor", [("encounter_max", 1 - UNSOUND), ("encounter_min", 1 + UNSOUND)])
-def test_push_aside_outcome_mutation_is_caught(name, factor, monkeypatch):
+def test_push_aside_outcome_mutation_is_caught(name, factor, monkeypatch, same_simulations):
     """PushAside.apply with ``encounter_range`` 5% unsound: its final positions miss simulated disks."""
     belief, out = _stroke_outcome()
     path = np.asarray(out.pusher_path.coords)
