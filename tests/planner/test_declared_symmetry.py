@@ -119,10 +119,26 @@ def _independent_defect(poly: Polygon, k: int) -> tuple[float, float]:
     return d, d + _DENSIFY * float(np.max(np.hypot(seg[:, 0], seg[:, 1]))) / 2
 
 
+_POLYGONS = dict(k=st.integers(3, 12), phase=st.floats(0, 2 * math.pi), scale=st.floats(0.01, 1000),
+                 decimals=st.integers(4, 8), stretch=st.floats(1.0, 1.3))
+
+
+@pytest.mark.slow
 @settings(max_examples=25)
-@given(k=st.integers(3, 12), phase=st.floats(0, 2 * math.pi), scale=st.floats(0.01, 1000),
-       decimals=st.integers(4, 8), stretch=st.floats(1.0, 1.3))
+@given(**_POLYGONS)
 def test_detection_and_check_agree_with_an_independent_hausdorff(k, phase, scale, decimals, stretch):
+    _detection_and_check_agree(k, phase, scale, decimals, stretch)
+
+
+@pytest.mark.quick
+@settings(max_examples=8)
+@given(**_POLYGONS)
+def test_detection_and_check_agree_with_an_independent_hausdorff_quick(k, phase, scale, decimals, stretch):
+    """The fast tier's copy of the test above, on fewer polygons."""
+    _detection_and_check_agree(k, phase, scale, decimals, stretch)
+
+
+def _detection_and_check_agree(k, phase, scale, decimals, stretch):
     # a regular k-gon (scaled, rounded relative to its size), possibly stretched along x
     base = _regular(k, 1.0, phase)
     p = affinity.scale(base, stretch * scale, scale, origin=(0, 0))
