@@ -339,3 +339,16 @@ def test_slip_beyond_asks_only_for_slipping_cors_above_a_value():
         high = sk.extreme_linear(w, maximize, slip_beyond=low.value + sgn * 1.0)
         assert high.mode == "none" and math.isnan(high.value)
     assert checked >= 1
+
+
+def test_modes_are_those_the_slipping_search_proves(rect_sketch):
+    """``modes`` (what ``sensorless sketch --polygon`` prints): a slipping mode is possible where the shipped
+    search proves a COR of it, and the sticking mode where the sticking locus is not empty."""
+    sk = rect_sketch
+    m = sk.modes
+    assert set(m) == {"stick", "slip_up", "slip_down"}
+    assert set(m.values()) <= {"impossible", "possible", "certain"}
+    for up, name in ((True, "slip_up"), (False, "slip_down")):
+        proven = sk._slip_extreme_fast(lambda P: -np.hypot(P[:, 0], P[:, 1]), up) is not None
+        assert (m[name] != "impossible") == (proven or sk.translation_mode == name), name
+    assert (m["stick"] != "impossible") == (sk.stick is not None or sk.translation_mode == "stick")

@@ -782,11 +782,16 @@ class PolygonCORSketch:
         self._disk_best[up] = best
         return best + max(10.0 * err, 1e-12 * max(1.0, abs(best)))
 
+    def _slip_extreme(self, g: Callable, up: bool, linear: bool = False):
+        """(value, point, pad) of the max of ``g`` over the polygon's slipping locus, or None
+        (:meth:`_slip_extreme_fast`; the test reference overrides it with its ray search)."""
+        return self._slip_extreme_fast(g, up, linear)
+
     def _slip_extreme_fast(self, g: Callable, up: bool, linear: bool = False, floor: float = -math.inf,
                            cap: float | None = None):
         """(value, point, pad) of the max of ``g`` over the polygon's slipping locus, or None (fast path).
 
-        The rays of :meth:`_slip_extreme` (best disk samples per angular bin), but only the
+        The rays of the reference search (best disk samples per angular bin), but only the
         ``n_rays_fast`` best bins and ``n_refine_fast`` refinement rounds; a ray's search starts at the
         disk sketch's outermost point on it, guessed inward by the polygon/disk radius ratio of the
         previous ray; the search stops early when a proven value reaches the disk's padded cap
