@@ -814,9 +814,15 @@ class _FootprintIntegrand(_Integrand):
     every node where the disk batch does not apply (a translation), goes through the single-sketch
     path of the parent class (:class:`primitives.mechanics.sketch.polygon.PolygonCORSketch` over the
     interval and at its two ends).
+
+    ``comps`` names the rates searched at a node: 0 the largest advance rate (the smallest ``w · r``),
+    1 the smallest. A rate not searched is reported as the trivial 0 with no error and no part ("none"),
+    and only the searched ones may be integrated (``_integrate``'s ``comps``). The push map asks for the
+    maximum only (``comps=(0,)``: the other extreme cost about four fifths of a node's LP solves on the
+    L-bracket plan); with ``workers > 1`` the two are integrated in two processes.
     """
 
-    def __init__(self, cnorm, alpha, mu, poly0, beta0, a):
+    def __init__(self, cnorm, alpha, mu, poly0, beta0, a, comps: tuple[int, ...] = (0, 1)):
         self.poly0 = np.asarray(poly0, dtype=float)
         if _signed_area(self.poly0) < 0:
             self.poly0 = self.poly0[::-1].copy()
@@ -831,6 +837,9 @@ class _FootprintIntegrand(_Integrand):
         self.fallbacks = 0
         self.failed = []         # β of the nodes left to the disk sketch, in evaluation order
         self.n_lp = 0
+        self.comps = tuple(sorted(set(int(c) for c in comps)))
+        if not self.comps or not set(self.comps) <= {0, 1}:
+            raise ValueError(f"comps must name rates 0 and/or 1, got {comps!r}")
 
     def polygon(self, beta):
         d = -(beta - self.beta0)
@@ -885,8 +894,10 @@ class _FootprintIntegrand(_Integrand):
             self.flags.add("sense:none")
             self.modes[beta] = ("none", "none")
             return (math.inf, 0.0, 0.0, 0.0)
-        self.modes[beta] = (PARTS[jmax] + "|disk", PARTS[jmin] + "|disk")
-        return ((ca - lo) / self.sa, (ca - hi) / self.sa, 0.0, 0.0)
+        self.modes[beta] = (PARTS[jmax] + "|disk" if 0 in self.comps else "none",
+                            PARTS[jmin] + "|disk" if 1 in self.comps else "none")
+        return ((ca - lo) / self.sa if 0 in self.comps else 0.0, (ca - hi) / self.sa if 1 in self.comps else 0.0,
+                0.0, 0.0)
 
     def _track(self, beta, row, warm):
         """The tracked sketch at β and its two extremes ``(sk, lo, hi)``, or None where the tracker fails
@@ -894,8 +905,9 @@ class _FootprintIntegrand(_Integrand):
         sk = FootprintSketch(self.contact(beta), self.alpha, self.nu, self.polygon(beta), self.ah, -1, row,
                              warm=warm, beta=beta)
         try:
-            lo = self._extreme(sk, row, False)
-            hi = self._extreme(sk, row, True)
+            none = (float(self.contact(beta) @ self.ah), 0.0, "none")      # a rate of 0, not searched
+            lo = self._extreme(sk, row, False) if 0 in self.comps else none
+            hi = self._extreme(sk, row, True) if 1 in self.comps else none
         except TrackFailure:
             return None
         finally:
@@ -946,7 +958,7 @@ class _FootprintIntegrand(_Integrand):
         ca = float(self.contact(beta) @ self.ah)
         emax, emin = e_lo / self.sa, e_hi / self.sa
         self.ext_err = max(self.ext_err, emax, emin)
-        self.modes[beta] = (p_lo + "|int", p_hi + "|int")
+        self.modes[beta] = (p_lo + "|int" if 0 in self.comps else "none", p_hi + "|int" if 1 in self.comps else "none")
         return ((ca - v_lo) / self.sa, (ca - v_hi) / self.sa, emax, emin)
 
     @staticmethod
@@ -1157,11 +1169,12 @@ def _exact_disk_cells(cnorm, b0, b1, alpha, mu, a, rtol, only_min, cell):
             max(g[2] for g in got), sum(g[3] for g in got))
 
 
-def _exact_footprint_cells(poly0, cnorm, b0, b1, alpha, mu, a, rtol, max_eval, cell, workers=1):
+def _exact_footprint_cells(poly0, cnorm, b0, b1, alpha, mu, a, rtol, max_eval, cell, workers=1, need_min=True):
     """:func:`_exact_footprint` over :func:`_cells`, the part turned to each cell's start (coordinates rounded
     to 1e-13 so that the cache finds a cell again from another start)."""
     if cell is None:
-        return _exact_footprint(poly0, cnorm, b0, b1, alpha, mu, a, rtol, max_eval, workers=workers)
+        return _exact_footprint(poly0, cnorm, b0, b1, alpha, mu, a, rtol, max_eval, workers=workers,
+                                need_min=need_min)
     p0 = np.asarray(poly0, dtype=float)
     got = []
     pieces = _cells(b0, b1, cell)
@@ -1170,7 +1183,7 @@ def _exact_footprint_cells(poly0, cnorm, b0, b1, alpha, mu, a, rtol, max_eval, c
         cs, sn = math.cos(d), math.sin(d)
         pl = tuple((_key(float(x)), _key(float(y))) for x, y in p0 @ np.array([[cs, -sn], [sn, cs]]).T)
         got.append(_exact_footprint(pl, _key(cnorm), lo, hi, _key(alpha), mu, _key(a), rtol, max_eval,
-                                    workers=workers))
+                                    workers=workers, need_min=need_min))
     return (_overhang(_sum_quads([g[0] for g in got]), b1, pieces), frozenset().union(*(g[1] for g in got)),
             max(g[2] for g in got), sum(g[3] for g in got))
 
@@ -1206,16 +1219,46 @@ _FOOTPRINT_CACHE = _Memo(512)
 
 def _exact_footprint(poly0: tuple[tuple[float, float], ...], cnorm: float, beta0: float, beta1: float,
                      alpha: float, mu: tuple[float, float], a: float, rtol: float, max_eval: int,
-                     nodes: int = _FOOTPRINT_NODES, workers: int = 1):
-    key = (poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes)
-    return _FOOTPRINT_CACHE.get_or(key, lambda: _exact_footprint_compute(*key, workers=workers))
+                     nodes: int = _FOOTPRINT_NODES, workers: int = 1, need_min: bool = True):
+    key = (poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes, bool(need_min))
+    other = _FOOTPRINT_CACHE.get(key[:-1] + (not need_min,))
+    if not need_min and other is not None:
+        return other            # a result with both integrals serves a call for the maximum alone
+    return _FOOTPRINT_CACHE.get_or(key, lambda: _exact_footprint_compute(*key, workers=workers, max_part=other))
 
 
-def _exact_footprint_compute(poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes, workers):
+def _exact_footprint_compute(poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes, need_min, workers,
+                             max_part=None):
     """The footprint integrals over ``[beta0, beta1]``; next to a translation (a pole of the rate) the head
     ``[beta0, h]`` where the tracker cannot follow the sketch (:func:`_pole_head`) is the disk support's
-    integral (sound: the footprint's sketch lies inside the disk's), the rest the footprint's."""
-    f = _FootprintIntegrand(cnorm, alpha, mu, poly0, beta0, a)
+    integral (sound: the footprint's sketch lies inside the disk's), the rest the footprint's. With
+    ``need_min=False`` only the maximum's integral (component 0) is controlled; component 1 is 0. With
+    both, the maximum and the minimum are integrated apart, each searching its own extreme at its own
+    nodes (in two processes with ``workers > 1``, :func:`primitives.numerics.parallel.fork_map`; the same
+    numbers for any ``workers``), and joined (:func:`_join_parts`): each integral is sound by itself. On
+    the benchmark's nine cases the two apart cost 5.4 s of CPU against 5.7 s together (the quadrature of
+    one rate no longer refines where only the other needs it). ``max_part``: the maximum's result already
+    computed (a call with ``need_min=False``), reused."""
+    args = (poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes)
+    if not need_min:
+        return _footprint_part(*args, (0,))
+    if max_part is not None:
+        return _join_parts([max_part, _footprint_part(*args, (1,))])
+    return _join_parts(fork_map(lambda comps: _footprint_part(*args, comps), [(0,), (1,)], min(int(workers), 2)))
+
+
+def _join_parts(parts):
+    """One result from :func:`_footprint_part` of the maximum (``comps=(0,)``) and of the minimum (``(1,)``)."""
+    (q0, f0, e0, c0), (q1, f1, e1, c1) = parts
+    vals = (q0.values[0], q1.values[1], q0.values[2], q1.values[3])
+    errs = (q0.errors[0], q1.errors[1], q0.errors[2], q1.errors[3])
+    return (_Quad(vals, errs, q0.n_eval + q1.n_eval, q0.converged and q1.converged, q0.samples + q1.samples),
+            frozenset(f0 | f1), max(e0, e1), c0 + c1)
+
+
+def _footprint_part(poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max_eval, nodes, comps):
+    """:func:`_exact_footprint_compute` of the rates ``comps`` (see :class:`_FootprintIntegrand`)."""
+    f = _FootprintIntegrand(cnorm, alpha, mu, poly0, beta0, a, comps=comps)
     pole = _nearby_pole(beta0, beta1, alpha, mu)
     head = beta0 if pole is None else _pole_head(f, beta0, beta1, pole)
     qs, flags, ext_err, count = [], set(), 0.0, 0
@@ -1225,7 +1268,7 @@ def _exact_footprint_compute(poly0, cnorm, beta0, beta1, alpha, mu, a, rtol, max
         # taken again (the nodes evaluated so far are kept)
         n0 = len(f.failed)
         budget = max_eval if pole is None else min(max_eval, f.count + _POLE_BUDGET)
-        q = _integrate(f, head, beta1, rtol, 1e-9 * a, budget, pole, nodes=nodes)
+        q = _integrate(f, head, beta1, rtol, 1e-9 * a, budget, pole, comps=comps, nodes=nodes)
         failed = [b for b in f.failed[n0:] if b >= head]
         if q.converged or not failed or budget >= max_eval:
             qs.append(q)
@@ -1264,32 +1307,39 @@ def _pole_head(f: _FootprintIntegrand, b0: float, b1: float, pole: float) -> flo
     above the failures): ``b0`` when fewer than two probes fail, ``b1`` at most. Where that is too
     low, :func:`_exact_footprint_compute` moves it up.
 
-    The head also covers the far field (:meth:`_FootprintIntegrand.far`, located by bisection in
-    ``log(β - pole)`` on the disk sketch alone), where every node is left to the disk sketch: there the
+    The head also covers the far field (:meth:`_FootprintIntegrand.far`, located by a batched search
+    in ``log(β - pole)`` on the disk sketch alone), where every node is left to the disk sketch: there the
     tracker's rays were seen to stop short of the extreme (by 0.4 % of the rate, 2·10⁴ circumradii out).
     """
-    # the far field: a bisection in log(β - pole) on the disk rows alone (no tracking)
+    # the far field: located in log(β - pole) on the disk rows alone (no tracking), by three rounds of
+    # 63 points each, every round's disk rows in one batch (the bracket shrinks 64-fold a round: 2^-18
+    # of the log range; a floor a little high only leaves a little more to the disk sketch, which is
+    # sound, and every node beyond 10^3 circumradii above it is left to the disk sketch anyway)
     floor = b0
     if f.far(b0):
         lo, hi = math.log(b0 - pole), math.log(b1 - pole)
         if f.far(b1):
             return b1
-        for _ in range(30):
-            mid = 0.5 * (lo + hi)
-            if f.far(pole + math.exp(mid)):
-                lo = mid
-            else:
-                hi = mid
+        for _ in range(3):
+            us = [lo + (hi - lo) * k / 64 for k in range(1, 64)]
+            xs = [pole + math.exp(u) for u in us]
+            f._disk_rows(xs)
+            j = next((k for k, x in enumerate(xs) if not f.far(x)), len(xs))
+            lo, hi = (us[j - 1] if j > 0 else lo), (us[j] if j < len(us) else hi)
         floor = min(pole + math.exp(hi), b1)
     bad = []
+    probes = []
     d = b1 - pole
     while True:
         d /= _POLE_RATIO
         x = pole + d
         if x <= floor:
             break
+        probes.append(x)
+    f._disk_rows(probes)                   # the probes' disk rows in one batch, then tracked in order
+    for x in probes:
         f.many([x])
-        if not (f.modes[x][0].endswith("|int") and f.modes[x][1].endswith("|int")):
+        if not all(f.modes[x][c].endswith("|int") for c in f.comps):
             bad.append(x)
     if len(bad) < 2:
         return floor
@@ -1442,17 +1492,20 @@ def _friction_interval(mu_c, mu_min) -> tuple[float, float]:
     return (lo, hi)
 
 
-def _footprint_bounds(poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guaranteed, disk, cell=None):
+def _footprint_bounds(poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guaranteed, disk, cell=None,
+                      need_min=True):
     """The footprint-support bounds of :func:`fence_alignment` in the canonical problem.
 
     ``poly0`` is the part in the clockwise sketch frame and ``disk`` the disk-support
     ``(exact_max, exact_min, err_max, err_min)``, which also hold for the footprint (it lies
     inside the circumscribed disk). Returns ``(fp_max, fp_min, (err_max, err_min), note, n_sketches)``.
+    With ``need_min=False`` the footprint's minimum is not integrated: ``fp_min`` is the disk's
+    ``exact_min`` (a lower bound for the footprint too) with its error.
     """
     exact_max, exact_min, err_max, err_min = disk
     try:
         fp = _exact_footprint_cells(poly0, cnorm, b0, b1, alpha_c, mu, a, max(float(rtol), _FOOTPRINT_RTOL),
-                                    _FOOTPRINT_MAX_NODES, cell, workers=workers) \
+                                    _FOOTPRINT_MAX_NODES, cell, workers=workers, need_min=need_min) \
             if guaranteed else None
     except InputError as exc:
         if exc.field != "support":
@@ -1476,6 +1529,9 @@ def _footprint_bounds(poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guara
     if fp_max > exact_max:
         fp_note += f"; capped by the disk bound (raw {fp_max:.6g})"
         fp_max = exact_max
+    if not need_min:
+        fp_note = "; ".join(x for x in (fp_note.strip("; "), "minimum: the disk support's (need_min=False)") if x)
+        return fp_max, exact_min, (e1, err_min), fp_note, cf
     return fp_max, max(fp_min, exact_min), (e1, e2), fp_note, cf
 
 
@@ -1512,9 +1568,9 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     workers : int
         Processes for the quadrature nodes of a non-disk support searched one sketch at a time
         (:class:`_Integrand`, forked on Linux by :func:`primitives.numerics.parallel.fork_map`).
-        The footprint bound's tracked integrand evaluates its nodes in this process, in order, each
-        warm-started from the nearest one before it, whatever the value; the result is the same
-        for any value. Default 1 (no process is started).
+        The footprint bound's tracked integrand evaluates its nodes in order, each warm-started from
+        the nearest one before it; its maximum and minimum are integrated apart, in two processes
+        when ``workers > 1``. The result is the same for any value. Default 1 (no process is started).
     cell : float, optional
         Split the integrals at a grid of collision angles ``β_final - k cell`` (radians) that depends
         only on the part, the contact vertex, the fence angle and the friction, not on the start: the
@@ -1526,7 +1582,8 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         False when only the maximum is wanted: where a pure translation is possible from the start range
         (the maximum is infinite, decided in closed form by :func:`translation_betas` before any
         quadrature) the disk bound then returns at once, ``exact_min`` the trivial lower bound 0 instead
-        of its integral. Default True.
+        of its integral; the footprint bound (``support="footprint"``) searches only the largest advance
+        rate at each node and reports the disk's minimum as ``footprint_min``. Default True.
 
     Returns
     -------
@@ -1677,7 +1734,7 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         poly0 = tuple((float(x), float(y)) for x, y in pv)
         fp_max, fp_min, fp_err, fp_note, cf = _footprint_bounds(
             poly0, cnorm, b0, b1, alpha_c, mu, a, rtol, workers, guaranteed, (exact_max, exact_min, err_max, err_min),
-            cell)
+            cell, need_min=need_min)
         n_sk += cf
 
     # (1) and (2): the paper's numbers at μ_c = μ_max
@@ -1711,7 +1768,9 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
                                         fp_err[0], ErrorDirection.CONSERVATIVE,
                                         "footprint support (LP-based loci); " + fp_note)
         bounds["footprint_min"] = Bound(fp_min, Guarantee.EXACT_NUMERIC, True, fp_err[1],
-                                        ErrorDirection.CONSERVATIVE, "footprint support, padded down")
+                                        ErrorDirection.CONSERVATIVE, "footprint support, padded down" if need_min
+                                        else "the disk support's minimum (need_min=False), a lower bound for "
+                                        "the footprint too")
     bounds["max_push_distance"] = bounds["footprint_max" if support == "footprint" else "exact_max"]
     bounds["min_push_distance"] = bounds["footprint_min" if support == "footprint" else "exact_min"]
     msg = "; ".join(notes) if notes else "ok"
