@@ -114,7 +114,10 @@ Findings recorded by the tests (``tests/primitives/test_fence_alignment.py``)
 Evaluation
 ----------
 For the disk support all nodes of a quadrature piece are evaluated in one
-vectorised pass (:func:`primitives.mechanics.sketch.batch.linear_extremes`); sketches
+vectorised pass (:func:`primitives.mechanics.sketch.batch.linear_extremes`), a narrow piece
+cut at a change of part (at most an eighth of its parent) by G3-K7 instead of G7-K15, and a
+change of part is located by batches of nodes around the branch gap's secant root, then by
+multisection where the gap is far from linear (:meth:`_Integrand._kink_batched`); sketches
 with a consistent translation, and the footprint support, go one at a time
 through :class:`primitives.mechanics.sketch.disk.CORSketch` / the polygon sketch.
 Next to a translation the footprint's extremal CORs go to infinity and its
@@ -347,6 +350,9 @@ class _Integrand:
 
     winner_bisections = 12
     """Bisections on the winning part where the branch gap gives no root (the bracket left is charged)."""
+    kink_rounds = 4
+    """Batches of the batched kink search (:meth:`_kink_batched`): the first around the secant root, the
+    others multisections of the bracket left, until it is a quarter of the first stencil's spacing."""
 
     def contact(self, beta):
         return np.array([-self.cnorm * math.cos(beta), self.cnorm * math.sin(beta)])
@@ -527,26 +533,52 @@ class _Integrand:
 
         Every batched node carries the extremes of all three parts, so the branch gap is known at both
         ends of the bracket: its secant root, refined by one batch of ``m`` nodes within an eighth of the
-        bracket around it and a last secant step. A kink misplaced by δ costs O(δ²) in the quadrature
-        and shows in its error estimate.
+        bracket around it and a last secant step. Where the gap is far from linear (the sign change falls
+        outside that stencil, or the gap at one end is below 1e-3 of the other's: e.g. a slipping extreme
+        that leaves the end of the sticking locus, the two parts equal to the search's error on one side)
+        the bracket left is cut by batches of ``m`` nodes (at most :attr:`kink_rounds` in all) until it is
+        as narrow as the first stencil's spacing.
+        A kink misplaced by δ costs O(δ²) in the quadrature and shows in its error estimate; a piece whose
+        nodes still change part is split again by :func:`_integrate`, at the cost of two pieces.
         """
         def gap(x):
             return self.branch(x, m0, which) - self.branch(x, m1, which)
 
         g0, g1 = gap(x0), gap(x1)
         if math.isfinite(g0) and math.isfinite(g1) and g0 * g1 < 0:
-            xe = x0 - g0 * (x1 - x0) / (g1 - g0)
-            q = 0.125 * (x1 - x0)
-            lo, hi = max(x0, xe - q), min(x1, xe + q)
-            xs = [lo + (hi - lo) * (i + 1) / (m + 1) for i in range(m)]
-            self.many(xs)
-            pts, vals = [x0] + xs + [x1], [g0] + [gap(x) for x in xs] + [g1]
-            if all(math.isfinite(v) for v in vals):
-                for i in range(len(pts) - 1):
-                    if vals[i] == 0.0:
-                        return pts[i]
-                    if vals[i] * vals[i + 1] < 0:
-                        return pts[i] - vals[i] * (pts[i + 1] - pts[i]) / (vals[i + 1] - vals[i])
+            a, b, ga, gb = x0, x1, g0, g1
+            fine = (x1 - x0) / (4.0 * (m + 1))     # a bracket this narrow ends the search (its secant root)
+            # a gap a thousand times smaller at one end than at the other: the two parts meet there to
+            # the search's error (a slipping extreme leaving the sticking locus's end), the secant root
+            # would sit next to that end whatever the kink's place: multisection from the start
+            secant = min(abs(g0), abs(g1)) >= 1e-3 * max(abs(g0), abs(g1))
+            for _ in range(self.kink_rounds):
+                if secant:
+                    xe = a - ga * (b - a) / (gb - ga)
+                    q = 0.125 * (b - a)
+                    lo, hi = max(a, xe - q), min(b, xe + q)
+                else:
+                    lo, hi = a, b
+                xs = [lo + (hi - lo) * (i + 1) / (m + 1) for i in range(m)]
+                self.many(xs)
+                pts, vals = [a] + xs + [b], [ga] + [gap(x) for x in xs] + [gb]
+                if not all(math.isfinite(v) for v in vals):
+                    x0, x1 = a, b                  # a part vanishes in the bracket: the fallback below
+                    break
+                i = next(i for i in range(len(pts) - 1) if vals[i] == 0.0 or vals[i] * vals[i + 1] < 0)
+                if vals[i] == 0.0:
+                    return pts[i]
+                a, b, ga, gb = pts[i], pts[i + 1], vals[i], vals[i + 1]
+                if b - a <= fine:
+                    break
+                # the secant root was off by more than the stencil: the gap is far from linear over the
+                # bracket (e.g. a slipping extreme leaving the sticking locus's end, where the two parts
+                # agree on one side to the search's error): multisection of the bracket left
+                secant = False
+            else:
+                return a - ga * (b - a) / (gb - ga)
+            if b - a <= fine:
+                return a - ga * (b - a) / (gb - ga)
         # no usable branch gap (a part appears or vanishes: the rate may jump): locate the change of the
         # winning part by multisection and charge the bracket's possible jump to the error
         for _ in range(6):
@@ -639,7 +671,8 @@ def _rates_from_sketch(sk, c, alpha: float):
 
 
 def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, max_sketches: int,
-               pole: float | None = None, comps: tuple[int, ...] = (0, 1), nodes: int = 15) -> _Quad:
+               pole: float | None = None, comps: tuple[int, ...] = (0, 1), nodes: int = 15,
+               small_nodes: int | None = None) -> _Quad:
     """Adaptive G7-K15 over [b0, b1] that splits at kinks of the integrand.
 
     ``pole`` (< b0) is a nearby β where a pure translation is possible: there
@@ -662,7 +695,9 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
     ``comps`` names the components (0: max rate, 1: min rate) whose error is
     controlled: (1,) when the maximum is known to be infinite (a translation).
     ``nodes`` picks the rule: 15 (G7-K15) or 7 (G3-K7, for costly nodes at a
-    coarse tolerance).
+    coarse tolerance). ``small_nodes`` (default: ``nodes``) is the rule of a piece cut at a kink that
+    is at most an eighth of the piece it was cut from (a narrow piece between a kink and an end or another
+    kink: its share of the integral and of the error is small), and of the halves of such a piece.
     """
     samples = []
     if pole is not None:
@@ -678,7 +713,8 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
     # a piece narrower than this (in u) is no longer split for a change of part alone
     floor = 1e-9 * abs(to_u(b1) - to_u(b0))
 
-    def piece(a, b, ends):
+    def piece(a, b, ends, rule=nodes):
+        X, WK, G_IDX, WG = RULES[rule]
         xs = 0.5 * (a + b) + 0.5 * (b - a) * X
         rows = []
         bxs = [to_b(float(x)) for x in xs]
@@ -697,7 +733,7 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
             k = np.where(okc, k, np.inf)
             e = np.where(okc, e, np.inf)
         # ends: the β of the ends whose part is compared with the nodes' (None: a cut at a kink)
-        return [a, b, k, e, [float(x) for x in xs], ends]
+        return [a, b, k, e, [float(x) for x in xs], ends, rule]
 
     def changes(p, which):
         """Consecutive points of a piece (its checked ends, its nodes) where the winning part changes."""
@@ -732,7 +768,7 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
             j = max(kinked, key=lambda i: pieces[i][1] - pieces[i][0])
         else:
             j = int(np.argmax([np.max(p[3][cs] / tol[cs]) for p in pieces]))
-        a, b, _, _, xs, (end_a, end_b) = pieces[j]
+        a, b, _, _, xs, (end_a, end_b), rule = pieces[j]
         cuts = set()
         for which in cs:
             for y0, y1, m0, m1 in changes(pieces[j], which):
@@ -742,15 +778,18 @@ def _integrate(f: _Integrand, b0: float, b1: float, rtol: float, atol: float, ma
                     cuts.add(k)
         # the ends of the new pieces: those of the piece, a kink unchecked, the centre (a node) checked
         ends = {a: end_a, b: end_b}
+        at_kink = bool(cuts)
         if not cuts:
             mid = 0.5 * (a + b)
             cuts, ends[mid] = {mid}, node_b.get(mid, to_b(mid))
         edges = [a] + sorted(cuts) + [b]
         spans = [(x0, x1) for x0, x1 in zip(edges[:-1], edges[1:]) if x1 > x0]
+        rules = [small_nodes if small_nodes is not None and (rule == small_nodes or (
+            at_kink and x1 - x0 <= 0.125 * (b - a))) else nodes for x0, x1 in spans]
         # the nodes of all the new pieces in one batch (one pass of the batched sketches, or one
         # round of the worker processes), then the pieces from them
-        f.many([to_b(float(x)) for x0, x1 in spans for x in 0.5 * (x0 + x1) + 0.5 * (x1 - x0) * X])
-        pieces[j:j + 1] = [piece(x0, x1, (ends.get(x0), ends.get(x1))) for x0, x1 in spans]
+        f.many([to_b(float(x)) for (x0, x1), r in zip(spans, rules) for x in 0.5 * (x0 + x1) + 0.5 * (x1 - x0) * RULES[r][0]])
+        pieces[j:j + 1] = [piece(x0, x1, (ends.get(x0), ends.get(x1)), r) for (x0, x1), r in zip(spans, rules)]
 
 
 def _nearby_pole(beta0: float, beta1: float, alpha: float, mu) -> float | None:
@@ -783,12 +822,14 @@ def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: tupl
                 a: float, rtol: float, only_min: bool = False):
     f = _Integrand(cnorm, alpha, mu, lambda b: Disk(a), disk_radius=a)
     q = _integrate(f, beta0, beta1, rtol, 1e-12 * a, 2000, _nearby_pole(beta0, beta1, alpha, mu),
-                   comps=(1,) if only_min else (0, 1), nodes=_DISK_NODES)
+                   comps=(1,) if only_min else (0, 1), nodes=_DISK_NODES, small_nodes=_DISK_SMALL_NODES)
     return q, frozenset(f.flags), f.ext_err, f.count
 
 
 _DISK_NODES = 15
 """G7-K15 for the disk bound."""
+_DISK_SMALL_NODES = 7
+"""G3-K7 for a narrow piece of the disk bound cut at a kink (see :func:`_integrate`)."""
 _FOOTPRINT_NODES = 7
 """G3-K7 for the footprint bound (a tracked node costs many interval solves; its tolerance is coarser)."""
 _FOOTPRINT_RTOL = 1e-4

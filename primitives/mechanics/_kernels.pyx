@@ -14,19 +14,32 @@ Each function here has a numpy reference that stays the definition:
   own quiet steps, the reference when all seeds of the batch are quiet);
 * :func:`stick_refine` -- the multisection of :func:`primitives.mechanics.sketch.batch._stick_ends`
   with ``reference=True`` (the sticking locus's ends, bracket by bracket);
+* :func:`stick_grid` -- the grid membership of the same function with ``reference=True``;
+* :func:`slip_grid` -- :func:`primitives.mechanics.sketch.batch._slip_grid_reference` (the first
+  samples of the slipping loci: points, tips, the best sample of each locus and objective, senses);
+* :func:`slip_zone` -- :func:`primitives.mechanics.sketch.batch._slip_zone_reference` (the CORs
+  next to the zone edge where the angular velocity goes to infinity);
 * :func:`arc_feasible` -- :func:`primitives.mechanics.sketch.arc_feasible_reference` (exact
   membership of a COR in the disk locus of some force in an arc: a cubic's
   minimum over an interval, in closed form).
 
-The loops do per element what the vectorised code does per array; the only
+The loops do per element what the vectorised code does per array, with what
+depends on a row alone (a locus's force-line frame, the arc part of a membership
+test, the cosines of a shared grid of angles) computed once per row; the only
 differences are that an element's Newton iteration stops when its own step is
-below 4 ulp instead of when every element's is (a few ulp), and the C
+below 4 ulp instead of when every element's is (a few ulp), the C
 library's ``tan`` against numpy's (an ulp, which can flip a membership test
-only for a COR within rounding of the locus boundary).
+only for a COR within rounding of the locus boundary), and two in the zoom
+search: its radial Newton iterations start next to the previous ray's distance
+where the cubic is already above its root (the same root to 4 ulp), and the
+directions of a (ν, angle) stencil's rows come from the addition formulas
+(a few ulp: near a sharp locus tip ~1e-13 of the COR's distance).
 ``tests/primitives/test_kernels.py`` compares each with its reference on random and edge
 inputs. The modules fall back to the references when this extension is not
 built.
 """
+import numpy as np
+
 from libc.math cimport cos, sin, tan, fabs, cbrt, sqrt, hypot, atan2, fmod, copysign, isfinite, NAN, INFINITY
 
 cdef double _EPS4 = 4.0 * 2.220446049250313e-16
@@ -48,7 +61,24 @@ cdef inline double _newton_desc(double c3, double c2, double c1, double c0, doub
     return x
 
 
-cdef inline double _radial(double S, double d, double a) noexcept nogil:
+cdef inline double _start(double c3, double c2, double c1, double c0, double ub, double hint) noexcept nogil:
+    """Newton's start for the convex cubic of :func:`_radial` (negative at 0, one positive root): ``ub``, or
+    the first of ``hint * (1 + 1e-7, 1 + 1e-3, 1 + 3e-2)`` below it where the cubic is >= 0 (so above the
+    root too: from there the iterates decrease to the same root). ``hint`` NaN: ``ub``."""
+    cdef double x
+    cdef int k
+    if not (hint > 0.0):
+        return ub
+    for k in range(3):
+        x = hint * (1.0 + 1e-7 if k == 0 else (1.0 + 1e-3 if k == 1 else 1.0 + 3e-2))
+        if x < ub and ((c3 * x + c2) * x + c1) * x + c0 >= 0.0:
+            return x
+    return ub
+
+
+cdef inline double _radial_h(double S, double d, double a, double hint) noexcept nogil:
+    """:func:`_radial` with Newton started next to ``hint`` (a nearby ray's distance) where that is above the
+    root (see :func:`_start`): the same root, to the iteration's 4 ulp."""
     cdef double C2, k1, h_a, ub, ss, h_at_a, ub1, ub2, rw
     if not (S == S and d == d):
         return a
@@ -63,17 +93,23 @@ cdef inline double _radial(double S, double d, double a) noexcept nogil:
     h_a = 2.0 * C2 * a * a * a + k1 * a - a * d * d
     if h_a > 0.0:
         ub = a * d * d / k1 if k1 > 0.0 else a
-        return _newton_desc(C2, a * C2, k1, -a * d * d, ub if ub < a else a)
+        ub = ub if ub < a else a
+        return _newton_desc(C2, a * C2, k1, -a * d * d, _start(C2, a * C2, k1, -a * d * d, ub, hint))
     if -S * a >= d and d > 0.0:
         ss = -S
         h_at_a = ss * C2 * a * a * a + ss * d * d * a - a * a * d
         ub1 = a * a / (d * ss)
         ub2 = cbrt(a * a * d / (ss * C2)) if C2 > 0.0 else INFINITY
-        rw = _newton_desc(ss * C2, 0.0, ss * d * d, -a * a * d, ub1 if ub1 < ub2 else ub2)
+        ub = ub1 if ub1 < ub2 else ub2
+        rw = _newton_desc(ss * C2, 0.0, ss * d * d, -a * a * d, _start(ss * C2, 0.0, ss * d * d, -a * a * d, ub, hint))
         if h_at_a <= 0.0:
             return rw if rw > a else a
         return a
     return a
+
+
+cdef inline double _radial(double S, double d, double a) noexcept nogil:
+    return _radial_h(S, d, a, NAN)
 
 
 def radial_distance(const double[::1] S, const double[::1] d, double a, double[::1] out):
@@ -94,40 +130,69 @@ cdef inline double _sign(double x) noexcept nogil:
     return NAN
 
 
+cdef struct _Frame:
+    double nx, ny, d, sense, cx, cy, w, scale
+
+
+cdef inline void _slip_frame(double nu, Py_ssize_t bi, const double[:, ::1] C, const double[::1] want,
+                             const double[::1] scale, double phi0, _Frame* F) noexcept nogil:
+    """The force-line frame of the cone-edge locus of row ``bi`` at ``nu`` (``SlipFamily.frame``)."""
+    cdef double phi, fx, fy, mm, sg
+    F.w = want[bi]
+    phi = phi0 - F.w * nu
+    fx = cos(phi)
+    fy = sin(phi)
+    F.cx = C[bi, 0]
+    F.cy = C[bi, 1]
+    mm = fx * F.cy - fy * F.cx
+    sg = 1.0 if mm >= 0.0 else -1.0
+    F.nx = -fy * sg
+    F.ny = fx * sg
+    F.d = fabs(mm)
+    F.sense = -sg
+    F.scale = scale[bi]
+
+
+cdef inline bint _slip_at(const _Frame* F, double off, double ahx, double ahy, double a,
+                          double* X, double* Y, double* hint=NULL) noexcept nogil:
+    """The boundary point of the locus of frame ``F`` at polar angle ``off`` from its tip, and its
+    kinematic consistency (see :func:`slip_points`). ``hint``: a nearby ray's distance, to start the
+    radial Newton iteration from (:func:`_radial_h`), replaced by this ray's."""
+    return _slip_cs(F, cos(off), sin(off), ahx, ahy, a, X, Y, hint)
+
+
+cdef inline bint _slip_cs(const _Frame* F, double co, double so, double ahx, double ahy, double a,
+                          double* X, double* Y, double* hint=NULL) noexcept nogil:
+    """:func:`_slip_at` from the cosine and sine of the polar angle."""
+    cdef double ux, uy, R, x, y, pr, s, mode
+    # unit ray direction: the tip direction -n turned by off
+    ux = -F.nx * co + F.ny * so
+    uy = -F.ny * co - F.nx * so
+    if hint == NULL:
+        R = _radial(F.nx * ux + F.ny * uy, F.d, a)
+    else:
+        R = _radial_h(F.nx * ux + F.ny * uy, F.d, a, hint[0])
+        hint[0] = R
+    x = R * ux
+    y = R * uy
+    X[0] = x
+    Y[0] = y
+    pr = (F.cx - x) * ahx + (F.cy - y) * ahy
+    s = -_sign(pr)
+    if fabs(pr) <= 1e-14 * F.scale:
+        s = 0.0
+    mode = -s * _sign(x - F.cx)
+    return (F.d > 1e-13 * F.scale) and s == F.sense and s != 0.0 and mode == F.w
+
+
 cdef inline bint _slip_point(double nu, double off, Py_ssize_t bi, const double[:, ::1] C, const double[::1] want,
                              const double[::1] scale, double phi0, double ahx, double ahy, double a,
                              double* X, double* Y) noexcept nogil:
     """One boundary point of the cone-edge locus of row ``bi`` at ``nu``, polar angle ``off`` from its tip;
     returns its kinematic consistency (see :func:`slip_points`)."""
-    cdef double phi, fx, fy, cx, cy, mm, sg, nx, ny, d, sense, co, so, ux, uy, R, x, y, pr, s, mode, w
-    w = want[bi]
-    phi = phi0 - w * nu
-    fx = cos(phi)
-    fy = sin(phi)
-    cx = C[bi, 0]
-    cy = C[bi, 1]
-    mm = fx * cy - fy * cx
-    sg = 1.0 if mm >= 0.0 else -1.0
-    nx = -fy * sg
-    ny = fx * sg
-    d = fabs(mm)
-    sense = -sg
-    co = cos(off)
-    so = sin(off)
-    # unit ray direction: the tip direction -n turned by off
-    ux = -nx * co + ny * so
-    uy = -ny * co - nx * so
-    R = _radial(nx * ux + ny * uy, d, a)
-    x = R * ux
-    y = R * uy
-    X[0] = x
-    Y[0] = y
-    pr = (cx - x) * ahx + (cy - y) * ahy
-    s = -_sign(pr)
-    if fabs(pr) <= 1e-14 * scale[bi]:
-        s = 0.0
-    mode = -s * _sign(x - cx)
-    return (d > 1e-13 * scale[bi]) and s == sense and s != 0.0 and mode == w
+    cdef _Frame F
+    _slip_frame(nu, bi, C, want, scale, phi0, &F)
+    return _slip_at(&F, off, ahx, ahy, a, X, Y)
 
 
 def slip_points(const double[::1] nu, const double[::1] off, const Py_ssize_t[::1] b, const double[:, ::1] C,
@@ -137,9 +202,13 @@ def slip_points(const double[::1] nu, const double[::1] off, const Py_ssize_t[::
     locus's tip, for rows ``b``, and their kinematic consistency ``V`` (see module)."""
     cdef Py_ssize_t i, n = nu.shape[0]
     cdef double x, y
+    cdef _Frame F
     with nogil:
         for i in range(n):
-            V[i] = _slip_point(nu[i], off[i], b[i], C, want, scale, phi0, ahx, ahy, a, &x, &y)
+            # consecutive points of one locus (same row and nu) share its frame: the same numbers
+            if i == 0 or nu[i] != nu[i - 1] or b[i] != b[i - 1]:
+                _slip_frame(nu[i], b[i], C, want, scale, phi0, &F)
+            V[i] = _slip_at(&F, off[i], ahx, ahy, a, &x, &y)
             X[i] = x
             Y[i] = y
 
@@ -158,7 +227,11 @@ def slip_zoom(double[:, ::1] inc, double[:, ::1] x_nu, double[:, ::1] x_ang, dou
     """
     cdef Py_ssize_t B = inc.shape[0], S = inc.shape[1], bi, si
     cdef int it, i, j, quiet, jb
-    cdef double hn, ha, cur, best, bnu, bang, bx, by, nu, ang, x, y, v, g, sn, sa, sl, xn, xa, rel
+    cdef double hn, ha, cur, best, bnu, bang, bx, by, nu, ang, x, y, v, g, sn, sa, sl, xn, xa, rel, rh, base, cb, sb
+    cdef double cd[16]
+    cdef double sd[16]
+    cdef bint ok, rot = m_nu > 1 and m_ang <= 16     # several stencil rows share the offsets ha sa_j
+    cdef _Frame F
     with nogil:
         for bi in range(B):
             for si in range(S):
@@ -175,6 +248,12 @@ def slip_zoom(double[:, ::1] inc, double[:, ::1] x_nu, double[:, ::1] x_ang, dou
                 for it in range(iters):
                     best = -INFINITY
                     bnu = bang = bx = by = 0.0
+                    if rot:
+                        # the angles of a stencil row are base + ha sa_j: cos and sin by the addition formulas
+                        for j in range(m_ang):
+                            sa = (-1.0 + j * (2.0 / (m_ang - 1))) if m_ang > 1 else -1.0
+                            cd[j] = cos(ha * sa)
+                            sd[j] = sin(ha * sa)
                     for i in range(m_nu):
                         sn = (-1.0 + i * (2.0 / (m_nu - 1))) if m_nu > 1 else 0.0
                         nu = xn + hn * sn
@@ -182,10 +261,21 @@ def slip_zoom(double[:, ::1] inc, double[:, ::1] x_nu, double[:, ::1] x_ang, dou
                             nu = nu_lo
                         elif nu > nu_hi:
                             nu = nu_hi
+                        _slip_frame(nu, bi, C, want, scale, phi0, &F)   # one frame per row of the stencil
+                        rh = hypot(px[bi, si], py[bi, si])               # the incumbent's distance, then the row's
+                        if rot:
+                            base = xa + sl * (nu - xn)
+                            cb = cos(base)
+                            sb = sin(base)
                         for j in range(m_ang):
                             sa = (-1.0 + j * (2.0 / (m_ang - 1))) if m_ang > 1 else -1.0   # np.linspace(-1, 1, m)
                             ang = xa + ha * sa + sl * (nu - xn)
-                            if _slip_point(nu, ang, bi, C, want, scale, phi0, ahx, ahy, a, &x, &y):
+                            if rot:
+                                ok = _slip_cs(&F, cb * cd[j] - sb * sd[j], sb * cd[j] + cb * sd[j], ahx, ahy, a,
+                                              &x, &y, &rh)
+                            else:
+                                ok = _slip_at(&F, ang, ahx, ahy, a, &x, &y, &rh)
+                            if ok:
                                 v = sg[bi, si] * (x * w0 + y * w1)
                                 if v > best:
                                     best, bnu, bang, bx, by = v, nu, ang, x, y
@@ -277,19 +367,21 @@ cdef inline double _wrap(double x) noexcept nogil:
     return m - _PI
 
 
-cdef bint _arc_feasible(double rx, double ry, double s, double lo, double hi, double cx, double cy,
-                        double a) noexcept nogil:
-    cdef double cn, thc, ux, uy, p, q, rho, psa, ln, lo1, hi1, lo2, hi2, plo, phi, T1, T2
-    cdef double k, i0, i1, i2, e0, e1, e2, a2c, o0, o1, o2, o3, tl, t1o, t2o
-    if not (rx == rx and ry == ry and s == s and lo == lo and hi == hi and cx == cx and cy == cy):
-        return False
-    cn = hypot(cx, cy)
+cdef struct _Arc:
+    double cn, ux, uy, T1, T2
+    bint nan
+
+
+cdef inline void _arc_pre(double s, double lo, double hi, double cx, double cy, _Arc* A) noexcept nogil:
+    """What :func:`_arc_feasible` computes from the contact, the sense and the arc alone (not the COR)."""
+    cdef double thc, psa, ln, lo1, hi1, lo2, hi2, plo, phi
+    A.nan = not (s == s and lo == lo and hi == hi and cx == cx and cy == cy)
+    if A.nan:
+        return
+    A.cn = hypot(cx, cy)
     thc = atan2(cy, cx)
-    ux = cx / cn
-    uy = cy / cn
-    p = rx * ux + ry * uy
-    q = ry * ux - rx * uy
-    rho = hypot(rx, ry)
+    A.ux = cx / A.cn
+    A.uy = cy / A.cn
     # psi interval
     psa = _wrap(lo - s * _HALF_PI - thc)
     ln = hi - lo
@@ -301,10 +393,24 @@ cdef bint _arc_feasible(double rx, double ry, double s, double lo, double hi, do
         plo, phi = lo2, hi2
     else:
         plo, phi = lo1, hi1
-    T1 = -INFINITY if plo <= -_HALF_PI else tan(plo)
-    T2 = INFINITY if phi >= _HALF_PI else tan(phi)
+    A.T1 = -INFINITY if plo <= -_HALF_PI else tan(plo)
+    A.T2 = INFINITY if phi >= _HALF_PI else tan(phi)
     if plo > phi:
-        T1, T2 = INFINITY, -INFINITY
+        A.T1, A.T2 = INFINITY, -INFINITY
+
+
+cdef bint _arc_test(double rx, double ry, const _Arc* A, double a) noexcept nogil:
+    """:func:`_arc_feasible` of the COR ``(rx, ry)`` from the precomputed part ``A`` (:func:`_arc_pre`)."""
+    cdef double p, q, rho, cn, T1, T2
+    cdef double k, i0, i1, i2, e0, e1, e2, a2c, o0, o1, o2, o3, tl, t1o, t2o
+    if A.nan or not (rx == rx and ry == ry):
+        return False
+    cn = A.cn
+    T1 = A.T1
+    T2 = A.T2
+    p = rx * A.ux + ry * A.uy
+    q = ry * A.ux - rx * A.uy
+    rho = hypot(rx, ry)
     if rho <= a:
         # inside the disk: quadratic in T
         k = a + rho
@@ -333,6 +439,13 @@ cdef bint _arc_feasible(double rx, double ry, double s, double lo, double hi, do
     return _poly_min_le0(o0, o1, o2, o3, t1o, t2o)
 
 
+cdef bint _arc_feasible(double rx, double ry, double s, double lo, double hi, double cx, double cy,
+                        double a) noexcept nogil:
+    cdef _Arc A
+    _arc_pre(s, lo, hi, cx, cy, &A)
+    return _arc_test(rx, ry, &A, a)
+
+
 def arc_feasible(const double[:, ::1] r, const double[::1] s, const double[::1] lo, const double[::1] hi,
                  const double[:, ::1] c, double a, unsigned char[::1] out):
     """``out[i]``: is ``r[i]`` in {COR}_f of the disk for some force angle in ``[lo[i], hi[i]]`` whose
@@ -346,14 +459,19 @@ def arc_feasible(const double[:, ::1] r, const double[::1] s, const double[::1] 
                                    c[0 if one else i, 1], a)
 
 
-cdef inline bint _stick_inside(double cx, double cy, double y, double sin_al, double scale, double lo, double hi,
-                               double a) noexcept nogil:
-    """Exact sticking membership of ``(cx, y)`` (as ``inside`` in :func:`primitives.mechanics.sketch.batch._stick_ends`)."""
-    cdef double dy = y - cy, s
+cdef inline bint _stick_in(double cx, double cy, double y, double sin_al, double scale, const _Arc* up,
+                           const _Arc* down, double a) noexcept nogil:
+    """Exact sticking membership of ``(cx, y)`` (as ``inside`` in :func:`primitives.mechanics.sketch.batch._stick_ends`:
+    :func:`_arc_feasible` with sense ``sign(y - c_y)``), the arcs of both senses precomputed (``up``: s = +1,
+    ``down``: s = -1)."""
+    cdef double dy = y - cy
     if fabs(dy) * sin_al <= 1e-14 * scale:
         return False
-    s = 1.0 if dy > 0.0 else (-1.0 if dy < 0.0 else NAN)
-    return _arc_feasible(cx, y, s, lo, hi, cx, cy, a)
+    if dy > 0.0:
+        return _arc_test(cx, y, up, a)
+    if dy < 0.0:
+        return _arc_test(cx, y, down, a)
+    return False
 
 
 def stick_refine(const double[::1] cx, const double[::1] cy, const double[::1] scale, const double[::1] lo,
@@ -365,10 +483,13 @@ def stick_refine(const double[::1] cx, const double[::1] cy, const double[::1] s
     cdef Py_ssize_t i, n = cx.shape[0]
     cdef int r, j, first
     cdef double yi, yo, y, prev
+    cdef _Arc up, down
     with nogil:
         for i in range(n):
             if not active[i]:
                 continue
+            _arc_pre(1.0, lo[i], hi[i], cx[i], cy[i], &up)
+            _arc_pre(-1.0, lo[i], hi[i], cx[i], cy[i], &down)
             yi = y_in[i]
             yo = y_out[i]
             for r in range(rounds):
@@ -378,7 +499,7 @@ def stick_refine(const double[::1] cx, const double[::1] cy, const double[::1] s
                 prev = yo
                 for j in range(m):
                     y = yo + (yi - yo) * ((j + 1.0) / (m + 1.0))
-                    if _stick_inside(cx[i], cy[i], y, sin_al, scale[i], lo[i], hi[i], a):
+                    if _stick_in(cx[i], cy[i], y, sin_al, scale[i], &up, &down, a):
                         first = j
                         break
                     prev = y
@@ -389,3 +510,170 @@ def stick_refine(const double[::1] cx, const double[::1] cy, const double[::1] s
                     yo = prev
             y_in[i] = yi
             y_out[i] = yo
+
+
+cdef inline bint _slip_valid(const _Frame* F, double w, double x, double y, double ahx, double ahy) noexcept nogil:
+    """Kinematic consistency of the COR ``(x, y)`` on the locus of frame ``F`` for slip mode ``w``
+    (``SlipFamily.valid``; :func:`_slip_at` with ``w = F.w``)."""
+    cdef double pr, s, mode
+    pr = (F.cx - x) * ahx + (F.cy - y) * ahy
+    s = -_sign(pr)
+    if fabs(pr) <= 1e-14 * F.scale:
+        s = 0.0
+    mode = -s * _sign(x - F.cx)
+    return (F.d > 1e-13 * F.scale) and s == F.sense and s != 0.0 and mode == w
+
+
+def slip_grid(const double[:, ::1] NU, const double[::1] off, const double[:, ::1] C, const double[::1] want,
+              const double[::1] scale, double phi0, double ahx, double ahy, double a, double w0, double w1,
+              Py_ssize_t half, double[:, ::1] inc, double[:, ::1] ang, double[:, ::1] px, double[:, ::1] py,
+              Py_ssize_t[:, ::1] idx, unsigned char[::1] cw, unsigned char[::1] ccw):
+    """The first samples of the slipping loci in :func:`primitives.mechanics.sketch.batch._slip_extremes`:
+    for every row ``b`` and column ``j`` (the locus at ``NU[b, j]``) the boundary points at the polar
+    angles ``off`` from its tip and the tip itself (eq. 1: ``a^2/d``, or ``a`` when ``d >= a``), and of
+    the consistent ones the largest ``w . r`` (column ``j`` of the (B, 2J) outputs) and the largest
+    ``-w . r`` (column ``J + j``): value (``-inf`` if none), polar angle (0 for the tip), COR and sample
+    index (the first of equal values, as ``np.argmax``); ``cw``/``ccw``: a consistent sample of that sense.
+
+    ``half > 0``: rows ``b`` and ``b + half`` have the same contact and ``NU = 0`` (slip up and slip down
+    without friction share one locus): its points are computed once and checked for both modes.
+    """
+    cdef Py_ssize_t B = NU.shape[0], J = NU.shape[1], n = off.shape[0], b, j, i, r, nr, rows[2]
+    cdef double x, y, v, tipd
+    cdef bint ok
+    cdef _Frame F
+    cdef double[::1] co = np.empty(n), so = np.empty(n)     # the angles are the same for every locus
+    nr = half if half > 0 else B
+    with nogil:
+        for i in range(n):
+            co[i] = cos(off[i])
+            so[i] = sin(off[i])
+        for b in range(B):
+            cw[b] = 0
+            ccw[b] = 0
+        for b in range(nr):
+            rows[0] = b
+            rows[1] = b + half
+            for j in range(J):
+                _slip_frame(NU[b, j], b, C, want, scale, phi0, &F)
+                for r in range(2 if half > 0 else 1):
+                    inc[rows[r], j] = -INFINITY
+                    inc[rows[r], J + j] = -INFINITY
+                for i in range(n + 1):
+                    if i < n:
+                        _slip_cs(&F, co[i], so[i], ahx, ahy, a, &x, &y)
+                    else:
+                        tipd = a * a / (F.d if F.d > 0.0 else 1.0) if F.d < a else a
+                        x = -F.nx * tipd
+                        y = -F.ny * tipd
+                    for r in range(2 if half > 0 else 1):
+                        if i == 0:
+                            ang[rows[r], j] = ang[rows[r], J + j] = off[0]
+                            px[rows[r], j] = px[rows[r], J + j] = x
+                            py[rows[r], j] = py[rows[r], J + j] = y
+                            idx[rows[r], j] = idx[rows[r], J + j] = 0
+                        ok = _slip_valid(&F, want[rows[r]], x, y, ahx, ahy)
+                        if not ok:
+                            continue
+                        if F.sense < 0.0:
+                            cw[rows[r]] = 1
+                        elif F.sense > 0.0:
+                            ccw[rows[r]] = 1
+                        v = x * w0 + y * w1
+                        if v > inc[rows[r], j]:
+                            inc[rows[r], j] = v
+                            ang[rows[r], j] = off[i] if i < n else 0.0
+                            px[rows[r], j] = x
+                            py[rows[r], j] = y
+                            idx[rows[r], j] = i
+                        if -v > inc[rows[r], J + j]:
+                            inc[rows[r], J + j] = -v
+                            ang[rows[r], J + j] = off[i] if i < n else 0.0
+                            px[rows[r], J + j] = x
+                            py[rows[r], J + j] = y
+                            idx[rows[r], J + j] = i
+
+
+def stick_grid(const double[::1] cx, const double[::1] cy, const double[::1] scale, const double[::1] lo,
+               const double[::1] hi, double sin_al, double a, const double[:, ::1] ys, unsigned char[:, ::1] out):
+    """``out[i, j]``: exact sticking membership of ``(cx[i], ys[i, j])`` (``inside`` in
+    :func:`primitives.mechanics.sketch.batch._stick_ends`: :func:`arc_feasible` on the sticking line,
+    rotation sense ``sign(y - c_y)``, nothing within rounding of the contact)."""
+    cdef Py_ssize_t i, j, K = ys.shape[0], n = ys.shape[1]
+    cdef _Arc up, down
+    with nogil:
+        for i in range(K):
+            _arc_pre(1.0, lo[i], hi[i], cx[i], cy[i], &up)
+            _arc_pre(-1.0, lo[i], hi[i], cx[i], cy[i], &down)
+            for j in range(n):
+                out[i, j] = _stick_in(cx[i], cy[i], ys[i, j], sin_al, scale[i], &up, &down, a)
+
+
+cdef inline double _nmax(double x, double y) noexcept nogil:
+    """``np.maximum``: NaN if either is NaN."""
+    if x != x or y != y:
+        return NAN
+    return x if x >= y else y
+
+
+cdef inline double _nmin(double x, double y) noexcept nogil:
+    """``np.minimum``: NaN if either is NaN."""
+    if x != x or y != y:
+        return NAN
+    return x if x <= y else y
+
+
+def slip_zone(const double[::1] lam, const double[:, ::1] C, const double[::1] want, const double[::1] scale,
+              const double[:, ::1] fx, const double[:, ::1] fy, const double[:, ::1] nx, const double[:, ::1] ny,
+              const double[:, ::1] d, const double[:, ::1] sense, double ahx, double ahy, double a, double w0,
+              double w1, double[:, ::1] best, double[:, ::1] qx, double[:, ::1] qy, unsigned char[::1] cw,
+              unsigned char[::1] ccw):
+    """The CORs next to the zone edge where ``omega -> inf`` in :func:`primitives.mechanics.sketch.batch._slip_extremes`
+    (its numpy reference ``_slip_zone_reference``): for every row ``b`` and locus ``j`` (frame ``fx .. sense``),
+    the points ``c + lam * (ah_y, -ah_x) + 1e-9 scale sense ah`` inside the locus (the disk closed form's
+    margin, :func:`primitives.mechanics.locus.disk.disk_locus_margin`) and kinematically consistent; per row
+    the largest ``w . r`` (``best[b, 0]``) and ``-w . r`` (``best[b, 1]``) among them (``-inf`` if none, the
+    first of equal values in the order (j, lam)), their CORs, and whether one of each sense was found."""
+    cdef Py_ssize_t B = fx.shape[0], J = fx.shape[1], L = lam.shape[0], b, j, l, k
+    cdef double eps, nh0 = ahy, nh1 = -ahx, X, Y, x, y, dd, rho, x2d2, g_in, m_in, t, m_out, v, pr, s, mode
+    with nogil:
+        for b in range(B):
+            best[b, 0] = best[b, 1] = -INFINITY
+            qx[b, 0] = qx[b, 1] = C[b, 0] + lam[0] * nh0 + (1e-9 * scale[b] * sense[b, 0]) * ahx
+            qy[b, 0] = qy[b, 1] = C[b, 1] + lam[0] * nh1 + (1e-9 * scale[b] * sense[b, 0]) * ahy
+            cw[b] = 0
+            ccw[b] = 0
+            for j in range(J):
+                eps = 1e-9 * scale[b] * sense[b, j]
+                dd = d[b, j]
+                for l in range(L):
+                    X = C[b, 0] + lam[l] * nh0 + eps * ahx
+                    Y = C[b, 1] + lam[l] * nh1 + eps * ahy
+                    x = X * fx[b, j] + Y * fy[b, j]
+                    y = X * nx[b, j] + Y * ny[b, j]
+                    rho = hypot(x, y)
+                    x2d2 = x * x + dd * dd
+                    g_in = x2d2 * (a + rho) - 2.0 * a * dd * (dd - y)
+                    m_in = _nmax(g_in, a * a * (rho - a))
+                    t = -y
+                    m_out = _nmax(_nmax(a * a * (a - rho), a * a * (dd - t)), t * x2d2 - a * a * dd)
+                    if not (_nmin(m_in, m_out) <= 0.0):
+                        continue
+                    # kinematic consistency (SlipFamily.valid)
+                    pr = (C[b, 0] - X) * ahx + (C[b, 1] - Y) * ahy
+                    s = -_sign(pr)
+                    if fabs(pr) <= 1e-14 * scale[b]:
+                        s = 0.0
+                    mode = -s * _sign(X - C[b, 0])
+                    if not ((dd > 1e-13 * scale[b]) and s == sense[b, j] and s != 0.0 and mode == want[b]):
+                        continue
+                    if sense[b, j] < 0.0:
+                        cw[b] = 1
+                    elif sense[b, j] > 0.0:
+                        ccw[b] = 1
+                    v = X * w0 + Y * w1
+                    for k in range(2):
+                        if (v if k == 0 else -v) > best[b, k]:
+                            best[b, k] = v if k == 0 else -v
+                            qx[b, k] = X
+                            qy[b, k] = Y

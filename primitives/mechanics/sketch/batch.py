@@ -39,11 +39,14 @@ Method (same frame and consistency rule as :mod:`primitives.mechanics.sketch`)
 The boundary points of the slipping loci (:meth:`SlipFamily.points`), the
 sticking membership (:func:`primitives.mechanics.sketch.disk.arc_feasible`) and the locus
 distances run as compiled elementwise loops (:mod:`primitives.mechanics._kernels`) when
-they are built, and so do the zoom searches (:func:`_zoom`, seed by seed) and the multisection of
-the sticking ends (bracket by bracket), whose numpy versions cost about 15 array operations per
-step for the whole batch: a batch of 15 sketches then takes 4-6 ms at a known friction (μ = 0
-included) and 9-14 ms for a friction interval (points compiled, the searches in numpy: 11 and
-20-24 ms; numpy alone: 25-35 ms), measured on a loaded 2-core machine.
+they are built, and so do the zoom searches (:func:`_zoom`, seed by seed), the multisection of
+the sticking ends (bracket by bracket), the sticking grid, the first samples of the slipping loci
+(:func:`_slip_grid_reference` is their numpy version) and the CORs next to the zone edge
+(:func:`_slip_zone_reference`), whose numpy versions cost about 15 array operations per step for
+the whole batch. A batch of 17 sketches then takes about 3 ms at a known friction and 8-9 ms for a
+friction interval (of which a fixed 1-2 ms per batch), measured with a load of 8 on a 2-core
+machine (before the grid, zone and sticking loops: 5-6 and 13-15 ms). Nearly all of what is left
+is the boundary points themselves (about 5000 per sketch for an interval, 0.1 µs each).
 
 References
 ----------
@@ -53,6 +56,7 @@ and section 4 (eq. 4).
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -118,6 +122,23 @@ class SketchBatchExtremes:
         return v[rows, j], e[rows, j], j
 
 
+@functools.lru_cache(maxsize=64)
+def _grid(kind: str, n: int) -> np.ndarray:
+    """Constant sample grids of the batch, built once (read-only): ``lin`` (``np.linspace(-1, 1, n)``),
+    ``unit`` (``np.linspace(0, 1, n)``), ``inner`` (the ``n`` inner points of ``np.linspace(0, 1, n + 2)``)
+    and ``zone`` (the ``2 n`` zone-edge offsets ``±geomspace(1e-6, 1e3, n)`` of :func:`_slip_extremes`)."""
+    if kind == "lin":
+        g = np.linspace(-1.0, 1.0, n)
+    elif kind == "unit":
+        g = np.linspace(0.0, 1.0, n)
+    elif kind == "inner":
+        g = np.linspace(0.0, 1.0, n + 2)[1:-1]
+    else:
+        g = np.concatenate([-np.geomspace(1e-6, 1e3, n)[::-1], np.geomspace(1e-6, 1e3, n)])
+    g.flags.writeable = False
+    return g
+
+
 def _wrap(x):
     return (x + math.pi) % _TWO_PI - math.pi
 
@@ -137,14 +158,14 @@ def _stick_ends(cx, cy, scale, rm, sin_al, cone, a, n_grid: int = 241, n_geo: in
                 rtol: float = 1e-12, reference: bool = False):
     """Outermost ends of the sticking locus of each sketch (outward-rounded; NaN where empty).
 
-    The grid's membership is one vectorised pass; the multisection of the two end brackets runs as one
-    compiled loop (:func:`primitives.mechanics._kernels.stick_refine`, each bracket on its own) when it
-    is built, else (and with ``reference``) as numpy rounds over the whole batch: the same cuts, the
-    same ends.
+    The grid's membership is one compiled loop (:func:`primitives.mechanics._kernels.stick_grid`) and the
+    multisection of the two end brackets another (:func:`primitives.mechanics._kernels.stick_refine`, each
+    bracket on its own) when they are built, else (and with ``reference``) one vectorised pass and numpy
+    rounds over the whole batch: the same memberships, the same cuts, the same ends.
     """
     K = len(cx)
-    u = np.linspace(-1.0, 1.0, n_grid)[None, :]
-    lg = np.linspace(0.0, 1.0, n_geo)[None, :]
+    u = _grid("lin", n_grid)[None, :]
+    lg = _grid("unit", n_geo)[None, :]
     g = (1e-9 * scale)[:, None] * (rm / (1e-9 * scale))[:, None] ** lg
     cn = np.hypot(cx, cy)
     ux, uy = cx / cn, cy / cn
@@ -171,12 +192,20 @@ def _stick_ends(cx, cy, scale, rm, sin_al, cone, a, n_grid: int = 241, n_geo: in
                                     np.broadcast_to(hi[k][:, None], sh)[okm], C, a)
         return res
 
-    ins = inside(ys, np.arange(K))
+    if not reference and _kernels is not None and hasattr(_kernels, "stick_grid"):
+        ins = np.empty(ys.shape, dtype=np.uint8)
+        _kernels.stick_grid(np.ascontiguousarray(cx, dtype=float), np.ascontiguousarray(cy, dtype=float),
+                            np.ascontiguousarray(scale, dtype=float), np.ascontiguousarray(lo, dtype=float),
+                            np.ascontiguousarray(hi, dtype=float), float(sin_al), float(a),
+                            np.ascontiguousarray(ys, dtype=float), ins)
+        ins = ins.view(bool)
+    else:
+        ins = inside(ys, np.arange(K))
     any_in = ins.any(axis=1)
     rows = np.arange(K)
     i0 = np.argmax(ins, axis=1)                                   # first inside
     i1 = ys.shape[1] - 1 - np.argmax(ins[:, ::-1], axis=1)        # last inside
-    frac = np.linspace(0.0, 1.0, m + 2)[1:-1][None, :]
+    frac = _grid("inner", m)[None, :]
     n_y = ys.shape[1]
     # both ends of every sketch as one batch of brackets (inside point, outside neighbour)
     kk = np.concatenate([rows, rows])
@@ -349,47 +378,22 @@ def _zoom_reference(fam, sg, inc, x_nu, x_ang, px, py, h_nu, h_ang, w, nu_lo, nu
     return inc, x_nu, x_ang, px, py, gain
 
 
-def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: int = 6, n_zone: int = 16,
-                   iters: int = 10, shrink: float = 3.0, n_st: int = 5, twins: bool = False):
-    """(vmax, vmin, emax, emin, pmax, pmin, cw, ccw) of ``w . r`` over the slipping part of every row.
+def _slip_grid_reference(fam: SlipFamily, NU, off, w, twin: bool, sense, d, nx, ny):
+    """The first samples of :func:`_slip_extremes` in numpy (the reference of the compiled
+    :func:`primitives.mechanics._kernels.slip_grid`).
 
-    ``twins``: rows ``b`` and ``b + B/2`` have the same contact (slip up, slip down); at ν = 0 their
-    loci coincide and are sampled once.
-
-    ``vmax``/``vmin`` are -inf/+inf where the part is empty, ``pmax``/``pmin`` (B, 2) the CORs attaining
-    them (NaN where empty); ``cw``/``ccw`` tell whether a sampled possible COR of that sense was found.
+    Per row ``b`` and column ``j`` (the locus at ``NU[b, j]``, frame ``sense, d, nx, ny``): the best
+    consistent sample of ``w . r`` (columns ``:J``) and of ``-w . r`` (columns ``J:``) among the boundary
+    points at the polar angles ``off`` from the locus's tip and the tip itself. Returns
+    ``(inc, x_ang, px, py, index, cw, ccw)``: values (``-inf`` if none), polar angles, CORs, sample
+    indices (the tip is ``len(off)``) and whether a consistent sample of each sense was found per row.
     """
     a = fam.a
-    C = fam.C
+    B, J = NU.shape
+    n_ang = len(off)
     bs = np.arange(B)
-    # values of nu: uniform, plus uniform in the tip distance a^2/d (as for one sketch)
-    if nu_hi > nu_lo:
-        uni = np.linspace(nu_lo, nu_hi, n_nu)
-        fine = np.broadcast_to(np.linspace(nu_lo, nu_hi, 65), (B, 65))
-        d_f = fam.frame(fine, np.broadcast_to(bs[:, None], (B, 65)))[4]
-        inv = 1.0 / np.maximum(d_f, 1e-12 * fam.scale[:, None])
-        dinv = np.diff(inv, axis=1)
-        mono = np.all(dinv >= 0, axis=1) | np.all(dinv <= 0, axis=1)
-        order = np.argsort(inv, axis=1)
-        inv_s = np.take_along_axis(inv, order, 1)
-        nu_s = np.take_along_axis(fine, order, 1)
-        tgt = inv_s[:, :1] + (inv_s[:, -1:] - inv_s[:, :1]) * np.linspace(0, 1, n_nu)[None, :]
-        extra = np.where(mono[:, None], _row_interp(tgt, inv_s, nu_s), uni[None, :])
-        NU = np.concatenate([np.broadcast_to(uni, (B, n_nu)), extra], axis=1)
-        h_nu0 = (nu_hi - nu_lo) / (n_nu - 1)
-    else:
-        NU = np.full((B, 1), nu_lo)
-        h_nu0 = 0.0
-    J = NU.shape[1]
-    if J == 1:
-        n_ang = 4 * n_ang - 3          # one locus per row: sample it as densely as the single sketch does
-    # polar angles about the CM, starting at each locus's tip (the direction -n)
-    fx, fy, nx, ny, d, sense = fam.frame(NU, np.broadcast_to(bs[:, None], NU.shape))
-    t = np.linspace(-1.0, 1.0, n_ang)
-    off = math.pi * t                                   # uniform in angle, t = 0 at the tip
-    h_off = np.gradient(off)
     ANG = np.broadcast_to(off[None, None, :], (B, J, n_ang))          # offsets from each tip direction
-    if twins and nu_lo == nu_hi == 0.0 and B % 2 == 0:
+    if twin:
         # frictionless: the loci of slip up and slip down are the same ({COR}_{α-0} = {COR}_{α+0}, the same
         # contact in rows b and b + B/2): one boundary sample, each half's kinematic consistency
         h = B // 2
@@ -409,22 +413,114 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
     Y = np.concatenate([Y, ty[:, :, None]], axis=2)
     V = np.concatenate([V, tv[:, :, None]], axis=2)
     ANG = np.concatenate([ANG, np.zeros((B, J, 1))], axis=2)
-    h_off = np.append(h_off, np.min(h_off))
     n_a = n_ang + 1
+    sv = np.broadcast_to(sense[:, :, None], (B, J, n_a)).reshape(B, -1)
     val = (X * w[0] + Y * w[1]).reshape(B, -1)
     V = V.reshape(B, -1)
-    # 1. polish the best sample of every value of nu (both objectives) by a zoom in the polar angle alone,
-    #    so that the values of the columns can be compared
-    SG = np.repeat([1.0, -1.0], J)                                       # (2J,) objective of each seed
     g = np.where(V, val, np.nan).reshape(B, J, n_a)
     gg = np.concatenate([np.where(np.isnan(g), -np.inf, g), np.where(np.isnan(g), -np.inf, -g)], axis=1)
     aa = np.argmax(gg, axis=2)                                           # (B, 2J)
     col = np.tile(np.arange(J), 2)
     inc = np.take_along_axis(gg, aa[:, :, None], 2)[:, :, 0]
-    x_nu = NU[:, col]
     x_ang = np.take_along_axis(ANG[:, col, :], aa[:, :, None], 2)[:, :, 0]
     px = np.take_along_axis(X[:, col, :], aa[:, :, None], 2)[:, :, 0]
     py = np.take_along_axis(Y[:, col, :], aa[:, :, None], 2)[:, :, 0]
+    return inc, x_ang, px, py, aa, np.any(V & (sv < 0), axis=1), np.any(V & (sv > 0), axis=1)
+
+
+def _slip_zone_reference(fam: SlipFamily, lam, w, fx, fy, nx, ny, d, sense):
+    """The CORs next to the zone edge in :func:`_slip_extremes`, in numpy (the reference of the compiled
+    :func:`primitives.mechanics._kernels.slip_zone`).
+
+    For every row ``b`` and locus ``j`` (frame ``fx .. sense``, (B, J) arrays) the points
+    ``c + lam (α̂_y, −α̂_x) + 1e-9 scale sense α̂`` (next to the edge normal through the contact, where
+    ``ω → ∞``, nudged into the zone) that are in the locus and kinematically consistent. Returns
+    ``(best, qx, qy, cw, ccw)``: per row the largest ``w · r`` (``best[:, 0]``) and ``−w · r``
+    (``best[:, 1]``) among them (``-inf`` if none), their CORs, and whether one of each sense was found.
+    """
+    C, a = fam.C, fam.a
+    B, J = fx.shape
+    bs = np.arange(B)
+    eps = 1e-9 * fam.scale[:, None, None]
+    nh = np.array([fam.ah[1], -fam.ah[0]])
+    Qx = C[:, None, None, 0] + lam[None, None, :] * nh[0] + eps * sense[:, :, None] * fam.ah[0]
+    Qy = C[:, None, None, 1] + lam[None, None, :] * nh[1] + eps * sense[:, :, None] * fam.ah[1]
+    inL = disk_locus_margin(Qx * fx[:, :, None] + Qy * fy[:, :, None], Qx * nx[:, :, None] + Qy * ny[:, :, None],
+                            d[:, :, None], a) <= 0
+    inL &= fam.valid(Qx, Qy, np.broadcast_to(bs[:, None, None], Qx.shape),
+                     np.broadcast_to(sense[:, :, None], Qx.shape), np.broadcast_to(d[:, :, None], Qx.shape))
+    qv = (Qx * w[0] + Qy * w[1]).reshape(B, -1)
+    inL = inL.reshape(B, -1)
+    qx, qy = Qx.reshape(B, -1), Qy.reshape(B, -1)
+    best, px, py = np.empty((B, 2)), np.empty((B, 2)), np.empty((B, 2))
+    for k, sgn in enumerate((1.0, -1.0)):
+        zq = np.where(inL, sgn * qv, -np.inf)
+        jq = np.argmax(zq, axis=1)
+        best[:, k], px[:, k], py[:, k] = zq[bs, jq], qx[bs, jq], qy[bs, jq]
+    sz = np.broadcast_to(sense[:, :, None], (B, J, len(lam))).reshape(B, -1)
+    return best, px, py, np.any(inL & (sz < 0), axis=1), np.any(inL & (sz > 0), axis=1)
+
+
+def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: int = 6, n_zone: int = 16,
+                   iters: int = 10, shrink: float = 3.0, n_st: int = 5, twins: bool = False, grid: str | None = None):
+    """(vmax, vmin, emax, emin, pmax, pmin, cw, ccw) of ``w . r`` over the slipping part of every row.
+
+    ``twins``: rows ``b`` and ``b + B/2`` have the same contact (slip up, slip down); at ν = 0 their
+    loci coincide and are sampled once.
+
+    ``grid``: ``"compiled"`` or ``"reference"`` for the first samples and the zone-edge CORs
+    (:func:`primitives.mechanics._kernels.slip_grid` and ``slip_zone``, or their numpy references
+    :func:`_slip_grid_reference` and :func:`_slip_zone_reference`: the same numbers); by default the
+    compiled loops where they are built.
+
+    ``vmax``/``vmin`` are -inf/+inf where the part is empty, ``pmax``/``pmin`` (B, 2) the CORs attaining
+    them (NaN where empty); ``cw``/``ccw`` tell whether a sampled possible COR of that sense was found.
+    """
+    a = fam.a
+    bs = np.arange(B)
+    # values of nu: uniform, plus uniform in the tip distance a^2/d (as for one sketch)
+    if nu_hi > nu_lo:
+        uni = np.linspace(nu_lo, nu_hi, n_nu)
+        fine = np.broadcast_to(np.linspace(nu_lo, nu_hi, 65), (B, 65))
+        d_f = fam.frame(fine, np.broadcast_to(bs[:, None], (B, 65)))[4]
+        inv = 1.0 / np.maximum(d_f, 1e-12 * fam.scale[:, None])
+        dinv = np.diff(inv, axis=1)
+        mono = np.all(dinv >= 0, axis=1) | np.all(dinv <= 0, axis=1)
+        order = np.argsort(inv, axis=1)
+        inv_s = np.take_along_axis(inv, order, 1)
+        nu_s = np.take_along_axis(fine, order, 1)
+        tgt = inv_s[:, :1] + (inv_s[:, -1:] - inv_s[:, :1]) * _grid("unit", n_nu)[None, :]
+        extra = np.where(mono[:, None], _row_interp(tgt, inv_s, nu_s), uni[None, :])
+        NU = np.concatenate([np.broadcast_to(uni, (B, n_nu)), extra], axis=1)
+        h_nu0 = (nu_hi - nu_lo) / (n_nu - 1)
+    else:
+        NU = np.full((B, 1), nu_lo)
+        h_nu0 = 0.0
+    J = NU.shape[1]
+    if J == 1:
+        n_ang = 4 * n_ang - 3          # one locus per row: sample it as densely as the single sketch does
+    # polar angles about the CM, starting at each locus's tip (the direction -n)
+    fx, fy, nx, ny, d, sense = fam.frame(NU, np.broadcast_to(bs[:, None], NU.shape))
+    t = _grid("lin", n_ang)
+    off = math.pi * t                                   # uniform in angle, t = 0 at the tip
+    h_off = np.gradient(off)
+    h_off = np.append(h_off, np.min(h_off))
+    SG = np.repeat([1.0, -1.0], J)                                       # (2J,) objective of each seed
+    col = np.tile(np.arange(J), 2)
+    x_nu = NU[:, col]
+    twin = twins and nu_lo == nu_hi == 0.0 and B % 2 == 0
+    if grid == "compiled" or (grid is None and _kernels is not None and hasattr(_kernels, "slip_grid")):
+        inc, x_ang, px, py = (np.empty((B, 2 * J)) for _ in range(4))
+        aa = np.empty((B, 2 * J), dtype=np.intp)
+        cw8, ccw8 = np.empty(B, dtype=np.uint8), np.empty(B, dtype=np.uint8)
+        _kernels.slip_grid(np.ascontiguousarray(NU, dtype=float), np.ascontiguousarray(off), fam._C, fam.want,
+                           fam._scale, fam.phi0, float(fam.ah[0]), float(fam.ah[1]), float(a), float(w[0]),
+                           float(w[1]), B // 2 if twin else 0, inc, x_ang, px, py, aa, cw8, ccw8)
+        cw_grid, ccw_grid = cw8.view(bool), ccw8.view(bool)
+    else:
+        inc, x_ang, px, py, aa, cw_grid, ccw_grid = _slip_grid_reference(fam, NU, off, w, twin, sense, d, nx, ny)
+    # 1. polish the best sample of every value of nu (both objectives) by a zoom in the polar angle alone,
+    #    so that the values of the columns can be compared
     h_ang0 = np.maximum(h_off[aa], 1e-6)
     inc, x_nu, x_ang, px, py, _ = _zoom(fam, SG, inc, x_nu, x_ang, px, py, np.zeros_like(x_nu), h_ang0, w,
                                         nu_lo, nu_hi, iters=4, shrink=shrink, m_nu=1, m_ang=n_st)
@@ -469,30 +565,28 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
     inc, gain, sg, px, py = (np.concatenate(x, axis=1) for x in (incs, gains, sgs, pxs, pys))
     has = np.isfinite(inc)
     # the zone edge where omega -> inf (CORs next to the edge normal through c, nudged into the zone)
-    lam = np.concatenate([-np.geomspace(1e-6, 1e3, n_zone)[::-1], np.geomspace(1e-6, 1e3, n_zone)]) * max(a, 1.0)
-    eps = 1e-9 * fam.scale[:, None, None]
-    nh = np.array([fam.ah[1], -fam.ah[0]])
-    Qx = C[:, None, None, 0] + lam[None, None, :] * nh[0] + eps * sense[:, :, None] * fam.ah[0]
-    Qy = C[:, None, None, 1] + lam[None, None, :] * nh[1] + eps * sense[:, :, None] * fam.ah[1]
-    inL = disk_locus_margin(Qx * fx[:, :, None] + Qy * fy[:, :, None], Qx * nx[:, :, None] + Qy * ny[:, :, None],
-                            d[:, :, None], a) <= 0
-    inL &= fam.valid(Qx, Qy, np.broadcast_to(bs[:, None, None], Qx.shape),
-                     np.broadcast_to(sense[:, :, None], Qx.shape), np.broadcast_to(d[:, :, None], Qx.shape))
-    qv = (Qx * w[0] + Qy * w[1]).reshape(B, -1)
-    inL = inL.reshape(B, -1)
+    lam = _grid("zone", n_zone) * max(a, 1.0)
+    if grid == "compiled" or (grid is None and _kernels is not None and hasattr(_kernels, "slip_zone")):
+        zbest, zx, zy = np.empty((B, 2)), np.empty((B, 2)), np.empty((B, 2))
+        cw8, ccw8 = np.empty(B, dtype=np.uint8), np.empty(B, dtype=np.uint8)
+        f64 = lambda v: np.ascontiguousarray(v, dtype=float)  # noqa: E731
+        _kernels.slip_zone(lam, fam._C, fam.want, fam._scale, f64(fx), f64(fy), f64(nx), f64(ny), f64(d), f64(sense),
+                           float(fam.ah[0]), float(fam.ah[1]), float(a), float(w[0]), float(w[1]), zbest, zx, zy,
+                           cw8, ccw8)
+        cw_zone, ccw_zone = cw8.view(bool), ccw8.view(bool)
+    else:
+        zbest, zx, zy, cw_zone, ccw_zone = _slip_zone_reference(fam, lam, w, fx, fy, nx, ny, d, sense)
     out = []
-    qx, qy = Qx.reshape(B, -1), Qy.reshape(B, -1)
     for sgn in (1.0, -1.0):
         mine = has & (sg == sgn)
         zi = np.where(mine, inc, -np.inf)
         j = np.argmax(zi, axis=1)
         best = zi[bs, j]
         pt = np.stack([px[bs, j], py[bs, j]], axis=1)
-        zq = np.where(inL, sgn * qv, -np.inf)
-        jq = np.argmax(zq, axis=1)
-        use_q = zq[bs, jq] > best
-        best = np.where(use_q, zq[bs, jq], best)
-        pt = np.where(use_q[:, None], np.stack([qx[bs, jq], qy[bs, jq]], axis=1), pt)
+        k = 0 if sgn > 0 else 1
+        use_q = zbest[:, k] > best
+        best = np.where(use_q, zbest[:, k], best)
+        pt = np.where(use_q[:, None], np.stack([zx[:, k], zy[:, k]], axis=1), pt)
         # a seed still gaining could end above the best value: by up to 10x its last gain
         pot = np.where(mine, inc + 10.0 * gain, -np.inf)
         fin = np.isfinite(best)
@@ -500,10 +594,8 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
                                        _ERR_FLOOR * np.maximum(1.0, np.abs(np.where(fin, best, 0.0)))), 0.0)
         out.append((sgn * best, err, np.where(fin[:, None], pt, np.nan)))
     (vmax, emax, pmax), (vmin, emin, pmin) = out
-    sv = np.broadcast_to(sense[:, :, None], (B, J, n_a)).reshape(B, -1)
-    sz = np.broadcast_to(sense[:, :, None], inL.reshape(B, J, -1).shape).reshape(B, -1)
-    cw = np.any(V & (sv < 0), axis=1) | np.any(inL & (sz < 0), axis=1)
-    ccw = np.any(V & (sv > 0), axis=1) | np.any(inL & (sz > 0), axis=1)
+    cw = cw_grid | cw_zone
+    ccw = ccw_grid | ccw_zone
     return vmax, vmin, emax, emin, pmax, pmin, cw, ccw
 
 
