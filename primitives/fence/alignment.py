@@ -819,10 +819,13 @@ def _disk_sense(c, alpha: float, mu, a: float) -> str:
 
 @functools.lru_cache(maxsize=4096)
 def _exact_disk(cnorm: float, beta0: float, beta1: float, alpha: float, mu: tuple[float, float],
-                a: float, rtol: float, only_min: bool = False):
+                a: float, rtol: float, only_min: bool = False, only_max: bool = False):
+    """The disk support's quadrature; ``only_min`` / ``only_max`` control the error of that rate's integral
+    alone (the other's value is not a bound)."""
     f = _Integrand(cnorm, alpha, mu, lambda b: Disk(a), disk_radius=a)
+    comps = (1,) if only_min else ((0,) if only_max else (0, 1))
     q = _integrate(f, beta0, beta1, rtol, 1e-12 * a, 2000, _nearby_pole(beta0, beta1, alpha, mu),
-                   comps=(1,) if only_min else (0, 1), nodes=_DISK_NODES, small_nodes=_DISK_SMALL_NODES)
+                   comps=comps, nodes=_DISK_NODES, small_nodes=_DISK_SMALL_NODES)
     return q, frozenset(f.flags), f.ext_err, f.count
 
 
@@ -1200,12 +1203,13 @@ def _sum_quads(qs) -> _Quad:
                  tuple(x for q in qs for x in q.samples))
 
 
-def _exact_disk_cells(cnorm, b0, b1, alpha, mu, a, rtol, only_min, cell):
+def _exact_disk_cells(cnorm, b0, b1, alpha, mu, a, rtol, only_min, cell, only_max=False):
     """:func:`_exact_disk` over :func:`_cells` (each piece cached: a later start reuses the cells)."""
     if cell is None:
-        return _exact_disk(cnorm, b0, b1, alpha, mu, a, rtol, only_min)
+        return _exact_disk(cnorm, b0, b1, alpha, mu, a, rtol, only_min, only_max)
     pieces = _cells(b0, b1, cell)
-    got = [_exact_disk(_key(cnorm), lo, hi, _key(alpha), mu, _key(a), rtol, only_min) for lo, hi in pieces]
+    got = [_exact_disk(_key(cnorm), lo, hi, _key(alpha), mu, _key(a), rtol, only_min, only_max)
+           for lo, hi in pieces]
     return (_overhang(_sum_quads([g[0] for g in got]), b1, pieces), frozenset().union(*(g[1] for g in got)),
             max(g[2] for g in got), sum(g[3] for g in got))
 
@@ -1622,8 +1626,10 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
     need_min : bool
         False when only the maximum is wanted: where a pure translation is possible from the start range
         (the maximum is infinite, decided in closed form by :func:`translation_betas` before any
-        quadrature) the disk bound then returns at once, ``exact_min`` the trivial lower bound 0 instead
-        of its integral; the footprint bound (``support="footprint"``) searches only the largest advance
+        quadrature) the disk bound then returns at once; elsewhere only the maximum's integral is
+        error-controlled. Either way ``exact_min`` is the trivial lower bound 0 instead of its integral
+        (except with the footprint support next to a translation, where the disk's minimum is integrated
+        for ``footprint_min``); the footprint bound (``support="footprint"``) searches only the largest advance
         rate at each node and reports the disk's minimum as ``footprint_min``. Default True.
 
     Returns
@@ -1744,8 +1750,10 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         q, flags, ext_err, count = _Quad((math.inf, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0), 0, True, ()), \
             frozenset(), 0.0, 0
     else:
+        # need_min=False without a translation: only the maximum's integral is controlled, so a minimum
+        # whose extremal part keeps changing cannot exhaust the budget and void a converged maximum
         q, flags, ext_err, count = _exact_disk_cells(cnorm, b0, b1, alpha_c, mu, a, float(rtol), bool(trans),
-                                                     cell)
+                                                     cell, only_max=not (trans or need_min))
     n_sk = 1 + count
     notes = []
     if trans or flags or not q.converged or not math.isfinite(q.values[0]):
@@ -1760,6 +1768,8 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
         exact_max = q.values[0] + err_max
     err_min = q.errors[1] + _pad(q.values[3], q.errors[3]) + 4 * np.finfo(float).eps * abs(q.values[1])
     exact_min = max(0.0, q.values[1] - err_min) if math.isfinite(q.values[1]) else 0.0
+    if not (trans or need_min):
+        exact_min, err_min = 0.0, 0.0          # not integrated to a bound (need_min=False): the trivial one
     exact_max, exact_min, err_max, err_min = float(exact_max), float(exact_min), float(err_max), float(err_min)
     guaranteed = math.isfinite(exact_max)
 
@@ -1794,9 +1804,9 @@ def fence_alignment(part, orientation, fence_angle, mu_c, support: str = "disk",
                            f"interval, G7-K15 quadrature ({q.n_eval} sketches), padded up"
                            + (f"; {'; '.join(notes)}" if notes else "")),
         "exact_min": Bound(exact_min, Guarantee.EXACT_NUMERIC, True, err_min, ErrorDirection.CONSERVATIVE,
-                           "disk support; min advance rate over the sketch, padded down" if count or not trans
-                           or need_min else "trivial lower bound: a translation is possible and the minimum "
-                           "was not asked for (need_min=False)"),
+                           "disk support; min advance rate over the sketch, padded down" if need_min
+                           or (trans and count) else "trivial lower bound: the minimum was not asked for "
+                           "(need_min=False)"),
         "paper_approx": Bound(pa, Guarantee.APPROXIMATION, False, 0.0, ErrorDirection.UNKNOWN,
                               f"eqs. 5-10 at mu_c={mu[1]:g} (tip line, eq. 4); regimes: {regimes}; "
                               f"signed error vs exact_max {e_pa:+.4f}; at mu_c={mu[0]:g}: {pa_lo:.6g}"),

@@ -259,3 +259,57 @@ def test_compiled_first_samples_equal_the_reference(monkeypatch):
             assert np.allclose(g[fin], r[fin], rtol=1e-12, atol=1e-12), name
         rows += int(p.ok.sum())
     assert rows >= 200
+
+
+def test_the_maximum_alone_equals_the_full_bound_on_seeded_phases():
+    """``need_min=False`` without a translation controls the maximum's integral alone: on seeded parts,
+    orientations, fence angles and frictions (known, including μ = 0 where the minimum's extremal part
+    keeps changing, or an interval) its maximum and guarantee equal the full call's within both stated
+    errors, its minimum is the trivial lower bound 0, and it never takes more sketches."""
+    from primitives.fence import alignment as fa
+
+    rng = np.random.default_rng(77)
+    cases = 0
+    while cases < 24:
+        n = int(rng.integers(3, 8))
+        t = np.sort(rng.uniform(0, 2 * math.pi, n))
+        if np.diff(np.append(t, t[0] + 2 * math.pi)).max() >= math.pi * 0.9:
+            continue
+        sx = float(rng.uniform(0.5, 1.5))
+        part = np.c_[sx * np.cos(t), np.sin(t)]
+        part -= part.mean(axis=0)
+        mu = (0.0, 0.0) if cases % 3 == 0 else ((0.0, float(rng.uniform(0.05, 0.4))) if cases % 3 == 1
+                                                 else (float(rng.uniform(0.0, 0.1)), float(rng.uniform(0.15, 0.4))))
+        args = (part, float(rng.uniform(0, 2 * math.pi)), float(rng.uniform(0.4, math.pi - 0.4)), mu[1])
+        kw = dict(mu_min=mu[0], cm=(0.0, 0.0))
+        fa._exact_disk.cache_clear()
+        full = fa.fence_alignment(*args, **kw)
+        if "translation" in full.bounds["exact_max"].note:
+            continue
+        fa._exact_disk.cache_clear()
+        fast = fa.fence_alignment(*args, **kw, need_min=False)
+        cases += 1
+        assert fast.guaranteed == full.guaranteed
+        if full.guaranteed:
+            e_full, e_fast = full.bounds["exact_max"].error, fast.bounds["exact_max"].error
+            assert abs(fast.exact_max - full.exact_max) <= e_full + e_fast + 1e-12 * full.exact_max
+        assert fast.exact_min == 0.0 <= full.exact_min
+        assert "not asked for" in fast.bounds["exact_min"].note
+        assert fast.n_sketches <= full.n_sketches
+    # polygon 15 of the random-polygon bench (bench/bench_planner.py::random_polygon), contact vertex 0 on
+    # a 30° fence at μ = 0: the minimum's extremal part alternates between the sticking locus and the
+    # (coincident) slipping loci, so controlling it costs most of the full call's sketches
+    part = [(0.20498996461121435, 0.42833992429135376), (0.3457947267802577, 0.9794845973039514),
+            (0.04161388159028759, 0.8738134273566971), (-0.5254168181070948, 0.24346589392945622),
+            (-0.730860340473933, -0.16242189994599357), (-0.27248612129023386, -0.5970052552001752),
+            (-0.1593702233224943, -0.3901559855840667), (0.3062161488030566, -0.8234180267152116),
+            (0.5536799665147251, -0.4423311176041337), (0.7572291233108032, -0.4499918918188882)]
+    args = (part, 2.041564748309781, math.radians(30), 0.0)
+    fa._exact_disk.cache_clear()
+    full = fa.fence_alignment(*args, contact_vertex=0)
+    fa._exact_disk.cache_clear()
+    fast = fa.fence_alignment(*args, contact_vertex=0, need_min=False)
+    assert full.guaranteed and fast.guaranteed
+    assert abs(fast.exact_max - full.exact_max) <= (full.bounds["exact_max"].error + fast.bounds["exact_max"].error
+                                                    + 1e-12 * full.exact_max)
+    assert 2 * fast.n_sketches < full.n_sketches
