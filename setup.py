@@ -16,6 +16,7 @@ if not os.environ.get("SENSORLESS_NO_EXT"):
     ext_modules = cythonize([Extension(name, [name.replace(".", "/") + ".pyx"], extra_compile_args=["-O3", "-fno-math-errno"])
                              for name in ("primitives.mechanics._kernels", "primitives.lp._tableau",
                                           "simulator._quasistatic")],
-                            compiler_directives={"language_level": 3}, quiet=True)
+                            compiler_directives={"language_level": 3}, quiet=True, nthreads=os.cpu_count() or 1)
 
-setup(ext_modules=ext_modules)
+# the extensions compile side by side (build_ext --parallel), one per core
+setup(ext_modules=ext_modules, options={"build_ext": {"parallel": os.cpu_count() or 1}})

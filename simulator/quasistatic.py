@@ -58,13 +58,16 @@ otherwise.
 from __future__ import annotations
 
 import enum
+import os
 from dataclasses import dataclass
 
 import numpy as np
 
 __all__ = ["Mode", "Motion", "solve_motion", "solve_prepared", "check_world", "cor_of_twist", "use_compiled"]
 
-try:  # the compiled per-world port (built with the package; SENSORLESS_NO_EXT=1 skips it)
+try:  # the compiled per-world port (built with the package; SENSORLESS_NO_EXT=1 skips it, at build or run time)
+    if os.environ.get("SENSORLESS_NO_EXT"):
+        raise ImportError("SENSORLESS_NO_EXT is set")
     from . import _quasistatic as _compiled
 except ImportError:  # pragma: no cover - no compiler at install time
     _compiled = None

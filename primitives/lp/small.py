@@ -53,10 +53,14 @@ run every check on both and compare them.
 """
 from __future__ import annotations
 
+import os
+
 from .columns import SmallLPFailure, drive
 from .tableau import Tableau
 
-try:  # the compiled port of the reference Tableau (setup.py)
+try:  # the compiled port of the reference Tableau (setup.py); SENSORLESS_NO_EXT=1 at run time ignores it
+    if os.environ.get("SENSORLESS_NO_EXT"):
+        raise ImportError("SENSORLESS_NO_EXT is set")
     from . import _tableau as compiled
 except ImportError:  # pragma: no cover - the extension is not built
     compiled = None

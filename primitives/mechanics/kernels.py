@@ -21,7 +21,11 @@ compiled               Python reference
 """
 from __future__ import annotations
 
-try:
+import os
+
+try:  # SENSORLESS_NO_EXT=1 at run time ignores a built extension (the no-kernel test tier)
+    if os.environ.get("SENSORLESS_NO_EXT"):
+        raise ImportError("SENSORLESS_NO_EXT is set")
     from . import _kernels as compiled
 except ImportError:  # pragma: no cover - the extension is not built
     compiled = None

@@ -31,7 +31,10 @@ needs_lp_ext = pytest.mark.skipif(lp_small.compiled is None, reason="primitives.
 def test_extension_is_built_unless_opted_out():
     # CI builds it (pip install -e .): a silent fallback to numpy would hide a broken build
     if os.environ.get("SENSORLESS_NO_EXT"):
-        pytest.skip("built without the extension on purpose")
+        # opted out (at build or run time): every caller must be on its Python reference
+        from simulator import quasistatic
+        assert kernels is None and lp_small.compiled is None and quasistatic._compiled is None
+        return
     assert kernels is not None, "primitives.mechanics._kernels failed to build or import"
     assert sketch_batch._kernels is kernels
     assert lp_small.compiled is not None, "primitives.lp._tableau failed to build or import"
