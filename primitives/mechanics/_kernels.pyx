@@ -19,6 +19,9 @@ Each function here has a numpy reference that stays the definition:
   samples of the slipping loci: points, tips, the best sample of each locus and objective, senses);
 * :func:`slip_zone` -- :func:`primitives.mechanics.sketch.batch._slip_zone_reference` (the CORs
   next to the zone edge where the angular velocity goes to infinity);
+* :func:`slip_extremes` -- :func:`primitives.mechanics.sketch.batch._slip_extremes` with ``fused=False``
+  (the whole slipping search of a batch: the values of ν, :func:`slip_grid`, :func:`slip_zoom`,
+  :func:`slip_zone` and the numpy steps between them, as one call);
 * :func:`arc_feasible` -- :func:`primitives.mechanics.sketch.arc_feasible_reference` (exact
   membership of a COR in the disk locus of some force in an arc: a cubic's
   minimum over an interval, in closed form).
@@ -677,3 +680,251 @@ def slip_zone(const double[::1] lam, const double[:, ::1] C, const double[::1] w
                             best[b, k] = v if k == 0 else -v
                             qx[b, k] = X
                             qy[b, k] = Y
+
+
+cdef inline void _top2(const double[:, ::1] inc, Py_ssize_t b, Py_ssize_t j0, Py_ssize_t J,
+                       Py_ssize_t* first, Py_ssize_t* second) noexcept nogil:
+    """The two largest of ``inc[b, j0:j0 + J]`` (``-inf`` for a non-finite value) as a stable descending
+    ``np.argsort`` orders them (of equal values the first): their column offsets from ``j0``."""
+    cdef Py_ssize_t j
+    cdef double v, v1 = -INFINITY, v2 = -INFINITY
+    first[0] = -1
+    for j in range(J):
+        v = inc[b, j0 + j] if isfinite(inc[b, j0 + j]) else -INFINITY
+        if first[0] < 0 or v > v1:
+            first[0], v1 = j, v
+    second[0] = -1
+    for j in range(J):
+        if j == first[0]:
+            continue
+        v = inc[b, j0 + j] if isfinite(inc[b, j0 + j]) else -INFINITY
+        if second[0] < 0 or v > v2:
+            second[0], v2 = j, v
+    if second[0] < 0:
+        second[0] = first[0]
+
+
+def slip_extremes(const double[:, ::1] C, const double[::1] want, const double[::1] scale, double phi0,
+                  double ahx, double ahy, double a, double w0, double w1, double nu_lo, double nu_hi,
+                  const double[::1] uni, const double[::1] fine, const double[::1] tgrid, const double[::1] off,
+                  const double[::1] h_off, const double[::1] lam, Py_ssize_t half, int iters, double shrink,
+                  int n_st, double err_floor, double[:, ::1] val, double[:, ::1] err, double[:, ::1] qx,
+                  double[:, ::1] qy, unsigned char[::1] cw, unsigned char[::1] ccw):
+    """:func:`primitives.mechanics.sketch.batch._slip_extremes` in one call (its reference is that function with
+    ``fused=False``): the values of ν (``uni``, and uniform in the tip distance from the ``fine`` table where
+    that is monotone), the first samples (:func:`slip_grid`), the polish of every column and the zooms from
+    the two best columns and the ends of the friction interval (:func:`slip_zoom`), the ridge slopes, the
+    zone-edge CORs (:func:`slip_zone`) and the choice of the extremes with their stated errors, row by row
+    without numpy between the steps.
+
+    ``uni`` has the ``n_nu`` uniform values of ν (one value, ``nu_lo``, when the friction is known), ``fine``
+    65 and ``tgrid`` ``n_nu`` (``np.linspace(0, 1, n_nu)``) for the tip-distance values, ``off``/``h_off``
+    the polar angles of the first samples and their spacings (``h_off`` one longer: the tip's), ``lam`` the
+    zone-edge offsets. Column 0 of the (B, 2) outputs is the largest ``w . r`` (``-inf`` if none), column 1
+    the smallest (``+inf``), with stated errors ``err`` and CORs ``(qx, qy)`` (NaN if none); ``cw``/``ccw``:
+    a possible COR of that sense was sampled.
+    """
+    cdef Py_ssize_t B = C.shape[0], n_nu = uni.shape[0], nf = fine.shape[0], b, i, j, k, s, o, jj, lo_i, J, S1, S2, S
+    cdef Py_ssize_t f1, f2
+    cdef double phi, fxv, fyv, mm, sg_, dd, span, t, x0, h_nu0, best, pot, v, sgn, bx, by
+    cdef bint up, dn
+    cdef bint interval = nu_hi > nu_lo
+    J = 2 * n_nu if interval else 1
+    S1 = 4 if J > 1 else 2
+    S2 = 4 if J > 1 else 0
+    NU_a = np.empty((B, J))
+    fr = np.empty((6, B, J))
+    cdef double[:, ::1] NU = NU_a
+    cdef double[:, :, ::1] F = fr
+    cdef double[::1] inv = np.empty(nf), tmp_nu = np.empty(nf), sl = np.empty(max(J, 2)), xs = np.empty(J)
+    cdef double[::1] ys = np.empty(J)
+    cdef Py_ssize_t[::1] by_nu = np.empty(J, dtype=np.intp)
+    h_nu0 = (nu_hi - nu_lo) / (n_nu - 1) if interval else 0.0
+    with nogil:
+        for b in range(B):
+            for j in range(n_nu if interval else 1):
+                NU[b, j] = uni[j]
+            if not interval:
+                continue
+            # values of nu uniform in the tip distance a^2/d, where 1/d is monotone in nu over the interval
+            for i in range(nf):
+                phi = phi0 - want[b] * fine[i]
+                dd = fabs(cos(phi) * C[b, 1] - sin(phi) * C[b, 0])
+                inv[i] = 1.0 / (dd if dd > 1e-12 * scale[b] else 1e-12 * scale[b])
+            up = True
+            dn = True
+            for i in range(nf - 1):
+                if not (inv[i + 1] - inv[i] >= 0.0):
+                    up = False
+                if not (inv[i + 1] - inv[i] <= 0.0):
+                    dn = False
+            if not (up or dn):
+                for j in range(n_nu):
+                    NU[b, n_nu + j] = uni[j]
+                continue
+            if not up:                                   # decreasing: the table reversed (sorted by 1/d)
+                for i in range(nf):
+                    tmp_nu[i] = inv[nf - 1 - i]
+                for i in range(nf):
+                    inv[i] = tmp_nu[i]
+                for i in range(nf):
+                    tmp_nu[i] = fine[nf - 1 - i]
+            else:
+                for i in range(nf):
+                    tmp_nu[i] = fine[i]
+            span = inv[nf - 1] - inv[0]
+            if not (span > 1e-300):
+                span = 1e-300
+            lo_i = 0
+            for j in range(n_nu):
+                x0 = inv[0] + (inv[nf - 1] - inv[0]) * tgrid[j]
+                t = (x0 - inv[0]) / span
+                t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+                # np.interp on the normalised table
+                if t >= (inv[nf - 1] - inv[0]) / span:
+                    NU[b, n_nu + j] = tmp_nu[nf - 1]
+                    continue
+                while lo_i < nf - 2 and (inv[lo_i + 1] - inv[0]) / span <= t:
+                    lo_i += 1
+                x0 = (inv[lo_i] - inv[0]) / span
+                v = (inv[lo_i + 1] - inv[0]) / span
+                if v > x0:
+                    NU[b, n_nu + j] = (tmp_nu[lo_i + 1] - tmp_nu[lo_i]) / (v - x0) * (t - x0) + tmp_nu[lo_i]
+                else:
+                    NU[b, n_nu + j] = tmp_nu[lo_i]
+        # the force-line frames of every locus (SlipFamily.frame)
+        for b in range(B):
+            for j in range(J):
+                phi = phi0 - want[b] * NU[b, j]
+                fxv = cos(phi)
+                fyv = sin(phi)
+                mm = fxv * C[b, 1] - fyv * C[b, 0]
+                sg_ = 1.0 if mm >= 0.0 else -1.0
+                F[0, b, j] = fxv
+                F[1, b, j] = fyv
+                F[2, b, j] = -fyv * sg_
+                F[3, b, j] = fxv * sg_
+                F[4, b, j] = fabs(mm)
+                F[5, b, j] = -sg_
+    # 0. the first samples
+    inc_a, ang_a, px_a, py_a = (np.empty((B, 2 * J)) for _ in range(4))
+    aa_a = np.empty((B, 2 * J), dtype=np.intp)
+    cw1, ccw1 = np.empty(B, dtype=np.uint8), np.empty(B, dtype=np.uint8)
+    slip_grid(NU, off, C, want, scale, phi0, ahx, ahy, a, w0, w1, half, inc_a, ang_a, px_a, py_a, aa_a, cw1, ccw1)
+    xnu_a = np.empty((B, 2 * J))
+    h0_a = np.empty((B, 2 * J))
+    sgc_a = np.empty((B, 2 * J))
+    cdef double[:, ::1] inc = inc_a, ang = ang_a, px = px_a, py = py_a, xnu = xnu_a, h0 = h0_a, sgc = sgc_a
+    cdef Py_ssize_t[:, ::1] aa = aa_a
+    with nogil:
+        for b in range(B):
+            for s in range(2 * J):
+                xnu[b, s] = NU[b, s % J]
+                h0[b, s] = h_off[aa[b, s]] if h_off[aa[b, s]] > 1e-6 else 1e-6
+                sgc[b, s] = 1.0 if s < J else -1.0
+    # 1. polish every column by a zoom in the polar angle alone
+    zeros = np.zeros((B, 2 * J))
+    slip_zoom(inc, xnu, ang, px, py, zeros, h0, zeros, sgc, np.empty((B, 2 * J)), C, want, scale, phi0, ahx, ahy,
+              a, w0, w1, nu_lo, nu_hi, 4, shrink, 1, n_st)
+    # 2. the ridge slopes and the seeds of the zooms in (nu, angle) and at the ends of the interval
+    S = S1 + S2
+    gi, gn, ga, gx, gy, ghn, gha, gsl, gsg, gg = (np.empty((B, S)) for _ in range(10))
+    cdef double[:, ::1] Ginc = gi, Gnu = gn, Gang = ga, Gx = gx, Gy = gy, Ghn = ghn, Gha = gha, Gsl = gsl, Gsg = gsg
+    cdef double[:, ::1] slope = np.zeros((B, 2 * J))
+    cdef Py_ssize_t[:, ::1] seed = np.empty((B, S), dtype=np.intp)
+    cdef double sh1 = shrink, sh4 = shrink * shrink * shrink * shrink
+    with nogil:
+        for b in range(B):
+            for o in range(2):
+                _top2(inc, b, o * J, J, &f1, &f2)
+                if J > 1:
+                    seed[b, 2 * o] = o * J + f1
+                    seed[b, 2 * o + 1] = o * J + f2
+                else:
+                    seed[b, o] = o * J + f1
+                if J == 1:
+                    continue
+                # stable argsort of the columns' nu (insertion sort)
+                for j in range(J):
+                    k = j
+                    while k > 0 and xnu[b, o * J + by_nu[k - 1]] > xnu[b, o * J + j]:
+                        by_nu[k] = by_nu[k - 1]
+                        k -= 1
+                    by_nu[k] = j
+                for j in range(J):
+                    xs[j] = xnu[b, o * J + by_nu[j]]
+                    ys[j] = ang[b, o * J + by_nu[j]] if isfinite(inc[b, o * J + by_nu[j]]) else 0.0
+                for j in range(J - 1):
+                    dd = xs[j + 1] - xs[j]
+                    sl[j] = _wrap(ys[j + 1] - ys[j]) / dd if dd > 1e-12 else 0.0
+                for j in range(J):
+                    if j == 0:
+                        v = sl[0]
+                    elif j == J - 1:
+                        v = sl[J - 2]
+                    else:
+                        v = 0.5 * (sl[j] + sl[j - 1])
+                    slope[b, o * J + by_nu[j]] = v
+            if J > 1:
+                seed[b, 4] = 0
+                seed[b, 5] = n_nu - 1
+                seed[b, 6] = J
+                seed[b, 7] = J + n_nu - 1
+            for s in range(S):
+                jj = seed[b, s]
+                Ginc[b, s] = inc[b, jj]
+                Gnu[b, s] = xnu[b, jj]
+                Gang[b, s] = ang[b, jj]
+                Gx[b, s] = px[b, jj]
+                Gy[b, s] = py[b, jj]
+                Gsl[b, s] = slope[b, jj]
+                Gsg[b, s] = sgc[b, jj]
+                Ghn[b, s] = h_nu0 if s < S1 else 0.0
+                Gha[b, s] = h0[b, jj] / (sh1 if s < S1 else sh4)
+    g1 = [np.ascontiguousarray(x[:, :S1]) for x in (gi, gn, ga, gx, gy, ghn, gha, gsl, gsg, gg)]
+    slip_zoom(g1[0], g1[1], g1[2], g1[3], g1[4], g1[5], g1[6], g1[7], g1[8], g1[9], C, want, scale, phi0, ahx,
+              ahy, a, w0, w1, nu_lo, nu_hi, iters, shrink, n_st if J > 1 else 1, n_st)
+    gi[:, :S1], gx[:, :S1], gy[:, :S1], gg[:, :S1] = g1[0], g1[3], g1[4], g1[9]
+    if S2:
+        g2 = [np.ascontiguousarray(x[:, S1:]) for x in (gi, gn, ga, gx, gy, ghn, gha, gsl, gsg, gg)]
+        slip_zoom(g2[0], g2[1], g2[2], g2[3], g2[4], g2[5], g2[6], g2[7], g2[8], g2[9], C, want, scale, phi0, ahx,
+                  ahy, a, w0, w1, nu_lo, nu_hi, iters - 3, shrink, 1, n_st)
+        gi[:, S1:], gx[:, S1:], gy[:, S1:], gg[:, S1:] = g2[0], g2[3], g2[4], g2[9]
+    # 3. the zone edge where omega -> inf
+    zb_a, zx_a, zy_a = np.empty((B, 2)), np.empty((B, 2)), np.empty((B, 2))
+    cw2, ccw2 = np.empty(B, dtype=np.uint8), np.empty(B, dtype=np.uint8)
+    slip_zone(lam, C, want, scale, fr[0], fr[1], fr[2], fr[3], fr[4], fr[5], ahx, ahy, a, w0, w1, zb_a, zx_a, zy_a,
+              cw2, ccw2)
+    cdef double[:, ::1] zb = zb_a, zx = zx_a, zy = zy_a, Gg = gg
+    cdef unsigned char[::1] c1 = cw1, cc1 = ccw1, c2 = cw2, cc2 = ccw2
+    # 4. the extremes: the best seed of each objective or a zone-edge COR, the error from the seeds' last gains
+    with nogil:
+        for b in range(B):
+            for k in range(2):
+                sgn = 1.0 if k == 0 else -1.0
+                best = -INFINITY
+                bx = Gx[b, 0]
+                by = Gy[b, 0]
+                pot = -INFINITY
+                for s in range(S):
+                    if not (isfinite(Ginc[b, s]) and Gsg[b, s] == sgn):
+                        continue
+                    if Ginc[b, s] > best:
+                        best, bx, by = Ginc[b, s], Gx[b, s], Gy[b, s]
+                    v = Ginc[b, s] + 10.0 * Gg[b, s]
+                    if v > pot:
+                        pot = v
+                if zb[b, k] > best:
+                    best, bx, by = zb[b, k], zx[b, k], zy[b, k]
+                if isfinite(best):
+                    v = err_floor * (fabs(best) if fabs(best) > 1.0 else 1.0)
+                    err[b, k] = pot - best if pot - best > v else v
+                    qx[b, k] = bx
+                    qy[b, k] = by
+                else:
+                    err[b, k] = 0.0
+                    qx[b, k] = NAN
+                    qy[b, k] = NAN
+                val[b, k] = sgn * best
+            cw[b] = c1[b] | c2[b]
+            ccw[b] = cc1[b] | cc2[b]

@@ -55,11 +55,14 @@ def _assert_as_sound(new, ref):
 
 @needs_zoom_kernel
 def test_compiled_zoom_is_as_sound_as_the_reference(monkeypatch):
-    """The compiled zoom (each seed stopping on its own) against the numpy zoom, on 40 batches of 8
+    """The compiled zoom (each seed stopping on its own, inside the fused slipping search) against the numpy
+    zoom and the numpy steps between the kernels, on 40 batches of 8
     sketches (320 sketches, 2 slip modes each): every part's extremes agree within the stated error,
     never less sound, with the same applicability and rotation senses."""
     cases = _cases(40, 2024)
     fast = [sketch_batch.linear_extremes(*c) for c in cases]
+    slip = sketch_batch._slip_extremes
+    monkeypatch.setattr(sketch_batch, "_slip_extremes", lambda *x, **k: slip(*x, **k, fused=False))
     monkeypatch.setattr(sketch_batch, "_zoom", sketch_batch._zoom_reference)
     ref = [sketch_batch.linear_extremes(*c) for c in cases]
     rows = sum(_assert_as_sound(n, r) for n, r in zip(fast, ref))
@@ -238,8 +241,10 @@ def test_compiled_first_samples_equal_the_reference(monkeypatch):
     the compiled sticking grid (``kernels.stick_grid``) make the numpy reference's choices: on 40 seeded batches of 8 sketches (known friction, μ = 0, intervals)
     every extreme, error, COR, sticking end and sense is the same number."""
     cases = _cases(40, 77)
-    fast = [sketch_batch.linear_extremes(*c) for c in cases]
     slip, stick = sketch_batch._slip_extremes, sketch_batch._stick_ends
+    with monkeypatch.context() as m:           # the numpy steps between the kernels (not the fused search)
+        m.setattr(sketch_batch, "_slip_extremes", lambda *x, **k: slip(*x, **k, grid="compiled"))
+        fast = [sketch_batch.linear_extremes(*c) for c in cases]
     monkeypatch.setattr(sketch_batch, "_slip_extremes", lambda *x, **k: slip(*x, **k, grid="reference"))
     monkeypatch.setattr(sketch_batch, "_stick_ends", lambda *x, **k: stick(*x, **k, reference=True))
     ref = [sketch_batch.linear_extremes(*c) for c in cases]
@@ -313,3 +318,38 @@ def test_the_maximum_alone_equals_the_full_bound_on_seeded_phases():
     assert abs(fast.exact_max - full.exact_max) <= (full.bounds["exact_max"].error + fast.bounds["exact_max"].error
                                                     + 1e-12 * full.exact_max)
     assert 2 * fast.n_sketches < full.n_sketches
+
+
+needs_fused_kernel = pytest.mark.skipif(kernels.compiled is None or not hasattr(kernels.compiled, "slip_extremes"),
+                                        reason="compiled kernels not built")
+
+
+@needs_fused_kernel
+def test_fused_slipping_search_equals_its_steps(monkeypatch):
+    """The slipping search as one compiled call (``kernels.slip_extremes``) against its reference, the numpy
+    steps between the compiled grid, zoom and zone loops (``fused=False``), on 50 seeded batches of 8 sketches
+    (known friction, μ = 0, intervals: 400 sketches, two slip modes each): the same applicability, senses and
+    empty parts, and every extreme, COR and stated error equal to 1e-9 relative (the fused loop takes its
+    cosines from the C library and interpolates the values of ν without numpy's row offsets: ulps apart,
+    which the zoom may carry to ~1e-12), far inside the stated errors (at least 1e-7 relative)."""
+    cases = _cases(50, 4242)
+    fast = [sketch_batch.linear_extremes(*c) for c in cases]
+    slip = sketch_batch._slip_extremes
+    monkeypatch.setattr(sketch_batch, "_slip_extremes", lambda *x, **k: slip(*x, **k, fused=False))
+    ref = [sketch_batch.linear_extremes(*c) for c in cases]
+    rows = 0
+    for p, q in zip(fast, ref):
+        assert np.array_equal(p.ok, q.ok)
+        assert np.array_equal(p.rotation_sense, q.rotation_sense)
+        for name in ("vmax", "vmin", "emax", "emin", "pmax", "pmin", "stick"):
+            g, r = getattr(p, name), getattr(q, name)
+            fin = np.isfinite(r)
+            assert np.array_equal(fin, np.isfinite(g)), name
+            assert np.array_equal(g[~fin], r[~fin], equal_nan=True), name
+            tol = 1e-9 * np.maximum(1.0, np.abs(r[fin]))
+            if name in ("emax", "emin"):          # a difference of two incumbents, or the floor of the value
+                tol = tol * 10.0
+            assert np.all(np.abs(g[fin] - r[fin]) <= tol), (name, float(np.max(np.abs(g[fin] - r[fin]))))
+        _assert_as_sound(p, q)
+        rows += int(p.ok.sum())
+    assert rows >= 200

@@ -461,8 +461,40 @@ def _slip_zone_reference(fam: SlipFamily, lam, w, fx, fy, nx, ny, d, sense):
     return best, px, py, np.any(inL & (sz < 0), axis=1), np.any(inL & (sz > 0), axis=1)
 
 
+@functools.lru_cache(maxsize=8)
+def _angles(n: int):
+    """The polar angles ``pi * linspace(-1, 1, n)`` of the first samples and their spacings (``np.gradient``,
+    one more: the tip's, the smallest), as :func:`_slip_extremes` builds them (read-only)."""
+    off = math.pi * _grid("lin", n)
+    h = np.gradient(off)
+    h = np.append(h, np.min(h))
+    off.flags.writeable = False
+    h.flags.writeable = False
+    return off, h
+
+
+def _slip_extremes_fused(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang, n_nu, n_zone, iters, shrink, n_st, twins):
+    """:func:`_slip_extremes` as one compiled call (:func:`primitives.mechanics._kernels.slip_extremes`): the
+    same steps, the same kernels, no numpy between them."""
+    interval = nu_hi > nu_lo
+    uni = np.linspace(nu_lo, nu_hi, n_nu) if interval else np.array([float(nu_lo)])
+    fine = np.linspace(nu_lo, nu_hi, 65)
+    off, h_off = _angles(n_ang if interval else 4 * n_ang - 3)
+    lam = _grid("zone", n_zone) * max(fam.a, 1.0)
+    twin = twins and nu_lo == nu_hi == 0.0 and B % 2 == 0
+    val, err, qx, qy = (np.empty((B, 2)) for _ in range(4))
+    cw, ccw = np.empty(B, dtype=np.uint8), np.empty(B, dtype=np.uint8)
+    _kernels.slip_extremes(fam._C, np.ascontiguousarray(fam.want, dtype=float), fam._scale, float(fam.phi0),
+                           float(fam.ah[0]), float(fam.ah[1]), float(fam.a), float(w[0]), float(w[1]), float(nu_lo),
+                           float(nu_hi), uni, fine, _grid("unit", n_nu), off, h_off, lam, B // 2 if twin else 0,
+                           int(iters), float(shrink), int(n_st), _ERR_FLOOR, val, err, qx, qy, cw, ccw)
+    return (val[:, 0], val[:, 1], err[:, 0], err[:, 1], np.stack([qx[:, 0], qy[:, 0]], axis=1),
+            np.stack([qx[:, 1], qy[:, 1]], axis=1), cw.view(bool), ccw.view(bool))
+
+
 def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: int = 6, n_zone: int = 16,
-                   iters: int = 10, shrink: float = 3.0, n_st: int = 5, twins: bool = False, grid: str | None = None):
+                   iters: int = 10, shrink: float = 3.0, n_st: int = 5, twins: bool = False, grid: str | None = None,
+                   fused: bool | None = None):
     """(vmax, vmin, emax, emin, pmax, pmin, cw, ccw) of ``w . r`` over the slipping part of every row.
 
     ``twins``: rows ``b`` and ``b + B/2`` have the same contact (slip up, slip down); at ν = 0 their
@@ -473,9 +505,14 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
     :func:`_slip_grid_reference` and :func:`_slip_zone_reference`: the same numbers); by default the
     compiled loops where they are built.
 
+    ``fused``: the whole function as one compiled call (:func:`_slip_extremes_fused`; by default where it is
+    built and ``grid`` is not given), or (False) the numpy steps between the compiled loops, its reference.
+
     ``vmax``/``vmin`` are -inf/+inf where the part is empty, ``pmax``/``pmin`` (B, 2) the CORs attaining
     them (NaN where empty); ``cw``/``ccw`` tell whether a sampled possible COR of that sense was found.
     """
+    if fused or (fused is None and grid is None and _kernels is not None and hasattr(_kernels, "slip_extremes")):
+        return _slip_extremes_fused(fam, B, nu_lo, nu_hi, w, n_ang, n_nu, n_zone, iters, shrink, n_st, twins)
     a = fam.a
     bs = np.arange(B)
     # values of nu: uniform, plus uniform in the tip distance a^2/d (as for one sketch)
