@@ -24,10 +24,10 @@ Method (same frame and consistency rule as :mod:`primitives.mechanics.sketch`)
   linear function its extremes are at these ends (exact up to that rounding).
 * **Slipping loci** (``{COR}_{α∓ν}`` inside their kinematic zones, ν over the
   interval): boundary samples along polar angles measured from each locus's
-  tip (65 per locus, 257 when the friction is known), the tip itself in closed
+  tip (49 per locus, 257 when the friction is known), the tip itself in closed
   form (eq. 1), values of ν uniform in ν and in the tip distance ``a²/d``, and
   CORs next to the zone edge where ``ω → ∞``. The best sample of every ν is
-  polished by a zoom in angle, so that the ν's can be compared; then a 5 x 5
+  polished by a zoom in angle (4 points a step), so that the ν's can be compared; then a 4 x 4
   zoom in (ν, angle), sheared along the ridge of the polished extremes, runs
   from the two best ν's, and the zoom in angle goes on at both ends of the
   friction interval. The reported value is attained by a possible COR (a
@@ -473,13 +473,14 @@ def _angles(n: int):
     return off, h
 
 
-def _slip_extremes_fused(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang, n_nu, n_zone, iters, shrink, n_st, twins):
+def _slip_extremes_fused(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang, n_ang_one, n_nu, n_zone, iters, shrink, n_st,
+                         twins):
     """:func:`_slip_extremes` as one compiled call (:func:`primitives.mechanics._kernels.slip_extremes`): the
     same steps, the same kernels, no numpy between them."""
     interval = nu_hi > nu_lo
     uni = np.linspace(nu_lo, nu_hi, n_nu) if interval else np.array([float(nu_lo)])
     fine = np.linspace(nu_lo, nu_hi, 65)
-    off, h_off = _angles(n_ang if interval else 4 * n_ang - 3)
+    off, h_off = _angles(n_ang if interval else n_ang_one)
     lam = _grid("zone", n_zone) * max(fam.a, 1.0)
     twin = twins and nu_lo == nu_hi == 0.0 and B % 2 == 0
     val, err, qx, qy = (np.empty((B, 2)) for _ in range(4))
@@ -492,8 +493,9 @@ def _slip_extremes_fused(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang, n_nu, n_zon
             np.stack([qx[:, 1], qy[:, 1]], axis=1), cw.view(bool), ccw.view(bool))
 
 
-def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: int = 6, n_zone: int = 16,
-                   iters: int = 10, shrink: float = 3.0, n_st: int = 5, twins: bool = False, grid: str | None = None,
+def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 49, n_ang_one: int = 257, n_nu: int = 6,
+                   n_zone: int = 16, iters: int = 10, shrink: float = 3.0, n_st: int = 4, twins: bool = False,
+                   grid: str | None = None,
                    fused: bool | None = None):
     """(vmax, vmin, emax, emin, pmax, pmin, cw, ccw) of ``w . r`` over the slipping part of every row.
 
@@ -512,7 +514,8 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
     them (NaN where empty); ``cw``/``ccw`` tell whether a sampled possible COR of that sense was found.
     """
     if fused or (fused is None and grid is None and _kernels is not None and hasattr(_kernels, "slip_extremes")):
-        return _slip_extremes_fused(fam, B, nu_lo, nu_hi, w, n_ang, n_nu, n_zone, iters, shrink, n_st, twins)
+        return _slip_extremes_fused(fam, B, nu_lo, nu_hi, w, n_ang, n_ang_one, n_nu, n_zone, iters, shrink, n_st,
+                                    twins)
     a = fam.a
     bs = np.arange(B)
     # values of nu: uniform, plus uniform in the tip distance a^2/d (as for one sketch)
@@ -535,7 +538,7 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 65, n_nu: i
         h_nu0 = 0.0
     J = NU.shape[1]
     if J == 1:
-        n_ang = 4 * n_ang - 3          # one locus per row: sample it as densely as the single sketch does
+        n_ang = n_ang_one              # one locus per row: sample it as densely as the single sketch does
     # polar angles about the CM, starting at each locus's tip (the direction -n)
     fx, fy, nx, ny, d, sense = fam.frame(NU, np.broadcast_to(bs[:, None], NU.shape))
     t = _grid("lin", n_ang)
