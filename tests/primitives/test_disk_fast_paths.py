@@ -127,8 +127,9 @@ def test_compiled_sticking_ends_equal_the_reference():
 
 
 def _reference_kernels(monkeypatch):
-    """Today's path: the compiled point kernels, the numpy zoom and sticking rounds, the single sketch's
-    rotation sense at first contact."""
+    """The reference path: the compiled point kernels, the numpy zoom and sticking rounds, the single sketch's
+    rotation sense at first contact, and the denser slipping search of before (65 first samples per locus,
+    5-point zoom stencils)."""
     from types import SimpleNamespace
 
     from primitives.fence import alignment as fa
@@ -137,6 +138,8 @@ def _reference_kernels(monkeypatch):
     if k is not None:
         monkeypatch.setattr(sketch_batch, "_kernels", SimpleNamespace(
             radial_distance=k.radial_distance, slip_points=k.slip_points, arc_feasible=k.arc_feasible))
+    slip = sketch_batch._slip_extremes
+    monkeypatch.setattr(sketch_batch, "_slip_extremes", lambda *x, **kw: slip(*x, **{"n_ang": 65, "n_st": 5, **kw}))
     monkeypatch.setattr(fa, "_disk_sense", lambda c, alpha, mu, a: getattr(
         fa._sketch(np.array(c), alpha, mu, fa.Disk(a)), "rotation_sense", "cw"))
 
@@ -151,15 +154,15 @@ _PARTS = {
 @needs_zoom_kernel
 @pytest.mark.parametrize("part", sorted(_PARTS))
 def test_exact_disk_bound_as_sound_as_the_reference(monkeypatch, part):
-    """``fence_alignment(..., support="disk")`` with the fast paths against today's reference path on 8
-    seeded starts per part (orientations, fence angles 45°-135°, known μ incl. 0, intervals): the same
+    """``fence_alignment(..., support="disk")`` with the fast paths against the reference path on 70
+    seeded starts per part (210 in all: orientations, fence angles 45°-135°, known μ incl. 0, intervals): the same
     guarantee and aligned edge; the maximum never below the reference's minus the stated error, the
     minimum never above the reference's plus it, and the two within both stated errors."""
     from primitives.fence import alignment as fa
 
     rng = np.random.default_rng(sorted(_PARTS).index(part))
     cases = [(float(rng.uniform(0, 2 * math.pi)), math.radians(float(rng.choice([45, 60, 75, 90, 110, 135]))),
-              _FRICTION[i % len(_FRICTION)]) for i in range(8)]
+              _FRICTION[i % len(_FRICTION)]) for i in range(70)]
 
     def run():
         out = []
@@ -183,7 +186,7 @@ def test_exact_disk_bound_as_sound_as_the_reference(monkeypatch, part):
             finite += 1
             assert sign * (br.value - bf.value) <= bf.error + 1e-12 * abs(br.value)
             assert abs(br.value - bf.value) <= bf.error + br.error + 1e-12 * abs(br.value)
-    assert finite >= 8
+    assert finite >= 70
 
 
 def test_a_possible_translation_without_the_minimum_needs_no_quadrature():

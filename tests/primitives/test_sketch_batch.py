@@ -29,7 +29,7 @@ def _random_batch(rng, K=4):
     return np.stack([r * np.cos(th), r * np.sin(th)], 1), al, (lo, hi), a
 
 
-@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("seed", range(8))
 def test_batch_matches_single_sketches(seed):
     """Per sketch: same rotation sense, sticking ends to 1e-9, whole-sketch extremes of ``α̂ · r`` that
     fall short of the single-sketch search by no more than the two stated errors, and every reported

@@ -27,7 +27,8 @@ Method (same frame and consistency rule as :mod:`primitives.mechanics.sketch`)
   tip (49 per locus, 257 when the friction is known), the tip itself in closed
   form (eq. 1), values of ν uniform in ν and in the tip distance ``a²/d``, and
   CORs next to the zone edge where ``ω → ∞``. The best sample of every ν is
-  polished by a zoom in angle (4 points a step), so that the ν's can be compared; then a 4 x 4
+  polished by a zoom in angle (4 points a step, 5 at a known friction), so that the ν's can be compared;
+  then a 4 x 4
   zoom in (ν, angle), sheared along the ridge of the polished extremes, runs
   from the two best ν's, and the zoom in angle goes on at both ends of the
   friction interval. The reported value is attained by a possible COR (a
@@ -474,7 +475,7 @@ def _angles(n: int):
 
 
 def _slip_extremes_fused(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang, n_ang_one, n_nu, n_zone, iters, shrink, n_st,
-                         twins):
+                         n_st_one, twins):
     """:func:`_slip_extremes` as one compiled call (:func:`primitives.mechanics._kernels.slip_extremes`): the
     same steps, the same kernels, no numpy between them."""
     interval = nu_hi > nu_lo
@@ -488,15 +489,15 @@ def _slip_extremes_fused(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang, n_ang_one, 
     _kernels.slip_extremes(fam._C, np.ascontiguousarray(fam.want, dtype=float), fam._scale, float(fam.phi0),
                            float(fam.ah[0]), float(fam.ah[1]), float(fam.a), float(w[0]), float(w[1]), float(nu_lo),
                            float(nu_hi), uni, fine, _grid("unit", n_nu), off, h_off, lam, B // 2 if twin else 0,
-                           int(iters), float(shrink), int(n_st), _ERR_FLOOR, val, err, qx, qy, cw, ccw)
+                           int(iters), float(shrink), int(n_st if interval else n_st_one), _ERR_FLOOR, val, err, qx, qy,
+                           cw, ccw)
     return (val[:, 0], val[:, 1], err[:, 0], err[:, 1], np.stack([qx[:, 0], qy[:, 0]], axis=1),
             np.stack([qx[:, 1], qy[:, 1]], axis=1), cw.view(bool), ccw.view(bool))
 
 
 def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 49, n_ang_one: int = 257, n_nu: int = 6,
-                   n_zone: int = 16, iters: int = 10, shrink: float = 3.0, n_st: int = 4, twins: bool = False,
-                   grid: str | None = None,
-                   fused: bool | None = None):
+                   n_zone: int = 16, iters: int = 10, shrink: float = 3.0, n_st: int = 4, n_st_one: int = 5,
+                   twins: bool = False, grid: str | None = None, fused: bool | None = None):
     """(vmax, vmin, emax, emin, pmax, pmin, cw, ccw) of ``w . r`` over the slipping part of every row.
 
     ``twins``: rows ``b`` and ``b + B/2`` have the same contact (slip up, slip down); at ν = 0 their
@@ -515,7 +516,7 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 49, n_ang_o
     """
     if fused or (fused is None and grid is None and _kernels is not None and hasattr(_kernels, "slip_extremes")):
         return _slip_extremes_fused(fam, B, nu_lo, nu_hi, w, n_ang, n_ang_one, n_nu, n_zone, iters, shrink, n_st,
-                                    twins)
+                                    n_st_one, twins)
     a = fam.a
     bs = np.arange(B)
     # values of nu: uniform, plus uniform in the tip distance a^2/d (as for one sketch)
@@ -539,6 +540,7 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 49, n_ang_o
     J = NU.shape[1]
     if J == 1:
         n_ang = n_ang_one              # one locus per row: sample it as densely as the single sketch does
+        n_st = n_st_one
     # polar angles about the CM, starting at each locus's tip (the direction -n)
     fx, fy, nx, ny, d, sense = fam.frame(NU, np.broadcast_to(bs[:, None], NU.shape))
     t = _grid("lin", n_ang)
