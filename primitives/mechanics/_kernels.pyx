@@ -22,6 +22,8 @@ Each function here has a numpy reference that stays the definition:
 * :func:`slip_extremes` -- :func:`primitives.mechanics.sketch.batch._slip_extremes` with ``fused=False``
   (the whole slipping search of a batch: the values of ν, :func:`slip_grid`, :func:`slip_zoom`,
   :func:`slip_zone` and the numpy steps between them, as one call);
+* :func:`stick_ends` -- :func:`primitives.mechanics.sketch.batch._stick_ends` with ``reference=True``
+  (grid, memberships and multisection of the sticking ends as one call);
 * :func:`arc_feasible` -- :func:`primitives.mechanics.sketch.arc_feasible_reference` (exact
   membership of a COR in the disk locus of some force in an arc: a cubic's
   minimum over an interval, in closed form).
@@ -43,7 +45,8 @@ built.
 """
 import numpy as np
 
-from libc.math cimport cos, sin, tan, fabs, cbrt, sqrt, hypot, atan2, fmod, copysign, isfinite, NAN, INFINITY
+from libc.math cimport cos, sin, tan, fabs, cbrt, sqrt, hypot, atan2, fmod, copysign, isfinite, pow, NAN, INFINITY
+from libc.stdlib cimport qsort
 
 cdef double _EPS4 = 4.0 * 2.220446049250313e-16
 
@@ -928,3 +931,75 @@ def slip_extremes(const double[:, ::1] C, const double[::1] want, const double[:
                 val[b, k] = sgn * best
             cw[b] = c1[b] | c2[b]
             ccw[b] = cc1[b] | cc2[b]
+
+
+cdef int _cmp_double(const void* x, const void* y) noexcept nogil:
+    cdef double u = (<const double*> x)[0], v = (<const double*> y)[0]
+    return -1 if u < v else (1 if u > v else 0)
+
+
+def stick_ends(const double[::1] cx, const double[::1] cy, const double[::1] scale, const double[::1] rm,
+               const double[::1] lo, const double[::1] hi, double sin_al, double a, const double[::1] u,
+               const double[::1] lg, int m, int rounds, double rtol, double[:, ::1] ends):
+    """:func:`primitives.mechanics.sketch.batch._stick_ends` in one call (its reference is that function with
+    ``reference=True``; :func:`stick_grid` and :func:`stick_refine` are its steps): per row the grid of
+    ordinates (``c_y + rm u``, ``c_y -/+ g`` with ``g`` geometric from ``1e-9 scale`` to ``rm`` over ``lg``, the
+    tip line), sorted, its sticking memberships, and the multisection of the brackets of the first and the last
+    member; ``ends[i]`` the outside ends of the two brackets (NaN where no grid point sticks)."""
+    cdef Py_ssize_t K = cx.shape[0], nu = u.shape[0], ng = lg.shape[0], n = nu + 2 * ng + 1, i, j, i0, i1, e, jj
+    cdef double s9, cn, tl, yi, yo, y, prev
+    cdef int r, first
+    cdef _Arc up, down
+    cdef double[::1] ys = np.empty(n)
+    with nogil:
+        for i in range(K):
+            s9 = 1e-9 * scale[i]
+            for j in range(nu):
+                ys[j] = cy[i] + rm[i] * u[j]
+            for j in range(ng):
+                y = s9 * pow(rm[i] / s9, lg[j])
+                ys[nu + j] = cy[i] - y
+                ys[nu + ng + j] = cy[i] + y
+            cn = hypot(cx[i], cy[i])
+            tl = (-a * a / cn - cx[i] * (cx[i] / cn)) / (cy[i] / cn)
+            if not (isfinite(tl) and fabs(tl - cy[i]) < rm[i]):
+                tl = cy[i] + rm[i]
+            ys[n - 1] = tl
+            qsort(&ys[0], n, sizeof(double), _cmp_double)
+            _arc_pre(1.0, lo[i], hi[i], cx[i], cy[i], &up)
+            _arc_pre(-1.0, lo[i], hi[i], cx[i], cy[i], &down)
+            i0 = -1
+            i1 = -1
+            for j in range(n):
+                if _stick_in(cx[i], cy[i], ys[j], sin_al, scale[i], &up, &down, a):
+                    if i0 < 0:
+                        i0 = j
+                    i1 = j
+            if i0 < 0:
+                ends[i, 0] = NAN
+                ends[i, 1] = NAN
+                continue
+            for e in range(2):
+                jj = i0 if e == 0 else i1
+                yi = ys[jj]
+                if (e == 0 and jj == 0) or (e == 1 and jj == n - 1):
+                    ends[i, e] = yi
+                    continue
+                yo = ys[jj - 1] if e == 0 else ys[jj + 1]
+                for r in range(rounds):
+                    if not (fabs(yi - yo) > rtol * (scale[i] if scale[i] > fabs(yi) else fabs(yi))):
+                        break
+                    first = -1
+                    prev = yo
+                    for j in range(m):
+                        y = yo + (yi - yo) * ((j + 1.0) / (m + 1.0))
+                        if _stick_in(cx[i], cy[i], y, sin_al, scale[i], &up, &down, a):
+                            first = j
+                            break
+                        prev = y
+                    if first >= 0:
+                        yi = y
+                        yo = prev
+                    else:
+                        yo = prev
+                ends[i, e] = yo

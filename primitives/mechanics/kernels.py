@@ -1,7 +1,7 @@
 """The compiled kernels of the mechanics, if they were built.
 
 :mod:`primitives.mechanics._kernels` (Cython, built by ``setup.py``) holds
-elementwise versions of eight inner loops and one fused search built from them. Each has exactly one Python
+elementwise versions of eight inner loops and two fused searches built from them. Each has exactly one Python
 reference, which is also the fallback when the extension is not built
 (``SENSORLESS_NO_EXT=1``), and ``tests/primitives/test_kernels.py`` compares
 the two:
@@ -18,6 +18,7 @@ compiled               Python reference
 ``slip_grid``          :func:`primitives.mechanics.sketch.batch._slip_grid_reference`
 ``slip_zone``          :func:`primitives.mechanics.sketch.batch._slip_zone_reference`
 ``slip_extremes``      :func:`primitives.mechanics.sketch.batch._slip_extremes` (``fused=False``)
+``stick_ends``         :func:`primitives.mechanics.sketch.batch._stick_ends` (``reference=True``)
 =====================  =====================================================================
 """
 from __future__ import annotations

@@ -103,10 +103,15 @@ def test_compiled_zoom_moves_like_the_reference():
 
 
 @needs_stick_kernel
-def test_compiled_sticking_ends_equal_the_reference():
-    """The compiled multisection of the sticking ends makes the reference's cuts: on 60 batches of 8
-    sketches (known friction, μ = 0 and intervals) the same empty ends and the same ends to 1e-12 of
-    the part's scale (the cut points are computed in C instead of numpy: an ulp apart)."""
+def test_compiled_sticking_ends_equal_the_reference(monkeypatch):
+    """The compiled sticking search (``kernels.stick_ends``, one call) and its compiled steps (``stick_grid``,
+    ``stick_refine``) make the reference's cuts: on 60 batches of 8 sketches (known friction, μ = 0 and
+    intervals) the same empty ends and the same ends to 1e-12 of the part's scale (the cut points are
+    computed in C instead of numpy: an ulp apart)."""
+    from types import SimpleNamespace
+
+    k = kernels.compiled
+    steps = SimpleNamespace(**{n: getattr(k, n) for n in dir(k) if not n.startswith("_") and n != "stick_ends"})
     rng = np.random.default_rng(31)
     compared = 0
     for i in range(60):
@@ -118,10 +123,14 @@ def test_compiled_sticking_ends_equal_the_reference():
         phi0, nhi = al - math.pi / 2, math.atan(mu[1])
         args = (cx, cy, scale, np.full(8, 30.0 * a), math.sin(al), (np.full(8, phi0 - nhi), np.full(8, phi0 + nhi)), a)
         got = sketch_batch._stick_ends(*args)
+        with monkeypatch.context() as m:
+            m.setattr(sketch_batch, "_kernels", steps)
+            by_steps = sketch_batch._stick_ends(*args)
         ref = sketch_batch._stick_ends(*args, reference=True)
-        assert np.array_equal(np.isnan(got), np.isnan(ref))
         fin = np.isfinite(ref)
-        assert np.all(np.abs(got[fin] - ref[fin]) <= 1e-12 * np.broadcast_to(scale[:, None], ref.shape)[fin])
+        for g in (got, by_steps):
+            assert np.array_equal(np.isnan(g), np.isnan(ref))
+            assert np.all(np.abs(g[fin] - ref[fin]) <= 1e-12 * np.broadcast_to(scale[:, None], ref.shape)[fin])
         compared += int(fin.sum())
     assert compared >= 200
 

@@ -159,12 +159,21 @@ def _stick_ends(cx, cy, scale, rm, sin_al, cone, a, n_grid: int = 241, n_geo: in
                 rtol: float = 1e-12, reference: bool = False):
     """Outermost ends of the sticking locus of each sketch (outward-rounded; NaN where empty).
 
-    The grid's membership is one compiled loop (:func:`primitives.mechanics._kernels.stick_grid`) and the
-    multisection of the two end brackets another (:func:`primitives.mechanics._kernels.stick_refine`, each
-    bracket on its own) when they are built, else (and with ``reference``) one vectorised pass and numpy
-    rounds over the whole batch: the same memberships, the same cuts, the same ends.
+    The whole search is one compiled call (:func:`primitives.mechanics._kernels.stick_ends`: grid, memberships,
+    multisection, row by row) when it is built, else the grid's membership is one compiled loop
+    (:func:`primitives.mechanics._kernels.stick_grid`) and the multisection of the two end brackets another
+    (:func:`primitives.mechanics._kernels.stick_refine`, each bracket on its own) when they are built, else
+    (and with ``reference``) one vectorised pass and numpy rounds over the whole batch: the same memberships,
+    the same cuts, the same ends.
     """
     K = len(cx)
+    lo, hi = cone
+    if not reference and _kernels is not None and hasattr(_kernels, "stick_ends"):
+        ends = np.empty((K, 2))
+        f64 = lambda v: np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), (K,)))  # noqa: E731
+        _kernels.stick_ends(f64(cx), f64(cy), f64(scale), f64(rm), f64(lo), f64(hi), float(sin_al), float(a),
+                            _grid("lin", n_grid), _grid("unit", n_geo), int(m), 12, float(rtol), ends)
+        return ends
     u = _grid("lin", n_grid)[None, :]
     lg = _grid("unit", n_geo)[None, :]
     g = (1e-9 * scale)[:, None] * (rm / (1e-9 * scale))[:, None] ** lg
@@ -175,7 +184,6 @@ def _stick_ends(cx, cy, scale, rm, sin_al, cone, a, n_grid: int = 241, n_geo: in
     tl = np.where(np.isfinite(tl) & (np.abs(tl - cy) < rm), tl, cy + rm)
     ys = np.concatenate([cy[:, None] + rm[:, None] * u, cy[:, None] - g, cy[:, None] + g, tl[:, None]], axis=1)
     ys = np.sort(ys, axis=1)
-    lo, hi = cone
 
     def inside(Y, k):
         """Exact sticking membership of (cx[k_i], Y[i, j])."""
