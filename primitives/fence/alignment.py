@@ -340,6 +340,7 @@ class _Integrand:
         # [x0, x1] of such a change contributes at most |jump| (x1 - x0) of error to each integral
         self.jump_pad = [0.0, 0.0]
         self._batch = {}                    # β -> (SketchBatchExtremes, row) for the batched nodes
+        self._batch_rows = {}               # β -> (rates, flag, modes) of the batched nodes (:meth:`_rows_of`)
         self.ah = np.array([math.cos(alpha), math.sin(alpha)])
         self.sa = math.sin(alpha)
         self.flags = set()
@@ -394,11 +395,13 @@ class _Integrand:
             return [self._rows[b] if b in self._rows else self(b) for b in betas]
         need = [b for b in dict.fromkeys(betas) if b not in self._batch and b not in self.modes]
         if need:
-            ext = linear_extremes(np.array([self.contact(b) for b in need]), self.alpha, self.mu,
-                                  self.disk_radius, self.ah)
+            C = np.array([self.contact(b) for b in need])
+            ext = linear_extremes(C, self.alpha, self.mu, self.disk_radius, self.ah)
+            rows = self._rows_of(ext, C @ self.ah)
             for i, b in enumerate(need):
                 if ext.ok[i]:
                     self._batch[b] = (ext, i)
+                    self._batch_rows[b] = rows[i]
                     self.count += 1
         rows = []
         for b in betas:
@@ -417,23 +420,35 @@ class _Integrand:
         self.ext_err = max(err0, self.ext_err)
         return out
 
+    def _rows_of(self, ext, ca):
+        """What :meth:`_batch_row` reports for each sketch of a batch (``ca``: the contacts' ``c · α̂``), in one
+        pass over the batch: ``(row, flag, modes)`` with the rates ``(max, min, error of max, error of min)``,
+        the flag to record (or None) and the extremal parts."""
+        with np.errstate(invalid="ignore"):
+            jmax, jmin = np.argmin(ext.vmin, axis=1), np.argmax(ext.vmax, axis=1)
+        r = np.arange(len(jmax))
+        lo, hi = ext.vmin[r, jmax], ext.vmax[r, jmin]
+        rmax, rmin = ((ca - lo) / self.sa).tolist(), ((ca - hi) / self.sa).tolist()
+        emax, emin = (ext.emin[r, jmax] / self.sa).tolist(), (ext.emax[r, jmin] / self.sa).tolist()
+        fin = (np.isfinite(lo) & np.isfinite(hi)).tolist()
+        out = []
+        for i, (sense, f) in enumerate(zip(ext.rotation_sense.tolist(), fin)):
+            if sense != "cw" or not f:
+                out.append(((math.inf, 0.0, 0.0, 0.0), f"sense:{sense if sense != 'cw' else 'none'}",
+                            ("none", "none")))
+            else:
+                out.append(((rmax[i], rmin[i], emax[i], emin[i]), None,
+                            (PARTS[jmax[i]] + "|int", PARTS[jmin[i]] + "|int")))
+        return out
+
     def _batch_row(self, beta):
-        ext, i = self._batch[beta]
-        if ext.rotation_sense[i] != "cw":
-            self.flags.add(f"sense:{ext.rotation_sense[i]}")
-            self.modes[beta] = ("none", "none")
-            return (math.inf, 0.0, 0.0, 0.0)
-        ca = float(self.contact(beta) @ self.ah)
-        jmax, jmin = int(np.argmin(ext.vmin[i])), int(np.argmax(ext.vmax[i]))
-        lo, hi = float(ext.vmin[i, jmax]), float(ext.vmax[i, jmin])
-        if not (math.isfinite(lo) and math.isfinite(hi)):
-            self.flags.add("sense:none")
-            self.modes[beta] = ("none", "none")
-            return (math.inf, 0.0, 0.0, 0.0)
-        emax, emin = float(ext.emin[i, jmax]) / self.sa, float(ext.emax[i, jmin]) / self.sa
-        self.ext_err = max(self.ext_err, emax, emin)
-        self.modes[beta] = (PARTS[jmax] + "|int", PARTS[jmin] + "|int")
-        return ((ca - lo) / self.sa, (ca - hi) / self.sa, emax, emin)
+        row, flag, modes = self._batch_rows[beta]
+        self.modes[beta] = modes
+        if flag is not None:
+            self.flags.add(flag)
+        else:
+            self.ext_err = max(self.ext_err, row[2], row[3])
+        return row
 
     def __call__(self, beta):
         if beta in self._batch:
