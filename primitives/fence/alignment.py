@@ -826,7 +826,8 @@ def _disk_sense(c, alpha: float, mu, a: float) -> str:
     (:func:`primitives.mechanics.sketch.batch.linear_extremes`, whose senses equal the single sketch's,
     ``tests/primitives/test_sketch_batch.py``), or from the single sketch where the batch does not apply
     (a consistent translation)."""
-    ext = linear_extremes(np.asarray(c, dtype=float).reshape(1, 2), alpha, mu, a, (math.cos(alpha), math.sin(alpha)))
+    ext = linear_extremes(np.asarray(c, dtype=float).reshape(1, 2), alpha, mu, a, (math.cos(alpha), math.sin(alpha)),
+                          senses_only=True)
     if ext.ok[0]:
         return str(ext.rotation_sense[0])
     return getattr(_sketch(np.array(c), alpha, mu, Disk(a)), "rotation_sense", "cw")

@@ -725,7 +725,7 @@ def slip_extremes(const double[:, ::1] C, const double[::1] want, const double[:
     the polar angles of the first samples and their spacings (``h_off`` one longer: the tip's), ``lam`` the
     zone-edge offsets. Column 0 of the (B, 2) outputs is the largest ``w . r`` (``-inf`` if none), column 1
     the smallest (``+inf``), with stated errors ``err`` and CORs ``(qx, qy)`` (NaN if none); ``cw``/``ccw``:
-    a possible COR of that sense was sampled.
+    a possible COR of that sense was sampled. ``iters <= 0``: the senses alone (no zoom; the values NaN).
     """
     cdef Py_ssize_t B = C.shape[0], n_nu = uni.shape[0], nf = fine.shape[0], b, i, j, k, s, o, jj, lo_i, J, S1, S2, S
     cdef Py_ssize_t f1, f2
@@ -825,6 +825,20 @@ def slip_extremes(const double[:, ::1] C, const double[::1] want, const double[:
                 xnu[b, s] = NU[b, s % J]
                 h0[b, s] = h_off[aa[b, s]] if h_off[aa[b, s]] > 1e-6 else 1e-6
                 sgc[b, s] = 1.0 if s < J else -1.0
+    # the zone edge where omega -> inf
+    zb_a, zx_a, zy_a = np.empty((B, 2)), np.empty((B, 2)), np.empty((B, 2))
+    cw2, ccw2 = np.empty(B, dtype=np.uint8), np.empty(B, dtype=np.uint8)
+    slip_zone(lam, C, want, scale, fr[0], fr[1], fr[2], fr[3], fr[4], fr[5], ahx, ahy, a, w0, w1, zb_a, zx_a, zy_a,
+              cw2, ccw2)
+    cdef double[:, ::1] zb = zb_a, zx = zx_a, zy = zy_a
+    cdef unsigned char[::1] c1 = cw1, cc1 = ccw1, c2 = cw2, cc2 = ccw2
+    if iters <= 0:                      # the senses alone (they come from the first samples and the zone edge)
+        for b in range(B):
+            cw[b] = c1[b] | c2[b]
+            ccw[b] = cc1[b] | cc2[b]
+            for k in range(2):
+                val[b, k] = err[b, k] = qx[b, k] = qy[b, k] = NAN
+        return
     # 1. polish every column by a zoom in the polar angle alone
     zeros = np.zeros((B, 2 * J))
     slip_zoom(inc, xnu, ang, px, py, zeros, h0, zeros, sgc, np.empty((B, 2 * J)), C, want, scale, phi0, ahx, ahy,
@@ -893,13 +907,7 @@ def slip_extremes(const double[:, ::1] C, const double[::1] want, const double[:
         slip_zoom(g2[0], g2[1], g2[2], g2[3], g2[4], g2[5], g2[6], g2[7], g2[8], g2[9], C, want, scale, phi0, ahx,
                   ahy, a, w0, w1, nu_lo, nu_hi, iters - 3, shrink, 1, n_st)
         gi[:, S1:], gx[:, S1:], gy[:, S1:], gg[:, S1:] = g2[0], g2[3], g2[4], g2[9]
-    # 3. the zone edge where omega -> inf
-    zb_a, zx_a, zy_a = np.empty((B, 2)), np.empty((B, 2)), np.empty((B, 2))
-    cw2, ccw2 = np.empty(B, dtype=np.uint8), np.empty(B, dtype=np.uint8)
-    slip_zone(lam, C, want, scale, fr[0], fr[1], fr[2], fr[3], fr[4], fr[5], ahx, ahy, a, w0, w1, zb_a, zx_a, zy_a,
-              cw2, ccw2)
-    cdef double[:, ::1] zb = zb_a, zx = zx_a, zy = zy_a, Gg = gg
-    cdef unsigned char[::1] c1 = cw1, cc1 = ccw1, c2 = cw2, cc2 = ccw2
+    cdef double[:, ::1] Gg = gg
     # 4. the extremes: the best seed of each objective or a zone-edge COR, the error from the seeds' last gains
     with nogil:
         for b in range(B):

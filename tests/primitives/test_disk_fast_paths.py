@@ -365,3 +365,21 @@ def test_fused_slipping_search_equals_its_steps(monkeypatch):
         _assert_as_sound(p, q)
         rows += int(p.ok.sum())
     assert rows >= 200
+
+
+def test_senses_alone_equal_the_full_search():
+    """``senses_only`` (the rotation sense at first contact): on 40 seeded batches of 8 sketches (known
+    friction, μ = 0, intervals) the same applicability, rotation senses, sticking ends and sticking extremes
+    as the full search, and NaN for the slipping extremes that were not searched."""
+    rows = 0
+    for c in _cases(40, 99):
+        full = sketch_batch.linear_extremes(*c)
+        alone = sketch_batch.linear_extremes(*c, senses_only=True)
+        assert np.array_equal(alone.ok, full.ok)
+        assert np.array_equal(alone.rotation_sense, full.rotation_sense)
+        assert np.array_equal(alone.stick, full.stick, equal_nan=True)
+        for name in ("vmax", "vmin", "emax", "emin", "pmax", "pmin"):
+            assert np.array_equal(getattr(alone, name)[:, 0], getattr(full, name)[:, 0], equal_nan=True), name
+            assert np.all(np.isnan(getattr(alone, name)[alone.ok][:, 1:])), name
+        rows += int(full.ok.sum())
+    assert rows >= 200

@@ -483,7 +483,7 @@ def _angles(n: int):
 
 
 def _slip_extremes_fused(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang, n_ang_one, n_nu, n_zone, iters, shrink, n_st,
-                         n_st_one, twins):
+                         n_st_one, twins, senses_only=False):
     """:func:`_slip_extremes` as one compiled call (:func:`primitives.mechanics._kernels.slip_extremes`): the
     same steps, the same kernels, no numpy between them."""
     interval = nu_hi > nu_lo
@@ -497,7 +497,8 @@ def _slip_extremes_fused(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang, n_ang_one, 
     _kernels.slip_extremes(fam._C, np.ascontiguousarray(fam.want, dtype=float), fam._scale, float(fam.phi0),
                            float(fam.ah[0]), float(fam.ah[1]), float(fam.a), float(w[0]), float(w[1]), float(nu_lo),
                            float(nu_hi), uni, fine, _grid("unit", n_nu), off, h_off, lam, B // 2 if twin else 0,
-                           int(iters), float(shrink), int(n_st if interval else n_st_one), _ERR_FLOOR, val, err, qx, qy,
+                           0 if senses_only else int(iters), float(shrink), int(n_st if interval else n_st_one),
+                           _ERR_FLOOR, val, err, qx, qy,
                            cw, ccw)
     return (val[:, 0], val[:, 1], err[:, 0], err[:, 1], np.stack([qx[:, 0], qy[:, 0]], axis=1),
             np.stack([qx[:, 1], qy[:, 1]], axis=1), cw.view(bool), ccw.view(bool))
@@ -505,7 +506,8 @@ def _slip_extremes_fused(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang, n_ang_one, 
 
 def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 49, n_ang_one: int = 257, n_nu: int = 6,
                    n_zone: int = 16, iters: int = 10, shrink: float = 3.0, n_st: int = 4, n_st_one: int = 5,
-                   twins: bool = False, grid: str | None = None, fused: bool | None = None):
+                   twins: bool = False, grid: str | None = None, fused: bool | None = None,
+                   senses_only: bool = False):
     """(vmax, vmin, emax, emin, pmax, pmin, cw, ccw) of ``w . r`` over the slipping part of every row.
 
     ``twins``: rows ``b`` and ``b + B/2`` have the same contact (slip up, slip down); at ν = 0 their
@@ -518,13 +520,15 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 49, n_ang_o
 
     ``fused``: the whole function as one compiled call (:func:`_slip_extremes_fused`; by default where it is
     built and ``grid`` is not given), or (False) the numpy steps between the compiled loops, its reference.
+    ``senses_only``: the fused search may skip the zooms (``cw``/``ccw`` come from the first samples and the
+    zone edge alone; the values are then NaN).
 
     ``vmax``/``vmin`` are -inf/+inf where the part is empty, ``pmax``/``pmin`` (B, 2) the CORs attaining
     them (NaN where empty); ``cw``/``ccw`` tell whether a sampled possible COR of that sense was found.
     """
     if fused or (fused is None and grid is None and _kernels is not None and hasattr(_kernels, "slip_extremes")):
         return _slip_extremes_fused(fam, B, nu_lo, nu_hi, w, n_ang, n_ang_one, n_nu, n_zone, iters, shrink, n_st,
-                                    n_st_one, twins)
+                                    n_st_one, twins, senses_only)
     a = fam.a
     bs = np.arange(B)
     # values of nu: uniform, plus uniform in the tip distance a^2/d (as for one sketch)
@@ -682,7 +686,8 @@ def unanimous_sense(contact, edge_angle: float, mu_c) -> str | None:
     return "cw" if m > 0 else "ccw"
 
 
-def linear_extremes(contacts, edge_angle: float, mu_c, radius: float, w) -> SketchBatchExtremes:
+def linear_extremes(contacts, edge_angle: float, mu_c, radius: float, w,
+                    senses_only: bool = False) -> SketchBatchExtremes:
     """Extremes of ``w · r`` over the disk COR sketches of a batch of contact points.
 
     Parameters
@@ -697,6 +702,9 @@ def linear_extremes(contacts, edge_angle: float, mu_c, radius: float, w) -> Sket
         Disk support radius ``a``.
     w : (2,) array_like
         The linear function's weights.
+    senses_only : bool
+        Only ``ok``, ``rotation_sense`` and ``stick`` are wanted: the slipping loci are sampled but not
+        searched, and their columns of ``vmax`` .. ``pmin`` are NaN.
 
     Returns
     -------
@@ -788,7 +796,10 @@ def linear_extremes(contacts, edge_angle: float, mu_c, radius: float, w) -> Sket
         n = len(k)
         up = np.repeat([True, False], n)
         fam = SlipFamily(np.concatenate([Ck, Ck]), al, up, a, np.concatenate([scale[k], scale[k]]))
-        v1, v2, e1, e2, p1, p2, s1, s2 = _slip_extremes(fam, 2 * n, nlo, nhi, w, twins=True)
+        v1, v2, e1, e2, p1, p2, s1, s2 = _slip_extremes(fam, 2 * n, nlo, nhi, w, twins=True,
+                                                        **({"senses_only": True} if senses_only else {}))
+        if senses_only:
+            v1, v2, e1, e2, p1, p2 = (np.full_like(x, np.nan) for x in (v1, v2, e1, e2, p1, p2))
         for col, rows in ((1, slice(0, n)), (2, slice(n, 2 * n))):
             vmax[k, col], vmin[k, col], emax[k, col], emin[k, col] = v1[rows], v2[rows], e1[rows], e2[rows]
             pmax[k, col], pmin[k, col] = p1[rows], p2[rows]
