@@ -213,7 +213,9 @@ def attack_fence(part, orientation: float, fence_angle: float, mu_c, n: int = 50
     Parameters
     ----------
     part : (m, 2) array_like
-        Polygon, CM at the origin of its frame.
+        Polygon in the frame the bound was computed in. The worlds are simulated about the bound's
+        own CM (``bound.cm``, the area centroid unless the caller of ``fence_alignment`` gave one):
+        the part is shifted so that this CM is the origin, as ``fence_alignment`` does.
     orientation, fence_angle : float
         As in ``fence_alignment`` (fence frame, fence moving along +x).
     mu_c : float or (float, float)
@@ -245,6 +247,10 @@ def attack_fence(part, orientation: float, fence_angle: float, mu_c, n: int = 50
     mu_c = _mu_interval(mu_c)
     part = np.asarray(part, dtype=float)
     bound = _need(bound, "bound")
+    cm = np.asarray(getattr(bound, "cm", (0.0, 0.0)), dtype=float)
+    if cm.shape != (2,) or not np.all(np.isfinite(cm)):
+        raise InputError("bound.cm", f"must be a finite point, got {getattr(bound, 'cm', None)!r}")
+    part = part - cm
     shape = part_shape(part)
     a = shape.radius
     if support == "disk":

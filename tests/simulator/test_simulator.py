@@ -552,3 +552,24 @@ def test_a_non_finite_sample_raises_a_clear_error(monkeypatch):
     monkeypatch.setattr(sampling, "boundary_distance", lambda reg, d: np.zeros(np.shape(d)[:-1]))
     with pytest.raises(sampling.SamplingError, match="not finite"), np.errstate(invalid="ignore", divide="ignore"):
         sampling.sample_supports(np.random.default_rng(0), 1.0, 10, 8, "adversarial")
+
+
+@pytest.mark.parametrize("support", ["disk", pytest.param("footprint", marks=pytest.mark.slow)])
+def test_attack_fence_simulates_about_the_bound_s_cm(support):
+    """A part given off its CM frame (fence_alignment re-centres it on its area centroid and says so in
+    ``bound.cm``) is attacked about that CM: the same worlds give the same distances as the centred part.
+    Simulated about the frame's origin instead, the worst distance came out 2.8 times the disk bound."""
+    from primitives.fence.alignment import fence_alignment
+    from simulator.attack import attack_fence
+
+    centred = np.array([(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)])
+    shifted = centred + (2.0, 1.5)
+    kw = dict(n=24, seed=5, kind="adversarial", refine_rounds=0, policies=False, support=support)
+    b0 = fence_alignment(centred, 1.9, math.pi / 3, 0.2, support=support)
+    b1 = fence_alignment(shifted, 1.9, math.pi / 3, 0.2, support=support)
+    assert b1.cm == pytest.approx((2.0, 1.5))
+    r0 = attack_fence(centred, 1.9, math.pi / 3, 0.2, bound=b0, **kw)
+    r1 = attack_fence(shifted, 1.9, math.pi / 3, 0.2, bound=b1, **kw)
+    assert r1.success and r1.observed["unaligned"] == 0
+    assert r1.observed["distance_max"] == pytest.approx(r0.observed["distance_max"], rel=1e-9)
+    assert r1.observed["distance_min"] == pytest.approx(r0.observed["distance_min"], rel=1e-9)
