@@ -21,6 +21,7 @@
 """
 from __future__ import annotations
 
+import collections
 import importlib.util
 import math
 import os
@@ -142,7 +143,7 @@ def random_polygon(seed: int):
     raise RuntimeError("no polygon")  # pragma: no cover
 
 
-def _orient_query(part, mode: str, mu):
+def _orient_query(part, mode: str, mu, conveyor_angles=None):
     """The classic sensorless orienting query: any start orientation, one orientation (up to symmetry)
     at the end; table fences at 90° every 5° on a 2000 x 2000 table, or conveyor fences at 5°, 10°, ...,
     90° on alternating sides; unstable equilibria of the first fence excluded (1e-4°; 1e-3° with a
@@ -160,8 +161,8 @@ def _orient_query(part, mode: str, mu):
                   ("fence_angles", [math.pi / 2]), ("exclude_equilibria", ex))
         ws = Workspace(bounds=(-1000.0, -1000.0, 1000.0, 1000.0))
     else:
-        params = (("angles", [math.radians(5.0 * (i + 1)) for i in range(_CONVEYOR_ANGLES)]), ("alternate", True),
-                  ("exclude_equilibria", ex))
+        angles = conveyor_angles or [math.radians(5.0 * (i + 1)) for i in range(_CONVEYOR_ANGLES)]
+        params = (("angles", angles), ("alternate", True), ("exclude_equilibria", ex))
         ws = Workspace()
     b = Belief.make(part, shapely.Point(0, 0), ArcSet.full(), mu_c=mu, symmetry=detect_symmetry(part))
     fam = ActionFamily("fence_push", get_family("fence_push"), params)
@@ -214,6 +215,7 @@ def _orient_family(mode: str, mu):
         check = os.environ.get("BENCH_ORACLE", "1") != "0" and mu == 0.0
         oracle = _oracle() if check else None
         ts, tsc, tp, tpc, lengths, found, equal = [], [], [], [], [], 0, 0
+        statuses, suffice, suffice_planned = [], 0, 0
         for i in range(N_PARTS):
             part, _ = random_polygon(i)
             q = _orient_query(part, mode, mu)
@@ -228,6 +230,13 @@ def _orient_family(mode: str, mu):
             tpc.append(c)
             found += bool(p.success)
             lengths.append(len(p.steps) if p.success else None)
+            statuses.append(p.status.value)
+            if mu != 0.0:
+                # the issue's criterion: a part that 90° fences alone can orient gets a plan (in table mode every
+                # fence is at 90°, so the query itself decides it; on the conveyor, a query with 90° fences only)
+                p90 = p if mode == "table" else plan(_orient_query(part, mode, mu, [math.pi / 2]))
+                suffice += bool(p90.success)
+                suffice_planned += bool(p90.success and p.success)
             if check:
                 want = _oracle_length(oracle, part, mode, q.objects[0].symmetry)
                 equal += (want is None and not p.success) or (p.success and len(p.steps) == want)
@@ -236,18 +245,25 @@ def _orient_family(mode: str, mu):
         if mu != 0.0:
             label += f" (exclude {_EXCLUDE_DEG_FRICTION:g}°)"
         med = statistics.median
+        timed = mu == 0.0      # the issue's time targets are stated at mu = 0
+        ended = collections.Counter(statuses)
         rows = [
-            Row(f"planner: {label}: orientation search per part, median", med(ts), 0.025,
+            Row(f"planner: {label}: orientation search per part, median", med(ts), 0.025 if timed else None,
                 f"CPU median {med(tsc) * 1e3:.3g} ms; maps built inside the timing"),
             Row(f"planner: {label}: orientation search per part, max", max(ts), None,
                 f"CPU max {max(tsc) * 1e3:.3g} ms"),
-            Row(f"planner: {label}: whole plan() per part, median", med(tp), 0.5,
+            Row(f"planner: {label}: whole plan() per part, median", med(tp), 0.5 if timed else None,
                 f"CPU median {med(tpc):.3g} s; search + replay with guaranteed outcomes + transits"),
-            Row(f"planner: {label}: whole plan() per part, max", max(tp), 2.0, f"CPU max {max(tpc):.3g} s"),
+            Row(f"planner: {label}: whole plan() per part, max", max(tp), 2.0 if timed else None,
+                f"CPU max {max(tpc):.3g} s"),
             Row(f"planner: {label}: parts planned", f"{found}/{N_PARTS}", f"{N_PARTS}/{N_PARTS}" if mu == 0 else None,
-                "plan lengths " + " ".join("-" if x is None else str(x) for x in lengths), met=found == N_PARTS
-                if mu == 0 else None),
+                "plan lengths " + " ".join("-" if x is None else str(x) for x in lengths) + "; ended "
+                + ", ".join(f"{k} {v}" for k, v in sorted(ended.items())), met=found == N_PARTS if mu == 0 else None),
         ]
+        if mu != 0.0:
+            rows.append(Row(f"planner: {label}: parts 90° fences can orient, planned", f"{suffice_planned}/{suffice}",
+                            f"{suffice}/{suffice}", "no_plan = every reachable belief explored" if mode == "table" else
+                            "a query with 90° fences only decides whether they suffice", met=suffice_planned == suffice))
         if check:
             rows.append(Row(f"planner: {label}: plan length = breadth-first oracle", f"{equal}/{N_PARTS}",
                             f"{N_PARTS}/{N_PARTS}", "tests/oracles/orienting.py (independent of the mechanics)",
