@@ -711,7 +711,7 @@ def slip_extremes(const double[:, ::1] C, const double[::1] want, const double[:
                   double ahx, double ahy, double a, double w0, double w1, double nu_lo, double nu_hi,
                   const double[::1] uni, const double[::1] fine, const double[::1] tgrid, const double[::1] off,
                   const double[::1] h_off, const double[::1] lam, Py_ssize_t half, int iters, double shrink,
-                  int n_st, double err_floor, double[:, ::1] val, double[:, ::1] err, double[:, ::1] qx,
+                  int n_st, int polish, double err_floor, double[:, ::1] val, double[:, ::1] err, double[:, ::1] qx,
                   double[:, ::1] qy, unsigned char[::1] cw, unsigned char[::1] ccw):
     """:func:`primitives.mechanics.sketch.batch._slip_extremes` in one call (its reference is that function with
     ``fused=False``): the values of ν (``uni``, and uniform in the tip distance from the ``fine`` table where
@@ -842,14 +842,14 @@ def slip_extremes(const double[:, ::1] C, const double[::1] want, const double[:
     # 1. polish every column by a zoom in the polar angle alone
     zeros = np.zeros((B, 2 * J))
     slip_zoom(inc, xnu, ang, px, py, zeros, h0, zeros, sgc, np.empty((B, 2 * J)), C, want, scale, phi0, ahx, ahy,
-              a, w0, w1, nu_lo, nu_hi, 4, shrink, 1, n_st)
+              a, w0, w1, nu_lo, nu_hi, polish, shrink, 1, n_st)
     # 2. the ridge slopes and the seeds of the zooms in (nu, angle) and at the ends of the interval
     S = S1 + S2
     gi, gn, ga, gx, gy, ghn, gha, gsl, gsg, gg = (np.empty((B, S)) for _ in range(10))
     cdef double[:, ::1] Ginc = gi, Gnu = gn, Gang = ga, Gx = gx, Gy = gy, Ghn = ghn, Gha = gha, Gsl = gsl, Gsg = gsg
     cdef double[:, ::1] slope = np.zeros((B, 2 * J))
     cdef Py_ssize_t[:, ::1] seed = np.empty((B, S), dtype=np.intp)
-    cdef double sh1 = shrink, sh4 = shrink * shrink * shrink * shrink
+    cdef double sh1 = shrink, sh4 = shrink ** polish
     with nogil:
         for b in range(B):
             for o in range(2):
@@ -905,7 +905,7 @@ def slip_extremes(const double[:, ::1] C, const double[::1] want, const double[:
     if S2:
         g2 = [np.ascontiguousarray(x[:, S1:]) for x in (gi, gn, ga, gx, gy, ghn, gha, gsl, gsg, gg)]
         slip_zoom(g2[0], g2[1], g2[2], g2[3], g2[4], g2[5], g2[6], g2[7], g2[8], g2[9], C, want, scale, phi0, ahx,
-                  ahy, a, w0, w1, nu_lo, nu_hi, iters - 3, shrink, 1, n_st)
+                  ahy, a, w0, w1, nu_lo, nu_hi, iters - (polish - 1), shrink, 1, n_st)
         gi[:, S1:], gx[:, S1:], gy[:, S1:], gg[:, S1:] = g2[0], g2[3], g2[4], g2[9]
     cdef double[:, ::1] Gg = gg
     # 4. the extremes: the best seed of each objective or a zone-edge COR, the error from the seeds' last gains

@@ -138,7 +138,7 @@ def test_compiled_sticking_ends_equal_the_reference(monkeypatch):
 def _reference_kernels(monkeypatch):
     """The reference path: the compiled point kernels, the numpy zoom and sticking rounds, the single sketch's
     rotation sense at first contact, and the denser slipping search of before (65 first samples per locus,
-    5-point zoom stencils)."""
+    5-point zoom stencils, 4 polishing steps)."""
     from types import SimpleNamespace
 
     from primitives.fence import alignment as fa
@@ -148,7 +148,8 @@ def _reference_kernels(monkeypatch):
         monkeypatch.setattr(sketch_batch, "_kernels", SimpleNamespace(
             radial_distance=k.radial_distance, slip_points=k.slip_points, arc_feasible=k.arc_feasible))
     slip = sketch_batch._slip_extremes
-    monkeypatch.setattr(sketch_batch, "_slip_extremes", lambda *x, **kw: slip(*x, **{"n_ang": 65, "n_st": 5, **kw}))
+    monkeypatch.setattr(sketch_batch, "_slip_extremes",
+                        lambda *x, **kw: slip(*x, **{"n_ang": 65, "n_st": 5, "polish": 4, **kw}))
     monkeypatch.setattr(fa, "_disk_sense", lambda c, alpha, mu, a: getattr(
         fa._sketch(np.array(c), alpha, mu, fa.Disk(a)), "rotation_sense", "cw"))
 

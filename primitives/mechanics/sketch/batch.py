@@ -27,15 +27,20 @@ Method (same frame and consistency rule as :mod:`primitives.mechanics.sketch`)
   tip (49 per locus, 257 when the friction is known), the tip itself in closed
   form (eq. 1), values of ν uniform in ν and in the tip distance ``a²/d``, and
   CORs next to the zone edge where ``ω → ∞``. The best sample of every ν is
-  polished by a zoom in angle (4 points a step, 5 at a known friction), so that the ν's can be compared;
-  then a 4 x 4
-  zoom in (ν, angle), sheared along the ridge of the polished extremes, runs
-  from the two best ν's, and the zoom in angle goes on at both ends of the
-  friction interval. The reported value is attained by a possible COR (a
-  maximum can only be under-reported, reported with its COR); ``error``
-  estimates the shortfall (10x the last gain, at least 1e-7 relative),
-  direction unknown — as for the single sketch, which on 3000 random sketches
-  it never trailed by more than 3e-9 relative (and beat by up to 3e-6).
+  polished by 3 steps of a zoom in angle (4 points a step, 5 at a known
+  friction), so that the ν's can be compared; then a 4 x 4 zoom in (ν, angle),
+  sheared along the ridge of the polished extremes, runs from the two best ν's,
+  and the zoom in angle goes on at both ends of the friction interval. The
+  reported value is attained by a possible COR (a maximum can only be
+  under-reported, reported with its COR); ``error`` estimates the shortfall
+  (10x the last gain, at least 1e-7 relative), direction unknown — as for the
+  single sketch, which on 3000 random sketches it never trailed by more than
+  3e-9 relative (and beat by up to 3e-6). Against a denser search (257 samples
+  per locus, 12 values of ν, 16 zoom steps) no whole-sketch extreme of 1600
+  seeded sketches fell short by more than its stated error (at most 7e-8
+  relative), and the bound computed with the denser search of before (65
+  samples, 5-point stencils, 4 polishing steps) never exceeded this one's by
+  more than its stated error on 420 seeded starts.
 
 The boundary points of the slipping loci (:meth:`SlipFamily.points`), the
 sticking membership (:func:`primitives.mechanics.sketch.disk.arc_feasible`) and the locus
@@ -43,11 +48,11 @@ distances run as compiled elementwise loops (:mod:`primitives.mechanics._kernels
 they are built, and so do the zoom searches (:func:`_zoom`, seed by seed), the multisection of
 the sticking ends (bracket by bracket), the sticking grid, the first samples of the slipping loci
 (:func:`_slip_grid_reference` is their numpy version) and the CORs next to the zone edge
-(:func:`_slip_zone_reference`), whose numpy versions cost about 15 array operations per step for
-the whole batch. A batch of 17 sketches then takes about 3 ms at a known friction and 8-9 ms for a
-friction interval (of which a fixed 1-2 ms per batch), measured with a load of 8 on a 2-core
-machine (before the grid, zone and sticking loops: 5-6 and 13-15 ms). Nearly all of what is left
-is the boundary points themselves (about 5000 per sketch for an interval, 0.1 µs each).
+(:func:`_slip_zone_reference`). The whole slipping search of a batch and the whole sticking search
+are each one compiled call (:func:`_slip_extremes_fused`, and ``kernels.stick_ends`` in
+:func:`_stick_ends`), so no numpy runs between their steps; their references are the same steps with
+numpy between them (``fused=False``, ``reference=True``). What is left is the boundary points
+themselves (about 3500 per sketch for an interval, 0.1 µs each) and about 0.3 ms of numpy per batch.
 
 References
 ----------
@@ -483,7 +488,7 @@ def _angles(n: int):
 
 
 def _slip_extremes_fused(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang, n_ang_one, n_nu, n_zone, iters, shrink, n_st,
-                         n_st_one, twins, senses_only=False):
+                         n_st_one, twins, senses_only=False, polish=3):
     """:func:`_slip_extremes` as one compiled call (:func:`primitives.mechanics._kernels.slip_extremes`): the
     same steps, the same kernels, no numpy between them."""
     interval = nu_hi > nu_lo
@@ -498,7 +503,7 @@ def _slip_extremes_fused(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang, n_ang_one, 
                            float(fam.ah[0]), float(fam.ah[1]), float(fam.a), float(w[0]), float(w[1]), float(nu_lo),
                            float(nu_hi), uni, fine, _grid("unit", n_nu), off, h_off, lam, B // 2 if twin else 0,
                            0 if senses_only else int(iters), float(shrink), int(n_st if interval else n_st_one),
-                           _ERR_FLOOR, val, err, qx, qy,
+                           int(polish), _ERR_FLOOR, val, err, qx, qy,
                            cw, ccw)
     return (val[:, 0], val[:, 1], err[:, 0], err[:, 1], np.stack([qx[:, 0], qy[:, 0]], axis=1),
             np.stack([qx[:, 1], qy[:, 1]], axis=1), cw.view(bool), ccw.view(bool))
@@ -507,7 +512,7 @@ def _slip_extremes_fused(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang, n_ang_one, 
 def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 49, n_ang_one: int = 257, n_nu: int = 6,
                    n_zone: int = 16, iters: int = 10, shrink: float = 3.0, n_st: int = 4, n_st_one: int = 5,
                    twins: bool = False, grid: str | None = None, fused: bool | None = None,
-                   senses_only: bool = False):
+                   senses_only: bool = False, polish: int = 3):
     """(vmax, vmin, emax, emin, pmax, pmin, cw, ccw) of ``w . r`` over the slipping part of every row.
 
     ``twins``: rows ``b`` and ``b + B/2`` have the same contact (slip up, slip down); at ν = 0 their
@@ -520,6 +525,8 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 49, n_ang_o
 
     ``fused``: the whole function as one compiled call (:func:`_slip_extremes_fused`; by default where it is
     built and ``grid`` is not given), or (False) the numpy steps between the compiled loops, its reference.
+    ``polish``: the steps of the zoom in angle alone that polishes every column before the zooms from the best
+    ones (the ends of the friction interval go on from there to the same final width).
     ``senses_only``: the fused search may skip the zooms (``cw``/``ccw`` come from the first samples and the
     zone edge alone; the values are then NaN).
 
@@ -528,7 +535,7 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 49, n_ang_o
     """
     if fused or (fused is None and grid is None and _kernels is not None and hasattr(_kernels, "slip_extremes")):
         return _slip_extremes_fused(fam, B, nu_lo, nu_hi, w, n_ang, n_ang_one, n_nu, n_zone, iters, shrink, n_st,
-                                    n_st_one, twins, senses_only)
+                                    n_st_one, twins, senses_only, polish)
     a = fam.a
     bs = np.arange(B)
     # values of nu: uniform, plus uniform in the tip distance a^2/d (as for one sketch)
@@ -577,7 +584,7 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 49, n_ang_o
     #    so that the values of the columns can be compared
     h_ang0 = np.maximum(h_off[aa], 1e-6)
     inc, x_nu, x_ang, px, py, _ = _zoom(fam, SG, inc, x_nu, x_ang, px, py, np.zeros_like(x_nu), h_ang0, w,
-                                        nu_lo, nu_hi, iters=4, shrink=shrink, m_nu=1, m_ang=n_st)
+                                        nu_lo, nu_hi, iters=polish, shrink=shrink, m_nu=1, m_ang=n_st)
     # 2. zoom in (nu, angle) from the two best columns of each objective, the stencil sheared along the
     #    ridge of column extremes (d offset / d nu from the polished columns, sorted by nu); and go on
     #    polishing the two ends of the friction interval (kept there)
@@ -603,7 +610,8 @@ def _slip_extremes(fam: SlipFamily, B, nu_lo, nu_hi, w, n_ang: int = 49, n_ang_o
     groups = [(np.stack(free, axis=1), h_nu0, n_st if J > 1 else 1, 1, iters)]
     if J > 1:
         groups.append((np.stack([np.zeros(B, dtype=int), np.full(B, n_nu - 1),
-                                 np.full(B, J), np.full(B, J + n_nu - 1)], axis=1), 0.0, 1, 4, iters - 3))
+                                 np.full(B, J), np.full(B, J + n_nu - 1)], axis=1), 0.0, 1, polish,
+                       iters - (polish - 1)))
     incs, gains, sgs, pxs, pys = [], [], [], [], []
     for idx, hn, m_nu, done, its in groups:
         sg = np.take(SG, idx)
