@@ -49,6 +49,7 @@ import shapely
 
 from primitives.contract import needs_transit
 from primitives.errors import InputError
+from primitives.numerics.parallel import use_workers
 
 from .query import PlanQuery, load_scenario, query_from_scenario
 from .reports import run_reports
@@ -114,9 +115,11 @@ def plan(query: PlanQuery, seed: int | None = None, progress: Callable[[dict], N
     progress : callable, optional
         Receives a dict of search counters about twice a second.
     workers : int
-        Processes for the costly report analyses (the footprint bound's quadrature
-        nodes, see :func:`primitives.fence.alignment.fence_alignment`); the plan and every
-        number are the same for any value. Default 1.
+        Processes for the costly analyses: the terms of a footprint push distance refined at once
+        in the replay (:func:`primitives.fence.refine.max_push_distance`, through
+        :func:`primitives.numerics.parallel.use_workers`) and the report analyses (the footprint
+        bound's quadrature nodes, see :func:`primitives.fence.alignment.fence_alignment`); the plan
+        and every number are the same for any value. Default 1.
 
     Returns
     -------
@@ -145,7 +148,8 @@ def plan(query: PlanQuery, seed: int | None = None, progress: Callable[[dict], N
         keep = shapely.union_all(others) if others else None
         prob = SearchProblem(start=start, goal=query.goal, families=query.families, settings=query.settings,
                              pusher_start=pusher, keep_out=keep, seed=seed * 1000 + i)
-        res = solve(prob, progress=progress)
+        with use_workers(workers):
+            res = solve(prob, progress=progress)
         graphs.append(res.graph_log)
         sd = res.stats.to_dict()
         per_object.append(sd)

@@ -14,23 +14,65 @@ multiprocessing left ``fork`` there), while other Python threads run (a
 child could inherit a lock one of them holds), with ``workers <= 1``, or
 with fewer than two items it is a plain list comprehension. A child that fails sends its
 exception, which is re-raised in the caller.
+
+:func:`use_workers` sets, for a block of code, the number of processes that evaluations without
+their own ``workers`` argument may use (:func:`default_workers`; the fence pushes of a plan's
+replay, :func:`primitives.fence.refine.max_push_distance`): a primitive's ``apply`` takes no such
+argument, and its results do not depend on it.
 """
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import os
 import pickle
 import sys
 import threading
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import TypeVar
+
+from ..errors import InputError
 
 T = TypeVar("T")
 R = TypeVar("R")
 
-__all__ = ["fork_map", "available_workers"]
+__all__ = ["fork_map", "available_workers", "default_workers", "use_workers"]
 
 
 _CAN_FORK = sys.platform.startswith("linux") and hasattr(os, "fork")
+_WORKERS: contextvars.ContextVar[int] = contextvars.ContextVar("sensorless_workers", default=1)
+
+
+def default_workers() -> int:
+    """The processes set by the innermost :func:`use_workers` block (1 outside any).
+
+    Examples
+    --------
+    >>> default_workers()
+    1
+    >>> with use_workers(2):
+    ...     default_workers()
+    2
+    """
+    return _WORKERS.get()
+
+
+@contextlib.contextmanager
+def use_workers(workers: int) -> Iterator[int]:
+    """Within the block, :func:`default_workers` is ``workers`` (a positive integer).
+
+    Raises
+    ------
+    primitives.errors.InputError
+        If ``workers`` is not a positive integer.
+    """
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InputError("workers", f"must be a positive integer, got {workers!r}")
+    token = _WORKERS.set(int(workers))
+    try:
+        yield int(workers)
+    finally:
+        _WORKERS.reset(token)
 
 
 def available_workers() -> int:
