@@ -454,33 +454,55 @@ class FencePushMap:
         return bool(np.any(self.piece_diverges_at(np.flatnonzero(pm)))
                     or np.any(self.point_diverges_at(np.flatnonzero(bm))))
 
+    def distance_terms(self, arcset: ArcSet) -> list[tuple[int, float, float]] | None:
+        """The terms whose piece distances :meth:`max_push_distance` maximises over the starts ``arcset``.
+
+        Each term is ``(piece, lo, hi)``: a met piece over its covered range (unwrapped coordinates
+        ``[breakpoints[i], piece_ends[i]]``), and for an isolated breakpoint ``b`` (a start on it,
+        covering no piece) both adjacent pieces at ``(b, b)``: such a start is bounded by the starts
+        of both pieces nearest it. None where a met piece or breakpoint is unbounded (the maximum is
+        infinite). :mod:`primitives.fence.refine` refines them by branch and bound.
+
+        Examples
+        --------
+        >>> import math
+        >>> m = fence_push_map([(0, 0), (2, 0), (2, 2), (0, 2)], math.pi / 2, 0.1)
+        >>> [(i, round(lo, 6), round(hi, 6)) for i, lo, hi in m.distance_terms(ArcSet.from_arcs([(0.3, 0.5)]))]
+        [(0, 0.3, 0.5)]
+        >>> m.distance_terms(ArcSet.full()) is None     # the full circle holds unstable equilibria
+        True
+        """
+        pm, bm, lo, hi = self._overlap(arcset)
+        if np.any(self.piece_unbounded[pm]) or np.any(self.point_unbounded[bm]):
+            return None
+        terms = [(int(i), float(lo[i]), float(hi[i])) for i in np.flatnonzero(pm)]
+        n = self.n_pieces
+        for i in np.flatnonzero(bm & ~pm):
+            b = float(self.breakpoints[i])
+            terms += [(int(j), b, b) for j in ((i - 1) % n, int(i))]
+        return terms
+
     def max_push_distance(self, arcset: ArcSet) -> float:
-        """Guaranteed maximum fence travel (after first contact) over the given starts.
+        """Guaranteed maximum fence travel (after first contact) over the given starts: the largest
+        piece distance over :meth:`distance_terms`.
 
         ``inf`` if some start may never terminate, NaN if the distance is not
         available (no :mod:`primitives.fence.alignment`).
         """
-        pm, bm, lo, hi = self._overlap(arcset)
-        if np.any(self.piece_unbounded[pm]) or np.any(self.point_unbounded[bm]):
+        terms = self.distance_terms(arcset)
+        if terms is None:
             return math.inf
         # a later vertex phase of a met piece diverges (closed form): infinite whatever the start,
         # before any quadrature of the other pieces
+        pm, bm, _, _ = self._overlap(arcset)
         if self._diverges_met(pm, bm):
             return math.inf
         best = 0.0
-        for i in np.flatnonzero(pm):
-            d = self._piece_distance(i, lo[i], hi[i])
-            if math.isnan(d) or d == math.inf:   # no number, or the maximum already: the other pieces change nothing
+        for term in terms:
+            d = self._piece_distance(*term)
+            if math.isnan(d) or d == math.inf:   # no number, or the maximum already: the other terms change nothing
                 return d
             best = max(best, d)
-        for i in np.flatnonzero(bm & ~pm):
-            # an isolated breakpoint: bounded by the adjacent pieces' worst starts nearest it
-            b = self.breakpoints[i]
-            for j in ((i - 1) % self.n_pieces, i):
-                d = self._piece_distance(j, b, b)
-                if math.isnan(d):
-                    return math.nan
-                best = max(best, d)
         return best
 
     def min_push_distance(self, arcset: ArcSet) -> float:
@@ -516,11 +538,25 @@ class FencePushMap:
             best = min(best, self._cache[key])
         return best if math.isfinite(best) else 0.0
 
-    def _piece_distance(self, i: int, lo: float, hi: float) -> float:
-        """Bound on the travel for starts in [lo, hi] within piece ``i`` (unwrapped coordinates)."""
+    @staticmethod
+    def _distance_key(i: int, lo: float, hi: float, rtol: float | None = None) -> tuple:
+        key = ("d", int(i), round(float(lo), 12), round(float(hi), 12))
+        return key if rtol is None else ("dc", float(rtol)) + key[1:]
+
+    def _cache_distance(self, i: int, lo: float, hi: float, value: float, rtol: float | None = None) -> None:
+        """Remember a :meth:`_piece_distance` computed elsewhere (by a forked process) for the same term."""
+        self._cache.setdefault(self._distance_key(i, lo, hi, rtol), float(value))
+
+    def _piece_distance(self, i: int, lo: float, hi: float, rtol: float | None = None) -> float:
+        """Bound on the travel for starts in [lo, hi] within piece ``i`` (unwrapped coordinates).
+
+        ``rtol``: the relative tolerance of the footprint quadratures (default: that of
+        :func:`~primitives.fence.alignment.fence_alignment`). A coarser one gives a sound but looser
+        bound, sooner (the pruning test of :mod:`primitives.fence.refine`); cached apart.
+        """
         if self.piece_unbounded[i]:
             return math.inf
-        key = ("d", int(i), round(float(lo), 12), round(float(hi), 12))
+        key = self._distance_key(i, lo, hi, rtol)
         if key in self._cache:
             return self._cache[key]
         total = 0.0
@@ -552,9 +588,9 @@ class FencePushMap:
                 self._cache[key] = math.inf
                 return math.inf
             if self.piece_cw[i]:
-                total = max(total, self._chain_distance(i, min(hi, e), -1))
+                total = max(total, self._chain_distance(i, min(hi, e), -1, rtol))
             if self.piece_ccw[i]:
-                total = max(total, self._chain_distance(i, max(lo, b), +1))
+                total = max(total, self._chain_distance(i, max(lo, b), +1, rtol))
         except ImportError:  # the COR sketch machinery is not installed
             return math.nan
         except InputError as exc:  # a support the sketch does not handle: no number, not a guess
@@ -626,14 +662,15 @@ class FencePushMap:
                     theta = float(self.edge_orientations[vk])              # edge vk flush: turn about vk
             yield step, vk, theta, self._mu_range(p_a, p_b)
 
-    def _chain_distance(self, i: int, start: float, sense: int) -> float:
+    def _chain_distance(self, i: int, start: float, sense: int, rtol: float | None = None) -> float:
         """Sum of vertex-phase bounds from ``start`` along the longest chain in ``sense``
-        (:meth:`chain_phases`)."""
+        (:meth:`chain_phases`), each phase's quadrature to ``rtol`` (None: the default)."""
         g = self.geometry
         total = 0.0
+        tol = {} if rtol is None else {"rtol": float(rtol)}
         for _, vk, theta, mu in self.chain_phases(i, start, sense):
             r = fence_alignment(g.vertices + np.array(g.cm), theta, self.fence_angle, mu[1], support=self.support,
-                                mu_min=mu[0], cm=g.cm, contact_vertex=vk, need_min=False)
+                                mu_min=mu[0], cm=g.cm, contact_vertex=vk, need_min=False, **tol)
             val = r.footprint_max if self.support == "footprint" else r.exact_max
             if val is None or not getattr(r, "guaranteed", True):
                 return math.inf

@@ -1,45 +1,66 @@
 """The footprint push distance of a belief, refined only where it decides the maximum.
 
 A fence push needs the guaranteed maximum push distance over the belief's starts: a maximum over the
-pieces of the orientation map (:class:`primitives.fence.push_map.FencePushMap`), each piece's value the
-sum of its vertex phases' bounds from its worst start. With the footprint support
-(``support="footprint"``) each phase is a tracked quadrature of LP-based sketches
-(:func:`primitives.fence.alignment.fence_alignment`), tens to hundreds of milliseconds; with the
-circumscribed disk (``support="disk"``) a few milliseconds, and the disk's bound holds for the
-footprint too (the footprint lies inside the circumscribed disk, so its COR sketch inside the
-disk's).
+terms of the orientation map (:meth:`primitives.fence.push_map.FencePushMap.distance_terms`: a piece
+over its covered starts, or an isolated breakpoint's adjacent piece), each term's value the sum of its
+vertex phases' bounds from its worst start. With the footprint support (``support="footprint"``) each
+phase is a tracked quadrature of LP-based sketches (:func:`primitives.fence.alignment.fence_alignment`,
+the integral of the advance rate of eq. 4 over the sketch of section 3), tenths of a second to
+seconds; with the circumscribed disk (``support="disk"``) milliseconds, and the disk's bound holds
+for the footprint too (the footprint lies inside the circumscribed disk, so its COR sketch inside the
+disk's, eq. 1).
 
-:func:`max_push_distance` is therefore a branch and bound: every term (a piece, or an isolated
-breakpoint's adjacent piece) gets its disk bound ``D_i``; the terms are refined with the footprint in
-decreasing order of ``D_i``, and refining stops at the first term whose disk bound does not exceed the
-largest footprint value found so far. Sound: every term left unrefined has ``D_i <= best``, and
-``D_i`` bounds its push distance for every support distribution in the disk, so the returned maximum
-bounds it too. It is the same number as
-:meth:`primitives.fence.push_map.FencePushMap.max_push_distance` of the footprint map whenever the
-footprint value of the worst term is the maximum (always: a skipped term's footprint value is at most
-its disk bound, which is at most ``best``).
+:func:`max_push_distance` is therefore a branch and bound over three sound outer bounds of each
+term ``k``, each at least as tight as the one before and dearer:
 
-The refined values are cached in the footprint map (its ``_piece_distance`` cache, keyed by piece and
-start range relative to the fence), and the maps themselves by part, fence angle and friction interval
-(``_cached_map``), so the steps of a plan and the directions of a search reuse them.
+* ``D_k``, the disk bound (every term, first);
+* ``C_k``, the footprint bound on a coarse quadrature (relative tolerance :data:`COARSE_RTOL`,
+  padded by its own error estimate like every quadrature of :func:`fence_alignment`): used only to
+  prune, never reported;
+* ``F_k``, the footprint bound at the default tolerance, the reported value.
+
+A term's value is the least of the bounds computed for it (each is sound, so is their minimum), and
+the reported maximum ``best`` is the largest value among the terms refined to ``F``. In rounds, the
+terms whose outer bound still exceeds ``best`` are taken in decreasing order of it, and each gets
+its next bound: ``F`` for the first term of all (the likely maximum), else ``C`` then ``F``. A term
+whose outer bound falls to ``best`` or below is left as it is. The search ends when no outer bound
+exceeds ``best``.
+
+Sound, and the same number as refining every term to ``F`` (and computing its ``C``): a term left
+unrefined has an outer bound ``O_k <= best``, and its value would be at most ``O_k``; ``best``
+itself only grows. So the result is ``max_k min(D_k, C_k, F_k)`` over **every** term, whatever the
+order of refinement, and therefore the same for any number of processes: with ``workers > 1`` each
+round refines the first ``workers`` terms at once (:func:`primitives.numerics.parallel.fork_map`;
+each term's bounds depend only on the term).
+
+The values are cached in the footprint map (keyed by piece, start range relative to the fence and
+tolerance), and the maps by part, fence angle, friction interval and support (``_cached_map``), so
+the steps of a plan, its check and the directions of a search reuse them.
+
+References
+----------
+Peshkin & Sanderson (1986), Part 2, section 4 (eq. 4, the push distance) and eq. 1 (the support
+inside the circumscribed disk).
 """
 from __future__ import annotations
 
 import math
-
-import numpy as np
+from dataclasses import dataclass, field
 
 from ..arcs import ArcSet
+from ..numerics.parallel import default_workers, fork_map
 from .push_map import FencePushMap, _cached_map
 
-__all__ = ["max_push_distance", "distance_terms"]
+__all__ = ["max_push_distance", "distance_terms", "RefineStats", "COARSE_RTOL"]
+
+COARSE_RTOL = 1e-2
+"""Relative tolerance of the coarse footprint quadrature of the pruning test (the reported bound uses
+:func:`~primitives.fence.alignment.fence_alignment`'s default). On the L-bracket's first fence it
+costs about half of a fine one and is within 0.3 % of it."""
 
 
 def distance_terms(fmap: FencePushMap, arcset: ArcSet):
-    """The terms of :meth:`FencePushMap.max_push_distance`: ``(piece, lo, hi)`` whose piece distances
-    it maximises (the met pieces over their covered ranges, and for an isolated breakpoint both
-    adjacent pieces at the breakpoint), or None where a met piece or breakpoint is unbounded (the
-    maximum is infinite).
+    """The terms of :meth:`FencePushMap.max_push_distance`: :meth:`FencePushMap.distance_terms`.
 
     Examples
     --------
@@ -49,25 +70,40 @@ def distance_terms(fmap: FencePushMap, arcset: ArcSet):
     >>> m = fence_push_map([(0, 0), (2, 0), (2, 2), (0, 2)], math.pi / 2, 0.1)
     >>> [(i, round(lo, 6), round(hi, 6)) for i, lo, hi in distance_terms(m, ArcSet.from_arcs([(0.3, 0.5)]))]
     [(0, 0.3, 0.5)]
-    >>> distance_terms(m, ArcSet.full()) is None     # the full circle holds unstable equilibria
-    True
     """
-    pm, bm, lo, hi = fmap._overlap(arcset)
-    if np.any(fmap.piece_unbounded[pm]) or np.any(fmap.point_unbounded[bm]):
-        return None
-    terms = [(int(i), float(lo[i]), float(hi[i])) for i in np.flatnonzero(pm)]
-    n = fmap.n_pieces
-    for i in np.flatnonzero(bm & ~pm):
-        b = float(fmap.breakpoints[i])
-        terms += [(int(j), b, b) for j in ((i - 1) % n, int(i))]
-    return terms
+    return fmap.distance_terms(arcset)
 
 
-def max_push_distance(fmap: FencePushMap, arcset: ArcSet) -> float:
+@dataclass
+class RefineStats:
+    """What one :func:`max_push_distance` computed (for tests and benchmarks).
+
+    Attributes
+    ----------
+    terms : int
+        Terms of the starts.
+    coarse, fine : list of int
+        The terms given a coarse / a fine footprint bound, in order.
+    rounds : int
+        Batches of refinements (each evaluated by up to ``workers`` processes).
+    values : dict
+        Per term index, ``{"disk": D, "coarse": C, "fine": F}`` of the bounds computed.
+    """
+
+    terms: int = 0
+    coarse: list[int] = field(default_factory=list)
+    fine: list[int] = field(default_factory=list)
+    rounds: int = 0
+    values: dict[int, dict[str, float]] = field(default_factory=dict)
+
+
+def max_push_distance(fmap: FencePushMap, arcset: ArcSet, workers: int | None = None,
+                      coarse_rtol: float | None = COARSE_RTOL, stats: RefineStats | None = None) -> float:
     """Guaranteed maximum fence travel (after first contact) over the starts ``arcset`` (fence frame).
 
-    The footprint map's maximum by branch and bound on the disk map's terms (module docstring); any
-    other support's map answers directly (:meth:`FencePushMap.max_push_distance`).
+    The footprint map's maximum by branch and bound on the disk, coarse-footprint and footprint bounds
+    of its terms (module docstring); any other support's map answers directly
+    (:meth:`FencePushMap.max_push_distance`).
 
     Parameters
     ----------
@@ -75,13 +111,21 @@ def max_push_distance(fmap: FencePushMap, arcset: ArcSet) -> float:
         The orientation map with its support (``fmap.support``).
     arcset : ArcSet
         The starts, fence-frame orientations (radians).
+    workers : int, optional
+        Processes for the terms refined in one round (default
+        :func:`primitives.numerics.parallel.default_workers`). The result does not depend on it.
+    coarse_rtol : float or None
+        Tolerance of the pruning bound ``C`` (None: no coarse bound, the disk bound alone prunes).
+        The result does not depend on it beyond the coarse bounds it computes (module docstring).
+    stats : RefineStats, optional
+        Filled with what was computed.
 
     Returns
     -------
     float
         The bound (part length units): ``inf`` if some start may never terminate, NaN if the distance is
-        not available. Never below the footprint map's own maximum's soundness: every skipped term is
-        bounded by its disk bound, which is at most the returned value.
+        not available. Every term left unrefined has a sound outer bound (disk or coarse footprint) at
+        most the returned value.
 
     Examples
     --------
@@ -98,23 +142,48 @@ def max_push_distance(fmap: FencePushMap, arcset: ArcSet) -> float:
     """
     if fmap.support != "footprint":
         return fmap.max_push_distance(arcset)
+    workers = default_workers() if workers is None else int(workers)
     disk = _cached_map(fmap.geometry, fmap.fence_angle, fmap.mu_c, "disk")
-    terms = distance_terms(fmap, arcset)
+    terms = fmap.distance_terms(arcset)
     if terms is None:
         return math.inf
-    bounds = []
-    for i, lo, hi in terms:
+    st = stats if stats is not None else RefineStats()
+    st.terms = len(terms)
+    outer = []
+    for k, (i, lo, hi) in enumerate(terms):
         d = disk._piece_distance(i, lo, hi)
         if math.isnan(d) or d == math.inf:
             # no number, or the maximum already (the footprint's bound is finite only where the disk's is)
             return d
-        bounds.append(d)
-    best = 0.0
-    for k in sorted(range(len(terms)), key=lambda k: -bounds[k]):
-        if bounds[k] <= best:
-            break                    # this term and every later one are bounded by ``best`` already
-        v = fmap._piece_distance(*terms[k])
-        if math.isnan(v) or v == math.inf:
-            return v
-        best = max(best, min(v, bounds[k]))
-    return best
+        outer.append(d)
+        st.values[k] = {"disk": d}
+    level = [0] * len(terms)        # 0: disk bound, 1: coarse footprint too, 2: footprint (final)
+    best, refined = 0.0, False
+    while True:
+        live = sorted((k for k in range(len(terms)) if level[k] < 2 and outer[k] > best),
+                      key=lambda k: (-outer[k], k))
+        if not live:
+            return best
+        batch = live[:max(1, workers)]
+        # the first term of all goes straight to the footprint (it is the likely maximum); the others get
+        # the coarse bound first, unless they have it (or there is none)
+        jobs = [(k, None if (level[k] == 1 or coarse_rtol is None or (not refined and n == 0)) else coarse_rtol)
+                for n, k in enumerate(batch)]
+        values = fork_map(lambda job: fmap._piece_distance(*terms[job[0]], rtol=job[1]), jobs, workers)
+        st.rounds += 1
+        for (k, rtol), v in zip(jobs, values):
+            fmap._cache_distance(*terms[k], v, rtol)      # a child's value, for the next call in this process
+            if rtol is None:
+                st.fine.append(k)
+                st.values[k]["fine"] = v
+                if math.isnan(v):
+                    return v
+                level[k] = 2
+                outer[k] = min(outer[k], v)
+                best, refined = max(best, outer[k]), True
+            else:
+                st.coarse.append(k)
+                st.values[k]["coarse"] = v
+                level[k] = 1
+                if not math.isnan(v):   # no coarse number: the footprint decides
+                    outer[k] = min(outer[k], v)
