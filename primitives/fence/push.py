@@ -661,6 +661,16 @@ class FencePush:
         coordinates at the middle of the goal's extent along ``n̂``, when the belief's normal extent
         fits in the goal's and ``s > 0`` (a goal behind the least travel is not reachable along that
         normal). Conveyor fences (no ``directions``) and a user-fixed ``travel`` get none.
+
+        The travel is solved on the disk support's outcome whatever ``support`` is: the final normal
+        coordinates are ``h0 + T sin α + height_e`` for the travel ``T``, whatever the support, so
+        ``T = t_req + s`` is the same number with either, and the footprint's least travel is at most
+        the disk's (its push distance is the least of its bounds and the disk's,
+        :mod:`primitives.fence.refine`), so a travel the disk admits the footprint admits too. Its
+        tangential drift at a fixed travel is at most the disk's (:func:`.drift.fence_drift`: the
+        same exact drift, intersected with an analytic bound that grows with the push distance).
+        So the footprint is paid for only when a candidate is applied, not to propose it; a goal that
+        only the footprint's shorter least travel reaches (``s <= 0`` on the disk) is not proposed.
         """
         if directions is None or travel is not None:
             return []
@@ -672,7 +682,7 @@ class FencePush:
         for d in directions:
             for a in fence_angles:
                 p = cls(direction=float(d), angle=float(a), support=support, fence_length=fence_length, exclude=ex)
-                o = p._apply_memo(belief)
+                o = (p if support == "disk" else replace(p, support="disk"))._apply_memo(belief)
                 if o.status is not Status.OK or o.belief is None:
                     continue
                 n_w = _rot(fence_normal(float(a)), float(d))
