@@ -206,3 +206,23 @@ def test_frictions_that_may_jam_equal_a_brute_force_scan(alpha, a, w, lo, span):
         for m in got:
             p = float(np.clip(g0, -math.atan(m), math.atan(m)))
             assert a - 1e-9 <= p <= a + w + 1e-9
+
+
+def test_fence_travel_solved_on_the_disk_support_is_the_footprints():
+    """The travel that centres the final normal coordinates on the goal does not depend on the support
+    (they are h0 + T sin α + height_e): solved on the disk's outcome it equals the one solved on the
+    footprint's own outcome, and the footprint push with it succeeds and lies in the disk push's region."""
+    b = Belief.make(shapely.box(-1, -0.5, 1, 0.5), shapely.box(0, 0, 1, 1), ArcSet.from_arcs([(0.6, 1.2)]),
+                    mu_c=0.2)
+    goal = shapely.box(9, -5, 10, 6)
+    (c,) = FencePush.goal_candidates(b, goal, directions=[0.0], support="footprint")
+    assert c.support == "footprint"
+    own = FencePush(0.0, support="footprint").apply(b)
+    pn = shapely.get_coordinates(own.belief.positions)[:, 0]          # the front normal is +x at 90°
+    t_own = own.bounds["required_travel"].value + (9.5 - 0.5 * (pn.max() + pn.min()))
+    assert c.travel == pytest.approx(t_own, rel=1e-12, abs=1e-12)
+    out = c.apply(b)
+    assert out.success and goal.covers(out.belief.positions)
+    wide = dataclasses.replace(c, support="disk").apply(b)
+    assert wide.belief.positions.buffer(1e-9).covers(out.belief.positions)
+    assert out.bounds["required_travel"].value <= wide.bounds["required_travel"].value
