@@ -33,6 +33,15 @@ order of refinement, and therefore the same for any number of processes: with ``
 round refines the first ``workers`` terms at once (:func:`primitives.numerics.parallel.fork_map`;
 each term's bounds depend only on the term).
 
+A part with a rotational symmetry of order ``m`` (its polygon about the CM onto itself under a turn
+of ``2π/m``, vertex for vertex within ``1e-12`` of its radius: :func:`symmetry_order`) has the same
+push from ``θ`` as from ``θ + 2π/m`` (the same footprint, CM, supports and fence), and its push map
+repeats with that period: terms that are turns of one another are one term
+(:func:`canonical_term`), bounded once; the representative's bound is sound for every turn of it
+(the same physical push). Refined apart, the adaptive quadratures of two turned terms agree within
+their tolerance, not to the last digit (the rectangle: 4.424003 and 4.424030), so with a symmetry the
+result equals the maximum over the representatives, each a sound bound of its turns.
+
 The values are cached in the footprint map (keyed by piece, start range relative to the fence and
 tolerance), and the maps by part, fence angle, friction interval and support (``_cached_map``), so
 the steps of a plan, its check and the directions of a search reuse them.
@@ -44,14 +53,25 @@ inside the circumscribed disk).
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
-from ..arcs import ArcSet
+import numpy as np
+
+from ..arcs import TWO_PI, ArcSet
 from ..numerics.parallel import default_workers, fork_map
+from .geometry import FenceGeometry
 from .push_map import FencePushMap, _cached_map
 
-__all__ = ["max_push_distance", "distance_terms", "RefineStats", "COARSE_RTOL"]
+__all__ = ["max_push_distance", "distance_terms", "RefineStats", "COARSE_RTOL", "symmetry_order",
+           "canonical_term"]
+
+_SYM_TOL = 1e-12
+"""Vertex match of a symmetry, relative to the part's radius (and to 1)."""
+_BREAK_TOL = 1e-10
+"""Match of a turned breakpoint and piece length (radians): far below the quadratures' padding (a
+start moved by this much changes a bound by about its derivative times 1e-10)."""
 
 COARSE_RTOL = 1e-2
 """Relative tolerance of the coarse footprint quadrature of the pruning test (the reported bound uses
@@ -72,6 +92,81 @@ def distance_terms(fmap: FencePushMap, arcset: ArcSet):
     [(0, 0.3, 0.5)]
     """
     return fmap.distance_terms(arcset)
+
+
+@functools.lru_cache(maxsize=256)
+def symmetry_order(g: FenceGeometry) -> int:
+    """The largest ``m`` such that a turn by ``2π/m`` about the CM maps the part's polygon onto itself,
+    vertex ``k`` onto vertex ``k + s`` for one shift ``s`` (within ``1e-12`` of the radius); 1 if none.
+
+    Examples
+    --------
+    >>> from primitives.fence.geometry import fence_geometry
+    >>> symmetry_order(fence_geometry([(0, 0), (2, 0), (2, 1), (0, 1)]))
+    2
+    >>> symmetry_order(fence_geometry([(0, 0), (1, 0), (1, 1), (0, 1)]))
+    4
+    >>> symmetry_order(fence_geometry([(0, 0), (3, 0), (3, 0.8), (0.8, 0.8), (0.8, 2), (0, 2)]))
+    1
+    """
+    v = np.asarray(g.vertices, dtype=float)
+    n = len(v)
+    tol = _SYM_TOL * max(1.0, float(g.radius))
+    for m in range(n, 1, -1):
+        if n % m:
+            continue
+        c, sn = math.cos(TWO_PI / m), math.sin(TWO_PI / m)
+        w = v @ np.array([[c, sn], [-sn, c]])          # each vertex turned by 2π/m
+        s = int(np.argmin(np.hypot(*(v - w[0]).T)))
+        if np.all(np.hypot(*(np.roll(v, -s, axis=0) - w).T) <= tol):
+            return m
+    return 1
+
+
+def canonical_term(fmap: FencePushMap, term: tuple[int, float, float]) -> tuple[int, float, float]:
+    """The representative of ``term`` among its turns by the part's symmetry (:func:`symmetry_order`):
+    the same starts turned by a multiple of ``2π/m`` into the piece of least index that repeats the
+    term's piece (same length, senses and chain lengths, the contact vertex turned). The term itself
+    without a symmetry, or where the turned piece does not match within ``1e-10`` rad.
+
+    Examples
+    --------
+    >>> import math
+    >>> from primitives.fence.push_map import fence_push_map
+    >>> m = fence_push_map([(-1, -0.5), (1, -0.5), (1, 0.5), (-1, 0.5)], math.pi / 2, 0.2)
+    >>> a, b = m.distance_terms(ArcSet.from_arcs([(0.6, 1.2), (0.6 + math.pi, 1.2 + math.pi)]))
+    >>> canonical_term(m, a) == canonical_term(m, b) == a
+    True
+    """
+    g = fmap.geometry
+    m = symmetry_order(g)
+    if m == 1:
+        return term
+    i, lo, hi = term
+    b, e = fmap.breakpoints, fmap.piece_ends
+    nh = g.n
+    if nh % m:
+        return term
+    best = term
+    for j in range(1, m):
+        shift = j * TWO_PI / m
+        target = math.fmod(float(b[i]) + shift, TWO_PI)
+        d = np.abs(np.mod(b - target + math.pi, TWO_PI) - math.pi)
+        k = int(np.argmin(d))
+        if d[k] > _BREAK_TOL or abs((e[k] - b[k]) - (e[i] - b[i])) > _BREAK_TOL:
+            return term
+        turned = {(int(fmap.piece_contact[i]) + sgn * j * (nh // m)) % nh for sgn in (1, -1)}
+        same = (fmap.piece_cw[k] == fmap.piece_cw[i] and fmap.piece_ccw[k] == fmap.piece_ccw[i]
+                and fmap.piece_cw_phases[k] == fmap.piece_cw_phases[i]
+                and fmap.piece_ccw_phases[k] == fmap.piece_ccw_phases[i]
+                and fmap.piece_unbounded[k] == fmap.piece_unbounded[i]
+                and int(fmap.piece_contact[k]) in turned)
+        if not same:
+            return term
+        cand = (k, float(b[k]) + (lo - float(b[i])), min(float(b[k]) + (hi - float(b[i])), float(e[k])))
+        if cand[0] < best[0]:
+            best = cand
+    return best
 
 
 @dataclass
@@ -147,6 +242,12 @@ def max_push_distance(fmap: FencePushMap, arcset: ArcSet, workers: int | None = 
     terms = fmap.distance_terms(arcset)
     if terms is None:
         return math.inf
+    # turns of one term by the part's symmetry are one term
+    reps: dict[tuple, tuple[int, float, float]] = {}
+    for t in terms:
+        c = canonical_term(fmap, t)
+        reps.setdefault(fmap._distance_key(*c), c)
+    terms = list(reps.values())
     st = stats if stats is not None else RefineStats()
     st.terms = len(terms)
     outer = []

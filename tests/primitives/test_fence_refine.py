@@ -157,3 +157,28 @@ def test_the_default_processes_come_from_use_workers():
     # three terms live at once: the first round refines all three (one fine, two coarse)
     assert st.rounds >= 1 and sorted(st.coarse[:2] + st.fine[:1]) == [0, 1, 2]
     assert d == fp.max_push_distance(starts)          # the full maximum (module test above)
+
+
+def test_turns_of_a_term_by_the_parts_symmetry_are_bounded_once():
+    """The rectangle's push from θ + π is its push from θ: two start arcs half a turn apart are one term,
+    refined once (the representative: the piece of least index), and its bound holds for both."""
+    _cold()
+    fp, disk = _maps()
+    assert refine.symmetry_order(fp.geometry) == 2
+    starts = ArcSet.from_arcs([(0.6, 1.2), (0.6 + math.pi, 1.2 + math.pi)])
+    terms = fp.distance_terms(starts)
+    assert len(terms) == 2 and terms[0][0] != terms[1][0]
+    st = refine.RefineStats()
+    d = refine.max_push_distance(fp, starts, stats=st)
+    assert st.terms == 1 and len(st.fine) == 1
+    each = [fp._piece_distance(*t) for t in terms]                # both, each with its own quadratures
+    # the same problem turned: each bound is sound for both; the adaptive quadratures of the two agree
+    # within their tolerance (1e-4 relative for the footprint), not to rounding
+    assert d in each and d == each[0]
+    assert each[0] == pytest.approx(each[1], rel=1e-4)
+    # an asymmetric part keeps every term
+    lb = fence_push_map([(0, 0), (3, 0), (3, 0.8), (0.8, 0.8), (0.8, 2), (0, 2)], math.pi / 2, 0.0,
+                        support="footprint")
+    assert refine.symmetry_order(lb.geometry) == 1
+    t = lb.distance_terms(ArcSet.from_arcs([(0.2, 0.3)]))[0]
+    assert refine.canonical_term(lb, t) == t
