@@ -15,7 +15,8 @@
   CPU median 8.2 s, max 27.9 s (before the closed-form divergence test of the push distances:
   18/20 decided, median 9.0 s, max 41.4 s).
 * Processes: ``sensorless plan`` on a random polygon, and the README's main job.
-* Scenarios: whole plans of shipped scenarios.
+* Scenarios: whole plans of shipped scenarios; every shipped fence scenario with the disk and with
+  the footprint support (on 1 and 2 processes), each ``plan()`` in a fresh process (import excluded).
 * Search-only rows (replay excluded), kept for comparison with earlier measurements: they time
   A* on the conveyor previews alone.
 """
@@ -322,8 +323,65 @@ def _readme_main_job():
     return run
 
 
+FENCE_SCENARIOS = ("fence_orient_lbracket", "fence_orient_rectangle", "fence_orient_7gon", "fence_align", "box_align",
+                   "bracket_table")
+
+_ONE_PLAN = r"""
+import dataclasses, json, os, sys, time
+from planner.api import load_scenario, plan
+path, support, workers = sys.argv[1], sys.argv[2], int(sys.argv[3])
+q = load_scenario(path)
+fams = tuple(dataclasses.replace(f, params=tuple({**f.kwargs, "support": support}.items()))
+             if f.name == "fence_push" else f for f in q.families)
+q = dataclasses.replace(q, families=fams, report={})
+t0, c0, k0 = time.perf_counter(), time.process_time(), os.times()
+p = plan(q, workers=workers)
+k1 = os.times()
+fences = [s for s in p.steps if s.family == "fence_push"]
+print(json.dumps(dict(success=p.success, wall=time.perf_counter() - t0, cpu=time.process_time() - c0,
+                      children=(k1.children_user + k1.children_system) - (k0.children_user + k0.children_system),
+                      lengths=[s.detail["fence_length"] for s in fences], travel=sum(s.travel for s in fences))))
+"""
+
+
+def _plan_in_process(name: str, support: str, workers: int) -> dict:
+    """``plan()`` of a shipped scenario with the fence support replaced, timed inside a fresh process
+    (every cache empty, import excluded): wall, CPU of the process and of its forked workers."""
+    import json
+
+    env = dict(os.environ, MPLBACKEND="Agg")
+    r = subprocess.run([sys.executable, "-c", _ONE_PLAN, str(ROOT / "scenarios" / f"{name}.toml"), support,
+                        str(workers)], check=True, capture_output=True, text=True, env=env, cwd=ROOT)
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+def _footprint_scenarios():
+    """Rows: every shipped fence scenario planned with the disk support and with the footprint support
+    (1 and 2 processes), each ``plan()`` in a fresh process; the fence lengths disk -> footprint."""
+
+    def run():
+        rows = []
+        for name in FENCE_SCENARIOS:
+            d = _plan_in_process(name, "disk", 1)
+            f1 = _plan_in_process(name, "footprint", 1)
+            f2 = _plan_in_process(name, "footprint", 2)
+            ok = d["success"] and f1["success"] and f2["success"]
+            lens = ", ".join(f"{a:.4g}->{b:.4g}" for a, b in zip(d["lengths"], f1["lengths"]))
+            rows.append(Row(f"planner: {name}, footprint support, whole plan(), 1 process", f1["wall"], None,
+                            f"CPU {f1['cpu']:.3g} s; disk support {d['wall']:.3g} s (CPU {d['cpu']:.3g} s); "
+                            f"fence lengths disk->footprint {lens}; travel {d['travel']:.4g}->{f1['travel']:.4g}"
+                            + ("" if ok else "; NOT PLANNED")))
+            rows.append(Row(f"planner: {name}, footprint support, whole plan(), 2 processes", f2["wall"], None,
+                            f"CPU {f2['cpu']:.3g} s + workers {f2['children']:.3g} s; the same plan: "
+                            f"{f2['lengths'] == f1['lengths']}"))
+        return rows
+
+    return run
+
+
 def benchmarks():
-    out = []
+    out = [Benchmark("planner: shipped fence scenarios, disk and footprint support", _footprint_scenarios(),
+                     rows=True)]
     for mode in ("table", "conveyor"):
         for mu in (0.0, (0.0, 0.2)):
             out.append(Benchmark(f"planner: orient random polygons, {mode}, mu={_mu_text(mu)}",
