@@ -544,8 +544,10 @@ class FencePushMap:
         return key if rtol is None else ("dc", float(rtol)) + key[1:]
 
     def _cache_distance(self, i: int, lo: float, hi: float, value: float, rtol: float | None = None) -> None:
-        """Remember a :meth:`_piece_distance` computed elsewhere (by a forked process) for the same term."""
-        self._cache.setdefault(self._distance_key(i, lo, hi, rtol), float(value))
+        """Remember a :meth:`_piece_distance` computed elsewhere (by a forked process) for the same term (not
+        a NaN: :meth:`_piece_distance` does not cache those either)."""
+        if not math.isnan(value):
+            self._cache.setdefault(self._distance_key(i, lo, hi, rtol), float(value))
 
     def _piece_distance(self, i: int, lo: float, hi: float, rtol: float | None = None) -> float:
         """Bound on the travel for starts in [lo, hi] within piece ``i`` (unwrapped coordinates).
