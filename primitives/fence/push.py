@@ -815,8 +815,9 @@ class FencePush:
             bounds["max_push_distance"] = Bound(D, guar, True, 0.0, ErrorDirection.CONSERVATIVE,
                                                 f"fence_alignment exact bound ({self.support} support), summed over "
                                                 "the vertex phases of the worst start"
-                                                + ("; starts whose disk-support bound is below it are covered by "
-                                                   "that bound" if self.support == "footprint" else ""))
+                                                + ("; starts whose disk-support (or coarse footprint) bound is "
+                                                   "below it are covered by that bound" if self.support == "footprint"
+                                                   else ""))
             bounds["min_push_distance"] = Bound(d_min, guar, True, 0.0, ErrorDirection.CONSERVATIVE,
                                                 "exact minimum (disk support) from the covered start nearest its "
                                                 "final edge" if d_min > 0 else

@@ -220,7 +220,8 @@ def max_push_distance(fmap: FencePushMap, arcset: ArcSet, workers: int | None = 
     float
         The bound (part length units): ``inf`` if some start may never terminate, NaN if the distance is
         not available. Every term left unrefined has a sound outer bound (disk or coarse footprint) at
-        most the returned value.
+        most the returned value. A footprint bound that is not finite where the disk's is (a quadrature
+        that did not converge) leaves the term its disk bound.
 
     Examples
     --------
