@@ -55,11 +55,14 @@ def _assert_as_sound(new, ref):
 
 @needs_zoom_kernel
 def test_compiled_zoom_is_as_sound_as_the_reference(monkeypatch):
-    """The compiled zoom (each seed stopping on its own) against the numpy zoom, on 40 batches of 8
+    """The compiled zoom (each seed stopping on its own, inside the fused slipping search) against the numpy
+    zoom and the numpy steps between the kernels, on 40 batches of 8
     sketches (320 sketches, 2 slip modes each): every part's extremes agree within the stated error,
     never less sound, with the same applicability and rotation senses."""
     cases = _cases(40, 2024)
     fast = [sketch_batch.linear_extremes(*c) for c in cases]
+    slip = sketch_batch._slip_extremes
+    monkeypatch.setattr(sketch_batch, "_slip_extremes", lambda *x, **k: slip(*x, **k, fused=False))
     monkeypatch.setattr(sketch_batch, "_zoom", sketch_batch._zoom_reference)
     ref = [sketch_batch.linear_extremes(*c) for c in cases]
     rows = sum(_assert_as_sound(n, r) for n, r in zip(fast, ref))
@@ -100,10 +103,15 @@ def test_compiled_zoom_moves_like_the_reference():
 
 
 @needs_stick_kernel
-def test_compiled_sticking_ends_equal_the_reference():
-    """The compiled multisection of the sticking ends makes the reference's cuts: on 60 batches of 8
-    sketches (known friction, μ = 0 and intervals) the same empty ends and the same ends to 1e-12 of
-    the part's scale (the cut points are computed in C instead of numpy: an ulp apart)."""
+def test_compiled_sticking_ends_equal_the_reference(monkeypatch):
+    """The compiled sticking search (``kernels.stick_ends``, one call) and its compiled steps (``stick_grid``,
+    ``stick_refine``) make the reference's cuts: on 60 batches of 8 sketches (known friction, μ = 0 and
+    intervals) the same empty ends and the same ends to 1e-12 of the part's scale (the cut points are
+    computed in C instead of numpy: an ulp apart)."""
+    from types import SimpleNamespace
+
+    k = kernels.compiled
+    steps = SimpleNamespace(**{n: getattr(k, n) for n in dir(k) if not n.startswith("_") and n != "stick_ends"})
     rng = np.random.default_rng(31)
     compared = 0
     for i in range(60):
@@ -115,17 +123,22 @@ def test_compiled_sticking_ends_equal_the_reference():
         phi0, nhi = al - math.pi / 2, math.atan(mu[1])
         args = (cx, cy, scale, np.full(8, 30.0 * a), math.sin(al), (np.full(8, phi0 - nhi), np.full(8, phi0 + nhi)), a)
         got = sketch_batch._stick_ends(*args)
+        with monkeypatch.context() as m:
+            m.setattr(sketch_batch, "_kernels", steps)
+            by_steps = sketch_batch._stick_ends(*args)
         ref = sketch_batch._stick_ends(*args, reference=True)
-        assert np.array_equal(np.isnan(got), np.isnan(ref))
         fin = np.isfinite(ref)
-        assert np.all(np.abs(got[fin] - ref[fin]) <= 1e-12 * np.broadcast_to(scale[:, None], ref.shape)[fin])
+        for g in (got, by_steps):
+            assert np.array_equal(np.isnan(g), np.isnan(ref))
+            assert np.all(np.abs(g[fin] - ref[fin]) <= 1e-12 * np.broadcast_to(scale[:, None], ref.shape)[fin])
         compared += int(fin.sum())
     assert compared >= 200
 
 
 def _reference_kernels(monkeypatch):
-    """Today's path: the compiled point kernels, the numpy zoom and sticking rounds, the single sketch's
-    rotation sense at first contact."""
+    """The reference path: the compiled point kernels, the numpy zoom and sticking rounds, the single sketch's
+    rotation sense at first contact, and the denser slipping search of before (65 first samples per locus,
+    5-point zoom stencils, 4 polishing steps)."""
     from types import SimpleNamespace
 
     from primitives.fence import alignment as fa
@@ -134,6 +147,9 @@ def _reference_kernels(monkeypatch):
     if k is not None:
         monkeypatch.setattr(sketch_batch, "_kernels", SimpleNamespace(
             radial_distance=k.radial_distance, slip_points=k.slip_points, arc_feasible=k.arc_feasible))
+    slip = sketch_batch._slip_extremes
+    monkeypatch.setattr(sketch_batch, "_slip_extremes",
+                        lambda *x, **kw: slip(*x, **{"n_ang": 65, "n_st": 5, "polish": 4, **kw}))
     monkeypatch.setattr(fa, "_disk_sense", lambda c, alpha, mu, a: getattr(
         fa._sketch(np.array(c), alpha, mu, fa.Disk(a)), "rotation_sense", "cw"))
 
@@ -148,15 +164,15 @@ _PARTS = {
 @needs_zoom_kernel
 @pytest.mark.parametrize("part", sorted(_PARTS))
 def test_exact_disk_bound_as_sound_as_the_reference(monkeypatch, part):
-    """``fence_alignment(..., support="disk")`` with the fast paths against today's reference path on 8
-    seeded starts per part (orientations, fence angles 45°-135°, known μ incl. 0, intervals): the same
+    """``fence_alignment(..., support="disk")`` with the fast paths against the reference path on 70
+    seeded starts per part (210 in all: orientations, fence angles 45°-135°, known μ incl. 0, intervals): the same
     guarantee and aligned edge; the maximum never below the reference's minus the stated error, the
     minimum never above the reference's plus it, and the two within both stated errors."""
     from primitives.fence import alignment as fa
 
     rng = np.random.default_rng(sorted(_PARTS).index(part))
     cases = [(float(rng.uniform(0, 2 * math.pi)), math.radians(float(rng.choice([45, 60, 75, 90, 110, 135]))),
-              _FRICTION[i % len(_FRICTION)]) for i in range(8)]
+              _FRICTION[i % len(_FRICTION)]) for i in range(70)]
 
     def run():
         out = []
@@ -180,7 +196,7 @@ def test_exact_disk_bound_as_sound_as_the_reference(monkeypatch, part):
             finite += 1
             assert sign * (br.value - bf.value) <= bf.error + 1e-12 * abs(br.value)
             assert abs(br.value - bf.value) <= bf.error + br.error + 1e-12 * abs(br.value)
-    assert finite >= 8
+    assert finite >= 70
 
 
 def test_a_possible_translation_without_the_minimum_needs_no_quadrature():
@@ -238,8 +254,10 @@ def test_compiled_first_samples_equal_the_reference(monkeypatch):
     the compiled sticking grid (``kernels.stick_grid``) make the numpy reference's choices: on 40 seeded batches of 8 sketches (known friction, μ = 0, intervals)
     every extreme, error, COR, sticking end and sense is the same number."""
     cases = _cases(40, 77)
-    fast = [sketch_batch.linear_extremes(*c) for c in cases]
     slip, stick = sketch_batch._slip_extremes, sketch_batch._stick_ends
+    with monkeypatch.context() as m:           # the numpy steps between the kernels (not the fused search)
+        m.setattr(sketch_batch, "_slip_extremes", lambda *x, **k: slip(*x, **k, grid="compiled"))
+        fast = [sketch_batch.linear_extremes(*c) for c in cases]
     monkeypatch.setattr(sketch_batch, "_slip_extremes", lambda *x, **k: slip(*x, **k, grid="reference"))
     monkeypatch.setattr(sketch_batch, "_stick_ends", lambda *x, **k: stick(*x, **k, reference=True))
     ref = [sketch_batch.linear_extremes(*c) for c in cases]
@@ -313,3 +331,56 @@ def test_the_maximum_alone_equals_the_full_bound_on_seeded_phases():
     assert abs(fast.exact_max - full.exact_max) <= (full.bounds["exact_max"].error + fast.bounds["exact_max"].error
                                                     + 1e-12 * full.exact_max)
     assert 2 * fast.n_sketches < full.n_sketches
+
+
+needs_fused_kernel = pytest.mark.skipif(kernels.compiled is None or not hasattr(kernels.compiled, "slip_extremes"),
+                                        reason="compiled kernels not built")
+
+
+@needs_fused_kernel
+def test_fused_slipping_search_equals_its_steps(monkeypatch):
+    """The slipping search as one compiled call (``kernels.slip_extremes``) against its reference, the numpy
+    steps between the compiled grid, zoom and zone loops (``fused=False``), on 50 seeded batches of 8 sketches
+    (known friction, μ = 0, intervals: 400 sketches, two slip modes each): the same applicability, senses and
+    empty parts, and every extreme, COR and stated error equal to 1e-9 relative (the fused loop takes its
+    cosines from the C library and interpolates the values of ν without numpy's row offsets: ulps apart,
+    which the zoom may carry to ~1e-12), far inside the stated errors (at least 1e-7 relative)."""
+    cases = _cases(50, 4242)
+    fast = [sketch_batch.linear_extremes(*c) for c in cases]
+    slip = sketch_batch._slip_extremes
+    monkeypatch.setattr(sketch_batch, "_slip_extremes", lambda *x, **k: slip(*x, **k, fused=False))
+    ref = [sketch_batch.linear_extremes(*c) for c in cases]
+    rows = 0
+    for p, q in zip(fast, ref):
+        assert np.array_equal(p.ok, q.ok)
+        assert np.array_equal(p.rotation_sense, q.rotation_sense)
+        for name in ("vmax", "vmin", "emax", "emin", "pmax", "pmin", "stick"):
+            g, r = getattr(p, name), getattr(q, name)
+            fin = np.isfinite(r)
+            assert np.array_equal(fin, np.isfinite(g)), name
+            assert np.array_equal(g[~fin], r[~fin], equal_nan=True), name
+            tol = 1e-9 * np.maximum(1.0, np.abs(r[fin]))
+            if name in ("emax", "emin"):          # a difference of two incumbents, or the floor of the value
+                tol = tol * 10.0
+            assert np.all(np.abs(g[fin] - r[fin]) <= tol), (name, float(np.max(np.abs(g[fin] - r[fin]))))
+        _assert_as_sound(p, q)
+        rows += int(p.ok.sum())
+    assert rows >= 200
+
+
+def test_senses_alone_equal_the_full_search():
+    """``senses_only`` (the rotation sense at first contact): on 40 seeded batches of 8 sketches (known
+    friction, μ = 0, intervals) the same applicability, rotation senses, sticking ends and sticking extremes
+    as the full search, and NaN for the slipping extremes that were not searched."""
+    rows = 0
+    for c in _cases(40, 99):
+        full = sketch_batch.linear_extremes(*c)
+        alone = sketch_batch.linear_extremes(*c, senses_only=True)
+        assert np.array_equal(alone.ok, full.ok)
+        assert np.array_equal(alone.rotation_sense, full.rotation_sense)
+        assert np.array_equal(alone.stick, full.stick, equal_nan=True)
+        for name in ("vmax", "vmin", "emax", "emin", "pmax", "pmin"):
+            assert np.array_equal(getattr(alone, name)[:, 0], getattr(full, name)[:, 0], equal_nan=True), name
+            assert np.all(np.isnan(getattr(alone, name)[alone.ok][:, 1:])), name
+        rows += int(full.ok.sum())
+    assert rows >= 200
