@@ -17,7 +17,11 @@ import math
 
 import numpy as np
 
-from libc.math cimport fabs, hypot, atan, atan2, cos, sin, sqrt
+from libc.math cimport ceil, fabs, fmod, hypot, atan, atan2, cos, sin, sqrt
+
+cdef double _PI = 3.141592653589793
+cdef double _INF = float("inf")
+cdef double _NAN = float("nan")
 
 cdef double PIV_TOL = 1e-11
 cdef double PIV_REL = 1e-9
@@ -303,7 +307,9 @@ cdef class Tableau:
     cdef public bint infeasible
     cdef bint inside, phase1_needed
     cdef double cx, cy, rx, ry, s, scale
-    cdef dict hint_cols
+    cdef dict hint_cols             # the hint columns of each side (None: in hc/nhc, set by _load)
+    cdef Py_ssize_t hc[2][17]
+    cdef int nhc[2]
 
     def __init__(self, c, r, int s, w, bint inside, warm=None, sides=(-1, 1), int extra=16 * N_FAN,
                  edges=None):
@@ -349,7 +355,7 @@ cdef class Tableau:
         self.phase1_needed = True
         self.basis = np.arange(5, dtype=np.intp)
         if len(self.hint_cols.get(sides[0], range(6))) <= 5:
-            if self._try_basis(self.hint_cols[sides[0]], sides[0], True):
+            if self._try_list(self.hint_cols[sides[0]], sides[0], True):
                 self.phase1_needed = False
         if self.phase1_needed:
             self.Binv = np.diag(D)
@@ -421,11 +427,11 @@ cdef class Tableau:
             pa = atan2(ay - ry, ax - rx)
             pb = atan2(ay + ey - ry, ax + ex - rx)
             dpsi = pb - pa
-            while dpsi > math.pi:
-                dpsi -= 2.0 * math.pi
-            while dpsi < -math.pi:
-                dpsi += 2.0 * math.pi
-            m = <int>math.ceil(EDGE_M * fabs(dpsi) / (2.0 * math.pi))
+            while dpsi > _PI:
+                dpsi -= 2.0 * _PI
+            while dpsi < -_PI:
+                dpsi += 2.0 * _PI
+            m = <int>ceil(EDGE_M * fabs(dpsi) / (2.0 * _PI))
             if m < 2:
                 m = 2
             ms[e] = m
@@ -485,10 +491,10 @@ cdef class Tableau:
             ey = self.V[(hb + 1) % ne, 1] - ay
             ph = atan2(py - ry, px - rx)
             v = ph - pas[hb]
-            while v > math.pi:
-                v -= 2.0 * math.pi
-            while v < -math.pi:
-                v += 2.0 * math.pi
+            while v > _PI:
+                v -= 2.0 * _PI
+            while v < -_PI:
+                v += 2.0 * _PI
             fh = v / dps[hb]
             fh = 0.0 if fh < 0.0 else (1.0 if fh > 1.0 else fh)
             ta = _edge_t(rx, ry, ax, ay, ex, ey, pas[hb], dps[hb], max(fh - 1.0 / ms[hb], 0.0))
@@ -584,7 +590,8 @@ cdef class Tableau:
         self.cap = cap
 
     cdef void _load(self, double cx, double cy, double rx, double ry, int s, bint inside, double[:, ::1] V,
-                    object warm) except *:
+                    const double* rw, const int* rnw, const double* ru, const int* rnu, const bint* rneg,
+                    const bint* rhas) except *:
         """The LP of ``Tableau(c, r, s, w, inside, warm, (-1, 1), edges=V)`` with ``w`` the vertices of ``V``
         that are not at ``r``, assembled into this object's buffers (the same columns, in the same order,
         as :func:`assemble`)."""
@@ -601,33 +608,29 @@ cdef class Tableau:
         cdef int nhu[2]
         cdef bint neg[2]
         cdef bint has[2]
-        cdef double[:, ::1] arr
         for i in range(nv):
             vmax = max(vmax, max(fabs(V[i, 0]), fabs(V[i, 1])))
         cdef double tiny_v = 1e-12 * max(1.0, vmax)
-        # warm hints per side (-1, then +1), as assemble reads them
+        # warm hints per side (-1, then +1), as assemble reads them (parsed by the PolygonLP.warm setter: at
+        # most 8 boundary points and 8 friction directions a side)
         for sd_i in range(2):
-            has[sd_i] = False
+            has[sd_i] = rhas[sd_i]
             nhw[sd_i] = 0
             nhu[sd_i] = 0
-            neg[sd_i] = False
-            h = None if warm is None else warm.get(-1 if sd_i == 0 else 1)
-            if not h or ("w" not in h and "u" not in h):
+            neg[sd_i] = rneg[sd_i] if rhas[sd_i] else False
+            if not has[sd_i]:
                 continue
-            has[sd_i] = True
-            neg[sd_i] = bool(h.get("neg"))
-            if "w" in h and len(h["w"]):
-                arr = np.ascontiguousarray(h["w"], dtype=float).reshape(-1, 2)
-                for k in range(min(arr.shape[0], 8)):
-                    if hypot(arr[k, 0] - rx, arr[k, 1] - ry) > tol_h:
-                        hw[sd_i][nhw[sd_i]][0] = arr[k, 0]
-                        hw[sd_i][nhw[sd_i]][1] = arr[k, 1]
-                        nhw[sd_i] += 1
-            if inside and "u" in h and len(h["u"]):
-                arr = np.ascontiguousarray(h["u"], dtype=float).reshape(-1, 2)
-                for k in range(min(arr.shape[0], 8)):
-                    hu[sd_i][nhu[sd_i]][0] = arr[k, 0]
-                    hu[sd_i][nhu[sd_i]][1] = arr[k, 1]
+            for k in range(rnw[sd_i]):
+                wx = rw[(sd_i * 8 + k) * 2]
+                wy = rw[(sd_i * 8 + k) * 2 + 1]
+                if hypot(wx - rx, wy - ry) > tol_h:
+                    hw[sd_i][nhw[sd_i]][0] = wx
+                    hw[sd_i][nhw[sd_i]][1] = wy
+                    nhw[sd_i] += 1
+            if inside:
+                for k in range(rnu[sd_i]):
+                    hu[sd_i][nhu[sd_i]][0] = ru[(sd_i * 8 + k) * 2]
+                    hu[sd_i][nhu[sd_i]][1] = ru[(sd_i * 8 + k) * 2 + 1]
                     nhu[sd_i] += 1
         nu = (nhu[0] + nhu[1] + 1 + 64) if inside else 0
         nw = nhw[0] + nhw[1]
@@ -700,7 +703,6 @@ cdef class Tableau:
         self.n = self.n0 = n0
         self.inside = inside
         self.cx, self.cy, self.rx, self.ry, self.s = cx, cy, rx, ry, s
-        self.V_np = V.base if V.base is not None else np.asarray(V)
         self.V = V
         self.n_edges = nv
         self.scale = max(1.0, max(fabs(rx), fabs(ry)))
@@ -709,7 +711,8 @@ cdef class Tableau:
         self.pivots = 0
         self.phase1_needed = True
         # hint columns of each side: [b column] + friction + boundary (assemble's layout)
-        self.hint_cols = {}
+        self.hint_cols = None
+        self.nhc[0] = self.nhc[1] = -1
         iu = 7
         iw = self.i_w0
         for sd_i in range(2):
@@ -717,14 +720,17 @@ cdef class Tableau:
                 continue
             ku = nhu[sd_i] if inside else 0
             kw = nhw[sd_i]
-            self.hint_cols[-1 if sd_i == 0 else 1] = [6 if neg[sd_i] else 5] + list(range(iu, iu + ku)) + \
-                list(range(iw, iw + kw))
+            self.nhc[sd_i] = 1 + ku + kw
+            self.hc[sd_i][0] = 6 if neg[sd_i] else 5
+            for k in range(ku):
+                self.hc[sd_i][1 + k] = iu + k
+            for k in range(kw):
+                self.hc[sd_i][1 + ku + k] = iw + k
             iu += ku
             iw += kw
         for i in range(5):
             self.basis[i] = i
-        first = self.hint_cols.get(-1)
-        if first is not None and len(first) <= 5 and self._try_basis(first, -1, True):
+        if 0 <= self.nhc[0] <= 5 and self._try_basis(self.hc[0], self.nhc[0], -1, True):
             self.phase1_needed = False
         if self.phase1_needed:
             for i in range(5):
@@ -762,26 +768,49 @@ cdef class Tableau:
 
     def warm_basis(self, side):
         """Switch to the warm basis of ``side`` if it is primal feasible here (or repaired by dual pivots)."""
+        if self.hint_cols is None:
+            return self._warm_c(side)
         cand = self.hint_cols.get(side)
         if cand is None or len(cand) > 5:
             return False
-        return self._try_basis(cand, side, True)
+        return self._try_list(cand, side, True)
 
-    cdef bint _try_basis(self, list cand, int which, bint repair) except *:
+    cdef bint _warm_c(self, int side) except *:
+        """:meth:`warm_basis` with the hint columns of :meth:`_load`."""
+        cdef int k = 0 if side == -1 else 1
+        if not 0 <= self.nhc[k] <= 5:
+            return False
+        return self._try_basis(self.hc[k], self.nhc[k], side, True)
+
+    cdef bint _try_list(self, list cand, int which, bint repair) except *:
+        cdef Py_ssize_t c[5]
+        cdef int i
+        for i in range(len(cand)):
+            c[i] = cand[i]
+        return self._try_basis(c, len(cand), which, repair)
+
+    cdef bint _try_basis(self, const Py_ssize_t* cand, int m, int which, bint repair) except *:
         cdef double B[5][5]
         cdef double Bi[5][5]
+        cdef double saved_B[5][5]
+        cdef double saved_r[5]
+        cdef Py_ssize_t saved_b[5]
         cdef Py_ssize_t bas[5]
-        cdef int i, j, m = len(cand)
+        cdef int i, j, k
         cdef double rmax, rsum, imax, tol, v
         cdef double xb[5]
-        cdef bint feas = True
+        cdef bint feas = True, isin
         for i in range(m):
             bas[i] = cand[i]
         j = m
         for i in range(5):
             if j >= 5:
                 break
-            if i not in cand:
+            isin = False
+            for k in range(m):
+                if cand[k] == i:
+                    isin = True
+            if not isin:
                 bas[j] = i
                 j += 1
         for i in range(5):
@@ -822,10 +851,12 @@ cdef class Tableau:
             return True
         if not repair:
             return False
-        saved_B = np.asarray(self.Binv).copy()
-        saved_r = np.asarray(self.rhs).copy()
-        saved_b = np.asarray(self.basis).copy()
-        saved_p = self.pivots
+        for i in range(5):
+            for j in range(5):
+                saved_B[i][j] = self.Binv[i, j]
+            saved_r[i] = self.rhs[i]
+            saved_b[i] = self.basis[i]
+        cdef int saved_p = self.pivots
         for i in range(5):
             for j in range(5):
                 self.Binv[i, j] = Bi[i][j]
@@ -835,7 +866,7 @@ cdef class Tableau:
             return True
         for i in range(5):
             for j in range(5):
-                self.Binv[i, j] = saved_B[i, j]
+                self.Binv[i, j] = saved_B[i][j]
             self.rhs[i] = saved_r[i]
             self.basis[i] = saved_b[i]
         self.pivots = saved_p
@@ -1229,6 +1260,9 @@ cdef class Tableau:
         return True
 
     def feasible(self):
+        return self._feasible()
+
+    cdef bint _feasible(self) except *:
         cdef double v = 0.0
         cdef int k
         if self.phase1_needed:
@@ -1407,6 +1441,15 @@ cdef class Tableau:
 
 
 
+cdef inline double _wrap_pi(double x) noexcept:
+    """``(x + pi) % (2 pi) - pi`` with Python's modulo (a result in ``[-pi, pi)``)."""
+    cdef double t = 2.0 * _PI
+    cdef double m = fmod(x + _PI, t)
+    if m < 0.0:
+        m += t
+    return m - _PI
+
+
 cdef class PolygonLP:
     """The force-interval LP of one sense on one support polygon, exact boundary pricing, warm-started from
     its own previous solve: ``interval(c, r, s, w, inside, warm, (-1, 1), "grad", V)`` of
@@ -1415,54 +1458,393 @@ cdef class PolygonLP:
 
     :meth:`at` returns None (no force makes ``r`` a COR of this sense) or ``(lo, hi, glo, ghi)``: the
     ends ``atan(b)`` and their gradients in ``r`` (None at an open end); ``warm`` is the last solve's
-    supports (the ``infos`` of :func:`primitives.lp.small.interval`). Raises :class:`LPFailure`.
+    supports (the ``infos`` of :func:`primitives.lp.small.interval`, built when read). :meth:`outermost`
+    is the footprint tracker's search along a line (``primitives.mechanics.sketch.footprint._outermost``
+    with its margin), one call for all its solves. Raises :class:`LPFailure`. ``calls`` counts the solves.
     """
 
     cdef Tableau tab
-    cdef double cx, cy
+    cdef double cx, cy, tiny
     cdef int s
     cdef object V_np
     cdef double[:, ::1] V
-    cdef public object warm
+    cdef object _warm_obj
+    cdef bint _dirty
+    # the warm start, parsed: per side at most 8 boundary points and 8 friction directions
+    cdef double rw[2][8][2]
+    cdef double ru[2][8][2]
+    cdef int rnw[2]
+    cdef int rnu[2]
+    cdef bint rneg[2]
+    cdef bint rhas[2]
+    cdef double rb[2]
+    cdef int rpiv[2]
+    # the supports of the solve under way (they replace the warm start once both ends are solved)
+    cdef double sw[2][8][2]
+    cdef double su[2][8][2]
+    cdef int snw[2]
+    cdef int snu[2]
+    cdef public long calls
 
     def __init__(self, c, V, int s, warm=None):
+        cdef int i
+        cdef double vmax = 0.0
         self.cx = float(c[0])
         self.cy = float(c[1])
         self.s = s
         self.V_np = np.ascontiguousarray(V, dtype=float).reshape(-1, 2)
         self.V = self.V_np
+        for i in range(self.V.shape[0]):
+            vmax = max(vmax, max(fabs(self.V[i, 0]), fabs(self.V[i, 1])))
+        self.tiny = 1e-12 * max(1.0, vmax)
+        self.calls = 0
         self.warm = warm
         self.tab = Tableau.__new__(Tableau)
         self.tab.A_np = None
         self.tab.W_np = None
 
-    def at(self, double rx, double ry, bint inside):
+    @property
+    def warm(self):
+        """The last solve's supports per side (``{-1: info, 1: info}``), or the warm start it was given."""
+        cdef int sd_i, k
+        if self._dirty:
+            out = {}
+            for sd_i in range(2):
+                if not self.rhas[sd_i]:
+                    continue
+                w = np.array([(self.rw[sd_i][k][0], self.rw[sd_i][k][1]) for k in range(self.rnw[sd_i])],
+                             dtype=float).reshape(-1, 2)
+                u = np.array([(self.ru[sd_i][k][0], self.ru[sd_i][k][1]) for k in range(self.rnu[sd_i])],
+                             dtype=float).reshape(-1, 2)
+                out[-1 if sd_i == 0 else 1] = {"w": w, "u": u, "neg": bool(self.rneg[sd_i]), "b": self.rb[sd_i],
+                                               "pivots": self.rpiv[sd_i]}
+            self._warm_obj = out
+            self._dirty = False
+        return self._warm_obj
+
+    @warm.setter
+    def warm(self, warm):
+        cdef int sd_i, k
+        cdef double[:, ::1] arr
+        self._warm_obj = warm
+        self._dirty = False
+        for sd_i in range(2):
+            self.rhas[sd_i] = False
+            self.rnw[sd_i] = 0
+            self.rnu[sd_i] = 0
+            self.rneg[sd_i] = False
+            h = None if warm is None else warm.get(-1 if sd_i == 0 else 1)
+            if not h or ("w" not in h and "u" not in h):
+                continue
+            self.rhas[sd_i] = True
+            self.rneg[sd_i] = bool(h.get("neg"))
+            if "w" in h and len(h["w"]):
+                arr = np.ascontiguousarray(h["w"], dtype=float).reshape(-1, 2)
+                for k in range(min(arr.shape[0], 8)):
+                    self.rw[sd_i][k][0] = arr[k, 0]
+                    self.rw[sd_i][k][1] = arr[k, 1]
+                self.rnw[sd_i] = min(arr.shape[0], 8)
+            if "u" in h and len(h["u"]):
+                arr = np.ascontiguousarray(h["u"], dtype=float).reshape(-1, 2)
+                for k in range(min(arr.shape[0], 8)):
+                    self.ru[sd_i][k][0] = arr[k, 0]
+                    self.ru[sd_i][k][1] = arr[k, 1]
+                self.rnu[sd_i] = min(arr.shape[0], 8)
+
+    cdef void _keep(self, int sd_i) noexcept:
+        """The support of the final basis, staged as the next warm start of side ``sd_i`` (pool boundary
+        points, then generated ones, each in basis order; friction directions): :meth:`Tableau._support`."""
+        cdef Tableau tab = self.tab
+        cdef int k, nw = 0, nu = 0
+        cdef Py_ssize_t j
+        for k in range(5):
+            j = tab.basis[k]
+            if tab.isfr[j] == 1:
+                self.su[sd_i][nu][0] = tab.U[j, 0]
+                self.su[sd_i][nu][1] = tab.U[j, 1]
+                nu += 1
+            elif tab.isfr[j] != 2 and tab.i_w0 <= j < tab.n0:
+                self.sw[sd_i][nw][0] = tab.W[j - tab.i_w0, 0]
+                self.sw[sd_i][nw][1] = tab.W[j - tab.i_w0, 1]
+                nw += 1
+        for k in range(5):
+            j = tab.basis[k]
+            if tab.isfr[j] == 2:
+                self.sw[sd_i][nw][0] = tab.U[j, 0]
+                self.sw[sd_i][nw][1] = tab.U[j, 1]
+                nw += 1
+        self.snw[sd_i] = nw
+        self.snu[sd_i] = nu
+
+    cdef int _raw(self, double rx, double ry, bint inside, double* vals, double* g, bint* opened) except -1:
+        """Both ends at ``r``: 0 where no force makes ``r`` a COR of this sense, else 1 with ``vals`` the ends
+        ``atan(b)`` (relative to the COR's own direction), ``g`` their gradients (lo, then hi) and ``opened``
+        which end is open. The warm start is updated only by a feasible solve (both ends)."""
         cdef Tableau tab = self.tab
         cdef double xb[5]
-        cdef double b, glo0 = 0.0, glo1 = 0.0, ghi0 = 0.0, ghi1 = 0.0
+        cdef double b
+        cdef double bs[2]
+        cdef int pv[2]
         cdef int st, k, side
-        cdef double vals[2]
-        cdef bint opened[2]
-        tab._load(self.cx, self.cy, rx, ry, self.s, inside, self.V, self.warm)
-        if not tab.feasible():
-            return None
-        infos = {}
+        self.calls += 1
+        tab._load(self.cx, self.cy, rx, ry, self.s, inside, self.V, &self.rw[0][0][0], self.rnw,
+                  &self.ru[0][0][0], self.rnu, self.rneg, self.rhas)
+        if not tab._feasible():
+            return 0
         for k in range(2):
             side = -1 if k == 0 else 1
             if k:
-                tab.warm_basis(1)
+                tab._warm_c(1)
             st = tab._run(2, side)
             tab._final(side, xb)
             b = tab._bval(xb)
             opened[k] = st == UNBOUNDED
-            vals[k] = side * math.pi / 2 if opened[k] else atan(b)
+            vals[k] = side * _PI / 2 if opened[k] else atan(b)
             if not opened[k]:
-                if k == 0:
-                    glo0 = tab._deriv5(side, xb, b, 1.0, 0.0)
-                    glo1 = tab._deriv5(side, xb, b, 0.0, 1.0)
+                g[2 * k] = tab._deriv5(side, xb, b, 1.0, 0.0)
+                g[2 * k + 1] = tab._deriv5(side, xb, b, 0.0, 1.0)
+            else:
+                g[2 * k] = 0.0
+                g[2 * k + 1] = 0.0
+            bs[k] = b
+            pv[k] = tab.pivots
+            self._keep(k)
+        # both ends solved: they are the next warm start (as a feasible solve's infos replace the last)
+        cdef int j
+        for k in range(2):
+            for j in range(self.snw[k]):
+                self.rw[k][j][0] = self.sw[k][j][0]
+                self.rw[k][j][1] = self.sw[k][j][1]
+            for j in range(self.snu[k]):
+                self.ru[k][j][0] = self.su[k][j][0]
+                self.ru[k][j][1] = self.su[k][j][1]
+            self.rnw[k] = self.snw[k]
+            self.rnu[k] = self.snu[k]
+            self.rneg[k] = bs[k] < 0
+            self.rhas[k] = True
+            self.rb[k] = bs[k]
+            self.rpiv[k] = pv[k]
+        self._dirty = True
+        return 1
+
+    def at(self, double rx, double ry, bint inside):
+        cdef double vals[2]
+        cdef double g[4]
+        cdef bint opened[2]
+        if not self._raw(rx, ry, inside, vals, g, opened):
+            return None
+        return (vals[0], vals[1], None if opened[0] else (g[0], g[1]), None if opened[1] else (g[2], g[3]))
+
+    cdef bint _inside(self, double x, double y) noexcept:
+        """Point in (or on) the polygon (crossing number), as ``footprint._inside``."""
+        cdef int n = self.V.shape[0], i, j = self.V.shape[0] - 1
+        cdef bint ins = False
+        cdef double xi, yi, xj, yj, xc
+        for i in range(n):
+            xi = self.V[i, 0]
+            yi = self.V[i, 1]
+            xj = self.V[j, 0]
+            yj = self.V[j, 1]
+            if (yi > y) != (yj > y):
+                xc = xi + (y - yi) * (xj - xi) / (yj - yi)
+                if x < xc:
+                    ins = not ins
+                elif x == xc:
+                    return True
+            j = i
+        return ins
+
+    cdef int _cons(self, double rx, double ry, double a0, double a1, double* h, double* gh, bint* hg) except -1:
+        """The constraints ``h1, h2, h3`` of the admissible arc ``[a0, a1]`` at ``r`` with their gradients
+        (``hg``: known), as ``footprint._LP.at`` and ``_Probe.constraints``; 0 where there is no COR."""
+        cdef double d0 = self.cx - rx, d1 = self.cy - ry
+        cdef double nd2 = d0 * d0 + d1 * d1
+        cdef double vals[2]
+        cdef double g[4]
+        cdef bint opened[2]
+        cdef double mid, lo, hi, ac, hw, gm0, gm1, glo0, glo1, ghi0, ghi1
+        if nd2 <= (1e3 * self.tiny) * (1e3 * self.tiny):
+            return 0
+        mid = atan2(self.s * d0, -self.s * d1)
+        if not self._raw(rx, ry, self._inside(rx, ry), vals, g, opened):
+            return 0
+        gm0 = d1 / nd2
+        gm1 = -d0 / nd2
+        glo0 = gm0 + g[0]
+        glo1 = gm1 + g[1]
+        ghi0 = gm0 + g[2]
+        ghi1 = gm1 + g[3]
+        lo = mid + vals[0]
+        hi = mid + vals[1]
+        ac = mid + _wrap_pi(0.5 * (a0 + a1) - mid)
+        hw = 0.5 * (a1 - a0)
+        h[0] = hi - (ac - hw)
+        gh[0] = ghi0
+        gh[1] = ghi1
+        hg[0] = not opened[1]
+        h[1] = (ac + hw) - lo
+        gh[2] = -glo0
+        gh[3] = -glo1
+        hg[1] = not opened[0]
+        h[2] = hi - lo
+        gh[4] = ghi0 - glo0
+        gh[5] = ghi1 - glo1
+        hg[2] = not (opened[0] or opened[1])
+        return 1
+
+    cdef void _margin(self, double rx, double ry, double dx, double dy, double a0, double a1, double* m,
+                      double* dm, int* kind, double* gk) except *:
+        """``FootprintSketch._along`` of the constraints at ``r`` along ``d``: the margin ``m``, its
+        derivative ``dm`` (NaN: unknown), the constraint's ``kind`` (0-2: h1-h3; -1: no COR) and gradient
+        ``gk`` (NaN: unknown)."""
+        cdef double h[3]
+        cdef double gh[6]
+        cdef bint hg[3]
+        cdef int i, w = 0, bi = -1
+        cdef double dh, tc, best_t = 0.0, best_dh = 0.0
+        if not self._cons(rx, ry, a0, a1, h, gh, hg):
+            m[0] = -_INF
+            dm[0] = _NAN
+            kind[0] = -1
+            gk[0] = gk[1] = _NAN
+            return
+        for i in range(1, 3):
+            if h[i] < h[w]:
+                w = i
+        if h[w] < 0.0:
+            m[0] = h[w]
+            kind[0] = w
+            if hg[w]:
+                dm[0] = gh[2 * w] * dx + gh[2 * w + 1] * dy
+                gk[0] = gh[2 * w]
+                gk[1] = gh[2 * w + 1]
+            else:
+                dm[0] = _NAN
+                gk[0] = gk[1] = _NAN
+            return
+        for i in range(3):
+            if not hg[i]:
+                continue
+            dh = gh[2 * i] * dx + gh[2 * i + 1] * dy
+            if dh < 0.0:
+                tc = h[i] / -dh
+                if bi < 0 or tc < best_t:
+                    bi, best_t, best_dh = i, tc, dh
+        if bi < 0:
+            m[0] = h[w]
+            dm[0] = _NAN
+            kind[0] = w
+            if hg[w]:
+                gk[0] = gh[2 * w]
+                gk[1] = gh[2 * w + 1]
+            else:
+                gk[0] = gk[1] = _NAN
+            return
+        m[0] = h[bi]
+        dm[0] = best_dh
+        kind[0] = bi
+        gk[0] = gh[2 * bi]
+        gk[1] = gh[2 * bi + 1]
+
+    def outermost(self, double p0x, double p0y, double dx, double dy, double a0, double a1, double t_top,
+                  double t_guess, double tol, double t_bottom=0.0, double accept=0.0, int max_root=40,
+                  int guard=0, double guard_y=0.0, double guard_tol=0.0, fallback=None):
+        """``footprint._outermost`` on the line ``r = p0 + t d`` with the margin of the arc ``[a0, a1]``
+        (``FootprintSketch._along`` of ``_constraints``), compiled: the largest member ``t`` in
+        ``[t_bottom, t_top]`` from the guess. With ``guard`` (+1 or -1), a point where
+        ``guard (r_y - guard_y) <= guard_tol`` has no member (the sticking line's side of the contact).
+        Returns None (no member found) or ``(t_in, t_out, m_in, dm_in, kind, grad)`` with ``kind`` one
+        of ``"h1", "h2", "h3"`` and ``grad`` its gradient ((2,) array, None where unknown). Where a solve
+        fails (:class:`LPFailure`), ``fallback(t) -> (m, dm, (kind, grad))`` (the reference path's margin at
+        that point) answers for it, or without one the error is raised."""
+        cdef double t_in = 0.0, m_in = 0.0, dm_in = _NAN, t_out = 0.0
+        cdef bint has_in = False, has_out = False, has_last = False
+        cdef int k_in = -1, fails = 0, it
+        cdef double gi0 = _NAN, gi1 = _NAN
+        cdef double t = min(max(t_guess, t_bottom), t_top)
+        cdef double step = max(0.02 * (t_top - t_bottom), 64 * tol)
+        cdef double power = 1.0, last_t = 0.0, last_d = 0.0, dist, pred, hi, t_new
+        cdef double m, dm, rx, ry
+        cdef double gk[2]
+        cdef int kind
+        for it in range(max_root):
+            rx = p0x + t * dx
+            ry = p0y + t * dy
+            if guard != 0 and guard * (ry - guard_y) <= guard_tol:
+                m = -_INF
+                dm = _NAN
+                kind = -1
+                gk[0] = gk[1] = _NAN
+            else:
+                try:
+                    self._margin(rx, ry, dx, dy, a0, a1, &m, &dm, &kind, gk)
+                except LPFailure:
+                    if fallback is None:
+                        raise
+                    m, dm, kind = self._from_py(fallback(t), gk)
+            if m >= 0:
+                if not has_in or t > t_in:
+                    if dm < 0:
+                        dist = m / -dm
+                        if has_last and last_d > dist > 0 and t > last_t:
+                            power = min(max((t - last_t) / (last_d - dist), 0.3), 1.5)
+                        has_last = True
+                        last_t, last_d = t, dist
+                    has_in = True
+                    t_in, m_in, dm_in, k_in, gi0, gi1 = t, m, dm, kind, gk[0], gk[1]
+                if t >= t_top:
+                    return self._res(t_top, t_top, m, dm, kind, gk[0], gk[1])
+                fails = 0
+            else:
+                if not has_out or t < t_out:
+                    t_out = t
+                    has_out = True
+                if has_in:
+                    fails += 1
+            if has_in:
+                pred = t_in + power * m_in / -dm_in if dm_in < 0 else _INF
+                if has_out and t_out - t_in <= tol:
+                    return self._res(t_in, t_out, m_in, dm_in, k_in, gi0, gi1)
+                if pred - t_in <= max(0.5 * tol, accept) and power >= 0.9:
+                    return self._res(t_in, min(max(pred, t_in + tol), t_out if has_out else _INF, t_top),
+                                     m_in, dm_in, k_in, gi0, gi1)
+                hi = t_out if has_out else t_top
+                if fails == 0 and pred < hi:
+                    t_new = max(pred - 0.25 * tol, t_in + 0.25 * tol)
+                elif fails <= 1 and has_out:
+                    t_new = t_in + 0.9 * (t_out - t_in)
+                elif has_out:
+                    t_new = 0.5 * (t_in + t_out)
                 else:
-                    ghi0 = tab._deriv5(side, xb, b, 1.0, 0.0)
-                    ghi1 = tab._deriv5(side, xb, b, 0.0, 1.0)
-            infos[side] = tab._support(b)
-        self.warm = infos
-        return (vals[0], vals[1], None if opened[0] else (glo0, glo1), None if opened[1] else (ghi0, ghi1))
+                    t_new = min(t_in + step, t_top)
+                    step *= 2
+            else:
+                # nothing proven yet: Newton inward where the margin is informative, else step inward
+                if m > -_INF and m < _INF and dm < 0:
+                    t_new = min(t + m / -dm - 0.25 * tol, t - 0.25 * tol)
+                else:
+                    t_new = t - step
+                    step *= 2
+                if t <= t_bottom:
+                    return None
+                t_new = max(t_new, t_bottom)
+            t = t_new
+        if not has_in:
+            return None
+        return self._res(t_in, t_out if has_out else t_in, m_in, dm_in, k_in, gi0, gi1)
+
+    cdef tuple _from_py(self, got, double* gk):
+        """``(m, dm, kind)`` and ``gk`` from a Python margin ``(m, dm, (kind, grad) or None)``."""
+        m, dm, info = got
+        gk[0] = gk[1] = _NAN
+        kind = -1
+        if info is not None:
+            kind = ("h1", "h2", "h3").index(info[0])
+            if info[1] is not None:
+                gk[0] = float(info[1][0])
+                gk[1] = float(info[1][1])
+        return float(m), (_NAN if dm is None else float(dm)), kind
+
+    cdef object _res(self, double t_in, double t_out, double m_in, double dm_in, int kind, double g0, double g1):
+        return (t_in, t_out, m_in, None if dm_in != dm_in else dm_in, ("h1", "h2", "h3")[kind],
+                None if g0 != g0 else np.array([g0, g1]))

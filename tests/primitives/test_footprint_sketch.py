@@ -20,6 +20,7 @@ from oracles.footprint_reference import fast_rates, node_setup, reference_footpr
 from shapely.geometry import Polygon
 
 from primitives.fence import alignment as fa
+from primitives.mechanics.sketch import footprint as fp
 from primitives.mechanics.locus.force_interval import force_interval_lp
 
 PARTS = {
@@ -301,3 +302,64 @@ def test_maximum_only_bound_agrees_with_the_full_one():
     again = fa.fence_alignment(*args, support="footprint")
     assert again.footprint_max == only.footprint_max and again.footprint_min == full.footprint_min
     assert fa.fence_alignment(*args, support="footprint", need_min=False).footprint_max == full.footprint_max
+
+
+needs_lp_ext = pytest.mark.skipif(fp._compiled is None, reason="primitives.lp._tableau is not built (SENSORLESS_NO_EXT)")
+
+
+@needs_lp_ext
+@pytest.mark.parametrize("seed", [0, pytest.param(1, marks=pytest.mark.slow)])
+def test_compiled_line_search_agrees_with_the_reference_path(seed, monkeypatch):
+    """The tracker's search along a line in one compiled call (``PolygonLP.outermost``) against the Python
+    search it ports (``_outermost`` with ``_along`` of ``_constraints``, one interval solve a probe): 24 seeded
+    nodes a seed, each alone and then in one warm-started sequence, agree within their stated errors (the two
+    differ only in rounding, e.g. a dot product), and the compiled path counts its solves (``lp_count``)."""
+    cases = seeded_cases(24, 300 + seed)
+    rows = {}
+    for flag in (False, True):
+        monkeypatch.setattr(fp, "_COMPILED_SEARCH", flag)
+        out = []
+        for name, node, beta in cases:
+            (row,), f = fast_rates(node, [beta])
+            out.append((row, beta in f._sk, f.n_lp))
+        rows[flag] = out
+    tracked = 0
+    for (name, node, beta), (ref, ref_tr, n_ref), (got, got_tr, n_got) in zip(cases, rows[False], rows[True]):
+        assert got_tr == ref_tr, (name, beta)
+        if not ref_tr:
+            continue
+        tracked += 1
+        assert n_got > 0 and abs(n_got - n_ref) <= 0.25 * n_ref + 4, (name, beta, n_got, n_ref)
+        for which in (0, 1):
+            tol = got[2 + which] + ref[2 + which] + 1e-9 * abs(ref[which])
+            assert abs(got[which] - ref[which]) <= tol, (name, beta, which, got, ref)
+    assert tracked >= 18
+
+
+@needs_lp_ext
+def test_compiled_line_search_matches_the_python_search_on_a_line():
+    """One ray of the bench rectangle's slipping part: ``PolygonLP.outermost`` returns the Python search's
+    member, bracket, margin and active constraint (the same probes, so to rounding), from the same warm start."""
+    node = node_setup(PARTS["bench"], math.radians(108.45), math.radians(60), (0.0, 0.25))
+    beta = 0.5 * (node.beta0 + node.beta1)
+    (row,), f = fast_rates(node, [beta])
+    sk = f._sk[beta]
+    p = sk.results[("slip_up", False)][2] if ("slip_up", False) in sk.results else sk.results[("stick", False)][2]
+    theta = math.atan2(p[1], p[0])
+    u = np.array([math.cos(theta), math.sin(theta)])
+    t_top = 2.0 * float(np.hypot(*p)) + sk.a
+    part = "slip_up"
+    lp_py = fp._LP(sk.c, sk.V, sk.s)
+    lp_c = fp._LP(sk.c, sk.V, sk.s)
+
+    def ev(t):
+        return sk._along(sk._constraints(lp_py, part, t * u), u)
+
+    ref = fp._outermost(ev, t_top, 0.5 * t_top, fp._RTOL * sk.a)
+    (got,) = lp_c.outermost((0.0, 0.0), u, sk.arcs[part], t_top, 0.5 * t_top, fp._RTOL * sk.a)
+    assert ref is not None and got is not None
+    assert got[0] == pytest.approx(ref[0], rel=1e-12, abs=1e-15)
+    assert got[1] == pytest.approx(ref[1], rel=1e-12, abs=1e-15)
+    assert got[4][0] == ref[4][0]
+    np.testing.assert_allclose(got[4][1], ref[4][1], rtol=1e-9)
+    assert lp_c.n == lp_py.n

@@ -82,6 +82,10 @@ _VTOL = 1e-8
 """Sandwich gap at which a slipping extreme stops, relative to the circumradius."""
 _MAX_RAYS = 72
 _MAX_ROOT = 40
+_COMPILED_SEARCH = True
+"""Search along a line (:func:`_outermost` with the margin of :meth:`FootprintSketch._along`) in one call of
+the compiled :meth:`primitives.lp._tableau.PolygonLP.outermost` where it is built; the Python search is the
+reference (``SENSORLESS_NO_EXT=1``, and where the compiled solve fails), compared by the tests."""
 
 
 class TrackFailure(RuntimeError):
@@ -167,8 +171,30 @@ class _LP:
             self.fast.warm = infos
         return vals, (infos[-1].get("grad"), infos[1].get("grad"))
 
-    def at(self, r) -> _Probe | None:
-        """The interval at ``r`` (None: no force makes ``r`` a COR of this sense, or ``r`` is the contact)."""
+    def outermost(self, p0, d, arc, t_top, t_guess, tol, t_bottom=0.0, accept=0.0, guard=None, fallback=None):
+        """:func:`_outermost` on the line ``p0 + t d`` with the margin of the admissible arc ``arc`` by the compiled
+        solver (every solve of the search in one call), or None where it is not built (the caller then searches
+        on the reference path). ``guard``: ``(sense, y, tol)``, no member where ``sense (r_y - y) <= tol``;
+        ``fallback(t)``: the margin at a point whose compiled solve fails (the reference path's recovery).
+        Returns ``(res,)`` with ``res`` as :func:`_outermost`'s."""
+        if self.fast is None or not _COMPILED_SEARCH:
+            return None
+        n0 = self.fast.calls
+        gs, gy, gt = (0, 0.0, 0.0) if guard is None else guard
+        try:
+            got = self.fast.outermost(float(p0[0]), float(p0[1]), float(d[0]), float(d[1]), float(arc[0]),
+                                      float(arc[1]), float(t_top), float(t_guess), float(tol), float(t_bottom),
+                                      float(accept), _MAX_ROOT, int(gs), float(gy), float(gt), fallback)
+        finally:
+            self.n += self.fast.calls - n0
+        if got is None:
+            return (None,)
+        t_in, t_out, m_in, dm_in, kind, g = got
+        return ((t_in, t_out, m_in, dm_in, (kind, g)),)
+
+    def at(self, r, recover: bool = False) -> _Probe | None:
+        """The interval at ``r`` (None: no force makes ``r`` a COR of this sense, or ``r`` is the contact).
+        ``recover``: the compiled solve at ``r`` has failed (and been counted); the recovery solves alone."""
         c, s = self.c, self.s
         d0, d1 = c[0] - r[0], c[1] - r[1]
         nd2 = d0 * d0 + d1 * d1
@@ -177,9 +203,11 @@ class _LP:
         mid = math.atan2(s * d0, -s * d1)
         V = self.V
         inside = _inside(V, float(r[0]), float(r[1]))
-        self.n += 1
+        self.n += 0 if recover else 1
         w = None
         try:
+            if recover:
+                raise SmallLPFailure("the compiled solve failed")
             if self.fast is not None:
                 got = self._solve_fast(r, inside)
             else:
@@ -402,11 +430,11 @@ class FootprintSketch:
             out.append((np.array([s, 0.0]), -s * float(c[0])))     # s (r_x - c_x) > 0
         return out
 
-    def _constraints(self, lp: _LP, part: str, r):
+    def _constraints(self, lp: _LP, part: str, r, recover: bool = False):
         """The LP constraints of ``part`` at ``r``: ``[(h, grad, kind), ...]`` (all ``>= 0``: a member;
         ``grad`` None at an open interval end), or None when no force of the LP's sense makes ``r`` a
         COR. ``h3 = hi - lo`` (the interval's width) vanishes where the interval closes up."""
-        p = lp.at(r)
+        p = lp.at(r, recover)
         if p is None:
             return None
         (h1, g1), (h2, g2) = p.constraints(self.arcs[part])
@@ -467,13 +495,18 @@ class FootprintSketch:
                 return -math.inf, None, None
             return self._along(self._constraints(lp, "stick", (cx, y)), dvec)
 
-        res = _outermost(ev, 1.0, t_guess, _RTOL * self.a / abs(dy), accept=_ACCEPT * self.a / abs(dy))
+        def search(t_b=0.0):
+            tol, acc = _RTOL * self.a / abs(dy), _ACCEPT * self.a / abs(dy)
+            got = lp.outermost((cx, y0), (0.0, dy), self.arcs["stick"], 1.0, t_guess, tol, t_b, acc,
+                               guard=(s, cy, 1e-12 * self.a), fallback=lambda t: self._along(
+                                   self._constraints(lp, "stick", (cx, y0 + t * dy), True), dvec))
+            return got[0] if got is not None else _outermost(ev, 1.0, t_guess, tol, t_bottom=t_b, accept=acc)
+
+        res = search()
         if res is None and other:
             far = self._stick_end(not low, other=False)
             if far is not None:
-                t_b = min(max((far[0] - y0) / dy, 0.0), 1.0)
-                res = _outermost(ev, 1.0, t_guess, _RTOL * self.a / abs(dy), t_bottom=t_b,
-                                 accept=_ACCEPT * self.a / abs(dy))
+                res = search(min(max((far[0] - y0) / dy, 0.0), 1.0))
         if res is None:
             return None
         t_in, t_out, m_in, dm_in, info = res
@@ -522,7 +555,10 @@ class FootprintSketch:
         def ev(t):
             return self._along(self._constraints(lp, part, t * u), u)
 
-        res = _outermost(ev, t_zhi, min(max(t_guess, t_zlo), t_zhi), _RTOL * self.a, t_bottom=t_zlo)
+        t0 = min(max(t_guess, t_zlo), t_zhi)
+        got = lp.outermost((0.0, 0.0), u, self.arcs[part], t_zhi, t0, _RTOL * self.a, t_zlo,
+                           fallback=lambda t: self._along(self._constraints(lp, part, t * u, True), u))
+        res = got[0] if got is not None else _outermost(ev, t_zhi, t0, _RTOL * self.a, t_bottom=t_zlo)
         if res is None:
             return entry
         t_in, t_out, m_in, dm_in, info = res
