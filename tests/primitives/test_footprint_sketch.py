@@ -20,8 +20,8 @@ from oracles.footprint_reference import fast_rates, node_setup, reference_footpr
 from shapely.geometry import Polygon
 
 from primitives.fence import alignment as fa
-from primitives.mechanics.sketch import footprint as fp
 from primitives.mechanics.locus.force_interval import force_interval_lp
+from primitives.mechanics.sketch import footprint as fp
 
 PARTS = {
     "rect": [(-1.0, -0.5), (1.0, -0.5), (1.0, 0.5), (-1.0, 0.5)],
@@ -319,12 +319,12 @@ def test_compiled_line_search_agrees_with_the_reference_path(seed, monkeypatch):
     for flag in (False, True):
         monkeypatch.setattr(fp, "_COMPILED_SEARCH", flag)
         out = []
-        for name, node, beta in cases:
+        for _name, node, beta in cases:
             (row,), f = fast_rates(node, [beta])
             out.append((row, beta in f._sk, f.n_lp))
         rows[flag] = out
     tracked = 0
-    for (name, node, beta), (ref, ref_tr, n_ref), (got, got_tr, n_got) in zip(cases, rows[False], rows[True]):
+    for (name, _node, beta), (ref, ref_tr, n_ref), (got, got_tr, n_got) in zip(cases, rows[False], rows[True]):
         assert got_tr == ref_tr, (name, beta)
         if not ref_tr:
             continue
