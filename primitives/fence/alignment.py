@@ -1021,7 +1021,8 @@ class _FootprintIntegrand(_Integrand):
                 continue                                           # the part is empty
             if bd <= best_v:
                 continue                                           # it cannot beat a proven value
-            v, e, _ = sk.extreme(PARTS[j], maximize)
+            # a part that cannot beat the best value so far is searched only until that is certain
+            v, e, _ = sk.extreme(PARTS[j], maximize, cutoff=best_v)
             v = sg * v
             if not math.isfinite(v):
                 continue
@@ -1149,7 +1150,9 @@ class _FootprintIntegrand(_Integrand):
         v = None
         if sk is not None:
             try:
-                v, _, _ = sk.extreme(part, maximize=(which == 1))
+                # a part's value found under a cutoff (it lost at that node) places the cut as well
+                got = sk.results.get((part, which == 1))
+                v, _, _ = got if got is not None else sk.extreme(part, maximize=(which == 1))
             except TrackFailure:
                 v = None
         if v is None:

@@ -361,6 +361,7 @@ class FootprintSketch:
             self.arcs[part + "@1"] = (a1, a1)
         self.warm = warm
         self.results = {}        # (part, maximize) -> (value, error, point)
+        self._cut = {}           # (part, maximize) -> the cutoff its result was found under
         self.state = {}          # (part, maximize) -> search state for the next node
         self.lps = {}            # (part, maximize) -> _LP
         self.n_lp = 0
@@ -582,7 +583,7 @@ class FootprintSketch:
         return t_in, pad, g / ng, kind
 
     # ------------------------------------------------------------ slipping extremes
-    def _slip_extreme(self, part: str, maximize: bool):
+    def _slip_extreme(self, part: str, maximize: bool, cutoff: float = -math.inf):
         """``(value, error, point)`` of the extreme of ``w . r`` over a slipping part, or None if it is empty.
 
         The part is the union over the friction interval of the loci of its cone edge. Its extreme is
@@ -591,16 +592,18 @@ class FootprintSketch:
         search over the union, each end's locus is searched (:class:`_SlipSearch`, each tracked from
         node to node), and the best is taken. A search whose extreme is where the part meets the
         sticking line (a point of the sticking locus: a limit of slipping CORs with admissible forces)
-        is bounded by the sticking part's extreme and reported as that."""
+        is bounded by the sticking part's extreme and reported as that. ``cutoff`` (in the sense of the
+        extreme, ``±(w . r)``): a search stops refining once its sandwich bound is below it (see
+        :meth:`extreme`)."""
         best = None
         bound = -math.inf
         sg = 1.0 if maximize else -1.0
-        first = _SlipSearch(self, part, maximize)
+        first = _SlipSearch(self, part, maximize, cutoff=cutoff)
         found = [first.run()]
         if self.nu[0] < self.nu[1] and found[0] is not None and not found[0][3]:
             # the loci of the interval's two ends can each give a local extreme (a lobe of the union):
             # the other one, found by rays past the first (or tracked from the previous node)
-            found.append(_SlipSearch(self, part, maximize, lobe=first).run())
+            found.append(_SlipSearch(self, part, maximize, lobe=first, cutoff=cutoff).run())
         for got in found:
             if got is None:
                 continue
@@ -731,12 +734,18 @@ class FootprintSketch:
         return x, v, pad
 
     # ------------------------------------------------------------ public
-    def extreme(self, part: str, maximize: bool):
+    def extreme(self, part: str, maximize: bool, cutoff: float = -math.inf):
         """``(value, error, point)`` of the max (or min) of ``w · r`` over one part; ``value`` is
-        ``-inf`` (``+inf`` for a minimum) when the part is empty. ``error`` is outward."""
+        ``-inf`` (``+inf`` for a minimum) when the part is empty. ``error`` is outward.
+
+        ``cutoff``: a value in the sense of the extreme (``w · r`` for a maximum, ``-w · r`` for a minimum)
+        that another part already attains. A slipping part's search stops refining once the sandwich bound
+        of its extreme is below it: the part cannot decide the sketch's extreme, and ``value + error``
+        still bounds the part (only less tightly). A result found under a cutoff serves later calls with
+        the same or a higher one; a lower one searches again."""
         key = (part, maximize)
         got = self.results.get(key)
-        if got is not None:
+        if got is not None and self._cut.get(key, -math.inf) <= cutoff:
             return got
         if part == "stick":
             # min of w . r over the sticking line is at y_low if w_y > 0 (sin(alpha) > 0 for w = alpha_hat)
@@ -746,10 +755,11 @@ class FootprintSketch:
                 y, pad, p = r
                 r = (float(self.w @ p), pad * abs(float(self.w[1])), p)
         else:
-            r = self._slip_extreme(part, maximize)
+            r = self._slip_extreme(part, maximize, cutoff)
         if r is None:
             r = (-math.inf if maximize else math.inf, 0.0, np.array([math.nan, math.nan]))
         self.results[key] = r
+        self._cut[key] = cutoff if part != "stick" else -math.inf
         return r
 
     @property
@@ -769,8 +779,9 @@ class _SlipSearch:
     side where the part ends.
     """
 
-    def __init__(self, sk: FootprintSketch, part: str, maximize: bool, lobe=None):
+    def __init__(self, sk: FootprintSketch, part: str, maximize: bool, lobe=None, cutoff: float = -math.inf):
         self.sk, self.part = sk, part
+        self.cutoff = float(cutoff)   # stop refining once the sandwich bound is below (FootprintSketch.extreme)
         self.lobe = lobe            # the search of the other lobe: the first search
         self.key = (part, maximize) if lobe is None else (part, maximize, 2)
         self.sg = 1.0 if maximize else -1.0
@@ -902,6 +913,9 @@ class _SlipSearch:
             q = self.ray(th, tg)
             if self.member(q) and (best is None or q["val"] > best["val"]):
                 best = q
+        if best is None:
+            # a member found by the checks of the fast path (around where the part vanished) starts the search
+            best = max((q for q in self.rays.values() if self.member(q)), key=lambda q: q["val"], default=None)
         if best is None:
             best = self._scan(t_seed)
             if best is None:
@@ -1098,7 +1112,7 @@ class _SlipSearch:
                         return self._finish(x, v, pad, corner=pair)
             bounds = [self._side_bound(a_, tha, m_, 0), self._side_bound(b_, thb, m_, 1)]
             U = max(b[0] for b in bounds)
-            if U - m_["val"] <= max(vtol, 2e-7 * abs(m_["val"])) or thb - tha <= 1e-9:
+            if U - m_["val"] <= max(vtol, 2e-7 * abs(m_["val"])) or thb - tha <= 1e-9 or U < self.cutoff:
                 break
             _, side, thx, lo_t, hi_t = max(bounds, key=lambda b: (b[0], b[4] - b[3]))
             wdt = hi_t - lo_t
