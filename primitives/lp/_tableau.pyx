@@ -301,6 +301,14 @@ cdef class Tableau:
     cdef int n_edges
     cdef double[:, ::1] Binv
     cdef double[::1] rhs, cost, beq, red, work
+    # the pricing's samples along the edges, which depend on r alone (kept for every pricing at this r):
+    # per edge its sample count, angle and span; per sample (t, w_x, w_y, w_x - r_x, w_y - r_y, |w - r|)
+    cdef bint samp_ok
+    cdef object samp_np
+    cdef double[:, ::1] samp
+    cdef int samp_m[64]
+    cdef double samp_pa[64]
+    cdef double samp_dp[64]
     cdef Py_ssize_t[::1] basis
     cdef double[:, ::1] W
     cdef public int n, n0, cap, pivots, i_w0
@@ -350,6 +358,7 @@ cdef class Tableau:
             self.V_np = np.ascontiguousarray(edges, dtype=float).reshape(-1, 2)
             self.n_edges = self.V_np.shape[0]
         self.V = self.V_np
+        self.samp_ok = False
         self.scale = max(1.0, float(np.max(np.abs(W))) if len(W) else 1.0, abs(r[0]), abs(r[1]))
         self.pivots = 0
         self.phase1_needed = True
@@ -393,6 +402,44 @@ cdef class Tableau:
             return True
         return False
 
+    cdef void _samples(self, double rx, double ry, double tiny) except *:
+        """The pricing's samples of every edge at ``r`` (:meth:`_price_edges`; they do not depend on the duals)."""
+        cdef int ne = self.n_edges, e, k, m, i = 0
+        cdef double ax, ay, ex, ey, pa, pb, dpsi, t, wx, wy
+        if self.samp_np is None:
+            self.samp_np = np.zeros((64 * 34, 6))
+            self.samp = self.samp_np
+        for e in range(ne):
+            ax = self.V[e, 0]
+            ay = self.V[e, 1]
+            ex = self.V[(e + 1) % ne, 0] - ax
+            ey = self.V[(e + 1) % ne, 1] - ay
+            pa = atan2(ay - ry, ax - rx)
+            pb = atan2(ay + ey - ry, ax + ex - rx)
+            dpsi = pb - pa
+            while dpsi > _PI:
+                dpsi -= 2.0 * _PI
+            while dpsi < -_PI:
+                dpsi += 2.0 * _PI
+            m = <int>ceil(EDGE_M * fabs(dpsi) / (2.0 * _PI))
+            if m < 2:
+                m = 2
+            self.samp_m[e] = m
+            self.samp_pa[e] = pa
+            self.samp_dp[e] = dpsi
+            for k in range(m + 1):
+                t = _edge_t(rx, ry, ax, ay, ex, ey, pa, dpsi, (<double>k) / m)
+                wx = ax + t * ex
+                wy = ay + t * ey
+                self.samp[i, 0] = t
+                self.samp[i, 1] = wx
+                self.samp[i, 2] = wy
+                self.samp[i, 3] = wx - rx
+                self.samp[i, 4] = wy - ry
+                self.samp[i, 5] = hypot(wx - rx, wy - ry)
+                i += 1
+        self.samp_ok = True
+
     cdef double _price_edges(self, double* y, double* pts, double* costs, double* fan, int* n_out) except? -1e300:
         """:func:`primitives.lp.columns.price_edges` on the support polygon: the least reduced cost, the
         best refined points (at most EDGE_MULTI, best first, into ``pts``/``costs``, their number into
@@ -419,28 +466,26 @@ cdef class Tableau:
         cdef bint islo[130]
         if ne > 64:
             raise LPFailure("too many polygon edges for exact pricing")
+        if not self.samp_ok:
+            self._samples(rx, ry, tiny)
+        i = 0
         for e in range(ne):
-            ax = self.V[e, 0]
-            ay = self.V[e, 1]
-            ex = self.V[(e + 1) % ne, 0] - ax
-            ey = self.V[(e + 1) % ne, 1] - ay
-            pa = atan2(ay - ry, ax - rx)
-            pb = atan2(ay + ey - ry, ax + ex - rx)
-            dpsi = pb - pa
-            while dpsi > _PI:
-                dpsi -= 2.0 * _PI
-            while dpsi < -_PI:
-                dpsi += 2.0 * _PI
-            m = <int>ceil(EDGE_M * fabs(dpsi) / (2.0 * _PI))
-            if m < 2:
-                m = 2
+            m = self.samp_m[e]
             ms[e] = m
-            pas[e] = pa
-            dps[e] = dpsi
+            pas[e] = self.samp_pa[e]
+            dps[e] = self.samp_dp[e]
             for k in range(m + 1):
-                t = _edge_t(rx, ry, ax, ay, ex, ey, pa, dpsi, (<double>k) / m)
+                t = self.samp[i, 0]
                 ts[k] = t
-                rcs[k] = _rc_boundary(y, rx, ry, s, ax + t * ex, ay + t * ey, tiny)
+                # _rc_boundary at the sample, its distance from r kept
+                if not self.samp[i, 5] > tiny:
+                    rcs[k] = 1e300
+                else:
+                    rcs[k] = -(y[0] * self.samp[i, 1] + y[1] * self.samp[i, 2]) - s * (
+                        -y[2] * self.samp[i, 4] + y[3] * self.samp[i, 3]
+                        + y[4] * (self.samp[i, 1] * self.samp[i, 3] + self.samp[i, 2] * self.samp[i, 4])) \
+                        / self.samp[i, 5]
+                i += 1
                 if rcs[k] < fs_best:
                     fs_best = rcs[k]
                     fs_x = t
@@ -705,6 +750,7 @@ cdef class Tableau:
         self.cx, self.cy, self.rx, self.ry, self.s = cx, cy, rx, ry, s
         self.V = V
         self.n_edges = nv
+        self.samp_ok = False
         self.scale = max(1.0, max(fabs(rx), fabs(ry)))
         for k in range(nw):
             self.scale = max(self.scale, max(fabs(self.W[k, 0]), fabs(self.W[k, 1])))
