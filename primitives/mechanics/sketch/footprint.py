@@ -527,10 +527,11 @@ class FootprintSketch:
         return y_in, pad, np.array([cx, y_in])
 
     # ------------------------------------------------------------ rays
-    def _ray(self, lp: _LP, part: str, theta: float, t_guess: float, t_top: float):
+    def _ray(self, lp: _LP, part: str, theta: float, t_guess: float, t_top: float, above=None):
         """Outermost member of ``part`` on the ray at ``theta`` from the CM: ``(t_in, pad_t, normal, kind)``
         with the inward normal of the active constraint; when the ray has no member, the zone line
-        where it enters the part's zone (``"zone_sense"``, ``"zone_slip"``, or ``"origin"``)."""
+        where it enters the part's zone (``"zone_sense"``, ``"zone_slip"``, or ``"origin"``). ``above``
+        ``(gw, c)``: only whether the ray has a member where ``gw · r > c`` (``"member"`` or as above)."""
         u = np.array([math.cos(theta), math.sin(theta)])
         # the zones along the ray: an interval of t
         t_zlo, t_zhi = 0.0, t_top
@@ -547,6 +548,15 @@ class FootprintSketch:
                     t_zhi, zn, zkind = -b / k, n, zk
             elif b <= 0:
                 return entry
+        if above is not None:
+            # the part of the ray where gw . r > c
+            k = float(above[0] @ u)
+            if k > 0:
+                t_zlo = max(t_zlo, above[1] / k)
+            elif k < 0:
+                t_zhi = min(t_zhi, above[1] / k)
+            elif above[1] >= 0:
+                return entry
         eps = 1e-12 * self.a
         t_zlo += eps
         t_zhi -= eps
@@ -562,6 +572,8 @@ class FootprintSketch:
         res = got[0] if got is not None else _outermost(ev, t_zhi, t0, _RTOL * self.a, t_bottom=t_zlo)
         if res is None:
             return entry
+        if above is not None:
+            return "member"
         t_in, t_out, m_in, dm_in, info = res
         kind, g = info
         if t_in >= t_zhi and zn is not None and m_in >= 0:
@@ -982,7 +994,11 @@ class _SlipSearch:
 
     def _scan(self, t_seed):
         """The seeds miss the part (it can be a sliver of the disk's): rays around the predicted angle, around
-        the disk's extreme, then over the half-plane where ``gw · r > 0``; the best member or None."""
+        the disk's extreme, then over the half-plane where ``gw · r > 0``; the best member or None. With a
+        cutoff (:meth:`FootprintSketch.extreme`, else the sticking part's extreme where it is not empty) a
+        ray is searched only where ``gw · r`` exceeds it, and
+        searched whole where it has a member there: a part with no member above the cutoff is reported
+        empty (it cannot decide the sketch's extreme)."""
         th_w = math.atan2(self.gw[1], self.gw[0])
         scan = []
         if self.pred is not None:
@@ -991,7 +1007,21 @@ class _SlipSearch:
             scan += list(math.atan2(self.dp[1], self.dp[0]) + np.radians(np.linspace(-10.0, 10.0, 21)))
         scan += list(th_w + np.linspace(-0.5 * math.pi, 0.5 * math.pi, 33)[1:-1])
         best = None
+        cut = self.cutoff
+        if not math.isfinite(cut) and self.lobe is None:
+            # the sticking part's extreme (a few interval solves, needed by the caller anyway) is attained
+            try:
+                vs, _, _ = self.sk.extreme("stick", self.sg > 0)
+                cut = self.sg * vs
+            except TrackFailure:        # no sticking locus in the disk's sketch: no cutoff
+                pass
+        above = (self.gw, cut) if math.isfinite(cut) else None
         for th in scan:
+            if above is not None and float(th) not in self.rays:
+                if len(self.rays) >= _MAX_RAYS:
+                    raise TrackFailure("slipping extreme: too many rays")
+                if self.sk._ray(self.lp, self.part, float(th), t_seed, self.t_top, above) != "member":
+                    continue
             q = self.ray(th, t_seed)
             if self.member(q) and (best is None or q["val"] > best["val"]):
                 best = q
