@@ -344,7 +344,9 @@ class FootprintSketch:
         self.nu = (float(nu[0]), float(nu[1]))
         self.V = np.ascontiguousarray(polygon, dtype=float)
         x, y = self.V[:, 0], self.V[:, 1]
-        self.ccw = float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))) > 0
+        nxt = np.concatenate((self.V[1:], self.V[:1]))
+        self.ccw = float(np.dot(x, nxt[:, 1]) - np.dot(y, nxt[:, 0])) > 0
+        self._E = nxt - self.V          # the edges, vertex e to e + 1 (for _snap)
         self.w = np.asarray(w, dtype=float)
         self.s = int(sense)
         self.disk = disk
@@ -392,7 +394,7 @@ class FootprintSketch:
                 continue
             d = dict(info)
             if "w" in info and len(info["w"]):
-                d["w"] = _snap(self.V, np.asarray(info["w"], dtype=float).reshape(-1, 2) @ R.T)
+                d["w"] = _snap(self.V, np.asarray(info["w"], dtype=float).reshape(-1, 2) @ R.T, self._E)
             out[side] = d
         return out
 
@@ -1172,9 +1174,10 @@ class _SlipSearch:
         return self._finish(m_["p"], L, err, dominated=dominated)
 
 
-def _snap(V: np.ndarray, pts: np.ndarray) -> np.ndarray:
-    """The nearest points of the polygon ``V``'s boundary to ``pts``."""
-    E = np.roll(V, -1, axis=0) - V
+def _snap(V: np.ndarray, pts: np.ndarray, E: np.ndarray | None = None) -> np.ndarray:
+    """The nearest points of the polygon ``V``'s boundary to ``pts`` (``E``: its edges, ``V[e + 1] - V[e]``)."""
+    if E is None:
+        E = np.roll(V, -1, axis=0) - V
     rel = pts[:, None, :] - V[None, :, :]
     t = np.clip(np.einsum("pei,ei->pe", rel, E) / np.einsum("ei,ei->e", E, E)[None, :], 0.0, 1.0)
     proj = V[None, :, :] + t[..., None] * E[None, :, :]
