@@ -82,6 +82,10 @@ _VTOL = 1e-8
 """Sandwich gap at which a slipping extreme stops, relative to the circumradius."""
 _MAX_RAYS = 72
 _MAX_ROOT = 40
+_COMPILED_SEARCH = True
+"""Search along a line (:func:`_outermost` with the margin of :meth:`FootprintSketch._along`) in one call of
+the compiled :meth:`primitives.lp._tableau.PolygonLP.outermost` where it is built; the Python search is the
+reference (``SENSORLESS_NO_EXT=1``, and where the compiled solve fails), compared by the tests."""
 
 
 class TrackFailure(RuntimeError):
@@ -167,8 +171,30 @@ class _LP:
             self.fast.warm = infos
         return vals, (infos[-1].get("grad"), infos[1].get("grad"))
 
-    def at(self, r) -> _Probe | None:
-        """The interval at ``r`` (None: no force makes ``r`` a COR of this sense, or ``r`` is the contact)."""
+    def outermost(self, p0, d, arc, t_top, t_guess, tol, t_bottom=0.0, accept=0.0, guard=None, fallback=None):
+        """:func:`_outermost` on the line ``p0 + t d`` with the margin of the admissible arc ``arc`` by the compiled
+        solver (every solve of the search in one call), or None where it is not built (the caller then searches
+        on the reference path). ``guard``: ``(sense, y, tol)``, no member where ``sense (r_y - y) <= tol``;
+        ``fallback(t)``: the margin at a point whose compiled solve fails (the reference path's recovery).
+        Returns ``(res,)`` with ``res`` as :func:`_outermost`'s."""
+        if self.fast is None or not _COMPILED_SEARCH:
+            return None
+        n0 = self.fast.calls
+        gs, gy, gt = (0, 0.0, 0.0) if guard is None else guard
+        try:
+            got = self.fast.outermost(float(p0[0]), float(p0[1]), float(d[0]), float(d[1]), float(arc[0]),
+                                      float(arc[1]), float(t_top), float(t_guess), float(tol), float(t_bottom),
+                                      float(accept), _MAX_ROOT, int(gs), float(gy), float(gt), fallback)
+        finally:
+            self.n += self.fast.calls - n0
+        if got is None:
+            return (None,)
+        t_in, t_out, m_in, dm_in, kind, g = got
+        return ((t_in, t_out, m_in, dm_in, (kind, g)),)
+
+    def at(self, r, recover: bool = False) -> _Probe | None:
+        """The interval at ``r`` (None: no force makes ``r`` a COR of this sense, or ``r`` is the contact).
+        ``recover``: the compiled solve at ``r`` has failed (and been counted); the recovery solves alone."""
         c, s = self.c, self.s
         d0, d1 = c[0] - r[0], c[1] - r[1]
         nd2 = d0 * d0 + d1 * d1
@@ -177,9 +203,11 @@ class _LP:
         mid = math.atan2(s * d0, -s * d1)
         V = self.V
         inside = _inside(V, float(r[0]), float(r[1]))
-        self.n += 1
+        self.n += 0 if recover else 1
         w = None
         try:
+            if recover:
+                raise SmallLPFailure("the compiled solve failed")
             if self.fast is not None:
                 got = self._solve_fast(r, inside)
             else:
@@ -316,7 +344,9 @@ class FootprintSketch:
         self.nu = (float(nu[0]), float(nu[1]))
         self.V = np.ascontiguousarray(polygon, dtype=float)
         x, y = self.V[:, 0], self.V[:, 1]
-        self.ccw = float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))) > 0
+        nxt = np.concatenate((self.V[1:], self.V[:1]))
+        self.ccw = float(np.dot(x, nxt[:, 1]) - np.dot(y, nxt[:, 0])) > 0
+        self._E = nxt - self.V          # the edges, vertex e to e + 1 (for _snap)
         self.w = np.asarray(w, dtype=float)
         self.s = int(sense)
         self.disk = disk
@@ -333,6 +363,7 @@ class FootprintSketch:
             self.arcs[part + "@1"] = (a1, a1)
         self.warm = warm
         self.results = {}        # (part, maximize) -> (value, error, point)
+        self._cut = {}           # (part, maximize) -> the cutoff its result was found under
         self.state = {}          # (part, maximize) -> search state for the next node
         self.lps = {}            # (part, maximize) -> _LP
         self.n_lp = 0
@@ -363,7 +394,7 @@ class FootprintSketch:
                 continue
             d = dict(info)
             if "w" in info and len(info["w"]):
-                d["w"] = _snap(self.V, np.asarray(info["w"], dtype=float).reshape(-1, 2) @ R.T)
+                d["w"] = _snap(self.V, np.asarray(info["w"], dtype=float).reshape(-1, 2) @ R.T, self._E)
             out[side] = d
         return out
 
@@ -402,11 +433,11 @@ class FootprintSketch:
             out.append((np.array([s, 0.0]), -s * float(c[0])))     # s (r_x - c_x) > 0
         return out
 
-    def _constraints(self, lp: _LP, part: str, r):
+    def _constraints(self, lp: _LP, part: str, r, recover: bool = False):
         """The LP constraints of ``part`` at ``r``: ``[(h, grad, kind), ...]`` (all ``>= 0``: a member;
         ``grad`` None at an open interval end), or None when no force of the LP's sense makes ``r`` a
         COR. ``h3 = hi - lo`` (the interval's width) vanishes where the interval closes up."""
-        p = lp.at(r)
+        p = lp.at(r, recover)
         if p is None:
             return None
         (h1, g1), (h2, g2) = p.constraints(self.arcs[part])
@@ -467,13 +498,18 @@ class FootprintSketch:
                 return -math.inf, None, None
             return self._along(self._constraints(lp, "stick", (cx, y)), dvec)
 
-        res = _outermost(ev, 1.0, t_guess, _RTOL * self.a / abs(dy), accept=_ACCEPT * self.a / abs(dy))
+        def search(t_b=0.0):
+            tol, acc = _RTOL * self.a / abs(dy), _ACCEPT * self.a / abs(dy)
+            got = lp.outermost((cx, y0), (0.0, dy), self.arcs["stick"], 1.0, t_guess, tol, t_b, acc,
+                               guard=(s, cy, 1e-12 * self.a), fallback=lambda t: self._along(
+                                   self._constraints(lp, "stick", (cx, y0 + t * dy), True), dvec))
+            return got[0] if got is not None else _outermost(ev, 1.0, t_guess, tol, t_bottom=t_b, accept=acc)
+
+        res = search()
         if res is None and other:
             far = self._stick_end(not low, other=False)
             if far is not None:
-                t_b = min(max((far[0] - y0) / dy, 0.0), 1.0)
-                res = _outermost(ev, 1.0, t_guess, _RTOL * self.a / abs(dy), t_bottom=t_b,
-                                 accept=_ACCEPT * self.a / abs(dy))
+                res = search(min(max((far[0] - y0) / dy, 0.0), 1.0))
         if res is None:
             return None
         t_in, t_out, m_in, dm_in, info = res
@@ -493,10 +529,11 @@ class FootprintSketch:
         return y_in, pad, np.array([cx, y_in])
 
     # ------------------------------------------------------------ rays
-    def _ray(self, lp: _LP, part: str, theta: float, t_guess: float, t_top: float):
+    def _ray(self, lp: _LP, part: str, theta: float, t_guess: float, t_top: float, above=None):
         """Outermost member of ``part`` on the ray at ``theta`` from the CM: ``(t_in, pad_t, normal, kind)``
         with the inward normal of the active constraint; when the ray has no member, the zone line
-        where it enters the part's zone (``"zone_sense"``, ``"zone_slip"``, or ``"origin"``)."""
+        where it enters the part's zone (``"zone_sense"``, ``"zone_slip"``, or ``"origin"``). ``above``
+        ``(gw, c)``: only whether the ray has a member where ``gw · r > c`` (``"member"`` or as above)."""
         u = np.array([math.cos(theta), math.sin(theta)])
         # the zones along the ray: an interval of t
         t_zlo, t_zhi = 0.0, t_top
@@ -513,6 +550,15 @@ class FootprintSketch:
                     t_zhi, zn, zkind = -b / k, n, zk
             elif b <= 0:
                 return entry
+        if above is not None:
+            # the part of the ray where gw . r > c
+            k = float(above[0] @ u)
+            if k > 0:
+                t_zlo = max(t_zlo, above[1] / k)
+            elif k < 0:
+                t_zhi = min(t_zhi, above[1] / k)
+            elif above[1] >= 0:
+                return entry
         eps = 1e-12 * self.a
         t_zlo += eps
         t_zhi -= eps
@@ -522,9 +568,14 @@ class FootprintSketch:
         def ev(t):
             return self._along(self._constraints(lp, part, t * u), u)
 
-        res = _outermost(ev, t_zhi, min(max(t_guess, t_zlo), t_zhi), _RTOL * self.a, t_bottom=t_zlo)
+        t0 = min(max(t_guess, t_zlo), t_zhi)
+        got = lp.outermost((0.0, 0.0), u, self.arcs[part], t_zhi, t0, _RTOL * self.a, t_zlo,
+                           fallback=lambda t: self._along(self._constraints(lp, part, t * u, True), u))
+        res = got[0] if got is not None else _outermost(ev, t_zhi, t0, _RTOL * self.a, t_bottom=t_zlo)
         if res is None:
             return entry
+        if above is not None:
+            return "member"
         t_in, t_out, m_in, dm_in, info = res
         kind, g = info
         if t_in >= t_zhi and zn is not None and m_in >= 0:
@@ -546,7 +597,7 @@ class FootprintSketch:
         return t_in, pad, g / ng, kind
 
     # ------------------------------------------------------------ slipping extremes
-    def _slip_extreme(self, part: str, maximize: bool):
+    def _slip_extreme(self, part: str, maximize: bool, cutoff: float = -math.inf):
         """``(value, error, point)`` of the extreme of ``w . r`` over a slipping part, or None if it is empty.
 
         The part is the union over the friction interval of the loci of its cone edge. Its extreme is
@@ -555,16 +606,18 @@ class FootprintSketch:
         search over the union, each end's locus is searched (:class:`_SlipSearch`, each tracked from
         node to node), and the best is taken. A search whose extreme is where the part meets the
         sticking line (a point of the sticking locus: a limit of slipping CORs with admissible forces)
-        is bounded by the sticking part's extreme and reported as that."""
+        is bounded by the sticking part's extreme and reported as that. ``cutoff`` (in the sense of the
+        extreme, ``±(w . r)``): a search stops refining once its sandwich bound is below it (see
+        :meth:`extreme`)."""
         best = None
         bound = -math.inf
         sg = 1.0 if maximize else -1.0
-        first = _SlipSearch(self, part, maximize)
+        first = _SlipSearch(self, part, maximize, cutoff=cutoff)
         found = [first.run()]
         if self.nu[0] < self.nu[1] and found[0] is not None and not found[0][3]:
             # the loci of the interval's two ends can each give a local extreme (a lobe of the union):
             # the other one, found by rays past the first (or tracked from the previous node)
-            found.append(_SlipSearch(self, part, maximize, lobe=first).run())
+            found.append(_SlipSearch(self, part, maximize, lobe=first, cutoff=cutoff).run())
         for got in found:
             if got is None:
                 continue
@@ -695,12 +748,18 @@ class FootprintSketch:
         return x, v, pad
 
     # ------------------------------------------------------------ public
-    def extreme(self, part: str, maximize: bool):
+    def extreme(self, part: str, maximize: bool, cutoff: float = -math.inf):
         """``(value, error, point)`` of the max (or min) of ``w · r`` over one part; ``value`` is
-        ``-inf`` (``+inf`` for a minimum) when the part is empty. ``error`` is outward."""
+        ``-inf`` (``+inf`` for a minimum) when the part is empty. ``error`` is outward.
+
+        ``cutoff``: a value in the sense of the extreme (``w · r`` for a maximum, ``-w · r`` for a minimum)
+        that another part already attains. A slipping part's search stops refining once the sandwich bound
+        of its extreme is below it: the part cannot decide the sketch's extreme, and ``value + error``
+        still bounds the part (only less tightly). A result found under a cutoff serves later calls with
+        the same or a higher one; a lower one searches again."""
         key = (part, maximize)
         got = self.results.get(key)
-        if got is not None:
+        if got is not None and self._cut.get(key, -math.inf) <= cutoff:
             return got
         if part == "stick":
             # min of w . r over the sticking line is at y_low if w_y > 0 (sin(alpha) > 0 for w = alpha_hat)
@@ -710,10 +769,11 @@ class FootprintSketch:
                 y, pad, p = r
                 r = (float(self.w @ p), pad * abs(float(self.w[1])), p)
         else:
-            r = self._slip_extreme(part, maximize)
+            r = self._slip_extreme(part, maximize, cutoff)
         if r is None:
             r = (-math.inf if maximize else math.inf, 0.0, np.array([math.nan, math.nan]))
         self.results[key] = r
+        self._cut[key] = cutoff if part != "stick" else -math.inf
         return r
 
     @property
@@ -733,8 +793,9 @@ class _SlipSearch:
     side where the part ends.
     """
 
-    def __init__(self, sk: FootprintSketch, part: str, maximize: bool, lobe=None):
+    def __init__(self, sk: FootprintSketch, part: str, maximize: bool, lobe=None, cutoff: float = -math.inf):
         self.sk, self.part = sk, part
+        self.cutoff = float(cutoff)   # stop refining once the sandwich bound is below (FootprintSketch.extreme)
         self.lobe = lobe            # the search of the other lobe: the first search
         self.key = (part, maximize) if lobe is None else (part, maximize, 2)
         self.sg = 1.0 if maximize else -1.0
@@ -867,6 +928,9 @@ class _SlipSearch:
             if self.member(q) and (best is None or q["val"] > best["val"]):
                 best = q
         if best is None:
+            # a member found by the checks of the fast path (around where the part vanished) starts the search
+            best = max((q for q in self.rays.values() if self.member(q)), key=lambda q: q["val"], default=None)
+        if best is None:
             best = self._scan(t_seed)
             if best is None:
                 # as the single-sketch search concludes: no ray finds a member, the part is empty (a
@@ -932,7 +996,11 @@ class _SlipSearch:
 
     def _scan(self, t_seed):
         """The seeds miss the part (it can be a sliver of the disk's): rays around the predicted angle, around
-        the disk's extreme, then over the half-plane where ``gw · r > 0``; the best member or None."""
+        the disk's extreme, then over the half-plane where ``gw · r > 0``; the best member or None. With a
+        cutoff (:meth:`FootprintSketch.extreme`, else the sticking part's extreme where it is not empty) a
+        ray is searched only where ``gw · r`` exceeds it, and
+        searched whole where it has a member there: a part with no member above the cutoff is reported
+        empty (it cannot decide the sketch's extreme)."""
         th_w = math.atan2(self.gw[1], self.gw[0])
         scan = []
         if self.pred is not None:
@@ -941,7 +1009,21 @@ class _SlipSearch:
             scan += list(math.atan2(self.dp[1], self.dp[0]) + np.radians(np.linspace(-10.0, 10.0, 21)))
         scan += list(th_w + np.linspace(-0.5 * math.pi, 0.5 * math.pi, 33)[1:-1])
         best = None
+        cut = self.cutoff
+        if not math.isfinite(cut) and self.lobe is None:
+            # the sticking part's extreme (a few interval solves, needed by the caller anyway) is attained
+            try:
+                vs, _, _ = self.sk.extreme("stick", self.sg > 0)
+                cut = self.sg * vs
+            except TrackFailure:        # no sticking locus in the disk's sketch: no cutoff
+                pass
+        above = (self.gw, cut) if math.isfinite(cut) else None
         for th in scan:
+            if above is not None and float(th) not in self.rays:
+                if len(self.rays) >= _MAX_RAYS:
+                    raise TrackFailure("slipping extreme: too many rays")
+                if self.sk._ray(self.lp, self.part, float(th), t_seed, self.t_top, above) != "member":
+                    continue
             q = self.ray(th, t_seed)
             if self.member(q) and (best is None or q["val"] > best["val"]):
                 best = q
@@ -1062,7 +1144,7 @@ class _SlipSearch:
                         return self._finish(x, v, pad, corner=pair)
             bounds = [self._side_bound(a_, tha, m_, 0), self._side_bound(b_, thb, m_, 1)]
             U = max(b[0] for b in bounds)
-            if U - m_["val"] <= max(vtol, 2e-7 * abs(m_["val"])) or thb - tha <= 1e-9:
+            if U - m_["val"] <= max(vtol, 2e-7 * abs(m_["val"])) or thb - tha <= 1e-9 or U < self.cutoff:
                 break
             _, side, thx, lo_t, hi_t = max(bounds, key=lambda b: (b[0], b[4] - b[3]))
             wdt = hi_t - lo_t
@@ -1092,9 +1174,10 @@ class _SlipSearch:
         return self._finish(m_["p"], L, err, dominated=dominated)
 
 
-def _snap(V: np.ndarray, pts: np.ndarray) -> np.ndarray:
-    """The nearest points of the polygon ``V``'s boundary to ``pts``."""
-    E = np.roll(V, -1, axis=0) - V
+def _snap(V: np.ndarray, pts: np.ndarray, E: np.ndarray | None = None) -> np.ndarray:
+    """The nearest points of the polygon ``V``'s boundary to ``pts`` (``E``: its edges, ``V[e + 1] - V[e]``)."""
+    if E is None:
+        E = np.roll(V, -1, axis=0) - V
     rel = pts[:, None, :] - V[None, :, :]
     t = np.clip(np.einsum("pei,ei->pe", rel, E) / np.einsum("ei,ei->e", E, E)[None, :], 0.0, 1.0)
     proj = V[None, :, :] + t[..., None] * E[None, :, :]
