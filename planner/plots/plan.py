@@ -48,28 +48,45 @@ def _geoms(geom):
     return list(geom.geoms) if hasattr(geom, "geoms") else [geom]
 
 
-def _draw_geom(ax, geom, **kw):
-    from matplotlib.patches import Polygon as MplPolygon
-
+def _flat(geom) -> list:
+    """The points, lines and polygons of ``geom``, collections flattened."""
+    out = []
     for g in _geoms(geom):
-        gt = g.geom_type
-        if gt == "Point":
-            ax.plot([g.x], [g.y], "o", ms=kw.get("ms", 3), color=kw.get("edgecolor", "k"), zorder=kw.get("zorder", 3))
-        elif gt in ("LineString", "LinearRing"):
-            xy = np.asarray(g.coords)
-            ax.plot(xy[:, 0], xy[:, 1], color=kw.get("edgecolor", "k"), lw=kw.get("lw", 1.0),
-                    zorder=kw.get("zorder", 3), solid_capstyle="round")
-        elif gt == "Polygon":
-            ax.add_patch(MplPolygon(np.asarray(g.exterior.coords), closed=True, facecolor=kw.get("facecolor", "none"),
-                                    edgecolor=kw.get("edgecolor", "k"), lw=kw.get("lw", 1.0),
-                                    alpha=kw.get("alpha", 1.0), ls=kw.get("ls", "-"), hatch=kw.get("hatch"),
-                                    zorder=kw.get("zorder", 1)))
+        if g.geom_type in ("Point", "LineString", "LinearRing", "Polygon"):
+            out.append(g)
         else:
-            _draw_geom(ax, g, **kw)
+            out += _flat(g)
+    return out
+
+
+def _draw_geom(ax, geom, **kw):
+    """``geom`` (or a list of geometries) as at most three artists: its points, its lines, its polygons.
+
+    The polygons go into one :class:`~matplotlib.collections.PolyCollection` and the lines into one
+    :class:`~matplotlib.collections.LineCollection` (one draw call each, however many pieces).
+    """
+    from matplotlib.collections import LineCollection, PolyCollection
+
+    parts = [g for x in (geom if isinstance(geom, list) else [geom]) for g in _flat(x)]
+    edge = kw.get("edgecolor", "k")
+    pts = [(g.x, g.y) for g in parts if g.geom_type == "Point"]
+    if pts:
+        xy = np.asarray(pts)
+        ax.plot(xy[:, 0], xy[:, 1], "o", ms=kw.get("ms", 3), color=edge, zorder=kw.get("zorder", 3))
+    lines = [np.asarray(g.coords)[:, :2] for g in parts if g.geom_type in ("LineString", "LinearRing")]
+    if lines:
+        ax.add_collection(LineCollection(lines, colors=edge, linewidths=kw.get("lw", 1.0), zorder=kw.get("zorder", 3),
+                                         capstyle="round"), autolim=False)
+    polys = [np.asarray(g.exterior.coords)[:, :2] for g in parts if g.geom_type == "Polygon"]
+    if polys:
+        ax.add_collection(PolyCollection(polys, closed=True, facecolors=kw.get("facecolor", "none"), edgecolors=edge,
+                                         linewidths=kw.get("lw", 1.0), alpha=kw.get("alpha", 1.0),
+                                         linestyles=kw.get("ls", "-"), hatch=kw.get("hatch"),
+                                         zorder=kw.get("zorder", 1)), autolim=False)
 
 
 def _arrow(ax, line, color, ls="-", lw=1.4, zorder=4, scale: float = 1.0):
-    """The path, and a short arrowhead at its end (drawn only when the end is in view)."""
+    """The path, and a short arrowhead at its end (clipped to the axes like the path)."""
     if line is None or line.is_empty:
         return
     xy = np.asarray(line.coords)[:, :2]
@@ -77,8 +94,15 @@ def _arrow(ax, line, color, ls="-", lw=1.4, zorder=4, scale: float = 1.0):
     d = xy[-1] - xy[-2] if len(xy) >= 2 else np.zeros(2)
     n = float(np.hypot(*d))
     if n > 0:
-        ax.annotate("", xy=xy[-1], xytext=xy[-1] - d / n * min(n, 0.04 * scale), zorder=zorder,
-                    annotation_clip=True, arrowprops=dict(arrowstyle="-|>", color=color, lw=lw, mutation_scale=10))
+        _head(ax, xy[-1] - d / n * min(n, 0.04 * scale), xy[-1], color, lw, zorder)
+
+
+def _head(ax, start, end, color, lw, zorder):
+    """An arrow from ``start`` to ``end`` with a filled head (a bare patch, no annotation text)."""
+    from matplotlib.patches import FancyArrowPatch
+
+    ax.add_patch(FancyArrowPatch(tuple(start), tuple(end), arrowstyle="-|>", color=color, lw=lw, mutation_scale=10,
+                                 zorder=zorder))
 
 
 def _orientations(belief, limit: int = 12) -> list[float]:
@@ -125,24 +149,23 @@ def _draw_belief(ax, belief):
     _draw_geom(ax, belief.positions, facecolor=_CM, edgecolor=_CM, alpha=0.35, lw=2.0, zorder=5, ms=3)
     anchors = _anchors(belief.positions)
     if belief.is_disk:
-        for a in anchors:
-            _draw_geom(ax, affinity.translate(belief.shape.polygon, *a), edgecolor=_PART, lw=0.9, zorder=2)
+        _draw_geom(ax, [affinity.translate(belief.shape.polygon, *a) for a in anchors], edgecolor=_PART, lw=0.9,
+                   zorder=2)
         if belief.positions.geom_type not in ("Point", "LineString", "MultiLineString", "MultiPoint"):
             _draw_geom(ax, belief.occupancy(), facecolor=_PART, edgecolor=_PART, alpha=0.08, lw=0.5, zorder=1)
         return
     thetas = _orientations(belief)
     full = belief.orientations.measure >= 2 * math.pi / max(belief.symmetry, 1) - 1e-9
-    for a in anchors:
-        if full:
-            _draw_geom(ax, affinity.translate(belief.shape, *a).buffer(0), facecolor="none", edgecolor=_PART, lw=0.9,
-                       zorder=2)
+    if full:
+        _draw_geom(ax, [affinity.translate(belief.shape, *a).buffer(0) for a in anchors], facecolor="none",
+                   edgecolor=_PART, lw=0.9, zorder=2)
+        for a in anchors:
             ax.add_patch(Circle(a, belief.radius, facecolor=_PART, edgecolor=_PART, alpha=0.08, lw=0.5, ls="--",
                                 zorder=1))
-            continue
-        for th in thetas:
-            p = affinity.translate(affinity.rotate(belief.shape, th, origin=(0, 0), use_radians=True), *a)
-            _draw_geom(ax, p, facecolor=_PART, edgecolor=_PART, alpha=0.25 if len(thetas) > 1 else 0.45, lw=0.9,
-                       zorder=2)
+        return
+    rotated = [affinity.rotate(belief.shape, th, origin=(0, 0), use_radians=True) for th in thetas]
+    _draw_geom(ax, [affinity.translate(p, *a) for a in anchors for p in rotated], facecolor=_PART, edgecolor=_PART,
+               alpha=0.25 if len(thetas) > 1 else 0.45, lw=0.9, zorder=2)
 
 
 def _fence_segment(step, length):
@@ -181,29 +204,39 @@ def _extent(geoms, pad: float = 0.15):
     return cx - hw, cy - hh, cx + hw, cy + hh
 
 
+def _circle_arc(s: float, m: float, r: float, n: int) -> np.ndarray:
+    """``n`` points of the arc of radius ``r`` from angle ``s`` over ``m`` (radians, counter-clockwise from +x)."""
+    t = np.linspace(s, s + m, n)
+    return np.column_stack([r * np.cos(t), r * np.sin(t)])
+
+
 def _ring(ax, belief, goal):
-    """The orientation belief as arcs on a circle (0° to the right, counter-clockwise)."""
-    ax.set_theta_zero_location("E")
-    ax.set_ylim(0, 1.2)
-    ax.set_yticks([])
-    ax.set_xticks(np.radians([0, 90, 180, 270]))
-    ax.set_xticklabels(["0°", "90°", "180°", "270°"], fontsize=6)
-    ax.tick_params(pad=-2)
-    ax.grid(False)
-    ax.spines["polar"].set_visible(False)
-    t = np.linspace(0, 2 * math.pi, 361)
-    ax.plot(t, np.ones_like(t), color="0.8", lw=3)
+    """The orientation belief as arcs on a circle (0° to the right, counter-clockwise).
+
+    Drawn in plain axes without axis lines or ticks (the circle in data coordinates of an equal-aspect
+    box of half-width 1.2, the angle labels beside it), one line collection a colour.
+    """
+    from matplotlib.collections import LineCollection
+
+    ax.set_axis_off()
+    ax.set_aspect("equal")
+    ax.set_xlim(-1.2, 1.2)
+    ax.set_ylim(-1.2, 1.2)
+    for deg, (x, y), ha, va in ((0, (1.3, 0), "left", "center"), (90, (0, 1.3), "center", "bottom"),
+                                (180, (-1.3, 0), "right", "center"), (270, (0, -1.3), "center", "top")):
+        ax.text(x, y, f"{deg}°", fontsize=6, ha=ha, va=va, clip_on=False)
+    ax.plot(*_circle_arc(0.0, 2 * math.pi, 1.0, 361).T, color="0.8", lw=3)
     if goal is not None and goal.orientations is not None:
         g = goal.orientations.modulo(2 * math.pi / belief.symmetry) if belief.symmetry > 1 else goal.orientations
-        for s, m in g.arcs:
-            tt = np.linspace(s, s + max(m, 0.02), 30)
-            ax.plot(tt, np.full_like(tt, 1.12), color=_GOAL, lw=3, solid_capstyle="butt")
-    for s, m in belief.orientations.arcs:
-        if m < 1e-9:
-            ax.plot([s, s], [0.75, 1.1], color=_ORIENT, lw=2)
-        else:
-            tt = np.linspace(s, s + m, max(3, int(90 * m / math.pi)))
-            ax.plot(tt, np.ones_like(tt), color=_ORIENT, lw=4, solid_capstyle="butt")
+        arcs = [_circle_arc(s, max(m, 0.02), 1.12, 30) for s, m in g.arcs]
+        ax.add_collection(LineCollection(arcs, colors=_GOAL, linewidths=3, capstyle="butt"), autolim=False)
+    ticks = [np.array([[0.75 * math.cos(s), 0.75 * math.sin(s)], [1.1 * math.cos(s), 1.1 * math.sin(s)]])
+             for s, m in belief.orientations.arcs if m < 1e-9]
+    arcs = [_circle_arc(s, m, 1.0, max(3, int(90 * m / math.pi))) for s, m in belief.orientations.arcs if m >= 1e-9]
+    if ticks:
+        ax.add_collection(LineCollection(ticks, colors=_ORIENT, linewidths=2), autolim=False)
+    if arcs:
+        ax.add_collection(LineCollection(arcs, colors=_ORIENT, linewidths=4, capstyle="butt"), autolim=False)
 
 
 def _title(k: int, step, belief, n_objects: int, obj: int, units: str, fence_no: int | None) -> str:
@@ -274,8 +307,7 @@ def _scene(ax, plan, step, belief, before, fence, obj, current):
     if conveyor:
         ax.axhspan(y0 - 1e9, y1 + 1e9, color="0.93", zorder=0)
         for yy in np.linspace(y0, y1, 4)[1:-1]:
-            ax.annotate("", xy=(x0 + 0.9 * (x1 - x0), yy), xytext=(x0 + 0.7 * (x1 - x0), yy), zorder=0,
-                        annotation_clip=True, arrowprops=dict(arrowstyle="-|>", color="0.7", lw=1.0))
+            _head(ax, (x0 + 0.7 * (x1 - x0), yy), (x0 + 0.9 * (x1 - x0), yy), "0.7", 1.0, 0)
     if ws.belt is not None:
         _draw_geom(ax, ws.belt, facecolor="0.93", edgecolor="0.75", lw=0.6, zorder=0)
     if ws.bounds is not None:
@@ -300,6 +332,11 @@ def _scene(ax, plan, step, belief, before, fence, obj, current):
     ax.set_aspect("equal")
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
+    from matplotlib.ticker import MaxNLocator
+
+    # six ticks an axis at most: legible labels, and a tick is costly to lay out (each is two lines, two texts)
+    ax.xaxis.set_major_locator(MaxNLocator(nbins=5, steps=[1, 2, 2.5, 5, 10]))
+    ax.yaxis.set_major_locator(MaxNLocator(nbins=5, steps=[1, 2, 2.5, 5, 10]))
     ax.tick_params(labelsize=6)
     u = plan.units if plan.units and plan.units != "unit" else "units"
     ax.set_xlabel(f"x ({u})", fontsize=6, labelpad=1)
@@ -393,9 +430,10 @@ def plot_plan(plan, path, step_checks=None) -> Path:
             current[obj] = belief
         conveyor_any |= _scene(ax, plan, step, belief, before.get(obj), fence, obj, current)
         number = k - len(plan.initial) + 1
-        ax.set_title(_title(number, step, belief, len(plan.initial), obj, plan.units, fence_no), fontsize=7.5)
+        # y given: the title is placed above the box without measuring every tick label for overlaps
+        ax.set_title(_title(number, step, belief, len(plan.initial), obj, plan.units, fence_no), fontsize=7.5, y=1.0)
         if polygonal:
-            rax = fig.add_subplot(gs[2 * r + 1, c], projection="polar")
+            rax = fig.add_subplot(gs[2 * r + 1, c])
             _ring(rax, belief, plan.goal)
         if step not in (None, "best"):
             before[obj] = belief
