@@ -120,6 +120,21 @@ def _self_check(result, progress: _Progress):
     return checks
 
 
+def _draw_plan(result, checks, query, plot) -> list[str]:
+    """The plan's figure and its report analyses' figures; the files written."""
+    from planner.plots.plan import plot_plan
+    from planner.plots.reports import plot_reports
+
+    plot_plan(result, plot, checks)
+    return [str(plot)] + [str(p) for p in plot_reports(query, result, plot)]
+
+
+def _draw_saved(p, checks, plot) -> str:
+    from planner.plots.plan import plot_plan
+
+    return str(plot_plan(p, plot, checks))
+
+
 def plan_cmd(
     scenario: Path = typer.Argument(..., help="scenario file (TOML)", show_default=False),
     json_out: bool = typer.Option(False, "--json", help="print the plan as JSON instead of the summary"),
@@ -145,24 +160,23 @@ def plan_cmd(
 
         check_layout_path(layout)
         check_output_path(layout, "--layout", inputs=(scenario,))
-    query = load_scenario(scenario)
-    progress = _Progress(enabled=not quiet)
-    result = _run_plan(query, seed, _workers(workers), progress)
-    checks = _self_check(result, progress) if result.success else None
-    text = result.to_json(indent=2)
-    written = []
-    if out is not None:
-        from planner.io import atomic_write
+    from planner.commands.drawing import Drawer
 
-        atomic_write(out, text + "\n")
-        written.append(str(out))
-    if plot is not None:
-        from planner.plots.plan import plot_plan
-        from planner.plots.reports import plot_reports
+    with Drawer(enabled=plot is not None) as drawer:   # matplotlib is imported beside the planning
+        query = load_scenario(scenario)
+        progress = _Progress(enabled=not quiet)
+        result = _run_plan(query, seed, _workers(workers), progress)
+        checks = _self_check(result, progress) if result.success else None
+        text = result.to_json(indent=2)
+        written = []
+        if out is not None:
+            from planner.io import atomic_write
 
-        progress.line("  drawing ...", force=True)
-        plot_plan(result, plot, checks)
-        written += [str(plot)] + [str(p) for p in plot_reports(query, result, plot)]
+            atomic_write(out, text + "\n")
+            written.append(str(out))
+        if plot is not None:
+            progress.line("  drawing ...", force=True)
+            written += drawer.run(_draw_plan, result, checks, query, plot)
     from planner.summary import format_plan
 
     typer.echo(text if json_out else format_plan(result, checks))
@@ -225,19 +239,19 @@ def show_cmd(
     plot: Path | None = typer.Option(None, "--plot", help="draw the plan (PNG or SVG)"),
 ):
     """Check a saved plan (schema, families, numbers, geometry, beliefs), print its summary, optionally draw it."""
+    from planner.commands.drawing import Drawer
     from planner.plan_check import read_checked_plan
     from planner.summary import format_plan
 
     _check_outputs(None, plot, inputs=(plan_file,))
     progress = _Progress()
-    p, checks = read_checked_plan(plan_file, with_checks=True, progress=progress.steps("checking"))
-    progress.done()
-    typer.echo(format_plan(p, checks))
-    if plot is not None:
-        from planner.plots.plan import plot_plan
-
-        plot_plan(p, plot, checks)
-        print(f"wrote {plot}", file=sys.stderr)
+    with Drawer(enabled=plot is not None) as drawer:   # matplotlib is imported beside the checks
+        p, checks = read_checked_plan(plan_file, with_checks=True, progress=progress.steps("checking"))
+        progress.done()
+        typer.echo(format_plan(p, checks))
+        if plot is not None:
+            drawer.run(_draw_saved, p, checks, plot)
+            print(f"wrote {plot}", file=sys.stderr)
     _exit(0 if p.success else 1)
 
 
