@@ -20,6 +20,8 @@ import numpy as np
 from ..errors import InputError
 from ..geometry import check_finite, check_point, check_positive
 
+_FLOAT_MAX = float(np.finfo(float).max)
+
 __all__ = ["r_tip", "r_tip_exact", "tip_line", "TipLine", "tip_curvature", "friction_angle"]
 
 
@@ -92,11 +94,28 @@ class TipLine:
     distance: float
 
     def at_x(self, x: float) -> float:
-        """``y`` of the tip line at abscissa ``x`` (``nan`` if the line is vertical)."""
-        dx = self.direction[0]
-        if dx == 0:
+        """``y`` of the tip line at abscissa ``x`` (``nan`` if the line is vertical).
+
+        On the line ``P . u = -distance`` (``u = c/|c|``, section 2), so
+        ``y = (-distance - x u_x) / u_y``. A nearly vertical line (a contact
+        almost on the x-axis: ``|c_y|`` below about ``1e-308 |c|``) meets
+        ``x`` beyond the floats: ``+-inf`` then, with the exact sign, rather
+        than an overflowing division.
+
+        Examples
+        --------
+        >>> tip_line((0.0, 1.0)).at_x(3.0)
+        -1.0
+        >>> tip_line((0.5, 1e-310)).at_x(0.5)      # the exact y is -(a^2 + c_x^2)/c_y = -1.25e310
+        -inf
+        """
+        ux, uy = float(self.direction[1]), -float(self.direction[0])
+        if uy == 0:
             return math.nan
-        return float(self.point[1] + (x - self.point[0]) * self.direction[1] / dx)
+        num = -float(self.distance) - float(x) * ux
+        if abs(num) >= abs(uy) * _FLOAT_MAX:       # |y| > the largest float
+            return math.copysign(math.inf, num) * math.copysign(1.0, uy)
+        return num / uy
 
 
 def tip_line(contact, radius: float = 1.0) -> TipLine:
