@@ -14,6 +14,28 @@ multiprocessing left ``fork`` there), while other Python threads run (a
 child could inherit a lock one of them holds), with ``workers <= 1``, or
 with fewer than two items it is a plain list comprehension. A child that fails sends its
 exception, which is re-raised in the caller.
+
+Why ``fork`` and not a safe start method, and why it cannot deadlock here:
+``fn`` is a closure over the caller's caches (the footprint bound's node
+state), which ``spawn``/``forkserver`` would have to pickle and rebuild, at
+more cost than the node itself. Python 3.12+ warns about every ``fork`` of a
+process with more than one OS thread (the ``DeprecationWarning`` "use of fork()
+may lead to deadlocks in the child"), and this process has two kinds besides
+the caller's, neither running Python: OpenBLAS's pool (numpy; it re-creates
+its threads in a child through ``pthread_atfork``) and HiGHS's task-executor
+worker, started by the first ``Highs.run()``. The deadlock the warning is
+about is a child waiting for a lock, or for a task, that another thread of the
+parent held at the fork. Here the caller forks from the one thread that runs
+the LPs, between two solves, so HiGHS's worker is idle (parked, holding no
+task and no lock) at every fork; the children's solves use HiGHS's defaults
+for these small LPs (a serial dual simplex), and a task that a solve might
+spawn stays in the spawning thread's own deque, which runs it itself at the
+sync when no other thread steals it. Python threads, which could hold
+Python-level locks (logging, I/O buffers), are excluded by the
+``threading.active_count()`` test above.
+``tests/primitives/test_parallel.py`` runs the footprint bound (HiGHS solves in the caller
+before the forks and in the children) in two processes. So the warning is
+expected and is silenced for the ``fork`` call alone.
 """
 from __future__ import annotations
 
@@ -21,6 +43,7 @@ import os
 import pickle
 import sys
 import threading
+import warnings
 from collections.abc import Callable, Sequence
 from typing import TypeVar
 
@@ -85,7 +108,10 @@ def fork_map(fn: Callable[[T], R], items: Sequence[T], workers: int = 1) -> list
     try:
         for w in range(1, k):
             rfd, wfd = os.pipe()
-            pid = os.fork()
+            with warnings.catch_warnings():   # other OS threads are idle here (see the module docstring)
+                warnings.filterwarnings("ignore", message=r".*use of fork\(\) may lead to deadlocks",
+                                        category=DeprecationWarning)
+                pid = os.fork()
             if pid == 0:  # pragma: no cover - runs in the child (coverage does not follow forks)
                 os.close(rfd)
                 code = 0

@@ -39,6 +39,28 @@ def test_fork_map_stays_in_process_while_other_threads_run():
     assert set(pids) == {os.getpid()}
 
 
+@needs_fork
+def test_fork_map_forks_beside_idle_native_threads_without_the_deprecation_warning():
+    """A thread Python does not run (as OpenBLAS's and HiGHS's are): fork_map still forks, and Python 3.12+'s
+    "multi-threaded, use of fork()" DeprecationWarning, expected there (see the module docstring), is not shown."""
+    import _thread
+    import threading
+    import time
+    import warnings
+
+    done = threading.Event()
+    _thread.start_new_thread(done.wait, (5.0,))      # not counted by threading.active_count()
+    time.sleep(0.05)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            out = fork_map(lambda x: (x + 1, os.getpid()), [1, 2], workers=2)
+    finally:
+        done.set()
+    assert [v for v, _ in out] == [2, 3] and out[1][1] != os.getpid()
+    assert not [w for w in caught if "fork" in str(w.message)], [str(w.message) for w in caught]
+
+
 def test_fork_map_sequential_cases():
     assert fork_map(lambda x: x + 1, [1, 2, 3], workers=1) == [2, 3, 4]
     assert fork_map(lambda x: x + 1, [5], workers=4) == [6]
