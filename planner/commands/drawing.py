@@ -138,6 +138,8 @@ class Drawer:
     def __init__(self, enabled: bool = True, warm: Callable[[], None] | None = None):
         self.pid: int | None = None
         self._req = self._rep = -1
+        self._job: tuple = (None, ())
+        self._sent = False
         if enabled and _CAN_FORK and threading.active_count() == 1:
             self._fork(warm or _warm)
 
@@ -169,17 +171,34 @@ class Drawer:
 
         ``fn`` must be importable by name (a module-level function) for the child to be used.
         """
+        self.start(fn, *args)
+        return self.result()
+
+    def start(self, fn: Callable[..., Any], *args) -> None:
+        """Hand ``fn(*args)`` to the child and return at once (:meth:`result` waits for it); without a
+        child, ``fn`` runs in :meth:`result`. One call a drawer."""
+        self._job = (fn, args)
+        if self.pid is None:
+            return
+        try:
+            data = pickle.dumps((fn, args), protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception:  # noqa: BLE001 - not picklable: drawn here
+            self.close()
+            return
+        try:
+            _write_msg(self._req, data)
+            self._sent = True
+        except OSError:                                # the child is gone (broken pipe): drawn here
+            self.close()
+
+    def result(self) -> Any:
+        """The value of the function given to :meth:`start` (drawn here if the child could not)."""
+        fn, args = self._job
         if self.pid is None:
             return fn(*args)
         try:
-            data = pickle.dumps((fn, args), protocol=pickle.HIGHEST_PROTOCOL)
-        except Exception:  # noqa: BLE001 - not picklable: draw here
-            self.close()
-            return fn(*args)
-        try:
-            _write_msg(self._req, data)
             reply = _read_msg(self._rep)
-        except OSError:                                # the child is gone (broken pipe)
+        except OSError:
             reply = None
         self._reap(kill=reply is None)
         if reply is None:                              # it died: draw here
@@ -210,8 +229,16 @@ class Drawer:
             pass
 
     def close(self) -> None:
-        """End the child if it still waits (nothing drawn)."""
-        self._reap(kill=True)
+        """End the child: killed if it still waits for a drawing, else let finish the one it has (no file is
+        left half-written: the command failed elsewhere, e.g. in a report figure)."""
+        if self.pid is not None and self._sent:
+            try:
+                _read_msg(self._rep)
+            except OSError:
+                pass
+            self._reap(kill=False)
+        else:
+            self._reap(kill=True)
 
     def __enter__(self) -> Drawer:
         return self

@@ -120,19 +120,11 @@ def _self_check(result, progress: _Progress):
     return checks
 
 
-def _draw_plan(result, checks, query, plot) -> list[str]:
-    """The plan's figure and its report analyses' figures; the files written."""
-    from planner.plots.plan import plot_plan
-    from planner.plots.reports import plot_reports
-
-    plot_plan(result, plot, checks)
-    return [str(plot)] + [str(p) for p in plot_reports(query, result, plot)]
-
-
-def _draw_saved(p, checks, plot) -> str:
+def _draw_plan(result, checks, plot) -> str:
+    """The plan's figure; the file written."""
     from planner.plots.plan import plot_plan
 
-    return str(plot_plan(p, plot, checks))
+    return str(plot_plan(result, plot, checks))
 
 
 def plan_cmd(
@@ -175,8 +167,13 @@ def plan_cmd(
             atomic_write(out, text + "\n")
             written.append(str(out))
         if plot is not None:
+            from planner.plots.reports import plot_reports
+
             progress.line("  drawing ...", force=True)
-            written += drawer.run(_draw_plan, result, checks, query, plot)
+            drawer.start(_draw_plan, result, checks, plot)
+            # the report analyses' figures here, beside the plan's: they reuse the analyses memoised above
+            reports = [str(p) for p in plot_reports(query, result, plot)]
+            written += [drawer.result()] + reports
     from planner.summary import format_plan
 
     typer.echo(text if json_out else format_plan(result, checks))
@@ -250,7 +247,7 @@ def show_cmd(
         progress.done()
         typer.echo(format_plan(p, checks))
         if plot is not None:
-            drawer.run(_draw_saved, p, checks, plot)
+            drawer.run(_draw_plan, p, checks, plot)
             print(f"wrote {plot}", file=sys.stderr)
     _exit(0 if p.success else 1)
 

@@ -38,6 +38,12 @@ with Drawer(warm=lambda: None) as d:
         raise AssertionError("no error")
 with Drawer(warm=lambda: None) as d:
     assert d.run(lambda: os.getpid()) == os.getpid()   # not picklable by name: drawn in the command
+import pathlib, tempfile
+out = pathlib.Path(tempfile.mkdtemp()) / "drawn.txt"
+with Drawer(warm=lambda: None) as d:
+    d.start(pathlib.Path.write_text, out, "drawn")
+# the command left without asking for the result (it failed elsewhere): the child finished what it had
+assert out.read_text() == "drawn"
 d = Drawer(warm=lambda: None)
 pid = d.pid
 d.close()                                      # nothing drawn: the child is ended and reaped
