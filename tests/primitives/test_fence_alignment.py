@@ -346,6 +346,7 @@ def test_ordering_with_footprint():
 LBRACKET = [(0, 0), (3, 0), (3, 0.8), (0.8, 0.8), (0.8, 2), (0, 2)]
 
 
+@pytest.mark.heavy_reference   # no-kernel tier: the Python tableau at length; its paths are covered there by test_footprint_sketch's node tests
 def test_footprint_nodes_the_tracker_finds_empty_take_the_disk_bound():
     """Known friction 0, the L-bracket's vertex 3 on a 60° fence (a step of the shipped L-bracket plan): next
     to the translation at β = -30° the tracker finds no footprint COR at some nodes where the disk sketch has
@@ -362,7 +363,8 @@ def test_footprint_nodes_the_tracker_finds_empty_take_the_disk_bound():
     assert fpm.guaranteed and math.isfinite(fpm.value), fpm.note
     assert r.exact_min <= r.footprint_min <= r.footprint_max <= r.exact_max
     assert r.footprint_max < 0.9 * r.exact_max          # the tracked nodes still count
-@pytest.mark.parametrize("support", ["disk", "footprint"])
+# no-kernel tier: the disk case only (the cells' logic); the footprint case is the Python tableau at length
+@pytest.mark.parametrize("support", ["disk", pytest.param("footprint", marks=pytest.mark.heavy_reference)])
 def test_cells_are_reused_by_another_start_and_agree_with_one_integral(support, monkeypatch):
     """``cell``: the integrals split on a grid fixed by the vertex phase; a second start in the same
     phase integrates only its head cell, and both agree with the single integral within their errors."""

@@ -27,6 +27,7 @@ def _refined(fmap) -> int:
     return sum(1 for k in fmap._cache if k[0] == "d")
 
 
+@pytest.mark.heavy_reference   # no-kernel tier: the Python tableau at length; its paths are covered there by the disk cases here and the footprint node tests
 def test_branch_and_bound_equals_the_full_maximum_and_skips_a_term():
     """Three pieces of the 2 x 1 rectangle on a 90 deg fence, mu <= 0.2. The piece with the largest disk bound
     (4.691) is not the footprint's worst (4.424 against 4.456 of the next one, disk 4.477): stopping after

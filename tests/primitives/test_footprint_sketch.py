@@ -144,6 +144,7 @@ def test_fast_nodes_against_the_reference_many(seed):
     assert sum(fb for _, fb in got) <= 3
 
 
+@pytest.mark.heavy_reference   # no-kernel tier: the Python tableau at length; its paths are covered there by test_fast_nodes_against_the_reference
 def test_fast_nodes_next_to_a_translation():
     """8 seeded nodes at a known friction of 0 next to a translation (the shipped conveyor scenarios' case)."""
     got = [_check(*case) for case in seeded_pole_cases(8, 11)]
@@ -175,7 +176,7 @@ def test_slipping_part_past_the_sticking_end_at_zero_friction():
 @pytest.mark.parametrize("name,th,al,mu", [
     ("bench", math.radians(108.45), math.radians(60), (0.0, 0.25)),
     pytest.param("hept", 1.3, math.radians(75), (0.1, 0.4), marks=pytest.mark.slow),   # an interval from 0: bench
-    ("L", 0.7, math.radians(100), (0.0, 0.0)),
+    pytest.param("L", 0.7, math.radians(100), (0.0, 0.0), marks=pytest.mark.heavy_reference),  # no-kernel: bench
 ], ids=["bench", "hept", "L"])
 def test_warm_starts_agree_with_cold_ones(name, th, al, mu):
     """Nodes evaluated in sequence (each warm-started from the last) agree with the same nodes evaluated
@@ -284,6 +285,7 @@ def test_maximum_only_nodes_against_the_reference():
         assert fast[0] < 0.9 * disk_rate
 
 
+@pytest.mark.heavy_reference   # no-kernel tier: the Python tableau at length; its paths are covered there by test_maximum_only_nodes_against_the_reference
 def test_maximum_only_bound_agrees_with_the_full_one():
     """fence_alignment(..., need_min=False) with the footprint: the same maximum within both stated errors,
     the disk's minimum as the footprint's, never above the disk bound."""
