@@ -332,11 +332,13 @@ def _scene(ax, plan, step, belief, before, fence, obj, current):
     ax.set_aspect("equal")
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
-    from matplotlib.ticker import MaxNLocator
+    from matplotlib.ticker import FixedLocator, MaxNLocator
 
-    # six ticks an axis at most: legible labels, and a tick is costly to lay out (each is two lines, two texts)
-    ax.xaxis.set_major_locator(MaxNLocator(nbins=5, steps=[1, 2, 2.5, 5, 10]))
-    ax.yaxis.set_major_locator(MaxNLocator(nbins=5, steps=[1, 2, 2.5, 5, 10]))
+    # six ticks an axis at most, and only those in view (the limits are final: the box adjusts to the
+    # aspect): legible labels, and a tick is costly to lay out (each is two lines and two texts)
+    for axis, lo, hi in ((ax.xaxis, x0, x1), (ax.yaxis, y0, y1)):
+        t = MaxNLocator(nbins=5, steps=[1, 2, 2.5, 5, 10]).tick_values(lo, hi)
+        axis.set_major_locator(FixedLocator(t[(t >= lo) & (t <= hi)]))
     ax.tick_params(labelsize=6)
     u = plan.units if plan.units and plan.units != "unit" else "units"
     ax.set_xlabel(f"x ({u})", fontsize=6, labelpad=1)
