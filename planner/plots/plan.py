@@ -210,33 +210,41 @@ def _circle_arc(s: float, m: float, r: float, n: int) -> np.ndarray:
     return np.column_stack([r * np.cos(t), r * np.sin(t)])
 
 
-def _ring(ax, belief, goal):
-    """The orientation belief as arcs on a circle (0° to the right, counter-clockwise).
+def _ring(fig, spec, belief, goal):
+    """The orientation belief as arcs on a circle (0° to the right, counter-clockwise), in the grid cell ``spec``.
 
-    Drawn in plain axes without axis lines or ticks (the circle in data coordinates of an equal-aspect
-    box of half-width 1.2, the angle labels beside it), one line collection a colour.
+    Drawn on the figure itself, without axes (no axis, spine or tick artists to build): a circle of radius 1
+    in a frame centred on the cell, scaled so that a square of half-width 1.2 fills the cell's shorter side,
+    the angle labels beside it; one line collection a colour. Call it once the subplot parameters are final.
     """
     from matplotlib.collections import LineCollection
+    from matplotlib.lines import Line2D
+    from matplotlib.transforms import Affine2D
 
-    ax.set_axis_off()
-    ax.set_aspect("equal")
-    ax.set_xlim(-1.2, 1.2)
-    ax.set_ylim(-1.2, 1.2)
+    box = spec.get_position(fig)
+    w, h = fig.get_size_inches()
+    scale = 0.5 * min(box.width * w, box.height * h) / 1.2          # inches per ring unit
+    frame = Affine2D().scale(scale).translate((box.x0 + 0.5 * box.width) * w, (box.y0 + 0.5 * box.height) * h)
+    frame = frame + fig.dpi_scale_trans
     for deg, (x, y), ha, va in ((0, (1.3, 0), "left", "center"), (90, (0, 1.3), "center", "bottom"),
                                 (180, (-1.3, 0), "right", "center"), (270, (0, -1.3), "center", "top")):
-        ax.text(x, y, f"{deg}°", fontsize=6, ha=ha, va=va, clip_on=False)
-    ax.plot(*_circle_arc(0.0, 2 * math.pi, 1.0, 361).T, color="0.8", lw=3)
+        fig.text(x, y, f"{deg}°", fontsize=6, ha=ha, va=va, transform=frame)
+    fig.add_artist(Line2D(*_circle_arc(0.0, 2 * math.pi, 1.0, 361).T, color="0.8", lw=3, transform=frame))
+    lines = []
     if goal is not None and goal.orientations is not None:
         g = goal.orientations.modulo(2 * math.pi / belief.symmetry) if belief.symmetry > 1 else goal.orientations
         arcs = [_circle_arc(s, max(m, 0.02), 1.12, 30) for s, m in g.arcs]
-        ax.add_collection(LineCollection(arcs, colors=_GOAL, linewidths=3, capstyle="butt"), autolim=False)
+        lines.append(LineCollection(arcs, colors=_GOAL, linewidths=3, capstyle="butt"))
     ticks = [np.array([[0.75 * math.cos(s), 0.75 * math.sin(s)], [1.1 * math.cos(s), 1.1 * math.sin(s)]])
              for s, m in belief.orientations.arcs if m < 1e-9]
     arcs = [_circle_arc(s, m, 1.0, max(3, int(90 * m / math.pi))) for s, m in belief.orientations.arcs if m >= 1e-9]
     if ticks:
-        ax.add_collection(LineCollection(ticks, colors=_ORIENT, linewidths=2), autolim=False)
+        lines.append(LineCollection(ticks, colors=_ORIENT, linewidths=2))
     if arcs:
-        ax.add_collection(LineCollection(arcs, colors=_ORIENT, linewidths=4, capstyle="butt"), autolim=False)
+        lines.append(LineCollection(arcs, colors=_ORIENT, linewidths=4, capstyle="butt"))
+    for lc in lines:
+        lc.set_transform(frame)
+        fig.add_artist(lc)
 
 
 def _title(k: int, step, belief, n_objects: int, obj: int, units: str, fence_no: int | None) -> str:
@@ -420,6 +428,7 @@ def plot_plan(plan, path, step_checks=None) -> Path:
     before = {i: b for i, b in enumerate(plan.initial)}
     conveyor_any = False
     fence_no = 0
+    rings = []
     for k, (step, belief, obj) in enumerate(stages):
         r, c = divmod(k, ncols)
         ax = fig.add_subplot(gs[(2 * r) if polygonal else r, c])
@@ -435,8 +444,7 @@ def plot_plan(plan, path, step_checks=None) -> Path:
         # y given: the title is placed above the box without measuring every tick label for overlaps
         ax.set_title(_title(number, step, belief, len(plan.initial), obj, plan.units, fence_no), fontsize=7.5, y=1.0)
         if polygonal:
-            rax = fig.add_subplot(gs[2 * r + 1, c])
-            _ring(rax, belief, plan.goal)
+            rings.append((gs[2 * r + 1, c], belief))
         if step not in (None, "best"):
             before[obj] = belief
     status = "plan" if plan.success else "NO PLAN"
@@ -447,4 +455,6 @@ def plot_plan(plan, path, step_checks=None) -> Path:
     title_lines = len(wrapped)
     fig.subplots_adjust(left=0.06, right=0.98, top=1 - (0.35 + 0.2 * title_lines) / height,
                         bottom=(0.35 + 0.17 * legend_rows) / height + 0.03)
+    for spec, belief in rings:               # the cells' places are final now
+        _ring(fig, spec, belief, plan.goal)
     return save_figure(fig, path, dpi=110)
