@@ -144,9 +144,16 @@ class Drawer:
             self._fork(warm or _warm)
 
     def _fork(self, warm) -> None:
-        req_r, req_w = os.pipe()
-        rep_r, rep_w = os.pipe()
-        pid = os.fork()
+        fds: list[int] = []
+        try:
+            fds += os.pipe()
+            fds += os.pipe()
+            pid = os.fork()
+        except OSError:                                # out of descriptors, processes or memory: draw here
+            for fd in fds:
+                os.close(fd)
+            return
+        req_r, req_w, rep_r, rep_w = fds
         if pid == 0:  # pragma: no cover - runs in the child
             code = 0
             try:
