@@ -29,6 +29,9 @@ class InputError(ValueError):
     'mu_c: must be non-negative, got -0.1'
     >>> str(e.with_source("scenarios/x.toml"))
     'scenarios/x.toml: mu_c: must be non-negative, got -0.1'
+    >>> import pickle
+    >>> pickle.loads(pickle.dumps(e.with_source("x.toml"))).field
+    'mu_c'
     """
 
     def __init__(self, field: str, reason: str, source: str | None = None):
@@ -37,6 +40,10 @@ class InputError(ValueError):
         self.source = source
         prefix = f"{source}: " if source else ""
         super().__init__(f"{prefix}{field}: {reason}")
+
+    def __reduce__(self):
+        # rebuilt from its fields, so that an error raised in a worker process reaches the caller as itself
+        return (type(self), (self.field, self.reason, self.source))
 
     def with_source(self, source: str) -> InputError:
         """Return a copy of this error that names ``source`` as its file."""

@@ -79,6 +79,19 @@ def test_fork_map_reraises_a_child_failure():
         fork_map(fn, [0, 1, 2, 3], workers=2)   # item 3 is in the child's stride
 
 
+@needs_fork
+def test_fork_map_reraises_an_input_error_of_a_child_as_itself():
+    """An InputError crossing the process boundary keeps its class and fields (it used to arrive as a
+    TypeError from its own unpickling, and the CLI exited with the code of an internal error)."""
+    def fn(x):
+        if x < 0:
+            raise InputError("radius", f"must be positive, got {x}", "x.toml")
+        return x
+
+    with pytest.raises(InputError) as e:
+        fork_map(fn, [1.0, -1.0], workers=2)   # -1.0 is in the child's stride
+    assert (e.value.field, e.value.reason, e.value.source) == ("radius", "must be positive, got -1.0", "x.toml")
+
 RECT = [(0.0, 0.0), (1.0, 0.0), (1.0, math.sqrt(3.0)), (0.0, math.sqrt(3.0))]
 
 
