@@ -480,6 +480,32 @@ cdef inline bint _stick_in(double cx, double cy, double y, double sin_al, double
     return False
 
 
+cdef inline double _stick_multisect(double cx, double cy, double sin_al, double scale, const _Arc* up,
+                                    const _Arc* down, double a, double* y_in, double yo, int m, int rounds,
+                                    double rtol) noexcept nogil:
+    """One bracket of the sticking ends' multisection: ``*y_in`` inside the sticking locus, ``yo`` outside, cut
+    into ``m + 1`` parts per round from the outside towards the inside until it is below ``rtol`` (relative to
+    ``max(scale, |y_in|)``); ``*y_in`` is updated, the outside end returned."""
+    cdef int r, j, first
+    cdef double yi = y_in[0], y = yo, prev
+    for r in range(rounds):
+        if not (fabs(yi - yo) > rtol * (scale if scale > fabs(yi) else fabs(yi))):
+            break
+        first = -1
+        prev = yo
+        for j in range(m):
+            y = yo + (yi - yo) * ((j + 1.0) / (m + 1.0))
+            if _stick_in(cx, cy, y, sin_al, scale, up, down, a):
+                first = j
+                break
+            prev = y
+        if first >= 0:
+            yi = y
+        yo = prev
+    y_in[0] = yi
+    return yo
+
+
 def stick_refine(const double[::1] cx, const double[::1] cy, const double[::1] scale, const double[::1] lo,
                  const double[::1] hi, double sin_al, double a, double[::1] y_in, double[::1] y_out,
                  const unsigned char[::1] active, int m, int rounds, double rtol):
@@ -497,25 +523,9 @@ def stick_refine(const double[::1] cx, const double[::1] cy, const double[::1] s
             _arc_pre(1.0, lo[i], hi[i], cx[i], cy[i], &up)
             _arc_pre(-1.0, lo[i], hi[i], cx[i], cy[i], &down)
             yi = y_in[i]
-            yo = y_out[i]
-            for r in range(rounds):
-                if not (fabs(yi - yo) > rtol * (scale[i] if scale[i] > fabs(yi) else fabs(yi))):
-                    break
-                first = -1
-                prev = yo
-                for j in range(m):
-                    y = yo + (yi - yo) * ((j + 1.0) / (m + 1.0))
-                    if _stick_in(cx[i], cy[i], y, sin_al, scale[i], &up, &down, a):
-                        first = j
-                        break
-                    prev = y
-                if first >= 0:
-                    yi = y
-                    yo = prev
-                else:
-                    yo = prev
+            y_out[i] = _stick_multisect(cx[i], cy[i], sin_al, scale[i], &up, &down, a, &yi, y_out[i], m, rounds,
+                                        rtol)
             y_in[i] = yi
-            y_out[i] = yo
 
 
 cdef inline bint _slip_valid(const _Frame* F, double w, double x, double y, double ahx, double ahy) noexcept nogil:
@@ -994,20 +1004,5 @@ def stick_ends(const double[::1] cx, const double[::1] cy, const double[::1] sca
                     ends[i, e] = yi
                     continue
                 yo = ys[jj - 1] if e == 0 else ys[jj + 1]
-                for r in range(rounds):
-                    if not (fabs(yi - yo) > rtol * (scale[i] if scale[i] > fabs(yi) else fabs(yi))):
-                        break
-                    first = -1
-                    prev = yo
-                    for j in range(m):
-                        y = yo + (yi - yo) * ((j + 1.0) / (m + 1.0))
-                        if _stick_in(cx[i], cy[i], y, sin_al, scale[i], &up, &down, a):
-                            first = j
-                            break
-                        prev = y
-                    if first >= 0:
-                        yi = y
-                        yo = prev
-                    else:
-                        yo = prev
-                ends[i, e] = yo
+                ends[i, e] = _stick_multisect(cx[i], cy[i], sin_al, scale[i], &up, &down, a, &yi, yo, m, rounds,
+                                              rtol)
